@@ -1,0 +1,1 @@
+# command-line programs built on the engine alone

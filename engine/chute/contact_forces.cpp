@@ -1,0 +1,74 @@
+#include "chute/contact_forces.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace chute {
+
+ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box,
+                              NeighbourList& list, const HertzianContact& law, double dt) {
+  ContactSummary summary;
+  const std::size_t pairs = list.pair_count();
+  for (std::size_t k = 0; k < pairs; ++k) {
+    const std::size_t i = list.first[k];
+    const std::size_t j = list.second[k];
+    const Vec3 r_ij = box.separation(particles.position[i], particles.position[j]);
+    const double d_i = particles.diameter[i];
+    const double d_j = particles.diameter[j];
+    const double contact_distance = 0.5 * (d_i + d_j);
+    const double r2 = r_ij.squaredNorm();
+    if (r2 >= contact_distance * contact_distance) {
+      list.in_contact[k] = 0;
+      list.tangential_displacement[k].setZero();
+      continue;
+    }
+    const double r = std::sqrt(r2);
+    ContactGeometry g;
+    g.normal = r_ij / r;
+    g.overlap = contact_distance - r;
+    g.effective_diameter = 2.0 * d_i * d_j / (d_i + d_j);
+    const double m_i = particles.mass[i];
+    const double m_j = particles.mass[j];
+    g.effective_mass = particles.is_fixed(j)   ? m_i
+                       : particles.is_fixed(i) ? m_j
+                                               : m_i * m_j / (m_i + m_j);
+    // Surface velocity of i relative to j at the contact point, which lies
+    // at -R_i n from i and +R_j n from j.
+    const Vec3 spin = 0.5 * d_i * particles.angular_velocity[i] + 0.5 * d_j * particles.angular_velocity[j];
+    g.relative_velocity = particles.velocity[i] - particles.velocity[j] - spin.cross(g.normal);
+
+    const ContactForce f = law.evaluate(g, list.tangential_displacement[k], dt);
+    list.force_on_first[k] = f.force_on_i;
+    list.normal_cross_tangential[k] = g.normal.cross(f.tangential_force);
+    list.in_contact[k] = 1;
+    ++summary.contact_count;
+    const double ratio = g.overlap / std::min(d_i, d_j);
+    if (ratio > summary.max_overlap_ratio) {
+      summary.max_overlap_ratio = ratio;
+      summary.worst_pair = k;
+    }
+  }
+  return summary;
+}
+
+void gather_forces(Particles& particles, const NeighbourList& list) {
+  const std::size_t n = particles.size();
+  for (std::size_t i = particles.fixed_count; i < n; ++i) {
+    Vec3 force = Vec3::Zero();
+    Vec3 lever_sum = Vec3::Zero();  // sum of n x F_t; torque = -R_i times it
+    for (std::uint32_t e = list.incidence_start[i]; e < list.incidence_start[i + 1]; ++e) {
+      const std::int32_t entry = list.incidence[e];
+      const auto k = static_cast<std::size_t>(entry >= 0 ? entry : -entry - 1);
+      if (!list.in_contact[k]) continue;
+      if (entry >= 0)
+        force += list.force_on_first[k];
+      else
+        force -= list.force_on_first[k];
+      lever_sum += list.normal_cross_tangential[k];
+    }
+    particles.force[i] = force;
+    particles.torque[i] = -0.5 * particles.diameter[i] * lever_sum;
+  }
+}
+
+}  // namespace chute

@@ -1,0 +1,128 @@
+#include "chute/neighbour_list.hpp"
+
+#include <algorithm>
+
+namespace chute {
+
+double NeighbourList::cutoff(const Particles& particles) const {
+  double d_max = 0.0;
+  for (double d : particles.diameter) d_max = std::max(d_max, d);
+  return d_max + skin_;
+}
+
+void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
+                          const std::vector<ContactHistory>& contacts) {
+  const double range = cutoff(particles);
+  grid_.bin(particles, box, range);
+  first.clear();
+  second.clear();
+  const std::size_t n = particles.size();
+  std::size_t cells[27];
+  for (std::size_t i = 0; i < n; ++i) {
+    const bool i_fixed = particles.is_fixed(i);
+    const Vec3& ri = particles.position[i];
+    const double ri_half = 0.5 * particles.diameter[i];
+    const std::size_t count = grid_.neighbour_cells(grid_.cell_of(i), cells);
+    for (std::size_t c = 0; c < count; ++c) {
+      for (const std::uint32_t* p = grid_.begin(cells[c]); p != grid_.end(cells[c]); ++p) {
+        const std::size_t j = *p;
+        if (j <= i || (i_fixed && particles.is_fixed(j))) continue;
+        const double reach = ri_half + 0.5 * particles.diameter[j] + skin_;
+        if (box.separation(ri, particles.position[j]).squaredNorm() >= reach * reach) continue;
+        const bool i_first = particles.id[i] < particles.id[j];
+        first.push_back(static_cast<std::uint32_t>(i_first ? i : j));
+        second.push_back(static_cast<std::uint32_t>(i_first ? j : i));
+      }
+    }
+  }
+  const std::size_t pairs = first.size();
+  tangential_displacement.assign(pairs, Vec3::Zero());
+  in_contact.assign(pairs, 0);
+  force_on_first.assign(pairs, Vec3::Zero());
+  normal_cross_tangential.assign(pairs, Vec3::Zero());
+  restore_histories(particles, contacts);
+  build_incidence(particles);
+  position_at_build_ = particles.position;
+  ++builds_;
+}
+
+void NeighbourList::restore_histories(const Particles& particles,
+                                      const std::vector<ContactHistory>& contacts) {
+  if (contacts.empty()) return;
+  // Rows of `contacts` by id_first (ids are dense in [0, n)).
+  const std::size_t n = particles.size();
+  scratch_row_start_.assign(n + 1, 0);
+  for (const ContactHistory& c : contacts) ++scratch_row_start_[static_cast<std::size_t>(c.id_first) + 1];
+  for (std::size_t i = 0; i < n; ++i) scratch_row_start_[i + 1] += scratch_row_start_[i];
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    const auto a = static_cast<std::size_t>(particles.id[first[k]]);
+    const std::int32_t b = particles.id[second[k]];
+    for (std::uint32_t e = scratch_row_start_[a]; e < scratch_row_start_[a + 1]; ++e) {
+      if (contacts[e].id_second == b) {
+        tangential_displacement[k] = contacts[e].tangential_displacement;
+        in_contact[k] = 1;
+        break;
+      }
+    }
+  }
+}
+
+void NeighbourList::build_incidence(const Particles& particles) {
+  const std::size_t n = particles.size();
+  const std::size_t pairs = first.size();
+  incidence_start.assign(n + 1, 0);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    ++incidence_start[first[k] + 1];
+    ++incidence_start[second[k] + 1];
+  }
+  for (std::size_t i = 0; i < n; ++i) incidence_start[i + 1] += incidence_start[i];
+  incidence.resize(2 * pairs);
+  std::vector<std::uint32_t> fill(incidence_start.begin(), incidence_start.end() - 1);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    incidence[fill[first[k]]++] = static_cast<std::int32_t>(k);
+    incidence[fill[second[k]]++] = -static_cast<std::int32_t>(k) - 1;
+  }
+  // Sort each row by partner id: the order of every force sum then depends
+  // on neither the storage order nor the moment of the build.
+  auto partner_id = [&](std::int32_t e) {
+    return e >= 0 ? particles.id[second[static_cast<std::size_t>(e)]]
+                  : particles.id[first[static_cast<std::size_t>(-e - 1)]];
+  };
+  for (std::size_t i = 0; i < n; ++i) {
+    std::sort(incidence.begin() + incidence_start[i], incidence.begin() + incidence_start[i + 1],
+              [&](std::int32_t a, std::int32_t b) { return partner_id(a) < partner_id(b); });
+  }
+}
+
+bool NeighbourList::needs_rebuild(const Particles& particles, const PeriodicBox& box) const {
+  if (position_at_build_.size() != particles.size()) return true;
+  const double limit = 0.25 * skin_ * skin_;  // (skin / 2)^2
+  for (std::size_t i = particles.fixed_count; i < particles.size(); ++i) {
+    if (box.separation(particles.position[i], position_at_build_[i]).squaredNorm() > limit) return true;
+  }
+  return false;
+}
+
+std::vector<ContactHistory> NeighbourList::contacts(const Particles& particles) const {
+  std::vector<ContactHistory> out;
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    if (!in_contact[k]) continue;
+    out.push_back({particles.id[first[k]], particles.id[second[k]], tangential_displacement[k]});
+  }
+  std::sort(out.begin(), out.end(), [](const ContactHistory& a, const ContactHistory& b) {
+    return a.id_first != b.id_first ? a.id_first < b.id_first : a.id_second < b.id_second;
+  });
+  return out;
+}
+
+std::size_t NeighbourList::memory_bytes() const {
+  return first.capacity() * sizeof(std::uint32_t) + second.capacity() * sizeof(std::uint32_t) +
+         tangential_displacement.capacity() * sizeof(Vec3) + in_contact.capacity() +
+         force_on_first.capacity() * sizeof(Vec3) +
+         normal_cross_tangential.capacity() * sizeof(Vec3) +
+         incidence_start.capacity() * sizeof(std::uint32_t) +
+         incidence.capacity() * sizeof(std::int32_t) + position_at_build_.capacity() * sizeof(Vec3) +
+         scratch_row_start_.capacity() * sizeof(std::uint32_t);
+}
+
+}  // namespace chute

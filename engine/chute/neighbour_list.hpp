@@ -1,0 +1,78 @@
+#pragma once
+// Verlet list of candidate contact pairs with a skin, built from a cell grid
+// and rebuilt when some particle has moved more than half the skin since the
+// last build. Each pair carries its contact history (the tangential elastic
+// displacement u_t), which survives rebuilds: it is keyed by the particles'
+// stable ids, not by storage indices.
+//
+// Pair orientation: `first` is the particle with the lower id, so the pair's
+// arithmetic is the same whatever the storage order.
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "chute/box.hpp"
+#include "chute/cell_grid.hpp"
+#include "chute/particles.hpp"
+
+namespace chute {
+
+// One saved contact: the history of pair (id_first, id_second).
+struct ContactHistory {
+  std::int32_t id_first;
+  std::int32_t id_second;
+  Vec3 tangential_displacement;
+};
+
+class NeighbourList {
+ public:
+  explicit NeighbourList(double skin = 0.1) : skin_(skin) {}
+
+  double skin() const { return skin_; }
+  // The interaction range of the largest pair plus the skin.
+  double cutoff(const Particles& particles) const;
+
+  // Rebuilds the pairs from the current positions. Histories come from
+  // `contacts` (sorted by (id_first, id_second)); pairs not in it start at zero.
+  void build(const Particles& particles, const PeriodicBox& box,
+             const std::vector<ContactHistory>& contacts);
+  bool needs_rebuild(const Particles& particles, const PeriodicBox& box) const;
+
+  // The pairs now in contact with a nonzero or fresh history, sorted by ids.
+  std::vector<ContactHistory> contacts(const Particles& particles) const;
+
+  std::size_t pair_count() const { return first.size(); }
+  std::size_t build_count() const { return builds_; }
+  const CellGrid& grid() const { return grid_; }
+
+  // Pair arrays (index k). Public for the contact loop, which owns their use.
+  std::vector<std::uint32_t> first;
+  std::vector<std::uint32_t> second;
+  std::vector<Vec3> tangential_displacement;
+  std::vector<std::uint8_t> in_contact;
+  // Per-pair results of the contact loop: the force on `first` (the second
+  // receives its negative) and n x F_t, from which both torques follow.
+  std::vector<Vec3> force_on_first;
+  std::vector<Vec3> normal_cross_tangential;
+
+  // For each particle i, the pairs it belongs to as rows of a compressed
+  // table, each row sorted by the partner's id. An entry e >= 0 means pair e
+  // with i first; e < 0 means pair (-e - 1) with i second.
+  std::vector<std::uint32_t> incidence_start;
+  std::vector<std::int32_t> incidence;
+
+  // Memory held by the list and its history, in bytes.
+  std::size_t memory_bytes() const;
+
+ private:
+  void build_incidence(const Particles& particles);
+  void restore_histories(const Particles& particles, const std::vector<ContactHistory>& contacts);
+
+  double skin_;
+  std::size_t builds_ = 0;
+  CellGrid grid_;
+  std::vector<Vec3> position_at_build_;
+  std::vector<std::uint32_t> scratch_row_start_;
+};
+
+}  // namespace chute

@@ -1,0 +1,42 @@
+#pragma once
+// Everything the integration reads besides the particles: the contact law's
+// constants, the time step and the engine's safety limits. Defaults are the
+// seed paper's (units d = m = g = 1).
+#include "chute/contact_law.hpp"
+
+namespace chute {
+
+struct EngineParameters {
+  ContactParameters contact;
+  double time_step = 1.0e-4;  // dt [tau]
+  double skin = 0.1;          // Verlet skin [d]
+  // The integration stops with an error when an overlap exceeds this
+  // fraction of the smaller diameter: far beyond any overlap the paper's
+  // stiffness produces, so reaching it means the step or the input is wrong.
+  double max_overlap_fraction = 0.1;
+  // The largest normal approach speed a contact is expected to see [sqrt(g d)];
+  // it sets the deepest overlap and so the stiffest contact for the time-step limit.
+  double max_impact_speed = 10.0;
+  // Global viscous drag [1/tau] applied to every mobile particle; zero in
+  // physics runs, used only to settle piles quickly while preparing a scene.
+  double preparation_drag = 0.0;
+};
+
+// Time step above which velocity-Verlet is unstable for the stiffest contact
+// expected: two of the lightest particles meeting at max_impact_speed.
+// Hertz gives the deepest overlap delta_max from (2/5) k_n sqrt(d_eff)
+// delta_max^{5/2} = m_eff v^2 / 2; linearised there the contact is a damped
+// oscillator with omega^2 = (3/2) k_n sqrt(d_eff delta_max)/m_eff and damping
+// rate c = gamma_n sqrt(d_eff delta_max); Verlet is stable for
+// dt < (2/omega) (sqrt(1 + zeta^2) - zeta), zeta = c / (2 omega).
+double stable_time_step(const ContactParameters& contact, double min_diameter, double max_impact_speed);
+
+// Duration of a head-on collision at speed v of two spheres of diameter d
+// under the undamped Hertz law: t_c = 3.2181 (m_eff^2 / (K^2 v))^{1/5} with
+// K = k_n sqrt(d_eff). Used to report how many steps resolve a collision.
+double hertz_collision_time(const ContactParameters& contact, double diameter, double impact_speed);
+
+// Refuses values outside what the engine can integrate (InputError names the field).
+void validate(const EngineParameters& p, double min_diameter);
+
+}  // namespace chute

@@ -1,0 +1,156 @@
+#include "chute/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "chute/errors.hpp"
+
+namespace chute {
+
+namespace {
+
+// Volume fraction of the jittered lattice the pile is poured from.
+constexpr double kLatticeSpacing = 1.1;
+
+// Places `count` mobile particles on a jittered lattice above height z0.
+void pour(Particles& particles, const PeriodicBox& box, std::int64_t count, double z0,
+          double polydispersity, Random& random) {
+  const double a = kLatticeSpacing * (1.0 + polydispersity);
+  const auto nx = static_cast<std::int64_t>(box.length_x / a);
+  const auto ny = static_cast<std::int64_t>(box.length_y / a);
+  const double ax = box.length_x / static_cast<double>(nx);
+  const double ay = box.length_y / static_cast<double>(ny);
+  auto next_id = static_cast<std::int32_t>(particles.size());
+  for (std::int64_t k = 0; k < count; ++k) {
+    const std::int64_t layer = k / (nx * ny);
+    const std::int64_t in_layer = k % (nx * ny);
+    const double jitter = 0.45 * (a - (1.0 + polydispersity));  // never closer than d_max
+    const Vec3 r((static_cast<double>(in_layer % nx) + 0.5) * ax + random.uniform(-jitter, jitter),
+                 (static_cast<double>(in_layer / nx) + 0.5) * ay + random.uniform(-jitter, jitter),
+                 z0 + 0.5 * a + static_cast<double>(layer) * a);
+    const Vec3 v(0.1 * random.normal(), 0.1 * random.normal(), 0.1 * random.normal());
+    const double d = draw_diameter(random, polydispersity);
+    particles.add(r, v, Vec3::Zero(), d, sphere_mass(d), false, next_id++);
+  }
+}
+
+double kinetic_energy_per_particle(const Simulation& sim) {
+  const Energies e = sim.energies();
+  return (e.kinetic_translational + e.kinetic_rotational) / static_cast<double>(sim.particles().mobile_count());
+}
+
+// Lets the poured particles fall freely (drag would only slow the fall),
+// then damps the rattling with a drag until the pile is at rest, then runs
+// without drag so that the contacts relax under the real law alone.
+Simulation settle(Particles particles, const SceneSpec& spec, const ProgressFn& progress, const char* stage) {
+  double z_lo = INFINITY, z_hi = -INFINITY;
+  for (std::size_t i = particles.fixed_count; i < particles.size(); ++i) {
+    z_lo = std::min(z_lo, particles.position[i].z());
+    z_hi = std::max(z_hi, particles.position[i].z());
+  }
+  // The lattice compacts by about 40 %; the top falls that far, from rest.
+  const double fall_time = std::sqrt(2.0 * 0.4 * (z_hi - z_lo + 1.0)) + 1.0;
+
+  EngineParameters prep = spec.engine;
+  prep.time_step = preparation_time_step(spec);
+  prep.preparation_drag = 0.0;
+  const PeriodicBox box{spec.length_x, spec.length_y};
+  Simulation sim(std::move(particles), box, prep, 0.0);
+  const double chunk_time = 0.1;
+  const auto chunk = static_cast<std::int64_t>(std::ceil(chunk_time / prep.time_step));
+  const auto fall_chunks = static_cast<std::int64_t>(std::ceil(fall_time / chunk_time));
+  const auto drag_chunks = static_cast<std::int64_t>(std::ceil(spec.settle_time / chunk_time));
+  const auto relax_chunks = static_cast<std::int64_t>(std::ceil(spec.relax_time / chunk_time));
+  const double total = static_cast<double>(fall_chunks + drag_chunks + relax_chunks);
+  std::int64_t done = 0;
+  auto advance = [&] {
+    sim.run(chunk);
+    ++done;
+    if (progress) progress(stage, static_cast<double>(done) / total);
+  };
+  for (std::int64_t c = 0; c < fall_chunks; ++c) advance();
+  sim.set_preparation_drag(spec.settle_drag);
+  for (std::int64_t c = 0; c < drag_chunks; ++c) {
+    advance();
+    if (kinetic_energy_per_particle(sim) < spec.settled_kinetic_energy) break;
+  }
+  sim.set_preparation_drag(0.0);
+  done = fall_chunks + drag_chunks;
+  for (std::int64_t c = 0; c < relax_chunks; ++c) advance();
+  return sim;
+}
+
+}  // namespace
+
+double preparation_time_step(const SceneSpec& spec) {
+  const double d_min = 1.0 - spec.polydispersity;
+  return std::min(5.0 * spec.engine.time_step,
+                  0.25 * stable_time_step(spec.engine.contact, d_min, spec.engine.max_impact_speed));
+}
+
+void validate(const SceneSpec& s) {
+  auto require = [](bool ok, const char* field, const std::string& why) {
+    if (!ok) throw InputError(field, why);
+  };
+  require(s.pile_count > 0, "N", "the number of particles must be > 0, got " + std::to_string(s.pile_count));
+  require(s.pile_count <= 50'000'000, "N", "at most 50000000 particles, got " + std::to_string(s.pile_count));
+  require(s.tilt_deg >= 0.0 && s.tilt_deg < 90.0, "tilt_deg",
+          "tilt must be in [0, 90) degrees, got " + std::to_string(s.tilt_deg));
+  require(s.polydispersity >= 0.0 && s.polydispersity <= 0.3, "polydispersity",
+          "relative width must be in [0, 0.3], got " + std::to_string(s.polydispersity));
+  require(s.slab_thickness > 0.0 && s.slab_thickness <= 20.0, "slab_thickness",
+          "must be in (0, 20] d, got " + std::to_string(s.slab_thickness));
+  require(s.settle_drag >= 0.0 && std::isfinite(s.settle_drag), "settle_drag", "must be >= 0");
+  require(s.settle_time >= 0.0 && s.settle_time <= 1e4, "settle_time", "must be in [0, 1e4] tau");
+  require(s.relax_time >= 0.0 && s.relax_time <= 1e4, "relax_time", "must be in [0, 1e4] tau");
+  require(std::isfinite(s.length_x) && std::isfinite(s.length_y), "length_x", "box lengths must be finite");
+  const double d_max = 1.0 + s.polydispersity;
+  validate(s.engine, 1.0 - s.polydispersity);
+  CellGrid::check_box(PeriodicBox{s.length_x, s.length_y}, d_max + s.engine.skin);
+}
+
+Simulation build_scene(const SceneSpec& spec, const ProgressFn& progress) {
+  validate(spec);
+  const PeriodicBox box{spec.length_x, spec.length_y};
+  Random random(spec.seed);
+  Particles particles;
+  add_monolayer_base(particles, box, spec.polydispersity, random);
+
+  if (spec.base == BaseKind::slab) {
+    // Pour enough for the slab and a margin, settle, keep what lies below the cut.
+    const double slab_volume_fraction = 0.6;
+    const auto slab_count = static_cast<std::int64_t>(
+        std::ceil(1.3 * slab_volume_fraction * box.area() * spec.slab_thickness / (kParticleDensity / 1.0)));
+    pour(particles, box, slab_count, base_surface_height(particles), spec.polydispersity, random);
+    Simulation slab = settle(std::move(particles), spec, progress, "settling the base slab");
+    Particles base;
+    const Particles& p = slab.particles();
+    std::vector<std::size_t> keep;
+    for (std::size_t i = 0; i < p.size(); ++i)
+      if (p.is_fixed(i) || p.position[i].z() < spec.slab_thickness) keep.push_back(i);
+    std::sort(keep.begin(), keep.end(), [&](std::size_t a, std::size_t b) { return p.id[a] < p.id[b]; });
+    std::int32_t next_id = 0;
+    for (std::size_t i : keep)
+      base.add(p.position[i], Vec3::Zero(), Vec3::Zero(), p.diameter[i], p.mass[i], true, next_id++);
+    particles = std::move(base);
+  }
+
+  pour(particles, box, spec.pile_count, base_surface_height(particles), spec.polydispersity, random);
+  Simulation pile = settle(std::move(particles), spec, progress, "settling the pile");
+
+  // The run proper: the scene's own time step, tilt and no drag, from step 0,
+  // with the settled contacts' history carried over.
+  EngineParameters run = spec.engine;
+  run.preparation_drag = 0.0;
+  return Simulation(pile.particles(), box, run, spec.tilt_deg, pile.contacts());
+}
+
+BaseKind parse_base_kind(const std::string& name) {
+  if (name == "monolayer") return BaseKind::monolayer;
+  if (name == "slab") return BaseKind::slab;
+  throw InputError("base", "unknown base kind '" + name + "' (expected 'monolayer' or 'slab')");
+}
+
+std::string to_string(BaseKind kind) { return kind == BaseKind::monolayer ? "monolayer" : "slab"; }
+
+}  // namespace chute

@@ -1,0 +1,48 @@
+#pragma once
+// Building a chute scene in one call: a rough base from a seed, a pile of N
+// particles poured and settled on it at theta = 0, then tilted. The same
+// specification and seed give the same base and pile bit for bit.
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "chute/parameters.hpp"
+#include "chute/rough_base.hpp"
+#include "chute/simulation.hpp"
+
+namespace chute {
+
+struct SceneSpec {
+  double length_x = 20.0;     // L_x [d]
+  double length_y = 10.0;     // L_y [d]
+  std::int64_t pile_count = 6000;  // N, mobile particles
+  double tilt_deg = 24.0;     // theta after settling
+  std::uint64_t seed = 1;
+  double polydispersity = 0.0;  // relative half-width of a uniform diameter distribution
+  BaseKind base = BaseKind::slab;
+  double slab_thickness = 2.0;  // [d] above the monolayer, for BaseKind::slab
+  EngineParameters engine;
+
+  // Pouring and settling (preparation only; the run then starts at step 0).
+  double settle_drag = 5.0;           // [1/tau] after the free fall
+  double settle_time = 5.0;           // [tau] with drag, at most
+  double relax_time = 1.0;            // [tau] without drag afterwards
+  double settled_kinetic_energy = 1e-6;  // per particle [m g d]: settled when below
+};
+
+// Refuses a bad specification with an InputError naming the field.
+void validate(const SceneSpec& spec);
+
+// Reports preparation progress: a stage name and the fraction done in [0, 1].
+using ProgressFn = std::function<void(const std::string& stage, double fraction)>;
+
+Simulation build_scene(const SceneSpec& spec, const ProgressFn& progress = {});
+
+// The preparation's time step: larger than the run's, as settling needs no
+// accuracy in time, but well inside the stability limit.
+double preparation_time_step(const SceneSpec& spec);
+
+BaseKind parse_base_kind(const std::string& name);
+std::string to_string(BaseKind kind);
+
+}  // namespace chute

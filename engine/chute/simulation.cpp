@@ -1,0 +1,179 @@
+#include "chute/simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "chute/errors.hpp"
+
+namespace chute {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+
+void check_particles(const Particles& p) {
+  if (p.mobile_count() == 0) throw InputError("N", "the pile has no mobile particles (N must be > 0)");
+  const std::size_t n = p.size();
+  std::vector<bool> seen(n, false);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::int32_t id = p.id[i];
+    if (id < 0 || static_cast<std::size_t>(id) >= n || seen[static_cast<std::size_t>(id)])
+      throw InputError("id", "particle ids must be a permutation of 0.." + std::to_string(n - 1));
+    seen[static_cast<std::size_t>(id)] = true;
+    if (!(p.diameter[i] > 0.0) || !std::isfinite(p.diameter[i]))
+      throw InputError("diameter", "particle " + std::to_string(id) + " has diameter " + std::to_string(p.diameter[i]));
+    if (!(p.mass[i] > 0.0) || !std::isfinite(p.mass[i]))
+      throw InputError("mass", "particle " + std::to_string(id) + " has mass " + std::to_string(p.mass[i]));
+    if (!p.position[i].allFinite() || !p.velocity[i].allFinite() || !p.angular_velocity[i].allFinite())
+      throw InputError("position", "particle " + std::to_string(id) + " has a non-finite position or velocity");
+  }
+}
+}  // namespace
+
+Simulation::Simulation(Particles particles, PeriodicBox box, EngineParameters parameters, double tilt_deg,
+                       const std::vector<ContactHistory>& contacts)
+    : particles_(std::move(particles)), box_(box), parameters_(parameters), law_{parameters.contact},
+      list_(parameters.skin) {
+  if (!(box_.length_x > 0.0) || !std::isfinite(box_.length_x))
+    throw InputError("length_x", "box length must be positive, got " + std::to_string(box_.length_x));
+  if (!(box_.length_y > 0.0) || !std::isfinite(box_.length_y))
+    throw InputError("length_y", "box length must be positive, got " + std::to_string(box_.length_y));
+  check_particles(particles_);
+  const double d_min = *std::min_element(particles_.diameter.begin(), particles_.diameter.end());
+  validate(parameters_, d_min);
+  CellGrid::check_box(box_, list_.cutoff(particles_));
+  set_tilt_deg(tilt_deg);
+  for (std::size_t i = 0; i < particles_.size(); ++i)
+    box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
+  rebuild_neighbours(contacts);
+  compute_forces(0.0);
+}
+
+void Simulation::set_tilt_deg(double tilt_deg) {
+  if (!(tilt_deg >= 0.0 && tilt_deg < 90.0))
+    throw InputError("tilt_deg", "tilt must be in [0, 90) degrees, got " + std::to_string(tilt_deg));
+  tilt_deg_ = tilt_deg;
+  const double theta = tilt_deg * kPi / 180.0;
+  gravity_ = Vec3(std::sin(theta), 0.0, -std::cos(theta));
+}
+
+void Simulation::set_preparation_drag(double drag) {
+  if (!(drag >= 0.0) || !std::isfinite(drag))
+    throw InputError("preparation_drag", "must be >= 0, got " + std::to_string(drag));
+  parameters_.preparation_drag = drag;
+}
+
+void Simulation::rebuild_neighbours(const std::vector<ContactHistory>& saved) {
+  // Spatial sort of the mobile particles by cell: neighbours in space become
+  // neighbours in memory. The base never moves and keeps its order.
+  sort_grid_.bin(particles_, box_, list_.cutoff(particles_));
+  std::vector<std::size_t> order(particles_.fixed_count);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  for (std::uint32_t i : sort_grid_.particles_by_cell())
+    if (!particles_.is_fixed(i)) order.push_back(i);
+  particles_.permute(order);
+  list_.build(particles_, box_, saved);
+}
+
+void Simulation::compute_forces(double history_dt) {
+  summary_ = evaluate_pairs(particles_, box_, list_, law_, history_dt);
+  if (summary_.max_overlap_ratio > parameters_.max_overlap_fraction) {
+    const std::size_t k = summary_.worst_pair;
+    const std::size_t i = particles_.is_fixed(list_.first[k]) ? list_.second[k] : list_.first[k];
+    throw IntegrationError(step_, particles_.id[i],
+                           "overlap " + std::to_string(summary_.max_overlap_ratio) +
+                               " of the diameter exceeds max_overlap_fraction " +
+                               std::to_string(parameters_.max_overlap_fraction) + " (time step too large?)");
+  }
+  gather_forces(particles_, list_);
+}
+
+void Simulation::kick(double half_dt) {
+  const double drag = parameters_.preparation_drag;
+  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
+    const double inv_m = 1.0 / particles_.mass[i];
+    Vec3 acceleration = particles_.force[i] * inv_m + gravity_;
+    Vec3 angular_acceleration = particles_.torque[i] / particles_.moment_of_inertia(i);
+    if (drag > 0.0) {
+      acceleration -= drag * particles_.velocity[i];
+      angular_acceleration -= drag * particles_.angular_velocity[i];
+    }
+    particles_.velocity[i] += half_dt * acceleration;
+    particles_.angular_velocity[i] += half_dt * angular_acceleration;
+  }
+}
+
+void Simulation::step() {
+  const double dt = parameters_.time_step;
+  kick(0.5 * dt);
+  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
+    particles_.position[i] += dt * particles_.velocity[i];
+    box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
+  }
+  ++step_;
+  check_finite();
+  if (list_.needs_rebuild(particles_, box_)) rebuild_neighbours(list_.contacts(particles_));
+  compute_forces(dt);
+  kick(0.5 * dt);
+}
+
+void Simulation::run(std::int64_t steps) {
+  for (std::int64_t s = 0; s < steps; ++s) step();
+}
+
+void Simulation::check_finite() const {
+  bool finite = true;
+  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i)
+    finite &= std::isfinite(particles_.position[i].sum() + particles_.velocity[i].sum() +
+                            particles_.angular_velocity[i].sum());
+  if (finite) return;
+  std::int32_t worst = -1;
+  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
+    const bool bad = !particles_.position[i].allFinite() || !particles_.velocity[i].allFinite() ||
+                     !particles_.angular_velocity[i].allFinite();
+    if (bad && (worst < 0 || particles_.id[i] < worst)) worst = particles_.id[i];
+  }
+  throw IntegrationError(step_, worst, "non-finite position or velocity");
+}
+
+Energies Simulation::energies() const {
+  Energies e;
+  const double sin_t = gravity_.x();
+  const double cos_t = -gravity_.z();
+  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
+    const double m = particles_.mass[i];
+    e.kinetic_translational += 0.5 * m * particles_.velocity[i].squaredNorm();
+    e.kinetic_rotational += 0.5 * particles_.moment_of_inertia(i) * particles_.angular_velocity[i].squaredNorm();
+    const Vec3& r = particles_.position[i];
+    const double x_unwrapped = r.x() + particles_.image_x[i] * box_.length_x;
+    e.gravitational += m * (r.z() * cos_t - x_unwrapped * sin_t);
+  }
+  const ContactParameters& c = parameters_.contact;
+  for (std::size_t k = 0; k < list_.pair_count(); ++k) {
+    const std::size_t i = list_.first[k], j = list_.second[k];
+    const double d_i = particles_.diameter[i], d_j = particles_.diameter[j];
+    const double delta = 0.5 * (d_i + d_j) - box_.separation(particles_.position[i], particles_.position[j]).norm();
+    if (delta <= 0.0) continue;
+    const double d_eff = 2.0 * d_i * d_j / (d_i + d_j);
+    // Normal: integral of k_n sqrt(d_eff delta) delta d(delta). Tangential:
+    // the spring's energy at the current overlap (the tangential stiffness
+    // depends on delta, so this is the usual approximation, not a potential).
+    e.elastic += 0.4 * c.k_n * std::sqrt(d_eff) * std::pow(delta, 2.5);
+    e.elastic += 0.5 * c.k_t * std::sqrt(d_eff * delta) * list_.tangential_displacement[k].squaredNorm();
+  }
+  return e;
+}
+
+std::size_t Simulation::memory_bytes() const {
+  const Particles& p = particles_;
+  const std::size_t per_vec = sizeof(Vec3);
+  const std::size_t particle_bytes =
+      (p.position.capacity() + p.velocity.capacity() + p.angular_velocity.capacity() + p.force.capacity() +
+       p.torque.capacity()) * per_vec +
+      (p.diameter.capacity() + p.mass.capacity()) * sizeof(double) +
+      (p.id.capacity() + p.image_x.capacity() + p.image_y.capacity()) * sizeof(std::int32_t);
+  return particle_bytes + list_.memory_bytes();
+}
+
+}  // namespace chute

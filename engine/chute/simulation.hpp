@@ -1,0 +1,83 @@
+#pragma once
+// A chute: particles on a fixed rough base in a box periodic in x and y,
+// under gravity g (sin theta, 0, -cos theta), advanced by velocity Verlet.
+//
+// One step (dt):  v += dt/2 (F/m + g);  w += dt/2 T/I;  r += dt v;
+//                 rebuild the neighbour list if needed;  F, T = contacts(r, v, w);
+//                 v += dt/2 (F/m + g);  w += dt/2 T/I.
+// The contact forces use the half-step velocities, as in LAMMPS. Gravity is
+// applied in the kicks, so a tilt set between two steps acts from the next
+// step on, exactly.
+#include <cstdint>
+#include <vector>
+
+#include "chute/box.hpp"
+#include "chute/contact_forces.hpp"
+#include "chute/neighbour_list.hpp"
+#include "chute/parameters.hpp"
+#include "chute/particles.hpp"
+
+namespace chute {
+
+struct Energies {
+  double kinetic_translational = 0.0;
+  double kinetic_rotational = 0.0;
+  double gravitational = 0.0;  // m (z cos theta - x sin theta), x unwrapped
+  double elastic = 0.0;        // normal Hertz energy + tangential spring energy
+  double total() const { return kinetic_translational + kinetic_rotational + gravitational + elastic; }
+};
+
+class Simulation {
+ public:
+  // Validates the parameters and the geometry (InputError names the field),
+  // and evaluates the forces of step 0. `contacts` are histories to start
+  // from (by particle id); the evaluation does not advance them.
+  Simulation(Particles particles, PeriodicBox box, EngineParameters parameters, double tilt_deg,
+             const std::vector<ContactHistory>& contacts = {});
+
+  void step();
+  void run(std::int64_t steps);
+
+  // The tilt of the chute in degrees, in [0, 90). Takes effect from the next step.
+  void set_tilt_deg(double tilt_deg);
+  double tilt_deg() const { return tilt_deg_; }
+  Vec3 gravity() const { return gravity_; }
+
+  std::int64_t step_count() const { return step_; }
+  double time() const { return static_cast<double>(step_) * parameters_.time_step; }
+
+  const Particles& particles() const { return particles_; }
+  const PeriodicBox& box() const { return box_; }
+  const EngineParameters& parameters() const { return parameters_; }
+  const NeighbourList& neighbour_list() const { return list_; }
+  const ContactSummary& last_contacts() const { return summary_; }
+
+  Energies energies() const;
+  // Contact histories keyed by particle ids (for checkpoints and tests).
+  std::vector<ContactHistory> contacts() const { return list_.contacts(particles_); }
+  // Switches the preparation drag (scene building) on or off.
+  void set_preparation_drag(double drag);
+
+  // Memory held by particles, neighbour list and contact history, in bytes.
+  std::size_t memory_bytes() const;
+
+ private:
+  void rebuild_neighbours(const std::vector<ContactHistory>& saved);
+  // `history_dt` advances the tangential displacements (0 at construction).
+  void compute_forces(double history_dt);
+  void kick(double half_dt);
+  void check_finite() const;
+
+  Particles particles_;
+  PeriodicBox box_;
+  EngineParameters parameters_;
+  HertzianContact law_;
+  NeighbourList list_;
+  CellGrid sort_grid_;
+  ContactSummary summary_;
+  double tilt_deg_ = 0.0;
+  Vec3 gravity_ = Vec3(0.0, 0.0, -1.0);
+  std::int64_t step_ = 0;
+};
+
+}  // namespace chute
