@@ -45,6 +45,7 @@ void validate(const EngineParameters& p, double min_diameter) {
   require(c.gamma_n >= 0.0 && std::isfinite(c.gamma_n), "gamma_n", "damping must be >= 0, got " + str(c.gamma_n));
   require(c.gamma_t >= 0.0 && std::isfinite(c.gamma_t), "gamma_t", "damping must be >= 0, got " + str(c.gamma_t));
   require(c.mu >= 0.0 && std::isfinite(c.mu), "mu", "friction coefficient must be >= 0, got " + str(c.mu));
+  require(p.gravity >= 0.0 && std::isfinite(p.gravity), "gravity", "must be >= 0, got " + str(p.gravity));
   require(p.skin > 0.0 && p.skin <= 1.0, "skin", "Verlet skin must be in (0, 1] d, got " + str(p.skin));
   require(p.max_overlap_fraction > 0.0 && p.max_overlap_fraction < 1.0, "max_overlap_fraction",
           "must be in (0, 1), got " + str(p.max_overlap_fraction));

@@ -9,6 +9,7 @@ namespace chute {
 struct EngineParameters {
   ContactParameters contact;
   double time_step = 1.0e-4;  // dt [tau]
+  double gravity = 1.0;       // |g| [g]; 0 switches gravity off (tests of conservation laws)
   double skin = 0.1;          // Verlet skin [d]
   // The integration stops with an error when an overlap exceeds this
   // fraction of the smaller diameter: far beyond any overlap the paper's

@@ -55,7 +55,7 @@ void Simulation::set_tilt_deg(double tilt_deg) {
     throw InputError("tilt_deg", "tilt must be in [0, 90) degrees, got " + std::to_string(tilt_deg));
   tilt_deg_ = tilt_deg;
   const double theta = tilt_deg * kPi / 180.0;
-  gravity_ = Vec3(std::sin(theta), 0.0, -std::cos(theta));
+  gravity_ = parameters_.gravity * Vec3(std::sin(theta), 0.0, -std::cos(theta));
 }
 
 void Simulation::set_preparation_drag(double drag) {
@@ -139,15 +139,15 @@ void Simulation::check_finite() const {
 
 Energies Simulation::energies() const {
   Energies e;
-  const double sin_t = gravity_.x();
-  const double cos_t = -gravity_.z();
+  const double g_x = gravity_.x();
+  const double g_z = gravity_.z();
   for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
     const double m = particles_.mass[i];
     e.kinetic_translational += 0.5 * m * particles_.velocity[i].squaredNorm();
     e.kinetic_rotational += 0.5 * particles_.moment_of_inertia(i) * particles_.angular_velocity[i].squaredNorm();
     const Vec3& r = particles_.position[i];
     const double x_unwrapped = r.x() + particles_.image_x[i] * box_.length_x;
-    e.gravitational += m * (r.z() * cos_t - x_unwrapped * sin_t);
+    e.gravitational -= m * (r.z() * g_z + x_unwrapped * g_x);
   }
   const ContactParameters& c = parameters_.contact;
   for (std::size_t k = 0; k < list_.pair_count(); ++k) {
