@@ -1,1 +1,5 @@
-# command-line programs built on the engine alone
+find_package(CLI11 REQUIRED)
+find_package(fmt REQUIRED)
+
+add_executable(chute-run chute_run.cpp)
+target_link_libraries(chute-run PRIVATE chute_engine chute_warnings CLI11::CLI11 fmt::fmt)

@@ -1,1 +1,6 @@
 # benchmarks
+find_package(CLI11 REQUIRED CONFIG)
+
+# Our half of the LAMMPS comparison; compare_lammps.sh runs both halves.
+add_executable(chute-lammps-peer lammps_peer.cpp)
+target_link_libraries(chute-lammps-peer PRIVATE chute_engine chute_warnings CLI11::CLI11)

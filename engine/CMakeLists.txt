@@ -7,6 +7,8 @@ add_library(chute_engine
   chute/simulation.cpp
   chute/rough_base.cpp
   chute/scene.cpp
+  chute/lammps_data.cpp
+  chute/pile_summary.cpp
 )
 target_include_directories(chute_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(chute_engine PUBLIC Eigen3::Eigen PRIVATE chute_warnings)

@@ -15,3 +15,8 @@ function(chute_test name)
 endfunction()
 
 chute_test(test_neighbour_list)
+chute_test(test_scene)
+chute_test(test_contact_law)
+chute_test(test_lammps_data)
+chute_test(test_conservation)
+chute_test(test_flow)

@@ -26,6 +26,11 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
     ContactGeometry g;
     g.normal = r_ij / r;
     g.overlap = contact_distance - r;
+    // Lever arms from the centres to the contact point, the middle of the
+    // overlap: l_i + l_j = |r_ij|, the paper's eq. (6) (-1/2 r_ij x F_t for
+    // equal spheres), which conserves angular momentum exactly.
+    const double lever_i = 0.5 * (d_i - g.overlap);
+    const double lever_j = 0.5 * (d_j - g.overlap);
     g.effective_diameter = 2.0 * d_i * d_j / (d_i + d_j);
     const double m_i = particles.mass[i];
     const double m_j = particles.mass[j];
@@ -33,13 +38,14 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
                        : particles.is_fixed(i) ? m_j
                                                : m_i * m_j / (m_i + m_j);
     // Surface velocity of i relative to j at the contact point, which lies
-    // at -R_i n from i and +R_j n from j.
-    const Vec3 spin = 0.5 * d_i * particles.angular_velocity[i] + 0.5 * d_j * particles.angular_velocity[j];
+    // at -l_i n from i and +l_j n from j.
+    const Vec3 spin = lever_i * particles.angular_velocity[i] + lever_j * particles.angular_velocity[j];
     g.relative_velocity = particles.velocity[i] - particles.velocity[j] - spin.cross(g.normal);
 
     const ContactForce f = law.evaluate(g, list.tangential_displacement[k], dt);
     list.force_on_first[k] = f.force_on_i;
     list.normal_cross_tangential[k] = g.normal.cross(f.tangential_force);
+    list.overlap[k] = g.overlap;
     list.in_contact[k] = 1;
     ++summary.contact_count;
     const double ratio = g.overlap / std::min(d_i, d_j);
@@ -55,7 +61,9 @@ void gather_forces(Particles& particles, const NeighbourList& list) {
   const std::size_t n = particles.size();
   for (std::size_t i = particles.fixed_count; i < n; ++i) {
     Vec3 force = Vec3::Zero();
-    Vec3 lever_sum = Vec3::Zero();  // sum of n x F_t; torque = -R_i times it
+    // torque = sum over contacts of -(R_i - delta/2) n x F_t
+    Vec3 radius_moment = Vec3::Zero();   // sum of n x F_t
+    Vec3 overlap_moment = Vec3::Zero();  // sum of delta n x F_t
     for (std::uint32_t e = list.incidence_start[i]; e < list.incidence_start[i + 1]; ++e) {
       const std::int32_t entry = list.incidence[e];
       const auto k = static_cast<std::size_t>(entry >= 0 ? entry : -entry - 1);
@@ -64,10 +72,11 @@ void gather_forces(Particles& particles, const NeighbourList& list) {
         force += list.force_on_first[k];
       else
         force -= list.force_on_first[k];
-      lever_sum += list.normal_cross_tangential[k];
+      radius_moment += list.normal_cross_tangential[k];
+      overlap_moment += list.overlap[k] * list.normal_cross_tangential[k];
     }
     particles.force[i] = force;
-    particles.torque[i] = -0.5 * particles.diameter[i] * lever_sum;
+    particles.torque[i] = 0.5 * (overlap_moment - particles.diameter[i] * radius_moment);
   }
 }
 

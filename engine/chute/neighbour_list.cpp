@@ -40,6 +40,7 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
   in_contact.assign(pairs, 0);
   force_on_first.assign(pairs, Vec3::Zero());
   normal_cross_tangential.assign(pairs, Vec3::Zero());
+  overlap.assign(pairs, 0.0);
   restore_histories(particles, contacts);
   build_incidence(particles);
   position_at_build_ = particles.position;
@@ -119,7 +120,7 @@ std::size_t NeighbourList::memory_bytes() const {
   return first.capacity() * sizeof(std::uint32_t) + second.capacity() * sizeof(std::uint32_t) +
          tangential_displacement.capacity() * sizeof(Vec3) + in_contact.capacity() +
          force_on_first.capacity() * sizeof(Vec3) +
-         normal_cross_tangential.capacity() * sizeof(Vec3) +
+         normal_cross_tangential.capacity() * sizeof(Vec3) + overlap.capacity() * sizeof(double) +
          incidence_start.capacity() * sizeof(std::uint32_t) +
          incidence.capacity() * sizeof(std::int32_t) + position_at_build_.capacity() * sizeof(Vec3) +
          scratch_row_start_.capacity() * sizeof(std::uint32_t);

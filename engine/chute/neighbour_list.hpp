@@ -51,9 +51,11 @@ class NeighbourList {
   std::vector<Vec3> tangential_displacement;
   std::vector<std::uint8_t> in_contact;
   // Per-pair results of the contact loop: the force on `first` (the second
-  // receives its negative) and n x F_t, from which both torques follow.
+  // receives its negative), n x F_t and the overlap delta, from which both
+  // torques follow.
   std::vector<Vec3> force_on_first;
   std::vector<Vec3> normal_cross_tangential;
+  std::vector<double> overlap;
 
   // For each particle i, the pairs it belongs to as rows of a compressed
   // table, each row sorted by the partner's id. An entry e >= 0 means pair e

@@ -51,8 +51,6 @@ void validate(const EngineParameters& p, double min_diameter) {
           "must be in (0, 1), got " + str(p.max_overlap_fraction));
   require(p.max_impact_speed > 0.0 && std::isfinite(p.max_impact_speed), "max_impact_speed",
           "must be positive, got " + str(p.max_impact_speed));
-  require(p.preparation_drag >= 0.0 && std::isfinite(p.preparation_drag), "preparation_drag",
-          "must be >= 0, got " + str(p.preparation_drag));
   require(min_diameter > 0.0 && std::isfinite(min_diameter), "diameter",
           "particle diameters must be positive, got " + str(min_diameter));
   const double dt_max = stable_time_step(c, min_diameter, p.max_impact_speed);

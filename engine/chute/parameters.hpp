@@ -18,9 +18,6 @@ struct EngineParameters {
   // The largest normal approach speed a contact is expected to see [sqrt(g d)];
   // it sets the deepest overlap and so the stiffest contact for the time-step limit.
   double max_impact_speed = 10.0;
-  // Global viscous drag [1/tau] applied to every mobile particle; zero in
-  // physics runs, used only to settle piles quickly while preparing a scene.
-  double preparation_drag = 0.0;
 };
 
 // Time step above which velocity-Verlet is unstable for the stiffest contact

@@ -144,11 +144,26 @@ double largest_base_hole(const Particles& particles, const PeriodicBox& box, dou
   return std::sqrt(worst);
 }
 
-double base_surface_height(const Particles& particles) {
-  double top = 0.0;
-  for (std::size_t i = 0; i < particles.fixed_count; ++i)
-    top = std::max(top, particles.position[i].z() + 0.5 * particles.diameter[i]);
-  return top;
+double base_surface_height(const Particles& particles, const PeriodicBox& box) {
+  if (particles.fixed_count == 0) return 0.0;
+  PlaneGrid grid(box, 1.0);
+  for (std::size_t i = 0; i < particles.fixed_count; ++i) grid.insert(i, particles.position[i]);
+  double sum = 0.0;
+  std::size_t exposed = 0;
+  for (std::size_t k = 0; k < particles.fixed_count; ++k) {
+    const Vec3& rk = particles.position[k];
+    const double half_k = 0.5 * particles.diameter[k];
+    bool covered = false;
+    grid.for_near(rk, [&](std::size_t j) {
+      const double reach = 0.5 * (half_k + 0.5 * particles.diameter[j]);
+      if (particles.position[j].z() > rk.z() && in_plane(box, rk, particles.position[j]).squaredNorm() < reach * reach)
+        covered = true;
+    });
+    if (covered) continue;
+    sum += rk.z() + half_k;
+    ++exposed;
+  }
+  return sum / static_cast<double>(exposed);
 }
 
 }  // namespace chute

@@ -11,8 +11,9 @@
 // * slab: the monolayer with a layer of a settled random packing on top,
 //   cut at a height `slab_thickness` above it (see scene.hpp, which pours it).
 //
-// The base's surface, from which depth profiles measure heights, is the top
-// of its highest sphere: max over base particles of z + d/2.
+// The base's surface, from which depth profiles measure heights, is the mean
+// top z + d/2 of the exposed base spheres: those with no base sphere above
+// them closer in the plane than half their contact distance.
 #include <cstdint>
 
 #include "chute/box.hpp"
@@ -38,7 +39,7 @@ void add_monolayer_base(Particles& particles, const PeriodicBox& box, double pol
 // fixed particle's centre, sampled on a grid of the given spacing.
 double largest_base_hole(const Particles& particles, const PeriodicBox& box, double spacing);
 
-// max over fixed particles of z + d/2 (0 when there are none).
-double base_surface_height(const Particles& particles);
+// Mean top of the exposed base spheres (0 when there is no base).
+double base_surface_height(const Particles& particles, const PeriodicBox& box);
 
 }  // namespace chute

@@ -39,9 +39,11 @@ double kinetic_energy_per_particle(const Simulation& sim) {
   return (e.kinetic_translational + e.kinetic_rotational) / static_cast<double>(sim.particles().mobile_count());
 }
 
-// Lets the poured particles fall freely (drag would only slow the fall),
-// then damps the rattling with a drag until the pile is at rest, then runs
-// without drag so that the contacts relax under the real law alone.
+// Lets the poured particles fall and come to rest under contact damping
+// raised by settle_damping_factor and friction settle_friction, then runs
+// the real law for relax_time. Damping holds no force in a static pile, so
+// the result is a rest state of the real law, reached in a fraction of the
+// time; the friction while settling sets how dense the packing becomes.
 Simulation settle(Particles particles, const SceneSpec& spec, const ProgressFn& progress, const char* stage) {
   double z_lo = INFINITY, z_hi = -INFINITY;
   for (std::size_t i = particles.fixed_count; i < particles.size(); ++i) {
@@ -53,39 +55,54 @@ Simulation settle(Particles particles, const SceneSpec& spec, const ProgressFn& 
 
   EngineParameters prep = spec.engine;
   prep.time_step = preparation_time_step(spec);
-  prep.preparation_drag = 0.0;
+  prep.contact.gamma_n *= spec.settle_damping_factor;
+  prep.contact.gamma_t *= spec.settle_damping_factor;
+  prep.contact.mu = spec.settle_friction;
   const PeriodicBox box{spec.length_x, spec.length_y};
-  Simulation sim(std::move(particles), box, prep, 0.0);
   const double chunk_time = 0.1;
   const auto chunk = static_cast<std::int64_t>(std::ceil(chunk_time / prep.time_step));
   const auto fall_chunks = static_cast<std::int64_t>(std::ceil(fall_time / chunk_time));
-  const auto drag_chunks = static_cast<std::int64_t>(std::ceil(spec.settle_time / chunk_time));
+  const auto settle_chunks = static_cast<std::int64_t>(std::ceil(spec.settle_time / chunk_time));
   const auto relax_chunks = static_cast<std::int64_t>(std::ceil(spec.relax_time / chunk_time));
-  const double total = static_cast<double>(fall_chunks + drag_chunks + relax_chunks);
+  const double total = static_cast<double>(fall_chunks + settle_chunks + relax_chunks);
   std::int64_t done = 0;
-  auto advance = [&] {
-    sim.run(chunk);
+  auto report = [&] {
     ++done;
     if (progress) progress(stage, static_cast<double>(done) / total);
   };
-  for (std::int64_t c = 0; c < fall_chunks; ++c) advance();
-  sim.set_preparation_drag(spec.settle_drag);
-  for (std::int64_t c = 0; c < drag_chunks; ++c) {
-    advance();
-    if (kinetic_energy_per_particle(sim) < spec.settled_kinetic_energy) break;
+
+  Simulation damped(std::move(particles), box, prep, 0.0);
+  for (std::int64_t c = 0; c < fall_chunks + settle_chunks; ++c) {
+    damped.run(chunk);
+    report();
+    if (c >= fall_chunks && kinetic_energy_per_particle(damped) < spec.settled_kinetic_energy) break;
   }
-  sim.set_preparation_drag(0.0);
-  done = fall_chunks + drag_chunks;
-  for (std::int64_t c = 0; c < relax_chunks; ++c) advance();
-  return sim;
+  prep.contact = spec.engine.contact;
+  Simulation relaxed(damped.particles(), box, prep, 0.0, damped.contacts());
+  done = fall_chunks + settle_chunks;
+  for (std::int64_t c = 0; c < relax_chunks; ++c) {
+    relaxed.run(chunk);
+    report();
+  }
+  return relaxed;
+}
+
+// Highest point of the base: pouring starts above it.
+double top_of_base(const Particles& particles) {
+  double top = 0.0;
+  for (std::size_t i = 0; i < particles.fixed_count; ++i)
+    top = std::max(top, particles.position[i].z() + 0.5 * particles.diameter[i]);
+  return top;
 }
 
 }  // namespace
 
 double preparation_time_step(const SceneSpec& spec) {
   const double d_min = 1.0 - spec.polydispersity;
+  ContactParameters damped = spec.engine.contact;
+  damped.gamma_n *= spec.settle_damping_factor;
   return std::min(5.0 * spec.engine.time_step,
-                  0.25 * stable_time_step(spec.engine.contact, d_min, spec.engine.max_impact_speed));
+                  0.25 * stable_time_step(damped, d_min, spec.engine.max_impact_speed));
 }
 
 void validate(const SceneSpec& s) {
@@ -100,7 +117,10 @@ void validate(const SceneSpec& s) {
           "relative width must be in [0, 0.3], got " + std::to_string(s.polydispersity));
   require(s.slab_thickness > 0.0 && s.slab_thickness <= 20.0, "slab_thickness",
           "must be in (0, 20] d, got " + std::to_string(s.slab_thickness));
-  require(s.settle_drag >= 0.0 && std::isfinite(s.settle_drag), "settle_drag", "must be >= 0");
+  require(s.settle_friction >= 0.0 && s.settle_friction <= 10.0, "settle_friction",
+          "must be in [0, 10], got " + std::to_string(s.settle_friction));
+  require(s.settle_damping_factor >= 1.0 && s.settle_damping_factor <= 100.0, "settle_damping_factor",
+          "must be in [1, 100], got " + std::to_string(s.settle_damping_factor));
   require(s.settle_time >= 0.0 && s.settle_time <= 1e4, "settle_time", "must be in [0, 1e4] tau");
   require(s.relax_time >= 0.0 && s.relax_time <= 1e4, "relax_time", "must be in [0, 1e4] tau");
   require(std::isfinite(s.length_x) && std::isfinite(s.length_y), "length_x", "box lengths must be finite");
@@ -119,9 +139,10 @@ Simulation build_scene(const SceneSpec& spec, const ProgressFn& progress) {
   if (spec.base == BaseKind::slab) {
     // Pour enough for the slab and a margin, settle, keep what lies below the cut.
     const double slab_volume_fraction = 0.6;
+    const double sphere_volume = 3.14159265358979323846 / 6.0;
     const auto slab_count = static_cast<std::int64_t>(
-        std::ceil(1.3 * slab_volume_fraction * box.area() * spec.slab_thickness / (kParticleDensity / 1.0)));
-    pour(particles, box, slab_count, base_surface_height(particles), spec.polydispersity, random);
+        std::ceil(1.3 * slab_volume_fraction * box.area() * spec.slab_thickness / sphere_volume));
+    pour(particles, box, slab_count, top_of_base(particles), spec.polydispersity, random);
     Simulation slab = settle(std::move(particles), spec, progress, "settling the base slab");
     Particles base;
     const Particles& p = slab.particles();
@@ -135,14 +156,12 @@ Simulation build_scene(const SceneSpec& spec, const ProgressFn& progress) {
     particles = std::move(base);
   }
 
-  pour(particles, box, spec.pile_count, base_surface_height(particles), spec.polydispersity, random);
+  pour(particles, box, spec.pile_count, top_of_base(particles), spec.polydispersity, random);
   Simulation pile = settle(std::move(particles), spec, progress, "settling the pile");
 
-  // The run proper: the scene's own time step, tilt and no drag, from step 0,
+  // The run proper: the scene's own time step and tilt, from step 0,
   // with the settled contacts' history carried over.
-  EngineParameters run = spec.engine;
-  run.preparation_drag = 0.0;
-  return Simulation(pile.particles(), box, run, spec.tilt_deg, pile.contacts());
+  return Simulation(pile.particles(), box, spec.engine, spec.tilt_deg, pile.contacts());
 }
 
 BaseKind parse_base_kind(const std::string& name) {

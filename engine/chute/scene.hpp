@@ -24,10 +24,19 @@ struct SceneSpec {
   EngineParameters engine;
 
   // Pouring and settling (preparation only; the run then starts at step 0).
-  double settle_drag = 5.0;           // [1/tau] after the free fall
-  double settle_time = 5.0;           // [tau] with drag, at most
-  double relax_time = 1.0;            // [tau] without drag afterwards
-  double settled_kinetic_energy = 1e-6;  // per particle [m g d]: settled when below
+  // Contact damping (gamma_n, gamma_t) is multiplied by this while settling:
+  // a static pile's forces hold no damping, so the settled state is one of
+  // the real law, reached sooner.
+  double settle_damping_factor = 10.0;
+  // Friction coefficient while settling. Pouring with the full mu = 0.5
+  // leaves a loose packing (phi ~ 0.59) that fails when tilted to 15 deg and
+  // jams again; mu = 0 gives random close packing (phi ~ 0.64) that does
+  // not flow at 24 deg. 0.25 gives the paper's phi ~ 0.60, at rest at
+  // 15 deg and flowing at 24 deg (docs/physics.md has the measurements).
+  double settle_friction = 0.25;
+  double settle_time = 5.0;           // [tau] after the fall, at most
+  double relax_time = 1.0;            // [tau] under the real law afterwards
+  double settled_kinetic_energy = 1e-5;  // per particle [m g d]: settled when below
 };
 
 // Refuses a bad specification with an InputError naming the field.

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "chute/errors.hpp"
+#include "chute/rough_base.hpp"
 
 namespace chute {
 
@@ -46,6 +47,7 @@ Simulation::Simulation(Particles particles, PeriodicBox box, EngineParameters pa
   set_tilt_deg(tilt_deg);
   for (std::size_t i = 0; i < particles_.size(); ++i)
     box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
+  base_surface_ = base_surface_height(particles_, box_);
   rebuild_neighbours(contacts);
   compute_forces(0.0);
 }
@@ -56,12 +58,6 @@ void Simulation::set_tilt_deg(double tilt_deg) {
   tilt_deg_ = tilt_deg;
   const double theta = tilt_deg * kPi / 180.0;
   gravity_ = parameters_.gravity * Vec3(std::sin(theta), 0.0, -std::cos(theta));
-}
-
-void Simulation::set_preparation_drag(double drag) {
-  if (!(drag >= 0.0) || !std::isfinite(drag))
-    throw InputError("preparation_drag", "must be >= 0, got " + std::to_string(drag));
-  parameters_.preparation_drag = drag;
 }
 
 void Simulation::rebuild_neighbours(const std::vector<ContactHistory>& saved) {
@@ -90,15 +86,10 @@ void Simulation::compute_forces(double history_dt) {
 }
 
 void Simulation::kick(double half_dt) {
-  const double drag = parameters_.preparation_drag;
   for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
     const double inv_m = 1.0 / particles_.mass[i];
-    Vec3 acceleration = particles_.force[i] * inv_m + gravity_;
-    Vec3 angular_acceleration = particles_.torque[i] / particles_.moment_of_inertia(i);
-    if (drag > 0.0) {
-      acceleration -= drag * particles_.velocity[i];
-      angular_acceleration -= drag * particles_.angular_velocity[i];
-    }
+    const Vec3 acceleration = particles_.force[i] * inv_m + gravity_;
+    const Vec3 angular_acceleration = particles_.torque[i] / particles_.moment_of_inertia(i);
     particles_.velocity[i] += half_dt * acceleration;
     particles_.angular_velocity[i] += half_dt * angular_acceleration;
   }
@@ -107,12 +98,12 @@ void Simulation::kick(double half_dt) {
 void Simulation::step() {
   const double dt = parameters_.time_step;
   kick(0.5 * dt);
-  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
+  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i)
     particles_.position[i] += dt * particles_.velocity[i];
-    box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
-  }
   ++step_;
   check_finite();
+  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i)
+    box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
   if (list_.needs_rebuild(particles_, box_)) rebuild_neighbours(list_.contacts(particles_));
   compute_forces(dt);
   kick(0.5 * dt);
@@ -122,19 +113,25 @@ void Simulation::run(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) step();
 }
 
+namespace {
+// A particle this far away has left any physics the engine integrates
+// (and its periodic image count would overflow).
+constexpr double kFarAway = 1.0e9;
+bool sane(const Particles& p, std::size_t i) {
+  const Vec3& r = p.position[i];
+  return std::abs(r.x()) < kFarAway && std::abs(r.y()) < kFarAway && std::abs(r.z()) < kFarAway &&
+         std::isfinite(p.velocity[i].sum() + p.angular_velocity[i].sum());
+}
+}  // namespace
+
 void Simulation::check_finite() const {
-  bool finite = true;
-  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i)
-    finite &= std::isfinite(particles_.position[i].sum() + particles_.velocity[i].sum() +
-                            particles_.angular_velocity[i].sum());
-  if (finite) return;
+  bool ok = true;
+  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) ok &= sane(particles_, i);
+  if (ok) return;
   std::int32_t worst = -1;
-  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
-    const bool bad = !particles_.position[i].allFinite() || !particles_.velocity[i].allFinite() ||
-                     !particles_.angular_velocity[i].allFinite();
-    if (bad && (worst < 0 || particles_.id[i] < worst)) worst = particles_.id[i];
-  }
-  throw IntegrationError(step_, worst, "non-finite position or velocity");
+  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i)
+    if (!sane(particles_, i) && (worst < 0 || particles_.id[i] < worst)) worst = particles_.id[i];
+  throw IntegrationError(step_, worst, "position or velocity is not finite or beyond 1e9 d");
 }
 
 Energies Simulation::energies() const {

@@ -53,10 +53,10 @@ class Simulation {
   const ContactSummary& last_contacts() const { return summary_; }
 
   Energies energies() const;
+  // Height of the base's surface (rough_base.hpp), fixed for the run.
+  double base_surface() const { return base_surface_; }
   // Contact histories keyed by particle ids (for checkpoints and tests).
   std::vector<ContactHistory> contacts() const { return list_.contacts(particles_); }
-  // Switches the preparation drag (scene building) on or off.
-  void set_preparation_drag(double drag);
 
   // Memory held by particles, neighbour list and contact history, in bytes.
   std::size_t memory_bytes() const;
@@ -75,6 +75,7 @@ class Simulation {
   NeighbourList list_;
   CellGrid sort_grid_;
   ContactSummary summary_;
+  double base_surface_ = 0.0;
   double tilt_deg_ = 0.0;
   Vec3 gravity_ = Vec3(0.0, 0.0, -1.0);
   std::int64_t step_ = 0;

@@ -1,0 +1,112 @@
+// chute-run: builds a chute scene on built-in defaults (or from options),
+// runs it, shows progress on stderr and prints a summary on stdout.
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include <chrono>
+#include <cstdio>
+#include <unistd.h>
+
+#include "chute/errors.hpp"
+#include "chute/pile_summary.hpp"
+#include "chute/scene.hpp"
+
+namespace {
+
+struct Options {
+  chute::SceneSpec scene;
+  std::string base = "slab";
+  double run_time = 20.0;
+  double report_every = 1.0;
+  bool quiet = false;
+  bool json = false;
+};
+
+void print_summary(const chute::Simulation& sim, double steps_per_second, bool json) {
+  const chute::PileSummary s = chute::summarize(sim);
+  if (json) {
+    fmt::print(
+        "{{\"time\": {}, \"steps\": {}, \"tilt_deg\": {}, \"mobile\": {}, \"fixed\": {}, "
+        "\"kinetic_energy_per_particle\": {}, \"mean_vx\": {}, \"height\": {}, \"contacts\": {}, "
+        "\"steps_per_second\": {}, \"particle_steps_per_second\": {}}}\n",
+        sim.time(), sim.step_count(), sim.tilt_deg(), s.mobile_count, sim.particles().fixed_count,
+        s.kinetic_energy_per_particle, s.mean_velocity_x, s.height, s.contact_count, steps_per_second,
+        steps_per_second * static_cast<double>(s.mobile_count));
+    return;
+  }
+  fmt::print("time                        {:.3f} tau ({} steps)\n", sim.time(), sim.step_count());
+  fmt::print("tilt                        {:.2f} deg\n", sim.tilt_deg());
+  fmt::print("particles                   {} mobile, {} in the base\n", s.mobile_count, sim.particles().fixed_count);
+  fmt::print("kinetic energy per particle {:.6g} m g d\n", s.kinetic_energy_per_particle);
+  fmt::print("mean v_x                    {:.6g} sqrt(g d)\n", s.mean_velocity_x);
+  fmt::print("pile height                 {:.3f} d\n", s.height);
+  fmt::print("contacts                    {}\n", s.contact_count);
+  fmt::print("speed                       {:.1f} steps/s, {:.3g} particle-steps/s\n", steps_per_second,
+             steps_per_second * static_cast<double>(s.mobile_count));
+}
+
+int run(const Options& o) {
+  const bool show_progress = !o.quiet && isatty(fileno(stderr));
+  auto progress = [&](const std::string& stage, double fraction) {
+    if (show_progress) fmt::print(stderr, "\r{:<28} {:5.1f} %", stage, 100.0 * fraction);
+  };
+  chute::SceneSpec spec = o.scene;
+  spec.base = chute::parse_base_kind(o.base);
+  chute::validate(spec);
+  if (!(o.run_time >= 0.0)) throw chute::InputError("time", "run time must be >= 0");
+  if (!(o.report_every > 0.0)) throw chute::InputError("report-every", "must be > 0");
+  if (!o.quiet)
+    fmt::print(stderr, "building scene: A = {} x {}, N = {}, base {}, seed {}\n", spec.length_x, spec.length_y,
+               spec.pile_count, o.base, spec.seed);
+  chute::Simulation sim = chute::build_scene(spec, progress);
+  if (show_progress) fmt::print(stderr, "\n");
+
+  const double dt = spec.engine.time_step;
+  const auto total_steps = static_cast<std::int64_t>(std::llround(o.run_time / dt));
+  const auto chunk = std::max<std::int64_t>(1, std::llround(o.report_every / dt));
+  const auto start = std::chrono::steady_clock::now();
+  for (std::int64_t done = 0; done < total_steps;) {
+    const std::int64_t n = std::min(chunk, total_steps - done);
+    sim.run(n);
+    done += n;
+    if (!o.quiet) {
+      const chute::PileSummary s = chute::summarize(sim);
+      fmt::print(stderr, "t = {:8.2f}  KE/N = {:10.4g}  <v_x> = {:9.4f}  h = {:6.2f}\n", sim.time(),
+                 s.kinetic_energy_per_particle, s.mean_velocity_x, s.height);
+    }
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  print_summary(sim, seconds > 0.0 ? static_cast<double>(total_steps) / seconds : 0.0, o.json);
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  CLI::App app{"Runs a pile of spheres down a rough inclined plane (Silbert, Landry & Grest 2002)."};
+  app.add_option("-n,--n", o.scene.pile_count, "number of mobile particles N")->capture_default_str();
+  app.add_option("--theta", o.scene.tilt_deg, "tilt angle in degrees")->capture_default_str();
+  app.add_option("--time", o.run_time, "simulated time to run, in tau = sqrt(d/g)")->capture_default_str();
+  app.add_option("--lx", o.scene.length_x, "base length L_x in d")->capture_default_str();
+  app.add_option("--ly", o.scene.length_y, "base width L_y in d")->capture_default_str();
+  app.add_option("--seed", o.scene.seed, "seed of the base and the pour")->capture_default_str();
+  app.add_option("--base", o.base, "rough base: slab or monolayer")->capture_default_str();
+  app.add_option("--polydispersity", o.scene.polydispersity, "relative half-width of the diameters")
+      ->capture_default_str();
+  app.add_option("--dt", o.scene.engine.time_step, "time step in tau")->capture_default_str();
+  app.add_option("--mu", o.scene.engine.contact.mu, "friction coefficient")->capture_default_str();
+  app.add_option("--report-every", o.report_every, "progress line interval in tau")->capture_default_str();
+  app.add_flag("-q,--quiet", o.quiet, "no progress output");
+  app.add_flag("--json", o.json, "print the summary as one JSON object");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    return run(o);
+  } catch (const chute::InputError& e) {
+    fmt::print(stderr, "chute-run: invalid input: {}\n", e.what());
+    return 2;
+  } catch (const chute::IntegrationError& e) {
+    fmt::print(stderr, "chute-run: integration failed: {}\n", e.what());
+    return 3;
+  }
+}

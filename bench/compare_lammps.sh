@@ -1,0 +1,143 @@
+#!/usr/bin/env bash
+# Our engine against LAMMPS (GRANULAR, gran/hertz/history) on the identical
+# chute state and model: speed in particle-steps per second, and as a physics
+# sanity check the mean v_x of the mobile particles along the run.
+#
+# Builds nothing: expects a built tree in $BUILD_DIR (default: build) with
+# bench/chute-lammps-peer, and `lmp` (and for --np 2, `mpirun`) on the PATH.
+#
+#   BUILD_DIR=build bench/compare_lammps.sh [--np 1|2] [--workdir DIR] [peer options]
+#
+# Peer options (passed on to chute-lammps-peer): --n --lx --ly --theta --seed
+# --base --warmup-time --steps. Both rates count mobile particles only (the
+# base is not integrated by either code).
+set -euo pipefail
+
+BUILD_DIR=${BUILD_DIR:-build}
+np=1
+workdir=""
+theta=24
+steps=20000
+thermo_every=1000
+peer_args=()
+
+die() { echo "compare_lammps.sh: $*" >&2; exit 1; }
+
+parse_args() {
+  while (($#)); do
+    case "$1" in
+      --np) np=${2:?--np needs a value}; shift 2 ;;
+      --workdir) workdir=${2:?--workdir needs a value}; shift 2 ;;
+      --theta) theta=${2:?}; peer_args+=("$1" "$2"); shift 2 ;;
+      --steps) steps=${2:?}; peer_args+=("$1" "$2"); shift 2 ;;
+      --n|--lx|--ly|--seed|--base|--warmup-time) peer_args+=("$1" "${2:?$1 needs a value}"); shift 2 ;;
+      -h|--help) awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
+      *) die "unknown option '$1' (see --help)" ;;
+    esac
+  done
+  [[ $np == 1 || $np == 2 ]] || die "--np must be 1 or 2, got '$np'"
+  [[ $steps =~ ^[0-9]+$ ]] || die "--steps must be a positive integer, got '$steps'"
+}
+
+# The model of engine/chute/contact_law.hpp in LAMMPS' terms (DESIGN.md,
+# "Physics conventions"). Arguments: data file, tilt, steps.
+write_lammps_input() {
+  cat <<EOF
+# Written by bench/compare_lammps.sh.
+units           lj
+atom_style      sphere
+dimension       3
+boundary        p p m
+comm_modify     vel yes
+read_data       $1
+
+group           mobile type 1
+group           base type 2
+
+# LAMMPS' Hertz factor sqrt(delta R_i R_j/(R_i+R_j)) is sqrt(delta)/2 at
+# d = 1, so k_n and gamma_n are twice ours; k_t and gamma_t NULL are 2/7 k_n
+# and gamma_n/2, as ours. dampflag 1: tangential damping on.
+pair_style      gran/hertz/history 4e5 NULL 100 NULL 0.5 1
+pair_coeff      * *
+
+neighbor        0.1 bin
+neigh_modify    delay 0 every 1 check yes exclude type 2 2
+
+# fix freeze is what makes LAMMPS use m_eff = m_i against a base particle
+# (the pair style looks for a freeze group); otherwise it would take
+# m_i m_j/(m_i + m_j). It also zeroes the base's forces; the base has zero
+# velocity from the data file and no integrator.
+fix             hold base freeze
+fix             integrate mobile nve/sphere
+# chute theta: g = (sin theta, 0, -cos theta), as ours.
+fix             gravity mobile gravity 1.0 chute $2
+
+compute         mean_vx mobile reduce ave vx
+thermo_style    custom step atoms ke c_mean_vx
+thermo_modify   norm no format float %.15g
+thermo          $thermo_every
+timestep        1e-4
+run             $3
+EOF
+}
+
+# Value of key=value in a line of key=value fields.
+field() { sed -n "s/.*\<$1=\([^ ]*\).*/\1/p" <<<"$2"; }
+
+# Mean v_x column of LAMMPS' thermo rows (step, mean_vx), from the log.
+lammps_trace() {
+  awk '/^ *Step /{on=1; next} /^Loop time/{on=0} on && $1 ~ /^[0-9]+$/ {print $1, $4}' "$1"
+}
+
+run_ours() {
+  OMP_NUM_THREADS=$np "$peer" "${peer_args[@]}" --data "$workdir/state.data" --trace-every "$thermo_every" \
+    >"$workdir/chute.out" 2>"$workdir/chute.err" || { cat "$workdir/chute.err" >&2; die "chute-lammps-peer failed"; }
+}
+
+run_lammps() {
+  write_lammps_input "$workdir/state.data" "$theta" "$steps" >"$workdir/in.chute"
+  local lmp_cmd=(lmp)
+  ((np == 1)) || lmp_cmd=(mpirun --allow-run-as-root -np "$np" lmp)
+  (cd "$workdir" && OMP_NUM_THREADS=1 "${lmp_cmd[@]}" -in in.chute -log log.lammps -screen none) ||
+    { tail -20 "$workdir/log.lammps" >&2; die "LAMMPS failed (log: $workdir/log.lammps)"; }
+}
+
+report() {
+  local chute_line loop_line
+  chute_line=$(grep '^chute ' "$workdir/chute.out") || die "no chute line in $workdir/chute.out"
+  loop_line=$(grep '^Loop time of' "$workdir/log.lammps") || die "no 'Loop time' line in $workdir/log.lammps"
+  local mobile ours_rate ours_s lammps_s atoms
+  mobile=$(field particles "$chute_line")
+  ours_rate=$(field particle_steps_per_s "$chute_line")
+  ours_s=$(field seconds "$chute_line")
+  # "Loop time of X on P procs for S steps with M atoms"
+  read -r lammps_s atoms < <(awk '{print $4, $(NF-1)}' <<<"$loop_line")
+  awk -v m="$mobile" -v s="$steps" -v ours="$ours_rate" -v ours_s="$ours_s" -v ls="$lammps_s" \
+      -v atoms="$atoms" -v np="$np" 'BEGIN {
+    lammps = m * s / ls
+    printf "mobile particles %d (LAMMPS has %d atoms with the base); rates count mobile particles only\n", m, atoms
+    printf "chute : %.4g particle-steps/s (%.3f s for %d steps, OMP_NUM_THREADS=%d)\n", ours, ours_s, s, np
+    printf "lammps: %.4g particle-steps/s (%.3f s for %d steps, %d MPI proc)\n", lammps, ls, s, np
+    printf "ratio chute/lammps: %.3f\n", ours / lammps
+  }'
+  echo "mean v_x of the mobile particles (step, chute, lammps, chute - lammps):"
+  awk 'NR == FNR { ours[$1] = $2; next } ($1 in ours) { printf "  %7d  %.12f  %.12f  %+.3e\n", $1, ours[$1], $2, ours[$1] - $2 }' \
+    <(echo "0 $(field mean_vx_start "$chute_line")"; sed -n 's/^trace step=\([0-9]*\) mean_vx=\(.*\)/\1 \2/p' "$workdir/chute.out") \
+    <(lammps_trace "$workdir/log.lammps")
+}
+
+main() {
+  parse_args "$@"
+  peer="$BUILD_DIR/bench/chute-lammps-peer"
+  [[ -x $peer ]] || die "$peer not found: build the target chute-lammps-peer first (BUILD_DIR=$BUILD_DIR)"
+  command -v lmp >/dev/null || die "lmp (LAMMPS) not found"
+  ((np == 1)) || command -v mpirun >/dev/null || die "mpirun not found (needed for --np $np)"
+  workdir=${workdir:-$BUILD_DIR/compare_lammps}
+  mkdir -p "$workdir"
+  run_ours
+  run_lammps
+  report
+  echo "files: $workdir (state.data, in.chute, log.lammps, chute.out)"
+}
+
+main "$@"

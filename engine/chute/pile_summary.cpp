@@ -1,0 +1,25 @@
+#include "chute/pile_summary.hpp"
+
+namespace chute {
+
+PileSummary summarize(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  PileSummary s;
+  s.mobile_count = p.mobile_count();
+  s.base_surface = sim.base_surface();
+  const Energies e = sim.energies();
+  const auto n = static_cast<double>(s.mobile_count);
+  s.kinetic_energy_per_particle = (e.kinetic_translational + e.kinetic_rotational) / n;
+  double vx = 0.0, z = 0.0;
+  for (std::size_t i = p.fixed_count; i < p.size(); ++i) {
+    vx += p.velocity[i].x();
+    z += p.position[i].z();
+  }
+  s.mean_velocity_x = vx / n;
+  s.height = 2.0 * (z / n - s.base_surface);
+  s.max_overlap_ratio = sim.last_contacts().max_overlap_ratio;
+  s.contact_count = sim.last_contacts().contact_count;
+  return s;
+}
+
+}  // namespace chute

@@ -1,0 +1,211 @@
+// Scene building: determinism from the seed, the settled pile, the bases'
+// impenetrability, and the refusal of bad input.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "chute/errors.hpp"
+#include "chute/pile_summary.hpp"
+#include "chute/scene.hpp"
+
+namespace chute {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+SceneSpec small_scene(BaseKind base) {
+  SceneSpec s;
+  s.length_x = 8.0;
+  s.length_y = 6.0;
+  s.pile_count = 400;
+  s.tilt_deg = 0.0;
+  s.base = base;
+  return s;
+}
+
+void expect_identical(const Particles& a, const Particles& b) {
+  ASSERT_EQ(a.size(), b.size());
+  ASSERT_EQ(a.fixed_count, b.fixed_count);
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    ASSERT_EQ(a.id[i], b.id[i]);
+    ASSERT_EQ(a.position[i], b.position[i]) << "particle " << a.id[i];
+    ASSERT_EQ(a.velocity[i], b.velocity[i]) << "particle " << a.id[i];
+    ASSERT_EQ(a.angular_velocity[i], b.angular_velocity[i]) << "particle " << a.id[i];
+    ASSERT_EQ(a.force[i], b.force[i]) << "particle " << a.id[i];
+    ASSERT_EQ(a.diameter[i], b.diameter[i]);
+  }
+}
+
+TEST(Scene, SameSeedGivesBitIdenticalBasePileAndTrajectory) {
+  SceneSpec spec = small_scene(BaseKind::slab);
+  spec.tilt_deg = 32.0;
+  spec.polydispersity = 0.05;
+  Simulation a = build_scene(spec);
+  Simulation b = build_scene(spec);
+  expect_identical(a.particles(), b.particles());
+  a.run(8000);
+  b.run(8000);
+  expect_identical(a.particles(), b.particles());
+  EXPECT_GT(a.neighbour_list().build_count(), 2u) << "the run should cross neighbour-list rebuilds";
+
+  spec.seed = 2;
+  Simulation c = build_scene(spec);
+  EXPECT_NE(c.particles().position[0], a.particles().position[0]) << "another seed, another base";
+}
+
+// Exact volume of a sphere (centre z0, radius R) between the planes z = lo and z = hi.
+double sphere_volume_in_slab(double z0, double radius, double lo, double hi) {
+  auto below = [&](double z) {  // volume of the sphere under height z
+    const double h = std::clamp(z - (z0 - radius), 0.0, 2.0 * radius);
+    return kPi * h * h * (3.0 * radius - h) / 3.0;
+  };
+  return below(hi) - below(lo);
+}
+
+TEST(Scene, SettledPileIsAtRestWithRandomCloseVolumeFraction) {
+  SceneSpec spec = small_scene(BaseKind::slab);
+  spec.length_x = 12.0;
+  spec.length_y = 12.0;
+  spec.pile_count = 2000;
+  Simulation sim = build_scene(spec);
+  // Slow collisions under this law are nearly elastic (e_n -> 1 as v_n -> 0),
+  // so the last surface rattlers take a few tau to calm down.
+  sim.run(30000);
+  const PileSummary s = summarize(sim);
+  EXPECT_LT(s.kinetic_energy_per_particle, 1e-4);
+
+  // Bulk volume fraction, 2 d away from the base and from the free surface.
+  const double lo = sim.base_surface() + 2.0;
+  const double hi = sim.base_surface() + s.height - 2.0;
+  ASSERT_GT(hi - lo, 4.0);
+  double volume = 0.0;
+  const Particles& p = sim.particles();
+  for (std::size_t i = p.fixed_count; i < p.size(); ++i)
+    volume += sphere_volume_in_slab(p.position[i].z(), 0.5 * p.diameter[i], lo, hi);
+  const double phi = volume / (sim.box().area() * (hi - lo));
+  EXPECT_GT(phi, 0.58);
+  EXPECT_LT(phi, 0.64);
+  RecordProperty("bulk_volume_fraction", std::to_string(phi));
+}
+
+TEST(Scene, MonolayerLeavesNoHoleASphereCanPass) {
+  Random random(5);
+  Particles p;
+  const PeriodicBox box{10.0, 7.0};
+  add_monolayer_base(p, box, 0.0, random);
+  EXPECT_LT(largest_base_hole(p, box, 0.02), kMonolayerCoverDistance + 0.02);
+  // Glued spheres may touch but never overlap.
+  for (std::size_t i = 0; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      EXPECT_GE(box.separation(p.position[i], p.position[j]).norm(), 1.0 - 1e-12);
+}
+
+class NoFallThrough : public ::testing::TestWithParam<std::tuple<BaseKind, double>> {};
+
+TEST_P(NoFallThrough, NoMobileParticleEndsBelowTheBase) {
+  SceneSpec spec = small_scene(std::get<0>(GetParam()));
+  spec.pile_count = 300;
+  spec.settle_time = 1.0;
+  spec.relax_time = 0.1;
+  spec.settle_damping_factor = 10.0;
+  spec.tilt_deg = std::get<1>(GetParam());
+  Simulation sim = build_scene(spec);
+  double lowest_base_centre = INFINITY;
+  const Particles& p = sim.particles();
+  for (std::size_t i = 0; i < p.fixed_count; ++i) lowest_base_centre = std::min(lowest_base_centre, p.position[i].z());
+  for (int chunk = 0; chunk < 10; ++chunk) {
+    sim.run(2000);
+    for (std::size_t i = p.fixed_count; i < p.size(); ++i)
+      ASSERT_GT(p.position[i].z(), lowest_base_centre) << "particle " << p.id[i] << " at t = " << sim.time();
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(BasesAndAngles, NoFallThrough,
+                         ::testing::Combine(::testing::Values(BaseKind::monolayer, BaseKind::slab),
+                                            ::testing::Values(0.0, 30.0, 60.0, 89.0)));
+
+template <class F>
+void expect_input_error(F f, const std::string& field) {
+  try {
+    f();
+    ADD_FAILURE() << "no error for " << field;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), field) << e.what();
+  }
+}
+
+TEST(SceneInput, BadValuesAreRefusedNamingTheField) {
+  auto with = [](auto change) {
+    SceneSpec s = small_scene(BaseKind::monolayer);
+    change(s);
+    return [s] { validate(s); };
+  };
+  expect_input_error(with([](SceneSpec& s) { s.pile_count = 0; }), "N");
+  expect_input_error(with([](SceneSpec& s) { s.pile_count = -5; }), "N");
+  expect_input_error(with([](SceneSpec& s) { s.tilt_deg = -1.0; }), "tilt_deg");
+  expect_input_error(with([](SceneSpec& s) { s.tilt_deg = 90.0; }), "tilt_deg");
+  expect_input_error(with([](SceneSpec& s) { s.tilt_deg = 120.0; }), "tilt_deg");
+  expect_input_error(with([](SceneSpec& s) { s.tilt_deg = NAN; }), "tilt_deg");
+  expect_input_error(with([](SceneSpec& s) { s.length_x = 3.0; }), "length_x");
+  expect_input_error(with([](SceneSpec& s) { s.length_y = 2.0; }), "length_y");
+  expect_input_error(with([](SceneSpec& s) { s.engine.time_step = 1.0; }), "time_step");
+  expect_input_error(with([](SceneSpec& s) { s.engine.time_step = 0.0; }), "time_step");
+  expect_input_error(with([](SceneSpec& s) { s.engine.contact.k_n = -2e5; }), "k_n");
+  expect_input_error(with([](SceneSpec& s) { s.engine.contact.k_t = -1.0; }), "k_t");
+  expect_input_error(with([](SceneSpec& s) { s.engine.contact.gamma_n = -1.0; }), "gamma_n");
+  expect_input_error(with([](SceneSpec& s) { s.engine.contact.mu = -0.5; }), "mu");
+  expect_input_error(with([](SceneSpec& s) { s.polydispersity = 0.5; }), "polydispersity");
+  expect_input_error([] { parse_base_kind("velvet"); }, "base");
+}
+
+TEST(SceneInput, TimeStepLimitFollowsTheContactStiffness) {
+  ContactParameters c;
+  const double dt_paper = stable_time_step(c, 1.0, 10.0);
+  EXPECT_GT(dt_paper, 1e-4) << "the paper's step must be accepted";
+  EXPECT_LT(dt_paper, 1e-2);
+  c.k_n *= 100.0;  // omega ~ k_n^(2/5) at fixed impact speed: dt_max falls by 100^(2/5)
+  EXPECT_NEAR(stable_time_step(c, 1.0, 10.0) / dt_paper, std::pow(100.0, -0.4), 0.02);
+}
+
+TEST(SimulationInput, OverlapBeyondTheLimitStopsNamingStepAndParticle) {
+  Particles p;
+  p.add(Vec3(5.0, 5.0, 5.0), Vec3::Zero(), Vec3::Zero(), 1.0, 1.0, false, 0);
+  p.add(Vec3(5.8, 5.0, 5.0), Vec3::Zero(), Vec3::Zero(), 1.0, 1.0, false, 1);
+  try {
+    Simulation sim(p, PeriodicBox{10.0, 10.0}, EngineParameters{}, 0.0);
+    FAIL() << "an overlap of 0.2 d must be refused";
+  } catch (const IntegrationError& e) {
+    EXPECT_EQ(e.step(), 0);
+    EXPECT_TRUE(e.particle_id() == 0 || e.particle_id() == 1);
+  }
+}
+
+TEST(SimulationInput, RunawayParticleStopsTheRun) {
+  Particles p;
+  p.add(Vec3(5.0, 5.0, 5.0), Vec3(1e300, 0.0, 0.0), Vec3::Zero(), 1.0, 1.0, false, 0);
+  p.add(Vec3(2.0, 2.0, 5.0), Vec3::Zero(), Vec3::Zero(), 1.0, 1.0, false, 1);
+  Simulation sim(p, PeriodicBox{10.0, 10.0}, EngineParameters{}, 0.0);
+  try {
+    sim.run(10);
+    FAIL();
+  } catch (const IntegrationError& e) {
+    EXPECT_EQ(e.step(), 1);
+    EXPECT_EQ(e.particle_id(), 0);
+  }
+}
+
+TEST(SimulationInput, NonFiniteStateAndBadTiltAreRefused) {
+  Particles p;
+  p.add(Vec3(5.0, 5.0, NAN), Vec3::Zero(), Vec3::Zero(), 1.0, 1.0, false, 0);
+  expect_input_error([&] { Simulation(p, PeriodicBox{10.0, 10.0}, EngineParameters{}, 0.0); }, "position");
+  Particles empty;
+  expect_input_error([&] { Simulation(empty, PeriodicBox{10.0, 10.0}, EngineParameters{}, 0.0); }, "N");
+  Particles one;
+  one.add(Vec3(5.0, 5.0, 5.0), Vec3::Zero(), Vec3::Zero(), 1.0, 1.0, false, 0);
+  Simulation sim(one, PeriodicBox{10.0, 10.0}, EngineParameters{}, 10.0);
+  expect_input_error([&] { sim.set_tilt_deg(95.0); }, "tilt_deg");
+  EXPECT_EQ(sim.tilt_deg(), 10.0) << "a refused tilt leaves the old one";
+}
+
+}  // namespace
+}  // namespace chute
