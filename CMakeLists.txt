@@ -22,6 +22,8 @@ endif()
 # Bit-for-bit reproducibility: no contraction of a*b+c into FMA, which the
 # compiler would otherwise do differently in differently inlined copies.
 add_compile_options(-ffp-contract=off)
+# sqrt of a negative number is a bug caught elsewhere; errno is never read.
+add_compile_options(-fno-math-errno)
 if(CHUTE_NATIVE)
   add_compile_options(-march=native)
 endif()

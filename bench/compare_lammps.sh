@@ -6,7 +6,7 @@
 # Builds nothing: expects a built tree in $BUILD_DIR (default: build) with
 # bench/chute-lammps-peer, and `lmp` (and for --np 2, `mpirun`) on the PATH.
 #
-#   BUILD_DIR=build bench/compare_lammps.sh [--np 1|2] [--workdir DIR] [peer options]
+#   BUILD_DIR=build bench/compare_lammps.sh [--np 1|2] [--lammps-skin S] [--workdir DIR] [peer options]
 #
 # Peer options (passed on to chute-lammps-peer): --n --lx --ly --theta --seed
 # --base --warmup-time --steps. Both rates count mobile particles only (the
@@ -19,6 +19,9 @@ workdir=""
 theta=24
 steps=20000
 thermo_every=1000
+# LAMMPS' own best skin on this scene (0.05 and 0.1 measured the same
+# within noise, see BENCHMARKS.md); ours is EngineParameters::skin.
+lammps_skin=0.1
 peer_args=()
 
 die() { echo "compare_lammps.sh: $*" >&2; exit 1; }
@@ -27,6 +30,7 @@ parse_args() {
   while (($#)); do
     case "$1" in
       --np) np=${2:?--np needs a value}; shift 2 ;;
+      --lammps-skin) lammps_skin=${2:?--lammps-skin needs a value}; shift 2 ;;
       --workdir) workdir=${2:?--workdir needs a value}; shift 2 ;;
       --theta) theta=${2:?}; peer_args+=("$1" "$2"); shift 2 ;;
       --steps) steps=${2:?}; peer_args+=("$1" "$2"); shift 2 ;;
@@ -60,7 +64,7 @@ group           base type 2
 pair_style      gran/hertz/history 4e5 NULL 100 NULL 0.5 1
 pair_coeff      * *
 
-neighbor        0.1 bin
+neighbor        $lammps_skin bin
 neigh_modify    delay 0 every 1 check yes exclude type 2 2
 
 # fix freeze is what makes LAMMPS use m_eff = m_i against a base particle
@@ -134,6 +138,7 @@ main() {
   ((np == 1)) || command -v mpirun >/dev/null || die "mpirun not found (needed for --np $np)"
   workdir=${workdir:-$BUILD_DIR/compare_lammps}
   mkdir -p "$workdir"
+  workdir=$(cd "$workdir" && pwd)  # LAMMPS runs inside it
   run_ours
   run_lammps
   report

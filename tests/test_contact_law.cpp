@@ -400,19 +400,28 @@ TEST(TangentialSpring, DisplacementStaysInTheTangentPlaneWhenTheNormalRotates) {
   for (double axial : {0.0, 1.0}) {
     const double in_plane = 1.0e-4;
     Vec3 u = in_plane * tangent_at(0.0) + axial * in_plane * Vec3(0.0, 0.0, 1.0);
-    const double length = u.norm();
     ContactGeometry g{normal_at(0.0), 0.01, 1.0, 0.5, Vec3::Zero()};
     ContactForce f{};
+    // The engine projects u_t onto the new tangent plane: each step keeps the
+    // in-plane part's component along the new tangent, cos(d theta) of it,
+    // and leaves the part along the rotation axis alone.
+    const double shrink = std::cos(total / steps);
+    double expected_in_plane = in_plane;
     for (int k = 1; k <= steps; ++k) {
       const double theta = total * k / steps;
       g.normal = normal_at(theta);
       f = law.evaluate(g, u, 1.0e-4);
+      expected_in_plane *= shrink;
       ASSERT_NEAR(u.dot(g.normal), 0.0, 1e-15) << "step " << k;
       ASSERT_NEAR(f.tangential_force.dot(g.normal), 0.0, 1e-12 * f.tangential_force.norm());
-      ASSERT_NEAR(u.norm(), length, 1e-14 * length);
+      ASSERT_NEAR(u.dot(tangent_at(theta)), expected_in_plane, 1e-12 * in_plane) << "step " << k;
+      ASSERT_EQ(u.z(), axial * in_plane) << "step " << k;
     }
+    const double length = in_plane * std::sqrt(1.0 + axial * axial);
     const Vec3 rigid = in_plane * tangent_at(total) + axial * in_plane * Vec3(0.0, 0.0, 1.0);
-    const double drift = axial == 0.0 ? 1e-12 : total * total / (2.0 * steps) * 1.5;
+    // Against a rigid rotation the in-plane part is short by 1 - cos^N(d theta)
+    // ~ total^2 / (2 N), second order in the rotation per step.
+    const double drift = total * total / (2.0 * steps) * 1.05;
     EXPECT_NEAR((u - rigid).norm() / length, 0.0, drift) << "axial " << axial;
     // F_t = -k_t sqrt(delta) u_t with the carried u_t.
     EXPECT_NEAR((f.tangential_force + params.k_t * 0.1 * u).norm(), 0.0, 1e-12 * f.tangential_force.norm());

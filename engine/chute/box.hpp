@@ -22,6 +22,22 @@ struct PeriodicBox {
     return d;
   }
 
+  // The same for positions already wrapped into [0, L): one conditional
+  // correction per axis instead of a division and a rounding. Also exactly
+  // antisymmetric in (ri, rj).
+  Vec3 wrapped_separation(const Vec3& ri, const Vec3& rj) const {
+    Vec3 d = ri - rj;
+    if (d.x() > 0.5 * length_x)
+      d.x() -= length_x;
+    else if (d.x() < -0.5 * length_x)
+      d.x() += length_x;
+    if (d.y() > 0.5 * length_y)
+      d.y() -= length_y;
+    else if (d.y() < -0.5 * length_y)
+      d.y() += length_y;
+    return d;
+  }
+
   // Maps a position back into [0, L) in x and y, counting the images crossed.
   void wrap(Vec3& r, std::int32_t& image_x, std::int32_t& image_y) const {
     wrap_coordinate(r.x(), length_x, image_x);

@@ -5,26 +5,30 @@
 
 namespace chute {
 
-ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box,
-                              NeighbourList& list, const HertzianContact& law, double dt) {
+
+ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
+                              const HertzianContact& law, double dt) {
   ContactSummary summary;
   const std::size_t pairs = list.pair_count();
   for (std::size_t k = 0; k < pairs; ++k) {
     const std::size_t i = list.first[k];
     const std::size_t j = list.second[k];
-    const Vec3 r_ij = box.separation(particles.position[i], particles.position[j]);
+    const Vec3 r_ij = box.wrapped_separation(particles.position[i], particles.position[j]);
     const double d_i = particles.diameter[i];
     const double d_j = particles.diameter[j];
     const double contact_distance = 0.5 * (d_i + d_j);
     const double r2 = r_ij.squaredNorm();
     if (r2 >= contact_distance * contact_distance) {
-      list.in_contact[k] = 0;
-      list.tangential_displacement[k].setZero();
+      if (list.in_contact[k]) {  // the contact just ended: forget it
+        list.in_contact[k] = 0;
+        list.tangential_displacement[k].setZero();
+        list.result[k] = PairResult{Vec3::Zero(), Vec3::Zero(), 0.0};
+      }
       continue;
     }
     const double r = std::sqrt(r2);
     ContactGeometry g;
-    g.normal = r_ij / r;
+    g.normal = r_ij * (1.0 / r);
     g.overlap = contact_distance - r;
     // Lever arms from the centres to the contact point, the middle of the
     // overlap: l_i + l_j = |r_ij|, the paper's eq. (6) (-1/2 r_ij x F_t for
@@ -43,14 +47,12 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
     g.relative_velocity = particles.velocity[i] - particles.velocity[j] - spin.cross(g.normal);
 
     const ContactForce f = law.evaluate(g, list.tangential_displacement[k], dt);
-    list.force_on_first[k] = f.force_on_i;
-    list.normal_cross_tangential[k] = g.normal.cross(f.tangential_force);
-    list.overlap[k] = g.overlap;
+    list.result[k] = PairResult{f.force_on_i, g.normal.cross(f.tangential_force), g.overlap};
     list.in_contact[k] = 1;
     ++summary.contact_count;
-    const double ratio = g.overlap / std::min(d_i, d_j);
-    if (ratio > summary.max_overlap_ratio) {
-      summary.max_overlap_ratio = ratio;
+    // Compared by product: a division per contact costs more than the test.
+    if (g.overlap > summary.max_overlap_ratio * std::min(d_i, d_j)) {
+      summary.max_overlap_ratio = g.overlap / std::min(d_i, d_j);
       summary.worst_pair = k;
     }
   }
@@ -59,6 +61,7 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
 
 void gather_forces(Particles& particles, const NeighbourList& list) {
   const std::size_t n = particles.size();
+  const PairResult* result = list.result.data();
   for (std::size_t i = particles.fixed_count; i < n; ++i) {
     Vec3 force = Vec3::Zero();
     // torque = sum over contacts of -(R_i - delta/2) n x F_t
@@ -66,14 +69,12 @@ void gather_forces(Particles& particles, const NeighbourList& list) {
     Vec3 overlap_moment = Vec3::Zero();  // sum of delta n x F_t
     for (std::uint32_t e = list.incidence_start[i]; e < list.incidence_start[i + 1]; ++e) {
       const std::int32_t entry = list.incidence[e];
-      const auto k = static_cast<std::size_t>(entry >= 0 ? entry : -entry - 1);
-      if (!list.in_contact[k]) continue;
-      if (entry >= 0)
-        force += list.force_on_first[k];
-      else
-        force -= list.force_on_first[k];
-      radius_moment += list.normal_cross_tangential[k];
-      overlap_moment += list.overlap[k] * list.normal_cross_tangential[k];
+      const bool is_first = entry >= 0;
+      const PairResult& r = result[is_first ? entry : -entry - 1];
+      // Multiplying by -1 is exact, so this is x - f bit for bit, without a branch.
+      force += (is_first ? 1.0 : -1.0) * r.force_on_first;
+      radius_moment += r.normal_cross_tangential;
+      overlap_moment += r.overlap * r.normal_cross_tangential;
     }
     particles.force[i] = force;
     particles.torque[i] = 0.5 * (overlap_moment - particles.diameter[i] * radius_moment);

@@ -18,7 +18,7 @@ struct ContactSummary {
   std::size_t contact_count = 0;
 };
 
-// Fills list.force_on_first, list.normal_cross_tangential and list.in_contact,
+// Fills list.result and list.in_contact,
 // and updates the histories.
 ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box,
                               NeighbourList& list, const HertzianContact& law, double dt);

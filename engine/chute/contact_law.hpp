@@ -13,7 +13,9 @@
 // * The Coulomb test uses the magnitude of the full normal force, damping
 //   included, as LAMMPS does.
 // * u_t is carried into the current tangent plane by removing its normal
-//   component and restoring its length, then advanced by v_t dt.
+//   component (as LAMMPS does), then advanced by v_t dt. The length this
+//   loses is second order in the normal's rotation per step, ~(w dt)^2 / 2
+//   ~ 1e-9 of |u_t| per step in a flow at the paper's dt.
 // * When the Coulomb limit truncates F_t, u_t is reset to the displacement
 //   that gives the truncated force, so that the spring stores no more than
 //   what the friction can hold.
@@ -50,7 +52,8 @@ struct HertzianContact {
   ContactParameters p;
 
   // `tangential_displacement` is the pair's history u_t; it is updated here.
-  ContactForce evaluate(const ContactGeometry& g, Vec3& tangential_displacement, double dt) const {
+  [[gnu::always_inline]] inline ContactForce evaluate(const ContactGeometry& g, Vec3& tangential_displacement,
+                                                      double dt) const {
     const Vec3& n = g.normal;
     const double hertz = std::sqrt(g.overlap * g.effective_diameter);
     const double v_n_scalar = g.relative_velocity.dot(n);
@@ -60,17 +63,14 @@ struct HertzianContact {
         hertz * (p.k_n * g.overlap - g.effective_mass * p.gamma_n * v_n_scalar);
 
     Vec3& u_t = tangential_displacement;
-    const double u_length_before = u_t.norm();
     u_t -= u_t.dot(n) * n;
-    const double u_length_after = u_t.norm();
-    if (u_length_after > 0.0) u_t *= u_length_before / u_length_after;
     u_t += v_t * dt;
 
     Vec3 tangential_force = -hertz * (p.k_t * u_t + g.effective_mass * p.gamma_t * v_t);
     const double coulomb_limit = p.mu * std::abs(normal_force);
-    const double f_t = tangential_force.norm();
-    if (f_t > coulomb_limit) {
-      tangential_force *= coulomb_limit / f_t;
+    const double f_t2 = tangential_force.squaredNorm();
+    if (f_t2 > coulomb_limit * coulomb_limit) {
+      tangential_force *= coulomb_limit / std::sqrt(f_t2);
       // u_t that reproduces the truncated force: F_t = -hertz (k_t u_t + m gamma_t v_t)
       u_t = p.k_t > 0.0
                 ? Vec3(-(tangential_force / hertz + g.effective_mass * p.gamma_t * v_t) / p.k_t)

@@ -38,9 +38,7 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
   const std::size_t pairs = first.size();
   tangential_displacement.assign(pairs, Vec3::Zero());
   in_contact.assign(pairs, 0);
-  force_on_first.assign(pairs, Vec3::Zero());
-  normal_cross_tangential.assign(pairs, Vec3::Zero());
-  overlap.assign(pairs, 0.0);
+  result.assign(pairs, PairResult{Vec3::Zero(), Vec3::Zero(), 0.0});
   restore_histories(particles, contacts);
   build_incidence(particles);
   position_at_build_ = particles.position;
@@ -99,7 +97,7 @@ bool NeighbourList::needs_rebuild(const Particles& particles, const PeriodicBox&
   if (position_at_build_.size() != particles.size()) return true;
   const double limit = 0.25 * skin_ * skin_;  // (skin / 2)^2
   for (std::size_t i = particles.fixed_count; i < particles.size(); ++i) {
-    if (box.separation(particles.position[i], position_at_build_[i]).squaredNorm() > limit) return true;
+    if (box.wrapped_separation(particles.position[i], position_at_build_[i]).squaredNorm() > limit) return true;
   }
   return false;
 }
@@ -119,8 +117,7 @@ std::vector<ContactHistory> NeighbourList::contacts(const Particles& particles) 
 std::size_t NeighbourList::memory_bytes() const {
   return first.capacity() * sizeof(std::uint32_t) + second.capacity() * sizeof(std::uint32_t) +
          tangential_displacement.capacity() * sizeof(Vec3) + in_contact.capacity() +
-         force_on_first.capacity() * sizeof(Vec3) +
-         normal_cross_tangential.capacity() * sizeof(Vec3) + overlap.capacity() * sizeof(double) +
+         result.capacity() * sizeof(PairResult) +
          incidence_start.capacity() * sizeof(std::uint32_t) +
          incidence.capacity() * sizeof(std::int32_t) + position_at_build_.capacity() * sizeof(Vec3) +
          scratch_row_start_.capacity() * sizeof(std::uint32_t);

@@ -17,6 +17,16 @@
 
 namespace chute {
 
+// What the contact loop leaves for each pair, read back when each particle
+// sums its contacts: one cache line per pair. All zero when the pair is
+// apart, so that adding it changes no sum (x + 0.0 == x exactly when the
+// sum starts at +0.0).
+struct PairResult {
+  Vec3 force_on_first;           // F_n + F_t on `first`; `second` receives the negative
+  Vec3 normal_cross_tangential;  // n x F_t, from which both torques follow
+  double overlap;                // delta
+};
+
 // One saved contact: the history of pair (id_first, id_second).
 struct ContactHistory {
   std::int32_t id_first;
@@ -50,12 +60,7 @@ class NeighbourList {
   std::vector<std::uint32_t> second;
   std::vector<Vec3> tangential_displacement;
   std::vector<std::uint8_t> in_contact;
-  // Per-pair results of the contact loop: the force on `first` (the second
-  // receives its negative), n x F_t and the overlap delta, from which both
-  // torques follow.
-  std::vector<Vec3> force_on_first;
-  std::vector<Vec3> normal_cross_tangential;
-  std::vector<double> overlap;
+  std::vector<PairResult> result;
 
   // For each particle i, the pairs it belongs to as rows of a compressed
   // table, each row sorted by the partner's id. An entry e >= 0 means pair e

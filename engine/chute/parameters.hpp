@@ -10,7 +10,7 @@ struct EngineParameters {
   ContactParameters contact;
   double time_step = 1.0e-4;  // dt [tau]
   double gravity = 1.0;       // |g| [g]; 0 switches gravity off (tests of conservation laws)
-  double skin = 0.1;          // Verlet skin [d]
+  double skin = 0.05;         // Verlet skin [d] (BENCHMARKS.md has the measurement)
   // The integration stops with an error when an overlap exceeds this
   // fraction of the smaller diameter: far beyond any overlap the paper's
   // stiffness produces, so reaching it means the step or the input is wrong.

@@ -13,6 +13,15 @@ namespace chute {
 namespace {
 constexpr double kPi = 3.14159265358979323846;
 
+// A particle this far away has left any physics the engine integrates
+// (and its periodic image count would overflow).
+constexpr double kFarAway = 1.0e9;
+bool sane(const Particles& p, std::size_t i) {
+  const Vec3& r = p.position[i];
+  return std::abs(r.x()) < kFarAway && std::abs(r.y()) < kFarAway && std::abs(r.z()) < kFarAway &&
+         std::isfinite(p.velocity[i].sum() + p.angular_velocity[i].sum());
+}
+
 void check_particles(const Particles& p) {
   if (p.mobile_count() == 0) throw InputError("N", "the pile has no mobile particles (N must be > 0)");
   const std::size_t n = p.size();
@@ -69,6 +78,12 @@ void Simulation::rebuild_neighbours(const std::vector<ContactHistory>& saved) {
   for (std::uint32_t i : sort_grid_.particles_by_cell())
     if (!particles_.is_fixed(i)) order.push_back(i);
   particles_.permute(order);
+  inverse_mass_.resize(particles_.size());
+  inverse_inertia_.resize(particles_.size());
+  for (std::size_t i = 0; i < particles_.size(); ++i) {
+    inverse_mass_[i] = 1.0 / particles_.mass[i];
+    inverse_inertia_[i] = 1.0 / particles_.moment_of_inertia(i);
+  }
   list_.build(particles_, box_, saved);
 }
 
@@ -87,23 +102,27 @@ void Simulation::compute_forces(double history_dt) {
 
 void Simulation::kick(double half_dt) {
   for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
-    const double inv_m = 1.0 / particles_.mass[i];
-    const Vec3 acceleration = particles_.force[i] * inv_m + gravity_;
-    const Vec3 angular_acceleration = particles_.torque[i] / particles_.moment_of_inertia(i);
-    particles_.velocity[i] += half_dt * acceleration;
-    particles_.angular_velocity[i] += half_dt * angular_acceleration;
+    particles_.velocity[i] += half_dt * (particles_.force[i] * inverse_mass_[i] + gravity_);
+    particles_.angular_velocity[i] += half_dt * (particles_.torque[i] * inverse_inertia_[i]);
   }
 }
 
 void Simulation::step() {
   const double dt = parameters_.time_step;
-  kick(0.5 * dt);
-  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i)
+  // First half kick and drift in one pass; a particle gone wild is not
+  // wrapped (its image count would overflow) but reported below.
+  bool all_sane = true;
+  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
+    particles_.velocity[i] += (0.5 * dt) * (particles_.force[i] * inverse_mass_[i] + gravity_);
+    particles_.angular_velocity[i] += (0.5 * dt) * (particles_.torque[i] * inverse_inertia_[i]);
     particles_.position[i] += dt * particles_.velocity[i];
+    if (sane(particles_, i))
+      box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
+    else
+      all_sane = false;
+  }
   ++step_;
-  check_finite();
-  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i)
-    box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
+  if (!all_sane) report_insane_particle();
   if (list_.needs_rebuild(particles_, box_)) rebuild_neighbours(list_.contacts(particles_));
   compute_forces(dt);
   kick(0.5 * dt);
@@ -113,21 +132,7 @@ void Simulation::run(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) step();
 }
 
-namespace {
-// A particle this far away has left any physics the engine integrates
-// (and its periodic image count would overflow).
-constexpr double kFarAway = 1.0e9;
-bool sane(const Particles& p, std::size_t i) {
-  const Vec3& r = p.position[i];
-  return std::abs(r.x()) < kFarAway && std::abs(r.y()) < kFarAway && std::abs(r.z()) < kFarAway &&
-         std::isfinite(p.velocity[i].sum() + p.angular_velocity[i].sum());
-}
-}  // namespace
-
-void Simulation::check_finite() const {
-  bool ok = true;
-  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) ok &= sane(particles_, i);
-  if (ok) return;
+void Simulation::report_insane_particle() const {
   std::int32_t worst = -1;
   for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i)
     if (!sane(particles_, i) && (worst < 0 || particles_.id[i] < worst)) worst = particles_.id[i];

@@ -66,7 +66,7 @@ class Simulation {
   // `history_dt` advances the tangential displacements (0 at construction).
   void compute_forces(double history_dt);
   void kick(double half_dt);
-  void check_finite() const;
+  [[noreturn]] void report_insane_particle() const;
 
   Particles particles_;
   PeriodicBox box_;
@@ -74,6 +74,9 @@ class Simulation {
   HertzianContact law_;
   NeighbourList list_;
   CellGrid sort_grid_;
+  // 1/m and 1/I in storage order, renewed whenever the storage is reordered.
+  std::vector<double> inverse_mass_;
+  std::vector<double> inverse_inertia_;
   ContactSummary summary_;
   double base_surface_ = 0.0;
   double tilt_deg_ = 0.0;

@@ -1,0 +1,127 @@
+// chute-bench: particle-steps per second and memory per particle of the
+// engine, for the seed's scene (A = 20 x 10, N = 6000, flowing at 24 deg)
+// and for N from 1000 to ~100000 on proportionally larger bases.
+//
+// Larger systems are periodic tilings of the seed's flowing state (the same
+// h ~ 30 d on a base k times larger, contact histories carried over), which
+// costs nothing to prepare; smaller ones are built directly on a smaller base.
+// Each size is warmed up at the tilt, then timed for --steps steps.
+// Figures count mobile particles only, as LAMMPS comparisons here do.
+#include <CLI/CLI.hpp>
+#include <fmt/core.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "chute/scene.hpp"
+
+namespace {
+
+using chute::Particles;
+using chute::Simulation;
+
+// The state of `sim` repeated nx x ny times in the plane.
+Simulation tile(const Simulation& sim, int nx, int ny) {
+  const Particles& p = sim.particles();
+  const auto n = static_cast<std::int32_t>(p.size());
+  const chute::PeriodicBox box{sim.box().length_x * nx, sim.box().length_y * ny};
+  Particles out;
+  out.reserve(p.size() * static_cast<std::size_t>(nx * ny));
+  std::vector<chute::ContactHistory> contacts;
+  const std::vector<chute::ContactHistory> original = sim.contacts();
+  for (int cy = 0; cy < ny; ++cy)
+    for (int cx = 0; cx < nx; ++cx) {
+      const std::int32_t offset = n * (cy * nx + cx);
+      const chute::Vec3 shift(cx * sim.box().length_x, cy * sim.box().length_y, 0.0);
+      for (std::size_t i = 0; i < p.size(); ++i)
+        out.add(p.position[i] + shift, p.velocity[i], p.angular_velocity[i], p.diameter[i], p.mass[i], p.is_fixed(i),
+                p.id[i] + offset);
+      for (const chute::ContactHistory& c : original)
+        contacts.push_back({c.id_first + offset, c.id_second + offset, c.tangential_displacement});
+    }
+  // A pair across the original periodic edge now joins neighbouring tiles:
+  // its history stays with the copy in this tile and is simply not found
+  // for that pair (it restarts from zero), which does not matter for timing.
+  std::sort(contacts.begin(), contacts.end(), [](const auto& a, const auto& b) {
+    return a.id_first != b.id_first ? a.id_first < b.id_first : a.id_second < b.id_second;
+  });
+  return Simulation(std::move(out), box, sim.parameters(), sim.tilt_deg(), contacts);
+}
+
+struct Timing {
+  double particle_steps_per_second;
+  double bytes_per_particle;
+};
+
+Timing time_run(Simulation& sim, std::int64_t steps) {
+  const auto start = std::chrono::steady_clock::now();
+  sim.run(steps);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto mobile = static_cast<double>(sim.particles().mobile_count());
+  return {mobile * static_cast<double>(steps) / seconds,
+          static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.particles().size())};
+}
+
+long peak_rss_kib() {
+  std::ifstream status("/proc/self/status");
+  std::string line;
+  while (std::getline(status, line))
+    if (line.rfind("VmHWM:", 0) == 0) return std::stol(line.substr(6));
+  return -1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::int64_t steps = 5000;
+  double warmup_time = 2.0;
+  std::vector<std::string> sizes = {"1000", "6000", "12000", "24000", "48000", "96000"};
+  CLI::App app{"Engine speed and memory per particle on the seed's chute."};
+  app.add_option("--steps", steps, "timed steps per size")->check(CLI::PositiveNumber)->capture_default_str();
+  app.add_option("--warmup-time", warmup_time, "flow at 24 deg before timing [tau]")->capture_default_str();
+  app.add_option("--sizes", sizes, "N values; multiples of 6000 are tilings of the seed's scene")
+      ->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+
+  chute::SceneSpec seed_scene;  // A = 20 x 10, N = 6000, 24 deg, slab base
+  fmt::print(stderr, "building the seed's scene (N = {}) ...\n", seed_scene.pile_count);
+  Simulation seed = chute::build_scene(seed_scene);
+  seed.run(static_cast<std::int64_t>(std::llround(warmup_time / seed_scene.engine.time_step)));
+
+  fmt::print("{:>8} {:>10} {:>9} {:>14} {:>12} {:>10}\n", "N", "base", "fixed", "particle-steps/s",
+             "ns/particle-step", "bytes/particle");
+  for (const std::string& size : sizes) {
+    const std::int64_t n = std::stoll(size);
+    Simulation sim = seed;
+    if (n % seed_scene.pile_count == 0 && n > seed_scene.pile_count) {
+      const auto k = n / seed_scene.pile_count;
+      int tiles_x = 1, tiles_y = 1;
+      while (tiles_x * tiles_y < k) (tiles_x <= tiles_y ? tiles_x : tiles_y) *= 2;
+      if (tiles_x * tiles_y != k) {
+        fmt::print(stderr, "skipping N = {}: {} tiles is not a power of two\n", n, k);
+        continue;
+      }
+      sim = tile(seed, tiles_x, tiles_y);
+      sim.run(200);
+    } else if (n != seed_scene.pile_count) {
+      chute::SceneSpec spec = seed_scene;
+      spec.pile_count = n;
+      const double scale = std::sqrt(static_cast<double>(n) / static_cast<double>(seed_scene.pile_count));
+      spec.length_x *= scale;
+      spec.length_y *= scale;
+      sim = chute::build_scene(spec);
+      sim.run(static_cast<std::int64_t>(std::llround(warmup_time / spec.engine.time_step)));
+    }
+    const Timing t = time_run(sim, steps);
+    fmt::print("{:>8} {:>4.0f} x {:<4.0f} {:>9} {:>14.4g} {:>12.1f} {:>10.0f}\n", sim.particles().mobile_count(),
+               sim.box().length_x, sim.box().length_y, sim.particles().fixed_count, t.particle_steps_per_second,
+               1e9 / t.particle_steps_per_second, t.bytes_per_particle);
+    std::fflush(stdout);
+  }
+  fmt::print("peak resident memory {:.1f} MiB\n", static_cast<double>(peak_rss_kib()) / 1024.0);
+  return 0;
+}
