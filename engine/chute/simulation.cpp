@@ -25,6 +25,10 @@ bool sane(const Particles& p, std::size_t i) {
 void check_particles(const Particles& p) {
   if (p.mobile_count() == 0) throw InputError("N", "the pile has no mobile particles (N must be > 0)");
   const std::size_t n = p.size();
+  for (std::size_t size : {p.velocity.size(), p.angular_velocity.size(), p.force.size(), p.torque.size(),
+                           p.diameter.size(), p.mass.size(), p.id.size(), p.image_x.size(), p.image_y.size()})
+    if (size != n) throw InputError("particles", "particle arrays of different lengths");
+  if (p.fixed_count > n) throw InputError("particles", "more fixed particles than particles");
   std::vector<bool> seen(n, false);
   for (std::size_t i = 0; i < n; ++i) {
     const std::int32_t id = p.id[i];
@@ -37,6 +41,8 @@ void check_particles(const Particles& p) {
       throw InputError("mass", "particle " + std::to_string(id) + " has mass " + std::to_string(p.mass[i]));
     if (!p.position[i].allFinite() || !p.velocity[i].allFinite() || !p.angular_velocity[i].allFinite())
       throw InputError("position", "particle " + std::to_string(id) + " has a non-finite position or velocity");
+    if (!p.force[i].allFinite() || !p.torque[i].allFinite())
+      throw InputError("force", "particle " + std::to_string(id) + " has a non-finite force or torque");
   }
 }
 }  // namespace
@@ -45,6 +51,27 @@ Simulation::Simulation(Particles particles, PeriodicBox box, EngineParameters pa
                        const std::vector<ContactHistory>& contacts)
     : particles_(std::move(particles)), box_(box), parameters_(parameters), law_{parameters.contact},
       list_(parameters.skin) {
+  set_tilt_deg(tilt_deg);
+  check_and_prepare(contacts);
+  compute_forces(0.0);
+}
+
+Simulation::Simulation(SimulationState state, RestoreTag)
+    : particles_(std::move(state.particles)), box_(state.box), parameters_(state.parameters),
+      law_{state.parameters.contact}, list_(state.parameters.skin) {
+  if (state.step < 0) throw InputError("step", "the step counter must be >= 0, got " + std::to_string(state.step));
+  set_tilt_deg(state.tilt_deg);
+  step_ = state.step;
+  check_and_prepare(state.contacts);
+}
+
+Simulation Simulation::restore(SimulationState state) { return Simulation(std::move(state), RestoreTag{}); }
+
+SimulationState Simulation::state() const {
+  return SimulationState{particles_, box_, parameters_, tilt_deg_, step_, contacts()};
+}
+
+void Simulation::check_and_prepare(const std::vector<ContactHistory>& contacts) {
   if (!(box_.length_x > 0.0) || !std::isfinite(box_.length_x))
     throw InputError("length_x", "box length must be positive, got " + std::to_string(box_.length_x));
   if (!(box_.length_y > 0.0) || !std::isfinite(box_.length_y))
@@ -53,12 +80,10 @@ Simulation::Simulation(Particles particles, PeriodicBox box, EngineParameters pa
   const double d_min = *std::min_element(particles_.diameter.begin(), particles_.diameter.end());
   validate(parameters_, d_min);
   CellGrid::check_box(box_, list_.cutoff(particles_));
-  set_tilt_deg(tilt_deg);
   for (std::size_t i = 0; i < particles_.size(); ++i)
     box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
   base_surface_ = base_surface_height(particles_, box_);
   rebuild_neighbours(contacts);
-  compute_forces(0.0);
 }
 
 void Simulation::set_tilt_deg(double tilt_deg) {

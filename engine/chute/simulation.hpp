@@ -27,13 +27,30 @@ struct Energies {
   double total() const { return kinetic_translational + kinetic_rotational + gravitational + elastic; }
 };
 
+// Everything the next step reads. Restoring it continues the trajectory bit
+// for bit, whatever happened in between (checkpoints, restarts).
+struct SimulationState {
+  Particles particles;  // forces and torques included: they are from the last step
+  PeriodicBox box;
+  EngineParameters parameters;
+  double tilt_deg = 0.0;
+  std::int64_t step = 0;
+  std::vector<ContactHistory> contacts;  // sorted by (id_first, id_second)
+};
+
 class Simulation {
  public:
   // Validates the parameters and the geometry (InputError names the field),
   // and evaluates the forces of step 0. `contacts` are histories to start
-  // from (by particle id); the evaluation does not advance them.
+  // from (by particle id); this evaluation adds no tangential displacement
+  // (dt = 0) but projects and truncates them as every step does.
   Simulation(Particles particles, PeriodicBox box, EngineParameters parameters, double tilt_deg,
              const std::vector<ContactHistory>& contacts = {});
+
+  // The state to save, and a simulation that continues from a saved one
+  // (validated like a new one; the forces are taken as saved, not evaluated).
+  SimulationState state() const;
+  static Simulation restore(SimulationState state);
 
   void step();
   void run(std::int64_t steps);
@@ -62,6 +79,9 @@ class Simulation {
   std::size_t memory_bytes() const;
 
  private:
+  struct RestoreTag {};
+  Simulation(SimulationState state, RestoreTag);
+  void check_and_prepare(const std::vector<ContactHistory>& contacts);
   void rebuild_neighbours(const std::vector<ContactHistory>& saved);
   // `history_dt` advances the tangential displacements (0 at construction).
   void compute_forces(double history_dt);
