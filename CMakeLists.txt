@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.25)
-project(chute_flow VERSION 0.1.0 LANGUAGES CXX)
+project(chute_flow VERSION 0.1.0 LANGUAGES C CXX)  # C: CMake's HDF5 probe compiles C
 
 # Release with optimisation unless the caller asks for something else.
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
@@ -32,6 +32,10 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP)
 
 add_subdirectory(engine)
+add_subdirectory(io)
+add_subdirectory(proto)
+add_subdirectory(scenefile)
+add_subdirectory(eventlog)
 add_subdirectory(apps)
 add_subdirectory(bench)
 

@@ -14,9 +14,11 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <memory>
 #include <string>
 #include <vector>
 
+#include "chute/depth_profile.hpp"
 #include "chute/scene.hpp"
 
 namespace {
@@ -57,9 +59,24 @@ struct Timing {
   double bytes_per_particle;
 };
 
-Timing time_run(Simulation& sim, std::int64_t steps) {
+// With `profile_every` > 0, depth profiles are sampled at that interval (the
+// measurement cost that the overhead figure reports).
+Timing time_run(Simulation& sim, std::int64_t steps, std::int64_t profile_every = 0) {
+  std::unique_ptr<chute::DepthProfiler> profiler;
+  if (profile_every > 0)
+    profiler = std::make_unique<chute::DepthProfiler>(chute::ProfileSpec{0.5, 0.0, 10 * profile_every, profile_every},
+                                                      sim);
   const auto start = std::chrono::steady_clock::now();
-  sim.run(steps);
+  if (!profiler) {
+    sim.run(steps);
+  } else {
+    for (std::int64_t s = 0; s < steps; ++s) {
+      sim.step();
+      if (!profiler->due(sim.step_count())) continue;
+      profiler->sample(sim);
+      if (profiler->frame_ready()) profiler->take_frame();
+    }
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto mobile = static_cast<double>(sim.particles().mobile_count());
   return {mobile * static_cast<double>(steps) / seconds,
@@ -122,6 +139,16 @@ int main(int argc, char** argv) {
                1e9 / t.particle_steps_per_second, t.bytes_per_particle);
     std::fflush(stdout);
   }
+  // Measurement cost on the seed's scene: the same steps with and without
+  // depth profiles sampled every 100 steps, alternated to share the noise.
+  double plain = 0.0, profiled = 0.0;
+  for (int round = 0; round < 3; ++round) {
+    Simulation a = seed, b = seed;
+    plain += time_run(a, steps).particle_steps_per_second / 3.0;
+    profiled += time_run(b, steps, 100).particle_steps_per_second / 3.0;
+  }
+  fmt::print("seed scene, profiles every 100 steps: {:.4g} particle-steps/s against {:.4g} without: overhead {:.1f} %\n",
+             profiled, plain, 100.0 * (plain / profiled - 1.0));
   fmt::print("peak resident memory {:.1f} MiB\n", static_cast<double>(peak_rss_kib()) / 1024.0);
   return 0;
 }

@@ -9,6 +9,9 @@ add_library(chute_engine
   chute/scene.cpp
   chute/lammps_data.cpp
   chute/pile_summary.cpp
+  chute/depth_profile.cpp
+  chute/pile_measures.cpp
+  chute/flow_state.cpp
 )
 target_include_directories(chute_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(chute_engine PUBLIC Eigen3::Eigen PRIVATE chute_warnings)

@@ -3,15 +3,17 @@ include(GoogleTest)
 
 # One executable per suite. Suites labelled "physics-long" are the long
 # validation runs, left out of the default `ctest` run (see README).
+# LIBS: further libraries the suite links (for example chute_io).
 function(chute_test name)
-  cmake_parse_arguments(ARG "" "LABEL" "" ${ARGN})
+  cmake_parse_arguments(ARG "" "LABEL" "LIBS" ${ARGN})
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE chute_engine chute_warnings GTest::gtest_main)
-  if(ARG_LABEL)
-    gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60)
-  else()
-    gtest_discover_tests(${name} PROPERTIES LABELS unit DISCOVERY_TIMEOUT 60)
+  target_link_libraries(${name} PRIVATE chute_engine chute_warnings GTest::gtest_main ${ARG_LIBS})
+  if(NOT ARG_LABEL)
+    set(ARG_LABEL unit)
   endif()
+  # ctest runs suites side by side on all cores; each suite gets one thread
+  # (test_threads sets its own counts), so threads never outnumber cores.
+  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} ENVIRONMENT OMP_NUM_THREADS=1 DISCOVERY_TIMEOUT 60)
 endfunction()
 
 chute_test(test_neighbour_list)
@@ -22,3 +24,13 @@ chute_test(test_conservation)
 chute_test(test_flow)
 chute_test(test_base_slip LABEL physics-long)
 chute_test(test_restart)
+chute_test(test_depth_profile)
+# The I/O suites also call HDF5 directly, to inspect and to damage files.
+find_package(HDF5 REQUIRED COMPONENTS C)
+chute_test(test_checkpoint LIBS chute_io HDF5::HDF5)
+chute_test(test_snapshot LIBS chute_io HDF5::HDF5)
+chute_test(test_flow_state)
+chute_test(test_steady_flow LABEL physics-long)
+chute_test(test_threads)
+chute_test(test_scene_files LIBS chute_scenefile)
+chute_test(test_event_log LIBS chute_eventlog)

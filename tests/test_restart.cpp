@@ -73,6 +73,16 @@ TEST(Restart, RefusesAnInconsistentState) {
   bad = sim.state();
   bad.tilt_deg = 90.0;
   EXPECT_THROW(Simulation::restore(bad), InputError);
+  ASSERT_GE(sim.state().contacts.size(), 2u);
+  bad = sim.state();
+  bad.contacts[0].id_second = 100000;  // no such particle
+  EXPECT_THROW(Simulation::restore(bad), InputError);
+  bad = sim.state();
+  std::swap(bad.contacts[0], bad.contacts[1]);  // out of order
+  EXPECT_THROW(Simulation::restore(bad), InputError);
+  bad = sim.state();
+  std::swap(bad.contacts[0].id_first, bad.contacts[0].id_second);  // reversed pair
+  EXPECT_THROW(Simulation::restore(bad), InputError);
 }
 
 }  // namespace

@@ -15,13 +15,13 @@ constexpr std::size_t kMaxCellsZ = 1u << 20;
 
 void CellGrid::check_box(const PeriodicBox& box, double min_cell_size) {
   if (!(box.length_x >= 3.0 * min_cell_size))
-    throw InputError("length_x", "box length " + std::to_string(box.length_x) +
+    throw InputError("length_x", "box length " + format_number(box.length_x) +
                                      " is below 3 neighbour cells of " +
-                                     std::to_string(min_cell_size));
+                                     format_number(min_cell_size));
   if (!(box.length_y >= 3.0 * min_cell_size))
-    throw InputError("length_y", "box length " + std::to_string(box.length_y) +
+    throw InputError("length_y", "box length " + format_number(box.length_y) +
                                      " is below 3 neighbour cells of " +
-                                     std::to_string(min_cell_size));
+                                     format_number(min_cell_size));
 }
 
 void CellGrid::bin(const Particles& particles, const PeriodicBox& box, double min_cell_size) {
@@ -39,7 +39,7 @@ void CellGrid::bin(const Particles& particles, const PeriodicBox& box, double mi
   }
   const double z_cells = std::floor((z_hi - z_lo) / min_cell_size) + 1.0;
   if (!(z_cells <= static_cast<double>(kMaxCellsZ)))
-    throw InputError("position", "particles span " + std::to_string(z_hi - z_lo) +
+    throw InputError("position", "particles span " + format_number(z_hi - z_lo) +
                                      " in z, more than the cell grid allows");
   nz_ = static_cast<std::size_t>(z_cells);
   z_min_ = z_lo;

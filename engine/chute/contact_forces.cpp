@@ -5,12 +5,31 @@
 
 namespace chute {
 
+namespace {
+// Folds one thread's summary into another. Ties in the overlap go to the
+// lower pair index, so the result is the same for any thread count.
+void merge(ContactSummary& into, const ContactSummary& part) {
+  into.contact_count += part.contact_count;
+  if (part.max_overlap_ratio > into.max_overlap_ratio ||
+      (part.max_overlap_ratio == into.max_overlap_ratio && part.worst_pair < into.worst_pair)) {
+    into.max_overlap_ratio = part.max_overlap_ratio;
+    into.worst_pair = part.worst_pair;
+  }
+}
+}  // namespace
 
+// Each pair writes only its own slots, so the pairs may be shared among
+// threads in any way without changing a bit.
 ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
                               const HertzianContact& law, double dt) {
+  ContactSummary total;
+  const auto pairs = static_cast<std::ptrdiff_t>(list.pair_count());
+#pragma omp parallel if (pairs > kParallelMinimum)
+  {
   ContactSummary summary;
-  const std::size_t pairs = list.pair_count();
-  for (std::size_t k = 0; k < pairs; ++k) {
+#pragma omp for schedule(static) nowait
+  for (std::ptrdiff_t pair = 0; pair < pairs; ++pair) {
+    const auto k = static_cast<std::size_t>(pair);
     const std::size_t i = list.first[k];
     const std::size_t j = list.second[k];
     const Vec3 r_ij = box.wrapped_separation(particles.position[i], particles.position[j]);
@@ -56,13 +75,18 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
       summary.worst_pair = k;
     }
   }
-  return summary;
+#pragma omp critical(chute_contact_summary)
+  merge(total, summary);
+  }
+  return total;
 }
 
 void gather_forces(Particles& particles, const NeighbourList& list) {
-  const std::size_t n = particles.size();
+  const auto n = static_cast<std::ptrdiff_t>(particles.size());
   const PairResult* result = list.result.data();
-  for (std::size_t i = particles.fixed_count; i < n; ++i) {
+#pragma omp parallel for schedule(static) if (n > kParallelMinimum)
+  for (auto signed_i = static_cast<std::ptrdiff_t>(particles.fixed_count); signed_i < n; ++signed_i) {
+    const auto i = static_cast<std::size_t>(signed_i);
     Vec3 force = Vec3::Zero();
     // torque = sum over contacts of -(R_i - delta/2) n x F_t
     Vec3 radius_moment = Vec3::Zero();   // sum of n x F_t

@@ -2,6 +2,7 @@
 // The two ways the engine refuses to go on: bad input, and an integration
 // that has left the physics it was set up for. Both carry enough to act on.
 #include <cstdint>
+#include <cstdio>
 #include <stdexcept>
 #include <string>
 
@@ -12,11 +13,13 @@ namespace chute {
 class InputError : public std::invalid_argument {
  public:
   InputError(std::string field, const std::string& reason)
-      : std::invalid_argument(field + ": " + reason), field_(std::move(field)) {}
+      : std::invalid_argument(field + ": " + reason), field_(std::move(field)), reason_(reason) {}
   const std::string& field() const { return field_; }
+  const std::string& reason() const { return reason_; }
 
  private:
   std::string field_;
+  std::string reason_;
 };
 
 // The integration produced a non-finite value or an overlap beyond the set
@@ -35,5 +38,12 @@ class IntegrationError : public std::runtime_error {
   std::int64_t step_;
   std::int64_t particle_id_;
 };
+
+// A number as a message shows it: 120, not 120.000000.
+inline std::string format_number(double x) {
+  char buffer[32];
+  std::snprintf(buffer, sizeof buffer, "%.6g", x);
+  return buffer;
+}
 
 }  // namespace chute

@@ -96,10 +96,14 @@ void NeighbourList::build_incidence(const Particles& particles) {
 bool NeighbourList::needs_rebuild(const Particles& particles, const PeriodicBox& box) const {
   if (position_at_build_.size() != particles.size()) return true;
   const double limit = 0.25 * skin_ * skin_;  // (skin / 2)^2
-  for (std::size_t i = particles.fixed_count; i < particles.size(); ++i) {
-    if (box.wrapped_separation(particles.position[i], position_at_build_[i]).squaredNorm() > limit) return true;
+  const auto n = static_cast<std::ptrdiff_t>(particles.size());
+  bool moved = false;
+#pragma omp parallel for schedule(static) reduction(|| : moved) if (n > kParallelMinimum)
+  for (auto i = static_cast<std::ptrdiff_t>(particles.fixed_count); i < n; ++i) {
+    const auto k = static_cast<std::size_t>(i);
+    moved = moved || box.wrapped_separation(particles.position[k], position_at_build_[k]).squaredNorm() > limit;
   }
-  return false;
+  return moved;
 }
 
 std::vector<ContactHistory> NeighbourList::contacts(const Particles& particles) const {

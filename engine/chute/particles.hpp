@@ -3,6 +3,7 @@
 // index range [0, fixed_count) and mobile ones [fixed_count, size), so loops
 // over mobile particles need no test. Storage order may change (spatial
 // sorting); `id` is the particle's stable name and orders every force sum.
+#include <cstddef>
 #include <cstdint>
 #include <vector>
 
@@ -39,6 +40,10 @@ struct Particles {
   // Reorders storage by `order` (new index k holds old particle order[k]).
   void permute(const std::vector<std::size_t>& order);
 };
+
+// Below this many particles (or pairs) a loop runs on one thread: starting
+// threads would cost more than the work. Threads never change results.
+inline constexpr std::ptrdiff_t kParallelMinimum = 2000;
 
 // Material density in units where a sphere of diameter 1 has mass 1.
 inline constexpr double kParticleDensity = 6.0 / 3.14159265358979323846;

@@ -5,11 +5,17 @@ namespace chute {
 PileSummary summarize(const Simulation& sim) {
   const Particles& p = sim.particles();
   PileSummary s;
+  s.step = sim.step_count();
+  s.time = sim.time();
   s.mobile_count = p.mobile_count();
   s.base_surface = sim.base_surface();
   const Energies e = sim.energies();
   const auto n = static_cast<double>(s.mobile_count);
-  s.kinetic_energy_per_particle = (e.kinetic_translational + e.kinetic_rotational) / n;
+  s.translational_energy_per_particle = e.kinetic_translational / n;
+  s.rotational_energy_per_particle = e.kinetic_rotational / n;
+  s.kinetic_energy_per_particle = s.translational_energy_per_particle + s.rotational_energy_per_particle;
+  s.potential_energy_per_particle = e.gravitational / n;
+  s.elastic_energy_per_particle = e.elastic / n;
   double vx = 0.0, z = 0.0;
   for (std::size_t i = p.fixed_count; i < p.size(); ++i) {
     vx += p.velocity[i].x();

@@ -112,18 +112,21 @@ void validate(const SceneSpec& s) {
   require(s.pile_count > 0, "N", "the number of particles must be > 0, got " + std::to_string(s.pile_count));
   require(s.pile_count <= 50'000'000, "N", "at most 50000000 particles, got " + std::to_string(s.pile_count));
   require(s.tilt_deg >= 0.0 && s.tilt_deg < 90.0, "tilt_deg",
-          "tilt must be in [0, 90) degrees, got " + std::to_string(s.tilt_deg));
+          "tilt must be in [0, 90) degrees, got " + format_number(s.tilt_deg));
   require(s.polydispersity >= 0.0 && s.polydispersity <= 0.3, "polydispersity",
-          "relative width must be in [0, 0.3], got " + std::to_string(s.polydispersity));
+          "relative width must be in [0, 0.3], got " + format_number(s.polydispersity));
   require(s.slab_thickness > 0.0 && s.slab_thickness <= 20.0, "slab_thickness",
-          "must be in (0, 20] d, got " + std::to_string(s.slab_thickness));
+          "must be in (0, 20] d, got " + format_number(s.slab_thickness));
   require(s.settle_friction >= 0.0 && s.settle_friction <= 10.0, "settle_friction",
-          "must be in [0, 10], got " + std::to_string(s.settle_friction));
+          "must be in [0, 10], got " + format_number(s.settle_friction));
   require(s.settle_damping_factor >= 1.0 && s.settle_damping_factor <= 100.0, "settle_damping_factor",
-          "must be in [1, 100], got " + std::to_string(s.settle_damping_factor));
+          "must be in [1, 100], got " + format_number(s.settle_damping_factor));
   require(s.settle_time >= 0.0 && s.settle_time <= 1e4, "settle_time", "must be in [0, 1e4] tau");
   require(s.relax_time >= 0.0 && s.relax_time <= 1e4, "relax_time", "must be in [0, 1e4] tau");
-  require(std::isfinite(s.length_x) && std::isfinite(s.length_y), "length_x", "box lengths must be finite");
+  require(std::isfinite(s.length_x), "length_x", "box length must be finite");
+  require(std::isfinite(s.length_y), "length_y", "box length must be finite");
+  require(s.settled_kinetic_energy > 0.0 && std::isfinite(s.settled_kinetic_energy), "settled_kinetic_energy",
+          "must be positive, got " + format_number(s.settled_kinetic_energy));
   const double d_max = 1.0 + s.polydispersity;
   validate(s.engine, 1.0 - s.polydispersity);
   CellGrid::check_box(PeriodicBox{s.length_x, s.length_y}, d_max + s.engine.skin);

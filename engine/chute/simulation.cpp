@@ -36,15 +36,34 @@ void check_particles(const Particles& p) {
       throw InputError("id", "particle ids must be a permutation of 0.." + std::to_string(n - 1));
     seen[static_cast<std::size_t>(id)] = true;
     if (!(p.diameter[i] > 0.0) || !std::isfinite(p.diameter[i]))
-      throw InputError("diameter", "particle " + std::to_string(id) + " has diameter " + std::to_string(p.diameter[i]));
+      throw InputError("diameter", "particle " + std::to_string(id) + " has diameter " + format_number(p.diameter[i]));
     if (!(p.mass[i] > 0.0) || !std::isfinite(p.mass[i]))
-      throw InputError("mass", "particle " + std::to_string(id) + " has mass " + std::to_string(p.mass[i]));
+      throw InputError("mass", "particle " + std::to_string(id) + " has mass " + format_number(p.mass[i]));
     if (!p.position[i].allFinite() || !p.velocity[i].allFinite() || !p.angular_velocity[i].allFinite())
       throw InputError("position", "particle " + std::to_string(id) + " has a non-finite position or velocity");
     if (!p.force[i].allFinite() || !p.torque[i].allFinite())
       throw InputError("force", "particle " + std::to_string(id) + " has a non-finite force or torque");
   }
 }
+// Histories from outside (a checkpoint, a caller) must name real pairs, in
+// the order the neighbour list looks them up in.
+void check_contacts(const std::vector<ContactHistory>& contacts, std::size_t n) {
+  for (std::size_t k = 0; k < contacts.size(); ++k) {
+    const ContactHistory& c = contacts[k];
+    const bool in_range = c.id_first >= 0 && c.id_first < c.id_second && static_cast<std::size_t>(c.id_second) < n;
+    if (!in_range)
+      throw InputError("contacts", "contact " + std::to_string(k) + " names particles " + std::to_string(c.id_first) +
+                                       " and " + std::to_string(c.id_second) + ": needs 0 <= first < second < " +
+                                       std::to_string(n));
+    if (k > 0 && !(contacts[k - 1].id_first < c.id_first ||
+                   (contacts[k - 1].id_first == c.id_first && contacts[k - 1].id_second < c.id_second)))
+      throw InputError("contacts", "contacts must be sorted by (first, second) without repeats; contact " +
+                                       std::to_string(k) + " is not");
+    if (!c.tangential_displacement.allFinite())
+      throw InputError("contacts", "contact " + std::to_string(k) + " has a non-finite tangential displacement");
+  }
+}
+
 }  // namespace
 
 Simulation::Simulation(Particles particles, PeriodicBox box, EngineParameters parameters, double tilt_deg,
@@ -73,22 +92,23 @@ SimulationState Simulation::state() const {
 
 void Simulation::check_and_prepare(const std::vector<ContactHistory>& contacts) {
   if (!(box_.length_x > 0.0) || !std::isfinite(box_.length_x))
-    throw InputError("length_x", "box length must be positive, got " + std::to_string(box_.length_x));
+    throw InputError("length_x", "box length must be positive, got " + format_number(box_.length_x));
   if (!(box_.length_y > 0.0) || !std::isfinite(box_.length_y))
-    throw InputError("length_y", "box length must be positive, got " + std::to_string(box_.length_y));
+    throw InputError("length_y", "box length must be positive, got " + format_number(box_.length_y));
   check_particles(particles_);
   const double d_min = *std::min_element(particles_.diameter.begin(), particles_.diameter.end());
   validate(parameters_, d_min);
   CellGrid::check_box(box_, list_.cutoff(particles_));
   for (std::size_t i = 0; i < particles_.size(); ++i)
     box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
+  check_contacts(contacts, particles_.size());
   base_surface_ = base_surface_height(particles_, box_);
   rebuild_neighbours(contacts);
 }
 
 void Simulation::set_tilt_deg(double tilt_deg) {
   if (!(tilt_deg >= 0.0 && tilt_deg < 90.0))
-    throw InputError("tilt_deg", "tilt must be in [0, 90) degrees, got " + std::to_string(tilt_deg));
+    throw InputError("tilt_deg", "tilt must be in [0, 90) degrees, got " + format_number(tilt_deg));
   tilt_deg_ = tilt_deg;
   const double theta = tilt_deg * kPi / 180.0;
   gravity_ = parameters_.gravity * Vec3(std::sin(theta), 0.0, -std::cos(theta));
@@ -118,15 +138,18 @@ void Simulation::compute_forces(double history_dt) {
     const std::size_t k = summary_.worst_pair;
     const std::size_t i = particles_.is_fixed(list_.first[k]) ? list_.second[k] : list_.first[k];
     throw IntegrationError(step_, particles_.id[i],
-                           "overlap " + std::to_string(summary_.max_overlap_ratio) +
+                           "overlap " + format_number(summary_.max_overlap_ratio) +
                                " of the diameter exceeds max_overlap_fraction " +
-                               std::to_string(parameters_.max_overlap_fraction) + " (time step too large?)");
+                               format_number(parameters_.max_overlap_fraction) + " (time step too large?)");
   }
   gather_forces(particles_, list_);
 }
 
 void Simulation::kick(double half_dt) {
-  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
+  const auto n = static_cast<std::ptrdiff_t>(particles_.size());
+#pragma omp parallel for schedule(static) if (n > kParallelMinimum)
+  for (auto signed_i = static_cast<std::ptrdiff_t>(particles_.fixed_count); signed_i < n; ++signed_i) {
+    const auto i = static_cast<std::size_t>(signed_i);
     particles_.velocity[i] += half_dt * (particles_.force[i] * inverse_mass_[i] + gravity_);
     particles_.angular_velocity[i] += half_dt * (particles_.torque[i] * inverse_inertia_[i]);
   }
@@ -137,7 +160,10 @@ void Simulation::step() {
   // First half kick and drift in one pass; a particle gone wild is not
   // wrapped (its image count would overflow) but reported below.
   bool all_sane = true;
-  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
+  const auto n = static_cast<std::ptrdiff_t>(particles_.size());
+#pragma omp parallel for schedule(static) reduction(&& : all_sane) if (n > kParallelMinimum)
+  for (auto signed_i = static_cast<std::ptrdiff_t>(particles_.fixed_count); signed_i < n; ++signed_i) {
+    const auto i = static_cast<std::size_t>(signed_i);
     particles_.velocity[i] += (0.5 * dt) * (particles_.force[i] * inverse_mass_[i] + gravity_);
     particles_.angular_velocity[i] += (0.5 * dt) * (particles_.torque[i] * inverse_inertia_[i]);
     particles_.position[i] += dt * particles_.velocity[i];

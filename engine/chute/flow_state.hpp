@@ -1,0 +1,42 @@
+#pragma once
+// The paper's criteria for the state of a flow, written as code. They read
+// a trace of the kinetic energy per particle over a window:
+//   at rest       the mean is below a threshold;
+//   steady        fluctuations (standard deviation) under 10 % of the mean and no trend;
+//   accelerating  a sustained growth: the least-squares trend over the window
+//                 exceeds 10 % of the mean and the scatter about the trend
+//                 (unstable flow above theta_max);
+//   decelerating  the same, downwards (a flow coming to rest);
+//   avalanching   no trend but fluctuations of order one (std >= 50 % of the mean)
+//                 around a small mean;
+//   irregular     none of these (between steady and avalanching).
+#include <string>
+#include <vector>
+
+namespace chute {
+
+enum class FlowState { at_rest, steady, accelerating, decelerating, avalanching, irregular };
+
+struct FlowCriteria {
+  double rest_kinetic_energy = 1e-4;  // per particle [m g d]
+  double steady_fluctuation = 0.10;   // std / mean
+  double trend = 0.10;                // |change over the window| / mean, from the linear fit
+  double avalanche_fluctuation = 0.5; // std / mean
+};
+
+struct FlowStatistics {
+  double mean = 0.0;
+  double relative_fluctuation = 0.0;  // std / mean
+  double relative_trend = 0.0;        // fitted change over the window / mean
+};
+
+// Refuses criteria that cannot classify (InputError naming the field).
+void validate(const FlowCriteria& criteria);
+
+// Samples equally spaced in time. Needs at least 3 samples (InputError otherwise).
+FlowStatistics flow_statistics(const std::vector<double>& kinetic_energy_per_particle);
+FlowState classify_flow(const std::vector<double>& kinetic_energy_per_particle, const FlowCriteria& criteria = {});
+
+std::string to_string(FlowState state);
+
+}  // namespace chute

@@ -1,0 +1,65 @@
+#include "chute_io/files.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <filesystem>
+#include <fstream>
+#include <system_error>
+
+#include "chute_io/errors.hpp"
+
+namespace chute_io {
+
+namespace {
+[[noreturn]] void fail_errno(const std::string& what, int error) {
+  throw Error(what + ": " + std::generic_category().message(error));
+}
+
+void sync(const std::string& path, bool directory) {
+  const int fd = ::open(path.c_str(), directory ? (O_RDONLY | O_DIRECTORY) : O_RDONLY);
+  if (fd < 0) fail_errno("cannot open '" + path + "' to sync it", errno);
+  const int status = ::fsync(fd);
+  const int error = errno;
+  ::close(fd);
+  // Some file systems cannot sync a directory (EINVAL): the rename is done
+  // and as durable as that file system makes it.
+  if (status != 0 && !(directory && error == EINVAL)) fail_errno("cannot sync '" + path + "' to disk", error);
+}
+}  // namespace
+
+std::string temporary_name(const std::string& path) { return path + ".tmp"; }
+
+void commit_file(const std::string& temporary, const std::string& path) {
+  sync(temporary, false);
+  std::error_code error;
+  std::filesystem::rename(temporary, path, error);
+  if (error) throw Error("cannot rename '" + temporary + "' to '" + path + "': " + error.message());
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  sync(parent.empty() ? std::string(".") : parent.string(), true);
+}
+
+void write_text_file_atomically(const std::string& path, const std::string& text) {
+  const std::string temporary = temporary_name(path);
+  try {
+    {
+      std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
+      if (!out) throw Error("cannot create '" + temporary + "'");
+      out << text;
+      out.close();
+      if (!out) throw Error("cannot write '" + temporary + "'");
+    }
+    commit_file(temporary, path);
+  } catch (...) {
+    discard_file(temporary);
+    throw;
+  }
+}
+
+void discard_file(const std::string& path) noexcept {
+  std::error_code ignored;
+  std::filesystem::remove(path, ignored);
+}
+
+}  // namespace chute_io

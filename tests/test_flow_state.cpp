@@ -1,0 +1,92 @@
+// The flow-state criteria: synthetic traces for each state, then real runs
+// that are at rest and accelerating (steady flow needs a long run: it is in
+// test_steady_flow.cpp, labelled physics-long).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "chute/errors.hpp"
+#include "chute/flow_state.hpp"
+#include "chute/pile_measures.hpp"
+#include "chute/pile_summary.hpp"
+#include "chute/scene.hpp"
+
+namespace chute {
+namespace {
+
+std::vector<double> trace(int n, auto f) {
+  std::vector<double> v;
+  for (int k = 0; k < n; ++k) v.push_back(f(k));
+  return v;
+}
+
+TEST(FlowStateCriteria, SyntheticTracesGetTheirStates) {
+  // A deterministic "noise": a sum of incommensurate sines of unit amplitude.
+  auto noise = [](int k) { return std::sin(1.7 * k) + 0.5 * std::sin(0.37 * k + 1.0); };
+  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 1e-5 * (1.0 + 0.5 * noise(k)); })), FlowState::at_rest);
+  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.03 * noise(k)); })), FlowState::steady);
+  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.005 * k) * (1.0 + 0.02 * noise(k)); })),
+            FlowState::accelerating);
+  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 - 0.004 * k); })), FlowState::decelerating);
+  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.01 * (1.0 + 0.8 * noise(k)); })),
+            FlowState::avalanching);
+  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.2 * noise(k)); })), FlowState::irregular);
+  EXPECT_THROW(classify_flow({1.0, 2.0}), InputError);
+}
+
+TEST(FlowStateCriteria, StatisticsMatchAHandCalculation) {
+  // 1, 2, 3: mean 2, exact linear trend (change 2 over the window), no residual.
+  const FlowStatistics s = flow_statistics({1.0, 2.0, 3.0});
+  EXPECT_DOUBLE_EQ(s.mean, 2.0);
+  EXPECT_DOUBLE_EQ(s.relative_trend, 1.0);
+  EXPECT_NEAR(s.relative_fluctuation, 0.0, 1e-15);
+}
+
+std::vector<double> kinetic_trace(Simulation& sim, int samples, std::int64_t every) {
+  std::vector<double> ke;
+  for (int k = 0; k < samples; ++k) {
+    sim.run(every);
+    ke.push_back(summarize(sim).kinetic_energy_per_particle);
+  }
+  return ke;
+}
+
+TEST(FlowStateOfRuns, RestingPileIsAtRestAndSteepPileAccelerates) {
+  SceneSpec spec;
+  spec.length_x = 10.0;
+  spec.length_y = 10.0;
+  spec.pile_count = 1000;
+  spec.tilt_deg = 0.0;
+  const Simulation settled = build_scene(spec);
+
+  Simulation rest = settled;
+  rest.run(20000);
+  EXPECT_EQ(classify_flow(kinetic_trace(rest, 20, 500)), FlowState::at_rest);
+
+  Simulation steep = settled;
+  steep.set_tilt_deg(35.0);  // far above theta_max: the pile accelerates
+  steep.run(5000);
+  EXPECT_EQ(classify_flow(kinetic_trace(steep, 20, 500)), FlowState::accelerating);
+}
+
+TEST(PileMeasures, HeightAndVelocitiesFromAProfileOfAKnownSlab) {
+  // A synthetic frame: phi = 0.6 from 0 to 10 d, v_x = z (a linear profile).
+  ProfileFrame f;
+  for (int b = 0; b < 30; ++b) {
+    const double z = -1.0 + 0.5 * (b + 0.5);
+    f.z.push_back(z);
+    f.volume_fraction.push_back(z > 0.0 && z < 10.0 ? 0.6 : 0.0);
+    f.velocity_x.push_back(z > 0.0 && z < 10.0 ? z : 0.0);
+  }
+  const double area = 200.0, volume = 0.6 * 10.0 * area;
+  const PileMeasures m = measure_pile(f, volume, area, 1.0);
+  EXPECT_DOUBLE_EQ(m.bulk_volume_fraction, 0.6);
+  EXPECT_NEAR(m.height, 10.0, 0.01);
+  EXPECT_NEAR(m.height_from_count, 10.0, 1e-12);
+  EXPECT_NEAR(m.surface_velocity, 9.5, 1e-12);  // bins at 9.25 and 9.75
+  EXPECT_NEAR(m.depth_averaged_velocity, 5.0, 1e-12);
+  EXPECT_NEAR(m.froude_number, 9.5 / std::sqrt(m.height), 1e-12);
+}
+
+}  // namespace
+}  // namespace chute

@@ -1,0 +1,53 @@
+// Bit-identical results for any thread count: a flowing pile advanced with
+// 1, 2 and 3 threads (more than this machine's cores) from the same state.
+#include <gtest/gtest.h>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "chute/scene.hpp"
+
+namespace chute {
+namespace {
+
+#ifdef _OPENMP
+TEST(Threads, TrajectoryIsBitIdenticalForAnyThreadCount) {
+  SceneSpec spec;
+  spec.length_x = 16.0;
+  spec.length_y = 10.0;
+  spec.pile_count = 2500;  // above kParallelMinimum in every loop
+  spec.tilt_deg = 28.0;
+  spec.polydispersity = 0.05;
+  omp_set_num_threads(1);
+  Simulation start = build_scene(spec);
+  start.run(5000);  // flowing
+
+  std::vector<Simulation> runs;
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    Simulation sim = start;
+    sim.run(3000);
+    runs.push_back(std::move(sim));
+  }
+  omp_set_num_threads(omp_get_num_procs());
+  ASSERT_GT(runs[0].neighbour_list().build_count(), start.neighbour_list().build_count() + 2);
+  for (std::size_t r = 1; r < runs.size(); ++r) {
+    const Particles& a = runs[0].particles();
+    const Particles& b = runs[r].particles();
+    ASSERT_EQ(a.id, b.id);  // same storage order: the sort does not depend on threads either
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a.position[i], b.position[i]) << "particle " << a.id[i] << ", run " << r;
+      ASSERT_EQ(a.velocity[i], b.velocity[i]) << "particle " << a.id[i] << ", run " << r;
+      ASSERT_EQ(a.angular_velocity[i], b.angular_velocity[i]) << "particle " << a.id[i] << ", run " << r;
+      ASSERT_EQ(a.force[i], b.force[i]) << "particle " << a.id[i] << ", run " << r;
+      ASSERT_EQ(a.torque[i], b.torque[i]) << "particle " << a.id[i] << ", run " << r;
+    }
+  }
+}
+#else
+TEST(Threads, BuiltWithoutOpenMP) { GTEST_SKIP() << "no OpenMP: the engine runs on one thread"; }
+#endif
+
+}  // namespace
+}  // namespace chute
