@@ -52,6 +52,9 @@ units           lj
 atom_style      sphere
 dimension       3
 boundary        p p m
+# Split the domain in x and y only: the box is tall and mostly empty above
+# the pile, so a cut in z would leave one process idle.
+processors      * * 1
 comm_modify     vel yes
 read_data       $1
 

@@ -14,7 +14,7 @@
 #include "chute/scene.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/hdf5_data.hpp"
-#include "io_test_util.hpp"
+#include "test_util.hpp"
 
 namespace chute_io {
 namespace {
@@ -25,9 +25,9 @@ using chute::Simulation;
 using chute::SimulationState;
 using chute::Vec3;
 
-using testing::expect_same_by_id;
-using testing::expect_same_contacts;
-using testing::same_bits;
+using chute::testing::expect_same_by_id;
+using chute::testing::expect_same_contacts;
+using chute::testing::same_bits;
 
 // Piles built on first use, once per process (the preparation is the slow
 // part): a flowing one for the restarts, a small one at rest for the rest.
@@ -58,7 +58,7 @@ const Simulation& small_pile() {
   return sim;
 }
 
-class Checkpoint : public testing::TempDirTest {
+class Checkpoint : public chute::testing::TempDirTest {
  protected:
   // A valid checkpoint, as a starting point for damage.
   std::string valid_checkpoint(const std::string& name) const {

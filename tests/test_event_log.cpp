@@ -9,7 +9,7 @@
 #include <iterator>
 
 #include "chute_eventlog/event_log.hpp"
-#include "io_test_util.hpp"
+#include "test_util.hpp"
 
 namespace {
 
@@ -28,7 +28,7 @@ chute::v1::EventRecord record(int k) {
   return r;
 }
 
-class EventLogTest : public chute_io::testing::TempDirTest {
+class EventLogTest : public chute::testing::TempDirTest {
  protected:
   // Writes `count` records; offsets_[k] is where record k starts, offsets_[count] the end.
   void write_log(int count) {

@@ -5,25 +5,12 @@
 
 #include "chute/errors.hpp"
 #include "chute/scene.hpp"
+#include "test_util.hpp"
 
 namespace chute {
 namespace {
 
-// Particles compared by id: a restored run may store them in another order.
-void expect_same_by_id(const Particles& a, const Particles& b) {
-  ASSERT_EQ(a.size(), b.size());
-  std::vector<std::size_t> index_b(b.size());
-  for (std::size_t i = 0; i < b.size(); ++i) index_b[static_cast<std::size_t>(b.id[i])] = i;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const std::size_t j = index_b[static_cast<std::size_t>(a.id[i])];
-    ASSERT_EQ(a.position[i], b.position[j]) << "particle " << a.id[i];
-    ASSERT_EQ(a.velocity[i], b.velocity[j]) << "particle " << a.id[i];
-    ASSERT_EQ(a.angular_velocity[i], b.angular_velocity[j]) << "particle " << a.id[i];
-    ASSERT_EQ(a.force[i], b.force[j]) << "particle " << a.id[i];
-    ASSERT_EQ(a.torque[i], b.torque[j]) << "particle " << a.id[i];
-    ASSERT_EQ(a.image_x[i], b.image_x[j]) << "particle " << a.id[i];
-  }
-}
+using testing::expect_same_by_id;
 
 TEST(Restart, RestoredStateContinuesBitForBit) {
   SceneSpec spec;

@@ -13,7 +13,7 @@
 #include "chute_scenefile/run_config.hpp"
 #include "chute_scenefile/scene_error.hpp"
 #include "chute_scenefile/scene_json.hpp"
-#include "io_test_util.hpp"
+#include "test_util.hpp"
 
 namespace {
 
@@ -229,7 +229,7 @@ TEST(SceneFiles, ExampleFilesLoad) {
   EXPECT_EQ(cessation.profile.window, 100000);
 }
 
-class SceneFileIo : public chute_io::testing::TempDirTest {};
+class SceneFileIo : public chute::testing::TempDirTest {};
 
 TEST_F(SceneFileIo, StoredSceneReloads) {
   const RunConfig c = parse_scene_json(kEveryField, "every field");

@@ -14,7 +14,7 @@
 #include "chute/scene.hpp"
 #include "chute_io/hdf5_data.hpp"
 #include "chute_io/snapshot.hpp"
-#include "io_test_util.hpp"
+#include "test_util.hpp"
 
 namespace chute_io {
 namespace {
@@ -28,7 +28,7 @@ struct Written {
   double time;
 };
 
-using testing::same_bits;
+using chute::testing::same_bits;
 
 std::string read_text(const std::string& path) {
   std::ifstream in(path);
@@ -128,7 +128,7 @@ void expect_xmf_describes(const std::string& xmf, const std::string& h5,
   EXPECT_EQ(items, 6 * expected.size());  // connectivity, geometry and four attributes
 }
 
-using Snapshot = testing::TempDirTest;
+using Snapshot = chute::testing::TempDirTest;
 
 chute::Simulation small_flow() {
   chute::SceneSpec spec;

@@ -1,5 +1,6 @@
 #pragma once
-// Helpers shared by the I/O suites (test_checkpoint, test_snapshot).
+// Helpers shared by the suites: bit-for-bit comparisons of states, and a
+// temporary folder per test.
 #include <gtest/gtest.h>
 #include <unistd.h>
 
@@ -11,7 +12,7 @@
 #include "chute/neighbour_list.hpp"
 #include "chute/particles.hpp"
 
-namespace chute_io::testing {
+namespace chute::testing {
 
 // Bit-for-bit equality: tells -0.0 from 0.0, where == does not.
 template <class T>
@@ -71,4 +72,4 @@ class TempDirTest : public ::testing::Test {
   std::filesystem::path dir_;
 };
 
-}  // namespace chute_io::testing
+}  // namespace chute::testing
