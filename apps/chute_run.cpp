@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include "chute/errors.hpp"
+#include "chute/lammps_data.hpp"
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
 
@@ -20,7 +21,29 @@ struct Options {
   double report_every = 1.0;
   bool quiet = false;
   bool json = false;
+  std::string read_data;   // start from this LAMMPS data file instead of building a scene
+  std::string write_data;  // write the final state as a LAMMPS data file
 };
+
+// The run's starting state: a scene built from the options, or a LAMMPS data
+// file (atom type 1 mobile, 2 base; no contact history) run with the
+// options' engine parameters and tilt.
+chute::Simulation initial_state(const Options& o, const chute::ProgressFn& progress) {
+  chute::SceneSpec spec = o.scene;
+  spec.base = chute::parse_base_kind(o.base);
+  if (!o.read_data.empty()) {
+    chute::LammpsData data = chute::read_lammps_data(o.read_data);
+    if (!o.quiet)
+      fmt::print(stderr, "starting from {}: {} mobile, {} base particles, A = {} x {}\n", o.read_data,
+                 data.particles.mobile_count(), data.particles.fixed_count, data.box.length_x, data.box.length_y);
+    return chute::Simulation(std::move(data.particles), data.box, spec.engine, spec.tilt_deg);
+  }
+  chute::validate(spec);
+  if (!o.quiet)
+    fmt::print(stderr, "building scene: A = {} x {}, N = {}, base {}, seed {}\n", spec.length_x, spec.length_y,
+               spec.pile_count, o.base, spec.seed);
+  return chute::build_scene(spec, progress);
+}
 
 void print_summary(const chute::Simulation& sim, double steps_per_second, bool json) {
   const chute::PileSummary s = chute::summarize(sim);
@@ -50,18 +73,12 @@ int run(const Options& o) {
   auto progress = [&](const std::string& stage, double fraction) {
     if (show_progress) fmt::print(stderr, "\r{:<28} {:5.1f} %", stage, 100.0 * fraction);
   };
-  chute::SceneSpec spec = o.scene;
-  spec.base = chute::parse_base_kind(o.base);
-  chute::validate(spec);
   if (!(o.run_time >= 0.0)) throw chute::InputError("time", "run time must be >= 0");
   if (!(o.report_every > 0.0)) throw chute::InputError("report-every", "must be > 0");
-  if (!o.quiet)
-    fmt::print(stderr, "building scene: A = {} x {}, N = {}, base {}, seed {}\n", spec.length_x, spec.length_y,
-               spec.pile_count, o.base, spec.seed);
-  chute::Simulation sim = chute::build_scene(spec, progress);
+  chute::Simulation sim = initial_state(o, progress);
   if (show_progress) fmt::print(stderr, "\n");
 
-  const double dt = spec.engine.time_step;
+  const double dt = sim.parameters().time_step;
   const auto total_steps = static_cast<std::int64_t>(std::llround(o.run_time / dt));
   const auto chunk = std::max<std::int64_t>(1, std::llround(o.report_every / dt));
   const auto start = std::chrono::steady_clock::now();
@@ -77,6 +94,9 @@ int run(const Options& o) {
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   print_summary(sim, seconds > 0.0 ? static_cast<double>(total_steps) / seconds : 0.0, o.json);
+  if (!o.write_data.empty())
+    chute::write_lammps_data(o.write_data, sim.particles(), sim.box(),
+                             fmt::format("chute-run: t = {} tau, tilt {} deg", sim.time(), sim.tilt_deg()));
   return 0;
 }
 
@@ -97,6 +117,8 @@ int main(int argc, char** argv) {
   app.add_option("--dt", o.scene.engine.time_step, "time step in tau")->capture_default_str();
   app.add_option("--mu", o.scene.engine.contact.mu, "friction coefficient")->capture_default_str();
   app.add_option("--report-every", o.report_every, "progress line interval in tau")->capture_default_str();
+  app.add_option("--read-data", o.read_data, "start from a LAMMPS data file (atom type 1 mobile, 2 base)");
+  app.add_option("--write-data", o.write_data, "write the final state as a LAMMPS data file");
   app.add_flag("-q,--quiet", o.quiet, "no progress output");
   app.add_flag("--json", o.json, "print the summary as one JSON object");
   CLI11_PARSE(app, argc, argv);
@@ -108,5 +130,8 @@ int main(int argc, char** argv) {
   } catch (const chute::IntegrationError& e) {
     fmt::print(stderr, "chute-run: integration failed: {}\n", e.what());
     return 3;
+  } catch (const std::exception& e) {  // files that cannot be read or written
+    fmt::print(stderr, "chute-run: {}\n", e.what());
+    return 1;
   }
 }
