@@ -1,11 +1,11 @@
 // chute-run: builds a chute scene on built-in defaults (or from options),
 // runs it, shows progress on stderr and prints a summary on stdout.
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
+#include <unistd.h>
 
+#include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
-#include <unistd.h>
 
 #include "chute/errors.hpp"
 #include "chute/lammps_data.hpp"
@@ -35,13 +35,14 @@ chute::Simulation initial_state(const Options& o, const chute::ProgressFn& progr
     chute::LammpsData data = chute::read_lammps_data(o.read_data);
     if (!o.quiet)
       fmt::print(stderr, "starting from {}: {} mobile, {} base particles, A = {} x {}\n", o.read_data,
-                 data.particles.mobile_count(), data.particles.fixed_count, data.box.length_x, data.box.length_y);
+                 data.particles.mobile_count(), data.particles.fixed_count, data.box.length_x,
+                 data.box.length_y);
     return chute::Simulation(std::move(data.particles), data.box, spec.engine, spec.tilt_deg);
   }
   chute::validate(spec);
   if (!o.quiet)
-    fmt::print(stderr, "building scene: A = {} x {}, N = {}, base {}, seed {}\n", spec.length_x, spec.length_y,
-               spec.pile_count, o.base, spec.seed);
+    fmt::print(stderr, "building scene: A = {} x {}, N = {}, base {}, seed {}\n", spec.length_x,
+               spec.length_y, spec.pile_count, o.base, spec.seed);
   return chute::build_scene(spec, progress);
 }
 
@@ -59,7 +60,8 @@ void print_summary(const chute::Simulation& sim, double steps_per_second, bool j
   }
   fmt::print("time                        {:.3f} tau ({} steps)\n", sim.time(), sim.step_count());
   fmt::print("tilt                        {:.2f} deg\n", sim.tilt_deg());
-  fmt::print("particles                   {} mobile, {} in the base\n", s.mobile_count, sim.particles().fixed_count);
+  fmt::print("particles                   {} mobile, {} in the base\n", s.mobile_count,
+             sim.particles().fixed_count);
   fmt::print("kinetic energy per particle {:.6g} m g d\n", s.kinetic_energy_per_particle);
   fmt::print("mean v_x                    {:.6g} sqrt(g d)\n", s.mean_velocity_x);
   fmt::print("pile height                 {:.3f} d\n", s.height);

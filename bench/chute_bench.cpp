@@ -7,9 +7,9 @@
 // costs nothing to prepare; smaller ones are built directly on a smaller base.
 // Each size is warmed up at the tilt, then timed for --steps steps.
 // Figures count mobile particles only, as LAMMPS comparisons here do.
-#include <CLI/CLI.hpp>
 #include <fmt/core.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -40,8 +40,8 @@ Simulation tile(const Simulation& sim, int nx, int ny) {
       const std::int32_t offset = n * (cy * nx + cx);
       const chute::Vec3 shift(cx * sim.box().length_x, cy * sim.box().length_y, 0.0);
       for (std::size_t i = 0; i < p.size(); ++i)
-        out.add(p.position[i] + shift, p.velocity[i], p.angular_velocity[i], p.diameter[i], p.mass[i], p.is_fixed(i),
-                p.id[i] + offset);
+        out.add(p.position[i] + shift, p.velocity[i], p.angular_velocity[i], p.diameter[i], p.mass[i],
+                p.is_fixed(i), p.id[i] + offset);
       for (const chute::ContactHistory& c : original)
         contacts.push_back({c.id_first + offset, c.id_second + offset, c.tangential_displacement});
     }
@@ -64,8 +64,8 @@ struct Timing {
 Timing time_run(Simulation& sim, std::int64_t steps, std::int64_t profile_every = 0) {
   std::unique_ptr<chute::DepthProfiler> profiler;
   if (profile_every > 0)
-    profiler = std::make_unique<chute::DepthProfiler>(chute::ProfileSpec{0.5, 0.0, 10 * profile_every, profile_every},
-                                                      sim);
+    profiler = std::make_unique<chute::DepthProfiler>(
+        chute::ProfileSpec{0.5, 0.0, 10 * profile_every, profile_every}, sim);
   const auto start = std::chrono::steady_clock::now();
   if (!profiler) {
     sim.run(steps);
@@ -134,9 +134,10 @@ int main(int argc, char** argv) {
       sim.run(static_cast<std::int64_t>(std::llround(warmup_time / spec.engine.time_step)));
     }
     const Timing t = time_run(sim, steps);
-    fmt::print("{:>8} {:>4.0f} x {:<4.0f} {:>9} {:>14.4g} {:>12.1f} {:>10.0f}\n", sim.particles().mobile_count(),
-               sim.box().length_x, sim.box().length_y, sim.particles().fixed_count, t.particle_steps_per_second,
-               1e9 / t.particle_steps_per_second, t.bytes_per_particle);
+    fmt::print("{:>8} {:>4.0f} x {:<4.0f} {:>9} {:>14.4g} {:>12.1f} {:>10.0f}\n",
+               sim.particles().mobile_count(), sim.box().length_x, sim.box().length_y,
+               sim.particles().fixed_count, t.particle_steps_per_second, 1e9 / t.particle_steps_per_second,
+               t.bytes_per_particle);
     std::fflush(stdout);
   }
   // Measurement cost on the seed's scene: the same steps with and without
@@ -147,8 +148,10 @@ int main(int argc, char** argv) {
     plain += time_run(a, steps).particle_steps_per_second / 3.0;
     profiled += time_run(b, steps, 100).particle_steps_per_second / 3.0;
   }
-  fmt::print("seed scene, profiles every 100 steps: {:.4g} particle-steps/s against {:.4g} without: overhead {:.1f} %\n",
-             profiled, plain, 100.0 * (plain / profiled - 1.0));
+  fmt::print(
+      "seed scene, profiles every 100 steps: {:.4g} particle-steps/s against {:.4g} without: overhead {:.1f} "
+      "%\n",
+      profiled, plain, 100.0 * (plain / profiled - 1.0));
   fmt::print("peak resident memory {:.1f} MiB\n", static_cast<double>(peak_rss_kib()) / 1024.0);
   return 0;
 }

@@ -45,9 +45,10 @@ double total_energy_here(const Simulation& sim) {
   double e = 0.0;
   for (std::size_t i = p.fixed_count; i < p.size(); ++i) {
     const double m = p.mass[i], d = p.diameter[i];
-    e += 0.5 * m * p.velocity[i].squaredNorm() + 0.5 * (0.1 * m * d * d) * p.angular_velocity[i].squaredNorm();
-    const Vec3 r(p.position[i].x() + p.image_x[i] * box.length_x, p.position[i].y() + p.image_y[i] * box.length_y,
-                 p.position[i].z());
+    e +=
+        0.5 * m * p.velocity[i].squaredNorm() + 0.5 * (0.1 * m * d * d) * p.angular_velocity[i].squaredNorm();
+    const Vec3 r(p.position[i].x() + p.image_x[i] * box.length_x,
+                 p.position[i].y() + p.image_y[i] * box.length_y, p.position[i].z());
     e -= m * g.dot(r);
   }
   const double k_n = sim.parameters().contact.k_n;
@@ -122,11 +123,11 @@ TEST(EnergyConservation, FrictionlessUndampedPileOnATiltedRoughBase) {
     head += trace[k] / static_cast<double>(tenth);
     tail += trace[trace.size() - 1 - k] / static_cast<double>(tenth);
   }
-  std::printf("[ energy ] build %.1f s, run %.1f s; N = %zu mobile, %zu base; periodic wraps in x: %lld\n", build_s,
-              seconds_since(start) - build_s, sim.particles().mobile_count(), sim.particles().fixed_count,
-              static_cast<long long>(wraps));
-  std::printf("[ energy ] E0 = %.6f, kinetic max = %.3f, final kinetic = %.3f, elastic = %.3g\n", e0, kinetic_max,
-              e_end.kinetic_translational + e_end.kinetic_rotational, e_end.elastic);
+  std::printf("[ energy ] build %.1f s, run %.1f s; N = %zu mobile, %zu base; periodic wraps in x: %lld\n",
+              build_s, seconds_since(start) - build_s, sim.particles().mobile_count(),
+              sim.particles().fixed_count, static_cast<long long>(wraps));
+  std::printf("[ energy ] E0 = %.6f, kinetic max = %.3f, final kinetic = %.3f, elastic = %.3g\n", e0,
+              kinetic_max, e_end.kinetic_translational + e_end.kinetic_rotational, e_end.elastic);
   std::printf("[ energy ] max |E - E0| = %.3e (%.2e of max kinetic), drift = %.3e (%.2e)\n", worst,
               worst / kinetic_max, tail - head, (tail - head) / kinetic_max);
   std::printf("[ energy ] independent recount: start %.3e, end %.3e off the engine's\n", e0_here - e0,
@@ -233,17 +234,19 @@ TEST(MomentumConservation, LinearMomentumOfADensePeriodicPileWithFrictionAndDamp
   for (std::int64_t s = 0; s < steps; ++s) {
     sim.step();
     contacts_seen += sim.last_contacts().contact_count;
-    if (s % 100 == 99) worst = std::max(worst, (momenta(sim.particles(), Vec3::Zero()).linear - m0.linear).norm());
+    if (s % 100 == 99)
+      worst = std::max(worst, (momenta(sim.particles(), Vec3::Zero()).linear - m0.linear).norm());
   }
   std::int64_t wraps = 0;
   for (std::size_t i = 0; i < sim.particles().size(); ++i)
     wraps += std::abs(sim.particles().image_x[i]) + std::abs(sim.particles().image_y[i]);
   const double kinetic1 = sim.energies().kinetic_translational + sim.energies().kinetic_rotational;
-  std::printf("[ linear momentum ] %.1f s; mean contacts per step %.0f; wraps %lld; kinetic energy %.3g -> %.3g\n",
-              seconds_since(start), static_cast<double>(contacts_seen) / steps, static_cast<long long>(wraps),
-              kinetic0, kinetic1);
-  std::printf("[ linear momentum ] max |P - P0| = %.2e (%.2e of sum|mv| = %.3g)\n", worst, worst / m0.linear_scale,
-              m0.linear_scale);
+  std::printf(
+      "[ linear momentum ] %.1f s; mean contacts per step %.0f; wraps %lld; kinetic energy %.3g -> %.3g\n",
+      seconds_since(start), static_cast<double>(contacts_seen) / steps, static_cast<long long>(wraps),
+      kinetic0, kinetic1);
+  std::printf("[ linear momentum ] max |P - P0| = %.2e (%.2e of sum|mv| = %.3g)\n", worst,
+              worst / m0.linear_scale, m0.linear_scale);
   EXPECT_GT(contacts_seen, static_cast<std::size_t>(steps) * 20) << "too few contacts to test anything";
   EXPECT_GT(wraps, 0);
   EXPECT_LT(kinetic1, 0.5 * kinetic0) << "friction and damping should have acted";
@@ -293,8 +296,8 @@ TEST(MomentumConservation, AngularMomentumOfAnIsolatedCloudWithFrictionAndDampin
   for (std::size_t i = 0; i < sim.particles().size(); ++i)
     wraps += std::abs(sim.particles().image_x[i]) + std::abs(sim.particles().image_y[i]);
 
-  std::printf("[ angular momentum ] %.1f s; mean contacts per step %.0f (contact-steps %zu)\n", seconds_since(start),
-              static_cast<double>(contacts_seen) / steps, contacts_seen);
+  std::printf("[ angular momentum ] %.1f s; mean contacts per step %.0f (contact-steps %zu)\n",
+              seconds_since(start), static_cast<double>(contacts_seen) / steps, contacts_seen);
   std::printf("[ angular momentum ] linear: max |P - P0| = %.2e (%.2e of sum|mv|)\n", worst_linear,
               worst_linear / m0.linear_scale);
   std::printf("[ angular momentum ] max |L - L0| = %.3e (%.2e of its scale %.3g)\n", worst_angular,

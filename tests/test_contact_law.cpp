@@ -45,7 +45,8 @@ struct CollisionResult {
   double max_overlap;
 };
 
-CollisionResult reference_collision(double v, double m_eff, double d_eff, double k_n, double gamma_n, double h) {
+CollisionResult reference_collision(double v, double m_eff, double d_eff, double k_n, double gamma_n,
+                                    double h) {
   auto accel = [&](double delta, double rate) {
     const double hertz = std::sqrt(std::max(delta, 0.0) * d_eff);
     return -hertz * (k_n * delta / m_eff + gamma_n * rate);
@@ -110,8 +111,8 @@ TEST(ReferenceCollision, ReproducesTheExactUndampedHertzDurationAndIsConverged) 
 
 struct Collision {
   double restitution;
-  double duration;       // from the exactly known first touch to the extrapolated last
-  int contact_steps;     // steps whose end-of-step state had the pair in contact
+  double duration;           // from the exactly known first touch to the extrapolated last
+  int contact_steps;         // steps whose end-of-step state had the pair in contact
   Vec3 tangential_velocity;  // of the relative velocity after the collision (should be 0)
   double spin;               // largest |omega| after the collision (should be 0)
 };
@@ -119,8 +120,8 @@ struct Collision {
 // Particle a (mobile, id `id_a`) approaches particle b (mobile or fixed) along
 // the unit vector `e` (b -> a is +e at the start); both start `gap` apart.
 // Masses and speeds are such that the relative approach speed is v.
-Collision collide(double v, bool b_fixed, double d_a, double d_b, double m_b, const Vec3& e, bool a_has_lower_id,
-                  double gamma_n = 50.0) {
+Collision collide(double v, bool b_fixed, double d_a, double d_b, double m_b, const Vec3& e,
+                  bool a_has_lower_id, double gamma_n = 50.0) {
   const double gap = 0.02;
   const double dc = 0.5 * (d_a + d_b);
   const Vec3 centre(5.0, 5.0, 5.0);
@@ -222,10 +223,11 @@ TEST_P(HeadOnCollision, TwoFreeParticlesMatchTheReferenceODE) {
   const Collision sim = collide(v, false, 1.0, 1.0, 1.0, e, true);
   const CollisionResult ref = reference_collision(v, 0.5, 1.0, c.k_n, c.gamma_n, 1.0e-7);
   const double tol_e = restitution_tolerance(v, 1.0, ref, c.gamma_n, dt);
-  std::printf("[ head-on free  ] v = %5.2f  e_engine = %.6f  e_ref = %.6f  diff = %+.2e (tol %.1e)  "
-              "t_engine = %.6f  t_ref = %.6f  diff = %+.2f steps  (%d steps in contact)\n",
-              v, sim.restitution, ref.restitution, sim.restitution - ref.restitution, tol_e, sim.duration,
-              ref.duration, (sim.duration - ref.duration) / dt, sim.contact_steps);
+  std::printf(
+      "[ head-on free  ] v = %5.2f  e_engine = %.6f  e_ref = %.6f  diff = %+.2e (tol %.1e)  "
+      "t_engine = %.6f  t_ref = %.6f  diff = %+.2f steps  (%d steps in contact)\n",
+      v, sim.restitution, ref.restitution, sim.restitution - ref.restitution, tol_e, sim.duration,
+      ref.duration, (sim.duration - ref.duration) / dt, sim.contact_steps);
   EXPECT_NEAR(sim.restitution, ref.restitution, tol_e);
   EXPECT_NEAR(sim.duration, ref.duration, 0.25 * dt);
   EXPECT_NEAR(sim.contact_steps * dt, ref.duration, dt);
@@ -246,10 +248,11 @@ TEST_P(HeadOnCollision, AgainstAFixedParticleTheMobileMassIsTheEffectiveMass) {
     const Collision sim = collide(v, true, 1.0, 1.0, 7.0, e, mobile_first);
     const CollisionResult ref = reference_collision(v, 1.0, 1.0, c.k_n, c.gamma_n, 1.0e-7);
     const double tol_e = restitution_tolerance(v, 1.0, ref, c.gamma_n, dt);
-    std::printf("[ head-on fixed ] v = %5.2f  e_engine = %.6f  e_ref = %.6f  diff = %+.2e (tol %.1e)  "
-                "t_engine = %.6f  t_ref = %.6f  diff = %+.2f steps\n",
-                v, sim.restitution, ref.restitution, sim.restitution - ref.restitution, tol_e, sim.duration,
-                ref.duration, (sim.duration - ref.duration) / dt);
+    std::printf(
+        "[ head-on fixed ] v = %5.2f  e_engine = %.6f  e_ref = %.6f  diff = %+.2e (tol %.1e)  "
+        "t_engine = %.6f  t_ref = %.6f  diff = %+.2f steps\n",
+        v, sim.restitution, ref.restitution, sim.restitution - ref.restitution, tol_e, sim.duration,
+        ref.duration, (sim.duration - ref.duration) / dt);
     EXPECT_NEAR(sim.restitution, ref.restitution, tol_e) << "mobile first: " << mobile_first;
     EXPECT_NEAR(sim.duration, ref.duration, 0.25 * dt) << "mobile first: " << mobile_first;
     EXPECT_NEAR(sim.contact_steps * dt, ref.duration, dt);
@@ -337,10 +340,12 @@ TEST(TangentialSpring, GrowsLinearlyWithTheShearThenSlidesAtTheCoulombLimit) {
       EXPECT_NEAR((f.force_on_i - f.tangential_force - f_n * n).norm(), 0.0, 1e-12 * f_n);
       if (params.k_t * root * u_expected <= limit * (1.0 - 1e-12)) {
         const Vec3 expected = -params.k_t * root * u_expected * t;
-        ASSERT_NEAR((f.tangential_force - expected).norm(), 0.0, 1e-12 * f_n) << "d_eff " << d_eff << " step " << k;
+        ASSERT_NEAR((f.tangential_force - expected).norm(), 0.0, 1e-12 * f_n)
+            << "d_eff " << d_eff << " step " << k;
         ASSERT_NEAR((u - u_expected * t).norm(), 0.0, 1e-12 * u_slip) << "step " << k;
       } else if (k > slip_step) {
-        ASSERT_NEAR((f.tangential_force + limit * t).norm(), 0.0, 1e-12 * f_n) << "d_eff " << d_eff << " step " << k;
+        ASSERT_NEAR((f.tangential_force + limit * t).norm(), 0.0, 1e-12 * f_n)
+            << "d_eff " << d_eff << " step " << k;
         // The spring stretches no further while sliding.
         ASSERT_NEAR((u - u_slip * t).norm(), 0.0, 1e-12 * u_slip) << "step " << k;
       }
@@ -521,8 +526,8 @@ TEST(PairForces, ShearOfAnUnequalPairIsLinearThenCappedWithTheTorquesFollowing) 
   const double d_i = 0.8, d_j = 1.4, overlap = 0.008, v_t = 0.5;
   const Vec3 n = Vec3(-0.4, 0.1, 0.9).normalized();
   const Vec3 t = some_tangent(n);
-  Pair pr = make_pair(d_i, d_j, n, overlap, Vec3(3.0, 7.0, 1.0), v_t * t, Vec3::Zero(), Vec3::Zero(), Vec3::Zero(),
-                      true);
+  Pair pr = make_pair(d_i, d_j, n, overlap, Vec3(3.0, 7.0, 1.0), v_t * t, Vec3::Zero(), Vec3::Zero(),
+                      Vec3::Zero(), true);
   NeighbourList list(0.1);
   list.build(pr.particles, pr.box, {});
   ASSERT_EQ(list.pair_count(), 1u);
@@ -542,7 +547,8 @@ TEST(PairForces, ShearOfAnUnequalPairIsLinearThenCappedWithTheTorquesFollowing) 
     slid |= linear > limit;
     const Vec3 f_i = f_n * n + f_t;
     ASSERT_NEAR((p.force[i] - f_i).norm(), 0.0, 1e-12 * f_n) << "step " << k;
-    ASSERT_NEAR((p.torque[i] - (-0.5 * (d_i - overlap) * n).cross(f_i)).norm(), 0.0, 1e-12 * f_n) << "step " << k;
+    ASSERT_NEAR((p.torque[i] - (-0.5 * (d_i - overlap) * n).cross(f_i)).norm(), 0.0, 1e-12 * f_n)
+        << "step " << k;
     // The stored u_t: v_t t while sticking, then frozen at the slip point.
     const double u_expected = std::min(linear, limit) / (params.k_t * root);
     ASSERT_NEAR((list.tangential_displacement[0] - u_expected * t).norm(), 0.0, 1e-12 * u_expected);
@@ -561,8 +567,8 @@ TEST(PairForces, ASpinningParticleFeelsFrictionAgainstItsSurfaceVelocity) {
   const double d_i = 1.1, d_j = 1.0, overlap = 0.005;
   const Vec3 n = Vec3(0.2, 0.3, 0.93).normalized();
   const Vec3 omega(1.5, -0.7, 2.0);
-  Pair pr = make_pair(d_i, d_j, n, overlap, Vec3(4.0, 4.0, 0.0), Vec3::Zero(), Vec3::Zero(), omega, Vec3::Zero(),
-                      true);
+  Pair pr = make_pair(d_i, d_j, n, overlap, Vec3(4.0, 4.0, 0.0), Vec3::Zero(), Vec3::Zero(), omega,
+                      Vec3::Zero(), true);
   NeighbourList list(0.1);
   list.build(pr.particles, pr.box, {});
   evaluate_pairs(pr.particles, pr.box, list, law, dt);
@@ -598,15 +604,17 @@ TEST(PairForces, ASpinningParticleFeelsFrictionAgainstItsSurfaceVelocity) {
     const double delta_eq = std::pow(m_i / (params.k_n * std::sqrt(d_eff)), 2.0 / 3.0);
     Particles start;
     start.add(Vec3(4.0, 4.0, 0.0), Vec3::Zero(), Vec3::Zero(), d_j, 1.0, true, 1);
-    start.add(Vec3(4.0, 4.0, 0.5 * (d_i + d_j) - delta_eq), Vec3::Zero(), Vec3(1.0, 0.0, 0.4), d_i, m_i, false, 0);
+    start.add(Vec3(4.0, 4.0, 0.5 * (d_i + d_j) - delta_eq), Vec3::Zero(), Vec3(1.0, 0.0, 0.4), d_i, m_i,
+              false, 0);
     Simulation sim(start, PeriodicBox{10.0, 10.0}, EngineParameters{}, 0.0);
     const double inertia = 0.1 * m_i * d_i * d_i;
     const double rate = R_i * params.mu * m_i / inertia;
     sim.run(2000);
     const double t_run = sim.time();
     const Vec3 w = sim.particles().angular_velocity[index_of(sim.particles(), 0)];
-    std::printf("[ spin decay    ] omega after %.2f tau: (%.6f, %.3g, %.15f), sliding friction predicts w_x = %.6f\n",
-                t_run, w.x(), w.y(), w.z(), 1.0 - rate * t_run);
+    std::printf(
+        "[ spin decay    ] omega after %.2f tau: (%.6f, %.3g, %.15f), sliding friction predicts w_x = %.6f\n",
+        t_run, w.x(), w.y(), w.z(), 1.0 - rate * t_run);
     EXPECT_NEAR(1.0 - w.x(), rate * t_run, 0.03 * rate * t_run);
     EXPECT_NEAR(w.z(), 0.4, 1e-4);
   }

@@ -23,14 +23,19 @@ std::vector<double> trace(int n, auto f) {
 TEST(FlowStateCriteria, SyntheticTracesGetTheirStates) {
   // A deterministic "noise": a sum of incommensurate sines of unit amplitude.
   auto noise = [](int k) { return std::sin(1.7 * k) + 0.5 * std::sin(0.37 * k + 1.0); };
-  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 1e-5 * (1.0 + 0.5 * noise(k)); })), FlowState::at_rest);
-  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.03 * noise(k)); })), FlowState::steady);
-  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.005 * k) * (1.0 + 0.02 * noise(k)); })),
-            FlowState::accelerating);
-  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 - 0.004 * k); })), FlowState::decelerating);
+  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 1e-5 * (1.0 + 0.5 * noise(k)); })),
+            FlowState::at_rest);
+  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.03 * noise(k)); })),
+            FlowState::steady);
+  EXPECT_EQ(
+      classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.005 * k) * (1.0 + 0.02 * noise(k)); })),
+      FlowState::accelerating);
+  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 - 0.004 * k); })),
+            FlowState::decelerating);
   EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.01 * (1.0 + 0.8 * noise(k)); })),
             FlowState::avalanching);
-  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.2 * noise(k)); })), FlowState::irregular);
+  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.2 * noise(k)); })),
+            FlowState::irregular);
   EXPECT_THROW(classify_flow({1.0, 2.0}), InputError);
 }
 

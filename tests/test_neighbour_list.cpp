@@ -74,7 +74,7 @@ TEST_P(NeighbourListVsBruteForce, FindsExactlyTheSamePairs) {
 
 INSTANTIATE_TEST_SUITE_P(Boxes, NeighbourListVsBruteForce,
                          ::testing::Values(Case{20.0, 10.0, 6.0, 100, 900, 0.0},
-                                           Case{3.6, 3.6, 10.0, 0, 300, 0.0},   // 3 cells: the smallest box
+                                           Case{3.6, 3.6, 10.0, 0, 300, 0.0},    // 3 cells: the smallest box
                                            Case{7.3, 4.1, 5.0, 40, 400, 0.2}));  // polydisperse
 
 TEST(NeighbourList, IncidenceRowsAreSortedByPartnerIdAndCoverEveryPair) {

@@ -27,7 +27,8 @@ TEST(Restart, RestoredStateContinuesBitForBit) {
   std::vector<Simulation> restored;
   for (std::int64_t s = 8000; s < end; ++s) {
     if (s == tilt_change) reference.set_tilt_deg(20.0);
-    if (s == 8700 || s == tilt_change || s == 10333) restored.push_back(Simulation::restore(reference.state()));
+    if (s == 8700 || s == tilt_change || s == 10333)
+      restored.push_back(Simulation::restore(reference.state()));
     reference.step();
   }
   ASSERT_GT(reference.neighbour_list().build_count(), builds_before + 3);

@@ -112,7 +112,8 @@ TEST_P(NoFallThrough, NoMobileParticleEndsBelowTheBase) {
   Simulation sim = build_scene(spec);
   double lowest_base_centre = INFINITY;
   const Particles& p = sim.particles();
-  for (std::size_t i = 0; i < p.fixed_count; ++i) lowest_base_centre = std::min(lowest_base_centre, p.position[i].z());
+  for (std::size_t i = 0; i < p.fixed_count; ++i)
+    lowest_base_centre = std::min(lowest_base_centre, p.position[i].z());
   for (int chunk = 0; chunk < 10; ++chunk) {
     sim.run(2000);
     for (std::size_t i = p.fixed_count; i < p.size(); ++i)

@@ -67,10 +67,11 @@ TEST(FlowingChute, ShearAndNormalStressCarryTheWeightAndTheAcceleration) {
     if (b.z[k] < 2.0 || b.z[k] > m.height - 2.0) continue;
     const double sigma_xz = 0.5 * (a.stress(kXZ, k) + b.stress(kXZ, k));
     const double sigma_zz = 0.5 * (a.stress(kZZ, k) + b.stress(kZZ, k));
-    std::printf("[ balance ] z %5.2f  v_x %.3f  a_x %+.4f  -sxz %.4f (predicted %.4f)  szz %.4f (%.4f)  "
-                "ratio %.4f (tan theta %.4f)\n",
-                b.z[k], b.velocity_x[k], (b.velocity_x[k] - a.velocity_x[k]) / elapsed, -sigma_xz, shear[k],
-                sigma_zz, normal[k], -sigma_xz / sigma_zz, std::tan(theta));
+    std::printf(
+        "[ balance ] z %5.2f  v_x %.3f  a_x %+.4f  -sxz %.4f (predicted %.4f)  szz %.4f (%.4f)  "
+        "ratio %.4f (tan theta %.4f)\n",
+        b.z[k], b.velocity_x[k], (b.velocity_x[k] - a.velocity_x[k]) / elapsed, -sigma_xz, shear[k], sigma_zz,
+        normal[k], -sigma_xz / sigma_zz, std::tan(theta));
     EXPECT_NEAR(-sigma_xz, shear[k], 0.03 * shear[k]) << "z = " << b.z[k];
     EXPECT_NEAR(sigma_zz, normal[k], 0.03 * normal[k]) << "z = " << b.z[k];
     ++checked;

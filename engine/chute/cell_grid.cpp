@@ -16,12 +16,10 @@ constexpr std::size_t kMaxCellsZ = 1u << 20;
 void CellGrid::check_box(const PeriodicBox& box, double min_cell_size) {
   if (!(box.length_x >= 3.0 * min_cell_size))
     throw InputError("length_x", "box length " + format_number(box.length_x) +
-                                     " is below 3 neighbour cells of " +
-                                     format_number(min_cell_size));
+                                     " is below 3 neighbour cells of " + format_number(min_cell_size));
   if (!(box.length_y >= 3.0 * min_cell_size))
     throw InputError("length_y", "box length " + format_number(box.length_y) +
-                                     " is below 3 neighbour cells of " +
-                                     format_number(min_cell_size));
+                                     " is below 3 neighbour cells of " + format_number(min_cell_size));
 }
 
 void CellGrid::bin(const Particles& particles, const PeriodicBox& box, double min_cell_size) {
@@ -39,8 +37,8 @@ void CellGrid::bin(const Particles& particles, const PeriodicBox& box, double mi
   }
   const double z_cells = std::floor((z_hi - z_lo) / min_cell_size) + 1.0;
   if (!(z_cells <= static_cast<double>(kMaxCellsZ)))
-    throw InputError("position", "particles span " + format_number(z_hi - z_lo) +
-                                     " in z, more than the cell grid allows");
+    throw InputError(
+        "position", "particles span " + format_number(z_hi - z_lo) + " in z, more than the cell grid allows");
   nz_ = static_cast<std::size_t>(z_cells);
   z_min_ = z_lo;
   inv_wx_ = static_cast<double>(nx_) / box.length_x;

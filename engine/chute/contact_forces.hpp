@@ -20,8 +20,8 @@ struct ContactSummary {
 
 // Fills list.result and list.in_contact,
 // and updates the histories.
-ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box,
-                              NeighbourList& list, const HertzianContact& law, double dt);
+ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
+                              const HertzianContact& law, double dt);
 
 // Sets particles.force and particles.torque of mobile particles to the sum
 // of their contacts (gravity is applied by the integrator).

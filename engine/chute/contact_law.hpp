@@ -26,26 +26,26 @@
 namespace chute {
 
 struct ContactParameters {
-  double k_n = 2.0e5;           // normal stiffness [m g / d]
+  double k_n = 2.0e5;              // normal stiffness [m g / d]
   double k_t = 2.0 / 7.0 * 2.0e5;  // tangential stiffness
-  double gamma_n = 50.0;        // normal damping [sqrt(g/d)]
-  double gamma_t = 25.0;        // tangential damping
-  double mu = 0.5;              // Coulomb friction coefficient
+  double gamma_n = 50.0;           // normal damping [sqrt(g/d)]
+  double gamma_t = 25.0;           // tangential damping
+  double mu = 0.5;                 // Coulomb friction coefficient
 };
 
 // Geometry and kinematics of one contact, read-only to the law.
 struct ContactGeometry {
-  Vec3 normal;              // n = (r_i - r_j)/|r_i - r_j|
-  double overlap;           // delta > 0
+  Vec3 normal;                // n = (r_i - r_j)/|r_i - r_j|
+  double overlap;             // delta > 0
   double effective_diameter;  // d_eff
-  double effective_mass;    // m_eff
-  Vec3 relative_velocity;   // of i's surface relative to j's at the contact point
+  double effective_mass;      // m_eff
+  Vec3 relative_velocity;     // of i's surface relative to j's at the contact point
 };
 
 struct ContactForce {
-  Vec3 force_on_i;       // F_n + F_t; j receives the opposite
+  Vec3 force_on_i;        // F_n + F_t; j receives the opposite
   Vec3 tangential_force;  // F_t alone, for the torques
-  double normal_force;   // signed normal component of F_n (positive repulsive)
+  double normal_force;    // signed normal component of F_n (positive repulsive)
 };
 
 struct HertzianContact {
@@ -59,8 +59,7 @@ struct HertzianContact {
     const double v_n_scalar = g.relative_velocity.dot(n);
     const Vec3 v_t = g.relative_velocity - v_n_scalar * n;
 
-    const double normal_force =
-        hertz * (p.k_n * g.overlap - g.effective_mass * p.gamma_n * v_n_scalar);
+    const double normal_force = hertz * (p.k_n * g.overlap - g.effective_mass * p.gamma_n * v_n_scalar);
 
     Vec3& u_t = tangential_displacement;
     u_t -= u_t.dot(n) * n;
@@ -72,9 +71,8 @@ struct HertzianContact {
     if (f_t2 > coulomb_limit * coulomb_limit) {
       tangential_force *= coulomb_limit / std::sqrt(f_t2);
       // u_t that reproduces the truncated force: F_t = -hertz (k_t u_t + m gamma_t v_t)
-      u_t = p.k_t > 0.0
-                ? Vec3(-(tangential_force / hertz + g.effective_mass * p.gamma_t * v_t) / p.k_t)
-                : Vec3::Zero();
+      u_t = p.k_t > 0.0 ? Vec3(-(tangential_force / hertz + g.effective_mass * p.gamma_t * v_t) / p.k_t)
+                        : Vec3::Zero();
     }
     return {normal_force * n + tangential_force, tangential_force, normal_force};
   }

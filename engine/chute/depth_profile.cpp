@@ -26,8 +26,8 @@ void validate(const ProfileSpec& spec) {
     throw InputError("bin_width", "must be in (0, 10] d, got " + format_number(spec.bin_width));
   if (!(spec.every > 0)) throw InputError("every", "sampling interval must be > 0 steps");
   if (!(spec.window >= spec.every) || spec.window % spec.every != 0)
-    throw InputError("window", "must be a positive multiple of the sampling interval " + std::to_string(spec.every) +
-                                   ", got " + std::to_string(spec.window));
+    throw InputError("window", "must be a positive multiple of the sampling interval " +
+                                   std::to_string(spec.every) + ", got " + std::to_string(spec.window));
   if (!(spec.height >= 0.0 && spec.height <= 1e5))
     throw InputError("height", "must be in [0, 1e5] d, got " + format_number(spec.height));
 }
@@ -138,9 +138,9 @@ ProfileFrame DepthProfiler::take_frame() {
   const double n = samples_ > 0 ? static_cast<double>(samples_) : 1.0;
   const double slab_volume = area_ * spec_.bin_width;
   auto resize = [&](std::vector<double>& v) { v.assign(bins_, 0.0); };
-  for (std::vector<double>* v :
-       {&f.z, &f.particle_count, &f.volume_fraction, &f.velocity_x, &f.velocity_y, &f.velocity_z, &f.spin_x, &f.spin_y,
-        &f.spin_z, &f.temperature_x, &f.temperature_y, &f.temperature_z, &f.temperature, &f.strain_rate})
+  for (std::vector<double>* v : {&f.z, &f.particle_count, &f.volume_fraction, &f.velocity_x, &f.velocity_y,
+                                 &f.velocity_z, &f.spin_x, &f.spin_y, &f.spin_z, &f.temperature_x,
+                                 &f.temperature_y, &f.temperature_z, &f.temperature, &f.strain_rate})
     resize(*v);
   for (int c = 0; c < kStressComponents; ++c) {
     resize(f.stress_kinetic[c]);

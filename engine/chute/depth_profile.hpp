@@ -27,8 +27,8 @@
 namespace chute {
 
 struct ProfileSpec {
-  double bin_width = 0.5;       // [d]
-  double height = 0.0;          // bins cover [-1 d, height) above the base surface; 0: pile height x 1.5 + 5 d
+  double bin_width = 0.5;  // [d]
+  double height = 0.0;     // bins cover [-1 d, height) above the base surface; 0: pile height x 1.5 + 5 d
   std::int64_t window = 10000;  // W, steps per frame
   std::int64_t every = 100;     // S, steps between samples
 };
@@ -48,7 +48,9 @@ struct ProfileFrame {
   std::vector<double> strain_rate;  // dv_x/dz
   std::vector<double> stress_kinetic[kStressComponents];
   std::vector<double> stress_contact[kStressComponents];
-  double stress(StressComponent c, std::size_t bin) const { return stress_kinetic[c][bin] + stress_contact[c][bin]; }
+  double stress(StressComponent c, std::size_t bin) const {
+    return stress_kinetic[c][bin] + stress_contact[c][bin];
+  }
   // -sigma_xz / sigma_zz, the effective friction tan(theta) of a steady flow.
   double stress_ratio(std::size_t bin) const { return -stress(kXZ, bin) / stress(kZZ, bin); }
   std::size_t bins() const { return z.size(); }

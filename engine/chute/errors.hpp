@@ -27,8 +27,8 @@ class InputError : public std::invalid_argument {
 class IntegrationError : public std::runtime_error {
  public:
   IntegrationError(std::int64_t step, std::int64_t particle_id, const std::string& reason)
-      : std::runtime_error("step " + std::to_string(step) + ", particle " +
-                           std::to_string(particle_id) + ": " + reason),
+      : std::runtime_error("step " + std::to_string(step) + ", particle " + std::to_string(particle_id) +
+                           ": " + reason),
         step_(step),
         particle_id_(particle_id) {}
   std::int64_t step() const { return step_; }

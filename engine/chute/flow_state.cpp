@@ -21,7 +21,8 @@ void validate(const FlowCriteria& c) {
 }
 
 FlowStatistics flow_statistics(const std::vector<double>& ke) {
-  if (ke.size() < 3) throw InputError("samples", "a flow state needs at least 3 samples, got " + std::to_string(ke.size()));
+  if (ke.size() < 3)
+    throw InputError("samples", "a flow state needs at least 3 samples, got " + std::to_string(ke.size()));
   const auto n = static_cast<double>(ke.size());
   double mean = 0.0, t_mean = 0.5 * (n - 1.0);
   for (double e : ke) mean += e / n;
@@ -64,12 +65,18 @@ FlowState classify_flow(const std::vector<double>& ke, const FlowCriteria& c) {
 
 std::string to_string(FlowState state) {
   switch (state) {
-    case FlowState::at_rest: return "at_rest";
-    case FlowState::steady: return "steady";
-    case FlowState::accelerating: return "accelerating";
-    case FlowState::decelerating: return "decelerating";
-    case FlowState::avalanching: return "avalanching";
-    case FlowState::irregular: return "irregular";
+    case FlowState::at_rest:
+      return "at_rest";
+    case FlowState::steady:
+      return "steady";
+    case FlowState::accelerating:
+      return "accelerating";
+    case FlowState::decelerating:
+      return "decelerating";
+    case FlowState::avalanching:
+      return "avalanching";
+    case FlowState::irregular:
+      return "irregular";
   }
   return "unknown";
 }

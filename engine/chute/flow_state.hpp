@@ -18,10 +18,10 @@ namespace chute {
 enum class FlowState { at_rest, steady, accelerating, decelerating, avalanching, irregular };
 
 struct FlowCriteria {
-  double rest_kinetic_energy = 1e-4;  // per particle [m g d]
-  double steady_fluctuation = 0.10;   // std / mean
-  double trend = 0.10;                // |change over the window| / mean, from the linear fit
-  double avalanche_fluctuation = 0.5; // std / mean
+  double rest_kinetic_energy = 1e-4;   // per particle [m g d]
+  double steady_fluctuation = 0.10;    // std / mean
+  double trend = 0.10;                 // |change over the window| / mean, from the linear fit
+  double avalanche_fluctuation = 0.5;  // std / mean
 };
 
 struct FlowStatistics {
@@ -35,7 +35,8 @@ void validate(const FlowCriteria& criteria);
 
 // Samples equally spaced in time. Needs at least 3 samples (InputError otherwise).
 FlowStatistics flow_statistics(const std::vector<double>& kinetic_energy_per_particle);
-FlowState classify_flow(const std::vector<double>& kinetic_energy_per_particle, const FlowCriteria& criteria = {});
+FlowState classify_flow(const std::vector<double>& kinetic_energy_per_particle,
+                        const FlowCriteria& criteria = {});
 
 std::string to_string(FlowState state);
 

@@ -101,7 +101,8 @@ bool NeighbourList::needs_rebuild(const Particles& particles, const PeriodicBox&
 #pragma omp parallel for schedule(static) reduction(|| : moved) if (n > kParallelMinimum)
   for (auto i = static_cast<std::ptrdiff_t>(particles.fixed_count); i < n; ++i) {
     const auto k = static_cast<std::size_t>(i);
-    moved = moved || box.wrapped_separation(particles.position[k], position_at_build_[k]).squaredNorm() > limit;
+    moved =
+        moved || box.wrapped_separation(particles.position[k], position_at_build_[k]).squaredNorm() > limit;
   }
   return moved;
 }
@@ -121,8 +122,7 @@ std::vector<ContactHistory> NeighbourList::contacts(const Particles& particles) 
 std::size_t NeighbourList::memory_bytes() const {
   return first.capacity() * sizeof(std::uint32_t) + second.capacity() * sizeof(std::uint32_t) +
          tangential_displacement.capacity() * sizeof(Vec3) + in_contact.capacity() +
-         result.capacity() * sizeof(PairResult) +
-         incidence_start.capacity() * sizeof(std::uint32_t) +
+         result.capacity() * sizeof(PairResult) + incidence_start.capacity() * sizeof(std::uint32_t) +
          incidence.capacity() * sizeof(std::int32_t) + position_at_build_.capacity() * sizeof(Vec3) +
          scratch_row_start_.capacity() * sizeof(std::uint32_t);
 }

@@ -44,8 +44,7 @@ class NeighbourList {
 
   // Rebuilds the pairs from the current positions. Histories come from
   // `contacts` (sorted by (id_first, id_second)); pairs not in it start at zero.
-  void build(const Particles& particles, const PeriodicBox& box,
-             const std::vector<ContactHistory>& contacts);
+  void build(const Particles& particles, const PeriodicBox& box, const std::vector<ContactHistory>& contacts);
   bool needs_rebuild(const Particles& particles, const PeriodicBox& box) const;
 
   // The pairs now in contact with a nonzero or fresh history, sorted by ids.

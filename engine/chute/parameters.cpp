@@ -35,13 +35,20 @@ double hertz_collision_time(const ContactParameters& c, double diameter, double 
 
 void validate(const EngineParameters& p, double min_diameter) {
   const ContactParameters& c = p.contact;
-  require(c.k_n > 0.0 && std::isfinite(c.k_n), "k_n", "normal stiffness must be positive, got " + format_number(c.k_n));
-  require(c.k_t >= 0.0 && std::isfinite(c.k_t), "k_t", "tangential stiffness must be >= 0, got " + format_number(c.k_t));
-  require(c.gamma_n >= 0.0 && std::isfinite(c.gamma_n), "gamma_n", "damping must be >= 0, got " + format_number(c.gamma_n));
-  require(c.gamma_t >= 0.0 && std::isfinite(c.gamma_t), "gamma_t", "damping must be >= 0, got " + format_number(c.gamma_t));
-  require(c.mu >= 0.0 && std::isfinite(c.mu), "mu", "friction coefficient must be >= 0, got " + format_number(c.mu));
-  require(p.gravity >= 0.0 && std::isfinite(p.gravity), "gravity", "must be >= 0, got " + format_number(p.gravity));
-  require(p.skin > 0.0 && p.skin <= 1.0, "skin", "Verlet skin must be in (0, 1] d, got " + format_number(p.skin));
+  require(c.k_n > 0.0 && std::isfinite(c.k_n), "k_n",
+          "normal stiffness must be positive, got " + format_number(c.k_n));
+  require(c.k_t >= 0.0 && std::isfinite(c.k_t), "k_t",
+          "tangential stiffness must be >= 0, got " + format_number(c.k_t));
+  require(c.gamma_n >= 0.0 && std::isfinite(c.gamma_n), "gamma_n",
+          "damping must be >= 0, got " + format_number(c.gamma_n));
+  require(c.gamma_t >= 0.0 && std::isfinite(c.gamma_t), "gamma_t",
+          "damping must be >= 0, got " + format_number(c.gamma_t));
+  require(c.mu >= 0.0 && std::isfinite(c.mu), "mu",
+          "friction coefficient must be >= 0, got " + format_number(c.mu));
+  require(p.gravity >= 0.0 && std::isfinite(p.gravity), "gravity",
+          "must be >= 0, got " + format_number(p.gravity));
+  require(p.skin > 0.0 && p.skin <= 1.0, "skin",
+          "Verlet skin must be in (0, 1] d, got " + format_number(p.skin));
   require(p.max_overlap_fraction > 0.0 && p.max_overlap_fraction < 1.0, "max_overlap_fraction",
           "must be in (0, 1), got " + format_number(p.max_overlap_fraction));
   require(p.max_impact_speed > 0.0 && std::isfinite(p.max_impact_speed), "max_impact_speed",
@@ -50,8 +57,9 @@ void validate(const EngineParameters& p, double min_diameter) {
           "particle diameters must be positive, got " + format_number(min_diameter));
   const double dt_max = stable_time_step(c, min_diameter, p.max_impact_speed);
   require(p.time_step > 0.0 && p.time_step <= dt_max, "time_step",
-          "must be in (0, " + format_number(dt_max) + "], the Verlet stability limit of the stiffest contact (k_n = " +
-              format_number(c.k_n) + ", impact speed " + format_number(p.max_impact_speed) + "), got " + format_number(p.time_step));
+          "must be in (0, " + format_number(dt_max) +
+              "], the Verlet stability limit of the stiffest contact (k_n = " + format_number(c.k_n) +
+              ", impact speed " + format_number(p.max_impact_speed) + "), got " + format_number(p.time_step));
 }
 
 }  // namespace chute

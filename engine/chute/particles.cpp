@@ -31,8 +31,8 @@ void apply_order(std::vector<T>& v, const std::vector<std::size_t>& order) {
 }
 }  // namespace
 
-void Particles::add(const Vec3& r, const Vec3& v, const Vec3& omega, double d, double m,
-                    bool fixed, std::int32_t particle_id) {
+void Particles::add(const Vec3& r, const Vec3& v, const Vec3& omega, double d, double m, bool fixed,
+                    std::int32_t particle_id) {
   const std::size_t at = fixed ? fixed_count : size();
   insert_at(position, at, r);
   insert_at(velocity, at, v);

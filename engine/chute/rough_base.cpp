@@ -37,8 +37,10 @@ class PlaneGrid {
 
  private:
   std::size_t cell(const Vec3& r) const {
-    const auto cx = std::min(nx_ - 1, static_cast<std::size_t>(r.x() / box_.length_x * static_cast<double>(nx_)));
-    const auto cy = std::min(ny_ - 1, static_cast<std::size_t>(r.y() / box_.length_y * static_cast<double>(ny_)));
+    const auto cx =
+        std::min(nx_ - 1, static_cast<std::size_t>(r.x() / box_.length_x * static_cast<double>(nx_)));
+    const auto cy =
+        std::min(ny_ - 1, static_cast<std::size_t>(r.y() / box_.length_y * static_cast<double>(ny_)));
     return cy * nx_ + cx;
   }
   PeriodicBox box_;
@@ -54,8 +56,7 @@ Vec3 in_plane(const PeriodicBox& box, const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
-void add_monolayer_base(Particles& particles, const PeriodicBox& box, double polydispersity,
-                        Random& random) {
+void add_monolayer_base(Particles& particles, const PeriodicBox& box, double polydispersity, Random& random) {
   const double d_max = 1.0 + polydispersity;
   PlaneGrid grid(box, d_max);
   std::vector<Vec3> centre;
@@ -125,7 +126,8 @@ void add_monolayer_base(Particles& particles, const PeriodicBox& box, double pol
 
   auto next_id = static_cast<std::int32_t>(particles.size());
   for (std::size_t k = 0; k < centre.size(); ++k)
-    particles.add(centre[k], Vec3::Zero(), Vec3::Zero(), diameter[k], sphere_mass(diameter[k]), true, next_id++);
+    particles.add(centre[k], Vec3::Zero(), Vec3::Zero(), diameter[k], sphere_mass(diameter[k]), true,
+                  next_id++);
 }
 
 double largest_base_hole(const Particles& particles, const PeriodicBox& box, double spacing) {
@@ -156,7 +158,8 @@ double base_surface_height(const Particles& particles, const PeriodicBox& box) {
     bool covered = false;
     grid.for_near(rk, [&](std::size_t j) {
       const double reach = 0.5 * (half_k + 0.5 * particles.diameter[j]);
-      if (particles.position[j].z() > rk.z() && in_plane(box, rk, particles.position[j]).squaredNorm() < reach * reach)
+      if (particles.position[j].z() > rk.z() &&
+          in_plane(box, rk, particles.position[j]).squaredNorm() < reach * reach)
         covered = true;
     });
     if (covered) continue;

@@ -32,8 +32,7 @@ inline constexpr double kMonolayerCoverDistance = 0.9;
 double draw_diameter(Random& random, double polydispersity);
 
 // Appends a monolayer of fixed particles (ids from particles.size()).
-void add_monolayer_base(Particles& particles, const PeriodicBox& box, double polydispersity,
-                        Random& random);
+void add_monolayer_base(Particles& particles, const PeriodicBox& box, double polydispersity, Random& random);
 
 // Largest in-plane distance from any point of the plane z = 0 to the nearest
 // fixed particle's centre, sampled on a grid of the given spacing.

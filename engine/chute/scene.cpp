@@ -13,8 +13,8 @@ namespace {
 constexpr double kLatticeSpacing = 1.1;
 
 // Places `count` mobile particles on a jittered lattice above height z0.
-void pour(Particles& particles, const PeriodicBox& box, std::int64_t count, double z0,
-          double polydispersity, Random& random) {
+void pour(Particles& particles, const PeriodicBox& box, std::int64_t count, double z0, double polydispersity,
+          Random& random) {
   const double a = kLatticeSpacing * (1.0 + polydispersity);
   const auto nx = static_cast<std::int64_t>(box.length_x / a);
   const auto ny = static_cast<std::int64_t>(box.length_y / a);
@@ -36,7 +36,8 @@ void pour(Particles& particles, const PeriodicBox& box, std::int64_t count, doub
 
 double kinetic_energy_per_particle(const Simulation& sim) {
   const Energies e = sim.energies();
-  return (e.kinetic_translational + e.kinetic_rotational) / static_cast<double>(sim.particles().mobile_count());
+  return (e.kinetic_translational + e.kinetic_rotational) /
+         static_cast<double>(sim.particles().mobile_count());
 }
 
 // Lets the poured particles fall and come to rest under contact damping

@@ -13,10 +13,10 @@
 namespace chute {
 
 struct SceneSpec {
-  double length_x = 20.0;     // L_x [d]
-  double length_y = 10.0;     // L_y [d]
+  double length_x = 20.0;          // L_x [d]
+  double length_y = 10.0;          // L_y [d]
   std::int64_t pile_count = 6000;  // N, mobile particles
-  double tilt_deg = 24.0;     // theta after settling
+  double tilt_deg = 24.0;          // theta after settling
   std::uint64_t seed = 1;
   double polydispersity = 0.0;  // relative half-width of a uniform diameter distribution
   BaseKind base = BaseKind::slab;
@@ -34,8 +34,8 @@ struct SceneSpec {
   // not flow at 24 deg. 0.25 gives the paper's phi ~ 0.60, at rest at
   // 15 deg and flowing at 24 deg (docs/physics.md has the measurements).
   double settle_friction = 0.25;
-  double settle_time = 5.0;           // [tau] after the fall, at most
-  double relax_time = 1.0;            // [tau] under the real law afterwards
+  double settle_time = 5.0;              // [tau] after the fall, at most
+  double relax_time = 1.0;               // [tau] under the real law afterwards
   double settled_kinetic_energy = 1e-5;  // per particle [m g d]: settled when below
 };
 

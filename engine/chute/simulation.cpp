@@ -36,11 +36,13 @@ void check_particles(const Particles& p) {
       throw InputError("id", "particle ids must be a permutation of 0.." + std::to_string(n - 1));
     seen[static_cast<std::size_t>(id)] = true;
     if (!(p.diameter[i] > 0.0) || !std::isfinite(p.diameter[i]))
-      throw InputError("diameter", "particle " + std::to_string(id) + " has diameter " + format_number(p.diameter[i]));
+      throw InputError("diameter",
+                       "particle " + std::to_string(id) + " has diameter " + format_number(p.diameter[i]));
     if (!(p.mass[i] > 0.0) || !std::isfinite(p.mass[i]))
       throw InputError("mass", "particle " + std::to_string(id) + " has mass " + format_number(p.mass[i]));
     if (!p.position[i].allFinite() || !p.velocity[i].allFinite() || !p.angular_velocity[i].allFinite())
-      throw InputError("position", "particle " + std::to_string(id) + " has a non-finite position or velocity");
+      throw InputError("position",
+                       "particle " + std::to_string(id) + " has a non-finite position or velocity");
     if (!p.force[i].allFinite() || !p.torque[i].allFinite())
       throw InputError("force", "particle " + std::to_string(id) + " has a non-finite force or torque");
   }
@@ -50,17 +52,19 @@ void check_particles(const Particles& p) {
 void check_contacts(const std::vector<ContactHistory>& contacts, std::size_t n) {
   for (std::size_t k = 0; k < contacts.size(); ++k) {
     const ContactHistory& c = contacts[k];
-    const bool in_range = c.id_first >= 0 && c.id_first < c.id_second && static_cast<std::size_t>(c.id_second) < n;
+    const bool in_range =
+        c.id_first >= 0 && c.id_first < c.id_second && static_cast<std::size_t>(c.id_second) < n;
     if (!in_range)
-      throw InputError("contacts", "contact " + std::to_string(k) + " names particles " + std::to_string(c.id_first) +
-                                       " and " + std::to_string(c.id_second) + ": needs 0 <= first < second < " +
-                                       std::to_string(n));
+      throw InputError("contacts", "contact " + std::to_string(k) + " names particles " +
+                                       std::to_string(c.id_first) + " and " + std::to_string(c.id_second) +
+                                       ": needs 0 <= first < second < " + std::to_string(n));
     if (k > 0 && !(contacts[k - 1].id_first < c.id_first ||
                    (contacts[k - 1].id_first == c.id_first && contacts[k - 1].id_second < c.id_second)))
       throw InputError("contacts", "contacts must be sorted by (first, second) without repeats; contact " +
                                        std::to_string(k) + " is not");
     if (!c.tangential_displacement.allFinite())
-      throw InputError("contacts", "contact " + std::to_string(k) + " has a non-finite tangential displacement");
+      throw InputError("contacts",
+                       "contact " + std::to_string(k) + " has a non-finite tangential displacement");
   }
 }
 
@@ -68,7 +72,10 @@ void check_contacts(const std::vector<ContactHistory>& contacts, std::size_t n) 
 
 Simulation::Simulation(Particles particles, PeriodicBox box, EngineParameters parameters, double tilt_deg,
                        const std::vector<ContactHistory>& contacts)
-    : particles_(std::move(particles)), box_(box), parameters_(parameters), law_{parameters.contact},
+    : particles_(std::move(particles)),
+      box_(box),
+      parameters_(parameters),
+      law_{parameters.contact},
       list_(parameters.skin) {
   set_tilt_deg(tilt_deg);
   check_and_prepare(contacts);
@@ -76,9 +83,13 @@ Simulation::Simulation(Particles particles, PeriodicBox box, EngineParameters pa
 }
 
 Simulation::Simulation(SimulationState state, RestoreTag)
-    : particles_(std::move(state.particles)), box_(state.box), parameters_(state.parameters),
-      law_{state.parameters.contact}, list_(state.parameters.skin) {
-  if (state.step < 0) throw InputError("step", "the step counter must be >= 0, got " + std::to_string(state.step));
+    : particles_(std::move(state.particles)),
+      box_(state.box),
+      parameters_(state.parameters),
+      law_{state.parameters.contact},
+      list_(state.parameters.skin) {
+  if (state.step < 0)
+    throw InputError("step", "the step counter must be >= 0, got " + std::to_string(state.step));
   set_tilt_deg(state.tilt_deg);
   step_ = state.step;
   check_and_prepare(state.contacts);
@@ -197,7 +208,8 @@ Energies Simulation::energies() const {
   for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
     const double m = particles_.mass[i];
     e.kinetic_translational += 0.5 * m * particles_.velocity[i].squaredNorm();
-    e.kinetic_rotational += 0.5 * particles_.moment_of_inertia(i) * particles_.angular_velocity[i].squaredNorm();
+    e.kinetic_rotational +=
+        0.5 * particles_.moment_of_inertia(i) * particles_.angular_velocity[i].squaredNorm();
     const Vec3& r = particles_.position[i];
     const double x_unwrapped = r.x() + particles_.image_x[i] * box_.length_x;
     e.gravitational -= m * (r.z() * g_z + x_unwrapped * g_x);
@@ -206,7 +218,8 @@ Energies Simulation::energies() const {
   for (std::size_t k = 0; k < list_.pair_count(); ++k) {
     const std::size_t i = list_.first[k], j = list_.second[k];
     const double d_i = particles_.diameter[i], d_j = particles_.diameter[j];
-    const double delta = 0.5 * (d_i + d_j) - box_.separation(particles_.position[i], particles_.position[j]).norm();
+    const double delta =
+        0.5 * (d_i + d_j) - box_.separation(particles_.position[i], particles_.position[j]).norm();
     if (delta <= 0.0) continue;
     const double d_eff = 2.0 * d_i * d_j / (d_i + d_j);
     // Normal: integral of k_n sqrt(d_eff delta) delta d(delta). Tangential:
@@ -223,7 +236,8 @@ std::size_t Simulation::memory_bytes() const {
   const std::size_t per_vec = sizeof(Vec3);
   const std::size_t particle_bytes =
       (p.position.capacity() + p.velocity.capacity() + p.angular_velocity.capacity() + p.force.capacity() +
-       p.torque.capacity()) * per_vec +
+       p.torque.capacity()) *
+          per_vec +
       (p.diameter.capacity() + p.mass.capacity()) * sizeof(double) +
       (p.id.capacity() + p.image_x.capacity() + p.image_y.capacity()) * sizeof(std::int32_t);
   return particle_bytes + list_.memory_bytes();
