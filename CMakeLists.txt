@@ -36,6 +36,7 @@ add_subdirectory(io)
 add_subdirectory(proto)
 add_subdirectory(scenefile)
 add_subdirectory(eventlog)
+add_subdirectory(client)
 add_subdirectory(apps)
 add_subdirectory(bench)
 

@@ -1,0 +1,26 @@
+# chutectl, the command-line client of chuted, and chute_client, its
+# testable parts (requests, sockets, protocol files, HDF5 recording, watch).
+find_package(cppzmq REQUIRED)
+find_package(CLI11 REQUIRED CONFIG)
+find_package(HDF5 REQUIRED COMPONENTS C)
+
+add_library(chute_client STATIC
+  chute_client/command_client.cpp
+  chute_client/requests.cpp
+  chute_client/stream.cpp
+  chute_client/series.cpp
+  chute_client/recorder.cpp
+  chute_client/record.cpp
+  chute_client/protocol.cpp
+  chute_client/protocol_runner.cpp
+  chute_client/watch.cpp
+  chute_client/session.cpp
+  chute_client/cli.cpp
+)
+target_include_directories(chute_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# HDF5 is public: recorder users (the tests) read the files back with it.
+target_link_libraries(chute_client PUBLIC chute_proto chute_scenefile chute_io cppzmq HDF5::HDF5
+  PRIVATE CLI11::CLI11 chute_warnings)
+
+add_executable(chutectl chutectl.cpp)
+target_link_libraries(chutectl PRIVATE chute_client chute_warnings)

@@ -1,0 +1,193 @@
+#include "chute_client/cli.hpp"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <functional>
+#include <optional>
+
+#include "chute_client/command_client.hpp"
+#include "chute_client/errors.hpp"
+#include "chute_client/protocol.hpp"
+#include "chute_client/protocol_runner.hpp"
+#include "chute_client/record.hpp"
+#include "chute_client/requests.hpp"
+#include "chute_client/session.hpp"
+#include "chute_client/watch.hpp"
+
+namespace chute::client {
+
+namespace {
+
+const char* kExitCodes =
+    "Exit codes: 0 success, 1 the server answered with an error (the message names the field),\n"
+    "2 bad command-line usage (or an unreadable scene/protocol file), 3 the server could not be\n"
+    "reached or did not answer within --timeout, 4 the run failed.";
+
+std::string short_name(const std::string& name, const std::string& prefix) {
+  return name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : name;
+}
+
+void print_run(const Session& s, const v1::RunInfo& info) {
+  if (s.json) {
+    *s.out << to_json_line(info) << "\n";
+    return;
+  }
+  *s.out << info.run_id() << "  " << short_name(v1::RunPhase_Name(info.phase()), "RUN_PHASE_") << "  step "
+         << info.step() << "  t " << info.time() << " tau  tilt " << info.tilt_deg() << " deg  "
+         << short_name(v1::FlowState_Name(info.flow_state()), "FLOW_STATE_");
+  if (!info.failure_reason().empty()) *s.out << "  (" << info.failure_reason() << ")";
+  *s.out << "\n";
+}
+
+// A command that changes a run: text output is its effective step.
+int print_change(const Session& s, const v1::Reply& reply) {
+  if (s.json) *s.out << to_json_line(reply) << "\n";
+  else if (reply.has_effective_step()) *s.out << reply.effective_step() << "\n";
+  else if (!s.quiet) *s.out << "ok\n";
+  return kOk;
+}
+
+}  // namespace
+
+int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostream& err) {
+  Session s;
+  s.out = &out;
+  s.err = &err;
+  CLI::App app{"chutectl: commands, protocols, live view and HDF5 recording for chuted runs.", "chutectl"};
+  app.footer(kExitCodes);
+  app.fallthrough();
+  app.require_subcommand(1);
+  app.add_option("--commands", s.commands, "the server's command endpoint (ROUTER)")->capture_default_str();
+  app.add_option("--stream", s.stream, "the server's stream endpoint (XPUB)")->capture_default_str();
+  app.add_option("--timeout", s.timeout_s, "seconds to wait for a reply")->capture_default_str()->check(CLI::PositiveNumber);
+  app.add_flag("--json", s.json, "machine-readable output: one JSON object per line");
+  app.add_flag("--quiet", s.quiet, "no progress or informational messages");
+
+  std::function<int()> action;
+  std::string run_id;
+  auto needs_run = [&](CLI::App* sub) { sub->add_option("RUN", run_id, "the run's id")->required(); };
+
+  StartOptions start;
+  std::optional<long long> n;
+  std::optional<double> theta, run_time;
+  auto* start_cmd = app.add_subcommand("start", "start a run; prints its id");
+  start_cmd->add_option("--preset", start.preset, "a built-in scene: standard, initiation, cessation");
+  start_cmd->add_option("--scene", start.scene_file, "a scene file (Protobuf JSON of chute.v1.Scene)");
+  start_cmd->add_option("--n", n, "override: mobile particles N");
+  start_cmd->add_option("--theta", theta, "override: tilt after settling [deg]");
+  start_cmd->add_option("--time", run_time, "run time after step 0 [tau]; not given: until stop");
+  start_cmd->callback([&] {
+    action = [&] {
+      start.n = n;
+      start.theta = theta;
+      start.run_time = run_time;
+      const v1::Request request = start_request(start);
+      CommandClient client(*s.context, s.commands, s.timeout());
+      const v1::Reply reply = client.call_ok(request);
+      if (s.json) out << to_json_line(reply) << "\n";
+      else if (reply.runs_size() > 0) out << reply.runs(0).run_id() << "\n";
+      return kOk;
+    };
+  });
+
+  double tilt_deg = 0;
+  std::optional<double> rate;
+  auto* tilt_cmd = app.add_subcommand("tilt", "set a run's tilt; prints the step it takes effect after");
+  needs_run(tilt_cmd);
+  tilt_cmd->add_option("THETA", tilt_deg, "the new tilt [deg]")->required();
+  tilt_cmd->add_option("--rate", rate, "ramp at this rate [deg/tau]; not given: a step change")->check(CLI::PositiveNumber);
+  tilt_cmd->callback([&] {
+    action = [&] {
+      CommandClient client(*s.context, s.commands, s.timeout());
+      return print_change(s, client.call_ok(tilt_request(run_id, tilt_deg, rate)));
+    };
+  });
+
+  struct Simple {
+    const char* name;
+    const char* help;
+    v1::Request (*make)(const std::string&);
+  };
+  for (const Simple& simple : {Simple{"pause", "pause a run", pause_request},
+                               Simple{"resume", "resume a paused run", resume_request},
+                               Simple{"stop", "stop a run", stop_request},
+                               Simple{"checkpoint", "checkpoint a run now", checkpoint_request}}) {
+    auto* sub = app.add_subcommand(simple.name, simple.help);
+    needs_run(sub);
+    auto make = simple.make;
+    sub->callback([&, make] {
+      action = [&, make] {
+        CommandClient client(*s.context, s.commands, s.timeout());
+        return print_change(s, client.call_ok(make(run_id)));
+      };
+    });
+  }
+
+  auto status_action = [&] {
+    CommandClient client(*s.context, s.commands, s.timeout());
+    const v1::Reply reply = client.call_ok(status_request(run_id));
+    int code = kOk;
+    for (const v1::RunInfo& info : reply.runs()) {
+      print_run(s, info);
+      if (!run_id.empty() && info.phase() == v1::RUN_PHASE_FAILED) code = kRunFailed;
+    }
+    return code;
+  };
+  auto* status_cmd = app.add_subcommand("status", "a run's state (every run's without RUN); exit 4 if RUN failed");
+  status_cmd->add_option("RUN", run_id, "the run's id");
+  status_cmd->callback([&] { action = status_action; });
+  auto* list_cmd = app.add_subcommand("list", "every run's state");
+  list_cmd->callback([&] {
+    run_id.clear();
+    action = status_action;
+  });
+
+  RecordOptions record;
+  auto* record_cmd = app.add_subcommand("record", "record a run's stream to HDF5 until it ends (or --until, --duration, Ctrl-C)");
+  needs_run(record_cmd);
+  record_cmd->add_option("-o,--output", record.path, "the HDF5 file to write (truncated)")->required();
+  record_cmd->add_option("--until", record.until, "stop when the run is finished (or stopped), steady or at rest")
+      ->check(CLI::IsMember({"finished", "steady", "rest"}))->capture_default_str();
+  record_cmd->add_option("--duration", record.duration, "stop after this much simulated time [tau]")->check(CLI::PositiveNumber);
+  record_cmd->callback([&] {
+    action = [&] {
+      record.run_id = run_id;
+      return record_run(s, record);
+    };
+  });
+
+  std::string protocol_file;
+  auto* protocol_cmd = app.add_subcommand("protocol", "run a scripted tilt protocol (see client/README.md)");
+  protocol_cmd->add_option("FILE", protocol_file, "the protocol file")->required();
+  protocol_cmd->callback([&] {
+    action = [&] { return run_protocol(s, load_protocol(protocol_file)); };
+  });
+
+  auto* watch_cmd = app.add_subcommand("watch", "live view of a run's profiles and kinetic energy");
+  needs_run(watch_cmd);
+  watch_cmd->callback([&] { action = [&] { return watch_run(s, run_id); }; });
+
+  for (CLI::App* sub : app.get_subcommands({})) sub->footer(kExitCodes);
+
+  try {
+    std::vector<std::string> reversed(args.rbegin(), args.rend());
+    app.parse(reversed);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e, out, err);
+    return code == 0 ? kOk : kUsage;
+  }
+  if (!action) return kUsage;
+  try {
+    zmq::context_t context(1);
+    s.context = &context;
+    return action();
+  } catch (const ClientError& e) {
+    err << "chutectl: " << e.what() << "\n";
+    return e.code();
+  } catch (const std::exception& e) {
+    err << "chutectl: " << e.what() << "\n";
+    return kUnreachable;
+  }
+}
+
+}  // namespace chute::client

@@ -1,0 +1,72 @@
+#include "chute_client/command_client.hpp"
+
+#include <random>
+
+#include "chute_client/errors.hpp"
+
+namespace chute::client {
+
+CommandClient::CommandClient(zmq::context_t& context, const std::string& endpoint,
+                             std::chrono::milliseconds timeout)
+    : socket_(context, zmq::socket_type::dealer), endpoint_(endpoint), timeout_(timeout) {
+  socket_.set(zmq::sockopt::linger, 0);
+  // Random start, so that two clients' ids do not collide in a server's log.
+  next_id_ = (std::random_device{}() & 0xffffffu) * 1000 + 1;
+  try {
+    socket_.connect(endpoint);
+  } catch (const zmq::error_t& e) {
+    throw ClientError(kUsage, "bad commands endpoint " + endpoint + ": " + e.what());
+  }
+}
+
+v1::Reply CommandClient::call(v1::Request request) {
+  const std::uint64_t id = next_id_++;
+  request.set_request_id(id);
+  std::string body;
+  request.SerializeToString(&body);
+  const auto deadline = std::chrono::steady_clock::now() + timeout_;
+  auto left = [&] {
+    return std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+  };
+  zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLOUT, 0};
+  if (zmq::poll(&item, 1, std::max(left(), std::chrono::milliseconds(0))) == 0)
+    throw ClientError(kUnreachable, "cannot reach the server at " + endpoint_ + " (no connection within the timeout)");
+  socket_.send(zmq::message_t(), zmq::send_flags::sndmore);
+  socket_.send(zmq::buffer(body), zmq::send_flags::none);
+  for (;;) {
+    const auto remaining = left();
+    item = {socket_.handle(), 0, ZMQ_POLLIN, 0};
+    if (remaining.count() <= 0 || zmq::poll(&item, 1, remaining) == 0)
+      throw ClientError(kUnreachable, "no reply from the server at " + endpoint_ + " within the timeout");
+    // [empty delimiter, Reply]; anything else is skipped.
+    std::vector<zmq::message_t> frames;
+    do {
+      zmq::message_t frame;
+      (void)socket_.recv(frame, zmq::recv_flags::none);
+      frames.push_back(std::move(frame));
+    } while (socket_.get(zmq::sockopt::rcvmore));
+    if (frames.empty()) continue;
+    const zmq::message_t& last = frames.back();
+    v1::Reply reply;
+    if (!reply.ParseFromArray(last.data(), static_cast<int>(last.size()))) continue;
+    if (reply.request_id() != id) continue;  // an abandoned request's late reply
+    return reply;
+  }
+}
+
+v1::Reply CommandClient::call_ok(v1::Request request) {
+  v1::Reply reply = call(std::move(request));
+  check_reply(reply);
+  return reply;
+}
+
+void check_reply(const v1::Reply& reply) {
+  if (reply.ok()) return;
+  const auto& error = reply.error();
+  std::string message = "server error: ";
+  if (!error.field().empty()) message += error.field() + ": ";
+  message += error.reason().empty() ? "request refused (no reason given)" : error.reason();
+  throw ClientError(kServerError, message);
+}
+
+}  // namespace chute::client

@@ -1,0 +1,39 @@
+#pragma once
+// The command channel: a DEALER socket to the server's ROUTER. Each call
+// sends [empty, Request] with a fresh request_id and waits, at most the
+// timeout, for [empty, Reply] echoing it (replies to older, abandoned
+// requests are skipped).
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+#include <zmq.hpp>
+
+#include "chute/v1/commands.pb.h"
+
+namespace chute::client {
+
+class CommandClient {
+ public:
+  CommandClient(zmq::context_t& context, const std::string& endpoint, std::chrono::milliseconds timeout);
+
+  // Sets request.request_id. Throws ClientError(kUnreachable) on timeout.
+  // Does not check reply.ok (see check_reply).
+  v1::Reply call(v1::Request request);
+
+  // call() and check_reply().
+  v1::Reply call_ok(v1::Request request);
+
+  const std::string& endpoint() const { return endpoint_; }
+
+ private:
+  zmq::socket_t socket_;
+  std::string endpoint_;
+  std::chrono::milliseconds timeout_;
+  std::uint64_t next_id_;
+};
+
+// Throws ClientError(kServerError, "<field>: <reason>") for a reply that is not ok.
+void check_reply(const v1::Reply& reply);
+
+}  // namespace chute::client

@@ -1,0 +1,59 @@
+#include "chute_client/record.hpp"
+
+#include "chute_client/command_client.hpp"
+#include "chute_client/errors.hpp"
+#include "chute_client/recorder.hpp"
+#include "chute_client/requests.hpp"
+#include "chute_scenefile/scene_json.hpp"
+
+namespace chute::client {
+
+int record_run(const Session& session, const RecordOptions& options) {
+  if (options.until != "finished" && options.until != "steady" && options.until != "rest")
+    throw ClientError(kUsage, "--until: expected finished, steady or rest, got " + options.until);
+  // Subscribe first, so nothing between the Status reply and the first
+  // message is lost.
+  StreamClient stream(*session.context, session.stream, options.run_id);
+  CommandClient commands(*session.context, session.commands, session.timeout());
+  const v1::Reply reply = commands.call_ok(status_request(options.run_id));
+  if (reply.runs_size() < 1) throw ClientError(kServerError, "server error: runs: no run " + options.run_id + " in the Status reply");
+  const v1::RunInfo& info = reply.runs(0);
+  Recorder recorder(options.path);
+  recorder.set_run(options.run_id, scenefile::to_json(info.scene()));
+  const double start_time = info.time();
+
+  int code = kOk;
+  std::ostream& err = *session.err;
+  for (;;) {
+    if (interrupted().load() || (options.stop && options.stop->load())) break;
+    std::optional<Received> received = stream.next(std::chrono::milliseconds(200));
+    if (!received) continue;
+    recorder.write(*received);
+    const v1::StreamMessage& m = received->message;
+    if (options.duration && m.header().time() >= start_time + *options.duration) break;
+    if (m.has_status()) {
+      const auto event = m.status().event();
+      if (event == v1::RunStatus::FAILED) {
+        err << "run " << options.run_id << " failed: " << m.status().reason() << "\n";
+        code = kRunFailed;
+        break;
+      }
+      if (event == v1::RunStatus::FINISHED || event == v1::RunStatus::STOPPED) break;
+      const auto state = m.status().flow_state();
+      if ((options.until == "steady" && state == v1::FLOW_STATE_STEADY) ||
+          (options.until == "rest" && state == v1::FLOW_STATE_AT_REST))
+        break;
+    }
+  }
+  recorder.close();
+  for (const auto& [kind, gaps] : stream.tracker().gaps()) {
+    std::uint64_t missing = 0;
+    for (const Gap& g : gaps) missing += g.last - g.first + 1;
+    err << "record: " << missing << " " << kind << " message(s) missed in " << gaps.size() << " gap(s):";
+    for (const Gap& g : gaps) err << " " << g.first << "-" << g.last;
+    err << "\n";
+  }
+  return code;
+}
+
+}  // namespace chute::client

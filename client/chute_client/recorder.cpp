@@ -1,0 +1,237 @@
+#include "chute_client/recorder.hpp"
+
+#include <cstdint>
+#include <functional>
+#include <vector>
+
+#include "chute_client/errors.hpp"
+#include "chute_client/requests.hpp"
+#include "chute_client/series.hpp"
+#include "chute_io/errors.hpp"
+#include "chute_io/hdf5_data.hpp"
+
+namespace chute::client {
+
+namespace h5 = chute_io::h5;
+using google::protobuf::RepeatedField;
+
+namespace {
+
+using BinField = std::function<const RepeatedField<double>&(const v1::ProfileFrame&)>;
+
+std::vector<std::pair<std::string, BinField>> bin_fields() {
+  std::vector<std::pair<std::string, BinField>> fields;
+#define CHUTE_BIN(name) fields.emplace_back(#name, [](const v1::ProfileFrame& f) -> const RepeatedField<double>& { return f.name(); })
+  CHUTE_BIN(z); CHUTE_BIN(particle_count); CHUTE_BIN(volume_fraction);
+  CHUTE_BIN(velocity_x); CHUTE_BIN(velocity_y); CHUTE_BIN(velocity_z);
+  CHUTE_BIN(spin_x); CHUTE_BIN(spin_y); CHUTE_BIN(spin_z);
+  CHUTE_BIN(temperature_x); CHUTE_BIN(temperature_y); CHUTE_BIN(temperature_z);
+  CHUTE_BIN(temperature); CHUTE_BIN(strain_rate);
+#undef CHUTE_BIN
+#define CHUTE_STRESS(part, c) fields.emplace_back(#part "_" #c, [](const v1::ProfileFrame& f) -> const RepeatedField<double>& { return f.part().c(); })
+#define CHUTE_STRESS6(part) CHUTE_STRESS(part, xx); CHUTE_STRESS(part, yy); CHUTE_STRESS(part, zz); \
+  CHUTE_STRESS(part, xy); CHUTE_STRESS(part, xz); CHUTE_STRESS(part, yz)
+  CHUTE_STRESS6(stress_kinetic);
+  CHUTE_STRESS6(stress_contact);
+#undef CHUTE_STRESS6
+#undef CHUTE_STRESS
+  return fields;
+}
+
+using DoubleField = std::function<double(const v1::TraceSample&)>;
+using CountField = std::function<std::uint64_t(const v1::TraceSample&)>;
+
+// A group's header series: sequence, step, time.
+struct HeaderSeries {
+  Series sequence, step, time;
+  HeaderSeries() = default;
+  explicit HeaderSeries(hid_t group)
+      : sequence(group, "sequence", H5T_STD_U64LE, -1),
+        step(group, "step", H5T_STD_I64LE, -1),
+        time(group, "time", H5T_IEEE_F64LE, -1) {}
+  void append(const v1::StreamHeader& header) {
+    const std::uint64_t s = header.sequence();
+    const std::int64_t st = header.step();
+    const double t = header.time();
+    sequence.append(&s);
+    step.append(&st);
+    time.append(&t);
+  }
+};
+
+h5::Datatype text_type() {
+  h5::Datatype type(H5Tcopy(H5T_C_S1), "cannot make a string type");
+  h5::check(H5Tset_size(type, H5T_VARIABLE), "cannot make a variable-length string type");
+  h5::check(H5Tset_cset(type, H5T_CSET_UTF8), "cannot set a string type's character set");
+  return type;
+}
+
+template <class Enum>
+void write_enum_legend(hid_t object, const google::protobuf::EnumDescriptor* descriptor) {
+  std::string legend;
+  for (int i = 0; i < descriptor->value_count(); ++i)
+    legend += (i ? ", " : "") + std::to_string(descriptor->value(i)->number()) + " " + descriptor->value(i)->name();
+  h5::write_string_attribute(object, "values", legend);
+}
+
+}  // namespace
+
+struct Recorder::Impl {
+  h5::File file;
+  h5::Group profiles, traces, commands, status, gaps;
+  // profiles
+  HeaderSeries profile_header;
+  Series start_step, end_step, start_time, end_time, samples;
+  std::vector<std::pair<std::string, BinField>> bins = bin_fields();
+  std::vector<Series> bin_series;
+  // traces
+  HeaderSeries trace_header;
+  std::vector<std::pair<DoubleField, Series>> trace_doubles;
+  std::vector<std::pair<CountField, Series>> trace_counts;
+  // commands
+  HeaderSeries command_header;
+  Series command_step, command_wall, command_request;
+  // status
+  HeaderSeries status_header;
+  Series status_event, status_flow, status_reason;
+  std::map<std::string, Series> gap_series;
+  h5::Datatype text = text_type();
+
+  explicit Impl(const std::string& path) {
+    file = h5::create_file(path);
+    profiles = h5::create_group(file, "profiles");
+    traces = h5::create_group(file, "traces");
+    commands = h5::create_group(file, "commands");
+    status = h5::create_group(file, "status");
+    gaps = h5::create_group(file, "gaps");
+
+    profile_header = HeaderSeries(profiles);
+    start_step = Series(profiles, "start_step", H5T_STD_I64LE, -1);
+    end_step = Series(profiles, "end_step", H5T_STD_I64LE, -1);
+    start_time = Series(profiles, "start_time", H5T_IEEE_F64LE, -1);
+    end_time = Series(profiles, "end_time", H5T_IEEE_F64LE, -1);
+    samples = Series(profiles, "samples", H5T_STD_I32LE, -1);
+    for (const auto& [name, field] : bins) bin_series.emplace_back(profiles, name, H5T_IEEE_F64LE, 0);
+
+    trace_header = HeaderSeries(traces);
+#define CHUTE_TD(name) trace_doubles.emplace_back([](const v1::TraceSample& t) { return t.name(); }, Series(traces, #name, H5T_IEEE_F64LE, -1))
+    CHUTE_TD(kinetic_energy_per_particle); CHUTE_TD(translational_energy_per_particle);
+    CHUTE_TD(rotational_energy_per_particle); CHUTE_TD(potential_energy_per_particle);
+    CHUTE_TD(elastic_energy_per_particle); CHUTE_TD(mean_velocity_x); CHUTE_TD(base_surface);
+    CHUTE_TD(height); CHUTE_TD(max_overlap_ratio);
+#undef CHUTE_TD
+    trace_counts.emplace_back([](const v1::TraceSample& t) { return t.mobile_count(); },
+                              Series(traces, "mobile_count", H5T_STD_U64LE, -1));
+    trace_counts.emplace_back([](const v1::TraceSample& t) { return t.contact_count(); },
+                              Series(traces, "contact_count", H5T_STD_U64LE, -1));
+
+    command_header = HeaderSeries(commands);
+    command_step = Series(commands, "applied_step", H5T_STD_I64LE, -1);
+    command_wall = Series(commands, "wall_time_unix_ns", H5T_STD_I64LE, -1);
+    command_request = Series(commands, "request", text, -1);
+
+    status_header = HeaderSeries(status);
+    status_event = Series(status, "event", H5T_STD_I32LE, -1);
+    write_enum_legend<v1::RunStatus::Event>(status_event.id(), v1::RunStatus::Event_descriptor());
+    status_flow = Series(status, "flow_state", H5T_STD_I32LE, -1);
+    write_enum_legend<v1::FlowState>(status_flow.id(), v1::FlowState_descriptor());
+    status_reason = Series(status, "reason", text, -1);
+
+    for (const char* kind : kKinds) gap_series.emplace(kind, Series(gaps, kind, H5T_STD_U64LE, 2));
+    flush();
+  }
+
+  void flush() { h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), "cannot flush the recording"); }
+
+  void write(const Received& received) {
+    const v1::StreamMessage& m = received.message;
+    if (received.gap) {
+      auto it = gap_series.find(received.kind);
+      if (it != gap_series.end()) {
+        const std::uint64_t row[2] = {received.gap->first, received.gap->last};
+        it->second.append(row, 2);
+      }
+    }
+    switch (m.body_case()) {
+      case v1::StreamMessage::kProfile: {
+        const v1::ProfileFrame& f = m.profile();
+        profile_header.append(m.header());
+        const std::int64_t s0 = f.start_step(), s1 = f.end_step();
+        const double t0 = f.start_time(), t1 = f.end_time();
+        const std::int32_t n = f.samples();
+        start_step.append(&s0);
+        end_step.append(&s1);
+        start_time.append(&t0);
+        end_time.append(&t1);
+        samples.append(&n);
+        for (std::size_t i = 0; i < bins.size(); ++i) {
+          const RepeatedField<double>& values = bins[i].second(f);
+          bin_series[i].append(values.data(), static_cast<std::size_t>(values.size()));
+        }
+        break;
+      }
+      case v1::StreamMessage::kTrace: {
+        trace_header.append(m.header());
+        for (auto& [field, series] : trace_doubles) {
+          const double v = field(m.trace());
+          series.append(&v);
+        }
+        for (auto& [field, series] : trace_counts) {
+          const std::uint64_t v = field(m.trace());
+          series.append(&v);
+        }
+        break;
+      }
+      case v1::StreamMessage::kAppliedCommand: {
+        command_header.append(m.header());
+        const std::int64_t step = m.applied_command().step();
+        const std::int64_t wall = m.applied_command().wall_time_unix_ns();
+        const std::string json = to_json_line(m.applied_command().command());
+        const char* text_ptr = json.c_str();
+        command_step.append(&step);
+        command_wall.append(&wall);
+        command_request.append(&text_ptr);
+        break;
+      }
+      case v1::StreamMessage::kStatus: {
+        status_header.append(m.header());
+        const std::int32_t event = m.status().event();
+        const std::int32_t flow = m.status().flow_state();
+        const char* reason = m.status().reason().c_str();
+        status_event.append(&event);
+        status_flow.append(&flow);
+        status_reason.append(&reason);
+        break;
+      }
+      default:
+        break;
+    }
+    flush();
+  }
+};
+
+Recorder::Recorder(const std::string& path) {
+  try {
+    impl_ = std::make_unique<Impl>(path);
+  } catch (const chute_io::Error& e) {
+    throw ClientError(kUsage, "cannot record to " + path + ": " + e.what());
+  }
+}
+
+Recorder::~Recorder() = default;
+
+void Recorder::set_run(const std::string& run_id, const std::string& scene_json) {
+  h5::write_string_attribute(impl_->file, "run_id", run_id);
+  h5::write_string_dataset(impl_->file, "scene", scene_json);
+  impl_->flush();
+}
+
+void Recorder::write(const Received& received) { impl_->write(received); }
+
+void Recorder::close() {
+  if (!impl_) return;
+  impl_->flush();
+  impl_.reset();  // datasets and groups first, the file last (declared first)
+}
+
+}  // namespace chute::client

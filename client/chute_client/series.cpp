@@ -1,0 +1,45 @@
+#include "chute_client/series.hpp"
+
+#include <algorithm>
+#include <limits>
+
+namespace chute::client {
+
+namespace h5 = chute_io::h5;
+
+Series::Series(hid_t location, const std::string& name, hid_t type, int columns)
+    : type_(H5Tcopy(type), "cannot copy the type of " + name), name_(name), two_d_(columns >= 0) {
+  columns_ = two_d_ ? static_cast<std::size_t>(columns) : 0;
+  const hsize_t dims[2] = {0, columns_};
+  const hsize_t max_dims[2] = {H5S_UNLIMITED, H5S_UNLIMITED};
+  const h5::Dataspace space(H5Screate_simple(two_d_ ? 2 : 1, dims, max_dims), "cannot make the shape of " + name);
+  const h5::PropertyList create(H5Pcreate(H5P_DATASET_CREATE), "cannot make the properties of " + name);
+  const hsize_t chunk[2] = {two_d_ ? hsize_t{16} : hsize_t{512}, std::max<hsize_t>(columns_, 64)};
+  h5::check(H5Pset_chunk(create, two_d_ ? 2 : 1, chunk), "cannot chunk " + name);
+  if (H5Tget_class(type) == H5T_FLOAT) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    h5::check(H5Pset_fill_value(create, H5T_NATIVE_DOUBLE, &nan), "cannot set the fill value of " + name);
+  }
+  dataset_ = h5::Dataset(H5Dcreate2(location, name.c_str(), type_, space, H5P_DEFAULT, create, H5P_DEFAULT),
+                         "cannot create dataset " + name);
+}
+
+void Series::append(const void* row, std::size_t count) {
+  if (!two_d_) count = 1;
+  columns_ = two_d_ ? std::max(columns_, count) : 0;
+  const hsize_t extent[2] = {rows_ + 1, columns_};
+  h5::check(H5Dset_extent(dataset_, extent), "cannot extend " + name_);
+  const h5::Dataspace file_space(H5Dget_space(dataset_), "cannot get the shape of " + name_);
+  const hsize_t start[2] = {rows_, 0};
+  const hsize_t counts[2] = {1, count};
+  if (count > 0) {
+    h5::check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start, nullptr, counts, nullptr),
+              "cannot select the new row of " + name_);
+    const hsize_t memory_dims[1] = {count};
+    const h5::Dataspace memory_space(H5Screate_simple(1, memory_dims, nullptr), "cannot shape a row of " + name_);
+    h5::check(H5Dwrite(dataset_, type_, memory_space, file_space, H5P_DEFAULT, row), "cannot write " + name_);
+  }
+  ++rows_;
+}
+
+}  // namespace chute::client

@@ -1,0 +1,34 @@
+#pragma once
+// A chunked, extendible HDF5 dataset that grows by one row per append:
+// one-dimensional (a value per row) or rows x columns, where a longer row
+// widens the dataset and shorter rows are padded with the fill value (NaN
+// for floating point). Built on chute_io's handles (internal to chute_io:
+// whoever includes this links HDF5 itself).
+#include <cstddef>
+#include <string>
+
+#include "chute_io/hdf5_handles.hpp"
+
+namespace chute::client {
+
+class Series {
+ public:
+  Series() = default;
+  // `type` is used for the file and memory alike (copied). columns < 0: one
+  // dimensional; >= 0: two dimensional starting that wide.
+  Series(hid_t location, const std::string& name, hid_t type, int columns);
+
+  // One row: one element (1-D) or `count` elements (2-D).
+  void append(const void* row, std::size_t count = 1);
+  std::size_t rows() const { return rows_; }
+  hid_t id() const { return dataset_; }
+
+ private:
+  chute_io::h5::Dataset dataset_;
+  chute_io::h5::Datatype type_;
+  std::string name_;
+  bool two_d_ = false;
+  std::size_t rows_ = 0, columns_ = 0;
+};
+
+}  // namespace chute::client

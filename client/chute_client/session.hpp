@@ -1,0 +1,33 @@
+#pragma once
+// What every subcommand shares: endpoints, timeout, output mode, the
+// ZeroMQ context, and Ctrl-C.
+#include <atomic>
+#include <chrono>
+#include <ostream>
+#include <string>
+
+#include <zmq.hpp>
+
+namespace chute::client {
+
+struct Session {
+  std::string commands = "tcp://127.0.0.1:5555";
+  std::string stream = "tcp://127.0.0.1:5556";
+  double timeout_s = 10;
+  bool json = false;
+  bool quiet = false;
+  std::ostream* out = nullptr;
+  std::ostream* err = nullptr;
+  zmq::context_t* context = nullptr;
+
+  std::chrono::milliseconds timeout() const {
+    return std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
+  }
+};
+
+// Set by SIGINT (once the handler is installed) or by a test.
+std::atomic<bool>& interrupted();
+// SIGINT sets interrupted(); a second Ctrl-C kills as usual.
+void install_interrupt_handler();
+
+}  // namespace chute::client

@@ -1,0 +1,63 @@
+#pragma once
+// The stream channel: a SUB socket subscribed to "<run_id>/". Drops the
+// re-sent latest messages a late subscriber gets (same kind and sequence
+// number) and keeps, per kind, the sequence numbers that never arrived.
+#include <chrono>
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include <zmq.hpp>
+
+#include "chute/v1/stream.pb.h"
+
+namespace chute::client {
+
+// Body kinds as they appear in topics.
+inline constexpr const char* kKinds[] = {"profile", "trace", "status", "command"};
+
+struct Gap {
+  std::uint64_t first = 0, last = 0;  // missing sequence numbers, inclusive
+};
+
+// Sequence bookkeeping per kind. Gaps are counted between messages that
+// arrived, never before the first (a subscriber that joins late has not
+// "lost" what came before it).
+class GapTracker {
+ public:
+  // False for a duplicate (or older) message, which the caller drops. A
+  // message after a gap returns true and sets *gap.
+  bool accept(const std::string& kind, std::uint64_t sequence, std::optional<Gap>* gap = nullptr);
+  const std::map<std::string, std::vector<Gap>>& gaps() const { return gaps_; }
+
+ private:
+  std::map<std::string, std::uint64_t> last_;
+  std::map<std::string, std::vector<Gap>> gaps_;
+};
+
+struct Received {
+  std::string kind;
+  v1::StreamMessage message;
+  std::optional<Gap> gap;  // set when messages of this kind were missed just before this one
+};
+
+class StreamClient {
+ public:
+  StreamClient(zmq::context_t& context, const std::string& endpoint, const std::string& run_id);
+  // The next new message of the run, or nothing after `wait`.
+  std::optional<Received> next(std::chrono::milliseconds wait);
+  const GapTracker& tracker() const { return tracker_; }
+
+ private:
+  zmq::socket_t socket_;
+  std::string prefix_;
+  GapTracker tracker_;
+};
+
+// The kind of a body, as in topics.
+std::string kind_of(const v1::StreamMessage& message);
+
+}  // namespace chute::client

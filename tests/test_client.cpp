@@ -1,0 +1,569 @@
+// chutectl against a fake server (a ROUTER + XPUB pair in a thread speaking
+// the wire protocol), the protocol-file parser, and the HDF5 recorder.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include <zmq.hpp>
+
+#include "chute/v1/commands.pb.h"
+#include "chute/v1/stream.pb.h"
+#include "chute_client/cli.hpp"
+#include "chute_client/errors.hpp"
+#include "chute_client/protocol.hpp"
+#include "chute_client/recorder.hpp"
+#include "chute_client/stream.hpp"
+#include "chute_client/watch.hpp"
+#include "chute_io/hdf5_data.hpp"
+
+namespace {
+
+using namespace chute;
+using namespace chute::client;
+using Clock = std::chrono::steady_clock;
+
+// The wire protocol's server side, in a thread: replies with `handler`,
+// and publishes `on_subscribe(topic)`'s messages once a subscriber joins.
+class FakeServer {
+ public:
+  using Handler = std::function<v1::Reply(const v1::Request&)>;
+  using Publication = std::vector<std::pair<std::string, v1::StreamMessage>>;
+
+  explicit FakeServer(Handler handler, std::function<Publication()> on_subscribe = {})
+      : handler_(std::move(handler)), on_subscribe_(std::move(on_subscribe)),
+        router_(context_, zmq::socket_type::router), xpub_(context_, zmq::socket_type::xpub) {
+    router_.set(zmq::sockopt::linger, 0);
+    xpub_.set(zmq::sockopt::linger, 0);
+    router_.bind("tcp://127.0.0.1:*");
+    xpub_.bind("tcp://127.0.0.1:*");
+    commands = router_.get(zmq::sockopt::last_endpoint);
+    stream = xpub_.get(zmq::sockopt::last_endpoint);
+    thread_ = std::thread([this] { loop(); });
+  }
+  ~FakeServer() {
+    stop_.store(true);
+    thread_.join();
+  }
+
+  std::vector<v1::Request> requests() {
+    std::lock_guard lock(mutex_);
+    return requests_;
+  }
+
+  std::string commands, stream;
+
+ private:
+  void loop() {
+    while (!stop_.load()) {
+      zmq::pollitem_t items[] = {{router_.handle(), 0, ZMQ_POLLIN, 0}, {xpub_.handle(), 0, ZMQ_POLLIN, 0}};
+      zmq::poll(items, 2, std::chrono::milliseconds(20));
+      if (items[0].revents & ZMQ_POLLIN) {
+        std::vector<zmq::message_t> frames;
+        do {
+          zmq::message_t frame;
+          (void)router_.recv(frame);
+          frames.push_back(std::move(frame));
+        } while (router_.get(zmq::sockopt::rcvmore));
+        // [identity, empty, Request]
+        v1::Request request;
+        EXPECT_EQ(frames.size(), 3u);
+        EXPECT_EQ(frames.size() > 1 ? frames[1].size() : 1u, 0u);
+        request.ParseFromArray(frames.back().data(), static_cast<int>(frames.back().size()));
+        {
+          std::lock_guard lock(mutex_);
+          requests_.push_back(request);
+        }
+        v1::Reply reply = handler_(request);
+        reply.set_request_id(request.request_id());
+        std::string body;
+        reply.SerializeToString(&body);
+        router_.send(std::move(frames[0]), zmq::send_flags::sndmore);
+        router_.send(zmq::message_t(), zmq::send_flags::sndmore);
+        router_.send(zmq::buffer(body), zmq::send_flags::none);
+      }
+      if (items[1].revents & ZMQ_POLLIN) {
+        zmq::message_t sub;
+        (void)xpub_.recv(sub);
+        if (sub.size() > 0 && static_cast<const char*>(sub.data())[0] == 1 && on_subscribe_) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(50));
+          for (const auto& [topic, message] : on_subscribe_()) {
+            std::string body;
+            message.SerializeToString(&body);
+            xpub_.send(zmq::buffer(topic), zmq::send_flags::sndmore);
+            xpub_.send(zmq::buffer(body), zmq::send_flags::none);
+          }
+        }
+      }
+    }
+  }
+
+  Handler handler_;
+  std::function<Publication()> on_subscribe_;
+  zmq::context_t context_{1};
+  zmq::socket_t router_, xpub_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+  std::mutex mutex_;
+  std::vector<v1::Request> requests_;
+};
+
+v1::Reply ok_reply() {
+  v1::Reply reply;
+  reply.set_ok(true);
+  return reply;
+}
+
+v1::Reply standard_handler(const v1::Request& request) {
+  v1::Reply reply = ok_reply();
+  if (request.has_start_run()) reply.add_runs()->set_run_id("run-7");
+  if (request.has_set_tilt() || request.has_pause() || request.has_resume() || request.has_stop())
+    reply.set_effective_step(1234);
+  if (request.has_status()) {
+    v1::RunInfo* info = reply.add_runs();
+    info->set_run_id(request.status().run_id().empty() ? "run-7" : request.status().run_id());
+    info->set_phase(v1::RUN_PHASE_RUNNING);
+    info->set_step(5000);
+    info->set_time(0.5);
+    info->set_tilt_deg(24);
+    info->set_flow_state(v1::FLOW_STATE_STEADY);
+    info->mutable_scene()->set_pile_count(6000);
+    info->mutable_scene()->set_tilt_deg(24);
+  }
+  return reply;
+}
+
+struct Result {
+  int code;
+  std::string out, err;
+};
+
+Result cli(std::vector<std::string> args) {
+  std::ostringstream out, err;
+  const int code = run_cli(args, out, err);
+  return {code, out.str(), err.str()};
+}
+
+std::vector<std::string> with(const FakeServer& server, std::vector<std::string> args) {
+  std::vector<std::string> all = {"--commands", server.commands, "--stream", server.stream, "--timeout", "3"};
+  all.insert(all.end(), args.begin(), args.end());
+  return all;
+}
+
+std::filesystem::path temp_path(const std::string& name) {
+  return std::filesystem::temp_directory_path() / ("test_client_" + std::to_string(getpid()) + "_" + name);
+}
+
+// Rows (and columns) of a dataset.
+std::vector<hsize_t> shape(hid_t file, const std::string& path) {
+  const chute_io::h5::Dataset dataset(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open " + path);
+  const chute_io::h5::Dataspace space(H5Dget_space(dataset), "space " + path);
+  hsize_t dims[2] = {0, 0};
+  const int rank = H5Sget_simple_extent_dims(space, dims, nullptr);
+  return std::vector<hsize_t>(dims, dims + rank);
+}
+
+template <class T>
+std::vector<T> read_all(hid_t file, const std::string& path, hid_t type) {
+  const chute_io::h5::Dataset dataset(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open " + path);
+  const chute_io::h5::Dataspace space(H5Dget_space(dataset), "space " + path);
+  std::vector<T> values(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
+  if (!values.empty()) {
+    EXPECT_GE(H5Dread(dataset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
+  }
+  return values;
+}
+
+// A stream message of each kind.
+v1::StreamMessage message(const std::string& kind, std::uint64_t sequence, int bins = 4) {
+  v1::StreamMessage m;
+  m.mutable_header()->set_run_id("run-7");
+  m.mutable_header()->set_sequence(sequence);
+  m.mutable_header()->set_step(static_cast<std::int64_t>(sequence) * 100);
+  m.mutable_header()->set_time(static_cast<double>(sequence) * 0.01);
+  if (kind == "profile") {
+    v1::ProfileFrame* f = m.mutable_profile();
+    f->set_start_step(static_cast<std::int64_t>(sequence - 1) * 100);
+    f->set_end_step(static_cast<std::int64_t>(sequence) * 100);
+    f->set_samples(10);
+    for (int b = 0; b < bins; ++b) {
+      f->add_z(0.25 + 0.5 * b);
+      f->add_velocity_x(b * 1.5);
+      f->add_volume_fraction(0.58);
+      f->mutable_stress_kinetic()->add_xz(0.01 * b);
+      f->mutable_stress_contact()->add_zz(-1.0 * b);
+    }
+  } else if (kind == "trace") {
+    m.mutable_trace()->set_kinetic_energy_per_particle(0.1 * static_cast<double>(sequence));
+    m.mutable_trace()->set_mobile_count(6000);
+  } else if (kind == "command") {
+    m.mutable_applied_command()->set_step(150);
+    m.mutable_applied_command()->mutable_command()->set_request_id(99);
+    m.mutable_applied_command()->mutable_command()->mutable_set_tilt()->set_tilt_deg(18);
+  }
+  return m;
+}
+
+v1::StreamMessage status_message(std::uint64_t sequence, v1::RunStatus::Event event) {
+  v1::StreamMessage m = message("status", sequence);
+  m.mutable_status()->set_event(event);
+  m.mutable_status()->set_flow_state(v1::FLOW_STATE_STEADY);
+  return m;
+}
+
+// ---- requests ----
+
+TEST(ClientCommands, StartSendsThePresetAndOverridesAndPrintsTheRunId) {
+  FakeServer server(standard_handler);
+  const Result r = cli(with(server, {"start", "--preset", "standard", "--n", "2000", "--theta", "22", "--time", "50"}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "run-7\n");
+  const auto requests = server.requests();
+  ASSERT_EQ(requests.size(), 1u);
+  ASSERT_TRUE(requests[0].has_start_run());
+  EXPECT_NE(requests[0].request_id(), 0u);
+  const v1::StartRun& start = requests[0].start_run();
+  EXPECT_EQ(start.scene().preset(), "standard");
+  EXPECT_EQ(start.scene().pile_count(), 2000);
+  EXPECT_DOUBLE_EQ(start.scene().tilt_deg(), 22);
+  ASSERT_TRUE(start.has_run_time());
+  EXPECT_DOUBLE_EQ(start.run_time(), 50);
+}
+
+TEST(ClientCommands, StartReadsASceneFile) {
+  FakeServer server(standard_handler);
+  const auto path = temp_path("scene.json");
+  std::ofstream(path) << R"({"preset": "cessation", "pile_count": 3000, "contact": {"mu": 0.4}})";
+  const Result r = cli(with(server, {"start", "--scene", path.string(), "--theta", "20"}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const v1::Scene scene = server.requests().at(0).start_run().scene();
+  EXPECT_EQ(scene.preset(), "cessation");
+  EXPECT_EQ(scene.pile_count(), 3000);
+  EXPECT_DOUBLE_EQ(scene.contact().mu(), 0.4);
+  EXPECT_DOUBLE_EQ(scene.tilt_deg(), 20);
+  EXPECT_FALSE(server.requests().at(0).start_run().has_run_time());
+  std::ofstream(path) << R"({"tilt_dge": 3})";
+  const Result bad = cli(with(server, {"start", "--scene", path.string()}));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.err.find("tilt_dge"), std::string::npos) << bad.err;
+  std::filesystem::remove(path);
+}
+
+TEST(ClientCommands, TiltSendsTheAngleAndRateAndPrintsTheEffectiveStep) {
+  FakeServer server(standard_handler);
+  Result r = cli(with(server, {"tilt", "run-7", "18", "--rate", "2"}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "1234\n");
+  r = cli(with(server, {"tilt", "run-7", "0"}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto requests = server.requests();
+  ASSERT_EQ(requests.size(), 2u);
+  const v1::SetTilt ramp = requests[0].set_tilt();
+  EXPECT_EQ(ramp.run_id(), "run-7");
+  EXPECT_DOUBLE_EQ(ramp.tilt_deg(), 18);
+  EXPECT_DOUBLE_EQ(ramp.ramp_rate_deg_per_tau(), 2);
+  EXPECT_TRUE(requests[1].set_tilt().has_tilt_deg());  // 0 is sent, not left out
+  EXPECT_DOUBLE_EQ(requests[1].set_tilt().tilt_deg(), 0);
+  EXPECT_FALSE(requests[1].set_tilt().has_ramp_rate_deg_per_tau());
+  EXPECT_NE(requests[0].request_id(), requests[1].request_id());
+}
+
+TEST(ClientCommands, RunCommandsNameTheRun) {
+  FakeServer server(standard_handler);
+  for (const std::string verb : {"pause", "resume", "stop", "checkpoint", "status"}) {
+    const Result r = cli(with(server, {verb, "run-3"}));
+    ASSERT_EQ(r.code, 0) << verb << ": " << r.err;
+  }
+  const Result list = cli(with(server, {"--json", "list"}));
+  ASSERT_EQ(list.code, 0) << list.err;
+  EXPECT_NE(list.out.find("\"run_id\":\"run-7\""), std::string::npos) << list.out;
+  const auto q = server.requests();
+  ASSERT_EQ(q.size(), 6u);
+  EXPECT_EQ(q[0].pause().run_id(), "run-3");
+  EXPECT_EQ(q[1].resume().run_id(), "run-3");
+  EXPECT_EQ(q[2].stop().run_id(), "run-3");
+  EXPECT_EQ(q[3].checkpoint().run_id(), "run-3");
+  EXPECT_EQ(q[4].status().run_id(), "run-3");
+  ASSERT_TRUE(q[5].has_status());
+  EXPECT_EQ(q[5].status().run_id(), "");
+}
+
+TEST(ClientCommands, StatusOfAFailedRunExitsWith4) {
+  FakeServer server([](const v1::Request&) {
+    v1::Reply reply = ok_reply();
+    v1::RunInfo* info = reply.add_runs();
+    info->set_run_id("run-1");
+    info->set_phase(v1::RUN_PHASE_FAILED);
+    info->set_failure_reason("overlap too large");
+    return reply;
+  });
+  const Result r = cli(with(server, {"status", "run-1"}));
+  EXPECT_EQ(r.code, 4);
+  EXPECT_NE(r.out.find("overlap too large"), std::string::npos);
+}
+
+TEST(ClientCommands, AnErrorReplyExitsWith1AndNamesTheField) {
+  FakeServer server([](const v1::Request&) {
+    v1::Reply reply;
+    reply.set_ok(false);
+    reply.mutable_error()->set_field("contact.mu");
+    reply.mutable_error()->set_reason("must be >= 0");
+    return reply;
+  });
+  const Result r = cli(with(server, {"start", "--preset", "standard"}));
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.err.find("contact.mu"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("must be >= 0"), std::string::npos) << r.err;
+}
+
+TEST(ClientCommands, AReplyWithoutOkIsAnError) {
+  FakeServer server([](const v1::Request&) { return v1::Reply(); });
+  EXPECT_EQ(cli(with(server, {"stop", "run-1"})).code, 1);
+}
+
+TEST(ClientCommands, NoServerExitsWith3WithinTheTimeout) {
+  // A port nothing listens on: bind and close a socket to find one.
+  std::string endpoint;
+  {
+    zmq::context_t context;
+    zmq::socket_t probe(context, zmq::socket_type::router);
+    probe.bind("tcp://127.0.0.1:*");
+    endpoint = probe.get(zmq::sockopt::last_endpoint);
+  }
+  const auto t0 = Clock::now();
+  const Result r = cli({"--commands", endpoint, "--timeout", "0.5", "status"});
+  const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+  EXPECT_EQ(r.code, 3);
+  EXPECT_LT(seconds, 2.0);
+  EXPECT_NE(r.err.find(endpoint), std::string::npos) << r.err;
+}
+
+TEST(ClientCommands, BadUsageExitsWith2) {
+  EXPECT_EQ(cli({}).code, 2);
+  EXPECT_EQ(cli({"tilt", "run-1"}).code, 2);
+  EXPECT_EQ(cli({"tilt", "run-1", "steep"}).code, 2);
+  EXPECT_EQ(cli({"frobnicate"}).code, 2);
+  EXPECT_EQ(cli({"record", "run-1"}).code, 2);  // -o missing
+  EXPECT_EQ(cli({"record", "run-1", "-o", "x.h5", "--until", "never"}).code, 2);
+  const Result help = cli({"tilt", "--help"});
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("Exit codes"), std::string::npos);
+}
+
+// ---- protocol files ----
+
+TEST(ClientProtocol, ParsesAGoodFile) {
+  const auto steps = parse_protocol(
+      "# cessation\n"
+      "start preset=standard n=6000 theta=24\n"
+      "\n"
+      "wait steady            # comment\n"
+      "record out.h5\n"
+      "tilt 18 rate=2\n"
+      "tilt 17\n"
+      "wait 50 tau\n"
+      "wait rest\n"
+      "run 200 tau\n"
+      "pause\nresume\ncheckpoint\n"
+      "stop\n");
+  ASSERT_EQ(steps.size(), 12u);
+  using K = ProtocolStep::Kind;
+  EXPECT_EQ(steps[0].kind, K::Start);
+  EXPECT_EQ(steps[0].line, 2);
+  EXPECT_EQ(steps[0].start.preset, "standard");
+  EXPECT_EQ(*steps[0].start.n, 6000);
+  EXPECT_DOUBLE_EQ(*steps[0].start.theta, 24);
+  EXPECT_EQ(steps[1].kind, K::WaitState);
+  EXPECT_EQ(steps[1].state, "steady");
+  EXPECT_EQ(steps[1].line, 4);
+  EXPECT_EQ(steps[2].kind, K::Record);
+  EXPECT_EQ(steps[2].path, "out.h5");
+  EXPECT_EQ(steps[3].kind, K::Tilt);
+  EXPECT_DOUBLE_EQ(steps[3].theta, 18);
+  EXPECT_DOUBLE_EQ(*steps[3].rate, 2);
+  EXPECT_FALSE(steps[4].rate);
+  EXPECT_EQ(steps[5].kind, K::WaitTime);
+  EXPECT_DOUBLE_EQ(steps[5].duration, 50);
+  EXPECT_EQ(steps[6].state, "rest");
+  EXPECT_EQ(steps[7].kind, K::WaitTime);
+  EXPECT_DOUBLE_EQ(steps[7].duration, 200);
+  EXPECT_EQ(steps[11].kind, K::Stop);
+  EXPECT_EQ(steps[11].line, 14);
+}
+
+TEST(ClientProtocol, EachSyntaxErrorNamesItsLine) {
+  const std::vector<std::pair<std::string, int>> bad = {
+      {"start\nfly 3\n", 2},
+      {"tilt 18\n", 1},                          // before start
+      {"start\n\n# x\ntilt steep\n", 4},
+      {"start\ntilt 18 speed=2\n", 2},
+      {"start\ntilt 18 rate=-1\n", 2},
+      {"start\ntilt\n", 2},
+      {"start\nwait forever\n", 2},
+      {"start\nwait 50 s\n", 2},
+      {"start\nwait -5 tau\n", 2},
+      {"start\nrun 200\n", 2},
+      {"start colour=red\n", 1},
+      {"start n=12.5\n", 1},
+      {"start theta\n", 1},
+      {"start\nrecord\n", 2},
+      {"start\nrecord a.h5\nrecord b.h5\n", 3},
+      {"start\nstart\n", 2},
+      {"start\nstop now\n", 2},
+  };
+  for (const auto& [text, line] : bad) {
+    try {
+      parse_protocol(text);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const ProtocolError& e) {
+      EXPECT_EQ(e.line(), line) << text << " -> " << e.what();
+      EXPECT_NE(std::string(e.what()).find("line " + std::to_string(line)), std::string::npos);
+    }
+  }
+}
+
+TEST(ClientProtocol, ASyntaxErrorSendsNothing) {
+  FakeServer server(standard_handler);
+  const auto path = temp_path("bad.protocol");
+  std::ofstream(path) << "start preset=standard\ntilt 18\nwiat steady\n";
+  const Result r = cli(with(server, {"protocol", path.string()}));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("line 3"), std::string::npos) << r.err;
+  EXPECT_TRUE(server.requests().empty());
+  std::filesystem::remove(path);
+}
+
+TEST(ClientProtocol, RunsItsCommandsInOrder) {
+  std::atomic<int> calls{0};
+  FakeServer server([&](const v1::Request& request) {
+    v1::Reply reply = standard_handler(request);
+    if (request.has_status()) reply.mutable_runs(0)->set_time(0.5 * ++calls);  // 0.5 tau per poll
+    return reply;
+  });
+  const auto path = temp_path("good.protocol");
+  std::ofstream(path) << "start preset=standard n=500\nwait steady\ntilt 18 rate=2\nrun 1 tau\nstop\n";
+  const Result r = cli(with(server, {"--quiet", "protocol", path.string()}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.out, "run-7\n");
+  std::vector<v1::Request::CommandCase> kinds;
+  for (const auto& q : server.requests())
+    if (kinds.empty() || kinds.back() != q.command_case()) kinds.push_back(q.command_case());
+  const std::vector<v1::Request::CommandCase> expected = {v1::Request::kStartRun, v1::Request::kStatus,
+                                                          v1::Request::kSetTilt, v1::Request::kStatus,
+                                                          v1::Request::kStop};
+  EXPECT_EQ(kinds, expected);
+  EXPECT_EQ(server.requests().back().stop().run_id(), "run-7");
+  std::filesystem::remove(path);
+}
+
+// ---- recording ----
+
+TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
+  FakeServer server(standard_handler, [] {
+    FakeServer::Publication p;
+    p.emplace_back("run-7/status", status_message(1, v1::RunStatus::STARTED));
+    p.emplace_back("run-7/profile", message("profile", 1));
+    p.emplace_back("run-7/profile", message("profile", 1));  // a late subscriber's re-send
+    p.emplace_back("run-7/profile", message("profile", 2));
+    p.emplace_back("run-7/profile", message("profile", 5));  // 3 and 4 lost
+    for (std::uint64_t s = 1; s <= 6; ++s) p.emplace_back("run-7/trace", message("trace", s));
+    p.emplace_back("run-7/command", message("command", 1));
+    p.emplace_back("other/trace", message("trace", 1));  // another run: not ours
+    p.emplace_back("run-7/status", status_message(2, v1::RunStatus::FINISHED));
+    return p;
+  });
+  const auto path = temp_path("record.h5");
+  const Result r = cli(with(server, {"record", "run-7", "-o", path.string()}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.err.find("3-4"), std::string::npos) << r.err;  // the gap, on stderr
+  const chute_io::h5::File file = chute_io::h5::open_file(path.string());
+  EXPECT_EQ(shape(file, "/profiles/velocity_x"), (std::vector<hsize_t>{3, 4}));
+  EXPECT_EQ(shape(file, "/profiles/stress_kinetic_xz"), (std::vector<hsize_t>{3, 4}));
+  EXPECT_EQ(shape(file, "/profiles/stress_contact_yz"), (std::vector<hsize_t>{3, 0}));  // never sent
+  EXPECT_EQ(shape(file, "/profiles/end_step"), std::vector<hsize_t>{3});
+  EXPECT_EQ(shape(file, "/profiles/start_time"), std::vector<hsize_t>{3});
+  EXPECT_EQ(read_all<std::uint64_t>(file, "/profiles/sequence", H5T_NATIVE_UINT64), (std::vector<std::uint64_t>{1, 2, 5}));
+  EXPECT_EQ(read_all<double>(file, "/profiles/velocity_x", H5T_NATIVE_DOUBLE)[7], 4.5);
+  EXPECT_EQ(shape(file, "/traces/kinetic_energy_per_particle"), std::vector<hsize_t>{6});
+  EXPECT_EQ(shape(file, "/traces/mobile_count"), std::vector<hsize_t>{6});
+  EXPECT_EQ(shape(file, "/traces/time"), std::vector<hsize_t>{6});
+  EXPECT_EQ(shape(file, "/commands/request"), std::vector<hsize_t>{1});
+  EXPECT_EQ(shape(file, "/status/event"), std::vector<hsize_t>{2});
+  EXPECT_EQ(read_all<std::uint64_t>(file, "/gaps/profile", H5T_NATIVE_UINT64), (std::vector<std::uint64_t>{3, 4}));
+  EXPECT_EQ(shape(file, "/gaps/trace"), (std::vector<hsize_t>{0, 2}));
+  EXPECT_NE(chute_io::h5::read_string_dataset(file, "scene").find("\"pile_count\""), std::string::npos);
+  EXPECT_EQ(chute_io::h5::read_string_attribute(file, "run_id"), "run-7");
+  std::filesystem::remove(path);
+}
+
+TEST(ClientRecord, AKilledRecorderLeavesAReadableFile) {
+  const auto path = temp_path("killed.h5");
+  int pipe_fds[2];
+  ASSERT_EQ(pipe(pipe_fds), 0);
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    close(pipe_fds[0]);
+    Recorder recorder(path.string());
+    recorder.set_run("run-7", "{}");
+    GapTracker tracker;
+    for (std::uint64_t s = 1;; ++s) {
+      for (const char* kind : {"profile", "trace"}) {
+        Received r{kind, message(kind, s * 2, 40), std::nullopt};  // every other one: gaps
+        tracker.accept(kind, s * 2, &r.gap);
+        recorder.write(r);
+      }
+      const char tick = 'x';
+      if (write(pipe_fds[1], &tick, 1) != 1) _exit(1);
+    }
+  }
+  close(pipe_fds[1]);
+  char tick;
+  int written = 0;
+  while (written < 50 && read(pipe_fds[0], &tick, 1) == 1) ++written;
+  kill(child, SIGKILL);
+  int status = 0;
+  waitpid(child, &status, 0);
+  close(pipe_fds[0]);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  ASSERT_EQ(written, 50);
+
+  const chute_io::h5::File file = chute_io::h5::open_file(path.string());
+  const hsize_t frames = shape(file, "/profiles/z").at(0);
+  EXPECT_GE(frames, 50u);
+  EXPECT_EQ(shape(file, "/profiles/z").at(1), 40u);
+  for (const char* field : {"velocity_x", "volume_fraction", "stress_kinetic_xz"})
+    EXPECT_EQ(shape(file, std::string("/profiles/") + field).at(0), frames);
+  EXPECT_EQ(shape(file, "/profiles/end_step").at(0), frames);
+  const hsize_t traces = shape(file, "/traces/kinetic_energy_per_particle").at(0);
+  EXPECT_GE(traces, 50u);
+  EXPECT_EQ(shape(file, "/traces/step").at(0), traces);
+  EXPECT_GE(shape(file, "/gaps/profile").at(0), 49u);
+  const auto v = read_all<double>(file, "/profiles/velocity_x", H5T_NATIVE_DOUBLE);
+  EXPECT_EQ(v.size(), frames * 40);
+  EXPECT_DOUBLE_EQ(v.at(v.size() - 1), 39 * 1.5);
+  std::filesystem::remove(path);
+}
+
+TEST(ClientWatch, DrawsBarsAndASparkline) {
+  const v1::StreamMessage frame = message("profile", 3, 4);
+  const std::string screen = render_watch("run-7", &frame, {0.1, 0.2, 0.4, 0.3}, "t = 1");
+  EXPECT_NE(screen.find("v_x"), std::string::npos);
+  EXPECT_NE(screen.find("phi"), std::string::npos);
+  EXPECT_NE(screen.find("|########################################"), std::string::npos);  // the top bin, full
+  EXPECT_NE(screen.find("\u2581"), std::string::npos);
+  EXPECT_NE(screen.find("\u2588"), std::string::npos);
+}
+
+}  // namespace
