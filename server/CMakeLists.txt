@@ -1,0 +1,22 @@
+# chuted: the service. chute_server holds everything but main(), so that the
+# tests can run a server in-process.
+find_package(cppzmq REQUIRED)
+find_package(fmt REQUIRED)
+find_package(CLI11 REQUIRED)
+add_library(chute_server STATIC
+  chuted/log.cpp
+  chuted/options.cpp
+  chuted/request_check.cpp
+  chuted/run.cpp
+  chuted/run_control.cpp
+  chuted/run_dir.cpp
+  chuted/server.cpp
+  chuted/stream_cache.cpp
+  chuted/stream_convert.cpp
+)
+target_include_directories(chute_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(chute_server PUBLIC chute_engine chute_io chute_scenefile chute_eventlog chute_proto cppzmq
+  fmt::fmt PRIVATE chute_warnings)
+
+add_executable(chuted main.cpp)
+target_link_libraries(chuted PRIVATE chute_server chute_warnings CLI11::CLI11)

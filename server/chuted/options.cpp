@@ -1,0 +1,82 @@
+#include "chuted/options.hpp"
+
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+
+#include "chuted/run_dir.hpp"
+
+namespace chute::server {
+
+namespace {
+
+std::string trim(const std::string& s) {
+  const auto b = s.find_first_not_of(" \t\r\n");
+  if (b == std::string::npos) return "";
+  const auto e = s.find_last_not_of(" \t\r\n");
+  return s.substr(b, e - b + 1);
+}
+
+std::map<std::string, std::string> parse(const std::string& path, const std::string& text) {
+  std::map<std::string, std::string> values;
+  if (trim(text).rfind('{', 0) == 0) {
+    google::protobuf::Struct s;
+    const auto status = google::protobuf::util::JsonStringToMessage(text, &s);
+    if (!status.ok()) throw std::runtime_error(path + ": not valid JSON: " + std::string(status.message()));
+    for (const auto& [key, value] : s.fields()) {
+      if (value.kind_case() == google::protobuf::Value::kStringValue)
+        values[key] = value.string_value();
+      else if (value.kind_case() == google::protobuf::Value::kNumberValue)
+        values[key] = std::to_string(std::llround(value.number_value()));
+      else
+        throw std::runtime_error(path + ": " + key + ": expected a string or a number");
+    }
+    return values;
+  }
+  std::istringstream in(text);
+  std::string line;
+  int n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    line = trim(line.substr(0, line.find('#')));
+    if (line.empty()) continue;
+    const auto eq = line.find('=');
+    if (eq == std::string::npos) throw std::runtime_error(path + ":" + std::to_string(n) + ": expected key = value");
+    values[trim(line.substr(0, eq))] = trim(line.substr(eq + 1));
+  }
+  return values;
+}
+
+}  // namespace
+
+void apply_config_file(const std::string& path, ServerOptions& options, const std::vector<std::string>& keep) {
+  const auto kept = [&](const std::string& key) { return std::find(keep.begin(), keep.end(), key) != keep.end(); };
+  for (const auto& [name, value] : parse(path, read_file(path))) {
+    std::string key = name;
+    std::replace(key.begin(), key.end(), '_', '-');
+    if (kept(key)) continue;
+    if (key == "commands") {
+      options.commands = value;
+    } else if (key == "stream") {
+      options.stream = value;
+    } else if (key == "run-dir") {
+      options.run_dir = value;
+    } else if (key == "threads") {
+      try {
+        options.threads = std::stoi(value);
+      } catch (const std::exception&) {
+        throw std::runtime_error(path + ": threads: expected a whole number, got " + value);
+      }
+      if (options.threads < 1) throw std::runtime_error(path + ": threads: must be at least 1");
+    } else {
+      throw std::runtime_error(path + ": unknown key " + key + " (expected commands, stream, run-dir, threads)");
+    }
+  }
+}
+
+}  // namespace chute::server

@@ -1,0 +1,21 @@
+#pragma once
+// The server's settings, from the command line and a config file.
+#include <string>
+#include <vector>
+
+namespace chute::server {
+
+struct ServerOptions {
+  std::string commands = "tcp://127.0.0.1:5555";
+  std::string stream = "tcp://127.0.0.1:5556";
+  std::string run_dir = "runs";
+  int threads = 1;  // OpenMP threads per run
+};
+
+// A config file: `key = value` lines (# comments) or a flat JSON object,
+// with the keys commands, stream, run-dir (or run_dir), threads. Sets the
+// options it names in `options`, except those listed in `keep` (given on
+// the command line). Throws std::runtime_error naming the file and key.
+void apply_config_file(const std::string& path, ServerOptions& options, const std::vector<std::string>& keep);
+
+}  // namespace chute::server

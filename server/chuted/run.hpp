@@ -1,0 +1,90 @@
+#pragma once
+// One run: its own thread with its own chute::Simulation, a queue of
+// commands, and an inproc PUSH socket (created and used only in that
+// thread) to the I/O thread, which receives stream messages and replies.
+//
+// Inproc messages to the I/O thread:  "S", topic kind, StreamMessage (sequence unset)
+//                                     "R", client identity, Reply
+// Between steps the run takes its queued commands in order; each is
+// appended to the event log (synced), applied, then acknowledged.
+#include <atomic>
+#include <condition_variable>
+#include <cstdint>
+#include <deque>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <zmq.hpp>
+#include <zmq_addon.hpp>
+
+#include "chute/v1/commands.pb.h"
+#include "chute/v1/event_log.pb.h"
+#include "chute/v1/run.pb.h"
+#include "chute_eventlog/event_log.hpp"
+#include "chute_scenefile/run_config.hpp"
+#include "chuted/run_dir.hpp"
+
+namespace chute::server {
+
+struct RunSetup {
+  std::string id;
+  RunPaths paths;
+  scenefile::RunConfig config;
+  v1::Scene scene;                 // complete (scenefile::to_proto of config)
+  std::optional<double> run_time;  // [tau]
+  std::unique_ptr<eventlog::EventLogWriter> log;  // StartRun already appended
+  bool resume = false;             // continue from checkpoint + log
+  int omp_threads = 1;
+};
+
+struct QueuedCommand {
+  std::string identity;  // the client's ROUTER identity ("" for none)
+  v1::Request request;
+};
+
+class Run {
+ public:
+  Run(RunSetup setup, zmq::context_t& context, std::string inproc_endpoint);
+  ~Run();
+  Run(const Run&) = delete;
+  Run& operator=(const Run&) = delete;
+
+  void start();
+  void submit(QueuedCommand command);
+  // Checkpoint and leave the run unfinished (a restart resumes it).
+  void request_shutdown();
+  bool exited() const { return exited_.load(); }
+  bool ended() const;  // finished, stopped or failed
+  void join();
+
+  const std::string& id() const { return setup_.id; }
+  v1::RunInfo info() const;
+
+ private:
+  void main();
+
+  RunSetup setup_;
+  zmq::context_t& context_;
+  std::string inproc_;
+  std::thread thread_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable wake_;
+  std::deque<QueuedCommand> queue_;
+  std::atomic<bool> shutdown_{false}, exited_{false};
+
+  // What Status reports, written by the run thread.
+  std::atomic<int> phase_{v1::RUN_PHASE_PREPARING};
+  std::atomic<int> flow_state_{v1::FLOW_STATE_UNSPECIFIED};
+  std::atomic<std::int64_t> step_{0};
+  std::atomic<double> tilt_{0.0};
+  std::string failure_;  // under mutex_
+
+  friend class RunThread;  // run.cpp: the thread's own state (simulation, measurements, socket)
+};
+
+}  // namespace chute::server

@@ -1,0 +1,90 @@
+#include "chuted/run_dir.hpp"
+
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace chute::server {
+
+namespace fs = std::filesystem;
+
+RunPaths run_paths(const std::string& run_dir, const std::string& run_id) {
+  const std::string d = (fs::path(run_dir) / run_id).string();
+  return {d, d + "/scene.json", d + "/events.log", d + "/checkpoint.h5", d + "/final.h5", d + "/finished"};
+}
+
+long run_number(const std::string& run_id) {
+  const std::string prefix = "run-";
+  if (run_id.size() <= prefix.size() || run_id.compare(0, prefix.size(), prefix) != 0) return 0;
+  const std::string digits = run_id.substr(prefix.size());
+  if (digits.size() > 15 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+    return 0;
+  if (digits[0] == '0') return 0;
+  return std::stol(digits);
+}
+
+std::string run_id_for(long number) { return "run-" + std::to_string(number); }
+
+std::vector<std::string> list_runs(const std::string& run_dir) {
+  std::vector<long> numbers;
+  std::error_code ec;
+  if (!fs::is_directory(run_dir, ec)) return {};
+  for (const auto& entry : fs::directory_iterator(run_dir, ec)) {
+    if (!entry.is_directory()) continue;
+    const long n = run_number(entry.path().filename().string());
+    if (n > 0) numbers.push_back(n);
+  }
+  std::sort(numbers.begin(), numbers.end());
+  std::vector<std::string> ids;
+  for (long n : numbers) ids.push_back(run_id_for(n));
+  return ids;
+}
+
+long next_run_number(const std::string& run_dir) {
+  long highest = 0;
+  for (const auto& id : list_runs(run_dir)) highest = std::max(highest, run_number(id));
+  return highest + 1;
+}
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+  if (fd < 0) throw std::runtime_error(tmp + ": cannot create");
+  std::size_t done = 0;
+  while (done < text.size()) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n <= 0) {
+      ::close(fd);
+      throw std::runtime_error(tmp + ": write failed");
+    }
+    done += static_cast<std::size_t>(n);
+  }
+  if (::fsync(fd) != 0 || ::close(fd) != 0) throw std::runtime_error(tmp + ": sync failed");
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": rename failed");
+  const int dir = ::open(fs::path(path).parent_path().c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  if (dir >= 0) {
+    ::fsync(dir);
+    ::close(dir);
+  }
+}
+
+std::string read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path + ": cannot open");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+bool exists(const std::string& path) {
+  std::error_code ec;
+  return fs::exists(path, ec);
+}
+
+}  // namespace chute::server

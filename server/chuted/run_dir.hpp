@@ -1,0 +1,31 @@
+#pragma once
+// The run directory: one folder per run, <run-dir>/<run_id>/, holding
+//   scene.json     the complete scene (scenefile::to_json), written before the run starts
+//   events.log     the event log (chute_eventlog)
+//   checkpoint.h5  the latest checkpoint (chute_io, written atomically)
+//   final.h5       the state the run ended with
+//   finished       a marker: the run has ended (its one line says why); absent: resume it
+#include <string>
+#include <vector>
+
+namespace chute::server {
+
+struct RunPaths {
+  std::string dir, scene, events, checkpoint, final_state, finished;
+};
+RunPaths run_paths(const std::string& run_dir, const std::string& run_id);
+
+// "run-<n>" for n >= 1; 0 for any other name.
+long run_number(const std::string& run_id);
+std::string run_id_for(long number);
+// The run ids found in run_dir (folders named run-<n>), in increasing n.
+std::vector<std::string> list_runs(const std::string& run_dir);
+// 1 + the highest n found (1 for an empty or missing folder).
+long next_run_number(const std::string& run_dir);
+
+// Writes `text` to path + ".tmp", syncs it and renames it over `path`.
+void write_file_atomic(const std::string& path, const std::string& text);
+std::string read_file(const std::string& path);
+bool exists(const std::string& path);
+
+}  // namespace chute::server

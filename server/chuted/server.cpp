@@ -1,0 +1,265 @@
+#include "chuted/server.hpp"
+
+#include <zmq_addon.hpp>
+
+#include <chrono>
+#include <filesystem>
+#include <thread>
+#include <vector>
+
+#include "chute_scenefile/scene_json.hpp"
+#include "chuted/log.hpp"
+#include "chuted/request_check.hpp"
+
+namespace chute::server {
+
+namespace {
+
+std::string bind_socket(zmq::socket_t& socket, const std::string& endpoint) {
+  socket.bind(endpoint);
+  return socket.get(zmq::sockopt::last_endpoint);
+}
+
+std::string as_string(const zmq::message_t& m) { return std::string(static_cast<const char*>(m.data()), m.size()); }
+
+}  // namespace
+
+Server::Server(ServerOptions options)
+    : options_(std::move(options)),
+      context_(1),
+      router_(context_, zmq::socket_type::router),
+      xpub_(context_, zmq::socket_type::xpub),
+      pull_(context_, zmq::socket_type::pull) {
+  static std::atomic<int> instances{0};
+  inproc_ = "inproc://chuted-runs-" + std::to_string(++instances);
+  pull_.set(zmq::sockopt::rcvhwm, 100000);
+  pull_.bind(inproc_);
+  router_.set(zmq::sockopt::linger, 1000);
+  commands_endpoint_ = bind_socket(router_, options_.commands);
+  xpub_.set(zmq::sockopt::sndhwm, 1000);  // a slow subscriber loses messages; nothing waits for it
+  xpub_.set(zmq::sockopt::xpub_verbose, 1);  // every subscription, also repeated ones, comes up
+  xpub_.set(zmq::sockopt::linger, 0);
+  stream_endpoint_ = bind_socket(xpub_, options_.stream);
+  std::filesystem::create_directories(options_.run_dir);
+  next_run_ = next_run_number(options_.run_dir);
+  log_info("commands on {}, stream on {}, runs in {}, {} thread(s) per run", commands_endpoint_, stream_endpoint_,
+           options_.run_dir, options_.threads);
+  resume_runs();
+}
+
+Server::~Server() { shut_down_runs(); }
+
+void Server::resume_runs() {
+  for (const auto& id : list_runs(options_.run_dir)) {
+    const RunPaths paths = run_paths(options_.run_dir, id);
+    if (exists(paths.finished)) continue;
+    if (!exists(paths.scene) || !exists(paths.events)) {
+      log_warn("{}: no scene.json or events.log, left alone", id);
+      continue;
+    }
+    try {
+      RunSetup setup;
+      setup.id = id;
+      setup.paths = paths;
+      setup.config = scenefile::load_scene_file(paths.scene);
+      setup.scene = scenefile::to_proto(setup.config);
+      setup.log = std::make_unique<eventlog::EventLogWriter>(paths.events);
+      const auto& records = setup.log->recovered().records;
+      if (records.empty() || records.front().command().command_case() != v1::Request::kStartRun)
+        throw std::runtime_error("the event log does not start with StartRun");
+      const auto& start = records.front().command().start_run();
+      if (start.has_run_time()) setup.run_time = start.run_time();
+      setup.resume = true;
+      setup.omp_threads = options_.threads;
+      auto run = std::make_unique<Run>(std::move(setup), context_, inproc_);
+      run->start();
+      runs_[id] = std::move(run);
+      log_info("{}: resuming", id);
+    } catch (const std::exception& e) {
+      log_error("{}: cannot resume: {}", id, e.what());
+    }
+  }
+}
+
+void Server::serve(const std::atomic<bool>& stop) {
+  using namespace std::chrono_literals;
+  while (!shutdown_asked_ && !stop.load()) {
+    std::vector<zmq::pollitem_t> items = {{router_.handle(), 0, ZMQ_POLLIN, 0},
+                                          {xpub_.handle(), 0, ZMQ_POLLIN, 0},
+                                          {pull_.handle(), 0, ZMQ_POLLIN, 0}};
+    try {
+      zmq::poll(items, 100ms);
+    } catch (const zmq::error_t& e) {
+      if (e.num() == EINTR) continue;
+      throw;
+    }
+    if (items[2].revents & ZMQ_POLLIN) on_internal();
+    if (items[0].revents & ZMQ_POLLIN) on_command();
+    if (items[1].revents & ZMQ_POLLIN) on_subscription();
+  }
+  log_info("shutting down: checkpointing {} run(s)", runs_.size());
+  shut_down_runs();
+  for (auto& [identity, reply] : shutdown_replies_) send_reply(identity, reply);
+  shutdown_replies_.clear();
+}
+
+void Server::shut_down_runs() {
+  for (auto& [id, run] : runs_) run->request_shutdown();
+  // Keep forwarding what the runs push while they finish, so none blocks on a full queue.
+  for (;;) {
+    bool all = true;
+    for (auto& [id, run] : runs_) all = all && run->exited();
+    while (true) {
+      zmq::pollitem_t item{pull_.handle(), 0, ZMQ_POLLIN, 0};
+      zmq::poll(&item, 1, std::chrono::milliseconds(all ? 0 : 20));
+      if (!(item.revents & ZMQ_POLLIN)) break;
+      on_internal();
+    }
+    if (all) break;
+  }
+  for (auto& [id, run] : runs_) run->join();
+}
+
+void Server::on_command() {
+  std::vector<zmq::message_t> frames;
+  if (!zmq::recv_multipart(router_, std::back_inserter(frames), zmq::recv_flags::dontwait)) return;
+  if (frames.empty()) return;
+  const std::string identity = as_string(frames[0]);
+  if (frames.size() != 3 || frames[1].size() != 0) {
+    send_error(identity, 0, "frames",
+               "expected an empty delimiter frame and one chute.v1.Request frame, got " +
+                   std::to_string(frames.size() - 1) + " frame(s)");
+    return;
+  }
+  v1::Request request;
+  if (!request.ParseFromArray(frames[2].data(), static_cast<int>(frames[2].size()))) {
+    send_error(identity, 0, "request", "the payload does not parse as a chute.v1.Request");
+    return;
+  }
+  handle(identity, request);
+}
+
+void Server::handle(const std::string& identity, const v1::Request& request) {
+  scenefile::RunConfig config;
+  if (auto error = check_request(request, &config)) {
+    send_error(identity, request.request_id(), error->field, error->reason);
+    return;
+  }
+  switch (request.command_case()) {
+    case v1::Request::kStartRun: return start_run(identity, request, config);
+    case v1::Request::kShutdown: {
+      v1::Reply reply;
+      reply.set_request_id(request.request_id());
+      reply.set_ok(true);
+      shutdown_replies_.emplace_back(identity, reply);
+      shutdown_asked_ = true;
+      return;
+    }
+    case v1::Request::kStatus: {
+      v1::Reply reply;
+      reply.set_request_id(request.request_id());
+      const std::string id = target_run_id(request);
+      if (!id.empty() && !runs_.count(id)) return send_error(identity, request.request_id(), "status.run_id",
+                                                             "no run " + id + " on this server");
+      for (const auto& [rid, run] : runs_)
+        if (id.empty() || rid == id) *reply.add_runs() = run->info();
+      reply.set_ok(true);
+      return send_reply(identity, reply);
+    }
+    default: break;
+  }
+  const std::string field = command_name(request) + ".run_id";
+  const std::string id = target_run_id(request);
+  const auto it = runs_.find(id);
+  if (it == runs_.end()) return send_error(identity, request.request_id(), field, "no run " + id + " on this server");
+  if (it->second->ended() || it->second->exited())
+    return send_error(identity, request.request_id(), field, id + " has ended");
+  it->second->submit({identity, request});
+}
+
+void Server::start_run(const std::string& identity, const v1::Request& request, const scenefile::RunConfig& config) {
+  RunSetup setup;
+  setup.id = run_id_for(next_run_++);
+  setup.paths = run_paths(options_.run_dir, setup.id);
+  setup.config = config;
+  setup.scene = scenefile::to_proto(config);
+  if (request.start_run().has_run_time()) setup.run_time = request.start_run().run_time();
+  setup.omp_threads = options_.threads;
+  try {
+    std::filesystem::create_directories(setup.paths.dir);
+    write_file_atomic(setup.paths.scene, scenefile::to_json(setup.scene));
+    setup.log = std::make_unique<eventlog::EventLogWriter>(setup.paths.events);
+    v1::EventRecord record;
+    *record.mutable_command() = request;
+    *record.mutable_command()->mutable_start_run()->mutable_scene() = setup.scene;  // complete
+    record.set_step(0);
+    record.set_wall_time_unix_ns(
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+            .count());
+    setup.log->append(record);
+  } catch (const std::exception& e) {
+    log_error("{}: cannot create the run: {}", setup.id, e.what());
+    return send_error(identity, request.request_id(), "", std::string("cannot create the run: ") + e.what());
+  }
+  const std::string id = setup.id;
+  auto run = std::make_unique<Run>(std::move(setup), context_, inproc_);
+  run->start();
+  v1::Reply reply;
+  reply.set_request_id(request.request_id());
+  reply.set_ok(true);
+  reply.set_effective_step(0);
+  *reply.add_runs() = run->info();
+  runs_[id] = std::move(run);
+  log_info("{}: started (N = {})", id, config.scene.pile_count);
+  send_reply(identity, reply);
+}
+
+void Server::on_subscription() {
+  zmq::message_t m;
+  while (xpub_.recv(m, zmq::recv_flags::dontwait)) {
+    if (m.size() == 0 || static_cast<const char*>(m.data())[0] != 1) continue;
+    const std::string prefix(static_cast<const char*>(m.data()) + 1, m.size() - 1);
+    for (const auto& [topic, bytes] : cache_.latest_matching(prefix)) {
+      std::array<zmq::const_buffer, 2> frames{zmq::buffer(topic), zmq::buffer(bytes)};
+      zmq::send_multipart(xpub_, frames, zmq::send_flags::dontwait);
+    }
+  }
+}
+
+void Server::on_internal() {
+  for (int i = 0; i < 1000; ++i) {
+    std::vector<zmq::message_t> frames;
+    if (!zmq::recv_multipart(pull_, std::back_inserter(frames), zmq::recv_flags::dontwait)) return;
+    if (frames.size() == 2 && as_string(frames[0]) == "S") {
+      v1::StreamMessage message;
+      if (message.ParseFromArray(frames[1].data(), static_cast<int>(frames[1].size()))) {
+        const auto [topic, bytes] = cache_.publish(std::move(message));
+        std::array<zmq::const_buffer, 2> out{zmq::buffer(topic), zmq::buffer(bytes)};
+        zmq::send_multipart(xpub_, out, zmq::send_flags::dontwait);
+      }
+    } else if (frames.size() == 3 && as_string(frames[0]) == "R") {
+      std::array<zmq::const_buffer, 3> out{zmq::buffer(frames[1].data(), frames[1].size()), zmq::const_buffer{},
+                                           zmq::buffer(frames[2].data(), frames[2].size())};
+      zmq::send_multipart(router_, out, zmq::send_flags::dontwait);
+    }
+  }
+}
+
+void Server::send_reply(const std::string& identity, const v1::Reply& reply) {
+  const std::string bytes = reply.SerializeAsString();
+  std::array<zmq::const_buffer, 3> frames{zmq::buffer(identity), zmq::const_buffer{}, zmq::buffer(bytes)};
+  zmq::send_multipart(router_, frames, zmq::send_flags::dontwait);
+}
+
+void Server::send_error(const std::string& identity, std::uint64_t request_id, const std::string& field,
+                        const std::string& reason) {
+  log_warn("refused request {}: {}{}", request_id, field.empty() ? "" : field + ": ", reason);
+  v1::Reply reply;
+  reply.set_request_id(request_id);
+  reply.set_ok(false);
+  reply.mutable_error()->set_field(field);
+  reply.mutable_error()->set_reason(reason);
+  send_reply(identity, reply);
+}
+
+}  // namespace chute::server

@@ -1,0 +1,58 @@
+#pragma once
+// The I/O thread: owns the ROUTER (commands), the XPUB (stream) and the
+// inproc PULL that the run threads push stream messages and replies into.
+// Protobuf meets the engine's types here, through scenefile (RunConfig).
+#include <atomic>
+#include <map>
+#include <memory>
+#include <string>
+
+#include <zmq.hpp>
+
+#include "chuted/options.hpp"
+#include "chuted/run.hpp"
+#include "chuted/stream_cache.hpp"
+
+namespace chute::server {
+
+class Server {
+ public:
+  // Binds both sockets ("tcp://127.0.0.1:*" picks a free port) and resumes
+  // every unfinished run found in the run directory.
+  explicit Server(ServerOptions options);
+  ~Server();
+  Server(const Server&) = delete;
+  Server& operator=(const Server&) = delete;
+
+  const std::string& commands_endpoint() const { return commands_endpoint_; }
+  const std::string& stream_endpoint() const { return stream_endpoint_; }
+
+  // Serves until a Shutdown command or `stop` turns true; then checkpoints
+  // every run (leaving it unfinished) and returns.
+  void serve(const std::atomic<bool>& stop);
+
+ private:
+  void on_command();
+  void on_subscription();
+  void on_internal();
+  void handle(const std::string& identity, const v1::Request& request);
+  void start_run(const std::string& identity, const v1::Request& request, const scenefile::RunConfig& config);
+  void resume_runs();
+  void send_reply(const std::string& identity, const v1::Reply& reply);
+  void send_error(const std::string& identity, std::uint64_t request_id, const std::string& field,
+                  const std::string& reason);
+  void publish(const std::string& bytes);
+  void shut_down_runs();
+
+  ServerOptions options_;
+  zmq::context_t context_;
+  zmq::socket_t router_, xpub_, pull_;
+  std::string commands_endpoint_, stream_endpoint_, inproc_;
+  StreamCache cache_;
+  std::map<std::string, std::unique_ptr<Run>> runs_;
+  long next_run_ = 1;
+  bool shutdown_asked_ = false;
+  std::vector<std::pair<std::string, v1::Reply>> shutdown_replies_;
+};
+
+}  // namespace chute::server

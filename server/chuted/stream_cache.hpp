@@ -1,0 +1,32 @@
+#pragma once
+// The stream's bookkeeping, owned by the I/O thread: sequence numbers per
+// run and kind (from 1), and the latest message of each topic, re-sent to a
+// new subscriber whose prefix matches.
+#include <cstdint>
+#include <map>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "chute/v1/stream.pb.h"
+
+namespace chute::server {
+
+// "<run_id>/<kind>", kind one of profile, trace, status, command.
+std::string stream_topic(const std::string& run_id, const std::string& kind);
+std::string stream_kind(const v1::StreamMessage& message);
+
+class StreamCache {
+ public:
+  // Numbers the message (header.sequence), remembers it as its topic's
+  // latest, and returns the topic and the bytes to send.
+  std::pair<std::string, std::string> publish(v1::StreamMessage message);
+  // The latest message of every topic starting with `prefix`, in topic order.
+  std::vector<std::pair<std::string, std::string>> latest_matching(const std::string& prefix) const;
+
+ private:
+  std::map<std::string, std::uint64_t> sequence_;
+  std::map<std::string, std::string> latest_;
+};
+
+}  // namespace chute::server

@@ -1,0 +1,48 @@
+// chuted: hosts engine runs behind ZeroMQ (server/README.md).
+#include <CLI/CLI.hpp>
+
+#include <atomic>
+#include <csignal>
+
+#include "chuted/log.hpp"
+#include "chuted/options.hpp"
+#include "chuted/server.hpp"
+
+namespace {
+std::atomic<bool> g_stop{false};
+extern "C" void on_signal(int) { g_stop = true; }
+}  // namespace
+
+int main(int argc, char** argv) {
+  using namespace chute::server;
+  ServerOptions options;
+  std::string config_file;
+  CLI::App app{"chuted: runs granular chute simulations behind ZeroMQ (commands on ROUTER, stream on XPUB)."};
+  auto* commands = app.add_option("--commands", options.commands, "command endpoint (ROUTER)")->capture_default_str();
+  auto* stream = app.add_option("--stream", options.stream, "stream endpoint (XPUB)")->capture_default_str();
+  auto* run_dir = app.add_option("--run-dir", options.run_dir, "folder of the runs")->capture_default_str();
+  auto* threads =
+      app.add_option("--threads", options.threads, "engine (OpenMP) threads per run")->check(CLI::PositiveNumber)
+          ->capture_default_str();
+  app.add_option("--config", config_file, "key = value or JSON file with the same keys; the command line wins");
+  CLI11_PARSE(app, argc, argv);
+  try {
+    if (!config_file.empty()) {
+      std::vector<std::string> keep;
+      if (commands->count()) keep.push_back("commands");
+      if (stream->count()) keep.push_back("stream");
+      if (run_dir->count()) keep.push_back("run-dir");
+      if (threads->count()) keep.push_back("threads");
+      apply_config_file(config_file, options, keep);
+    }
+    std::signal(SIGINT, on_signal);
+    std::signal(SIGTERM, on_signal);
+    Server server(options);
+    server.serve(g_stop);
+  } catch (const std::exception& e) {
+    log_error("{}", e.what());
+    return 1;
+  }
+  log_info("stopped");
+  return 0;
+}

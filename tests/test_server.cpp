@@ -1,0 +1,273 @@
+// The server in-process: its pieces (stream bookkeeping, control state,
+// config files) and the wire protocol over loopback.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <fstream>
+#include <thread>
+
+#include "chuted/options.hpp"
+#include "chuted/run_control.hpp"
+#include "chuted/run_dir.hpp"
+#include "chuted/server.hpp"
+#include "chuted/stream_cache.hpp"
+#include "test_server_util.hpp"
+
+using namespace server_test;
+using chute::server::RunControl;
+using chute::server::Server;
+using chute::server::ServerOptions;
+using chute::server::StreamCache;
+
+TEST(StreamCache, NumbersPerRunAndKindFromOneAndKeepsTheLatest) {
+  StreamCache cache;
+  v1::StreamMessage m;
+  m.mutable_header()->set_run_id("run-1");
+  m.mutable_trace();
+  EXPECT_EQ(cache.publish(m).first, "run-1/trace");
+  m.mutable_header()->set_step(7);
+  auto [topic, bytes] = cache.publish(m);
+  v1::StreamMessage back;
+  ASSERT_TRUE(back.ParseFromString(bytes));
+  EXPECT_EQ(back.header().sequence(), 2u);
+  m.mutable_status();
+  v1::StreamMessage other = m;
+  other.mutable_header()->set_run_id("run-2");
+  cache.publish(m);
+  cache.publish(other);
+  ASSERT_TRUE(back.ParseFromString(cache.publish(m).second));
+  EXPECT_EQ(back.header().sequence(), 2u);  // run-1/status
+  const auto latest = cache.latest_matching("run-1/");
+  ASSERT_EQ(latest.size(), 2u);
+  EXPECT_EQ(latest[0].first, "run-1/status");
+  EXPECT_EQ(latest[1].first, "run-1/trace");
+  ASSERT_TRUE(back.ParseFromString(latest[1].second));
+  EXPECT_EQ(back.header().step(), 7);
+  EXPECT_EQ(cache.latest_matching("").size(), 3u);
+}
+
+TEST(RunControl, RampIsAPureFunctionOfTheCommand) {
+  RunControl c(24.0, 1e-3, 1.0);
+  EXPECT_EQ(c.end_step(), 1000);
+  v1::Request r = tilt_request("run-1", 20.0);
+  r.mutable_set_tilt()->set_ramp_rate_deg_per_tau(2.0);
+  c.apply(r, 100);
+  EXPECT_DOUBLE_EQ(c.tilt_for_step(99), 24.0);
+  EXPECT_DOUBLE_EQ(c.tilt_for_step(100), 24.0 - 2.0 * 1e-3);
+  EXPECT_DOUBLE_EQ(c.tilt_for_step(1099), 22.0);
+  EXPECT_DOUBLE_EQ(c.tilt_for_step(5000), 20.0);
+  // A new ramp starts from where the old one is.
+  RunControl d = c;
+  v1::Request up = tilt_request("run-1", 30.0);
+  up.mutable_set_tilt()->set_ramp_rate_deg_per_tau(1.0);
+  d.apply(up, 1100);
+  EXPECT_DOUBLE_EQ(d.tilt_for_step(1099), c.tilt_for_step(1099));
+  EXPECT_GT(d.tilt_for_step(1200), d.tilt_for_step(1099));
+  d.apply(tilt_request("run-1", 10.0), 2000);
+  EXPECT_DOUBLE_EQ(d.tilt_for_step(2000), 10.0);
+  v1::Request pause;
+  pause.mutable_pause()->set_run_id("run-1");
+  d.apply(pause, 2000);
+  EXPECT_TRUE(d.paused());
+}
+
+TEST(Options, ConfigFileKeyValueAndJsonAndCommandLineWins) {
+  const auto dir = temp_dir("chuted-options");
+  {
+    std::ofstream f(dir / "a.conf");
+    f << "# comment\ncommands = tcp://127.0.0.1:6000\nrun-dir=/tmp/x\nthreads = 3\n";
+  }
+  ServerOptions o;
+  chute::server::apply_config_file((dir / "a.conf").string(), o, {"threads"});
+  EXPECT_EQ(o.commands, "tcp://127.0.0.1:6000");
+  EXPECT_EQ(o.run_dir, "/tmp/x");
+  EXPECT_EQ(o.threads, 1);
+  {
+    std::ofstream f(dir / "b.json");
+    f << R"({"stream": "tcp://127.0.0.1:7000", "run_dir": "r", "threads": 2})";
+  }
+  chute::server::apply_config_file((dir / "b.json").string(), o, {});
+  EXPECT_EQ(o.stream, "tcp://127.0.0.1:7000");
+  EXPECT_EQ(o.run_dir, "r");
+  EXPECT_EQ(o.threads, 2);
+  {
+    std::ofstream f(dir / "c.conf");
+    f << "colour = red\n";
+  }
+  EXPECT_THROW(chute::server::apply_config_file((dir / "c.conf").string(), o, {}), std::runtime_error);
+  std::filesystem::remove_all(dir);
+}
+
+TEST(RunDir, IdsContinueAfterTheHighest) {
+  const auto dir = temp_dir("chuted-ids");
+  EXPECT_EQ(chute::server::next_run_number(dir.string()), 1);
+  std::filesystem::create_directories(dir / "run-2");
+  std::filesystem::create_directories(dir / "run-10");
+  std::filesystem::create_directories(dir / "run-x");
+  EXPECT_EQ(chute::server::next_run_number(dir.string()), 11);
+  EXPECT_EQ(chute::server::run_number("run-01"), 0);
+  std::filesystem::remove_all(dir);
+}
+
+class ServerTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = temp_dir("chuted-test");
+    ServerOptions o;
+    o.commands = "tcp://127.0.0.1:*";
+    o.stream = "tcp://127.0.0.1:*";
+    o.run_dir = dir_.string();
+    server_ = std::make_unique<Server>(o);
+    thread_ = std::thread([this] { server_->serve(stop_); });
+  }
+  void TearDown() override {
+    stop_ = true;
+    thread_.join();
+    server_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+  std::filesystem::path dir_;
+  std::unique_ptr<Server> server_;
+  std::atomic<bool> stop_{false};
+  std::thread thread_;
+  zmq::context_t ctx_;
+};
+
+TEST_F(ServerTest, StreamsProfilesAndTracesAndAppliesTiltAtTheRepliedStep) {
+  Subscriber sub(ctx_, server_->stream_endpoint(), "");
+  Client client(ctx_, server_->commands_endpoint());
+  std::this_thread::sleep_for(200ms);  // let the subscription arrive
+  const v1::Reply started = client.request(start_request(tiny_scene()), 1);
+  ASSERT_TRUE(started.ok()) << started.error().reason();
+  ASSERT_EQ(started.runs_size(), 1);
+  const std::string id = started.runs(0).run_id();
+  EXPECT_EQ(id, "run-1");
+  EXPECT_TRUE(std::filesystem::exists(dir_ / id / "scene.json"));
+
+  const auto trace = sub.wait_for([&](const Received& r) { return r.topic == id + "/trace"; });
+  ASSERT_TRUE(trace);
+  EXPECT_EQ(trace->message.header().run_id(), id);
+  EXPECT_EQ(trace->message.header().sequence(), 1u);
+  EXPECT_EQ(trace->message.trace().mobile_count(), 300u);
+  const auto profile = sub.wait_for([&](const Received& r) { return r.topic == id + "/profile"; });
+  ASSERT_TRUE(profile);
+  EXPECT_GT(profile->message.profile().z_size(), 0);
+  EXPECT_EQ(profile->message.profile().samples(), 10);
+
+  const v1::Reply tilted = client.request(tilt_request(id, 20.0), 2);
+  ASSERT_TRUE(tilted.ok()) << tilted.error().reason();
+  ASSERT_TRUE(tilted.has_effective_step());
+  const auto command = sub.wait_for([&](const Received& r) { return r.topic == id + "/command"; });
+  ASSERT_TRUE(command);
+  EXPECT_EQ(command->message.applied_command().step(), tilted.effective_step());
+  EXPECT_EQ(command->message.header().step(), tilted.effective_step());
+  EXPECT_EQ(command->message.applied_command().command().set_tilt().tilt_deg(), 20.0);
+
+  // A late subscriber gets the latest of each kind at once.
+  Subscriber late(ctx_, server_->stream_endpoint(), id + "/");
+  const auto again = late.wait_for([&](const Received& r) { return r.topic == id + "/command"; }, 5000ms);
+  ASSERT_TRUE(again);
+  EXPECT_EQ(again->message.header().sequence(), command->message.header().sequence());
+
+  v1::Request status;
+  status.mutable_status();
+  const v1::Reply st = client.request(status, 3);
+  ASSERT_TRUE(st.ok());
+  ASSERT_EQ(st.runs_size(), 1);
+  EXPECT_EQ(st.runs(0).phase(), v1::RUN_PHASE_RUNNING);
+  EXPECT_EQ(st.runs(0).scene().pile_count(), 300);
+
+  v1::Request stop;
+  stop.mutable_stop()->set_run_id(id);
+  const v1::Reply stopped = client.request(stop, 4);
+  ASSERT_TRUE(stopped.ok());
+  const auto ended = sub.wait_for([&](const Received& r) {
+    return r.topic == id + "/status" && r.message.status().event() == v1::RunStatus::STOPPED;
+  });
+  ASSERT_TRUE(ended);
+  EXPECT_TRUE(std::filesystem::exists(dir_ / id / "finished"));
+  EXPECT_TRUE(std::filesystem::exists(dir_ / id / "final.h5"));
+  const v1::Reply late_tilt = client.request(tilt_request(id, 21.0), 5);
+  EXPECT_FALSE(late_tilt.ok());
+}
+
+TEST_F(ServerTest, RefusesMalformedRequestsAndKeepsServing) {
+  Client client(ctx_, server_->commands_endpoint());
+  const auto expect_error = [&](const std::string& field_part) {
+    const auto reply = client.receive();
+    ASSERT_TRUE(reply);
+    EXPECT_FALSE(reply->ok());
+    EXPECT_NE(reply->error().field().find(field_part), std::string::npos) << reply->error().field();
+    EXPECT_FALSE(reply->error().reason().empty());
+  };
+  client.send_frames({"", "a", "b"});
+  expect_error("frames");
+  client.send_frames({"only one frame"});
+  expect_error("frames");
+  client.send_frames({"", "\xff\xff\xff garbage"});
+  expect_error("request");
+  v1::Request empty;
+  empty.set_request_id(9);
+  client.send(empty);
+  expect_error("command");
+  client.send(tilt_request("run-77", 20.0));
+  expect_error("set_tilt.run_id");
+  client.send(tilt_request("", 20.0));
+  expect_error("set_tilt.run_id");
+  client.send(tilt_request("run-1", 120.0));
+  expect_error("set_tilt.tilt_deg");
+  v1::Scene bad = tiny_scene();
+  bad.set_tilt_deg(120.0);
+  client.send(start_request(bad));
+  expect_error("start_run.scene.tilt_deg");
+  bad = tiny_scene();
+  bad.set_pile_count(-5);
+  client.send(start_request(bad));
+  expect_error("start_run.scene.pile_count");
+  bad = tiny_scene();
+  bad.set_time_step(1.0);
+  client.send(start_request(bad));
+  expect_error("start_run.scene.time_step");
+  client.send(start_request(tiny_scene(), -1.0));
+  expect_error("start_run.run_time");
+  v1::Request pause;
+  pause.mutable_pause();
+  client.send(pause);
+  expect_error("pause.run_id");
+  // Nothing of that made a run.
+  EXPECT_TRUE(chute::server::list_runs(dir_.string()).empty());
+  v1::Request status;
+  status.mutable_status();
+  const v1::Reply st = client.request(status, 10);
+  EXPECT_TRUE(st.ok());
+  EXPECT_EQ(st.runs_size(), 0);
+}
+
+TEST_F(ServerTest, PauseStopsSteppingButAnswersCommands) {
+  Subscriber sub(ctx_, server_->stream_endpoint(), "run-1/");
+  Client client(ctx_, server_->commands_endpoint());
+  std::this_thread::sleep_for(200ms);
+  ASSERT_TRUE(client.request(start_request(tiny_scene()), 1).ok());
+  ASSERT_TRUE(sub.wait_for([](const Received& r) { return r.topic == "run-1/trace"; }));
+  v1::Request pause;
+  pause.mutable_pause()->set_run_id("run-1");
+  const v1::Reply paused = client.request(pause, 2);
+  ASSERT_TRUE(paused.ok());
+  std::this_thread::sleep_for(300ms);
+  const v1::Reply tilt = client.request(tilt_request("run-1", 22.0), 3);
+  ASSERT_TRUE(tilt.ok());
+  EXPECT_EQ(tilt.effective_step(), paused.effective_step());
+  v1::Request checkpoint;
+  checkpoint.mutable_checkpoint()->set_run_id("run-1");
+  const v1::Reply ck = client.request(checkpoint, 4);
+  ASSERT_TRUE(ck.ok());
+  EXPECT_EQ(ck.effective_step(), paused.effective_step());
+  EXPECT_TRUE(std::filesystem::exists(dir_ / "run-1" / "checkpoint.h5"));
+  v1::Request resume;
+  resume.mutable_resume()->set_run_id("run-1");
+  ASSERT_TRUE(client.request(resume, 5).ok());
+  const auto next = sub.wait_for([&](const Received& r) {
+    return r.topic == "run-1/trace" && r.message.header().step() > paused.effective_step();
+  });
+  EXPECT_TRUE(next);
+}

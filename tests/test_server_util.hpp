@@ -1,0 +1,199 @@
+#pragma once
+// Helpers of the server suites: a tiny scene, a DEALER client and a SUB
+// subscriber with timeouts, free loopback ports, the real chuted as a child
+// process (CHUTED_PATH) and eventually().
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <filesystem>
+#include <functional>
+#include <optional>
+#include <random>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include <zmq.hpp>
+#include <zmq_addon.hpp>
+
+#include "chute/v1/commands.pb.h"
+#include "chute/v1/stream.pb.h"
+
+namespace server_test {
+
+using namespace std::chrono_literals;
+namespace v1 = chute::v1;
+
+// Fast: 300 particles on a monolayer, short preparation.
+inline v1::Scene tiny_scene() {
+  v1::Scene s;
+  s.set_preset("standard");
+  s.set_pile_count(300);
+  s.set_length_x(8.0);
+  s.set_length_y(6.0);
+  s.set_base(v1::Scene::MONOLAYER);
+  s.mutable_preparation()->set_settle_time(0.5);
+  s.mutable_preparation()->set_relax_time(0.1);
+  s.mutable_profile()->set_window(500);
+  s.mutable_profile()->set_every(50);
+  s.set_checkpoint_interval(2000);
+  return s;
+}
+
+inline std::filesystem::path temp_dir(const std::string& name) {
+  std::random_device rd;
+  auto p = std::filesystem::temp_directory_path() / (name + "-" + std::to_string(rd()));
+  std::filesystem::create_directories(p);
+  return p;
+}
+
+class Client {
+ public:
+  Client(zmq::context_t& ctx, const std::string& endpoint) : socket_(ctx, zmq::socket_type::dealer) {
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.connect(endpoint);
+  }
+  void send_frames(const std::vector<std::string>& frames) {
+    std::vector<zmq::const_buffer> b;
+    for (const auto& f : frames) b.push_back(zmq::buffer(f));
+    zmq::send_multipart(socket_, b);
+  }
+  void send(const v1::Request& r) { send_frames({"", r.SerializeAsString()}); }
+  std::optional<v1::Reply> receive(std::chrono::milliseconds timeout = 20000ms) {
+    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+    zmq::poll(&item, 1, timeout);
+    if (!(item.revents & ZMQ_POLLIN)) return std::nullopt;
+    std::vector<zmq::message_t> frames;
+    (void)zmq::recv_multipart(socket_, std::back_inserter(frames));
+    if (frames.size() != 2 || frames[0].size() != 0) return std::nullopt;
+    v1::Reply reply;
+    if (!reply.ParseFromArray(frames[1].data(), static_cast<int>(frames[1].size()))) return std::nullopt;
+    return reply;
+  }
+  v1::Reply request(v1::Request r, std::uint64_t id) {
+    r.set_request_id(id);
+    send(r);
+    auto reply = receive();
+    if (!reply) {
+      ADD_FAILURE() << "no reply to request " << id;
+      return {};
+    }
+    EXPECT_EQ(reply->request_id(), id);
+    return *reply;
+  }
+
+ private:
+  zmq::socket_t socket_;
+};
+
+struct Received {
+  std::string topic;
+  v1::StreamMessage message;
+};
+
+class Subscriber {
+ public:
+  Subscriber(zmq::context_t& ctx, const std::string& endpoint, const std::string& prefix)
+      : socket_(ctx, zmq::socket_type::sub) {
+    socket_.set(zmq::sockopt::linger, 0);
+    socket_.set(zmq::sockopt::subscribe, prefix);
+    socket_.connect(endpoint);
+  }
+  // Receives until `done` holds for a message (returned) or the timeout passes.
+  std::optional<Received> wait_for(const std::function<bool(const Received&)>& done,
+                                   std::chrono::milliseconds timeout = 60000ms) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < until) {
+      zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+      zmq::poll(&item, 1, 100ms);
+      if (!(item.revents & ZMQ_POLLIN)) continue;
+      std::vector<zmq::message_t> frames;
+      (void)zmq::recv_multipart(socket_, std::back_inserter(frames));
+      if (frames.size() != 2) continue;
+      Received r;
+      r.topic = frames[0].to_string();
+      if (!r.message.ParseFromArray(frames[1].data(), static_cast<int>(frames[1].size()))) continue;
+      seen.push_back(r);
+      if (done(r)) return r;
+    }
+    return std::nullopt;
+  }
+  std::vector<Received> seen;
+
+ private:
+  zmq::socket_t socket_;
+};
+
+// Two distinct free ports (both held while asking, so they differ).
+inline std::pair<std::string, std::string> free_endpoints(zmq::context_t& ctx) {
+  zmq::socket_t a(ctx, zmq::socket_type::rep), b(ctx, zmq::socket_type::rep);
+  a.bind("tcp://127.0.0.1:*");
+  b.bind("tcp://127.0.0.1:*");
+  return {a.get(zmq::sockopt::last_endpoint), b.get(zmq::sockopt::last_endpoint)};
+}
+
+// The real chuted as a child process; killed (SIGKILL) when destroyed.
+class Chuted {
+ public:
+  Chuted(const std::string& commands, const std::string& stream, const std::string& run_dir,
+         const char* path
+#ifdef CHUTED_PATH
+         = CHUTED_PATH
+#endif
+  ) {
+    pid_ = ::fork();
+    if (pid_ == 0) {
+      ::execl(path, path, "--commands", commands.c_str(), "--stream", stream.c_str(), "--run-dir",
+              run_dir.c_str(), static_cast<char*>(nullptr));
+      std::_Exit(127);
+    }
+  }
+  ~Chuted() {
+    if (pid_ > 0) kill(SIGKILL);
+  }
+  int kill(int signal) {
+    ::kill(pid_, signal);
+    return wait();
+  }
+  int wait() {
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return status;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+// Polls f every 20 ms until it holds or the timeout passes.
+template <class F>
+bool eventually(F&& f, std::chrono::milliseconds timeout) {
+  const auto until = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < until) {
+    if (f()) return true;
+    std::this_thread::sleep_for(20ms);
+  }
+  return false;
+}
+
+inline v1::Request start_request(const v1::Scene& scene, std::optional<double> run_time = std::nullopt) {
+  v1::Request r;
+  *r.mutable_start_run()->mutable_scene() = scene;
+  if (run_time) r.mutable_start_run()->set_run_time(*run_time);
+  return r;
+}
+
+inline v1::Request tilt_request(const std::string& run_id, double tilt) {
+  v1::Request r;
+  r.mutable_set_tilt()->set_run_id(run_id);
+  r.mutable_set_tilt()->set_tilt_deg(tilt);
+  return r;
+}
+
+}  // namespace server_test
