@@ -39,3 +39,7 @@ chute_test(test_server_process LIBS chute_server)
 target_compile_definitions(test_server_process PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")
 add_dependencies(test_server_process chuted)
 chute_test(test_client LIBS chute_client)
+# The service end to end: chuted and chutectl as child processes.
+chute_test(test_service LIBS chute_server chute_client chute_io HDF5::HDF5)
+target_compile_definitions(test_service PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>" CHUTECTL_PATH="$<TARGET_FILE:chutectl>")
+add_dependencies(test_service chuted chutectl)
