@@ -243,6 +243,32 @@ TEST_F(ServerTest, RefusesMalformedRequestsAndKeepsServing) {
   EXPECT_EQ(st.runs_size(), 0);
 }
 
+// A client that sends a request and vanishes before the reply: the reply has
+// nowhere to go and is dropped (ZeroMQ delivers whole messages, so a request
+// is never half received); the server keeps serving, and what was accepted
+// stands.
+TEST_F(ServerTest, AClientThatVanishesMidRequestLeavesTheServerServing) {
+  {
+    Client vanishing(ctx_, server_->commands_endpoint());
+    v1::Request start = start_request(tiny_scene());
+    start.set_request_id(1);
+    vanishing.send(start);
+    // Gone once the server has taken the request (the run's folder exists),
+    // before its reply is read.
+    ASSERT_TRUE(eventually([&] { return !chute::server::list_runs(dir_.string()).empty(); }, 20000ms));
+  }  // closed with linger 0, the reply unread
+  Client client(ctx_, server_->commands_endpoint());
+  v1::Request status;
+  status.mutable_status();
+  const v1::Reply st = client.request(status, 3);
+  ASSERT_TRUE(st.ok());
+  ASSERT_EQ(st.runs_size(), 1) << "the run started by the vanished client stands";
+  EXPECT_EQ(st.runs(0).run_id(), "run-1");
+  v1::Request stop;
+  stop.mutable_stop()->set_run_id("run-1");
+  EXPECT_TRUE(client.request(stop, 4).ok());
+}
+
 TEST_F(ServerTest, PauseStopsSteppingButAnswersCommands) {
   Subscriber sub(ctx_, server_->stream_endpoint(), "run-1/");
   Client client(ctx_, server_->commands_endpoint());
