@@ -4,14 +4,13 @@
 
 #include <cmath>
 
+#include "chute/depth_profile.hpp"  // sphere_volume_between, tested in test_depth_profile
 #include "chute/errors.hpp"
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
 
 namespace chute {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 SceneSpec small_scene(BaseKind base) {
   SceneSpec s;
@@ -53,15 +52,6 @@ TEST(Scene, SameSeedGivesBitIdenticalBasePileAndTrajectory) {
   EXPECT_NE(c.particles().position[0], a.particles().position[0]) << "another seed, another base";
 }
 
-// Exact volume of a sphere (centre z0, radius R) between the planes z = lo and z = hi.
-double sphere_volume_in_slab(double z0, double radius, double lo, double hi) {
-  auto below = [&](double z) {  // volume of the sphere under height z
-    const double h = std::clamp(z - (z0 - radius), 0.0, 2.0 * radius);
-    return kPi * h * h * (3.0 * radius - h) / 3.0;
-  };
-  return below(hi) - below(lo);
-}
-
 TEST(Scene, SettledPileIsAtRestWithRandomCloseVolumeFraction) {
   SceneSpec spec = small_scene(BaseKind::slab);
   spec.length_x = 12.0;
@@ -81,7 +71,7 @@ TEST(Scene, SettledPileIsAtRestWithRandomCloseVolumeFraction) {
   double volume = 0.0;
   const Particles& p = sim.particles();
   for (std::size_t i = p.fixed_count; i < p.size(); ++i)
-    volume += sphere_volume_in_slab(p.position[i].z(), 0.5 * p.diameter[i], lo, hi);
+    volume += sphere_volume_between(p.position[i].z(), 0.5 * p.diameter[i], lo, hi);
   const double phi = volume / (sim.box().area() * (hi - lo));
   EXPECT_GT(phi, 0.58);
   EXPECT_LT(phi, 0.64);

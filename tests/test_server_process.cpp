@@ -6,14 +6,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <cstring>
-#include <map>
 #include <thread>
 
 #include "chute/scene.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_scenefile/run_config.hpp"
 #include "test_server_util.hpp"
+#include "test_util.hpp"
 
 using namespace server_test;
 
@@ -26,23 +25,6 @@ std::int64_t checkpoint_step(const std::filesystem::path& p) {
   } catch (const std::exception&) {
     return -1;
   }
-}
-
-// Particle arrays keyed by id, so the storage order does not matter.
-void expect_same_particles(const chute::Particles& a, const chute::Particles& b) {
-  ASSERT_EQ(a.size(), b.size());
-  std::map<std::int32_t, std::size_t> at;
-  for (std::size_t i = 0; i < b.size(); ++i) at[b.id[i]] = i;
-  std::size_t differ = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const std::size_t j = at.at(a.id[i]);
-    const auto same3 = [](const chute::Vec3& x, const chute::Vec3& y) { return std::memcmp(&x, &y, sizeof x) == 0; };
-    if (!same3(a.position[i], b.position[j]) || !same3(a.velocity[i], b.velocity[j]) ||
-        !same3(a.angular_velocity[i], b.angular_velocity[j]) || !same3(a.force[i], b.force[j]) ||
-        !same3(a.torque[i], b.torque[j]) || a.image_x[i] != b.image_x[j] || a.image_y[i] != b.image_y[j])
-      ++differ;
-  }
-  EXPECT_EQ(differ, 0u) << "particles differ from the uninterrupted run";
 }
 
 }  // namespace
@@ -66,7 +48,8 @@ TEST(ServerProcess, KillNineThenRestartFinishesBitForBitAsAnUninterruptedRun) {
     const v1::Reply tilted = client.request(tilt_request("run-1", 19.0), 2);
     ASSERT_TRUE(tilted.ok()) << tilted.error().reason();
     tilt_step = tilted.effective_step();
-    ASSERT_TRUE(eventually([&] { return checkpoint_step(dir / "run-1" / "checkpoint.h5") > tilt_step; }, 60000ms));
+    ASSERT_TRUE(
+        eventually([&] { return checkpoint_step(dir / "run-1" / "checkpoint.h5") > tilt_step; }, 60000ms));
     // Then pause and tilt again (logged after that checkpoint, so a restart
     // replays them), and kill the server while the run is paused.
     v1::Request pause;
@@ -87,7 +70,8 @@ TEST(ServerProcess, KillNineThenRestartFinishesBitForBitAsAnUninterruptedRun) {
     Client client(ctx, commands);
     v1::Request status;
     status.mutable_status()->set_run_id("run-1");
-    ASSERT_TRUE(eventually([&] { return client.request(status, 5).runs(0).phase() == v1::RUN_PHASE_PAUSED; }, 60000ms));
+    ASSERT_TRUE(eventually([&] { return client.request(status, 5).runs(0).phase() == v1::RUN_PHASE_PAUSED; },
+                           60000ms));
     std::this_thread::sleep_for(200ms);
     EXPECT_EQ(client.request(status, 6).runs(0).step(), second_step);
     v1::Request resume;
@@ -118,7 +102,7 @@ TEST(ServerProcess, KillNineThenRestartFinishesBitForBitAsAnUninterruptedRun) {
   reference.run(end - second_step);
   EXPECT_EQ(final_state.state.step, end);
   EXPECT_EQ(final_state.state.tilt_deg, 21.0);
-  expect_same_particles(final_state.state.particles, reference.particles());
+  chute::testing::expect_same_by_id(final_state.state.particles, reference.particles());
   RecordProperty("killed_after_checkpoint", std::to_string(killed_at));
   // The unfinished run-2 was checkpointed by Shutdown and is left to resume.
   EXPECT_TRUE(std::filesystem::exists(dir / "run-2" / "events.log"));

@@ -1,6 +1,8 @@
 #include "chute_client/command_client.hpp"
 
+#include <iterator>
 #include <random>
+#include <zmq_addon.hpp>  // recv_multipart
 
 #include "chute_client/errors.hpp"
 
@@ -30,7 +32,8 @@ v1::Reply CommandClient::call(v1::Request request) {
   };
   zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLOUT, 0};
   if (zmq::poll(&item, 1, std::max(left(), std::chrono::milliseconds(0))) == 0)
-    throw ClientError(kUnreachable, "cannot reach the server at " + endpoint_ + " (no connection within the timeout)");
+    throw ClientError(kUnreachable,
+                      "cannot reach the server at " + endpoint_ + " (no connection within the timeout)");
   socket_.send(zmq::message_t(), zmq::send_flags::sndmore);
   socket_.send(zmq::buffer(body), zmq::send_flags::none);
   for (;;) {
@@ -40,11 +43,7 @@ v1::Reply CommandClient::call(v1::Request request) {
       throw ClientError(kUnreachable, "no reply from the server at " + endpoint_ + " within the timeout");
     // [empty delimiter, Reply]; anything else is skipped.
     std::vector<zmq::message_t> frames;
-    do {
-      zmq::message_t frame;
-      (void)socket_.recv(frame, zmq::recv_flags::none);
-      frames.push_back(std::move(frame));
-    } while (socket_.get(zmq::sockopt::rcvmore));
+    (void)zmq::recv_multipart(socket_, std::back_inserter(frames));
     if (frames.empty()) continue;
     const zmq::message_t& last = frames.back();
     v1::Reply reply;

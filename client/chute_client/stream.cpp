@@ -1,5 +1,8 @@
 #include "chute_client/stream.hpp"
 
+#include <iterator>
+#include <zmq_addon.hpp>  // recv_multipart
+
 #include "chute_client/errors.hpp"
 
 namespace chute::client {
@@ -35,16 +38,13 @@ StreamClient::StreamClient(zmq::context_t& context, const std::string& endpoint,
 std::optional<Received> StreamClient::next(std::chrono::milliseconds wait) {
   const auto deadline = std::chrono::steady_clock::now() + wait;
   for (;;) {
-    auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
     if (left.count() < 0) left = std::chrono::milliseconds(0);
     zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
     if (zmq::poll(&item, 1, left) == 0) return std::nullopt;
     std::vector<zmq::message_t> frames;
-    do {
-      zmq::message_t frame;
-      (void)socket_.recv(frame, zmq::recv_flags::none);
-      frames.push_back(std::move(frame));
-    } while (socket_.get(zmq::sockopt::rcvmore));
+    (void)zmq::recv_multipart(socket_, std::back_inserter(frames));
     if (frames.size() != 2) continue;
     const std::string topic = frames[0].to_string();
     if (topic.rfind(prefix_, 0) != 0) continue;
@@ -58,11 +58,16 @@ std::optional<Received> StreamClient::next(std::chrono::milliseconds wait) {
 
 std::string kind_of(const v1::StreamMessage& message) {
   switch (message.body_case()) {
-    case v1::StreamMessage::kProfile: return "profile";
-    case v1::StreamMessage::kTrace: return "trace";
-    case v1::StreamMessage::kStatus: return "status";
-    case v1::StreamMessage::kAppliedCommand: return "command";
-    default: return "";
+    case v1::StreamMessage::kProfile:
+      return "profile";
+    case v1::StreamMessage::kTrace:
+      return "trace";
+    case v1::StreamMessage::kStatus:
+      return "status";
+    case v1::StreamMessage::kAppliedCommand:
+      return "command";
+    default:
+      return "";
   }
 }
 

@@ -156,14 +156,16 @@ void Simulation::compute_forces(double history_dt) {
   gather_forces(particles_, list_);
 }
 
+void Simulation::kick_particle(std::size_t i, double half_dt) {
+  particles_.velocity[i] += half_dt * (particles_.force[i] * inverse_mass_[i] + gravity_);
+  particles_.angular_velocity[i] += half_dt * (particles_.torque[i] * inverse_inertia_[i]);
+}
+
 void Simulation::kick(double half_dt) {
   const auto n = static_cast<std::ptrdiff_t>(particles_.size());
 #pragma omp parallel for schedule(static) if (n > kParallelMinimum)
-  for (auto signed_i = static_cast<std::ptrdiff_t>(particles_.fixed_count); signed_i < n; ++signed_i) {
-    const auto i = static_cast<std::size_t>(signed_i);
-    particles_.velocity[i] += half_dt * (particles_.force[i] * inverse_mass_[i] + gravity_);
-    particles_.angular_velocity[i] += half_dt * (particles_.torque[i] * inverse_inertia_[i]);
-  }
+  for (auto signed_i = static_cast<std::ptrdiff_t>(particles_.fixed_count); signed_i < n; ++signed_i)
+    kick_particle(static_cast<std::size_t>(signed_i), half_dt);
 }
 
 void Simulation::step() {
@@ -175,8 +177,7 @@ void Simulation::step() {
 #pragma omp parallel for schedule(static) reduction(&& : all_sane) if (n > kParallelMinimum)
   for (auto signed_i = static_cast<std::ptrdiff_t>(particles_.fixed_count); signed_i < n; ++signed_i) {
     const auto i = static_cast<std::size_t>(signed_i);
-    particles_.velocity[i] += (0.5 * dt) * (particles_.force[i] * inverse_mass_[i] + gravity_);
-    particles_.angular_velocity[i] += (0.5 * dt) * (particles_.torque[i] * inverse_inertia_[i]);
+    kick_particle(i, 0.5 * dt);
     particles_.position[i] += dt * particles_.velocity[i];
     if (sane(particles_, i))
       box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);

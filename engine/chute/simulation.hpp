@@ -85,6 +85,7 @@ class Simulation {
   void rebuild_neighbours(const std::vector<ContactHistory>& saved);
   // `history_dt` advances the tangential displacements (0 at construction).
   void compute_forces(double history_dt);
+  void kick_particle(std::size_t i, double half_dt);
   void kick(double half_dt);
   [[noreturn]] void report_insane_particle() const;
 
