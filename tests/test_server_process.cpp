@@ -32,7 +32,7 @@ std::int64_t checkpoint_step(const std::filesystem::path& p) {
 TEST(ServerProcess, KillNineThenRestartFinishesBitForBitAsAnUninterruptedRun) {
   zmq::context_t ctx;
   const auto dir = temp_dir("chuted-process");
-  const auto [commands, stream] = free_endpoints(ctx);
+  const auto [commands, stream] = free_endpoints();
   const double run_time = 1.5;  // tau: 15000 steps
   v1::Scene scene = tiny_scene();
   scene.set_checkpoint_interval(1000);
@@ -113,7 +113,7 @@ TEST(ServerProcess, KillNineThenRestartFinishesBitForBitAsAnUninterruptedRun) {
 TEST(ServerProcess, SigtermCheckpointsAndARestartResumes) {
   zmq::context_t ctx;
   const auto dir = temp_dir("chuted-sigterm");
-  const auto [commands, stream] = free_endpoints(ctx);
+  const auto [commands, stream] = free_endpoints();
   std::int64_t saved = -1;
   {
     Chuted server(commands, stream, dir.string());

@@ -17,7 +17,6 @@
 #include <thread>
 #include <utility>
 #include <vector>
-
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
@@ -130,11 +129,22 @@ class Subscriber {
 };
 
 // Two distinct free ports (both held while asking, so they differ).
-inline std::pair<std::string, std::string> free_endpoints(zmq::context_t& ctx) {
-  zmq::socket_t a(ctx, zmq::socket_type::rep), b(ctx, zmq::socket_type::rep);
+inline std::pair<std::string, std::string> free_endpoints() {
+  // A context of its own: its destructor waits until both sockets are
+  // closed and the ports released. Sockets closed in the caller's context
+  // unbind asynchronously, and a client connecting in that context in the
+  // meantime could reach the dying probe instead of chuted and lose its
+  // first request.
+  zmq::context_t probe;
+  zmq::socket_t a(probe, zmq::socket_type::rep), b(probe, zmq::socket_type::rep);
   a.bind("tcp://127.0.0.1:*");
   b.bind("tcp://127.0.0.1:*");
-  return {a.get(zmq::sockopt::last_endpoint), b.get(zmq::sockopt::last_endpoint)};
+  std::pair<std::string, std::string> endpoints{a.get(zmq::sockopt::last_endpoint),
+                                                b.get(zmq::sockopt::last_endpoint)};
+  a.close();
+  b.close();
+  probe.close();
+  return endpoints;
 }
 
 // The real chuted as a child process; killed (SIGKILL) when destroyed.

@@ -195,7 +195,7 @@ class Service : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = temp_dir("chute-service");
-    std::tie(commands_, stream_) = free_endpoints(ctx_);
+    std::tie(commands_, stream_) = free_endpoints();
     server_.emplace(commands_, stream_, (dir_ / "runs").string());
     scene_ = (dir_ / "scene.json").string();
     std::ofstream(scene_) << kSceneJson;
