@@ -99,11 +99,15 @@ TEST(DepthProfile, NormalStressIsTheWeightAboveInAStaticPile) {
   expect_weight_balance(sim, f, 0.03);
 }
 
+// Tilted at once, the pile dilates as it starts to flow, and the vertical
+// momentum of the material above a height changes: over half a tau that
+// moves sigma_zz by up to 10 % from the weight. Over 2 tau it averages out
+// (the pile rises by a fraction of d in all), and the balance must hold.
 TEST(DepthProfile, NormalStressIsTheWeightAboveInAFlowingPile) {
   Simulation sim = static_pile();
   sim.set_tilt_deg(26.0);
   sim.run(20000);
-  const ProfileFrame f = measure(sim, 0.5, 5000, 50);
+  const ProfileFrame f = measure(sim, 0.5, 20000, 50);
   expect_weight_balance(sim, f, 0.05);
   EXPECT_GT(f.velocity_x[f.bins() / 3], 0.05) << "the pile must be flowing";
 }

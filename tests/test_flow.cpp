@@ -46,17 +46,22 @@ TEST(StandardChute, StaysAtRestAt15Degrees) {
   const PileSummary s = summarize(sim);
   // A flowing pile at 24 deg has <v_x> ~ 0.1 and KE/N ~ 0.02 by now.
   EXPECT_LT(std::abs(s.mean_velocity_x), 2e-3);
-  EXPECT_LT(s.kinetic_energy_per_particle, 2e-4);
-  // As in the paper, a few surface particles may still tumble; the bulk,
-  // below three quarters of the height, must be still.
+  // As in the paper, a few surface particles may still tumble: one grain
+  // rolling at 0.5 sqrt(g d) alone makes KE/N ~ 7e-5 here, so the whole
+  // pile's kinetic energy is held to a twentieth of the flowing one, and the
+  // bulk, below three quarters of the height, must be still.
+  EXPECT_LT(s.kinetic_energy_per_particle, 1e-3);
   const Particles& p = sim.particles();
   double bulk_vx = 0.0;
+  double bulk_kinetic_energy = 0.0;
   int bulk_count = 0;
   for (std::size_t i = p.fixed_count; i < p.size(); ++i) {
     if (p.position[i].z() - sim.base_surface() > 0.75 * s.height) continue;
     bulk_vx += p.velocity[i].x();
+    bulk_kinetic_energy += 0.5 * p.mass[i] * p.velocity[i].squaredNorm();
     ++bulk_count;
   }
+  EXPECT_LT(bulk_kinetic_energy / bulk_count, 5e-5);
   EXPECT_LT(std::abs(bulk_vx / bulk_count), 1e-3);
 }
 

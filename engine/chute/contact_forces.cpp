@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "chute/vec3.hpp"
+
 namespace chute {
 
 namespace {
@@ -18,59 +20,131 @@ void merge(ContactSummary& into, const ContactSummary& part) {
 }
 }  // namespace
 
+namespace {
+// The law over a range of pairs, one loop without branches that the
+// compiler vectorises (the indirect loads become gathers). It is compiled
+// for several instruction sets and one is picked at run time. The engine is
+// built without floating-point contraction, and the loop has no reductions,
+// so every instruction set and every split of the pairs among threads or
+// vector lanes gives the same bits.
+[[gnu::target_clones("default", "avx2", "avx512f")]] void evaluate_range(const Particles& particles,
+                                                                          const PeriodicBox& box,
+                                                                          NeighbourList& list,
+                                                                          const ContactParameters& p, double dt,
+                                                                          std::size_t begin, std::size_t end) {
+  const std::uint32_t* first = list.first.data();
+  const std::uint32_t* second = list.second.data();
+  // The particles' vectors as flat arrays (x, y, z of particle i at 3 i):
+  // plain indices are what the compiler can turn into gathers.
+  static_assert(sizeof(Vec3) == 3 * sizeof(double));
+  const double* position = particles.position.data()->data();
+  const double* velocity = particles.velocity.data()->data();
+  const double* angular_velocity = particles.angular_velocity.data()->data();
+  const double* diameter = particles.diameter.data();
+  const double* mass = particles.mass.data();
+  const auto fixed_count = static_cast<std::uint32_t>(particles.fixed_count);
+  Vec3* history = list.tangential_displacement.data();
+  PairResult* result = list.result.data();
+  // Locals, not references: loads the compiler need not repeat per pair.
+  const ContactParameters law = p;
+  const double length_x = box.length_x;
+  const double length_y = box.length_y;
+  const double half_x = 0.5 * length_x;
+  const double half_y = 0.5 * length_y;
+#pragma GCC ivdep  // each pair writes only its own history and result
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::uint32_t i = first[k];
+    const std::uint32_t j = second[k];
+    const std::size_t i3 = 3 * std::size_t{i};
+    const std::size_t j3 = 3 * std::size_t{j};
+    // Minimum image for positions wrapped into [0, L), as PeriodicBox::wrapped_separation.
+    double r_ij[3];
+    for (int a = 0; a < 3; ++a) r_ij[a] = position[i3 + a] - position[j3 + a];
+    r_ij[0] = r_ij[0] > half_x ? r_ij[0] - length_x : r_ij[0] < -half_x ? r_ij[0] + length_x : r_ij[0];
+    r_ij[1] = r_ij[1] > half_y ? r_ij[1] - length_y : r_ij[1] < -half_y ? r_ij[1] + length_y : r_ij[1];
+    const double d_i = diameter[i];
+    const double d_j = diameter[j];
+    const double contact_distance = 0.5 * (d_i + d_j);
+    const double distance = std::sqrt(r_ij[0] * r_ij[0] + r_ij[1] * r_ij[1] + r_ij[2] * r_ij[2]);
+    const double inverse_distance = 1.0 / distance;
+    double normal[3];
+    for (int a = 0; a < 3; ++a) normal[a] = r_ij[a] * inverse_distance;
+    const bool touching = contact_distance - distance > 0.0;
+    // Apart pairs go through the law with zero overlap (finite, discarded).
+    const double overlap = touching ? contact_distance - distance : 0.0;
+    // Lever arms from the centres to the contact point, the middle of the
+    // overlap: l_i + l_j = |r_ij|, the paper's eq. (6) (-1/2 r_ij x F_t for
+    // equal spheres), which conserves angular momentum exactly.
+    const double lever_i = 0.5 * (d_i - overlap);
+    const double lever_j = 0.5 * (d_j - overlap);
+    const double effective_diameter = 2.0 * d_i * d_j / (d_i + d_j);
+    const double m_i = mass[i];
+    const double m_j = mass[j];
+    // m_i m_j / (m_i + m_j), or the mobile one's mass against a fixed sphere,
+    // written so that both masses are always read (no conditional gathers).
+    const double weight_i = j < fixed_count ? 0.0 : 1.0;
+    const double weight_j = i < fixed_count ? 0.0 : 1.0;
+    const double effective_mass = m_i * m_j / (weight_i * m_i + weight_j * m_j);
+    // Surface velocity of i relative to j at the contact point, which lies
+    // at -l_i n from i and +l_j n from j: v_i - v_j - (l_i w_i + l_j w_j) x n.
+    double spin[3];
+    for (int a = 0; a < 3; ++a) spin[a] = lever_i * angular_velocity[i3 + a] + lever_j * angular_velocity[j3 + a];
+    const double relative_velocity[3] = {
+        velocity[i3] - velocity[j3] - (spin[1] * normal[2] - spin[2] * normal[1]),
+        velocity[i3 + 1] - velocity[j3 + 1] - (spin[2] * normal[0] - spin[0] * normal[2]),
+        velocity[i3 + 2] - velocity[j3 + 2] - (spin[0] * normal[1] - spin[1] * normal[0])};
+    double u[3] = {history[k][0], history[k][1], history[k][2]};
+    const LawOutput out = hertz_law(law, dt, normal, overlap, effective_diameter, effective_mass, relative_velocity, u);
+    const double* f_t = out.tangential;
+    const double cross[3] = {normal[1] * f_t[2] - normal[2] * f_t[1], normal[2] * f_t[0] - normal[0] * f_t[2],
+                             normal[0] * f_t[1] - normal[1] * f_t[0]};
+    // A contact that ended forgets its history and leaves zeros.
+    for (int a = 0; a < 3; ++a) {
+      history[k][a] = touching ? u[a] : 0.0;
+      result[k].force_on_first[a] = touching ? out.force[a] : 0.0;
+      result[k].normal_cross_tangential[a] = touching ? cross[a] : 0.0;
+    }
+    result[k].overlap = overlap;
+    result[k].normal_force = touching ? out.normal_force : 0.0;
+  }
+}
+}  // namespace
+
 // Each pair writes only its own slots, so the pairs may be shared among
 // threads in any way without changing a bit.
 ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
                               const HertzianContact& law, double dt) {
   ContactSummary total;
-  const auto pairs = static_cast<std::ptrdiff_t>(list.pair_count());
-#pragma omp parallel if (pairs > kParallelMinimum)
+  const std::size_t pairs = list.pair_count();
+  // Ranges of a few hundred pairs, so that the summary pass below reads
+  // what the law has just written while it is still in cache.
+  constexpr std::size_t kRange = 256;
+  const double smallest_diameter =
+      particles.diameter.empty() ? 0.0 : *std::min_element(particles.diameter.begin(), particles.diameter.end());
+  const auto ranges = static_cast<std::ptrdiff_t>((pairs + kRange - 1) / kRange);
+#pragma omp parallel if (static_cast<std::ptrdiff_t>(pairs) > kParallelMinimum)
   {
     ContactSummary summary;
 #pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t pair = 0; pair < pairs; ++pair) {
-      const auto k = static_cast<std::size_t>(pair);
-      const std::size_t i = list.first[k];
-      const std::size_t j = list.second[k];
-      const Vec3 r_ij = box.wrapped_separation(particles.position[i], particles.position[j]);
-      const double d_i = particles.diameter[i];
-      const double d_j = particles.diameter[j];
-      const double contact_distance = 0.5 * (d_i + d_j);
-      const double r2 = r_ij.squaredNorm();
-      if (r2 >= contact_distance * contact_distance) {
-        if (list.in_contact[k]) {  // the contact just ended: forget it
-          list.in_contact[k] = 0;
-          list.tangential_displacement[k].setZero();
-          list.result[k] = PairResult{Vec3::Zero(), Vec3::Zero(), 0.0};
+    for (std::ptrdiff_t range = 0; range < ranges; ++range) {
+      const std::size_t begin = static_cast<std::size_t>(range) * kRange;
+      const std::size_t end = std::min(pairs, begin + kRange);
+      evaluate_range(particles, box, list, law.p, dt, begin, end);
+      for (std::size_t k = begin; k < end; ++k) {
+        const double overlap = list.result[k].overlap;
+        const bool touching = overlap > 0.0;
+        list.in_contact[k] = touching ? 1 : 0;
+        summary.contact_count += touching ? 1 : 0;
+        // A cheap filter first (no pair's d_min is below the smallest
+        // diameter), so that the pair's diameters are read only for the few
+        // pairs that may raise the running maximum.
+        if (overlap > summary.max_overlap_ratio * smallest_diameter) {
+          const double d_min = std::min(particles.diameter[list.first[k]], particles.diameter[list.second[k]]);
+          if (overlap > summary.max_overlap_ratio * d_min) {
+            summary.max_overlap_ratio = overlap / d_min;
+            summary.worst_pair = k;
+          }
         }
-        continue;
-      }
-      const double r = std::sqrt(r2);
-      ContactGeometry g;
-      g.normal = r_ij * (1.0 / r);
-      g.overlap = contact_distance - r;
-      // Lever arms from the centres to the contact point, the middle of the
-      // overlap: l_i + l_j = |r_ij|, the paper's eq. (6) (-1/2 r_ij x F_t for
-      // equal spheres), which conserves angular momentum exactly.
-      const double lever_i = 0.5 * (d_i - g.overlap);
-      const double lever_j = 0.5 * (d_j - g.overlap);
-      g.effective_diameter = 2.0 * d_i * d_j / (d_i + d_j);
-      const double m_i = particles.mass[i];
-      const double m_j = particles.mass[j];
-      g.effective_mass = particles.is_fixed(j) ? m_i : particles.is_fixed(i) ? m_j : m_i * m_j / (m_i + m_j);
-      // Surface velocity of i relative to j at the contact point, which lies
-      // at -l_i n from i and +l_j n from j.
-      const Vec3 spin = lever_i * particles.angular_velocity[i] + lever_j * particles.angular_velocity[j];
-      g.relative_velocity = particles.velocity[i] - particles.velocity[j] - spin.cross(g.normal);
-
-      const ContactForce f = law.evaluate(g, list.tangential_displacement[k], dt);
-      list.result[k] = PairResult{f.force_on_i, g.normal.cross(f.tangential_force), g.overlap};
-      list.in_contact[k] = 1;
-      ++summary.contact_count;
-      // Compared by product: a division per contact costs more than the test.
-      if (g.overlap > summary.max_overlap_ratio * std::min(d_i, d_j)) {
-        summary.max_overlap_ratio = g.overlap / std::min(d_i, d_j);
-        summary.worst_pair = k;
       }
     }
 #pragma omp critical(chute_contact_summary)

@@ -48,33 +48,62 @@ struct ContactForce {
   double normal_force;    // signed normal component of F_n (positive repulsive)
 };
 
+// The law for one contact in plain doubles and without branches (the
+// Coulomb truncation is a selection), so that a loop over contacts
+// vectorises. Arrays are the x, y, z components. `u` is the history u_t,
+// updated in place.
+struct LawOutput {
+  double force[3];       // F_n + F_t on i
+  double tangential[3];  // F_t
+  double normal_force;   // signed normal component (positive repulsive)
+};
+
+[[gnu::always_inline]] inline LawOutput hertz_law(const ContactParameters& p, double dt, const double n[3],
+                                                   double overlap, double effective_diameter,
+                                                   double effective_mass, const double v[3], double u[3]) {
+  const double hertz = std::sqrt(overlap * effective_diameter);
+  const double v_n = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
+  const double damping_t = effective_mass * p.gamma_t;
+  LawOutput out;
+  out.normal_force = hertz * (p.k_n * overlap - effective_mass * p.gamma_n * v_n);
+
+  const double u_n = u[0] * n[0] + u[1] * n[1] + u[2] * n[2];
+  double v_t[3];
+  double f_t2 = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    v_t[a] = v[a] - v_n * n[a];
+    u[a] = (u[a] - u_n * n[a]) + v_t[a] * dt;
+    out.tangential[a] = -hertz * (p.k_t * u[a] + damping_t * v_t[a]);
+    f_t2 += out.tangential[a] * out.tangential[a];
+  }
+  const double coulomb_limit = p.mu * std::abs(out.normal_force);
+  const bool slips = f_t2 > coulomb_limit * coulomb_limit;
+  // Both outcomes are computed and one is selected (the other may be inf or
+  // NaN, unused): branches would keep the loop over contacts scalar.
+  const double truncation = coulomb_limit / std::sqrt(f_t2);
+  const double scale = slips ? truncation : 1.0;
+  // When slipping, u_t becomes the displacement that reproduces the
+  // truncated force s F_t = -hertz (k_t u_t + m gamma_t v_t):
+  // u_t = s u + (s - 1) (m gamma_t / k_t) v_t, with no division per contact.
+  const double slip_damping = (scale - 1.0) * (effective_mass * (p.gamma_t / p.k_t));
+  for (int a = 0; a < 3; ++a) {
+    out.tangential[a] *= scale;
+    const double u_slipping = scale * u[a] + slip_damping * v_t[a];
+    u[a] = slips ? (p.k_t > 0.0 ? u_slipping : 0.0) : u[a];
+    out.force[a] = out.normal_force * n[a] + out.tangential[a];
+  }
+  return out;
+}
+
 struct HertzianContact {
   ContactParameters p;
 
   // `tangential_displacement` is the pair's history u_t; it is updated here.
-  [[gnu::always_inline]] inline ContactForce evaluate(const ContactGeometry& g, Vec3& tangential_displacement,
-                                                      double dt) const {
-    const Vec3& n = g.normal;
-    const double hertz = std::sqrt(g.overlap * g.effective_diameter);
-    const double v_n_scalar = g.relative_velocity.dot(n);
-    const Vec3 v_t = g.relative_velocity - v_n_scalar * n;
-
-    const double normal_force = hertz * (p.k_n * g.overlap - g.effective_mass * p.gamma_n * v_n_scalar);
-
-    Vec3& u_t = tangential_displacement;
-    u_t -= u_t.dot(n) * n;
-    u_t += v_t * dt;
-
-    Vec3 tangential_force = -hertz * (p.k_t * u_t + g.effective_mass * p.gamma_t * v_t);
-    const double coulomb_limit = p.mu * std::abs(normal_force);
-    const double f_t2 = tangential_force.squaredNorm();
-    if (f_t2 > coulomb_limit * coulomb_limit) {
-      tangential_force *= coulomb_limit / std::sqrt(f_t2);
-      // u_t that reproduces the truncated force: F_t = -hertz (k_t u_t + m gamma_t v_t)
-      u_t = p.k_t > 0.0 ? Vec3(-(tangential_force / hertz + g.effective_mass * p.gamma_t * v_t) / p.k_t)
-                        : Vec3::Zero();
-    }
-    return {normal_force * n + tangential_force, tangential_force, normal_force};
+  ContactForce evaluate(const ContactGeometry& g, Vec3& tangential_displacement, double dt) const {
+    const LawOutput out = hertz_law(p, dt, g.normal.data(), g.overlap, g.effective_diameter, g.effective_mass,
+                                    g.relative_velocity.data(), tangential_displacement.data());
+    return {Vec3(out.force[0], out.force[1], out.force[2]),
+            Vec3(out.tangential[0], out.tangential[1], out.tangential[2]), out.normal_force};
   }
 };
 

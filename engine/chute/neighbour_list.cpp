@@ -38,7 +38,7 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
   const std::size_t pairs = first.size();
   tangential_displacement.assign(pairs, Vec3::Zero());
   in_contact.assign(pairs, 0);
-  result.assign(pairs, PairResult{Vec3::Zero(), Vec3::Zero(), 0.0});
+  result.assign(pairs, PairResult{Vec3::Zero(), Vec3::Zero(), 0.0, 0.0});
   restore_histories(particles, contacts);
   build_incidence(particles);
   position_at_build_ = particles.position;

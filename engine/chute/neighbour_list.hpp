@@ -25,7 +25,10 @@ struct PairResult {
   Vec3 force_on_first;           // F_n + F_t on `first`; `second` receives the negative
   Vec3 normal_cross_tangential;  // n x F_t, from which both torques follow
   double overlap;                // delta
+  double normal_force;           // signed normal part of the force (positive repulsive)
 };
+// Eight doubles: the contact loop stores them as one vector group.
+static_assert(sizeof(PairResult) == 8 * sizeof(double));
 
 // One saved contact: the history of pair (id_first, id_second).
 struct ContactHistory {
