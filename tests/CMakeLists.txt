@@ -11,9 +11,14 @@ function(chute_test name)
   if(NOT ARG_LABEL)
     set(ARG_LABEL unit)
   endif()
-  # ctest runs suites side by side on all cores; each suite gets one thread
-  # (test_threads sets its own counts), so threads never outnumber cores.
-  gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} ENVIRONMENT OMP_NUM_THREADS=1 DISCOVERY_TIMEOUT 60)
+  # ctest runs the unit suites side by side on all cores; each gets one
+  # thread (test_threads sets its own counts), so threads never outnumber
+  # cores. The physics-long suites run one at a time (README) on all cores.
+  if(ARG_LABEL STREQUAL "physics-long")
+    gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} DISCOVERY_TIMEOUT 60 TIMEOUT 3600)
+  else()
+    gtest_discover_tests(${name} PROPERTIES LABELS ${ARG_LABEL} ENVIRONMENT OMP_NUM_THREADS=1 DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 chute_test(test_neighbour_list)

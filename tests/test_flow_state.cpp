@@ -14,6 +14,8 @@
 namespace chute {
 namespace {
 
+constexpr double kPi = 3.14159265358979323846;
+
 std::vector<double> trace(int n, auto f) {
   std::vector<double> v;
   for (int k = 0; k < n; ++k) v.push_back(f(k));
@@ -26,6 +28,10 @@ TEST(FlowStateCriteria, SyntheticTracesGetTheirStates) {
   EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 1e-5 * (1.0 + 0.5 * noise(k)); })),
             FlowState::at_rest);
   EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.03 * noise(k)); })),
+            FlowState::steady);
+  // A steady flow's slow wander within +-9 % of its mean, a window catching
+  // its rise from -9 % to +9 %: still steady (apparent trend 18 %).
+  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.09 * std::sin(kPi * (k / 99.0 - 0.5)) + 0.02 * noise(k)); })),
             FlowState::steady);
   EXPECT_EQ(
       classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.005 * k) * (1.0 + 0.02 * noise(k)); })),

@@ -6,10 +6,11 @@
 // with a_x the measured acceleration of the mean flow (0 in steady flow, where
 // this is the paper's -sigma_xz / sigma_zz = tan theta). Along z:
 // sigma_zz(z) = int_z^top rho phi g cos theta dz'. Both must hold in the bulk.
-// In this model the standard chute at 24 deg is still speeding up slowly
-// after 25 tau (docs/physics.md), so the acceleration term is measured, not
-// assumed to vanish; the test also reports how far the stress ratio is from
-// tan theta.
+// At 25 tau the standard chute at 24 deg is still speeding up (it settles
+// into steady flow after ~100 tau, docs/physics.md), so this first test
+// measures the acceleration term instead of assuming it vanishes. The second
+// runs into the steady state and checks the paper's own statements there:
+// the flow state is steady and -sigma_xz / sigma_zz = tan theta in the bulk.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -78,6 +79,56 @@ TEST(FlowingChute, ShearAndNormalStressCarryTheWeightAndTheAcceleration) {
   }
   EXPECT_GT(checked, 5);
   EXPECT_GT(m.surface_velocity, 0.3) << "the pile must be flowing";
+}
+
+// Steady flow of the standard chute: after 120 tau at 24 deg, a 40 tau
+// window of the kinetic energy is classified by the paper's criteria, and
+// over the same window the bulk's stress ratio is tan theta and sigma_zz the
+// weight above. About 3 minutes on two cores.
+TEST(SteadyChute, FlowIsSteadyAndTheStressRatioIsTanTheta) {
+  SceneSpec spec;
+  spec.pile_count = 2000;
+  spec.tilt_deg = 24.0;
+  Simulation sim = build_scene(spec);
+  sim.run(1200000);
+  // One frame of 40 tau, sampled every 100 steps; the kinetic energy every 0.5 tau.
+  DepthProfiler profiler(ProfileSpec{0.5, 0.0, 400000, 100}, sim);
+  std::vector<double> kinetic_energy;
+  while (!profiler.frame_ready()) {
+    sim.step();
+    if (profiler.due(sim.step_count())) profiler.sample(sim);
+    if (sim.step_count() % 5000 == 0) kinetic_energy.push_back(summarize(sim).kinetic_energy_per_particle);
+  }
+  const ProfileFrame f = profiler.take_frame();
+  const FlowStatistics stats = flow_statistics(kinetic_energy);
+  std::printf("[ steady ] KE/N mean %.4f, fluctuation %.3f, trend %+.3f over %zu samples\n", stats.mean,
+              stats.relative_fluctuation, stats.relative_trend, kinetic_energy.size());
+  EXPECT_EQ(to_string(classify_flow(kinetic_energy)), to_string(FlowState::steady));
+
+  const double theta = 24.0 * kPi / 180.0;
+  const double density = 6.0 / kPi;
+  const double w = 0.5;
+  const PileMeasures m = measure_pile(f, 2000.0 * kPi / 6.0, sim.box().area(), 1.0);
+  std::printf("[ steady ] h %.2f, phi_bulk %.3f, surface v_x %.3f, mean v_x %.3f, Froude %.3f\n", m.height,
+              m.bulk_volume_fraction, m.surface_velocity, m.depth_averaged_velocity, m.froude_number);
+  double weight_above = 0.0;
+  std::vector<double> weight(f.bins());
+  for (std::size_t k = f.bins(); k-- > 0;) {
+    const double load = density * f.volume_fraction[k] * std::cos(theta) * w;
+    weight[k] = weight_above + 0.5 * load;
+    weight_above += load;
+  }
+  int checked = 0;
+  for (std::size_t k = 0; k < f.bins(); ++k) {
+    if (f.z[k] < 2.0 || f.z[k] > m.height - 2.0) continue;
+    const double ratio = -f.stress(kXZ, k) / f.stress(kZZ, k);
+    std::printf("[ steady ] z %5.2f  phi %.3f  v_x %.3f  szz %.4f (weight %.4f)  -sxz/szz %.4f (tan theta %.4f)\n",
+                f.z[k], f.volume_fraction[k], f.velocity_x[k], f.stress(kZZ, k), weight[k], ratio, std::tan(theta));
+    EXPECT_NEAR(ratio, std::tan(theta), 0.03 * std::tan(theta)) << "z = " << f.z[k];
+    EXPECT_NEAR(f.stress(kZZ, k), weight[k], 0.03 * weight[k]) << "z = " << f.z[k];
+    ++checked;
+  }
+  EXPECT_GT(checked, 5);
 }
 
 }  // namespace

@@ -4,8 +4,11 @@
 //   at rest       the mean is below a threshold;
 //   steady        fluctuations (standard deviation) under 10 % of the mean and no trend;
 //   accelerating  a sustained growth: the least-squares trend over the window
-//                 exceeds 10 % of the mean and the scatter about the trend
-//                 (unstable flow above theta_max);
+//                 exceeds 25 % of the mean and the scatter about the trend
+//                 (unstable flow above theta_max). A steady flow may wander
+//                 within +-10 % of its mean (the paper's bound) over times
+//                 longer than a window: that alone makes an apparent trend of
+//                 up to 20 %, so a trend must be larger than that;
 //   decelerating  the same, downwards (a flow coming to rest);
 //   avalanching   no trend but fluctuations of order one (std >= 50 % of the mean)
 //                 around a small mean;
@@ -20,7 +23,7 @@ enum class FlowState { at_rest, steady, accelerating, decelerating, avalanching,
 struct FlowCriteria {
   double rest_kinetic_energy = 1e-4;   // per particle [m g d]
   double steady_fluctuation = 0.10;    // std / mean
-  double trend = 0.10;                 // |change over the window| / mean, from the linear fit
+  double trend = 0.25;                 // |change over the window| / mean, from the linear fit
   double avalanche_fluctuation = 0.5;  // std / mean
 };
 
