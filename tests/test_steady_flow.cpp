@@ -35,12 +35,18 @@ ProfileFrame next_frame(Simulation& sim, DepthProfiler& profiler) {
   return profiler.take_frame();
 }
 
-TEST(FlowingChute, ShearAndNormalStressCarryTheWeightAndTheAcceleration) {
+// The standard chute (N = 2000 on 20 x 10) flowing at 24 deg for `steps`.
+Simulation standard_chute_flowing_for(std::int64_t steps) {
   SceneSpec spec;
   spec.pile_count = 2000;
   spec.tilt_deg = 24.0;
   Simulation sim = build_scene(spec);
-  sim.run(250000);
+  sim.run(steps);
+  return sim;
+}
+
+TEST(FlowingChute, ShearAndNormalStressCarryTheWeightAndTheAcceleration) {
+  Simulation sim = standard_chute_flowing_for(250000);
   DepthProfiler profiler(ProfileSpec{0.5, 0.0, 50000, 100}, sim);
   const ProfileFrame a = next_frame(sim, profiler);
   const ProfileFrame b = next_frame(sim, profiler);
@@ -86,11 +92,7 @@ TEST(FlowingChute, ShearAndNormalStressCarryTheWeightAndTheAcceleration) {
 // over the same window the bulk's stress ratio is tan theta and sigma_zz the
 // weight above. About 3 minutes on two cores.
 TEST(SteadyChute, FlowIsSteadyAndTheStressRatioIsTanTheta) {
-  SceneSpec spec;
-  spec.pile_count = 2000;
-  spec.tilt_deg = 24.0;
-  Simulation sim = build_scene(spec);
-  sim.run(1200000);
+  Simulation sim = standard_chute_flowing_for(1200000);
   // One frame of 40 tau, sampled every 100 steps; the kinetic energy every 0.5 tau.
   DepthProfiler profiler(ProfileSpec{0.5, 0.0, 400000, 100}, sim);
   std::vector<double> kinetic_energy;
