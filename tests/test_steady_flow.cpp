@@ -26,6 +26,21 @@ namespace chute {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr double kTheta = 24.0 * kPi / 180.0;
+constexpr double kDensity = 6.0 / kPi;  // m = 1 at d = 1
+constexpr double kBinWidth = 0.5;
+
+// The integral of a load per unit height from the top down to each bin's
+// centre (half of the bin's own share): `load[k]` is its bin's integral.
+std::vector<double> integral_from_top(const std::vector<double>& load) {
+  std::vector<double> integral(load.size());
+  double above = 0.0;
+  for (std::size_t k = load.size(); k-- > 0;) {
+    integral[k] = above + 0.5 * load[k];
+    above += load[k];
+  }
+  return integral;
+}
 
 ProfileFrame next_frame(Simulation& sim, DepthProfiler& profiler) {
   while (!profiler.frame_ready()) {
@@ -47,28 +62,21 @@ Simulation standard_chute_flowing_for(std::int64_t steps) {
 
 TEST(FlowingChute, ShearAndNormalStressCarryTheWeightAndTheAcceleration) {
   Simulation sim = standard_chute_flowing_for(250000);
-  DepthProfiler profiler(ProfileSpec{0.5, 0.0, 50000, 100}, sim);
+  DepthProfiler profiler(ProfileSpec{kBinWidth, 0.0, 50000, 100}, sim);
   const ProfileFrame a = next_frame(sim, profiler);
   const ProfileFrame b = next_frame(sim, profiler);
   const double elapsed = 0.5 * (b.start_time + b.end_time) - 0.5 * (a.start_time + a.end_time);
-  const double theta = 24.0 * kPi / 180.0;
-  const double density = 6.0 / kPi;  // m = 1 at d = 1
-  const double w = 0.5;
   const PileMeasures m = measure_pile(b, 2000.0 * kPi / 6.0, sim.box().area(), 1.0);
 
-  // Integrals from the top down to each bin's centre (half of its own bin).
-  std::vector<double> shear(b.bins()), normal(b.bins());
-  double shear_above = 0.0, normal_above = 0.0;
-  for (std::size_t k = b.bins(); k-- > 0;) {
+  std::vector<double> shear_load(b.bins()), normal_load(b.bins());
+  for (std::size_t k = 0; k < b.bins(); ++k) {
     const double phi = 0.5 * (a.volume_fraction[k] + b.volume_fraction[k]);
     const double accel = (b.velocity_x[k] - a.velocity_x[k]) / elapsed;
-    const double shear_load = density * phi * (std::sin(theta) - accel) * w;
-    const double normal_load = density * phi * std::cos(theta) * w;
-    shear[k] = shear_above + 0.5 * shear_load;
-    normal[k] = normal_above + 0.5 * normal_load;
-    shear_above += shear_load;
-    normal_above += normal_load;
+    shear_load[k] = kDensity * phi * (std::sin(kTheta) - accel) * kBinWidth;
+    normal_load[k] = kDensity * phi * std::cos(kTheta) * kBinWidth;
   }
+  const std::vector<double> shear = integral_from_top(shear_load);
+  const std::vector<double> normal = integral_from_top(normal_load);
   int checked = 0;
   for (std::size_t k = 0; k < b.bins(); ++k) {
     if (b.z[k] < 2.0 || b.z[k] > m.height - 2.0) continue;
@@ -78,7 +86,7 @@ TEST(FlowingChute, ShearAndNormalStressCarryTheWeightAndTheAcceleration) {
         "[ balance ] z %5.2f  v_x %.3f  a_x %+.4f  -sxz %.4f (predicted %.4f)  szz %.4f (%.4f)  "
         "ratio %.4f (tan theta %.4f)\n",
         b.z[k], b.velocity_x[k], (b.velocity_x[k] - a.velocity_x[k]) / elapsed, -sigma_xz, shear[k], sigma_zz,
-        normal[k], -sigma_xz / sigma_zz, std::tan(theta));
+        normal[k], -sigma_xz / sigma_zz, std::tan(kTheta));
     EXPECT_NEAR(-sigma_xz, shear[k], 0.03 * shear[k]) << "z = " << b.z[k];
     EXPECT_NEAR(sigma_zz, normal[k], 0.03 * normal[k]) << "z = " << b.z[k];
     ++checked;
@@ -94,7 +102,7 @@ TEST(FlowingChute, ShearAndNormalStressCarryTheWeightAndTheAcceleration) {
 TEST(SteadyChute, FlowIsSteadyAndTheStressRatioIsTanTheta) {
   Simulation sim = standard_chute_flowing_for(1200000);
   // One frame of 40 tau, sampled every 100 steps; the kinetic energy every 0.5 tau.
-  DepthProfiler profiler(ProfileSpec{0.5, 0.0, 400000, 100}, sim);
+  DepthProfiler profiler(ProfileSpec{kBinWidth, 0.0, 400000, 100}, sim);
   std::vector<double> kinetic_energy;
   while (!profiler.frame_ready()) {
     sim.step();
@@ -107,26 +115,21 @@ TEST(SteadyChute, FlowIsSteadyAndTheStressRatioIsTanTheta) {
               stats.relative_fluctuation, stats.relative_trend, kinetic_energy.size());
   EXPECT_EQ(to_string(classify_flow(kinetic_energy)), to_string(FlowState::steady));
 
-  const double theta = 24.0 * kPi / 180.0;
-  const double density = 6.0 / kPi;
-  const double w = 0.5;
   const PileMeasures m = measure_pile(f, 2000.0 * kPi / 6.0, sim.box().area(), 1.0);
   std::printf("[ steady ] h %.2f, phi_bulk %.3f, surface v_x %.3f, mean v_x %.3f, Froude %.3f\n", m.height,
               m.bulk_volume_fraction, m.surface_velocity, m.depth_averaged_velocity, m.froude_number);
-  double weight_above = 0.0;
-  std::vector<double> weight(f.bins());
-  for (std::size_t k = f.bins(); k-- > 0;) {
-    const double load = density * f.volume_fraction[k] * std::cos(theta) * w;
-    weight[k] = weight_above + 0.5 * load;
-    weight_above += load;
-  }
+  std::vector<double> weight_load(f.bins());
+  for (std::size_t k = 0; k < f.bins(); ++k)
+    weight_load[k] = kDensity * f.volume_fraction[k] * std::cos(kTheta) * kBinWidth;
+  const std::vector<double> weight = integral_from_top(weight_load);
   int checked = 0;
   for (std::size_t k = 0; k < f.bins(); ++k) {
     if (f.z[k] < 2.0 || f.z[k] > m.height - 2.0) continue;
     const double ratio = -f.stress(kXZ, k) / f.stress(kZZ, k);
-    std::printf("[ steady ] z %5.2f  phi %.3f  v_x %.3f  szz %.4f (weight %.4f)  -sxz/szz %.4f (tan theta %.4f)\n",
-                f.z[k], f.volume_fraction[k], f.velocity_x[k], f.stress(kZZ, k), weight[k], ratio, std::tan(theta));
-    EXPECT_NEAR(ratio, std::tan(theta), 0.03 * std::tan(theta)) << "z = " << f.z[k];
+    std::printf(
+        "[ steady ] z %5.2f  phi %.3f  v_x %.3f  szz %.4f (weight %.4f)  -sxz/szz %.4f (tan theta %.4f)\n",
+        f.z[k], f.volume_fraction[k], f.velocity_x[k], f.stress(kZZ, k), weight[k], ratio, std::tan(kTheta));
+    EXPECT_NEAR(ratio, std::tan(kTheta), 0.03 * std::tan(kTheta)) << "z = " << f.z[k];
     EXPECT_NEAR(f.stress(kZZ, k), weight[k], 0.03 * weight[k]) << "z = " << f.z[k];
     ++checked;
   }

@@ -27,15 +27,15 @@ struct PeriodicBox {
   // antisymmetric in (ri, rj).
   Vec3 wrapped_separation(const Vec3& ri, const Vec3& rj) const {
     Vec3 d = ri - rj;
-    if (d.x() > 0.5 * length_x)
-      d.x() -= length_x;
-    else if (d.x() < -0.5 * length_x)
-      d.x() += length_x;
-    if (d.y() > 0.5 * length_y)
-      d.y() -= length_y;
-    else if (d.y() < -0.5 * length_y)
-      d.y() += length_y;
+    d.x() = nearest_image(d.x(), length_x);
+    d.y() = nearest_image(d.y(), length_y);
     return d;
+  }
+
+  // One coordinate of that: d in (-L, L) mapped into [-L/2, L/2]. A
+  // selection, not a branch, so that the vectorised contact loop can use it.
+  static double nearest_image(double d, double length) {
+    return d > 0.5 * length ? d - length : d < -0.5 * length ? d + length : d;
   }
 
   // Maps a position back into [0, L) in x and y, counting the images crossed.

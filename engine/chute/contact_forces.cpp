@@ -18,20 +18,23 @@ void merge(ContactSummary& into, const ContactSummary& part) {
     into.worst_pair = part.worst_pair;
   }
 }
-}  // namespace
 
-namespace {
+// a x b for plain arrays, in the lane-wise loop below.
+[[gnu::always_inline]] inline void cross(const double a[3], const double b[3], double out[3]) {
+  out[0] = a[1] * b[2] - a[2] * b[1];
+  out[1] = a[2] * b[0] - a[0] * b[2];
+  out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
 // The law over a range of pairs, one loop without branches that the
 // compiler vectorises (the indirect loads become gathers). It is compiled
 // for several instruction sets and one is picked at run time. The engine is
 // built without floating-point contraction, and the loop has no reductions,
 // so every instruction set and every split of the pairs among threads or
 // vector lanes gives the same bits.
-[[gnu::target_clones("default", "avx2", "avx512f")]] void evaluate_range(const Particles& particles,
-                                                                          const PeriodicBox& box,
-                                                                          NeighbourList& list,
-                                                                          const ContactParameters& p, double dt,
-                                                                          std::size_t begin, std::size_t end) {
+[[gnu::target_clones("default", "avx2", "avx512f")]] void evaluate_range(
+    const Particles& particles, const PeriodicBox& box, NeighbourList& list, const ContactParameters& p,
+    double dt, std::size_t begin, std::size_t end) {
   const std::uint32_t* first = list.first.data();
   const std::uint32_t* second = list.second.data();
   // The particles' vectors as flat arrays (x, y, z of particle i at 3 i):
@@ -49,8 +52,6 @@ namespace {
   const ContactParameters law = p;
   const double length_x = box.length_x;
   const double length_y = box.length_y;
-  const double half_x = 0.5 * length_x;
-  const double half_y = 0.5 * length_y;
 #pragma GCC ivdep  // each pair writes only its own history and result
   for (std::size_t k = begin; k < end; ++k) {
     const std::uint32_t i = first[k];
@@ -60,8 +61,8 @@ namespace {
     // Minimum image for positions wrapped into [0, L), as PeriodicBox::wrapped_separation.
     double r_ij[3];
     for (int a = 0; a < 3; ++a) r_ij[a] = position[i3 + a] - position[j3 + a];
-    r_ij[0] = r_ij[0] > half_x ? r_ij[0] - length_x : r_ij[0] < -half_x ? r_ij[0] + length_x : r_ij[0];
-    r_ij[1] = r_ij[1] > half_y ? r_ij[1] - length_y : r_ij[1] < -half_y ? r_ij[1] + length_y : r_ij[1];
+    r_ij[0] = PeriodicBox::nearest_image(r_ij[0], length_x);
+    r_ij[1] = PeriodicBox::nearest_image(r_ij[1], length_y);
     const double d_i = diameter[i];
     const double d_j = diameter[j];
     const double contact_distance = 0.5 * (d_i + d_j);
@@ -87,22 +88,22 @@ namespace {
     const double effective_mass = m_i * m_j / (weight_i * m_i + weight_j * m_j);
     // Surface velocity of i relative to j at the contact point, which lies
     // at -l_i n from i and +l_j n from j: v_i - v_j - (l_i w_i + l_j w_j) x n.
-    double spin[3];
-    for (int a = 0; a < 3; ++a) spin[a] = lever_i * angular_velocity[i3 + a] + lever_j * angular_velocity[j3 + a];
-    const double relative_velocity[3] = {
-        velocity[i3] - velocity[j3] - (spin[1] * normal[2] - spin[2] * normal[1]),
-        velocity[i3 + 1] - velocity[j3 + 1] - (spin[2] * normal[0] - spin[0] * normal[2]),
-        velocity[i3 + 2] - velocity[j3 + 2] - (spin[0] * normal[1] - spin[1] * normal[0])};
+    double spin[3], spin_cross_normal[3], relative_velocity[3];
+    for (int a = 0; a < 3; ++a)
+      spin[a] = lever_i * angular_velocity[i3 + a] + lever_j * angular_velocity[j3 + a];
+    cross(spin, normal, spin_cross_normal);
+    for (int a = 0; a < 3; ++a)
+      relative_velocity[a] = velocity[i3 + a] - velocity[j3 + a] - spin_cross_normal[a];
     double u[3] = {history[k][0], history[k][1], history[k][2]};
-    const LawOutput out = hertz_law(law, dt, normal, overlap, effective_diameter, effective_mass, relative_velocity, u);
-    const double* f_t = out.tangential;
-    const double cross[3] = {normal[1] * f_t[2] - normal[2] * f_t[1], normal[2] * f_t[0] - normal[0] * f_t[2],
-                             normal[0] * f_t[1] - normal[1] * f_t[0]};
+    const LawOutput out =
+        hertz_law(law, dt, normal, overlap, effective_diameter, effective_mass, relative_velocity, u);
+    double normal_cross_tangential[3];
+    cross(normal, out.tangential, normal_cross_tangential);
     // A contact that ended forgets its history and leaves zeros.
     for (int a = 0; a < 3; ++a) {
       history[k][a] = touching ? u[a] : 0.0;
       result[k].force_on_first[a] = touching ? out.force[a] : 0.0;
-      result[k].normal_cross_tangential[a] = touching ? cross[a] : 0.0;
+      result[k].normal_cross_tangential[a] = touching ? normal_cross_tangential[a] : 0.0;
     }
     result[k].overlap = overlap;
     result[k].normal_force = touching ? out.normal_force : 0.0;
@@ -120,7 +121,8 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
   // what the law has just written while it is still in cache.
   constexpr std::size_t kRange = 256;
   const double smallest_diameter =
-      particles.diameter.empty() ? 0.0 : *std::min_element(particles.diameter.begin(), particles.diameter.end());
+      particles.diameter.empty() ? 0.0
+                                 : *std::min_element(particles.diameter.begin(), particles.diameter.end());
   const auto ranges = static_cast<std::ptrdiff_t>((pairs + kRange - 1) / kRange);
 #pragma omp parallel if (static_cast<std::ptrdiff_t>(pairs) > kParallelMinimum)
   {
@@ -139,7 +141,8 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
         // diameter), so that the pair's diameters are read only for the few
         // pairs that may raise the running maximum.
         if (overlap > summary.max_overlap_ratio * smallest_diameter) {
-          const double d_min = std::min(particles.diameter[list.first[k]], particles.diameter[list.second[k]]);
+          const double d_min =
+              std::min(particles.diameter[list.first[k]], particles.diameter[list.second[k]]);
           if (overlap > summary.max_overlap_ratio * d_min) {
             summary.max_overlap_ratio = overlap / d_min;
             summary.worst_pair = k;

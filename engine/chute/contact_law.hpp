@@ -48,19 +48,19 @@ struct ContactForce {
   double normal_force;    // signed normal component of F_n (positive repulsive)
 };
 
-// The law for one contact in plain doubles and without branches (the
-// Coulomb truncation is a selection), so that a loop over contacts
-// vectorises. Arrays are the x, y, z components. `u` is the history u_t,
-// updated in place.
 struct LawOutput {
   double force[3];       // F_n + F_t on i
   double tangential[3];  // F_t
   double normal_force;   // signed normal component (positive repulsive)
 };
 
+// The law for one contact in plain doubles and without branches (the
+// Coulomb truncation is a selection), so that a loop over contacts
+// vectorises. Arrays are the x, y, z components. `u` is the history u_t,
+// updated in place.
 [[gnu::always_inline]] inline LawOutput hertz_law(const ContactParameters& p, double dt, const double n[3],
-                                                   double overlap, double effective_diameter,
-                                                   double effective_mass, const double v[3], double u[3]) {
+                                                  double overlap, double effective_diameter,
+                                                  double effective_mass, const double v[3], double u[3]) {
   const double hertz = std::sqrt(overlap * effective_diameter);
   const double v_n = v[0] * n[0] + v[1] * n[1] + v[2] * n[2];
   const double damping_t = effective_mass * p.gamma_t;
