@@ -35,6 +35,7 @@ struct Options {
   std::int64_t steps = 20000;
   std::string data_path = "lammps_peer.data";
   std::int64_t trace_every = 1000;
+  bool reuse_data = false;
 };
 
 void add_options(CLI::App& app, Options& o) {
@@ -51,6 +52,8 @@ void add_options(CLI::App& app, Options& o) {
       ->capture_default_str();
   app.add_option("--steps", o.steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--data", o.data_path, "LAMMPS data file to write")->capture_default_str();
+  app.add_flag("--reuse-data", o.reuse_data,
+               "time from the existing --data file instead of building and writing a new state");
   app.add_option("--trace-every", o.trace_every, "steps between mean v_x traces (0: none)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
@@ -132,7 +135,7 @@ int main(int argc, char** argv) {
   CLI11_PARSE(app, argc, argv);
   try {
     const chute::SceneSpec spec = scene_spec(options);
-    prepare_state(options, spec);
+    if (!options.reuse_data) prepare_state(options, spec);
     time_from_file(options, spec);
   } catch (const std::exception& e) {
     std::fprintf(stderr, "chute-lammps-peer: %s\n", e.what());

@@ -43,9 +43,7 @@ void merge(ContactSummary& into, const ContactSummary& part) {
   const double* position = particles.position.data()->data();
   const double* velocity = particles.velocity.data()->data();
   const double* angular_velocity = particles.angular_velocity.data()->data();
-  const double* diameter = particles.diameter.data();
-  const double* mass = particles.mass.data();
-  const auto fixed_count = static_cast<std::uint32_t>(particles.fixed_count);
+  const PairConstants* constants = list.constants.data();
   Vec3* history = list.tangential_displacement.data();
   PairResult* result = list.result.data();
   // Locals, not references: loads the compiler need not repeat per pair.
@@ -63,8 +61,8 @@ void merge(ContactSummary& into, const ContactSummary& part) {
     for (int a = 0; a < 3; ++a) r_ij[a] = position[i3 + a] - position[j3 + a];
     r_ij[0] = PeriodicBox::nearest_image(r_ij[0], length_x);
     r_ij[1] = PeriodicBox::nearest_image(r_ij[1], length_y);
-    const double d_i = diameter[i];
-    const double d_j = diameter[j];
+    const double d_i = constants[k].diameter_first;
+    const double d_j = constants[k].diameter_second;
     const double contact_distance = 0.5 * (d_i + d_j);
     const double distance = std::sqrt(r_ij[0] * r_ij[0] + r_ij[1] * r_ij[1] + r_ij[2] * r_ij[2]);
     const double inverse_distance = 1.0 / distance;
@@ -78,14 +76,8 @@ void merge(ContactSummary& into, const ContactSummary& part) {
     // equal spheres), which conserves angular momentum exactly.
     const double lever_i = 0.5 * (d_i - overlap);
     const double lever_j = 0.5 * (d_j - overlap);
-    const double effective_diameter = 2.0 * d_i * d_j / (d_i + d_j);
-    const double m_i = mass[i];
-    const double m_j = mass[j];
-    // m_i m_j / (m_i + m_j), or the mobile one's mass against a fixed sphere,
-    // written so that both masses are always read (no conditional gathers).
-    const double weight_i = j < fixed_count ? 0.0 : 1.0;
-    const double weight_j = i < fixed_count ? 0.0 : 1.0;
-    const double effective_mass = m_i * m_j / (weight_i * m_i + weight_j * m_j);
+    const double effective_diameter = constants[k].effective_diameter;
+    const double effective_mass = constants[k].effective_mass;
     // Surface velocity of i relative to j at the contact point, which lies
     // at -l_i n from i and +l_j n from j: v_i - v_j - (l_i w_i + l_j w_j) x n.
     double spin[3], spin_cross_normal[3], relative_velocity[3];
@@ -141,8 +133,7 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
         // diameter), so that the pair's diameters are read only for the few
         // pairs that may raise the running maximum.
         if (overlap > summary.max_overlap_ratio * smallest_diameter) {
-          const double d_min =
-              std::min(particles.diameter[list.first[k]], particles.diameter[list.second[k]]);
+          const double d_min = std::min(list.constants[k].diameter_first, list.constants[k].diameter_second);
           if (overlap > summary.max_overlap_ratio * d_min) {
             summary.max_overlap_ratio = overlap / d_min;
             summary.worst_pair = k;

@@ -40,6 +40,7 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
   in_contact.assign(pairs, 0);
   result.assign(pairs, PairResult{Vec3::Zero(), Vec3::Zero(), 0.0, 0.0});
   restore_histories(particles, contacts);
+  build_constants(particles);
   build_incidence(particles);
   position_at_build_ = particles.position;
   ++builds_;
@@ -63,6 +64,18 @@ void NeighbourList::restore_histories(const Particles& particles,
         break;
       }
     }
+  }
+}
+
+void NeighbourList::build_constants(const Particles& particles) {
+  constants.resize(first.size());
+  for (std::size_t k = 0; k < first.size(); ++k) {
+    const std::size_t i = first[k], j = second[k];
+    const double d_i = particles.diameter[i], d_j = particles.diameter[j];
+    const double m_i = particles.mass[i], m_j = particles.mass[j];
+    // No pair has two fixed particles, so at most one mass is dropped.
+    const double mobile_mass_sum = (particles.is_fixed(j) ? 0.0 : m_i) + (particles.is_fixed(i) ? 0.0 : m_j);
+    constants[k] = {d_i, d_j, 2.0 * d_i * d_j / (d_i + d_j), m_i * m_j / mobile_mass_sum};
   }
 }
 
@@ -121,6 +134,7 @@ std::vector<ContactHistory> NeighbourList::contacts(const Particles& particles) 
 
 std::size_t NeighbourList::memory_bytes() const {
   return first.capacity() * sizeof(std::uint32_t) + second.capacity() * sizeof(std::uint32_t) +
+         constants.capacity() * sizeof(PairConstants) +
          tangential_displacement.capacity() * sizeof(Vec3) + in_contact.capacity() +
          result.capacity() * sizeof(PairResult) + incidence_start.capacity() * sizeof(std::uint32_t) +
          incidence.capacity() * sizeof(std::int32_t) + position_at_build_.capacity() * sizeof(Vec3) +

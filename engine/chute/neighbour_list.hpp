@@ -30,6 +30,16 @@ struct PairResult {
 // Eight doubles: the contact loop stores them as one vector group.
 static_assert(sizeof(PairResult) == 8 * sizeof(double));
 
+// What a pair's law needs of its two particles that never changes while the
+// list lives: read as one contiguous row per pair, not gathered from both
+// particles at every step.
+struct PairConstants {
+  double diameter_first;
+  double diameter_second;
+  double effective_diameter;  // 2 d_i d_j / (d_i + d_j)
+  double effective_mass;      // m_i m_j / (m_i + m_j), or the mobile one's mass against a fixed sphere
+};
+
 // One saved contact: the history of pair (id_first, id_second).
 struct ContactHistory {
   std::int32_t id_first;
@@ -60,6 +70,7 @@ class NeighbourList {
   // Pair arrays (index k). Public for the contact loop, which owns their use.
   std::vector<std::uint32_t> first;
   std::vector<std::uint32_t> second;
+  std::vector<PairConstants> constants;
   std::vector<Vec3> tangential_displacement;
   std::vector<std::uint8_t> in_contact;
   std::vector<PairResult> result;
@@ -74,6 +85,7 @@ class NeighbourList {
   std::size_t memory_bytes() const;
 
  private:
+  void build_constants(const Particles& particles);
   void build_incidence(const Particles& particles);
   void restore_histories(const Particles& particles, const std::vector<ContactHistory>& contacts);
 
