@@ -115,6 +115,7 @@ void time_from_file(const Options& o, const chute::SceneSpec& spec) {
   chute::LammpsData state = chute::read_lammps_data(o.data_path);
   chute::Simulation sim(std::move(state.particles), state.box, spec.engine, o.tilt_deg);
   const double vx_start = mean_vx(sim.particles());
+  const std::size_t builds_start = sim.neighbour_list().build_count();
   const auto start = std::chrono::steady_clock::now();
   run_traced(sim, o.steps, o.trace_every);
   const std::chrono::duration<double> elapsed = std::chrono::steady_clock::now() - start;
@@ -122,8 +123,9 @@ void time_from_file(const Options& o, const chute::SceneSpec& spec) {
   const double rate = static_cast<double>(mobile) * static_cast<double>(o.steps) / elapsed.count();
   std::printf(
       "chute particle_steps_per_s=%.6g seconds=%.6g steps=%lld particles=%zu mean_vx=%.15g "
-      "mean_vx_start=%.15g\n",
-      rate, elapsed.count(), static_cast<long long>(o.steps), mobile, mean_vx(sim.particles()), vx_start);
+      "mean_vx_start=%.15g list_builds=%zu\n",
+      rate, elapsed.count(), static_cast<long long>(o.steps), mobile, mean_vx(sim.particles()), vx_start,
+      sim.neighbour_list().build_count() - builds_start);
 }
 
 }  // namespace

@@ -9,6 +9,7 @@
 #include "chute/errors.hpp"
 #include "chute/neighbour_list.hpp"
 #include "chute/random.hpp"
+#include "chute/simulation.hpp"
 
 namespace chute {
 namespace {
@@ -121,16 +122,54 @@ TEST(NeighbourList, HistorySurvivesRebuildAfterStorageReorder) {
   }
 }
 
-TEST(NeighbourList, DisplacementCriterionTriggersRebuild) {
+TEST(NeighbourList, RebuildIsDueOnceTheDisplacementBoundExceedsHalfTheSkin) {
   const PeriodicBox box{10.0, 10.0};
   Particles p = random_particles(box, 0, 100, 5.0, 0.0, 11);
   NeighbourList list(0.2);
   list.build(p, box, {});
-  EXPECT_FALSE(list.needs_rebuild(p, box));
-  p.position[5].x() += 0.099;  // under half the skin
-  EXPECT_FALSE(list.needs_rebuild(p, box));
-  p.position[5].x() += 0.002;
-  EXPECT_TRUE(list.needs_rebuild(p, box));
+  EXPECT_FALSE(list.needs_rebuild());
+  list.add_largest_displacement(0.06);
+  list.add_largest_displacement(0.039);  // 0.099: under half the skin
+  EXPECT_FALSE(list.needs_rebuild());
+  list.add_largest_displacement(0.002);
+  EXPECT_TRUE(list.needs_rebuild());
+  list.build(p, box, {});  // a build starts the bound afresh
+  EXPECT_FALSE(list.needs_rebuild());
+}
+
+// The criterion in use, where it is tightest: a dense granular gas without
+// gravity, whose particles meet head-on at up to twice the largest speed.
+// Every pair that touches, found by a search over all pairs, must be in the
+// list at every step, while the list is rebuilt many times.
+TEST(NeighbourList, ACollidingGasNeverTouchesOutsideTheList) {
+  const PeriodicBox box{12.0, 12.0};
+  Random random(5);
+  Particles p;
+  std::int32_t id = 0;
+  for (int ix = 0; ix < 9; ++ix)
+    for (int iy = 0; iy < 9; ++iy)
+      for (int iz = 0; iz < 6; ++iz) {
+        const double d = 1.0 + 0.1 * random.uniform(-1.0, 1.0);
+        const Vec3 r(1.3 * ix + 0.2, 1.3 * iy + 0.2, 1.3 * iz + 1.0);
+        const Vec3 v(random.uniform(-2.0, 2.0), random.uniform(-2.0, 2.0), random.uniform(-2.0, 2.0));
+        p.add(r, v, Vec3::Zero(), d, d * d * d, false, id++);
+      }
+  EngineParameters engine;
+  engine.gravity = 0.0;
+  Simulation sim(std::move(p), box, engine, 0.0);
+  std::size_t touching_seen = 0;
+  for (int step = 0; step < 3000; ++step) {
+    sim.step();
+    const Particles& now = sim.particles();
+    const PairSet listed = listed_pairs(now, sim.neighbour_list());
+    const PairSet touching = brute_force_pairs(now, box, 0.0);
+    touching_seen += touching.size();
+    for (const auto& pair : touching)
+      ASSERT_TRUE(listed.count(pair)) << "pair (" << pair.first << ", " << pair.second
+                                      << ") touches but is not listed, step " << sim.step_count();
+  }
+  EXPECT_GT(touching_seen, 3000u * 10u);  // collisions happen all along
+  EXPECT_GT(sim.neighbour_list().build_count(), 20u);
 }
 
 TEST(CellGrid, RefusesABoxNarrowerThanThreeCells) {

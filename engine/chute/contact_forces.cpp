@@ -149,26 +149,9 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
 
 void gather_forces(Particles& particles, const NeighbourList& list) {
   const auto n = static_cast<std::ptrdiff_t>(particles.size());
-  const PairResult* result = list.result.data();
 #pragma omp parallel for schedule(static) if (n > kParallelMinimum)
-  for (auto signed_i = static_cast<std::ptrdiff_t>(particles.fixed_count); signed_i < n; ++signed_i) {
-    const auto i = static_cast<std::size_t>(signed_i);
-    Vec3 force = Vec3::Zero();
-    // torque = sum over contacts of -(R_i - delta/2) n x F_t
-    Vec3 radius_moment = Vec3::Zero();   // sum of n x F_t
-    Vec3 overlap_moment = Vec3::Zero();  // sum of delta n x F_t
-    for (std::uint32_t e = list.incidence_start[i]; e < list.incidence_start[i + 1]; ++e) {
-      const std::int32_t entry = list.incidence[e];
-      const bool is_first = entry >= 0;
-      const PairResult& r = result[is_first ? entry : -entry - 1];
-      // Multiplying by -1 is exact, so this is x - f bit for bit, without a branch.
-      force += (is_first ? 1.0 : -1.0) * r.force_on_first;
-      radius_moment += r.normal_cross_tangential;
-      overlap_moment += r.overlap * r.normal_cross_tangential;
-    }
-    particles.force[i] = force;
-    particles.torque[i] = 0.5 * (overlap_moment - particles.diameter[i] * radius_moment);
-  }
+  for (auto i = static_cast<std::ptrdiff_t>(particles.fixed_count); i < n; ++i)
+    sum_contacts(particles, list, static_cast<std::size_t>(i));
 }
 
 }  // namespace chute

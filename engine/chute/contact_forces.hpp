@@ -23,8 +23,30 @@ struct ContactSummary {
 ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
                               const HertzianContact& law, double dt);
 
-// Sets particles.force and particles.torque of mobile particles to the sum
-// of their contacts (gravity is applied by the integrator).
+// Sets particles.force[i] and particles.torque[i] to the sum of particle
+// i's contacts, in the order of its partners' ids (gravity is applied by
+// the integrator). Inline, so that the integrator can kick each particle as
+// soon as its sum is known, in the same pass.
+inline void sum_contacts(Particles& particles, const NeighbourList& list, std::size_t i) {
+  const PairResult* result = list.result.data();
+  Vec3 force = Vec3::Zero();
+  // torque = sum over contacts of -(R_i - delta/2) n x F_t
+  Vec3 radius_moment = Vec3::Zero();   // sum of n x F_t
+  Vec3 overlap_moment = Vec3::Zero();  // sum of delta n x F_t
+  for (std::uint32_t e = list.incidence_start[i]; e < list.incidence_start[i + 1]; ++e) {
+    const std::int32_t entry = list.incidence[e];
+    const bool is_first = entry >= 0;
+    const PairResult& r = result[is_first ? entry : -entry - 1];
+    // Multiplying by -1 is exact, so this is x - f bit for bit, without a branch.
+    force += (is_first ? 1.0 : -1.0) * r.force_on_first;
+    radius_moment += r.normal_cross_tangential;
+    overlap_moment += r.overlap * r.normal_cross_tangential;
+  }
+  particles.force[i] = force;
+  particles.torque[i] = 0.5 * (overlap_moment - particles.diameter[i] * radius_moment);
+}
+
+// sum_contacts for every mobile particle.
 void gather_forces(Particles& particles, const NeighbourList& list);
 
 }  // namespace chute

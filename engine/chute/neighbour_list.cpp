@@ -42,8 +42,8 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
   restore_histories(particles, contacts);
   build_constants(particles);
   build_incidence(particles);
-  position_at_build_ = particles.position;
   ++builds_;
+  travel_bound_ = 0.0;
 }
 
 void NeighbourList::restore_histories(const Particles& particles,
@@ -106,20 +106,6 @@ void NeighbourList::build_incidence(const Particles& particles) {
   }
 }
 
-bool NeighbourList::needs_rebuild(const Particles& particles, const PeriodicBox& box) const {
-  if (position_at_build_.size() != particles.size()) return true;
-  const double limit = 0.25 * skin_ * skin_;  // (skin / 2)^2
-  const auto n = static_cast<std::ptrdiff_t>(particles.size());
-  bool moved = false;
-#pragma omp parallel for schedule(static) reduction(|| : moved) if (n > kParallelMinimum)
-  for (auto i = static_cast<std::ptrdiff_t>(particles.fixed_count); i < n; ++i) {
-    const auto k = static_cast<std::size_t>(i);
-    moved =
-        moved || box.wrapped_separation(particles.position[k], position_at_build_[k]).squaredNorm() > limit;
-  }
-  return moved;
-}
-
 std::vector<ContactHistory> NeighbourList::contacts(const Particles& particles) const {
   std::vector<ContactHistory> out;
   for (std::size_t k = 0; k < first.size(); ++k) {
@@ -137,7 +123,7 @@ std::size_t NeighbourList::memory_bytes() const {
          constants.capacity() * sizeof(PairConstants) +
          tangential_displacement.capacity() * sizeof(Vec3) + in_contact.capacity() +
          result.capacity() * sizeof(PairResult) + incidence_start.capacity() * sizeof(std::uint32_t) +
-         incidence.capacity() * sizeof(std::int32_t) + position_at_build_.capacity() * sizeof(Vec3) +
+         incidence.capacity() * sizeof(std::int32_t) +
          scratch_row_start_.capacity() * sizeof(std::uint32_t);
 }
 

@@ -1,9 +1,9 @@
 #pragma once
 // Verlet list of candidate contact pairs with a skin, built from a cell grid
-// and rebuilt when some particle has moved more than half the skin since the
-// last build. Each pair carries its contact history (the tangential elastic
-// displacement u_t), which survives rebuilds: it is keyed by the particles'
-// stable ids, not by storage indices.
+// and rebuilt before any particle can have moved more than half the skin
+// since the last build (see needs_rebuild). Each pair carries its contact
+// history (the tangential elastic displacement u_t), which survives
+// rebuilds: it is keyed by the particles' stable ids, not by storage indices.
 //
 // Pair orientation: `first` is the particle with the lower id, so the pair's
 // arithmetic is the same whatever the storage order.
@@ -58,7 +58,14 @@ class NeighbourList {
   // Rebuilds the pairs from the current positions. Histories come from
   // `contacts` (sorted by (id_first, id_second)); pairs not in it start at zero.
   void build(const Particles& particles, const PeriodicBox& box, const std::vector<ContactHistory>& contacts);
-  bool needs_rebuild(const Particles& particles, const PeriodicBox& box) const;
+  // The rebuild criterion. The integrator reports each step's largest
+  // displacement of any particle (dt max |v|); their sum since the build
+  // bounds every particle's displacement, and once it exceeds half the skin
+  // two particles moving towards each other may have closed the whole skin.
+  // A bound is cheaper than comparing every position with its position at
+  // the build, and on a flowing chute it triggers the same rebuilds.
+  void add_largest_displacement(double distance) { travel_bound_ += distance; }
+  bool needs_rebuild() const { return travel_bound_ > 0.5 * skin_; }
 
   // The pairs now in contact with a nonzero or fresh history, sorted by ids.
   std::vector<ContactHistory> contacts(const Particles& particles) const;
@@ -91,8 +98,8 @@ class NeighbourList {
 
   double skin_;
   std::size_t builds_ = 0;
+  double travel_bound_ = 0.0;  // sum of the largest displacements since the build
   CellGrid grid_;
-  std::vector<Vec3> position_at_build_;
   std::vector<std::uint32_t> scratch_row_start_;
 };
 

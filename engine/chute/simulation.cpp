@@ -143,7 +143,7 @@ void Simulation::rebuild_neighbours(const std::vector<ContactHistory>& saved) {
   list_.build(particles_, box_, saved);
 }
 
-void Simulation::compute_forces(double history_dt) {
+void Simulation::evaluate_contacts(double history_dt) {
   summary_ = evaluate_pairs(particles_, box_, list_, law_, history_dt);
   if (summary_.max_overlap_ratio > parameters_.max_overlap_fraction) {
     const std::size_t k = summary_.worst_pair;
@@ -153,6 +153,10 @@ void Simulation::compute_forces(double history_dt) {
                                " of the diameter exceeds max_overlap_fraction " +
                                format_number(parameters_.max_overlap_fraction) + " (time step too large?)");
   }
+}
+
+void Simulation::compute_forces(double history_dt) {
+  evaluate_contacts(history_dt);
   gather_forces(particles_, list_);
 }
 
@@ -161,21 +165,18 @@ void Simulation::kick_particle(std::size_t i, double half_dt) {
   particles_.angular_velocity[i] += half_dt * (particles_.torque[i] * inverse_inertia_[i]);
 }
 
-void Simulation::kick(double half_dt) {
-  const auto n = static_cast<std::ptrdiff_t>(particles_.size());
-#pragma omp parallel for schedule(static) if (n > kParallelMinimum)
-  for (auto signed_i = static_cast<std::ptrdiff_t>(particles_.fixed_count); signed_i < n; ++signed_i)
-    kick_particle(static_cast<std::size_t>(signed_i), half_dt);
-}
-
 void Simulation::step() {
   const double dt = parameters_.time_step;
-  // First half kick and drift in one pass; a particle gone wild is not
-  // wrapped (its image count would overflow) but reported below.
+  // First half kick and drift in one pass, which also tells whether the
+  // neighbour list must be rebuilt; a particle gone wild is not wrapped
+  // (its image count would overflow) but reported below.
   bool all_sane = true;
+  double largest_speed2 = 0.0;
   const auto n = static_cast<std::ptrdiff_t>(particles_.size());
-#pragma omp parallel for schedule(static) reduction(&& : all_sane) if (n > kParallelMinimum)
-  for (auto signed_i = static_cast<std::ptrdiff_t>(particles_.fixed_count); signed_i < n; ++signed_i) {
+  const auto mobile_begin = static_cast<std::ptrdiff_t>(particles_.fixed_count);
+#pragma omp parallel for schedule(static) reduction(&& : all_sane) reduction(max : largest_speed2) \
+    if (n > kParallelMinimum)
+  for (auto signed_i = mobile_begin; signed_i < n; ++signed_i) {
     const auto i = static_cast<std::size_t>(signed_i);
     kick_particle(i, 0.5 * dt);
     particles_.position[i] += dt * particles_.velocity[i];
@@ -183,12 +184,20 @@ void Simulation::step() {
       box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
     else
       all_sane = false;
+    largest_speed2 = std::max(largest_speed2, particles_.velocity[i].squaredNorm());
   }
   ++step_;
   if (!all_sane) report_insane_particle();
-  if (list_.needs_rebuild(particles_, box_)) rebuild_neighbours(list_.contacts(particles_));
-  compute_forces(dt);
-  kick(0.5 * dt);
+  list_.add_largest_displacement(dt * std::sqrt(largest_speed2));
+  if (list_.needs_rebuild()) rebuild_neighbours(list_.contacts(particles_));
+  evaluate_contacts(dt);
+  // Sums and second half kick in one pass: a particle's kick needs only its own sum.
+#pragma omp parallel for schedule(static) if (n > kParallelMinimum)
+  for (auto signed_i = mobile_begin; signed_i < n; ++signed_i) {
+    const auto i = static_cast<std::size_t>(signed_i);
+    sum_contacts(particles_, list_, i);
+    kick_particle(i, 0.5 * dt);
+  }
 }
 
 void Simulation::run(std::int64_t steps) {

@@ -83,10 +83,12 @@ class Simulation {
   Simulation(SimulationState state, RestoreTag);
   void check_and_prepare(const std::vector<ContactHistory>& contacts);
   void rebuild_neighbours(const std::vector<ContactHistory>& saved);
-  // `history_dt` advances the tangential displacements (0 at construction).
+  // The law over all pairs and the overlap check. `history_dt` advances the
+  // tangential displacements (0 at construction).
+  void evaluate_contacts(double history_dt);
+  // evaluate_contacts and every particle's contact sum.
   void compute_forces(double history_dt);
   void kick_particle(std::size_t i, double half_dt);
-  void kick(double half_dt);
   [[noreturn]] void report_insane_particle() const;
 
   Particles particles_;
