@@ -6,7 +6,13 @@
 # Builds nothing: expects a built tree in $BUILD_DIR (default: build) with
 # bench/chute-lammps-peer, and `lmp` (and for --np 2, `mpirun`) on the PATH.
 #
-#   BUILD_DIR=build bench/compare_lammps.sh [--np 1|2] [--lammps-skin S] [--workdir DIR] [peer options]
+#   BUILD_DIR=build bench/compare_lammps.sh [--np 1|2] [--repeat R] [--lammps-skin S] [--workdir DIR]
+#                                           [peer options]
+#
+# --repeat R times both codes R times, alternately, from the same state
+# (default 1), and prints every round and the ratio of the best rates: on a
+# shared machine the best of several rounds is the figure least disturbed by
+# other load.
 #
 # Peer options (passed on to chute-lammps-peer): --n --lx --ly --theta --seed
 # --base --warmup-time --steps. Both rates count mobile particles only (the
@@ -15,6 +21,7 @@ set -euo pipefail
 
 BUILD_DIR=${BUILD_DIR:-build}
 np=1
+repeat=1
 workdir=""
 theta=24
 steps=20000
@@ -30,6 +37,7 @@ parse_args() {
   while (($#)); do
     case "$1" in
       --np) np=${2:?--np needs a value}; shift 2 ;;
+      --repeat) repeat=${2:?--repeat needs a value}; shift 2 ;;
       --lammps-skin) lammps_skin=${2:?--lammps-skin needs a value}; shift 2 ;;
       --workdir) workdir=${2:?--workdir needs a value}; shift 2 ;;
       --theta) theta=${2:?}; peer_args+=("$1" "$2"); shift 2 ;;
@@ -41,6 +49,7 @@ parse_args() {
   done
   [[ $np == 1 || $np == 2 ]] || die "--np must be 1 or 2, got '$np'"
   [[ $steps =~ ^[0-9]+$ ]] || die "--steps must be a positive integer, got '$steps'"
+  [[ $repeat =~ ^[1-9][0-9]*$ ]] || die "--repeat must be a positive integer, got '$repeat'"
 }
 
 # The model of engine/chute/contact_law.hpp in LAMMPS' terms (DESIGN.md,
@@ -96,41 +105,56 @@ lammps_trace() {
   awk '/^ *Step /{on=1; next} /^Loop time/{on=0} on && $1 ~ /^[0-9]+$/ {print $1, $4}' "$1"
 }
 
+# Our engine; the first round builds the state and writes the data file,
+# later ones time from that file. Argument: round.
 run_ours() {
+  local reuse=()
+  (($1 == 1)) || reuse=(--reuse-data)
   OMP_NUM_THREADS=$np "$peer" "${peer_args[@]}" --data "$workdir/state.data" --trace-every "$thermo_every" \
-    >"$workdir/chute.out" 2>"$workdir/chute.err" || { cat "$workdir/chute.err" >&2; die "chute-lammps-peer failed"; }
+    "${reuse[@]}" >"$workdir/chute.$1.out" 2>"$workdir/chute.err" ||
+    { cat "$workdir/chute.err" >&2; die "chute-lammps-peer failed"; }
 }
 
+# Argument: round.
 run_lammps() {
   write_lammps_input "$workdir/state.data" "$theta" "$steps" >"$workdir/in.chute"
   local lmp_cmd=(lmp)
   ((np == 1)) || lmp_cmd=(mpirun --allow-run-as-root -np "$np" lmp)
-  (cd "$workdir" && OMP_NUM_THREADS=1 "${lmp_cmd[@]}" -in in.chute -log log.lammps -screen none) ||
-    { tail -20 "$workdir/log.lammps" >&2; die "LAMMPS failed (log: $workdir/log.lammps)"; }
+  (cd "$workdir" && OMP_NUM_THREADS=1 "${lmp_cmd[@]}" -in in.chute -log "log.$1.lammps" -screen none) ||
+    { tail -20 "$workdir/log.$1.lammps" >&2; die "LAMMPS failed (log: $workdir/log.$1.lammps)"; }
+}
+
+# One round's figures as "mobile ours_rate ours_s lammps_s atoms". Argument: round.
+round_figures() {
+  local chute_line loop_line
+  chute_line=$(grep '^chute ' "$workdir/chute.$1.out") || die "no chute line in $workdir/chute.$1.out"
+  loop_line=$(grep '^Loop time of' "$workdir/log.$1.lammps") || die "no 'Loop time' line in $workdir/log.$1.lammps"
+  # LAMMPS: "Loop time of X on P procs for S steps with M atoms"
+  echo "$(field particles "$chute_line") $(field particle_steps_per_s "$chute_line") $(field seconds "$chute_line")" \
+    "$(awk '{print $4, $(NF-1)}' <<<"$loop_line")"
 }
 
 report() {
-  local chute_line loop_line
-  chute_line=$(grep '^chute ' "$workdir/chute.out") || die "no chute line in $workdir/chute.out"
-  loop_line=$(grep '^Loop time of' "$workdir/log.lammps") || die "no 'Loop time' line in $workdir/log.lammps"
-  local mobile ours_rate ours_s lammps_s atoms
-  mobile=$(field particles "$chute_line")
-  ours_rate=$(field particle_steps_per_s "$chute_line")
-  ours_s=$(field seconds "$chute_line")
-  # "Loop time of X on P procs for S steps with M atoms"
-  read -r lammps_s atoms < <(awk '{print $4, $(NF-1)}' <<<"$loop_line")
-  awk -v m="$mobile" -v s="$steps" -v ours="$ours_rate" -v ours_s="$ours_s" -v ls="$lammps_s" \
-      -v atoms="$atoms" -v np="$np" 'BEGIN {
-    lammps = m * s / ls
-    printf "mobile particles %d (LAMMPS has %d atoms with the base); rates count mobile particles only\n", m, atoms
-    printf "chute : %.4g particle-steps/s (%.3f s for %d steps, OMP_NUM_THREADS=%d)\n", ours, ours_s, s, np
-    printf "lammps: %.4g particle-steps/s (%.3f s for %d steps, %d MPI proc)\n", lammps, ls, s, np
-    printf "ratio chute/lammps: %.3f\n", ours / lammps
-  }'
+  local r
+  for ((r = 1; r <= repeat; r++)); do round_figures "$r"; done |
+    awk -v s="$steps" -v np="$np" -v repeat="$repeat" '{
+      m = $1; ours = $2; lammps = m * s / $4; atoms = $5
+      if (repeat > 1) printf "round %d: chute %.4g, lammps %.4g particle-steps/s, ratio %.3f\n", NR, ours, lammps, ours / lammps
+      if (ours > best_ours) { best_ours = ours; best_ours_s = $3 }
+      if (lammps > best_lammps) { best_lammps = lammps; best_lammps_s = $4 }
+    } END {
+      of = repeat > 1 ? sprintf(", best of %d", repeat) : ""
+      printf "mobile particles %d (LAMMPS has %d atoms with the base); rates count mobile particles only\n", m, atoms
+      printf "chute : %.4g particle-steps/s (%.3f s for %d steps, OMP_NUM_THREADS=%d%s)\n", best_ours, best_ours_s, s, np, of
+      printf "lammps: %.4g particle-steps/s (%.3f s for %d steps, %d MPI proc%s)\n", best_lammps, best_lammps_s, s, np, of
+      printf "ratio chute/lammps: %.3f\n", best_ours / best_lammps
+    }'
+  local chute_line
+  chute_line=$(grep '^chute ' "$workdir/chute.1.out")
   echo "mean v_x of the mobile particles (step, chute, lammps, chute - lammps):"
   awk 'NR == FNR { ours[$1] = $2; next } ($1 in ours) { printf "  %7d  %.12f  %.12f  %+.3e\n", $1, ours[$1], $2, ours[$1] - $2 }' \
-    <(echo "0 $(field mean_vx_start "$chute_line")"; sed -n 's/^trace step=\([0-9]*\) mean_vx=\(.*\)/\1 \2/p' "$workdir/chute.out") \
-    <(lammps_trace "$workdir/log.lammps")
+    <(echo "0 $(field mean_vx_start "$chute_line")"; sed -n 's/^trace step=\([0-9]*\) mean_vx=\(.*\)/\1 \2/p' "$workdir/chute.1.out") \
+    <(lammps_trace "$workdir/log.1.lammps")
 }
 
 main() {
@@ -142,10 +166,13 @@ main() {
   workdir=${workdir:-$BUILD_DIR/compare_lammps}
   mkdir -p "$workdir"
   workdir=$(cd "$workdir" && pwd)  # LAMMPS runs inside it
-  run_ours
-  run_lammps
+  local r
+  for ((r = 1; r <= repeat; r++)); do
+    run_ours "$r"
+    run_lammps "$r"
+  done
   report
-  echo "files: $workdir (state.data, in.chute, log.lammps, chute.out)"
+  echo "files: $workdir (state.data, in.chute, log.<round>.lammps, chute.<round>.out)"
 }
 
 main "$@"
