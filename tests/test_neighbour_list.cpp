@@ -106,7 +106,6 @@ TEST(NeighbourList, HistorySurvivesRebuildAfterStorageReorder) {
   list.build(p, box, {});
   ASSERT_GT(list.pair_count(), 0u);
   for (std::size_t k = 0; k < list.pair_count(); ++k) {
-    list.in_contact[k] = 1;
     list.tangential_displacement[k] = Vec3(p.id[list.first[k]], p.id[list.second[k]], 0.5);
   }
   const std::vector<ContactHistory> saved = list.contacts(p);

@@ -171,6 +171,25 @@ TEST(SimulationInput, OverlapBeyondTheLimitStopsNamingStepAndParticle) {
   }
 }
 
+// The check compares the overlap with the smaller diameter of each pair:
+// the worst pair here is not the one with the largest overlap.
+TEST(SimulationInput, TheOverlapReportNamesTheWorstPairRelativeToItsSmallerSphere) {
+  Particles p;
+  auto add = [&](double x, double d) {
+    p.add(Vec3(x, 5.0, 5.0), Vec3::Zero(), Vec3::Zero(), d, d * d * d, false, static_cast<int>(p.size()));
+  };
+  add(1.0, 1.0), add(1.88, 1.0);  // overlap 0.12 d
+  add(4.0, 1.2), add(4.86, 0.8);  // overlap 0.14: 0.175 of the smaller sphere
+  add(7.0, 1.0), add(7.85, 1.0);  // overlap 0.15 d, the largest
+  try {
+    Simulation sim(p, PeriodicBox{10.0, 10.0}, EngineParameters{}, 0.0);
+    FAIL() << "overlaps beyond 0.1 d must be refused";
+  } catch (const IntegrationError& e) {
+    EXPECT_TRUE(e.particle_id() == 2 || e.particle_id() == 3) << e.what();
+    EXPECT_NE(std::string(e.what()).find("overlap 0.175"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SimulationInput, RunawayParticleStopsTheRun) {
   Particles p;
   p.add(Vec3(5.0, 5.0, 5.0), Vec3(1e300, 0.0, 0.0), Vec3::Zero(), 1.0, 1.0, false, 0);

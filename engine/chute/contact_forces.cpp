@@ -1,22 +1,20 @@
 #include "chute/contact_forces.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 #include "chute/vec3.hpp"
 
 namespace chute {
 
 namespace {
-// Folds one thread's summary into another. Ties in the overlap go to the
-// lower pair index, so the result is the same for any thread count.
+// Folds one summary into another: a sum of counts and a maximum, the same
+// in any order.
 void merge(ContactSummary& into, const ContactSummary& part) {
   into.contact_count += part.contact_count;
-  if (part.max_overlap_ratio > into.max_overlap_ratio ||
-      (part.max_overlap_ratio == into.max_overlap_ratio && part.worst_pair < into.worst_pair)) {
-    into.max_overlap_ratio = part.max_overlap_ratio;
-    into.worst_pair = part.worst_pair;
-  }
+  into.max_overlap_ratio = std::max(into.max_overlap_ratio, part.max_overlap_ratio);
 }
 
 // a x b for plain arrays, in the lane-wise loop below.
@@ -31,8 +29,9 @@ void merge(ContactSummary& into, const ContactSummary& part) {
 // for several instruction sets and one is picked at run time. The engine is
 // built without floating-point contraction, and the loop has no reductions,
 // so every instruction set and every split of the pairs among threads or
-// vector lanes gives the same bits.
-[[gnu::target_clones("default", "avx2", "avx512f")]] void evaluate_range(
+// vector lanes gives the same bits. Its only reductions, a count and a
+// maximum, are exact in any order. Returns the range's summary.
+[[gnu::target_clones("default", "avx2", "avx512f")]] ContactSummary evaluate_range(
     const Particles& particles, const PeriodicBox& box, NeighbourList& list, const ContactParameters& p,
     double dt, std::size_t begin, std::size_t end) {
   const std::uint32_t* first = list.first.data();
@@ -46,6 +45,11 @@ void merge(ContactSummary& into, const ContactSummary& part) {
   const PairConstants* constants = list.constants.data();
   Vec3* history = list.tangential_displacement.data();
   PairResult* result = list.result.data();
+  std::size_t contact_count = 0;
+  // The largest overlap ratio as the bits of a double: for doubles >= +0
+  // their order is that of the bits as integers, and an integer maximum
+  // vectorises where a floating-point one (NaN rules) does not.
+  std::int64_t max_overlap_ratio_bits = 0;
   // Locals, not references: loads the compiler need not repeat per pair.
   const ContactParameters law = p;
   const double length_x = box.length_x;
@@ -99,7 +103,11 @@ void merge(ContactSummary& into, const ContactSummary& part) {
     }
     result[k].overlap = overlap;
     result[k].normal_force = touching ? out.normal_force : 0.0;
+    contact_count += touching ? 1 : 0;
+    const double overlap_ratio = overlap / (d_i < d_j ? d_i : d_j);
+    max_overlap_ratio_bits = std::max(max_overlap_ratio_bits, std::bit_cast<std::int64_t>(overlap_ratio));
   }
+  return {std::bit_cast<double>(max_overlap_ratio_bits), contact_count};
 }
 }  // namespace
 
@@ -109,12 +117,7 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
                               const HertzianContact& law, double dt) {
   ContactSummary total;
   const std::size_t pairs = list.pair_count();
-  // Ranges of a few hundred pairs, so that the summary pass below reads
-  // what the law has just written while it is still in cache.
   constexpr std::size_t kRange = 256;
-  const double smallest_diameter =
-      particles.diameter.empty() ? 0.0
-                                 : *std::min_element(particles.diameter.begin(), particles.diameter.end());
   const auto ranges = static_cast<std::ptrdiff_t>((pairs + kRange - 1) / kRange);
 #pragma omp parallel if (static_cast<std::ptrdiff_t>(pairs) > kParallelMinimum)
   {
@@ -122,29 +125,28 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t range = 0; range < ranges; ++range) {
       const std::size_t begin = static_cast<std::size_t>(range) * kRange;
-      const std::size_t end = std::min(pairs, begin + kRange);
-      evaluate_range(particles, box, list, law.p, dt, begin, end);
-      for (std::size_t k = begin; k < end; ++k) {
-        const double overlap = list.result[k].overlap;
-        const bool touching = overlap > 0.0;
-        list.in_contact[k] = touching ? 1 : 0;
-        summary.contact_count += touching ? 1 : 0;
-        // A cheap filter first (no pair's d_min is below the smallest
-        // diameter), so that the pair's diameters are read only for the few
-        // pairs that may raise the running maximum.
-        if (overlap > summary.max_overlap_ratio * smallest_diameter) {
-          const double d_min = std::min(list.constants[k].diameter_first, list.constants[k].diameter_second);
-          if (overlap > summary.max_overlap_ratio * d_min) {
-            summary.max_overlap_ratio = overlap / d_min;
-            summary.worst_pair = k;
-          }
-        }
-      }
+      merge(summary, evaluate_range(particles, box, list, law.p, dt, begin, std::min(pairs, begin + kRange)));
     }
 #pragma omp critical(chute_contact_summary)
     merge(total, summary);
   }
   return total;
+}
+
+std::size_t worst_overlap_pair(const NeighbourList& list) {
+  std::size_t worst = 0;
+  double largest = 0.0;
+  for (std::size_t k = 0; k < list.pair_count(); ++k) {
+    const PairConstants& c = list.constants[k];
+    // As in the contact loop, so that the ratios compare equal to its maximum.
+    const double ratio = list.result[k].overlap / (c.diameter_first < c.diameter_second ? c.diameter_first
+                                                                                          : c.diameter_second);
+    if (ratio > largest) {
+      largest = ratio;
+      worst = k;
+    }
+  }
+  return worst;
 }
 
 void gather_forces(Particles& particles, const NeighbourList& list) {

@@ -14,14 +14,16 @@ namespace chute {
 
 struct ContactSummary {
   double max_overlap_ratio = 0.0;  // largest delta / min(d_i, d_j)
-  std::size_t worst_pair = 0;      // the pair where it occurs
   std::size_t contact_count = 0;
 };
 
-// Fills list.result and list.in_contact,
-// and updates the histories.
+// Fills list.result and updates the histories.
 ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
                               const HertzianContact& law, double dt);
+
+// The pair with the largest overlap ratio after evaluate_pairs (the first
+// of equals), for error reports: one more pass over the pairs.
+std::size_t worst_overlap_pair(const NeighbourList& list);
 
 // Sets particles.force[i] and particles.torque[i] to the sum of particle
 // i's contacts, in the order of its partners' ids (gravity is applied by

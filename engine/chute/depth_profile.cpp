@@ -104,7 +104,7 @@ void DepthProfiler::add_contacts(const Simulation& sim) {
   const double origin = sim.base_surface() + z_low_;
   const double top = static_cast<double>(bins_) * w;
   for (std::size_t k = 0; k < list.pair_count(); ++k) {
-    if (!list.in_contact[k]) continue;
+    if (!(list.result[k].overlap > 0.0)) continue;  // apart: no force
     const Vec3& r_i = p.position[list.first[k]];
     const Vec3 r_ij = sim.box().separation(r_i, p.position[list.second[k]]);
     const Vec3& f = list.result[k].force_on_first;

@@ -37,7 +37,6 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
   }
   const std::size_t pairs = first.size();
   tangential_displacement.assign(pairs, Vec3::Zero());
-  in_contact.assign(pairs, 0);
   result.assign(pairs, PairResult{Vec3::Zero(), Vec3::Zero(), 0.0, 0.0});
   restore_histories(particles, contacts);
   build_constants(particles);
@@ -60,7 +59,6 @@ void NeighbourList::restore_histories(const Particles& particles,
     for (std::uint32_t e = scratch_row_start_[a]; e < scratch_row_start_[a + 1]; ++e) {
       if (contacts[e].id_second == b) {
         tangential_displacement[k] = contacts[e].tangential_displacement;
-        in_contact[k] = 1;
         break;
       }
     }
@@ -109,7 +107,7 @@ void NeighbourList::build_incidence(const Particles& particles) {
 std::vector<ContactHistory> NeighbourList::contacts(const Particles& particles) const {
   std::vector<ContactHistory> out;
   for (std::size_t k = 0; k < first.size(); ++k) {
-    if (!in_contact[k]) continue;
+    if (tangential_displacement[k] == Vec3::Zero()) continue;
     out.push_back({particles.id[first[k]], particles.id[second[k]], tangential_displacement[k]});
   }
   std::sort(out.begin(), out.end(), [](const ContactHistory& a, const ContactHistory& b) {
@@ -121,7 +119,7 @@ std::vector<ContactHistory> NeighbourList::contacts(const Particles& particles) 
 std::size_t NeighbourList::memory_bytes() const {
   return first.capacity() * sizeof(std::uint32_t) + second.capacity() * sizeof(std::uint32_t) +
          constants.capacity() * sizeof(PairConstants) +
-         tangential_displacement.capacity() * sizeof(Vec3) + in_contact.capacity() +
+         tangential_displacement.capacity() * sizeof(Vec3) +
          result.capacity() * sizeof(PairResult) + incidence_start.capacity() * sizeof(std::uint32_t) +
          incidence.capacity() * sizeof(std::int32_t) +
          scratch_row_start_.capacity() * sizeof(std::uint32_t);

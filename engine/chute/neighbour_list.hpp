@@ -67,7 +67,10 @@ class NeighbourList {
   void add_largest_displacement(double distance) { travel_bound_ += distance; }
   bool needs_rebuild() const { return travel_bound_ > 0.5 * skin_; }
 
-  // The pairs now in contact with a nonzero or fresh history, sorted by ids.
+  // The pairs with a nonzero history, sorted by ids: all that a rebuild or
+  // a restart needs, since a pair missing from it starts from zero. (A pair
+  // apart has zero history; one that touches has a nonzero one unless it
+  // has never slid at all, and then its missing entry restores the same.)
   std::vector<ContactHistory> contacts(const Particles& particles) const;
 
   std::size_t pair_count() const { return first.size(); }
@@ -79,7 +82,6 @@ class NeighbourList {
   std::vector<std::uint32_t> second;
   std::vector<PairConstants> constants;
   std::vector<Vec3> tangential_displacement;
-  std::vector<std::uint8_t> in_contact;
   std::vector<PairResult> result;
 
   // For each particle i, the pairs it belongs to as rows of a compressed

@@ -146,7 +146,7 @@ void Simulation::rebuild_neighbours(const std::vector<ContactHistory>& saved) {
 void Simulation::evaluate_contacts(double history_dt) {
   summary_ = evaluate_pairs(particles_, box_, list_, law_, history_dt);
   if (summary_.max_overlap_ratio > parameters_.max_overlap_fraction) {
-    const std::size_t k = summary_.worst_pair;
+    const std::size_t k = worst_overlap_pair(list_);
     const std::size_t i = particles_.is_fixed(list_.first[k]) ? list_.second[k] : list_.first[k];
     throw IntegrationError(step_, particles_.id[i],
                            "overlap " + format_number(summary_.max_overlap_ratio) +
