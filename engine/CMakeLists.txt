@@ -25,3 +25,15 @@ target_compile_options(chute_engine PRIVATE -ffp-contract=off -fno-trapping-math
 if(OpenMP_CXX_FOUND)
   target_link_libraries(chute_engine PUBLIC OpenMP::OpenMP_CXX)
 endif()
+# GCC's generic tuning loads the contact loop's indexed operands one by one
+# and packs them; with gathers the AVX-512 clone runs the seed's scene 13 %
+# faster on this project's machine (BENCHMARKS.md). Gathers are slow on CPUs
+# with the GDS microcode mitigation (Skylake-SP to Ice Lake), where turning
+# this off may be faster. Either way the values loaded, and so the bits, are
+# the same.
+option(CHUTE_VECTOR_GATHERS "Let the AVX-512 contact loop use gather instructions" ON)
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag(-mtune-ctrl=use_gather CHUTE_HAS_TUNE_CTRL_GATHER)
+if(CHUTE_VECTOR_GATHERS AND CHUTE_HAS_TUNE_CTRL_GATHER)
+  set_source_files_properties(chute/contact_forces.cpp PROPERTIES COMPILE_OPTIONS -mtune-ctrl=use_gather)
+endif()
