@@ -10,15 +10,11 @@ double NeighbourList::cutoff(const Particles& particles) const {
   return d_max + skin_;
 }
 
-void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
-                          const std::vector<ContactHistory>& contacts) {
-  const double range = cutoff(particles);
-  grid_.bin(particles, box, range);
-  first.clear();
-  second.clear();
-  const std::size_t n = particles.size();
+void NeighbourList::find_pairs(const Particles& particles, const PeriodicBox& box, std::size_t begin,
+                               std::size_t end, std::vector<std::uint32_t>& out_first,
+                               std::vector<std::uint32_t>& out_second) const {
   std::size_t cells[27];
-  for (std::size_t i = 0; i < n; ++i) {
+  for (std::size_t i = begin; i < end; ++i) {
     const bool i_fixed = particles.is_fixed(i);
     const Vec3& ri = particles.position[i];
     const double ri_half = 0.5 * particles.diameter[i];
@@ -30,10 +26,34 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
         const double reach = ri_half + 0.5 * particles.diameter[j] + skin_;
         if (box.separation(ri, particles.position[j]).squaredNorm() >= reach * reach) continue;
         const bool i_first = particles.id[i] < particles.id[j];
-        first.push_back(static_cast<std::uint32_t>(i_first ? i : j));
-        second.push_back(static_cast<std::uint32_t>(i_first ? j : i));
+        out_first.push_back(static_cast<std::uint32_t>(i_first ? i : j));
+        out_second.push_back(static_cast<std::uint32_t>(i_first ? j : i));
       }
     }
+  }
+}
+
+void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
+                          const std::vector<ContactHistory>& contacts) {
+  const double range = cutoff(particles);
+  grid_.bin(particles, box, range);
+  const std::size_t n = particles.size();
+  // Each thread searches a contiguous block of particles; the blocks' pairs
+  // joined in block order are the pairs of one search from 0 to n.
+  const std::size_t blocks = n > static_cast<std::size_t>(kParallelMinimum) ? kBuildBlocks : 1;
+  scratch_first_.resize(blocks);
+  scratch_second_.resize(blocks);
+#pragma omp parallel for schedule(static) if (blocks > 1)
+  for (std::size_t b = 0; b < blocks; ++b) {
+    scratch_first_[b].clear();
+    scratch_second_[b].clear();
+    find_pairs(particles, box, n * b / blocks, n * (b + 1) / blocks, scratch_first_[b], scratch_second_[b]);
+  }
+  first.clear();
+  second.clear();
+  for (std::size_t b = 0; b < blocks; ++b) {
+    first.insert(first.end(), scratch_first_[b].begin(), scratch_first_[b].end());
+    second.insert(second.end(), scratch_second_[b].begin(), scratch_second_[b].end());
   }
   const std::size_t pairs = first.size();
   tangential_displacement.assign(pairs, Vec3::Zero());
@@ -53,7 +73,10 @@ void NeighbourList::restore_histories(const Particles& particles,
   scratch_row_start_.assign(n + 1, 0);
   for (const ContactHistory& c : contacts) ++scratch_row_start_[static_cast<std::size_t>(c.id_first) + 1];
   for (std::size_t i = 0; i < n; ++i) scratch_row_start_[i + 1] += scratch_row_start_[i];
-  for (std::size_t k = 0; k < first.size(); ++k) {
+  const auto pairs = static_cast<std::ptrdiff_t>(first.size());
+#pragma omp parallel for schedule(static) if (pairs > kParallelMinimum)
+  for (std::ptrdiff_t signed_k = 0; signed_k < pairs; ++signed_k) {
+    const auto k = static_cast<std::size_t>(signed_k);
     const auto a = static_cast<std::size_t>(particles.id[first[k]]);
     const std::int32_t b = particles.id[second[k]];
     for (std::uint32_t e = scratch_row_start_[a]; e < scratch_row_start_[a + 1]; ++e) {
@@ -67,7 +90,10 @@ void NeighbourList::restore_histories(const Particles& particles,
 
 void NeighbourList::build_constants(const Particles& particles) {
   constants.resize(first.size());
-  for (std::size_t k = 0; k < first.size(); ++k) {
+  const auto pairs = static_cast<std::ptrdiff_t>(first.size());
+#pragma omp parallel for schedule(static) if (pairs > kParallelMinimum)
+  for (std::ptrdiff_t signed_k = 0; signed_k < pairs; ++signed_k) {
+    const auto k = static_cast<std::size_t>(signed_k);
     const std::size_t i = first[k], j = second[k];
     const double d_i = particles.diameter[i], d_j = particles.diameter[j];
     const double m_i = particles.mass[i], m_j = particles.mass[j];
@@ -98,7 +124,9 @@ void NeighbourList::build_incidence(const Particles& particles) {
     return e >= 0 ? particles.id[second[static_cast<std::size_t>(e)]]
                   : particles.id[first[static_cast<std::size_t>(-e - 1)]];
   };
-  for (std::size_t i = 0; i < n; ++i) {
+  const auto signed_n = static_cast<std::ptrdiff_t>(n);
+#pragma omp parallel for schedule(static) if (signed_n > kParallelMinimum)
+  for (std::ptrdiff_t i = 0; i < signed_n; ++i) {
     std::sort(incidence.begin() + incidence_start[i], incidence.begin() + incidence_start[i + 1],
               [&](std::int32_t a, std::int32_t b) { return partner_id(a) < partner_id(b); });
   }
@@ -117,12 +145,14 @@ std::vector<ContactHistory> NeighbourList::contacts(const Particles& particles) 
 }
 
 std::size_t NeighbourList::memory_bytes() const {
+  std::size_t block_bytes = 0;
+  for (std::size_t b = 0; b < scratch_first_.size(); ++b)
+    block_bytes += (scratch_first_[b].capacity() + scratch_second_[b].capacity()) * sizeof(std::uint32_t);
   return first.capacity() * sizeof(std::uint32_t) + second.capacity() * sizeof(std::uint32_t) +
-         constants.capacity() * sizeof(PairConstants) +
-         tangential_displacement.capacity() * sizeof(Vec3) +
+         constants.capacity() * sizeof(PairConstants) + tangential_displacement.capacity() * sizeof(Vec3) +
          result.capacity() * sizeof(PairResult) + incidence_start.capacity() * sizeof(std::uint32_t) +
-         incidence.capacity() * sizeof(std::int32_t) +
-         scratch_row_start_.capacity() * sizeof(std::uint32_t);
+         incidence.capacity() * sizeof(std::int32_t) + scratch_row_start_.capacity() * sizeof(std::uint32_t) +
+         block_bytes;
 }
 
 }  // namespace chute

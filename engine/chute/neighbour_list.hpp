@@ -94,6 +94,9 @@ class NeighbourList {
   std::size_t memory_bytes() const;
 
  private:
+  // Appends the pairs (i, j > i) of particles i in [begin, end), in the order of the search.
+  void find_pairs(const Particles& particles, const PeriodicBox& box, std::size_t begin, std::size_t end,
+                  std::vector<std::uint32_t>& out_first, std::vector<std::uint32_t>& out_second) const;
   void build_constants(const Particles& particles);
   void build_incidence(const Particles& particles);
   void restore_histories(const Particles& particles, const std::vector<ContactHistory>& contacts);
@@ -103,6 +106,11 @@ class NeighbourList {
   double travel_bound_ = 0.0;  // sum of the largest displacements since the build
   CellGrid grid_;
   std::vector<std::uint32_t> scratch_row_start_;
+  // Pairs found per block of particles, joined in block order (a fixed
+  // number of blocks, so the result does not depend on the thread count).
+  static constexpr std::size_t kBuildBlocks = 16;
+  std::vector<std::vector<std::uint32_t>> scratch_first_;
+  std::vector<std::vector<std::uint32_t>> scratch_second_;
 };
 
 }  // namespace chute
