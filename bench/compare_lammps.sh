@@ -110,7 +110,9 @@ lammps_trace() {
 run_ours() {
   local reuse=()
   (($1 == 1)) || reuse=(--reuse-data)
-  OMP_NUM_THREADS=$np "$peer" "${peer_args[@]}" --data "$workdir/state.data" --trace-every "$thermo_every" \
+  # Threads bound to cores, as mpirun binds LAMMPS' ranks (Open MPI binds
+  # each rank to a core for -np <= 2); OMP_PROC_BIND from the caller wins.
+  OMP_NUM_THREADS=$np OMP_PROC_BIND=${OMP_PROC_BIND:-true} "$peer" "${peer_args[@]}" --data "$workdir/state.data" --trace-every "$thermo_every" \
     "${reuse[@]}" >"$workdir/chute.$1.out" 2>"$workdir/chute.err" ||
     { cat "$workdir/chute.err" >&2; die "chute-lammps-peer failed"; }
 }
