@@ -57,6 +57,7 @@ Simulation tile(const Simulation& sim, int nx, int ny) {
 struct Timing {
   double particle_steps_per_second;
   double bytes_per_particle;
+  double steps_per_list_build;
 };
 
 // With `profile_every` > 0, depth profiles are sampled at that interval (the
@@ -66,6 +67,7 @@ Timing time_run(Simulation& sim, std::int64_t steps, std::int64_t profile_every 
   if (profile_every > 0)
     profiler = std::make_unique<chute::DepthProfiler>(
         chute::ProfileSpec{0.5, 0.0, 10 * profile_every, profile_every}, sim);
+  const std::size_t builds_before = sim.neighbour_list().build_count();
   const auto start = std::chrono::steady_clock::now();
   if (!profiler) {
     sim.run(steps);
@@ -80,7 +82,9 @@ Timing time_run(Simulation& sim, std::int64_t steps, std::int64_t profile_every 
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const auto mobile = static_cast<double>(sim.particles().mobile_count());
   return {mobile * static_cast<double>(steps) / seconds,
-          static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.particles().size())};
+          static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.particles().size()),
+          static_cast<double>(steps) /
+              static_cast<double>(std::max<std::size_t>(1, sim.neighbour_list().build_count() - builds_before))};
 }
 
 long peak_rss_kib() {
@@ -109,8 +113,8 @@ int main(int argc, char** argv) {
   Simulation seed = chute::build_scene(seed_scene);
   seed.run(static_cast<std::int64_t>(std::llround(warmup_time / seed_scene.engine.time_step)));
 
-  fmt::print("{:>8} {:>10} {:>9} {:>14} {:>12} {:>10}\n", "N", "base", "fixed", "particle-steps/s",
-             "ns/particle-step", "bytes/particle");
+  fmt::print("{:>8} {:>10} {:>9} {:>14} {:>12} {:>10} {:>11}\n", "N", "base", "fixed", "particle-steps/s",
+             "ns/particle-step", "bytes/particle", "steps/build");
   for (const std::string& size : sizes) {
     const std::int64_t n = std::stoll(size);
     Simulation sim = seed;
@@ -134,23 +138,26 @@ int main(int argc, char** argv) {
       sim.run(static_cast<std::int64_t>(std::llround(warmup_time / spec.engine.time_step)));
     }
     const Timing t = time_run(sim, steps);
-    fmt::print("{:>8} {:>4.0f} x {:<4.0f} {:>9} {:>14.4g} {:>12.1f} {:>10.0f}\n",
+    fmt::print("{:>8} {:>4.0f} x {:<4.0f} {:>9} {:>14.4g} {:>12.1f} {:>10.0f} {:>11.0f}\n",
                sim.particles().mobile_count(), sim.box().length_x, sim.box().length_y,
                sim.particles().fixed_count, t.particle_steps_per_second, 1e9 / t.particle_steps_per_second,
-               t.bytes_per_particle);
+               t.bytes_per_particle, t.steps_per_list_build);
     std::fflush(stdout);
   }
   // Measurement cost on the seed's scene: the same steps with and without
-  // depth profiles sampled every 100 steps, alternated to share the noise.
+  // depth profiles sampled every 100 steps, alternated (and in either order)
+  // to share the noise; the best of each, as the least disturbed.
   double plain = 0.0, profiled = 0.0;
-  for (int round = 0; round < 3; ++round) {
+  for (int round = 0; round < 6; ++round) {
     Simulation a = seed, b = seed;
-    plain += time_run(a, steps).particle_steps_per_second / 3.0;
-    profiled += time_run(b, steps, 100).particle_steps_per_second / 3.0;
+    const bool plain_first = round % 2 == 0;
+    if (plain_first) plain = std::max(plain, time_run(a, steps).particle_steps_per_second);
+    profiled = std::max(profiled, time_run(b, steps, 100).particle_steps_per_second);
+    if (!plain_first) plain = std::max(plain, time_run(a, steps).particle_steps_per_second);
   }
   fmt::print(
-      "seed scene, profiles every 100 steps: {:.4g} particle-steps/s against {:.4g} without: overhead {:.1f} "
-      "%\n",
+      "seed scene, profiles every 100 steps: {:.4g} particle-steps/s against {:.4g} without (best of 6 "
+      "each): overhead {:.1f} %\n",
       profiled, plain, 100.0 * (plain / profiled - 1.0));
   fmt::print("peak resident memory {:.1f} MiB\n", static_cast<double>(peak_rss_kib()) / 1024.0);
   return 0;
