@@ -26,6 +26,7 @@
 #include "chute/neighbour_list.hpp"
 #include "chute/parameters.hpp"
 #include "chute/particles.hpp"
+#include "chute/scene.hpp"
 #include "chute/simulation.hpp"
 
 namespace chute {
@@ -618,6 +619,73 @@ TEST(PairForces, ASpinningParticleFeelsFrictionAgainstItsSurfaceVelocity) {
     EXPECT_NEAR(1.0 - w.x(), rate * t_run, 0.03 * rate * t_run);
     EXPECT_NEAR(w.z(), 0.4, 1e-4);
   }
+}
+
+// ---------------------------------------------------------------------------
+// The contact loop over a whole flowing pile against the scalar law pair by
+// pair. The loop skips pairs that were apart at the list's build and cannot
+// touch now; every pair, skipped or not, must hold what the law gives it.
+
+TEST(ContactLoop, EveryPairOfAFlowingPileHoldsWhatTheScalarLawGives) {
+  SceneSpec spec;
+  spec.length_x = 10.0;
+  spec.length_y = 6.0;
+  spec.pile_count = 400;
+  spec.tilt_deg = 30.0;
+  spec.polydispersity = 0.1;
+  Simulation sim = build_scene(spec);
+  sim.run(10000);  // 1 tau: flowing
+  const HertzianContact law{spec.engine.contact};
+  const double dt = spec.engine.time_step;
+  std::size_t touching = 0, formed_since_build = 0, apart = 0;
+  for (int check = 0; check < 60; ++check) {
+    sim.run(23);
+    const Particles& p = sim.particles();
+    const PeriodicBox& box = sim.box();
+    NeighbourList list = sim.neighbour_list();  // a copy, evaluated once more below
+    const std::vector<Vec3> history_before = list.tangential_displacement;
+    evaluate_pairs(p, box, list, law, dt);
+    for (std::size_t k = 0; k < list.pair_count(); ++k) {
+      const std::size_t i = list.first[k], j = list.second[k];
+      const PairResult& r = list.result[k];
+      const Vec3 r_ij = box.wrapped_separation(p.position[i], p.position[j]);
+      const double distance = r_ij.norm();
+      const double d_i = p.diameter[i], d_j = p.diameter[j];
+      const double overlap = 0.5 * (d_i + d_j) - distance;
+      if (!(overlap > 0.0)) {
+        ++apart;
+        ASSERT_EQ(r.force_on_first, Vec3::Zero()) << "pair " << k;
+        ASSERT_EQ(r.normal_cross_tangential, Vec3::Zero()) << "pair " << k;
+        ASSERT_EQ(r.overlap, 0.0) << "pair " << k;
+        ASSERT_EQ(list.tangential_displacement[k], Vec3::Zero()) << "pair " << k;
+        continue;
+      }
+      ++touching;
+      if (k >= list.contact_pairs_at_build()) ++formed_since_build;  // through the loop's skipping path
+      ContactGeometry g;
+      g.normal = r_ij / distance;
+      g.overlap = overlap;
+      g.effective_diameter = 2.0 * d_i * d_j / (d_i + d_j);
+      const double m_i = p.mass[i], m_j = p.mass[j];
+      g.effective_mass = p.is_fixed(i) ? m_j : p.is_fixed(j) ? m_i : m_i * m_j / (m_i + m_j);
+      const double l_i = 0.5 * (d_i - overlap), l_j = 0.5 * (d_j - overlap);
+      g.relative_velocity = (p.velocity[i] + p.angular_velocity[i].cross(-l_i * g.normal)) -
+                            (p.velocity[j] + p.angular_velocity[j].cross(l_j * g.normal));
+      Vec3 u = history_before[k];
+      const ContactForce f = law.evaluate(g, u, dt);
+      const double scale = f.force_on_i.norm();
+      ASSERT_GT(scale, 0.0);
+      ASSERT_NEAR(r.overlap, overlap, 1e-12) << "pair " << k;
+      ASSERT_NEAR((r.force_on_first - f.force_on_i).norm(), 0.0, 1e-9 * scale) << "pair " << k;
+      ASSERT_NEAR((r.normal_cross_tangential - g.normal.cross(f.tangential_force)).norm(), 0.0, 1e-9 * scale)
+          << "pair " << k;
+      ASSERT_NEAR((list.tangential_displacement[k] - u).norm(), 0.0, 1e-9 * (u.norm() + 1e-12)) << "pair " << k;
+    }
+  }
+  // The check covers contacts that persist, contacts formed since the build and pairs apart.
+  EXPECT_GT(touching, 60u * 300u);
+  EXPECT_GT(formed_since_build, 60u);
+  EXPECT_GT(apart, 60u * 100u);
 }
 
 }  // namespace

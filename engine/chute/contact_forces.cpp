@@ -31,9 +31,10 @@ void merge(ContactSummary& into, const ContactSummary& part) {
 // so every instruction set and every split of the pairs among threads or
 // vector lanes gives the same bits. Its only reductions, a count and a
 // maximum, are exact in any order. Returns the range's summary.
-[[gnu::target_clones("default", "avx2", "avx512f")]] ContactSummary evaluate_range(
-    const Particles& particles, const PeriodicBox& box, NeighbourList& list, const ContactParameters& p,
-    double dt, std::size_t begin, std::size_t end) {
+template <class PairIndex>
+[[gnu::always_inline]] inline ContactSummary law_over_pairs(const Particles& particles, const PeriodicBox& box,
+                                                           NeighbourList& list, const ContactParameters& p,
+                                                           double dt, std::size_t count, PairIndex pair_index) {
   const std::uint32_t* first = list.first.data();
   const std::uint32_t* second = list.second.data();
   // The particles' vectors as flat arrays (x, y, z of particle i at 3 i):
@@ -55,7 +56,8 @@ void merge(ContactSummary& into, const ContactSummary& part) {
   const double length_x = box.length_x;
   const double length_y = box.length_y;
 #pragma GCC ivdep  // each pair writes only its own history and result
-  for (std::size_t k = begin; k < end; ++k) {
+  for (std::size_t m = 0; m < count; ++m) {
+    const std::size_t k = pair_index(m);
     const std::uint32_t i = first[k];
     const std::uint32_t j = second[k];
     const std::size_t i3 = 3 * std::size_t{i};
@@ -109,6 +111,46 @@ void merge(ContactSummary& into, const ContactSummary& part) {
   }
   return {std::bit_cast<double>(max_overlap_ratio_bits), contact_count};
 }
+
+[[gnu::target_clones("default", "avx2", "avx512f")]] ContactSummary evaluate_range(
+    const Particles& particles, const PeriodicBox& box, NeighbourList& list, const ContactParameters& p,
+    double dt, std::size_t begin, std::size_t end) {
+  return law_over_pairs(particles, box, list, p, dt, end - begin, [begin](std::size_t m) { return begin + m; });
+}
+
+// The law for the listed pairs only (distinct indices).
+[[gnu::target_clones("default", "avx2", "avx512f")]] ContactSummary evaluate_listed(
+    const Particles& particles, const PeriodicBox& box, NeighbourList& list, const ContactParameters& p,
+    double dt, const std::uint32_t* listed, std::size_t count) {
+  return law_over_pairs(particles, box, list, p, dt, count, [listed](std::size_t m) { return listed[m]; });
+}
+
+// Marks the pairs of [begin, end) that need the law: those that may touch
+// (|r_ij|^2 below the square of the contact distance, with a margin far
+// above the rounding of the law's own test, so that every pair the law
+// would find touching is marked), and those that touched at their last
+// evaluation (their results and histories are to be cleared). The others
+// hold zeros, as the law would leave them.
+[[gnu::target_clones("default", "avx2", "avx512f")]] void mark_pairs_to_evaluate(
+    const Particles& particles, const PeriodicBox& box, const NeighbourList& list, std::size_t begin,
+    std::size_t end, std::int64_t* marks) {
+  const std::uint32_t* first = list.first.data();
+  const std::uint32_t* second = list.second.data();
+  const double* position = particles.position.data()->data();
+  const PairConstants* constants = list.constants.data();
+  const PairResult* result = list.result.data();
+  const double length_x = box.length_x;
+  const double length_y = box.length_y;
+  for (std::size_t k = begin; k < end; ++k) {
+    const std::size_t i3 = 3 * std::size_t{first[k]};
+    const std::size_t j3 = 3 * std::size_t{second[k]};
+    const double x = PeriodicBox::nearest_image(position[i3] - position[j3], length_x);
+    const double y = PeriodicBox::nearest_image(position[i3 + 1] - position[j3 + 1], length_y);
+    const double z = position[i3 + 2] - position[j3 + 2];
+    const double reach = (1.0 + 1e-9) * 0.5 * (constants[k].diameter_first + constants[k].diameter_second);
+    marks[k - begin] = (x * x + y * y + z * z < reach * reach) | (result[k].overlap > 0.0) ? 1 : 0;
+  }
+}
 }  // namespace
 
 // Each pair writes only its own slots, so the pairs may be shared among
@@ -117,15 +159,31 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
                               const HertzianContact& law, double dt) {
   ContactSummary total;
   const std::size_t pairs = list.pair_count();
-  constexpr std::size_t kRange = 256;
-  const auto ranges = static_cast<std::ptrdiff_t>((pairs + kRange - 1) / kRange);
+  const std::size_t idle_begin = list.contact_pairs_at_build();
+  constexpr std::size_t kRange = 256;  // few enough that a range's marks fit on the stack
+  const auto contact_ranges = static_cast<std::ptrdiff_t>((idle_begin + kRange - 1) / kRange);
+  const auto idle_ranges = static_cast<std::ptrdiff_t>((pairs - idle_begin + kRange - 1) / kRange);
 #pragma omp parallel if (static_cast<std::ptrdiff_t>(pairs) > kParallelMinimum)
   {
     ContactSummary summary;
 #pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t range = 0; range < ranges; ++range) {
+    for (std::ptrdiff_t range = 0; range < contact_ranges; ++range) {
       const std::size_t begin = static_cast<std::size_t>(range) * kRange;
-      merge(summary, evaluate_range(particles, box, list, law.p, dt, begin, std::min(pairs, begin + kRange)));
+      merge(summary,
+            evaluate_range(particles, box, list, law.p, dt, begin, std::min(idle_begin, begin + kRange)));
+    }
+    // The pairs apart at the build: the law only for those that need it.
+#pragma omp for schedule(static) nowait
+    for (std::ptrdiff_t range = 0; range < idle_ranges; ++range) {
+      const std::size_t begin = idle_begin + static_cast<std::size_t>(range) * kRange;
+      const std::size_t end = std::min(pairs, begin + kRange);
+      std::int64_t marks[kRange];
+      std::uint32_t listed[kRange];
+      mark_pairs_to_evaluate(particles, box, list, begin, end, marks);
+      std::size_t count = 0;
+      for (std::size_t k = begin; k < end; ++k)
+        if (marks[k - begin] != 0) listed[count++] = static_cast<std::uint32_t>(k);
+      merge(summary, evaluate_listed(particles, box, list, law.p, dt, listed, count));
     }
 #pragma omp critical(chute_contact_summary)
     merge(total, summary);

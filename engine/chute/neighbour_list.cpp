@@ -59,6 +59,7 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
   tangential_displacement.assign(pairs, Vec3::Zero());
   result.assign(pairs, PairResult{Vec3::Zero(), Vec3::Zero(), 0.0, 0.0});
   restore_histories(particles, contacts);
+  put_contacts_first(particles, box);
   build_constants(particles);
   build_incidence(particles);
   ++builds_;
@@ -86,6 +87,30 @@ void NeighbourList::restore_histories(const Particles& particles,
       }
     }
   }
+}
+
+void NeighbourList::put_contacts_first(const Particles& particles, const PeriodicBox& box) {
+  const std::size_t pairs = first.size();
+  auto is_contact = [&](std::size_t k) {
+    const double reach = 0.5 * (particles.diameter[first[k]] + particles.diameter[second[k]]);
+    return tangential_displacement[k] != Vec3::Zero() ||
+           box.separation(particles.position[first[k]], particles.position[second[k]]).squaredNorm() <
+               reach * reach;
+  };
+  std::vector<std::size_t> order;
+  order.reserve(pairs);
+  for (std::size_t k = 0; k < pairs; ++k)
+    if (is_contact(k)) order.push_back(k);
+  contact_pairs_at_build_ = order.size();
+  for (std::size_t k = 0; k < pairs; ++k)
+    if (!is_contact(k)) order.push_back(k);
+  auto reorder = [&](auto& values) {
+    const auto copy = values;
+    for (std::size_t k = 0; k < pairs; ++k) values[k] = copy[order[k]];
+  };
+  reorder(first);
+  reorder(second);
+  reorder(tangential_displacement);
 }
 
 void NeighbourList::build_constants(const Particles& particles) {

@@ -74,6 +74,11 @@ class NeighbourList {
   std::vector<ContactHistory> contacts(const Particles& particles) const;
 
   std::size_t pair_count() const { return first.size(); }
+  // Pairs [0, contact_pairs_at_build()) touched or had a history at the
+  // build; the rest were apart (zero results and histories then), and the
+  // contact loop evaluates those only when they may touch or touched at
+  // their last evaluation.
+  std::size_t contact_pairs_at_build() const { return contact_pairs_at_build_; }
   std::size_t build_count() const { return builds_; }
   const CellGrid& grid() const { return grid_; }
 
@@ -97,6 +102,9 @@ class NeighbourList {
   // Appends the pairs (i, j > i) of particles i in [begin, end), in the order of the search.
   void find_pairs(const Particles& particles, const PeriodicBox& box, std::size_t begin, std::size_t end,
                   std::vector<std::uint32_t>& out_first, std::vector<std::uint32_t>& out_second) const;
+  // Orders the pairs: those that touch or have a history first, each part
+  // in the search order.
+  void put_contacts_first(const Particles& particles, const PeriodicBox& box);
   void build_constants(const Particles& particles);
   void build_incidence(const Particles& particles);
   void restore_histories(const Particles& particles, const std::vector<ContactHistory>& contacts);
@@ -104,6 +112,7 @@ class NeighbourList {
   double skin_;
   std::size_t builds_ = 0;
   double travel_bound_ = 0.0;  // sum of the largest displacements since the build
+  std::size_t contact_pairs_at_build_ = 0;
   CellGrid grid_;
   std::vector<std::uint32_t> scratch_row_start_;
   // Pairs found per block of particles, joined in block order (a fixed
