@@ -58,6 +58,7 @@ struct Timing {
   double particle_steps_per_second;
   double bytes_per_particle;
   double steps_per_list_build;
+  double sampling_fraction;  // of the run's time spent in the profiler
 };
 
 // With `profile_every` > 0, depth profiles are sampled at that interval (the
@@ -68,23 +69,28 @@ Timing time_run(Simulation& sim, std::int64_t steps, std::int64_t profile_every 
     profiler = std::make_unique<chute::DepthProfiler>(
         chute::ProfileSpec{0.5, 0.0, 10 * profile_every, profile_every}, sim);
   const std::size_t builds_before = sim.neighbour_list().build_count();
-  const auto start = std::chrono::steady_clock::now();
+  using Clock = std::chrono::steady_clock;
+  const auto start = Clock::now();
+  Clock::duration sampling{};
   if (!profiler) {
     sim.run(steps);
   } else {
     for (std::int64_t s = 0; s < steps; ++s) {
       sim.step();
       if (!profiler->due(sim.step_count())) continue;
+      const auto sample_start = Clock::now();
       profiler->sample(sim);
       if (profiler->frame_ready()) profiler->take_frame();
+      sampling += Clock::now() - sample_start;
     }
   }
-  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const auto mobile = static_cast<double>(sim.particles().mobile_count());
   return {mobile * static_cast<double>(steps) / seconds,
           static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.particles().size()),
           static_cast<double>(steps) /
-              static_cast<double>(std::max<std::size_t>(1, sim.neighbour_list().build_count() - builds_before))};
+              static_cast<double>(std::max<std::size_t>(1, sim.neighbour_list().build_count() - builds_before)),
+          std::chrono::duration<double>(sampling).count() / seconds};
 }
 
 long peak_rss_kib() {
@@ -100,10 +106,14 @@ long peak_rss_kib() {
 int main(int argc, char** argv) {
   std::int64_t steps = 5000;
   double warmup_time = 2.0;
+  int repeat = 1;
   std::vector<std::string> sizes = {"1000", "6000", "12000", "24000", "48000", "96000"};
   CLI::App app{"Engine speed and memory per particle on the seed's chute."};
   app.add_option("--steps", steps, "timed steps per size")->check(CLI::PositiveNumber)->capture_default_str();
   app.add_option("--warmup-time", warmup_time, "flow at 24 deg before timing [tau]")->capture_default_str();
+  app.add_option("--repeat", repeat, "timings per size from the same state; the best is printed")
+      ->check(CLI::Range(1, 1000))
+      ->capture_default_str();
   app.add_option("--sizes", sizes, "N values; multiples of 6000 are tilings of the seed's scene")
       ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -137,7 +147,12 @@ int main(int argc, char** argv) {
       sim = chute::build_scene(spec);
       sim.run(static_cast<std::int64_t>(std::llround(warmup_time / spec.engine.time_step)));
     }
-    const Timing t = time_run(sim, steps);
+    Timing t{0.0, 0.0, 0.0, 0.0};
+    for (int round = 0; round < repeat; ++round) {
+      Simulation copy = sim;
+      const Timing timed = time_run(copy, steps);
+      if (timed.particle_steps_per_second > t.particle_steps_per_second) t = timed;
+    }
     fmt::print("{:>8} {:>4.0f} x {:<4.0f} {:>9} {:>14.4g} {:>12.1f} {:>10.0f} {:>11.0f}\n",
                sim.particles().mobile_count(), sim.box().length_x, sim.box().length_y,
                sim.particles().fixed_count, t.particle_steps_per_second, 1e9 / t.particle_steps_per_second,
@@ -147,18 +162,21 @@ int main(int argc, char** argv) {
   // Measurement cost on the seed's scene: the same steps with and without
   // depth profiles sampled every 100 steps, alternated (and in either order)
   // to share the noise; the best of each, as the least disturbed.
-  double plain = 0.0, profiled = 0.0;
+  double plain = 0.0, profiled = 0.0, sampling_fraction = 1.0;
   for (int round = 0; round < 6; ++round) {
     Simulation a = seed, b = seed;
     const bool plain_first = round % 2 == 0;
     if (plain_first) plain = std::max(plain, time_run(a, steps).particle_steps_per_second);
-    profiled = std::max(profiled, time_run(b, steps, 100).particle_steps_per_second);
+    const Timing with_profiles = time_run(b, steps, 100);
+    profiled = std::max(profiled, with_profiles.particle_steps_per_second);
+    sampling_fraction = std::min(sampling_fraction, with_profiles.sampling_fraction);
     if (!plain_first) plain = std::max(plain, time_run(a, steps).particle_steps_per_second);
   }
+  // The difference of two noisy rates, and the profiler's own time, timed around its calls.
   fmt::print(
       "seed scene, profiles every 100 steps: {:.4g} particle-steps/s against {:.4g} without (best of 6 "
-      "each): overhead {:.1f} %\n",
-      profiled, plain, 100.0 * (plain / profiled - 1.0));
+      "each): overhead {:.1f} %; time in the profiler {:.2f} % of the run\n",
+      profiled, plain, 100.0 * (plain / profiled - 1.0), 100.0 * sampling_fraction);
   fmt::print("peak resident memory {:.1f} MiB\n", static_cast<double>(peak_rss_kib()) / 1024.0);
   return 0;
 }
