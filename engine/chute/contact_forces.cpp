@@ -24,13 +24,14 @@ void merge(ContactSummary& into, const ContactSummary& part) {
   out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
-// The law over a range of pairs, one loop without branches that the
-// compiler vectorises (the indirect loads become gathers). It is compiled
-// for several instruction sets and one is picked at run time. The engine is
-// built without floating-point contraction, and the loop has no reductions,
-// so every instruction set and every split of the pairs among threads or
-// vector lanes gives the same bits. Its only reductions, a count and a
-// maximum, are exact in any order. Returns the range's summary.
+// The law over `count` pairs, pair pair_index(m) for m in [0, count): one
+// loop without branches that the compiler vectorises (the indirect loads
+// become gathers). Its callers below are compiled for several instruction
+// sets and one is picked at run time. The engine is built without
+// floating-point contraction, each pair writes only its own slots, and the
+// loop's only reductions, a count and a maximum, are exact in any order, so
+// every instruction set and every split of the pairs among threads or
+// vector lanes gives the same bits. Returns the pairs' summary.
 template <class PairIndex>
 [[gnu::always_inline]] inline ContactSummary law_over_pairs(const Particles& particles, const PeriodicBox& box,
                                                            NeighbourList& list, const ContactParameters& p,
@@ -112,13 +113,13 @@ template <class PairIndex>
   return {std::bit_cast<double>(max_overlap_ratio_bits), contact_count};
 }
 
+// The law over a range of pairs, and over listed pairs (distinct indices).
 [[gnu::target_clones("default", "avx2", "avx512f")]] ContactSummary evaluate_range(
     const Particles& particles, const PeriodicBox& box, NeighbourList& list, const ContactParameters& p,
     double dt, std::size_t begin, std::size_t end) {
   return law_over_pairs(particles, box, list, p, dt, end - begin, [begin](std::size_t m) { return begin + m; });
 }
 
-// The law for the listed pairs only (distinct indices).
 [[gnu::target_clones("default", "avx2", "avx512f")]] ContactSummary evaluate_listed(
     const Particles& particles, const PeriodicBox& box, NeighbourList& list, const ContactParameters& p,
     double dt, const std::uint32_t* listed, std::size_t count) {
@@ -159,10 +160,10 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
                               const HertzianContact& law, double dt) {
   ContactSummary total;
   const std::size_t pairs = list.pair_count();
-  const std::size_t idle_begin = list.contact_pairs_at_build();
+  const std::size_t apart_begin = list.contact_pairs_at_build();
   constexpr std::size_t kRange = 256;  // few enough that a range's marks fit on the stack
-  const auto contact_ranges = static_cast<std::ptrdiff_t>((idle_begin + kRange - 1) / kRange);
-  const auto idle_ranges = static_cast<std::ptrdiff_t>((pairs - idle_begin + kRange - 1) / kRange);
+  const auto contact_ranges = static_cast<std::ptrdiff_t>((apart_begin + kRange - 1) / kRange);
+  const auto apart_ranges = static_cast<std::ptrdiff_t>((pairs - apart_begin + kRange - 1) / kRange);
 #pragma omp parallel if (static_cast<std::ptrdiff_t>(pairs) > kParallelMinimum)
   {
     ContactSummary summary;
@@ -170,12 +171,12 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
     for (std::ptrdiff_t range = 0; range < contact_ranges; ++range) {
       const std::size_t begin = static_cast<std::size_t>(range) * kRange;
       merge(summary,
-            evaluate_range(particles, box, list, law.p, dt, begin, std::min(idle_begin, begin + kRange)));
+            evaluate_range(particles, box, list, law.p, dt, begin, std::min(apart_begin, begin + kRange)));
     }
     // The pairs apart at the build: the law only for those that need it.
 #pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t range = 0; range < idle_ranges; ++range) {
-      const std::size_t begin = idle_begin + static_cast<std::size_t>(range) * kRange;
+    for (std::ptrdiff_t range = 0; range < apart_ranges; ++range) {
+      const std::size_t begin = apart_begin + static_cast<std::size_t>(range) * kRange;
       const std::size_t end = std::min(pairs, begin + kRange);
       std::int64_t marks[kRange];
       std::uint32_t listed[kRange];
