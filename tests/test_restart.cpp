@@ -3,7 +3,9 @@
 // neighbour-list rebuilds.
 #include <gtest/gtest.h>
 
+#include "chute/depth_profile.hpp"
 #include "chute/errors.hpp"
+#include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
 #include "test_util.hpp"
 
@@ -11,6 +13,14 @@ namespace chute {
 namespace {
 
 using testing::expect_same_by_id;
+using testing::same_bits;
+
+// One profile sample of the current state, taken as a frame.
+ProfileFrame profile_now(const Simulation& sim) {
+  DepthProfiler profiler(ProfileSpec{0.5, 0.0, 1, 1}, sim);
+  profiler.sample(sim);
+  return profiler.take_frame();
+}
 
 TEST(Restart, RestoredStateContinuesBitForBit) {
   SceneSpec spec;
@@ -42,6 +52,24 @@ TEST(Restart, RestoredStateContinuesBitForBit) {
     EXPECT_EQ(sim.tilt_deg(), 20.0);
     SCOPED_TRACE("restored at step " + std::to_string(from));
     expect_same_by_id(reference.particles(), sim.particles());
+    // The measurements too: their sums run in the order of the ids, not in
+    // the storage order, which the restored run's sort chose afresh.
+    const Energies a = reference.energies(), b = sim.energies();
+    EXPECT_TRUE(same_bits(a.kinetic_translational, b.kinetic_translational));
+    EXPECT_TRUE(same_bits(a.kinetic_rotational, b.kinetic_rotational));
+    EXPECT_TRUE(same_bits(a.gravitational, b.gravitational));
+    EXPECT_TRUE(same_bits(a.elastic, b.elastic));
+    const PileSummary pa = summarize(reference), pb = summarize(sim);
+    EXPECT_TRUE(same_bits(pa.mean_velocity_x, pb.mean_velocity_x));
+    EXPECT_TRUE(same_bits(pa.height, pb.height));
+    const ProfileFrame fa = profile_now(reference), fb = profile_now(sim);
+    EXPECT_TRUE(same_bits(fa.volume_fraction, fb.volume_fraction));
+    EXPECT_TRUE(same_bits(fa.velocity_x, fb.velocity_x));
+    EXPECT_TRUE(same_bits(fa.temperature, fb.temperature));
+    for (int c = 0; c < kStressComponents; ++c) {
+      EXPECT_TRUE(same_bits(fa.stress_kinetic[c], fb.stress_kinetic[c])) << "component " << c;
+      EXPECT_TRUE(same_bits(fa.stress_contact[c], fb.stress_contact[c])) << "component " << c;
+    }
   }
 }
 

@@ -66,7 +66,8 @@ void DepthProfiler::add_particles(const Simulation& sim) {
   const double w = spec_.bin_width;
   const double base = sim.base_surface();
   const auto last_bin = static_cast<double>(bins_ - 1);
-  for (std::size_t i = p.fixed_count; i < p.size(); ++i) {
+  for (std::size_t i : p.index_by_id()) {  // in id order: the same bits whatever the storage order
+    if (p.is_fixed(i)) continue;
     const double z = p.position[i].z() - base - z_low_;  // from the bottom of bin 0
     const double radius = 0.5 * p.diameter[i];
     const double first = std::clamp(std::floor((z - radius) / w), 0.0, last_bin);
@@ -103,8 +104,9 @@ void DepthProfiler::add_contacts(const Simulation& sim) {
   const double w = spec_.bin_width;
   const double origin = sim.base_surface() + z_low_;
   const double top = static_cast<double>(bins_) * w;
-  for (std::size_t k = 0; k < list.pair_count(); ++k) {
-    if (!(list.result[k].overlap > 0.0)) continue;  // apart: no force
+  // Pairs in id order: the same bits whatever the storage order.
+  list.for_each_pair_by_ids(p.index_by_id(), [&](std::size_t k) {
+    if (!(list.result[k].overlap > 0.0)) return;  // apart: no force
     const Vec3& r_i = p.position[list.first[k]];
     const Vec3 r_ij = sim.box().separation(r_i, p.position[list.second[k]]);
     const Vec3& f = list.result[k].force_on_first;
@@ -118,14 +120,14 @@ void DepthProfiler::add_contacts(const Simulation& sim) {
     };
     if (hi - lo <= 0.0) {  // a horizontal branch: all of it in one bin
       if (lo >= 0.0 && lo < top) add(static_cast<std::size_t>(lo / w), 1.0);
-      continue;
+      return;
     }
     const double from = std::max(lo, 0.0), to = std::min(hi, top);
     for (double b = std::floor(from / w); b * w < to; b += 1.0) {
       const double inside = std::min(to, (b + 1.0) * w) - std::max(from, b * w);
       if (inside > 0.0) add(static_cast<std::size_t>(b), inside / (hi - lo));
     }
-  }
+  });
 }
 
 ProfileFrame DepthProfiler::take_frame() {

@@ -95,6 +95,16 @@ class NeighbourList {
   std::vector<std::uint32_t> incidence_start;
   std::vector<std::int32_t> incidence;
 
+  // Calls f(k) for every pair k in the order of (id_first, id_second), an
+  // order that depends neither on storage nor on the build. `index_by_id`
+  // is particles.index_by_id().
+  template <class F>
+  void for_each_pair_by_ids(const std::vector<std::size_t>& index_by_id, F f) const {
+    for (std::size_t i : index_by_id)
+      for (std::uint32_t e = incidence_start[i]; e < incidence_start[i + 1]; ++e)
+        if (incidence[e] >= 0) f(static_cast<std::size_t>(incidence[e]));  // i is first: its partners in id order
+  }
+
   // Memory held by the list and its history, in bytes.
   std::size_t memory_bytes() const;
 

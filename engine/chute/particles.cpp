@@ -47,6 +47,12 @@ void Particles::add(const Vec3& r, const Vec3& v, const Vec3& omega, double d, d
   if (fixed) ++fixed_count;
 }
 
+std::vector<std::size_t> Particles::index_by_id() const {
+  std::vector<std::size_t> index(size());
+  for (std::size_t i = 0; i < size(); ++i) index[static_cast<std::size_t>(id[i])] = i;
+  return index;
+}
+
 void Particles::permute(const std::vector<std::size_t>& order) {
   apply_order(position, order);
   apply_order(velocity, order);

@@ -39,6 +39,10 @@ struct Particles {
            std::int32_t particle_id);
   // Reorders storage by `order` (new index k holds old particle order[k]).
   void permute(const std::vector<std::size_t>& order);
+  // Storage index of each id (ids are dense in [0, size)). Measurements sum
+  // in this order, so that their bits do not depend on the storage order,
+  // which a restored run chooses afresh.
+  std::vector<std::size_t> index_by_id() const;
 };
 
 // Below this many particles (or pairs) a loop runs on one thread: starting

@@ -17,7 +17,8 @@ PileSummary summarize(const Simulation& sim) {
   s.potential_energy_per_particle = e.gravitational / n;
   s.elastic_energy_per_particle = e.elastic / n;
   double vx = 0.0, z = 0.0;
-  for (std::size_t i = p.fixed_count; i < p.size(); ++i) {
+  for (std::size_t i : p.index_by_id()) {  // in id order: the same bits whatever the storage order
+    if (p.is_fixed(i)) continue;
     vx += p.velocity[i].x();
     z += p.position[i].z();
   }

@@ -215,7 +215,10 @@ Energies Simulation::energies() const {
   Energies e;
   const double g_x = gravity_.x();
   const double g_z = gravity_.z();
-  for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i) {
+  // Sums in the order of the ids (see Particles::index_by_id).
+  const std::vector<std::size_t> index_by_id = particles_.index_by_id();
+  for (std::size_t i : index_by_id) {
+    if (particles_.is_fixed(i)) continue;
     const double m = particles_.mass[i];
     e.kinetic_translational += 0.5 * m * particles_.velocity[i].squaredNorm();
     e.kinetic_rotational +=
@@ -225,19 +228,19 @@ Energies Simulation::energies() const {
     e.gravitational -= m * (r.z() * g_z + x_unwrapped * g_x);
   }
   const ContactParameters& c = parameters_.contact;
-  for (std::size_t k = 0; k < list_.pair_count(); ++k) {
+  list_.for_each_pair_by_ids(index_by_id, [&](std::size_t k) {
     const std::size_t i = list_.first[k], j = list_.second[k];
     const double d_i = particles_.diameter[i], d_j = particles_.diameter[j];
     const double delta =
         0.5 * (d_i + d_j) - box_.separation(particles_.position[i], particles_.position[j]).norm();
-    if (delta <= 0.0) continue;
+    if (delta <= 0.0) return;
     const double d_eff = 2.0 * d_i * d_j / (d_i + d_j);
     // Normal: integral of k_n sqrt(d_eff delta) delta d(delta). Tangential:
     // the spring's energy at the current overlap (the tangential stiffness
     // depends on delta, so this is the usual approximation, not a potential).
     e.elastic += 0.4 * c.k_n * std::sqrt(d_eff) * std::pow(delta, 2.5);
     e.elastic += 0.5 * c.k_t * std::sqrt(d_eff * delta) * list_.tangential_displacement[k].squaredNorm();
-  }
+  });
   return e;
 }
 
