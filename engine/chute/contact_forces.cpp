@@ -17,6 +17,22 @@ void merge(ContactSummary& into, const ContactSummary& part) {
   into.max_overlap_ratio = std::max(into.max_overlap_ratio, part.max_overlap_ratio);
 }
 
+// r_i - r_j by the minimum image, for positions wrapped into [0, L) and
+// stored flat (x, y, z of particle i at 3 i), as PeriodicBox::wrapped_separation.
+// The law and the pass that decides which pairs need it share it, so that
+// both see the same separation.
+[[gnu::always_inline]] inline void pair_separation(const double* position, std::size_t i3, std::size_t j3,
+                                                   double length_x, double length_y, double r_ij[3]) {
+  for (int a = 0; a < 3; ++a) r_ij[a] = position[i3 + a] - position[j3 + a];
+  r_ij[0] = PeriodicBox::nearest_image(r_ij[0], length_x);
+  r_ij[1] = PeriodicBox::nearest_image(r_ij[1], length_y);
+}
+
+// delta / min(d_i, d_j), as the contact loop and worst_overlap_pair both take it.
+[[gnu::always_inline]] inline double overlap_ratio(double overlap, double d_i, double d_j) {
+  return overlap / (d_i < d_j ? d_i : d_j);
+}
+
 // a x b for plain arrays, in the lane-wise loop below.
 [[gnu::always_inline]] inline void cross(const double a[3], const double b[3], double out[3]) {
   out[0] = a[1] * b[2] - a[2] * b[1];
@@ -63,11 +79,8 @@ template <class PairIndex>
     const std::uint32_t j = second[k];
     const std::size_t i3 = 3 * std::size_t{i};
     const std::size_t j3 = 3 * std::size_t{j};
-    // Minimum image for positions wrapped into [0, L), as PeriodicBox::wrapped_separation.
     double r_ij[3];
-    for (int a = 0; a < 3; ++a) r_ij[a] = position[i3 + a] - position[j3 + a];
-    r_ij[0] = PeriodicBox::nearest_image(r_ij[0], length_x);
-    r_ij[1] = PeriodicBox::nearest_image(r_ij[1], length_y);
+    pair_separation(position, i3, j3, length_x, length_y, r_ij);
     const double d_i = constants[k].diameter_first;
     const double d_j = constants[k].diameter_second;
     const double contact_distance = 0.5 * (d_i + d_j);
@@ -107,8 +120,8 @@ template <class PairIndex>
     result[k].overlap = overlap;
     result[k].normal_force = touching ? out.normal_force : 0.0;
     contact_count += touching ? 1 : 0;
-    const double overlap_ratio = overlap / (d_i < d_j ? d_i : d_j);
-    max_overlap_ratio_bits = std::max(max_overlap_ratio_bits, std::bit_cast<std::int64_t>(overlap_ratio));
+    max_overlap_ratio_bits =
+        std::max(max_overlap_ratio_bits, std::bit_cast<std::int64_t>(overlap_ratio(overlap, d_i, d_j)));
   }
   return {std::bit_cast<double>(max_overlap_ratio_bits), contact_count};
 }
@@ -143,13 +156,11 @@ template <class PairIndex>
   const double length_x = box.length_x;
   const double length_y = box.length_y;
   for (std::size_t k = begin; k < end; ++k) {
-    const std::size_t i3 = 3 * std::size_t{first[k]};
-    const std::size_t j3 = 3 * std::size_t{second[k]};
-    const double x = PeriodicBox::nearest_image(position[i3] - position[j3], length_x);
-    const double y = PeriodicBox::nearest_image(position[i3 + 1] - position[j3 + 1], length_y);
-    const double z = position[i3 + 2] - position[j3 + 2];
+    double r_ij[3];
+    pair_separation(position, 3 * std::size_t{first[k]}, 3 * std::size_t{second[k]}, length_x, length_y, r_ij);
     const double reach = (1.0 + 1e-9) * 0.5 * (constants[k].diameter_first + constants[k].diameter_second);
-    marks[k - begin] = (x * x + y * y + z * z < reach * reach) | (result[k].overlap > 0.0) ? 1 : 0;
+    const double distance2 = r_ij[0] * r_ij[0] + r_ij[1] * r_ij[1] + r_ij[2] * r_ij[2];
+    marks[k - begin] = (distance2 < reach * reach) | (result[k].overlap > 0.0) ? 1 : 0;
   }
 }
 }  // namespace
@@ -198,8 +209,7 @@ std::size_t worst_overlap_pair(const NeighbourList& list) {
   for (std::size_t k = 0; k < list.pair_count(); ++k) {
     const PairConstants& c = list.constants[k];
     // As in the contact loop, so that the ratios compare equal to its maximum.
-    const double ratio = list.result[k].overlap / (c.diameter_first < c.diameter_second ? c.diameter_first
-                                                                                          : c.diameter_second);
+    const double ratio = overlap_ratio(list.result[k].overlap, c.diameter_first, c.diameter_second);
     if (ratio > largest) {
       largest = ratio;
       worst = k;

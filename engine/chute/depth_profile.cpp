@@ -56,17 +56,19 @@ void DepthProfiler::sample(const Simulation& sim) {
   }
   last_step_ = sim.step_count();
   last_time_ = sim.time();
-  add_particles(sim);
-  add_contacts(sim);
+  // Sums in id order: the same bits whatever the storage order.
+  const std::vector<std::size_t> index_by_id = sim.particles().index_by_id();
+  add_particles(sim, index_by_id);
+  add_contacts(sim, index_by_id);
   ++samples_;
 }
 
-void DepthProfiler::add_particles(const Simulation& sim) {
+void DepthProfiler::add_particles(const Simulation& sim, const std::vector<std::size_t>& index_by_id) {
   const Particles& p = sim.particles();
   const double w = spec_.bin_width;
   const double base = sim.base_surface();
   const auto last_bin = static_cast<double>(bins_ - 1);
-  for (std::size_t i : p.index_by_id()) {  // in id order: the same bits whatever the storage order
+  for (std::size_t i : index_by_id) {
     if (p.is_fixed(i)) continue;
     const double z = p.position[i].z() - base - z_low_;  // from the bottom of bin 0
     const double radius = 0.5 * p.diameter[i];
@@ -98,14 +100,13 @@ void DepthProfiler::add_particles(const Simulation& sim) {
   }
 }
 
-void DepthProfiler::add_contacts(const Simulation& sim) {
+void DepthProfiler::add_contacts(const Simulation& sim, const std::vector<std::size_t>& index_by_id) {
   const Particles& p = sim.particles();
   const NeighbourList& list = sim.neighbour_list();
   const double w = spec_.bin_width;
   const double origin = sim.base_surface() + z_low_;
   const double top = static_cast<double>(bins_) * w;
-  // Pairs in id order: the same bits whatever the storage order.
-  list.for_each_pair_by_ids(p.index_by_id(), [&](std::size_t k) {
+  list.for_each_pair_by_ids(index_by_id, [&](std::size_t k) {
     if (!(list.result[k].overlap > 0.0)) return;  // apart: no force
     const Vec3& r_i = p.position[list.first[k]];
     const Vec3 r_ij = sim.box().separation(r_i, p.position[list.second[k]]);

@@ -74,8 +74,9 @@ class DepthProfiler {
 
  private:
   void reset();
-  void add_particles(const Simulation& sim);
-  void add_contacts(const Simulation& sim);
+  // Both sum in the order of `index_by_id` (Particles::index_by_id).
+  void add_particles(const Simulation& sim, const std::vector<std::size_t>& index_by_id);
+  void add_contacts(const Simulation& sim, const std::vector<std::size_t>& index_by_id);
 
   ProfileSpec spec_;
   std::size_t bins_ = 0;

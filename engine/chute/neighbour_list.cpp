@@ -1,6 +1,7 @@
 #include "chute/neighbour_list.hpp"
 
 #include <algorithm>
+#include <numeric>
 
 namespace chute {
 
@@ -97,13 +98,10 @@ void NeighbourList::put_contacts_first(const Particles& particles, const Periodi
            box.separation(particles.position[first[k]], particles.position[second[k]]).squaredNorm() <
                reach * reach;
   };
-  std::vector<std::size_t> order;
-  order.reserve(pairs);
-  for (std::size_t k = 0; k < pairs; ++k)
-    if (is_contact(k)) order.push_back(k);
-  contact_pairs_at_build_ = order.size();
-  for (std::size_t k = 0; k < pairs; ++k)
-    if (!is_contact(k)) order.push_back(k);
+  std::vector<std::size_t> order(pairs);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  const auto apart = std::stable_partition(order.begin(), order.end(), is_contact);
+  contact_pairs_at_build_ = static_cast<std::size_t>(apart - order.begin());
   auto reorder = [&](auto& values) {
     const auto copy = values;
     for (std::size_t k = 0; k < pairs; ++k) values[k] = copy[order[k]];
