@@ -7,6 +7,7 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 add_library(chute_client STATIC
   chute_client/command_client.cpp
   chute_client/requests.cpp
+  chute_client/start.cpp
   chute_client/stream.cpp
   chute_client/series.cpp
   chute_client/recorder.cpp

@@ -11,6 +11,7 @@ add_library(chute_io STATIC
   chute_io/files.cpp
   chute_io/checkpoint.cpp
   chute_io/snapshot.cpp
+  chute_io/state_checksum.cpp
 )
 target_include_directories(chute_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(chute_io PUBLIC chute_engine PRIVATE HDF5::HDF5 chute_warnings)

@@ -24,6 +24,10 @@ int main(int argc, char** argv) {
   auto* threads =
       app.add_option("--threads", options.threads, "engine (OpenMP) threads per run")->check(CLI::PositiveNumber)
           ->capture_default_str();
+  auto* max_runs = app.add_option("--max-runs", options.max_runs,
+                                  "runs integrated at once, the rest queued in order (0: cores / threads)")
+                       ->check(CLI::NonNegativeNumber)
+                       ->capture_default_str();
   app.add_option("--config", config_file, "key = value or JSON file with the same keys; the command line wins");
   CLI11_PARSE(app, argc, argv);
   try {
@@ -33,6 +37,7 @@ int main(int argc, char** argv) {
       if (stream->count()) keep.push_back("stream");
       if (run_dir->count()) keep.push_back("run-dir");
       if (threads->count()) keep.push_back("threads");
+      if (max_runs->count()) keep.push_back("max-runs");
       apply_config_file(config_file, options, keep);
     }
     std::signal(SIGINT, on_signal);

@@ -48,3 +48,12 @@ chute_test(test_client LIBS chute_client)
 chute_test(test_service LIBS chute_server chute_client chute_io HDF5::HDF5)
 target_compile_definitions(test_service PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>" CHUTECTL_PATH="$<TARGET_FILE:chutectl>")
 add_dependencies(test_service chuted chutectl)
+# The same protocol twice gives the same recording (chuted and chutectl as children).
+chute_test(test_protocol_repeat LIBS chute_server HDF5::HDF5)
+target_compile_definitions(test_protocol_repeat PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>"
+  CHUTECTL_PATH="$<TARGET_FILE:chutectl>" CHUTE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+add_dependencies(test_protocol_repeat chuted chutectl)
+# Scheduled commands, holds, forks and the queue against the real chuted.
+chute_test(test_schedule LIBS chute_server)
+target_compile_definitions(test_schedule PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")
+add_dependencies(test_schedule chuted)

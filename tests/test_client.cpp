@@ -444,26 +444,91 @@ TEST(ClientProtocol, ASyntaxErrorSendsNothing) {
   std::filesystem::remove(path);
 }
 
-TEST(ClientProtocol, RunsItsCommandsInOrder) {
-  std::atomic<int> calls{0};
-  FakeServer server([&](const v1::Request& request) {
+// A run as the protocol runner sees it: held at step 0, 5000 steps further
+// per Status poll up to its hold, steady from step 30000 on.
+class FakeHeldRun {
+ public:
+  v1::Reply handle(const v1::Request& request) {
+    std::lock_guard lock(mutex_);
     v1::Reply reply = standard_handler(request);
-    if (request.has_status()) reply.mutable_runs(0)->set_time(0.5 * ++calls);  // 0.5 tau per poll
+    if (request.has_start_run()) {
+      EXPECT_TRUE(request.start_run().hold_at_start()) << "a protocol starts its run held";
+      fill(reply.mutable_runs(0));
+    }
+    if (request.has_hold()) {
+      hold_ = request.hold().has_step() ? request.hold().step() : -1;
+      until_ = request.hold().until_flow_state();
+    }
+    if (request.has_status()) {
+      const std::int64_t limit = until_ == v1::FLOW_STATE_STEADY ? kSteadyFrom : hold_;
+      step_ = limit < 0 ? step_ + 5000 : std::min(limit, step_ + 5000);
+      if (until_ == v1::FLOW_STATE_STEADY && step_ >= kSteadyFrom) {
+        hold_ = step_;
+        until_ = v1::FLOW_STATE_UNSPECIFIED;
+      }
+      fill(reply.mutable_runs(0));
+    }
+    if (request.has_at_step()) reply.set_effective_step(request.at_step());
     return reply;
-  });
+  }
+  static constexpr std::int64_t kSteadyFrom = 30000;
+
+ private:
+  void fill(v1::RunInfo* info) const {
+    info->set_run_id("run-7");
+    info->set_phase(v1::RUN_PHASE_RUNNING);
+    info->set_step(step_);
+    info->set_time(1e-4 * static_cast<double>(step_));
+    info->mutable_scene()->set_time_step(1e-4);
+    if (hold_ >= 0) info->set_hold_step(hold_);
+    info->set_held(hold_ >= 0 && step_ >= hold_);
+    info->set_hold_until_flow_state(until_);
+    info->set_flow_state(step_ >= kSteadyFrom ? v1::FLOW_STATE_STEADY : v1::FLOW_STATE_ACCELERATING);
+  }
+  std::mutex mutex_;
+  std::int64_t step_ = 0, hold_ = 0;
+  v1::FlowState until_ = v1::FLOW_STATE_UNSPECIFIED;
+};
+
+TEST(ClientProtocol, RunsItsCommandsAsAScheduleOnTheRunsClock) {
+  FakeHeldRun run;
+  FakeServer server([&](const v1::Request& request) { return run.handle(request); });
   const auto path = temp_path("good.protocol");
   std::ofstream(path) << "start preset=standard n=500\nwait steady\ntilt 18 rate=2\nrun 1 tau\nstop\n";
   const Result r = cli(with(server, {"--quiet", "protocol", path.string()}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, "run-7\n");
-  std::vector<v1::Request::CommandCase> kinds;
+  std::vector<v1::Request> sent;
   for (const auto& q : server.requests())
-    if (kinds.empty() || kinds.back() != q.command_case()) kinds.push_back(q.command_case());
-  const std::vector<v1::Request::CommandCase> expected = {v1::Request::kStartRun, v1::Request::kStatus,
-                                                          v1::Request::kSetTilt, v1::Request::kStatus,
-                                                          v1::Request::kStop};
-  EXPECT_EQ(kinds, expected);
-  EXPECT_EQ(server.requests().back().stop().run_id(), "run-7");
+    if (!q.has_status()) sent.push_back(q);
+  ASSERT_EQ(sent.size(), 5u);
+  // wait steady: a hold until steady at the clock (0); the clock moves to
+  // the step the run was held at, and every later command carries it.
+  EXPECT_TRUE(sent[0].has_start_run());
+  EXPECT_EQ(sent[1].hold().until_flow_state(), v1::FLOW_STATE_STEADY);
+  EXPECT_EQ(sent[1].at_step(), 0);
+  EXPECT_TRUE(sent[2].has_set_tilt());
+  EXPECT_EQ(sent[2].at_step(), FakeHeldRun::kSteadyFrom);
+  // run 1 tau: the hold moves 10000 steps on.
+  EXPECT_EQ(sent[3].hold().step(), FakeHeldRun::kSteadyFrom + 10000);
+  EXPECT_EQ(sent[3].at_step(), FakeHeldRun::kSteadyFrom);
+  EXPECT_TRUE(sent[4].has_stop());
+  EXPECT_EQ(sent[4].at_step(), FakeHeldRun::kSteadyFrom + 10000);
+  EXPECT_EQ(sent[4].stop().run_id(), "run-7");
+  std::filesystem::remove(path);
+}
+
+TEST(ClientProtocol, ReleasesTheHoldWhenItEndsWithoutAStop) {
+  FakeHeldRun run;
+  FakeServer server([&](const v1::Request& request) { return run.handle(request); });
+  const auto path = temp_path("open.protocol");
+  std::ofstream(path) << "start preset=standard\nrun 0.5 tau\ntilt 20\n";
+  const Result r = cli(with(server, {"--quiet", "protocol", path.string()}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const v1::Request last = server.requests().back();
+  ASSERT_TRUE(last.has_hold());
+  EXPECT_FALSE(last.hold().has_step()) << "the last hold lets the run go on";
+  EXPECT_EQ(last.at_step(), 5000);
   std::filesystem::remove(path);
 }
 

@@ -147,19 +147,27 @@ inline std::pair<std::string, std::string> free_endpoints() {
   return endpoints;
 }
 
-// The real chuted as a child process; killed (SIGKILL) when destroyed.
+// The real chuted as a child process, with further options `extra`;
+// killed (SIGKILL) when destroyed.
 class Chuted {
  public:
   Chuted(const std::string& commands, const std::string& stream, const std::string& run_dir,
+         const std::vector<std::string>& extra = {},
          const char* path
 #ifdef CHUTED_PATH
          = CHUTED_PATH
+#else
+         = nullptr
 #endif
   ) {
+    std::vector<std::string> argv{path, "--commands", commands, "--stream", stream, "--run-dir", run_dir};
+    argv.insert(argv.end(), extra.begin(), extra.end());
     pid_ = ::fork();
     if (pid_ == 0) {
-      ::execl(path, path, "--commands", commands.c_str(), "--stream", stream.c_str(), "--run-dir",
-              run_dir.c_str(), static_cast<char*>(nullptr));
+      std::vector<char*> args;
+      for (auto& a : argv) args.push_back(a.data());
+      args.push_back(nullptr);
+      ::execv(path, args.data());
       std::_Exit(127);
     }
   }

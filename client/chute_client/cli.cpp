@@ -12,6 +12,7 @@
 #include "chute_client/record.hpp"
 #include "chute_client/requests.hpp"
 #include "chute_client/session.hpp"
+#include "chute_client/start.hpp"
 #include "chute_client/watch.hpp"
 
 namespace chute::client {
@@ -75,20 +76,45 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   start_cmd->add_option("--scene", start.scene_file, "a scene file (Protobuf JSON of chute.v1.Scene)");
   start_cmd->add_option("--n", n, "override: mobile particles N");
   start_cmd->add_option("--theta", theta, "override: tilt after settling [deg]");
-  start_cmd->add_option("--time", run_time, "run time after step 0 [tau]; not given: until stop");
+  start_cmd->add_option("--time", run_time, "run time after its first step [tau]; not given: until stop");
+  std::optional<long long> from_step;
+  start_cmd->add_option("--from", start.from_run,
+                        "fork this run: start from its latest checkpoint (a live run is checkpointed now)");
+  start_cmd->add_option("--at-step", from_step, "with --from: its latest checkpoint at or before this step")
+      ->check(CLI::NonNegativeNumber);
+  start_cmd->add_option("--checkpoint-file", start.checkpoint_file, "start from this checkpoint (a path on the server)");
+  start_cmd->add_option("--lammps-data", start.lammps_data_file,
+                        "start from this LAMMPS data file (a path on the server; type 1 mobile, 2 base)");
+  start_cmd->add_flag("--hold", start.hold_at_start, "hold the run at its first step until `chutectl hold` moves it");
   start_cmd->callback([&] {
     action = [&] {
       start.n = n;
       start.theta = theta;
       start.run_time = run_time;
-      const v1::Request request = start_request(start);
+      start.from_step = from_step;
       CommandClient client(*s.context, s.commands, s.timeout());
-      const v1::Reply reply = client.call_ok(request);
+      const v1::Reply reply = start_run(client, start);
       if (s.json) out << to_json_line(reply) << "\n";
       else if (reply.runs_size() > 0) out << reply.runs(0).run_id() << "\n";
       return kOk;
     };
   });
+
+  // --at-step / --at-time on every command that changes a run.
+  std::optional<long long> at_step;
+  std::optional<double> at_time;
+  auto schedulable = [&](CLI::App* sub) {
+    auto* step_opt = sub->add_option("--at-step", at_step, "apply after this step (not given: at once)")
+                         ->check(CLI::NonNegativeNumber);
+    sub->add_option("--at-time", at_time, "apply at the step nearest this simulated time [tau]")
+        ->check(CLI::NonNegativeNumber)
+        ->excludes(step_opt);
+  };
+  auto scheduled = [&](v1::Request request) {
+    if (at_step) schedule_at_step(request, *at_step);
+    if (at_time) schedule_at_time(request, *at_time);
+    return request;
+  };
 
   double tilt_deg = 0;
   std::optional<double> rate;
@@ -96,10 +122,31 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   needs_run(tilt_cmd);
   tilt_cmd->add_option("THETA", tilt_deg, "the new tilt [deg]")->required();
   tilt_cmd->add_option("--rate", rate, "ramp at this rate [deg/tau]; not given: a step change")->check(CLI::PositiveNumber);
+  schedulable(tilt_cmd);
   tilt_cmd->callback([&] {
     action = [&] {
       CommandClient client(*s.context, s.commands, s.timeout());
-      return print_change(s, client.call_ok(tilt_request(run_id, tilt_deg, rate)));
+      return print_change(s, client.call_ok(scheduled(tilt_request(run_id, tilt_deg, rate))));
+    };
+  });
+
+  std::optional<long long> hold_step;
+  std::string hold_until;
+  auto* hold_cmd = app.add_subcommand(
+      "hold", "let a run integrate up to STEP and wait there (or until a flow state); neither: release it");
+  needs_run(hold_cmd);
+  auto* hold_step_opt = hold_cmd->add_option("STEP", hold_step, "the step to hold at")->check(CLI::NonNegativeNumber);
+  hold_cmd->add_option("--until", hold_until, "hold at the first classification finding this state")
+      ->check(CLI::IsMember({"steady", "rest"}))
+      ->excludes(hold_step_opt);
+  schedulable(hold_cmd);
+  hold_cmd->callback([&] {
+    action = [&] {
+      const v1::FlowState until = hold_until.empty()        ? v1::FLOW_STATE_UNSPECIFIED
+                                  : hold_until == "steady" ? v1::FLOW_STATE_STEADY
+                                                           : v1::FLOW_STATE_AT_REST;
+      CommandClient client(*s.context, s.commands, s.timeout());
+      return print_change(s, client.call_ok(scheduled(hold_request(run_id, hold_step, until))));
     };
   });
 
@@ -114,11 +161,12 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
                                Simple{"checkpoint", "checkpoint a run now", checkpoint_request}}) {
     auto* sub = app.add_subcommand(simple.name, simple.help);
     needs_run(sub);
+    schedulable(sub);
     auto make = simple.make;
     sub->callback([&, make] {
       action = [&, make] {
         CommandClient client(*s.context, s.commands, s.timeout());
-        return print_change(s, client.call_ok(make(run_id)));
+        return print_change(s, client.call_ok(scheduled(make(run_id))));
       };
     });
   }

@@ -78,8 +78,20 @@ std::vector<ProtocolStep> parse_protocol(const std::string& text) {
         else if (key == "n") step.start.n = integer(value, "n", line);
         else if (key == "theta") step.start.theta = number(value, "theta", line);
         else if (key == "time") step.start.run_time = number(value, "time", line);
-        else throw ProtocolError(line, "start: unknown key '" + key + "' (preset, scene, n, theta, time)");
+        else if (key == "from") step.start.from_run = value;
+        else if (key == "at_step") step.start.from_step = integer(value, "at_step", line);
+        else if (key == "checkpoint") step.start.checkpoint_file = value;
+        else if (key == "data") step.start.lammps_data_file = value;
+        else
+          throw ProtocolError(line, "start: unknown key '" + key +
+                                        "' (preset, scene, n, theta, time, from, at_step, checkpoint, data)");
       }
+      const StartOptions& o = step.start;
+      if (!o.from_run.empty() + !o.checkpoint_file.empty() + !o.lammps_data_file.empty() > 1)
+        throw ProtocolError(line, "start: give at most one of from, checkpoint, data");
+      if (o.from_step && o.from_run.empty()) throw ProtocolError(line, "start: at_step needs from=RUN");
+      if (!o.from_run.empty() && !o.preset.empty())
+        throw ProtocolError(line, "start: a fork (from=RUN) takes the source run's scene, not a preset");
     } else if (verb == "wait") {
       if (w.size() == 2 && (w[1] == "steady" || w[1] == "rest" || w[1] == "finished")) {
         step.kind = ProtocolStep::Kind::WaitState;

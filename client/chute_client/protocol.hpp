@@ -1,8 +1,11 @@
 #pragma once
 // Scripted tilt protocols: one command per line, '#' comments, blank lines
 // ignored. The whole file is parsed before anything is sent; an error names
-// the line. Grammar (see client/README.md):
+// the line. A protocol is a schedule on the run's own clock: `run 5 tau`
+// then `tilt 20` tilts exactly 5 tau after the previous command, whatever
+// the machine's speed (protocol_runner.hpp). Grammar (see client/README.md):
 //   start [preset=NAME] [scene=FILE] [n=N] [theta=DEG] [time=TAU]
+//         [from=RUN [at_step=S] | checkpoint=FILE | data=FILE]
 //   wait steady | wait rest | wait finished | wait T tau
 //   run T tau                       (as wait T tau: let the run go on T tau)
 //   record FILE.h5                  (records in the background until the end)

@@ -1,5 +1,8 @@
 #include "chute_client/protocol_runner.hpp"
 
+#include <cmath>
+#include <functional>
+#include <sstream>
 #include <thread>
 
 #include "chute/v1/run.pb.h"
@@ -7,6 +10,7 @@
 #include "chute_client/errors.hpp"
 #include "chute_client/record.hpp"
 #include "chute_client/requests.hpp"
+#include "chute_client/start.hpp"
 
 namespace chute::client {
 
@@ -19,6 +23,13 @@ bool ended(v1::RunPhase phase) {
 std::string short_state(v1::FlowState state) {
   std::string name = v1::FlowState_Name(state);
   return name.rfind("FLOW_STATE_", 0) == 0 ? name.substr(11) : name;
+}
+
+// As people write numbers: 5, 0.25, 1e-05.
+std::string plain(double x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
 }
 
 class Runner {
@@ -36,6 +47,7 @@ class Runner {
       }
       if (const int code = execute(step); code != kOk) return code;
     }
+    release();
     finish_recording(std::chrono::seconds(5));
     return record_code_;
   }
@@ -51,6 +63,11 @@ class Runner {
     } catch (const ClientError& e) {
       throw ClientError(e.code(), "line " + std::to_string(line) + ": " + e.what());
     }
+  }
+
+  // The command at the protocol's clock.
+  v1::Reply send_scheduled(v1::Request request, int line) {
+    return send(schedule_at_step(request, clock_), line);
   }
 
   v1::RunInfo status(int line) {
@@ -74,14 +91,20 @@ class Runner {
                       << v1::RunPhase_Name(info.phase()) << ") while waiting for " << what << "\n";
         return kRunFailed;
       }
+      if (info.phase() == v1::RUN_PHASE_PAUSED && what.find("tau") != std::string::npos) {
+        *session_.err << "line " << step.line << ": run " << run_id_
+                      << " is paused: a protocol's time is simulated time, so 'resume' before '" << what << "'\n";
+        return kUsage;
+      }
       const auto now = std::chrono::steady_clock::now();
       if (now - last_report >= std::chrono::seconds(5)) {
         last_report = now;
-        say("wait " + what + ": t = " + std::to_string(info.time()) + " tau, step " + std::to_string(info.step()) +
-            ", tilt " + std::to_string(info.tilt_deg()) + ", " + short_state(info.flow_state()));
+        say("line " + std::to_string(step.line) + ": " + what + ": t = " + plain(info.time()) + " tau, step " +
+            std::to_string(info.step()) + ", tilt " + plain(info.tilt_deg()) + " deg, " +
+            short_state(info.flow_state()));
       }
-      for (int i = 0; i < 5 && !interrupted().load(); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(100));
       if (interrupted().load()) return kOk;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
   }
 
@@ -89,34 +112,56 @@ class Runner {
     using K = ProtocolStep::Kind;
     switch (step.kind) {
       case K::Start: {
-        const v1::Reply reply = send(start_request(step.start), step.line);
+        StartOptions options = step.start;
+        options.hold_at_start = true;
+        v1::Reply reply;
+        try {
+          reply = start_run(commands_, options);
+        } catch (const ClientError& e) {
+          throw ClientError(e.code(), "line " + std::to_string(step.line) + ": " + e.what());
+        }
         if (reply.runs_size() < 1) throw ClientError(kServerError, "server error: runs: StartRun reply names no run");
         run_id_ = reply.runs(0).run_id();
+        clock_ = reply.runs(0).step();
+        time_step_ = reply.runs(0).scene().time_step();
         *session_.out << run_id_ << "\n";
+        say("line " + std::to_string(step.line) + ": started " + run_id_ + " (held at step " + std::to_string(clock_) +
+            " until the protocol moves it)");
         return kOk;
       }
       case K::WaitState: {
         const std::string state = step.state;
-        return wait(step, state, [state](const v1::RunInfo& info) {
-          if (state == "finished") return ended(info.phase()) && info.phase() != v1::RUN_PHASE_FAILED;
-          if (info.phase() == v1::RUN_PHASE_PREPARING) return false;
-          return state == "steady" ? info.flow_state() == v1::FLOW_STATE_STEADY
-                                   : info.flow_state() == v1::FLOW_STATE_AT_REST;
+        if (state == "finished") {
+          release();
+          return wait(step, "wait finished", [](const v1::RunInfo& info) {
+            return ended(info.phase()) && info.phase() != v1::RUN_PHASE_FAILED;
+          });
+        }
+        const v1::FlowState wanted = state == "steady" ? v1::FLOW_STATE_STEADY : v1::FLOW_STATE_AT_REST;
+        send_scheduled(hold_request(run_id_, std::nullopt, wanted), step.line);
+        const int code = wait(step, "wait " + state, [](const v1::RunInfo& info) {
+          return info.held() && info.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
         });
+        if (code != kOk) return code;
+        const v1::RunInfo info = status(step.line);
+        clock_ = info.hold_step();
+        say("line " + std::to_string(step.line) + ": " + state + " at step " + std::to_string(clock_) + " (t = " +
+            plain(info.time()) + " tau)");
+        return kOk;
       }
       case K::WaitTime: {
-        const v1::RunInfo now = status(step.line);
-        const bool preparing = now.phase() == v1::RUN_PHASE_PREPARING;
-        const double until = (preparing ? 0.0 : now.time()) + step.duration;
-        return wait(step, std::to_string(step.duration) + " tau", [until](const v1::RunInfo& info) {
-          return info.phase() != v1::RUN_PHASE_PREPARING && info.time() >= until;
-        });
+        const long long target = clock_ + std::llround(step.duration / time_step_);
+        send_scheduled(hold_request(run_id_, target), step.line);
+        clock_ = target;
+        return wait(step, "run " + plain(step.duration) + " tau",
+                    [target](const v1::RunInfo& info) { return info.held() && info.step() >= target; });
       }
       case K::Record: {
         RecordOptions options;
         options.run_id = run_id_;
         options.path = step.path;
         options.stop = &stop_recording_;
+        options.ready = &recorder_ready_;
         recorder_ = std::thread([this, options] {
           try {
             record_code_ = record_run(session_, options);
@@ -126,18 +171,23 @@ class Runner {
           }
           recorder_done_.store(true);
         });
-        return kOk;
+        // The run is held at the clock: it moves on only once the recording
+        // has its first message, so that every run of the protocol records the same.
+        return wait(step, "record " + step.path, [this](const v1::RunInfo&) {
+          return recorder_ready_.load() || recorder_done_.load();
+        });
       }
       case K::Tilt:
-        return report(step, send(tilt_request(run_id_, step.theta, step.rate), step.line), "tilt");
+        return report(step, send_scheduled(tilt_request(run_id_, step.theta, step.rate), step.line), "tilt");
       case K::Pause:
-        return report(step, send(pause_request(run_id_), step.line), "pause");
+        return report(step, send_scheduled(pause_request(run_id_), step.line), "pause");
       case K::Resume:
-        return report(step, send(resume_request(run_id_), step.line), "resume");
+        return report(step, send_scheduled(resume_request(run_id_), step.line), "resume");
       case K::Checkpoint:
-        return report(step, send(checkpoint_request(run_id_), step.line), "checkpoint");
+        return report(step, send_scheduled(checkpoint_request(run_id_), step.line), "checkpoint");
       case K::Stop:
-        return report(step, send(stop_request(run_id_), step.line), "stop");
+        stopped_ = true;
+        return report(step, send_scheduled(stop_request(run_id_), step.line), "stop");
     }
     return kOk;
   }
@@ -146,6 +196,21 @@ class Runner {
     say("line " + std::to_string(step.line) + ": " + what +
         (reply.has_effective_step() ? " at step " + std::to_string(reply.effective_step()) : std::string(" ok")));
     return kOk;
+  }
+
+  // Lets the run go on past the protocol's clock (once).
+  void release() {
+    if (run_id_.empty() || stopped_ || released_) return;
+    released_ = true;
+    try {
+      const v1::RunInfo info = status(0);
+      if (ended(info.phase())) return;
+      v1::Request request = hold_request(run_id_, std::nullopt);
+      commands_.call_ok(schedule_at_step(request, clock_));
+    } catch (const ClientError& e) {
+      *session_.err << "protocol: could not release " << run_id_ << " from its hold at step " << clock_ << ": "
+                    << e.what() << "\n";
+    }
   }
 
   // The recorder ends by itself when the run ends; else it is told to
@@ -165,8 +230,11 @@ class Runner {
   const Session& session_;
   CommandClient commands_;
   std::string run_id_;
+  long long clock_ = 0;     // the protocol's clock: the step its next command applies at
+  double time_step_ = 1e-4;  // the run's dt [tau]
+  bool stopped_ = false, released_ = false;
   std::thread recorder_;
-  std::atomic<bool> stop_recording_{false}, recorder_done_{false};
+  std::atomic<bool> stop_recording_{false}, recorder_done_{false}, recorder_ready_{false};
   int record_code_ = kOk;
 };
 

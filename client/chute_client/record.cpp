@@ -29,6 +29,7 @@ int record_run(const Session& session, const RecordOptions& options) {
     std::optional<Received> received = stream.next(std::chrono::milliseconds(200));
     if (!received) continue;
     recorder.write(*received);
+    if (options.ready) options.ready->store(true);
     const v1::StreamMessage& m = received->message;
     if (options.duration && m.header().time() >= start_time + *options.duration) break;
     if (m.has_status()) {

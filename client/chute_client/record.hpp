@@ -17,6 +17,9 @@ struct RecordOptions {
   std::string until = "finished";  // finished, steady, rest
   std::optional<double> duration;  // [tau] of simulated time from the start of recording
   const std::atomic<bool>* stop = nullptr;
+  // Set once the first message of the run has arrived: the subscription is
+  // live and nothing after it is lost (for the protocol's recorder).
+  std::atomic<bool>* ready = nullptr;
 };
 
 // Returns an exit code (kRunFailed when the run failed); throws ClientError.

@@ -90,7 +90,7 @@ struct Recorder::Impl {
   std::vector<std::pair<CountField, Series>> trace_counts;
   // commands
   HeaderSeries command_header;
-  Series command_step, command_wall, command_request;
+  Series command_step, command_wall, command_request, command_request_id;
   // status
   HeaderSeries status_header;
   Series status_event, status_flow, status_reason;
@@ -129,6 +129,7 @@ struct Recorder::Impl {
     command_step = Series(commands, "applied_step", H5T_STD_I64LE, -1);
     command_wall = Series(commands, "wall_time_unix_ns", H5T_STD_I64LE, -1);
     command_request = Series(commands, "request", text, -1);
+    command_request_id = Series(commands, "request_id", H5T_STD_U64LE, -1);
 
     status_header = HeaderSeries(status);
     status_event = Series(status, "event", H5T_STD_I32LE, -1);
@@ -186,11 +187,17 @@ struct Recorder::Impl {
         command_header.append(m.header());
         const std::int64_t step = m.applied_command().step();
         const std::int64_t wall = m.applied_command().wall_time_unix_ns();
-        const std::string json = to_json_line(m.applied_command().command());
+        // The request id is the client's choice: kept apart, so that the same
+        // protocol gives the same /commands/request twice.
+        v1::Request request = m.applied_command().command();
+        const std::uint64_t request_id = request.request_id();
+        request.clear_request_id();
+        const std::string json = to_json_line(request);
         const char* text_ptr = json.c_str();
         command_step.append(&step);
         command_wall.append(&wall);
         command_request.append(&text_ptr);
+        command_request_id.append(&request_id);
         break;
       }
       case v1::StreamMessage::kStatus: {

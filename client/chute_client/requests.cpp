@@ -30,6 +30,17 @@ v1::Request start_request(const StartOptions& options) {
   if (options.n) scene->set_pile_count(*options.n);
   if (options.theta) scene->set_tilt_deg(*options.theta);
   if (options.run_time) start->set_run_time(*options.run_time);
+  const int origins = !options.from_run.empty() + !options.checkpoint_file.empty() + !options.lammps_data_file.empty();
+  if (origins > 1) throw ClientError(kUsage, "start: give at most one of --from, --checkpoint-file, --lammps-data");
+  if (options.from_step && options.from_run.empty()) throw ClientError(kUsage, "start: --at-step needs --from RUN");
+  if (!options.from_run.empty()) {
+    if (!options.preset.empty()) throw ClientError(kUsage, "start: a fork (--from) takes the source run's scene, not --preset");
+    start->mutable_fork()->set_run_id(options.from_run);
+    if (options.from_step) start->mutable_fork()->set_at_step(*options.from_step);
+  }
+  if (!options.checkpoint_file.empty()) start->set_checkpoint_file(options.checkpoint_file);
+  if (!options.lammps_data_file.empty()) start->set_lammps_data_file(options.lammps_data_file);
+  start->set_hold_at_start(options.hold_at_start);
   return request;
 }
 
@@ -65,6 +76,27 @@ v1::Request status_request(const std::string& run_id) {
 v1::Request checkpoint_request(const std::string& run_id) {
   v1::Request request;
   request.mutable_checkpoint()->set_run_id(run_id);
+  return request;
+}
+
+v1::Request hold_request(const std::string& run_id, std::optional<long long> step, v1::FlowState until) {
+  v1::Request request;
+  v1::Hold* hold = request.mutable_hold();
+  hold->set_run_id(run_id);
+  if (step) hold->set_step(*step);
+  hold->set_until_flow_state(until);
+  return request;
+}
+
+v1::Request& schedule_at_step(v1::Request& request, long long step) {
+  request.clear_at_time();
+  request.set_at_step(step);
+  return request;
+}
+
+v1::Request& schedule_at_time(v1::Request& request, double time) {
+  request.clear_at_step();
+  request.set_at_time(time);
   return request;
 }
 

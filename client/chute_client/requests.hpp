@@ -5,6 +5,7 @@
 #include <string>
 
 #include "chute/v1/commands.pb.h"
+#include "chute/v1/run.pb.h"
 
 namespace chute::client {
 
@@ -14,6 +15,12 @@ struct StartOptions {
   std::optional<long long> n;
   std::optional<double> theta;
   std::optional<double> run_time;
+  // From a saved state instead of a fresh pour (at most one of them):
+  std::string from_run;                  // fork this run of the same server...
+  std::optional<long long> from_step;    // ...at its latest checkpoint at or before this step
+  std::string checkpoint_file;           // a checkpoint file on the server's machine
+  std::string lammps_data_file;          // a LAMMPS data file on the server's machine
+  bool hold_at_start = false;            // held at its first step until a Hold moves it
 };
 
 // Throws ClientError(kUsage) for an unreadable or invalid scene file.
@@ -24,6 +31,13 @@ v1::Request resume_request(const std::string& run_id);
 v1::Request stop_request(const std::string& run_id);
 v1::Request status_request(const std::string& run_id);  // empty: every run
 v1::Request checkpoint_request(const std::string& run_id);
+// Holds the run at `step`, or at the first classification finding `until`;
+// neither: releases it.
+v1::Request hold_request(const std::string& run_id, std::optional<long long> step,
+                         v1::FlowState until = v1::FLOW_STATE_UNSPECIFIED);
+// Applies `request` after this step, or at this simulated time [tau].
+v1::Request& schedule_at_step(v1::Request& request, long long step);
+v1::Request& schedule_at_time(v1::Request& request, double time);
 
 // The Protobuf JSON mapping on one line, with proto field names.
 std::string to_json_line(const google::protobuf::Message& message);

@@ -73,8 +73,18 @@ void apply_config_file(const std::string& path, ServerOptions& options, const st
         throw std::runtime_error(path + ": threads: expected a whole number, got " + value);
       }
       if (options.threads < 1) throw std::runtime_error(path + ": threads: must be at least 1");
+    } else if (key == "max-runs") {
+      try {
+        std::size_t used = 0;
+        options.max_runs = std::stoi(value, &used);
+        if (used != value.size()) throw std::invalid_argument(value);
+      } catch (const std::exception&) {
+        throw std::runtime_error(path + ": max-runs: expected a whole number, got " + value);
+      }
+      if (options.max_runs < 0) throw std::runtime_error(path + ": max-runs: must be 0 (cores / threads) or more");
     } else {
-      throw std::runtime_error(path + ": unknown key " + key + " (expected commands, stream, run-dir, threads)");
+      throw std::runtime_error(path + ": unknown key " + key +
+                               " (expected commands, stream, run-dir, threads, max-runs)");
     }
   }
 }

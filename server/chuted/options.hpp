@@ -10,10 +10,13 @@ struct ServerOptions {
   std::string stream = "tcp://127.0.0.1:5556";
   std::string run_dir = "runs";
   int threads = 1;  // OpenMP threads per run
+  // Runs integrated at once; more are queued (RUN_PHASE_QUEUED) in the order
+  // accepted. 0: the machine's cores divided by `threads`, at least 1.
+  int max_runs = 0;
 };
 
 // A config file: `key = value` lines (# comments) or a flat JSON object,
-// with the keys commands, stream, run-dir (or run_dir), threads. Sets the
+// with the keys commands, stream, run-dir (or run_dir), threads, max-runs. Sets the
 // options it names in `options`, except those listed in `keep` (given on
 // the command line). Throws std::runtime_error naming the file and key.
 void apply_config_file(const std::string& path, ServerOptions& options, const std::vector<std::string>& keep);

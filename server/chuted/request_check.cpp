@@ -15,6 +15,7 @@ std::string target_run_id(const v1::Request& r) {
     case v1::Request::kStop: return r.stop().run_id();
     case v1::Request::kStatus: return r.status().run_id();
     case v1::Request::kCheckpoint: return r.checkpoint().run_id();
+    case v1::Request::kHold: return r.hold().run_id();
     default: return "";
   }
 }
@@ -29,25 +30,63 @@ std::string command_name(const v1::Request& r) {
     case v1::Request::kStatus: return "status";
     case v1::Request::kCheckpoint: return "checkpoint";
     case v1::Request::kShutdown: return "shutdown";
+    case v1::Request::kHold: return "hold";
     default: return "";
   }
+}
+
+std::optional<RequestError> check_schedule(const v1::Request& r) {
+  if (!r.has_at_step() && !r.has_at_time()) return std::nullopt;
+  switch (r.command_case()) {
+    case v1::Request::kSetTilt:
+    case v1::Request::kPause:
+    case v1::Request::kResume:
+    case v1::Request::kStop:
+    case v1::Request::kCheckpoint:
+    case v1::Request::kHold: break;
+    default:
+      return RequestError{r.has_at_step() ? "at_step" : "at_time",
+                          "only commands to a run (set_tilt, pause, resume, stop, checkpoint, hold) can be scheduled, "
+                          "not " + command_name(r)};
+  }
+  if (r.has_at_step() && r.has_at_time()) return RequestError{"at_time", "give at_step or at_time, not both"};
+  if (r.has_at_step() && r.at_step() < 0)
+    return RequestError{"at_step", "must be a step >= 0, got " + std::to_string(r.at_step())};
+  if (r.has_at_time() && !(std::isfinite(r.at_time()) && r.at_time() >= 0.0 && r.at_time() < 1e12))
+    return RequestError{"at_time", "must be a simulated time in [0, 1e12) tau, got " + format_number(r.at_time())};
+  return std::nullopt;
 }
 
 std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunConfig* config) {
   const std::string name = command_name(r);
   if (name.empty()) return RequestError{"command", "no command set (expected one of start_run, set_tilt, pause, "
-                                                   "resume, stop, status, checkpoint, shutdown)"};
+                                                   "resume, stop, status, checkpoint, hold, shutdown)"};
+  if (auto error = check_schedule(r)) return error;
   switch (r.command_case()) {
     case v1::Request::kStartRun: {
       const auto& s = r.start_run();
-      try {
-        *config = scenefile::to_run_config(s.scene());
-      } catch (const InputError& e) {
-        return RequestError{"start_run.scene." + e.field(), e.reason()};
+      if (s.has_fork()) {
+        if (s.fork().run_id().empty()) return RequestError{"start_run.fork.run_id", "required"};
+        if (s.fork().has_at_step() && s.fork().at_step() < 0)
+          return RequestError{"start_run.fork.at_step", "must be a step >= 0, got " + std::to_string(s.fork().at_step())};
+        if (!s.scene().preset().empty())
+          return RequestError{"start_run.scene.preset",
+                              "a fork takes its scene from the source run; give only the fields that change"};
+        // The scene is the source's with these changes: the server converts it.
+      } else {
+        if (s.has_checkpoint_file() && s.checkpoint_file().empty())
+          return RequestError{"start_run.checkpoint_file", "empty path"};
+        if (s.has_lammps_data_file() && s.lammps_data_file().empty())
+          return RequestError{"start_run.lammps_data_file", "empty path"};
+        try {
+          *config = scenefile::to_run_config(s.scene());
+        } catch (const InputError& e) {
+          return RequestError{"start_run.scene." + e.field(), e.reason()};
+        }
       }
       if (s.has_run_time() && !(std::isfinite(s.run_time()) && s.run_time() > 0.0))
         return RequestError{"start_run.run_time", "must be a positive number of tau, got " + format_number(s.run_time())};
-      if (s.has_run_time() && s.run_time() / config->scene.engine.time_step > 1e15)
+      if (s.has_run_time() && !s.has_fork() && s.run_time() / config->scene.engine.time_step > 1e15)
         return RequestError{"start_run.run_time", "too many steps"};
       return std::nullopt;
     }
@@ -61,6 +100,16 @@ std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunCo
           !(std::isfinite(c.ramp_rate_deg_per_tau()) && c.ramp_rate_deg_per_tau() > 0.0))
         return RequestError{"set_tilt.ramp_rate_deg_per_tau",
                             "must be a positive rate in deg/tau, got " + format_number(c.ramp_rate_deg_per_tau())};
+      return std::nullopt;
+    }
+    case v1::Request::kHold: {
+      const auto& h = r.hold();
+      if (h.run_id().empty()) return RequestError{"hold.run_id", "required"};
+      if (h.has_step() && h.step() < 0) return RequestError{"hold.step", "must be a step >= 0, got " + std::to_string(h.step())};
+      if (h.has_step() && h.until_flow_state() != v1::FLOW_STATE_UNSPECIFIED)
+        return RequestError{"hold.until_flow_state", "give a step or a flow state to hold at, not both"};
+      if (!v1::FlowState_IsValid(h.until_flow_state()))
+        return RequestError{"hold.until_flow_state", "unknown flow state " + std::to_string(h.until_flow_state())};
       return std::nullopt;
     }
     case v1::Request::kPause:

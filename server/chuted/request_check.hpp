@@ -18,6 +18,9 @@ struct RequestError {
 std::string target_run_id(const v1::Request& request);
 std::string command_name(const v1::Request& request);
 
+// at_step / at_time: on a command to a run only, one of them, in range.
+std::optional<RequestError> check_schedule(const v1::Request& request);
+
 // Structural and range checks (not the run's existence). StartRun's scene
 // is converted here: `config` receives it when the check passes.
 std::optional<RequestError> check_request(const v1::Request& request, scenefile::RunConfig* config);

@@ -3,7 +3,9 @@
 #include <array>
 #include <chrono>
 #include <cmath>
+#include <algorithm>
 #include <deque>
+#include <map>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -52,7 +54,8 @@ class RunThread {
       : run_(run),
         setup_(run.setup_),
         push_(run.context_, zmq::socket_type::push),
-        control_(setup_.config.scene.tilt_deg, setup_.config.scene.engine.time_step, setup_.run_time) {
+        control_(setup_.config.scene.tilt_deg, setup_.config.scene.engine.time_step, setup_.run_time,
+                 setup_.origin.step(), setup_.hold_at_start) {
     push_.set(zmq::sockopt::sndhwm, 100000);
     push_.set(zmq::sockopt::linger, 0);
     push_.connect(run.inproc_);
@@ -75,24 +78,47 @@ class RunThread {
       if (run_.shutdown_.load()) throw ShutdownDuringPreparation{};
     };
     const eventlog::EventLog& logged = setup_.log->recovered();
-    std::int64_t from_step = 0;
-    if (setup_.resume && exists(setup_.paths.checkpoint)) {
+    const bool from_checkpoint = setup_.resume && exists(setup_.paths.checkpoint);
+    if (from_checkpoint) {
       chute_io::CheckpointContents c = chute_io::read_checkpoint(setup_.paths.checkpoint);
-      from_step = c.state.step;
       sim_.emplace(Simulation::restore(std::move(c.state)));
-      log_info("{}: resuming from the checkpoint at step {}", setup_.id, from_step);
+      log_info("{}: resuming from the checkpoint at step {}", setup_.id, sim_->step_count());
+    } else if (exists(setup_.paths.origin)) {
+      // A run from a saved state, with this run's engine parameters and tilt.
+      chute_io::CheckpointContents c = chute_io::read_checkpoint(setup_.paths.origin);
+      c.state.parameters = setup_.config.scene.engine;
+      c.state.tilt_deg = setup_.config.scene.tilt_deg;
+      sim_.emplace(Simulation::restore(std::move(c.state)));
+      if (setup_.resume) log_info("{}: no checkpoint, starting again from its origin state", setup_.id);
     } else {
       if (setup_.resume) log_info("{}: no checkpoint, rebuilding the scene from its seed", setup_.id);
       sim_.emplace(build_scene(setup_.config.scene, progress));
     }
-    // The log's records: those at or before the checkpoint are in the state
-    // but still set the control state; later ones are replayed at their steps.
-    for (const auto& record : logged.records) {
-      if (record.command().command_case() == v1::Request::kStartRun) continue;
-      if (record.step() <= from_step && sim_->step_count() == from_step)
-        control_.apply(record.command(), record.step());
+    // The log's records in the order they apply: by step, and in log order
+    // within a step (a scheduled command is logged before its step comes).
+    // Those at or before the state's step are in the state but still set the
+    // control state; later ones, and every one of a run that starts from its
+    // first state, are applied (again) at their steps.
+    std::vector<v1::EventRecord> records;
+    for (const auto& record : logged.records)
+      if (record.command().command_case() != v1::Request::kStartRun) records.push_back(record);
+    records.insert(records.end(), setup_.logged_while_queued.begin(), setup_.logged_while_queued.end());
+    std::stable_sort(records.begin(), records.end(),
+                     [](const v1::EventRecord& a, const v1::EventRecord& b) { return a.step() < b.step(); });
+    // A Hold waiting for a flow state was resolved by the server-made Hold
+    // logged after it: replay that one, do not classify anew (the flow-state
+    // window starts empty after a restart, so it could decide otherwise).
+    std::vector<bool> resolved(records.size(), false);
+    bool later_server_hold = false;
+    for (std::size_t i = records.size(); i-- > 0;) {
+      resolved[i] = later_server_hold;
+      if (is_server_hold(records[i])) later_server_hold = true;
+    }
+    for (std::size_t i = 0; i < records.size(); ++i) {
+      if (from_checkpoint && records[i].step() <= sim_->step_count())
+        control_apply(records[i], resolved[i]);
       else
-        replay_.push_back(record);
+        pending_.emplace(records[i].step(), Pending{records[i], resolved[i]});
     }
     profiler_.emplace(setup_.config.profile, *sim_);
     kinetic_window_ = static_cast<std::size_t>(
@@ -107,11 +133,15 @@ class RunThread {
     using namespace std::chrono_literals;
     for (;;) {
       const std::int64_t step = sim_->step_count();
-      while (!replay_.empty() && replay_.front().step() == step) {
-        apply(replay_.front(), "");
-        replay_.pop_front();
+      std::vector<std::pair<std::string, v1::Reply>> checkpoint_replies;
+      bool checkpoint = apply_due(step);
+      checkpoint = take_commands(step, checkpoint_replies) || checkpoint;
+      // After every command of this step, so that the checkpoint holds them all.
+      if (checkpoint) {
+        write_checkpoint();
+        write_checkpoint(setup_.paths.kept_checkpoint(step));
+        for (auto& [identity, reply] : checkpoint_replies) send_reply(identity, reply);
       }
-      take_commands(step);
       if (control_.stopped()) return end(v1::RUN_PHASE_STOPPED, v1::RunStatus::STOPPED, "stopped by a Stop command");
       if (control_.reached_end(step))
         return end(v1::RUN_PHASE_FINISHED, v1::RunStatus::FINISHED, "reached its run_time");
@@ -120,7 +150,7 @@ class RunThread {
         log_info("{}: checkpointed at step {} for shutdown", setup_.id, step);
         return;
       }
-      if (control_.paused()) {
+      if (control_.paused() || control_.held(step)) {
         std::unique_lock lock(run_.mutex_);
         run_.wake_.wait_for(lock, 100ms, [&] { return !run_.queue_.empty() || run_.shutdown_.load(); });
         continue;
@@ -131,21 +161,66 @@ class RunThread {
     }
   }
 
-  void take_commands(std::int64_t step) {
+  // The scheduled (or replayed) commands of this step, in the order logged.
+  // True if one of them is a checkpoint.
+  bool apply_due(std::int64_t step) {
+    bool checkpoint = false;
+    while (!pending_.empty() && pending_.begin()->first <= step) {
+      Pending p = std::move(pending_.begin()->second);
+      pending_.erase(pending_.begin());
+      apply(p.record, p.wait_resolved);
+      checkpoint = checkpoint || p.record.command().command_case() == v1::Request::kCheckpoint;
+    }
+    return checkpoint;
+  }
+
+  // The step a command applies at: its at_step or at_time, or this one.
+  std::int64_t target_step(const v1::Request& request, std::int64_t step) const {
+    if (request.has_at_step()) return request.at_step();
+    if (request.has_at_time()) return std::llround(request.at_time() / setup_.config.scene.engine.time_step);
+    return step;
+  }
+
+  // Why a command cannot be taken at `step` (empty: it can).
+  std::optional<std::pair<std::string, std::string>> refusal(const v1::Request& request, std::int64_t target,
+                                                             std::int64_t step) const {
+    if (target < step) {
+      const std::string field = request.has_at_step() ? "at_step" : "at_time";
+      return std::pair{field, "step " + std::to_string(target) + " is past: the run is at step " +
+                                  std::to_string(step) + " (t = " + format_number(sim_->time()) + " tau)"};
+    }
+    if (request.command_case() == v1::Request::kHold && request.hold().has_step() && request.hold().step() < target)
+      return std::pair{std::string("hold.step"), "step " + std::to_string(request.hold().step()) +
+                                                     " is before the step the hold applies at (" +
+                                                     std::to_string(target) + ")"};
+    return std::nullopt;
+  }
+
+  // Logs and acknowledges the queued commands; those for this step are
+  // applied at once, later ones wait in pending_. True if a checkpoint is
+  // asked for now (its reply waits in checkpoint_replies until it is written).
+  bool take_commands(std::int64_t step, std::vector<std::pair<std::string, v1::Reply>>& checkpoint_replies) {
     std::deque<QueuedCommand> batch;
     {
       std::lock_guard lock(run_.mutex_);
       batch.swap(run_.queue_);
     }
     bool checkpoint_asked = false;
-    std::vector<std::pair<std::string, v1::Reply>> checkpoint_replies;
     for (auto& c : batch) {
-      v1::EventRecord record;
-      *record.mutable_command() = c.request;
-      record.set_step(step);
-      record.set_wall_time_unix_ns(wall_time_ns());
       v1::Reply reply;
       reply.set_request_id(c.request.request_id());
+      const std::int64_t target = target_step(c.request, step);
+      if (auto why = refusal(c.request, target, step)) {
+        reply.set_ok(false);
+        reply.mutable_error()->set_field(why->first);
+        reply.mutable_error()->set_reason(why->second);
+        send_reply(c.identity, reply);
+        continue;
+      }
+      v1::EventRecord record;
+      *record.mutable_command() = c.request;
+      record.set_step(target);
+      record.set_wall_time_unix_ns(wall_time_ns());
       try {
         setup_.log->append(record);
       } catch (const std::exception& e) {
@@ -154,9 +229,14 @@ class RunThread {
         send_reply(c.identity, reply);
         continue;
       }
-      apply(record, c.identity);
       reply.set_ok(true);
-      reply.set_effective_step(step);
+      reply.set_effective_step(target);
+      if (target > step) {
+        pending_.emplace(target, Pending{std::move(record), false});
+        send_reply(c.identity, reply);
+        continue;
+      }
+      apply(record, false);
       if (c.request.command_case() == v1::Request::kCheckpoint) {
         checkpoint_asked = true;
         checkpoint_replies.emplace_back(c.identity, reply);
@@ -164,16 +244,25 @@ class RunThread {
         send_reply(c.identity, reply);
       }
     }
-    // After the whole batch, so that the checkpoint holds every command of this step.
-    if (checkpoint_asked) {
-      write_checkpoint();
-      for (auto& [identity, reply] : checkpoint_replies) send_reply(identity, reply);
-    }
+    return checkpoint_asked;
   }
 
-  void apply(const v1::EventRecord& record, const std::string&) {
-    const bool was_paused = control_.paused();
+  static bool is_server_hold(const v1::EventRecord& record) {
+    return record.command().command_case() == v1::Request::kHold && record.command().request_id() == 0;
+  }
+
+  // The control state's part of applying a record; `wait_resolved`: a Hold
+  // waiting for a flow state whose outcome the log already holds.
+  void control_apply(const v1::EventRecord& record, bool wait_resolved) {
     control_.apply(record.command(), record.step());
+    if (record.command().command_case() == v1::Request::kHold) wait_resolved_ = wait_resolved;
+    run_.hold_step_ = control_.hold_step();
+    run_.hold_until_ = control_.hold_until();
+  }
+
+  void apply(const v1::EventRecord& record, bool wait_resolved) {
+    const bool was_paused = control_.paused();
+    control_apply(record, wait_resolved);
     v1::StreamMessage m = header();
     *m.mutable_applied_command() = record;
     send_stream(m);
@@ -182,6 +271,26 @@ class RunThread {
       publish_status(control_.paused() ? v1::RunStatus::PAUSED : v1::RunStatus::RESUMED);
     }
     run_.tilt_ = control_.tilt_for_step(record.step());
+    hold_if_flow_state(record.step());
+  }
+
+  // A Hold waiting for a flow state that the run is in: hold here, and log
+  // the step as a Hold of the server's own, so that a replay holds here too.
+  void hold_if_flow_state(std::int64_t step) {
+    const v1::FlowState wanted = control_.hold_until();
+    if (wanted == v1::FLOW_STATE_UNSPECIFIED || wait_resolved_ || run_.flow_state_.load() != wanted) return;
+    v1::EventRecord record;
+    record.mutable_command()->mutable_hold()->set_run_id(setup_.id);
+    record.mutable_command()->mutable_hold()->set_step(step);
+    record.set_step(step);
+    record.set_wall_time_unix_ns(wall_time_ns());
+    try {
+      setup_.log->append(record);
+    } catch (const std::exception& e) {
+      log_error("{}: could not log the hold at step {} (a restart may hold elsewhere): {}", setup_.id, step, e.what());
+    }
+    apply(record, false);
+    log_info("{}: {} at step {}: held", setup_.id, v1::FlowState_Name(wanted), step);
   }
 
   void measure() {
@@ -210,6 +319,7 @@ class RunThread {
           run_.flow_state_ = state;
           publish_status(v1::RunStatus::FLOW_STATE);
         }
+        hold_if_flow_state(step);
       }
     }
     if (setup_.config.checkpoint_interval > 0 && step % setup_.config.checkpoint_interval == 0) write_checkpoint();
@@ -309,7 +419,14 @@ class RunThread {
   RunControl control_;
   std::optional<Simulation> sim_;
   std::optional<DepthProfiler> profiler_;
-  std::deque<v1::EventRecord> replay_;
+  struct Pending {
+    v1::EventRecord record;
+    bool wait_resolved = false;
+  };
+  // Logged commands for later steps, by step; a multimap keeps the log's
+  // order within a step.
+  std::multimap<std::int64_t, Pending> pending_;
+  bool wait_resolved_ = false;
   std::deque<double> kinetic_;
   std::size_t kinetic_window_ = 3;
 };
@@ -317,6 +434,63 @@ class RunThread {
 Run::Run(RunSetup setup, zmq::context_t& context, std::string inproc_endpoint)
     : setup_(std::move(setup)), context_(context), inproc_(std::move(inproc_endpoint)) {
   tilt_ = setup_.config.scene.tilt_deg;
+  step_ = setup_.origin.step();
+  if (setup_.hold_at_start) hold_step_ = setup_.origin.step();
+}
+
+void Run::set_queue_position(std::int64_t position) {
+  queue_position_ = position;
+  if (position > 0) phase_ = v1::RUN_PHASE_QUEUED;
+  else if (phase_.load() == v1::RUN_PHASE_QUEUED) phase_ = v1::RUN_PHASE_PREPARING;
+}
+
+v1::Reply Run::log_while_queued(const v1::Request& request) {
+  v1::Reply reply;
+  reply.set_request_id(request.request_id());
+  const std::int64_t first = setup_.origin.step();
+  std::int64_t target = first;
+  if (request.has_at_step()) target = request.at_step();
+  if (request.has_at_time()) target = std::llround(request.at_time() / setup_.config.scene.engine.time_step);
+  const auto refuse = [&](const std::string& field, const std::string& reason) {
+    reply.set_ok(false);
+    reply.mutable_error()->set_field(field);
+    reply.mutable_error()->set_reason(reason);
+    return reply;
+  };
+  if (target < first)
+    return refuse(request.has_at_step() ? "at_step" : "at_time",
+                  "step " + std::to_string(target) + " is before the run's first step " + std::to_string(first));
+  if (request.command_case() == v1::Request::kHold && request.hold().has_step() && request.hold().step() < target)
+    return refuse("hold.step", "step " + std::to_string(request.hold().step()) +
+                                   " is before the step the hold applies at (" + std::to_string(target) + ")");
+  v1::EventRecord record;
+  *record.mutable_command() = request;
+  record.set_step(target);
+  record.set_wall_time_unix_ns(wall_time_ns());
+  try {
+    setup_.log->append(record);
+  } catch (const std::exception& e) {
+    return refuse("", std::string("could not log the command: ") + e.what());
+  }
+  setup_.logged_while_queued.push_back(record);
+  if (request.command_case() == v1::Request::kHold) {
+    hold_step_ = request.hold().has_step() ? request.hold().step() : -1;
+    hold_until_ = request.hold().until_flow_state();
+  }
+  reply.set_ok(true);
+  reply.set_effective_step(target);
+  return reply;
+}
+
+void Run::stop_queued(const v1::Request& stop) {
+  v1::EventRecord record;
+  *record.mutable_command() = stop;
+  record.set_step(step_.load());
+  record.set_wall_time_unix_ns(wall_time_ns());
+  setup_.log->append(record);
+  write_file_atomic(setup_.paths.finished, "stopped by a Stop command before it started\n");
+  queue_position_ = 0;
+  phase_ = v1::RUN_PHASE_STOPPED;
 }
 
 Run::~Run() {
@@ -372,6 +546,13 @@ v1::RunInfo Run::info() const {
     i.set_failure_reason(failure_);
   }
   *i.mutable_scene() = setup_.scene;
+  if (hold_step_.load() >= 0) i.set_hold_step(hold_step_.load());
+  const int phase = phase_.load();
+  i.set_held((phase == v1::RUN_PHASE_RUNNING || phase == v1::RUN_PHASE_PAUSED) && hold_step_.load() >= 0 &&
+             step_.load() >= hold_step_.load());
+  i.set_hold_until_flow_state(static_cast<v1::FlowState>(hold_until_.load()));
+  *i.mutable_origin() = setup_.origin;
+  i.set_queue_position(queue_position_.load());
   return i;
 }
 

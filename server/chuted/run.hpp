@@ -37,7 +37,12 @@ struct RunSetup {
   v1::Scene scene;                 // complete (scenefile::to_proto of config)
   std::optional<double> run_time;  // [tau]
   std::unique_ptr<eventlog::EventLogWriter> log;  // StartRun already appended
+  std::vector<v1::EventRecord> logged_while_queued;  // appended to `log` after it was opened
   bool resume = false;             // continue from checkpoint + log
+  bool hold_at_start = false;      // StartRun.hold_at_start
+  // A run from a saved state starts from paths.origin (written when the run
+  // was accepted), at this step; a fresh pour starts at step 0.
+  v1::RunOrigin origin;
   int omp_threads = 1;
 };
 
@@ -53,7 +58,17 @@ class Run {
   Run(const Run&) = delete;
   Run& operator=(const Run&) = delete;
 
+  // Starts the run's thread. Until then the run is queued: commands wait in
+  // its queue, and stop_queued() ends it without ever starting it.
   void start();
+  bool started() const { return thread_.joinable() || exited_.load(); }
+  void set_queue_position(std::int64_t position);  // 0: not queued
+  // Logs the Stop and marks the run stopped; for a run that never started.
+  void stop_queued(const v1::Request& stop);
+  // A command to a run that has not started: logged now (at its at_step, or
+  // at the run's first step) and acknowledged; the run applies it from the
+  // log when it starts. Called on the I/O thread, before start().
+  v1::Reply log_while_queued(const v1::Request& request);
   void submit(QueuedCommand command);
   // Checkpoint and leave the run unfinished (a restart resumes it).
   void request_shutdown();
@@ -82,6 +97,9 @@ class Run {
   std::atomic<int> flow_state_{v1::FLOW_STATE_UNSPECIFIED};
   std::atomic<std::int64_t> step_{0};
   std::atomic<double> tilt_{0.0};
+  std::atomic<std::int64_t> hold_step_{-1};
+  std::atomic<int> hold_until_{v1::FLOW_STATE_UNSPECIFIED};
+  std::atomic<std::int64_t> queue_position_{0};
   std::string failure_;  // under mutex_
 
   friend class RunThread;  // run.cpp: the thread's own state (simulation, measurements, socket)

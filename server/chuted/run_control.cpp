@@ -4,9 +4,11 @@
 
 namespace chute::server {
 
-RunControl::RunControl(double initial_tilt_deg, double time_step, std::optional<double> run_time)
+RunControl::RunControl(double initial_tilt_deg, double time_step, std::optional<double> run_time,
+                       std::int64_t first_step, bool hold_at_start)
     : dt_(time_step), base_tilt_(initial_tilt_deg) {
-  if (run_time) end_step_ = std::llround(*run_time / time_step);
+  if (run_time) end_step_ = first_step + std::llround(*run_time / time_step);
+  if (hold_at_start) hold_step_ = first_step;
 }
 
 double RunControl::tilt_for_step(std::int64_t step) const {
@@ -38,6 +40,12 @@ void RunControl::apply(const v1::Request& request, std::int64_t step) {
     case v1::Request::kPause: paused_ = true; break;
     case v1::Request::kResume: paused_ = false; break;
     case v1::Request::kStop: stopped_ = true; break;
+    case v1::Request::kHold: {
+      const auto& h = request.hold();
+      hold_step_ = h.has_step() ? h.step() : -1;
+      hold_until_ = h.until_flow_state();
+      break;
+    }
     default: break;
   }
 }

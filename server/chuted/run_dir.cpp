@@ -16,7 +16,12 @@ namespace fs = std::filesystem;
 
 RunPaths run_paths(const std::string& run_dir, const std::string& run_id) {
   const std::string d = (fs::path(run_dir) / run_id).string();
-  return {d, d + "/scene.json", d + "/events.log", d + "/checkpoint.h5", d + "/final.h5", d + "/finished"};
+  return {d, d + "/scene.json", d + "/events.log", d + "/checkpoint.h5", d + "/final.h5", d + "/finished",
+          d + "/origin.h5"};
+}
+
+std::string RunPaths::kept_checkpoint(std::int64_t step) const {
+  return dir + "/checkpoint-" + std::to_string(step) + ".h5";
 }
 
 long run_number(const std::string& run_id) {

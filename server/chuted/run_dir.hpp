@@ -3,15 +3,19 @@
 //   scene.json     the complete scene (scenefile::to_json), written before the run starts
 //   events.log     the event log (chute_eventlog)
 //   checkpoint.h5  the latest checkpoint (chute_io, written atomically)
+//   checkpoint-<step>.h5  one per Checkpoint command, kept (forks start from them)
+//   origin.h5      for a run from a saved state: that state (as a checkpoint)
 //   final.h5       the state the run ended with
 //   finished       a marker: the run has ended (its one line says why); absent: resume it
+#include <cstdint>
 #include <string>
 #include <vector>
 
 namespace chute::server {
 
 struct RunPaths {
-  std::string dir, scene, events, checkpoint, final_state, finished;
+  std::string dir, scene, events, checkpoint, final_state, finished, origin;
+  std::string kept_checkpoint(std::int64_t step) const;  // checkpoint-<step>.h5
 };
 RunPaths run_paths(const std::string& run_dir, const std::string& run_id);
 

@@ -2,14 +2,18 @@
 
 #include <zmq_addon.hpp>
 
+#include <algorithm>
 #include <chrono>
+#include <optional>
 #include <filesystem>
 #include <thread>
 #include <vector>
 
 #include "chute_scenefile/scene_json.hpp"
 #include "chuted/log.hpp"
+#include "chute_io/checkpoint.hpp"
 #include "chuted/request_check.hpp"
+#include "chuted/run_origin.hpp"
 
 namespace chute::server {
 
@@ -42,8 +46,8 @@ Server::Server(ServerOptions options)
   stream_endpoint_ = bind_socket(xpub_, options_.stream);
   std::filesystem::create_directories(options_.run_dir);
   next_run_ = next_run_number(options_.run_dir);
-  log_info("commands on {}, stream on {}, runs in {}, {} thread(s) per run", commands_endpoint_, stream_endpoint_,
-           options_.run_dir, options_.threads);
+  log_info("commands on {}, stream on {}, runs in {}, {} thread(s) per run, {} run(s) at once", commands_endpoint_,
+           stream_endpoint_, options_.run_dir, options_.threads, max_runs());
   resume_runs();
 }
 
@@ -69,16 +73,18 @@ void Server::resume_runs() {
         throw std::runtime_error("the event log does not start with StartRun");
       const auto& start = records.front().command().start_run();
       if (start.has_run_time()) setup.run_time = start.run_time();
+      setup.hold_at_start = start.hold_at_start();
+      setup.origin = records.front().origin();
       setup.resume = true;
       setup.omp_threads = options_.threads;
-      auto run = std::make_unique<Run>(std::move(setup), context_, inproc_);
-      run->start();
-      runs_[id] = std::move(run);
+      runs_[id] = std::make_unique<Run>(std::move(setup), context_, inproc_);
+      waiting_.push_back(id);  // in the order they were accepted
       log_info("{}: resuming", id);
     } catch (const std::exception& e) {
       log_error("{}: cannot resume: {}", id, e.what());
     }
   }
+  start_waiting_runs();
 }
 
 void Server::serve(const std::atomic<bool>& stop) {
@@ -96,6 +102,7 @@ void Server::serve(const std::atomic<bool>& stop) {
     if (items[2].revents & ZMQ_POLLIN) on_internal();
     if (items[0].revents & ZMQ_POLLIN) on_command();
     if (items[1].revents & ZMQ_POLLIN) on_subscription();
+    if (!waiting_.empty()) start_waiting_runs();
   }
   log_info("shutting down: checkpointing {} run(s)", runs_.size());
   shut_down_runs();
@@ -146,7 +153,7 @@ void Server::handle(const std::string& identity, const v1::Request& request) {
     return;
   }
   switch (request.command_case()) {
-    case v1::Request::kStartRun: return start_run(identity, request, config);
+    case v1::Request::kStartRun: return start_run(identity, request, std::move(config));
     case v1::Request::kShutdown: {
       v1::Reply reply;
       reply.set_request_id(request.request_id());
@@ -174,28 +181,63 @@ void Server::handle(const std::string& identity, const v1::Request& request) {
   if (it == runs_.end()) return send_error(identity, request.request_id(), field, "no run " + id + " on this server");
   if (it->second->ended() || it->second->exited())
     return send_error(identity, request.request_id(), field, id + " has ended");
+  if (!it->second->started() && request.command_case() == v1::Request::kStop) {
+    // A queued run ends without ever starting; other commands wait in its queue.
+    try {
+      it->second->stop_queued(request);
+    } catch (const std::exception& e) {
+      return send_error(identity, request.request_id(), field, std::string("could not log the stop: ") + e.what());
+    }
+    log_info("{}: stopped while queued", id);
+    start_waiting_runs();
+    v1::Reply reply;
+    reply.set_request_id(request.request_id());
+    reply.set_ok(true);
+    reply.set_effective_step(it->second->info().step());
+    return send_reply(identity, reply);
+  }
+  if (!it->second->started()) return send_reply(identity, it->second->log_while_queued(request));
   it->second->submit({identity, request});
 }
 
-void Server::start_run(const std::string& identity, const v1::Request& request, const scenefile::RunConfig& config) {
+void Server::start_run(const std::string& identity, const v1::Request& request, scenefile::RunConfig config) {
+  const v1::StartRun& start = request.start_run();
+  std::optional<StartingState> from_state;
+  if (start.origin_case() != v1::StartRun::ORIGIN_NOT_SET) {
+    try {
+      from_state = starting_state(options_.run_dir, start, config);
+    } catch (const OriginError& e) {
+      return send_error(identity, request.request_id(), e.field, e.reason);
+    }
+    config = from_state->config;
+  }
   RunSetup setup;
   setup.id = run_id_for(next_run_++);
   setup.paths = run_paths(options_.run_dir, setup.id);
   setup.config = config;
   setup.scene = scenefile::to_proto(config);
-  if (request.start_run().has_run_time()) setup.run_time = request.start_run().run_time();
+  if (start.has_run_time()) setup.run_time = start.run_time();
+  setup.hold_at_start = start.hold_at_start();
   setup.omp_threads = options_.threads;
+  if (from_state) setup.origin = from_state->origin;
   try {
     std::filesystem::create_directories(setup.paths.dir);
     write_file_atomic(setup.paths.scene, scenefile::to_json(setup.scene));
+    if (from_state) {
+      chute_io::CheckpointInfo info;
+      info.scene_description = scenefile::to_json(setup.scene);
+      info.scene_seed = config.scene.seed;
+      chute_io::write_checkpoint(setup.paths.origin, from_state->state, info);
+    }
     setup.log = std::make_unique<eventlog::EventLogWriter>(setup.paths.events);
     v1::EventRecord record;
     *record.mutable_command() = request;
     *record.mutable_command()->mutable_start_run()->mutable_scene() = setup.scene;  // complete
-    record.set_step(0);
+    record.set_step(setup.origin.step());
     record.set_wall_time_unix_ns(
         std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
             .count());
+    if (from_state) *record.mutable_origin() = setup.origin;
     setup.log->append(record);
   } catch (const std::exception& e) {
     log_error("{}: cannot create the run: {}", setup.id, e.what());
@@ -203,15 +245,52 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
   }
   const std::string id = setup.id;
   auto run = std::make_unique<Run>(std::move(setup), context_, inproc_);
-  run->start();
+  Run& added = *run;
+  runs_[id] = std::move(run);
+  waiting_.push_back(id);
   v1::Reply reply;
   reply.set_request_id(request.request_id());
   reply.set_ok(true);
-  reply.set_effective_step(0);
-  *reply.add_runs() = run->info();
-  runs_[id] = std::move(run);
-  log_info("{}: started (N = {})", id, config.scene.pile_count);
+  reply.set_effective_step(added.info().step());
+  if (from_state)
+    log_info("{}: accepted (N = {}), from {} {} at step {}", id, config.scene.pile_count,
+             from_state->origin.run_id().empty() ? "file" : from_state->origin.run_id(), from_state->origin.file(),
+             from_state->origin.step());
+  else
+    log_info("{}: accepted (N = {})", id, config.scene.pile_count);
+  start_waiting_runs();
+  *reply.add_runs() = added.info();
   send_reply(identity, reply);
+}
+
+int Server::max_runs() const {
+  if (options_.max_runs > 0) return options_.max_runs;
+  const unsigned cores = std::max(1u, std::thread::hardware_concurrency());
+  return std::max(1, static_cast<int>(cores) / std::max(1, options_.threads));
+}
+
+void Server::start_waiting_runs() {
+  int active = 0;
+  for (const auto& [id, run] : runs_)
+    if (run->started() && !run->exited()) ++active;
+  while (!waiting_.empty() && active < max_runs()) {
+    const std::string id = waiting_.front();
+    waiting_.pop_front();
+    Run& run = *runs_.at(id);
+    if (run.ended()) continue;  // stopped while queued
+    run.set_queue_position(0);
+    run.start();
+    ++active;
+    log_info("{}: started", id);
+  }
+  std::int64_t position = 0;
+  for (const auto& id : waiting_) {
+    Run& run = *runs_.at(id);
+    if (run.ended()) continue;
+    const bool newly = run.info().phase() != v1::RUN_PHASE_QUEUED;
+    run.set_queue_position(++position);
+    if (newly) log_info("{}: queued (position {}; {} run(s) at once)", id, position, max_runs());
+  }
 }
 
 void Server::on_subscription() {

@@ -3,6 +3,7 @@
 // inproc PULL that the run threads push stream messages and replies into.
 // Protobuf meets the engine's types here, through scenefile (RunConfig).
 #include <atomic>
+#include <deque>
 #include <map>
 #include <memory>
 #include <string>
@@ -36,7 +37,10 @@ class Server {
   void on_subscription();
   void on_internal();
   void handle(const std::string& identity, const v1::Request& request);
-  void start_run(const std::string& identity, const v1::Request& request, const scenefile::RunConfig& config);
+  void start_run(const std::string& identity, const v1::Request& request, scenefile::RunConfig config);
+  // Starts queued runs, in the order accepted, while fewer than max_runs() run.
+  void start_waiting_runs();
+  int max_runs() const;
   void resume_runs();
   void send_reply(const std::string& identity, const v1::Reply& reply);
   void send_error(const std::string& identity, std::uint64_t request_id, const std::string& field,
@@ -50,6 +54,7 @@ class Server {
   std::string commands_endpoint_, stream_endpoint_, inproc_;
   StreamCache cache_;
   std::map<std::string, std::unique_ptr<Run>> runs_;
+  std::deque<std::string> waiting_;  // queued runs, first to start first
   long next_run_ = 1;
   bool shutdown_asked_ = false;
   std::vector<std::pair<std::string, v1::Reply>> shutdown_replies_;

@@ -1,0 +1,314 @@
+// Campaign building blocks against the real chuted: commands at an exact
+// step (applied there, refused when past, kept across kill -9 between
+// acknowledgement and application), holds, runs forked from saved states
+// (bit for bit against the source continued), and the run queue (K at
+// once, order kept across a restart).
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <set>
+
+#include "chute_eventlog/event_log.hpp"
+#include "chute_io/checkpoint.hpp"
+#include "chute_io/state_checksum.hpp"
+#include "test_server_util.hpp"
+
+using namespace server_test;
+
+namespace {
+
+class Schedule : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = temp_dir("chute-schedule");
+    std::tie(commands_, stream_) = free_endpoints();
+  }
+  void TearDown() override {
+    client_.reset();
+    server_.reset();
+    std::filesystem::remove_all(dir_);
+  }
+  void start_server(const std::vector<std::string>& extra = {}) {
+    client_.reset();
+    server_.emplace(commands_, stream_, runs_dir(), extra);
+    client_.emplace(ctx_, commands_);
+  }
+  std::string runs_dir() const { return (dir_ / "runs").string(); }
+  std::filesystem::path run_path(const std::string& run) const { return dir_ / "runs" / run; }
+
+  v1::Reply call(v1::Request r) { return client_->request(std::move(r), ++next_id_); }
+  v1::Reply call_ok(v1::Request r) {
+    v1::Reply reply = call(std::move(r));
+    EXPECT_TRUE(reply.ok()) << reply.error().field() << ": " << reply.error().reason();
+    return reply;
+  }
+  std::string start(v1::Request r) {
+    const v1::Reply reply = call_ok(std::move(r));
+    return reply.runs_size() > 0 ? reply.runs(0).run_id() : "";
+  }
+  // A tiny run held at its first step.
+  std::string start_held(std::optional<double> run_time = std::nullopt) {
+    v1::Request r = start_request(tiny_scene(), run_time);
+    r.mutable_start_run()->set_hold_at_start(true);
+    return start(r);
+  }
+  v1::RunInfo info(const std::string& run) {
+    v1::Request r;
+    r.mutable_status()->set_run_id(run);
+    const v1::Reply reply = call(r);
+    return reply.runs_size() > 0 ? reply.runs(0) : v1::RunInfo{};
+  }
+  bool held_at(const std::string& run, std::int64_t step, std::chrono::milliseconds timeout = 120000ms) {
+    return eventually(
+        [&] {
+          const v1::RunInfo i = info(run);
+          return i.held() && i.step() == step;
+        },
+        timeout);
+  }
+  bool finished(const std::string& run, std::chrono::milliseconds timeout = 120000ms) {
+    return eventually([&] { return std::filesystem::exists(run_path(run) / "finished"); }, timeout);
+  }
+
+  static v1::Request at(v1::Request r, std::int64_t step) {
+    r.set_at_step(step);
+    return r;
+  }
+  static v1::Request hold(const std::string& run, std::optional<std::int64_t> step,
+                          v1::FlowState until = v1::FLOW_STATE_UNSPECIFIED) {
+    v1::Request r;
+    r.mutable_hold()->set_run_id(run);
+    if (step) r.mutable_hold()->set_step(*step);
+    r.mutable_hold()->set_until_flow_state(until);
+    return r;
+  }
+  static v1::Request stop(const std::string& run) {
+    v1::Request r;
+    r.mutable_stop()->set_run_id(run);
+    return r;
+  }
+  static v1::Request checkpoint(const std::string& run) {
+    v1::Request r;
+    r.mutable_checkpoint()->set_run_id(run);
+    return r;
+  }
+  std::string final_checksum(const std::string& run) {
+    return chute_io::state_checksum_hex(chute_io::read_checkpoint((run_path(run) / "final.h5").string()).state);
+  }
+  std::vector<v1::EventRecord> log_of(const std::string& run) {
+    return chute::eventlog::read_event_log((run_path(run) / "events.log").string()).records;
+  }
+
+  zmq::context_t ctx_;
+  std::filesystem::path dir_;
+  std::string commands_, stream_;
+  std::optional<Chuted> server_;
+  std::optional<Client> client_;
+  std::uint64_t next_id_ = 0;
+};
+
+TEST_F(Schedule, ACommandAppliesAtItsStepAndAPastStepIsRefused) {
+  start_server();
+  const std::string run = start_held();
+  ASSERT_FALSE(run.empty());
+  Subscriber commands(ctx_, stream_, run + "/command");
+  std::this_thread::sleep_for(200ms);  // the subscription reaches the server
+
+  EXPECT_EQ(call_ok(at(tilt_request(run, 27.0), 1000)).effective_step(), 1000);
+  v1::Request by_time = tilt_request(run, 26.0);
+  by_time.set_at_time(0.15);  // dt = 1e-4: step 1500
+  EXPECT_EQ(call_ok(by_time).effective_step(), 1500);
+  EXPECT_EQ(call_ok(hold(run, 2000)).effective_step(), 0);
+  ASSERT_TRUE(held_at(run, 2000));
+
+  // Applied exactly there: the stream's applied command carries the step
+  // the run was at, and the tilt is the last one.
+  std::set<std::int64_t> applied_at;
+  for (const auto& r : commands.seen)
+    if (r.message.applied_command().command().has_set_tilt()) applied_at.insert(r.message.header().step());
+  commands.wait_for([&](const Received& r) {
+    if (r.message.applied_command().command().has_set_tilt()) applied_at.insert(r.message.header().step());
+    return applied_at.size() >= 2;
+  }, 5000ms);
+  EXPECT_EQ(applied_at, (std::set<std::int64_t>{1000, 1500}));
+  EXPECT_DOUBLE_EQ(info(run).tilt_deg(), 26.0);
+
+  // Logged with the step at which they apply, before they applied.
+  std::vector<std::int64_t> logged;
+  for (const auto& r : log_of(run))
+    if (r.command().has_set_tilt()) logged.push_back(r.step());
+  EXPECT_EQ(logged, (std::vector<std::int64_t>{1000, 1500}));
+
+  // A step the run has passed: refused, with the run's step, and not logged.
+  const v1::Reply past = call(at(tilt_request(run, 20.0), 1999));
+  EXPECT_FALSE(past.ok());
+  EXPECT_EQ(past.error().field(), "at_step");
+  EXPECT_NE(past.error().reason().find("the run is at step 2000"), std::string::npos) << past.error().reason();
+  v1::Request past_time = tilt_request(run, 20.0);
+  past_time.set_at_time(0.1);
+  EXPECT_EQ(call(past_time).error().field(), "at_time");
+  EXPECT_EQ(log_of(run).size(), 4u);  // StartRun, two tilts, the hold
+  // At the present step: applied at once.
+  EXPECT_EQ(call_ok(at(tilt_request(run, 25.0), 2000)).effective_step(), 2000);
+  EXPECT_TRUE(eventually([&] { return info(run).tilt_deg() == 25.0; }, 5000ms));
+
+  // Scheduling is for commands to a run only; a hold before its own step is refused.
+  v1::Request status;
+  status.mutable_status();
+  status.set_at_step(10);
+  EXPECT_EQ(call(status).error().field(), "at_step");
+  EXPECT_EQ(call(at(hold(run, 2100), 2500)).error().field(), "hold.step");
+  EXPECT_EQ(call(hold(run, 2100, v1::FLOW_STATE_STEADY)).error().field(), "hold.until_flow_state");
+}
+
+TEST_F(Schedule, AHoldUntilAFlowStateHoldsAtTheClassificationAndLogsItsStep) {
+  start_server();
+  v1::Request r = start_request(tiny_scene());
+  r.mutable_start_run()->mutable_scene()->set_tilt_deg(10.0);  // comes to rest
+  r.mutable_start_run()->set_hold_at_start(true);
+  const std::string run = start(r);
+  call_ok(at(hold(run, std::nullopt, v1::FLOW_STATE_AT_REST), 0));
+  ASSERT_TRUE(eventually(
+      [&] {
+        const v1::RunInfo i = info(run);
+        return i.held() && i.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
+      },
+      120000ms));
+  const v1::RunInfo held = info(run);
+  EXPECT_EQ(held.flow_state(), v1::FLOW_STATE_AT_REST);
+  EXPECT_GT(held.step(), 0);
+  EXPECT_EQ(held.step() % 100, 0) << "not at a trace sample (every 100 steps)";
+  EXPECT_EQ(held.hold_step(), held.step());
+  // The server logged the step as a Hold of its own.
+  const auto records = log_of(run);
+  ASSERT_FALSE(records.empty());
+  EXPECT_TRUE(records.back().command().has_hold());
+  EXPECT_EQ(records.back().command().request_id(), 0u);
+  EXPECT_EQ(records.back().command().hold().step(), held.step());
+}
+
+TEST_F(Schedule, AScheduledCommandSurvivesKill9BetweenAcknowledgementAndApplication) {
+  // Reference: the same commands on a server that is never killed.
+  start_server();
+  const std::string reference = start_held();
+  call_ok(at(tilt_request(reference, 30.0), 1200));
+  call_ok(at(stop(reference), 2500));
+  call_ok(hold(reference, std::nullopt));
+  ASSERT_TRUE(finished(reference));
+
+  const std::string run = start_held();
+  ASSERT_TRUE(held_at(run, 0));
+  call_ok(at(tilt_request(run, 30.0), 1200));  // acknowledged, not applied: the run is held at 0
+  call_ok(at(stop(run), 2500));
+  server_->kill(SIGKILL);
+  start_server();
+  // The restarted run is held at 0 again (its StartRun says so) and holds the
+  // acknowledged commands; released, it applies them at their steps.
+  ASSERT_TRUE(held_at(run, 0));
+  call_ok(hold(run, std::nullopt));
+  ASSERT_TRUE(finished(run));
+  EXPECT_EQ(chute_io::read_checkpoint((run_path(run) / "final.h5").string()).state.step, 2500);
+  EXPECT_EQ(final_checksum(run), final_checksum(reference));
+}
+
+TEST_F(Schedule, AForkReproducesItsSourceBitForBit) {
+  start_server();
+  // The source: held at 1000, checkpointed there, then tilted and stopped.
+  const std::string source = start_held();
+  call_ok(hold(source, 1000));
+  ASSERT_TRUE(held_at(source, 1000));
+  call_ok(checkpoint(source));
+  ASSERT_TRUE(std::filesystem::exists(run_path(source) / "checkpoint-1000.h5"));
+  call_ok(at(tilt_request(source, 29.0), 1000));
+  call_ok(at(stop(source), 3000));
+  call_ok(hold(source, std::nullopt));
+  ASSERT_TRUE(finished(source));
+
+  // The fork from step 1000 with the same commands.
+  v1::Request f;
+  f.mutable_start_run()->mutable_fork()->set_run_id(source);
+  f.mutable_start_run()->mutable_fork()->set_at_step(1999);  // the latest at or before: 1000
+  f.mutable_start_run()->set_hold_at_start(true);
+  const v1::Reply reply = call_ok(f);
+  ASSERT_EQ(reply.runs_size(), 1);
+  const std::string fork = reply.runs(0).run_id();
+  EXPECT_EQ(reply.runs(0).step(), 1000);
+  EXPECT_EQ(reply.runs(0).origin().run_id(), source);
+  call_ok(at(tilt_request(fork, 29.0), 1000));
+  call_ok(at(stop(fork), 3000));
+  call_ok(hold(fork, std::nullopt));
+  ASSERT_TRUE(finished(fork));
+  EXPECT_EQ(final_checksum(fork), final_checksum(source));
+
+  // Its log names the origin: run, step and the state's checksum.
+  const auto records = log_of(fork);
+  ASSERT_FALSE(records.empty());
+  const v1::RunOrigin& origin = records.front().origin();
+  EXPECT_EQ(origin.run_id(), source);
+  EXPECT_EQ(origin.step(), 1000);
+  EXPECT_EQ(origin.state_checksum(),
+            chute_io::state_checksum_hex(
+                chute_io::read_checkpoint((run_path(source) / "checkpoint-1000.h5").string()).state));
+
+  // What a fork may not change, and what it cannot start from.
+  v1::Request bad = f;
+  bad.mutable_start_run()->mutable_scene()->set_pile_count(301);
+  EXPECT_EQ(call(bad).error().field(), "start_run.scene.pile_count");
+  bad = f;
+  bad.mutable_start_run()->mutable_fork()->set_at_step(999);
+  EXPECT_EQ(call(bad).error().field(), "start_run.fork.at_step");
+  bad = f;
+  bad.mutable_start_run()->mutable_fork()->set_run_id("run-99");
+  EXPECT_EQ(call(bad).error().field(), "start_run.fork.run_id");
+  bad = f;
+  bad.mutable_start_run()->mutable_scene()->set_preset("standard");
+  EXPECT_EQ(call(bad).error().field(), "start_run.scene.preset");
+}
+
+TEST_F(Schedule, CessationBranchesForkFromOneState) {
+  start_server({"--max-runs", "4"});  // the held source keeps a slot
+  const std::string source = start_held();
+  call_ok(hold(source, 500));
+  ASSERT_TRUE(held_at(source, 500));
+  for (const double theta : {18.0, 20.0, 22.0}) {
+    v1::Request f;
+    f.mutable_start_run()->mutable_fork()->set_run_id(source);
+    f.mutable_start_run()->mutable_scene()->set_tilt_deg(theta);
+    f.mutable_start_run()->set_run_time(0.05);
+    call_ok(checkpoint(source));  // as chutectl start --from does for a live source
+    const v1::Reply reply = call_ok(f);
+    ASSERT_EQ(reply.runs_size(), 1);
+    const std::string branch = reply.runs(0).run_id();
+    ASSERT_TRUE(finished(branch));
+    const auto final_state = chute_io::read_checkpoint((run_path(branch) / "final.h5").string()).state;
+    EXPECT_EQ(final_state.step, 1000) << "500 steps after the fork's step 500";
+    EXPECT_DOUBLE_EQ(final_state.tilt_deg, theta);
+    EXPECT_EQ(log_of(branch).front().origin().step(), 500);
+  }
+}
+
+TEST_F(Schedule, TheQueueRunsKAtOnceAndKeepsItsOrderAcrossARestart) {
+  start_server({"--max-runs", "1"});
+  const std::string first = start_held(), second = start_held(), third = start_held();
+  EXPECT_TRUE(held_at(first, 0));
+  EXPECT_EQ(info(second).phase(), v1::RUN_PHASE_QUEUED);
+  EXPECT_EQ(info(second).queue_position(), 1);
+  EXPECT_EQ(info(third).queue_position(), 2);
+  // A command to a queued run waits in its queue; a stop ends it unstarted.
+  call_ok(at(tilt_request(third, 27.0), 0));
+  call_ok(stop(second));
+  EXPECT_EQ(info(second).phase(), v1::RUN_PHASE_STOPPED);
+  EXPECT_EQ(info(third).queue_position(), 1);
+
+  server_->kill(SIGKILL);
+  start_server({"--max-runs", "1"});
+  EXPECT_TRUE(held_at(first, 0));
+  EXPECT_EQ(info(third).phase(), v1::RUN_PHASE_QUEUED);
+  EXPECT_EQ(info(third).queue_position(), 1);
+  // The slot frees: the next in line starts, with the command it was given.
+  call_ok(stop(first));
+  ASSERT_TRUE(held_at(third, 0));
+  EXPECT_DOUBLE_EQ(info(third).tilt_deg(), 27.0);
+}
+
+}  // namespace
