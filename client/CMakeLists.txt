@@ -3,6 +3,7 @@
 find_package(cppzmq REQUIRED)
 find_package(CLI11 REQUIRED CONFIG)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(tomlplusplus REQUIRED)
 
 add_library(chute_client STATIC
   chute_client/command_client.cpp
@@ -16,12 +17,14 @@ add_library(chute_client STATIC
   chute_client/protocol_runner.cpp
   chute_client/watch.cpp
   chute_client/session.cpp
+  chute_client/campaign_file.cpp
+  chute_client/campaign_runner.cpp
   chute_client/cli.cpp
 )
 target_include_directories(chute_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # HDF5 is public: recorder users (the tests) read the files back with it.
 target_link_libraries(chute_client PUBLIC chute_proto chute_scenefile chute_io cppzmq HDF5::HDF5
-  PRIVATE CLI11::CLI11 chute_warnings)
+  PRIVATE CLI11::CLI11 tomlplusplus::tomlplusplus chute_warnings)
 
 add_executable(chutectl chutectl.cpp)
 target_link_libraries(chutectl PRIVATE chute_client chute_warnings)

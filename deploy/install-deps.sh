@@ -11,6 +11,7 @@ packages=(
   libhdf5-dev
   libgtest-dev libgmock-dev
   libcli11-dev libfmt-dev libspdlog-dev
+  libtomlplusplus-dev
 )
 
 # The LAMMPS comparison needs the peer code; it is only installed on request.

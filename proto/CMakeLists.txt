@@ -9,6 +9,7 @@ add_library(chute_proto STATIC
   chute/v1/commands.proto
   chute/v1/event_log.proto
   chute/v1/stream.proto
+  chute/v1/campaign.proto
 )
 protobuf_generate(TARGET chute_proto LANGUAGE cpp)
 target_include_directories(chute_proto SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})

@@ -44,6 +44,7 @@ chute_test(test_server_process LIBS chute_server)
 target_compile_definitions(test_server_process PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")
 add_dependencies(test_server_process chuted)
 chute_test(test_client LIBS chute_client)
+chute_test(test_campaign_file LIBS chute_client)
 # The service end to end: chuted and chutectl as child processes.
 chute_test(test_service LIBS chute_server chute_client chute_io HDF5::HDF5)
 target_compile_definitions(test_service PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>" CHUTECTL_PATH="$<TARGET_FILE:chutectl>")
@@ -53,6 +54,11 @@ chute_test(test_protocol_repeat LIBS chute_server HDF5::HDF5)
 target_compile_definitions(test_protocol_repeat PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>"
   CHUTECTL_PATH="$<TARGET_FILE:chutectl>" CHUTE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_protocol_repeat chuted chutectl)
+# A campaign over two servers, a killed client and a killed server.
+chute_test(test_campaign LIBS chute_server HDF5::HDF5)
+target_compile_definitions(test_campaign PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>"
+  CHUTECTL_PATH="$<TARGET_FILE:chutectl>")
+add_dependencies(test_campaign chuted chutectl)
 # Scheduled commands, holds, forks and the queue against the real chuted.
 chute_test(test_schedule LIBS chute_server)
 target_compile_definitions(test_schedule PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")

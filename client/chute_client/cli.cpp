@@ -5,6 +5,8 @@
 #include <functional>
 #include <optional>
 
+#include "chute_client/campaign_file.hpp"
+#include "chute_client/campaign_runner.hpp"
 #include "chute_client/command_client.hpp"
 #include "chute_client/errors.hpp"
 #include "chute_client/protocol.hpp"
@@ -210,6 +212,36 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   protocol_cmd->callback([&] {
     action = [&] { return run_protocol(s, load_protocol(protocol_file)); };
   });
+
+  std::string campaign_file, servers;
+  CampaignOptions campaign_options;
+  auto* campaign_cmd = app.add_subcommand("campaign", "run a campaign file over one or more servers (client/README.md)");
+  campaign_cmd->require_subcommand(1);
+  auto* campaign_run = campaign_cmd->add_subcommand(
+      "run", "submit and record every point; run it again to continue after a stop (nothing runs twice)");
+  campaign_run->add_option("FILE", campaign_file, "the campaign file (TOML)")->required();
+  campaign_run->add_option("--servers", servers,
+                           "host:port,... (commands on port, stream on port + 1); default: the file's, else --commands/--stream");
+  campaign_run->add_option("--patience", campaign_options.patience_s,
+                           "seconds a server may be unreachable (restarting) before its points fail")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  campaign_run->add_flag("--retry-failed", campaign_options.retry_failed, "run the failed points again");
+  campaign_run->callback([&] {
+    action = [&] {
+      const Campaign campaign = load_campaign(campaign_file);
+      if (!servers.empty()) campaign_options.servers = parse_servers(servers);
+      else if (!campaign.servers.empty()) {
+        std::string list;
+        for (const auto& server : campaign.servers) list += (list.empty() ? "" : ",") + server;
+        campaign_options.servers = parse_servers(list);
+      }
+      return run_campaign(s, campaign, campaign_options);
+    };
+  });
+  auto* campaign_status = campaign_cmd->add_subcommand("status", "points done, running, queued, pending and failed");
+  campaign_status->add_option("FILE", campaign_file, "the campaign file (TOML)")->required();
+  campaign_status->callback([&] { action = [&] { return show_campaign_status(s, load_campaign(campaign_file)); }; });
 
   auto* watch_cmd = app.add_subcommand("watch", "live view of a run's profiles and kinetic energy");
   needs_run(watch_cmd);

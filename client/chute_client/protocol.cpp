@@ -53,12 +53,14 @@ double tau_duration(const std::vector<std::string>& w, int line) {
 
 }  // namespace
 
-std::vector<ProtocolStep> parse_protocol(const std::string& text) {
+std::vector<ProtocolStep> parse_protocol(const std::string& text) { return parse_protocol(text, ProtocolRules{}); }
+
+std::vector<ProtocolStep> parse_protocol(const std::string& text, const ProtocolRules& rules) {
   std::vector<ProtocolStep> steps;
   std::istringstream in(text);
   std::string raw;
   int line = 0;
-  bool started = false, recording = false;
+  bool started = !rules.needs_start, recording = false;
   while (std::getline(in, raw)) {
     ++line;
     const std::vector<std::string> w = words_of(raw);
@@ -67,6 +69,8 @@ std::vector<ProtocolStep> parse_protocol(const std::string& text) {
     step.line = line;
     const std::string& verb = w[0];
     if (verb != "start" && !started) throw ProtocolError(line, verb + " before start");
+    if (verb == "start" && !rules.needs_start) throw ProtocolError(line, "start: " + rules.why_no_start);
+    if (verb == "record" && !rules.allow_record) throw ProtocolError(line, "record: " + rules.why_no_record);
     if (verb == "start") {
       if (started) throw ProtocolError(line, "a protocol starts one run");
       started = true;
@@ -132,7 +136,7 @@ std::vector<ProtocolStep> parse_protocol(const std::string& text) {
     }
     steps.push_back(std::move(step));
   }
-  if (steps.empty()) throw ProtocolError(line, "empty protocol (no start)");
+  if (steps.empty()) throw ProtocolError(line, rules.needs_start ? "empty protocol (no start)" : "empty protocol");
   return steps;
 }
 

@@ -43,6 +43,14 @@ class ProtocolError : public std::runtime_error {
 };
 
 std::vector<ProtocolStep> parse_protocol(const std::string& text);
+// A protocol whose start (and recording) someone else provides, as a
+// campaign's point does: those lines are refused with the reason given.
+struct ProtocolRules {
+  bool needs_start = true;
+  bool allow_record = true;
+  std::string why_no_start, why_no_record;
+};
+std::vector<ProtocolStep> parse_protocol(const std::string& text, const ProtocolRules& rules);
 // Throws ClientError(kUsage) for an unreadable file, naming the file and line.
 std::vector<ProtocolStep> load_protocol(const std::string& path);
 

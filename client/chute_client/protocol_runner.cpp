@@ -1,6 +1,8 @@
 #include "chute_client/protocol_runner.hpp"
 
 #include <cmath>
+#include <filesystem>
+#include <optional>
 #include <functional>
 #include <sstream>
 #include <thread>
@@ -34,21 +36,43 @@ std::string plain(double x) {
 
 class Runner {
  public:
-  explicit Runner(const Session& session)
-      : session_(session), commands_(*session.context, session.commands, session.timeout()) {}
+  Runner(const Session& session, ProtocolProgress progress, const ProtocolOptions& options)
+      : session_(session),
+        options_(options),
+        commands_(*session.context, session.commands, session.timeout()),
+        run_id_(progress.run_id),
+        clock_(progress.clock),
+        time_step_(progress.time_step),
+        next_(progress.next_step) {}
 
   ~Runner() { finish_recording(std::chrono::seconds(0)); }
 
   int run(const std::vector<ProtocolStep>& steps) {
-    for (const ProtocolStep& step : steps) {
+    // Continuing: the recording that an earlier step started goes on.
+    for (std::size_t i = 0; i < next_ && i < steps.size(); ++i) {
+      if (steps[i].kind == ProtocolStep::Kind::Record) start_recorder(steps[i], std::filesystem::exists(steps[i].path));
+      if (steps[i].kind == ProtocolStep::Kind::Stop) stopped_ = true;
+    }
+    for (; next_ < steps.size(); ++next_) {
+      const ProtocolStep& step = steps[next_];
       if (interrupted().load()) {
         *session_.err << "protocol: interrupted at line " << step.line << "\n";
-        break;
+        return kOk;
       }
       if (const int code = execute(step); code != kOk) return code;
+      if (options_.on_progress) options_.on_progress(ProtocolProgress{run_id_, next_ + 1, clock_, time_step_});
     }
     release();
-    finish_recording(std::chrono::seconds(5));
+    if (options_.wait_for_end && !interrupted().load()) {
+      const ProtocolStep& last = steps.back();
+      const int code = wait(last, "the end of the run", [](const v1::RunInfo& info) {
+        return ended(info.phase()) && info.phase() != v1::RUN_PHASE_FAILED;
+      });
+      if (code != kOk) return code;
+      finish_recording(std::chrono::seconds(30));
+    } else {
+      finish_recording(std::chrono::seconds(5));
+    }
     return record_code_;
   }
 
@@ -57,12 +81,34 @@ class Runner {
     if (!session_.quiet) *session_.err << text << "\n";
   }
 
+  // With patience, a server that does not answer is asked again (it may
+  // be restarting): every command of a protocol applies at a fixed step, so
+  // one that arrived twice applies once more at the same step, which
+  // changes nothing.
   v1::Reply send(const v1::Request& request, int line) {
-    try {
-      return commands_.call_ok(request);
-    } catch (const ClientError& e) {
-      throw ClientError(e.code(), "line " + std::to_string(line) + ": " + e.what());
+    const auto give_up = std::chrono::steady_clock::now() +
+                         std::chrono::milliseconds(static_cast<long long>(options_.patience_s * 1000));
+    for (;;) {
+      try {
+        return commands_.call_ok(request);
+      } catch (const ClientError& e) {
+        if (e.code() == kUnreachable && std::chrono::steady_clock::now() < give_up && !interrupted().load()) {
+          say("line " + std::to_string(line) + ": " + e.what() + "; asking again");
+          std::this_thread::sleep_for(std::chrono::seconds(1));
+          continue;
+        }
+        throw ClientError(e.code(), "line " + std::to_string(line) + ": " + e.what());
+      }
     }
+  }
+
+  // The run this client started under options_.label, if the server has one.
+  std::optional<v1::RunInfo> labelled_run(int line) {
+    if (options_.label.empty()) return std::nullopt;
+    const v1::Reply reply = send(status_request(""), line);
+    for (const v1::RunInfo& info : reply.runs())
+      if (info.label() == options_.label) return info;
+    return std::nullopt;
   }
 
   // The command at the protocol's clock.
@@ -74,6 +120,16 @@ class Runner {
     const v1::Reply reply = send(status_request(run_id_), line);
     if (reply.runs_size() < 1) throw ClientError(kServerError, "server error: runs: no run " + run_id_);
     return reply.runs(0);
+  }
+
+  // The status once the run has its state: while a resumed run is preparing,
+  // its hold is not yet the one its log sets.
+  v1::RunInfo settled_status(int line) {
+    for (;;) {
+      const v1::RunInfo info = status(line);
+      if (info.phase() != v1::RUN_PHASE_PREPARING || interrupted().load()) return info;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
   }
 
   // Polls until done(info); reports progress every few seconds.
@@ -114,16 +170,29 @@ class Runner {
       case K::Start: {
         StartOptions options = step.start;
         options.hold_at_start = true;
-        v1::Reply reply;
-        try {
-          reply = start_run(commands_, options);
-        } catch (const ClientError& e) {
-          throw ClientError(e.code(), "line " + std::to_string(step.line) + ": " + e.what());
+        options.label = options_.label;
+        v1::RunInfo started;
+        if (auto existing = labelled_run(step.line)) {
+          // Started before this client was stopped: the same run, never a second one.
+          started = *existing;
+          say("line " + std::to_string(step.line) + ": " + options_.label + " is " + started.run_id() + " already");
+        } else {
+          v1::Reply reply;
+          try {
+            reply = start_run(commands_, options);
+          } catch (const ClientError& e) {
+            if (e.code() != kUnreachable || options_.patience_s <= 0)
+              throw ClientError(e.code(), "line " + std::to_string(step.line) + ": " + e.what());
+            // Perhaps accepted and the reply lost: look for it, else ask again.
+            std::this_thread::sleep_for(std::chrono::seconds(1));
+            return execute(step);
+          }
+          if (reply.runs_size() < 1) throw ClientError(kServerError, "server error: runs: StartRun reply names no run");
+          started = reply.runs(0);
         }
-        if (reply.runs_size() < 1) throw ClientError(kServerError, "server error: runs: StartRun reply names no run");
-        run_id_ = reply.runs(0).run_id();
-        clock_ = reply.runs(0).step();
-        time_step_ = reply.runs(0).scene().time_step();
+        run_id_ = started.run_id();
+        clock_ = started.has_hold_step() ? started.hold_step() : started.step();
+        time_step_ = started.scene().time_step();
         *session_.out << run_id_ << "\n";
         say("line " + std::to_string(step.line) + ": started " + run_id_ + " (held at step " + std::to_string(clock_) +
             " until the protocol moves it)");
@@ -138,7 +207,12 @@ class Runner {
           });
         }
         const v1::FlowState wanted = state == "steady" ? v1::FLOW_STATE_STEADY : v1::FLOW_STATE_AT_REST;
-        send_scheduled(hold_request(run_id_, std::nullopt, wanted), step.line);
+        // Continuing a protocol, the hold may be in already, or reached.
+        const v1::RunInfo before = settled_status(step.line);
+        const bool reached = before.has_hold_step() && before.hold_step() > clock_ &&
+                             before.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
+        if (before.hold_until_flow_state() != wanted && !reached)
+          send_scheduled(hold_request(run_id_, std::nullopt, wanted), step.line);
         const int code = wait(step, "wait " + state, [](const v1::RunInfo& info) {
           return info.held() && info.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
         });
@@ -151,26 +225,16 @@ class Runner {
       }
       case K::WaitTime: {
         const long long target = clock_ + std::llround(step.duration / time_step_);
-        send_scheduled(hold_request(run_id_, target), step.line);
+        // Continuing a protocol, the hold may have been moved already.
+        const v1::RunInfo before = settled_status(step.line);
+        if (!(before.has_hold_step() && before.hold_step() == target))
+          send_scheduled(hold_request(run_id_, target), step.line);
         clock_ = target;
         return wait(step, "run " + plain(step.duration) + " tau",
                     [target](const v1::RunInfo& info) { return info.held() && info.step() >= target; });
       }
       case K::Record: {
-        RecordOptions options;
-        options.run_id = run_id_;
-        options.path = step.path;
-        options.stop = &stop_recording_;
-        options.ready = &recorder_ready_;
-        recorder_ = std::thread([this, options] {
-          try {
-            record_code_ = record_run(session_, options);
-          } catch (const std::exception& e) {
-            *session_.err << "record " << options.path << ": " << e.what() << "\n";
-            record_code_ = kUnreachable;
-          }
-          recorder_done_.store(true);
-        });
+        start_recorder(step, false);
         // The run is held at the clock: it moves on only once the recording
         // has its first message, so that every run of the protocol records the same.
         return wait(step, "record " + step.path, [this](const v1::RunInfo&) {
@@ -185,9 +249,17 @@ class Runner {
         return report(step, send_scheduled(resume_request(run_id_), step.line), "resume");
       case K::Checkpoint:
         return report(step, send_scheduled(checkpoint_request(run_id_), step.line), "checkpoint");
-      case K::Stop:
+      case K::Stop: {
         stopped_ = true;
-        return report(step, send_scheduled(stop_request(run_id_), step.line), "stop");
+        try {
+          return report(step, send_scheduled(stop_request(run_id_), step.line), "stop");
+        } catch (const ClientError& e) {
+          // Continuing a protocol whose stop was applied already.
+          if (e.code() == kServerError && std::string(e.what()).find(run_id_ + " has ended") != std::string::npos)
+            return kOk;
+          throw;
+        }
+      }
     }
     return kOk;
   }
@@ -213,6 +285,24 @@ class Runner {
     }
   }
 
+  void start_recorder(const ProtocolStep& step, bool append) {
+    RecordOptions options;
+    options.run_id = run_id_;
+    options.path = step.path;
+    options.stop = &stop_recording_;
+    options.ready = &recorder_ready_;
+    options.append = append;
+    recorder_ = std::thread([this, options] {
+      try {
+        record_code_ = record_run(session_, options);
+      } catch (const std::exception& e) {
+        *session_.err << "record " << options.path << ": " << e.what() << "\n";
+        record_code_ = kUnreachable;
+      }
+      recorder_done_.store(true);
+    });
+  }
+
   // The recorder ends by itself when the run ends; else it is told to
   // after `grace`.
   void finish_recording(std::chrono::seconds grace) {
@@ -228,10 +318,12 @@ class Runner {
   }
 
   const Session& session_;
+  const ProtocolOptions& options_;
   CommandClient commands_;
   std::string run_id_;
   long long clock_ = 0;     // the protocol's clock: the step its next command applies at
   double time_step_ = 1e-4;  // the run's dt [tau]
+  std::size_t next_ = 0;     // the step being carried out
   bool stopped_ = false, released_ = false;
   std::thread recorder_;
   std::atomic<bool> stop_recording_{false}, recorder_done_{false}, recorder_ready_{false};
@@ -240,8 +332,9 @@ class Runner {
 
 }  // namespace
 
-int run_protocol(const Session& session, const std::vector<ProtocolStep>& steps) {
-  Runner runner(session);
+int run_protocol(const Session& session, const std::vector<ProtocolStep>& steps, ProtocolProgress progress,
+                 const ProtocolOptions& options) {
+  Runner runner(session, std::move(progress), options);
   return runner.run(steps);
 }
 

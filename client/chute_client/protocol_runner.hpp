@@ -13,6 +13,9 @@
 // stands. When the protocol ends the hold is released and the run goes on
 // as it would without a protocol. Progress goes to stderr every few seconds
 // unless --quiet.
+#include <cstddef>
+#include <functional>
+#include <string>
 #include <vector>
 
 #include "chute_client/protocol.hpp"
@@ -20,7 +23,29 @@
 
 namespace chute::client {
 
-// An exit code; throws ClientError.
-int run_protocol(const Session& session, const std::vector<ProtocolStep>& steps);
+// Where a protocol stands: enough to continue it after the client was
+// stopped (a campaign keeps it in its state file).
+struct ProtocolProgress {
+  std::string run_id;         // empty until the start step has a reply
+  std::size_t next_step = 0;  // index of the next step to carry out
+  long long clock = 0;        // the step the next command applies at
+  double time_step = 1e-4;    // the run's dt [tau]
+};
+
+struct ProtocolOptions {
+  // Called after every step that moved the progress.
+  std::function<void(const ProtocolProgress&)> on_progress;
+  // Seconds to keep retrying a server that does not answer (it may be
+  // restarting) before giving up; 0: give up at the first timeout.
+  double patience_s = 0;
+  std::string label;         // StartRun.label; with patience, a lost StartRun reply is found by it
+  bool wait_for_end = false;  // after the last step, wait until the run has ended
+};
+
+// Runs steps[progress.next_step...]: all of them for a new progress, the
+// rest of them for one saved earlier (a recording the steps before it
+// started is continued). An exit code; throws ClientError.
+int run_protocol(const Session& session, const std::vector<ProtocolStep>& steps, ProtocolProgress progress = {},
+                 const ProtocolOptions& options = {});
 
 }  // namespace chute::client

@@ -1,5 +1,9 @@
 #include "chute_client/record.hpp"
 
+#include <chrono>
+
+#include "chute/v1/run.pb.h"
+
 #include "chute_client/command_client.hpp"
 #include "chute_client/errors.hpp"
 #include "chute_client/recorder.hpp"
@@ -18,16 +22,29 @@ int record_run(const Session& session, const RecordOptions& options) {
   const v1::Reply reply = commands.call_ok(status_request(options.run_id));
   if (reply.runs_size() < 1) throw ClientError(kServerError, "server error: runs: no run " + options.run_id + " in the Status reply");
   const v1::RunInfo& info = reply.runs(0);
-  Recorder recorder(options.path);
-  recorder.set_run(options.run_id, scenefile::to_json(info.scene()));
+  Recorder recorder(options.path, options.append);
+  if (options.append)
+    for (const auto& [kind, last] : recorder.last_messages())
+      stream.tracker().resume(kind, last.sequence, last.server_instance, last.step);
+  else
+    recorder.set_run(options.run_id, scenefile::to_json(info.scene()));
   const double start_time = info.time();
+  // A run that has ended sends nothing more: record what the server still
+  // holds for it (its latest messages) and stop when the stream is quiet.
+  const bool already_ended = info.phase() == v1::RUN_PHASE_FINISHED || info.phase() == v1::RUN_PHASE_STOPPED ||
+                             info.phase() == v1::RUN_PHASE_FAILED;
+  auto quiet_since = std::chrono::steady_clock::now();
 
   int code = kOk;
   std::ostream& err = *session.err;
   for (;;) {
     if (interrupted().load() || (options.stop && options.stop->load())) break;
     std::optional<Received> received = stream.next(std::chrono::milliseconds(200));
-    if (!received) continue;
+    if (!received) {
+      if (already_ended && std::chrono::steady_clock::now() - quiet_since > std::chrono::seconds(1)) break;
+      continue;
+    }
+    quiet_since = std::chrono::steady_clock::now();
     recorder.write(*received);
     if (options.ready) options.ready->store(true);
     const v1::StreamMessage& m = received->message;

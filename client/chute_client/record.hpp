@@ -20,6 +20,9 @@ struct RecordOptions {
   // Set once the first message of the run has arrived: the subscription is
   // live and nothing after it is lost (for the protocol's recorder).
   std::atomic<bool>* ready = nullptr;
+  // Continue the recording at `path` (made by an earlier record of this
+  // run): messages after its last ones are appended, a gap between is noted.
+  bool append = false;
 };
 
 // Returns an exit code (kRunFailed when the run failed); throws ClientError.

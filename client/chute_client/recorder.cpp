@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <optional>
 #include <vector>
 
 #include "chute_client/errors.hpp"
@@ -41,21 +42,39 @@ std::vector<std::pair<std::string, BinField>> bin_fields() {
 using DoubleField = std::function<double(const v1::TraceSample&)>;
 using CountField = std::function<std::uint64_t(const v1::TraceSample&)>;
 
-// A group's header series: sequence, step, time.
+// A new series, or with `append` the file's existing one.
+Series make_series(bool append, hid_t location, const std::string& name, hid_t type, int columns) {
+  return append ? Series::open(location, name, type) : Series(location, name, type, columns);
+}
+
+// A group's header series: sequence, step, time, and the server instance
+// that numbered the sequence (so that a recording can be continued).
 struct HeaderSeries {
-  Series sequence, step, time;
+  Series sequence, step, time, server_instance;
   HeaderSeries() = default;
-  explicit HeaderSeries(hid_t group)
-      : sequence(group, "sequence", H5T_STD_U64LE, -1),
-        step(group, "step", H5T_STD_I64LE, -1),
-        time(group, "time", H5T_IEEE_F64LE, -1) {}
+  HeaderSeries(hid_t group, bool append)
+      : sequence(make_series(append, group, "sequence", H5T_STD_U64LE, -1)),
+        step(make_series(append, group, "step", H5T_STD_I64LE, -1)),
+        time(make_series(append, group, "time", H5T_IEEE_F64LE, -1)),
+        server_instance(make_series(append, group, "server_instance", H5T_STD_U64LE, -1)) {}
   void append(const v1::StreamHeader& header) {
     const std::uint64_t s = header.sequence();
     const std::int64_t st = header.step();
     const double t = header.time();
+    const std::uint64_t instance = header.server_instance();
     sequence.append(&s);
     step.append(&st);
     time.append(&t);
+    server_instance.append(&instance);
+  }
+  // The last message's header, if any.
+  std::optional<Recorder::LastMessage> last() const {
+    if (sequence.rows() == 0 || server_instance.rows() != sequence.rows()) return std::nullopt;
+    Recorder::LastMessage m;
+    sequence.read_last(H5T_NATIVE_UINT64, &m.sequence);
+    server_instance.read_last(H5T_NATIVE_UINT64, &m.server_instance);
+    step.read_last(H5T_NATIVE_INT64, &m.step);
+    return m;
   }
 };
 
@@ -97,48 +116,52 @@ struct Recorder::Impl {
   std::map<std::string, Series> gap_series;
   h5::Datatype text = text_type();
 
-  explicit Impl(const std::string& path) {
-    file = h5::create_file(path);
-    profiles = h5::create_group(file, "profiles");
-    traces = h5::create_group(file, "traces");
-    commands = h5::create_group(file, "commands");
-    status = h5::create_group(file, "status");
-    gaps = h5::create_group(file, "gaps");
+  Impl(const std::string& path, bool append) {
+    file = append ? h5::open_file(path, true) : h5::create_file(path);
+    const auto group = [&](const char* name) { return append ? h5::open_group(file, name) : h5::create_group(file, name); };
+    const auto series = [&](hid_t location, const std::string& name, hid_t type, int columns) {
+      return make_series(append, location, name, type, columns);
+    };
+    profiles = group("profiles");
+    traces = group("traces");
+    commands = group("commands");
+    status = group("status");
+    gaps = group("gaps");
 
-    profile_header = HeaderSeries(profiles);
-    start_step = Series(profiles, "start_step", H5T_STD_I64LE, -1);
-    end_step = Series(profiles, "end_step", H5T_STD_I64LE, -1);
-    start_time = Series(profiles, "start_time", H5T_IEEE_F64LE, -1);
-    end_time = Series(profiles, "end_time", H5T_IEEE_F64LE, -1);
-    samples = Series(profiles, "samples", H5T_STD_I32LE, -1);
-    for (const auto& [name, field] : bins) bin_series.emplace_back(profiles, name, H5T_IEEE_F64LE, 0);
+    profile_header = HeaderSeries(profiles, append);
+    start_step = series(profiles, "start_step", H5T_STD_I64LE, -1);
+    end_step = series(profiles, "end_step", H5T_STD_I64LE, -1);
+    start_time = series(profiles, "start_time", H5T_IEEE_F64LE, -1);
+    end_time = series(profiles, "end_time", H5T_IEEE_F64LE, -1);
+    samples = series(profiles, "samples", H5T_STD_I32LE, -1);
+    for (const auto& [name, field] : bins) bin_series.push_back(series(profiles, name, H5T_IEEE_F64LE, 0));
 
-    trace_header = HeaderSeries(traces);
-#define CHUTE_TD(name) trace_doubles.emplace_back([](const v1::TraceSample& t) { return t.name(); }, Series(traces, #name, H5T_IEEE_F64LE, -1))
+    trace_header = HeaderSeries(traces, append);
+#define CHUTE_TD(name) trace_doubles.emplace_back([](const v1::TraceSample& t) { return t.name(); }, series(traces, #name, H5T_IEEE_F64LE, -1))
     CHUTE_TD(kinetic_energy_per_particle); CHUTE_TD(translational_energy_per_particle);
     CHUTE_TD(rotational_energy_per_particle); CHUTE_TD(potential_energy_per_particle);
     CHUTE_TD(elastic_energy_per_particle); CHUTE_TD(mean_velocity_x); CHUTE_TD(base_surface);
     CHUTE_TD(height); CHUTE_TD(max_overlap_ratio);
 #undef CHUTE_TD
     trace_counts.emplace_back([](const v1::TraceSample& t) { return t.mobile_count(); },
-                              Series(traces, "mobile_count", H5T_STD_U64LE, -1));
+                              series(traces, "mobile_count", H5T_STD_U64LE, -1));
     trace_counts.emplace_back([](const v1::TraceSample& t) { return t.contact_count(); },
-                              Series(traces, "contact_count", H5T_STD_U64LE, -1));
+                              series(traces, "contact_count", H5T_STD_U64LE, -1));
 
-    command_header = HeaderSeries(commands);
-    command_step = Series(commands, "applied_step", H5T_STD_I64LE, -1);
-    command_wall = Series(commands, "wall_time_unix_ns", H5T_STD_I64LE, -1);
-    command_request = Series(commands, "request", text, -1);
-    command_request_id = Series(commands, "request_id", H5T_STD_U64LE, -1);
+    command_header = HeaderSeries(commands, append);
+    command_step = series(commands, "applied_step", H5T_STD_I64LE, -1);
+    command_wall = series(commands, "wall_time_unix_ns", H5T_STD_I64LE, -1);
+    command_request = series(commands, "request", text, -1);
+    command_request_id = series(commands, "request_id", H5T_STD_U64LE, -1);
 
-    status_header = HeaderSeries(status);
-    status_event = Series(status, "event", H5T_STD_I32LE, -1);
-    write_enum_legend<v1::RunStatus::Event>(status_event.id(), v1::RunStatus::Event_descriptor());
-    status_flow = Series(status, "flow_state", H5T_STD_I32LE, -1);
-    write_enum_legend<v1::FlowState>(status_flow.id(), v1::FlowState_descriptor());
-    status_reason = Series(status, "reason", text, -1);
+    status_header = HeaderSeries(status, append);
+    status_event = series(status, "event", H5T_STD_I32LE, -1);
+    if (!append) write_enum_legend<v1::RunStatus::Event>(status_event.id(), v1::RunStatus::Event_descriptor());
+    status_flow = series(status, "flow_state", H5T_STD_I32LE, -1);
+    if (!append) write_enum_legend<v1::FlowState>(status_flow.id(), v1::FlowState_descriptor());
+    status_reason = series(status, "reason", text, -1);
 
-    for (const char* kind : kKinds) gap_series.emplace(kind, Series(gaps, kind, H5T_STD_U64LE, 2));
+    for (const char* kind : kKinds) gap_series.emplace(kind, series(gaps, kind, H5T_STD_U64LE, 2));
     flush();
   }
 
@@ -217,9 +240,9 @@ struct Recorder::Impl {
   }
 };
 
-Recorder::Recorder(const std::string& path) {
+Recorder::Recorder(const std::string& path, bool append) {
   try {
-    impl_ = std::make_unique<Impl>(path);
+    impl_ = std::make_unique<Impl>(path, append);
   } catch (const chute_io::Error& e) {
     throw ClientError(kUsage, "cannot record to " + path + ": " + e.what());
   }
@@ -234,6 +257,17 @@ void Recorder::set_run(const std::string& run_id, const std::string& scene_json)
 }
 
 void Recorder::write(const Received& received) { impl_->write(received); }
+
+std::map<std::string, Recorder::LastMessage> Recorder::last_messages() const {
+  std::map<std::string, LastMessage> last;
+  const std::pair<const char*, const HeaderSeries*> groups[] = {{"profile", &impl_->profile_header},
+                                                                {"trace", &impl_->trace_header},
+                                                                {"status", &impl_->status_header},
+                                                                {"command", &impl_->command_header}};
+  for (const auto& [kind, header] : groups)
+    if (auto l = header->last()) last[kind] = *l;
+  return last;
+}
 
 void Recorder::close() {
   if (!impl_) return;

@@ -4,6 +4,7 @@
 // /gaps/<kind> (first, last) and /scene. The file is flushed after every
 // message, so a recorder killed at any moment leaves a readable file with
 // everything up to the last message written.
+#include <cstdint>
 #include <map>
 #include <memory>
 #include <string>
@@ -14,8 +15,9 @@ namespace chute::client {
 
 class Recorder {
  public:
-  // Creates (truncates) the file. Throws ClientError(kUsage) if it cannot.
-  explicit Recorder(const std::string& path);
+  // Creates (truncates) the file, or with `append` opens a recording this
+  // class made, to continue it. Throws ClientError(kUsage) if it cannot.
+  explicit Recorder(const std::string& path, bool append = false);
   ~Recorder();
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
@@ -24,6 +26,12 @@ class Recorder {
   void set_run(const std::string& run_id, const std::string& scene_json);
   // Appends a message (and the gap before it, if any) and flushes.
   void write(const Received& received);
+  // Per kind: the header of the last message written.
+  struct LastMessage {
+    std::uint64_t sequence = 0, server_instance = 0;
+    std::int64_t step = 0;
+  };
+  std::map<std::string, LastMessage> last_messages() const;
   // Closes the file, reporting failures.
   void close();
 

@@ -26,6 +26,13 @@ v1::Request start_request(const StartOptions& options) {
       throw ClientError(kUsage, e.what());
     }
   }
+  if (!options.scene_json.empty()) {
+    try {
+      scene->MergeFrom(scenefile::scene_from_json(options.scene_json, "the scene"));
+    } catch (const scenefile::SceneError& e) {
+      throw ClientError(kUsage, e.what());
+    }
+  }
   if (!options.preset.empty()) scene->set_preset(options.preset);
   if (options.n) scene->set_pile_count(*options.n);
   if (options.theta) scene->set_tilt_deg(*options.theta);
@@ -41,6 +48,7 @@ v1::Request start_request(const StartOptions& options) {
   if (!options.checkpoint_file.empty()) start->set_checkpoint_file(options.checkpoint_file);
   if (!options.lammps_data_file.empty()) start->set_lammps_data_file(options.lammps_data_file);
   start->set_hold_at_start(options.hold_at_start);
+  start->set_label(options.label);
   return request;
 }
 

@@ -21,6 +21,8 @@ struct StartOptions {
   std::string checkpoint_file;           // a checkpoint file on the server's machine
   std::string lammps_data_file;          // a LAMMPS data file on the server's machine
   bool hold_at_start = false;            // held at its first step until a Hold moves it
+  std::string label;                     // StartRun.label
+  std::string scene_json;                // a scene as JSON text (a campaign point's); overrides below it apply
 };
 
 // Throws ClientError(kUsage) for an unreadable or invalid scene file.

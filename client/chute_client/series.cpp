@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <limits>
 
+#include "chute_io/errors.hpp"
+
 namespace chute::client {
 
 namespace h5 = chute_io::h5;
@@ -22,6 +24,32 @@ Series::Series(hid_t location, const std::string& name, hid_t type, int columns)
   }
   dataset_ = h5::Dataset(H5Dcreate2(location, name.c_str(), type_, space, H5P_DEFAULT, create, H5P_DEFAULT),
                          "cannot create dataset " + name);
+}
+
+Series Series::open(hid_t location, const std::string& name, hid_t type) {
+  Series s;
+  s.name_ = name;
+  s.type_ = h5::Datatype(H5Tcopy(type), "cannot copy the type of " + name);
+  s.dataset_ = h5::Dataset(H5Dopen2(location, name.c_str(), H5P_DEFAULT), "cannot open dataset " + name);
+  const h5::Dataspace space(H5Dget_space(s.dataset_), "cannot get the shape of " + name);
+  hsize_t dims[2] = {0, 0};
+  const int rank = H5Sget_simple_extent_dims(space, dims, nullptr);
+  if (rank != 1 && rank != 2) throw chute_io::Error(name + ": not a series (rank " + std::to_string(rank) + ")");
+  s.two_d_ = rank == 2;
+  s.rows_ = dims[0];
+  s.columns_ = s.two_d_ ? dims[1] : 0;
+  return s;
+}
+
+void Series::read_last(hid_t memory_type, void* value, std::size_t column) const {
+  const h5::Dataspace file_space(H5Dget_space(dataset_), "cannot get the shape of " + name_);
+  const hsize_t start[2] = {rows_ - 1, column};
+  const hsize_t counts[2] = {1, 1};
+  h5::check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start, nullptr, counts, nullptr),
+            "cannot select the last row of " + name_);
+  const hsize_t one[1] = {1};
+  const h5::Dataspace memory_space(H5Screate_simple(1, one, nullptr), "cannot shape a value of " + name_);
+  h5::check(H5Dread(dataset_, memory_type, memory_space, file_space, H5P_DEFAULT, value), "cannot read " + name_);
 }
 
 void Series::append(const void* row, std::size_t count) {

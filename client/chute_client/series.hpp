@@ -17,10 +17,14 @@ class Series {
   // `type` is used for the file and memory alike (copied). columns < 0: one
   // dimensional; >= 0: two dimensional starting that wide.
   Series(hid_t location, const std::string& name, hid_t type, int columns);
+  // An existing series (as this class wrote it), to append to.
+  static Series open(hid_t location, const std::string& name, hid_t type);
 
   // One row: one element (1-D) or `count` elements (2-D).
   void append(const void* row, std::size_t count = 1);
   std::size_t rows() const { return rows_; }
+  // Element `column` of the last row, converted to `memory_type` (rows() > 0).
+  void read_last(hid_t memory_type, void* value, std::size_t column = 0) const;
   hid_t id() const { return dataset_; }
 
  private:

@@ -7,13 +7,26 @@
 
 namespace chute::client {
 
-bool GapTracker::accept(const std::string& kind, std::uint64_t sequence, std::optional<Gap>* gap) {
+bool GapTracker::accept(const std::string& kind, std::uint64_t sequence, std::optional<Gap>* gap,
+                        std::uint64_t instance, std::int64_t step) {
   if (gap) gap->reset();
   auto it = last_.find(kind);
-  if (it == last_.end()) {
-    last_[kind] = sequence;
-    return true;
+  const bool same_instance = !instance_known_[kind] || instance_[kind] == instance;
+  instance_known_[kind] = true;
+  instance_[kind] = instance;
+  if (it != last_.end() && !same_instance && last_step_.count(kind)) replayed_until_[kind] = last_step_[kind];
+  if (it == last_.end() || !same_instance) last_[kind] = sequence - 1;
+  it = last_.find(kind);
+  if (const auto r = replayed_until_.find(kind); r != replayed_until_.end()) {
+    const bool one_per_step = kind == "trace" || kind == "profile";
+    if (step < r->second || (one_per_step && step == r->second)) {
+      it->second = std::max(it->second, sequence);
+      return false;
+    }
+    replayed_until_.erase(r);
+    it->second = sequence - 1;  // the new instance's numbering, from here
   }
+  last_step_[kind] = step;
   if (sequence <= it->second) return false;
   if (sequence > it->second + 1) {
     const Gap g{it->second + 1, sequence - 1};
@@ -22,6 +35,14 @@ bool GapTracker::accept(const std::string& kind, std::uint64_t sequence, std::op
   }
   it->second = sequence;
   return true;
+}
+
+void GapTracker::resume(const std::string& kind, std::uint64_t last_sequence, std::uint64_t instance,
+                        std::int64_t last_step) {
+  last_[kind] = last_sequence;
+  instance_[kind] = instance;
+  instance_known_[kind] = true;
+  last_step_[kind] = last_step;
 }
 
 StreamClient::StreamClient(zmq::context_t& context, const std::string& endpoint, const std::string& run_id)
@@ -51,7 +72,9 @@ std::optional<Received> StreamClient::next(std::chrono::milliseconds wait) {
     Received received;
     received.kind = topic.substr(prefix_.size());
     if (!received.message.ParseFromArray(frames[1].data(), static_cast<int>(frames[1].size()))) continue;
-    if (!tracker_.accept(received.kind, received.message.header().sequence(), &received.gap)) continue;
+    if (!tracker_.accept(received.kind, received.message.header().sequence(), &received.gap,
+                         received.message.header().server_instance(), received.message.header().step()))
+      continue;
     return received;
   }
 }

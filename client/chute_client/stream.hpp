@@ -25,16 +25,25 @@ struct Gap {
 
 // Sequence bookkeeping per kind. Gaps are counted between messages that
 // arrived, never before the first (a subscriber that joins late has not
-// "lost" what came before it).
+// "lost" what came before it). A restarted server (another instance)
+// numbers from 1 again, and integrates its runs again from their last
+// checkpoint: what it sends for steps already received is the same again
+// and is dropped (a trace or profile at the last step received, a command
+// or status before it).
 class GapTracker {
  public:
-  // False for a duplicate (or older) message, which the caller drops. A
-  // message after a gap returns true and sets *gap.
-  bool accept(const std::string& kind, std::uint64_t sequence, std::optional<Gap>* gap = nullptr);
+  // False for a duplicate (or older, or replayed) message, which the caller
+  // drops. A message after a gap returns true and sets *gap.
+  bool accept(const std::string& kind, std::uint64_t sequence, std::optional<Gap>* gap = nullptr,
+              std::uint64_t instance = 0, std::int64_t step = 0);
+  // Continues from a recording's last message of `kind`.
+  void resume(const std::string& kind, std::uint64_t last_sequence, std::uint64_t instance, std::int64_t last_step);
   const std::map<std::string, std::vector<Gap>>& gaps() const { return gaps_; }
 
  private:
-  std::map<std::string, std::uint64_t> last_;
+  std::map<std::string, std::uint64_t> last_, instance_;
+  std::map<std::string, bool> instance_known_;
+  std::map<std::string, std::int64_t> last_step_, replayed_until_;
   std::map<std::string, std::vector<Gap>> gaps_;
 };
 
@@ -47,6 +56,7 @@ struct Received {
 class StreamClient {
  public:
   StreamClient(zmq::context_t& context, const std::string& endpoint, const std::string& run_id);
+  GapTracker& tracker() { return tracker_; }
   // The next new message of the run, or nothing after `wait`.
   std::optional<Received> next(std::chrono::milliseconds wait);
   const GapTracker& tracker() const { return tracker_; }

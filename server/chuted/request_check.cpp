@@ -65,6 +65,10 @@ std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunCo
   switch (r.command_case()) {
     case v1::Request::kStartRun: {
       const auto& s = r.start_run();
+      if (s.label().size() > 200) return RequestError{"start_run.label", "at most 200 characters"};
+      for (const char c : s.label())
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
+          return RequestError{"start_run.label", "no control characters"};
       if (s.has_fork()) {
         if (s.fork().run_id().empty()) return RequestError{"start_run.fork.run_id", "required"};
         if (s.fork().has_at_step() && s.fork().at_step() < 0)

@@ -334,7 +334,7 @@ class RunThread {
 
   void end(v1::RunPhase phase, v1::RunStatus::Event event, const std::string& reason) {
     write_checkpoint(setup_.paths.final_state);
-    write_file_atomic(setup_.paths.finished, reason + "\n");
+    write_file_atomic(setup_.paths.finished, ended_marker(phase, sim_->step_count(), reason));
     run_.phase_ = phase;
     publish_status(event);
     log_info("{}: {} at step {}", setup_.id, reason, sim_->step_count());
@@ -349,7 +349,7 @@ class RunThread {
     }
     run_.phase_ = v1::RUN_PHASE_FAILED;
     try {
-      write_file_atomic(setup_.paths.finished, "failed: " + reason + "\n");
+      write_file_atomic(setup_.paths.finished, ended_marker(v1::RUN_PHASE_FAILED, run_.step_.load(), reason));
     } catch (const std::exception& e) {
       log_error("{}: {}", setup_.id, e.what());
     }
@@ -438,6 +438,13 @@ Run::Run(RunSetup setup, zmq::context_t& context, std::string inproc_endpoint)
   if (setup_.hold_at_start) hold_step_ = setup_.origin.step();
 }
 
+void Run::mark_ended(const EndedMarker& marker) {
+  phase_ = marker.phase;
+  step_ = marker.step;
+  std::lock_guard lock(mutex_);
+  if (marker.phase == v1::RUN_PHASE_FAILED) failure_ = marker.reason;
+}
+
 void Run::set_queue_position(std::int64_t position) {
   queue_position_ = position;
   if (position > 0) phase_ = v1::RUN_PHASE_QUEUED;
@@ -488,7 +495,8 @@ void Run::stop_queued(const v1::Request& stop) {
   record.set_step(step_.load());
   record.set_wall_time_unix_ns(wall_time_ns());
   setup_.log->append(record);
-  write_file_atomic(setup_.paths.finished, "stopped by a Stop command before it started\n");
+  write_file_atomic(setup_.paths.finished,
+                    ended_marker(v1::RUN_PHASE_STOPPED, step_.load(), "stopped by a Stop command before it started"));
   queue_position_ = 0;
   phase_ = v1::RUN_PHASE_STOPPED;
 }
@@ -553,6 +561,8 @@ v1::RunInfo Run::info() const {
   i.set_hold_until_flow_state(static_cast<v1::FlowState>(hold_until_.load()));
   *i.mutable_origin() = setup_.origin;
   i.set_queue_position(queue_position_.load());
+  i.set_label(setup_.label);
+  if (setup_.run_time) i.set_run_time(*setup_.run_time);
   return i;
 }
 

@@ -40,6 +40,7 @@ struct RunSetup {
   std::vector<v1::EventRecord> logged_while_queued;  // appended to `log` after it was opened
   bool resume = false;             // continue from checkpoint + log
   bool hold_at_start = false;      // StartRun.hold_at_start
+  std::string label;               // StartRun.label
   // A run from a saved state starts from paths.origin (written when the run
   // was accepted), at this step; a fresh pour starts at step 0.
   v1::RunOrigin origin;
@@ -63,6 +64,9 @@ class Run {
   void start();
   bool started() const { return thread_.joinable() || exited_.load(); }
   void set_queue_position(std::int64_t position);  // 0: not queued
+  // A run that ended before this server started, as its `finished` marker
+  // says (it is listed, answers Status, and can be forked; nothing starts).
+  void mark_ended(const EndedMarker& marker);
   // Logs the Stop and marks the run stopped; for a run that never started.
   void stop_queued(const v1::Request& stop);
   // A command to a run that has not started: logged now (at its at_step, or

@@ -57,6 +57,40 @@ long next_run_number(const std::string& run_dir) {
   return highest + 1;
 }
 
+std::string ended_marker(v1::RunPhase phase, std::int64_t step, const std::string& reason) {
+  const char* name = phase == v1::RUN_PHASE_STOPPED ? "stopped" : phase == v1::RUN_PHASE_FAILED ? "failed" : "finished";
+  return std::string(name) + " at step " + std::to_string(step) + ": " + reason + "\n";
+}
+
+EndedMarker parse_ended_marker(const std::string& text) {
+  EndedMarker m;
+  std::string line = text.substr(0, text.find('\n'));
+  const auto word = line.substr(0, line.find(' '));
+  const std::string at = " at step ";
+  const auto at_pos = line.find(at);
+  const auto colon = line.find(": ", at_pos == std::string::npos ? 0 : at_pos);
+  if ((word == "finished" || word == "stopped" || word == "failed") && at_pos == word.size() &&
+      colon != std::string::npos) {
+    m.phase = word == "stopped" ? v1::RUN_PHASE_STOPPED : word == "failed" ? v1::RUN_PHASE_FAILED : v1::RUN_PHASE_FINISHED;
+    try {
+      m.step = std::stoll(line.substr(at_pos + at.size(), colon - at_pos - at.size()));
+    } catch (const std::exception&) {
+      m.step = 0;
+    }
+    m.reason = line.substr(colon + 2);
+    return m;
+  }
+  // The reason alone.
+  m.reason = line;
+  if (line.rfind("failed: ", 0) == 0) {
+    m.phase = v1::RUN_PHASE_FAILED;
+    m.reason = line.substr(8);
+  } else if (line.rfind("stopped", 0) == 0) {
+    m.phase = v1::RUN_PHASE_STOPPED;
+  }
+  return m;
+}
+
 void write_file_atomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
@@ -72,7 +106,11 @@ void write_file_atomic(const std::string& path, const std::string& text) {
   }
   if (::fsync(fd) != 0 || ::close(fd) != 0) throw std::runtime_error(tmp + ": sync failed");
   if (std::rename(tmp.c_str(), path.c_str()) != 0) throw std::runtime_error(path + ": rename failed");
-  const int dir = ::open(fs::path(path).parent_path().c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
+  sync_directory(fs::path(path).parent_path().string());
+}
+
+void sync_directory(const std::string& path) {
+  const int dir = ::open(path.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dir >= 0) {
     ::fsync(dir);
     ::close(dir);

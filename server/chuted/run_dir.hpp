@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include "chute/v1/run.pb.h"
+
 namespace chute::server {
 
 struct RunPaths {
@@ -26,6 +28,21 @@ std::string run_id_for(long number);
 std::vector<std::string> list_runs(const std::string& run_dir);
 // 1 + the highest n found (1 for an empty or missing folder).
 long next_run_number(const std::string& run_dir);
+
+// The `finished` marker: "<phase> at step <n>: <reason>\n" (phase one of
+// finished, stopped, failed). Older markers held the reason alone.
+struct EndedMarker {
+  v1::RunPhase phase = v1::RUN_PHASE_FINISHED;
+  std::int64_t step = 0;
+  std::string reason;
+};
+std::string ended_marker(v1::RunPhase phase, std::int64_t step, const std::string& reason);
+EndedMarker parse_ended_marker(const std::string& text);
+
+// A run being made lives in <run_id> + this until it is complete.
+inline const std::string kMakingSuffix = ".making";
+// fsync of a folder, so that a rename in it survives a crash.
+void sync_directory(const std::string& path);
 
 // Writes `text` to path + ".tmp", syncs it and renames it over `path`.
 void write_file_atomic(const std::string& path, const std::string& text);

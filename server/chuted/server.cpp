@@ -54,9 +54,22 @@ Server::Server(ServerOptions options)
 Server::~Server() { shut_down_runs(); }
 
 void Server::resume_runs() {
+  // Runs whose making a crash cut short were never acknowledged.
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(options_.run_dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.size() > kMakingSuffix.size() && name.compare(name.size() - kMakingSuffix.size(), kMakingSuffix.size(),
+                                                            kMakingSuffix) == 0) {
+      log_warn("{}: a run whose making was cut short (never acknowledged), removed", name);
+      std::filesystem::remove_all(entry.path(), ec);
+    }
+  }
   for (const auto& id : list_runs(options_.run_dir)) {
     const RunPaths paths = run_paths(options_.run_dir, id);
-    if (exists(paths.finished)) continue;
+    if (exists(paths.finished)) {
+      list_ended_run(id, paths);
+      continue;
+    }
     if (!exists(paths.scene) || !exists(paths.events)) {
       log_warn("{}: no scene.json or events.log, left alone", id);
       continue;
@@ -74,6 +87,7 @@ void Server::resume_runs() {
       const auto& start = records.front().command().start_run();
       if (start.has_run_time()) setup.run_time = start.run_time();
       setup.hold_at_start = start.hold_at_start();
+      setup.label = start.label();
       setup.origin = records.front().origin();
       setup.resume = true;
       setup.omp_threads = options_.threads;
@@ -85,6 +99,28 @@ void Server::resume_runs() {
     }
   }
   start_waiting_runs();
+}
+
+void Server::list_ended_run(const std::string& id, const RunPaths& paths) {
+  try {
+    RunSetup setup;
+    setup.id = id;
+    setup.paths = paths;
+    setup.config = scenefile::load_scene_file(paths.scene);
+    setup.scene = scenefile::to_proto(setup.config);
+    const eventlog::EventLog log = eventlog::read_event_log(paths.events);
+    if (!log.records.empty() && log.records.front().command().has_start_run()) {
+      const auto& start = log.records.front().command().start_run();
+      if (start.has_run_time()) setup.run_time = start.run_time();
+      setup.label = start.label();
+      setup.origin = log.records.front().origin();
+    }
+    auto run = std::make_unique<Run>(std::move(setup), context_, inproc_);
+    run->mark_ended(parse_ended_marker(read_file(paths.finished)));
+    runs_[id] = std::move(run);
+  } catch (const std::exception& e) {
+    log_warn("{}: ended, but cannot be listed: {}", id, e.what());
+  }
 }
 
 void Server::serve(const std::atomic<bool>& stop) {
@@ -115,7 +151,7 @@ void Server::shut_down_runs() {
   // Keep forwarding what the runs push while they finish, so none blocks on a full queue.
   for (;;) {
     bool all = true;
-    for (auto& [id, run] : runs_) all = all && run->exited();
+    for (auto& [id, run] : runs_) all = all && (run->exited() || !run->started());
     while (true) {
       zmq::pollitem_t item{pull_.handle(), 0, ZMQ_POLLIN, 0};
       zmq::poll(&item, 1, std::chrono::milliseconds(all ? 0 : 20));
@@ -218,28 +254,42 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
   setup.scene = scenefile::to_proto(config);
   if (start.has_run_time()) setup.run_time = start.run_time();
   setup.hold_at_start = start.hold_at_start();
+  setup.label = start.label();
   setup.omp_threads = options_.threads;
   if (from_state) setup.origin = from_state->origin;
+  // Made complete under a temporary name, then renamed into place: a crash
+  // or a full disk never leaves a half-made run (resume_runs removes the
+  // leftovers), and a run that is listed has its scene and its StartRun.
+  const std::string final_dir = setup.paths.dir;
+  const RunPaths making = run_paths(options_.run_dir, setup.id + kMakingSuffix);
   try {
-    std::filesystem::create_directories(setup.paths.dir);
-    write_file_atomic(setup.paths.scene, scenefile::to_json(setup.scene));
+    std::filesystem::remove_all(making.dir);
+    std::filesystem::create_directories(making.dir);
+    write_file_atomic(making.scene, scenefile::to_json(setup.scene));
     if (from_state) {
       chute_io::CheckpointInfo info;
       info.scene_description = scenefile::to_json(setup.scene);
       info.scene_seed = config.scene.seed;
-      chute_io::write_checkpoint(setup.paths.origin, from_state->state, info);
+      chute_io::write_checkpoint(making.origin, from_state->state, info);
     }
+    {
+      eventlog::EventLogWriter log(making.events);
+      v1::EventRecord record;
+      *record.mutable_command() = request;
+      *record.mutable_command()->mutable_start_run()->mutable_scene() = setup.scene;  // complete
+      record.set_step(setup.origin.step());
+      record.set_wall_time_unix_ns(
+          std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+              .count());
+      if (from_state) *record.mutable_origin() = setup.origin;
+      log.append(record);
+    }
+    std::filesystem::rename(making.dir, final_dir);
+    sync_directory(options_.run_dir);
     setup.log = std::make_unique<eventlog::EventLogWriter>(setup.paths.events);
-    v1::EventRecord record;
-    *record.mutable_command() = request;
-    *record.mutable_command()->mutable_start_run()->mutable_scene() = setup.scene;  // complete
-    record.set_step(setup.origin.step());
-    record.set_wall_time_unix_ns(
-        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-            .count());
-    if (from_state) *record.mutable_origin() = setup.origin;
-    setup.log->append(record);
   } catch (const std::exception& e) {
+    std::error_code ignored;
+    std::filesystem::remove_all(making.dir, ignored);
     log_error("{}: cannot create the run: {}", setup.id, e.what());
     return send_error(identity, request.request_id(), "", std::string("cannot create the run: ") + e.what());
   }

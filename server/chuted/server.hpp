@@ -42,6 +42,7 @@ class Server {
   void start_waiting_runs();
   int max_runs() const;
   void resume_runs();
+  void list_ended_run(const std::string& id, const RunPaths& paths);
   void send_reply(const std::string& identity, const v1::Reply& reply);
   void send_error(const std::string& identity, std::uint64_t request_id, const std::string& field,
                   const std::string& reason);

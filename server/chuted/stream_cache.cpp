@@ -1,5 +1,7 @@
 #include "chuted/stream_cache.hpp"
 
+#include <random>
+
 namespace chute::server {
 
 std::string stream_topic(const std::string& run_id, const std::string& kind) { return run_id + "/" + kind; }
@@ -14,9 +16,15 @@ std::string stream_kind(const v1::StreamMessage& message) {
   }
 }
 
+StreamCache::StreamCache() {
+  std::random_device random;
+  instance_ = (static_cast<std::uint64_t>(random()) << 32) ^ random();
+}
+
 std::pair<std::string, std::string> StreamCache::publish(v1::StreamMessage message) {
   const std::string topic = stream_topic(message.header().run_id(), stream_kind(message));
   message.mutable_header()->set_sequence(++sequence_[topic]);
+  message.mutable_header()->set_server_instance(instance_);
   std::string bytes = message.SerializeAsString();
   latest_[topic] = bytes;
   return {topic, std::move(bytes)};

@@ -18,6 +18,7 @@ std::string stream_kind(const v1::StreamMessage& message);
 
 class StreamCache {
  public:
+  StreamCache();
   // Numbers the message (header.sequence), remembers it as its topic's
   // latest, and returns the topic and the bytes to send.
   std::pair<std::string, std::string> publish(v1::StreamMessage message);
@@ -25,6 +26,7 @@ class StreamCache {
   std::vector<std::pair<std::string, std::string>> latest_matching(const std::string& prefix) const;
 
  private:
+  std::uint64_t instance_;  // StreamHeader.server_instance: random per process
   std::map<std::string, std::uint64_t> sequence_;
   std::map<std::string, std::string> latest_;
 };

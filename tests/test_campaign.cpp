@@ -1,0 +1,188 @@
+// A campaign over two real servers that survives a killed client and a
+// killed server: run again, it completes every point exactly once.
+#include <gtest/gtest.h>
+#include <hdf5.h>
+
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include "chute/v1/campaign.pb.h"
+#include "test_child.hpp"
+#include "test_server_util.hpp"
+
+#include <google/protobuf/util/json_util.h>
+
+using namespace server_test;
+
+namespace {
+
+// Five tiny points: one that others fork from, a grid of two, two forks.
+std::string campaign_text(const std::string& output) {
+  return R"([campaign]
+name = "resume-test"
+output = ")" + output + R"("
+
+[defaults]
+protocol = """
+run 0.6 tau
+tilt 20
+run 0.6 tau
+stop
+"""
+
+[defaults.scene]
+preset = "standard"
+pile_count = 300
+length_x = 8.0
+length_y = 6.0
+base = "MONOLAYER"
+preparation = { settle_time = 0.5, relax_time = 0.1 }
+profile = { window = 500, every = 50 }
+checkpoint_interval = 2000
+
+[[point]]
+name = "source"
+protocol = "run 0.5 tau\ncheckpoint\nstop"
+
+[[grid]]
+name = "g{tilt_deg}"
+vary = { tilt_deg = [22, 26] }
+
+[[grid]]
+name = "fork{tilt_deg}"
+from = "source"
+vary = { tilt_deg = [18, 19] }
+)";
+}
+
+v1::CampaignState read_state(const std::filesystem::path& path) {
+  v1::CampaignState state;
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  (void)google::protobuf::util::JsonStringToMessage(text.str(), &state);
+  return state;
+}
+
+std::size_t run_dirs(const std::filesystem::path& dir) {
+  std::size_t n = 0;
+  if (!std::filesystem::exists(dir)) return 0;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.is_directory() && e.path().filename().string().rfind("run-", 0) == 0) ++n;
+  return n;
+}
+
+std::vector<std::int64_t> int64_series(const std::string& file, const char* path) {
+  std::vector<std::int64_t> v;
+  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (f < 0) return v;
+  const hid_t d = H5Dopen2(f, path, H5P_DEFAULT);
+  if (d >= 0) {
+    const hid_t space = H5Dget_space(d);
+    hsize_t n = 0;
+    H5Sget_simple_extent_dims(space, &n, nullptr);
+    v.resize(n);
+    if (n > 0) H5Dread(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+    H5Sclose(space);
+    H5Dclose(d);
+  }
+  H5Fclose(f);
+  return v;
+}
+
+std::string port_of(const std::string& endpoint) { return endpoint.substr(endpoint.rfind(':') + 1); }
+
+// Two ports p, p + 1 free for a server's commands and stream.
+std::string free_pair() {
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    zmq::context_t probe;
+    zmq::socket_t a(probe, zmq::socket_type::rep);
+    a.bind("tcp://127.0.0.1:*");
+    const int port = std::stoi(port_of(a.get(zmq::sockopt::last_endpoint)));
+    zmq::socket_t b(probe, zmq::socket_type::rep);
+    try {
+      b.bind("tcp://127.0.0.1:" + std::to_string(port + 1));
+    } catch (const zmq::error_t&) {
+      continue;
+    }
+    return std::to_string(port);
+  }
+  ADD_FAILURE() << "no two adjacent free ports";
+  return "0";
+}
+
+TEST(Campaign, SurvivesAKilledClientAndAKilledServerAndRunsEveryPointOnce) {
+  const auto dir = temp_dir("chute-campaign");
+  const std::string output = (dir / "out").string();
+  const std::string file = (dir / "resume.toml").string();
+  std::ofstream(file) << campaign_text(output);
+  const std::string port_a = free_pair(), port_b = free_pair();
+  ASSERT_NE(port_a, port_b);
+  const auto ep = [](const std::string& port, int offset) {
+    return "tcp://127.0.0.1:" + std::to_string(std::stoi(port) + offset);
+  };
+  const auto runs_a = dir / "runs-a", runs_b = dir / "runs-b";
+  std::optional<Chuted> a, b;
+  a.emplace(ep(port_a, 0), ep(port_a, 1), runs_a.string(), std::vector<std::string>{"--max-runs", "1"});
+  b.emplace(ep(port_b, 0), ep(port_b, 1), runs_b.string(), std::vector<std::string>{"--max-runs", "1"});
+  const std::vector<std::string> client = {CHUTECTL_PATH, "--quiet", "campaign", "run", file,
+                                           "--servers", "127.0.0.1:" + port_a + ",127.0.0.1:" + port_b,
+                                           "--patience", "120"};
+  const auto state_file = std::filesystem::path(output) / "campaign-state.json";
+
+  // Kill the client once a point is done and another is half way.
+  {
+    Child first(client, false);
+    std::optional<int> exited;
+    const bool midway = eventually(
+        [&] {
+          if (!exited) exited = first.wait_for(0ms);
+          if (exited) return true;
+          const v1::CampaignState s = read_state(state_file);
+          int done = 0, halfway = 0;
+          for (const auto& p : s.points()) {
+            done += p.status() == v1::CampaignPointState::DONE;
+            halfway += p.status() == v1::CampaignPointState::RUNNING && p.next_step() >= 3;
+          }
+          return done >= 1 && halfway >= 1;
+        },
+        120000ms);
+    ASSERT_TRUE(midway) << "the campaign never got half way";
+    ASSERT_FALSE(exited.has_value()) << "the client ended before it was killed, with " << *exited;
+  }  // Child's destructor: SIGKILL
+  // Then a server, killed and started again on the same run directory.
+  a->kill(SIGKILL);
+  a.emplace(ep(port_a, 0), ep(port_a, 1), runs_a.string(), std::vector<std::string>{"--max-runs", "1"});
+
+  Child second(client, false);
+  const auto status = second.wait_for(300000ms);
+  ASSERT_TRUE(status.has_value()) << "the continued campaign did not end";
+  EXPECT_TRUE(exited_zero(*status)) << "campaign run exited with " << *status;
+
+  const v1::CampaignState s = read_state(state_file);
+  ASSERT_EQ(s.points_size(), 5);
+  std::set<std::string> runs;
+  for (const auto& p : s.points()) {
+    EXPECT_EQ(p.status(), v1::CampaignPointState::DONE) << p.name() << ": " << p.reason();
+    runs.insert(p.commands() + " " + p.run_id());
+    // The recording holds the whole run: trace steps rise without repeats,
+    // and the stop was applied.
+    const auto steps = int64_series(p.recording(), "/traces/step");
+    ASSERT_FALSE(steps.empty()) << p.name();
+    EXPECT_TRUE(std::adjacent_find(steps.begin(), steps.end(), std::greater_equal<>()) == steps.end())
+        << p.name() << ": trace steps repeat or go back";
+    EXPECT_FALSE(int64_series(p.recording(), "/commands/applied_step").empty()) << p.name();
+  }
+  EXPECT_EQ(runs.size(), 5u) << "two points share a run";
+  // No point ran twice: one run directory per point over both servers.
+  EXPECT_EQ(run_dirs(runs_a) + run_dirs(runs_b), 5u);
+  // Forks went where their source ran.
+  for (const auto& p : s.points())
+    if (p.name().rfind("fork", 0) == 0) {
+      EXPECT_EQ(p.commands(), s.points(0).commands()) << p.name();
+    }
+  std::filesystem::remove_all(dir);
+}
+
+}  // namespace
