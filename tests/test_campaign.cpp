@@ -185,4 +185,55 @@ TEST(Campaign, SurvivesAKilledClientAndAKilledServerAndRunsEveryPointOnce) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Campaign, AFailedPointIsReportedAndTheOthersGoOn) {
+  const auto dir = temp_dir("chute-campaign-fail");
+  const std::string output = (dir / "out").string();
+  const std::string file = (dir / "fail.toml").string();
+  // The server refuses the tilt of 95 degrees; the file's fields are right.
+  std::ofstream(file) << R"([campaign]
+name = "fail-test"
+output = ")" << output << R"("
+
+[defaults.scene]
+preset = "standard"
+pile_count = 300
+length_x = 8.0
+length_y = 6.0
+base = "MONOLAYER"
+preparation = { settle_time = 0.5, relax_time = 0.1 }
+
+[[grid]]
+name = "t{tilt_deg}"
+vary = { tilt_deg = [24, 95] }
+protocol = """
+run 0.2 tau
+stop
+"""
+)";
+  const std::string port = free_pair();
+  const auto ep = [&](int offset) { return "tcp://127.0.0.1:" + std::to_string(std::stoi(port) + offset); };
+  Chuted server(ep(0), ep(1), (dir / "runs").string());
+  Child run({CHUTECTL_PATH, "--quiet", "campaign", "run", file, "--servers", "127.0.0.1:" + port}, false);
+  const auto status = run.wait_for(120000ms);
+  ASSERT_TRUE(status.has_value()) << "the campaign did not end";
+  EXPECT_TRUE(WIFEXITED(*status) && WEXITSTATUS(*status) == 4) << "expected exit 4, got " << *status;
+  const v1::CampaignState s = read_state(std::filesystem::path(output) / "campaign-state.json");
+  ASSERT_EQ(s.points_size(), 2);
+  EXPECT_EQ(s.points(0).status(), v1::CampaignPointState::DONE);
+  EXPECT_EQ(s.points(1).status(), v1::CampaignPointState::FAILED);
+  EXPECT_NE(s.points(1).reason().find("tilt_deg"), std::string::npos) << s.points(1).reason();
+
+  Child report({CHUTECTL_PATH, "campaign", "status", file}, true);
+  EXPECT_TRUE(WIFEXITED(report.finish()));
+  EXPECT_NE(report.out.find("1 done"), std::string::npos) << report.out;
+  EXPECT_NE(report.out.find("1 failed"), std::string::npos) << report.out;
+  EXPECT_NE(report.out.find("nothing left to run"), std::string::npos) << report.out;
+  // Run again: nothing runs twice, the failed point stays failed.
+  Child again({CHUTECTL_PATH, "--quiet", "campaign", "run", file, "--servers", "127.0.0.1:" + port}, false);
+  const auto again_status = again.wait_for(60000ms);
+  ASSERT_TRUE(again_status.has_value());
+  EXPECT_EQ(run_dirs(dir / "runs"), 1u);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace

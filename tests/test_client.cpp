@@ -532,6 +532,17 @@ TEST(ClientProtocol, ReleasesTheHoldWhenItEndsWithoutAStop) {
   std::filesystem::remove(path);
 }
 
+TEST(ClientCampaign, ABadCampaignFileSendsNothing) {
+  FakeServer server(standard_handler);
+  const auto path = temp_path("bad.toml");
+  std::ofstream(path) << "[campaign]\nname = \"c\"\n[[point]]\nname = \"a\"\nprotocol = \"run 1 tau\\ntilt x\\nstop\"\n";
+  const Result r = cli(with(server, {"campaign", "run", path.string()}));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_NE(r.err.find("bad.toml:5: point a: protocol line 2"), std::string::npos) << r.err;
+  EXPECT_TRUE(server.requests().empty());
+  std::filesystem::remove(path);
+}
+
 // ---- recording ----
 
 TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {

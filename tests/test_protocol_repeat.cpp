@@ -1,7 +1,8 @@
 // The promise of scheduled protocols: examples/protocols/quick.protocol run
 // twice, on two fresh servers with 1 and 2 engine threads, records the same
 // file, dataset for dataset and byte for byte, apart from the wall-clock
-// times of the commands and the request ids the client picked.
+// times of the commands, the request ids the client picked and the server
+// process that numbered each message.
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -91,8 +92,9 @@ TEST(ProtocolRepeat, TheQuickProtocolRecordsTheSameTwiceOnOneAndTwoThreads) {
   int compared = 0;
   for (const auto& [name, bytes] : first) {
     ASSERT_EQ(second.count(name), 1u) << name;
-    if (wall_clock.count(name)) continue;
-    EXPECT_EQ(bytes, second.at(name)) << name << " differs";
+    const bool server_process = name.size() > 16 && name.compare(name.size() - 16, 16, "/server_instance") == 0;
+    if (wall_clock.count(name) || server_process) continue;
+    EXPECT_TRUE(bytes == second.at(name)) << name << " differs";
     ++compared;
   }
   RecordProperty("datasets_compared", compared);

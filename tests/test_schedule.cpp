@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <set>
 
+#include "chute/lammps_data.hpp"
 #include "chute_eventlog/event_log.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/state_checksum.hpp"
@@ -263,6 +264,71 @@ TEST_F(Schedule, AForkReproducesItsSourceBitForBit) {
   bad = f;
   bad.mutable_start_run()->mutable_scene()->set_preset("standard");
   EXPECT_EQ(call(bad).error().field(), "start_run.scene.preset");
+}
+
+TEST_F(Schedule, ARunStartsFromACheckpointFileOrALammpsDataFile) {
+  start_server({"--max-runs", "4"});
+  const std::string source = start_held();
+  call_ok(hold(source, 800));
+  ASSERT_TRUE(held_at(source, 800));
+  call_ok(checkpoint(source));
+  const std::string saved = (run_path(source) / "checkpoint-800.h5").string();
+  ASSERT_TRUE(std::filesystem::exists(saved));
+
+  // A checkpoint file made by chuted holds its scene: the same as a fork.
+  v1::Request from_file;
+  from_file.mutable_start_run()->set_checkpoint_file(saved);
+  from_file.mutable_start_run()->set_run_time(0.02);
+  v1::Request fork;
+  fork.mutable_start_run()->mutable_fork()->set_run_id(source);
+  fork.mutable_start_run()->mutable_fork()->set_at_step(800);
+  fork.mutable_start_run()->set_run_time(0.02);
+  const v1::Reply file_reply = call_ok(from_file);
+  const v1::Reply fork_reply = call_ok(fork);
+  ASSERT_EQ(file_reply.runs_size(), 1);
+  ASSERT_EQ(fork_reply.runs_size(), 1);
+  const std::string by_file = file_reply.runs(0).run_id(), by_fork = fork_reply.runs(0).run_id();
+  EXPECT_EQ(file_reply.runs(0).origin().file(), std::filesystem::absolute(saved).string());
+  EXPECT_EQ(file_reply.runs(0).origin().step(), 800);
+  EXPECT_EQ(file_reply.runs(0).origin().state_checksum(), fork_reply.runs(0).origin().state_checksum());
+  ASSERT_TRUE(finished(by_file));
+  ASSERT_TRUE(finished(by_fork));
+  EXPECT_EQ(final_checksum(by_file), final_checksum(by_fork));
+
+  // A LAMMPS data file: particles and box from the file, no contact history.
+  const auto state = chute_io::read_checkpoint(saved).state;
+  const std::string data = (dir_ / "state.data").string();
+  chute::write_lammps_data(data, state.particles, state.box, "from a test");
+  v1::Request from_data = start_request(tiny_scene(), 0.02);
+  from_data.mutable_start_run()->mutable_scene()->clear_pile_count();
+  from_data.mutable_start_run()->mutable_scene()->clear_length_x();
+  from_data.mutable_start_run()->mutable_scene()->clear_length_y();
+  from_data.mutable_start_run()->set_lammps_data_file(data);
+  const v1::Reply data_reply = call_ok(from_data);
+  ASSERT_EQ(data_reply.runs_size(), 1);
+  EXPECT_EQ(data_reply.runs(0).scene().pile_count(), 300);
+  EXPECT_DOUBLE_EQ(data_reply.runs(0).scene().length_x(), 8.0);
+  EXPECT_EQ(data_reply.runs(0).origin().step(), 0);
+  const std::string by_data = data_reply.runs(0).run_id();
+  ASSERT_TRUE(finished(by_data));
+  EXPECT_EQ(chute_io::read_checkpoint((run_path(by_data) / "final.h5").string()).state.step, 200);
+
+  // What a saved state fixes is refused by name; a missing file names itself.
+  v1::Request bad = from_data;
+  bad.mutable_start_run()->mutable_scene()->set_pile_count(299);
+  EXPECT_EQ(call(bad).error().field(), "start_run.scene.pile_count");
+  bad = from_data;
+  bad.mutable_start_run()->mutable_scene()->set_length_x(9.0);
+  EXPECT_EQ(call(bad).error().field(), "start_run.scene.length_x");
+  bad = from_data;
+  bad.mutable_start_run()->set_lammps_data_file((dir_ / "missing.data").string());
+  EXPECT_EQ(call(bad).error().field(), "start_run.lammps_data_file");
+  bad = from_file;
+  bad.mutable_start_run()->set_checkpoint_file(data);  // not HDF5
+  EXPECT_EQ(call(bad).error().field(), "start_run.checkpoint_file");
+  bad = from_file;
+  bad.mutable_start_run()->mutable_scene()->set_base(v1::Scene::SLAB);
+  EXPECT_EQ(call(bad).error().field(), "start_run.scene.base");
 }
 
 TEST_F(Schedule, CessationBranchesForkFromOneState) {

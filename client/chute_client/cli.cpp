@@ -38,6 +38,12 @@ void print_run(const Session& s, const v1::RunInfo& info) {
   *s.out << info.run_id() << "  " << short_name(v1::RunPhase_Name(info.phase()), "RUN_PHASE_") << "  step "
          << info.step() << "  t " << info.time() << " tau  tilt " << info.tilt_deg() << " deg  "
          << short_name(v1::FlowState_Name(info.flow_state()), "FLOW_STATE_");
+  if (!info.label().empty()) *s.out << "  " << info.label();
+  if (info.phase() == v1::RUN_PHASE_QUEUED) *s.out << "  (queue position " << info.queue_position() << ")";
+  if (info.held()) *s.out << "  (held at step " << info.hold_step() << ")";
+  if (!info.origin().run_id().empty() || !info.origin().file().empty())
+    *s.out << "  (from " << (info.origin().run_id().empty() ? info.origin().file() : info.origin().run_id())
+           << " at step " << info.origin().step() << ")";
   if (!info.failure_reason().empty()) *s.out << "  (" << info.failure_reason() << ")";
   *s.out << "\n";
 }

@@ -18,24 +18,29 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// The Scene fields a saved state fixes: its particles, its base, its box.
+// The Scene fields a saved state fixes: its particles, its base, its box
+// (those that `state_scene` knows: a LAMMPS data file says nothing of the
+// seed or how its base was made).
 void check_fixed_fields(const v1::Scene& asked, const v1::Scene& state_scene, const std::string& what) {
   const auto refuse = [&](const std::string& field, const std::string& value) {
     throw OriginError{"start_run.scene." + field,
                       "cannot change in a run from " + what + " (the state has " + value + ")"};
   };
-  if (asked.has_pile_count() && asked.pile_count() != state_scene.pile_count())
+  if (asked.has_pile_count() && state_scene.has_pile_count() && asked.pile_count() != state_scene.pile_count())
     refuse("pile_count", std::to_string(state_scene.pile_count()));
-  if (asked.has_length_x() && asked.length_x() != state_scene.length_x())
+  if (asked.has_length_x() && state_scene.has_length_x() && asked.length_x() != state_scene.length_x())
     refuse("length_x", format_number(state_scene.length_x()));
-  if (asked.has_length_y() && asked.length_y() != state_scene.length_y())
+  if (asked.has_length_y() && state_scene.has_length_y() && asked.length_y() != state_scene.length_y())
     refuse("length_y", format_number(state_scene.length_y()));
-  if (asked.has_seed() && asked.seed() != state_scene.seed()) refuse("seed", std::to_string(state_scene.seed()));
-  if (asked.has_polydispersity() && asked.polydispersity() != state_scene.polydispersity())
+  if (asked.has_seed() && state_scene.has_seed() && asked.seed() != state_scene.seed()) refuse("seed", std::to_string(state_scene.seed()));
+  if (asked.has_polydispersity() && state_scene.has_polydispersity() &&
+      asked.polydispersity() != state_scene.polydispersity())
     refuse("polydispersity", format_number(state_scene.polydispersity()));
-  if (asked.base() != v1::Scene::BASE_UNSPECIFIED && asked.base() != state_scene.base())
+  if (asked.base() != v1::Scene::BASE_UNSPECIFIED && state_scene.base() != v1::Scene::BASE_UNSPECIFIED &&
+      asked.base() != state_scene.base())
     refuse("base", v1::Scene::Base_Name(state_scene.base()));
-  if (asked.has_slab_thickness() && asked.slab_thickness() != state_scene.slab_thickness())
+  if (asked.has_slab_thickness() && state_scene.has_slab_thickness() &&
+      asked.slab_thickness() != state_scene.slab_thickness())
     refuse("slab_thickness", format_number(state_scene.slab_thickness()));
 }
 
