@@ -9,6 +9,7 @@
 
 #include "chute/v1/campaign.pb.h"
 #include "test_child.hpp"
+#include "test_h5_read.hpp"
 #include "test_server_util.hpp"
 
 #include <google/protobuf/util/json_util.h>
@@ -16,6 +17,16 @@
 using namespace server_test;
 
 namespace {
+
+// The defaults' scene of both campaigns: 300 particles, a short preparation.
+const std::string kTinyScene = R"([defaults.scene]
+preset = "standard"
+pile_count = 300
+length_x = 8.0
+length_y = 6.0
+base = "MONOLAYER"
+preparation = { settle_time = 0.5, relax_time = 0.1 }
+)";
 
 // Five tiny points: one that others fork from, a grid of two, two forks.
 std::string campaign_text(const std::string& output) {
@@ -31,14 +42,7 @@ run 0.6 tau
 stop
 """
 
-[defaults.scene]
-preset = "standard"
-pile_count = 300
-length_x = 8.0
-length_y = 6.0
-base = "MONOLAYER"
-preparation = { settle_time = 0.5, relax_time = 0.1 }
-profile = { window = 500, every = 50 }
+)" + kTinyScene + R"(profile = { window = 500, every = 50 }
 checkpoint_interval = 2000
 
 [[point]]
@@ -71,24 +75,6 @@ std::size_t run_dirs(const std::filesystem::path& dir) {
   for (const auto& e : std::filesystem::directory_iterator(dir))
     if (e.is_directory() && e.path().filename().string().rfind("run-", 0) == 0) ++n;
   return n;
-}
-
-std::vector<std::int64_t> int64_series(const std::string& file, const char* path) {
-  std::vector<std::int64_t> v;
-  const hid_t f = H5Fopen(file.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (f < 0) return v;
-  const hid_t d = H5Dopen2(f, path, H5P_DEFAULT);
-  if (d >= 0) {
-    const hid_t space = H5Dget_space(d);
-    hsize_t n = 0;
-    H5Sget_simple_extent_dims(space, &n, nullptr);
-    v.resize(n);
-    if (n > 0) H5Dread(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-    H5Sclose(space);
-    H5Dclose(d);
-  }
-  H5Fclose(f);
-  return v;
 }
 
 std::string port_of(const std::string& endpoint) { return endpoint.substr(endpoint.rfind(':') + 1); }
@@ -168,11 +154,11 @@ TEST(Campaign, SurvivesAKilledClientAndAKilledServerAndRunsEveryPointOnce) {
     runs.insert(p.commands() + " " + p.run_id());
     // The recording holds the whole run: trace steps rise without repeats,
     // and the stop was applied.
-    const auto steps = int64_series(p.recording(), "/traces/step");
+    const auto steps = read_int64(p.recording(), "/traces/step");
     ASSERT_FALSE(steps.empty()) << p.name();
     EXPECT_TRUE(std::adjacent_find(steps.begin(), steps.end(), std::greater_equal<>()) == steps.end())
         << p.name() << ": trace steps repeat or go back";
-    EXPECT_FALSE(int64_series(p.recording(), "/commands/applied_step").empty()) << p.name();
+    EXPECT_FALSE(read_int64(p.recording(), "/commands/applied_step").empty()) << p.name();
   }
   EXPECT_EQ(runs.size(), 5u) << "two points share a run";
   // No point ran twice: one run directory per point over both servers.
@@ -194,14 +180,7 @@ TEST(Campaign, AFailedPointIsReportedAndTheOthersGoOn) {
 name = "fail-test"
 output = ")" << output << R"("
 
-[defaults.scene]
-preset = "standard"
-pile_count = 300
-length_x = 8.0
-length_y = 6.0
-base = "MONOLAYER"
-preparation = { settle_time = 0.5, relax_time = 0.1 }
-
+)" << kTinyScene << R"(
 [[grid]]
 name = "t{tilt_deg}"
 vary = { tilt_deg = [24, 95] }

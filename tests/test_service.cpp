@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "test_child.hpp"
+#include "test_h5_read.hpp"
 #include "test_server_util.hpp"
 
 using namespace server_test;
@@ -80,46 +81,6 @@ std::optional<std::pair<std::string, v1::StreamMessage>> receive(zmq::socket_t& 
   v1::StreamMessage m;
   if (!m.ParseFromArray(frames[1].data(), static_cast<int>(frames[1].size()))) return std::nullopt;
   return std::make_pair(frames[0].to_string(), std::move(m));
-}
-
-// HDF5 reads of the recorder's 1-D datasets.
-std::vector<std::int64_t> read_int64(hid_t file, const char* path) {
-  std::vector<std::int64_t> v;
-  const hid_t d = H5Dopen2(file, path, H5P_DEFAULT);
-  if (d < 0) return v;
-  const hid_t space = H5Dget_space(d);
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space, &n, nullptr);
-  v.resize(n);
-  if (n > 0) H5Dread(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
-  H5Sclose(space);
-  H5Dclose(d);
-  return v;
-}
-
-std::vector<std::string> read_strings(hid_t file, const char* path) {
-  std::vector<std::string> v;
-  const hid_t d = H5Dopen2(file, path, H5P_DEFAULT);
-  if (d < 0) return v;
-  const hid_t space = H5Dget_space(d);
-  hsize_t n = 0;
-  H5Sget_simple_extent_dims(space, &n, nullptr);
-  const hid_t type = H5Tcopy(H5T_C_S1);
-  H5Tset_size(type, H5T_VARIABLE);
-  H5Tset_cset(type, H5T_CSET_UTF8);  // as the recorder writes them
-  std::vector<char*> raw(n, nullptr);
-  if (n > 0 && H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, raw.data()) >= 0) {
-    for (char* s : raw) v.emplace_back(s ? s : "");
-#if H5_VERSION_GE(1, 12, 0)
-    H5Treclaim(type, space, H5P_DEFAULT, raw.data());
-#else
-    H5Dvlen_reclaim(type, space, H5P_DEFAULT, raw.data());
-#endif
-  }
-  H5Tclose(type);
-  H5Sclose(space);
-  H5Dclose(d);
-  return v;
 }
 
 class Service : public ::testing::Test {

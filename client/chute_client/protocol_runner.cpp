@@ -132,9 +132,12 @@ class Runner {
     }
   }
 
-  // Polls until done(info); reports progress every few seconds.
+  // Polls until done(info); reports progress every few seconds. Often at
+  // first (a held run waits for the next command), then less (many points
+  // of a campaign poll one server), and rarely for a queued run.
   int wait(const ProtocolStep& step, const std::string& what, const std::function<bool(const v1::RunInfo&)>& done) {
-    auto last_report = std::chrono::steady_clock::now();
+    const auto started = std::chrono::steady_clock::now();
+    auto last_report = started;
     for (;;) {
       const v1::RunInfo info = status(step.line);
       if (done(info)) return kOk;
@@ -160,7 +163,10 @@ class Runner {
             short_state(info.flow_state()));
       }
       if (interrupted().load()) return kOk;
-      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      const bool early = now - started < std::chrono::seconds(2);
+      std::this_thread::sleep_for(std::chrono::milliseconds(info.phase() == v1::RUN_PHASE_QUEUED ? 1000
+                                                            : early                            ? 50
+                                                                                               : 200));
     }
   }
 

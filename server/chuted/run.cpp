@@ -45,6 +45,37 @@ v1::FlowState to_proto(FlowState s) {
   return v1::FLOW_STATE_UNSPECIFIED;
 }
 
+// The step a command applies at: its at_step or at_time, or `now`.
+std::int64_t target_step(const v1::Request& request, std::int64_t now, double time_step) {
+  if (request.has_at_step()) return request.at_step();
+  if (request.has_at_time()) return std::llround(request.at_time() / time_step);
+  return now;
+}
+
+struct Refusal {
+  std::string field, reason;
+};
+
+// Why a command for `target` cannot be taken when the run is at `earliest`.
+std::optional<Refusal> refusal(const v1::Request& request, std::int64_t target, std::int64_t earliest,
+                               const std::string& where) {
+  if (target < earliest)
+    return Refusal{request.has_at_step() ? "at_step" : "at_time",
+                   "step " + std::to_string(target) + " is past: " + where};
+  if (request.command_case() == v1::Request::kHold && request.hold().has_step() && request.hold().step() < target)
+    return Refusal{"hold.step", "step " + std::to_string(request.hold().step()) +
+                                    " is before the step the hold applies at (" + std::to_string(target) + ")"};
+  return std::nullopt;
+}
+
+v1::EventRecord record_of(const v1::Request& request, std::int64_t step) {
+  v1::EventRecord record;
+  *record.mutable_command() = request;
+  record.set_step(step);
+  record.set_wall_time_unix_ns(wall_time_ns());
+  return record;
+}
+
 }  // namespace
 
 // Everything the run thread owns.
@@ -174,28 +205,6 @@ class RunThread {
     return checkpoint;
   }
 
-  // The step a command applies at: its at_step or at_time, or this one.
-  std::int64_t target_step(const v1::Request& request, std::int64_t step) const {
-    if (request.has_at_step()) return request.at_step();
-    if (request.has_at_time()) return std::llround(request.at_time() / setup_.config.scene.engine.time_step);
-    return step;
-  }
-
-  // Why a command cannot be taken at `step` (empty: it can).
-  std::optional<std::pair<std::string, std::string>> refusal(const v1::Request& request, std::int64_t target,
-                                                             std::int64_t step) const {
-    if (target < step) {
-      const std::string field = request.has_at_step() ? "at_step" : "at_time";
-      return std::pair{field, "step " + std::to_string(target) + " is past: the run is at step " +
-                                  std::to_string(step) + " (t = " + format_number(sim_->time()) + " tau)"};
-    }
-    if (request.command_case() == v1::Request::kHold && request.hold().has_step() && request.hold().step() < target)
-      return std::pair{std::string("hold.step"), "step " + std::to_string(request.hold().step()) +
-                                                     " is before the step the hold applies at (" +
-                                                     std::to_string(target) + ")"};
-    return std::nullopt;
-  }
-
   // Logs and acknowledges the queued commands; those for this step are
   // applied at once, later ones wait in pending_. True if a checkpoint is
   // asked for now (its reply waits in checkpoint_replies until it is written).
@@ -209,18 +218,17 @@ class RunThread {
     for (auto& c : batch) {
       v1::Reply reply;
       reply.set_request_id(c.request.request_id());
-      const std::int64_t target = target_step(c.request, step);
-      if (auto why = refusal(c.request, target, step)) {
+      const std::int64_t target = target_step(c.request, step, setup_.config.scene.engine.time_step);
+      if (auto why = refusal(c.request, target, step,
+                             "the run is at step " + std::to_string(step) + " (t = " + format_number(sim_->time()) +
+                                 " tau)")) {
         reply.set_ok(false);
-        reply.mutable_error()->set_field(why->first);
-        reply.mutable_error()->set_reason(why->second);
+        reply.mutable_error()->set_field(why->field);
+        reply.mutable_error()->set_reason(why->reason);
         send_reply(c.identity, reply);
         continue;
       }
-      v1::EventRecord record;
-      *record.mutable_command() = c.request;
-      record.set_step(target);
-      record.set_wall_time_unix_ns(wall_time_ns());
+      v1::EventRecord record = record_of(c.request, target);
       try {
         setup_.log->append(record);
       } catch (const std::exception& e) {
@@ -279,11 +287,10 @@ class RunThread {
   void hold_if_flow_state(std::int64_t step) {
     const v1::FlowState wanted = control_.hold_until();
     if (wanted == v1::FLOW_STATE_UNSPECIFIED || wait_resolved_ || run_.flow_state_.load() != wanted) return;
-    v1::EventRecord record;
-    record.mutable_command()->mutable_hold()->set_run_id(setup_.id);
-    record.mutable_command()->mutable_hold()->set_step(step);
-    record.set_step(step);
-    record.set_wall_time_unix_ns(wall_time_ns());
+    v1::Request hold;
+    hold.mutable_hold()->set_run_id(setup_.id);
+    hold.mutable_hold()->set_step(step);
+    const v1::EventRecord record = record_of(hold, step);
     try {
       setup_.log->append(record);
     } catch (const std::exception& e) {
@@ -455,25 +462,16 @@ v1::Reply Run::log_while_queued(const v1::Request& request) {
   v1::Reply reply;
   reply.set_request_id(request.request_id());
   const std::int64_t first = setup_.origin.step();
-  std::int64_t target = first;
-  if (request.has_at_step()) target = request.at_step();
-  if (request.has_at_time()) target = std::llround(request.at_time() / setup_.config.scene.engine.time_step);
+  const std::int64_t target = target_step(request, first, setup_.config.scene.engine.time_step);
   const auto refuse = [&](const std::string& field, const std::string& reason) {
     reply.set_ok(false);
     reply.mutable_error()->set_field(field);
     reply.mutable_error()->set_reason(reason);
     return reply;
   };
-  if (target < first)
-    return refuse(request.has_at_step() ? "at_step" : "at_time",
-                  "step " + std::to_string(target) + " is before the run's first step " + std::to_string(first));
-  if (request.command_case() == v1::Request::kHold && request.hold().has_step() && request.hold().step() < target)
-    return refuse("hold.step", "step " + std::to_string(request.hold().step()) +
-                                   " is before the step the hold applies at (" + std::to_string(target) + ")");
-  v1::EventRecord record;
-  *record.mutable_command() = request;
-  record.set_step(target);
-  record.set_wall_time_unix_ns(wall_time_ns());
+  if (auto why = refusal(request, target, first, "the queued run starts at step " + std::to_string(first)))
+    return refuse(why->field, why->reason);
+  const v1::EventRecord record = record_of(request, target);
   try {
     setup_.log->append(record);
   } catch (const std::exception& e) {
@@ -490,11 +488,7 @@ v1::Reply Run::log_while_queued(const v1::Request& request) {
 }
 
 void Run::stop_queued(const v1::Request& stop) {
-  v1::EventRecord record;
-  *record.mutable_command() = stop;
-  record.set_step(step_.load());
-  record.set_wall_time_unix_ns(wall_time_ns());
-  setup_.log->append(record);
+  setup_.log->append(record_of(stop, step_.load()));
   write_file_atomic(setup_.paths.finished,
                     ended_marker(v1::RUN_PHASE_STOPPED, step_.load(), "stopped by a Stop command before it started"));
   queue_position_ = 0;

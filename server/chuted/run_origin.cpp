@@ -73,6 +73,26 @@ chute_io::CheckpointContents read_state(const std::string& path, const std::stri
   }
 }
 
+// What a bare state (no scene of its own) fixes: N and the box.
+v1::Scene geometry_of(const Particles& particles, const PeriodicBox& box) {
+  v1::Scene fixed;
+  fixed.set_pile_count(static_cast<std::int64_t>(particles.mobile_count()));
+  fixed.set_length_x(box.length_x);
+  fixed.set_length_y(box.length_y);
+  return fixed;
+}
+
+// The asked scene with N and the box of a bare state, checked against it.
+scenefile::RunConfig config_for_bare_state(const v1::Scene& asked, const scenefile::RunConfig& requested,
+                                           const v1::Scene& fixed, const std::string& what) {
+  check_fixed_fields(asked, fixed, what);
+  scenefile::RunConfig config = requested;
+  config.scene.pile_count = fixed.pile_count();
+  config.scene.length_x = fixed.length_x();
+  config.scene.length_y = fixed.length_y();
+  return config;
+}
+
 // The checkpoints a run keeps, by step: kept ones (checkpoint-<step>.h5),
 // the periodic one, the final state and its own origin.
 std::map<std::int64_t, std::string> saved_states(const RunPaths& paths) {
@@ -144,15 +164,7 @@ StartingState from_checkpoint_file(const v1::StartRun& start, const scenefile::R
     check_fixed_fields(start.scene(), *source, path);
     s.config = merged_config(*source, start.scene(), saved.state.tilt_deg);
   } else {
-    v1::Scene fixed;
-    fixed.set_pile_count(static_cast<std::int64_t>(saved.state.particles.mobile_count()));
-    fixed.set_length_x(saved.state.box.length_x);
-    fixed.set_length_y(saved.state.box.length_y);
-    check_fixed_fields(start.scene(), fixed, path);
-    s.config = requested;
-    s.config.scene.pile_count = fixed.pile_count();
-    s.config.scene.length_x = fixed.length_x();
-    s.config.scene.length_y = fixed.length_y();
+    s.config = config_for_bare_state(start.scene(), requested, geometry_of(saved.state.particles, saved.state.box), path);
   }
   check_state_matches(saved.state, scenefile::to_proto(s.config), path);
   s.origin.set_file(fs::absolute(path).string());
@@ -170,16 +182,8 @@ StartingState from_lammps_data(const v1::StartRun& start, const scenefile::RunCo
   } catch (const std::exception& e) {
     throw OriginError{"start_run.lammps_data_file", e.what()};
   }
-  v1::Scene fixed;
-  fixed.set_pile_count(static_cast<std::int64_t>(data.particles.mobile_count()));
-  fixed.set_length_x(data.box.length_x);
-  fixed.set_length_y(data.box.length_y);
-  check_fixed_fields(start.scene(), fixed, path);
   StartingState s;
-  s.config = requested;
-  s.config.scene.pile_count = fixed.pile_count();
-  s.config.scene.length_x = fixed.length_x();
-  s.config.scene.length_y = fixed.length_y();
+  s.config = config_for_bare_state(start.scene(), requested, geometry_of(data.particles, data.box), path);
   try {
     // Built once here, so that a bad file is refused before the run exists;
     // its forces of step 0 make the saved state complete.

@@ -75,22 +75,10 @@ void Server::resume_runs() {
       continue;
     }
     try {
-      RunSetup setup;
-      setup.id = id;
-      setup.paths = paths;
-      setup.config = scenefile::load_scene_file(paths.scene);
-      setup.scene = scenefile::to_proto(setup.config);
-      setup.log = std::make_unique<eventlog::EventLogWriter>(paths.events);
-      const auto& records = setup.log->recovered().records;
-      if (records.empty() || records.front().command().command_case() != v1::Request::kStartRun)
-        throw std::runtime_error("the event log does not start with StartRun");
-      const auto& start = records.front().command().start_run();
-      if (start.has_run_time()) setup.run_time = start.run_time();
-      setup.hold_at_start = start.hold_at_start();
-      setup.label = start.label();
-      setup.origin = records.front().origin();
+      auto log = std::make_unique<eventlog::EventLogWriter>(paths.events);
+      RunSetup setup = setup_from_disk(id, paths, log->recovered());
+      setup.log = std::move(log);
       setup.resume = true;
-      setup.omp_threads = options_.threads;
       runs_[id] = std::make_unique<Run>(std::move(setup), context_, inproc_);
       waiting_.push_back(id);  // in the order they were accepted
       log_info("{}: resuming", id);
@@ -101,21 +89,27 @@ void Server::resume_runs() {
   start_waiting_runs();
 }
 
+RunSetup Server::setup_from_disk(const std::string& id, const RunPaths& paths, const eventlog::EventLog& log) const {
+  if (log.records.empty() || log.records.front().command().command_case() != v1::Request::kStartRun)
+    throw std::runtime_error("the event log does not start with StartRun");
+  RunSetup setup;
+  setup.id = id;
+  setup.paths = paths;
+  setup.config = scenefile::load_scene_file(paths.scene);
+  setup.scene = scenefile::to_proto(setup.config);
+  const auto& start = log.records.front().command().start_run();
+  if (start.has_run_time()) setup.run_time = start.run_time();
+  setup.hold_at_start = start.hold_at_start();
+  setup.label = start.label();
+  setup.origin = log.records.front().origin();
+  setup.omp_threads = options_.threads;
+  return setup;
+}
+
 void Server::list_ended_run(const std::string& id, const RunPaths& paths) {
   try {
-    RunSetup setup;
-    setup.id = id;
-    setup.paths = paths;
-    setup.config = scenefile::load_scene_file(paths.scene);
-    setup.scene = scenefile::to_proto(setup.config);
-    const eventlog::EventLog log = eventlog::read_event_log(paths.events);
-    if (!log.records.empty() && log.records.front().command().has_start_run()) {
-      const auto& start = log.records.front().command().start_run();
-      if (start.has_run_time()) setup.run_time = start.run_time();
-      setup.label = start.label();
-      setup.origin = log.records.front().origin();
-    }
-    auto run = std::make_unique<Run>(std::move(setup), context_, inproc_);
+    auto run = std::make_unique<Run>(setup_from_disk(id, paths, eventlog::read_event_log(paths.events)), context_,
+                                     inproc_);
     run->mark_ended(parse_ended_marker(read_file(paths.finished)));
     runs_[id] = std::move(run);
   } catch (const std::exception& e) {

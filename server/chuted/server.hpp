@@ -43,6 +43,8 @@ class Server {
   int max_runs() const;
   void resume_runs();
   void list_ended_run(const std::string& id, const RunPaths& paths);
+  // A run's setup from its folder and its log (whose first record is its StartRun).
+  RunSetup setup_from_disk(const std::string& id, const RunPaths& paths, const eventlog::EventLog& log) const;
   void send_reply(const std::string& identity, const v1::Reply& reply);
   void send_error(const std::string& identity, std::uint64_t request_id, const std::string& field,
                   const std::string& reason);
