@@ -377,4 +377,30 @@ TEST_F(Schedule, TheQueueRunsKAtOnceAndKeepsItsOrderAcrossARestart) {
   EXPECT_DOUBLE_EQ(info(third).tilt_deg(), 27.0);
 }
 
+TEST_F(Schedule, AResumedQueuedRunTakesCommandsFromItsCheckpointStep) {
+  start_server({"--max-runs", "2"});
+  const std::string first = start_held(), second = start_held();
+  call_ok(hold(second, 1000));
+  ASSERT_TRUE(held_at(second, 1000));
+  call_ok(checkpoint(second));  // checkpoint.h5 at step 1000
+  server_->kill(SIGKILL);
+  start_server({"--max-runs", "1"});
+  EXPECT_TRUE(held_at(first, 0));
+  const v1::RunInfo queued = info(second);
+  EXPECT_EQ(queued.phase(), v1::RUN_PHASE_QUEUED);
+  EXPECT_EQ(queued.step(), 1000) << "a queued run goes on from its checkpoint";
+  // Before its checkpoint: past. At once: at the checkpoint's step, and applied there.
+  const v1::Reply past = call(at(tilt_request(second, 20.0), 500));
+  EXPECT_EQ(past.error().field(), "at_step");
+  v1::Request pause;
+  pause.mutable_pause()->set_run_id(second);
+  EXPECT_EQ(call_ok(pause).effective_step(), 1000);
+  // A scheduled stop waits for its step; it does not end the queued run now.
+  EXPECT_EQ(call_ok(at(stop(second), 5000)).effective_step(), 5000);
+  EXPECT_EQ(info(second).phase(), v1::RUN_PHASE_QUEUED);
+  call_ok(stop(first));
+  ASSERT_TRUE(eventually([&] { return info(second).phase() == v1::RUN_PHASE_PAUSED; }, 60000ms));
+  EXPECT_EQ(info(second).step(), 1000);
+}
+
 }  // namespace

@@ -101,25 +101,28 @@ class CampaignRun {
   }
 
   int run() {
-    std::vector<std::thread> threads;
+    std::vector<const CampaignPoint*> to_run;
     {
+      // Before any thread starts: a failed point to retry is a new attempt
+      // (a new run, under a label of its own).
       std::lock_guard lock(mutex_);
       for (const CampaignPoint& p : campaign_.points) {
-        const auto status = point(p.name).status();
-        if (status != PointState::DONE && (status != PointState::FAILED || options_.retry_failed)) ++expected_;
+        PointState& s = point(p.name);
+        if (s.status() == PointState::DONE) continue;
+        if (s.status() == PointState::FAILED) {
+          if (!options_.retry_failed) continue;
+          PointState fresh;
+          fresh.set_name(s.name());
+          fresh.set_attempt(s.attempt() + 1);
+          s = fresh;
+        }
+        to_run.push_back(&p);
       }
+      expected_ = to_run.size();
+      save();
     }
-    for (const CampaignPoint& p : campaign_.points) {
-      PointState& s = point(p.name);
-      if (s.status() == PointState::DONE) continue;
-      if (s.status() == PointState::FAILED) {
-        if (!options_.retry_failed) continue;
-        const std::string name = s.name();
-        s.Clear();
-        s.set_name(name);
-      }
-      threads.emplace_back([this, &p] { run_point_or_fail(p); });
-    }
+    std::vector<std::thread> threads;
+    for (const CampaignPoint* p : to_run) threads.emplace_back([this, p] { run_point_or_fail(*p); });
     report_progress(true);
     while (!all_settled()) {
       report_progress(false);
@@ -233,6 +236,7 @@ class CampaignRun {
     }
     ProtocolProgress progress;
     Session session = session_;
+    std::string label = campaign_.name + "/" + p.name;
     {
       std::lock_guard lock(mutex_);
       PointState& s = point(p.name);
@@ -247,6 +251,7 @@ class CampaignRun {
       if (s.time_step() > 0) progress.time_step = s.time_step();
       session.commands = s.commands();
       session.stream = s.stream();
+      if (s.attempt() > 0) label += "#" + std::to_string(s.attempt() + 1);
     }
     changed_.notify_all();
 
@@ -274,7 +279,7 @@ class CampaignRun {
     session.quiet = true;
     ProtocolOptions protocol;
     protocol.patience_s = options_.patience_s;
-    protocol.label = campaign_.name + "/" + p.name;
+    protocol.label = label;
     protocol.wait_for_end = true;
     protocol.on_progress = [&](const ProtocolProgress& now) {
       update(p.name, [&](PointState& s) {

@@ -60,6 +60,8 @@ class Runner {
         return kOk;
       }
       if (const int code = execute(step); code != kOk) return code;
+      // Interrupted within the step: it may not be done; a later run does it again.
+      if (interrupted().load()) return kOk;
       if (options_.on_progress) options_.on_progress(ProtocolProgress{run_id_, next_ + 1, clock_, time_step_});
     }
     release();
@@ -122,13 +124,25 @@ class Runner {
     return reply.runs(0);
   }
 
-  // The status once the run has its state: while a resumed run is preparing,
-  // its hold is not yet the one its log sets.
+  // The status once the run has its state: while a resumed run is queued or
+  // preparing, its hold is not yet the one its log sets.
   v1::RunInfo settled_status(int line) {
     for (;;) {
       const v1::RunInfo info = status(line);
-      if (info.phase() != v1::RUN_PHASE_PREPARING || interrupted().load()) return info;
-      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+      const bool waiting = info.phase() == v1::RUN_PHASE_PREPARING || info.phase() == v1::RUN_PHASE_QUEUED;
+      if (!waiting || interrupted().load()) return info;
+      std::this_thread::sleep_for(std::chrono::milliseconds(info.phase() == v1::RUN_PHASE_QUEUED ? 1000 : 100));
+    }
+  }
+
+  // Sends a command at the clock; a refusal as past is taken as done when
+  // `applied` says the command is in (its reply was lost and it was sent again).
+  void send_or_find_applied(const v1::Request& request, int line, const std::function<bool(const v1::RunInfo&)>& applied) {
+    try {
+      send_scheduled(request, line);
+    } catch (const ClientError& e) {
+      if (e.code() != kServerError || std::string(e.what()).find(" is past") == std::string::npos) throw;
+      if (!applied(status(line))) throw;
     }
   }
 
@@ -150,17 +164,17 @@ class Runner {
                       << v1::RunPhase_Name(info.phase()) << ") while waiting for " << what << "\n";
         return kRunFailed;
       }
-      if (info.phase() == v1::RUN_PHASE_PAUSED && what.find("tau") != std::string::npos) {
-        *session_.err << "line " << step.line << ": run " << run_id_
-                      << " is paused: a protocol's time is simulated time, so 'resume' before '" << what << "'\n";
-        return kUsage;
-      }
       const auto now = std::chrono::steady_clock::now();
       if (now - last_report >= std::chrono::seconds(5)) {
         last_report = now;
-        say("line " + std::to_string(step.line) + ": " + what + ": t = " + plain(info.time()) + " tau, step " +
-            std::to_string(info.step()) + ", tilt " + plain(info.tilt_deg()) + " deg, " +
-            short_state(info.flow_state()));
+        // A paused run goes on when someone resumes it (a protocol's time is simulated time).
+        if (info.phase() == v1::RUN_PHASE_PAUSED)
+          say("line " + std::to_string(step.line) + ": " + what + ": " + run_id_ + " is paused at step " +
+              std::to_string(info.step()) + "; waiting until it is resumed");
+        else
+          say("line " + std::to_string(step.line) + ": " + what + ": t = " + plain(info.time()) + " tau, step " +
+              std::to_string(info.step()) + ", tilt " + plain(info.tilt_deg()) + " deg, " +
+              short_state(info.flow_state()));
       }
       if (interrupted().load()) return kOk;
       const bool early = now - started < std::chrono::seconds(2);
@@ -214,11 +228,14 @@ class Runner {
         }
         const v1::FlowState wanted = state == "steady" ? v1::FLOW_STATE_STEADY : v1::FLOW_STATE_AT_REST;
         // Continuing a protocol, the hold may be in already, or reached.
+        const auto reached = [&](const v1::RunInfo& info) {
+          return info.hold_reached_flow_state() == wanted && info.has_hold_step() && info.hold_step() >= clock_;
+        };
         const v1::RunInfo before = settled_status(step.line);
-        const bool reached = before.has_hold_step() && before.hold_step() > clock_ &&
-                             before.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
-        if (before.hold_until_flow_state() != wanted && !reached)
-          send_scheduled(hold_request(run_id_, std::nullopt, wanted), step.line);
+        if (before.hold_until_flow_state() != wanted && !reached(before))
+          send_or_find_applied(hold_request(run_id_, std::nullopt, wanted), step.line, [&](const v1::RunInfo& info) {
+            return info.hold_until_flow_state() == wanted || reached(info);
+          });
         const int code = wait(step, "wait " + state, [](const v1::RunInfo& info) {
           return info.held() && info.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
         });
@@ -232,9 +249,11 @@ class Runner {
       case K::WaitTime: {
         const long long target = clock_ + std::llround(step.duration / time_step_);
         // Continuing a protocol, the hold may have been moved already.
-        const v1::RunInfo before = settled_status(step.line);
-        if (!(before.has_hold_step() && before.hold_step() == target))
-          send_scheduled(hold_request(run_id_, target), step.line);
+        const auto moved = [target](const v1::RunInfo& info) {
+          return info.has_hold_step() && info.hold_step() == target;
+        };
+        if (!moved(settled_status(step.line)))
+          send_or_find_applied(hold_request(run_id_, target), step.line, moved);
         clock_ = target;
         return wait(step, "run " + plain(step.duration) + " tau",
                     [target](const v1::RunInfo& info) { return info.held() && info.step() >= target; });

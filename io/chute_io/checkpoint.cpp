@@ -237,6 +237,19 @@ void write_checkpoint(const std::string& path, const SimulationState& state, con
   }
 }
 
+std::int64_t read_checkpoint_step(const std::string& path) {
+  std::error_code error;
+  if (!std::filesystem::is_regular_file(path, error))
+    throw Error("reading checkpoint '" + path + "': no such file");
+  try {
+    const h5::File file = h5::open_file(path);
+    check_format(file);
+    return h5::read_attribute<std::int64_t>(file, "step");
+  } catch (const Error& e) {
+    throw FormatError(path, e.what());
+  }
+}
+
 CheckpointContents read_checkpoint(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::is_regular_file(path, error))

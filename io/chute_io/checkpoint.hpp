@@ -52,5 +52,7 @@ void write_checkpoint(const std::string& path, const chute::SimulationState& sta
 // inconsistent lengths, or a non-finite value; Error if the file cannot be
 // opened at all. Simulation::restore validates the physics on top of this.
 CheckpointContents read_checkpoint(const std::string& path);
+// Only the step of the state a checkpoint holds (cheap: one attribute).
+std::int64_t read_checkpoint_step(const std::string& path);
 
 }  // namespace chute_io

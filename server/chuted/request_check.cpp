@@ -112,6 +112,8 @@ std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunCo
       if (h.has_step() && h.step() < 0) return RequestError{"hold.step", "must be a step >= 0, got " + std::to_string(h.step())};
       if (h.has_step() && h.until_flow_state() != v1::FLOW_STATE_UNSPECIFIED)
         return RequestError{"hold.until_flow_state", "give a step or a flow state to hold at, not both"};
+      if (h.reached_flow_state() != v1::FLOW_STATE_UNSPECIFIED)
+        return RequestError{"hold.reached_flow_state", "set by the server only, on the Hold it logs"};
       if (!v1::FlowState_IsValid(h.until_flow_state()))
         return RequestError{"hold.until_flow_state", "unknown flow state " + std::to_string(h.until_flow_state())};
       return std::nullopt;

@@ -133,9 +133,25 @@ class RunThread {
     std::vector<v1::EventRecord> records;
     for (const auto& record : logged.records)
       if (record.command().command_case() != v1::Request::kStartRun) records.push_back(record);
+    // Logged while the run was queued, after its checkpoint: none is in the state yet.
+    const std::size_t from_queue = records.size();
     records.insert(records.end(), setup_.logged_while_queued.begin(), setup_.logged_while_queued.end());
-    std::stable_sort(records.begin(), records.end(),
-                     [](const v1::EventRecord& a, const v1::EventRecord& b) { return a.step() < b.step(); });
+    std::vector<bool> queued(records.size(), false);
+    for (std::size_t i = from_queue; i < records.size(); ++i) queued[i] = true;
+    std::vector<std::size_t> order(records.size());
+    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+    std::stable_sort(order.begin(), order.end(),
+                     [&](std::size_t a, std::size_t b) { return records[a].step() < records[b].step(); });
+    {
+      std::vector<v1::EventRecord> sorted;
+      std::vector<bool> sorted_queued;
+      for (const std::size_t i : order) {
+        sorted.push_back(records[i]);
+        sorted_queued.push_back(queued[i]);
+      }
+      records.swap(sorted);
+      queued.swap(sorted_queued);
+    }
     // A Hold waiting for a flow state was resolved by the server-made Hold
     // logged after it: replay that one, do not classify anew (the flow-state
     // window starts empty after a restart, so it could decide otherwise).
@@ -146,7 +162,7 @@ class RunThread {
       if (is_server_hold(records[i])) later_server_hold = true;
     }
     for (std::size_t i = 0; i < records.size(); ++i) {
-      if (from_checkpoint && records[i].step() <= sim_->step_count())
+      if (from_checkpoint && records[i].step() <= sim_->step_count() && !queued[i])
         control_apply(records[i], resolved[i]);
       else
         pending_.emplace(records[i].step(), Pending{records[i], resolved[i]});
@@ -167,6 +183,8 @@ class RunThread {
       std::vector<std::pair<std::string, v1::Reply>> checkpoint_replies;
       bool checkpoint = apply_due(step);
       checkpoint = take_commands(step, checkpoint_replies) || checkpoint;
+      // After this step's commands, as a replay sorts it (by step, then log order).
+      hold_if_flow_state(step);
       // After every command of this step, so that the checkpoint holds them all.
       if (checkpoint) {
         write_checkpoint();
@@ -266,6 +284,7 @@ class RunThread {
     if (record.command().command_case() == v1::Request::kHold) wait_resolved_ = wait_resolved;
     run_.hold_step_ = control_.hold_step();
     run_.hold_until_ = control_.hold_until();
+    run_.hold_reached_ = control_.hold_reached();
   }
 
   void apply(const v1::EventRecord& record, bool wait_resolved) {
@@ -279,7 +298,6 @@ class RunThread {
       publish_status(control_.paused() ? v1::RunStatus::PAUSED : v1::RunStatus::RESUMED);
     }
     run_.tilt_ = control_.tilt_for_step(record.step());
-    hold_if_flow_state(record.step());
   }
 
   // A Hold waiting for a flow state that the run is in: hold here, and log
@@ -290,6 +308,7 @@ class RunThread {
     v1::Request hold;
     hold.mutable_hold()->set_run_id(setup_.id);
     hold.mutable_hold()->set_step(step);
+    hold.mutable_hold()->set_reached_flow_state(wanted);
     const v1::EventRecord record = record_of(hold, step);
     try {
       setup_.log->append(record);
@@ -326,7 +345,6 @@ class RunThread {
           run_.flow_state_ = state;
           publish_status(v1::RunStatus::FLOW_STATE);
         }
-        hold_if_flow_state(step);
       }
     }
     if (setup_.config.checkpoint_interval > 0 && step % setup_.config.checkpoint_interval == 0) write_checkpoint();
@@ -441,7 +459,7 @@ class RunThread {
 Run::Run(RunSetup setup, zmq::context_t& context, std::string inproc_endpoint)
     : setup_(std::move(setup)), context_(context), inproc_(std::move(inproc_endpoint)) {
   tilt_ = setup_.config.scene.tilt_deg;
-  step_ = setup_.origin.step();
+  step_ = setup_.first_step();
   if (setup_.hold_at_start) hold_step_ = setup_.origin.step();
 }
 
@@ -461,7 +479,7 @@ void Run::set_queue_position(std::int64_t position) {
 v1::Reply Run::log_while_queued(const v1::Request& request) {
   v1::Reply reply;
   reply.set_request_id(request.request_id());
-  const std::int64_t first = setup_.origin.step();
+  const std::int64_t first = setup_.first_step();
   const std::int64_t target = target_step(request, first, setup_.config.scene.engine.time_step);
   const auto refuse = [&](const std::string& field, const std::string& reason) {
     reply.set_ok(false);
@@ -469,7 +487,7 @@ v1::Reply Run::log_while_queued(const v1::Request& request) {
     reply.mutable_error()->set_reason(reason);
     return reply;
   };
-  if (auto why = refusal(request, target, first, "the queued run starts at step " + std::to_string(first)))
+  if (auto why = refusal(request, target, first, "the queued run goes on from step " + std::to_string(first)))
     return refuse(why->field, why->reason);
   const v1::EventRecord record = record_of(request, target);
   try {
@@ -481,6 +499,7 @@ v1::Reply Run::log_while_queued(const v1::Request& request) {
   if (request.command_case() == v1::Request::kHold) {
     hold_step_ = request.hold().has_step() ? request.hold().step() : -1;
     hold_until_ = request.hold().until_flow_state();
+    hold_reached_ = v1::FLOW_STATE_UNSPECIFIED;
   }
   reply.set_ok(true);
   reply.set_effective_step(target);
@@ -553,6 +572,7 @@ v1::RunInfo Run::info() const {
   i.set_held((phase == v1::RUN_PHASE_RUNNING || phase == v1::RUN_PHASE_PAUSED) && hold_step_.load() >= 0 &&
              step_.load() >= hold_step_.load());
   i.set_hold_until_flow_state(static_cast<v1::FlowState>(hold_until_.load()));
+  i.set_hold_reached_flow_state(static_cast<v1::FlowState>(hold_reached_.load()));
   *i.mutable_origin() = setup_.origin;
   i.set_queue_position(queue_position_.load());
   i.set_label(setup_.label);

@@ -44,6 +44,9 @@ struct RunSetup {
   // A run from a saved state starts from paths.origin (written when the run
   // was accepted), at this step; a fresh pour starts at step 0.
   v1::RunOrigin origin;
+  // A resumed run goes on from its checkpoint's step (-1: none, from its origin).
+  std::int64_t checkpoint_step = -1;
+  std::int64_t first_step() const { return checkpoint_step >= 0 ? checkpoint_step : origin.step(); }
   int omp_threads = 1;
 };
 
@@ -103,6 +106,7 @@ class Run {
   std::atomic<double> tilt_{0.0};
   std::atomic<std::int64_t> hold_step_{-1};
   std::atomic<int> hold_until_{v1::FLOW_STATE_UNSPECIFIED};
+  std::atomic<int> hold_reached_{v1::FLOW_STATE_UNSPECIFIED};
   std::atomic<std::int64_t> queue_position_{0};
   std::string failure_;  // under mutex_
 

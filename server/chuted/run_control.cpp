@@ -44,6 +44,7 @@ void RunControl::apply(const v1::Request& request, std::int64_t step) {
       const auto& h = request.hold();
       hold_step_ = h.has_step() ? h.step() : -1;
       hold_until_ = h.until_flow_state();
+      hold_reached_ = h.reached_flow_state();
       break;
     }
     default: break;

@@ -35,6 +35,8 @@ class RunControl {
   bool held(std::int64_t step) const { return hold_step_ >= 0 && step >= hold_step_; }
   // A Hold waiting for this flow state (FLOW_STATE_UNSPECIFIED: none).
   v1::FlowState hold_until() const { return hold_until_; }
+  // The flow state whose Hold holds the run now (FLOW_STATE_UNSPECIFIED: a plain hold).
+  v1::FlowState hold_reached() const { return hold_reached_; }
 
  private:
   double dt_;
@@ -46,6 +48,7 @@ class RunControl {
   std::int64_t end_step_ = -1;
   std::int64_t hold_step_ = -1;
   v1::FlowState hold_until_ = v1::FLOW_STATE_UNSPECIFIED;
+  v1::FlowState hold_reached_ = v1::FLOW_STATE_UNSPECIFIED;
 };
 
 }  // namespace chute::server

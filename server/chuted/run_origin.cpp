@@ -99,7 +99,7 @@ std::map<std::int64_t, std::string> saved_states(const RunPaths& paths) {
   std::map<std::int64_t, std::string> states;
   std::error_code ec;
   for (const auto& path : {paths.origin, paths.checkpoint, paths.final_state})
-    if (exists(path)) states[chute_io::read_checkpoint(path).state.step] = path;
+    if (exists(path)) states[chute_io::read_checkpoint_step(path)] = path;
   for (const auto& entry : fs::directory_iterator(paths.dir, ec)) {
     const std::string name = entry.path().filename().string();
     if (name.rfind("checkpoint-", 0) != 0 || entry.path().extension() != ".h5") continue;
@@ -136,6 +136,12 @@ StartingState from_fork(const std::string& run_dir, const v1::StartRun& start) {
     chosen = std::prev(states.end());
   }
   chute_io::CheckpointContents saved = read_state(chosen->second, "start_run.fork");
+  // checkpoint.h5 is replaced as the source runs: it may have moved on since
+  // its step was read, past the step asked for.
+  if (saved.state.step != chosen->first)
+    throw OriginError{"start_run.fork", fork.run_id() + "'s checkpoint moved on while it was read (step " +
+                                            std::to_string(chosen->first) + ", now " +
+                                            std::to_string(saved.state.step) + "): ask again"};
   const v1::Scene source_scene = scenefile::scene_from_json(read_file(source.scene), source.scene);
   check_fixed_fields(start.scene(), source_scene, "a fork");
   StartingState s;

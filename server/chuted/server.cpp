@@ -79,6 +79,7 @@ void Server::resume_runs() {
       RunSetup setup = setup_from_disk(id, paths, log->recovered());
       setup.log = std::move(log);
       setup.resume = true;
+      if (exists(paths.checkpoint)) setup.checkpoint_step = chute_io::read_checkpoint_step(paths.checkpoint);
       runs_[id] = std::make_unique<Run>(std::move(setup), context_, inproc_);
       waiting_.push_back(id);  // in the order they were accepted
       log_info("{}: resuming", id);
@@ -211,12 +212,13 @@ void Server::handle(const std::string& identity, const v1::Request& request) {
   if (it == runs_.end()) return send_error(identity, request.request_id(), field, "no run " + id + " on this server");
   if (it->second->ended() || it->second->exited())
     return send_error(identity, request.request_id(), field, id + " has ended");
-  if (!it->second->started() && request.command_case() == v1::Request::kStop) {
+  if (!it->second->started() && request.command_case() == v1::Request::kStop && !request.has_at_step() &&
+      !request.has_at_time()) {
     // A queued run ends without ever starting; other commands wait in its queue.
     try {
       it->second->stop_queued(request);
     } catch (const std::exception& e) {
-      return send_error(identity, request.request_id(), field, std::string("could not log the stop: ") + e.what());
+      return send_error(identity, request.request_id(), field, std::string("could not stop the queued run: ") + e.what());
     }
     log_info("{}: stopped while queued", id);
     start_waiting_runs();
@@ -256,6 +258,7 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
   // leftovers), and a run that is listed has its scene and its StartRun.
   const std::string final_dir = setup.paths.dir;
   const RunPaths making = run_paths(options_.run_dir, setup.id + kMakingSuffix);
+  bool renamed = false;
   try {
     std::filesystem::remove_all(making.dir);
     std::filesystem::create_directories(making.dir);
@@ -279,11 +282,13 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
       log.append(record);
     }
     std::filesystem::rename(making.dir, final_dir);
+    renamed = true;
     sync_directory(options_.run_dir);
     setup.log = std::make_unique<eventlog::EventLogWriter>(setup.paths.events);
   } catch (const std::exception& e) {
+    // Refused: nothing of it may stay, or a restart would start it.
     std::error_code ignored;
-    std::filesystem::remove_all(making.dir, ignored);
+    std::filesystem::remove_all(renamed ? final_dir : making.dir, ignored);
     log_error("{}: cannot create the run: {}", setup.id, e.what());
     return send_error(identity, request.request_id(), "", std::string("cannot create the run: ") + e.what());
   }
