@@ -106,7 +106,8 @@ int run(const Options& o) {
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app{"Runs a pile of spheres down a rough inclined plane (Silbert, Landry & Grest 2002)."};
+  CLI::App app{"Runs a pile of spheres down a rough inclined plane (Silbert, Landry & Grest, Phys. Fluids 15, 1, 2003)."};
+  app.set_version_flag("--version", std::string("chute-run ") + CHUTE_VERSION);
   app.add_option("-n,--n", o.scene.pile_count, "number of mobile particles N")->capture_default_str();
   app.add_option("--theta", o.scene.tilt_deg, "tilt angle in degrees")->capture_default_str();
   app.add_option("--time", o.run_time, "simulated time to run, in tau = sqrt(d/g)")->capture_default_str();
@@ -123,7 +124,12 @@ int main(int argc, char** argv) {
   app.add_option("--write-data", o.write_data, "write the final state as a LAMMPS data file");
   app.add_flag("-q,--quiet", o.quiet, "no progress output");
   app.add_flag("--json", o.json, "print the summary as one JSON object");
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    // --help and --version exit 0; every bad command line exits 2 (README).
+    return app.exit(e) == 0 ? 0 : 2;
+  }
   try {
     return run(o);
   } catch (const chute::InputError& e) {

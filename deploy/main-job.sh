@@ -22,7 +22,8 @@ build_dir=${BUILD_DIR:-build}
 
 if [[ "${1:-}" == "--engine-only" ]]; then
   shift
-  [[ "${CHUTE_SKIP_BUILD:-}" == 1 ]] || ./deploy/build.sh
+  # The build talks on stderr, so that stdout is chute-run's alone (--json).
+  [[ "${CHUTE_SKIP_BUILD:-}" == 1 ]] || ./deploy/build.sh >&2
   exec "$build_dir/apps/chute-run" "$@"
 fi
 
@@ -32,7 +33,7 @@ while (( $# )); do
   case "$1" in
     --out) out=$2; shift 2 ;;
     --protocol) protocol=$2; shift 2 ;;
-    -h|--help) sed -n '2,17p' "$0"; exit 0 ;;
+    -h|--help) sed -n '2,/^set /{/^#/s/^# \{0,1\}//p}' "$0"; exit 0 ;;
     *) echo "main-job: unknown argument $1" >&2; exit 2 ;;
   esac
 done
@@ -40,7 +41,7 @@ mkdir -p "$out"
 out=$(cd "$out" && pwd)
 protocol=$(cd "$(dirname "$protocol")" && pwd)/$(basename "$protocol")
 
-[[ "${CHUTE_SKIP_BUILD:-}" == 1 ]] || ./deploy/build.sh
+[[ "${CHUTE_SKIP_BUILD:-}" == 1 ]] || ./deploy/build.sh >&2
 
 # The summary: a few lines read from the recorded file with the HDF5 C API
 # (h5cc comes with libhdf5-dev), built next to the other binaries.

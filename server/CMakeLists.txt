@@ -21,3 +21,4 @@ target_link_libraries(chute_server PUBLIC chute_engine chute_io chute_scenefile 
 
 add_executable(chuted main.cpp)
 target_link_libraries(chuted PRIVATE chute_server chute_warnings CLI11::CLI11)
+target_compile_definitions(chuted PRIVATE CHUTE_VERSION="${PROJECT_VERSION}")

@@ -29,7 +29,12 @@ int main(int argc, char** argv) {
                        ->check(CLI::NonNegativeNumber)
                        ->capture_default_str();
   app.add_option("--config", config_file, "key = value or JSON file with the same keys; the command line wins");
-  CLI11_PARSE(app, argc, argv);
+  app.set_version_flag("--version", std::string("chuted ") + CHUTE_VERSION);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e) == 0 ? 0 : 2;  // a bad command line: 2
+  }
   try {
     if (!config_file.empty()) {
       std::vector<std::string> keep;

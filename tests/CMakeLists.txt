@@ -63,3 +63,7 @@ add_dependencies(test_campaign chuted chutectl)
 chute_test(test_schedule LIBS chute_server)
 target_compile_definitions(test_schedule PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")
 add_dependencies(test_schedule chuted)
+# The command-line promises (exit codes, --version, pure --json) of every binary.
+add_test(NAME CommandLine.KeepsItsWord
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_keeps_its_word.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(CommandLine.KeepsItsWord PROPERTIES LABELS unit ENVIRONMENT OMP_NUM_THREADS=1)

@@ -68,7 +68,20 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   app.require_subcommand(1);
   app.add_option("--commands", s.commands, "the server's command endpoint (ROUTER)")->capture_default_str();
   app.add_option("--stream", s.stream, "the server's stream endpoint (XPUB)")->capture_default_str();
-  app.add_option("--timeout", s.timeout_s, "seconds to wait for a reply")->capture_default_str()->check(CLI::PositiveNumber);
+  app.set_version_flag("--version", std::string("chutectl ") + CHUTE_VERSION);
+  app.add_option("--timeout", s.timeout_s, "seconds to wait for a reply")
+      ->capture_default_str()
+      ->check(CLI::Validator(
+          [](const std::string& text) -> std::string {
+            try {
+              std::size_t used = 0;
+              const double t = std::stod(text, &used);
+              if (used == text.size() && t > 0 && t <= 86400) return "";
+            } catch (const std::exception&) {
+            }
+            return "expected a number of seconds in (0, 86400], got " + text;
+          },
+          "SECONDS"));
   app.add_flag("--json", s.json, "machine-readable output: one JSON object per line");
   app.add_flag("--quiet", s.quiet, "no progress or informational messages");
 
