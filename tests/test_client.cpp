@@ -345,6 +345,10 @@ TEST(ClientCommands, NoServerExitsWith3WithinTheTimeout) {
   const Result r = cli({"--commands", endpoint, "--timeout", "0.5", "status"});
   const double seconds = std::chrono::duration<double>(Clock::now() - t0).count();
   EXPECT_EQ(r.code, 3);
+  // It says where it looked, how long it waited and what to start.
+  EXPECT_NE(r.err.find(endpoint), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("within 0.5 s"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("start it with: chuted --commands " + endpoint), std::string::npos) << r.err;
   EXPECT_LT(seconds, 2.0);
   EXPECT_NE(r.err.find(endpoint), std::string::npos) << r.err;
 }

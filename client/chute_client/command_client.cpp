@@ -2,6 +2,7 @@
 
 #include <iterator>
 #include <random>
+#include <sstream>
 #include <zmq_addon.hpp>  // recv_multipart
 
 #include "chute_client/errors.hpp"
@@ -30,17 +31,24 @@ v1::Reply CommandClient::call(v1::Request request) {
   auto left = [&] {
     return std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
   };
+  // What a user needs when nobody answers: where, how long, what to start.
+  const auto unreachable = [&](const std::string& what) {
+    std::ostringstream waited;
+    waited << std::chrono::duration<double>(timeout_).count();
+    return ClientError(kUnreachable, what + " " + endpoint_ + " within " + waited.str() +
+                                         " s (--timeout); is chuted running? start it with: chuted --commands " +
+                                         endpoint_);
+  };
   zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLOUT, 0};
   if (zmq::poll(&item, 1, std::max(left(), std::chrono::milliseconds(0))) == 0)
-    throw ClientError(kUnreachable,
-                      "cannot reach the server at " + endpoint_ + " (no connection within the timeout)");
+    throw unreachable("no connection to the server at");
   socket_.send(zmq::message_t(), zmq::send_flags::sndmore);
   socket_.send(zmq::buffer(body), zmq::send_flags::none);
   for (;;) {
     const auto remaining = left();
     item = {socket_.handle(), 0, ZMQ_POLLIN, 0};
     if (remaining.count() <= 0 || zmq::poll(&item, 1, remaining) == 0)
-      throw ClientError(kUnreachable, "no reply from the server at " + endpoint_ + " within the timeout");
+      throw unreachable("no reply from the server at");
     // [empty delimiter, Reply]; anything else is skipped.
     std::vector<zmq::message_t> frames;
     (void)zmq::recv_multipart(socket_, std::back_inserter(frames));
