@@ -374,7 +374,8 @@ TEST_F(Schedule, TheQueueRunsKAtOnceAndKeepsItsOrderAcrossARestart) {
   // The slot frees: the next in line starts, with the command it was given.
   call_ok(stop(first));
   ASSERT_TRUE(held_at(third, 0));
-  EXPECT_DOUBLE_EQ(info(third).tilt_deg(), 27.0);
+  // Its logged commands apply at its first step, once it is prepared.
+  EXPECT_TRUE(eventually([&] { return info(third).tilt_deg() == 27.0; }, 10000ms)) << info(third).tilt_deg();
 }
 
 TEST_F(Schedule, AResumedQueuedRunTakesCommandsFromItsCheckpointStep) {
