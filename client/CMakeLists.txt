@@ -12,6 +12,7 @@ add_library(chute_client STATIC
   chute_client/stream.cpp
   chute_client/series.cpp
   chute_client/recorder.cpp
+  chute_client/recording_metadata.cpp
   chute_client/record.cpp
   chute_client/protocol.cpp
   chute_client/protocol_runner.cpp
@@ -22,7 +23,8 @@ add_library(chute_client STATIC
   chute_client/cli.cpp
 )
 target_include_directories(chute_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-set_source_files_properties(chute_client/cli.cpp PROPERTIES COMPILE_DEFINITIONS CHUTE_VERSION="${PROJECT_VERSION}")
+set_source_files_properties(chute_client/cli.cpp chute_client/recorder.cpp PROPERTIES
+  COMPILE_DEFINITIONS CHUTE_VERSION="${PROJECT_VERSION}")
 # HDF5 is public: recorder users (the tests) read the files back with it.
 target_link_libraries(chute_client PUBLIC chute_proto chute_scenefile chute_io cppzmq HDF5::HDF5
   PRIVATE CLI11::CLI11 tomlplusplus::tomlplusplus chute_warnings)

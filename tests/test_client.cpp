@@ -584,6 +584,26 @@ TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
   EXPECT_EQ(shape(file, "/gaps/trace"), (std::vector<hsize_t>{0, 2}));
   EXPECT_NE(chute_io::h5::read_string_dataset(file, "scene").find("\"pile_count\""), std::string::npos);
   EXPECT_EQ(chute_io::h5::read_string_attribute(file, "run_id"), "run-7");
+  // Self-describing: units and a description on every dataset, the format on the root.
+  std::vector<std::string> undescribed;
+  const auto check = [](hid_t root, const char* name, const H5O_info_t* info, void* data) -> herr_t {
+    if (info->type != H5O_TYPE_DATASET) return 0;
+    const hid_t d = H5Dopen2(root, name, H5P_DEFAULT);
+    if (H5Aexists(d, "units") <= 0 || H5Aexists(d, "description") <= 0)
+      static_cast<std::vector<std::string>*>(data)->push_back(name);
+    H5Dclose(d);
+    return 0;
+  };
+  H5Ovisit2(file, H5_INDEX_NAME, H5_ITER_INC, check, &undescribed, H5O_INFO_BASIC);
+  EXPECT_TRUE(undescribed.empty()) << undescribed.size() << " datasets without units, the first "
+                                   << (undescribed.empty() ? "" : undescribed[0]);
+  const hid_t temperature = H5Dopen2(file, "profiles/temperature_x", H5P_DEFAULT);
+  EXPECT_EQ(chute_io::h5::read_string_attribute(temperature, "units"), "g d");
+  EXPECT_NE(chute_io::h5::read_string_attribute(temperature, "description").find("T_x"), std::string::npos);
+  H5Dclose(temperature);
+  EXPECT_EQ(chute_io::h5::read_string_attribute(file, "format"), "chute-recording");
+  EXPECT_FALSE(chute_io::h5::read_string_attribute(file, "project_version").empty());
+  EXPECT_FALSE(chute_io::h5::read_string_attribute(file, "created").empty());
   std::filesystem::remove(path);
 }
 

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "chute_client/errors.hpp"
+#include "chute_client/recording_metadata.hpp"
 #include "chute_client/requests.hpp"
 #include "chute_client/series.hpp"
 #include "chute_io/errors.hpp"
@@ -253,6 +254,7 @@ Recorder::~Recorder() = default;
 void Recorder::set_run(const std::string& run_id, const std::string& scene_json) {
   h5::write_string_attribute(impl_->file, "run_id", run_id);
   h5::write_string_dataset(impl_->file, "scene", scene_json);
+  describe_recording(impl_->file, CHUTE_VERSION);
   impl_->flush();
 }
 
