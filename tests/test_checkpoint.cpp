@@ -140,6 +140,18 @@ TEST_F(Checkpoint, RoundTripIsExactFieldByField) {
   EXPECT_EQ(back.info.scene_description, info.scene_description);
   EXPECT_EQ(back.info.scene_seed, info.scene_seed);
   EXPECT_EQ(back.info.random_state, info.random_state);
+  // Every dataset says its units and what it is.
+  const chute_io::h5::File h5 = chute_io::h5::open_file(path);
+  for (const char* name : {"scene", "particles/position", "particles/velocity", "particles/angular_velocity",
+                           "particles/force", "particles/torque", "particles/diameter", "particles/mass",
+                           "particles/id", "particles/image_x", "particles/image_y", "contacts/id_first",
+                           "contacts/id_second", "contacts/tangential_displacement"}) {
+    const hid_t d = H5Dopen2(h5, name, H5P_DEFAULT);
+    ASSERT_GE(d, 0) << name;
+    EXPECT_FALSE(chute_io::h5::read_string_attribute(d, "units").empty()) << name;
+    EXPECT_FALSE(chute_io::h5::read_string_attribute(d, "description").empty()) << name;
+    H5Dclose(d);
+  }
 }
 
 // Every byte of the parameter and box structs set to a distinct value: a

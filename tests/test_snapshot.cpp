@@ -160,6 +160,16 @@ TEST_F(Snapshot, SeriesHoldsTheParticlesAndDescribesThemAsATimeSeries) {
   expect_h5_holds(stem + ".h5", written);
   expect_xmf_describes(stem + ".xmf", stem + ".h5", written);
   EXPECT_FALSE(fs::exists(stem + ".xmf.tmp"));
+  // Every dataset of a snapshot says its units and what it is.
+  const chute_io::h5::File h5 = chute_io::h5::open_file(stem + ".h5");
+  for (const char* name : {"position", "velocity", "diameter", "fixed", "id"}) {
+    const std::string path = std::string("snapshots/2/") + name;
+    const hid_t d = H5Dopen2(h5, path.c_str(), H5P_DEFAULT);
+    ASSERT_GE(d, 0) << path;
+    EXPECT_FALSE(chute_io::h5::read_string_attribute(d, "units").empty()) << path;
+    EXPECT_FALSE(chute_io::h5::read_string_attribute(d, "description").empty()) << path;
+    H5Dclose(d);
+  }
 }
 
 // The flushes are what make a killed writer's files readable: the child

@@ -122,6 +122,27 @@ std::string find_problem(const SimulationState& state) {
   return "";
 }
 
+// Units and descriptions of every dataset (d = m = g = 1, time in tau).
+void describe_contents(hid_t file) {
+  const char* table[][3] = {
+      {"scene", "text", "the run's scene (the service writes its chute.v1.Scene as JSON)"},
+      {"particles/position", "d", "centres, wrapped into the periodic box (n x 3), in storage order"},
+      {"particles/velocity", "sqrt(g d)", "velocities (n x 3)"},
+      {"particles/angular_velocity", "sqrt(g/d)", "angular velocities (n x 3)"},
+      {"particles/force", "m g", "contact forces of the last step (n x 3)"},
+      {"particles/torque", "m g d", "contact torques of the last step (n x 3)"},
+      {"particles/diameter", "d", "diameters"},
+      {"particles/mass", "m", "masses"},
+      {"particles/id", "1", "particle ids, dense in [0, n); the first fixed_count rows are the fixed base"},
+      {"particles/image_x", "1", "periodic images crossed in x: unwrapped x = x + image_x L_x"},
+      {"particles/image_y", "1", "periodic images crossed in y: unwrapped y = y + image_y L_y"},
+      {"contacts/id_first", "1", "the smaller particle id of each contact with a tangential history"},
+      {"contacts/id_second", "1", "the larger particle id of each contact"},
+      {"contacts/tangential_displacement", "d", "the contact's tangential elastic displacement u_t (m x 3)"}};
+  for (const auto& [name, units, description] : table) h5::describe(file, name, units, description);
+  h5::write_string_attribute(file, "units", "d = m = g = 1: lengths in d, masses in m, time in tau = sqrt(d/g)");
+}
+
 void write_contents(hid_t file, const SimulationState& state, const CheckpointInfo& info) {
   h5::write_string_attribute(file, "format", kCheckpointFormat);
   h5::write_attribute<std::int64_t>(file, "version", kCheckpointVersion);
@@ -158,6 +179,7 @@ void write_contents(hid_t file, const SimulationState& state, const CheckpointIn
   h5::write_array(file, "contacts/id_first", id_first);
   h5::write_array(file, "contacts/id_second", id_second);
   h5::write_vectors(file, "contacts/tangential_displacement", displacement);
+  describe_contents(file);
 }
 
 void check_format(hid_t file) {

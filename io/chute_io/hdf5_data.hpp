@@ -99,4 +99,8 @@ std::string read_string_attribute(hid_t object, const std::string& name);
 void write_string_dataset(hid_t location, const std::string& name, const std::string& value);
 std::string read_string_dataset(hid_t location, const std::string& name);
 
+// The `units` and `description` attributes of a dataset, so that a file
+// alone says what its arrays are (units of d, m, g and tau).
+void describe(hid_t location, const std::string& dataset, const std::string& units, const std::string& description);
+
 }  // namespace chute_io::h5

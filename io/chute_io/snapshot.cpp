@@ -129,6 +129,11 @@ struct SnapshotSeries::Impl {
     std::fill(fixed.begin(), fixed.begin() + static_cast<std::ptrdiff_t>(p.fixed_count), std::uint8_t{1});
     h5::write_array(group, "fixed", fixed);
     h5::write_array(group, "id", p.id);
+    h5::describe(group, "position", "d", "particle centres (n x 3), wrapped into the periodic box");
+    h5::describe(group, "velocity", "sqrt(g d)", "particle velocities (n x 3)");
+    h5::describe(group, "diameter", "d", "particle diameters");
+    h5::describe(group, "fixed", "1", "1 for a fixed base particle, 0 for a mobile one");
+    h5::describe(group, "id", "1", "particle ids");
     if (!counts_with_polyvertex.contains(n)) {
       std::vector<std::int32_t> index(n);
       std::iota(index.begin(), index.end(), 0);
