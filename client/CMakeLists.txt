@@ -21,6 +21,7 @@ add_library(chute_client STATIC
   chute_client/campaign_file.cpp
   chute_client/campaign_runner.cpp
   chute_client/cli.cpp
+  chute_client/inspect.cpp
 )
 target_include_directories(chute_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 set_source_files_properties(chute_client/cli.cpp chute_client/recorder.cpp PROPERTIES

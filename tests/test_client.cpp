@@ -604,6 +604,18 @@ TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
   EXPECT_EQ(chute_io::h5::read_string_attribute(file, "format"), "chute-recording");
   EXPECT_FALSE(chute_io::h5::read_string_attribute(file, "project_version").empty());
   EXPECT_FALSE(chute_io::h5::read_string_attribute(file, "created").empty());
+  // chutectl inspect tells what the file holds; a file that is none of ours exits 2.
+  const Result summary = cli({"inspect", path.string()});
+  EXPECT_EQ(summary.code, 0) << summary.err;
+  EXPECT_NE(summary.out.find("recording of run-7"), std::string::npos) << summary.out;
+  EXPECT_NE(summary.out.find("trace samples:   6"), std::string::npos) << summary.out;
+  EXPECT_NE(summary.out.find("messages missed: 2 in 1 gap(s)"), std::string::npos) << summary.out;
+  const auto not_ours = temp_path("not-ours.h5");
+  std::ofstream(not_ours) << "text";
+  const Result refused = cli({"inspect", not_ours.string()});
+  EXPECT_EQ(refused.code, 2);
+  EXPECT_NE(refused.err.find("not-ours.h5"), std::string::npos) << refused.err;
+  std::filesystem::remove(not_ours);
   std::filesystem::remove(path);
 }
 

@@ -9,6 +9,7 @@
 #include "chute_client/campaign_runner.hpp"
 #include "chute_client/command_client.hpp"
 #include "chute_client/errors.hpp"
+#include "chute_client/inspect.hpp"
 #include "chute_client/protocol.hpp"
 #include "chute_client/protocol_runner.hpp"
 #include "chute_client/record.hpp"
@@ -261,6 +262,11 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   auto* campaign_status = campaign_cmd->add_subcommand("status", "points done, running, queued, pending and failed");
   campaign_status->add_option("FILE", campaign_file, "the campaign file (TOML)")->required();
   campaign_status->callback([&] { action = [&] { return show_campaign_status(s, load_campaign(campaign_file)); }; });
+
+  std::string inspected;
+  auto* inspect_cmd = app.add_subcommand("inspect", "summarise a recording, checkpoint or snapshot file");
+  inspect_cmd->add_option("FILE", inspected, "the HDF5 file")->required();
+  inspect_cmd->callback([&] { action = [&] { return inspect_file(inspected, out, err); }; });
 
   auto* watch_cmd = app.add_subcommand("watch", "live view of a run's profiles and kinetic energy");
   needs_run(watch_cmd);

@@ -1,0 +1,111 @@
+#include "chute_client/inspect.hpp"
+
+#include <hdf5.h>
+
+#include <vector>
+
+#include "chute_client/errors.hpp"
+#include "chute_io/checkpoint.hpp"
+#include "chute_io/errors.hpp"
+#include "chute_io/hdf5_data.hpp"
+#include "chute_io/snapshot.hpp"
+
+namespace chute::client {
+
+namespace {
+
+namespace h5 = chute_io::h5;
+
+hsize_t rows(hid_t file, const std::string& path) {
+  if (!h5::exists(file, path)) return 0;
+  const h5::Dataset d(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "cannot open " + path);
+  const h5::Dataspace space(H5Dget_space(d), "cannot read the shape of " + path);
+  hsize_t dims[2] = {0, 0};
+  H5Sget_simple_extent_dims(space, dims, nullptr);
+  return dims[0];
+}
+
+std::string attribute_or(hid_t object, const char* name, const std::string& fallback) {
+  return H5Aexists(object, name) > 0 ? h5::read_string_attribute(object, name) : fallback;
+}
+
+void recording(hid_t file, std::ostream& out) {
+  out << "recording of " << attribute_or(file, "run_id", "?") << " (format version "
+      << (H5Aexists(file, "format_version") > 0 ? std::to_string(h5::read_attribute<std::int64_t>(file, "format_version"))
+                                                 : std::string("1"))
+      << ", written by chute " << attribute_or(file, "project_version", "?") << ", created "
+      << attribute_or(file, "created", "?") << ")\n";
+  const auto steps = [&](const char* group) {
+    const std::string path = std::string(group) + "/step";
+    const hsize_t n = rows(file, path);
+    if (n == 0) return std::string();
+    const std::vector<std::int64_t> s = h5::read_array<std::int64_t>(file, path);
+    return "  steps " + std::to_string(s.front()) + " to " + std::to_string(s.back());
+  };
+  out << "  profile frames:  " << rows(file, "profiles/end_step") << steps("profiles") << "\n";
+  out << "  trace samples:   " << rows(file, "traces/kinetic_energy_per_particle") << steps("traces") << "\n";
+  out << "  commands:        " << rows(file, "commands/applied_step") << "\n";
+  out << "  status events:   " << rows(file, "status/event") << "\n";
+  // /gaps/<kind>: n x 2 (first, last) sequence numbers that never arrived.
+  std::uint64_t ranges = 0, missed = 0;
+  for (const char* kind : {"profile", "trace", "status", "command"}) {
+    const std::string path = std::string("gaps/") + kind;
+    const hsize_t n = rows(file, path);
+    if (n == 0) continue;
+    std::vector<std::uint64_t> pairs(2 * n);
+    const h5::Dataset d(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "cannot open " + path);
+    h5::check(H5Dread(d, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, pairs.data()), "cannot read " + path);
+    for (hsize_t i = 0; i < n; ++i) missed += pairs[2 * i + 1] - pairs[2 * i] + 1;
+    ranges += n;
+  }
+  out << "  messages missed: " << missed << (ranges ? " in " + std::to_string(ranges) + " gap(s), see /gaps" : "")
+      << "\n";
+}
+
+void checkpoint(const std::string& path, std::ostream& out) {
+  const chute_io::CheckpointContents c = chute_io::read_checkpoint(path);
+  const auto& s = c.state;
+  out << "checkpoint at step " << s.step << " (t = " << static_cast<double>(s.step) * s.parameters.time_step
+      << " tau), tilt " << s.tilt_deg << " deg\n"
+      << "  particles:  " << s.particles.mobile_count() << " mobile, " << s.particles.fixed_count << " fixed\n"
+      << "  box:        " << s.box.length_x << " x " << s.box.length_y << " d\n"
+      << "  contacts:   " << s.contacts.size() << " with a tangential history\n"
+      << "  time step:  " << s.parameters.time_step << " tau, k_n " << s.parameters.contact.k_n << ", mu "
+      << s.parameters.contact.mu << "\n";
+}
+
+void snapshots(hid_t file, std::ostream& out) {
+  hsize_t count = 0;
+  if (h5::exists(file, "snapshots")) {
+    const h5::Group g = h5::open_group(file, "snapshots");
+    H5G_info_t info;
+    h5::check(H5Gget_info(g, &info), "cannot read /snapshots");
+    count = info.nlinks;
+  }
+  out << "snapshot series: " << count << " snapshot(s) (open the .xmf beside it in ParaView)\n";
+}
+
+}  // namespace
+
+int inspect_file(const std::string& path, std::ostream& out, std::ostream& err) {
+  try {
+    const h5::File file = h5::open_file(path);
+    const std::string format = attribute_or(file, "format", "");
+    if (format == "chute-recording" || (format.empty() && h5::exists(file, "traces"))) {
+      recording(file, out);
+    } else if (format == chute_io::kCheckpointFormat) {
+      checkpoint(path, out);
+    } else if (format == chute_io::kSnapshotFormat) {
+      snapshots(file, out);
+    } else {
+      err << "chutectl: " << path << ": not a recording, checkpoint or snapshot series (format '" << format << "')\n";
+      return kUsage;
+    }
+  } catch (const std::exception& e) {
+    err << "chutectl: " << path << ": " << e.what() << "\n";
+    return kUsage;
+  }
+  return kOk;
+}
+
+}  // namespace chute::client
