@@ -10,30 +10,27 @@ namespace chute::client {
 bool GapTracker::accept(const std::string& kind, std::uint64_t sequence, std::optional<Gap>* gap,
                         std::uint64_t instance, std::int64_t step) {
   if (gap) gap->reset();
-  auto it = last_.find(kind);
-  const bool same_instance = !instance_known_[kind] || instance_[kind] == instance;
-  instance_known_[kind] = true;
+  const auto known = instance_.find(kind);
+  const bool restarted = known != instance_.end() && known->second != instance;
   instance_[kind] = instance;
-  if (it != last_.end() && !same_instance && last_step_.count(kind)) replayed_until_[kind] = last_step_[kind];
-  if (it == last_.end() || !same_instance) last_[kind] = sequence - 1;
-  it = last_.find(kind);
+  if (restarted && last_step_.count(kind)) replayed_until_[kind] = last_step_[kind];
+  // The first message of a kind, or the first a restarted server numbered, starts afresh.
+  if (!last_.count(kind) || restarted) last_[kind] = sequence - 1;
+  std::uint64_t& last = last_[kind];
   if (const auto r = replayed_until_.find(kind); r != replayed_until_.end()) {
     const bool one_per_step = kind == "trace" || kind == "profile";
-    if (step < r->second || (one_per_step && step == r->second)) {
-      it->second = std::max(it->second, sequence);
-      return false;
-    }
+    if (step < r->second || (one_per_step && step == r->second)) return false;
     replayed_until_.erase(r);
-    it->second = sequence - 1;  // the new instance's numbering, from here
+    last = sequence - 1;  // the new instance's numbering, from here
   }
   last_step_[kind] = step;
-  if (sequence <= it->second) return false;
-  if (sequence > it->second + 1) {
-    const Gap g{it->second + 1, sequence - 1};
+  if (sequence <= last) return false;
+  if (sequence > last + 1) {
+    const Gap g{last + 1, sequence - 1};
     gaps_[kind].push_back(g);
     if (gap) *gap = g;
   }
-  it->second = sequence;
+  last = sequence;
   return true;
 }
 
@@ -41,7 +38,6 @@ void GapTracker::resume(const std::string& kind, std::uint64_t last_sequence, st
                         std::int64_t last_step) {
   last_[kind] = last_sequence;
   instance_[kind] = instance;
-  instance_known_[kind] = true;
   last_step_[kind] = last_step;
 }
 

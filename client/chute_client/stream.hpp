@@ -41,8 +41,7 @@ class GapTracker {
   const std::map<std::string, std::vector<Gap>>& gaps() const { return gaps_; }
 
  private:
-  std::map<std::string, std::uint64_t> last_, instance_;
-  std::map<std::string, bool> instance_known_;
+  std::map<std::string, std::uint64_t> last_, instance_;  // instance_: the server that numbered the last one
   std::map<std::string, std::int64_t> last_step_, replayed_until_;
   std::map<std::string, std::vector<Gap>> gaps_;
 };

@@ -1,9 +1,9 @@
 #include "chuted/run.hpp"
 
+#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
-#include <algorithm>
 #include <deque>
 #include <map>
 
@@ -130,28 +130,16 @@ class RunThread {
     // Those at or before the state's step are in the state but still set the
     // control state; later ones, and every one of a run that starts from its
     // first state, are applied (again) at their steps.
-    std::vector<v1::EventRecord> records;
+    struct Logged {
+      v1::EventRecord record;
+      bool while_queued;  // logged after the checkpoint, while the run waited: none is in the state yet
+    };
+    std::vector<Logged> records;
     for (const auto& record : logged.records)
-      if (record.command().command_case() != v1::Request::kStartRun) records.push_back(record);
-    // Logged while the run was queued, after its checkpoint: none is in the state yet.
-    const std::size_t from_queue = records.size();
-    records.insert(records.end(), setup_.logged_while_queued.begin(), setup_.logged_while_queued.end());
-    std::vector<bool> queued(records.size(), false);
-    for (std::size_t i = from_queue; i < records.size(); ++i) queued[i] = true;
-    std::vector<std::size_t> order(records.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-    std::stable_sort(order.begin(), order.end(),
-                     [&](std::size_t a, std::size_t b) { return records[a].step() < records[b].step(); });
-    {
-      std::vector<v1::EventRecord> sorted;
-      std::vector<bool> sorted_queued;
-      for (const std::size_t i : order) {
-        sorted.push_back(records[i]);
-        sorted_queued.push_back(queued[i]);
-      }
-      records.swap(sorted);
-      queued.swap(sorted_queued);
-    }
+      if (record.command().command_case() != v1::Request::kStartRun) records.push_back({record, false});
+    for (const auto& record : setup_.logged_while_queued) records.push_back({record, true});
+    std::stable_sort(records.begin(), records.end(),
+                     [](const Logged& a, const Logged& b) { return a.record.step() < b.record.step(); });
     // A Hold waiting for a flow state was resolved by the server-made Hold
     // logged after it: replay that one, do not classify anew (the flow-state
     // window starts empty after a restart, so it could decide otherwise).
@@ -159,13 +147,14 @@ class RunThread {
     bool later_server_hold = false;
     for (std::size_t i = records.size(); i-- > 0;) {
       resolved[i] = later_server_hold;
-      if (is_server_hold(records[i])) later_server_hold = true;
+      if (is_server_hold(records[i].record)) later_server_hold = true;
     }
     for (std::size_t i = 0; i < records.size(); ++i) {
-      if (from_checkpoint && records[i].step() <= sim_->step_count() && !queued[i])
-        control_apply(records[i], resolved[i]);
+      const v1::EventRecord& record = records[i].record;
+      if (from_checkpoint && record.step() <= sim_->step_count() && !records[i].while_queued)
+        control_apply(record, resolved[i]);
       else
-        pending_.emplace(records[i].step(), Pending{records[i], resolved[i]});
+        pending_.emplace(record.step(), Pending{record, resolved[i]});
     }
     profiler_.emplace(setup_.config.profile, *sim_);
     kinetic_window_ = static_cast<std::size_t>(

@@ -148,8 +148,6 @@ StartingState from_fork(const std::string& run_dir, const v1::StartRun& start) {
   s.config = merged_config(source_scene, start.scene(), saved.state.tilt_deg);
   s.origin.set_run_id(fork.run_id());
   s.origin.set_file(fs::path(chosen->second).filename().string());
-  s.origin.set_step(saved.state.step);
-  s.origin.set_state_checksum(chute_io::state_checksum_hex(saved.state));
   s.state = std::move(saved.state);
   return s;
 }
@@ -174,8 +172,6 @@ StartingState from_checkpoint_file(const v1::StartRun& start, const scenefile::R
   }
   check_state_matches(saved.state, scenefile::to_proto(s.config), path);
   s.origin.set_file(fs::absolute(path).string());
-  s.origin.set_step(saved.state.step);
-  s.origin.set_state_checksum(chute_io::state_checksum_hex(saved.state));
   s.state = std::move(saved.state);
   return s;
 }
@@ -201,8 +197,6 @@ StartingState from_lammps_data(const v1::StartRun& start, const scenefile::RunCo
     throw OriginError{"start_run.lammps_data_file", e.what()};
   }
   s.origin.set_file(fs::absolute(path).string());
-  s.origin.set_step(s.state.step);
-  s.origin.set_state_checksum(chute_io::state_checksum_hex(s.state));
   return s;
 }
 
@@ -217,6 +211,8 @@ StartingState starting_state(const std::string& run_dir, const v1::StartRun& sta
     case v1::StartRun::kLammpsDataFile: s = from_lammps_data(start, requested); break;
     default: throw OriginError{"start_run", "no saved state to start from"};
   }
+  s.origin.set_step(s.state.step);
+  s.origin.set_state_checksum(chute_io::state_checksum_hex(s.state));
   if (start.has_run_time() && start.run_time() / s.config.scene.engine.time_step > 1e15)
     throw OriginError{"start_run.run_time", "too many steps"};
   // The engine's own checks of the state with the new parameters.

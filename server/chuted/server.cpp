@@ -4,14 +4,14 @@
 
 #include <algorithm>
 #include <chrono>
-#include <optional>
 #include <filesystem>
+#include <optional>
 #include <thread>
 #include <vector>
 
+#include "chute_io/checkpoint.hpp"
 #include "chute_scenefile/scene_json.hpp"
 #include "chuted/log.hpp"
-#include "chute_io/checkpoint.hpp"
 #include "chuted/request_check.hpp"
 #include "chuted/run_origin.hpp"
 
@@ -58,8 +58,7 @@ void Server::resume_runs() {
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(options_.run_dir, ec)) {
     const std::string name = entry.path().filename().string();
-    if (name.size() > kMakingSuffix.size() && name.compare(name.size() - kMakingSuffix.size(), kMakingSuffix.size(),
-                                                            kMakingSuffix) == 0) {
+    if (name.ends_with(kMakingSuffix)) {
       log_warn("{}: a run whose making was cut short (never acknowledged), removed", name);
       std::filesystem::remove_all(entry.path(), ec);
     }
