@@ -171,6 +171,44 @@ TEST(Campaign, SurvivesAKilledClientAndAKilledServerAndRunsEveryPointOnce) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(Campaign, CtrlCStopsTheClientAtOnceAndARerunFinishes) {
+  const auto dir = temp_dir("chute-campaign-sigint");
+  const std::string output = (dir / "out").string();
+  const std::string file = (dir / "sigint.toml").string();
+  std::ofstream(file) << campaign_text(output);
+  const std::string port = free_pair();
+  const auto ep = [&](int offset) { return "tcp://127.0.0.1:" + std::to_string(std::stoi(port) + offset); };
+  Chuted server(ep(0), ep(1), (dir / "runs").string(), {"--max-runs", "1"});
+  const std::vector<std::string> client = {CHUTECTL_PATH, "--quiet", "campaign", "run", file,
+                                           "--servers", "127.0.0.1:" + port};
+  {
+    // Interrupted while the forks still wait for their source.
+    Child first(client, false);
+    ASSERT_TRUE(eventually(
+        [&] {
+          const v1::CampaignState s = read_state(std::filesystem::path(output) / "campaign-state.json");
+          for (const auto& p : s.points())
+            if (p.status() == v1::CampaignPointState::RUNNING && p.next_step() >= 1) return true;
+          return false;
+        },
+        60000ms));
+    first.send(SIGINT);
+    const auto status = first.wait_for(10000ms);
+    ASSERT_TRUE(status.has_value()) << "Ctrl-C did not stop the campaign client within 10 s";
+    EXPECT_TRUE(exited_zero(*status)) << *status;
+  }
+  Child second(client, false);
+  const auto status = second.wait_for(120000ms);
+  ASSERT_TRUE(status.has_value()) << "the continued campaign did not end";
+  EXPECT_TRUE(exited_zero(*status)) << *status;
+  const v1::CampaignState s = read_state(std::filesystem::path(output) / "campaign-state.json");
+  ASSERT_EQ(s.points_size(), 5);
+  for (const auto& p : s.points())
+    EXPECT_EQ(p.status(), v1::CampaignPointState::DONE) << p.name() << ": " << p.reason();
+  EXPECT_EQ(run_dirs(dir / "runs"), 5u);
+  std::filesystem::remove_all(dir);
+}
+
 TEST(Campaign, AFailedPointIsReportedAndTheOthersGoOn) {
   const auto dir = temp_dir("chute-campaign-fail");
   const std::string output = (dir / "out").string();

@@ -74,6 +74,8 @@ class Child {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
     }
   }
+  // Sends `signal` (SIGINT: what Ctrl-C does) and leaves the child running.
+  void send(int signal) const { ::kill(pid_, signal); }
   std::string out;
 
  private:

@@ -128,6 +128,8 @@ class CampaignRun {
       report_progress(false);
       std::unique_lock lock(mutex_);
       changed_.wait_for(lock, std::chrono::seconds(1));
+      // Ctrl-C wakes no condition variable: a fork waiting for its source looks again.
+      if (interrupted().load()) changed_.notify_all();
     }
     for (auto& t : threads) t.join();
     report_progress(true);
@@ -223,7 +225,10 @@ class CampaignRun {
         const auto status = point(p.from).status();
         return status == PointState::DONE || status == PointState::FAILED || interrupted().load();
       });
-      if (interrupted().load()) return settle();
+      if (interrupted().load()) {
+        lock.unlock();  // settle() takes it
+        return settle();
+      }
       if (point(p.from).status() == PointState::FAILED) {
         lock.unlock();
         update(p.name, [&](PointState& s) {
