@@ -67,6 +67,7 @@ class Run {
   void start();
   bool started() const { return thread_.joinable() || exited_.load(); }
   void set_queue_position(std::int64_t position);  // 0: not queued
+  std::int64_t queue_position() const { return queue_position_.load(); }
   // A run that ended before this server started, as its `finished` marker
   // says (it is listed, answers Status, and can be forked; nothing starts).
   void mark_ended(const EndedMarker& marker);

@@ -335,7 +335,7 @@ void Server::start_waiting_runs() {
   for (const auto& id : waiting_) {
     Run& run = *runs_.at(id);
     if (run.ended()) continue;
-    const bool newly = run.info().phase() != v1::RUN_PHASE_QUEUED;
+    const bool newly = run.queue_position() == 0;
     run.set_queue_position(++position);
     if (newly) log_info("{}: queued (position {}; {} run(s) at once)", id, position, max_runs());
   }
