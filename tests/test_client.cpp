@@ -24,6 +24,7 @@
 #include "chute_client/errors.hpp"
 #include "chute_client/protocol.hpp"
 #include "chute_client/recorder.hpp"
+#include "chute_client/series.hpp"
 #include "chute_client/stream.hpp"
 #include "chute_client/watch.hpp"
 #include "chute_io/hdf5_data.hpp"
@@ -651,20 +652,74 @@ TEST(ClientRecord, AKilledRecorderLeavesAReadableFile) {
   ASSERT_TRUE(WIFSIGNALED(status));
   ASSERT_EQ(written, 50);
 
+  {
+    // HDF5 writes each dataset's extent separately, so a kill inside a flush
+    // may leave the newest row in some datasets of a group only: a row is
+    // complete when all of them have it, and there is at most one other.
+    const chute_io::h5::File file = chute_io::h5::open_file(path.string());
+    const std::size_t frames = complete_rows(chute_io::h5::open_group(file, "profiles"));
+    EXPECT_GE(frames, 50u);
+    EXPECT_EQ(shape(file, "/profiles/z").at(1), 40u);
+    for (const char* field : {"z", "velocity_x", "volume_fraction", "stress_kinetic_xz", "end_step", "sequence"}) {
+      const hsize_t rows = shape(file, std::string("/profiles/") + field).at(0);
+      EXPECT_TRUE(rows == frames || rows == frames + 1) << field << ": " << rows << " rows, " << frames << " complete";
+    }
+    const std::size_t traces = complete_rows(chute_io::h5::open_group(file, "traces"));
+    EXPECT_GE(traces, 50u);
+    EXPECT_GE(shape(file, "/gaps/profile").at(0), 49u);
+    const auto v = read_all<double>(file, "/profiles/velocity_x", H5T_NATIVE_DOUBLE);
+    EXPECT_GE(v.size(), frames * 40);
+    EXPECT_DOUBLE_EQ(v.at(frames * 40 - 1), 39 * 1.5);
+    // chutectl inspect counts the complete rows.
+    const Result summary = cli({"inspect", path.string()});
+    EXPECT_EQ(summary.code, 0) << summary.err;
+    EXPECT_NE(summary.out.find("profile frames:  " + std::to_string(frames) + " "), std::string::npos) << summary.out;
+  }
+  // Appending to it first drops an incomplete row, so the next frame lines
+  // up in every dataset.
+  std::size_t frames = 0;
+  {
+    const chute_io::h5::File file = chute_io::h5::open_file(path.string());
+    frames = complete_rows(chute_io::h5::open_group(file, "profiles"));
+  }
+  {
+    Recorder recorder(path.string(), true);
+    recorder.write(Received{"profile", message("profile", 1000, 40), std::nullopt});
+    recorder.close();
+  }
   const chute_io::h5::File file = chute_io::h5::open_file(path.string());
-  const hsize_t frames = shape(file, "/profiles/z").at(0);
-  EXPECT_GE(frames, 50u);
-  EXPECT_EQ(shape(file, "/profiles/z").at(1), 40u);
-  for (const char* field : {"velocity_x", "volume_fraction", "stress_kinetic_xz"})
-    EXPECT_EQ(shape(file, std::string("/profiles/") + field).at(0), frames);
-  EXPECT_EQ(shape(file, "/profiles/end_step").at(0), frames);
-  const hsize_t traces = shape(file, "/traces/kinetic_energy_per_particle").at(0);
-  EXPECT_GE(traces, 50u);
-  EXPECT_EQ(shape(file, "/traces/step").at(0), traces);
-  EXPECT_GE(shape(file, "/gaps/profile").at(0), 49u);
-  const auto v = read_all<double>(file, "/profiles/velocity_x", H5T_NATIVE_DOUBLE);
-  EXPECT_EQ(v.size(), frames * 40);
-  EXPECT_DOUBLE_EQ(v.at(v.size() - 1), 39 * 1.5);
+  for (const char* field : {"z", "velocity_x", "volume_fraction", "end_step", "sequence", "step"})
+    EXPECT_EQ(shape(file, std::string("/profiles/") + field).at(0), frames + 1) << field;
+  EXPECT_EQ(read_all<std::uint64_t>(file, "/profiles/sequence", H5T_NATIVE_UINT64).at(frames), 1000u);
+  std::filesystem::remove(path);
+}
+
+// What a kill inside an HDF5 flush can leave (see complete_rows), made by
+// hand: one dataset of the profiles holds a row the others do not.
+TEST(ClientRecord, AnIncompleteRowIsNotCountedAndAnAppendDropsIt) {
+  const auto path = temp_path("incomplete.h5");
+  {
+    Recorder recorder(path.string());
+    recorder.set_run("run-7", "{}");
+    for (std::uint64_t s = 1; s <= 3; ++s) recorder.write(Received{"profile", message("profile", s, 40), std::nullopt});
+  }
+  {
+    const chute_io::h5::File file = chute_io::h5::open_file(path.string(), true);
+    const chute_io::h5::Dataset d(H5Dopen2(file, "profiles/velocity_x", H5P_DEFAULT), "open");
+    const hsize_t extent[2] = {4, 40};
+    ASSERT_GE(H5Dset_extent(d, extent), 0);
+  }
+  const Result summary = cli({"inspect", path.string()});
+  EXPECT_EQ(summary.code, 0) << summary.err;
+  EXPECT_NE(summary.out.find("profile frames:  3  steps"), std::string::npos) << summary.out;
+  {
+    Recorder recorder(path.string(), true);
+    recorder.write(Received{"profile", message("profile", 4, 40), std::nullopt});
+  }
+  const chute_io::h5::File file = chute_io::h5::open_file(path.string());
+  EXPECT_EQ(shape(file, "/profiles/velocity_x").at(0), 4u);
+  EXPECT_EQ(shape(file, "/profiles/sequence").at(0), 4u);
+  EXPECT_EQ(read_all<std::uint64_t>(file, "/profiles/sequence", H5T_NATIVE_UINT64), (std::vector<std::uint64_t>{1, 2, 3, 4}));
   std::filesystem::remove(path);
 }
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "chute_client/errors.hpp"
+#include "chute_client/series.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/errors.hpp"
 #include "chute_io/hdf5_data.hpp"
@@ -35,17 +36,20 @@ void recording(hid_t file, std::ostream& out) {
                                                  : std::string("1"))
       << ", written by chute " << attribute_or(file, "project_version", "?") << ", created "
       << attribute_or(file, "created", "?") << ")\n";
-  const auto steps = [&](const char* group) {
-    const std::string path = std::string(group) + "/step";
-    const hsize_t n = rows(file, path);
-    if (n == 0) return std::string();
-    const std::vector<std::int64_t> s = h5::read_array<std::int64_t>(file, path);
-    return "  steps " + std::to_string(s.front()) + " to " + std::to_string(s.back());
+  // A row counts when every dataset of its group has it (see complete_rows).
+  const auto complete = [&](const char* group) {
+    return h5::exists(file, group) ? complete_rows(h5::open_group(file, group)) : std::size_t{0};
   };
-  out << "  profile frames:  " << rows(file, "profiles/end_step") << steps("profiles") << "\n";
-  out << "  trace samples:   " << rows(file, "traces/kinetic_energy_per_particle") << steps("traces") << "\n";
-  out << "  commands:        " << rows(file, "commands/applied_step") << "\n";
-  out << "  status events:   " << rows(file, "status/event") << "\n";
+  const auto rows_and_steps = [&](const char* group) {
+    const std::size_t n = complete(group);
+    if (n == 0) return std::string("0");
+    const std::vector<std::int64_t> s = h5::read_array<std::int64_t>(file, std::string(group) + "/step");
+    return std::to_string(n) + "  steps " + std::to_string(s.front()) + " to " + std::to_string(s.at(n - 1));
+  };
+  out << "  profile frames:  " << rows_and_steps("profiles") << "\n";
+  out << "  trace samples:   " << rows_and_steps("traces") << "\n";
+  out << "  commands:        " << complete("commands") << "\n";
+  out << "  status events:   " << complete("status") << "\n";
   // /gaps/<kind>: n x 2 (first, last) sequence numbers that never arrived.
   std::uint64_t ranges = 0, missed = 0;
   for (const char* kind : {"profile", "trace", "status", "command"}) {

@@ -23,6 +23,8 @@ class Series {
   // One row: one element (1-D) or `count` elements (2-D).
   void append(const void* row, std::size_t count = 1);
   std::size_t rows() const { return rows_; }
+  // Drops the rows from `rows` on (rows <= rows()).
+  void truncate(std::size_t rows);
   // Element `column` of the last row, converted to `memory_type` (rows() > 0).
   void read_last(hid_t memory_type, void* value, std::size_t column = 0) const;
   hid_t id() const { return dataset_; }
@@ -34,5 +36,12 @@ class Series {
   bool two_d_ = false;
   std::size_t rows_ = 0, columns_ = 0;
 };
+
+// The rows every dataset directly in `group` has: a row of a group is
+// complete only when each of its datasets holds it. A writer killed inside
+// an HDF5 flush can leave the newest row's extent on disk for some datasets
+// and not others (HDF5 writes each dataset's shape separately), so readers
+// take this many rows and a writer that appends trims the group to it first.
+std::size_t complete_rows(hid_t group);
 
 }  // namespace chute::client
