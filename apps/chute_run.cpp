@@ -6,7 +6,9 @@
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <optional>
 
+#include "chute/accuracy.hpp"
 #include "chute/errors.hpp"
 #include "chute/lammps_data.hpp"
 #include "chute/pile_summary.hpp"
@@ -23,7 +25,23 @@ struct Options {
   bool json = false;
   std::string read_data;   // start from this LAMMPS data file instead of building a scene
   std::string write_data;  // write the final state as a LAMMPS data file
+  // The accuracy preset, then the values given explicitly over it.
+  std::string accuracy = "paper";
+  std::optional<double> time_step, k_n, skin;
 };
+
+// The engine's parameters: the preset's, then each one given on the command
+// line. k_t follows k_n with the paper's ratio, as in a scene file.
+chute::EngineParameters engine_parameters(const Options& o) {
+  chute::EngineParameters p = chute::with_accuracy(o.scene.engine, chute::parse_accuracy(o.accuracy));
+  if (o.time_step) p.time_step = *o.time_step;
+  if (o.skin) p.skin = *o.skin;
+  if (o.k_n) {
+    p.contact.k_t = *o.k_n * (p.contact.k_t / p.contact.k_n);
+    p.contact.k_n = *o.k_n;
+  }
+  return p;
+}
 
 // The run's starting state: a scene built from the options, or a LAMMPS data
 // file (atom type 1 mobile, 2 base; no contact history) run with the
@@ -31,6 +49,7 @@ struct Options {
 chute::Simulation initial_state(const Options& o, const chute::ProgressFn& progress) {
   chute::SceneSpec spec = o.scene;
   spec.base = chute::parse_base_kind(o.base);
+  spec.engine = engine_parameters(o);
   if (!o.read_data.empty()) {
     chute::LammpsData data = chute::read_lammps_data(o.read_data);
     if (!o.quiet)
@@ -46,18 +65,23 @@ chute::Simulation initial_state(const Options& o, const chute::ProgressFn& progr
   return chute::build_scene(spec, progress);
 }
 
-void print_summary(const chute::Simulation& sim, double steps_per_second, bool json) {
+void print_summary(const chute::Simulation& sim, const std::string& accuracy, double steps_per_second, bool json) {
   const chute::PileSummary s = chute::summarize(sim);
+  const chute::EngineParameters& p = sim.parameters();
   if (json) {
     fmt::print(
         "{{\"time\": {}, \"steps\": {}, \"tilt_deg\": {}, \"mobile\": {}, \"fixed\": {}, "
         "\"kinetic_energy_per_particle\": {}, \"mean_vx\": {}, \"height\": {}, \"contacts\": {}, "
-        "\"steps_per_second\": {}, \"particle_steps_per_second\": {}}}\n",
+        "\"steps_per_second\": {}, \"particle_steps_per_second\": {}, \"accuracy\": \"{}\", \"time_step\": {}, "
+        "\"k_n\": {}, \"k_t\": {}, \"gamma_n\": {}, \"gamma_t\": {}, \"skin\": {}}}\n",
         sim.time(), sim.step_count(), sim.tilt_deg(), s.mobile_count, sim.particles().fixed_count,
         s.kinetic_energy_per_particle, s.mean_velocity_x, s.height, s.contact_count, steps_per_second,
-        steps_per_second * static_cast<double>(s.mobile_count));
+        steps_per_second * static_cast<double>(s.mobile_count), accuracy, p.time_step, p.contact.k_n,
+        p.contact.k_t, p.contact.gamma_n, p.contact.gamma_t, p.skin);
     return;
   }
+  fmt::print("accuracy                    {} (dt {} tau, k_n {:g}, gamma_n {:.4g}, skin {} d)\n", accuracy,
+             p.time_step, p.contact.k_n, p.contact.gamma_n, p.skin);
   fmt::print("time                        {:.3f} tau ({} steps)\n", sim.time(), sim.step_count());
   fmt::print("tilt                        {:.2f} deg\n", sim.tilt_deg());
   fmt::print("particles                   {} mobile, {} in the base\n", s.mobile_count,
@@ -95,7 +119,7 @@ int run(const Options& o) {
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  print_summary(sim, seconds > 0.0 ? static_cast<double>(total_steps) / seconds : 0.0, o.json);
+  print_summary(sim, o.accuracy, seconds > 0.0 ? static_cast<double>(total_steps) / seconds : 0.0, o.json);
   if (!o.write_data.empty())
     chute::write_lammps_data(o.write_data, sim.particles(), sim.box(),
                              fmt::format("chute-run: t = {} tau, tilt {} deg", sim.time(), sim.tilt_deg()));
@@ -117,7 +141,11 @@ int main(int argc, char** argv) {
   app.add_option("--base", o.base, "rough base: slab or monolayer")->capture_default_str();
   app.add_option("--polydispersity", o.scene.polydispersity, "relative half-width of the diameters")
       ->capture_default_str();
-  app.add_option("--dt", o.scene.engine.time_step, "time step in tau")->capture_default_str();
+  app.add_option("--accuracy", o.accuracy, "paper, balanced or fast (docs/speed-accuracy.md)")
+      ->capture_default_str();
+  app.add_option("--dt", o.time_step, "time step in tau (default: the accuracy preset's; paper: 1e-4)");
+  app.add_option("--kn", o.k_n, "normal stiffness k_n in m g / d (default: the preset's; paper: 2e5)");
+  app.add_option("--skin", o.skin, "neighbour-list skin in d (default: the preset's; paper: 0.05)");
   app.add_option("--mu", o.scene.engine.contact.mu, "friction coefficient")->capture_default_str();
   app.add_option("--report-every", o.report_every, "progress line interval in tau")->capture_default_str();
   app.add_option("--read-data", o.read_data, "start from a LAMMPS data file (atom type 1 mobile, 2 base)");

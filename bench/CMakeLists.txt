@@ -9,3 +9,9 @@ find_package(fmt REQUIRED)
 # Speed and memory per particle over system size.
 add_executable(chute-bench chute_bench.cpp)
 target_link_libraries(chute-bench PRIVATE chute_engine chute_warnings CLI11::CLI11 fmt::fmt)
+
+# What each time step and stiffness costs in accuracy and gains in speed
+# (docs/speed-accuracy.md; bench/trade_study_report.py makes the report).
+find_package(OpenMP REQUIRED)
+add_executable(chute-trade-study trade_study.cpp)
+target_link_libraries(chute-trade-study PRIVATE chute_engine chute_warnings CLI11::CLI11 fmt::fmt OpenMP::OpenMP_CXX)

@@ -12,6 +12,8 @@ packages=(
   libgtest-dev libgmock-dev
   libcli11-dev libfmt-dev libspdlog-dev
   libtomlplusplus-dev
+  # analysis, figures and tests of the Python side (Debian's own builds)
+  python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
 )
 
 # The LAMMPS comparison needs the peer code; it is only installed on request.

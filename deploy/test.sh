@@ -4,4 +4,4 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 ./deploy/build.sh
-ctest --test-dir "${BUILD_DIR:-build}" --output-on-failure --parallel "$(nproc)" -LE physics-long
+ctest --test-dir "${BUILD_DIR:-build}" --output-on-failure --parallel "$(nproc)" -LE "physics-long|extremes"

@@ -4,6 +4,7 @@ add_library(chute_engine
   chute/neighbour_list.cpp
   chute/contact_forces.cpp
   chute/parameters.cpp
+  chute/accuracy.cpp
   chute/simulation.cpp
   chute/rough_base.cpp
   chute/scene.cpp

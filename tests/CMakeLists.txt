@@ -24,6 +24,9 @@ endfunction()
 chute_test(test_neighbour_list)
 chute_test(test_scene)
 chute_test(test_contact_law)
+chute_test(test_accuracy)
+chute_test(test_extremes)
+chute_test(test_extremes_long LABEL extremes)
 chute_test(test_lammps_data)
 chute_test(test_conservation)
 chute_test(test_flow)
@@ -67,3 +70,15 @@ add_dependencies(test_schedule chuted)
 add_test(NAME CommandLine.KeepsItsWord
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_keeps_its_word.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(CommandLine.KeepsItsWord PROPERTIES LABELS unit ENVIRONMENT OMP_NUM_THREADS=1)
+
+# The Python side (client/python/chute) with Debian's interpreter and its
+# numpy, scipy, matplotlib and h5py (deploy/install-deps.sh), not whatever
+# python3 comes first on PATH.
+find_program(CHUTE_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT CHUTE_PYTHON)
+  find_program(CHUTE_PYTHON NAMES python3 REQUIRED)
+endif()
+add_test(NAME Python.Unit
+         COMMAND ${CHUTE_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python -v)
+set_tests_properties(Python.Unit PROPERTIES LABELS unit
+                     ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python;PYTHONDONTWRITEBYTECODE=1")

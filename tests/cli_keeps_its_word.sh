@@ -22,6 +22,14 @@ for binary in apps/chute-run server/chuted client/chutectl; do
 done
 check "chute-run --theta abc" 2 "$build/apps/chute-run" --theta abc
 check "chute-run --n 1.5" 2 "$build/apps/chute-run" --n 1.5
+check "chute-run --accuracy sloppy" 2 "$build/apps/chute-run" --accuracy sloppy --time 0
+grep -q "accuracy" /tmp/cli-word.$$ || { echo "FAIL: --accuracy sloppy does not name accuracy"; failures=$((failures + 1)); }
+# A preset and an explicit value over it, as the summary reports them.
+json=$("$build/apps/chute-run" --n 50 --lx 6 --ly 6 --time 0.01 --accuracy balanced --skin 0.3 --json -q 2>/dev/null)
+if ! python3 -c 'import json, sys; d = json.loads(sys.argv[1]); assert d["accuracy"] == "balanced" and d["time_step"] == 1e-3 and d["skin"] == 0.3, d' "$json"; then
+  echo "FAIL: chute-run --accuracy balanced --skin 0.3 reports $json"
+  failures=$((failures + 1))
+fi
 check "chuted --threads x" 2 "$build/server/chuted" --threads x
 check "chutectl --timeout 0 list" 2 "$build/client/chutectl" --timeout 0 list
 if grep -q "1797693" /tmp/cli-word.$$; then echo "FAIL: --timeout 0 prints DBL_MAX"; failures=$((failures + 1)); fi

@@ -116,6 +116,8 @@ void expect_every_field_set(const google::protobuf::Message& m, const std::strin
     if (path == "preset") continue;  // a complete scene needs none
     if (f->has_presence())
       EXPECT_TRUE(r->HasField(m, f)) << path;
+    else if (f->type() == google::protobuf::FieldDescriptor::TYPE_STRING)
+      EXPECT_FALSE(r->GetString(m, f).empty()) << path;  // the accuracy preset's name
     else
       EXPECT_NE(r->GetEnumValue(m, f), 0) << path;  // the base, whose 0 means "not given"
     if (f->type() == google::protobuf::FieldDescriptor::TYPE_MESSAGE)
@@ -175,6 +177,45 @@ TEST(SceneFiles, OverridesApplyOnTopOfThePreset) {
   EXPECT_EQ(c.scene.tilt_deg, 5.0);
   EXPECT_EQ(c.profile.window, 2500);  // the preset's, not overridden
   EXPECT_EQ(refused_field(R"({"preset": "chute_b"})"), "preset");
+}
+
+TEST(SceneFiles, AnAccuracyPresetSetsTheStepStiffnessAndSkinAndKeepsIntervalsInTau) {
+  const RunConfig paper = parse_scene_json("{}", "paper");
+  EXPECT_EQ(paper.accuracy, chute::Accuracy::paper);
+  const RunConfig named = parse_scene_json(R"({"accuracy": "paper"})", "paper");
+  EXPECT_TRUE(MessageDifferencer::Equals(to_proto(paper), to_proto(named)));
+
+  const RunConfig fast = parse_scene_json(R"({"accuracy": "fast", "preset": "initiation"})", "fast");
+  const chute::EngineParameters expected = chute::with_accuracy(chute::EngineParameters{}, chute::Accuracy::fast);
+  EXPECT_EQ(fast.accuracy, chute::Accuracy::fast);
+  EXPECT_EQ(fast.scene.engine.time_step, expected.time_step);
+  EXPECT_EQ(fast.scene.engine.contact.k_n, expected.contact.k_n);
+  EXPECT_EQ(fast.scene.engine.contact.gamma_n, expected.contact.gamma_n);
+  EXPECT_EQ(fast.scene.engine.skin, expected.skin);
+  // The step counts keep their length in tau: the initiation preset's
+  // 0.25-tau frames, samples every 0.01 tau, traces and checkpoints.
+  const double dt = fast.scene.engine.time_step;
+  EXPECT_NEAR(static_cast<double>(fast.profile.window) * dt, 0.25, 0.01);
+  EXPECT_EQ(fast.profile.window % fast.profile.every, 0);
+  EXPECT_NEAR(static_cast<double>(fast.profile.every) * dt, 0.01, 0.5 * dt);
+  EXPECT_NEAR(static_cast<double>(fast.trace_interval) * dt, 0.01, 0.5 * dt);
+  EXPECT_NEAR(static_cast<double>(fast.checkpoint_interval) * dt, 10.0, 0.5 * dt);
+
+  // Fields given explicitly override the preset, and the name is kept.
+  const RunConfig mixed =
+      parse_scene_json(R"({"accuracy": "balanced", "time_step": 2e-4, "profile": {"window": 3000}})", "mixed");
+  EXPECT_EQ(mixed.accuracy, chute::Accuracy::balanced);
+  EXPECT_EQ(mixed.scene.engine.time_step, 2e-4);
+  EXPECT_EQ(mixed.profile.window, 3000);
+  EXPECT_EQ(mixed.scene.engine.skin, chute::with_accuracy({}, chute::Accuracy::balanced).skin);
+  // The stored scene says how the run was made, and reads back the same.
+  const chute::v1::Scene stored = to_proto(mixed);
+  EXPECT_EQ(stored.accuracy(), "balanced");
+  EXPECT_EQ(stored.time_step(), 2e-4);
+  EXPECT_TRUE(MessageDifferencer::Equals(stored, to_proto(to_run_config(stored))));
+
+  EXPECT_EQ(refused_field(R"({"accuracy": "sloppy"})"), "accuracy");
+  EXPECT_NE(refusal(R"({"accuracy": "sloppy"})").find("paper, balanced or fast"), std::string::npos);
 }
 
 TEST(SceneFiles, UnknownFieldsAreRefusedByName) {

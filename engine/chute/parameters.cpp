@@ -27,6 +27,15 @@ double stable_time_step(const ContactParameters& c, double min_diameter, double 
   return 2.0 / omega * (std::sqrt(1.0 + zeta * zeta) - zeta);
 }
 
+double largest_time_step(const ContactParameters& contact, double min_diameter, double max_impact_speed) {
+  return 0.5 * stable_time_step(contact, min_diameter, max_impact_speed);
+}
+
+double deepest_overlap_fraction(const ContactParameters& c, double diameter, double impact_speed) {
+  const double m = sphere_mass(diameter);
+  return std::pow(1.25 * m * impact_speed * impact_speed / (c.k_n * std::sqrt(diameter)), 0.4) / diameter;
+}
+
 double hertz_collision_time(const ContactParameters& c, double diameter, double impact_speed) {
   const double m_eff = 0.5 * sphere_mass(diameter);
   const double stiffness = c.k_n * std::sqrt(diameter);
@@ -55,10 +64,16 @@ void validate(const EngineParameters& p, double min_diameter) {
           "must be positive, got " + format_number(p.max_impact_speed));
   require(min_diameter > 0.0 && std::isfinite(min_diameter), "diameter",
           "particle diameters must be positive, got " + format_number(min_diameter));
-  const double dt_max = stable_time_step(c, min_diameter, p.max_impact_speed);
+  const double overlap = deepest_overlap_fraction(c, min_diameter, p.max_impact_speed);
+  require(overlap <= p.max_overlap_fraction, "k_n",
+          "k_n = " + format_number(c.k_n) + " is too soft: a sphere meeting the base at max_impact_speed " +
+              format_number(p.max_impact_speed) + " would overlap it by " + format_number(overlap) +
+              " of its diameter, beyond max_overlap_fraction " + format_number(p.max_overlap_fraction) +
+              " (stiffen the contact, or lower max_impact_speed if no impact is that fast)");
+  const double dt_max = largest_time_step(c, min_diameter, p.max_impact_speed);
   require(p.time_step > 0.0 && p.time_step <= dt_max, "time_step",
           "must be in (0, " + format_number(dt_max) +
-              "], the Verlet stability limit of the stiffest contact (k_n = " + format_number(c.k_n) +
+              "], half the Verlet stability limit of the stiffest contact (k_n = " + format_number(c.k_n) +
               ", impact speed " + format_number(p.max_impact_speed) + "), got " + format_number(p.time_step));
 }
 

@@ -29,12 +29,27 @@ struct EngineParameters {
 // dt < (2/omega) (sqrt(1 + zeta^2) - zeta), zeta = c / (2 omega).
 double stable_time_step(const ContactParameters& contact, double min_diameter, double max_impact_speed);
 
+// The largest time step validate() accepts: half the stability limit. At the
+// limit itself a collision at max_impact_speed is integrated in ~2 steps and
+// gains energy (e_n = 2.2 for the paper's law, 1.7 at k_n = 2e8:
+// tests/test_extremes.cpp); at half of it (~4 steps per collision) e_n is
+// within 2.5 % of the resolved collision and below 1 for k_n from 2e3 to 2e8.
+double largest_time_step(const ContactParameters& contact, double min_diameter, double max_impact_speed);
+
+// The deepest overlap of a sphere of diameter d meeting a fixed one at
+// `impact_speed` under the undamped law (damping only makes it shallower),
+// relative to d: (5 m v^2 / (4 k_n sqrt(d)))^{2/5} / d.
+double deepest_overlap_fraction(const ContactParameters& contact, double diameter, double impact_speed);
+
 // Duration of a head-on collision at speed v of two spheres of diameter d
 // under the undamped Hertz law: t_c = 3.2181 (m_eff^2 / (K^2 v))^{1/5} with
 // K = k_n sqrt(d_eff). Used to report how many steps resolve a collision.
 double hertz_collision_time(const ContactParameters& contact, double diameter, double impact_speed);
 
-// Refuses values outside what the engine can integrate (InputError names the field).
+// Refuses values outside what the engine can integrate (InputError names the
+// field): among them a time step above largest_time_step, and a contact so
+// soft that an impact at max_impact_speed would overlap by more than
+// max_overlap_fraction (the run would stop there).
 void validate(const EngineParameters& p, double min_diameter);
 
 }  // namespace chute

@@ -1,5 +1,6 @@
 #include "chute_scenefile/run_config.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string_view>
@@ -115,6 +116,29 @@ void apply(const v1::Scene& scene, RunConfig& c) {
     contact.gamma_t = given.gamma_n() * (paper.gamma_t / paper.gamma_n);
 }
 
+// The accuracy preset's k_n, time step and skin, with the step counts that
+// it would otherwise stretch or shrink kept at their length in tau.
+void apply_accuracy(const std::string& name, RunConfig& c) {
+  try {
+    c.accuracy = parse_accuracy(name);
+  } catch (const InputError& e) {
+    throw SceneError("accuracy", std::string(e.what()).substr(e.field().size() + 2));
+  }
+  const double before = c.scene.engine.time_step;
+  c.scene.engine = with_accuracy(c.scene.engine, c.accuracy);
+  const double ratio = before / c.scene.engine.time_step;
+  const auto rescale = [&](std::int64_t steps) {
+    return steps == 0 ? 0 : std::max<std::int64_t>(1, std::llround(static_cast<double>(steps) * ratio));
+  };
+  c.profile.every = rescale(c.profile.every);
+  // A whole number of samples per frame, as before.
+  c.profile.window = std::max<std::int64_t>(1, std::llround(static_cast<double>(rescale(c.profile.window)) /
+                                                            static_cast<double>(c.profile.every))) *
+                     c.profile.every;
+  c.trace_interval = rescale(c.trace_interval);
+  c.checkpoint_interval = rescale(c.checkpoint_interval);
+}
+
 // The Scene path of a field the engine names in an InputError: the path
 // whose last part is that name. The engine calls pile_count "N", and its
 // "diameter" check is on 1 - polydispersity.
@@ -158,6 +182,7 @@ void validate(const RunConfig& c) {
 RunConfig to_run_config(const v1::Scene& scene) {
   RunConfig c;
   if (!scene.preset().empty()) apply(preset(scene.preset()), c);
+  if (!scene.accuracy().empty()) apply_accuracy(scene.accuracy(), c);
   apply(scene, c);
   validate(c);
   return c;
@@ -172,6 +197,7 @@ v1::Scene to_proto(const RunConfig& c) {
     write(m, f, member);
   });
   scene.set_base(c.scene.base == BaseKind::slab ? v1::Scene::SLAB : v1::Scene::MONOLAYER);
+  scene.set_accuracy(to_string(c.accuracy));
   return scene;
 }
 

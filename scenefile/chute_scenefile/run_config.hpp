@@ -3,6 +3,7 @@
 // from a file or a StartRun is converted here and nowhere else).
 #include <cstdint>
 
+#include "chute/accuracy.hpp"
 #include "chute/depth_profile.hpp"
 #include "chute/flow_state.hpp"
 #include "chute/scene.hpp"
@@ -18,10 +19,13 @@ struct RunConfig {
   std::int64_t trace_interval = 100;  // steps between energy-trace samples (the profile's default S)
   // Steps between checkpoints (10 tau at the paper's dt); 0: on command only.
   std::int64_t checkpoint_interval = 100000;
+  // The preset the engine's k_n, time step and skin came from (fields given
+  // explicitly may have overridden it since).
+  Accuracy accuracy = Accuracy::paper;
 };
 
 // The run a Scene asks for: the engine's defaults, then the named preset,
-// then every field the Scene sets. Validated by the engine's own checks;
+// then the accuracy preset, then every field the Scene sets. Validated by the engine's own checks;
 // a SceneError names the Scene field.
 RunConfig to_run_config(const v1::Scene& scene);
 SceneSpec to_scene_spec(const v1::Scene& scene);

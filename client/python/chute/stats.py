@@ -1,0 +1,85 @@
+"""Time averages with honest error bars.
+
+Successive samples of a flow are correlated, so the naive standard error
+std / sqrt(n) is too small. Block averaging (Flyvbjerg and Petersen, J. Chem.
+Phys. 91, 461, 1989) groups the series into blocks of b samples: once b is
+well beyond the correlation time the block means are independent and their
+standard error is the error of the mean. Here b doubles from 1 while at
+least `min_blocks` blocks remain, and the error is the largest standard
+error seen (the plateau, taken from above: an error bar errs on the wide
+side).
+
+The statistical inefficiency s = n SEM^2 / var(x) says how many samples make
+one independent one; the integrated correlation time is tau = s dt / 2.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class BlockAverage:
+    mean: float
+    error: float            # standard error of the mean
+    inefficiency: float     # s: samples per independent sample (>= 1)
+    correlation_time: float  # s * dt / 2, in the units of dt
+    samples: int
+    block_errors: tuple     # (block size, standard error) for each size tried
+
+    def __str__(self):
+        return f"{self.mean:.6g} +- {self.error:.2g}"
+
+
+def block_average(samples, dt=1.0, min_blocks=16):
+    """Mean and standard error of a correlated, stationary series.
+
+    `dt` is the spacing of the samples (it only scales the correlation
+    time). Needs at least 2 * min_blocks samples: fewer cannot show whether
+    the error has reached its plateau, and a ValueError says so.
+    """
+    x = np.asarray(samples, dtype=float)
+    if x.ndim != 1:
+        raise ValueError(f"block_average: expected a 1-D series, got shape {x.shape}")
+    if not np.all(np.isfinite(x)):
+        raise ValueError("block_average: the series holds a NaN or an infinity")
+    n = x.size
+    if n < 2 * min_blocks:
+        raise ValueError(f"block_average: {n} samples, need at least {2 * min_blocks} "
+                         f"(min_blocks = {min_blocks})")
+    variance = x.var(ddof=1)
+    errors = []
+    b = 1
+    while n // b >= min_blocks:
+        blocks = n // b
+        means = x[: blocks * b].reshape(blocks, b).mean(axis=1)
+        errors.append((b, float(means.std(ddof=1) / np.sqrt(blocks))))
+        b *= 2
+    error = max(e for _, e in errors)
+    inefficiency = max(1.0, n * error ** 2 / variance) if variance > 0 else 1.0
+    return BlockAverage(float(x.mean()), error, inefficiency, inefficiency * dt / 2.0, n, tuple(errors))
+
+
+def deviation(a_mean, a_error, b_mean, b_error):
+    """(a - b), that difference in units of its combined error, and in percent of b."""
+    difference = a_mean - b_mean
+    combined = float(np.hypot(a_error, b_error))
+    sigmas = difference / combined if combined > 0 else float("inf") * np.sign(difference)
+    percent = 100.0 * difference / b_mean if b_mean != 0 else float("nan")
+    return difference, sigmas, percent
+
+
+def combine(averages):
+    """The mean of independent estimates (for example seeds), with the error of that mean.
+
+    The error is the larger of the propagated one and the scatter of the
+    estimates themselves, so seeds that disagree beyond their error bars
+    widen the result instead of being hidden.
+    """
+    means = np.array([a.mean for a in averages])
+    errors = np.array([a.error for a in averages])
+    k = len(averages)
+    if k == 0:
+        raise ValueError("combine: no estimates")
+    propagated = float(np.sqrt(np.sum(errors ** 2)) / k)
+    scatter = float(means.std(ddof=1) / np.sqrt(k)) if k > 1 else 0.0
+    return float(means.mean()), max(propagated, scatter)

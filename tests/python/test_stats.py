@@ -1,0 +1,84 @@
+"""chute.stats against series whose answer is known analytically."""
+import unittest
+
+import numpy as np
+
+from chute.stats import block_average, combine, deviation
+
+
+def ar1(a, n, rng):
+    """x_t = a x_{t-1} + e_t, unit-variance noise: var x = 1 / (1 - a^2) and
+    the statistical inefficiency is s = (1 + a) / (1 - a) exactly."""
+    e = rng.standard_normal(n)
+    x = np.empty(n)
+    x[0] = e[0] / np.sqrt(1 - a * a)
+    for t in range(1, n):
+        x[t] = a * x[t - 1] + e[t]
+    return x
+
+
+class BlockAverageTest(unittest.TestCase):
+    def test_white_noise_gives_the_naive_error(self):
+        rng = np.random.default_rng(1)
+        x = 3.0 + rng.standard_normal(1 << 14)
+        r = block_average(x)
+        self.assertAlmostEqual(r.mean, 3.0, delta=4 / np.sqrt(x.size))
+        naive = x.std(ddof=1) / np.sqrt(x.size)
+        self.assertLess(abs(r.error / naive - 1), 0.35)
+        self.assertLess(r.inefficiency, 1.8)
+
+    def test_correlated_series_gets_the_analytic_error_and_correlation_time(self):
+        a, n = 0.9, 1 << 16
+        exact_s = (1 + a) / (1 - a)  # 19
+        ratios, inefficiencies = [], []
+        for seed in range(8):
+            x = ar1(a, n, np.random.default_rng(seed))
+            r = block_average(x, dt=0.5)
+            exact_error = np.sqrt(exact_s / (1 - a * a) / n)
+            ratios.append(r.error / exact_error)
+            inefficiencies.append(r.inefficiency)
+            self.assertAlmostEqual(r.correlation_time, r.inefficiency * 0.5 / 2)
+            # Within 4 of its own exact error of the mean.
+            self.assertLess(abs(r.mean), 4 * exact_error)
+        # The plateau is taken from above: never far below the exact error,
+        # and not much above it.
+        self.assertGreater(min(ratios), 0.85)
+        self.assertLess(np.mean(ratios), 1.3)
+        self.assertLess(abs(np.mean(inefficiencies) / exact_s - 1), 0.4)
+        # The naive error would be sqrt(19) ~ 4.4 times too small.
+        naive = x.std(ddof=1) / np.sqrt(n)
+        self.assertGreater(r.error / naive, 3.5)
+
+    def test_bad_series_are_refused_by_name(self):
+        with self.assertRaisesRegex(ValueError, "need at least 32"):
+            block_average(np.ones(10))
+        with self.assertRaisesRegex(ValueError, "NaN"):
+            block_average(np.r_[np.ones(40), np.nan])
+        with self.assertRaisesRegex(ValueError, "1-D"):
+            block_average(np.ones((40, 2)))
+
+    def test_a_constant_series_has_no_error(self):
+        r = block_average(np.full(64, 2.5))
+        self.assertEqual(r.mean, 2.5)
+        self.assertEqual(r.error, 0.0)
+
+
+class DeviationTest(unittest.TestCase):
+    def test_states_a_difference_in_error_units_and_percent(self):
+        difference, sigmas, percent = deviation(10.3, 0.3, 10.0, 0.4)
+        self.assertAlmostEqual(difference, 0.3)
+        self.assertAlmostEqual(sigmas, 0.6)
+        self.assertAlmostEqual(percent, 3.0)
+
+    def test_combine_widens_for_seeds_that_disagree(self):
+        from chute.stats import BlockAverage
+        agree = [BlockAverage(1.0, 0.1, 1, 1, 100, ()), BlockAverage(1.02, 0.1, 1, 1, 100, ())]
+        mean, error = combine(agree)
+        self.assertAlmostEqual(mean, 1.01)
+        self.assertAlmostEqual(error, np.sqrt(0.02) / 2)
+        disagree = [BlockAverage(1.0, 0.01, 1, 1, 100, ()), BlockAverage(2.0, 0.01, 1, 1, 100, ())]
+        self.assertAlmostEqual(combine(disagree)[1], 0.5)
+
+
+if __name__ == "__main__":
+    unittest.main()
