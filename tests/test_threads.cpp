@@ -1,19 +1,25 @@
 // Bit-identical results for any thread count: a flowing pile advanced with
-// 1, 2 and 3 threads (more than this machine's cores) from the same state.
+// 1, 2 and 3 threads (more than this machine's cores) from the same state,
+// and from its saved state, at each accuracy preset.
 #include <gtest/gtest.h>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
+#include "chute/accuracy.hpp"
 #include "chute/scene.hpp"
+#include "test_util.hpp"
 
 namespace chute {
 namespace {
 
 #ifdef _OPENMP
-TEST(Threads, TrajectoryIsBitIdenticalForAnyThreadCount) {
+class Threads : public ::testing::TestWithParam<Accuracy> {};
+
+TEST_P(Threads, TrajectoryIsBitIdenticalForAnyThreadCountAndFromTheSavedState) {
   SceneSpec spec;
+  spec.engine = with_accuracy(spec.engine, GetParam());
   spec.length_x = 16.0;
   spec.length_y = 10.0;
   spec.pile_count = 2500;  // above kParallelMinimum in every loop
@@ -30,6 +36,12 @@ TEST(Threads, TrajectoryIsBitIdenticalForAnyThreadCount) {
     sim.run(3000);
     runs.push_back(std::move(sim));
   }
+  // From the saved state (on two threads): the same particles, by id (a
+  // restored run may store them in another order).
+  omp_set_num_threads(2);
+  Simulation restored = Simulation::restore(start.state());
+  restored.run(3000);
+  testing::expect_same_by_id(runs[0].particles(), restored.particles());
   omp_set_num_threads(omp_get_num_procs());
   ASSERT_GT(runs[0].neighbour_list().build_count(), start.neighbour_list().build_count() + 2);
   for (std::size_t r = 1; r < runs.size(); ++r) {
@@ -45,6 +57,8 @@ TEST(Threads, TrajectoryIsBitIdenticalForAnyThreadCount) {
     }
   }
 }
+INSTANTIATE_TEST_SUITE_P(Accuracy, Threads, ::testing::Values(Accuracy::paper, Accuracy::balanced, Accuracy::fast),
+                         [](const auto& preset) { return to_string(preset.param); });
 #else
 TEST(Threads, BuiltWithoutOpenMP) { GTEST_SKIP() << "no OpenMP: the engine runs on one thread"; }
 #endif
