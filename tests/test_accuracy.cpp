@@ -11,52 +11,32 @@
 #include "chute/accuracy.hpp"
 #include "chute/errors.hpp"
 #include "chute/simulation.hpp"
+#include "head_on.hpp"
 
 namespace chute {
 namespace {
 
-struct Bounce {
-  double restitution, duration;
-};
-
-// Two unit spheres meet head-on at relative speed v, without gravity, with
+// Two unit spheres meet head-on at relative speed v with
 // `steps_per_collision` steps per undamped Hertz collision time.
-Bounce bounce(const ContactParameters& contact, double v, double steps_per_collision) {
+testing::HeadOn bounce(const ContactParameters& contact, double v, double steps_per_collision) {
   EngineParameters p;
   p.contact = contact;
-  p.gravity = 0.0;
   p.time_step = hertz_collision_time(contact, 1.0, v) / steps_per_collision;
   p.max_overlap_fraction = 0.5;
-  const double gap = 0.01;
-  Particles q;
-  q.add(Vec3(5.0, 5.0, 5.0), Vec3(0.5 * v, 0, 0), Vec3::Zero(), 1.0, 1.0, false, 0);
-  q.add(Vec3(6.0 + gap, 5.0, 5.0), Vec3(-0.5 * v, 0, 0), Vec3::Zero(), 1.0, 1.0, false, 1);
-  Simulation sim(q, PeriodicBox{20.0, 20.0}, p, 0.0);
-  bool touched = false;
-  while (sim.step_count() < 1'000'000) {
-    sim.step();
-    if (sim.last_contacts().contact_count > 0)
-      touched = true;
-    else if (touched)
-      break;
-  }
-  const Particles& r = sim.particles();
-  const std::size_t a = r.id[0] == 0 ? 0 : 1, b = 1 - a;
-  const double rebound = r.velocity[b].x() - r.velocity[a].x();
-  const double separation = r.position[b].x() - r.position[a].x();
-  return {rebound / v, sim.time() - (separation - 1.0) / rebound - gap / v};
+  p.max_impact_speed = 1.0;  // the softest contact here must pass validation; v <= 3 is checked below
+  return testing::head_on_collision(p, v);
 }
 
 TEST(SoftenedContact, KeepsTheRestitutionAndScalesTheCollisionTimeAsKnToTheMinusTwoFifths) {
   const ContactParameters paper;
   for (const double v : {0.1, 1.0, 3.0}) {
-    const Bounce reference = bounce(paper, v, 2000.0);
+    const testing::HeadOn reference = bounce(paper, v, 2000.0);
     for (const double k_n : {2.0e4, 2.0e3, 2.0e6}) {
       const ContactParameters soft = softened_contact(paper, k_n);
       EXPECT_DOUBLE_EQ(soft.k_t / soft.k_n, paper.k_t / paper.k_n);
       EXPECT_DOUBLE_EQ(soft.gamma_t / soft.gamma_n, paper.gamma_t / paper.gamma_n);
       EXPECT_EQ(soft.mu, paper.mu);
-      const Bounce b = bounce(soft, v, 2000.0);
+      const testing::HeadOn b = bounce(soft, v, 2000.0);
       // 2000 steps per collision: the integration error is ~1e-5 in e.
       EXPECT_NEAR(b.restitution, reference.restitution, 5e-5) << "k_n = " << k_n << ", v = " << v;
       EXPECT_NEAR(b.duration / reference.duration, std::pow(k_n / paper.k_n, -0.4), 1e-4)

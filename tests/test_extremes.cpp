@@ -15,6 +15,7 @@
 #include "chute/pile_measures.hpp"
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
+#include "head_on.hpp"
 
 namespace chute {
 namespace {
@@ -72,27 +73,9 @@ struct Outcome {
   double restitution;
   std::string error;
 };
-Outcome head_on(const EngineParameters& base, double v) {
-  EngineParameters p = base;
-  p.gravity = 0.0;
-  Particles q;
-  q.add(Vec3(5.0, 5.0, 5.0), Vec3(0.5 * v, 0, 0), Vec3::Zero(), 1.0, 1.0, false, 0);
-  q.add(Vec3(6.05, 5.0, 5.0), Vec3(-0.5 * v, 0, 0), Vec3::Zero(), 1.0, 1.0, false, 1);
+Outcome head_on(const EngineParameters& p, double v) {
   try {
-    Simulation sim(q, PeriodicBox{20.0, 20.0}, p, 0.0);
-    bool touched = false;
-    while (sim.step_count() < 1'000'000) {
-      sim.step();
-      if (sim.last_contacts().contact_count > 0)
-        touched = true;
-      else if (touched)
-        break;
-    }
-    EXPECT_TRUE(touched);
-    expect_finite_state(sim);
-    const Particles& r = sim.particles();
-    const std::size_t a = r.id[0] == 0 ? 0 : 1;
-    return {true, (r.velocity[1 - a].x() - r.velocity[a].x()) / v, ""};
+    return {true, testing::head_on_collision(p, v).restitution, ""};
   } catch (const IntegrationError& e) {
     return {false, 0.0, e.what()};
   }
@@ -129,6 +112,7 @@ TEST(Extremes, TimeStepAroundTheStabilityLimitForStiffnessesFrom5e4To2e8) {
       std::printf("[ outcome ] k_n = %.0e, dt = %.2f x the accepted limit (%.3g tau): %s e = %.4f (fine step %.4f)\n",
                   k_n, fraction, p.time_step, o.ok ? "collides," : o.error.c_str(), o.restitution, fine.restitution);
       ASSERT_TRUE(o.ok) << o.error;
+      ASSERT_TRUE(std::isfinite(o.restitution));
       // Bounded, and within 3 % of the resolved collision. A nearly elastic
       // contact (k_n = 2e8 with the paper's gamma_n: e = 0.9994) may come
       // out slightly above 1 (+1.7 % at the limit): an error of the coarse
