@@ -4,8 +4,11 @@
 
 #include <atomic>
 #include <fstream>
+#include <iterator>
 #include <thread>
 
+#include "chute/accuracy.hpp"
+#include "chute_io/checkpoint.hpp"
 #include "chuted/options.hpp"
 #include "chuted/run_control.hpp"
 #include "chuted/run_dir.hpp"
@@ -189,6 +192,43 @@ TEST_F(ServerTest, StreamsProfilesAndTracesAndAppliesTiltAtTheRepliedStep) {
   EXPECT_TRUE(std::filesystem::exists(dir_ / id / "final.h5"));
   const v1::Reply late_tilt = client.request(tilt_request(id, 21.0), 5);
   EXPECT_FALSE(late_tilt.ok());
+}
+
+// The accuracy preset and the values it set travel with the run: in its
+// status, its stored scene and its final checkpoint.
+TEST_F(ServerTest, ARunSaysWhichAccuracyMadeIt) {
+  Subscriber sub(ctx_, server_->stream_endpoint(), "");
+  Client client(ctx_, server_->commands_endpoint());
+  v1::Scene scene = tiny_scene();
+  scene.set_accuracy("fast");
+  const v1::Reply started = client.request(start_request(scene), 1);
+  ASSERT_TRUE(started.ok()) << started.error().reason();
+  const std::string id = started.runs(0).run_id();
+  const chute::EngineParameters fast = chute::with_accuracy({}, chute::Accuracy::fast);
+  v1::Request status;
+  status.mutable_status();
+  const v1::Reply st = client.request(status, 2);
+  ASSERT_TRUE(st.ok());
+  EXPECT_EQ(st.runs(0).scene().accuracy(), "fast");
+  EXPECT_EQ(st.runs(0).scene().time_step(), fast.time_step);
+  EXPECT_EQ(st.runs(0).scene().skin(), fast.skin);
+  std::ifstream stored(dir_ / id / "scene.json");
+  const std::string json((std::istreambuf_iterator<char>(stored)), std::istreambuf_iterator<char>());
+  EXPECT_NE(json.find("\"accuracy\": \"fast\""), std::string::npos) << json;
+  v1::Request stop;
+  stop.mutable_stop()->set_run_id(id);
+  ASSERT_TRUE(client.request(stop, 3).ok());
+  ASSERT_TRUE(sub.wait_for([&](const Received& r) {
+    return r.topic == id + "/status" && r.message.status().event() == v1::RunStatus::STOPPED;
+  }));
+  const chute_io::CheckpointContents final_state = chute_io::read_checkpoint((dir_ / id / "final.h5").string());
+  EXPECT_NE(final_state.info.scene_description.find("\"accuracy\": \"fast\""), std::string::npos);
+  EXPECT_EQ(final_state.state.parameters.time_step, fast.time_step);
+  // An unknown preset is refused by name and starts nothing.
+  scene.set_accuracy("sloppy");
+  const v1::Reply refused = client.request(start_request(scene), 4);
+  EXPECT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().field(), "start_run.scene.accuracy") << refused.error().reason();
 }
 
 TEST_F(ServerTest, RefusesMalformedRequestsAndKeepsServing) {
