@@ -68,9 +68,6 @@ struct HeaderSeries {
     time.append(&t);
     server_instance.append(&instance);
   }
-  void truncate(std::size_t rows) {
-    for (Series* s : {&sequence, &step, &time, &server_instance}) s->truncate(rows);
-  }
   // The last message's header, if any.
   std::optional<Recorder::LastMessage> last() const {
     if (sequence.rows() == 0 || server_instance.rows() != sequence.rows()) return std::nullopt;
@@ -131,6 +128,13 @@ struct Recorder::Impl {
     commands = group("commands");
     status = group("status");
     gaps = group("gaps");
+    // A recorder killed inside a flush may have left the newest row in some
+    // datasets of a group only; appending after it would shift every later
+    // row, so each group goes back to the rows all its datasets have before
+    // its series are opened. (The gaps are one series per kind, not a group
+    // of columns.)
+    if (append)
+      for (const hid_t g : {hid_t{profiles}, hid_t{traces}, hid_t{commands}, hid_t{status}}) drop_incomplete_rows(g);
 
     profile_header = HeaderSeries(profiles, append);
     start_step = series(profiles, "start_step", H5T_STD_I64LE, -1);
@@ -166,28 +170,7 @@ struct Recorder::Impl {
     status_reason = series(status, "reason", text, -1);
 
     for (const char* kind : kKinds) gap_series.emplace(kind, series(gaps, kind, H5T_STD_U64LE, 2));
-    if (append) drop_incomplete_rows();
     flush();
-  }
-
-  // A recorder killed inside a flush may have left the newest row in some
-  // datasets of a group only; appending after it would shift every later
-  // row, so each group goes back to the rows all its datasets have.
-  void drop_incomplete_rows() {
-    const std::size_t frames = complete_rows(profiles);
-    profile_header.truncate(frames);
-    for (Series* s : {&start_step, &end_step, &start_time, &end_time, &samples}) s->truncate(frames);
-    for (Series& s : bin_series) s.truncate(frames);
-    const std::size_t samples_complete = complete_rows(traces);
-    trace_header.truncate(samples_complete);
-    for (auto& [field, s] : trace_doubles) s.truncate(samples_complete);
-    for (auto& [field, s] : trace_counts) s.truncate(samples_complete);
-    const std::size_t command_rows = complete_rows(commands);
-    command_header.truncate(command_rows);
-    for (Series* s : {&command_step, &command_wall, &command_request, &command_request_id}) s->truncate(command_rows);
-    const std::size_t status_rows = complete_rows(status);
-    status_header.truncate(status_rows);
-    for (Series* s : {&status_event, &status_flow, &status_reason}) s->truncate(status_rows);
   }
 
   void flush() { h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), "cannot flush the recording"); }

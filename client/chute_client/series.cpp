@@ -52,17 +52,14 @@ void Series::read_last(hid_t memory_type, void* value, std::size_t column) const
   h5::check(H5Dread(dataset_, memory_type, memory_space, file_space, H5P_DEFAULT, value), "cannot read " + name_);
 }
 
-void Series::truncate(std::size_t rows) {
-  if (rows >= rows_) return;
-  const hsize_t extent[2] = {rows, columns_};
-  h5::check(H5Dset_extent(dataset_, extent), "cannot shorten " + name_);
-  rows_ = rows;
-}
+namespace {
 
-std::size_t complete_rows(hid_t group) {
+// Calls `visit(dataset, dims)` for each dataset directly in `group` that is
+// a series (rank 1 or 2).
+template <class Visit>
+void for_each_series(hid_t group, Visit&& visit) {
   H5G_info_t info;
   h5::check(H5Gget_info(group, &info), "cannot list a group of the recording");
-  std::size_t complete = std::numeric_limits<std::size_t>::max();
   for (hsize_t i = 0; i < info.nlinks; ++i) {
     H5O_info_t object;
     h5::check(H5Oget_info_by_idx2(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, &object, H5O_INFO_BASIC, H5P_DEFAULT),
@@ -71,12 +68,29 @@ std::size_t complete_rows(hid_t group) {
     const h5::Dataset d(H5Oopen_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, H5P_DEFAULT),
                         "cannot open a dataset of the recording");
     const h5::Dataspace space(H5Dget_space(d), "cannot read the shape of a dataset of the recording");
+    const int rank = H5Sget_simple_extent_ndims(space);
+    if (rank != 1 && rank != 2) continue;  // a scalar is no series
     hsize_t dims[2] = {0, 0};
-    if (H5Sget_simple_extent_ndims(space) < 1) continue;  // a scalar is no series
     H5Sget_simple_extent_dims(space, dims, nullptr);
-    complete = std::min<std::size_t>(complete, dims[0]);
+    visit(d, dims);
   }
+}
+
+}  // namespace
+
+std::size_t complete_rows(hid_t group) {
+  std::size_t complete = std::numeric_limits<std::size_t>::max();
+  for_each_series(group, [&](hid_t, const hsize_t* dims) { complete = std::min<std::size_t>(complete, dims[0]); });
   return complete == std::numeric_limits<std::size_t>::max() ? 0 : complete;
+}
+
+void drop_incomplete_rows(hid_t group) {
+  const std::size_t complete = complete_rows(group);
+  for_each_series(group, [&](hid_t d, hsize_t* dims) {
+    if (dims[0] == complete) return;
+    dims[0] = complete;
+    h5::check(H5Dset_extent(d, dims), "cannot shorten a dataset of the recording");
+  });
 }
 
 void Series::append(const void* row, std::size_t count) {

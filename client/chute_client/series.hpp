@@ -23,8 +23,6 @@ class Series {
   // One row: one element (1-D) or `count` elements (2-D).
   void append(const void* row, std::size_t count = 1);
   std::size_t rows() const { return rows_; }
-  // Drops the rows from `rows` on (rows <= rows()).
-  void truncate(std::size_t rows);
   // Element `column` of the last row, converted to `memory_type` (rows() > 0).
   void read_last(hid_t memory_type, void* value, std::size_t column = 0) const;
   hid_t id() const { return dataset_; }
@@ -43,5 +41,7 @@ class Series {
 // and not others (HDF5 writes each dataset's shape separately), so readers
 // take this many rows and a writer that appends trims the group to it first.
 std::size_t complete_rows(hid_t group);
+// Shortens every series of `group` to its complete rows.
+void drop_incomplete_rows(hid_t group);
 
 }  // namespace chute::client
