@@ -13,6 +13,11 @@ namespace {
 void require(bool ok, const char* field, const std::string& reason) {
   if (!ok) throw InputError(field, reason);
 }
+// Deepest overlap of an undamped Hertz collision at speed v: from
+// (2/5) k_n sqrt(d_eff) delta^{5/2} = m_eff v^2 / 2.
+double hertz_deepest_overlap(double k_n, double m_eff, double d_eff, double v) {
+  return std::pow(1.25 * m_eff * v * v / (k_n * std::sqrt(d_eff)), 0.4);
+}
 }  // namespace
 
 double stable_time_step(const ContactParameters& c, double min_diameter, double max_impact_speed) {
@@ -20,7 +25,7 @@ double stable_time_step(const ContactParameters& c, double min_diameter, double 
   const double m_eff = 0.5 * sphere_mass(d);
   const double d_eff = d;
   const double v = max_impact_speed;
-  const double delta_max = std::pow(1.25 * m_eff * v * v / (c.k_n * std::sqrt(d_eff)), 0.4);
+  const double delta_max = hertz_deepest_overlap(c.k_n, m_eff, d_eff, v);
   const double hertz = std::sqrt(d_eff * delta_max);
   const double omega = std::sqrt(1.5 * c.k_n * hertz / m_eff);
   const double zeta = c.gamma_n * hertz / (2.0 * omega);
@@ -32,8 +37,8 @@ double largest_time_step(const ContactParameters& contact, double min_diameter, 
 }
 
 double deepest_overlap_fraction(const ContactParameters& c, double diameter, double impact_speed) {
-  const double m = sphere_mass(diameter);
-  return std::pow(1.25 * m * impact_speed * impact_speed / (c.k_n * std::sqrt(diameter)), 0.4) / diameter;
+  // Against a fixed sphere the mobile one's mass is the effective mass.
+  return hertz_deepest_overlap(c.k_n, sphere_mass(diameter), diameter, impact_speed) / diameter;
 }
 
 double hertz_collision_time(const ContactParameters& c, double diameter, double impact_speed) {

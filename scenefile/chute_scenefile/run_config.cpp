@@ -122,7 +122,7 @@ void apply_accuracy(const std::string& name, RunConfig& c) {
   try {
     c.accuracy = parse_accuracy(name);
   } catch (const InputError& e) {
-    throw SceneError("accuracy", std::string(e.what()).substr(e.field().size() + 2));
+    throw SceneError("accuracy", e.reason());
   }
   const double before = c.scene.engine.time_step;
   c.scene.engine = with_accuracy(c.scene.engine, c.accuracy);
@@ -166,8 +166,8 @@ void validate(const RunConfig& c) {
     chute::validate(c.profile);
     chute::validate(c.flow);
   } catch (const InputError& e) {
-    // InputError's message is "field: reason"; the field is renamed, the reason kept.
-    throw SceneError(scene_path(e.field()), std::string(e.what()).substr(e.field().size() + 2));
+    // The engine's field is renamed to the Scene's, the reason kept.
+    throw SceneError(scene_path(e.field()), e.reason());
   }
   // What the engine's validate functions leave open.
   const double settled = c.scene.settled_kinetic_energy;
