@@ -83,10 +83,9 @@ Outcome head_on(const EngineParameters& p, double v) {
 
 // dt below, at and above the largest step validate() accepts (half the
 // Verlet limit), for stiffnesses over five decades, at the impact speed the
-// limit assumes. At the Verlet limit itself (twice the accepted step, which
-// validate() refuses, so it cannot be run here) a collision gains energy:
-// e_n = 2.16 for the paper's law and 1.69 at k_n = 2e8, measured when the
-// limit was the Verlet one; that is why the accepted step is half of it.
+// limit assumes. At the Verlet limit itself (twice the accepted step) a
+// collision is far from resolved and may gain energy: that is why the
+// accepted step is half of it.
 TEST(Extremes, TimeStepAroundTheStabilityLimitForStiffnessesFrom5e4To2e8) {
   for (const double k_n : {5.0e4, 2.0e5, 2.0e8}) {
     EngineParameters p;
@@ -119,6 +118,25 @@ TEST(Extremes, TimeStepAroundTheStabilityLimitForStiffnessesFrom5e4To2e8) {
       // step, not a runaway (which gives e ~ 2 at the Verlet limit).
       EXPECT_LT(o.restitution, 1.02);
       EXPECT_NEAR(o.restitution, fine.restitution, 0.03);
+    }
+    // At the Verlet limit itself (twice the accepted step) the same collision
+    // is far from resolved, and for the paper's law and stiffer ones makes
+    // energy: the reason for the margin. validate() refuses that step
+    // at max_impact_speed 10, so it is admitted here by declaring slower
+    // impacts (the accepted step grows as the impact speed falls) and a
+    // looser overlap check, and the collision is still run at 10.
+    p.time_step = stable_time_step(p.contact, 1.0, p.max_impact_speed);
+    const double v = p.max_impact_speed;
+    p.max_impact_speed = 0.01 * v;
+    p.max_overlap_fraction = 0.5;
+    ASSERT_NO_THROW(validate(p, 1.0));
+    const Outcome verlet = head_on(p, v);
+    std::printf("[ outcome ] k_n = %.0e, dt = the Verlet limit (%.3g tau): %s e = %.4f\n", k_n, p.time_step,
+                verlet.ok ? "collides," : verlet.error.c_str(), verlet.restitution);
+    ASSERT_TRUE(verlet.ok) << verlet.error;
+    EXPECT_GT(std::abs(verlet.restitution - fine.restitution), 0.1);
+    if (k_n >= 2.0e5) {
+      EXPECT_GT(verlet.restitution, 1.0);
     }
   }
   // Softer still, an impact at max_impact_speed overlaps beyond the limit:
