@@ -28,12 +28,15 @@ struct Options {
   // The accuracy preset, then the values given explicitly over it.
   std::string accuracy = "paper";
   std::optional<double> time_step, k_n, skin;
+  std::string contact_law = "hertz";
 };
 
 // The engine's parameters: the preset's, then each one given on the command
 // line. k_t follows k_n with the paper's ratio, as in a scene file.
 chute::EngineParameters engine_parameters(const Options& o) {
-  chute::EngineParameters p = chute::with_accuracy(o.scene.engine, chute::parse_accuracy(o.accuracy));
+  chute::EngineParameters chosen = o.scene.engine;
+  chosen.contact.law = chute::parse_contact_law(o.contact_law);
+  chute::EngineParameters p = chute::with_accuracy(chosen, chute::parse_accuracy(o.accuracy));
   if (o.time_step) p.time_step = *o.time_step;
   if (o.skin) p.skin = *o.skin;
   if (o.k_n) {
@@ -73,15 +76,18 @@ void print_summary(const chute::Simulation& sim, const std::string& accuracy, do
         "{{\"time\": {}, \"steps\": {}, \"tilt_deg\": {}, \"mobile\": {}, \"fixed\": {}, "
         "\"kinetic_energy_per_particle\": {}, \"mean_vx\": {}, \"height\": {}, \"contacts\": {}, "
         "\"steps_per_second\": {}, \"particle_steps_per_second\": {}, \"accuracy\": \"{}\", \"time_step\": {}, "
-        "\"k_n\": {}, \"k_t\": {}, \"gamma_n\": {}, \"gamma_t\": {}, \"skin\": {}}}\n",
+        "\"contact_law\": \"{}\", \"k_n\": {}, \"k_t\": {}, \"gamma_n\": {}, \"gamma_t\": {}, \"mu\": {}, "
+        "\"skin\": {}}}\n",
         sim.time(), sim.step_count(), sim.tilt_deg(), s.mobile_count, sim.particles().fixed_count,
         s.kinetic_energy_per_particle, s.mean_velocity_x, s.height, s.contact_count, steps_per_second,
-        steps_per_second * static_cast<double>(s.mobile_count), accuracy, p.time_step, p.contact.k_n,
-        p.contact.k_t, p.contact.gamma_n, p.contact.gamma_t, p.skin);
+        steps_per_second * static_cast<double>(s.mobile_count), accuracy, p.time_step,
+        chute::to_string(p.contact.law), p.contact.k_n, p.contact.k_t, p.contact.gamma_n, p.contact.gamma_t,
+        p.contact.mu, p.skin);
     return;
   }
-  fmt::print("accuracy                    {} (dt {} tau, k_n {:g}, gamma_n {:.4g}, skin {} d)\n", accuracy,
-             p.time_step, p.contact.k_n, p.contact.gamma_n, p.skin);
+  fmt::print("accuracy                    {} (dt {} tau, {} law, k_n {:g}, gamma_n {:.4g}, mu {}, skin {} d)\n",
+             accuracy, p.time_step, chute::to_string(p.contact.law), p.contact.k_n, p.contact.gamma_n,
+             p.contact.mu, p.skin);
   fmt::print("time                        {:.3f} tau ({} steps)\n", sim.time(), sim.step_count());
   fmt::print("tilt                        {:.2f} deg\n", sim.tilt_deg());
   fmt::print("particles                   {} mobile, {} in the base\n", s.mobile_count,
@@ -146,7 +152,12 @@ int main(int argc, char** argv) {
   app.add_option("--dt", o.time_step, "time step in tau (default: the accuracy preset's; paper: 1e-4)");
   app.add_option("--kn", o.k_n, "normal stiffness k_n in m g / d (default: the preset's; paper: 2e5)");
   app.add_option("--skin", o.skin, "neighbour-list skin in d (default: the preset's; paper: 0.05)");
-  app.add_option("--mu", o.scene.engine.contact.mu, "friction coefficient")->capture_default_str();
+  app.add_option("--mu", o.scene.engine.contact.mu, "friction coefficient (0: frictionless)")
+      ->capture_default_str();
+  app.add_option("--contact-law", o.contact_law,
+                 "hertz (the paper's) or linear (spring-dashpot, LAMMPS' gran/hooke/history)")
+      ->check(CLI::IsMember({"hertz", "linear"}))
+      ->capture_default_str();
   app.add_option("--report-every", o.report_every, "progress line interval in tau")->capture_default_str();
   app.add_option("--read-data", o.read_data, "start from a LAMMPS data file (atom type 1 mobile, 2 base)");
   app.add_option("--write-data", o.write_data, "write the final state as a LAMMPS data file");

@@ -15,3 +15,7 @@ target_link_libraries(chute-bench PRIVATE chute_engine chute_warnings CLI11::CLI
 find_package(OpenMP REQUIRED)
 add_executable(chute-trade-study trade_study.cpp)
 target_link_libraries(chute-trade-study PRIVATE chute_engine chute_warnings CLI11::CLI11 fmt::fmt OpenMP::OpenMP_CXX)
+
+# What each piece of physics and measurement costs (BENCHMARKS.md).
+add_executable(chute-physics-costs physics_costs.cpp)
+target_link_libraries(chute-physics-costs PRIVATE chute_engine chute_warnings CLI11::CLI11 fmt::fmt)

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# Our engine against LAMMPS (GRANULAR, gran/hertz/history) on the identical
-# chute state and model: speed in particle-steps per second, and as a physics
+# Our engine against LAMMPS (GRANULAR, gran/hertz/history, or with --law
+# linear gran/hooke/history) on the identical chute state and model: speed in particle-steps per second, and as a physics
 # sanity check the mean v_x of the mobile particles along the run.
 #
 # Builds nothing: expects a built tree in $BUILD_DIR (default: build) with
 # bench/chute-lammps-peer, and `lmp` (and for --np 2, `mpirun`) on the PATH.
 #
 #   BUILD_DIR=build bench/compare_lammps.sh [--np 1|2] [--repeat R] [--lammps-skin S] [--workdir DIR]
-#                                           [peer options]
+#                                           [--law hertz|linear] [--mu MU] [peer options]
 #
 # --repeat R times both codes R times, alternately, from the same state
 # (default 1), and prints every round and the ratio of the best rates: on a
@@ -29,6 +29,8 @@ thermo_every=1000
 # LAMMPS' own best skin on this scene (0.05 and 0.1 measured the same
 # within noise, see BENCHMARKS.md); ours is EngineParameters::skin.
 lammps_skin=0.1
+law=hertz
+mu=0.5
 peer_args=()
 
 die() { echo "compare_lammps.sh: $*" >&2; exit 1; }
@@ -41,6 +43,8 @@ parse_args() {
       --lammps-skin) lammps_skin=${2:?--lammps-skin needs a value}; shift 2 ;;
       --workdir) workdir=${2:?--workdir needs a value}; shift 2 ;;
       --theta) theta=${2:?}; peer_args+=("$1" "$2"); shift 2 ;;
+      --law) law=${2:?--law needs a value}; peer_args+=("$1" "$2"); shift 2 ;;
+      --mu) mu=${2:?--mu needs a value}; peer_args+=("$1" "$2"); shift 2 ;;
       --steps) steps=${2:?}; peer_args+=("$1" "$2"); shift 2 ;;
       --n|--lx|--ly|--seed|--base|--warmup-time) peer_args+=("$1" "${2:?$1 needs a value}"); shift 2 ;;
       -h|--help) awk 'NR > 1 && !/^#/ { exit } NR > 1 { sub(/^# ?/, ""); print }' "$0"; exit 0 ;;
@@ -48,6 +52,8 @@ parse_args() {
     esac
   done
   [[ $np == 1 || $np == 2 ]] || die "--np must be 1 or 2, got '$np'"
+  [[ $law == hertz || $law == linear ]] || die "--law must be hertz or linear, got '$law'"
+  [[ $mu =~ ^[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$ ]] || die "--mu must be a number >= 0, got '$mu'"
   [[ $steps =~ ^[0-9]+$ ]] || die "--steps must be a positive integer, got '$steps'"
   [[ $repeat =~ ^[1-9][0-9]*$ ]] || die "--repeat must be a positive integer, got '$repeat'"
 }
@@ -70,10 +76,7 @@ read_data       $1
 group           mobile type 1
 group           base type 2
 
-# LAMMPS' Hertz factor sqrt(delta R_i R_j/(R_i+R_j)) is sqrt(delta)/2 at
-# d = 1, so k_n and gamma_n are twice ours; k_t and gamma_t NULL are 2/7 k_n
-# and gamma_n/2, as ours. dampflag 1: tangential damping on.
-pair_style      gran/hertz/history 4e5 NULL 100 NULL 0.5 1
+$(pair_style_line)
 pair_coeff      * *
 
 neighbor        $lammps_skin bin
@@ -95,6 +98,19 @@ thermo          $thermo_every
 timestep        1e-4
 run             $3
 EOF
+}
+
+# The contact law in LAMMPS' terms. k_t and gamma_t NULL are 2/7 k_n and
+# gamma_n/2, as ours; dampflag 1: tangential damping on.
+pair_style_line() {
+  if [[ $law == linear ]]; then
+    echo "# gran/hooke/history is our linear law with the same k_n and gamma_n."
+    echo "pair_style      gran/hooke/history 2e5 NULL 50 NULL $mu 1"
+  else
+    echo "# LAMMPS' Hertz factor sqrt(delta R_i R_j/(R_i+R_j)) is sqrt(delta)/2 at"
+    echo "# d = 1, so k_n and gamma_n are twice ours."
+    echo "pair_style      gran/hertz/history 4e5 NULL 100 NULL $mu 1"
+  fi
 }
 
 # Value of key=value in a line of key=value fields.

@@ -36,6 +36,8 @@ struct Options {
   std::string data_path = "lammps_peer.data";
   std::int64_t trace_every = 1000;
   bool reuse_data = false;
+  std::string law = "hertz";
+  double mu = 0.5;
 };
 
 void add_options(CLI::App& app, Options& o) {
@@ -48,6 +50,12 @@ void add_options(CLI::App& app, Options& o) {
       ->check(CLI::IsMember({"slab", "monolayer"}))
       ->capture_default_str();
   app.add_option("--warmup-time", o.warmup_time, "flow at the tilt before the state is written [tau]")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--law", o.law, "contact law: hertz or linear")
+      ->check(CLI::IsMember({"hertz", "linear"}))
+      ->capture_default_str();
+  app.add_option("--mu", o.mu, "friction coefficient (0: frictionless)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   app.add_option("--steps", o.steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
@@ -67,6 +75,8 @@ chute::SceneSpec scene_spec(const Options& o) {
   spec.tilt_deg = o.tilt_deg;
   spec.seed = o.seed;
   spec.base = chute::parse_base_kind(o.base);
+  spec.engine.contact.law = chute::parse_contact_law(o.law);
+  spec.engine.contact.mu = o.mu;
   return spec;
 }
 
@@ -78,9 +88,9 @@ double mean_vx(const chute::Particles& p) {
 
 std::string title(const Options& o, double time) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "chute-lammps-peer: N=%lld Lx=%g Ly=%g theta=%g seed=%llu base=%s t=%g tau",
+  std::snprintf(buf, sizeof buf, "chute-lammps-peer: N=%lld Lx=%g Ly=%g theta=%g seed=%llu base=%s law=%s mu=%g t=%g tau",
                 static_cast<long long>(o.pile_count), o.length_x, o.length_y, o.tilt_deg,
-                static_cast<unsigned long long>(o.seed), o.base.c_str(), time);
+                static_cast<unsigned long long>(o.seed), o.base.c_str(), o.law.c_str(), o.mu, time);
   return buf;
 }
 

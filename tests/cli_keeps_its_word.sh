@@ -30,6 +30,13 @@ if ! python3 -c 'import json, sys; d = json.loads(sys.argv[1]); assert d["accura
   echo "FAIL: chute-run --accuracy balanced --skin 0.3 reports $json"
   failures=$((failures + 1))
 fi
+check "chute-run --contact-law hooke" 2 "$build/apps/chute-run" --contact-law hooke --time 0
+grep -q "contact-law" /tmp/cli-word.$$ || { echo "FAIL: --contact-law hooke does not name the option"; failures=$((failures + 1)); }
+json=$("$build/apps/chute-run" --n 50 --lx 6 --ly 6 --time 0.01 --contact-law linear --mu 0 --json -q 2>/dev/null)
+if ! python3 -c 'import json, sys; d = json.loads(sys.argv[1]); assert d["contact_law"] == "linear" and d["mu"] == 0, d' "$json"; then
+  echo "FAIL: chute-run --contact-law linear --mu 0 reports $json"
+  failures=$((failures + 1))
+fi
 check "chuted --threads x" 2 "$build/server/chuted" --threads x
 check "chutectl --timeout 0 list" 2 "$build/client/chutectl" --timeout 0 list
 if grep -q "1797693" /tmp/cli-word.$$; then echo "FAIL: --timeout 0 prints DBL_MAX"; failures=$((failures + 1)); fi

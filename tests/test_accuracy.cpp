@@ -21,7 +21,7 @@ namespace {
 testing::HeadOn bounce(const ContactParameters& contact, double v, double steps_per_collision) {
   EngineParameters p;
   p.contact = contact;
-  p.time_step = hertz_collision_time(contact, 1.0, v) / steps_per_collision;
+  p.time_step = collision_time(contact, 1.0, v) / steps_per_collision;
   p.max_overlap_fraction = 0.5;
   p.max_impact_speed = 1.0;  // the softest contact here must pass validation; v <= 3 is checked below
   return testing::head_on_collision(p, v);

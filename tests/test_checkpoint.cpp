@@ -164,6 +164,8 @@ TEST_F(Checkpoint, EveryParameterAndOddValuesSurvive) {
   std::vector<double> distinct(sizeof(chute::EngineParameters) / sizeof(double));
   for (std::size_t k = 0; k < distinct.size(); ++k) distinct[k] = 1.0 / 3.0 + static_cast<double>(k);
   std::memcpy(static_cast<void*>(&state.parameters), distinct.data(), sizeof(chute::EngineParameters));
+  // The one field that is not a double takes its value that is not the default.
+  state.parameters.contact.law = chute::ContactLaw::linear;
   state.box = {std::nextafter(10.0, 11.0), 6.000000000000001};
   state.tilt_deg = std::nextafter(30.0, 0.0);
   state.step = std::numeric_limits<std::int64_t>::max();

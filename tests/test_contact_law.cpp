@@ -28,9 +28,14 @@
 #include "chute/particles.hpp"
 #include "chute/scene.hpp"
 #include "chute/simulation.hpp"
+#include "law_adapter.hpp"
 
 namespace chute {
 namespace {
+
+using testing::ContactForce;
+using testing::ContactGeometry;
+using testing::evaluate;
 
 // ---------------------------------------------------------------------------
 // Reference: the normal ODE of a head-on collision, by RK4 with a tiny step.
@@ -305,7 +310,7 @@ TEST(HeadOnCollision, UndampedCollisionIsElasticAndLastsTheHertzTime) {
 }
 
 // ---------------------------------------------------------------------------
-// The tangential spring, through HertzianContact::evaluate.
+// The tangential spring, through HertzianLaw::evaluate.
 
 // A unit vector perpendicular to n.
 Vec3 some_tangent(const Vec3& n) { return n.cross(Vec3(0.3, -0.7, 0.2)).normalized(); }
@@ -314,7 +319,7 @@ TEST(TangentialSpring, GrowsLinearlyWithTheShearThenSlidesAtTheCoulombLimit) {
   for (double d_eff : {1.0, 4.0 / 3.0, 0.7}) {
     ContactParameters params;
     params.gamma_t = 0.0;
-    const HertzianContact law{params};
+    const HertzianLaw law{params};
     const double dt = 1.0e-4, overlap = 0.01, v_t = 0.8;
     const Vec3 n = Vec3(1.0, 2.0, 2.0) / 3.0;
     const Vec3 t = some_tangent(n);
@@ -335,7 +340,7 @@ TEST(TangentialSpring, GrowsLinearlyWithTheShearThenSlidesAtTheCoulombLimit) {
 
     Vec3 u = Vec3::Zero();
     for (int k = 1; k <= 3 * slip_step; ++k) {
-      const ContactForce f = law.evaluate(g, u, dt);
+      const ContactForce f = evaluate(law, g, u, dt);
       const double u_expected = v_t * k * dt;  // u_t = v_t t, accumulated
       EXPECT_NEAR(f.normal_force, f_n, 1e-12 * f_n);
       EXPECT_NEAR((f.force_on_i - f.tangential_force - f_n * n).norm(), 0.0, 1e-12 * f_n);
@@ -357,7 +362,7 @@ TEST(TangentialSpring, GrowsLinearlyWithTheShearThenSlidesAtTheCoulombLimit) {
     // opposite limit after 2 u_slip / v_t.
     g.relative_velocity = -v_t * t;
     for (int k = 1; k <= 3 * slip_step; ++k) {
-      const ContactForce f = law.evaluate(g, u, dt);
+      const ContactForce f = evaluate(law, g, u, dt);
       const double u_expected = u_slip - v_t * k * dt;
       if (std::abs(u_expected) * params.k_t * root <= limit * (1.0 - 1e-12)) {
         const Vec3 expected = -params.k_t * root * u_expected * t;
@@ -373,14 +378,14 @@ TEST(TangentialSpring, CoulombLimitUsesTheFullNormalForceDampingIncluded) {
   // Documented choice (contact_law.hpp): |F_t| <= mu |F_n| with F_n including
   // its damping term. An approaching pair (v_n < 0) has the larger F_n.
   const ContactParameters params;
-  const HertzianContact law{params};
+  const HertzianLaw law{params};
   const Vec3 n = Vec3(0.0, 0.6, 0.8);
   const Vec3 t = some_tangent(n);
   for (double v_n : {-0.3, 0.3}) {
     ContactGeometry g{n, 0.004, 1.0, 0.5, Vec3(v_n * n + 5.0 * t)};
     Vec3 u = Vec3::Zero();
     ContactForce f{};
-    for (int k = 0; k < 2000; ++k) f = law.evaluate(g, u, 1.0e-4);
+    for (int k = 0; k < 2000; ++k) f = evaluate(law, g, u, 1.0e-4);
     const double root = std::sqrt(0.004);
     const double f_n = root * (params.k_n * 0.004 - 0.5 * params.gamma_n * v_n);
     EXPECT_NEAR(f.normal_force, f_n, 1e-12 * std::abs(f_n));
@@ -397,7 +402,7 @@ TEST(TangentialSpring, CoulombLimitUsesTheFullNormalForceDampingIncluded) {
 // most the projection loss 1 - cos^N(dtheta) ~ (pi/2)^2 / (2N).
 TEST(TangentialSpring, DisplacementStaysInTheTangentPlaneWhenTheNormalRotates) {
   const ContactParameters params;  // Coulomb cap far away: u small
-  const HertzianContact law{params};
+  const HertzianLaw law{params};
   const int steps = 1000;
   const double total = 0.5 * std::numbers::pi;
   auto normal_at = [](double theta) { return Vec3(std::cos(theta), std::sin(theta), 0.0); };
@@ -416,7 +421,7 @@ TEST(TangentialSpring, DisplacementStaysInTheTangentPlaneWhenTheNormalRotates) {
     for (int k = 1; k <= steps; ++k) {
       const double theta = total * k / steps;
       g.normal = normal_at(theta);
-      f = law.evaluate(g, u, 1.0e-4);
+      f = evaluate(law, g, u, 1.0e-4);
       expected_in_plane *= shrink;
       ASSERT_NEAR(u.dot(g.normal), 0.0, 1e-15) << "step " << k;
       ASSERT_NEAR(f.tangential_force.dot(g.normal), 0.0, 1e-12 * f.tangential_force.norm());
@@ -468,7 +473,7 @@ Vec3 surface_velocity(const Vec3& v, const Vec3& w, const Vec3& arm) { return v 
 TEST(PairForces, ForcesAndTorquesMatchLeverArmCrossProducts) {
   const double dt = 1.0e-4;
   const ContactParameters params;  // full damping and friction
-  const HertzianContact law{params};
+  const HertzianLaw law{params};
   const Vec3 n = Vec3(0.3, -0.5, 0.8).normalized();
   // Unequal diameters; the second placement straddles the periodic edge in x and y.
   for (const Vec3& origin : {Vec3(5.0, 5.0, 2.0), Vec3(9.9, 0.05, 2.0)}) {
@@ -480,7 +485,7 @@ TEST(PairForces, ForcesAndTorquesMatchLeverArmCrossProducts) {
       NeighbourList list(0.1);
       list.build(pr.particles, pr.box, {});
       ASSERT_EQ(list.pair_count(), 1u);
-      evaluate_pairs(pr.particles, pr.box, list, law, dt);
+      evaluate_pairs(pr.particles, pr.box, list, law.p, dt);
       gather_forces(pr.particles, list);
       const Particles& p = pr.particles;
       const std::size_t i = index_of(p, 0), j = index_of(p, 1);
@@ -523,7 +528,7 @@ TEST(PairForces, ShearOfAnUnequalPairIsLinearThenCappedWithTheTorquesFollowing) 
   const double dt = 1.0e-4;
   ContactParameters params;
   params.gamma_t = 0.0;
-  const HertzianContact law{params};
+  const HertzianLaw law{params};
   const double d_i = 0.8, d_j = 1.4, overlap = 0.008, v_t = 0.5;
   const Vec3 n = Vec3(-0.4, 0.1, 0.9).normalized();
   const Vec3 t = some_tangent(n);
@@ -541,7 +546,7 @@ TEST(PairForces, ShearOfAnUnequalPairIsLinearThenCappedWithTheTorquesFollowing) 
   const double limit = params.mu * f_n;
   bool slid = false;
   for (int k = 1; k <= 1000; ++k) {
-    evaluate_pairs(pr.particles, pr.box, list, law, dt);
+    evaluate_pairs(pr.particles, pr.box, list, law.p, dt);
     gather_forces(pr.particles, list);
     const double linear = params.k_t * root * v_t * k * dt;  // |F_t| if still sticking
     const Vec3 f_t = -std::min(linear, limit) * t;
@@ -564,7 +569,7 @@ TEST(PairForces, ASpinningParticleFeelsFrictionAgainstItsSurfaceVelocity) {
   // part along n, a twist, gets no torque in this model).
   const double dt = 1.0e-4;
   const ContactParameters params;
-  const HertzianContact law{params};
+  const HertzianLaw law{params};
   const double d_i = 1.1, d_j = 1.0, overlap = 0.005;
   const Vec3 n = Vec3(0.2, 0.3, 0.93).normalized();
   const Vec3 omega(1.5, -0.7, 2.0);
@@ -572,7 +577,7 @@ TEST(PairForces, ASpinningParticleFeelsFrictionAgainstItsSurfaceVelocity) {
                       Vec3::Zero(), true);
   NeighbourList list(0.1);
   list.build(pr.particles, pr.box, {});
-  evaluate_pairs(pr.particles, pr.box, list, law, dt);
+  evaluate_pairs(pr.particles, pr.box, list, law.p, dt);
   gather_forces(pr.particles, list);
   const Particles& p = pr.particles;
   const std::size_t i = index_of(p, 0);
@@ -626,16 +631,37 @@ TEST(PairForces, ASpinningParticleFeelsFrictionAgainstItsSurfaceVelocity) {
 // pair. The loop skips pairs that were apart at the list's build and cannot
 // touch now; every pair, skipped or not, must hold what the law gives it.
 
-TEST(ContactLoop, EveryPairOfAFlowingPileHoldsWhatTheScalarLawGives) {
+// Each law the loop is compiled for: Hertz and linear, with and without
+// friction (no history), with per-pair constants (polydisperse) and with
+// the shared ones (monodisperse).
+struct LoopCase {
+  ContactLaw law;
+  double mu;
+  double polydispersity;
+};
+
+class ContactLoop : public ::testing::TestWithParam<LoopCase> {};
+
+// The scalar law the case selects, on one contact.
+ContactForce scalar_law(const ContactParameters& p, const ContactGeometry& g, Vec3& u, double dt) {
+  return with_law(p, [&](const auto& law) { return evaluate(law, g, u, dt); });
+}
+
+TEST_P(ContactLoop, EveryPairOfAFlowingPileHoldsWhatTheScalarLawGives) {
   SceneSpec spec;
   spec.length_x = 10.0;
   spec.length_y = 6.0;
   spec.pile_count = 400;
   spec.tilt_deg = 30.0;
-  spec.polydispersity = 0.1;
+  spec.polydispersity = GetParam().polydispersity;
+  spec.engine.contact.law = GetParam().law;
+  spec.engine.contact.mu = GetParam().mu;
   Simulation sim = build_scene(spec);
   sim.run(10000);  // 1 tau: flowing
-  const HertzianContact law{spec.engine.contact};
+  const ContactParameters& law = spec.engine.contact;
+  const bool frictional = GetParam().mu > 0.0;
+  ASSERT_EQ(sim.neighbour_list().keeps_history(), frictional);
+  ASSERT_EQ(sim.neighbour_list().has_shared_constants(), GetParam().polydispersity == 0.0);
   const double dt = spec.engine.time_step;
   std::size_t touching = 0, formed_since_build = 0, apart = 0;
   for (int check = 0; check < 60; ++check) {
@@ -644,6 +670,7 @@ TEST(ContactLoop, EveryPairOfAFlowingPileHoldsWhatTheScalarLawGives) {
     const PeriodicBox& box = sim.box();
     NeighbourList list = sim.neighbour_list();  // a copy, evaluated once more below
     const std::vector<Vec3> history_before = list.tangential_displacement;
+    ASSERT_EQ(history_before.size(), frictional ? list.pair_count() : 0u);
     evaluate_pairs(p, box, list, law, dt);
     for (std::size_t k = 0; k < list.pair_count(); ++k) {
       const std::size_t i = list.first[k], j = list.second[k];
@@ -657,7 +684,9 @@ TEST(ContactLoop, EveryPairOfAFlowingPileHoldsWhatTheScalarLawGives) {
         ASSERT_EQ(r.force_on_first, Vec3::Zero()) << "pair " << k;
         ASSERT_EQ(r.normal_cross_tangential, Vec3::Zero()) << "pair " << k;
         ASSERT_EQ(r.overlap, 0.0) << "pair " << k;
-        ASSERT_EQ(list.tangential_displacement[k], Vec3::Zero()) << "pair " << k;
+        if (frictional) {
+          ASSERT_EQ(list.tangential_displacement[k], Vec3::Zero()) << "pair " << k;
+        }
         continue;
       }
       ++touching;
@@ -671,22 +700,39 @@ TEST(ContactLoop, EveryPairOfAFlowingPileHoldsWhatTheScalarLawGives) {
       const double l_i = 0.5 * (d_i - overlap), l_j = 0.5 * (d_j - overlap);
       g.relative_velocity = (p.velocity[i] + p.angular_velocity[i].cross(-l_i * g.normal)) -
                             (p.velocity[j] + p.angular_velocity[j].cross(l_j * g.normal));
-      Vec3 u = history_before[k];
-      const ContactForce f = law.evaluate(g, u, dt);
+      Vec3 u = frictional ? history_before[k] : Vec3::Zero();
+      const ContactForce f = scalar_law(law, g, u, dt);
+      if (!frictional) {
+        ASSERT_EQ(f.tangential_force, Vec3::Zero());
+      }
       const double scale = f.force_on_i.norm();
       ASSERT_GT(scale, 0.0);
       ASSERT_NEAR(r.overlap, overlap, 1e-12) << "pair " << k;
       ASSERT_NEAR((r.force_on_first - f.force_on_i).norm(), 0.0, 1e-9 * scale) << "pair " << k;
       ASSERT_NEAR((r.normal_cross_tangential - g.normal.cross(f.tangential_force)).norm(), 0.0, 1e-9 * scale)
           << "pair " << k;
-      ASSERT_NEAR((list.tangential_displacement[k] - u).norm(), 0.0, 1e-9 * (u.norm() + 1e-12)) << "pair " << k;
+      if (frictional) {
+        ASSERT_NEAR((list.tangential_displacement[k] - u).norm(), 0.0, 1e-9 * (u.norm() + 1e-12))
+            << "pair " << k;
+      }
     }
   }
-  // The check covers contacts that persist, contacts formed since the build and pairs apart.
-  EXPECT_GT(touching, 60u * 300u);
+  // The check covers contacts that persist, contacts formed since the build
+  // and pairs apart (a frictionless pile flows looser: fewer contacts).
+  EXPECT_GT(touching, 60u * (frictional ? 300u : 80u));
   EXPECT_GT(formed_since_build, 60u);
   EXPECT_GT(apart, 60u * 100u);
 }
+
+INSTANTIATE_TEST_SUITE_P(
+    Laws, ContactLoop,
+    ::testing::Values(LoopCase{ContactLaw::hertz, 0.5, 0.1}, LoopCase{ContactLaw::hertz, 0.5, 0.0},
+                      LoopCase{ContactLaw::hertz, 0.0, 0.1}, LoopCase{ContactLaw::linear, 0.5, 0.1},
+                      LoopCase{ContactLaw::linear, 0.0, 0.0}),
+    [](const ::testing::TestParamInfo<LoopCase>& c) {
+      return to_string(c.param.law) + (c.param.mu > 0.0 ? "Frictional" : "Frictionless") +
+             (c.param.polydispersity > 0.0 ? "Polydisperse" : "Monodisperse");
+    });
 
 }  // namespace
 }  // namespace chute

@@ -117,7 +117,7 @@ void expect_every_field_set(const google::protobuf::Message& m, const std::strin
     if (f->has_presence())
       EXPECT_TRUE(r->HasField(m, f)) << path;
     else if (f->type() == google::protobuf::FieldDescriptor::TYPE_STRING)
-      EXPECT_FALSE(r->GetString(m, f).empty()) << path;  // the accuracy preset's name
+      EXPECT_FALSE(r->GetString(m, f).empty()) << path;  // the accuracy preset's and the law's names
     else
       EXPECT_NE(r->GetEnumValue(m, f), 0) << path;  // the base, whose 0 means "not given"
     if (f->type() == google::protobuf::FieldDescriptor::TYPE_MESSAGE)
@@ -216,6 +216,20 @@ TEST(SceneFiles, AnAccuracyPresetSetsTheStepStiffnessAndSkinAndKeepsIntervalsInT
 
   EXPECT_EQ(refused_field(R"({"accuracy": "sloppy"})"), "accuracy");
   EXPECT_NE(refusal(R"({"accuracy": "sloppy"})").find("paper, balanced or fast"), std::string::npos);
+}
+
+TEST(SceneFiles, TheContactLawIsChosenByNameAndStored) {
+  EXPECT_EQ(parse_scene_json("{}", "default").scene.engine.contact.law, chute::ContactLaw::hertz);
+  const RunConfig linear =
+      parse_scene_json(R"({"contact": {"law": "linear", "mu": 0.0}, "accuracy": "paper"})", "linear");
+  EXPECT_EQ(linear.scene.engine.contact.law, chute::ContactLaw::linear);
+  EXPECT_EQ(linear.scene.engine.contact.mu, 0.0);
+  const chute::v1::Scene stored = to_proto(linear);
+  EXPECT_EQ(stored.contact().law(), "linear");
+  EXPECT_TRUE(MessageDifferencer::Equals(stored, to_proto(to_run_config(stored))));
+  EXPECT_EQ(to_proto(parse_scene_json("{}", "default")).contact().law(), "hertz");
+  EXPECT_EQ(refused_field(R"({"contact": {"law": "hooke"}})"), "contact.law");
+  EXPECT_NE(refusal(R"({"contact": {"law": "hooke"}})").find("hertz or linear"), std::string::npos);
 }
 
 TEST(SceneFiles, UnknownFieldsAreRefusedByName) {

@@ -1,6 +1,7 @@
 // Bit-identical results for any thread count: a flowing pile advanced with
 // 1, 2 and 3 threads (more than this machine's cores) from the same state,
-// and from its saved state, at each accuracy preset.
+// and from its saved state, at each accuracy preset and for each kind of law
+// the contact loop is compiled for (linear, frictionless, monodisperse).
 #include <gtest/gtest.h>
 
 #ifdef _OPENMP
@@ -15,16 +16,26 @@ namespace chute {
 namespace {
 
 #ifdef _OPENMP
-class Threads : public ::testing::TestWithParam<Accuracy> {};
+struct ThreadCase {
+  const char* name;
+  Accuracy accuracy;
+  ContactLaw law;
+  double mu;
+  double polydispersity;
+};
+
+class Threads : public ::testing::TestWithParam<ThreadCase> {};
 
 TEST_P(Threads, TrajectoryIsBitIdenticalForAnyThreadCountAndFromTheSavedState) {
   SceneSpec spec;
-  spec.engine = with_accuracy(spec.engine, GetParam());
+  spec.engine.contact.law = GetParam().law;
+  spec.engine.contact.mu = GetParam().mu;
+  spec.engine = with_accuracy(spec.engine, GetParam().accuracy);
   spec.length_x = 16.0;
   spec.length_y = 10.0;
   spec.pile_count = 2500;  // above kParallelMinimum in every loop
   spec.tilt_deg = 28.0;
-  spec.polydispersity = 0.05;
+  spec.polydispersity = GetParam().polydispersity;
   omp_set_num_threads(1);
   Simulation start = build_scene(spec);
   start.run(5000);  // flowing
@@ -57,8 +68,14 @@ TEST_P(Threads, TrajectoryIsBitIdenticalForAnyThreadCountAndFromTheSavedState) {
     }
   }
 }
-INSTANTIATE_TEST_SUITE_P(Accuracy, Threads, ::testing::Values(Accuracy::paper, Accuracy::balanced, Accuracy::fast),
-                         [](const auto& preset) { return to_string(preset.param); });
+INSTANTIATE_TEST_SUITE_P(
+    Cases, Threads,
+    ::testing::Values(ThreadCase{"paper", Accuracy::paper, ContactLaw::hertz, 0.5, 0.05},
+                      ThreadCase{"balanced", Accuracy::balanced, ContactLaw::hertz, 0.5, 0.05},
+                      ThreadCase{"fast", Accuracy::fast, ContactLaw::hertz, 0.5, 0.05},
+                      ThreadCase{"LinearMonodisperse", Accuracy::paper, ContactLaw::linear, 0.5, 0.0},
+                      ThreadCase{"Frictionless", Accuracy::paper, ContactLaw::hertz, 0.0, 0.05}),
+    [](const auto& c) { return std::string(c.param.name); });
 #else
 TEST(Threads, BuiltWithoutOpenMP) { GTEST_SKIP() << "no OpenMP: the engine runs on one thread"; }
 #endif

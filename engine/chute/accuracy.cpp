@@ -41,7 +41,7 @@ std::string to_string(Accuracy accuracy) { return preset(accuracy).name; }
 
 ContactParameters softened_contact(const ContactParameters& paper, double k_n) {
   const double scale = k_n / paper.k_n;
-  const double damping = std::pow(scale, 0.6);
+  const double damping = std::pow(scale, paper.law == ContactLaw::linear ? 0.5 : 0.6);
   ContactParameters c = paper;
   c.k_n = k_n;
   c.k_t = paper.k_t * scale;
@@ -52,7 +52,7 @@ ContactParameters softened_contact(const ContactParameters& paper, double k_n) {
 
 EngineParameters with_accuracy(EngineParameters base, Accuracy accuracy) {
   const Preset& p = preset(accuracy);
-  base.contact = softened_contact(ContactParameters{.mu = base.contact.mu}, p.k_n);
+  base.contact = softened_contact(ContactParameters{.mu = base.contact.mu, .law = base.contact.law}, p.k_n);
   base.time_step = p.time_step;
   base.skin = p.skin;
   return base;

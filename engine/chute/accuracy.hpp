@@ -20,12 +20,16 @@ std::string to_string(Accuracy accuracy);
 // delta_0 = (m v^2 / k_n)^{2/5} and time delta_0 / v, the one parameter left
 // is gamma_n (m / k_n)^{3/5} v^{1/5}. So gamma_n scaled as k_n^{3/5} keeps
 // e_n at every impact speed, and only the softness changes (overlaps and
-// collision times, both as k_n^{-2/5}). k_t = 2/7 k_n and gamma_t = gamma_n / 2
-// follow as in the paper. `paper` is the law to scale (its mu is kept).
+// collision times, both as k_n^{-2/5}). For the linear law e_n depends on
+// gamma_n sqrt(m / k_n) alone, so gamma_n scales as k_n^{1/2}. k_t = 2/7 k_n
+// and gamma_t = gamma_n / 2 follow as in the paper. `paper` is the law to
+// scale (its mu and its law are kept).
 ContactParameters softened_contact(const ContactParameters& paper, double k_n);
 
 // `base` with the preset's contact stiffness (softened_contact), time step
-// and skin; every other field of `base` is kept.
+// and skin; every other field of `base` is kept, the contact law and mu
+// among them. The presets were measured with the Hertzian law
+// (docs/speed-accuracy.md); the time-step limit still applies to each law.
 EngineParameters with_accuracy(EngineParameters base, Accuracy accuracy);
 
 }  // namespace chute

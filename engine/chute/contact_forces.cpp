@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <cstdint>
+#include <stdexcept>
 
 #include "chute/vec3.hpp"
 
@@ -40,6 +41,28 @@ void merge(ContactSummary& into, const ContactSummary& part) {
   out[2] = a[0] * b[1] - a[1] * b[0];
 }
 
+// Where the loop reads a pair's constants: its own row, or one of the two
+// shared rows of a scene whose particles are all alike (no pair has two
+// fixed particles, and fixed particles come first in storage).
+struct PerPairConstants {
+  const PairConstants* rows;
+  [[gnu::always_inline]] PairConstants operator()(std::size_t k, std::uint32_t, std::uint32_t) const {
+    return rows[k];
+  }
+};
+struct SharedConstants {
+  PairConstants mobile;
+  PairConstants with_fixed;
+  std::uint32_t fixed_count;
+  [[gnu::always_inline]] PairConstants operator()(std::size_t, std::uint32_t i, std::uint32_t j) const {
+    const bool fixed = (i < fixed_count) | (j < fixed_count);
+    return {fixed ? with_fixed.diameter_first : mobile.diameter_first,
+            fixed ? with_fixed.diameter_second : mobile.diameter_second,
+            fixed ? with_fixed.effective_diameter : mobile.effective_diameter,
+            fixed ? with_fixed.effective_mass : mobile.effective_mass};
+  }
+};
+
 // The law over `count` pairs, pair pair_index(m) for m in [0, count): one
 // loop without branches that the compiler vectorises (the indirect loads
 // become gathers). Its callers below are compiled for several instruction
@@ -48,10 +71,11 @@ void merge(ContactSummary& into, const ContactSummary& part) {
 // loop's only reductions, a count and a maximum, are exact in any order, so
 // every instruction set and every split of the pairs among threads or
 // vector lanes gives the same bits. Returns the pairs' summary.
-template <class PairIndex>
+template <class Law, class Constants, class PairIndex>
 [[gnu::always_inline]] inline ContactSummary law_over_pairs(const Particles& particles, const PeriodicBox& box,
-                                                           NeighbourList& list, const ContactParameters& p,
-                                                           double dt, std::size_t count, PairIndex pair_index) {
+                                                           NeighbourList& list, const Law& law,
+                                                           const Constants& constants_of, double dt,
+                                                           std::size_t count, PairIndex pair_index) {
   const std::uint32_t* first = list.first.data();
   const std::uint32_t* second = list.second.data();
   // The particles' vectors as flat arrays (x, y, z of particle i at 3 i):
@@ -60,7 +84,6 @@ template <class PairIndex>
   const double* position = particles.position.data()->data();
   const double* velocity = particles.velocity.data()->data();
   const double* angular_velocity = particles.angular_velocity.data()->data();
-  const PairConstants* constants = list.constants.data();
   Vec3* history = list.tangential_displacement.data();
   PairResult* result = list.result.data();
   std::size_t contact_count = 0;
@@ -69,7 +92,8 @@ template <class PairIndex>
   // vectorises where a floating-point one (NaN rules) does not.
   std::int64_t max_overlap_ratio_bits = 0;
   // Locals, not references: loads the compiler need not repeat per pair.
-  const ContactParameters law = p;
+  const Law local_law = law;
+  const Constants local_constants = constants_of;
   const double length_x = box.length_x;
   const double length_y = box.length_y;
 #pragma GCC ivdep  // each pair writes only its own history and result
@@ -81,62 +105,68 @@ template <class PairIndex>
     const std::size_t j3 = 3 * std::size_t{j};
     double r_ij[3];
     pair_separation(position, i3, j3, length_x, length_y, r_ij);
-    const double d_i = constants[k].diameter_first;
-    const double d_j = constants[k].diameter_second;
+    const PairConstants pair = local_constants(k, i, j);
+    const double d_i = pair.diameter_first;
+    const double d_j = pair.diameter_second;
     const double contact_distance = 0.5 * (d_i + d_j);
     const double distance = std::sqrt(r_ij[0] * r_ij[0] + r_ij[1] * r_ij[1] + r_ij[2] * r_ij[2]);
     const double inverse_distance = 1.0 / distance;
-    double normal[3];
-    for (int a = 0; a < 3; ++a) normal[a] = r_ij[a] * inverse_distance;
+    ContactKinematics contact;
+    for (int a = 0; a < 3; ++a) contact.normal[a] = r_ij[a] * inverse_distance;
     const bool touching = contact_distance - distance > 0.0;
     // Apart pairs go through the law with zero overlap (finite, discarded).
-    const double overlap = touching ? contact_distance - distance : 0.0;
+    contact.overlap = touching ? contact_distance - distance : 0.0;
+    contact.effective_diameter = pair.effective_diameter;
+    contact.effective_mass = pair.effective_mass;
     // Lever arms from the centres to the contact point, the middle of the
     // overlap: l_i + l_j = |r_ij|, the paper's eq. (6) (-1/2 r_ij x F_t for
     // equal spheres), which conserves angular momentum exactly.
-    const double lever_i = 0.5 * (d_i - overlap);
-    const double lever_j = 0.5 * (d_j - overlap);
-    const double effective_diameter = constants[k].effective_diameter;
-    const double effective_mass = constants[k].effective_mass;
+    const double lever_i = 0.5 * (d_i - contact.overlap);
+    const double lever_j = 0.5 * (d_j - contact.overlap);
     // Surface velocity of i relative to j at the contact point, which lies
     // at -l_i n from i and +l_j n from j: v_i - v_j - (l_i w_i + l_j w_j) x n.
-    double spin[3], spin_cross_normal[3], relative_velocity[3];
+    double spin[3], spin_cross_normal[3];
     for (int a = 0; a < 3; ++a)
       spin[a] = lever_i * angular_velocity[i3 + a] + lever_j * angular_velocity[j3 + a];
-    cross(spin, normal, spin_cross_normal);
+    cross(spin, contact.normal, spin_cross_normal);
     for (int a = 0; a < 3; ++a)
-      relative_velocity[a] = velocity[i3 + a] - velocity[j3 + a] - spin_cross_normal[a];
-    double u[3] = {history[k][0], history[k][1], history[k][2]};
-    const LawOutput out =
-        hertz_law(law, dt, normal, overlap, effective_diameter, effective_mass, relative_velocity, u);
+      contact.relative_velocity[a] = velocity[i3 + a] - velocity[j3 + a] - spin_cross_normal[a];
+    double u[3] = {0.0, 0.0, 0.0};
+    if constexpr (Law::has_history)
+      for (int a = 0; a < 3; ++a) u[a] = history[k][a];
+    const LawOutput out = local_law.evaluate(contact, u, dt);
     double normal_cross_tangential[3];
-    cross(normal, out.tangential, normal_cross_tangential);
+    cross(contact.normal, out.tangential, normal_cross_tangential);
     // A contact that ended forgets its history and leaves zeros.
     for (int a = 0; a < 3; ++a) {
-      history[k][a] = touching ? u[a] : 0.0;
+      if constexpr (Law::has_history) history[k][a] = touching ? u[a] : 0.0;
       result[k].force_on_first[a] = touching ? out.force[a] : 0.0;
       result[k].normal_cross_tangential[a] = touching ? normal_cross_tangential[a] : 0.0;
     }
-    result[k].overlap = overlap;
-    result[k].normal_force = touching ? out.normal_force : 0.0;
+    result[k].overlap = contact.overlap;
     contact_count += touching ? 1 : 0;
-    max_overlap_ratio_bits =
-        std::max(max_overlap_ratio_bits, std::bit_cast<std::int64_t>(overlap_ratio(overlap, d_i, d_j)));
+    max_overlap_ratio_bits = std::max(max_overlap_ratio_bits,
+                                      std::bit_cast<std::int64_t>(overlap_ratio(contact.overlap, d_i, d_j)));
   }
   return {std::bit_cast<double>(max_overlap_ratio_bits), contact_count};
 }
 
-// The law over a range of pairs, and over listed pairs (distinct indices).
+// The law over a range of pairs, and over listed pairs (distinct indices):
+// one pair of clones per law and constants store.
+template <class Law, class Constants>
 [[gnu::target_clones("default", "avx2", "avx512f")]] ContactSummary evaluate_range(
-    const Particles& particles, const PeriodicBox& box, NeighbourList& list, const ContactParameters& p,
-    double dt, std::size_t begin, std::size_t end) {
-  return law_over_pairs(particles, box, list, p, dt, end - begin, [begin](std::size_t m) { return begin + m; });
+    const Particles& particles, const PeriodicBox& box, NeighbourList& list, const Law& law,
+    const Constants& constants, double dt, std::size_t begin, std::size_t end) {
+  return law_over_pairs(particles, box, list, law, constants, dt, end - begin,
+                        [begin](std::size_t m) { return begin + m; });
 }
 
+template <class Law, class Constants>
 [[gnu::target_clones("default", "avx2", "avx512f")]] ContactSummary evaluate_listed(
-    const Particles& particles, const PeriodicBox& box, NeighbourList& list, const ContactParameters& p,
-    double dt, const std::uint32_t* listed, std::size_t count) {
-  return law_over_pairs(particles, box, list, p, dt, count, [listed](std::size_t m) { return listed[m]; });
+    const Particles& particles, const PeriodicBox& box, NeighbourList& list, const Law& law,
+    const Constants& constants, double dt, const std::uint32_t* listed, std::size_t count) {
+  return law_over_pairs(particles, box, list, law, constants, dt, count,
+                        [listed](std::size_t m) { return listed[m]; });
 }
 
 // Marks the pairs of [begin, end) that need the law: those that may touch
@@ -145,30 +175,31 @@ template <class PairIndex>
 // would find touching is marked), and those that touched at their last
 // evaluation (their results and histories are to be cleared). The others
 // hold zeros, as the law would leave them.
+template <class Constants>
 [[gnu::target_clones("default", "avx2", "avx512f")]] void mark_pairs_to_evaluate(
-    const Particles& particles, const PeriodicBox& box, const NeighbourList& list, std::size_t begin,
-    std::size_t end, std::int64_t* marks) {
+    const Particles& particles, const PeriodicBox& box, const NeighbourList& list, const Constants& constants,
+    std::size_t begin, std::size_t end, std::int64_t* marks) {
   const std::uint32_t* first = list.first.data();
   const std::uint32_t* second = list.second.data();
   const double* position = particles.position.data()->data();
-  const PairConstants* constants = list.constants.data();
   const PairResult* result = list.result.data();
   const double length_x = box.length_x;
   const double length_y = box.length_y;
   for (std::size_t k = begin; k < end; ++k) {
     double r_ij[3];
     pair_separation(position, 3 * std::size_t{first[k]}, 3 * std::size_t{second[k]}, length_x, length_y, r_ij);
-    const double reach = (1.0 + 1e-9) * 0.5 * (constants[k].diameter_first + constants[k].diameter_second);
+    const PairConstants pair = constants(k, first[k], second[k]);
+    const double reach = (1.0 + 1e-9) * 0.5 * (pair.diameter_first + pair.diameter_second);
     const double distance2 = r_ij[0] * r_ij[0] + r_ij[1] * r_ij[1] + r_ij[2] * r_ij[2];
     marks[k - begin] = (distance2 < reach * reach) | (result[k].overlap > 0.0) ? 1 : 0;
   }
 }
-}  // namespace
 
 // Each pair writes only its own slots, so the pairs may be shared among
 // threads in any way without changing a bit.
-ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
-                              const HertzianContact& law, double dt) {
+template <class Law, class Constants>
+ContactSummary evaluate_all(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
+                            const Law& law, const Constants& constants, double dt) {
   ContactSummary total;
   const std::size_t pairs = list.pair_count();
   const std::size_t apart_begin = list.contact_pairs_at_build();
@@ -181,8 +212,8 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
 #pragma omp for schedule(static) nowait
     for (std::ptrdiff_t range = 0; range < contact_ranges; ++range) {
       const std::size_t begin = static_cast<std::size_t>(range) * kRange;
-      merge(summary,
-            evaluate_range(particles, box, list, law.p, dt, begin, std::min(apart_begin, begin + kRange)));
+      merge(summary, evaluate_range(particles, box, list, law, constants, dt, begin,
+                                    std::min(apart_begin, begin + kRange)));
     }
     // The pairs apart at the build: the law only for those that need it.
 #pragma omp for schedule(static) nowait
@@ -191,23 +222,40 @@ ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box
       const std::size_t end = std::min(pairs, begin + kRange);
       std::int64_t marks[kRange];
       std::uint32_t listed[kRange];
-      mark_pairs_to_evaluate(particles, box, list, begin, end, marks);
+      mark_pairs_to_evaluate(particles, box, list, constants, begin, end, marks);
       std::size_t count = 0;
       for (std::size_t k = begin; k < end; ++k)
         if (marks[k - begin] != 0) listed[count++] = static_cast<std::uint32_t>(k);
-      merge(summary, evaluate_listed(particles, box, list, law.p, dt, listed, count));
+      merge(summary, evaluate_listed(particles, box, list, law, constants, dt, listed, count));
     }
 #pragma omp critical(chute_contact_summary)
     merge(total, summary);
   }
   return total;
 }
+}  // namespace
 
-std::size_t worst_overlap_pair(const NeighbourList& list) {
+ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
+                              const ContactParameters& contact, double dt) {
+  if (list.keeps_history() != has_friction(contact))
+    throw std::invalid_argument(list.keeps_history()
+                                    ? "evaluate_pairs: a frictionless law with a list that keeps histories"
+                                    : "evaluate_pairs: a frictional law with a list that keeps no history");
+  return with_law(contact, [&](const auto& law) {
+    if (list.has_shared_constants()) {
+      const SharedConstants shared{list.shared_constants(false), list.shared_constants(true),
+                                   static_cast<std::uint32_t>(particles.fixed_count)};
+      return evaluate_all(particles, box, list, law, shared, dt);
+    }
+    return evaluate_all(particles, box, list, law, PerPairConstants{list.constants.data()}, dt);
+  });
+}
+
+std::size_t worst_overlap_pair(const NeighbourList& list, const Particles& particles) {
   std::size_t worst = 0;
   double largest = 0.0;
   for (std::size_t k = 0; k < list.pair_count(); ++k) {
-    const PairConstants& c = list.constants[k];
+    const PairConstants c = list.constants_of(k, particles);
     // As in the contact loop, so that the ratios compare equal to its maximum.
     const double ratio = overlap_ratio(list.result[k].overlap, c.diameter_first, c.diameter_second);
     if (ratio > largest) {

@@ -17,13 +17,15 @@ struct ContactSummary {
   std::size_t contact_count = 0;
 };
 
-// Fills list.result and updates the histories.
+// Fills list.result and updates the histories, with the law that `contact`
+// selects (contact_law.hpp's with_law). The list must keep histories
+// exactly when the contact has friction (std::invalid_argument otherwise).
 ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
-                              const HertzianContact& law, double dt);
+                              const ContactParameters& contact, double dt);
 
 // The pair with the largest overlap ratio after evaluate_pairs (the first
 // of equals), for error reports: one more pass over the pairs.
-std::size_t worst_overlap_pair(const NeighbourList& list);
+std::size_t worst_overlap_pair(const NeighbourList& list, const Particles& particles);
 
 // Sets particles.force[i] and particles.torque[i] to the sum of particle
 // i's contacts, in the order of its partners' ids (gravity is applied by

@@ -1,6 +1,7 @@
 #include "chute/neighbour_list.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <numeric>
 
 namespace chute {
@@ -57,9 +58,9 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
     second.insert(second.end(), scratch_second_[b].begin(), scratch_second_[b].end());
   }
   const std::size_t pairs = first.size();
-  tangential_displacement.assign(pairs, Vec3::Zero());
+  tangential_displacement.assign(keeps_history_ ? pairs : 0, Vec3::Zero());
   result.assign(pairs, PairResult{Vec3::Zero(), Vec3::Zero(), 0.0, 0.0});
-  restore_histories(particles, contacts);
+  if (keeps_history_) restore_histories(particles, contacts);
   put_contacts_first(particles, box);
   build_constants(particles);
   build_incidence(particles);
@@ -94,7 +95,7 @@ void NeighbourList::put_contacts_first(const Particles& particles, const Periodi
   const std::size_t pairs = first.size();
   auto is_contact = [&](std::size_t k) {
     const double reach = 0.5 * (particles.diameter[first[k]] + particles.diameter[second[k]]);
-    return tangential_displacement[k] != Vec3::Zero() ||
+    return (keeps_history_ && tangential_displacement[k] != Vec3::Zero()) ||
            box.separation(particles.position[first[k]], particles.position[second[k]]).squaredNorm() <
                reach * reach;
   };
@@ -108,10 +109,32 @@ void NeighbourList::put_contacts_first(const Particles& particles, const Periodi
   };
   reorder(first);
   reorder(second);
-  reorder(tangential_displacement);
+  if (keeps_history_) reorder(tangential_displacement);
 }
 
+namespace {
+// The constants of a pair (i, j); no pair has two fixed particles, so at
+// most one mass is dropped.
+PairConstants pair_constants(double d_i, double d_j, double m_i, double m_j, bool i_fixed, bool j_fixed) {
+  const double mobile_mass_sum = (j_fixed ? 0.0 : m_i) + (i_fixed ? 0.0 : m_j);
+  return {d_i, d_j, 2.0 * d_i * d_j / (d_i + d_j), m_i * m_j / mobile_mass_sum};
+}
+}  // namespace
+
 void NeighbourList::build_constants(const Particles& particles) {
+  const auto differs = [](const std::vector<double>& values) {
+    return std::adjacent_find(values.begin(), values.end(), std::not_equal_to<>()) != values.end();
+  };
+  shared_constants_ = !differs(particles.diameter) && !differs(particles.mass);
+  if (shared_constants_) {
+    // Computed as the per-pair rows are, so that both stores give the same bits.
+    const double d = particles.diameter.empty() ? 1.0 : particles.diameter[0];
+    const double m = particles.mass.empty() ? 1.0 : particles.mass[0];
+    shared_[0] = pair_constants(d, d, m, m, false, false);
+    shared_[1] = pair_constants(d, d, m, m, false, true);
+    constants.clear();
+    return;
+  }
   constants.resize(first.size());
   const auto pairs = static_cast<std::ptrdiff_t>(first.size());
 #pragma omp parallel for schedule(static) if (pairs > kParallelMinimum)
@@ -119,10 +142,8 @@ void NeighbourList::build_constants(const Particles& particles) {
     const auto k = static_cast<std::size_t>(signed_k);
     const std::size_t i = first[k], j = second[k];
     const double d_i = particles.diameter[i], d_j = particles.diameter[j];
-    const double m_i = particles.mass[i], m_j = particles.mass[j];
-    // No pair has two fixed particles, so at most one mass is dropped.
-    const double mobile_mass_sum = (particles.is_fixed(j) ? 0.0 : m_i) + (particles.is_fixed(i) ? 0.0 : m_j);
-    constants[k] = {d_i, d_j, 2.0 * d_i * d_j / (d_i + d_j), m_i * m_j / mobile_mass_sum};
+    constants[k] = pair_constants(d_i, d_j, particles.mass[i], particles.mass[j], particles.is_fixed(i),
+                                  particles.is_fixed(j));
   }
 }
 
@@ -157,6 +178,7 @@ void NeighbourList::build_incidence(const Particles& particles) {
 
 std::vector<ContactHistory> NeighbourList::contacts(const Particles& particles) const {
   std::vector<ContactHistory> out;
+  if (!keeps_history_) return out;
   for (std::size_t k = 0; k < first.size(); ++k) {
     if (tangential_displacement[k] == Vec3::Zero()) continue;
     out.push_back({particles.id[first[k]], particles.id[second[k]], tangential_displacement[k]});

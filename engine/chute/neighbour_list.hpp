@@ -7,6 +7,10 @@
 //
 // Pair orientation: `first` is the particle with the lower id, so the pair's
 // arithmetic is the same whatever the storage order.
+//
+// A scene pays only for what it uses: a frictionless one keeps no history
+// (keeps_history false), and one whose particles all have the same diameter
+// and mass keeps no per-pair constants (two shared rows serve every pair).
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -18,16 +22,17 @@
 namespace chute {
 
 // What the contact loop leaves for each pair, read back when each particle
-// sums its contacts: one cache line per pair. All zero when the pair is
-// apart, so that adding it changes no sum (x + 0.0 == x exactly when the
-// sum starts at +0.0).
+// sums its contacts (and by the stress measurement), and nothing that
+// nobody reads. All zero when the pair is apart, so that adding it changes
+// no sum (x + 0.0 == x exactly when the sum starts at +0.0).
 struct PairResult {
   Vec3 force_on_first;           // F_n + F_t on `first`; `second` receives the negative
   Vec3 normal_cross_tangential;  // n x F_t, from which both torques follow
   double overlap;                // delta
-  double normal_force;           // signed normal part of the force (positive repulsive)
+  // Pads the row to eight doubles, one cache line; never written. Rows of
+  // seven doubles made the seed's scene 39 % slower (BENCHMARKS.md).
+  double padding;
 };
-// Eight doubles: the contact loop stores them as one vector group.
 static_assert(sizeof(PairResult) == 8 * sizeof(double));
 
 // What a pair's law needs of its two particles that never changes while the
@@ -49,9 +54,13 @@ struct ContactHistory {
 
 class NeighbourList {
  public:
-  explicit NeighbourList(double skin = 0.1) : skin_(skin) {}
+  explicit NeighbourList(double skin = 0.1, bool keeps_history = true)
+      : skin_(skin), keeps_history_(keeps_history) {}
 
   double skin() const { return skin_; }
+  // Whether the pairs carry a tangential history (false: the array is empty,
+  // and saved histories given to build are dropped).
+  bool keeps_history() const { return keeps_history_; }
   // The interaction range of the largest pair plus the skin.
   double cutoff(const Particles& particles) const;
 
@@ -74,6 +83,18 @@ class NeighbourList {
   std::vector<ContactHistory> contacts(const Particles& particles) const;
 
   std::size_t pair_count() const { return first.size(); }
+
+  // Whether every pair's constants are one of two shared rows (all particles
+  // alike): `constants` is then empty.
+  bool has_shared_constants() const { return shared_constants_; }
+  // The shared row for a pair of two mobile particles, or of a mobile one
+  // and a fixed one; meaningful only when has_shared_constants().
+  const PairConstants& shared_constants(bool with_fixed) const { return shared_[with_fixed ? 1 : 0]; }
+  // Pair k's constants, from whichever store holds them.
+  PairConstants constants_of(std::size_t k, const Particles& particles) const {
+    if (!shared_constants_) return constants[k];
+    return shared_constants(particles.is_fixed(first[k]) || particles.is_fixed(second[k]));
+  }
   // Pairs [0, contact_pairs_at_build()) touched or had a history at the
   // build; the rest were apart (zero results and histories then), and the
   // contact loop evaluates those only when they may touch or touched at
@@ -85,8 +106,8 @@ class NeighbourList {
   // Pair arrays (index k). Public for the contact loop, which owns their use.
   std::vector<std::uint32_t> first;
   std::vector<std::uint32_t> second;
-  std::vector<PairConstants> constants;
-  std::vector<Vec3> tangential_displacement;
+  std::vector<PairConstants> constants;      // empty when has_shared_constants()
+  std::vector<Vec3> tangential_displacement;  // empty unless keeps_history()
   std::vector<PairResult> result;
 
   // For each particle i, the pairs it belongs to as rows of a compressed
@@ -120,6 +141,9 @@ class NeighbourList {
   void restore_histories(const Particles& particles, const std::vector<ContactHistory>& contacts);
 
   double skin_;
+  bool keeps_history_;
+  bool shared_constants_ = false;
+  PairConstants shared_[2] = {};
   std::size_t builds_ = 0;
   double travel_bound_ = 0.0;  // sum of the largest displacements since the build
   std::size_t contact_pairs_at_build_ = 0;

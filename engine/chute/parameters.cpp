@@ -23,12 +23,18 @@ double hertz_deepest_overlap(double k_n, double m_eff, double d_eff, double v) {
 double stable_time_step(const ContactParameters& c, double min_diameter, double max_impact_speed) {
   const double d = min_diameter;
   const double m_eff = 0.5 * sphere_mass(d);
-  const double d_eff = d;
-  const double v = max_impact_speed;
-  const double delta_max = hertz_deepest_overlap(c.k_n, m_eff, d_eff, v);
-  const double hertz = std::sqrt(d_eff * delta_max);
-  const double omega = std::sqrt(1.5 * c.k_n * hertz / m_eff);
-  const double zeta = c.gamma_n * hertz / (2.0 * omega);
+  // The contact's stiffness at its deepest and its damping rate: Hertz's
+  // grow with sqrt(d_eff delta); the linear law's are constants.
+  double omega = std::sqrt(c.k_n / m_eff);
+  double damping_rate = c.gamma_n;
+  if (c.law == ContactLaw::hertz) {
+    const double d_eff = d;
+    const double delta_max = hertz_deepest_overlap(c.k_n, m_eff, d_eff, max_impact_speed);
+    const double hertz = std::sqrt(d_eff * delta_max);
+    omega = std::sqrt(1.5 * c.k_n * hertz / m_eff);
+    damping_rate = c.gamma_n * hertz;
+  }
+  const double zeta = damping_rate / (2.0 * omega);
   return 2.0 / omega * (std::sqrt(1.0 + zeta * zeta) - zeta);
 }
 
@@ -38,11 +44,14 @@ double largest_time_step(const ContactParameters& contact, double min_diameter, 
 
 double deepest_overlap_fraction(const ContactParameters& c, double diameter, double impact_speed) {
   // Against a fixed sphere the mobile one's mass is the effective mass.
-  return hertz_deepest_overlap(c.k_n, sphere_mass(diameter), diameter, impact_speed) / diameter;
+  const double m_eff = sphere_mass(diameter);
+  if (c.law == ContactLaw::linear) return impact_speed * std::sqrt(m_eff / c.k_n) / diameter;
+  return hertz_deepest_overlap(c.k_n, m_eff, diameter, impact_speed) / diameter;
 }
 
-double hertz_collision_time(const ContactParameters& c, double diameter, double impact_speed) {
+double collision_time(const ContactParameters& c, double diameter, double impact_speed) {
   const double m_eff = 0.5 * sphere_mass(diameter);
+  if (c.law == ContactLaw::linear) return std::acos(-1.0) * std::sqrt(m_eff / c.k_n);
   const double stiffness = c.k_n * std::sqrt(diameter);
   return 3.2181 * std::pow(m_eff * m_eff / (stiffness * stiffness * impact_speed), 0.2);
 }
@@ -78,7 +87,8 @@ void validate(const EngineParameters& p, double min_diameter) {
   const double dt_max = largest_time_step(c, min_diameter, p.max_impact_speed);
   require(p.time_step > 0.0 && p.time_step <= dt_max, "time_step",
           "must be in (0, " + format_number(dt_max) +
-              "], half the Verlet stability limit of the stiffest contact (k_n = " + format_number(c.k_n) +
+              "], half the Verlet stability limit of the stiffest contact (" + to_string(c.law) +
+              " law, k_n = " + format_number(c.k_n) +
               ", impact speed " + format_number(p.max_impact_speed) + "), got " + format_number(p.time_step));
 }
 

@@ -25,7 +25,8 @@ struct EngineParameters {
 // Hertz gives the deepest overlap delta_max from (2/5) k_n sqrt(d_eff)
 // delta_max^{5/2} = m_eff v^2 / 2; linearised there the contact is a damped
 // oscillator with omega^2 = (3/2) k_n sqrt(d_eff delta_max)/m_eff and damping
-// rate c = gamma_n sqrt(d_eff delta_max); Verlet is stable for
+// rate c = gamma_n sqrt(d_eff delta_max). The linear law is that oscillator
+// at any overlap, omega^2 = k_n / m_eff and c = gamma_n. Verlet is stable for
 // dt < (2/omega) (sqrt(1 + zeta^2) - zeta), zeta = c / (2 omega).
 double stable_time_step(const ContactParameters& contact, double min_diameter, double max_impact_speed);
 
@@ -38,13 +39,15 @@ double largest_time_step(const ContactParameters& contact, double min_diameter, 
 
 // The deepest overlap of a sphere of diameter d meeting a fixed one at
 // `impact_speed` under the undamped law (damping only makes it shallower),
-// relative to d: (5 m v^2 / (4 k_n sqrt(d)))^{2/5} / d.
+// relative to d: Hertz (5 m v^2 / (4 k_n sqrt(d)))^{2/5} / d, linear
+// v sqrt(m / k_n) / d.
 double deepest_overlap_fraction(const ContactParameters& contact, double diameter, double impact_speed);
 
 // Duration of a head-on collision at speed v of two spheres of diameter d
-// under the undamped Hertz law: t_c = 3.2181 (m_eff^2 / (K^2 v))^{1/5} with
-// K = k_n sqrt(d_eff). Used to report how many steps resolve a collision.
-double hertz_collision_time(const ContactParameters& contact, double diameter, double impact_speed);
+// under the undamped law: Hertz t_c = 3.2181 (m_eff^2 / (K^2 v))^{1/5} with
+// K = k_n sqrt(d_eff); linear pi sqrt(m_eff / k_n) at any speed. Used to
+// report how many steps resolve a collision.
+double collision_time(const ContactParameters& contact, double diameter, double impact_speed);
 
 // Refuses values outside what the engine can integrate (InputError names the
 // field): among them a time step above largest_time_step, and a contact so

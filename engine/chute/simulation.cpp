@@ -75,8 +75,7 @@ Simulation::Simulation(Particles particles, PeriodicBox box, EngineParameters pa
     : particles_(std::move(particles)),
       box_(box),
       parameters_(parameters),
-      law_{parameters.contact},
-      list_(parameters.skin) {
+      list_(parameters.skin, has_friction(parameters.contact)) {
   set_tilt_deg(tilt_deg);
   check_and_prepare(contacts);
   compute_forces(0.0);
@@ -86,8 +85,7 @@ Simulation::Simulation(SimulationState state, RestoreTag)
     : particles_(std::move(state.particles)),
       box_(state.box),
       parameters_(state.parameters),
-      law_{state.parameters.contact},
-      list_(state.parameters.skin) {
+      list_(state.parameters.skin, has_friction(state.parameters.contact)) {
   if (state.step < 0)
     throw InputError("step", "the step counter must be >= 0, got " + std::to_string(state.step));
   set_tilt_deg(state.tilt_deg);
@@ -144,9 +142,9 @@ void Simulation::rebuild_neighbours(const std::vector<ContactHistory>& saved) {
 }
 
 void Simulation::evaluate_contacts(double history_dt) {
-  summary_ = evaluate_pairs(particles_, box_, list_, law_, history_dt);
+  summary_ = evaluate_pairs(particles_, box_, list_, parameters_.contact, history_dt);
   if (summary_.max_overlap_ratio > parameters_.max_overlap_fraction) {
-    const std::size_t k = worst_overlap_pair(list_);
+    const std::size_t k = worst_overlap_pair(list_, particles_);
     const std::size_t i = particles_.is_fixed(list_.first[k]) ? list_.second[k] : list_.first[k];
     throw IntegrationError(step_, particles_.id[i],
                            "overlap " + format_number(summary_.max_overlap_ratio) +
@@ -227,19 +225,17 @@ Energies Simulation::energies() const {
     const double x_unwrapped = r.x() + particles_.image_x[i] * box_.length_x;
     e.gravitational -= m * (r.z() * g_z + x_unwrapped * g_x);
   }
-  const ContactParameters& c = parameters_.contact;
-  list_.for_each_pair_by_ids(index_by_id, [&](std::size_t k) {
-    const std::size_t i = list_.first[k], j = list_.second[k];
-    const double d_i = particles_.diameter[i], d_j = particles_.diameter[j];
-    const double delta =
-        0.5 * (d_i + d_j) - box_.separation(particles_.position[i], particles_.position[j]).norm();
-    if (delta <= 0.0) return;
-    const double d_eff = 2.0 * d_i * d_j / (d_i + d_j);
-    // Normal: integral of k_n sqrt(d_eff delta) delta d(delta). Tangential:
-    // the spring's energy at the current overlap (the tangential stiffness
-    // depends on delta, so this is the usual approximation, not a potential).
-    e.elastic += 0.4 * c.k_n * std::sqrt(d_eff) * std::pow(delta, 2.5);
-    e.elastic += 0.5 * c.k_t * std::sqrt(d_eff * delta) * list_.tangential_displacement[k].squaredNorm();
+  // The law's own energy, pair by pair in the order of the ids.
+  with_law(parameters_.contact, [&](const auto& law) {
+    list_.for_each_pair_by_ids(index_by_id, [&](std::size_t k) {
+      const std::size_t i = list_.first[k], j = list_.second[k];
+      const PairConstants c = list_.constants_of(k, particles_);
+      const double delta = 0.5 * (c.diameter_first + c.diameter_second) -
+                           box_.separation(particles_.position[i], particles_.position[j]).norm();
+      if (delta <= 0.0) return;
+      const double* u = list_.keeps_history() ? list_.tangential_displacement[k].data() : nullptr;
+      e.elastic += law.elastic_energy(delta, c.effective_diameter, u);
+    });
   });
   return e;
 }

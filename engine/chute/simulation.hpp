@@ -23,7 +23,7 @@ struct Energies {
   double kinetic_translational = 0.0;
   double kinetic_rotational = 0.0;
   double gravitational = 0.0;  // m (z cos theta - x sin theta), x unwrapped
-  double elastic = 0.0;        // normal Hertz energy + tangential spring energy
+  double elastic = 0.0;        // the contact law's normal and tangential spring energies
   double total() const { return kinetic_translational + kinetic_rotational + gravitational + elastic; }
 };
 
@@ -94,7 +94,6 @@ class Simulation {
   Particles particles_;
   PeriodicBox box_;
   EngineParameters parameters_;
-  HertzianContact law_;
   NeighbourList list_;
   CellGrid sort_grid_;
   // 1/m and 1/I in storage order, renewed whenever the storage is reordered.

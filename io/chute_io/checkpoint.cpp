@@ -6,6 +6,7 @@
 #include <type_traits>
 #include <utility>
 
+#include "chute/errors.hpp"
 #include "chute_io/files.hpp"
 #include "chute_io/hdf5_data.hpp"
 
@@ -52,8 +53,9 @@ auto integer_fields(P& p) {
 
 constexpr std::size_t kParameterCount =
     std::tuple_size_v<decltype(parameter_fields(std::declval<EngineParameters&>()))>;
-static_assert(sizeof(chute::ContactParameters) == 5 * sizeof(double), "a contact parameter is not saved");
-static_assert(sizeof(EngineParameters) == kParameterCount * sizeof(double),
+// Five doubles and the law (saved by name, as the attribute contact_law).
+static_assert(sizeof(chute::ContactParameters) == 6 * sizeof(double), "a contact parameter is not saved");
+static_assert(sizeof(EngineParameters) == (kParameterCount + 1) * sizeof(double),
               "an engine parameter is not saved");
 static_assert(sizeof(chute::PeriodicBox) == 2 * sizeof(double), "a box field is not saved");
 static_assert(sizeof(Particles) == 10 * sizeof(std::vector<double>) + sizeof(std::size_t),
@@ -158,6 +160,7 @@ void write_contents(hid_t file, const SimulationState& state, const CheckpointIn
 
   const h5::Group parameters = h5::create_group(file, "parameters");
   for (auto [name, value] : parameter_fields(state.parameters)) h5::write_attribute(parameters, name, *value);
+  h5::write_string_attribute(parameters, "contact_law", chute::to_string(state.parameters.contact.law));
 
   const Particles& p = state.particles;
   const h5::Group particles = h5::create_group(file, "particles");
@@ -215,6 +218,17 @@ CheckpointContents read_contents(const std::string& path) {
   const h5::Group parameters = h5::open_group(file, "parameters");
   for (auto [name, value] : parameter_fields(state.parameters))
     *value = h5::read_attribute<double>(parameters, std::string(name));
+  // Files from before the linear law have no contact_law: theirs was Hertz's.
+  const htri_t has_law = H5Aexists(parameters, "contact_law");
+  if (has_law < 0) h5::fail("cannot read the attributes of /parameters");
+  if (has_law > 0) {
+    const std::string law = h5::read_string_attribute(parameters, "contact_law");
+    try {
+      state.parameters.contact.law = chute::parse_contact_law(law);
+    } catch (const chute::InputError&) {
+      throw Error("parameters: contact_law '" + law + "' is not a known law (hertz or linear)");
+    }
+  }
 
   Particles& p = state.particles;
   const h5::Group particles = h5::open_group(file, "particles");

@@ -114,6 +114,13 @@ void apply(const v1::Scene& scene, RunConfig& c) {
   if (given.has_k_n() && !given.has_k_t()) contact.k_t = given.k_n() * (paper.k_t / paper.k_n);
   if (given.has_gamma_n() && !given.has_gamma_t())
     contact.gamma_t = given.gamma_n() * (paper.gamma_t / paper.gamma_n);
+  if (!given.law().empty()) {
+    try {
+      contact.law = parse_contact_law(given.law());
+    } catch (const InputError& e) {
+      throw SceneError("contact.law", e.reason());
+    }
+  }
 }
 
 // The accuracy preset's k_n, time step and skin, with the step counts that
@@ -145,6 +152,7 @@ void apply_accuracy(const std::string& name, RunConfig& c) {
 std::string scene_path(const std::string& engine_field) {
   if (engine_field == "N") return "pile_count";
   if (engine_field == "diameter") return "polydispersity";
+  if (engine_field == "law") return "contact.law";
   std::string found = engine_field;
   const RunConfig any;
   for_each_scalar(any, [&](std::string_view path, const auto&) {
@@ -197,6 +205,7 @@ v1::Scene to_proto(const RunConfig& c) {
     write(m, f, member);
   });
   scene.set_base(c.scene.base == BaseKind::slab ? v1::Scene::SLAB : v1::Scene::MONOLAYER);
+  scene.mutable_contact()->set_law(to_string(c.scene.engine.contact.law));
   scene.set_accuracy(to_string(c.accuracy));
   return scene;
 }
