@@ -10,10 +10,56 @@
 
 #include "chute/accuracy.hpp"
 #include "chute/scene.hpp"
+#include "chute/work_split.hpp"
 #include "test_util.hpp"
 
 namespace chute {
 namespace {
+
+// The parts always cover the items exactly, in thread order; a thread that
+// was twice as slow ends with about a third of the work.
+TEST(WorkSplit, PartsCoverTheItemsAndFollowTheThreadsSpeeds) {
+  WorkSplit split;
+  auto expect_cover = [&](std::size_t count, int n) {
+    std::size_t next = 0;
+    for (int t = 0; t < n; ++t) {
+      const WorkSplit::Part p = split.part(count, t, n);
+      ASSERT_EQ(p.begin, next) << "thread " << t << " of " << n << ", " << count << " items";
+      ASSERT_LE(p.begin, p.end);
+      next = p.end;
+    }
+    ASSERT_EQ(next, count) << n << " threads, " << count << " items";
+  };
+  for (std::size_t count : {0u, 1u, 7u, 6000u}) expect_cover(count, 2);  // before any rebalance: equal
+  EXPECT_EQ(split.part(6000, 0, 2).end, 3000u);
+  split.rebalance(2);
+  for (int step = 0; step < 200; ++step) {
+    // Thread 1 takes twice as long per item as thread 0.
+    split.add_busy(0, 1.0 * split.share(0));
+    split.add_busy(1, 2.0 * split.share(1));
+    split.rebalance(2);
+  }
+  EXPECT_NEAR(split.share(0), 2.0 / 3.0, 1e-3);
+  EXPECT_NEAR(static_cast<double>(split.part(6000, 1, 2).end - split.part(6000, 1, 2).begin), 2000.0, 2.0);
+  for (std::size_t count : {0u, 1u, 7u, 6000u, 123457u}) expect_cover(count, 2);
+  // A step without measurements keeps the parts; another team size starts equal.
+  split.rebalance(2);
+  EXPECT_NEAR(split.share(0), 2.0 / 3.0, 1e-3);
+  split.rebalance(3);
+  EXPECT_NEAR(split.share(0), 1.0 / 3.0, 1e-12);
+  for (std::size_t count : {0u, 5u, 6000u}) expect_cover(count, 3);
+  // A team the split was not sized for gets equal parts.
+  for (std::size_t count : {0u, 5u, 6000u}) expect_cover(count, 4);
+  // No thread is starved, however slow it was measured.
+  for (int step = 0; step < 500; ++step) {
+    split.add_busy(0, 1.0);
+    split.add_busy(1, 1.0);
+    split.add_busy(2, 1000.0);
+    split.rebalance(3);
+  }
+  EXPECT_GE(split.share(2), 0.25 / 3.0 * 0.9);
+  expect_cover(6000, 3);
+}
 
 #ifdef _OPENMP
 struct ThreadCase {

@@ -196,29 +196,32 @@ template <class Constants>
 }
 
 // Each pair writes only its own slots, so the pairs may be shared among
-// threads in any way without changing a bit.
+// threads in any way without changing a bit: each thread takes its part of
+// the ranges of pairs (work_split.hpp).
 template <class Law, class Constants>
 ContactSummary evaluate_all(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
-                            const Law& law, const Constants& constants, double dt) {
+                            const Law& law, const Constants& constants, double dt, WorkSplit& split) {
   ContactSummary total;
   const std::size_t pairs = list.pair_count();
   const std::size_t apart_begin = list.contact_pairs_at_build();
   constexpr std::size_t kRange = 256;  // few enough that a range's marks fit on the stack
-  const auto contact_ranges = static_cast<std::ptrdiff_t>((apart_begin + kRange - 1) / kRange);
-  const auto apart_ranges = static_cast<std::ptrdiff_t>((pairs - apart_begin + kRange - 1) / kRange);
+  const std::size_t contact_ranges = (apart_begin + kRange - 1) / kRange;
+  const std::size_t apart_ranges = (pairs - apart_begin + kRange - 1) / kRange;
 #pragma omp parallel if (static_cast<std::ptrdiff_t>(pairs) > kParallelMinimum)
   {
+    const int t = thread_index();
+    const double start = wall_seconds();
     ContactSummary summary;
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t range = 0; range < contact_ranges; ++range) {
-      const std::size_t begin = static_cast<std::size_t>(range) * kRange;
+    const WorkSplit::Part contact_part = split.part(contact_ranges, t, thread_count());
+    for (std::size_t range = contact_part.begin; range < contact_part.end; ++range) {
+      const std::size_t begin = range * kRange;
       merge(summary, evaluate_range(particles, box, list, law, constants, dt, begin,
                                     std::min(apart_begin, begin + kRange)));
     }
     // The pairs apart at the build: the law only for those that need it.
-#pragma omp for schedule(static) nowait
-    for (std::ptrdiff_t range = 0; range < apart_ranges; ++range) {
-      const std::size_t begin = apart_begin + static_cast<std::size_t>(range) * kRange;
+    const WorkSplit::Part apart_part = split.part(apart_ranges, t, thread_count());
+    for (std::size_t range = apart_part.begin; range < apart_part.end; ++range) {
+      const std::size_t begin = apart_begin + range * kRange;
       const std::size_t end = std::min(pairs, begin + kRange);
       std::int64_t marks[kRange];
       std::uint32_t listed[kRange];
@@ -228,6 +231,7 @@ ContactSummary evaluate_all(const Particles& particles, const PeriodicBox& box, 
         if (marks[k - begin] != 0) listed[count++] = static_cast<std::uint32_t>(k);
       merge(summary, evaluate_listed(particles, box, list, law, constants, dt, listed, count));
     }
+    split.add_busy(t, wall_seconds() - start);
 #pragma omp critical(chute_contact_summary)
     merge(total, summary);
   }
@@ -236,18 +240,20 @@ ContactSummary evaluate_all(const Particles& particles, const PeriodicBox& box, 
 }  // namespace
 
 ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
-                              const ContactParameters& contact, double dt) {
+                              const ContactParameters& contact, double dt, WorkSplit* split) {
   if (list.keeps_history() != has_friction(contact))
     throw std::invalid_argument(list.keeps_history()
                                     ? "evaluate_pairs: a frictionless law with a list that keeps histories"
                                     : "evaluate_pairs: a frictional law with a list that keeps no history");
+  WorkSplit equal;  // measures, but its parts stay equal: it is never rebalanced
+  WorkSplit& parts = split != nullptr ? *split : equal;
   return with_law(contact, [&](const auto& law) {
     if (list.has_shared_constants()) {
       const SharedConstants shared{list.shared_constants(false), list.shared_constants(true),
                                    static_cast<std::uint32_t>(particles.fixed_count)};
-      return evaluate_all(particles, box, list, law, shared, dt);
+      return evaluate_all(particles, box, list, law, shared, dt, parts);
     }
-    return evaluate_all(particles, box, list, law, PerPairConstants{list.constants.data()}, dt);
+    return evaluate_all(particles, box, list, law, PerPairConstants{list.constants.data()}, dt, parts);
   });
 }
 

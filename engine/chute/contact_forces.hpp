@@ -9,6 +9,7 @@
 #include "chute/contact_law.hpp"
 #include "chute/neighbour_list.hpp"
 #include "chute/particles.hpp"
+#include "chute/work_split.hpp"
 
 namespace chute {
 
@@ -20,8 +21,10 @@ struct ContactSummary {
 // Fills list.result and updates the histories, with the law that `contact`
 // selects (contact_law.hpp's with_law). The list must keep histories
 // exactly when the contact has friction (std::invalid_argument otherwise).
+// With a `split`, the threads take its parts of the pairs and report their
+// busy time to it; without, equal parts. Neither changes a bit.
 ContactSummary evaluate_pairs(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
-                              const ContactParameters& contact, double dt);
+                              const ContactParameters& contact, double dt, WorkSplit* split = nullptr);
 
 // The pair with the largest overlap ratio after evaluate_pairs (the first
 // of equals), for error reports: one more pass over the pairs.

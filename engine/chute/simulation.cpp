@@ -142,7 +142,7 @@ void Simulation::rebuild_neighbours(const std::vector<ContactHistory>& saved) {
 }
 
 void Simulation::evaluate_contacts(double history_dt) {
-  summary_ = evaluate_pairs(particles_, box_, list_, parameters_.contact, history_dt);
+  summary_ = evaluate_pairs(particles_, box_, list_, parameters_.contact, history_dt, &split_);
   if (summary_.max_overlap_ratio > parameters_.max_overlap_fraction) {
     const std::size_t k = worst_overlap_pair(list_, particles_);
     const std::size_t i = particles_.is_fixed(list_.first[k]) ? list_.second[k] : list_.first[k];
@@ -167,22 +167,30 @@ void Simulation::step() {
   const double dt = parameters_.time_step;
   // First half kick and drift in one pass, which also tells whether the
   // neighbour list must be rebuilt; a particle gone wild is not wrapped
-  // (its image count would overflow) but reported below.
+  // (its image count would overflow) but reported below. Each thread takes
+  // its part of the particles (work_split.hpp).
   bool all_sane = true;
   double largest_speed2 = 0.0;
-  const auto n = static_cast<std::ptrdiff_t>(particles_.size());
-  const auto mobile_begin = static_cast<std::ptrdiff_t>(particles_.fixed_count);
-#pragma omp parallel for schedule(static) reduction(&& : all_sane) reduction(max : largest_speed2) \
-    if (n > kParallelMinimum)
-  for (auto signed_i = mobile_begin; signed_i < n; ++signed_i) {
-    const auto i = static_cast<std::size_t>(signed_i);
-    kick_particle(i, 0.5 * dt);
-    particles_.position[i] += dt * particles_.velocity[i];
-    if (sane(particles_, i))
-      box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
-    else
-      all_sane = false;
-    largest_speed2 = std::max(largest_speed2, particles_.velocity[i].squaredNorm());
+  const std::size_t n = particles_.size();
+  const std::size_t mobile_begin = particles_.fixed_count;
+  const bool parallel = static_cast<std::ptrdiff_t>(n) > kParallelMinimum;
+  int threads = 1;
+#pragma omp parallel if (parallel) reduction(&& : all_sane) reduction(max : largest_speed2)
+  {
+    const int t = thread_index();
+    if (t == 0) threads = thread_count();
+    const double start = wall_seconds();
+    const WorkSplit::Part part = split_.part(n - mobile_begin, t, thread_count());
+    for (std::size_t i = mobile_begin + part.begin; i < mobile_begin + part.end; ++i) {
+      kick_particle(i, 0.5 * dt);
+      particles_.position[i] += dt * particles_.velocity[i];
+      if (sane(particles_, i))
+        box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
+      else
+        all_sane = false;
+      largest_speed2 = std::max(largest_speed2, particles_.velocity[i].squaredNorm());
+    }
+    split_.add_busy(t, wall_seconds() - start);
   }
   ++step_;
   if (!all_sane) report_insane_particle();
@@ -190,12 +198,18 @@ void Simulation::step() {
   if (list_.needs_rebuild()) rebuild_neighbours(list_.contacts(particles_));
   evaluate_contacts(dt);
   // Sums and second half kick in one pass: a particle's kick needs only its own sum.
-#pragma omp parallel for schedule(static) if (n > kParallelMinimum)
-  for (auto signed_i = mobile_begin; signed_i < n; ++signed_i) {
-    const auto i = static_cast<std::size_t>(signed_i);
-    sum_contacts(particles_, list_, i);
-    kick_particle(i, 0.5 * dt);
+#pragma omp parallel if (parallel)
+  {
+    const int t = thread_index();
+    const double start = wall_seconds();
+    const WorkSplit::Part part = split_.part(n - mobile_begin, t, thread_count());
+    for (std::size_t i = mobile_begin + part.begin; i < mobile_begin + part.end; ++i) {
+      sum_contacts(particles_, list_, i);
+      kick_particle(i, 0.5 * dt);
+    }
+    split_.add_busy(t, wall_seconds() - start);
   }
+  split_.rebalance(threads);
 }
 
 void Simulation::run(std::int64_t steps) {

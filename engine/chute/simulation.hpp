@@ -16,6 +16,7 @@
 #include "chute/neighbour_list.hpp"
 #include "chute/parameters.hpp"
 #include "chute/particles.hpp"
+#include "chute/work_split.hpp"
 
 namespace chute {
 
@@ -100,6 +101,7 @@ class Simulation {
   std::vector<double> inverse_mass_;
   std::vector<double> inverse_inertia_;
   ContactSummary summary_;
+  WorkSplit split_;  // the threads' parts of each step's loops
   double base_surface_ = 0.0;
   double tilt_deg_ = 0.0;
   Vec3 gravity_ = Vec3(0.0, 0.0, -1.0);
