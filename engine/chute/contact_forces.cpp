@@ -46,8 +46,10 @@ void merge(ContactSummary& into, const ContactSummary& part) {
 // fixed particles, and fixed particles come first in storage).
 struct PerPairConstants {
   const PairConstants* rows;
+  // Field by field: a copy of the whole row stops the loop's vectorisation.
   [[gnu::always_inline]] PairConstants operator()(std::size_t k, std::uint32_t, std::uint32_t) const {
-    return rows[k];
+    const PairConstants& row = rows[k];
+    return {row.diameter_first, row.diameter_second, row.effective_diameter, row.effective_mass};
   }
 };
 struct SharedConstants {
