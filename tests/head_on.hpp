@@ -13,13 +13,15 @@ struct HeadOn {
   double restitution, duration;
 };
 
-// `parameters` as given, gravity off. IntegrationError propagates.
-inline HeadOn head_on_collision(EngineParameters parameters, double v) {
+// `parameters` as given, gravity off; the approach speed is v, with sphere
+// 0 fixed when `against_fixed`. IntegrationError propagates.
+inline HeadOn head_on_collision(EngineParameters parameters, double v, bool against_fixed = false) {
   parameters.gravity = 0.0;
   const double gap = 0.05;
+  const double v_0 = against_fixed ? 0.0 : 0.5 * v;
   Particles q;
-  q.add(Vec3(5.0, 5.0, 5.0), Vec3(0.5 * v, 0, 0), Vec3::Zero(), 1.0, 1.0, false, 0);
-  q.add(Vec3(6.0 + gap, 5.0, 5.0), Vec3(-0.5 * v, 0, 0), Vec3::Zero(), 1.0, 1.0, false, 1);
+  q.add(Vec3(5.0, 5.0, 5.0), Vec3(v_0, 0, 0), Vec3::Zero(), 1.0, 1.0, against_fixed, 0);
+  q.add(Vec3(6.0 + gap, 5.0, 5.0), Vec3(v_0 - v, 0, 0), Vec3::Zero(), 1.0, 1.0, false, 1);
   Simulation sim(q, PeriodicBox{20.0, 20.0}, parameters, 0.0);
   bool touched = false;
   while (sim.step_count() < 1'000'000) {

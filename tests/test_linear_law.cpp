@@ -67,27 +67,9 @@ TEST_P(LinearHeadOn, AgainstAFixedSphereTheMobileMassIsTheEffectiveMass) {
   const double v = GetParam();
   const ContactParameters c = linear_contact();
   const Analytic exact = damped_oscillator(c, 1.0);
-  EngineParameters p = fine_steps(c);
-  p.gravity = 0.0;
-  const double gap = 0.02;
-  Particles q;
-  q.add(Vec3(5.0, 5.0, 5.0), Vec3::Zero(), Vec3::Zero(), 1.0, 1.0, true, 0);
-  q.add(Vec3(6.0 + gap, 5.0, 5.0), Vec3(-v, 0, 0), Vec3::Zero(), 1.0, 1.0, false, 1);
-  Simulation sim(q, PeriodicBox{20.0, 20.0}, p, 0.0);
-  bool touched = false;
-  while (sim.step_count() < 1'000'000) {
-    sim.step();
-    if (sim.last_contacts().contact_count > 0)
-      touched = true;
-    else if (touched)
-      break;
-  }
-  const Particles& r = sim.particles();
-  const std::size_t mobile = r.is_fixed(0) ? 1 : 0;
-  const double rebound = r.velocity[mobile].x();
-  const double duration = sim.time() - (r.position[mobile].x() - 6.0) / rebound - gap / v;
-  EXPECT_NEAR(rebound / v, exact.restitution, 2e-4) << "v = " << v;
-  EXPECT_NEAR(duration / exact.duration, 1.0, 1e-3) << "v = " << v;
+  const testing::HeadOn sim = testing::head_on_collision(fine_steps(c), v, true);
+  EXPECT_NEAR(sim.restitution, exact.restitution, 2e-4) << "v = " << v;
+  EXPECT_NEAR(sim.duration / exact.duration, 1.0, 1e-3) << "v = " << v;
 }
 
 INSTANTIATE_TEST_SUITE_P(ImpactSpeeds, LinearHeadOn, ::testing::Values(0.1, 1.0, 3.0));

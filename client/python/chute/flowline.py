@@ -1,0 +1,230 @@
+"""The flow line and the flow rule of Silbert, Landry and Grest (2003).
+
+The paper's questions, answered from runs: where a flowing pile of height h
+stops (theta_r(h), equivalently h_stop(theta)), where a static one starts
+(theta_m(h)), the fit of Pouliquen's eq. (7)
+
+    tan theta_r(h) = tan theta_1 + (tan theta_2 - tan theta_1) exp(-h / l)
+
+and the flow rule Fr = v / sqrt(g h) = beta h / h_stop(theta) (eq. 9).
+Units d = m = g = 1; angles in degrees.
+
+Each measurement keeps what it rests on: a stop angle is a bracket (the
+lowest tilt that kept flowing and the highest that stopped), a fit carries
+its covariance and confidence intervals.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize, stats
+
+
+def _tan(theta_deg):
+    return np.tan(np.radians(theta_deg))
+
+
+def tan_theta_r(h, theta_1, theta_2, length):
+    """Eq. (7): tan theta_r at height h for the flow line (theta_1, theta_2, l)."""
+    return _tan(theta_1) + (_tan(theta_2) - _tan(theta_1)) * np.exp(-np.asarray(h, dtype=float) / length)
+
+
+def theta_r(h, theta_1, theta_2, length):
+    """Eq. (7) as an angle in degrees."""
+    return np.degrees(np.arctan(tan_theta_r(h, theta_1, theta_2, length)))
+
+
+def h_stop(theta, theta_1, theta_2, length):
+    """Eq. (7) inverted: the height at which a pile flowing at theta stops.
+
+    Infinite at and below theta_1 (every pile stops), zero at and above
+    theta_2 (no pile stops).
+    """
+    t = _tan(np.asarray(theta, dtype=float))
+    t1, t2 = _tan(theta_1), _tan(theta_2)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        h = length * np.log((t2 - t1) / (t - t1))
+    h = np.where(t <= t1, np.inf, h)
+    return np.where(t >= t2, 0.0, h)
+
+
+@dataclass(frozen=True)
+class Bracket:
+    """An angle known to lie between a tilt that stopped and one that flowed."""
+    stopped: float   # the highest tilt at which the pile stopped [deg]
+    flowing: float   # the lowest tilt at which it kept flowing [deg]
+
+    @property
+    def middle(self):
+        return 0.5 * (self.stopped + self.flowing)
+
+    @property
+    def error(self):
+        """The standard deviation of an angle spread evenly over the bracket."""
+        return (self.flowing - self.stopped) / np.sqrt(12.0)
+
+    def __str__(self):
+        return f"({self.stopped:g}, {self.flowing:g}] deg"
+
+
+def stop_bracket(steps):
+    """theta_r of one pile from the paper's procedure.
+
+    `steps` are (tilt, stopped) pairs, in any order, from lowering the tilt
+    of a flowing pile step by step: `stopped` says whether the pile came to
+    rest at that tilt. Returns the Bracket between the highest tilt that
+    stopped and the lowest that flowed. A ValueError names what is wrong:
+    no tilt stopped, none flowed, or a tilt that stopped above one that
+    flowed (the procedure was not monotonic, or the runs were too short to
+    tell).
+    """
+    steps = [(float(t), bool(s)) for t, s in steps]
+    stopped = [t for t, s in steps if s]
+    flowing = [t for t, s in steps if not s]
+    if not stopped:
+        raise ValueError(f"stop_bracket: no tilt stopped the pile (tilts {sorted(flowing)})")
+    if not flowing:
+        raise ValueError(f"stop_bracket: the pile stopped at every tilt (tilts {sorted(stopped)})")
+    if max(stopped) >= min(flowing):
+        raise ValueError(f"stop_bracket: the pile stopped at {max(stopped):g} deg but flowed at "
+                         f"{min(flowing):g} deg, which is lower: not a single stop angle")
+    return Bracket(max(stopped), min(flowing))
+
+
+def stop_time(times, kinetic, rest_kinetic_energy=1e-4):
+    """The time from which the kinetic energy per particle stays below the rest level.
+
+    None when the last sample is above it (the pile had not stopped).
+    """
+    times = np.asarray(times, dtype=float)
+    kinetic = np.asarray(kinetic, dtype=float)
+    if times.shape != kinetic.shape or times.ndim != 1:
+        raise ValueError(f"stop_time: times {times.shape} and kinetic {kinetic.shape} differ")
+    above = np.flatnonzero(kinetic >= rest_kinetic_energy)
+    if above.size and above[-1] == kinetic.size - 1:
+        return None
+    return float(times[0] if not above.size else times[above[-1] + 1])
+
+
+def onset_tilt(tilts, kinetic, rest_kinetic_energy=1e-4, sustained=3):
+    """theta_m: the tilt at which a static pile, tilted slowly, starts to flow.
+
+    `tilts` and `kinetic` are samples along the ramp. The onset is the first
+    tilt from which the kinetic energy per particle stays above the rest
+    level for at least `sustained` samples (a single rattle is not flow).
+    None when the pile never started.
+    """
+    tilts = np.asarray(tilts, dtype=float)
+    kinetic = np.asarray(kinetic, dtype=float)
+    if tilts.shape != kinetic.shape or tilts.ndim != 1:
+        raise ValueError(f"onset_tilt: tilts {tilts.shape} and kinetic {kinetic.shape} differ")
+    moving = kinetic >= rest_kinetic_energy
+    run = 0
+    for k, m in enumerate(moving):
+        run = run + 1 if m else 0
+        if run >= sustained:
+            return float(tilts[k - sustained + 1])
+    return None
+
+
+@dataclass(frozen=True)
+class FlowLine:
+    """Eq. (7) fitted to stop angles, with 95 % confidence intervals."""
+    theta_1: float
+    theta_2: float
+    length: float
+    covariance: np.ndarray   # of (theta_1, theta_2, l)
+    interval: tuple          # ((lo, hi) for theta_1, theta_2, l)
+    chi2_per_dof: float
+
+    def errors(self):
+        return tuple(float(e) for e in np.sqrt(np.diag(self.covariance)))
+
+    def h_stop(self, theta):
+        return h_stop(theta, self.theta_1, self.theta_2, self.length)
+
+    def h_stop_error(self, theta):
+        """The standard error of h_stop(theta), propagated from the covariance."""
+        p = np.array([self.theta_1, self.theta_2, self.length])
+        grad = np.empty(3)
+        for k in range(3):
+            step = 1e-6 * max(1.0, abs(p[k]))
+            hi, lo = p.copy(), p.copy()
+            hi[k] += step
+            lo[k] -= step
+            grad[k] = (h_stop(theta, *hi) - h_stop(theta, *lo)) / (2 * step)
+        return float(np.sqrt(grad @ self.covariance @ grad))
+
+
+def fit_flow_line(heights, brackets, guess=(20.0, 28.0, 8.0)):
+    """Fits eq. (7) to (h, Bracket) points: theta_r at each bracket's middle,
+    weighted by its error (a bracket's width, spread evenly).
+
+    Needs at least four points. The covariance is scaled by chi^2 per degree
+    of freedom when that exceeds 1, so that points scattered beyond their
+    brackets widen the intervals instead of being hidden.
+    """
+    h = np.asarray(heights, dtype=float)
+    if len(brackets) != h.size:
+        raise ValueError(f"fit_flow_line: {h.size} heights but {len(brackets)} brackets")
+    if h.size < 4:
+        raise ValueError(f"fit_flow_line: {h.size} points, need at least 4 for three parameters")
+    theta = np.array([b.middle for b in brackets])
+    sigma = np.array([b.error for b in brackets])
+    if np.any(sigma <= 0):
+        raise ValueError("fit_flow_line: every bracket needs a positive width")
+    params, cov = optimize.curve_fit(theta_r, h, theta, p0=guess, sigma=sigma, absolute_sigma=True,
+                                     bounds=([0.0, 0.0, 1e-3], [90.0, 90.0, 1e4]))
+    dof = h.size - 3
+    chi2 = float(np.sum(((theta - theta_r(h, *params)) / sigma) ** 2))
+    chi2_per_dof = chi2 / dof if dof > 0 else float("nan")
+    if dof > 0 and chi2_per_dof > 1.0:
+        cov = cov * chi2_per_dof
+    t = stats.t.ppf(0.975, max(dof, 1))
+    errors = np.sqrt(np.diag(cov))
+    interval = tuple((float(p - t * e), float(p + t * e)) for p, e in zip(params, errors))
+    return FlowLine(float(params[0]), float(params[1]), float(params[2]), cov, interval, chi2_per_dof)
+
+
+@dataclass(frozen=True)
+class FroudeFit:
+    """Fr = beta h / h_stop, fitted through the origin."""
+    beta: float
+    error: float        # standard error of beta
+    points: int
+    chi2_per_dof: float
+
+
+def froude_number(velocity, height, gravity=1.0):
+    """Fr = v / sqrt(g h)."""
+    return np.asarray(velocity, dtype=float) / np.sqrt(gravity * np.asarray(height, dtype=float))
+
+
+def fit_froude(height, h_stop_values, froude, froude_error=None):
+    """beta of Fr = beta h / h_stop by weighted least squares through the origin.
+
+    `froude_error` (one per point) weights the points; without it they weigh
+    the same and the error comes from their scatter. The error is scaled by
+    sqrt(chi^2 per degree of freedom) when that exceeds 1.
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):  # checked below
+        x = np.asarray(height, dtype=float) / np.asarray(h_stop_values, dtype=float)
+    y = np.asarray(froude, dtype=float)
+    if x.shape != y.shape or x.ndim != 1:
+        raise ValueError(f"fit_froude: {x.shape} heights over h_stop but {y.shape} Froude numbers")
+    if x.size < 2:
+        raise ValueError(f"fit_froude: {x.size} points, need at least 2")
+    if not (np.all(np.isfinite(x)) and np.all(np.isfinite(y))):
+        raise ValueError("fit_froude: a point is not finite (h_stop = 0 or infinite?)")
+    s = np.ones_like(y) if froude_error is None else np.asarray(froude_error, dtype=float)
+    if s.shape != y.shape or np.any(s <= 0):
+        raise ValueError("fit_froude: froude_error needs one positive value per point")
+    w = 1.0 / s ** 2
+    beta = float(np.sum(w * x * y) / np.sum(w * x * x))
+    error = float(1.0 / np.sqrt(np.sum(w * x * x)))
+    dof = x.size - 1
+    chi2_per_dof = float(np.sum(w * (y - beta * x) ** 2) / dof)
+    if froude_error is None:
+        error *= np.sqrt(chi2_per_dof)  # unit weights: the scatter is the only error there is
+    elif chi2_per_dof > 1.0:
+        error *= np.sqrt(chi2_per_dof)
+    return FroudeFit(beta, error, int(x.size), chi2_per_dof)

@@ -1,0 +1,130 @@
+"""chute.flowline on synthetic data whose answer is known."""
+import unittest
+
+import numpy as np
+
+from chute.flowline import (Bracket, fit_flow_line, fit_froude, froude_number, h_stop, onset_tilt,
+                            stop_bracket, stop_time, theta_r)
+
+# The paper's fit (Silbert et al. 2003): theta_1 = 19.6, theta_2 = 28.5, l = 8.5 d.
+PAPER = (19.6, 28.5, 8.5)
+
+
+class FlowLineFormulaTest(unittest.TestCase):
+    def test_h_stop_inverts_theta_r(self):
+        for h in (1.0, 4.5, 6.3, 20.0, 40.0):
+            self.assertAlmostEqual(float(h_stop(theta_r(h, *PAPER), *PAPER)), h, places=9)
+
+    def test_the_papers_h_stop_at_24_degrees(self):
+        # 8.5 ln((tan 28.5 - tan 19.6) / (tan 24 - tan 19.6)) = 6.3 d, as docs/physics.md quotes.
+        self.assertAlmostEqual(float(h_stop(24.0, *PAPER)), 6.30, delta=0.01)
+
+    def test_limits(self):
+        self.assertEqual(float(h_stop(19.0, *PAPER)), np.inf)   # below theta_1 every pile stops
+        self.assertEqual(float(h_stop(29.0, *PAPER)), 0.0)      # above theta_2 none does
+        self.assertAlmostEqual(float(theta_r(0.0, *PAPER)), 28.5, places=9)
+        self.assertAlmostEqual(float(theta_r(1e4, *PAPER)), 19.6, places=9)
+
+
+class StopBracketTest(unittest.TestCase):
+    def test_brackets_between_the_highest_stop_and_the_lowest_flow(self):
+        b = stop_bracket([(24, False), (23, False), (22, True), (21, True)])
+        self.assertEqual((b.stopped, b.flowing), (22.0, 23.0))
+        self.assertAlmostEqual(b.middle, 22.5)
+        self.assertAlmostEqual(b.error, 1 / np.sqrt(12))
+
+    def test_refuses_what_is_not_a_bracket(self):
+        with self.assertRaisesRegex(ValueError, "no tilt stopped"):
+            stop_bracket([(24, False), (23, False)])
+        with self.assertRaisesRegex(ValueError, "stopped at every tilt"):
+            stop_bracket([(20, True)])
+        with self.assertRaisesRegex(ValueError, "stopped at 23 deg but flowed at 22"):
+            stop_bracket([(24, False), (23, True), (22, False), (21, True)])
+
+
+class StopTimeAndOnsetTest(unittest.TestCase):
+    def test_stop_time_is_where_the_energy_stays_below_rest(self):
+        t = np.arange(0.0, 10.0, 0.1)
+        ke = np.exp(-t)                      # crosses 1e-4 at t = ln 1e4 = 9.21
+        ke[20] = 0.0                         # a dip early on is not a stop
+        self.assertAlmostEqual(stop_time(t, ke), 9.3, places=9)
+        self.assertIsNone(stop_time(t, np.ones_like(t)))
+        self.assertEqual(stop_time(t, np.zeros_like(t)), 0.0)
+
+    def test_onset_needs_sustained_motion(self):
+        tilt = np.linspace(20.0, 30.0, 101)
+        ke = np.where(tilt >= 25.05, 1e-2, 1e-6)
+        ke[30] = 1e-2                        # a rattle at 23 deg
+        self.assertAlmostEqual(onset_tilt(tilt, ke), 25.1, places=9)
+        self.assertIsNone(onset_tilt(tilt, np.full_like(tilt, 1e-6)))
+        with self.assertRaises(ValueError):
+            onset_tilt(tilt, ke[:-1])
+
+
+class FitFlowLineTest(unittest.TestCase):
+    def brackets_from(self, heights, params, width, rng):
+        """Stop brackets of the given width around the true theta_r, placed at random."""
+        out = []
+        for h in heights:
+            true = float(theta_r(h, *params))
+            low = true - width * rng.uniform(0.0, 1.0)
+            out.append(Bracket(low, low + width))
+        return out
+
+    def test_recovers_the_parameters_within_the_intervals(self):
+        rng = np.random.default_rng(3)
+        heights = np.array([2, 3, 4, 6, 8, 10, 13, 16, 20, 25, 30, 40], dtype=float)
+        covered = 0
+        trials = 40
+        for _ in range(trials):
+            fit = fit_flow_line(heights, self.brackets_from(heights, PAPER, 0.5, rng))
+            inside = [lo <= p <= hi for (lo, hi), p in zip(fit.interval, PAPER)]
+            covered += all(inside)
+        # 95 % intervals for each of three parameters: most trials cover all three.
+        self.assertGreaterEqual(covered, int(0.75 * trials))
+        fit = fit_flow_line(heights, self.brackets_from(heights, PAPER, 0.2, rng))
+        self.assertAlmostEqual(fit.theta_1, 19.6, delta=0.4)
+        self.assertAlmostEqual(fit.theta_2, 28.5, delta=0.8)
+        self.assertAlmostEqual(fit.length, 8.5, delta=1.5)
+        self.assertAlmostEqual(float(fit.h_stop(24.0)), 6.3, delta=3 * fit.h_stop_error(24.0) + 0.05)
+
+    def test_refuses_too_few_points(self):
+        with self.assertRaisesRegex(ValueError, "need at least 4"):
+            fit_flow_line([5, 10, 20], [Bracket(22, 23), Bracket(21, 22), Bracket(20, 21)])
+        with self.assertRaisesRegex(ValueError, "3 heights but 2 brackets"):
+            fit_flow_line([5, 10, 20], [Bracket(22, 23), Bracket(21, 22)])
+
+
+class FroudeTest(unittest.TestCase):
+    def test_recovers_beta_with_an_honest_error(self):
+        rng = np.random.default_rng(5)
+        beta = 0.147
+        pulls = []
+        for _ in range(200):
+            h = rng.uniform(8.0, 40.0, 15)
+            hs = rng.uniform(3.0, 8.0, 15)
+            sigma = 0.02
+            fr = beta * h / hs + sigma * rng.standard_normal(15)
+            fit = fit_froude(h, hs, fr, np.full(15, sigma))
+            pulls.append((fit.beta - beta) / fit.error)
+        pulls = np.array(pulls)
+        self.assertLess(abs(pulls.mean()), 0.25)
+        self.assertAlmostEqual(pulls.std(), 1.0, delta=0.15)   # the error bar is the scatter
+
+    def test_without_errors_the_scatter_sets_the_error(self):
+        h = np.array([10.0, 20.0, 30.0, 40.0])
+        hs = np.full(4, 5.0)
+        exact = fit_froude(h, hs, 0.15 * h / hs)
+        self.assertAlmostEqual(exact.beta, 0.15, places=12)
+        self.assertLess(exact.error, 1e-12)
+
+    def test_froude_number_and_bad_input(self):
+        self.assertAlmostEqual(float(froude_number(2.0, 16.0)), 0.5)
+        with self.assertRaisesRegex(ValueError, "not finite"):
+            fit_froude([10.0, 20.0], [0.0, 5.0], [1.0, 2.0])
+        with self.assertRaisesRegex(ValueError, "one positive value per point"):
+            fit_froude([10.0, 20.0], [5.0, 5.0], [1.0, 2.0], [0.1])
+
+
+if __name__ == "__main__":
+    unittest.main()
