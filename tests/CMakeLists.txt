@@ -72,6 +72,11 @@ add_test(NAME CommandLine.KeepsItsWord
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/cli_keeps_its_word.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(CommandLine.KeepsItsWord PROPERTIES LABELS unit ENVIRONMENT OMP_NUM_THREADS=1)
 
+# The campaign driver (campaigns/run.py) end to end on a two-point campaign.
+add_test(NAME Campaigns.DriverSummarisesEachPointAndResumes
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign_driver.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
+set_tests_properties(Campaigns.DriverSummarisesEachPointAndResumes PROPERTIES LABELS unit)
+
 # The Python side (client/python/chute) with Debian's interpreter and its
 # numpy, scipy, matplotlib and h5py (deploy/install-deps.sh), not whatever
 # python3 comes first on PATH.

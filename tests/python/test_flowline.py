@@ -128,3 +128,43 @@ class FroudeTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class TiltSegmentsTest(unittest.TestCase):
+    def recording(self):
+        """A synthetic lowering: 30 deg for 20 tau, then 26, 24, 22 for 100 tau
+        each; flowing until 150 tau, at rest from 150 tau on (inside the 24 deg
+        segment), height 10 d."""
+        from chute.recording import Command, Recording
+        dt = 2.5e-3
+        t = np.arange(0.1, 320.0 + 1e-9, 0.1)
+        ke = np.where(t < 150.0, 0.05, 1e-6)
+        rec = Recording(path="synthetic", scene={"time_step": dt, "tilt_deg": 30.0})
+        rec.traces = {"time": t, "kinetic_energy_per_particle": ke, "height": np.full_like(t, 10.0)}
+        steps = {26.0: 20.0, 24.0: 120.0, 22.0: 220.0}
+        rec.commands = [Command(round(at / dt), {"set_tilt": {"tilt_deg": tilt}}) for tilt, at in steps.items()]
+        rec.commands.append(Command(round(320.0 / dt), {"stop": {}}))
+        return rec
+
+    def test_cuts_at_the_tilt_changes_and_finds_the_stop(self):
+        from chute.flowline import tilt_segments
+        segs = tilt_segments(self.recording())
+        self.assertEqual([s.tilt for s in segs], [30.0, 26.0, 24.0, 22.0])
+        self.assertEqual([s.stopped for s in segs], [False, False, True, True])
+        self.assertAlmostEqual(segs[2].stop_time, 30.0, places=6)   # 150 - 120
+        self.assertAlmostEqual(segs[3].stop_time, 0.1, places=6)    # at rest from its first sample
+        self.assertAlmostEqual(segs[2].start, 120.0, places=9)
+        self.assertAlmostEqual(segs[3].end, 320.0, places=9)
+        self.assertEqual(segs[2].height, 10.0)
+        bracket = stop_bracket([(s.tilt, s.stopped) for s in segs])
+        self.assertEqual((bracket.stopped, bracket.flowing), (24.0, 26.0))
+
+    def test_a_rest_shorter_than_the_rest_time_is_not_a_stop(self):
+        from chute.flowline import tilt_segments
+        rec = self.recording()
+        t = rec.traces["time"]
+        # At rest only for the last 5 tau of the 24 deg segment.
+        rec.traces["kinetic_energy_per_particle"] = np.where(t < 215.0, 0.05, 1e-6)
+        segs = tilt_segments(rec)
+        self.assertFalse(segs[2].stopped)
+        self.assertTrue(segs[3].stopped)

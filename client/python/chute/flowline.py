@@ -228,3 +228,48 @@ def fit_froude(height, h_stop_values, froude, froude_error=None):
     elif chi2_per_dof > 1.0:
         error *= np.sqrt(chi2_per_dof)
     return FroudeFit(beta, error, int(x.size), chi2_per_dof)
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One tilt of a lowering protocol, as the recording shows it."""
+    tilt: float          # [deg]
+    start: float         # [tau]
+    end: float           # [tau]
+    stopped: bool        # at rest at the end, for at least the rest time
+    stop_time: object    # tau after the segment's start at which it came to rest, or None
+    kinetic_end: float   # kinetic energy per particle at the end [m g d]
+    height: float        # mean pile height over the segment's last tenth [d]
+    samples: int
+
+
+def tilt_segments(recording, rest_kinetic_energy=None, min_rest=10.0):
+    """The recording cut at its tilt changes: the scene's tilt from t = 0,
+    then each applied tilt until the next one or the end.
+
+    A segment counts as stopped when its kinetic energy per particle falls
+    below the rest level (the scene's flow criterion, 1e-4 m g d by default)
+    and stays there for at least `min_rest` tau until the segment ends.
+    """
+    traces = recording.traces
+    t = np.asarray(traces["time"], dtype=float)
+    ke = np.asarray(traces["kinetic_energy_per_particle"], dtype=float)
+    height = np.asarray(traces["height"], dtype=float)
+    if rest_kinetic_energy is None:
+        rest_kinetic_energy = float(recording.scene.get("flow_criteria", {}).get("rest_kinetic_energy", 1e-4))
+    changes = [(0.0, float(recording.scene.get("tilt_deg", 0.0)))] + recording.tilt_changes()
+    end = recording.end_time()
+    segments = []
+    for k, (start, tilt) in enumerate(changes):
+        stop = changes[k + 1][0] if k + 1 < len(changes) else end
+        inside = (t > start) & (t <= stop)
+        if not np.any(inside):
+            continue
+        ts, ks, hs = t[inside], ke[inside], height[inside]
+        rest_from = stop_time(ts, ks, rest_kinetic_energy)
+        stopped = rest_from is not None and stop - rest_from >= min_rest
+        last = ts >= stop - 0.1 * (stop - start)
+        segments.append(Segment(tilt, start, stop, bool(stopped),
+                                None if rest_from is None else rest_from - start, float(ks[-1]),
+                                float(hs[last].mean()) if np.any(last) else float(hs[-1]), int(ts.size)))
+    return segments

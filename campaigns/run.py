@@ -1,0 +1,184 @@
+#!/usr/bin/python3
+"""Runs the reproduction campaigns and keeps a small summary of each point.
+
+    campaigns/run.sh flowline [--port 5655] [--threads 2]
+
+For campaigns/NAME.toml: starts a private chuted (loopback only), runs the
+points that have no summary in campaigns/results/NAME/ yet through
+`chutectl campaign run`, and writes each point's summary there as soon as
+the point is done (campaigns/summarize.py). Recordings, checkpoints and
+the campaign's state live in campaigns/work/NAME/ (not in git): on the same
+machine a stopped campaign continues where it was; on a fresh machine the
+committed summaries say which points are done, and only the others run.
+"""
+import argparse
+import itertools
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(ROOT / "client" / "python"))
+sys.path.insert(0, str(HERE))
+
+import summarize  # noqa: E402  (campaigns/summarize.py)
+
+
+def expand(campaign):
+    """The campaign's points as {name: {scene, protocol, run_time}} over its
+    defaults, for the forms these campaigns use: [[point]] and [[grid]]
+    without `from` (a grid's varied fields combine in name order, the
+    first changing slowest, as chutectl does)."""
+    points = {}
+    for p in campaign.get("point", []):
+        if "from" in p:
+            raise SystemExit(f"run.py: point {p['name']}: forks are not filtered here; run it with chutectl")
+        points[p["name"]] = {k: v for k, v in p.items() if k != "name"}
+    for g in campaign.get("grid", []):
+        if "from" in g:
+            raise SystemExit(f"run.py: grid {g['name']}: forks are not filtered here; run it with chutectl")
+        fields = sorted(g["vary"])
+        for values in itertools.product(*(g["vary"][f] for f in fields)):
+            chosen = dict(zip(fields, values))
+            name = g["name"]
+            for f, v in chosen.items():
+                name = name.replace("{" + f + "}", toml_value(v).strip('"'))
+            scene = json.loads(json.dumps(g.get("scene", {})))
+            for f, v in chosen.items():
+                node = scene
+                *parents, leaf = f.split(".")
+                for part in parents:
+                    node = node.setdefault(part, {})
+                node[leaf] = v
+            points[name] = {k: v for k, v in g.items() if k not in ("name", "vary", "scene")}
+            points[name]["scene"] = scene
+    return points
+
+
+def toml_value(v):
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(v)
+    if isinstance(v, str):
+        return json.dumps(v)
+    if isinstance(v, dict):
+        return "{ " + ", ".join(f"{k} = {toml_value(x)}" for k, x in v.items()) + " }"
+    if isinstance(v, list):
+        return "[" + ", ".join(toml_value(x) for x in v) + "]"
+    raise TypeError(f"cannot write {v!r} as TOML")
+
+
+def write_plan(path, name, output, defaults, points):
+    lines = ["# Written by campaigns/run.py: the points of the campaign without a summary yet.",
+             "[campaign]", f"name = {toml_value(name)}", f"output = {toml_value(str(output))}", "",
+             "[defaults]"]
+    for k, v in defaults.items():
+        lines.append(f"{k} = {toml_value(v)}")
+    for point, recipe in points.items():
+        lines += ["", "[[point]]", f"name = {toml_value(point)}"]
+        for k, v in recipe.items():
+            if k == "protocol":
+                lines.append('protocol = """\n' + v.strip("\n") + '\n"""')
+            else:
+                lines.append(f"{k} = {toml_value(v)}")
+    path.write_text("\n".join(lines) + "\n")
+
+
+def chutectl(build, port, *args, **kwargs):
+    return subprocess.run([str(build / "client" / "chutectl"), "--commands", f"tcp://127.0.0.1:{port}",
+                           "--stream", f"tcp://127.0.0.1:{port + 1}", *args], **kwargs)
+
+
+def check_names(build, toml_path, expected):
+    """chutectl's own expansion must name the same points as ours."""
+    out = subprocess.run([str(build / "client" / "chutectl"), "campaign", "status", str(toml_path)],
+                         capture_output=True, text=True, cwd="/tmp")
+    names = {line.split()[0] for line in out.stdout.splitlines()[1:] if line.startswith("  ")}
+    if names != set(expected):
+        raise SystemExit(f"run.py: chutectl names {sorted(names)}, this script {sorted(expected)}")
+
+
+def done_points(state_path):
+    try:
+        state = json.loads(state_path.read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return {}
+    return {p["name"]: p.get("recording") for p in state.get("points", []) if p.get("status") == "DONE"}
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("campaign", help="NAME of campaigns/NAME.toml, or the path of a campaign file")
+    ap.add_argument("--results", help="where the summaries go (default campaigns/results/NAME)")
+    ap.add_argument("--work", help="recordings, runs and state (default campaigns/work/NAME)")
+    ap.add_argument("--summary", default="flowline", choices=["flowline"], help="what each summary measures")
+    ap.add_argument("--build-dir", default=str(ROOT / "build"))
+    ap.add_argument("--port", type=int, default=5655, help="chuted's command port (stream: port + 1)")
+    ap.add_argument("--threads", type=int, default=2, help="threads of the run (one run at a time)")
+    args = ap.parse_args()
+
+    toml_path = pathlib.Path(args.campaign)
+    if not toml_path.suffix:
+        toml_path = HERE / f"{args.campaign}.toml"
+    if not toml_path.exists():
+        raise SystemExit(f"run.py: no campaign {toml_path}")
+    toml_path = toml_path.resolve()
+    name = toml_path.stem
+    build = pathlib.Path(args.build_dir).resolve()
+    campaign = tomllib.loads(toml_path.read_text())
+    kind = args.summary
+    points = expand(campaign)
+    check_names(build, toml_path, points)
+    results = pathlib.Path(args.results) if args.results else HERE / "results" / name
+    results.mkdir(parents=True, exist_ok=True)
+    todo = {n: r for n, r in points.items() if not (results / f"{n}.json").exists()}
+    print(f"run.py: {name}: {len(points) - len(todo)} of {len(points)} points summarised", file=sys.stderr)
+    if not todo:
+        return 0
+
+    work = (pathlib.Path(args.work) if args.work else HERE / "work" / name).resolve()
+    (work / "runs").mkdir(parents=True, exist_ok=True)
+    plan = work / "plan.toml"
+    write_plan(plan, campaign["campaign"]["name"], work / "out", campaign.get("defaults", {}), todo)
+    server = subprocess.Popen([str(build / "server" / "chuted"), "--commands", f"tcp://127.0.0.1:{args.port}",
+                               "--stream", f"tcp://127.0.0.1:{args.port + 1}", "--run-dir", str(work / "runs"),
+                               "--threads", str(args.threads), "--max-runs", "1"],
+                              stderr=open(work / "chuted.log", "a"))
+    try:
+        for _ in range(100):
+            if chutectl(build, args.port, "--timeout", "1", "--quiet", "list", capture_output=True).returncode == 0:
+                break
+            if server.poll() is not None:
+                raise SystemExit(f"run.py: chuted exited (see {work / 'chuted.log'})")
+            time.sleep(0.2)
+        runner = subprocess.Popen([str(build / "client" / "chutectl"), "campaign", "run", str(plan),
+                                   "--servers", f"127.0.0.1:{args.port}"], cwd=str(work))
+        summarised = set()
+        while True:
+            finished = runner.poll() is not None
+            for point, recording in done_points(work / "out" / "campaign-state.json").items():
+                if point in todo and point not in summarised:
+                    summarize.write_summary(kind, point, recording, results / f"{point}.json")
+                    summarised.add(point)
+                    print(f"run.py: {point}: summary in {results / (point + '.json')}", file=sys.stderr)
+            if finished:
+                break
+            time.sleep(10)
+        return runner.returncode
+    finally:
+        server.send_signal(signal.SIGTERM)
+        try:
+            server.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            server.kill()
+
+
+if __name__ == "__main__":
+    sys.exit(main())
