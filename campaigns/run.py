@@ -118,7 +118,7 @@ def main():
     ap.add_argument("campaign", help="NAME of campaigns/NAME.toml, or the path of a campaign file")
     ap.add_argument("--results", help="where the summaries go (default campaigns/results/NAME)")
     ap.add_argument("--work", help="recordings, runs and state (default campaigns/work/NAME)")
-    ap.add_argument("--summary", default="flowline", choices=["flowline"], help="what each summary measures")
+    ap.add_argument("--summary", default="flowline", choices=["flowline", "steady"], help="what each summary measures")
     ap.add_argument("--build-dir", default=str(ROOT / "build"))
     ap.add_argument("--port", type=int, default=5655, help="chuted's command port (stream: port + 1)")
     ap.add_argument("--threads", type=int, default=2, help="threads of the run (one run at a time)")

@@ -1,6 +1,10 @@
 """One point's recording reduced to the small summary that is committed.
 
-    /usr/bin/python3 campaigns/summarize.py CAMPAIGN POINT RECORDING.h5 OUT.json
+    /usr/bin/python3 campaigns/summarize.py KIND POINT RECORDING.h5 OUT.json
+
+KIND "steady": the averages of chute.steady over the run's last two thirds
+(depth-averaged and surface v_x, height, bulk phi, kinetic energy, each
+with its block-averaged error and correlation time) and the flow state.
 
 For the flow line: the pile's tilt segments (tilt, whether and when it came
 to rest, its kinetic energy at the end, its height) and the bracket of
@@ -15,10 +19,23 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "client"
 
 from chute.flowline import stop_bracket, tilt_segments  # noqa: E402
 from chute.recording import open_recording  # noqa: E402
+from chute.steady import steady_summary  # noqa: E402
 
 SETTINGS = ("length_x", "length_y", "pile_count", "seed", "base", "accuracy", "time_step", "skin",
             "polydispersity", "trace_interval")
 INTEGERS = ("pile_count", "seed", "trace_interval")  # 64-bit integers are strings in proto3 JSON
+
+
+def settings_of(rec):
+    return {k: int(rec.scene[k]) if k in INTEGERS and k in rec.scene else rec.scene.get(k) for k in SETTINGS}
+
+
+def steady_point_summary(point, recording):
+    rec = open_recording(recording)
+    s = steady_summary(rec)
+    return {"campaign": "steady", "point": point, "settings": settings_of(rec),
+            "tilt_deg": float(rec.scene.get("tilt_deg", 0.0)), "contact": rec.scene.get("contact", {}),
+            "simulated_time": rec.end_time(), **s.as_dict()}
 
 
 def flowline_summary(point, recording):
@@ -26,8 +43,7 @@ def flowline_summary(point, recording):
     segments = tilt_segments(rec)
     summary = {
         "campaign": "flowline", "point": point,
-        "settings": {k: int(rec.scene[k]) if k in INTEGERS and k in rec.scene else rec.scene.get(k)
-                     for k in SETTINGS},
+        "settings": settings_of(rec),
         "contact": rec.scene.get("contact", {}),
         "segments": [s.__dict__ for s in segments],
         "simulated_time": rec.end_time(),
@@ -43,10 +59,13 @@ def flowline_summary(point, recording):
     return summary
 
 
-def write_summary(campaign, point, recording, out_path):
-    if campaign != "flowline":
-        raise ValueError(f"summarize: no summary is defined for campaign '{campaign}'")
-    summary = flowline_summary(point, recording)
+KINDS = {"flowline": flowline_summary, "steady": steady_point_summary}
+
+
+def write_summary(kind, point, recording, out_path):
+    if kind not in KINDS:
+        raise ValueError(f"summarize: unknown summary kind '{kind}' (expected {', '.join(KINDS)})")
+    summary = KINDS[kind](point, recording)
     out = pathlib.Path(out_path)
     tmp = out.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(summary, indent=1, sort_keys=True) + "\n")

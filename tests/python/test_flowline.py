@@ -168,3 +168,49 @@ class TiltSegmentsTest(unittest.TestCase):
         segs = tilt_segments(rec)
         self.assertFalse(segs[2].stopped)
         self.assertTrue(segs[3].stopped)
+
+
+class SteadySummaryTest(unittest.TestCase):
+    def recording(self, ke_of_t, frames=60):
+        """A synthetic steady chute: h = 10 d, v_x(z) = 0.1 z inside the pile
+        (surface ~0.95 over the top 2 d with uniform phi 0.58), mean v_x 0.5
+        with noise, 300 tau of traces every 0.1 tau and 5-tau profile frames."""
+        from chute.recording import Recording
+        rng = np.random.default_rng(2)
+        t = np.arange(0.1, 300.0 + 1e-9, 0.1)
+        rec = Recording(path="synthetic", scene={"time_step": 2.5e-3})
+        rec.traces = {"time": t, "kinetic_energy_per_particle": ke_of_t(t),
+                      "mean_velocity_x": 0.5 + 0.01 * rng.standard_normal(t.size),
+                      "height": 10.0 + 0.01 * rng.standard_normal(t.size)}
+        z = np.arange(-0.75, 15.0, 0.5)
+        phi = np.where((z > 0) & (z < 10.0), 0.58, 0.0)
+        starts = np.arange(frames) * (300.0 / frames)
+        rec.profiles = {"z": np.tile(z, (frames, 1)), "volume_fraction": np.tile(phi, (frames, 1)),
+                        "velocity_x": np.tile(np.where(phi > 0, 0.1 * z, 0.0), (frames, 1)),
+                        "start_time": starts + 0.1, "end_time": starts + 300.0 / frames}
+        return rec
+
+    def test_steady_averages_and_their_errors(self):
+        from chute.steady import steady_summary
+        s = steady_summary(self.recording(lambda t: np.full_like(t, 0.2), frames=120))
+        self.assertEqual(s.state, "steady")
+        self.assertAlmostEqual(s.window[0], 100.0, delta=0.1)
+        self.assertAlmostEqual(s.mean_velocity.mean, 0.5, delta=4 * s.mean_velocity.error)
+        self.assertAlmostEqual(s.mean_velocity.error, 0.01 / np.sqrt(2000), delta=0.5 * 0.01 / np.sqrt(2000))
+        # Bins with centres in [8, 10]: 8.25 ... 9.75, v = 0.1 z: mean 0.9.
+        self.assertAlmostEqual(s.surface_velocity.mean, 0.9, places=9)
+        self.assertAlmostEqual(s.bulk_volume_fraction.mean, 0.58, places=9)
+        self.assertAlmostEqual(s.height.mean, 10.0, delta=0.01)
+
+    def test_states(self):
+        from chute.steady import steady_summary
+        self.assertEqual(steady_summary(self.recording(lambda t: np.full_like(t, 1e-6))).state, "at_rest")
+        self.assertEqual(steady_summary(self.recording(lambda t: 0.1 + 0.01 * t)).state, "accelerating")
+        self.assertEqual(steady_summary(self.recording(lambda t: 5.0 - 0.015 * t)).state, "decelerating")
+        # Too few frames in the window for an error bar: no surface velocity rather than a wrong one.
+        self.assertIsNone(steady_summary(self.recording(lambda t: np.full_like(t, 0.2), frames=30)).surface_velocity)
+
+    def test_surface_velocity_refuses_an_empty_top(self):
+        from chute.steady import surface_velocity
+        with self.assertRaisesRegex(ValueError, "no filled bin"):
+            surface_velocity([0.25, 0.75], [0.5, 0.5], [1.0, 1.0], height=10.0)
