@@ -146,6 +146,7 @@ template <class Law, class Constants, class PairIndex>
       result[k].normal_cross_tangential[a] = touching ? normal_cross_tangential[a] : 0.0;
     }
     result[k].overlap = contact.overlap;
+    result[k].normal_force = out.normal_force;  // unselected: see PairResult
     contact_count += touching ? 1 : 0;
     max_overlap_ratio_bits = std::max(max_overlap_ratio_bits,
                                       std::bit_cast<std::int64_t>(overlap_ratio(contact.overlap, d_i, d_j)));

@@ -22,16 +22,21 @@
 namespace chute {
 
 // What the contact loop leaves for each pair, read back when each particle
-// sums its contacts (and by the stress measurement), and nothing that
-// nobody reads. All zero when the pair is apart, so that adding it changes
-// no sum (x + 0.0 == x exactly when the sum starts at +0.0).
+// sums its contacts (and by the stress measurement). All zero when the pair
+// is apart, so that adding it changes no sum (x + 0.0 == x exactly when the
+// sum starts at +0.0), but for normal_force.
 struct PairResult {
   Vec3 force_on_first;           // F_n + F_t on `first`; `second` receives the negative
   Vec3 normal_cross_tangential;  // n x F_t, from which both torques follow
   double overlap;                // delta
-  // Pads the row to eight doubles, one cache line; never written. Rows of
-  // seven doubles made the seed's scene 39 % slower (BENCHMARKS.md).
-  double padding;
+  // The law's signed normal force for every pair evaluated, touching or
+  // not (apart, it is the law at zero overlap: 0 for Hertz, the damping
+  // term for the linear law). No measurement reads it; it is stored, and
+  // stored unconditionally, because that keeps the loop straight: selected
+  // or left unwritten, GCC moves the frictionless law's velocity loads under
+  // a branch and that loop runs scalar. It also pads the row to eight
+  // doubles, one cache line (seven made the seed's scene 39 % slower).
+  double normal_force;
 };
 static_assert(sizeof(PairResult) == 8 * sizeof(double));
 
