@@ -99,7 +99,7 @@ def section(points, fit, problems):
         hs, hs_err = float(fit.h_stop(24.0)), fit.h_stop_error(24.0)
         paper_hs = float(h_stop(24.0, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
         hs_text = (f"{hs:.2f} ± {hs_err:.2f}" if fit.theta_2 > 24.0 else
-                   f"0: the fitted theta_2 is below 24 deg, every pile measured flows at 24 deg")
+                   "0: the fitted theta_2 is below 24 deg, every pile measured flows at 24 deg")
         lines += ["| | paper | this project (95 % interval) |", "|---|---:|---|",
                   f"| theta_1 [deg] | 19.60 | {fit.theta_1:.2f} ± {e[0]:.2f} ({fit.interval[0][0]:.2f}, {fit.interval[0][1]:.2f}) |",
                   f"| theta_2 [deg] | 28.50 | {fit.theta_2:.2f} ± {e[1]:.2f} ({fit.interval[1][0]:.2f}, {fit.interval[1][1]:.2f}) |",

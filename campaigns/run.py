@@ -14,7 +14,6 @@ committed summaries say which points are done, and only the others run.
 import argparse
 import itertools
 import json
-import os
 import pathlib
 import signal
 import subprocess
@@ -91,14 +90,19 @@ def write_plan(path, name, output, defaults, points):
     path.write_text("\n".join(lines) + "\n")
 
 
-def chutectl(build, port, *args, **kwargs):
-    return subprocess.run([str(build / "client" / "chutectl"), "--commands", f"tcp://127.0.0.1:{port}",
-                           "--stream", f"tcp://127.0.0.1:{port + 1}", *args], **kwargs)
+def chutectl(build, *args):
+    """chutectl's command line: the binary of `build`, then `args`."""
+    return [str(build / "client" / "chutectl"), *args]
+
+
+def endpoints(port):
+    """chuted's and chutectl's options for the private server on `port`."""
+    return ["--commands", f"tcp://127.0.0.1:{port}", "--stream", f"tcp://127.0.0.1:{port + 1}"]
 
 
 def check_names(build, toml_path, expected):
     """chutectl's own expansion must name the same points as ours."""
-    out = subprocess.run([str(build / "client" / "chutectl"), "campaign", "status", str(toml_path)],
+    out = subprocess.run(chutectl(build, "campaign", "status", str(toml_path)),
                          capture_output=True, text=True, cwd="/tmp")
     names = {line.split()[0] for line in out.stdout.splitlines()[1:] if line.startswith("  ")}
     if names != set(expected):
@@ -147,19 +151,19 @@ def main():
     (work / "runs").mkdir(parents=True, exist_ok=True)
     plan = work / "plan.toml"
     write_plan(plan, campaign["campaign"]["name"], work / "out", campaign.get("defaults", {}), todo)
-    server = subprocess.Popen([str(build / "server" / "chuted"), "--commands", f"tcp://127.0.0.1:{args.port}",
-                               "--stream", f"tcp://127.0.0.1:{args.port + 1}", "--run-dir", str(work / "runs"),
+    server = subprocess.Popen([str(build / "server" / "chuted"), *endpoints(args.port), "--run-dir", str(work / "runs"),
                                "--threads", str(args.threads), "--max-runs", "1"],
                               stderr=open(work / "chuted.log", "a"))
     try:
         for _ in range(100):
-            if chutectl(build, args.port, "--timeout", "1", "--quiet", "list", capture_output=True).returncode == 0:
+            probe = chutectl(build, *endpoints(args.port), "--timeout", "1", "--quiet", "list")
+            if subprocess.run(probe, capture_output=True).returncode == 0:
                 break
             if server.poll() is not None:
                 raise SystemExit(f"run.py: chuted exited (see {work / 'chuted.log'})")
             time.sleep(0.2)
-        runner = subprocess.Popen([str(build / "client" / "chutectl"), "campaign", "run", str(plan),
-                                   "--servers", f"127.0.0.1:{args.port}"], cwd=str(work))
+        runner = subprocess.Popen(chutectl(build, "campaign", "run", str(plan), "--servers", f"127.0.0.1:{args.port}"),
+                                  cwd=str(work))
         summarised = set()
         while True:
             finished = runner.poll() is not None
