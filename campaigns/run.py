@@ -2,6 +2,7 @@
 """Runs the reproduction campaigns and keeps a small summary of each point.
 
     campaigns/run.sh flowline [--port 5655] [--threads 2]
+    campaigns/run.sh all        # every reproduction campaign in turn
 
 For campaigns/NAME.toml: starts a private chuted (loopback only), runs the
 points that have no summary in campaigns/results/NAME/ yet through
@@ -117,27 +118,45 @@ def done_points(state_path):
     return {p["name"]: p.get("recording") for p in state.get("points", []) if p.get("status") == "DONE"}
 
 
+# The reproduction campaigns in the order `all` runs them, each with the
+# summary its points get (campaigns/summarize.py).
+CAMPAIGNS = {"flowline": "flowline", "froude": "steady", "onset": "onset", "bases": "steady"}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("campaign", help="NAME of campaigns/NAME.toml, or the path of a campaign file")
+    ap.add_argument("campaign", help="NAME of campaigns/NAME.toml, the path of a campaign file, or 'all' "
+                                     f"({', '.join(CAMPAIGNS)} in turn)")
     ap.add_argument("--results", help="where the summaries go (default campaigns/results/NAME)")
     ap.add_argument("--work", help="recordings, runs and state (default campaigns/work/NAME)")
-    ap.add_argument("--summary", default="flowline", choices=["flowline", "steady"], help="what each summary measures")
+    ap.add_argument("--summary", choices=sorted(summarize.KINDS),
+                    help="what each summary measures (default: the campaign's own, else flowline)")
     ap.add_argument("--build-dir", default=str(ROOT / "build"))
     ap.add_argument("--port", type=int, default=5655, help="chuted's command port (stream: port + 1)")
     ap.add_argument("--threads", type=int, default=2, help="threads of the run (one run at a time)")
     args = ap.parse_args()
+    if args.campaign != "all":
+        return run_campaign(args.campaign, args)
+    if args.results or args.work:
+        raise SystemExit("run.py: --results and --work name one campaign's folders, not all's")
+    for name in CAMPAIGNS:
+        code = run_campaign(name, args)
+        if code != 0:
+            return code
+    return 0
 
-    toml_path = pathlib.Path(args.campaign)
+
+def run_campaign(campaign_name, args):
+    toml_path = pathlib.Path(campaign_name)
     if not toml_path.suffix:
-        toml_path = HERE / f"{args.campaign}.toml"
+        toml_path = HERE / f"{campaign_name}.toml"
     if not toml_path.exists():
         raise SystemExit(f"run.py: no campaign {toml_path}")
     toml_path = toml_path.resolve()
     name = toml_path.stem
     build = pathlib.Path(args.build_dir).resolve()
     campaign = tomllib.loads(toml_path.read_text())
-    kind = args.summary
+    kind = args.summary or CAMPAIGNS.get(name, "flowline")
     points = expand(campaign)
     check_names(build, toml_path, points)
     results = pathlib.Path(args.results) if args.results else HERE / "results" / name
@@ -169,8 +188,12 @@ def main():
             finished = runner.poll() is not None
             for point, recording in done_points(work / "out" / "campaign-state.json").items():
                 if point in todo and point not in summarised:
-                    summarize.write_summary(kind, point, recording, results / f"{point}.json")
                     summarised.add(point)
+                    try:
+                        summarize.write_summary(kind, point, recording, results / f"{point}.json")
+                    except (ValueError, KeyError, OSError) as e:  # the point stays unsummarised: it reruns
+                        print(f"run.py: {point}: no summary: {e}", file=sys.stderr)
+                        continue
                     print(f"run.py: {point}: summary in {results / (point + '.json')}", file=sys.stderr)
             if finished:
                 break

@@ -111,6 +111,32 @@ class FroudeTest(unittest.TestCase):
         self.assertLess(abs(pulls.mean()), 0.25)
         self.assertAlmostEqual(pulls.std(), 1.0, delta=0.15)   # the error bar is the scatter
 
+    def test_uncertain_h_stop_weighs_little_and_the_error_stays_honest(self):
+        rng = np.random.default_rng(9)
+        beta = 0.147
+        plain, weighted, pulls = [], [], []
+        for _ in range(300):
+            h = rng.uniform(8.0, 40.0, 12)
+            hs_true = rng.uniform(3.0, 8.0, 12)
+            hs_err = np.where(np.arange(12) < 3, 0.5 * hs_true, 0.02 * hs_true)  # three barely known
+            hs = np.maximum(hs_true + hs_err * rng.standard_normal(12), 0.3)
+            sigma = np.full(12, 0.02)
+            fr = beta * h / hs_true + sigma * rng.standard_normal(12)
+            plain.append(fit_froude(h, hs, fr, sigma).beta)
+            f = fit_froude(h, hs, fr, sigma, hs_err)
+            weighted.append(f.beta)
+            pulls.append((f.beta - beta) / f.error)
+        rms = lambda b: float(np.sqrt(np.mean((np.array(b) - beta) ** 2)))  # noqa: E731
+        # Ignoring the h_stop errors lets the three bad points pull beta (rms 0.05);
+        # the effective variance all but removes them, and its error bar holds.
+        self.assertGreater(rms(plain), 10 * rms(weighted))
+        self.assertLess(rms(weighted), 0.01 * beta * 2)
+        pulls = np.array(pulls)
+        self.assertLess(abs(np.median(pulls)), 0.3)
+        self.assertAlmostEqual(pulls.std(), 1.0, delta=0.2)
+        with self.assertRaisesRegex(ValueError, "needs froude_error"):
+            fit_froude([10.0, 20.0], [5.0, 5.0], [1.0, 2.0], h_stop_error=[0.1, 0.1])
+
     def test_without_errors_the_scatter_sets_the_error(self):
         h = np.array([10.0, 20.0, 30.0, 40.0])
         hs = np.full(4, 5.0)
@@ -158,6 +184,24 @@ class TiltSegmentsTest(unittest.TestCase):
         self.assertEqual(segs[2].height, 10.0)
         bracket = stop_bracket([(s.tilt, s.stopped) for s in segs])
         self.assertEqual((bracket.stopped, bracket.flowing), (24.0, 26.0))
+
+    def test_the_tilt_in_force_follows_the_commands(self):
+        rec = self.recording()
+        self.assertEqual(rec.tilt_at(0.0), 30.0)       # the scene's, before any command
+        self.assertEqual(rec.tilt_at(19.9), 30.0)
+        self.assertEqual(rec.tilt_at(20.0), 26.0)      # applied at 20 tau
+        self.assertEqual(rec.tilt_at(150.0), 24.0)
+        self.assertEqual(rec.tilt_at(1e6), 22.0)
+
+    def test_the_tilt_series_replays_steps_and_ramps(self):
+        from chute.recording import Command
+        rec = self.recording()
+        dt = rec.time_step
+        rec.commands = [Command(round(10.0 / dt), {"set_tilt": {"tilt_deg": 15.0}}),
+                        Command(round(20.0 / dt), {"set_tilt": {"tilt_deg": 25.0, "ramp_rate_deg_per_tau": 0.5}}),
+                        Command(round(50.0 / dt), {"set_tilt": {"tilt_deg": 20.0, "ramp_rate_deg_per_tau": 1.0}})]
+        t = np.array([0.0, 9.9, 10.0, 20.0, 22.0, 30.0, 40.0, 50.0, 52.0, 60.0])
+        np.testing.assert_allclose(rec.tilt_series(t), [30, 30, 15, 15, 16, 20, 25, 25, 23, 20], atol=1e-9)
 
     def test_a_rest_shorter_than_the_rest_time_is_not_a_stop(self):
         from chute.flowline import tilt_segments
@@ -207,6 +251,11 @@ class SteadySummaryTest(unittest.TestCase):
         self.assertEqual(steady_summary(self.recording(lambda t: np.full_like(t, 1e-6))).state, "at_rest")
         self.assertEqual(steady_summary(self.recording(lambda t: 0.1 + 0.01 * t)).state, "accelerating")
         self.assertEqual(steady_summary(self.recording(lambda t: 5.0 - 0.015 * t)).state, "decelerating")
+        # Bursts: at rest but for 1 tau in every 10 (no trend, O(1) fluctuations).
+        bursts = steady_summary(self.recording(lambda t: np.where(np.mod(t, 10.0) < 1.0, 2.0, 1e-5)))
+        self.assertEqual(bursts.state, "intermittent")
+        self.assertAlmostEqual(bursts.kinetic_fluctuation, 3.0, delta=0.1)   # sqrt(p (1 - p)) / p, p = 0.1
+        self.assertLess(steady_summary(self.recording(lambda t: np.full_like(t, 0.2))).kinetic_fluctuation, 1e-9)
         # Too few frames in the window for an error bar: no surface velocity rather than a wrong one.
         self.assertIsNone(steady_summary(self.recording(lambda t: np.full_like(t, 0.2), frames=30)).surface_velocity)
 

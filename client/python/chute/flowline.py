@@ -199,15 +199,20 @@ def froude_number(velocity, height, gravity=1.0):
     return np.asarray(velocity, dtype=float) / np.sqrt(gravity * np.asarray(height, dtype=float))
 
 
-def fit_froude(height, h_stop_values, froude, froude_error=None):
+def fit_froude(height, h_stop_values, froude, froude_error=None, h_stop_error=None):
     """beta of Fr = beta h / h_stop by weighted least squares through the origin.
 
     `froude_error` (one per point) weights the points; without it they weigh
-    the same and the error comes from their scatter. The error is scaled by
+    the same and the error comes from their scatter. `h_stop_error` (one per
+    point) adds each point's uncertainty in h / h_stop by effective variance,
+    sigma^2 = sigma_Fr^2 + (beta sigma_x)^2, iterated to a fixed beta: a point
+    whose h_stop is barely known then weighs little. The error is scaled by
     sqrt(chi^2 per degree of freedom) when that exceeds 1.
     """
+    h = np.asarray(height, dtype=float)
+    hs = np.asarray(h_stop_values, dtype=float)
     with np.errstate(divide="ignore", invalid="ignore"):  # checked below
-        x = np.asarray(height, dtype=float) / np.asarray(h_stop_values, dtype=float)
+        x = h / hs
     y = np.asarray(froude, dtype=float)
     if x.shape != y.shape or x.ndim != 1:
         raise ValueError(f"fit_froude: {x.shape} heights over h_stop but {y.shape} Froude numbers")
@@ -218,8 +223,23 @@ def fit_froude(height, h_stop_values, froude, froude_error=None):
     s = np.ones_like(y) if froude_error is None else np.asarray(froude_error, dtype=float)
     if s.shape != y.shape or np.any(s <= 0):
         raise ValueError("fit_froude: froude_error needs one positive value per point")
-    w = 1.0 / s ** 2
-    beta = float(np.sum(w * x * y) / np.sum(w * x * x))
+    sx = np.zeros_like(x)
+    if h_stop_error is not None:
+        if froude_error is None:
+            raise ValueError("fit_froude: h_stop_error needs froude_error too")
+        e = np.asarray(h_stop_error, dtype=float)
+        if e.shape != y.shape or np.any(e < 0) or not np.all(np.isfinite(e)):
+            raise ValueError("fit_froude: h_stop_error needs one finite value >= 0 per point")
+        sx = x * e / hs
+    beta = 0.0
+    for _ in range(100):
+        w = 1.0 / (s ** 2 + (beta * sx) ** 2)
+        new = float(np.sum(w * x * y) / np.sum(w * x * x))
+        if abs(new - beta) <= 1e-12 * max(1.0, abs(new)):
+            break
+        beta = new
+    beta = new
+    w = 1.0 / (s ** 2 + (beta * sx) ** 2)
     error = float(1.0 / np.sqrt(np.sum(w * x * x)))
     dof = x.size - 1
     chi2_per_dof = float(np.sum(w * (y - beta * x) ** 2) / dof)

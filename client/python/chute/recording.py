@@ -45,11 +45,47 @@ class Recording:
                 out.append((c.applied_step * dt, float(c.request["set_tilt"].get("tilt_deg", 0.0))))
         return out
 
+    def _tilt_pieces(self):
+        """(from time, start tilt, target, rate or None) for the scene's tilt and
+        each tilt command: a ramp runs from the tilt in force at its command,
+        at its rate, clamped at its target, as the service applies it."""
+        tilt0 = float(self.scene.get("tilt_deg", 0.0))
+        pieces = [(0.0, tilt0, tilt0, None)]
+        for c in self.commands:
+            if c.kind != "set_tilt":
+                continue
+            at = c.applied_step * self.time_step
+            rate = c.request["set_tilt"].get("ramp_rate_deg_per_tau")
+            pieces.append((at, _piece_value(pieces[-1], at), float(c.request["set_tilt"].get("tilt_deg", 0.0)),
+                           None if rate is None else float(rate)))
+        return pieces
+
+    def tilt_series(self, times):
+        """The tilt [deg] the run integrated with at each of `times` [tau]
+        (a command applied at time t counts from t on)."""
+        times = np.asarray(times, dtype=float)
+        pieces = self._tilt_pieces()
+        starts = np.array([p[0] for p in pieces])
+        which = np.searchsorted(starts, times + 1e-9, side="right") - 1
+        return np.array([_piece_value(pieces[max(k, 0)], t) for k, t in zip(which, times)])
+
+    def tilt_at(self, time):
+        """The tilt [deg] in force at `time` [tau]."""
+        return float(self.tilt_series([time])[0])
+
     def end_time(self):
         """The time of the last trace sample, or of a stop command if that is later."""
         t = float(self.traces["time"][-1]) if len(self.traces.get("time", [])) else 0.0
         stops = [c.applied_step * self.time_step for c in self.commands if c.kind == "stop"]
         return max([t] + stops)
+
+
+def _piece_value(piece, t):
+    at, start, target, rate = piece
+    if rate is None:
+        return target
+    moved = rate * max(0.0, t - at)
+    return min(start + moved, target) if target >= start else max(start - moved, target)
 
 
 def _text(value):

@@ -51,8 +51,9 @@ def bulk_volume_fraction(z, phi, height, low=0.2, high=0.8):
 @dataclass(frozen=True)
 class SteadySummary:
     window: tuple             # (start, end) [tau]
-    state: str                # "at_rest", "steady", "accelerating" or "decelerating"
+    state: str                # "at_rest", "steady", "intermittent", "accelerating" or "decelerating"
     kinetic_trend: float      # relative change of the kinetic energy over the window (linear fit)
+    kinetic_fluctuation: float  # standard deviation / mean of the kinetic energy over the window
     mean_velocity: Estimate   # depth-averaged (all particles) v_x [sqrt(g d)]
     surface_velocity: object  # Estimate, or None when at rest or without profiles
     height: Estimate          # [d]
@@ -63,14 +64,18 @@ class SteadySummary:
         return asdict(self)
 
 
-def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=1e-4, trend_limit=0.25):
+def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=1e-4, trend_limit=0.25,
+                   intermittent_fluctuation=0.5):
     """Averages over the run's last (1 - skip_fraction), which the campaign
     makes long enough to be past the approach to the steady state.
 
     The state says whether the averages describe a steady flow: at rest
     (mean kinetic energy below the rest level), accelerating or
     decelerating (the kinetic energy's fitted change over the window beyond
-    `trend_limit` of its mean, the service's own criterion), else steady.
+    `trend_limit` of its mean, the service's own criterion), intermittent
+    (avalanche-like: the kinetic energy's standard deviation beyond
+    `intermittent_fluctuation` of its mean, the paper's O(1) fluctuations
+    and the service's avalanche criterion), else steady.
     """
     tr = recording.traces
     t = np.asarray(tr["time"], dtype=float)
@@ -84,10 +89,13 @@ def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=1e-4,
     ts = t[inside]
     slope = np.polyfit(ts - ts.mean(), ke, 1)[0]
     trend = float(slope * (ts[-1] - ts[0]) / ke.mean()) if ke.mean() > 0 else 0.0
+    fluctuation = float(ke.std() / ke.mean()) if ke.mean() > 0 else 0.0
     if ke.mean() < rest_kinetic_energy:
         state = "at_rest"
     elif abs(trend) > trend_limit:
         state = "accelerating" if trend > 0 else "decelerating"
+    elif fluctuation > intermittent_fluctuation:
+        state = "intermittent"
     else:
         state = "steady"
     height = _estimate(np.asarray(tr["height"], dtype=float)[inside], dt)
@@ -103,6 +111,6 @@ def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=1e-4,
             phis = [bulk_volume_fraction(pr["z"][k], pr["volume_fraction"][k], height.mean) for k in frames]
             surface = _estimate(v_s, frame_dt)
             phi_bulk = _estimate(phis, frame_dt)
-    return SteadySummary((start, end), state, trend,
+    return SteadySummary((start, end), state, trend, fluctuation,
                          _estimate(np.asarray(tr["mean_velocity_x"], dtype=float)[inside], dt), surface, height,
                          _estimate(ke, dt), phi_bulk)

@@ -1,0 +1,136 @@
+"""docs/reproduction.md's base-roughness section, from the committed
+summaries in campaigns/results/bases/ (made by campaigns/report.py).
+
+For each base construction and tilt, the piles that came to rest and those
+that kept flowing bracket h_stop(theta): between the tallest pile that
+stopped and the shortest that flowed. The standard chute (N = 2000) at
+24 deg gives the speed. Both are set beside the paper's: h_stop from its
+eq. (7) fit, and the surface velocity its flow rule implies,
+v = 0.147 h / h_stop sqrt(g h).
+"""
+import math
+
+from report_common import PAPER, load_summaries
+
+from chute.flowline import h_stop
+
+NAME = "bases"
+# The campaign's bases (campaigns/bases.toml), by the prefix of their points' names.
+BASES = {
+    "slab": "slab: monolayer + 2 d of settled random packing, cut flat (the default)",
+    "mono": "saturated random monolayer (lambda = 1)",
+    "sparse50": "sparse monolayer on a plate, area fraction 0.50",
+    "sparse40": "sparse monolayer on a plate, area fraction 0.40",
+    "mono-l0.5": "saturated monolayer of spheres lambda = 0.5",
+    "mono-l2": "saturated monolayer of spheres lambda = 2",
+}
+STANDARD_N = 2000
+
+
+def paper_h_stop(theta):
+    return float(h_stop(theta, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
+
+
+def base_of(point):
+    return point.rsplit("-t", 1)[0]  # "mono-l0.5-t24-n300" -> "mono-l0.5"
+
+
+def stopped(s):
+    return s["state"] == "at_rest"
+
+
+def was_flowing(s, level=1e-3):
+    """The pile moved in bulk when it was lowered (else its rest proves nothing)."""
+    ke = s.get("kinetic_energy_when_lowered")
+    return ke is not None and ke > level
+
+
+def h_stop_bracket(points):
+    """(tallest stopped h, shortest flowing h, consistent?) at one tilt."""
+    rest = [s["height"]["mean"] for s in points if stopped(s)]
+    flow = [s["height"]["mean"] for s in points if not stopped(s)]
+    low = max(rest) if rest else 0.0
+    high = min(flow) if flow else math.inf
+    return low, high, low < high
+
+
+def bracket_text(low, high, consistent):
+    hi = "inf" if math.isinf(high) else f"{high:.2f}"
+    text = f"({low:.2f}, {hi}]"
+    return text if consistent else text + " (not monotonic: a taller pile stopped)"
+
+
+def paper_surface_velocity(h, theta):
+    return PAPER["beta_surface"] * h / paper_h_stop(theta) * math.sqrt(h)
+
+
+def section(groups):
+    lines = ["## The base-roughness question", ""]
+    any_point = next(iter(next(iter(groups.values())).values()))[0] if groups else None
+    st = any_point["settings"] if any_point else {}
+    lines.append(
+        f"Settings: {st.get('length_x')} x {st.get('length_y')} d, preset `{st.get('accuracy')}` "
+        f"(dt = {st.get('time_step')} tau), seed {st.get('seed')}; piles of N = 300-3000 poured at 0 deg, "
+        "flowing 10 tau at 30 deg, lowered to 22 or 24 deg and run 300 tau; at rest when the kinetic "
+        "energy per particle averaged over 103-310 tau is below 1e-4 m g d. h_stop brackets: "
+        "(tallest pile that stopped, shortest that flowed]. Command: `campaigns/run.sh bases`, then "
+        "`/usr/bin/python3 campaigns/report.py`.")
+    p24, p22 = paper_h_stop(24.0), paper_h_stop(22.0)
+    lines += ["", "| base | h_stop(24 deg) [d] | h_stop(22 deg) [d] | N = 2000 at 24 deg: h [d] | "
+              "depth-averaged v_x | surface v_x | state |", "|---|---|---|---:|---:|---:|---|",
+              f"| paper (eq. 7 fit; v from its flow rule) | {p24:.2f} | {p22:.2f} | - | - | "
+              "0.147 h / h_stop(24) sqrt(g h) | steady |"]
+    notes = []
+    for base, label in BASES.items():
+        tilts = groups.get(base)
+        if not tilts:
+            lines.append(f"| {label} | not run | | | | | |")
+            continue
+        cells = []
+        for tilt in (24.0, 22.0):
+            pts = tilts.get(tilt, [])
+            if not pts:
+                cells.append("-")
+                continue
+            cells.append(bracket_text(*h_stop_bracket(pts)))
+            for s in pts:
+                if stopped(s) and not was_flowing(s):
+                    notes.append(f"{s['point']} was not moving when lowered (kinetic energy "
+                                 f"{s.get('kinetic_energy_when_lowered')}): its rest says nothing of h_stop")
+        std = [s for s in tilts.get(24.0, []) if s["settings"]["pile_count"] == STANDARD_N]
+        if std and not stopped(std[0]):
+            s = std[0]
+            vs = s["surface_velocity"]
+            vel = (f"{s['height']['mean']:.2f} | {s['mean_velocity']['mean']:.3f} ± {s['mean_velocity']['error']:.3f}"
+                   f" | {vs['mean']:.3f} ± {vs['error']:.3f} (paper's rule: "
+                   f"{paper_surface_velocity(s['height']['mean'], 24.0):.2f}) | {s['state']}")
+        elif std:
+            vel = f"{std[0]['height']['mean']:.2f} | 0 | 0 | at rest"
+        else:
+            vel = "- | - | - | -"
+        lines.append(f"| {label} | {cells[0]} | {cells[1]} | {vel} |")
+    if notes:
+        lines += ["", "Caveats: " + "; ".join(notes) + "."]
+    lines += ["", "Each pile's state and height (h [d], state; N from 300 to 3000):", "",
+              "| base | tilt | " + " | ".join(f"N = {n}" for n in (300, 500, 700, 1000, 1400, 2000, 3000)) + " |",
+              "|---|---:|" + "---|" * 7]
+    for base in BASES:
+        for tilt in (24.0, 22.0):
+            pts = {s["settings"]["pile_count"]: s for s in groups.get(base, {}).get(tilt, [])}
+            if not pts:
+                continue
+            row = [f"{pts[n]['height']['mean']:.1f}, {pts[n]['state'].replace('_', ' ')}" if n in pts else "-"
+                   for n in (300, 500, 700, 1000, 1400, 2000, 3000)]
+            lines.append(f"| {base} | {tilt:g} | " + " | ".join(row) + " |")
+    return "\n".join(lines)
+
+
+def report(results):
+    groups = {}
+    for s in load_summaries(results / "bases"):
+        groups.setdefault(base_of(s["point"]), {}).setdefault(float(s["tilt_deg"]), []).append(s)
+    for tilts in groups.values():
+        for pts in tilts.values():
+            pts.sort(key=lambda s: s["settings"]["pile_count"])
+    body = section(groups) if groups else "## The base-roughness question\n\nNot run yet: `campaigns/run.sh bases`."
+    return body, f"{sum(len(p) for t in groups.values() for p in t.values())} points", groups

@@ -1,0 +1,218 @@
+"""docs/reproduction.md's flow-rule section (Fig. 15) and the phase diagram
+(Fig. 3) with every steady-flow point's state, from the committed summaries
+in campaigns/results/froude/ and the flow line fitted to
+campaigns/results/flowline/ (made by campaigns/report.py).
+
+The flow rule Fr = beta h / h_stop(theta) needs h_stop at each point's
+tilt: it is this project's own, eq. (7) as fitted to its flow line, so only
+tilts between the fitted theta_1 and theta_2 have one. beta is fitted twice:
+with the surface velocity (the paper's text) and with the depth-averaged
+velocity (Pouliquen's definition). Each point weighs by its effective
+variance: its Froude number's block-averaged error and its h_stop's error
+from the flow line's covariance (so a point whose h_stop is barely known
+weighs little). Those h_stop errors are not independent (one flow line makes
+them all), so beta is also refitted for flow lines drawn from the fit's
+covariance; the larger of the two errors is the one quoted.
+"""
+import numpy as np
+from onset_report import theta_m_of
+from report_common import PAPER, load_summaries
+
+from chute.flowline import fit_froude, froude_number, h_stop, theta_r
+
+NAME = "froude"
+STATES = {  # marker, colour, label
+    "at_rest": ("s", "tab:blue", "came to rest"),
+    "decelerating": ("v", "tab:cyan", "still slowing down"),
+    "intermittent": ("D", "tab:purple", "intermittent (KE fluctuation > 0.5)"),
+    "steady": ("o", "tab:green", "steady"),
+    "accelerating": ("^", "tab:red", "accelerating"),
+}
+DRAWS = 4000  # flow lines drawn from the fit's covariance
+
+
+def froude_of(s, kind):
+    """(Fr, its error) from the surface or the depth-averaged velocity."""
+    v = s["surface_velocity"] if kind == "surface" else s["mean_velocity"]
+    h = s["height"]
+    fr = float(froude_number(v["mean"], h["mean"]))
+    rel = np.hypot(v["error"] / v["mean"], 0.5 * h["error"] / h["mean"])
+    return fr, abs(fr) * float(rel)
+
+
+def rule_points(points, fit):
+    """The steady points that have an h_stop of this project's flow line."""
+    out = []
+    for s in points:
+        if s["state"] != "steady" or s["surface_velocity"] is None:
+            continue
+        if fit.theta_1 < s["tilt_deg"] < fit.theta_2:
+            out.append(s)
+    return out
+
+
+def fit_beta(points, kind, theta_1, theta_2, length, h_stop_error):
+    h = np.array([s["height"]["mean"] for s in points])
+    hs = h_stop(np.array([s["tilt_deg"] for s in points]), theta_1, theta_2, length)
+    fr = np.array([froude_of(s, kind) for s in points])
+    return fit_froude(h, hs, fr[:, 0], fr[:, 1], h_stop_error)
+
+
+def h_stop_errors(points, fit):
+    return np.array([fit.h_stop_error(s["tilt_deg"]) for s in points])
+
+
+def systematic_spread(points, kind, fit, rng):
+    """The standard deviation of beta over flow lines drawn from the fit's
+    covariance, and the fraction of draws that gave every point an h_stop."""
+    draws = rng.multivariate_normal([fit.theta_1, fit.theta_2, fit.length], fit.covariance, size=DRAWS)
+    errors = h_stop_errors(points, fit)
+    betas = []
+    for t1, t2, l in draws:
+        if l <= 0 or not all(t1 < s["tilt_deg"] < t2 for s in points):
+            continue
+        betas.append(fit_beta(points, kind, t1, t2, l, errors).beta)
+    return (float(np.std(betas)) if len(betas) > 1 else float("nan")), len(betas) / DRAWS
+
+
+def phase_figure(flow_points, points, onset_points, fit, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6.4, 4.6))
+    for s in flow_points:
+        b = s["bracket"]
+        if b and s["height_at_rest"] is not None:
+            ax.errorbar(b["middle"], s["height_at_rest"], xerr=0.5 * (b["flowing"] - b["stopped"]), fmt="s",
+                        color="k", ms=5, capsize=2)
+    ax.plot([], [], "s", color="k", label="theta_r bracket (flow line campaign)")
+    onset = [(theta_m_of(s), s["static_height"]) for s in onset_points if theta_m_of(s) is not None]
+    if onset:
+        ax.plot(*zip(*onset), "s", color="tab:orange", mfc="none", ms=7, mew=1.5, label="theta_m (onset campaign)")
+    for state, (marker, colour, label) in STATES.items():
+        xs = [s["tilt_deg"] for s in points if s["state"] == state]
+        ys = [s["height"]["mean"] for s in points if s["state"] == state]
+        if xs:
+            ax.plot(xs, ys, marker, color=colour, ms=7, mfc="none" if state == "at_rest" else colour,
+                    alpha=0.85, label=label)
+    hh = np.linspace(0.5, 40, 200)
+    if fit is not None:
+        ax.plot(theta_r(hh, fit.theta_1, fit.theta_2, fit.length), hh, "-", color="k", label="eq. (7) fit (ours)")
+    ax.plot(theta_r(hh, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]), hh, "--", color="gray",
+            label="paper's flow line")
+    ax.set_xlabel("tilt theta [deg]")
+    ax.set_ylabel("height h [d]")
+    ax.set_xlim(17, 31)
+    ax.set_ylim(0, 40)
+    ax.legend(fontsize=7, loc="upper right")
+    ax.set_title("Phase diagram: steady-flow grid (state over 107-320 tau) and flow line", fontsize=9)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def froude_figure(points, fit, fits, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    x = np.array([s["height"]["mean"] / float(fit.h_stop(s["tilt_deg"])) for s in points])
+    for kind, colour, label in (("surface", "tab:red", "surface velocity"),
+                                ("mean", "tab:blue", "depth-averaged velocity")):
+        fr = np.array([froude_of(s, kind) for s in points])
+        ax.errorbar(x, fr[:, 0], yerr=fr[:, 1], fmt="o", color=colour, ms=5, capsize=2,
+                    label=f"{label}: beta = {fits[kind].beta:.3f}")
+        xx = np.linspace(0, 1.1 * max(x), 2)
+        ax.plot(xx, fits[kind].beta * xx, "-", color=colour, lw=1)
+    xx = np.linspace(0, 1.1 * max(x), 2)
+    ax.plot(xx, PAPER["beta_surface"] * xx, "--", color="tab:red", lw=1, label="paper: beta = 0.147 (surface)")
+    ax.plot(xx, PAPER["beta_pouliquen"] * xx, ":", color="tab:blue", lw=1,
+            label="Pouliquen: beta = 0.136 (depth-averaged)")
+    for s, xi in zip(points, x):
+        ax.annotate(f"{s['tilt_deg']:g}", (xi, froude_of(s, "surface")[0]), fontsize=6, xytext=(3, 3),
+                    textcoords="offset points")
+    ax.set_xlabel("h / h_stop(theta)  (h_stop from this project's flow line)")
+    ax.set_ylabel("Fr = v / sqrt(g h)")
+    ax.legend(fontsize=7, loc="upper left")
+    ax.set_title("Flow rule (Fig. 15); labels: tilt [deg]", fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def section(points, rule, fit, fits, spreads):
+    lines = ["## The phase diagram and the flow rule (Figs. 3 and 15)", ""]
+    s0 = points[0]["settings"] if points else {}
+    lines.append(
+        f"Settings: base {s0.get('base')} {s0.get('length_x')} x {s0.get('length_y')} d, preset "
+        f"`{s0.get('accuracy')}` (dt = {s0.get('time_step')} tau), seed {s0.get('seed')}; each pile poured, "
+        "run 20 tau at 26 deg, lowered to its tilt and run 300 tau there; averages over 107-320 tau, errors by "
+        "block averaging (the correlation times are in the summaries, 2-10 tau). The state is the kinetic "
+        "energy's: at rest (below 1e-4 m g d per particle), accelerating or decelerating (its fitted change "
+        "over the window beyond 25 % of its mean), intermittent (standard deviation beyond 50 % of the "
+        "mean), else steady. Command: `campaigns/run.sh froude --summary steady`, then "
+        "`/usr/bin/python3 campaigns/report.py`.")
+    lines += ["", "| N | tilt [deg] | h [d] | state | depth-averaged v_x | surface v_x | bulk phi |",
+              "|---:|---:|---:|---|---:|---:|---:|"]
+    for s in sorted(points, key=lambda s: (s["settings"]["pile_count"], s["tilt_deg"])):
+        vs, phi = s["surface_velocity"], s["bulk_volume_fraction"]
+        lines.append(
+            f"| {s['settings']['pile_count']} | {s['tilt_deg']:g} | {s['height']['mean']:.2f} | {s['state']} | "
+            f"{s['mean_velocity']['mean']:.3f} ± {s['mean_velocity']['error']:.3f} | "
+            + (f"{vs['mean']:.3f} ± {vs['error']:.3f}" if vs else "-") + " | "
+            + (f"{phi['mean']:.4f} ± {phi['error']:.4f}" if phi else "-") + " |")
+    steady_phi = [s["bulk_volume_fraction"] for s in points if s["state"] == "steady" and s["bulk_volume_fraction"]]
+    if steady_phi:
+        lo = min(steady_phi, key=lambda p: p["mean"])
+        hi = max(steady_phi, key=lambda p: p["mean"])
+        lines += ["", f"Bulk volume fraction (0.2 h to 0.8 h) of the steady flows: {lo['mean']:.4f} ± "
+                  f"{lo['error']:.4f} to {hi['mean']:.4f} ± {hi['error']:.4f} (paper: 0.55-0.60)."]
+    lines += ["", "![phase diagram](reproduction/phase.png)", ""]
+    if fit is None or len(rule) < 2:
+        lines.append(f"No flow rule yet: {len(rule)} steady points with an h_stop of this project's flow line.")
+        return "\n".join(lines)
+    lines.append(
+        f"The flow rule uses the {len(rule)} steady points whose tilt lies between this project's fitted "
+        f"theta_1 = {fit.theta_1:.1f} and theta_2 = {fit.theta_2:.1f} deg, where h_stop(theta) exists; "
+        "at and above theta_2 every pile measured flows (h_stop = 0) and the rule cannot be formed.")
+    lines += ["", "| N | tilt [deg] | h [d] | h_stop [d] | h / h_stop | Fr (depth-averaged) | Fr (surface) |",
+              "|---:|---:|---:|---:|---:|---:|---:|"]
+    for s in rule:
+        hs = float(fit.h_stop(s["tilt_deg"]))
+        fu, fs = froude_of(s, "mean"), froude_of(s, "surface")
+        lines.append(f"| {s['settings']['pile_count']} | {s['tilt_deg']:g} | {s['height']['mean']:.2f} | "
+                     f"{hs:.2f} ± {fit.h_stop_error(s['tilt_deg']):.2f} | {s['height']['mean'] / hs:.2f} | "
+                     f"{fu[0]:.4f} ± {fu[1]:.4f} | {fs[0]:.4f} ± {fs[1]:.4f} |")
+    lines += ["", "| beta | paper | this project | error (effective variance) | spread over drawn flow lines | "
+              "chi^2 per dof | ours - paper |", "|---|---:|---:|---:|---:|---:|---|"]
+    for kind, label, paper in (("surface", "surface velocity (the paper's)", PAPER["beta_surface"]),
+                               ("mean", "depth-averaged (Pouliquen's)", PAPER["beta_pouliquen"])):
+        f = fits[kind]
+        spread, kept = spreads[kind]
+        total = max(f.error, spread) if np.isfinite(spread) else f.error
+        diff = f.beta - paper
+        lines.append(f"| {label} | {paper:.3f} | {f.beta:.4f} | {f.error:.4f} | {spread:.4f} "
+                     f"({100 * kept:.0f} % of draws usable) | {f.chi2_per_dof:.1f} | {diff:+.3f} "
+                     f"({100 * diff / paper:+.0f} %, {diff / total:+.1f} sigma) |")
+    lines += ["", "Sigma is the larger of the two errors. When chi^2 per dof exceeds 1 the points scatter "
+              "about the line beyond their errors and the error is widened by sqrt(chi^2 per dof). "
+              "h_stop(theta) near theta_2 changes fast with theta_2, and theta_1 and l are poorly pinned "
+              "(see the flow-line section): the flow line's uncertainty, not the velocities', sets beta's.",
+              "", "![flow rule](reproduction/froude.png)"]
+    return "\n".join(lines)
+
+
+def report(results, figures, fit, flow_points, onset_points):
+    points = load_summaries(results / "froude")
+    phase_figure(flow_points, points, onset_points, fit, figures / "phase.png")
+    rule = rule_points(points, fit) if fit is not None else []
+    fits, spreads = {}, {}
+    if fit is not None and len(rule) >= 2:
+        rng = np.random.default_rng(1)
+        for kind in ("surface", "mean"):
+            fits[kind] = fit_beta(rule, kind, fit.theta_1, fit.theta_2, fit.length, h_stop_errors(rule, fit))
+            spreads[kind] = systematic_spread(rule, kind, fit, rng)
+        froude_figure(rule, fit, fits, figures / "froude.png")
+    said = f"{len(points)} points, {len(rule)} in the flow rule"
+    return section(points, rule, fit, fits, spreads), said, {"points": points, "fits": fits, "spreads": spreads}

@@ -1,0 +1,18 @@
+"""What the report's sections share: the paper's numbers and reading the
+committed summaries."""
+import json
+import pathlib
+import sys
+
+ROOT = pathlib.Path(__file__).resolve().parent.parent
+sys.path.insert(0, str(ROOT / "client" / "python"))
+
+# Silbert, Landry and Grest (2003): eq. (7) fitted to their flow line, and the
+# Froude slopes they quote (theirs from the surface velocity; Pouliquen's
+# from the depth-averaged one).
+PAPER = {"theta_1": 19.60, "theta_2": 28.50, "length": 8.5, "beta_surface": 0.147, "beta_pouliquen": 0.136}
+
+
+def load_summaries(folder):
+    """Every point's summary in `folder`, in name order (none when it does not exist)."""
+    return [json.loads(p.read_text()) for p in sorted(pathlib.Path(folder).glob("*.json"))]
