@@ -144,7 +144,13 @@ int main(int argc, char** argv) {
   app.add_option("--lx", o.scene.length_x, "base length L_x in d")->capture_default_str();
   app.add_option("--ly", o.scene.length_y, "base width L_y in d")->capture_default_str();
   app.add_option("--seed", o.scene.seed, "seed of the base and the pour")->capture_default_str();
-  app.add_option("--base", o.base, "rough base: slab or monolayer")->capture_default_str();
+  app.add_option("--base", o.base, "rough base: slab, monolayer or sparse")->capture_default_str();
+  app.add_option("--base-diameter", o.scene.base_diameter,
+                 "lambda = d_base / d of the glued spheres (monolayer, sparse)")
+      ->capture_default_str();
+  app.add_option("--base-area-fraction", o.scene.base_area_fraction,
+                 "fraction of the plane the glued spheres cover (sparse)")
+      ->capture_default_str();
   app.add_option("--polydispersity", o.scene.polydispersity, "relative half-width of the diameters")
       ->capture_default_str();
   app.add_option("--accuracy", o.accuracy, "paper, balanced or fast (docs/speed-accuracy.md)")

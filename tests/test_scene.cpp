@@ -90,10 +90,117 @@ TEST(Scene, MonolayerLeavesNoHoleASphereCanPass) {
       EXPECT_GE(box.separation(p.position[i], p.position[j]).norm(), 1.0 - 1e-12);
 }
 
-class NoFallThrough : public ::testing::TestWithParam<std::tuple<BaseKind, double>> {};
+template <class F>
+void expect_input_error(F f, const std::string& field) {
+  try {
+    f();
+    ADD_FAILURE() << "no error for " << field;
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), field) << e.what();
+  }
+}
+
+// Glued spheres may touch but never overlap.
+void expect_no_overlap_among(const Particles& p, const PeriodicBox& box, std::size_t first) {
+  for (std::size_t i = first; i < p.size(); ++i)
+    for (std::size_t j = i + 1; j < p.size(); ++j)
+      ASSERT_GE(box.separation(p.position[i], p.position[j]).norm(),
+                0.5 * (p.diameter[i] + p.diameter[j]) - 1e-12)
+          << i << " " << j;
+}
+
+TEST(Scene, SaturatedLayersOfOtherSizedSpheresLieOnThePlate) {
+  for (double lambda : {0.5, 2.0}) {
+    Random random(7);
+    Particles p;
+    const PeriodicBox box{12.0, 8.0};
+    const double covered = add_sparse_base(p, box, 0.0, lambda, 0.0, random);
+    std::size_t plate = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.position[i].z() < 0.0) {
+        ++plate;
+        ASSERT_EQ(p.diameter[i], kPlateSphereDiameter);
+        EXPECT_DOUBLE_EQ(p.position[i].z() + 0.5 * kPlateSphereDiameter, -0.5 * lambda);
+      } else {
+        ASSERT_EQ(p.diameter[i], lambda);
+      }
+    }
+    expect_no_overlap_among(p, box, plate);
+    // Saturated: random addition stops near 0.547 (0.50-0.55 in so small a box).
+    EXPECT_GT(covered, 0.49) << "lambda " << lambda;
+    EXPECT_LT(covered, 0.56) << "lambda " << lambda;
+    EXPECT_DOUBLE_EQ(base_surface_height(p, box), 0.5 * lambda) << "lambda " << lambda;
+  }
+}
+
+TEST(Scene, SparseBaseCoversItsFractionOnAPlateNoSphereCanPass) {
+  for (double fraction : {0.3, 0.45}) {
+    Random random(11);
+    Particles p;
+    const PeriodicBox box{12.0, 8.0};
+    const double covered = add_sparse_base(p, box, 0.0, 1.0, fraction, random);
+    std::size_t plate = 0;
+    double glued_area = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      if (p.diameter[i] == kPlateSphereDiameter) {
+        ++plate;
+        EXPECT_DOUBLE_EQ(p.position[i].z(), -0.75);  // tops at the glued spheres' bottoms
+      } else {
+        EXPECT_EQ(p.position[i].z(), 0.0);
+        glued_area += 0.25 * M_PI * p.diameter[i] * p.diameter[i];
+      }
+    }
+    EXPECT_EQ(plate, 24u * 16u);
+    EXPECT_NEAR(glued_area / box.area(), covered, 1e-12);
+    EXPECT_GE(covered, fraction);
+    EXPECT_LT(covered, fraction + 0.01);  // stops at the first sphere past the target
+    expect_no_overlap_among(p, box, plate);
+    // Every point of the plate lies within sqrt(2)/2 spacing of a plate centre:
+    // a pile sphere (contact distance 0.75 with it) cannot reach z = -0.75.
+    Particles plate_only;
+    for (std::size_t i = 0; i < plate; ++i)
+      plate_only.add(p.position[i], Vec3::Zero(), Vec3::Zero(), p.diameter[i], p.mass[i], true, p.id[i]);
+    EXPECT_LT(largest_base_hole(plate_only, box, 0.02), 0.5 * std::sqrt(2.0) * 0.5 + 0.02);
+    // The surface is the glued layer's top, not the plate's.
+    EXPECT_DOUBLE_EQ(base_surface_height(p, box), 0.5);
+  }
+  Random random(11);
+  Particles p;
+  expect_input_error([&] { add_sparse_base(p, PeriodicBox{12.0, 8.0}, 0.0, 1.0, 0.6, random); },
+                     "base_area_fraction");
+}
+
+TEST(SceneInput, ThePlatesSmallSpheresSetNoTimeStepLimit) {
+  // The fast preset's step is above the limit of two plate-sized spheres
+  // (0.0014 tau) but the plate is fixed: only mobile spheres' contacts count.
+  SceneSpec spec = small_scene(BaseKind::sparse);
+  spec.pile_count = 100;
+  spec.engine.time_step = 0.0025;
+  spec.engine.skin = 0.4;
+  spec.settle_time = 0.5;
+  spec.relax_time = 0.1;
+  ASSERT_LT(largest_time_step(spec.engine.contact, kPlateSphereDiameter, spec.engine.max_impact_speed), 0.0025);
+  Simulation sim = build_scene(spec);
+  sim.run(100);
+  EXPECT_EQ(sim.particles().size() - sim.particles().fixed_count, 100u);
+  // A mobile sphere as small as the plate's does set it.
+  Particles p = sim.particles();
+  p.diameter.back() = kPlateSphereDiameter;
+  expect_input_error([&] { Simulation(p, sim.box(), spec.engine, 0.0); }, "time_step");
+}
+
+struct BaseCase {
+  BaseKind kind;
+  double lambda;
+};
+
+class NoFallThrough : public ::testing::TestWithParam<std::tuple<BaseCase, double>> {};
 
 TEST_P(NoFallThrough, NoMobileParticleEndsBelowTheBase) {
-  SceneSpec spec = small_scene(std::get<0>(GetParam()));
+  const BaseCase base = std::get<0>(GetParam());
+  SceneSpec spec = small_scene(base.kind);
+  spec.base_diameter = base.lambda;
+  if (base.lambda > 1.0) spec.length_y = 7.0;  // three neighbour cells of d_max + skin
   spec.pile_count = 300;
   spec.settle_time = 1.0;
   spec.relax_time = 0.1;
@@ -111,19 +218,12 @@ TEST_P(NoFallThrough, NoMobileParticleEndsBelowTheBase) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(BasesAndAngles, NoFallThrough,
-                         ::testing::Combine(::testing::Values(BaseKind::monolayer, BaseKind::slab),
-                                            ::testing::Values(0.0, 30.0, 60.0, 89.0)));
-
-template <class F>
-void expect_input_error(F f, const std::string& field) {
-  try {
-    f();
-    ADD_FAILURE() << "no error for " << field;
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.field(), field) << e.what();
-  }
-}
+INSTANTIATE_TEST_SUITE_P(
+    BasesAndAngles, NoFallThrough,
+    ::testing::Combine(::testing::Values(BaseCase{BaseKind::monolayer, 1.0}, BaseCase{BaseKind::slab, 1.0},
+                                         BaseCase{BaseKind::sparse, 1.0}, BaseCase{BaseKind::sparse, 2.0},
+                                         BaseCase{BaseKind::monolayer, 0.5}, BaseCase{BaseKind::monolayer, 2.0}),
+                       ::testing::Values(0.0, 30.0, 60.0, 89.0)));
 
 TEST(SceneInput, BadValuesAreRefusedNamingTheField) {
   auto with = [](auto change) {
@@ -147,6 +247,16 @@ TEST(SceneInput, BadValuesAreRefusedNamingTheField) {
   expect_input_error(with([](SceneSpec& s) { s.engine.contact.mu = -0.5; }), "mu");
   expect_input_error(with([](SceneSpec& s) { s.polydispersity = 0.5; }), "polydispersity");
   expect_input_error([] { parse_base_kind("velvet"); }, "base");
+  expect_input_error(with([](SceneSpec& s) { s.base_diameter = 0.4; }), "base_diameter");
+  expect_input_error(with([](SceneSpec& s) { s.base_diameter = 2.5; }), "base_diameter");
+  expect_input_error(with([](SceneSpec& s) { s.base_diameter = NAN; }), "base_diameter");
+  expect_input_error(with([](SceneSpec& s) {
+                       s.base = BaseKind::slab;
+                       s.base_diameter = 2.0;
+                     }),
+                     "base_diameter");
+  expect_input_error(with([](SceneSpec& s) { s.base_area_fraction = 0.0; }), "base_area_fraction");
+  expect_input_error(with([](SceneSpec& s) { s.base_area_fraction = 0.6; }), "base_area_fraction");
 }
 
 TEST(SceneInput, TimeStepLimitFollowsTheContactStiffness) {

@@ -46,7 +46,8 @@ std::string refusal(const std::string& json) {
 // proto3 field without presence could not tell from "not given").
 const char* kEveryField = R"({
   "length_x": 21.5, "length_y": 11.5, "pile_count": 1234, "tilt_deg": 21.25,
-  "seed": "12345678901234567890", "polydispersity": 0.1, "base": "MONOLAYER", "slab_thickness": 3.5,
+  "seed": "12345678901234567890", "polydispersity": 0.1, "base": "SPARSE", "slab_thickness": 3.5,
+  "base_diameter": 1.5, "base_area_fraction": 0.45,
   "contact": {"k_n": 1e5, "k_t": 3e4, "gamma_n": 40, "gamma_t": 15, "mu": 0.4},
   "time_step": 5e-5, "skin": 0.1, "max_overlap_fraction": 0.2, "max_impact_speed": 8, "gravity": 0.5,
   "preparation": {"settle_time": 4, "relax_time": 2, "settle_damping_factor": 5, "settle_friction": 0.3,
@@ -68,8 +69,10 @@ TEST(SceneFiles, EveryFieldReachesTheEngineAndRoundTrips) {
   EXPECT_EQ(s.tilt_deg, 21.25);
   EXPECT_EQ(s.seed, 12345678901234567890ull);
   EXPECT_EQ(s.polydispersity, 0.1);
-  EXPECT_EQ(s.base, chute::BaseKind::monolayer);
+  EXPECT_EQ(s.base, chute::BaseKind::sparse);
   EXPECT_EQ(s.slab_thickness, 3.5);
+  EXPECT_EQ(s.base_diameter, 1.5);
+  EXPECT_EQ(s.base_area_fraction, 0.45);
   EXPECT_EQ(e.contact.k_n, 1e5);
   EXPECT_EQ(e.contact.k_t, 3e4);
   EXPECT_EQ(e.contact.gamma_n, 40.0);

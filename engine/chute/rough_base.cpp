@@ -4,6 +4,8 @@
 #include <cmath>
 #include <vector>
 
+#include "chute/errors.hpp"
+
 namespace chute {
 
 double draw_diameter(Random& random, double polydispersity) {
@@ -56,78 +58,150 @@ Vec3 in_plane(const PeriodicBox& box, const Vec3& a, const Vec3& b) {
 
 }  // namespace
 
-void add_monolayer_base(Particles& particles, const PeriodicBox& box, double polydispersity, Random& random) {
-  const double d_max = 1.0 + polydispersity;
-  PlaneGrid grid(box, d_max);
-  std::vector<Vec3> centre;
-  std::vector<double> diameter;
-  auto accept = [&](const Vec3& r, double d) {
-    grid.insert(centre.size(), r);
-    centre.push_back(r);
-    diameter.push_back(d);
-  };
-  auto fits = [&](const Vec3& r, double d) {
-    bool ok = true;
-    grid.for_near(r, [&](std::size_t k) {
-      const double reach = 0.5 * (d + diameter[k]);
-      if (in_plane(box, r, centre[k]).squaredNorm() < reach * reach) ok = false;
-    });
-    return ok;
-  };
+namespace {
+
+// Glued spheres in the plane z = 0 (and holes filled below it), built up by
+// random sequential addition, with a grid for the overlap queries.
+class GluedLayer {
+ public:
+  GluedLayer(const PeriodicBox& box, double polydispersity, double diameter, Random& random)
+      : box_(box),
+        polydispersity_(polydispersity),
+        scale_(diameter),
+        random_(random),
+        grid_(box, diameter * (1.0 + polydispersity)),
+        next_(draw()) {}
+
+  double covered_fraction() const { return covered_area_ / box_.area(); }
 
   // Random sequential addition: many random tries, then a sweep of a fine
   // lattice of candidate points in random order until nothing more fits.
-  const double area = box.area();
-  const auto tries = static_cast<std::size_t>(60.0 * area);
-  double d_next = draw_diameter(random, polydispersity);
-  for (std::size_t t = 0; t < tries; ++t) {
-    const Vec3 r(random.uniform(0.0, box.length_x), random.uniform(0.0, box.length_y), 0.0);
-    if (fits(r, d_next)) {
-      accept(r, d_next);
-      d_next = draw_diameter(random, polydispersity);
+  // Stops early once the spheres cover `area_fraction` of the plane (0: never).
+  void add_without_overlap(double area_fraction) {
+    auto done = [&] { return area_fraction > 0.0 && covered_fraction() >= area_fraction; };
+    const auto tries = static_cast<std::size_t>(60.0 * box_.area());
+    for (std::size_t t = 0; t < tries && !done(); ++t) {
+      const Vec3 r(random_.uniform(0.0, box_.length_x), random_.uniform(0.0, box_.length_y), 0.0);
+      try_at(r);
     }
-  }
-  const double spacing = 0.05;
-  const auto gx = static_cast<std::size_t>(std::ceil(box.length_x / spacing));
-  const auto gy = static_cast<std::size_t>(std::ceil(box.length_y / spacing));
-  std::vector<std::size_t> lattice(gx * gy);
-  for (std::size_t k = 0; k < lattice.size(); ++k) lattice[k] = k;
-  for (std::size_t k = lattice.size(); k > 1; --k)  // Fisher-Yates with our own generator
-    std::swap(lattice[k - 1], lattice[static_cast<std::size_t>(random.next_u64() % k)]);
-  auto lattice_point = [&](std::size_t k) {
-    return Vec3((static_cast<double>(k % gx) + 0.5) * box.length_x / static_cast<double>(gx),
-                (static_cast<double>(k / gx) + 0.5) * box.length_y / static_cast<double>(gy), 0.0);
-  };
-  for (std::size_t k : lattice) {
-    const Vec3 r = lattice_point(k);
-    if (fits(r, d_next)) {
-      accept(r, d_next);
-      d_next = draw_diameter(random, polydispersity);
+    for (std::size_t k : shuffled_lattice()) {
+      if (done()) break;
+      try_at(lattice_point(k));
     }
-  }
-  // Holes: points farther than the cover distance from every centre get a
-  // sphere, lowered so that it touches but does not overlap its neighbours.
-  for (std::size_t k : lattice) {
-    Vec3 r = lattice_point(k);
-    const double d = d_next;
-    bool covered = false;
-    double z = 0.0;
-    grid.for_near(r, [&](std::size_t q) {
-      const double contact = 0.5 * (d + diameter[q]);
-      const double rho2 = in_plane(box, r, centre[q]).squaredNorm();
-      if (rho2 < std::pow(kMonolayerCoverDistance * contact, 2)) covered = true;
-      if (rho2 < contact * contact) z = std::min(z, centre[q].z() - std::sqrt(contact * contact - rho2));
-    });
-    if (covered) continue;
-    r.z() = z;
-    accept(r, d);
-    d_next = draw_diameter(random, polydispersity);
   }
 
+  // Holes: points farther than the cover distance from every centre get a
+  // sphere, lowered so that it touches but does not overlap its neighbours.
+  // Only for spheres of the pile's size: lowered spheres of another size
+  // stack and open gaps a pile sphere can pass through sideways.
+  void fill_holes() {
+    for (std::size_t k : shuffled_lattice()) {
+      Vec3 r = lattice_point(k);
+      const double d = next_;
+      bool covered = false;
+      double z = 0.0;
+      grid_.for_near(r, [&](std::size_t q) {
+        const double contact = 0.5 * (d + diameter_[q]);
+        const double rho2 = in_plane(box_, r, centre_[q]).squaredNorm();
+        if (rho2 < std::pow(kMonolayerCoverDistance * contact, 2)) covered = true;
+        if (rho2 < contact * contact) z = std::min(z, centre_[q].z() - std::sqrt(contact * contact - rho2));
+      });
+      if (covered) continue;
+      r.z() = z;
+      accept(r, d);
+    }
+  }
+
+  void append_to(Particles& particles) const {
+    auto next_id = static_cast<std::int32_t>(particles.size());
+    for (std::size_t k = 0; k < centre_.size(); ++k)
+      particles.add(centre_[k], Vec3::Zero(), Vec3::Zero(), diameter_[k], sphere_mass(diameter_[k]), true,
+                    next_id++);
+  }
+
+ private:
+  double draw() { return scale_ * draw_diameter(random_, polydispersity_); }
+
+  void accept(const Vec3& r, double d) {
+    grid_.insert(centre_.size(), r);
+    centre_.push_back(r);
+    diameter_.push_back(d);
+    covered_area_ += 0.25 * 3.14159265358979323846 * d * d;
+    next_ = draw();
+  }
+
+  void try_at(const Vec3& r) {
+    bool ok = true;
+    grid_.for_near(r, [&](std::size_t k) {
+      const double reach = 0.5 * (next_ + diameter_[k]);
+      if (in_plane(box_, r, centre_[k]).squaredNorm() < reach * reach) ok = false;
+    });
+    if (ok) accept(r, next_);
+  }
+
+  // The candidate lattice, spacing 0.05 d, in an order drawn once per layer
+  // (Fisher-Yates with our own generator); both passes use the same order.
+  const std::vector<std::size_t>& shuffled_lattice() {
+    if (lattice_.empty()) {
+      gx_ = static_cast<std::size_t>(std::ceil(box_.length_x / kLatticeSpacing));
+      gy_ = static_cast<std::size_t>(std::ceil(box_.length_y / kLatticeSpacing));
+      lattice_.resize(gx_ * gy_);
+      for (std::size_t k = 0; k < lattice_.size(); ++k) lattice_[k] = k;
+      for (std::size_t k = lattice_.size(); k > 1; --k)
+        std::swap(lattice_[k - 1], lattice_[static_cast<std::size_t>(random_.next_u64() % k)]);
+    }
+    return lattice_;
+  }
+  Vec3 lattice_point(std::size_t k) const {
+    return Vec3((static_cast<double>(k % gx_) + 0.5) * box_.length_x / static_cast<double>(gx_),
+                (static_cast<double>(k / gx_) + 0.5) * box_.length_y / static_cast<double>(gy_), 0.0);
+  }
+
+  static constexpr double kLatticeSpacing = 0.05;
+  PeriodicBox box_;
+  double polydispersity_, scale_;
+  Random& random_;
+  PlaneGrid grid_;
+  std::vector<Vec3> centre_;
+  std::vector<double> diameter_;
+  double covered_area_ = 0.0;
+  double next_;  // the diameter of the next sphere to place
+  std::vector<std::size_t> lattice_;
+  std::size_t gx_ = 0, gy_ = 0;
+};
+
+}  // namespace
+
+void add_monolayer_base(Particles& particles, const PeriodicBox& box, double polydispersity, Random& random) {
+  GluedLayer layer(box, polydispersity, 1.0, random);
+  layer.add_without_overlap(0.0);
+  layer.fill_holes();
+  layer.append_to(particles);
+}
+
+double add_sparse_base(Particles& particles, const PeriodicBox& box, double polydispersity, double diameter,
+                       double area_fraction, Random& random) {
+  GluedLayer layer(box, polydispersity, diameter, random);
+  layer.add_without_overlap(area_fraction);
+  if (area_fraction > 0.0 && layer.covered_fraction() < area_fraction)
+    throw InputError("base_area_fraction", "a random layer without overlaps covers at most " +
+                                               format_number(layer.covered_fraction()) + " here, asked for " +
+                                               format_number(area_fraction));
+  // The plate: touching spheres on a square lattice, their tops at the
+  // glued spheres' bottoms (z = -lambda/2 for the mean diameter).
+  const auto nx = static_cast<std::size_t>(std::ceil(box.length_x / kPlateSphereDiameter));
+  const auto ny = static_cast<std::size_t>(std::ceil(box.length_y / kPlateSphereDiameter));
+  const double z = -0.5 * diameter - 0.5 * kPlateSphereDiameter;
   auto next_id = static_cast<std::int32_t>(particles.size());
-  for (std::size_t k = 0; k < centre.size(); ++k)
-    particles.add(centre[k], Vec3::Zero(), Vec3::Zero(), diameter[k], sphere_mass(diameter[k]), true,
-                  next_id++);
+  for (std::size_t iy = 0; iy < ny; ++iy)
+    for (std::size_t ix = 0; ix < nx; ++ix) {
+      const Vec3 r((static_cast<double>(ix) + 0.5) * box.length_x / static_cast<double>(nx),
+                   (static_cast<double>(iy) + 0.5) * box.length_y / static_cast<double>(ny), z);
+      particles.add(r, Vec3::Zero(), Vec3::Zero(), kPlateSphereDiameter, sphere_mass(kPlateSphereDiameter), true,
+                    next_id++);
+    }
+  layer.append_to(particles);
+  return layer.covered_fraction();
 }
 
 double largest_base_hole(const Particles& particles, const PeriodicBox& box, double spacing) {
@@ -155,6 +229,7 @@ double base_surface_height(const Particles& particles, const PeriodicBox& box) {
   for (std::size_t k = 0; k < particles.fixed_count; ++k) {
     const Vec3& rk = particles.position[k];
     const double half_k = 0.5 * particles.diameter[k];
+    if (rk.z() + half_k < kPlateTop) continue;  // a sparse base's plate, under its holes
     bool covered = false;
     grid.for_near(rk, [&](std::size_t j) {
       const double reach = 0.5 * (half_k + 0.5 * particles.diameter[j]);

@@ -118,6 +118,12 @@ void validate(const SceneSpec& s) {
           "relative width must be in [0, 0.3], got " + format_number(s.polydispersity));
   require(s.slab_thickness > 0.0 && s.slab_thickness <= 20.0, "slab_thickness",
           "must be in (0, 20] d, got " + format_number(s.slab_thickness));
+  require(s.base_diameter >= 0.5 && s.base_diameter <= 2.0, "base_diameter",
+          "lambda = d_base / d must be in [0.5, 2], got " + format_number(s.base_diameter));
+  require(s.base == BaseKind::slab ? s.base_diameter == 1.0 : true, "base_diameter",
+          "a slab base is made of the pile's spheres (lambda = 1), got " + format_number(s.base_diameter));
+  require(s.base_area_fraction > 0.0 && s.base_area_fraction <= 0.54, "base_area_fraction",
+          "must be in (0, 0.54] (random addition stops near 0.547), got " + format_number(s.base_area_fraction));
   require(s.settle_friction >= 0.0 && s.settle_friction <= 10.0, "settle_friction",
           "must be in [0, 10], got " + format_number(s.settle_friction));
   require(s.settle_damping_factor >= 1.0 && s.settle_damping_factor <= 100.0, "settle_damping_factor",
@@ -128,7 +134,7 @@ void validate(const SceneSpec& s) {
   require(std::isfinite(s.length_y), "length_y", "box length must be finite");
   require(s.settled_kinetic_energy > 0.0 && std::isfinite(s.settled_kinetic_energy), "settled_kinetic_energy",
           "must be positive, got " + format_number(s.settled_kinetic_energy));
-  const double d_max = 1.0 + s.polydispersity;
+  const double d_max = std::max(1.0, s.base_diameter) * (1.0 + s.polydispersity);
   validate(s.engine, 1.0 - s.polydispersity);
   CellGrid::check_box(PeriodicBox{s.length_x, s.length_y}, d_max + s.engine.skin);
 }
@@ -138,7 +144,12 @@ Simulation build_scene(const SceneSpec& spec, const ProgressFn& progress) {
   const PeriodicBox box{spec.length_x, spec.length_y};
   Random random(spec.seed);
   Particles particles;
-  add_monolayer_base(particles, box, spec.polydispersity, random);
+  if (spec.base == BaseKind::sparse)
+    add_sparse_base(particles, box, spec.polydispersity, spec.base_diameter, spec.base_area_fraction, random);
+  else if (spec.base == BaseKind::monolayer && spec.base_diameter != 1.0)
+    add_sparse_base(particles, box, spec.polydispersity, spec.base_diameter, 0.0, random);  // saturated
+  else
+    add_monolayer_base(particles, box, spec.polydispersity, random);
 
   if (spec.base == BaseKind::slab) {
     // Pour enough for the slab and a margin, settle, keep what lies below the cut.
@@ -171,9 +182,19 @@ Simulation build_scene(const SceneSpec& spec, const ProgressFn& progress) {
 BaseKind parse_base_kind(const std::string& name) {
   if (name == "monolayer") return BaseKind::monolayer;
   if (name == "slab") return BaseKind::slab;
-  throw InputError("base", "unknown base kind '" + name + "' (expected 'monolayer' or 'slab')");
+  if (name == "sparse") return BaseKind::sparse;
+  throw InputError("base", "unknown base kind '" + name + "' (expected 'monolayer', 'slab' or 'sparse')");
 }
 
-std::string to_string(BaseKind kind) { return kind == BaseKind::monolayer ? "monolayer" : "slab"; }
+std::string to_string(BaseKind kind) {
+  switch (kind) {
+    case BaseKind::monolayer:
+      return "monolayer";
+    case BaseKind::sparse:
+      return "sparse";
+    default:
+      return "slab";
+  }
+}
 
 }  // namespace chute

@@ -21,6 +21,11 @@ struct SceneSpec {
   double polydispersity = 0.0;  // relative half-width of a uniform diameter distribution
   BaseKind base = BaseKind::slab;
   double slab_thickness = 2.0;  // [d] above the monolayer, for BaseKind::slab
+  // lambda = d_base / d of the glued spheres, for BaseKind::monolayer and
+  // sparse. A monolayer with lambda != 1 is a saturated sparse base (on the plate).
+  double base_diameter = 1.0;
+  // The plane's fraction covered by the glued spheres, for BaseKind::sparse.
+  double base_area_fraction = 0.5;
   EngineParameters engine;
 
   // Pouring and settling (preparation only; the run then starts at step 0).

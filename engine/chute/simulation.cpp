@@ -105,7 +105,14 @@ void Simulation::check_and_prepare(const std::vector<ContactHistory>& contacts) 
   if (!(box_.length_y > 0.0) || !std::isfinite(box_.length_y))
     throw InputError("length_y", "box length must be positive, got " + format_number(box_.length_y));
   check_particles(particles_);
-  const double d_min = *std::min_element(particles_.diameter.begin(), particles_.diameter.end());
+  // The stiffest contact is between two of the smallest mobile spheres: one
+  // with a fixed sphere of any size is slower (m_eff is the mobile one's mass,
+  // twice as heavy, and d_eff at most twice as large), so the base's plate of
+  // small spheres sets no limit.
+  const auto first_mobile = particles_.diameter.begin() + static_cast<std::ptrdiff_t>(particles_.fixed_count);
+  const double d_min = first_mobile != particles_.diameter.end()
+                           ? *std::min_element(first_mobile, particles_.diameter.end())
+                           : *std::min_element(particles_.diameter.begin(), particles_.diameter.end());
   validate(parameters_, d_min);
   CellGrid::check_box(box_, list_.cutoff(particles_));
   for (std::size_t i = 0; i < particles_.size(); ++i)

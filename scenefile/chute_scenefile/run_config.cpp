@@ -32,6 +32,8 @@ void for_each_scalar(Config& c, Visit&& visit) {
   visit("seed", s.seed);
   visit("polydispersity", s.polydispersity);
   visit("slab_thickness", s.slab_thickness);
+  visit("base_diameter", s.base_diameter);
+  visit("base_area_fraction", s.base_area_fraction);
   visit("contact.k_n", e.contact.k_n);
   visit("contact.k_t", e.contact.k_t);
   visit("contact.gamma_n", e.contact.gamma_n);
@@ -95,8 +97,10 @@ BaseKind to_base_kind(v1::Scene::Base base) {
       return BaseKind::slab;
     case v1::Scene::MONOLAYER:
       return BaseKind::monolayer;
+    case v1::Scene::SPARSE:
+      return BaseKind::sparse;
     default:
-      throw SceneError("base", "unknown base kind " + std::to_string(base) + " (expected SLAB or MONOLAYER)");
+      throw SceneError("base", "unknown base kind " + std::to_string(base) + " (expected SLAB, MONOLAYER or SPARSE)");
   }
 }
 
@@ -204,7 +208,9 @@ v1::Scene to_proto(const RunConfig& c) {
     const auto [m, f] = resolve(scene, path);
     write(m, f, member);
   });
-  scene.set_base(c.scene.base == BaseKind::slab ? v1::Scene::SLAB : v1::Scene::MONOLAYER);
+  scene.set_base(c.scene.base == BaseKind::slab        ? v1::Scene::SLAB
+                 : c.scene.base == BaseKind::monolayer ? v1::Scene::MONOLAYER
+                                                       : v1::Scene::SPARSE);
   scene.mutable_contact()->set_law(to_string(c.scene.engine.contact.law));
   scene.set_accuracy(to_string(c.accuracy));
   return scene;

@@ -42,6 +42,12 @@ void check_fixed_fields(const v1::Scene& asked, const v1::Scene& state_scene, co
   if (asked.has_slab_thickness() && state_scene.has_slab_thickness() &&
       asked.slab_thickness() != state_scene.slab_thickness())
     refuse("slab_thickness", format_number(state_scene.slab_thickness()));
+  if (asked.has_base_diameter() && state_scene.has_base_diameter() &&
+      asked.base_diameter() != state_scene.base_diameter())
+    refuse("base_diameter", format_number(state_scene.base_diameter()));
+  if (asked.has_base_area_fraction() && state_scene.has_base_area_fraction() &&
+      asked.base_area_fraction() != state_scene.base_area_fraction())
+    refuse("base_area_fraction", format_number(state_scene.base_area_fraction()));
 }
 
 // The source scene with the asked fields on top; the tilt, when not asked
