@@ -10,7 +10,7 @@ v = 0.147 h / h_stop sqrt(g h).
 """
 import math
 
-from report_common import PAPER, load_summaries
+from report_common import PAPER, failed_points, load_summaries
 
 from chute.flowline import h_stop
 
@@ -36,7 +36,11 @@ def base_of(point):
 
 
 def stopped(s):
-    return s["state"] == "at_rest"
+    """A stop test's outcome: at rest, or still slowing down at the end of its
+    300 tau (the kinetic energy's fitted change over the window below -25 % of
+    its mean), which is no steady flow either; flowing: steady,
+    intermittent or accelerating."""
+    return s["state"] in ("at_rest", "decelerating")
 
 
 def was_flowing(s, level=1e-3):
@@ -64,6 +68,52 @@ def paper_surface_velocity(h, theta):
     return PAPER["beta_surface"] * h / paper_h_stop(theta) * math.sqrt(h)
 
 
+def verdict(groups):
+    """Which base comes closest to the paper: the interval its 24 deg stop
+    tests leave for h_stop (between the tallest pile that stopped and the
+    shortest that flowed, either way round when they cross) against the
+    paper's 6.3 d; bases where no pile stopped, or none flowed, say nothing
+    of h_stop and are not ranked."""
+    target = paper_h_stop(24.0)
+    scored, unranked = [], []
+    for base in BASES:
+        pts = groups.get(base, {}).get(24.0, [])
+        if not pts:
+            continue
+        low, high, ok = h_stop_bracket(pts)
+        if low == 0.0 or math.isinf(high):
+            unranked.append(BASES[base])
+            continue
+        lo, hi = min(low, high), max(low, high)
+        miss = 0.0 if lo <= target <= hi else min(abs(target - lo), abs(target - hi))
+        scored.append((miss, base, lo, hi, ok))
+    if not scored:
+        return "No base has both a pile that stopped and one that flowed at 24 deg yet."
+    scored.sort()
+    miss, base, lo, hi, ok = scored[0]
+    speeds = []
+    for b in BASES:
+        std = [s for s in groups.get(b, {}).get(24.0, []) if s["settings"]["pile_count"] == STANDARD_N
+               and not stopped(s) and s["surface_velocity"]]
+        if std and std[0]["state"] != "accelerating":
+            v = std[0]["surface_velocity"]["mean"]
+            speeds.append((v, v / paper_surface_velocity(std[0]["height"]["mean"], 24.0)))
+    text = (f"Closest to the paper's h_stop(24 deg) = {target:.2f} d: {BASES[base]}, with h_stop between "
+            f"{lo:.2f} and {hi:.2f} d" + (" (the paper's value inside)" if miss == 0.0 else f" ({miss:.2f} d short)")
+            + f". Over the {len(scored)} bases ranked, the interval's lower end runs from "
+            f"{min(s[2] for s in scored):.2f} to {max(s[2] for s in scored):.2f} d: the flow line moves by about "
+            "that much with the base alone.")
+    if unranked:
+        text += " Not ranked (no pile stopped, or none flowed, at 24 deg): " + "; ".join(unranked) + "."
+    if speeds:
+        v = [a for a, _ in speeds]
+        r = [b for _, b in speeds]
+        text += (f" The standard chute's steady surface velocity at 24 deg spans only {min(v):.2f}-{max(v):.2f} "
+                 f"sqrt(g d) over the {len(v)} bases where it flows steadily, {min(r):.1f}-{max(r):.1f} times what "
+                 "the paper's flow rule gives at each one's height: the base moves h_stop, hardly the speed.")
+    return text
+
+
 def section(groups):
     lines = ["## The base-roughness question", ""]
     any_point = next(iter(next(iter(groups.values())).values()))[0] if groups else None
@@ -72,7 +122,11 @@ def section(groups):
         f"Settings: {st.get('length_x')} x {st.get('length_y')} d, preset `{st.get('accuracy')}` "
         f"(dt = {st.get('time_step')} tau), seed {st.get('seed')}; piles of N = 300-3000 poured at 0 deg, "
         "flowing 10 tau at 30 deg, lowered to 22 or 24 deg and run 300 tau; at rest when the kinetic "
-        "energy per particle averaged over 103-310 tau is below 1e-4 m g d. h_stop brackets: "
+        "energy per particle averaged over 103-310 tau is below 1e-4 m g d, or stopping when it is still "
+        "slowing down (a fitted change below -25 % of its mean over the window); both count as stopped. "
+        "Heights are measured from the mean top of the base's exposed spheres; on sparse and coarse bases "
+        "part of every pile fills the holes first, so one N gives a smaller h there (the last table gives "
+        "both). h_stop brackets: "
         "(tallest pile that stopped, shortest that flowed]. Command: `campaigns/run.sh bases`, then "
         "`/usr/bin/python3 campaigns/report.py`.")
     p24, p22 = paper_h_stop(24.0), paper_h_stop(22.0)
@@ -101,9 +155,10 @@ def section(groups):
         if std and not stopped(std[0]):
             s = std[0]
             vs = s["surface_velocity"]
+            surface = f"{vs['mean']:.3f} ± {vs['error']:.3f}" if vs else "-"
             vel = (f"{s['height']['mean']:.2f} | {s['mean_velocity']['mean']:.3f} ± {s['mean_velocity']['error']:.3f}"
-                   f" | {vs['mean']:.3f} ± {vs['error']:.3f} (paper's rule: "
-                   f"{paper_surface_velocity(s['height']['mean'], 24.0):.2f}) | {s['state']}")
+                   f" | {surface} (paper's rule: {paper_surface_velocity(s['height']['mean'], 24.0):.2f}) | "
+                   f"{s['state']}")
         elif std:
             vel = f"{std[0]['height']['mean']:.2f} | 0 | 0 | at rest"
         else:
@@ -111,6 +166,7 @@ def section(groups):
         lines.append(f"| {label} | {cells[0]} | {cells[1]} | {vel} |")
     if notes:
         lines += ["", "Caveats: " + "; ".join(notes) + "."]
+    lines += ["", verdict(groups)]
     lines += ["", "Each pile's state and height (h [d], state; N from 300 to 3000):", "",
               "| base | tilt | " + " | ".join(f"N = {n}" for n in (300, 500, 700, 1000, 1400, 2000, 3000)) + " |",
               "|---|---:|" + "---|" * 7]
@@ -125,6 +181,33 @@ def section(groups):
     return "\n".join(lines)
 
 
+def seed_spread(groups, seeds):
+    """The slab's stop tests at 24 deg over seeds: per N, which seeds stopped,
+    and h_stop(24 deg) bracketed per seed."""
+    runs = [s for s in groups.get("slab", {}).get(24.0, [])] + seeds
+    by_seed = {}
+    for s in runs:
+        by_seed.setdefault(s["settings"]["seed"], []).append(s)
+    if len(by_seed) < 2:
+        return ""
+    ns = sorted({s["settings"]["pile_count"] for s in seeds})
+    lines = ["", "Pour-to-pour spread (campaigns/seeds.toml: the slab at 24 deg, other seeds; each seed is "
+             "another base and another pour):", "",
+             "| seed | " + " | ".join(f"N = {n}" for n in ns) + " | h_stop(24 deg) bracket [d] |",
+             "|---:|" + "---|" * (len(ns) + 1)]
+    lows = []
+    for seed, pts in sorted(by_seed.items()):
+        at = {s["settings"]["pile_count"]: s for s in pts}
+        cells = [f"{at[n]['height']['mean']:.1f}, {'rest' if stopped(at[n]) else 'flows'}" if n in at else "-"
+                 for n in ns]
+        low, high, ok = h_stop_bracket(pts)
+        lows.append(low)
+        lines.append(f"| {seed} | " + " | ".join(cells) + f" | {bracket_text(low, high, ok)} |")
+    lines += ["", f"The tallest pile that stops at 24 deg: {min(lows):.2f} to {max(lows):.2f} d over "
+              f"{len(lows)} seeds (mean {sum(lows) / len(lows):.2f} d)."]
+    return "\n".join(lines)
+
+
 def report(results):
     groups = {}
     for s in load_summaries(results / "bases"):
@@ -133,4 +216,10 @@ def report(results):
         for pts in tilts.values():
             pts.sort(key=lambda s: s["settings"]["pile_count"])
     body = section(groups) if groups else "## The base-roughness question\n\nNot run yet: `campaigns/run.sh bases`."
+    failed = failed_points(results / "bases")
+    if failed:
+        body += ("\n\nRuns that failed (the engine stopped them, as it does when an overlap passes "
+                 "max_overlap_fraction; they fail the same way every time): "
+                 + "; ".join(f"{p}: {why}" for p, why in failed) + ".")
+    body += seed_spread(groups, load_summaries(results / "seeds"))
     return body, f"{sum(len(p) for t in groups.values() for p in t.values())} points", groups

@@ -1,38 +1,122 @@
-"""docs/reproduction.md's flow-line section and docs/reproduction/flowline.png,
-from the committed summaries in campaigns/results/flowline/ alone (made by
-campaigns/report.py).
+"""docs/reproduction.md's flow-line section and docs/reproduction/flowline.png
+(made by campaigns/report.py), from two kinds of committed summaries:
 
-Fits eq. (7) to the stop brackets (theta_r at each bracket's middle, its
-width spread evenly as the error) against the height at rest, and sets the
-result beside the paper's numbers.
+* lowering (campaigns/results/flowline/): one pile lowered 1 degree per
+  150 tau; theta_r between the highest tilt where it stopped and the lowest
+  where it still flowed;
+* stop tests (campaigns/results/stops/ and the slab points of
+  campaigns/results/bases/): a fresh dense pile per tilt, flowing 10 tau at
+  30 deg, then 300 tau at the tilt; the same bracket over the tilts tested.
+
+Thin piles lowered from 30 deg lift off into a dilute state, so for a
+height with stop tests that bracket theta_r, the stop tests are used; the
+lowering otherwise. Eq. (7) is fitted to the brackets used (theta_r at each
+bracket's middle, its width spread evenly as the error) against the height
+at rest.
 """
+from dataclasses import dataclass, field
+
 import numpy as np
+from bases_report import stopped as stop_test_stopped
 from report_common import PAPER, load_summaries
 
-from chute.flowline import Bracket, fit_flow_line, h_stop, theta_r
+from chute.flowline import Bracket, fit_flow_line, h_stop, stop_bracket, theta_r
 
 NAME = "flowline"
 
 
-def flows_at(s, tilt):
-    for seg in s["segments"]:
-        if seg["tilt"] == tilt:
-            return not seg["stopped"]
-    return None
+@dataclass
+class FlowPoint:
+    n: int
+    source: str                      # "lowering" or "stop tests"
+    height: object = None            # at rest [d], None when it never stopped
+    bracket: object = None           # Bracket, or None
+    problem: str = ""
+    tests: list = field(default_factory=list)   # (tilt, stopped)
 
 
-def figure(points, fit, path):
+def lowering_points(results):
+    out = {}
+    for s in load_summaries(results / "flowline"):
+        b = s["bracket"]
+        out[s["settings"]["pile_count"]] = FlowPoint(
+            s["settings"]["pile_count"], "lowering", s["height_at_rest"],
+            Bracket(b["stopped"], b["flowing"]) if b else None, s.get("bracket_problem", ""),
+            [(seg["tilt"], seg["stopped"]) for seg in s["segments"]])
+    return out
+
+
+def stop_test_points(results):
+    runs = load_summaries(results / "stops") + [s for s in load_summaries(results / "bases")
+                                                if s["point"].startswith("slab-")]
+    by_n = {}
+    for s in runs:
+        by_n.setdefault(s["settings"]["pile_count"], []).append(s)
+    out = {}
+    for n, runs in by_n.items():
+        tests = sorted((s["tilt_deg"], stop_test_stopped(s)) for s in runs)
+        rest = [s for s in runs if stop_test_stopped(s)]
+        height = max(rest, key=lambda s: s["tilt_deg"])["height"]["mean"] if rest else None
+        p = FlowPoint(n, "stop tests", height, tests=tests)
+        try:
+            p.bracket = stop_bracket(tests)
+        except ValueError as e:
+            p.problem = str(e)
+        out[n] = p
+    return out
+
+
+def chosen_points(lowering, stops):
+    """Per N: the stop tests when they bracket theta_r; the lowering when
+    there are none, or when every stop test flowed and the lowering's bracket
+    lies below them; else nothing usable (a stop test that came to rest above
+    the lowering's bracket contradicts it: the lowered pile was fluidised)."""
+    out = []
+    for n in sorted(set(lowering) | set(stops)):
+        s, lo = stops.get(n), lowering.get(n)
+        if s is None:
+            out.append(lo)
+        elif s.bracket is not None and s.height is not None:
+            out.append(s)
+        elif lo is not None and lo.bracket is not None and not any(stopped for _, stopped in s.tests) \
+                and lo.bracket.flowing <= min(t for t, _ in s.tests):
+            out.append(lo)
+        else:
+            if lo is not None and any(stopped for _, stopped in s.tests):
+                s.problem += f" (the lowering's {lo.bracket} is contradicted: a fresh pile came to rest higher)"
+            out.append(s)
+    return out
+
+
+def usable(points):
+    return [p for p in points if p.bracket is not None and p.height is not None]
+
+
+def flow_line_fit(points):
+    """eq. (7) fitted to the usable points, or None (with the reasons) when there are fewer than 4."""
+    good = usable(points)
+    problems = [f"N = {p.n} ({p.source}): {p.problem or 'no height at rest'}" for p in points if p not in good]
+    if len(good) < 4:
+        return None, problems + [f"{len(good)} usable points, the fit needs 4"]
+    return fit_flow_line([p.height for p in good], [p.bracket for p in good]), problems
+
+
+def figure(lowering, stops, chosen, fit, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(figsize=(6, 4.2))
-    for s in points:
-        h = s["height_at_rest"]
-        for seg in s["segments"]:
-            ax.plot(seg["tilt"], h, "s" if seg["stopped"] else "o", ms=5,
-                    color="tab:blue" if seg["stopped"] else "tab:red", mfc="none" if seg["stopped"] else None)
-    ax.plot([], [], "s", color="tab:blue", mfc="none", label="came to rest")
-    ax.plot([], [], "o", color="tab:red", label="kept flowing")
+    fig, ax = plt.subplots(figsize=(6.4, 4.4))
+    for points, dx, colour in ((lowering, -0.12, "tab:gray"), (stops, 0.12, None)):
+        for p in points.values():
+            h = p.height if p.height is not None else (chosen_height(chosen, p.n))
+            if h is None:
+                continue
+            for tilt, stopped in p.tests:
+                c = colour or ("tab:blue" if stopped else "tab:red")
+                ax.plot(tilt + dx, h, "s" if stopped else "o", ms=4.5, color=c, mfc="none" if stopped else c)
+    ax.plot([], [], "s", color="tab:blue", mfc="none", label="stop test: came to rest")
+    ax.plot([], [], "o", color="tab:red", label="stop test: kept flowing")
+    ax.plot([], [], "o", color="tab:gray", label="lowering (rest: open)")
     hh = np.linspace(0.5, 48, 200)
     if fit is not None:
         ax.plot(theta_r(hh, fit.theta_1, fit.theta_2, fit.length), hh, "-", color="k",
@@ -41,91 +125,85 @@ def figure(points, fit, path):
             label="paper: 19.6, 28.5 deg, l = 8.5 d")
     ax.set_xlabel("tilt theta [deg]")
     ax.set_ylabel("height at rest h [d]")
+    ax.set_xlim(17, 31)
     ax.set_ylim(0, 48)  # room for the legend above the thickest pile
-    ax.legend(fontsize=8, loc="upper right")
-    ax.set_title("Flow line: piles lowered 1 deg per 150 tau (preset fast)", fontsize=9)
+    ax.legend(fontsize=7, loc="upper right")
+    ax.set_title("Flow line on the slab base (preset fast, seed 1)", fontsize=9)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
-def section(points, fit, problems):
+def chosen_height(chosen, n):
+    for p in chosen:
+        if p.n == n:
+            return p.height
+    return None
+
+
+def bracket_text(p):
+    if p is None:
+        return "-"
+    return f"({p.bracket.stopped:g}, {p.bracket.flowing:g}]" if p.bracket else f"none: {p.problem}"
+
+
+def section(lowering, stops, chosen, fit, problems):
     lines = ["## The flow line (Fig. 3)", ""]
-    s0 = points[0]["settings"] if points else {}
-    lines.append(f"Settings: base {s0.get('base')} {s0.get('length_x')} x {s0.get('length_y')} d, "
-                 f"preset `{s0.get('accuracy')}` (dt = {s0.get('time_step')} tau), seed {s0.get('seed')}; "
-                 "each pile lowered 1 degree at a time, 150 tau at each tilt, from 30 deg (N <= 1500) or "
-                 "26 deg. A tilt counts as stopped when the kinetic energy per particle stays below "
-                 "1e-4 m g d for the last 10 tau or more of its 150. Command: `campaigns/run.sh flowline`, "
-                 "then `/usr/bin/python3 campaigns/report.py`.")
-    lines += ["", "| N | h at rest [d] | theta_r bracket [deg] | paper's eq. (7) at this h [deg] | "
-              "ours - paper | flows at 24 deg |", "|---:|---:|---|---:|---|---|"]
-    for s in points:
-        b = s["bracket"]
-        text = f"({b['stopped']:g}, {b['flowing']:g}]" if b else f"none: {s.get('bracket_problem', '?')}"
-        h = s["height_at_rest"]
-        flows = flows_at(s, 24.0)
-        if h is None:
-            lines.append(f"| {s['settings']['pile_count']} | - | {text} | - | - | - |")
+    any_s = next(iter(load_settings_cache.values()), {}) if load_settings_cache else {}
+    lines.append(
+        f"Settings: base SLAB 20 x 10 d, preset `{any_s.get('accuracy', 'fast')}` (dt = "
+        f"{any_s.get('time_step', 0.0025)} tau), seed 1. Lowering: each pile lowered 1 degree at a time, "
+        "150 tau at each tilt, from 30 deg (N <= 1500) or 26 deg; a tilt counts as stopped when the kinetic "
+        "energy per particle stays below 1e-4 m g d for the last 10 tau or more of its 150. Stop tests: a "
+        "fresh pile per tilt, poured at 0 deg, 10 tau at 30 deg, then 300 tau at the tilt; stopped when its "
+        "kinetic energy averaged over 103-310 tau is below 1e-4 m g d or still falling (by more than 25 % of "
+        "its mean over the window). Commands: `campaigns/run.sh flowline`, "
+        "`campaigns/run.sh stops`, `campaigns/run.sh bases`, then `/usr/bin/python3 campaigns/report.py`.")
+    lines += ["", "| N | h at rest [d] | lowering: theta_r bracket [deg] | stop tests: bracket [deg] | used | "
+              "paper's eq. (7) at this h [deg] | ours - paper |", "|---:|---:|---|---|---|---:|---|"]
+    for p in chosen:
+        lo, st = lowering.get(p.n), stops.get(p.n)
+        h = p.height
+        if h is None or p.bracket is None:
+            lines.append(f"| {p.n} | {'-' if h is None else f'{h:.2f}'} | {bracket_text(lo)} | {bracket_text(st)} | "
+                         "none | - | - |")
             continue
         paper = float(theta_r(h, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
-        diff = f"{b['middle'] - paper:+.1f} deg ({(b['middle'] - paper) / b['error']:+.0f} sigma)" if b else "-"
-        lines.append(f"| {s['settings']['pile_count']} | {h:.2f} | {text} | {paper:.1f} | {diff} | "
-                     f"{'-' if flows is None else ('yes' if flows else 'no')} |")
+        diff = p.bracket.middle - paper
+        lines.append(f"| {p.n} | {h:.2f} | {bracket_text(lo)} | {bracket_text(st)} | {p.source} | {paper:.1f} | "
+                     f"{diff:+.1f} deg ({diff / p.bracket.error:+.0f} sigma) |")
     lines.append("")
     if fit is None:
         lines.append("No fit yet: " + "; ".join(problems))
-    else:
-        e = fit.errors()
-        hs, hs_err = float(fit.h_stop(24.0)), fit.h_stop_error(24.0)
-        paper_hs = float(h_stop(24.0, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
-        hs_text = (f"{hs:.2f} ± {hs_err:.2f}" if fit.theta_2 > 24.0 else
-                   "0: the fitted theta_2 is below 24 deg, every pile measured flows at 24 deg")
-        lines += ["| | paper | this project (95 % interval) |", "|---|---:|---|",
-                  f"| theta_1 [deg] | 19.60 | {fit.theta_1:.2f} ± {e[0]:.2f} ({fit.interval[0][0]:.2f}, {fit.interval[0][1]:.2f}) |",
-                  f"| theta_2 [deg] | 28.50 | {fit.theta_2:.2f} ± {e[1]:.2f} ({fit.interval[1][0]:.2f}, {fit.interval[1][1]:.2f}) |",
-                  f"| l [d] | 8.5 | {fit.length:.2f} ± {e[2]:.2f} ({fit.interval[2][0]:.2f}, {fit.interval[2][1]:.2f}) |",
-                  f"| h_stop(24 deg) [d] | {paper_hs:.2f} | {hs_text} |",
-                  "", f"chi^2 per degree of freedom of the fit: {fit.chi2_per_dof:.2f} "
-                  "(the intervals are widened by it when it exceeds 1). One seed per height: the "
-                  "brackets' width (1 degree) is the only error in the fit, so the intervals do not "
-                  "hold the pour-to-pour spread yet.", "",
-                  "Ours disagrees with the paper: every pile stops at a lower tilt than the paper's "
-                  "flow line gives at its height, by the amounts in the table (sigma: the bracket's "
-                  "error), most for the thinnest piles, and the fitted theta_2 (the stop angle of the "
-                  "thinnest piles) is 5 degrees below the paper's. This is the same disagreement as "
-                  "the standard chute's speed (docs/physics.md, \"Open\"): this project's piles flow "
-                  "more easily than the paper's on its slab base. theta_1 is not pinned down: the "
-                  "thickest pile (h = 32 d) still stops lower than the next, so the plateau of eq. (7) "
-                  "lies beyond the heights measured. The cause is not settled; the base-roughness "
-                  "study of the issue is the next step. Caveats: piles above about 25 deg "
-                  "(N <= 1500 start at 30 deg) lift off into a dilute, accelerating state (kinetic "
-                  "energy up to 70 m g d per particle at h ~ 2 d), so their stops start from a "
-                  "fluidised state; the preset `fast` was validated for steady dense flow, not for "
-                  "those impacts."]
-    lines += ["", "![flow line](reproduction/flowline.png)"]
-    return "\n".join(lines)
+        return "\n".join(lines + ["", "![flow line](reproduction/flowline.png)"])
+    e = fit.errors()
+    hs, hs_err = float(fit.h_stop(24.0)), fit.h_stop_error(24.0)
+    paper_hs = float(h_stop(24.0, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
+    hs_text = (f"{hs:.2f} ± {hs_err:.2f}" if fit.theta_2 > 24.0 else
+               "0: the fitted theta_2 is below 24 deg")
+    lines += ["| | paper | this project (95 % interval) |", "|---|---:|---|",
+              f"| theta_1 [deg] | 19.60 | {fit.theta_1:.2f} ± {e[0]:.2f} ({fit.interval[0][0]:.2f}, {fit.interval[0][1]:.2f}) |",
+              f"| theta_2 [deg] | 28.50 | {fit.theta_2:.2f} ± {e[1]:.2f} ({fit.interval[1][0]:.2f}, {fit.interval[1][1]:.2f}) |",
+              f"| l [d] | 8.5 | {fit.length:.2f} ± {e[2]:.2f} ({fit.interval[2][0]:.2f}, {fit.interval[2][1]:.2f}) |",
+              f"| h_stop(24 deg) [d] from the fit | {paper_hs:.2f} | {hs_text} |",
+              "", f"Fitted to {len(usable(chosen))} heights; chi^2 per degree of freedom {fit.chi2_per_dof:.2f} "
+              "(the intervals are widened by it when it exceeds 1). One seed per height: the brackets' "
+              "width (1 degree) is the only error in the fit, so the intervals do not hold the pour-to-pour "
+              "spread." + (" Not used: " + "; ".join(problems) + "." if problems else "")]
+    return "\n".join(lines + ["", "![flow line](reproduction/flowline.png)"])
 
 
-def usable_points(points):
-    return [s for s in points if s["bracket"] and s["height_at_rest"] is not None]
-
-
-def flow_line_fit(points):
-    """eq. (7) fitted to the usable points, or None (with the reasons) when there are fewer than 4."""
-    usable = usable_points(points)
-    problems = [f"{s['point']}: {s.get('bracket_problem', 'no height at rest')}" for s in points
-                if s not in usable]
-    if len(usable) < 4:
-        return None, problems + [f"{len(usable)} usable points, the fit needs 4"]
-    fit = fit_flow_line([s["height_at_rest"] for s in usable],
-                        [Bracket(s["bracket"]["stopped"], s["bracket"]["flowing"]) for s in usable])
-    return fit, problems
+load_settings_cache = {}
 
 
 def report(results, figures):
     """(markdown, what it says in one line, the fit) from the flow-line summaries."""
-    points = sorted(load_summaries(results / "flowline"), key=lambda s: s["settings"]["pile_count"])
-    fit, problems = flow_line_fit(points)
-    figure(points, fit, figures / "flowline.png")
-    return section(points, fit, problems), f"{len(points)} points, {len(usable_points(points))} usable", fit
+    for s in load_summaries(results / "flowline")[:1]:
+        load_settings_cache["flowline"] = s["settings"]
+    lowering, stops = lowering_points(results), stop_test_points(results)
+    chosen = chosen_points(lowering, stops)
+    fit, problems = flow_line_fit(chosen)
+    figure(lowering, stops, chosen, fit, figures / "flowline.png")
+    return section(lowering, stops, chosen, fit, problems), \
+        f"{len(chosen)} heights, {len(usable(chosen))} usable", fit, chosen

@@ -80,12 +80,11 @@ def phase_figure(flow_points, points, onset_points, fit, path):
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
-    for s in flow_points:
-        b = s["bracket"]
-        if b and s["height_at_rest"] is not None:
-            ax.errorbar(b["middle"], s["height_at_rest"], xerr=0.5 * (b["flowing"] - b["stopped"]), fmt="s",
+    for p in flow_points:  # flowline_report.FlowPoint: the brackets the flow line is fitted to
+        if p.bracket is not None and p.height is not None:
+            ax.errorbar(p.bracket.middle, p.height, xerr=0.5 * (p.bracket.flowing - p.bracket.stopped), fmt="s",
                         color="k", ms=5, capsize=2)
-    ax.plot([], [], "s", color="k", label="theta_r bracket (flow line campaign)")
+    ax.plot([], [], "s", color="k", label="theta_r bracket (flow line section)")
     onset = [(theta_m_of(s), s["static_height"]) for s in onset_points if theta_m_of(s) is not None]
     if onset:
         ax.plot(*zip(*onset), "s", color="tab:orange", mfc="none", ms=7, mew=1.5, label="theta_m (onset campaign)")
@@ -102,9 +101,9 @@ def phase_figure(flow_points, points, onset_points, fit, path):
             label="paper's flow line")
     ax.set_xlabel("tilt theta [deg]")
     ax.set_ylabel("height h [d]")
-    ax.set_xlim(17, 31)
+    ax.set_xlim(17, 34)
     ax.set_ylim(0, 40)
-    ax.legend(fontsize=7, loc="upper right")
+    ax.legend(fontsize=7, loc="lower right")
     ax.set_title("Phase diagram: steady-flow grid (state over 107-320 tau) and flow line", fontsize=9)
     fig.tight_layout()
     path.parent.mkdir(parents=True, exist_ok=True)

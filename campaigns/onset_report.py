@@ -21,18 +21,26 @@ def section(points):
         f"`{st.get('accuracy')}` (dt = {st.get('time_step')} tau), seed {st.get('seed')}; each pile poured and "
         f"settled at 0 deg (this project's preparation, phi ~ 0.60), tilted to {ramp['start_tilt']:g} deg, then "
         f"ramped at {ramp['rate_deg_per_tau']:g} deg per tau to {ramp['target']:g} deg. theta_m: the tilt from "
-        f"which the kinetic energy per particle stays above the level for {points[0]['sustained_tau']:g} tau; "
-        "first motion: above 1e-4 m g d for 3 samples (0.3 tau). Command: `campaigns/run.sh onset`, then "
+        f"which the kinetic energy per particle stays above the level for {points[0]['sustained_tau']:g} tau, "
+        "counted from the first moment the pile is at rest on the ramp. Command: `campaigns/run.sh onset`, then "
         "`/usr/bin/python3 campaigns/report.py`.")
-    lines += ["", "| N | static h [d] | first motion [deg] | theta_m, KE > 1e-3 [deg] | theta_m, KE > 1e-2 [deg] |",
-              "|---:|---:|---:|---:|---:|"]
+    lines += ["", "| N | static h [d] | theta_m, KE > 1e-3 [deg] | theta_m, KE > 1e-2 [deg] | "
+              "above the rest level (1e-4) from [deg] |", "|---:|---:|---:|---:|---:|"]
     fmt = lambda x: "never" if x is None else f"{x:.2f}"  # noqa: E731
     for s in points:
-        lines.append(f"| {s['settings']['pile_count']} | {s['static_height']:.2f} | {fmt(s['first_motion_tilt'])} | "
-                     f"{fmt(s['theta_m'].get('0.001'))} | {fmt(s['theta_m'].get('0.01'))} |")
+        lines.append(f"| {s['settings']['pile_count']} | {s['static_height']:.2f} | "
+                     f"{fmt(s['theta_m'].get('0.001'))} | {fmt(s['theta_m'].get('0.01'))} | "
+                     f"{fmt(s['first_motion_tilt'])} |")
+    early = [s for s in points if s["first_motion_tilt"] is not None
+             and s["first_motion_tilt"] - s["ramp"]["start_tilt"] < 0.5]
+    if early:
+        lines += ["", f"In {len(early)} of {len(points)} piles the kinetic energy rises above the rest level within "
+                  "half a degree of the ramp's start: creep and rattles at the surface (the paper's \"a few "
+                  "particles at the free surface rearrange\"), not flow; theta_m is where motion grows and lasts."]
     lines += ["", "One seed per height, so no pour-to-pour spread yet (the paper quotes 3-4 degrees from "
               "experiments on construction history). A ramp reads theta_m late by the rate times the time "
-              "flow takes to build up past the level: at 0.05 deg per tau, 0.25 deg per 5 tau."]
+              f"the flow takes to grow past the level: {ramp['rate_deg_per_tau']:g} deg per tau of growth; the two "
+              "levels' columns show how much that is."]
     return "\n".join(lines)
 
 

@@ -110,17 +110,26 @@ def check_names(build, toml_path, expected):
         raise SystemExit(f"run.py: chutectl names {sorted(names)}, this script {sorted(expected)}")
 
 
-def done_points(state_path):
+def ended_points(state_path):
+    """{name: (status, recording, reason)} of the points that are DONE or FAILED."""
     try:
         state = json.loads(state_path.read_text())
     except (FileNotFoundError, json.JSONDecodeError):
         return {}
-    return {p["name"]: p.get("recording") for p in state.get("points", []) if p.get("status") == "DONE"}
+    return {p["name"]: (p["status"], p.get("recording"), p.get("reason", ""))
+            for p in state.get("points", []) if p.get("status") in ("DONE", "FAILED")}
+
+
+def write_failure(point, reason, out_path):
+    """A failed point's summary: the run failed deterministically (same scene,
+    seed and commands fail the same way), so it is recorded, not retried."""
+    out_path.write_text(json.dumps({"point": point, "failed": reason}, indent=1, sort_keys=True) + "\n")
 
 
 # The reproduction campaigns in the order `all` runs them, each with the
 # summary its points get (campaigns/summarize.py).
-CAMPAIGNS = {"flowline": "flowline", "froude": "steady", "onset": "onset", "bases": "steady"}
+CAMPAIGNS = {"flowline": "flowline", "froude": "steady", "bases": "steady", "onset": "onset", "stops": "steady",
+             "seeds": "steady"}
 
 
 def main():
@@ -186,9 +195,13 @@ def run_campaign(campaign_name, args):
         summarised = set()
         while True:
             finished = runner.poll() is not None
-            for point, recording in done_points(work / "out" / "campaign-state.json").items():
+            for point, (status, recording, reason) in ended_points(work / "out" / "campaign-state.json").items():
                 if point in todo and point not in summarised:
                     summarised.add(point)
+                    if status == "FAILED":
+                        write_failure(point, reason, results / f"{point}.json")
+                        print(f"run.py: {point}: failed: {reason}", file=sys.stderr)
+                        continue
                     try:
                         summarize.write_summary(kind, point, recording, results / f"{point}.json")
                     except (ValueError, KeyError, OSError) as e:  # the point stays unsummarised: it reruns

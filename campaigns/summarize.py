@@ -94,7 +94,8 @@ ONSET_SUSTAINED = 5.0        # [tau]
 def onset_summary(point, recording):
     """A static pile tilted slowly: its static height, the ramp, the tilt of
     first motion (above the rest level, 1e-4 m g d, for 3 samples) and
-    theta_m at each ONSET_LEVELS (None when it never started)."""
+    theta_m at each ONSET_LEVELS (None when it never started), both counted
+    from the first moment the pile is at rest on the ramp."""
     rec = open_recording(recording)
     t = np.asarray(rec.traces["time"], dtype=float)
     ke = np.asarray(rec.traces["kinetic_energy_per_particle"], dtype=float)
@@ -105,15 +106,21 @@ def onset_summary(point, recording):
     ramp_at = ramps[0].applied_step * rec.time_step
     sample_dt = float(np.median(np.diff(t)))
     sustained = max(1, int(round(ONSET_SUSTAINED / sample_dt)))
-    on_ramp = t >= ramp_at
-    before = ~on_ramp
+    before = t < ramp_at
+    # Motion left over from the step to the ramp's start (the pile settling
+    # after an instant tilt) is not the onset: the ramp counts from the first
+    # sample at which the pile is at rest on it.
+    rest_level = float(rec.scene.get("flow_criteria", {}).get("rest_kinetic_energy", 1e-4))
+    settled = np.flatnonzero((t >= ramp_at) & (ke < rest_level))
+    on_ramp = t >= (t[settled[0]] if settled.size else np.inf)
     return {
         "campaign": "onset", "point": point, "settings": settings_of(rec), "contact": rec.scene.get("contact", {}),
         "ramp": {"start_time": ramp_at, "start_tilt": float(rec.tilt_series([ramp_at])[0]),
                  "rate_deg_per_tau": float(ramps[0].request["set_tilt"]["ramp_rate_deg_per_tau"]),
                  "target": float(ramps[0].request["set_tilt"]["tilt_deg"])},
         "static_height": float(np.mean(rec.traces["height"][before])) if before.any() else None,
-        "first_motion_tilt": onset_tilt(tilt[on_ramp], ke[on_ramp]),
+        "settled_on_ramp_tilt": float(tilt[settled[0]]) if settled.size else None,
+        "first_motion_tilt": onset_tilt(tilt[on_ramp], ke[on_ramp], rest_level),
         "theta_m": {f"{level:g}": onset_tilt(tilt[on_ramp], ke[on_ramp], level, sustained) for level in ONSET_LEVELS},
         "sustained_tau": ONSET_SUSTAINED,
         "kinetic_end": float(ke[-1]),

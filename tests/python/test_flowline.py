@@ -259,6 +259,16 @@ class SteadySummaryTest(unittest.TestCase):
         # Too few frames in the window for an error bar: no surface velocity rather than a wrong one.
         self.assertIsNone(steady_summary(self.recording(lambda t: np.full_like(t, 0.2), frames=30)).surface_velocity)
 
+    def test_a_pile_sunk_into_the_base_has_no_surface_or_bulk(self):
+        from chute.steady import steady_summary
+        rec = self.recording(lambda t: np.full_like(t, 0.2), frames=120)
+        rec.traces["height"] = np.full_like(rec.traces["time"], -0.4)
+        s = steady_summary(rec)
+        self.assertEqual(s.state, "steady")
+        self.assertIsNone(s.surface_velocity)
+        self.assertIsNone(s.bulk_volume_fraction)
+        self.assertAlmostEqual(s.mean_velocity.mean, 0.5, delta=0.01)
+
     def test_surface_velocity_refuses_an_empty_top(self):
         from chute.steady import surface_velocity
         with self.assertRaisesRegex(ValueError, "no filled bin"):

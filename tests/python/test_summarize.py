@@ -40,6 +40,7 @@ class OnsetSummaryTest(unittest.TestCase):
         t = np.arange(0.1, 400.0 + 1e-9, 0.1)
         tilt = np.where(t < 10.0, 15.0, np.minimum(15.0 + 0.05 * (t - 10.0), 34.0))
         ke = np.full_like(t, 1e-6)
+        ke[(t >= 5.0) & (t < 11.0)] = 5e-3   # settling after the step to 15 deg, into the ramp's first tau
         ke[(tilt >= 20.0) & (tilt < 20.05)] = 2e-3
         ke[tilt >= 25.0] = 0.5
         scene = {"time_step": DT, "tilt_deg": 0.0, "pile_count": "1000", "seed": "1", "accuracy": "fast"}
@@ -51,6 +52,7 @@ class OnsetSummaryTest(unittest.TestCase):
             s = summarize.onset_summary("n1000", str(path))
         self.assertAlmostEqual(s["ramp"]["start_tilt"], 15.0)
         self.assertAlmostEqual(s["ramp"]["rate_deg_per_tau"], 0.05)
+        self.assertAlmostEqual(s["settled_on_ramp_tilt"], 15.05, delta=0.01)
         self.assertAlmostEqual(s["first_motion_tilt"], 20.0, delta=0.01)   # the rattle moves first
         self.assertAlmostEqual(s["theta_m"]["0.001"], 25.0, delta=0.01)    # but flow starts at 25
         self.assertAlmostEqual(s["theta_m"]["0.01"], 25.0, delta=0.01)

@@ -101,7 +101,9 @@ def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=1e-4,
     height = _estimate(np.asarray(tr["height"], dtype=float)[inside], dt)
     surface = phi_bulk = None
     pr = recording.profiles
-    if state != "at_rest" and "velocity_x" in pr and len(pr["velocity_x"]):
+    # A pile sunk into a coarse base's holes (height below 1 d over the base
+    # spheres' tops) has no surface layer or bulk to speak of.
+    if state != "at_rest" and height.mean >= 1.0 and "velocity_x" in pr and len(pr["velocity_x"]):
         frame_end = np.asarray(pr["end_time"], dtype=float)
         frames = np.flatnonzero(np.asarray(pr["start_time"], dtype=float) >= start - 1e-9)
         if frames.size >= 32:
