@@ -3,9 +3,10 @@ this project's, each with its error and the campaign that made it, taken
 from the other sections' results (made by campaigns/report.py)."""
 import math
 
-import numpy as np
-from bases_report import h_stop_bracket
+from bases_report import h_stop_bracket, paper_h_stop
 from report_common import PAPER
+
+PAPER_H_STOP_24 = paper_h_stop(24.0)
 
 NAME = "table"
 
@@ -61,19 +62,18 @@ def section(fit, froude, onset_points, base_groups):
             and s["bulk_volume_fraction"]]
     if phis:
         lo, hi = min(phis, key=lambda p: p["mean"]), max(phis, key=lambda p: p["mean"])
-        lines.append(f"| bulk phi in steady flow | 0.55-0.60 | {lo['mean']:.3f} ± {lo['error']:.3f} to "
-                     f"{hi['mean']:.3f} ± {hi['error']:.3f} ({len(phis)} flows) | froude |")
+        lines.append(f"| bulk phi in steady flow | 0.55-0.60 | {lo['mean']:.4f} ± {lo['error']:.4f} to "
+                     f"{hi['mean']:.4f} ± {hi['error']:.4f} ({len(phis)} flows) | froude |")
     n5000 = [s for s in onset_points if s["settings"]["pile_count"] == 5000]
     if n5000:
         lines.append(f"| static h, N = 5000 [d] | ~22 | {n5000[0]['static_height']:.2f} (one pour) | onset |")
     else:
         lines.append("| static h, N = 5000 [d] | ~22 | not measured yet | onset |")
-    route_a = sorted({(s["settings"]["pile_count"], s["state"]) for s in slab24} |
-                     {(s["settings"]["pile_count"], s["state"]) for s in froude.get("points", [])
-                      if s["tilt_deg"] == 24.0})
+    route_a = {s["settings"]["pile_count"]: s["state"] for s in froude.get("points", []) if s["tilt_deg"] == 24.0}
+    route_a.update({s["settings"]["pile_count"]: s["state"] for s in slab24})  # the stop tests start dense
     if route_a:
-        flowing = [n for n, state in route_a if state != "at_rest"]
-        resting = [n for n, state in route_a if state == "at_rest"]
+        flowing = [n for n, state in sorted(route_a.items()) if state not in ("at_rest", "decelerating")]
+        resting = [n for n, state in sorted(route_a.items()) if state in ("at_rest", "decelerating")]
         lines.append(f"| route A: N flowing at 24 deg | 1000-8000 (N = 1000, h ~ 4.5 d, flows) | flows: "
                      f"{', '.join(map(str, flowing)) or 'none'}; at rest: {', '.join(map(str, resting)) or 'none'} "
                      "| bases (slab), froude |")
@@ -91,5 +91,56 @@ def section(fit, froude, onset_points, base_groups):
     return "\n".join(lines)
 
 
+def conclusions(fit, froude, base_groups):
+    """What the numbers say, in sentences made from them."""
+    out = []
+    if fit is not None:
+        e = fit.errors()
+        d1, d2 = fit.theta_1 - PAPER["theta_1"], fit.theta_2 - PAPER["theta_2"]
+        out.append(f"The flow line: theta_1 = {fit.theta_1:.1f} ± {e[0]:.1f} deg against the paper's 19.6 "
+                   f"({d1:+.1f} deg, {d1 / e[0]:+.1f} sigma), theta_2 = {fit.theta_2:.1f} ± {e[1]:.1f} deg against "
+                   f"28.5 ({d2:+.1f} deg, {d2 / e[1]:+.1f} sigma), l = {fit.length:.1f} ± {e[2]:.1f} d against 8.5.")
+    slab24 = base_groups.get("slab", {}).get(24.0, [])
+    if slab24:
+        low, high, ok = h_stop_bracket(slab24)
+        target = PAPER_H_STOP_24
+        if ok and not math.isinf(high):
+            mid, half = 0.5 * (low + high), 0.5 * (high - low)
+            out.append(f"h_stop(24 deg) on the slab lies in ({low:.2f}, {high:.2f}] d, middle {mid:.2f} d: "
+                       f"{mid - target:+.2f} d from the paper's {target:.2f} ({100 * (mid - target) / target:+.0f} %, "
+                       f"{(mid - target) / (half / math.sqrt(3)):+.1f} sigma of the bracket).")
+    std = [s for s in slab24 if s["settings"]["pile_count"] == 2000 and s["surface_velocity"]]
+    if std:
+        s = std[0]
+        h = s["height"]["mean"]
+        rule = PAPER["beta_surface"] * h / PAPER_H_STOP_24 * math.sqrt(h)
+        vs = s["surface_velocity"]
+        out.append(f"The standard chute (N = 2000, h = {h:.1f} d) flows at 24 deg with a surface velocity of "
+                   f"{vs['mean']:.2f} ± {vs['error']:.2f} sqrt(g d), {vs['mean'] / rule:.1f} times the "
+                   f"{rule:.2f} that the paper's own flow rule (beta = 0.147, h_stop = 6.3 d) gives. No base "
+                   "construction tried brings it down to the rule (the base-roughness section gives the spread).")
+    fits, spreads = froude.get("fits", {}), froude.get("spreads", {})
+    if "surface" in fits and "mean" in fits:
+        def err(kind):
+            return max(fits[kind].error, spreads[kind][0]) if math.isfinite(spreads[kind][0]) else fits[kind].error
+        bs, es, bu, eu = fits["surface"].beta, err("surface"), fits["mean"].beta, err("mean")
+        zs, zu = (bs - PAPER["beta_surface"]) / es, (bu - PAPER["beta_surface"]) / eu
+        zp = (bu - PAPER["beta_pouliquen"]) / eu
+        out.append(f"The flow rule: beta from the surface velocity is {bs:.3f} ± {es:.3f}, {zs:+.1f} sigma from the "
+                   f"paper's 0.147; from the depth-averaged velocity it is {bu:.3f} ± {eu:.3f}, {zu:+.1f} sigma from "
+                   f"0.147 and {zp:+.1f} sigma from Pouliquen's 0.136.")
+        if abs(zu) < abs(zs):
+            out.append("What the evidence points to: the paper's beta matches this model's flows if its velocity "
+                       "is the depth-averaged one (Pouliquen's definition), not the surface velocity its text "
+                       "names; with the surface velocity this model's steady flows are faster at a given "
+                       "h / h_stop than the paper's Fig. 15, and the base does not set that factor. That is a "
+                       "reading of the numbers, not a settled cause.")
+    return out
+
+
 def report(fit, froude, onset_points, base_groups):
-    return section(fit, froude, onset_points, base_groups), "table"
+    text = section(fit, froude, onset_points, base_groups)
+    said = conclusions(fit, froude, base_groups)
+    if said:
+        text += "\n\n### What the numbers say\n\n" + "\n\n".join(said)
+    return text, "table"

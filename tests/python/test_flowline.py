@@ -269,6 +269,14 @@ class SteadySummaryTest(unittest.TestCase):
         self.assertIsNone(s.bulk_volume_fraction)
         self.assertAlmostEqual(s.mean_velocity.mean, 0.5, delta=0.01)
 
+    def test_a_dilute_pile_without_a_dense_top_has_no_surface_velocity(self):
+        from chute.steady import steady_summary
+        rec = self.recording(lambda t: np.full_like(t, 0.2), frames=120)
+        rec.traces["height"] = np.full_like(rec.traces["time"], 14.0)   # above every filled bin
+        s = steady_summary(rec)
+        self.assertIsNone(s.surface_velocity)
+        self.assertAlmostEqual(s.height.mean, 14.0)
+
     def test_surface_velocity_refuses_an_empty_top(self):
         from chute.steady import surface_velocity
         with self.assertRaisesRegex(ValueError, "no filled bin"):

@@ -108,11 +108,16 @@ def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=1e-4,
         frames = np.flatnonzero(np.asarray(pr["start_time"], dtype=float) >= start - 1e-9)
         if frames.size >= 32:
             frame_dt = float(np.median(np.diff(frame_end[frames])))
-            v_s = [surface_velocity(pr["z"][k], pr["volume_fraction"][k], pr["velocity_x"][k], height.mean)
-                   for k in frames]
-            phis = [bulk_volume_fraction(pr["z"][k], pr["volume_fraction"][k], height.mean) for k in frames]
-            surface = _estimate(v_s, frame_dt)
-            phi_bulk = _estimate(phis, frame_dt)
+            try:
+                v_s = [surface_velocity(pr["z"][k], pr["volume_fraction"][k], pr["velocity_x"][k], height.mean)
+                       for k in frames]
+                phis = [bulk_volume_fraction(pr["z"][k], pr["volume_fraction"][k], height.mean) for k in frames]
+                surface = _estimate(v_s, frame_dt)
+                phi_bulk = _estimate(phis, frame_dt)
+            except ValueError:
+                # A pile lifted off into a dilute state has no dense top at its
+                # mean height in some frames: no surface layer to speak of.
+                surface = phi_bulk = None
     return SteadySummary((start, end), state, trend, fluctuation,
                          _estimate(np.asarray(tr["mean_velocity_x"], dtype=float)[inside], dt), surface, height,
                          _estimate(ke, dt), phi_bulk)
