@@ -162,6 +162,12 @@ TEST(DepthProfile, BadSpecsAreRefusedNamingTheField) {
   EXPECT_EQ(field_of({0.5, 0.0, 100, 0}), "every");
   EXPECT_EQ(field_of({0.5, 0.0, 105, 10}), "window");
   EXPECT_EQ(field_of({0.5, -1.0, 100, 10}), "height");
+  // Absurd but finite: a bin width that would make frames of no or of
+  // countless bins, a height of 1e5 d with fine bins (gigabytes a frame).
+  EXPECT_EQ(field_of({1e-300, 0.0, 100, 10}), "bin_width");
+  EXPECT_EQ(field_of({1e-3, 1e5, 100, 10}), "height");
+  EXPECT_EQ(field_of({0.5, 1e5, 100, 10}), "height");
+  EXPECT_EQ(field_of({0.5, 0.9 * 0.5 * kMaxProfileBins, 100, 10}), "none");
 }
 
 }  // namespace

@@ -247,6 +247,17 @@ TEST(SceneInput, BadValuesAreRefusedNamingTheField) {
   expect_input_error(with([](SceneSpec& s) { s.engine.contact.mu = -0.5; }), "mu");
   expect_input_error(with([](SceneSpec& s) { s.polydispersity = 0.5; }), "polydispersity");
   expect_input_error([] { parse_base_kind("velvet"); }, "base");
+  // Absurd but finite values get errors that name them, not what they break.
+  expect_input_error(with([](SceneSpec& s) { s.length_x = 1e18; }), "length_x");
+  expect_input_error(with([](SceneSpec& s) { s.length_x = 1e300; }), "length_x");
+  expect_input_error(with([](SceneSpec& s) { s.length_y = 2e4; }), "length_y");
+  expect_input_error(with([](SceneSpec& s) {
+                       s.length_x = 5000.0;
+                       s.length_y = 5000.0;
+                     }),
+                     "length_x");
+  expect_input_error(with([](SceneSpec& s) { s.engine.max_impact_speed = 1e308; }), "max_impact_speed");
+  expect_input_error(with([](SceneSpec& s) { s.engine.max_impact_speed = 0.0; }), "max_impact_speed");
   expect_input_error(with([](SceneSpec& s) { s.base_diameter = 0.4; }), "base_diameter");
   expect_input_error(with([](SceneSpec& s) { s.base_diameter = 2.5; }), "base_diameter");
   expect_input_error(with([](SceneSpec& s) { s.base_diameter = NAN; }), "base_diameter");
@@ -325,6 +336,9 @@ TEST(SimulationInput, NonFiniteStateAndBadTiltAreRefused) {
   Simulation sim(one, PeriodicBox{10.0, 10.0}, EngineParameters{}, 10.0);
   expect_input_error([&] { sim.set_tilt_deg(95.0); }, "tilt_deg");
   EXPECT_EQ(sim.tilt_deg(), 10.0) << "a refused tilt leaves the old one";
+  // A state (a checkpoint, a data file) with an absurd box is refused before any allocation.
+  expect_input_error([&] { Simulation(one, PeriodicBox{1e18, 10.0}, EngineParameters{}, 0.0); }, "length_x");
+  expect_input_error([&] { Simulation(one, PeriodicBox{10.0, 1e300}, EngineParameters{}, 0.0); }, "length_y");
 }
 
 }  // namespace

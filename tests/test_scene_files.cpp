@@ -169,7 +169,14 @@ TEST(SceneFiles, PresetsAreThePapersScenes) {
   const RunConfig cessation = to_run_config(preset("cessation"));
   EXPECT_EQ(cessation.scene.pile_count, initiation.scene.pile_count);
   EXPECT_EQ(cessation.scene.tilt_deg, 24.0);
-  EXPECT_EQ(preset_names(), (std::vector<std::string>{"standard", "initiation", "cessation"}));
+  // The standard chute on the sparse base of the base study.
+  const chute::SceneSpec s2003 = to_scene_spec(preset("silbert2003"));
+  EXPECT_EQ(s2003.base, chute::BaseKind::sparse);
+  EXPECT_EQ(s2003.base_area_fraction, 0.5);
+  EXPECT_EQ(s2003.base_diameter, 1.0);
+  EXPECT_EQ(s2003.pile_count, a.pile_count);
+  EXPECT_EQ(s2003.tilt_deg, a.tilt_deg);
+  EXPECT_EQ(preset_names(), (std::vector<std::string>{"standard", "initiation", "cessation", "silbert2003"}));
 }
 
 TEST(SceneFiles, OverridesApplyOnTopOfThePreset) {

@@ -7,6 +7,11 @@
 
 namespace chute {
 
+// The largest box side and base area a scene or a state may have [d, d^2]:
+// a slab base alone is ~3 fixed spheres per d^2.
+inline constexpr double kMaxBoxLength = 1e4;
+inline constexpr double kMaxBaseArea = 1e6;
+
 struct PeriodicBox {
   double length_x = 20.0;
   double length_y = 10.0;

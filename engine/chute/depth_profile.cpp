@@ -22,8 +22,8 @@ double sphere_volume_between(double z0, double radius, double lo, double hi) {
 }
 
 void validate(const ProfileSpec& spec) {
-  if (!(spec.bin_width > 0.0 && spec.bin_width <= 10.0))
-    throw InputError("bin_width", "must be in (0, 10] d, got " + format_number(spec.bin_width));
+  if (!(spec.bin_width >= 1e-3 && spec.bin_width <= 10.0))
+    throw InputError("bin_width", "must be in [0.001, 10] d, got " + format_number(spec.bin_width));
   if (!(spec.every > 0)) throw InputError("every", "sampling interval must be > 0 steps");
   if (!(spec.window >= spec.every) || spec.window % spec.every != 0)
     throw InputError("window", "must be a positive multiple of the sampling interval " +
@@ -35,7 +35,13 @@ void validate(const ProfileSpec& spec) {
 DepthProfiler::DepthProfiler(const ProfileSpec& spec, const Simulation& sim) : spec_(spec) {
   validate(spec);
   const double height = spec.height > 0.0 ? spec.height : 1.5 * summarize(sim).height + 5.0;
-  bins_ = static_cast<std::size_t>(std::ceil((height - z_low_) / spec.bin_width));
+  const double bins = std::ceil((height - z_low_) / spec.bin_width);
+  if (!(bins <= static_cast<double>(kMaxProfileBins)))
+    throw InputError(spec.height > 0.0 ? "height" : "bin_width",
+                     "a frame of " + format_number(bins) + " bins (height " + format_number(height) + " d / bin_width " +
+                         format_number(spec.bin_width) + " d) is beyond the " + std::to_string(kMaxProfileBins) +
+                         " bins a frame may have");
+  bins_ = static_cast<std::size_t>(bins);
   area_ = sim.box().area();
   reset();
 }

@@ -94,6 +94,10 @@ class DepthProfiler {
 // Refuses a bad spec with an InputError naming the field.
 void validate(const ProfileSpec& spec);
 
+// The most bins a frame may have: each bin's ~30 values travel in every
+// frame and are kept by every subscriber.
+inline constexpr std::size_t kMaxProfileBins = 100000;
+
 // Exact volume of a sphere (centre z0, radius R) between the planes lo and hi.
 double sphere_volume_between(double z0, double radius, double lo, double hi);
 

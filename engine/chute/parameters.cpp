@@ -74,8 +74,10 @@ void validate(const EngineParameters& p, double min_diameter) {
           "Verlet skin must be in (0, 1] d, got " + format_number(p.skin));
   require(p.max_overlap_fraction > 0.0 && p.max_overlap_fraction < 1.0, "max_overlap_fraction",
           "must be in (0, 1), got " + format_number(p.max_overlap_fraction));
-  require(p.max_impact_speed > 0.0 && std::isfinite(p.max_impact_speed), "max_impact_speed",
-          "must be positive, got " + format_number(p.max_impact_speed));
+  // Beyond ~1e3 sqrt(g d) the step limit and overlap formulas lose meaning
+  // (1e308 squared is infinite) long before any chute gets there.
+  require(p.max_impact_speed > 0.0 && p.max_impact_speed <= 1e3, "max_impact_speed",
+          "must be in (0, 1000] sqrt(g d), got " + format_number(p.max_impact_speed));
   require(min_diameter > 0.0 && std::isfinite(min_diameter), "diameter",
           "particle diameters must be positive, got " + format_number(min_diameter));
   const double overlap = deepest_overlap_fraction(c, min_diameter, p.max_impact_speed);

@@ -51,11 +51,25 @@ v1::Scene cessation() {
   return s;
 }
 
+// The standard chute on the base that came closest to the paper's flow line
+// in the base study (docs/reproduction.md, "The base-roughness question"):
+// glued spheres covering half of a plate. Its h_stop(24 deg) brackets the
+// paper's 6.3 d most closely; the standard chute's speed is that of the slab.
+v1::Scene silbert2003() {
+  v1::Scene s = standard();
+  s.set_base(v1::Scene::SPARSE);
+  s.set_base_area_fraction(0.5);
+  return s;
+}
+
 struct Preset {
   const char* name;
   v1::Scene (*make)();
 };
-constexpr Preset kPresets[] = {{"standard", standard}, {"initiation", initiation}, {"cessation", cessation}};
+constexpr Preset kPresets[] = {{"standard", standard},
+                               {"initiation", initiation},
+                               {"cessation", cessation},
+                               {"silbert2003", silbert2003}};
 
 }  // namespace
 
