@@ -35,14 +35,24 @@ class FlowPoint:
     tests: list = field(default_factory=list)   # (tilt, stopped)
 
 
+# A lowered pile whose height grew beyond this factor of its height at rest
+# had lifted off into a dilute state: its stop is not a dense pile's.
+LIFT_OFF = 1.5
+
+
 def lowering_points(results):
     out = {}
     for s in load_summaries(results / "flowline"):
         b = s["bracket"]
-        out[s["settings"]["pile_count"]] = FlowPoint(
-            s["settings"]["pile_count"], "lowering", s["height_at_rest"],
-            Bracket(b["stopped"], b["flowing"]) if b else None, s.get("bracket_problem", ""),
-            [(seg["tilt"], seg["stopped"]) for seg in s["segments"]])
+        p = FlowPoint(s["settings"]["pile_count"], "lowering", s["height_at_rest"],
+                      Bracket(b["stopped"], b["flowing"]) if b else None, s.get("bracket_problem", ""),
+                      [(seg["tilt"], seg["stopped"]) for seg in s["segments"]])
+        tallest = max(seg["height"] for seg in s["segments"])
+        if p.height and tallest > LIFT_OFF * p.height:
+            p.problem = (f"{p.bracket} but lifted off while lowered (height up to {tallest:.1f} d, "
+                         f"{tallest / p.height:.1f} times its {p.height:.1f} d at rest)")
+            p.bracket = None
+        out[p.n] = p
     return out
 
 

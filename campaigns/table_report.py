@@ -130,11 +130,13 @@ def conclusions(fit, froude, base_groups):
                    f"paper's 0.147; from the depth-averaged velocity it is {bu:.3f} ± {eu:.3f}, {zu:+.1f} sigma from "
                    f"0.147 and {zp:+.1f} sigma from Pouliquen's 0.136.")
         if abs(zu) < abs(zs):
-            out.append("What the evidence points to: the paper's beta matches this model's flows if its velocity "
-                       "is the depth-averaged one (Pouliquen's definition), not the surface velocity its text "
-                       "names; with the surface velocity this model's steady flows are faster at a given "
-                       "h / h_stop than the paper's Fig. 15, and the base does not set that factor. That is a "
-                       "reading of the numbers, not a settled cause.")
+            pu, ps = 100 * (bu / PAPER["beta_surface"] - 1), 100 * (bs / PAPER["beta_surface"] - 1)
+            out.append(f"What the evidence points to: with the depth-averaged velocity (Pouliquen's definition) "
+                       f"this model's beta is {zu:+.1f} sigma ({pu:+.0f} %) from the paper's 0.147; with the "
+                       f"surface velocity its text names, {zs:+.1f} sigma ({ps:+.0f} %). So either the paper's "
+                       "Fig. 15 used a velocity close to the depth average, or this model's steady flows are "
+                       "faster than the paper's at a given h / h_stop, by a factor that no base tried here sets. "
+                       "That is a reading of the numbers, not a settled cause.")
     return out
 
 
