@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from bases_report import stopped as stop_test_stopped
-from report_common import PAPER, load_summaries
+from report_common import PAPER, draw_flow_lines, load_summaries, save_figure
 
 from chute.flowline import Bracket, fit_flow_line, h_stop, stop_bracket, theta_r
 
@@ -127,22 +127,14 @@ def figure(lowering, stops, chosen, fit, path):
     ax.plot([], [], "s", color="tab:blue", mfc="none", label="stop test: came to rest")
     ax.plot([], [], "o", color="tab:red", label="stop test: kept flowing")
     ax.plot([], [], "o", color="tab:gray", label="lowering (rest: open)")
-    hh = np.linspace(0.5, 48, 200)
-    if fit is not None:
-        ax.plot(theta_r(hh, fit.theta_1, fit.theta_2, fit.length), hh, "-", color="k",
-                label=f"eq. (7) fit: {fit.theta_1:.1f}, {fit.theta_2:.1f} deg, l = {fit.length:.1f} d")
-    ax.plot(theta_r(hh, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]), hh, "--", color="gray",
-            label="paper: 19.6, 28.5 deg, l = 8.5 d")
+    draw_flow_lines(ax, fit, np.linspace(0.5, 48, 200))
     ax.set_xlabel("tilt theta [deg]")
     ax.set_ylabel("height at rest h [d]")
     ax.set_xlim(17, 31)
     ax.set_ylim(0, 48)  # room for the legend above the thickest pile
     ax.legend(fontsize=7, loc="upper right")
     ax.set_title("Flow line on the slab base (preset fast, seed 1)", fontsize=9)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def chosen_height(chosen, n):

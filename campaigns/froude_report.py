@@ -16,9 +16,9 @@ covariance; the larger of the two errors is the one quoted.
 """
 import numpy as np
 from onset_report import theta_m_of
-from report_common import PAPER, load_summaries
+from report_common import PAPER, draw_flow_lines, load_summaries, save_figure
 
-from chute.flowline import fit_froude, froude_number, h_stop, theta_r
+from chute.flowline import fit_froude, froude_number, h_stop
 
 NAME = "froude"
 STATES = {  # marker, colour, label
@@ -94,21 +94,14 @@ def phase_figure(flow_points, points, onset_points, fit, path):
         if xs:
             ax.plot(xs, ys, marker, color=colour, ms=7, mfc="none" if state == "at_rest" else colour,
                     alpha=0.85, label=label)
-    hh = np.linspace(0.5, 40, 200)
-    if fit is not None:
-        ax.plot(theta_r(hh, fit.theta_1, fit.theta_2, fit.length), hh, "-", color="k", label="eq. (7) fit (ours)")
-    ax.plot(theta_r(hh, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]), hh, "--", color="gray",
-            label="paper's flow line")
+    draw_flow_lines(ax, fit, np.linspace(0.5, 40, 200))
     ax.set_xlabel("tilt theta [deg]")
     ax.set_ylabel("height h [d]")
     ax.set_xlim(17, 34)
     ax.set_ylim(0, 40)
     ax.legend(fontsize=7, loc="lower right")
     ax.set_title("Phase diagram: steady-flow grid (state over 107-320 tau) and flow line", fontsize=9)
-    fig.tight_layout()
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def froude_figure(points, fit, fits, path):
@@ -135,9 +128,7 @@ def froude_figure(points, fit, fits, path):
     ax.set_ylabel("Fr = v / sqrt(g h)")
     ax.legend(fontsize=7, loc="upper left")
     ax.set_title("Flow rule (Fig. 15); labels: tilt [deg]", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save_figure(fig, path)
 
 
 def section(points, rule, fit, fits, spreads):

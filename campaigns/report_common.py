@@ -26,3 +26,21 @@ def load_summaries(folder):
 def failed_points(folder):
     """(point, reason) of the points whose run failed."""
     return [(s["point"], s["failed"]) for s in _all(folder) if "failed" in s]
+
+
+def draw_flow_lines(ax, fit, heights):
+    """Eq. (7) as fitted here (when there is a fit) and as the paper fitted it, h against theta_r(h)."""
+    from chute.flowline import theta_r
+    if fit is not None:
+        ax.plot(theta_r(heights, fit.theta_1, fit.theta_2, fit.length), heights, "-", color="k",
+                label=f"eq. (7) fit: {fit.theta_1:.1f}, {fit.theta_2:.1f} deg, l = {fit.length:.1f} d")
+    ax.plot(theta_r(heights, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]), heights, "--", color="gray",
+            label="paper: 19.6, 28.5 deg, l = 8.5 d")
+
+
+def save_figure(fig, path):
+    import matplotlib.pyplot as plt
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
