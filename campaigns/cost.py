@@ -5,10 +5,12 @@ runs only: the state is not committed).
 
     /usr/bin/python3 campaigns/cost.py [NAME ...]
 
-campaigns/run.py runs one point at a time, so a point's cost is the time
-from the previous point's end (or its own submission, for the first) to
-its own end: scene building, the run and the recording included. Gaps of
-more than an hour (the campaign stopped and resumed later) are left out.
+A campaign's cost is the wall time during which at least one of its points
+was running: from the first submission to the last end, less the gaps of
+more than an hour between one point's end and the next one's (the campaign
+stopped and resumed later). One point at a time (campaigns/run.py's
+default) or several (--parallel), scene building, runs and recordings
+included.
 """
 import json
 import pathlib

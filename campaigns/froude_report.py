@@ -15,7 +15,7 @@ them all), so beta is also refitted for flow lines drawn from the fit's
 covariance; the larger of the two errors is the one quoted.
 """
 import numpy as np
-from onset_report import theta_m_of
+from onset_report import combined
 from report_common import PAPER, draw_flow_lines, load_summaries, save_figure
 
 from chute.flowline import fit_froude, froude_number, h_stop
@@ -85,9 +85,10 @@ def phase_figure(flow_points, points, onset_points, fit, path):
             ax.errorbar(p.bracket.middle, p.height, xerr=0.5 * (p.bracket.flowing - p.bracket.stopped), fmt="s",
                         color="k", ms=5, capsize=2)
     ax.plot([], [], "s", color="k", label="theta_r bracket (flow line section)")
-    onset = [(theta_m_of(s), s["static_height"]) for s in onset_points if theta_m_of(s) is not None]
-    if onset:
-        ax.plot(*zip(*onset), "s", color="tab:orange", mfc="none", ms=7, mew=1.5, label="theta_m (onset campaign)")
+    for h, t, _ in combined(onset_points).values():
+        if t[0] is not None:
+            ax.errorbar(t[0], h[0], xerr=t[1], fmt="s", color="tab:orange", mfc="none", ms=7, mew=1.5, capsize=2)
+    ax.plot([], [], "s", color="tab:orange", mfc="none", ms=7, mew=1.5, label="theta_m (onset section)")
     for state, (marker, colour, label) in STATES.items():
         xs = [s["tilt_deg"] for s in points if s["state"] == state]
         ys = [s["height"]["mean"] for s in points if s["state"] == state]

@@ -142,8 +142,13 @@ def main():
                     help="what each summary measures (default: the campaign's own, else flowline)")
     ap.add_argument("--build-dir", default=str(ROOT / "build"))
     ap.add_argument("--port", type=int, default=5655, help="chuted's command port (stream: port + 1)")
-    ap.add_argument("--threads", type=int, default=2, help="threads of the run (one run at a time)")
+    ap.add_argument("--threads", type=int, default=2, help="threads of each run")
+    ap.add_argument("--parallel", type=int, default=1,
+                    help="points run at once (each with --threads threads; 2 x 1 thread keeps both cores busy "
+                         "through the serial parts of building a scene)")
     args = ap.parse_args()
+    if args.parallel < 1 or args.threads < 1:
+        raise SystemExit("run.py: --parallel and --threads must be at least 1")
     if args.campaign != "all":
         return run_campaign(args.campaign, args)
     if args.results or args.work:
@@ -180,7 +185,7 @@ def run_campaign(campaign_name, args):
     plan = work / "plan.toml"
     write_plan(plan, campaign["campaign"]["name"], work / "out", campaign.get("defaults", {}), todo)
     server = subprocess.Popen([str(build / "server" / "chuted"), *endpoints(args.port), "--run-dir", str(work / "runs"),
-                               "--threads", str(args.threads), "--max-runs", "1"],
+                               "--threads", str(args.threads), "--max-runs", str(args.parallel)],
                               stderr=open(work / "chuted.log", "a"))
     try:
         for _ in range(100):

@@ -4,6 +4,7 @@ from the other sections' results (made by campaigns/report.py)."""
 import math
 
 from bases_report import h_stop_bracket, paper_h_stop
+from onset_report import combined, fmt
 from report_common import PAPER
 
 PAPER_H_STOP_24 = paper_h_stop(24.0)
@@ -64,9 +65,10 @@ def section(fit, froude, onset_points, base_groups):
         lo, hi = min(phis, key=lambda p: p["mean"]), max(phis, key=lambda p: p["mean"])
         lines.append(f"| bulk phi in steady flow | 0.55-0.60 | {lo['mean']:.4f} ± {lo['error']:.4f} to "
                      f"{hi['mean']:.4f} ± {hi['error']:.4f} ({len(phis)} flows) | froude |")
-    n5000 = [s for s in onset_points if s["settings"]["pile_count"] == 5000]
-    if n5000:
-        lines.append(f"| static h, N = 5000 [d] | ~22 | {n5000[0]['static_height']:.2f} (one pour) | onset |")
+    onset = combined(onset_points)
+    if 5000 in onset:
+        h = onset[5000][0]
+        lines.append(f"| static h, N = 5000 [d] | ~22 | {fmt(h)} ({h[2]} pour{'s' if h[2] > 1 else ''}) | onset |")
     else:
         lines.append("| static h, N = 5000 [d] | ~22 | not measured yet | onset |")
     route_a = {s["settings"]["pile_count"]: s["state"] for s in froude.get("points", []) if s["tilt_deg"] == 24.0}
@@ -83,11 +85,9 @@ def section(fit, froude, onset_points, base_groups):
                  for n, (a, b) in sorted(tm.items())]
         lines.append("| theta_max(h): (highest steady, lowest accelerating tilt] [deg] | roughly constant for "
                      f"h >~ 10 d | {'; '.join(cells)} | froude |")
-    thetas = [(s["static_height"], s["theta_m"].get("0.001")) for s in onset_points]
-    if thetas:
+    if onset:
         lines.append("| theta_m(h) [deg] | above theta_r, history-dependent | " +
-                     "; ".join(f"h = {h:.1f}: {'never' if t is None else f'{t:.1f}'}" for h, t in thetas) +
-                     " | onset |")
+                     "; ".join(f"h = {h[0]:.1f}: {fmt(t)}" for h, t, _ in onset.values()) + " | onset |")
     return "\n".join(lines)
 
 
