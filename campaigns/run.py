@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """Runs the reproduction campaigns and keeps a small summary of each point.
 
-    campaigns/run.sh flowline [--port 5655] [--threads 2]
+    campaigns/run.sh flowline [--port 5655] [--parallel 2] [--threads 1]
     campaigns/run.sh all        # every reproduction campaign in turn
 
 For campaigns/NAME.toml: starts a private chuted (loopback only), runs the
@@ -142,10 +142,11 @@ def main():
                     help="what each summary measures (default: the campaign's own, else flowline)")
     ap.add_argument("--build-dir", default=str(ROOT / "build"))
     ap.add_argument("--port", type=int, default=5655, help="chuted's command port (stream: port + 1)")
-    ap.add_argument("--threads", type=int, default=2, help="threads of each run")
-    ap.add_argument("--parallel", type=int, default=1,
-                    help="points run at once (each with --threads threads; 2 x 1 thread keeps both cores busy "
-                         "through the serial parts of building a scene)")
+    ap.add_argument("--threads", type=int, default=1, help="threads of each run")
+    ap.add_argument("--parallel", type=int, default=2,
+                    help="points run at once, each with --threads threads (2 x 1 thread keeps both cores busy "
+                         "through the serial parts of building a scene: 0.63 times the wall time of one point "
+                         "at a time on 2 threads, campaigns/README.md)")
     args = ap.parse_args()
     if args.parallel < 1 or args.threads < 1:
         raise SystemExit("run.py: --parallel and --threads must be at least 1")

@@ -119,6 +119,14 @@ def conclusions(fit, froude, base_groups):
                    f"{vs['mean']:.2f} ± {vs['error']:.2f} sqrt(g d), {vs['mean'] / rule:.1f} times the "
                    f"{rule:.2f} that the paper's own flow rule (beta = 0.147, h_stop = 6.3 d) gives. No base "
                    "construction tried brings it down to the rule (the base-roughness section gives the spread).")
+    tm = {n: b for n, b in theta_max_brackets(froude.get("points", [])).items() if b[1] is not None}
+    if len(tm) >= 2:
+        (n0, b0), (n1, b1) = min(tm.items()), max(tm.items())
+        out.append(f"theta_max: the lowest tilt at which a pile still accelerated over 107-320 tau falls from "
+                   f"{b0[1]:g} deg (N = {n0}) to {b1[1]:g} deg (N = {n1}), where the paper has it roughly constant "
+                   "for h >~ 10 d. The thick piles' acceleration may be their slow approach to a steady state "
+                   "(the paper ran 1000 tau before measuring; these runs 320 tau), so this row is the weakest "
+                   "of the table.")
     fits, spreads = froude.get("fits", {}), froude.get("spreads", {})
     if "surface" in fits and "mean" in fits:
         def err(kind):
