@@ -168,6 +168,13 @@ TEST(DepthProfile, BadSpecsAreRefusedNamingTheField) {
   EXPECT_EQ(field_of({1e-3, 1e5, 100, 10}), "height");
   EXPECT_EQ(field_of({0.5, 1e5, 100, 10}), "height");
   EXPECT_EQ(field_of({0.5, 0.9 * 0.5 * kMaxProfileBins, 100, 10}), "none");
+  // A given height is refused by validate alone, before any run is built.
+  try {
+    validate(ProfileSpec{1e-3, 1e5, 100, 10});
+    ADD_FAILURE() << "a 1e8-bin frame was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.field(), "height") << e.what();
+  }
 }
 
 }  // namespace

@@ -30,6 +30,13 @@ void validate(const ProfileSpec& spec) {
                                    std::to_string(spec.every) + ", got " + std::to_string(spec.window));
   if (!(spec.height >= 0.0 && spec.height <= 1e5))
     throw InputError("height", "must be in [0, 1e5] d, got " + format_number(spec.height));
+  // A given height fixes the frame's size before any pile exists: refuse it
+  // here, before a run is built (the profiler checks the height it derives).
+  if (spec.height > 0.0 && !(spec.height / spec.bin_width <= static_cast<double>(kMaxProfileBins)))
+    throw InputError("height", "a frame of " + format_number(std::ceil(spec.height / spec.bin_width)) +
+                                   " bins (height " + format_number(spec.height) + " d / bin_width " +
+                                   format_number(spec.bin_width) + " d) is beyond the " +
+                                   std::to_string(kMaxProfileBins) + " bins a frame may have");
 }
 
 DepthProfiler::DepthProfiler(const ProfileSpec& spec, const Simulation& sim) : spec_(spec) {
