@@ -20,6 +20,17 @@ void CellGrid::check_box(const PeriodicBox& box, double min_cell_size) {
   if (!(box.length_y >= 3.0 * min_cell_size))
     throw InputError("length_y", "box length " + format_number(box.length_y) +
                                      " is below 3 neighbour cells of " + format_number(min_cell_size));
+  // The base holds one to three fixed spheres per d^2: a box beyond these
+  // would be refused only after minutes of building, or not at all.
+  if (!(box.length_x <= kMaxBoxLength))
+    throw InputError("length_x", "box length must be at most " + format_number(kMaxBoxLength) + " d, got " +
+                                     format_number(box.length_x));
+  if (!(box.length_y <= kMaxBoxLength))
+    throw InputError("length_y", "box length must be at most " + format_number(kMaxBoxLength) + " d, got " +
+                                     format_number(box.length_y));
+  if (!(box.area() <= kMaxBaseArea))
+    throw InputError("length_x", "the base area L_x L_y must be at most " + format_number(kMaxBaseArea) +
+                                     " d^2, got " + format_number(box.area()));
 }
 
 void CellGrid::bin(const Particles& particles, const PeriodicBox& box, double min_cell_size) {

@@ -13,8 +13,10 @@ namespace chute {
 
 class CellGrid {
  public:
-  // Throws InputError if the box holds fewer than 3 cells in x or y: the
-  // 27-cell stencil would then visit a cell twice.
+  // Throws InputError if the box holds fewer than 3 cells in x or y (the
+  // 27-cell stencil would then visit a cell twice), or is larger than a
+  // scene may be (kMaxBoxLength, kMaxBaseArea): scenes and restored states
+  // both pass through here before anything is sized by the box.
   static void check_box(const PeriodicBox& box, double min_cell_size);
 
   void bin(const Particles& particles, const PeriodicBox& box, double min_cell_size);

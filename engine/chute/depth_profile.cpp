@@ -21,6 +21,21 @@ double sphere_volume_between(double z0, double radius, double lo, double hi) {
   return below(hi) - below(lo);
 }
 
+namespace {
+
+// The bins of a frame spanning `span` d (up to `height`), refused with an
+// InputError naming `field` beyond kMaxProfileBins.
+std::size_t frame_bins(double span, double height, double bin_width, const char* field) {
+  const double bins = std::ceil(span / bin_width);
+  if (!(bins <= static_cast<double>(kMaxProfileBins)))
+    throw InputError(field, "a frame of " + format_number(bins) + " bins (height " + format_number(height) +
+                                " d / bin_width " + format_number(bin_width) + " d) is beyond the " +
+                                std::to_string(kMaxProfileBins) + " bins a frame may have");
+  return static_cast<std::size_t>(bins);
+}
+
+}  // namespace
+
 void validate(const ProfileSpec& spec) {
   if (!(spec.bin_width >= 1e-3 && spec.bin_width <= 10.0))
     throw InputError("bin_width", "must be in [0.001, 10] d, got " + format_number(spec.bin_width));
@@ -32,23 +47,13 @@ void validate(const ProfileSpec& spec) {
     throw InputError("height", "must be in [0, 1e5] d, got " + format_number(spec.height));
   // A given height fixes the frame's size before any pile exists: refuse it
   // here, before a run is built (the profiler checks the height it derives).
-  if (spec.height > 0.0 && !(spec.height / spec.bin_width <= static_cast<double>(kMaxProfileBins)))
-    throw InputError("height", "a frame of " + format_number(std::ceil(spec.height / spec.bin_width)) +
-                                   " bins (height " + format_number(spec.height) + " d / bin_width " +
-                                   format_number(spec.bin_width) + " d) is beyond the " +
-                                   std::to_string(kMaxProfileBins) + " bins a frame may have");
+  if (spec.height > 0.0) frame_bins(spec.height, spec.height, spec.bin_width, "height");
 }
 
 DepthProfiler::DepthProfiler(const ProfileSpec& spec, const Simulation& sim) : spec_(spec) {
   validate(spec);
   const double height = spec.height > 0.0 ? spec.height : 1.5 * summarize(sim).height + 5.0;
-  const double bins = std::ceil((height - z_low_) / spec.bin_width);
-  if (!(bins <= static_cast<double>(kMaxProfileBins)))
-    throw InputError(spec.height > 0.0 ? "height" : "bin_width",
-                     "a frame of " + format_number(bins) + " bins (height " + format_number(height) + " d / bin_width " +
-                         format_number(spec.bin_width) + " d) is beyond the " + std::to_string(kMaxProfileBins) +
-                         " bins a frame may have");
-  bins_ = static_cast<std::size_t>(bins);
+  bins_ = frame_bins(height - z_low_, height, spec.bin_width, spec.height > 0.0 ? "height" : "bin_width");
   area_ = sim.box().area();
   reset();
 }

@@ -50,6 +50,12 @@ class PlaneGrid {
   std::vector<std::vector<std::size_t>> cells_;
 };
 
+// The centre of cell (ix, iy) of an nx x ny grid laid over the box, at height z.
+Vec3 cell_centre(const PeriodicBox& box, std::size_t nx, std::size_t ny, std::size_t ix, std::size_t iy, double z) {
+  return Vec3((static_cast<double>(ix) + 0.5) * box.length_x / static_cast<double>(nx),
+              (static_cast<double>(iy) + 0.5) * box.length_y / static_cast<double>(ny), z);
+}
+
 Vec3 in_plane(const PeriodicBox& box, const Vec3& a, const Vec3& b) {
   Vec3 s = box.separation(a, b);
   s.z() = 0.0;
@@ -152,10 +158,7 @@ class GluedLayer {
     }
     return lattice_;
   }
-  Vec3 lattice_point(std::size_t k) const {
-    return Vec3((static_cast<double>(k % gx_) + 0.5) * box_.length_x / static_cast<double>(gx_),
-                (static_cast<double>(k / gx_) + 0.5) * box_.length_y / static_cast<double>(gy_), 0.0);
-  }
+  Vec3 lattice_point(std::size_t k) const { return cell_centre(box_, gx_, gy_, k % gx_, k / gx_, 0.0); }
 
   static constexpr double kLatticeSpacing = 0.05;
   PeriodicBox box_;
@@ -194,12 +197,9 @@ double add_sparse_base(Particles& particles, const PeriodicBox& box, double poly
   const double z = -0.5 * diameter - 0.5 * kPlateSphereDiameter;
   auto next_id = static_cast<std::int32_t>(particles.size());
   for (std::size_t iy = 0; iy < ny; ++iy)
-    for (std::size_t ix = 0; ix < nx; ++ix) {
-      const Vec3 r((static_cast<double>(ix) + 0.5) * box.length_x / static_cast<double>(nx),
-                   (static_cast<double>(iy) + 0.5) * box.length_y / static_cast<double>(ny), z);
-      particles.add(r, Vec3::Zero(), Vec3::Zero(), kPlateSphereDiameter, sphere_mass(kPlateSphereDiameter), true,
-                    next_id++);
-    }
+    for (std::size_t ix = 0; ix < nx; ++ix)
+      particles.add(cell_centre(box, nx, ny, ix, iy, z), Vec3::Zero(), Vec3::Zero(), kPlateSphereDiameter,
+                    sphere_mass(kPlateSphereDiameter), true, next_id++);
   layer.append_to(particles);
   return layer.covered_fraction();
 }

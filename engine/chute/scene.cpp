@@ -130,15 +130,8 @@ void validate(const SceneSpec& s) {
           "must be in [1, 100], got " + format_number(s.settle_damping_factor));
   require(s.settle_time >= 0.0 && s.settle_time <= 1e4, "settle_time", "must be in [0, 1e4] tau");
   require(s.relax_time >= 0.0 && s.relax_time <= 1e4, "relax_time", "must be in [0, 1e4] tau");
-  // The base holds about one fixed sphere per d^2 (three for a slab): a box
-  // beyond these would be refused only after minutes of building, or not at all.
-  require(std::isfinite(s.length_x) && s.length_x <= kMaxBoxLength, "length_x",
-          "box length must be at most " + format_number(kMaxBoxLength) + " d, got " + format_number(s.length_x));
-  require(std::isfinite(s.length_y) && s.length_y <= kMaxBoxLength, "length_y",
-          "box length must be at most " + format_number(kMaxBoxLength) + " d, got " + format_number(s.length_y));
-  require(s.length_x * s.length_y <= kMaxBaseArea, "length_x",
-          "the base area L_x L_y must be at most " + format_number(kMaxBaseArea) + " d^2, got " +
-              format_number(s.length_x * s.length_y));
+  require(std::isfinite(s.length_x), "length_x", "box length must be finite");
+  require(std::isfinite(s.length_y), "length_y", "box length must be finite");
   require(s.settled_kinetic_energy > 0.0 && std::isfinite(s.settled_kinetic_energy), "settled_kinetic_energy",
           "must be positive, got " + format_number(s.settled_kinetic_energy));
   const double d_max = std::max(1.0, s.base_diameter) * (1.0 + s.polydispersity);

@@ -104,10 +104,6 @@ void Simulation::check_and_prepare(const std::vector<ContactHistory>& contacts) 
     throw InputError("length_x", "box length must be positive, got " + format_number(box_.length_x));
   if (!(box_.length_y > 0.0) || !std::isfinite(box_.length_y))
     throw InputError("length_y", "box length must be positive, got " + format_number(box_.length_y));
-  if (!(box_.length_x <= kMaxBoxLength && box_.length_y <= kMaxBoxLength))
-    throw InputError(box_.length_x > kMaxBoxLength ? "length_x" : "length_y",
-                     "box length must be at most " + format_number(kMaxBoxLength) + " d, got " +
-                         format_number(std::max(box_.length_x, box_.length_y)));
   check_particles(particles_);
   // The stiffest contact is between two of the smallest mobile spheres: one
   // with a fixed sphere of any size is slower (m_eff is the mobile one's mass,
