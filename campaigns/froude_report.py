@@ -19,6 +19,7 @@ from onset_report import combined
 from report_common import PAPER, draw_flow_lines, load_summaries, save_figure
 
 from chute.flowline import fit_froude, froude_number, h_stop
+from chute.stats import deviation
 
 NAME = "froude"
 STATES = {  # marker, colour, label
@@ -56,6 +57,12 @@ def fit_beta(points, kind, theta_1, theta_2, length, h_stop_error):
     hs = h_stop(np.array([s["tilt_deg"] for s in points]), theta_1, theta_2, length)
     fr = np.array([froude_of(s, kind) for s in points])
     return fit_froude(h, hs, fr[:, 0], fr[:, 1], h_stop_error)
+
+
+def quoted_error(fit, spread):
+    """The error quoted for beta: the larger of the effective-variance error and
+    the spread over flow lines drawn from the fit's covariance."""
+    return max(fit.error, spread) if np.isfinite(spread) else fit.error
 
 
 def h_stop_errors(points, fit):
@@ -181,11 +188,10 @@ def section(points, rule, fit, fits, spreads):
                                ("mean", "depth-averaged (Pouliquen's)", PAPER["beta_pouliquen"])):
         f = fits[kind]
         spread, kept = spreads[kind]
-        total = max(f.error, spread) if np.isfinite(spread) else f.error
-        diff = f.beta - paper
+        diff, sigmas, percent = deviation(f.beta, quoted_error(f, spread), paper, 0.0)
         lines.append(f"| {label} | {paper:.3f} | {f.beta:.4f} | {f.error:.4f} | {spread:.4f} "
                      f"({100 * kept:.0f} % of draws usable) | {f.chi2_per_dof:.1f} | {diff:+.3f} "
-                     f"({100 * diff / paper:+.0f} %, {diff / total:+.1f} sigma) |")
+                     f"({percent:+.0f} %, {sigmas:+.1f} sigma) |")
     lines += ["", "Sigma is the larger of the two errors. When chi^2 per dof exceeds 1 the points scatter "
               "about the line beyond their errors and the error is widened by sqrt(chi^2 per dof). "
               "h_stop(theta) near theta_2 changes fast with theta_2, and theta_1 and l are poorly pinned "

@@ -2,9 +2,11 @@
 the committed summaries in campaigns/results/onset/ (made by
 campaigns/report.py). Heights poured with several seeds are averaged, with
 the standard error of the mean over the seeds as the error."""
-import math
+from types import SimpleNamespace
 
 from report_common import load_summaries
+
+from chute.stats import combine
 
 NAME = "onset"
 LEVEL = "0.001"  # the kinetic-energy level [m g d] whose theta_m the figures use
@@ -15,15 +17,13 @@ def theta_m_of(s, level=LEVEL):
 
 
 def mean_and_error(values):
-    """(mean, standard error over the values, count); the error is None for one value."""
+    """(mean, standard error over the values, count) of the values that are not
+    None (chute.stats.combine); the error is None for a single value."""
     values = [v for v in values if v is not None]
     if not values:
         return None, None, 0
-    m = sum(values) / len(values)
-    if len(values) < 2:
-        return m, None, 1
-    var = sum((v - m) ** 2 for v in values) / (len(values) - 1)
-    return m, math.sqrt(var / len(values)), len(values)
+    mean, error = combine([SimpleNamespace(mean=v, error=0.0) for v in values])
+    return mean, (error if len(values) > 1 else None), len(values)
 
 
 def by_height(points):

@@ -52,13 +52,14 @@ def steady_point_summary(point, recording):
     s = steady_summary(rec)
     start, end = s.window
     tilt = rec.tilt_at(start)
-    changes = [at for at, _ in rec.tilt_changes() if start < at < end]
+    change_times = [at for at, _ in rec.tilt_changes()]
+    changes = [at for at in change_times if start < at < end]
     if changes:
         raise ValueError(f"{recording}: the tilt changes at {changes[0]:g} tau, inside the averaging window "
                          f"[{start:g}, {end:g}] tau")
     return {"campaign": "steady", "point": point, "settings": settings_of(rec),
             "tilt_deg": tilt, "start_tilt_deg": float(rec.scene.get("tilt_deg", 0.0)),
-            "kinetic_energy_when_lowered": kinetic_energy_before(rec, [at for at, _ in rec.tilt_changes()]),
+            "kinetic_energy_when_lowered": kinetic_energy_before(rec, change_times),
             "contact": rec.scene.get("contact", {}),
             "simulated_time": rec.end_time(), **s.as_dict()}
 

@@ -4,8 +4,11 @@ from the other sections' results (made by campaigns/report.py)."""
 import math
 
 from bases_report import h_stop_bracket, paper_h_stop
+from froude_report import quoted_error
 from onset_report import combined, fmt
 from report_common import PAPER
+
+from chute.stats import deviation
 
 PAPER_H_STOP_24 = paper_h_stop(24.0)
 
@@ -46,7 +49,7 @@ def section(fit, froude, onset_points, base_groups):
                               ("mean", "beta, depth-averaged velocity", "0.136 (Pouliquen's experiments)")):
         if kind in fits:
             f, (spread, _) = fits[kind], spreads[kind]
-            lines.append(f"| {name} | {paper} | {f.beta:.3f} ± {max(f.error, spread):.3f} | froude (h_stop from "
+            lines.append(f"| {name} | {paper} | {f.beta:.3f} ± {quoted_error(f, spread):.3f} | froude (h_stop from "
                          "our flow line) |")
         else:
             lines.append(f"| {name} | {paper} | no flow rule yet | froude |")
@@ -129,16 +132,14 @@ def conclusions(fit, froude, base_groups):
                    "of the table.")
     fits, spreads = froude.get("fits", {}), froude.get("spreads", {})
     if "surface" in fits and "mean" in fits:
-        def err(kind):
-            return max(fits[kind].error, spreads[kind][0]) if math.isfinite(spreads[kind][0]) else fits[kind].error
-        bs, es, bu, eu = fits["surface"].beta, err("surface"), fits["mean"].beta, err("mean")
-        zs, zu = (bs - PAPER["beta_surface"]) / es, (bu - PAPER["beta_surface"]) / eu
-        zp = (bu - PAPER["beta_pouliquen"]) / eu
+        (bs, es), (bu, eu) = ((fits[k].beta, quoted_error(fits[k], spreads[k][0])) for k in ("surface", "mean"))
+        _, zs, ps = deviation(bs, es, PAPER["beta_surface"], 0.0)
+        _, zu, pu = deviation(bu, eu, PAPER["beta_surface"], 0.0)
+        _, zp, _ = deviation(bu, eu, PAPER["beta_pouliquen"], 0.0)
         out.append(f"The flow rule: beta from the surface velocity is {bs:.3f} ± {es:.3f}, {zs:+.1f} sigma from the "
                    f"paper's 0.147; from the depth-averaged velocity it is {bu:.3f} ± {eu:.3f}, {zu:+.1f} sigma from "
                    f"0.147 and {zp:+.1f} sigma from Pouliquen's 0.136.")
         if abs(zu) < abs(zs):
-            pu, ps = 100 * (bu / PAPER["beta_surface"] - 1), 100 * (bs / PAPER["beta_surface"] - 1)
             out.append(f"What the evidence points to: with the depth-averaged velocity (Pouliquen's definition) "
                        f"this model's beta is {zu:+.1f} sigma ({pu:+.0f} %) from the paper's 0.147; with the "
                        f"surface velocity its text names, {zs:+.1f} sigma ({ps:+.0f} %). So either the paper's "

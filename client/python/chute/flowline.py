@@ -232,13 +232,11 @@ def fit_froude(height, h_stop_values, froude, froude_error=None, h_stop_error=No
             raise ValueError("fit_froude: h_stop_error needs one finite value >= 0 per point")
         sx = x * e / hs
     beta = 0.0
-    for _ in range(100):
+    for _ in range(100):  # without h_stop errors the weights do not depend on beta: one pass
         w = 1.0 / (s ** 2 + (beta * sx) ** 2)
-        new = float(np.sum(w * x * y) / np.sum(w * x * x))
-        if abs(new - beta) <= 1e-12 * max(1.0, abs(new)):
+        previous, beta = beta, float(np.sum(w * x * y) / np.sum(w * x * x))
+        if abs(beta - previous) <= 1e-12 * max(1.0, abs(beta)):
             break
-        beta = new
-    beta = new
     w = 1.0 / (s ** 2 + (beta * sx) ** 2)
     error = float(1.0 / np.sqrt(np.sum(w * x * x)))
     dof = x.size - 1

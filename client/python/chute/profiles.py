@@ -18,7 +18,8 @@ import numpy as np
 from scipy import optimize, stats
 
 
-def _bulk(z, h, low, high):
+def bulk_bins(z, h, low, high):
+    """The bins whose centres lie between low h and high h."""
     z = np.asarray(z, dtype=float)
     return (z >= low * h) & (z <= high * h)
 
@@ -44,7 +45,7 @@ def fit_bagnold(z, v_x, h, v_error=None, low=0.0, high=1.0):
     [low h, high h]; `v_error` weighs them (else they weigh the same and the
     scatter sets the error). A ValueError when fewer than 4 bins remain."""
     z, v = np.asarray(z, dtype=float), np.asarray(v_x, dtype=float)
-    inside = _bulk(z, h, low, high)
+    inside = bulk_bins(z, h, low, high)
     if inside.sum() < 4:
         raise ValueError(f"fit_bagnold: {inside.sum()} bins in [{low * h:g}, {high * h:g}] d, need 4")
     sigma = None if v_error is None else np.asarray(v_error, dtype=float)[inside]
@@ -69,7 +70,7 @@ def linearity(z, v_x, h, low=0.1, high=0.9):
     """R^2 of a straight line through the bulk bins of v_x(z): 1 for a linear
     profile (the paper's thin piles), lower for a curved one."""
     z, v = np.asarray(z, dtype=float), np.asarray(v_x, dtype=float)
-    inside = _bulk(z, h, low, high)
+    inside = bulk_bins(z, h, low, high)
     if inside.sum() < 3:
         raise ValueError(f"linearity: {inside.sum()} bins in the bulk, need 3")
     r = stats.linregress(z[inside], v[inside]).rvalue
@@ -80,7 +81,7 @@ def bulk_constancy(z, phi, phi_error, h, low=0.2, high=0.8):
     """(mean phi over the bulk bins, chi^2 per dof of the bins against that
     mean): chi^2 per dof near 1 means constant within the errors."""
     z, phi, err = (np.asarray(a, dtype=float) for a in (z, phi, phi_error))
-    inside = _bulk(z, h, low, high)
+    inside = bulk_bins(z, h, low, high)
     if inside.sum() < 2 or np.any(err[inside] <= 0):
         raise ValueError("bulk_constancy: needs 2 bulk bins with positive errors")
     w = 1.0 / err[inside] ** 2
@@ -100,5 +101,5 @@ def stress_ratio_deviation(z, sigma_xz, sigma_zz, h, tilt_deg, low=0.2, high=0.8
     """The bulk bins' -sigma_xz / sigma_zz minus tan(theta): the paper's claim is
     that it vanishes in every bulk bin of a steady flow (the momentum balance
     of a uniform flow down an incline)."""
-    inside = _bulk(z, h, low, high)
+    inside = bulk_bins(z, h, low, high)
     return stress_ratio(sigma_xz, sigma_zz)[inside] - np.tan(np.radians(tilt_deg))

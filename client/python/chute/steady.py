@@ -12,6 +12,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from chute.profiles import bulk_bins
 from chute.stats import block_average
 
 
@@ -41,8 +42,8 @@ def surface_velocity(z, phi, v_x, height, depth=2.0):
 
 def bulk_volume_fraction(z, phi, height, low=0.2, high=0.8):
     """The mean volume fraction of the bins between low h and high h."""
-    z, phi = np.asarray(z, dtype=float), np.asarray(phi, dtype=float)
-    inside = (z >= low * height) & (z <= high * height)
+    inside = bulk_bins(z, height, low, high)
+    phi = np.asarray(phi, dtype=float)
     if not np.any(inside):
         raise ValueError(f"bulk_volume_fraction: no bin in [{low * height:g}, {high * height:g}] d")
     return float(phi[inside].mean())
