@@ -149,7 +149,7 @@ def section(points, rule, fit, fits, spreads):
         "block averaging (the correlation times are in the summaries, 2-10 tau). The state is the kinetic "
         "energy's: at rest (below 1e-4 m g d per particle), accelerating or decelerating (its fitted change "
         "over the window beyond 25 % of its mean), intermittent (standard deviation beyond 50 % of the "
-        "mean), else steady. Command: `campaigns/run.sh froude --summary steady`, then "
+        "mean), else steady. Command: `campaigns/run.sh froude`, then "
         "`/usr/bin/python3 campaigns/report.py`.")
     lines += ["", "| N | tilt [deg] | h [d] | state | depth-averaged v_x | surface v_x | bulk phi |",
               "|---:|---:|---:|---|---:|---:|---:|"]

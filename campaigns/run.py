@@ -31,18 +31,14 @@ import summarize  # noqa: E402  (campaigns/summarize.py)
 
 
 def expand(campaign):
-    """The campaign's points as {name: {scene, protocol, run_time}} over its
-    defaults, for the forms these campaigns use: [[point]] and [[grid]]
-    without `from` (a grid's varied fields combine in name order, the
-    first changing slowest, as chutectl does)."""
+    """The campaign's points as {name: {scene, protocol, run_time, from}} over
+    its defaults, for [[point]] and [[grid]] (a grid's varied fields combine
+    in name order, the first changing slowest, as chutectl does). A fork
+    (`from`) keeps its source's name: chutectl starts it from that run."""
     points = {}
     for p in campaign.get("point", []):
-        if "from" in p:
-            raise SystemExit(f"run.py: point {p['name']}: forks are not filtered here; run it with chutectl")
         points[p["name"]] = {k: v for k, v in p.items() if k != "name"}
     for g in campaign.get("grid", []):
-        if "from" in g:
-            raise SystemExit(f"run.py: grid {g['name']}: forks are not filtered here; run it with chutectl")
         fields = sorted(g["vary"])
         for values in itertools.product(*(g["vary"][f] for f in fields)):
             chosen = dict(zip(fields, values))
@@ -59,6 +55,24 @@ def expand(campaign):
             points[name] = {k: v for k, v in g.items() if k not in ("name", "vary", "scene")}
             points[name]["scene"] = scene
     return points
+
+
+def with_sources(todo, points):
+    """The points to run plus the sources their forks start from (at any depth),
+    summarised or not: chutectl forks a run of its own campaign state, so a
+    source it has already run is skipped, and on a fresh machine it runs
+    again (the same bits: same scene, seed and commands)."""
+    plan = dict(todo)
+    pending = [r["from"] for r in todo.values() if "from" in r]
+    while pending:
+        source = pending.pop()
+        if source not in points:
+            raise SystemExit(f"run.py: a fork starts from '{source}', which the campaign does not name")
+        if source not in plan:
+            plan[source] = points[source]
+            if "from" in points[source]:
+                pending.append(points[source]["from"])
+    return {n: plan[n] for n in points if n in plan}  # in the campaign file's order
 
 
 def toml_value(v):
@@ -128,8 +142,8 @@ def write_failure(point, reason, out_path):
 
 # The reproduction campaigns in the order `all` runs them, each with the
 # summary its points get (campaigns/summarize.py).
-CAMPAIGNS = {"flowline": "flowline", "froude": "steady", "bases": "steady", "onset": "onset", "stops": "steady",
-             "seeds": "steady"}
+CAMPAIGNS = {"flowline": "flowline", "froude": "profiles", "bases": "steady", "onset": "onset", "stops": "steady",
+             "seeds": "steady", "longbase": "transient"}
 
 
 def main():
@@ -184,7 +198,7 @@ def run_campaign(campaign_name, args):
     work = (pathlib.Path(args.work) if args.work else HERE / "work" / name).resolve()
     (work / "runs").mkdir(parents=True, exist_ok=True)
     plan = work / "plan.toml"
-    write_plan(plan, campaign["campaign"]["name"], work / "out", campaign.get("defaults", {}), todo)
+    write_plan(plan, campaign["campaign"]["name"], work / "out", campaign.get("defaults", {}), with_sources(todo, points))
     server = subprocess.Popen([str(build / "server" / "chuted"), *endpoints(args.port), "--run-dir", str(work / "runs"),
                                "--threads", str(args.threads), "--max-runs", str(args.parallel)],
                               stderr=open(work / "chuted.log", "a"))

@@ -7,6 +7,20 @@ KIND "steady": the averages of chute.steady over the run's last two thirds
 with its block-averaged error and correlation time), the flow state, the
 tilt over the window and the kinetic energy when the pile was lowered to it.
 
+KIND "profiles": the "steady" summary plus the depth profiles (phi, v_x,
+the strain rate, T, T_x and -sigma_xz / sigma_zz) averaged bin by bin over
+the same window, with block-averaged errors, up to 3 d above the pile
+(chute.profile_average): the paper's profile families; and the kinetic
+energy and mean velocity traces in means over 0.5 tau (the intermittent
+flows near theta_r, the acceleration of those still speeding up).
+
+KIND "transient": a change of tilt and what followed (the start or the end
+of flow on the long base): the change's time and tilts, the traces every
+0.1 tau, and the profiles (phi, v_x, T, T_x, -sigma_xz / sigma_zz) frame
+by frame from 2 tau before the change to 10 tau after it, then in blocks
+of 5 tau (chute.profile_average.frames_in_blocks), up to 3 d above the
+highest pile, to 4 significant digits.
+
 For the flow line: the pile's tilt segments (tilt, whether and when it came
 to rest, its kinetic energy at the end, its height) and the bracket of
 theta_r between the highest tilt that stopped and the lowest that flowed.
@@ -24,6 +38,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "client"
 import numpy as np  # noqa: E402
 
 from chute.flowline import onset_tilt, stop_bracket, tilt_segments  # noqa: E402
+from chute.profile_average import average_profiles, frames_in_blocks  # noqa: E402
 from chute.recording import open_recording  # noqa: E402
 from chute.steady import steady_summary  # noqa: E402
 
@@ -62,6 +77,86 @@ def steady_point_summary(point, recording):
             "kinetic_energy_when_lowered": kinetic_energy_before(rec, change_times),
             "contact": rec.scene.get("contact", {}),
             "simulated_time": rec.end_time(), **s.as_dict()}
+
+
+PROFILE_ABOVE_PILE = 3.0  # [d] of bins kept above the pile's mean height
+TRACE_BLOCK = 0.5  # [tau]
+
+
+def block_means(t, x, block):
+    """(block start times, means of x) over consecutive blocks of `block` [tau]."""
+    t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    index = np.floor((t - t[0]) / block + 1e-9).astype(int)
+    counts = np.bincount(index)
+    sums = np.bincount(index, weights=x)
+    full = counts > 0
+    return t[0] + block * np.flatnonzero(full), sums[full] / counts[full]
+
+
+def profiles_point_summary(point, recording):
+    summary = steady_point_summary(point, recording)
+    rec = open_recording(recording)
+    start, end = summary["window"]
+    top = summary["height"]["mean"] + PROFILE_ABOVE_PILE
+    try:
+        summary["profile"] = average_profiles(rec, start, end).as_dict(top)
+    except ValueError as e:  # too few frames: said in the summary, not hidden
+        summary["profile"] = None
+        summary["profile_problem"] = str(e)
+    summary["trace"] = {"block": TRACE_BLOCK}
+    for name in ("kinetic_energy_per_particle", "mean_velocity_x"):
+        times, means = block_means(rec.traces["time"], rec.traces[name], TRACE_BLOCK)
+        summary["trace"]["start_time"] = significant(times, 6)
+        summary["trace"][name] = significant(means, 5)
+    return summary
+
+
+TRANSIENT_NATIVE = (-2.0, 10.0)  # [tau] around the change kept frame by frame
+TRANSIENT_BLOCK = 5.0            # [tau] blocks after that
+TRANSIENT_TRACE_EVERY = 0.1      # [tau]
+
+
+def significant(values, digits=4):
+    """`values` (nested lists) rounded to `digits` significant digits, None for NaN."""
+    if isinstance(values, (list, tuple, np.ndarray)):
+        return [significant(v, digits) for v in values]
+    v = float(values)
+    return None if not np.isfinite(v) else float(f"{v:.{digits}g}")
+
+
+def transient_summary(point, recording):
+    rec = open_recording(recording)
+    t = np.asarray(rec.traces["time"], dtype=float)
+    changes = rec.tilt_changes()
+    # A fork starts at its source's last step with its own (lower) tilt: the
+    # change is the recording's start.
+    change = changes[-1][0] if changes else float(t[0])
+    tilt_after = rec.tilt_at(change + 1e-6)
+    tilt_before = rec.tilt_at(change - 1e-6) if changes else None
+    t0 = np.asarray(rec.profiles["start_time"], dtype=float)
+    t1 = np.asarray(rec.profiles["end_time"], dtype=float)
+    near = (t0 >= change + TRANSIENT_NATIVE[0] - 1e-9) & (t1 <= change + TRANSIENT_NATIVE[1] + 1e-9)
+    if not near.any():
+        raise ValueError(f"{recording}: no profile frame within {TRANSIENT_NATIVE} tau of the change at {change:g} tau")
+    native = np.append(t0[near], t1[near][-1])  # each frame its own block
+    blocks = np.arange(native[-1] + TRANSIENT_BLOCK, rec.end_time() + TRANSIENT_BLOCK, TRANSIENT_BLOCK)
+    starts, ends, counts, z, profiles = frames_in_blocks(rec, np.concatenate([native, blocks]),
+                                                         ("volume_fraction", "velocity_x", "temperature",
+                                                          "temperature_x"))
+    keep = z <= float(np.max(rec.traces["height"])) + PROFILE_ABOVE_PILE
+    step = max(1, int(round(TRANSIENT_TRACE_EVERY / float(np.median(np.diff(t))))))
+    traces = {k: significant(np.asarray(rec.traces[k], dtype=float)[::step], 6)
+              for k in ("time", "kinetic_energy_per_particle", "mean_velocity_x", "height", "max_overlap_ratio")}
+    return {
+        "campaign": "transient", "point": point, "settings": settings_of(rec), "contact": rec.scene.get("contact", {}),
+        "change_time": change, "tilt_before": tilt_before, "tilt_after": tilt_after,
+        "samples_per_frame": int(np.median(rec.profiles["samples"])),
+        "traces": traces,
+        "profiles": {"start_time": significant(starts, 8), "end_time": significant(ends, 8),
+                     "frames": counts.tolist(), "z": significant(z[keep], 6),
+                     **{q: significant(v[:, keep]) for q, v in profiles.items()}},
+        "simulated_time": rec.end_time(),
+    }
 
 
 def flowline_summary(point, recording):
@@ -129,7 +224,8 @@ def onset_summary(point, recording):
     }
 
 
-KINDS = {"flowline": flowline_summary, "steady": steady_point_summary, "onset": onset_summary}
+KINDS = {"flowline": flowline_summary, "steady": steady_point_summary, "profiles": profiles_point_summary,
+         "onset": onset_summary, "transient": transient_summary}
 
 
 def write_summary(kind, point, recording, out_path):

@@ -3,7 +3,7 @@ import unittest
 
 import numpy as np
 
-from chute.profiles import (bagnold_velocity, bulk_constancy, fit_bagnold, linearity, stress_ratio,
+from chute.profiles import (bagnold_velocity, bulk_constancy, fit_bagnold, fit_power_law, linearity, stress_ratio,
                             stress_ratio_deviation)
 
 
@@ -58,3 +58,28 @@ class BulkTest(unittest.TestCase):
         xz = 0.58 * np.sin(np.radians(tilt)) * depth
         self.assertTrue(np.all(np.isnan(stress_ratio(xz, zz)[z > h])))
         np.testing.assert_allclose(stress_ratio_deviation(z, xz, zz, h, tilt), 0.0, atol=1e-12)
+
+
+class PowerLawTest(unittest.TestCase):
+    def test_recovers_the_exponent_with_an_honest_error(self):
+        rng = np.random.default_rng(12)
+        x = np.linspace(0.05, 0.5, 30)
+        pulls = []
+        for _ in range(300):
+            y = 3.0 * x ** 2
+            err = 0.03 * y
+            f = fit_power_law(x, y + err * rng.standard_normal(x.size), err)
+            pulls.append((f.exponent - 2.0) / f.exponent_error)
+        pulls = np.array(pulls)
+        self.assertLess(abs(pulls.mean()), 0.2)
+        self.assertAlmostEqual(pulls.std(), 1.0, delta=0.12)
+
+    def test_skips_points_that_have_no_logarithm_and_refuses_too_few(self):
+        x = np.array([0.0, -1.0, 0.1, 0.2, 0.4, 0.8])
+        f = fit_power_law(x, 2.0 * np.abs(x) ** 1.5)
+        self.assertEqual(f.points, 4)
+        self.assertAlmostEqual(f.exponent, 1.5, places=9)
+        self.assertAlmostEqual(f.prefactor, 2.0, places=9)
+        with self.assertRaisesRegex(ValueError, "need 3"):
+            fit_power_law([0.1, 0.2, 0.0], [1.0, 2.0, 3.0])
+

@@ -24,6 +24,7 @@ def write_recording(path, scene, t, ke, commands, profiles=None):
         tr["kinetic_energy_per_particle"] = ke
         tr["height"] = np.full_like(t, 10.0)
         tr["mean_velocity_x"] = np.where(ke > 1e-4, 0.5, 0.0)
+        tr["max_overlap_ratio"] = np.full_like(t, 0.01)
         c = f.create_group("commands")
         c["applied_step"] = np.array([round(at / DT) for at, _ in commands], dtype=np.int64)
         c["request"] = np.array([json.dumps(r).encode() for _, r in commands])
@@ -90,6 +91,81 @@ class SteadySummaryFileTest(unittest.TestCase):
         with tempfile.TemporaryDirectory() as tmp:
             with self.assertRaisesRegex(ValueError, "inside the averaging window"):
                 summarize.steady_point_summary("p", self.recording(tmp, 150.0))
+
+
+def profile_frames(t_end, frame, bins=20, value=None):
+    """Frames of `frame` tau up to t_end as the service writes them (start and
+    end are the first and last samples' times), with stresses of a pile at
+    24 deg below z = 8 d; velocity_x of frame k is `value(k)` (else k)."""
+    starts = np.arange(0.0, t_end - 1e-9, frame)
+    z = np.arange(bins) * 0.5 + 0.25
+    depth = np.clip(8.0 - z, 0.0, None)
+    n = starts.size
+    vx = np.array([np.full(bins, (value or float)(k)) for k in range(n)])
+    tile = lambda row: np.tile(row, (n, 1))  # noqa: E731
+    return {"start_time": starts + 0.01, "end_time": starts + frame, "z": tile(z), "samples": np.full(n, 25),
+            "volume_fraction": tile(np.where(z < 8.0, 0.58, 0.0)), "velocity_x": vx,
+            "temperature": np.zeros((n, bins)), "temperature_x": np.zeros((n, bins)),
+            "strain_rate": np.zeros((n, bins)),
+            "stress_contact_zz": tile(depth), "stress_kinetic_zz": tile(0.0 * depth),
+            "stress_contact_xz": tile(-np.tan(np.radians(24.0)) * depth), "stress_kinetic_xz": tile(0.0 * depth)}
+
+
+class ProfilesSummaryTest(unittest.TestCase):
+    def test_the_steady_summary_gains_the_windows_profiles_and_the_traces(self):
+        t = np.arange(0.1, 300.0 + 1e-9, 0.1)
+        with tempfile.TemporaryDirectory() as tmp:
+            path = pathlib.Path(tmp) / "p.h5"
+            write_recording(path, {"time_step": DT, "tilt_deg": 24.0}, t, np.full_like(t, 0.3), [],
+                            profile_frames(300.0, 2.0))
+            s = summarize.profiles_point_summary("p", str(path))
+        p = s["profile"]
+        self.assertEqual(p["frame_length"], 2.0)
+        self.assertEqual(p["frames"], 100)            # the frames inside [100, 300] tau
+        self.assertEqual(len(p["z"]), 20)             # every bin lies below h + 3 = 13 d
+        # velocity_x of frame k is k, and the window [100, 300] tau holds frames 50-149.
+        self.assertAlmostEqual(p["mean"]["velocity_x"][0], 99.5)
+        self.assertAlmostEqual(p["mean"]["stress_ratio"][0], np.tan(np.radians(24.0)))
+        self.assertIsNone(p["mean"]["stress_ratio"][-1])  # above the pile: no normal stress
+        tr = s["trace"]
+        self.assertEqual(tr["block"], 0.5)
+        self.assertEqual(len(tr["start_time"]), 600)
+        self.assertAlmostEqual(tr["kinetic_energy_per_particle"][3], 0.3)
+
+
+class TransientSummaryTest(unittest.TestCase):
+    def test_frames_near_the_change_are_kept_and_later_ones_grouped(self):
+        t = np.arange(0.01, 40.0 + 1e-9, 0.01)
+        commands = [(4.0, {"set_tilt": {"tilt_deg": 24.0}}), (40.0, {"stop": {}})]
+        with tempfile.TemporaryDirectory() as tmp:
+            path = pathlib.Path(tmp) / "t.h5"
+            write_recording(path, {"time_step": DT, "tilt_deg": 0.0}, t, np.full_like(t, 0.01), commands,
+                            profile_frames(40.0, 0.25))
+            s = summarize.transient_summary("p", str(path))
+        self.assertEqual((s["change_time"], s["tilt_before"], s["tilt_after"]), (4.0, 0.0, 24.0))
+        p = s["profiles"]
+        # 2 tau before to 10 tau after the change in 0.25-tau frames (48), then
+        # 5-tau blocks of 20 frames up to 40 tau: [14, 19], ..., [34, 39], and a last one short.
+        self.assertEqual(p["frames"][:48], [1] * 48)
+        self.assertEqual(p["frames"][48:], [20, 20, 20, 20, 20, 4])
+        self.assertAlmostEqual(p["start_time"][0], 2.01)
+        self.assertAlmostEqual(p["velocity_x"][0][0], 8.0)              # frame 8 starts at 2 tau
+        self.assertAlmostEqual(p["velocity_x"][48][0], np.mean(np.arange(56, 76)))
+        self.assertEqual(s["samples_per_frame"], 25)
+        self.assertEqual(len(s["traces"]["time"]), 400)
+
+    def test_a_fork_changes_its_tilt_at_its_start(self):
+        t = np.arange(100.01, 120.0 + 1e-9, 0.01)
+        frames = profile_frames(20.0, 0.25)
+        frames["start_time"] = frames["start_time"] + 100.0
+        frames["end_time"] = frames["end_time"] + 100.0
+        with tempfile.TemporaryDirectory() as tmp:
+            path = pathlib.Path(tmp) / "f.h5"
+            write_recording(path, {"time_step": DT, "tilt_deg": 18.0}, t, np.full_like(t, 0.01), [], frames)
+            s = summarize.transient_summary("p", str(path))
+        self.assertAlmostEqual(s["change_time"], 100.01)
+        self.assertIsNone(s["tilt_before"])
+        self.assertEqual(s["tilt_after"], 18.0)
 
 
 if __name__ == "__main__":

@@ -103,3 +103,33 @@ def stress_ratio_deviation(z, sigma_xz, sigma_zz, h, tilt_deg, low=0.2, high=0.8
     of a uniform flow down an incline)."""
     inside = bulk_bins(z, h, low, high)
     return stress_ratio(sigma_xz, sigma_zz)[inside] - np.tan(np.radians(tilt_deg))
+
+
+@dataclass(frozen=True)
+class PowerLaw:
+    exponent: float
+    exponent_error: float
+    prefactor: float
+    chi2_per_dof: float
+    points: int
+
+
+def fit_power_law(x, y, y_error=None):
+    """y = c x^p through the points with x > 0 and y > 0, fitted as a line in
+    log-log with the errors of log y (y_error / y; the errors of x are left
+    out); a chi^2 per dof above 1 widens the error. For the paper's
+    T_x ~ strain_rate^2 (eq. 8) and Bagnold's sigma_xz ~ strain_rate^2."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    err = None if y_error is None else np.asarray(y_error, dtype=float)
+    ok = (x > 0) & (y > 0) & np.isfinite(x) & np.isfinite(y)
+    if err is not None:
+        ok &= np.isfinite(err) & (err > 0)
+    if ok.sum() < 3:
+        raise ValueError(f"fit_power_law: {ok.sum()} usable points, need 3")
+    lx, ly = np.log(x[ok]), np.log(y[ok])
+    sigma = np.ones(lx.size) if err is None else err[ok] / y[ok]
+    (p, c), cov = np.polyfit(lx, ly, 1, w=1.0 / sigma, cov="unscaled")
+    chi2 = float(np.sum(((ly - (p * lx + c)) / sigma) ** 2)) / (lx.size - 2)
+    if err is None or chi2 > 1.0:
+        cov = cov * chi2
+    return PowerLaw(float(p), float(np.sqrt(cov[0, 0])), float(np.exp(c)), chi2, int(lx.size))

@@ -1,0 +1,411 @@
+"""docs/reproduction.md's profile-family section (the paper's Figs. 7-14 and
+eq. 8), from the time-averaged profiles in the committed summaries of
+campaigns/results/froude/ (summary kind `profiles`; made by
+campaigns/report.py).
+
+Route A is the tilt of 24 deg over every N, route B N = 6000 over every
+tilt. For each point: the Bagnold exponent fitted with alpha free over
+0.05 h-0.9 h (chute.profiles.fit_bagnold, weighted by the bins' errors),
+the straight line's R^2 over 0.1 h-0.9 h, phi's constancy over 0.2 h-0.8 h,
+the stress ratio against tan(theta) over 0.2 h-0.8 h, and the exponents of
+T_x and sigma_xz against the strain rate over 0.1 h-0.9 h (eq. 8 and
+Bagnold's rheology both say 2). The intermittency near theta_r is read
+from the kinetic-energy traces in 0.5-tau means over the same window.
+"""
+import numpy as np
+from report_common import load_summaries, save_figure
+
+from scipy import stats
+
+from chute.profiles import bulk_bins, bulk_constancy, fit_bagnold, fit_power_law, linearity
+
+NAME = "profiles"
+ROUTE_A_TILT = 24.0
+ROUTE_B_N = 6000
+THICK = 20.0          # [d]: the paper's Bagnold piles, h >~ 20 d
+BAGNOLD_RANGE = (0.05, 0.9)
+BULK_RANGE = (0.2, 0.8)
+RHEOLOGY_RANGE = (0.1, 0.9)
+QUIET = 1e-3          # [m g d]: a 0.5-tau mean kinetic energy below 10 x the rest level is a lull
+
+
+def arrays(s):
+    """The point's profile as numpy arrays: z, {quantity: mean}, {quantity: error}."""
+    p = s["profile"]
+
+    def a(v):
+        return np.array([np.nan if x is None else x for x in v], dtype=float)
+
+    return a(p["z"]), {q: a(v) for q, v in p["mean"].items()}, {q: a(v) for q, v in p["error"].items()}
+
+
+def analyse(s):
+    """The numbers of the paper's claims for one point (None where a fit fails)."""
+    z, m, e = arrays(s)
+    h = s["height"]["mean"]
+    out = {"point": s["point"], "n": s["settings"]["pile_count"], "tilt": s["tilt_deg"], "h": h,
+           "state": s["state"], "z": z, "mean": m, "error": e}
+    try:
+        out["bagnold"] = fit_bagnold(z, m["velocity_x"], h, e["velocity_x"], *BAGNOLD_RANGE)
+    except (ValueError, RuntimeError):
+        out["bagnold"] = None
+    try:
+        out["linearity"] = linearity(z, m["velocity_x"], h)
+    except ValueError:
+        out["linearity"] = None
+    try:
+        out["phi"] = bulk_constancy(z, m["volume_fraction"], e["volume_fraction"], h, *BULK_RANGE)
+    except ValueError:
+        out["phi"] = None
+    bulk = bulk_bins(z, h, *BULK_RANGE) & np.isfinite(m["stress_ratio"]) & (e["stress_ratio"] > 0)
+    if bulk.sum() >= 2:
+        w = 1.0 / e["stress_ratio"][bulk] ** 2
+        tan = np.tan(np.radians(s["tilt_deg"]))
+        dev = m["stress_ratio"][bulk] - tan
+        mean_dev = float(np.sum(w * dev) / np.sum(w))
+        out["stress"] = {"mean_ratio": mean_dev + tan, "error": float(np.sqrt(1.0 / np.sum(w))), "tan": tan,
+                         "chi2_per_dof": float(np.sum(w * dev ** 2)) / bulk.sum(), "bins": int(bulk.sum())}
+    else:
+        out["stress"] = None
+    out["inertia"] = inertial_deficit(s)
+    rheo = bulk_bins(z, h, *RHEOLOGY_RANGE)
+    for key, quantity in (("tx_exponent", "temperature_x"), ("shear_exponent", "shear_stress")):
+        try:
+            out[key] = fit_power_law(m["strain_rate"][rheo], m[quantity][rheo], e[quantity][rheo])
+        except (ValueError, np.linalg.LinAlgError):
+            out[key] = None
+    return out
+
+
+def inertial_deficit(s):
+    """What an accelerating flow takes off the stress ratio: with every layer
+    speeding up at the mean acceleration a (the slope of the mean v_x over
+    the window), -sigma_xz / sigma_zz = tan(theta) - a / (g cos(theta)).
+    (deficit, its error from the regression; rough: a is not the same at
+    every height)."""
+    tr = s["trace"]
+    t = np.array(tr["start_time"], dtype=float)
+    v = np.array(tr["mean_velocity_x"], dtype=float)
+    inside = t >= s["window"][0]
+    fit = stats.linregress(t[inside], v[inside])
+    c = np.cos(np.radians(s["tilt_deg"]))
+    return -fit.slope / c, fit.stderr / c
+
+
+def intermittency(s):
+    """The kinetic energy's statistics over the summary's window: relative
+    fluctuation, skewness and the fraction of 0.5-tau means in a lull."""
+    tr = s["trace"]
+    t = np.array(tr["start_time"], dtype=float)
+    ke = np.array(tr["kinetic_energy_per_particle"], dtype=float)
+    ke = ke[t >= s["window"][0]]
+    mean, std = float(ke.mean()), float(ke.std())
+    skew = float(np.mean((ke - mean) ** 3) / std ** 3) if std > 0 else 0.0
+    return {"mean": mean, "fluctuation": std / mean if mean > 0 else 0.0, "skewness": skew,
+            "lulls": float(np.mean(ke < QUIET))}
+
+
+def routes(points):
+    a = sorted([p for p in points if abs(p["tilt_deg"] - ROUTE_A_TILT) < 1e-6 and p.get("profile")],
+               key=lambda p: p["settings"]["pile_count"])
+    b = sorted([p for p in points if p["settings"]["pile_count"] == ROUTE_B_N and p.get("profile")],
+               key=lambda p: -p["tilt_deg"])
+    return a, b
+
+
+def label_of(r, route):
+    return f"N = {r['n']} (h = {r['h']:.0f})" if route == "A" else f"{r['tilt']:g} deg"
+
+
+def family_figure(results, route, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(2, 3, figsize=(11, 7))
+    colours = plt.cm.viridis(np.linspace(0, 0.9, len(results)))
+    for r, c in zip(results, colours):
+        z, m, h = r["z"], r["mean"], r["h"]
+        inside = (z >= 0) & (z <= h)
+        label = label_of(r, route)
+        axes[0, 0].plot(m["volume_fraction"][inside], z[inside], color=c, label=label)
+        for ax, q in ((axes[0, 1], "velocity_x"), (axes[0, 2], "strain_rate"), (axes[1, 0], "temperature_x")):
+            peak = np.nanmax(np.abs(m[q][inside])) if inside.any() else 1.0
+            ax.plot(m[q][inside] / (peak if peak > 0 else 1.0), z[inside] / h, color=c, label=label)
+        bulk = bulk_bins(z, h, 0.05, 0.95)
+        axes[1, 1].errorbar(m["stress_ratio"][bulk], z[bulk] / h, xerr=r["error"]["stress_ratio"][bulk], color=c,
+                            fmt="-", lw=1, elinewidth=0.5)
+        axes[1, 1].axvline(np.tan(np.radians(r["tilt"])), color=c, ls=":", lw=0.8)
+        rheo = bulk_bins(z, h, *RHEOLOGY_RANGE)
+        axes[1, 2].loglog(m["shear_stress"][rheo], m["strain_rate"][rheo], ".", color=c, ms=4)
+    axes[0, 0].set_xlabel("phi")
+    axes[0, 0].set_ylabel("z [d]")
+    axes[0, 0].legend(fontsize=6)
+    for ax, name in ((axes[0, 1], "v_x / max"), (axes[0, 2], "strain rate / max"), (axes[1, 0], "T_x / max")):
+        ax.set_xlabel(name)
+        ax.set_ylabel("z / h")
+    axes[1, 1].set_xlabel("-sigma_xz / sigma_zz (dotted: tan theta)")
+    axes[1, 1].set_ylabel("z / h")
+    axes[1, 2].set_xlabel("-sigma_xz [m g / d^2]")
+    axes[1, 2].set_ylabel("strain rate [1 / tau]")
+    title = ("Route A: 24 deg, N = 1000-8000" if route == "A" else f"Route B: N = {ROUTE_B_N}, 20-26 deg")
+    fig.suptitle(f"{title} (Figs. {'7-10' if route == 'A' else '11-14'}); time averages over 107-320 tau",
+                 fontsize=10)
+    save_figure(fig, path)
+
+
+def collapse_figure(results, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4.4))
+    colours = plt.cm.viridis(np.linspace(0, 0.9, len(results)))
+    zeta = np.linspace(0, 1, 100)
+    for r, c in zip(results, colours):
+        z, v, h = r["z"], r["mean"]["velocity_x"], r["h"]
+        inside = (z >= 0) & (z <= h)
+        ax.plot(z[inside] / h, v[inside] / h ** 1.5, "-" if r["h"] >= THICK else "--", color=c, label=label_of(r, "A"))
+    thick = [r for r in results if r["h"] >= THICK and r.get("amplitude")]
+    if thick:
+        a = np.mean([r["amplitude"][0] for r in thick])
+        ax.plot(zeta, a * (1 - (1 - zeta) ** 1.5), ":", color="k", label=f"A [1 - (1 - z/h)^1.5], A = {a:.3f}")
+    ax.set_xlabel("z / h")
+    ax.set_ylabel("v_x / h^1.5  [sqrt(g d) / d^1.5]")
+    ax.legend(fontsize=6)
+    ax.set_title("Bagnold collapse, route A (24 deg); solid: h >= 20 d", fontsize=9)
+    save_figure(fig, path)
+
+
+def kinetic_figure(points, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(len(points), 1, figsize=(7, 1.6 * len(points) + 0.6), sharex=True, squeeze=False)
+    for ax, s in zip(axes[:, 0], points):
+        tr = s["trace"]
+        ax.plot(tr["start_time"], tr["kinetic_energy_per_particle"], lw=0.7)
+        ax.axvspan(0, s["window"][0], color="0.9")
+        ax.set_ylabel("KE / N")
+        ax.set_title(f"N = {s['settings']['pile_count']}, {s['tilt_deg']:g} deg (h = {s['height']['mean']:.1f} d): "
+                     f"{s['state']}", fontsize=8)
+    axes[-1, 0].set_xlabel("time [tau] (grey: before the averaging window)")
+    save_figure(fig, path)
+
+
+def agreement(sigmas, names):
+    """A sentence on which of the deviations (in sigma) lie within 2 sigma."""
+    out = [n for n, x in zip(names, sigmas) if abs(x) > 2]
+    if not out:
+        return "All lie within 2 sigma of tan theta."
+    return (f"{len(sigmas) - len(out)} of {len(sigmas)} lie within 2 sigma of tan theta; beyond it: "
+            + ", ".join(out) + ".")
+
+
+def fmt(x, err, digits=3):
+    return "-" if x is None else f"{x:.{digits}f} ± {err:.{digits}f}"
+
+
+def table(results, route):
+    head = "N" if route == "A" else "tilt [deg]"
+    lines = [f"| {head} | h [d] | state | Bagnold alpha (chi^2/dof) | line R^2 | bulk phi (chi^2/dof) | "
+             "stress ratio - tan theta (chi^2/dof) | -a / (g cos theta) | T_x ~ strain rate^p | -sigma_xz ~ strain rate^q |",
+             "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in results:
+        b, phi, st = r["bagnold"], r["phi"], r["stress"]
+        tx, sh = r["tx_exponent"], r["shear_exponent"]
+        key = str(r["n"]) if route == "A" else f"{r['tilt']:g}"
+        lines.append(
+            f"| {key} | {r['h']:.1f} | "
+            f"{r['state']} | " + (f"{b.alpha:.3f} ± {b.alpha_error:.3f} ({b.chi2_per_dof:.1f})" if b else "-")
+            + " | " + (f"{r['linearity']:.4f}" if r["linearity"] is not None else "-") + " | "
+            + (f"{phi[0]:.4f} ({phi[1]:.1f})" if phi else "-") + " | "
+            + (f"{st['mean_ratio'] - st['tan']:+.4f} ± {st['error']:.4f} ({st['chi2_per_dof']:.1f})" if st else "-")
+            + f" | {r['inertia'][0]:+.4f} ± {r['inertia'][1]:.4f} | " + (fmt(tx.exponent, tx.exponent_error, 2) if tx else "-") + " | "
+            + (fmt(sh.exponent, sh.exponent_error, 2) if sh else "-") + " |")
+    return lines
+
+
+def section(route_a, route_b, collapse, lull_rows, settings):
+    lines = ["## Depth profiles: routes A and B (Figs. 7-14)", ""]
+    lines.append(
+        f"Settings: the flow-rule runs (base {settings.get('base')} {settings.get('length_x')} x "
+        f"{settings.get('length_y')} d, preset `{settings.get('accuracy')}`, seed {settings.get('seed')}; 20 tau at "
+        "26 deg, then 300 tau at the tilt). Each bin's profile is the mean of its 2-tau frames over 107-320 tau, "
+        "with a block-averaged error (chute.profile_average); bins are 0.5 d. Route A is 24 deg with N = "
+        f"1000-8000, route B N = {ROUTE_B_N} from 26 down to 20 deg. Fits: the Bagnold form "
+        "v_x = A [h^alpha - (h - z)^alpha] with alpha free over 0.05 h-0.9 h; a straight line's R^2 over "
+        "0.1 h-0.9 h; phi against its bulk mean over 0.2 h-0.8 h; -sigma_xz / sigma_zz (contact plus kinetic "
+        "stress) against tan theta over 0.2 h-0.8 h; T_x and -sigma_xz against the strain rate as power laws "
+        "over 0.1 h-0.9 h (log-log, errors of y only). Command: `campaigns/run.sh froude`, then "
+        "`/usr/bin/python3 campaigns/report.py`. Most of these flows are still accelerating over the window "
+        "(the state column, as in the flow-rule section), so their profiles are averages over a slow drift, "
+        "not of a steady state.")
+    for route, results, fig in (("A", route_a, "profiles_route_a.png"), ("B", route_b, "profiles_route_b.png")):
+        lines += ["", f"### Route {route}", ""] + table(results, route) + ["", f"![route {route}](reproduction/{fig})"]
+    thick = [r for r in route_a if r["h"] >= THICK and r["bagnold"]]
+    thin = [r for r in route_a if 5.0 <= r["h"] < 15.0 and r["linearity"] is not None]
+    lines += ["", "### What the profiles say against the paper", ""]
+    if thick:
+        parts = [f"{r['bagnold'].alpha:.2f} ± {r['bagnold'].alpha_error:.2f} (h = {r['h']:.0f}, {r['state']})"
+                 for r in thick]
+        nearest = min(thick, key=lambda r: abs(r["bagnold"].alpha - 1.5) / r["bagnold"].alpha_error)
+        steady_b = [r for r in route_b if r["state"] == "steady" and r["bagnold"]]
+        lines.append(
+            f"- **Bagnold profile of thick piles** (paper: alpha = 3/2 for h >~ 20 d). Route A's piles with "
+            f"h >= {THICK:g} d give alpha = {'; '.join(parts)}: alpha grows with h and reaches 1.5 only in the "
+            f"thickest, fastest flows (closest: h = {nearest['h']:.0f} d, "
+            f"{(nearest['bagnold'].alpha - 1.5) / nearest['bagnold'].alpha_error:+.1f} sigma). None of them is "
+            "steady: they are still accelerating over the window."
+            + (" The steady thick flows are those near theta_r, and there the profile is not Bagnold: "
+               + "; ".join(f"alpha = {r['bagnold'].alpha:.2f} ± {r['bagnold'].alpha_error:.2f} at {r['tilt']:g} deg"
+                           for r in steady_b) + " (route B, h ~ 28 d)." if steady_b else ""))
+    if collapse:
+        lines.append(
+            f"- **Collapse of v_x / h^1.5 against z / h** (thick piles, alpha fixed at 1.5): the amplitudes A are "
+            f"{', '.join(f'{a:.4f} ± {e:.4f}' for a, e in collapse['amplitudes'])}; their spread is "
+            f"{100 * collapse['spread']:.0f} % of their mean (chi^2 per dof against one A: "
+            f"{collapse['chi2']:.0f}). A perfect collapse has one A.")
+    if thin:
+        lines.append(
+            "- **Near-linear profiles of thin piles** (paper: 5 <~ h <~ 15 d): straight-line R^2 = "
+            + ", ".join(f"{r['linearity']:.4f} (h = {r['h']:.1f})" for r in thin)
+            + "; alpha = " + ", ".join(fmt(r['bagnold'].alpha, r['bagnold'].alpha_error, 2) if r['bagnold'] else "-"
+                                       for r in thin) + " (1 is a straight line).")
+    every = list({r["point"]: r for r in route_a + route_b}.values())  # N = 6000 at 24 deg is on both routes
+    phis = [r for r in every if r["phi"]]
+    if phis:
+        def chi_range(rs):
+            return f"{min(r['phi'][1] for r in rs):.1f}-{max(r['phi'][1] for r in rs):.1f}" if rs else "-"
+        thick_phi = [r for r in phis if r["h"] >= THICK]
+        thin_phi = [r for r in phis if r["h"] < THICK]
+        lines.append(
+            "- **phi constant through the bulk** (chi^2 per dof of the bulk bins against their mean; 1 is constant "
+            "within the errors, which are those of correlated frames, see chute.profile_average): "
+            f"{chi_range(thick_phi)} for the {len(thick_phi)} piles with h >= {THICK:g} d, "
+            f"{chi_range(thin_phi)} for the {len(thin_phi)} thinner ones, whose bulk the base's layering reaches. "
+            "Bulk phi falls with the tilt along route B (dilatancy, as the paper says): "
+            + ", ".join(f"{r['phi'][0]:.4f} at {r['tilt']:g} deg" for r in route_b if r["phi"]) + ".")
+    stress = [r for r in every if r["stress"]]
+    steady = [r for r in stress if r["state"] == "steady"]
+    moving = [r for r in stress if r["state"] == "accelerating"]
+    if steady:
+        lines.append(
+            "- **Stress ratio = tan theta in every bulk bin** (the momentum balance of a uniform, steady flow). "
+            "In the steady flows the bulk mean of -sigma_xz / sigma_zz - tan theta is "
+            + ", ".join(f"{r['stress']['mean_ratio'] - r['stress']['tan']:+.4f} ± {r['stress']['error']:.4f} "
+                        f"({(r['stress']['mean_ratio'] - r['stress']['tan']) / r['stress']['error']:+.1f} sigma; "
+                        f"chi^2 per dof of the bins {r['stress']['chi2_per_dof']:.1f})"
+                        for r in steady)
+            + ". " + agreement([(r["stress"]["mean_ratio"] - r["stress"]["tan"]) / r["stress"]["error"] for r in steady],
+                               [f"N = {r['n']} at {r['tilt']:g} deg" for r in steady]))
+    if moving:
+        ratios = [(r["stress"]["mean_ratio"] - r["stress"]["tan"]) / r["inertia"][0] for r in moving
+                  if r["inertia"][0] < 0]
+        lines.append(
+            f"- In the {len(moving)} accelerating flows the ratio lies below tan theta, by "
+            f"{min(-(r['stress']['mean_ratio'] - r['stress']['tan']) for r in moving):.4f} to "
+            f"{max(-(r['stress']['mean_ratio'] - r['stress']['tan']) for r in moving):.4f}: the part of gravity that "
+            "accelerates the pile is not carried by the stress. The mean acceleration a (the slope of the mean v_x) "
+            "predicts a deficit of a / (g cos theta) if every layer sped up alike; the measured bulk deficit is "
+            + (f"{min(ratios):.1f} to {max(ratios):.1f} times that" if ratios else "not comparable")
+            + " (the bulk, 0.2 h-0.8 h, speeds up faster than the slow layers at the base). Not a failure of the "
+            "claim, which is for steady flows; a check of the stresses against the momentum balance.")
+    tx = [r for r in every if r["tx_exponent"]]
+    if tx:
+        thick_tx = [r for r in tx if r["h"] >= THICK and r["state"] in ("steady", "accelerating")]
+        lines.append(
+            "- **T_x ~ strain rate^2 for all sizes** (eq. 8): route A's exponents p by N are "
+            + ", ".join(f"{r['n']}: {fmt(r['tx_exponent'].exponent, r['tx_exponent'].exponent_error, 2)}"
+                        for r in route_a if r["tx_exponent"])
+            + (f". The thick piles (h >= {THICK:g} d, both routes, steady or accelerating) give p = "
+               f"{min(r['tx_exponent'].exponent for r in thick_tx):.2f}-{max(r['tx_exponent'].exponent for r in thick_tx):.2f}, "
+               f"{min(abs(r['tx_exponent'].exponent - 2) / r['tx_exponent'].exponent_error for r in thick_tx):.1f}-"
+               f"{max(abs(r['tx_exponent'].exponent - 2) / r['tx_exponent'].exponent_error for r in thick_tx):.1f} "
+               "sigma from 2: near the paper's square, not equal to it within our errors; the thin piles' "
+               "exponents scatter widely, as the paper found their data noisier" if thick_tx else "") + ".")
+    sh = [r for r in route_a if r["shear_exponent"]]
+    sh_thick = [r for r in sh if r["h"] >= THICK]
+    negative = [r for r in sh if r["shear_exponent"].exponent + 2 * r["shear_exponent"].exponent_error < 0]
+    if sh:
+        lines.append(
+            "- **Bagnold rheology of thick piles** (-sigma_xz ~ strain rate^2): route A's exponents q by N: "
+            + ", ".join(f"{r['n']}: {fmt(r['shear_exponent'].exponent, r['shear_exponent'].exponent_error, 2)}"
+                        for r in sh)
+            + ((f". For h >= {THICK:g} d q runs from "
+                + " to ".join(f"{r['shear_exponent'].exponent:.2f} (h = {r['h']:.0f})"
+                              for r in (sh_thick[0], sh_thick[-1]))) if sh_thick else "")
+            + ("; q is negative for " + ", ".join(f"h = {r['h']:.1f}" for r in negative)
+               + ": the strain rate falls as the shear stress rises, as the paper found for its thinnest piles "
+               "(h ~ 5 d)" if negative else "") + ".")
+    if lull_rows:
+        lines += ["", "### Near theta_r: intermittent flow", "",
+                  "The kinetic energy per particle over the averaging window, in 0.5-tau means: its relative "
+                  "fluctuation (standard deviation over mean), its skewness (positive: bursts over a quiet "
+                  f"background) and the fraction of the means below {QUIET:g} m g d, ten times the rest level "
+                  "(lulls). The last row, a flow far from theta_r, is the reference.",
+                  "", "| N | tilt [deg] | h [d] | state | mean KE [m g d] | fluctuation | skewness | lulls |",
+                  "|---:|---:|---:|---|---:|---:|---:|---:|"]
+        for s, st in lull_rows:
+            lines.append(f"| {s['settings']['pile_count']} | {s['tilt_deg']:g} | {s['height']['mean']:.1f} | "
+                         f"{s['state']} | {st['mean']:.3g} | {st['fluctuation']:.2f} | {st['skewness']:+.2f} | "
+                         f"{100 * st['lulls']:.0f} % |")
+        bursty = [(s, st) for s, st in lull_rows if st["fluctuation"] > 0.5]
+        calm = [st["fluctuation"] for s, st in lull_rows if st["fluctuation"] <= 0.5]
+        if bursty:
+            lines += ["", "Avalanche-like flow (fluctuation above 0.5) shows in "
+                      + ", ".join(f"N = {s['settings']['pile_count']} at {s['tilt_deg']:g} deg (h = "
+                                  f"{s['height']['mean']:.1f} d: fluctuation {st['fluctuation']:.2f}, skewness "
+                                  f"{st['skewness']:+.2f}, lulls {100 * st['lulls']:.0f} %)" for s, st in bursty)
+                      + (f", against {min(calm):.2f}-{max(calm):.2f} in the other flows" if calm else "")
+                      + ". The paper describes such flow near theta_r without numbers to set beside these."]
+        lines += ["", "![kinetic energy near theta_r](reproduction/intermittency.png)"]
+    return "\n".join(lines)
+
+
+def collapse_of(route_a):
+    """A of v_x = A [h^1.5 - (h - z)^1.5] for each thick pile of route A, and how
+    far the A's spread: one A for all heights is the paper's collapse."""
+    amplitudes = []
+    for r in route_a:
+        if r["h"] < THICK:
+            continue
+        z, v, e, h = r["z"], r["mean"]["velocity_x"], r["error"]["velocity_x"], r["h"]
+        inside = bulk_bins(z, h, *BAGNOLD_RANGE) & np.isfinite(e) & (e > 0)
+        basis = h ** 1.5 - np.clip(h - z[inside], 0, None) ** 1.5
+        w = 1 / e[inside] ** 2
+        a = float(np.sum(w * basis * v[inside]) / np.sum(w * basis ** 2))
+        chi2 = float(np.sum(w * (v[inside] - a * basis) ** 2)) / (inside.sum() - 1)
+        r["amplitude"] = (a, float(np.sqrt(max(chi2, 1.0) / np.sum(w * basis ** 2))))
+        amplitudes.append(r["amplitude"])
+    if len(amplitudes) < 2:
+        return None
+    a = np.array(amplitudes)
+    w = 1 / a[:, 1] ** 2
+    mean = float(np.sum(w * a[:, 0]) / np.sum(w))
+    return {"amplitudes": amplitudes, "spread": float(a[:, 0].std(ddof=1) / a[:, 0].mean()),
+            "chi2": float(np.sum(w * (a[:, 0] - mean) ** 2)) / (len(a) - 1)}
+
+
+def report(results_dir, figures):
+    points = load_summaries(results_dir / "froude")
+    a_points, b_points = routes(points)
+    if not a_points and not b_points:
+        return "## Depth profiles: routes A and B (Figs. 7-14)\n\nNo profile summaries yet.", "none", {}
+    route_a = [analyse(s) for s in a_points]
+    route_b = [analyse(s) for s in b_points]
+    collapse = collapse_of(route_a)
+    family_figure(route_a, "A", figures / "profiles_route_a.png")
+    family_figure(route_b, "B", figures / "profiles_route_b.png")
+    collapse_figure(route_a, figures / "bagnold_collapse.png")
+    # Near theta_r: route A's thinnest pile, route B's two lowest tilts, every
+    # flowing point of the grid whose kinetic energy fluctuates by more than
+    # half its mean; and a flow far from theta_r for reference.
+    wild = [s for s in points if s["state"] != "at_rest" and s["kinetic_fluctuation"] > 0.5]
+    near = a_points[:1] + b_points[-2:] + wild + [s for s in b_points if abs(s["tilt_deg"] - ROUTE_A_TILT) < 1e-6]
+    near = list({s["point"]: s for s in near if s.get("trace")}.values())
+    lull_rows = [(s, intermittency(s)) for s in near]
+    if near:
+        kinetic_figure(near, figures / "intermittency.png")
+    settings = (a_points or b_points)[0]["settings"]
+    said = f"route A {len(route_a)} piles, route B {len(route_b)} tilts"
+    return section(route_a, route_b, collapse, lull_rows, settings), said, {"route_a": route_a, "route_b": route_b,
+                                                                            "collapse": collapse}
