@@ -1,0 +1,397 @@
+"""docs/reproduction.md's section on the start and the end of flow on the long
+base (the paper's section VI: Figs. 5, 6 and 16), from the committed
+summaries in campaigns/results/longbase/ (summary kind `transient`; made by
+campaigns/report.py).
+
+Fronts are read from the profile frames: the thermalisation front of the
+start of flow is the top of the hot layer that grows from the base (the
+bins, counted up from the base, whose T_x is at least HOT x the frame's
+largest T_x in the pile); the trapping front of the end of flow is the top
+of the layer, counted up from the base, whose v_x is below TRAPPED x the
+surface velocity at the change. Their resolution is the bin (0.5 d) and the
+frame (0.25 tau near the change, 5 tau later). The stress ratio is
+-sigma_xz / sigma_zz of the whole stress, averaged over the bulk bins
+(0.2 h-0.8 h) of each frame.
+"""
+import numpy as np
+from report_common import load_summaries, save_figure
+from scipy import stats
+
+from chute.flowline import tan_theta_r
+from chute.profiles import bulk_bins, fit_bagnold
+
+NAME = "longbase"
+HOT = (0.1, 0.3)        # fractions of the frame's largest T_x: the front for both, to show the choice's effect
+TRAPPED = 0.01          # fraction of the surface velocity at the change below which a layer is trapped
+MOVING = 1e-2          # [sqrt(g d)]: a pile whose mean v_x is above this flows
+STILL = 1e-3           # [sqrt(g d)]: a pile whose mean v_x stays below this (for STILL_FOR) is at rest
+STILL_FOR = 5.0        # [tau]
+INITIATION_TIMES = (0.25, 0.5, 1.0, 2.0, 3.0, 4.0)  # [tau] after the tilt: the paper's Fig. 5 curves
+CESSATION_FIRST, CESSATION_STEP = 100.0, 10.0       # [tau]: the paper's Fig. 6 curves
+BULK = (0.2, 0.8)
+
+
+class Transient:
+    """One transient summary's profiles as arrays: rows are frames or blocks."""
+
+    def __init__(self, s):
+        p = s["profiles"]
+        self.summary = s
+        self.point = s["point"]
+        self.change = float(s["change_time"])
+        self.tilt = float(s["tilt_after"])
+        self.z = np.array(p["z"], dtype=float)
+        self.start = np.array(p["start_time"], dtype=float) - self.change
+        self.end = np.array(p["end_time"], dtype=float) - self.change
+        self.frames = np.array(p["frames"])
+        self.q = {k: np.array([[np.nan if x is None else x for x in row] for row in p[k]], dtype=float)
+                  for k in ("volume_fraction", "velocity_x", "temperature", "temperature_x", "stress_ratio")}
+        tr = s["traces"]
+        self.t = np.array(tr["time"], dtype=float) - self.change
+        self.ke = np.array(tr["kinetic_energy_per_particle"], dtype=float)
+        self.v = np.array(tr["mean_velocity_x"], dtype=float)
+        self.height = np.array(tr["height"], dtype=float)
+        self.overlap = np.array(tr["max_overlap_ratio"], dtype=float)
+
+    def h_at(self, t):
+        return float(np.interp(t, self.t, self.height))
+
+    def row_ending_at(self, t):
+        """The frame or block whose end lies nearest t [tau after the change]."""
+        return int(np.argmin(np.abs(self.end - t)))
+
+    def surface_velocity(self, k):
+        h = self.h_at(self.end[k])
+        top = (self.z >= h - 3.0) & (self.z <= h - 1.0)
+        return float(np.nanmean(self.q["velocity_x"][k][top]))
+
+    def bulk_ratio(self, k):
+        inside = bulk_bins(self.z, self.h_at(self.end[k]), *BULK)
+        return float(np.nanmean(self.q["stress_ratio"][k][inside]))
+
+    def flowing_at(self, t):
+        return bool(abs(np.interp(t, self.t, self.v)) > MOVING)
+
+    def rest_time(self):
+        """The first trace time after the change from which the mean v_x stays
+        below STILL for STILL_FOR tau (or to the end, if that is at least as
+        long), if the pile came to rest. By the mean v_x and not the kinetic
+        energy: a settled pile keeps a vertical breathing motion of the whole
+        pile whose kinetic energy lies above the service's rest level."""
+        still = np.abs(self.v) < STILL
+        for i in np.flatnonzero((self.t > 0) & still):
+            span = (self.t >= self.t[i]) & (self.t <= self.t[i] + STILL_FOR)
+            if self.t[-1] >= self.t[i] + STILL_FOR and still[span].all():
+                return float(self.t[i])
+        return None
+
+
+def from_base(z, mask):
+    """The top of the contiguous run of True bins that starts at the lowest bin
+    in the pile (z >= 0): a front counted up from the base (0 when the lowest
+    bin is already False)."""
+    inside = np.flatnonzero(z >= 0)
+    top = 0.0
+    for i in inside:
+        if not mask[i]:
+            break
+        top = float(z[i]) + 0.5 * float(z[1] - z[0])
+    return top
+
+
+def hot_front(run, k, fraction):
+    h = run.h_at(run.end[k])
+    tx = run.q["temperature_x"][k]
+    pile = (run.z >= 0) & (run.z <= h)
+    peak = np.nanmax(tx[pile])
+    return from_base(run.z, np.nan_to_num(tx) >= fraction * peak)
+
+
+def trapped_front(run, k, level):
+    return from_base(run.z, np.abs(np.nan_to_num(run.q["velocity_x"][k], nan=np.inf)) < level)
+
+
+def front_speed(times, fronts, h):
+    """The front's speed (d / tau) and its regression error, over the frames
+    where it lies strictly between the base layer (1 d) and 0.9 h."""
+    times, fronts = np.asarray(times), np.asarray(fronts)
+    moving = (fronts > 1.0) & (fronts < 0.9 * h)
+    if moving.sum() < 3:
+        return None
+    fit = stats.linregress(times[moving], fronts[moving])
+    return float(fit.slope), float(fit.stderr), int(moving.sum())
+
+
+def initiation(run):
+    """The numbers of Fig. 5: per curve time, the slip, the plug and the fronts."""
+    rows = []
+    for t in INITIATION_TIMES:
+        k = run.row_ending_at(t)
+        h = run.h_at(run.end[k])
+        v = run.q["velocity_x"][k]
+        base = np.flatnonzero((run.z >= 0) & (run.q["volume_fraction"][k] > 0.3))
+        v_top = run.surface_velocity(k)
+        plug = from_base(h - run.z[::-1], v[::-1] >= 0.95 * v_top) if v_top > 0 else 0.0
+        rows.append({"t": float(run.end[k]), "v_base": float(v[base[0]]), "v_top": v_top,
+                     "slip": float(v[base[0]] / v_top) if v_top > 0 else None, "plug": plug,
+                     "fronts": [hot_front(run, k, f) for f in HOT], "ratio": run.bulk_ratio(k)})
+    native = np.flatnonzero((run.frames == 1) & (run.end > 0))
+    h = run.h_at(0.0)
+    speeds = [front_speed(run.end[native], [hot_front(run, k, f) for k in native], h) for f in HOT]
+    return rows, speeds
+
+
+def frame_mean_phi(run, k):
+    inside = bulk_bins(run.z, run.h_at(run.end[k]), *BULK)
+    return float(np.nanmean(run.q["volume_fraction"][k][inside]))
+
+
+def figure_profiles(run, rows_k, labels, title, path):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4.6), sharey=True)
+    colours = plt.cm.plasma(np.linspace(0, 0.85, len(rows_k)))
+    h = max(run.height)
+    inside = (run.z >= 0) & (run.z <= h + 1)
+    for k, label, c in zip(rows_k, labels, colours):
+        axes[0].plot(run.q["velocity_x"][k][inside], run.z[inside], color=c, label=label)
+        axes[1].plot(run.q["temperature_x"][k][inside], run.z[inside], color=c, label=label)
+    axes[0].set_xlabel("v_x [sqrt(g d)]")
+    axes[0].set_ylabel("z [d]")
+    axes[1].set_xlabel("T_x [g d]")
+    axes[1].set_xscale("log")
+    axes[0].legend(fontsize=7)
+    fig.suptitle(title, fontsize=10)
+    save_figure(fig, path)
+
+
+def figure_stress(runs, tan_r, tan_m, path):
+    """The bulk stress ratio against time for each transient, and Fig. 16: the
+    ratio against tan(theta) at the end of each run and before the tilt."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
+    for run in runs:
+        ratios = [run.bulk_ratio(k) for k in range(run.end.size)]
+        axes[0].plot(run.end, ratios, ".-", ms=2, lw=0.8, label=f"{run.point} ({run.tilt:g} deg)")
+        axes[0].axhline(np.tan(np.radians(run.tilt)), ls=":", lw=0.6, color="0.5")
+    for value, name, style in ((tan_r, "tan theta_r (h ~ 49 d, our flow line)", "--"),
+                               (tan_m, "tan theta_m (our thickest onset pile)", "-.")):
+        if value is not None:
+            for ax in axes:
+                ax.axhline(value, ls=style, color="k", lw=0.8, label=name)
+    axes[0].set_xscale("symlog", linthresh=1.0)
+    axes[0].set_xlabel("time after the change [tau]")
+    axes[0].set_ylabel("bulk -sigma_xz / sigma_zz")
+    axes[0].legend(fontsize=6)
+    for tan, ratio, flowing, label in fig16_points(runs):
+        axes[1].plot(tan, ratio, "o", color="tab:red" if flowing else "tab:blue", mfc=None if flowing else "none")
+        axes[1].annotate(label, (tan, ratio), fontsize=6, xytext=(3, -8), textcoords="offset points")
+    t = np.linspace(0, 0.5, 2)
+    axes[1].plot(t, t, ":", color="0.5", lw=0.8, label="ratio = tan theta")
+    axes[1].plot([], [], "o", color="tab:red", label="flowing")
+    axes[1].plot([], [], "o", color="tab:blue", mfc="none", label="static")
+    axes[1].set_xlabel("tan theta")
+    axes[1].set_ylabel("bulk -sigma_xz / sigma_zz")
+    axes[1].legend(fontsize=6)
+    fig.suptitle("Stress ratio at the start and the end of flow (Fig. 16)", fontsize=10)
+    save_figure(fig, path)
+
+
+def fig16_points(runs):
+    """(tan theta, bulk ratio, flowing, label): each run's last frame, and the
+    initiation's last frame before the tilt."""
+    out = []
+    for run in runs:
+        if run.summary["tilt_before"] is not None:
+            before = np.flatnonzero(run.end <= 0)
+            if before.size:
+                k = before[-1]
+                out.append((np.tan(np.radians(run.summary["tilt_before"])), run.bulk_ratio(k),
+                            run.flowing_at(run.end[k]), f"before the tilt, {run.summary['tilt_before']:g} deg"))
+        k = run.end.size - 1
+        flowing = run.flowing_at(run.end[k])
+        out.append((np.tan(np.radians(run.tilt)), run.bulk_ratio(k), flowing, f"{run.point}, end"))
+    return out
+
+
+def initiation_lines(run, rows, speeds):
+    s = run.summary
+    lines = ["### Initiation (Fig. 5)", "",
+             "The paper: a static, disordered pile (h ~ 50 d) tilted from 0 to 24 deg slips at the base and moves "
+             "as a plug; a thermalisation front rises from the base and melts the plug; the profile turns linear "
+             "with a crossover to the plug, and after the plug melts the pile dilates slightly and takes the "
+             "Bagnold form.", "",
+             f"Ours: the pile settled at 0 deg (h = {run.h_at(-0.01):.1f} d), tilted at once to {run.tilt:g} deg at "
+             f"t = {run.change:g} tau. Each curve is one frame of 0.25 tau ({s['samples_per_frame']} samples, "
+             "averaged over the 200 x 10 d base).", "",
+             "| t after the tilt [tau] | v_x at the base | v_x at the surface | slip (base / surface) | plug "
+             f"[d from the top] | hot front, T_x >= {HOT[0]:g} max [d] | hot front, >= {HOT[1]:g} max [d] | bulk stress "
+             "ratio |", "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+    for r in rows:
+        lines.append(f"| {r['t']:.2f} | {r['v_base']:.3f} | {r['v_top']:.3f} | "
+                     + (f"{r['slip']:.2f}" if r["slip"] is not None else "-")
+                     + f" | {r['plug']:.1f} | {r['fronts'][0]:.1f} | {r['fronts'][1]:.1f} | {r['ratio']:.4f} |")
+    lines.append("")
+    for f, sp in zip(HOT, speeds):
+        if sp:
+            lines.append(f"- Thermalisation front (T_x >= {f:g} of the frame's largest): it rises at {sp[0]:.2f} ± "
+                         f"{sp[1]:.2f} d / tau (a line through {sp[2]} frames of 0.25 tau while it lies between 1 d "
+                         "and 0.9 h; the error is the regression's).")
+        else:
+            lines.append(f"- Thermalisation front (T_x >= {f:g} of the frame's largest): too few frames with the "
+                         "front inside the pile to give a speed.")
+    first, last = rows[0], rows[-1]
+    lines.append(
+        f"- Slip and plug: at {first['t']:.2f} tau the base layer moves at {first['slip']:.2f} of the surface "
+        f"velocity and the top {first['plug']:.1f} d move within 5 % of the surface; at {last['t']:.2f} tau the "
+        f"slip is {last['slip']:.2f} and the plug {last['plug']:.1f} d.")
+    k_end = run.end.size - 1
+    h_end = run.h_at(run.end[k_end])
+    try:
+        b = fit_bagnold(run.z, run.q["velocity_x"][k_end], h_end, None, 0.05, 0.9)
+        bag = f"alpha = {b.alpha:.2f} ± {b.alpha_error:.2f}"
+    except (ValueError, RuntimeError):
+        bag = "no Bagnold fit"
+    before = np.flatnonzero(run.end <= 0)
+    phi0 = frame_mean_phi(run, before[-1]) if before.size else float("nan")
+    tail = run.t >= run.t[-1] - 20
+    trend = np.polyfit(run.t[tail], run.ke[tail], 1)[0] * 20 / np.mean(run.ke[tail])
+    lines.append(
+        f"- Later: at {run.end[k_end]:.0f} tau after the tilt the last 5-tau block gives a Bagnold fit with {bag} "
+        f"(0.05 h-0.9 h, unweighted), bulk phi {frame_mean_phi(run, k_end):.4f} against {phi0:.4f} at rest "
+        f"(the dilation), h = {h_end:.1f} d; the kinetic energy still changes by {100 * trend:+.0f} % over the "
+        "last 20 tau, so the flow the cessations start from is "
+        + ("not yet steady." if abs(trend) > 0.05 else "close to steady."))
+    lines.append(f"- The largest overlap over the run: {100 * np.max(run.overlap):.1f} % of a diameter.")
+    return lines
+
+
+def cessation(run, v_ref):
+    """Per block: the trapping front, the base and surface T_x; the rest time."""
+    rows = []
+    for k in range(run.end.size):
+        if run.end[k] <= 0:
+            continue
+        h = run.h_at(run.end[k])
+        tx = run.q["temperature_x"][k]
+        top = (run.z >= h - 2.0) & (run.z <= h)
+        mid = (run.z >= 0.45 * h) & (run.z <= 0.55 * h)
+        low = (run.z >= 0.5) & (run.z <= 2.5)
+        rows.append({"t": float(run.end[k]), "front": trapped_front(run, k, TRAPPED * v_ref),
+                     "tx_base": float(np.nanmean(tx[low])), "tx_mid": float(np.nanmean(tx[mid])),
+                     "tx_top": float(np.nanmean(tx[top])), "v_top": run.surface_velocity(k),
+                     "ratio": run.bulk_ratio(k)})
+    return rows
+
+
+def cessation_lines(runs_rows, source_v):
+    lines = ["### Cessation (Fig. 6)", "",
+             "The paper: steady flow at 24 deg (h ~ 50 d) lowered to 18 deg, below theta_r: the slowest particles "
+             "at the base stop first and trap those above; the trapping front rises to the surface, the pile "
+             "cools from below, a thin saltating layer appears at the surface, and the velocity profile turns from "
+             "Bagnold to linear until flow stops. Its curves start 100 tau after the change, 10 tau apart.", "",
+             f"Ours: each cessation starts from the initiation run's last state (surface velocity {source_v:.2f} "
+             "sqrt(g d)) with the lower tilt, a step change; profiles in blocks of 5 tau. The trapping front is "
+             f"the top of the layer from the base moving slower than {TRAPPED:g} x that surface velocity.", "",
+             "| run | tilt [deg] | at rest after [tau] | trapping front speed [d / tau] | front at 50 / 100 / 150 tau "
+             "[d] | surface T_x / mid-depth T_x at 100 tau | largest overlap |",
+             "|---|---:|---:|---:|---|---:|---:|"]
+    for run, rows in runs_rows:
+        rest = run.rest_time()
+        times = np.array([r["t"] for r in rows])
+        fronts = np.array([r["front"] for r in rows])
+        sp = front_speed(times, fronts, run.h_at(0.0))
+
+        def at(t):
+            if not times.size or t > times[-1] + 2.5:
+                return "-"
+            return f"{fronts[int(np.argmin(np.abs(times - t)))]:.1f}"
+
+        k100 = int(np.argmin(np.abs(times - 100.0))) if times.size else None
+        salt = (rows[k100]["tx_top"] / rows[k100]["tx_mid"]
+                if k100 is not None and rows[k100]["tx_mid"] > 0 and abs(times[k100] - 100) < 5 else None)
+        lines.append(f"| {run.point} | {run.tilt:g} | " + (f"{rest:.1f}" if rest is not None else "not at rest by "
+                                                             f"{run.t[-1]:.0f}")
+                     + " | " + (f"{sp[0]:.3f} ± {sp[1]:.3f}" if sp else "-") + f" | {at(50)} / {at(100)} / {at(150)} | "
+                     + (f"{salt:.1f}" if salt is not None else "-") + f" | {100 * np.max(run.overlap):.1f} % |")
+    return lines
+
+
+def section(init, ceasing, tan_r, tan_m, theta_r_fit):
+    lines = ["## The start and the end of flow on the long base (Figs. 5, 6 and 16)", ""]
+    if init is None:
+        return "\n".join(lines + ["No long-base summaries yet (`campaigns/run.sh longbase`)."])
+    run, rows, speeds = init
+    st = run.summary["settings"]
+    lines.append(
+        f"Settings: base {st.get('base')} {st.get('length_x')} x {st.get('length_y')} d, N = {st.get('pile_count')}, "
+        f"preset `{st.get('accuracy')}` (dt = {st.get('time_step')} tau), seed {st.get('seed')}; profiles in "
+        "0.5-d bins. Command: `campaigns/run.sh longbase --parallel 1 --threads 2`, then "
+        "`/usr/bin/python3 campaigns/report.py`. One pour, one seed: the fronts' errors below are the "
+        "regressions', not a spread over pours.")
+    lines += [""] + initiation_lines(run, rows, speeds) + ["", "![initiation](reproduction/initiation.png)", ""]
+    if ceasing:
+        lines += cessation_lines(ceasing, run.surface_velocity(run.end.size - 1))
+        lines += ["", "![cessation](reproduction/cessation.png)", ""]
+        if theta_r_fit is not None:
+            lines.append(f"This project's flow line puts theta_r at h = {run.h_at(run.end[-1]):.0f} d at "
+                         f"{theta_r_fit[0]:.1f} ± {theta_r_fit[1]:.1f} deg (eq. 7 fit; the paper's is about 20 deg), so 18 "
+                         "deg is " + ("below it." if 18 < theta_r_fit[0] - theta_r_fit[1] else
+                                       "within its error of it: whether the pile must stop at 18 deg is not settled "
+                                       "by our flow line."))
+    lines += ["", "### The stress ratio (Fig. 16)", "",
+              "The paper: the stress ratio is linear in tan theta, and flow needs it above tan theta_m to start "
+              "and below tan theta_r to stop.", ""]
+    lines.append("| state | tan theta | bulk -sigma_xz / sigma_zz | ratio - tan theta |")
+    lines.append("|---|---:|---:|---:|")
+    runs = [run] + [r for r, _ in ceasing]
+    for tan, ratio, flowing, label in fig16_points(runs):
+        lines.append(f"| {label} ({'flowing' if flowing else 'static'}) | {tan:.4f} | {ratio:.4f} | "
+                     f"{ratio - tan:+.4f} |")
+    lines.append("")
+    if tan_r is not None and tan_m is not None:
+        lines.append(f"tan theta_r(h ~ 49 d) = {tan_r:.4f} (our flow line), tan theta_m = {tan_m:.4f} (our "
+                     "thickest onset pile, h ~ 31 d: the long base's pile is thicker than any we ramped).")
+    lines.append("![stress ratio](reproduction/stress_ratio.png)")
+    return "\n".join(lines)
+
+
+def report(results, figures, fit, onset_theta_m):
+    points = {s["point"]: s for s in load_summaries(results / "longbase")}
+    init_s = points.get("initiation-24")
+    if init_s is None:
+        return section(None, [], None, None, None), "no summaries", {}
+    run = Transient(init_s)
+    rows, speeds = initiation(run)
+    ks = [run.row_ending_at(t) for t in INITIATION_TIMES] + [run.end.size - 1]
+    figure_profiles(run, ks, [f"{run.end[k]:.2f} tau" for k in ks[:-1]] + [f"{run.end[ks[-1]]:.0f} tau (5-tau block)"],
+                    f"Initiation: 0 -> {run.tilt:g} deg, h ~ {run.h_at(0):.0f} d (Fig. 5)", figures / "initiation.png")
+    v_ref = run.surface_velocity(run.end.size - 1)
+    ceasing = []
+    for name in sorted(p for p in points if p.startswith("cessation-")):
+        c = Transient(points[name])
+        ceasing.append((c, cessation(c, v_ref)))
+    if ceasing:
+        c18 = min(ceasing, key=lambda cr: cr[0].tilt)[0]
+        wanted = np.arange(CESSATION_FIRST, c18.end[-1] + 1e-9, CESSATION_STEP)
+        if not wanted.size:
+            wanted = np.arange(CESSATION_STEP, c18.end[-1] + 1e-9, CESSATION_STEP)
+        ks = sorted({c18.row_ending_at(t) for t in wanted})
+        figure_profiles(c18, ks, [f"{c18.end[k]:.0f} tau" for k in ks],
+                        f"Cessation: 24 -> {c18.tilt:g} deg (Fig. 6), 5-tau blocks", figures / "cessation.png")
+    tan_r = theta_r_fit = None
+    h = run.h_at(run.end[-1])
+    if fit is not None:
+        tan_r = float(tan_theta_r(h, fit.theta_1, fit.theta_2, fit.length))
+        theta = np.degrees(np.arctan(tan_r))
+        draws = np.random.default_rng(2).multivariate_normal([fit.theta_1, fit.theta_2, fit.length], fit.covariance,
+                                                             size=2000)
+        spread = np.degrees(np.arctan([tan_theta_r(h, *d) for d in draws if d[2] > 0]))
+        theta_r_fit = (float(theta), float(np.std(spread)))
+    tan_m = float(np.tan(np.radians(onset_theta_m))) if onset_theta_m is not None else None
+    figure_stress([run] + [c for c, _ in ceasing], tan_r, tan_m, figures / "stress_ratio.png")
+    said = f"initiation and {len(ceasing)} cessations"
+    return section((run, rows, speeds), ceasing, tan_r, tan_m, theta_r_fit), said, {}
