@@ -217,6 +217,24 @@ def fig16_points(runs):
     return out
 
 
+def breathing(run):
+    """The settled pile before the tilt: its kinetic energy, the swing of its
+    height and that swing's period (the strongest Fourier component), and
+    its mean v_x. None without 4 tau of traces before the tilt."""
+    before = (run.t < 0) & (run.t > run.t[0] + 1.0)  # past the first tau of the run
+    if run.t[before].ptp() < 4.0 if before.any() else True:
+        return None
+    t, h = run.t[before], run.height[before]
+    spectrum = np.abs(np.fft.rfft(h - h.mean()))
+    freqs = np.fft.rfftfreq(h.size, d=float(np.median(np.diff(t))))
+    k = 1 + int(np.argmax(spectrum[1:]))
+    first, last = before & (run.t < t[0] + 3.0), before & (run.t > t[-1] - 3.0)
+    return {"ke_mean": float(run.ke[before].mean()), "ke_max": float(run.ke[before].max()),
+            "ke_first": float(run.ke[first].max()), "ke_last": float(run.ke[last].max()),
+            "swing": float(h.max() - h.min()), "period": float(1.0 / freqs[k]), "span": float(t.ptp()),
+            "v": float(np.abs(run.v[before]).max())}
+
+
 def initiation_lines(run, rows, speeds):
     s = run.summary
     lines = ["### Initiation (Fig. 5)", "",
@@ -226,7 +244,18 @@ def initiation_lines(run, rows, speeds):
              "Bagnold form.", "",
              f"Ours: the pile settled at 0 deg (h = {run.h_at(-0.01):.1f} d), tilted at once to {run.tilt:g} deg at "
              f"t = {run.change:g} tau. Each curve is one frame of 0.25 tau ({s['samples_per_frame']} samples, "
-             "averaged over the 200 x 10 d base).", "",
+             "averaged over the 200 x 10 d base).", ""]
+    b = breathing(run)
+    if b:
+        lines += [f"The settled pile is not at rest by the service's criterion (kinetic energy below {1e-4:g} m g d "
+                  f"per particle): over {b['span']:.0f} tau at 0 deg its kinetic energy is {b['ke_mean']:.1e} on "
+                  f"average and up to {b['ke_max']:.1e}, its height swings by {b['swing']:.2f} d with a period of "
+                  f"{b['period']:.1f} tau, and its mean v_x stays below {b['v']:.1e} sqrt(g d): the whole pile "
+                  "breathes vertically, a slow mode of the packing that the contacts' viscous damping hardly "
+                  f"touches (the kinetic energy's peak is {b['ke_first']:.1e} in the first 3 tau and "
+                  f"{b['ke_last']:.1e} in the last 3 tau before the tilt). The start of flow below begins from this "
+                  "state.", ""]
+    lines += [
              "| t after the tilt [tau] | v_x at the base | v_x at the surface | slip (base / surface) | plug "
              f"[d from the top] | hot front, T_x >= {HOT[0]:g} max [d] | hot front, >= {HOT[1]:g} max [d] | bulk stress "
              "ratio |", "|---:|---:|---:|---:|---:|---:|---:|---:|"]

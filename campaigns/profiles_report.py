@@ -389,7 +389,7 @@ def report(results_dir, figures):
     points = load_summaries(results_dir / "froude")
     a_points, b_points = routes(points)
     if not a_points and not b_points:
-        return "## Depth profiles: routes A and B (Figs. 7-14)\n\nNo profile summaries yet.", "none", {}
+        return "## Depth profiles: routes A and B (Figs. 7-14)\n\nNo profile summaries yet.", "none", {"rows": []}
     route_a = [analyse(s) for s in a_points]
     route_b = [analyse(s) for s in b_points]
     collapse = collapse_of(route_a)
@@ -407,5 +407,28 @@ def report(results_dir, figures):
         kinetic_figure(near, figures / "intermittency.png")
     settings = (a_points or b_points)[0]["settings"]
     said = f"route A {len(route_a)} piles, route B {len(route_b)} tilts"
-    return section(route_a, route_b, collapse, lull_rows, settings), said, {"route_a": route_a, "route_b": route_b,
-                                                                            "collapse": collapse}
+    return section(route_a, route_b, collapse, lull_rows, settings), said, {"rows": table_rows(route_a, route_b)}
+
+
+def table_rows(route_a, route_b):
+    """The side-by-side table's rows for the profile claims."""
+    rows = []
+    thick = [r for r in route_a if r["h"] >= THICK and r["bagnold"]]
+    if thick:
+        rows.append("| Bagnold exponent alpha, thick piles at 24 deg | 3/2 | "
+                    + "; ".join(f"{r['bagnold'].alpha:.2f} ± {r['bagnold'].alpha_error:.2f} (h = {r['h']:.0f})"
+                                for r in thick) + f" (states: {', '.join(sorted({r['state'] for r in thick}))}) | "
+                    "froude (route A) |")
+    every = list({r["point"]: r for r in route_a + route_b}.values())
+    steady = [r for r in every if r["state"] == "steady" and r["stress"]]
+    if steady:
+        rows.append("| bulk -sigma_xz / sigma_zz - tan theta, steady flows | 0 | "
+                    + "; ".join(f"{r['stress']['mean_ratio'] - r['stress']['tan']:+.4f} ± {r['stress']['error']:.4f}"
+                                f" (N = {r['n']}, {r['tilt']:g} deg)" for r in steady) + " | froude |")
+    tx = [r for r in every if r["h"] >= THICK and r["tx_exponent"] and r["state"] in ("steady", "accelerating")]
+    if tx:
+        rows.append(f"| p of T_x ~ strain rate^p, h >= {THICK:g} d | 2 | "
+                    f"{min(r['tx_exponent'].exponent for r in tx):.2f}-{max(r['tx_exponent'].exponent for r in tx):.2f}"
+                    f" (errors {min(r['tx_exponent'].exponent_error for r in tx):.2f}-"
+                    f"{max(r['tx_exponent'].exponent_error for r in tx):.2f}, {len(tx)} flows) | froude |")
+    return rows

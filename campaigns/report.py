@@ -55,17 +55,18 @@ def main():
     body, said, froude = froude_report.report(results, figures, fit, flow_points, onset_points)
     sections[froude_report.NAME] = body
     print(f"report: flow rule: {said}")
-    body, said, _ = profiles_report.report(results, figures)
+    body, said, profiles = profiles_report.report(results, figures)
     sections[profiles_report.NAME] = body
     print(f"report: profiles: {said}")
     thickest = max(onset_report.combined(onset_points).items(), default=(None, None))[1]
-    body, said, _ = longbase_report.report(results, figures, fit, thickest[1][0] if thickest else None)
+    body, said, longbase = longbase_report.report(results, figures, fit, thickest[1][0] if thickest else None)
     sections[longbase_report.NAME] = body
     print(f"report: long base: {said}")
     body, said, base_groups = bases_report.report(results)
     sections[bases_report.NAME] = body
     print(f"report: bases: {said}")
-    sections[table_report.NAME], _ = table_report.report(fit, froude, onset_points, base_groups)
+    sections[table_report.NAME], _ = table_report.report(fit, froude, onset_points, base_groups,
+                                                         profiles["rows"] + longbase.get("rows", []))
     text = HEADER + "\n" + "\n\n".join(block(name, sections[name]) for name in ORDER) + "\n"
     doc.write_text(text)
     print(f"report: wrote {doc} and the figures in {figures}")

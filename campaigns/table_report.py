@@ -36,7 +36,7 @@ def theta_max_brackets(points):
     return out
 
 
-def section(fit, froude, onset_points, base_groups):
+def section(fit, froude, onset_points, base_groups, extra_rows=()):
     lines = ["## The paper against this project", "",
              "Every value of ours is made by the campaign named beside it (its section above gives the "
              "settings: base, preset, seed, lengths); errors are one standard error.", "",
@@ -91,7 +91,7 @@ def section(fit, froude, onset_points, base_groups):
     if onset:
         lines.append("| theta_m(h) [deg] | above theta_r, history-dependent | " +
                      "; ".join(f"h = {h[0]:.1f}: {fmt(t)}" for h, t, _ in onset.values()) + " | onset |")
-    return "\n".join(lines)
+    return "\n".join(lines + list(extra_rows))
 
 
 def conclusions(fit, froude, base_groups):
@@ -149,8 +149,9 @@ def conclusions(fit, froude, base_groups):
     return out
 
 
-def report(fit, froude, onset_points, base_groups):
-    text = section(fit, froude, onset_points, base_groups)
+def report(fit, froude, onset_points, base_groups, extra_rows=()):
+    """extra_rows: table rows that other sections make of their own results."""
+    text = section(fit, froude, onset_points, base_groups, extra_rows)
     said = conclusions(fit, froude, base_groups)
     if said:
         text += "\n\n### What the numbers say\n\n" + "\n\n".join(said)
