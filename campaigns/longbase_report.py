@@ -15,9 +15,9 @@ frame (0.25 tau near the change, 5 tau later). The stress ratio is
 """
 import numpy as np
 from report_common import load_summaries, save_figure
-from scipy import stats
 
 from chute.flowline import tan_theta_r
+from chute.fronts import breathing, front_speed, hot_front, layer_top, rest_time, trapped_front
 from chute.profiles import bulk_bins, fit_bagnold
 
 NAME = "longbase"
@@ -73,53 +73,13 @@ class Transient:
         return bool(abs(np.interp(t, self.t, self.v)) > MOVING)
 
     def rest_time(self):
-        """The first trace time after the change from which the mean v_x stays
-        below STILL for STILL_FOR tau (or to the end, if that is at least as
-        long), if the pile came to rest. By the mean v_x and not the kinetic
-        energy: a settled pile keeps a vertical breathing motion of the whole
-        pile whose kinetic energy lies above the service's rest level."""
-        still = np.abs(self.v) < STILL
-        for i in np.flatnonzero((self.t > 0) & still):
-            span = (self.t >= self.t[i]) & (self.t <= self.t[i] + STILL_FOR)
-            if self.t[-1] >= self.t[i] + STILL_FOR and still[span].all():
-                return float(self.t[i])
-        return None
+        """The time after the change from which the pile is at rest (chute.fronts.rest_time), or None."""
+        after = self.t > 0
+        return rest_time(self.t[after], self.v[after], STILL, STILL_FOR)
 
 
-def from_base(z, mask):
-    """The top of the contiguous run of True bins that starts at the lowest bin
-    in the pile (z >= 0): a front counted up from the base (0 when the lowest
-    bin is already False)."""
-    inside = np.flatnonzero(z >= 0)
-    top = 0.0
-    for i in inside:
-        if not mask[i]:
-            break
-        top = float(z[i]) + 0.5 * float(z[1] - z[0])
-    return top
-
-
-def hot_front(run, k, fraction):
-    h = run.h_at(run.end[k])
-    tx = run.q["temperature_x"][k]
-    pile = (run.z >= 0) & (run.z <= h)
-    peak = np.nanmax(tx[pile])
-    return from_base(run.z, np.nan_to_num(tx) >= fraction * peak)
-
-
-def trapped_front(run, k, level):
-    return from_base(run.z, np.abs(np.nan_to_num(run.q["velocity_x"][k], nan=np.inf)) < level)
-
-
-def front_speed(times, fronts, h):
-    """The front's speed (d / tau) and its regression error, over the frames
-    where it lies strictly between the base layer (1 d) and 0.9 h."""
-    times, fronts = np.asarray(times), np.asarray(fronts)
-    moving = (fronts > 1.0) & (fronts < 0.9 * h)
-    if moving.sum() < 3:
-        return None
-    fit = stats.linregress(times[moving], fronts[moving])
-    return float(fit.slope), float(fit.stderr), int(moving.sum())
+def hot_front_of(run, k, fraction):
+    return hot_front(run.z, run.q["temperature_x"][k], run.h_at(run.end[k]), fraction)
 
 
 def initiation(run):
@@ -131,13 +91,13 @@ def initiation(run):
         v = run.q["velocity_x"][k]
         base = np.flatnonzero((run.z >= 0) & (run.q["volume_fraction"][k] > 0.3))
         v_top = run.surface_velocity(k)
-        plug = from_base(h - run.z[::-1], v[::-1] >= 0.95 * v_top) if v_top > 0 else 0.0
+        plug = layer_top(h - run.z[::-1], v[::-1] >= 0.95 * v_top) if v_top > 0 else 0.0
         rows.append({"t": float(run.end[k]), "v_base": float(v[base[0]]), "v_top": v_top,
                      "slip": float(v[base[0]] / v_top) if v_top > 0 else None, "plug": plug,
-                     "fronts": [hot_front(run, k, f) for f in HOT], "ratio": run.bulk_ratio(k)})
+                     "fronts": [hot_front_of(run, k, f) for f in HOT], "ratio": run.bulk_ratio(k)})
     native = np.flatnonzero((run.frames == 1) & (run.end > 0))
     h = run.h_at(0.0)
-    speeds = [front_speed(run.end[native], [hot_front(run, k, f) for k in native], h) for f in HOT]
+    speeds = [front_speed(run.end[native], [hot_front_of(run, k, f) for k in native], h) for f in HOT]
     return rows, speeds
 
 
@@ -217,22 +177,16 @@ def fig16_points(runs):
     return out
 
 
-def breathing(run):
-    """The settled pile before the tilt: its kinetic energy, the swing of its
-    height and that swing's period (the strongest Fourier component), and
-    its mean v_x. None without 4 tau of traces before the tilt."""
-    before = (run.t < 0) & (run.t > run.t[0] + 1.0)  # past the first tau of the run
-    if run.t[before].ptp() < 4.0 if before.any() else True:
+def breathing_before(run):
+    """The settled pile's breathing at 0 deg (past the run's first tau), and
+    its kinetic energy's peak in the first and the last 3 tau of that."""
+    before = (run.t < 0) & (run.t > run.t[0] + 1.0)
+    b = breathing(run.t[before], run.height[before], run.ke[before])
+    if b is None:
         return None
-    t, h = run.t[before], run.height[before]
-    spectrum = np.abs(np.fft.rfft(h - h.mean()))
-    freqs = np.fft.rfftfreq(h.size, d=float(np.median(np.diff(t))))
-    k = 1 + int(np.argmax(spectrum[1:]))
+    t = run.t[before]
     first, last = before & (run.t < t[0] + 3.0), before & (run.t > t[-1] - 3.0)
-    return {"ke_mean": float(run.ke[before].mean()), "ke_max": float(run.ke[before].max()),
-            "ke_first": float(run.ke[first].max()), "ke_last": float(run.ke[last].max()),
-            "swing": float(h.max() - h.min()), "period": float(1.0 / freqs[k]), "span": float(t.ptp()),
-            "v": float(np.abs(run.v[before]).max())}
+    return b, float(run.ke[first].max()), float(run.ke[last].max()), float(np.abs(run.v[before]).max())
 
 
 def initiation_lines(run, rows, speeds):
@@ -245,16 +199,16 @@ def initiation_lines(run, rows, speeds):
              f"Ours: the pile settled at 0 deg (h = {run.h_at(-0.01):.1f} d), tilted at once to {run.tilt:g} deg at "
              f"t = {run.change:g} tau. Each curve is one frame of 0.25 tau ({s['samples_per_frame']} samples, "
              "averaged over the 200 x 10 d base).", ""]
-    b = breathing(run)
-    if b:
+    found = breathing_before(run)
+    if found:
+        b, ke_first, ke_last, v_max = found
         lines += [f"The settled pile is not at rest by the service's criterion (kinetic energy below {1e-4:g} m g d "
-                  f"per particle): over {b['span']:.0f} tau at 0 deg its kinetic energy is {b['ke_mean']:.1e} on "
-                  f"average and up to {b['ke_max']:.1e}, its height swings by {b['swing']:.2f} d with a period of "
-                  f"{b['period']:.1f} tau, and its mean v_x stays below {b['v']:.1e} sqrt(g d): the whole pile "
+                  f"per particle): over {b.span:.0f} tau at 0 deg its kinetic energy is {b.kinetic_mean:.1e} on "
+                  f"average and up to {b.kinetic_max:.1e}, its height swings by {b.swing:.2f} d with a period of "
+                  f"{b.period:.1f} tau, and its mean v_x stays below {v_max:.1e} sqrt(g d): the whole pile "
                   "breathes vertically, a slow mode of the packing that the contacts' viscous damping hardly "
-                  f"touches (the kinetic energy's peak is {b['ke_first']:.1e} in the first 3 tau and "
-                  f"{b['ke_last']:.1e} in the last 3 tau before the tilt). The start of flow below begins from this "
-                  "state.", ""]
+                  f"touches (the kinetic energy's peak is {ke_first:.1e} in the first 3 tau and {ke_last:.1e} in "
+                  "the last 3 tau before the tilt). The start of flow below begins from this state.", ""]
     lines += [
              "| t after the tilt [tau] | v_x at the base | v_x at the surface | slip (base / surface) | plug "
              f"[d from the top] | hot front, T_x >= {HOT[0]:g} max [d] | hot front, >= {HOT[1]:g} max [d] | bulk stress "
@@ -266,8 +220,8 @@ def initiation_lines(run, rows, speeds):
     lines.append("")
     for f, sp in zip(HOT, speeds):
         if sp:
-            lines.append(f"- Thermalisation front (T_x >= {f:g} of the frame's largest): it rises at {sp[0]:.2f} ± "
-                         f"{sp[1]:.2f} d / tau (a line through {sp[2]} frames of 0.25 tau while it lies between 1 d "
+            lines.append(f"- Thermalisation front (T_x >= {f:g} of the frame's largest): it rises at {sp.speed:.2f} ± "
+                         f"{sp.error:.2f} d / tau (a line through {sp.frames} frames of 0.25 tau while it lies between 1 d "
                          "and 0.9 h; the error is the regression's).")
         else:
             lines.append(f"- Thermalisation front (T_x >= {f:g} of the frame's largest): too few frames with the "
@@ -309,7 +263,7 @@ def cessation(run, v_ref):
         top = (run.z >= h - 2.0) & (run.z <= h)
         mid = (run.z >= 0.45 * h) & (run.z <= 0.55 * h)
         low = (run.z >= 0.5) & (run.z <= 2.5)
-        rows.append({"t": float(run.end[k]), "front": trapped_front(run, k, TRAPPED * v_ref),
+        rows.append({"t": float(run.end[k]), "front": trapped_front(run.z, run.q["velocity_x"][k], TRAPPED * v_ref),
                      "tx_base": float(np.nanmean(tx[low])), "tx_mid": float(np.nanmean(tx[mid])),
                      "tx_top": float(np.nanmean(tx[top])), "v_top": run.surface_velocity(k),
                      "ratio": run.bulk_ratio(k)})
@@ -344,7 +298,7 @@ def cessation_lines(runs_rows, source_v):
                 if k100 is not None and rows[k100]["tx_mid"] > 0 and abs(times[k100] - 100) < 5 else None)
         lines.append(f"| {run.point} | {run.tilt:g} | " + (f"{rest:.1f}" if rest is not None else "not at rest by "
                                                              f"{run.t[-1]:.0f}")
-                     + " | " + (f"{sp[0]:.3f} ± {sp[1]:.3f}" if sp else "-") + f" | {at(50)} / {at(100)} / {at(150)} | "
+                     + " | " + (f"{sp.speed:.3f} ± {sp.error:.3f}" if sp else "-") + f" | {at(50)} / {at(100)} / {at(150)} | "
                      + (f"{salt:.1f}" if salt is not None else "-") + f" | {100 * np.max(run.overlap):.1f} % |")
     return lines
 

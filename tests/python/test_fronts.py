@@ -1,0 +1,62 @@
+"""chute.fronts on synthetic profiles with known fronts."""
+import unittest
+
+import numpy as np
+
+from chute.fronts import breathing, front_speed, hot_front, layer_top, rest_time, trapped_front
+
+Z = np.arange(-0.75, 55.0, 0.5)  # bin centres, 0.5 d bins, the lowest inside the base
+
+
+class FrontTest(unittest.TestCase):
+    def test_layer_top_counts_from_the_base_without_gaps(self):
+        mask = (Z >= 0) & (Z < 10.0)
+        mask[Z > 20] = True          # a hot surface layer is not part of the base's layer
+        self.assertEqual(layer_top(Z, mask), 10.0)
+        self.assertEqual(layer_top(Z, ~mask), 0.0)   # the lowest bin in the pile is not in the layer
+
+    def test_a_hot_front_rising_at_a_known_speed_is_found(self):
+        speed, h = 6.0, 50.0
+        times = np.arange(0.25, 8.0, 0.25)
+        fronts = []
+        for t in times:
+            position = speed * t
+            # T_x: hot below the front (falling off with height), cold plug above, a warm surface.
+            tx = np.where(Z < position, 1.0 - 0.5 * Z / h, 1e-3) + np.where(Z > h - 2, 0.05, 0.0)
+            fronts.append(hot_front(Z, tx, h, 0.1))
+        f = front_speed(times, fronts, h)
+        self.assertAlmostEqual(f.speed, speed, delta=0.1)   # bins of 0.5 d: the front moves in steps
+        self.assertLess(f.error, 0.1)
+        self.assertEqual(f.frames, int(np.sum((np.array(fronts) > 1.0) & (np.array(fronts) < 45.0))))
+
+    def test_a_trapping_front_and_too_few_frames(self):
+        v = np.where(Z < 12.0, 0.001, 1.0)
+        self.assertEqual(trapped_front(Z, v, 0.01), 12.0)
+        v_nan = v.copy()
+        v_nan[(Z > 5.0) & (Z < 6.0)] = np.nan          # an empty bin counts as moving
+        self.assertEqual(trapped_front(Z, v_nan, 0.01), 5.0)
+        self.assertIsNone(front_speed([1.0, 2.0, 3.0], [0.5, 48.0, 50.0], 50.0))
+
+
+class RestAndBreathingTest(unittest.TestCase):
+    def test_rest_is_when_the_mean_velocity_stays_small(self):
+        t = np.arange(0.0, 60.0, 0.1)
+        v = np.where(t < 30.0, 1.0 - t / 30.0, 0.0) + 1e-4 * np.sin(7 * t)
+        v[(t > 10.0) & (t < 10.5)] = 1e-4               # a brief stall is not rest
+        self.assertAlmostEqual(rest_time(t, v, 1e-3, 5.0), 30.0 - 0.03, delta=0.11)
+        self.assertIsNone(rest_time(t, np.ones_like(t), 1e-3, 5.0))
+        self.assertIsNone(rest_time(t, np.where(t > 57.0, 0.0, 1.0), 1e-3, 5.0))  # too short before the end
+
+    def test_breathing_period_and_swing(self):
+        t = np.arange(0.0, 12.0, 0.02)
+        h = 50.2 + 0.1 * np.sin(2 * np.pi * t / 2.4)
+        ke = 5e-3 * np.cos(2 * np.pi * t / 2.4) ** 2
+        b = breathing(t, h, ke)
+        self.assertAlmostEqual(b.period, 2.4, delta=0.1)   # the Fourier grid: 1 / 12 tau apart in frequency
+        self.assertAlmostEqual(b.swing, 0.2, delta=1e-3)
+        self.assertAlmostEqual(b.kinetic_max, 5e-3, delta=1e-5)
+        self.assertIsNone(breathing(t[:100], h[:100], ke[:100]))
+
+
+if __name__ == "__main__":
+    unittest.main()
