@@ -3,12 +3,15 @@ base (the paper's section VI: Figs. 5, 6 and 16), from the committed
 summaries in campaigns/results/longbase/ (summary kind `transient`; made by
 campaigns/report.py).
 
-Fronts are read from the profile frames: the thermalisation front of the
-start of flow is the top of the hot layer that grows from the base (the
-bins, counted up from the base, whose T_x is at least HOT x the frame's
-largest T_x in the pile); the trapping front of the end of flow is the top
-of the layer, counted up from the base, whose v_x is below TRAPPED x the
-surface velocity at the change. Their resolution is the bin (0.5 d) and the
+Fronts are read from the profile frames (chute.fronts). At the start of
+flow: the plug's bottom (the layer from the surface down moving within 5 %
+of the surface velocity), below which the pile shears, and the peak of T_x
+inside the pile, the heat front. A frame's T_x pools all its samples, so in
+a pile that accelerates it holds the drift of the mean velocity across the
+frame (dv^2 / 12, as large as the thermal part in the plug): the frames
+near the change have it taken off (chute.fronts.drift_variance). At the end
+of flow: the trapping front, the top of the layer from the base whose v_x
+is below TRAPPED x the surface velocity at the change. Their resolution is the bin (0.5 d) and the
 frame (0.25 tau near the change, 5 tau later). The stress ratio is
 -sigma_xz / sigma_zz of the whole stress, averaged over the bulk bins
 (0.2 h-0.8 h) of each frame.
@@ -17,11 +20,11 @@ import numpy as np
 from report_common import load_summaries, save_figure
 
 from chute.flowline import tan_theta_r
-from chute.fronts import breathing, front_speed, hot_front, layer_top, rest_time, trapped_front
+from chute.fronts import (breathing, drift_variance, front_speed, plug_bottom, rest_time, temperature_peak,
+                          trapped_front)
 from chute.profiles import bulk_bins, fit_bagnold
 
 NAME = "longbase"
-HOT = (0.1, 0.3)        # fractions of the frame's largest T_x: the front for both, to show the choice's effect
 TRAPPED = 0.01          # fraction of the surface velocity at the change below which a layer is trapped
 MOVING = 1e-2          # [sqrt(g d)]: a pile whose mean v_x is above this flows
 STILL = 1e-3           # [sqrt(g d)]: a pile whose mean v_x stays below this (for STILL_FOR) is at rest
@@ -46,6 +49,13 @@ class Transient:
         self.frames = np.array(p["frames"])
         self.q = {k: np.array([[np.nan if x is None else x for x in row] for row in p[k]], dtype=float)
                   for k in ("volume_fraction", "velocity_x", "temperature", "temperature_x", "stress_ratio")}
+        # T_x less the drift of the mean velocity within each frame
+        # (chute.fronts.drift_variance), over the run of single frames near the
+        # change; the 5-tau blocks change too slowly for it to matter.
+        single = np.flatnonzero(self.frames == 1)
+        self.q["thermal_x"] = self.q["temperature_x"].copy()
+        if single.size >= 2:
+            self.q["thermal_x"][single] -= drift_variance(self.q["velocity_x"][single])
         tr = s["traces"]
         self.t = np.array(tr["time"], dtype=float) - self.change
         self.ke = np.array(tr["kinetic_energy_per_particle"], dtype=float)
@@ -78,12 +88,18 @@ class Transient:
         return rest_time(self.t[after], self.v[after], STILL, STILL_FOR)
 
 
-def hot_front_of(run, k, fraction):
-    return hot_front(run.z, run.q["temperature_x"][k], run.h_at(run.end[k]), fraction)
+def fronts_of(run, k):
+    """(the plug's bottom, the T_x peak) of frame k [d]."""
+    h = run.h_at(run.end[k])
+    return (plug_bottom(run.z, run.q["velocity_x"][k], h, run.surface_velocity(k)),
+            temperature_peak(run.z, run.q["thermal_x"][k], h))
 
 
 def initiation(run):
-    """The numbers of Fig. 5: per curve time, the slip, the plug and the fronts."""
+    """The numbers of Fig. 5: per curve time, the slip, the plug and the
+    fronts; and the fronts' speeds over the frames from the tilt until the
+    plug's bottom first reaches 0.8 h (the plug has melted: what stays
+    within 5 % of the surface later is the top's flat end of the profile)."""
     rows = []
     for t in INITIATION_TIMES:
         k = run.row_ending_at(t)
@@ -91,13 +107,20 @@ def initiation(run):
         v = run.q["velocity_x"][k]
         base = np.flatnonzero((run.z >= 0) & (run.q["volume_fraction"][k] > 0.3))
         v_top = run.surface_velocity(k)
-        plug = layer_top(h - run.z[::-1], v[::-1] >= 0.95 * v_top) if v_top > 0 else 0.0
+        bottom, peak = fronts_of(run, k)
         rows.append({"t": float(run.end[k]), "v_base": float(v[base[0]]), "v_top": v_top,
-                     "slip": float(v[base[0]] / v_top) if v_top > 0 else None, "plug": plug,
-                     "fronts": [hot_front_of(run, k, f) for f in HOT], "ratio": run.bulk_ratio(k)})
+                     "slip": float(v[base[0]] / v_top) if v_top > 0 else None, "plug": h - bottom,
+                     "bottom": bottom, "peak": peak, "ratio": run.bulk_ratio(k)})
     native = np.flatnonzero((run.frames == 1) & (run.end > 0))
     h = run.h_at(0.0)
-    speeds = [front_speed(run.end[native], [hot_front_of(run, k, f) for k in native], h) for f in HOT]
+    fronts = np.array([fronts_of(run, k) for k in native])
+    melted = np.flatnonzero(fronts[:, 0] >= 0.8 * h)
+    rising = slice(0, melted[0] + 1 if melted.size else len(native))
+    times = run.end[native][rising]
+    bin_width = float(run.z[1] - run.z[0])
+    speeds = {"plug": front_speed(times, fronts[rising, 0], h, resolution=bin_width),
+              "peak": front_speed(times, fronts[rising, 1], h, resolution=bin_width),
+              "melted": float(times[-1]) if melted.size else None}
     return rows, speeds
 
 
@@ -116,10 +139,10 @@ def figure_profiles(run, rows_k, labels, title, path):
     inside = (run.z >= 0) & (run.z <= h + 1)
     for k, label, c in zip(rows_k, labels, colours):
         axes[0].plot(run.q["velocity_x"][k][inside], run.z[inside], color=c, label=label)
-        axes[1].plot(run.q["temperature_x"][k][inside], run.z[inside], color=c, label=label)
+        axes[1].plot(np.clip(run.q["thermal_x"][k][inside], 1e-7, None), run.z[inside], color=c, label=label)
     axes[0].set_xlabel("v_x [sqrt(g d)]")
     axes[0].set_ylabel("z [d]")
-    axes[1].set_xlabel("T_x [g d]")
+    axes[1].set_xlabel("T_x less the frame's drift [g d]")
     axes[1].set_xscale("log")
     axes[0].legend(fontsize=7)
     fig.suptitle(title, fontsize=10)
@@ -211,26 +234,31 @@ def initiation_lines(run, rows, speeds):
                   "the last 3 tau before the tilt). The start of flow below begins from this state.", ""]
     lines += [
              "| t after the tilt [tau] | v_x at the base | v_x at the surface | slip (base / surface) | plug "
-             f"[d from the top] | hot front, T_x >= {HOT[0]:g} max [d] | hot front, >= {HOT[1]:g} max [d] | bulk stress "
-             "ratio |", "|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "thickness [d] | plug's bottom [d] | T_x peak [d] | bulk stress ratio |",
+             "|---:|---:|---:|---:|---:|---:|---:|---:|"]
     for r in rows:
         lines.append(f"| {r['t']:.2f} | {r['v_base']:.3f} | {r['v_top']:.3f} | "
                      + (f"{r['slip']:.2f}" if r["slip"] is not None else "-")
-                     + f" | {r['plug']:.1f} | {r['fronts'][0]:.1f} | {r['fronts'][1]:.1f} | {r['ratio']:.4f} |")
+                     + f" | {r['plug']:.1f} | {r['bottom']:.1f} | {r['peak']:.1f} | {r['ratio']:.4f} |")
     lines.append("")
-    for f, sp in zip(HOT, speeds):
+    for key, name in (("plug", "The plug's bottom (the top of the sheared layer)"),
+                      ("peak", "The T_x peak (the heat front)")):
+        sp = speeds[key]
         if sp:
-            lines.append(f"- Thermalisation front (T_x >= {f:g} of the frame's largest): it rises at {sp.speed:.2f} ± "
-                         f"{sp.error:.2f} d / tau (a line through {sp.frames} frames of 0.25 tau while it lies between 1 d "
-                         "and 0.9 h; the error is the regression's).")
+            lines.append(f"- {name} rises at {sp.speed:.1f} ± {sp.error:.1f} d / tau (a line through {sp.frames} "
+                         "frames of 0.25 tau from the tilt until the plug's bottom reaches 0.8 h"
+                         + (f", at {speeds['melted']:.2f} tau" if speeds["melted"] is not None else "")
+                         + "; the error is the regression's, at least a bin over the frames' span).")
         else:
-            lines.append(f"- Thermalisation front (T_x >= {f:g} of the frame's largest): too few frames with the "
-                         "front inside the pile to give a speed.")
+            lines.append(f"- {name}: too few frames with it inside the pile to give a speed.")
     first, last = rows[0], rows[-1]
     lines.append(
-        f"- Slip and plug: at {first['t']:.2f} tau the base layer moves at {first['slip']:.2f} of the surface "
-        f"velocity and the top {first['plug']:.1f} d move within 5 % of the surface; at {last['t']:.2f} tau the "
-        f"slip is {last['slip']:.2f} and the plug {last['plug']:.1f} d.")
+        f"- Slip and plug: at {first['t']:.2f} tau the lowest bin in the pile moves at {first['slip']:.2f} of the "
+        f"surface velocity and the top {first['plug']:.1f} d move within 5 % of the surface; at {last['t']:.2f} tau "
+        f"the base moves at {last['slip']:.2f} of the surface and the plug is {last['plug']:.1f} d. "
+        + ("There is no slip at this rough base: the pile shears from the base up instead of sliding on it, "
+           "unlike the paper's \"slips at the bottom boundary\"." if first["slip"] is not None and first["slip"] < 0.2
+           else "The pile slips on the base at first, as the paper says."))
     k_end = run.end.size - 1
     h_end = run.h_at(run.end[k_end])
     try:
@@ -286,7 +314,7 @@ def cessation_lines(runs_rows, source_v):
         rest = run.rest_time()
         times = np.array([r["t"] for r in rows])
         fronts = np.array([r["front"] for r in rows])
-        sp = front_speed(times, fronts, run.h_at(0.0))
+        sp = front_speed(times, fronts, run.h_at(0.0), resolution=float(run.z[1] - run.z[0]))
 
         def at(t):
             if not times.size or t > times[-1] + 2.5:

@@ -3,7 +3,8 @@ import unittest
 
 import numpy as np
 
-from chute.fronts import breathing, front_speed, hot_front, layer_top, rest_time, trapped_front
+from chute.fronts import (breathing, drift_variance, front_speed, hot_front, layer_top, plug_bottom, rest_time,
+                          temperature_peak, trapped_front)
 
 Z = np.arange(-0.75, 55.0, 0.5)  # bin centres, 0.5 d bins, the lowest inside the base
 
@@ -36,6 +37,31 @@ class FrontTest(unittest.TestCase):
         v_nan[(Z > 5.0) & (Z < 6.0)] = np.nan          # an empty bin counts as moving
         self.assertEqual(trapped_front(Z, v_nan, 0.01), 5.0)
         self.assertIsNone(front_speed([1.0, 2.0, 3.0], [0.5, 48.0, 50.0], 50.0))
+        # Fronts on a line exactly still get the error their bins allow.
+        exact = front_speed([0.25, 0.5, 0.75, 1.0], [10.0, 19.0, 28.0, 37.0], 50.0, resolution=0.5)
+        self.assertAlmostEqual(exact.speed, 36.0)
+        self.assertAlmostEqual(exact.error, 0.5 / 0.75)
+
+
+class PlugAndPeakTest(unittest.TestCase):
+    def test_a_melting_plug_and_a_travelling_heat_pulse(self):
+        """Shear below a front rising at 30 d / tau, a plug above it; a pulse of
+        T_x at the front and a hot surface layer, which the peak ignores."""
+        h, speed = 50.0, 30.0
+        times = np.arange(0.25, 1.6, 0.25)
+        bottoms, peaks = [], []
+        for t in times:
+            front = speed * t
+            v = np.where(Z < front, 0.2 * np.clip(Z, 0, None) / front, 0.2)
+            tx = 1e-4 + 5e-4 * np.exp(-((Z - front) / 2.0) ** 2) + np.where(Z > h - 1.5, 1e-2, 0.0)
+            bottoms.append(plug_bottom(Z, v, h, 0.2))
+            peaks.append(temperature_peak(Z, tx, h))
+        # v reaches 95 % of the plug's at 0.95 of the front: that point moves at 0.95 x the speed.
+        self.assertAlmostEqual(front_speed(times, bottoms, h).speed, 0.95 * speed, delta=0.3)
+        self.assertAlmostEqual(front_speed(times, peaks, h).speed, speed, delta=0.5)
+        self.assertAlmostEqual(bottoms[0], 0.95 * 7.5, delta=0.5)   # the plug starts where v reaches 95 %
+        self.assertEqual(plug_bottom(Z, 0.2 * np.clip(Z, 0, None) / h, h, 0.0), h)  # nothing moves: no plug
+        self.assertEqual(plug_bottom(Z, np.full(Z.size, 0.2), h, 0.2), 0.0)       # all one plug
 
 
 class RestAndBreathingTest(unittest.TestCase):
@@ -56,6 +82,22 @@ class RestAndBreathingTest(unittest.TestCase):
         self.assertAlmostEqual(b.swing, 0.2, delta=1e-3)
         self.assertAlmostEqual(b.kinetic_max, 5e-3, delta=1e-5)
         self.assertIsNone(breathing(t[:100], h[:100], ke[:100]))
+
+
+class DriftTest(unittest.TestCase):
+    def test_a_frame_of_a_uniformly_accelerating_bin_holds_dv_squared_over_12(self):
+        """Samples of one bin: thermal noise of variance 1e-4 about a mean that
+        grows at 0.4 per tau; frames of 0.25 tau with 25 samples each. The
+        frames' T_x less the drift variance is the thermal 1e-4."""
+        rng = np.random.default_rng(3)
+        frames, per, length, accel, thermal = 12, 25, 0.25, 0.4, 1e-4
+        t = (np.arange(frames * per) + 0.5) * (length / per)
+        samples = accel * t[:, None] + np.sqrt(thermal) * rng.standard_normal((t.size, 4000))
+        blocks = samples.reshape(frames, per * 4000)
+        v, tx = blocks.mean(axis=1), blocks.var(axis=1)
+        self.assertGreater(tx.mean(), 5 * thermal)   # the drift dominates: (0.1)^2 / 12 = 8.3e-4
+        corrected = tx - drift_variance(v[:, None])[:, 0]
+        np.testing.assert_allclose(corrected, thermal, rtol=0.05)
 
 
 if __name__ == "__main__":

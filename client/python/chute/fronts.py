@@ -47,16 +47,19 @@ class FrontSpeed:
     frames: int    # frames the line goes through
 
 
-def front_speed(times, fronts, height, low=1.0, high=0.9):
+def front_speed(times, fronts, height, low=1.0, high=0.9, resolution=0.0):
     """A straight line through the front heights while the front lies strictly
     between `low` d (the base layer) and `high` x height; None with fewer than
-    3 such frames."""
+    3 such frames. The error is the regression's, but not below what the
+    fronts' `resolution` [d] (a bin) allows over the span of the frames: a
+    few frames on a grid of bins can lie on a line exactly."""
     times, fronts = np.asarray(times, dtype=float), np.asarray(fronts, dtype=float)
     moving = (fronts > low) & (fronts < high * height)
     if moving.sum() < 3:
         return None
     fit = stats.linregress(times[moving], fronts[moving])
-    return FrontSpeed(float(fit.slope), float(fit.stderr), int(moving.sum()))
+    span = float(times[moving].max() - times[moving].min())
+    return FrontSpeed(float(fit.slope), max(float(fit.stderr), resolution / span), int(moving.sum()))
 
 
 def rest_time(t, mean_velocity_x, still, still_for):
@@ -94,3 +97,44 @@ def breathing(t, height, kinetic_energy):
     k = 1 + int(np.argmax(spectrum[1:]))
     return Breathing(float(ke.mean()), float(ke.max()), float(h.max() - h.min()), float(1.0 / freqs[k]),
                      float(t[-1] - t[0]))
+
+
+def drift_variance(velocity_x):
+    """Each frame's share of T_x that is not thermal: the spread of the mean
+    velocity while it drifts within the frame. A frame's T_x is <v_x^2> -
+    <v_x>^2 over all its samples, so a bin whose mean velocity grows by dv
+    across the frame adds dv^2 / 12 (a uniform drift) to it. dv is taken
+    from the neighbouring frames (centred, one-sided at the ends), bin by
+    bin. `velocity_x` is frames x bins, the frames evenly spaced."""
+    v = np.asarray(velocity_x, dtype=float)
+    if v.shape[0] < 2:
+        return np.zeros_like(v)
+    dv = np.gradient(v, axis=0)  # per frame: centred inside, one-sided at the ends
+    return dv ** 2 / 12.0
+
+
+def plug_bottom(z, velocity_x, height, surface_velocity, within=0.05):
+    """The bottom [d] of the plug: the layer from the free surface down that
+    moves within `within` of the surface velocity. Below it the pile shears;
+    at the start of flow that boundary is the front the paper's plug melts
+    from. `height` when there is no plug, 0 when the whole pile is one."""
+    z, v = np.asarray(z, dtype=float), np.asarray(velocity_x, dtype=float)
+    if surface_velocity <= 0:
+        return float(height)
+    inside = np.flatnonzero((z >= 0) & (z <= height))[::-1]  # from the top down
+    bottom = float(height)
+    width = float(z[1] - z[0])
+    for i in inside:
+        if not np.isfinite(v[i]) or v[i] < (1.0 - within) * surface_velocity:
+            break
+        bottom = float(z[i]) - 0.5 * width
+    return max(bottom, 0.0)
+
+
+def temperature_peak(z, temperature_x, height, below_surface=3.0):
+    """The height [d] of the largest T_x inside the pile, away from the free
+    surface's hot, dilute layer (0.5 d <= z <= height - below_surface): at the
+    start of flow, the heat front travelling up the pile."""
+    z, tx = np.asarray(z, dtype=float), np.nan_to_num(np.asarray(temperature_x, dtype=float), nan=-np.inf)
+    inside = np.flatnonzero((z >= 0.5) & (z <= height - below_surface))
+    return float(z[inside[np.argmax(tx[inside])]])
