@@ -139,10 +139,11 @@ def figure_profiles(run, rows_k, labels, title, path):
     inside = (run.z >= 0) & (run.z <= h + 1)
     for k, label, c in zip(rows_k, labels, colours):
         axes[0].plot(run.q["velocity_x"][k][inside], run.z[inside], color=c, label=label)
-        axes[1].plot(np.clip(run.q["thermal_x"][k][inside], 1e-7, None), run.z[inside], color=c, label=label)
+        tx = run.q["thermal_x"][k][inside]
+        axes[1].plot(np.where(tx > 0, tx, np.nan), run.z[inside], color=c, label=label)
     axes[0].set_xlabel("v_x [sqrt(g d)]")
     axes[0].set_ylabel("z [d]")
-    axes[1].set_xlabel("T_x less the frame's drift [g d]")
+    axes[1].set_xlabel("T_x less the frame's drift [g d] (gaps: none left)")
     axes[1].set_xscale("log")
     axes[0].legend(fontsize=7)
     fig.suptitle(title, fontsize=10)
@@ -155,7 +156,19 @@ def figure_stress(runs, tan_r, tan_m, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.4))
+    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    colours = plt.cm.plasma(np.linspace(0, 0.85, len(INITIATION_TIMES)))
+    init = runs[0]
+    for t, c in zip(INITIATION_TIMES, colours):
+        k = init.row_ending_at(t)
+        h = init.h_at(init.end[k])
+        inside = (init.z >= 0.5) & (init.z <= h - 1.0)
+        axes[2].plot(init.q["stress_ratio"][k][inside], init.z[inside], color=c, label=f"{init.end[k]:.2f} tau")
+    axes[2].axvline(np.tan(np.radians(init.tilt)), ls=":", color="0.5", lw=0.8, label=f"tan {init.tilt:g} deg")
+    axes[2].set_xlabel("-sigma_xz / sigma_zz")
+    axes[2].set_ylabel("z [d]")
+    axes[2].set_title("initiation: the ratio by height after the tilt", fontsize=8)
+    axes[2].legend(fontsize=6)
     for run in runs:
         ratios = [run.bulk_ratio(k) for k in range(run.end.size)]
         axes[0].plot(run.end, ratios, ".-", ms=2, lw=0.8, label=f"{run.point} ({run.tilt:g} deg)")
@@ -163,7 +176,7 @@ def figure_stress(runs, tan_r, tan_m, path):
     for value, name, style in ((tan_r, "tan theta_r (h ~ 49 d, our flow line)", "--"),
                                (tan_m, "tan theta_m (our thickest onset pile)", "-.")):
         if value is not None:
-            for ax in axes:
+            for ax in axes[:2]:
                 ax.axhline(value, ls=style, color="k", lw=0.8, label=name)
     axes[0].set_xscale("symlog", linthresh=1.0)
     axes[0].set_xlabel("time after the change [tau]")
@@ -366,8 +379,49 @@ def section(init, ceasing, tan_r, tan_m, theta_r_fit):
     if tan_r is not None and tan_m is not None:
         lines.append(f"tan theta_r(h ~ 49 d) = {tan_r:.4f} (our flow line), tan theta_m = {tan_m:.4f} (our "
                      "thickest onset pile, h ~ 31 d: the long base's pile is thicker than any we ramped).")
-    lines.append("![stress ratio](reproduction/stress_ratio.png)")
+        lines += [""] + crossing_lines(runs, tan_r, tan_m)
+    lines += ["", "![stress ratio](reproduction/stress_ratio.png)"]
     return "\n".join(lines)
+
+
+def first_time(times, values, above):
+    """The first time whose value is above (or, above=False, below) zero, or None."""
+    hit = np.flatnonzero(np.asarray(values) > 0 if above else np.asarray(values) < 0)
+    return float(times[hit[0]]) if hit.size else None
+
+
+def crossing_lines(runs, tan_r, tan_m):
+    """When the bulk ratio passes tan theta_r and tan theta_m, against when the
+    pile moves or stops: the paper's claim read on the clock."""
+    out = []
+    init = runs[0]
+    after = np.flatnonzero(init.end > 0)
+    ratios = np.array([init.bulk_ratio(k) for k in after])
+    times = init.end[after]
+    moving = first_time(times, [init.surface_velocity(k) - MOVING for k in after], True)
+    t_r, t_m = first_time(times, ratios - tan_r, True), first_time(times, ratios - tan_m, True)
+    def when(t):
+        return f"{t:.2f} tau" if t is not None else "never in the run"
+    said = (f"- Start: the surface moves faster than {MOVING:g} sqrt(g d) from {when(moving)} after the tilt, "
+            f"while the bulk ratio passes tan theta_r at {when(t_r)} and tan theta_m at {when(t_m)}.")
+    if moving is not None and (t_m is None or moving < t_m):
+        said += (" The pile moves before the ratio reaches tan theta_m: after a step tilt it starts to move as a "
+                 "whole and the ratio follows, rising from the base as the shear reaches up (the right panel) "
+                 "and staying below tan theta while the pile speeds up (tan theta - a / (g cos theta), as in the "
+                 "profile section). Here a ratio above tan theta_m is not what starts the flow; the tilt above "
+                 "theta_m is.")
+    else:
+        said += " The ratio exceeds tan theta_m before the pile moves, as the paper says."
+    out.append(said)
+    for run in runs[1:]:
+        after = np.flatnonzero(run.end > 0)
+        ratios = np.array([run.bulk_ratio(k) for k in after])
+        below = first_time(run.end[after], ratios - tan_r, False)
+        rest = run.rest_time()
+        out.append(f"- {run.point} ({run.tilt:g} deg): the bulk ratio is {ratios[0]:.4f} in the first frame and "
+                   f"{ratios[-1]:.4f} in the last; it falls below tan theta_r at {when(below)}, and the pile "
+                   + (f"is at rest from {rest:.1f} tau." if rest is not None else "is not at rest by the run's end."))
+    return out
 
 
 def report(results, figures, fit, onset_theta_m):
