@@ -44,7 +44,8 @@ def analyse(s):
     z, m, e = arrays(s)
     h = s["height"]["mean"]
     out = {"point": s["point"], "n": s["settings"]["pile_count"], "tilt": s["tilt_deg"], "h": h,
-           "state": s["state"], "z": z, "mean": m, "error": e}
+           "state": s["state"], "z": z, "mean": m, "error": e, "window": s["profile"]["window"],
+           "frame_length": s["profile"]["frame_length"]}
     try:
         out["bagnold"] = fit_bagnold(z, m["velocity_x"], h, e["velocity_x"], *BAGNOLD_RANGE)
     except (ValueError, RuntimeError):
@@ -147,8 +148,10 @@ def family_figure(results, route, path):
     axes[1, 1].set_ylabel("z / h")
     axes[1, 2].set_xlabel("-sigma_xz [m g / d^2]")
     axes[1, 2].set_ylabel("strain rate [1 / tau]")
-    title = ("Route A: 24 deg, N = 1000-8000" if route == "A" else f"Route B: N = {ROUTE_B_N}, 20-26 deg")
-    fig.suptitle(f"{title} (Figs. {'7-10' if route == 'A' else '11-14'}); time averages over 107-320 tau",
+    title = (f"Route A: {ROUTE_A_TILT:g} deg, N = {spread([r['n'] for r in results])}" if route == "A"
+             else f"Route B: N = {ROUTE_B_N}, {spread([r['tilt'] for r in results])} deg")
+    w = results[0]["window"] if results else (0.0, 0.0)
+    fig.suptitle(f"{title} (Figs. {'7-10' if route == 'A' else '11-14'}); time averages over {w[0]:.0f}-{w[1]:.0f} tau",
                  fontsize=10)
     save_figure(fig, path)
 
@@ -224,14 +227,22 @@ def table(results, route):
     return lines
 
 
+def spread(values):
+    return f"{min(values):g}-{max(values):g}" if values else "none"
+
+
 def section(route_a, route_b, collapse, lull_rows, settings):
     lines = ["## Depth profiles: routes A and B (Figs. 7-14)", ""]
+    first = (route_a or route_b)[0]
+    window, frame = first["window"], first["frame_length"]
+    bin_width = float(first["z"][1] - first["z"][0])
     lines.append(
         f"Settings: the flow-rule runs (base {settings.get('base')} {settings.get('length_x')} x "
         f"{settings.get('length_y')} d, preset `{settings.get('accuracy')}`, seed {settings.get('seed')}; 20 tau at "
-        "26 deg, then 300 tau at the tilt). Each bin's profile is the mean of its 2-tau frames over 107-320 tau, "
-        "with a block-averaged error (chute.profile_average); bins are 0.5 d. Route A is 24 deg with N = "
-        f"1000-8000, route B N = {ROUTE_B_N} from 26 down to 20 deg. Fits: the Bagnold form "
+        f"26 deg, then 300 tau at the tilt). Each bin's profile is the mean of its {frame:g}-tau frames over "
+        f"{window[0]:.0f}-{window[1]:.0f} tau, with a block-averaged error (chute.profile_average); bins are "
+        f"{bin_width:g} d. Route A is {ROUTE_A_TILT:g} deg with N = "
+        f"{spread([r['n'] for r in route_a])}, route B N = {ROUTE_B_N} at {spread([r['tilt'] for r in route_b])} deg. Fits: the Bagnold form "
         "v_x = A [h^alpha - (h - z)^alpha] with alpha free over 0.05 h-0.9 h; a straight line's R^2 over "
         "0.1 h-0.9 h; phi against its bulk mean over 0.2 h-0.8 h; -sigma_xz / sigma_zz (contact plus kinetic "
         "stress) against tan theta over 0.2 h-0.8 h; T_x and -sigma_xz against the strain rate as power laws "
