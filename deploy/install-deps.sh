@@ -14,6 +14,8 @@ packages=(
   libtomlplusplus-dev
   # analysis, figures and tests of the Python side (Debian's own builds)
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
+  # the Python client (chute.client): ZeroMQ and the compiled schema
+  python3-zmq python3-protobuf
 )
 
 # The LAMMPS comparison needs the peer code; it is only installed on request.

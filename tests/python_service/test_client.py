@@ -1,0 +1,157 @@
+"""chute.client against a real chuted: start held, subscribe and record,
+schedule a tilt, release, read the stream and the recording back.
+
+Needs CHUTE_BUILD_DIR (the build tree: server/chuted, client/chutectl and
+python/chute/v1) and the Python package on PYTHONPATH (ctest sets both)."""
+import os
+import pathlib
+import socket
+import subprocess
+import tempfile
+import threading
+import time
+import unittest
+
+from chute.client import Client, Gap, Message, ServerError, Subscription, Unreachable
+from chute.recording import open_recording
+from chute.v1 import run_pb2, stream_pb2
+
+BUILD = pathlib.Path(os.environ.get("CHUTE_BUILD_DIR", "build")).resolve()
+SCENE = {"length_x": 6, "length_y": 6, "pile_count": 150, "tilt_deg": 22, "accuracy": "fast",
+         "trace_interval": 20, "profile": {"every": 20, "window": 200}}
+TILT_AT = 200  # step of the scheduled tilt
+
+
+def free_port_pair():
+    """A port p with p and p + 1 free on loopback (commands and stream)."""
+    for _ in range(50):
+        with socket.socket() as a:
+            a.bind(("127.0.0.1", 0))
+            port = a.getsockname()[1]
+        try:
+            with socket.socket() as b:
+                b.bind(("127.0.0.1", port + 1))
+            return port
+        except OSError:
+            continue
+    raise RuntimeError("no free pair of loopback ports")
+
+
+class ClientAgainstChutedTest(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        cls.tmp = tempfile.TemporaryDirectory()
+        port = free_port_pair()
+        cls.commands, cls.stream = f"tcp://127.0.0.1:{port}", f"tcp://127.0.0.1:{port + 1}"
+        cls.log = open(pathlib.Path(cls.tmp.name) / "chuted.log", "w")
+        cls.server = subprocess.Popen([str(BUILD / "server" / "chuted"), "--commands", cls.commands, "--stream",
+                                       cls.stream, "--run-dir", cls.tmp.name, "--threads", "1"], stderr=cls.log)
+        cls.client = Client(cls.commands, timeout=10)
+        for _ in range(100):
+            try:
+                cls.client.list()
+                break
+            except Unreachable:
+                time.sleep(0.1)
+
+    @classmethod
+    def tearDownClass(cls):
+        cls.client.close()
+        cls.server.terminate()
+        cls.server.wait(timeout=30)
+        cls.log.close()
+        cls.tmp.cleanup()
+
+    def test_start_tilt_subscribe_record_and_read_back(self):
+        c = self.client
+        info = c.start(SCENE, run_time=3.0, hold_at_start=True, label="python-test")
+        run = info.run_id
+        self.assertEqual(info.label, "python-test")
+        received = []
+        reader = threading.Thread(target=lambda: received.extend(c.subscribe(run, timeout=60)))
+        reader.start()
+        out = pathlib.Path(self.tmp.name) / "python.h5"
+        recorder = subprocess.Popen([str(BUILD / "client" / "chutectl"), "--commands", self.commands, "--stream",
+                                     self.stream, "--quiet", "record", run, "-o", str(out)])
+        # The run is held at its first step until the subscriber and the recorder are in.
+        deadline = time.time() + 60
+        while not c.status(run).held:
+            self.assertLess(time.time(), deadline, "the run never reached its hold")
+            time.sleep(0.1)
+        time.sleep(1.0)
+        self.assertEqual(c.tilt(run, 26.0, at_step=TILT_AT), TILT_AT)
+        c.hold(run)  # no limit: the run goes on to its run_time
+        reader.join(timeout=120)
+        self.assertFalse(reader.is_alive())
+        self.assertEqual(recorder.wait(timeout=60), 0)
+
+        self.assertFalse([m for m in received if isinstance(m, Gap)], "a gap in the stream")
+        messages = [m for m in received if isinstance(m, Message)]
+        traces = [m for m in messages if m.kind == "trace"]
+        self.assertGreater(len(traces), 10)
+        sequences = [m.header.sequence for m in traces]
+        self.assertEqual(sequences, list(range(sequences[0], sequences[0] + len(sequences))))
+        tilts = [m.body for m in messages if m.kind == "command" and m.body.command.HasField("set_tilt")]
+        self.assertEqual([(t.step, t.command.set_tilt.tilt_deg) for t in tilts], [(TILT_AT, 26.0)])
+        self.assertEqual(messages[-1].kind, "status")
+        self.assertEqual(messages[-1].body.event, messages[-1].body.FINISHED)
+        self.assertEqual(c.status(run).phase, run_pb2.RUN_PHASE_FINISHED)
+        self.assertIn(run, [r.run_id for r in c.list()])
+
+        rec = open_recording(out)
+        self.assertEqual([(c_.applied_step, c_.request["set_tilt"]["tilt_deg"]) for c_ in rec.commands
+                          if c_.kind == "set_tilt"], [(TILT_AT, 26.0)])
+        self.assertEqual(rec.tilt_at(TILT_AT * rec.time_step - 1e-6), 22.0)
+        self.assertEqual(rec.tilt_at(TILT_AT * rec.time_step + 1e-6), 26.0)
+        steps = {int(m.header.step): m.body.kinetic_energy_per_particle for m in traces}
+        common = [s for s in rec.traces["step"] if int(s) in steps]
+        self.assertGreater(len(common), 10)
+        for s, ke in zip(rec.traces["step"], rec.traces["kinetic_energy_per_particle"]):
+            if int(s) in steps:
+                self.assertEqual(ke, steps[int(s)])   # the same bits through both readers
+
+    def test_refusals_name_the_field_and_a_dead_endpoint_says_what_to_start(self):
+        with self.assertRaises(ServerError) as e:
+            self.client.start({"pile_count": -5})
+        self.assertEqual(e.exception.field, "start_run.scene.pile_count")
+        with self.assertRaises(ServerError) as e:
+            self.client.tilt("no-such-run", 20.0)
+        self.assertIn("no-such-run", str(e.exception))
+        with self.assertRaisesRegex(ValueError, "pile_cont"):
+            self.client.start({"pile_cont": 5})
+        with self.assertRaisesRegex(ValueError, "unknown stream kinds"):
+            self.client.subscribe("run-1", ("traces",))
+        port = free_port_pair()
+        with Client(f"tcp://127.0.0.1:{port}", timeout=0.3) as dead:
+            with self.assertRaisesRegex(Unreachable, rf"127.0.0.1:{port} within 0.3 s.*chuted --commands"):
+                dead.list()
+
+
+class GapsTest(unittest.TestCase):
+    def test_skipped_sequences_are_gaps_and_repeats_are_dropped(self):
+        sub = Subscription.__new__(Subscription)  # no socket: only the bookkeeping
+        sub._last, sub._done = {}, False
+
+        def trace(seq, instance=7):
+            m = stream_pb2.StreamMessage()
+            m.header.sequence, m.header.server_instance = seq, instance
+            m.trace.height = float(seq)
+            return m.SerializeToString()
+
+        seen = []
+        for seq, instance in ((3, 7), (4, 7), (4, 7), (2, 7), (8, 7), (1, 9), (3, 9)):
+            seen += sub._decode("trace", trace(seq, instance))
+        described = [(type(x).__name__, x.first, x.last) if isinstance(x, Gap) else ("Message", x.header.sequence)
+                     for x in seen]
+        self.assertEqual(described, [("Message", 3), ("Message", 4), ("Gap", 5, 7), ("Message", 8),
+                                     ("Message", 1), ("Gap", 2, 2), ("Message", 3)])
+        self.assertFalse(sub._done)
+        end = stream_pb2.StreamMessage()
+        end.header.sequence, end.header.server_instance = 1, 9
+        end.status.event = stream_pb2.RunStatus.STOPPED
+        sub._decode("status", end.SerializeToString())
+        self.assertTrue(sub._done)
+
+
+if __name__ == "__main__":
+    unittest.main()
