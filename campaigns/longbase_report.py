@@ -431,8 +431,8 @@ def report(results, figures, fit, onset_theta_m):
         return section(None, [], None, None, None), "no summaries", {}
     run = Transient(init_s)
     rows, speeds = initiation(run)
-    ks = [run.row_ending_at(t) for t in INITIATION_TIMES] + [run.end.size - 1]
-    figure_profiles(run, ks, [f"{run.end[k]:.2f} tau" for k in ks[:-1]] + [f"{run.end[ks[-1]]:.0f} tau (5-tau block)"],
+    ks = [run.row_ending_at(t) for t in INITIATION_TIMES]
+    figure_profiles(run, ks, [f"{run.end[k]:.2f} tau" for k in ks],
                     f"Initiation: 0 -> {run.tilt:g} deg, h ~ {run.h_at(0):.0f} d (Fig. 5)", figures / "initiation.png")
     v_ref = run.surface_velocity(run.end.size - 1)
     ceasing = []
