@@ -11,25 +11,6 @@ import h5py
 import numpy as np
 
 
-# Units of the recorded series (d = m = g = 1; tau = sqrt(d / g)); a dataset's
-# own "units" attribute, where the file has one, wins.
-_STRESS = "m g / d^2"
-UNITS = {
-    "time": "tau", "step": "1", "sequence": "1", "server_instance": "1",
-    "kinetic_energy_per_particle": "m g d", "translational_energy_per_particle": "m g d",
-    "rotational_energy_per_particle": "m g d", "potential_energy_per_particle": "m g d",
-    "elastic_energy_per_particle": "m g d", "mean_velocity_x": "sqrt(g d)", "base_surface": "d", "height": "d",
-    "mobile_count": "1", "contact_count": "1", "max_overlap_ratio": "1",
-    "start_step": "1", "end_step": "1", "start_time": "tau", "end_time": "tau", "samples": "1",
-    "z": "d", "particle_count": "1", "volume_fraction": "1",
-    "velocity_x": "sqrt(g d)", "velocity_y": "sqrt(g d)", "velocity_z": "sqrt(g d)",
-    "spin_x": "1 / tau", "spin_y": "1 / tau", "spin_z": "1 / tau",
-    "temperature": "g d", "temperature_x": "g d", "temperature_y": "g d", "temperature_z": "g d",
-    "strain_rate": "1 / tau",
-    **{f"stress_{part}_{c}": _STRESS for part in ("contact", "kinetic") for c in ("xx", "yy", "zz", "xy", "xz", "yz")},
-}
-
-
 @dataclass
 class Command:
     applied_step: int
@@ -49,7 +30,8 @@ class Recording:
     traces: dict = field(default_factory=dict)     # name -> 1-D array, one row per sample
     profiles: dict = field(default_factory=dict)   # name -> array (frames, or frames x bins)
     commands: list = field(default_factory=list)   # Command, in the order applied
-    units: dict = field(default_factory=dict)      # series name -> its unit ("1": a pure number)
+    units: dict = field(default_factory=dict)         # series name -> its unit, from the file ("1": a number)
+    descriptions: dict = field(default_factory=dict)  # series name -> what it is, from the file
 
     @property
     def time_step(self):
@@ -125,9 +107,9 @@ def open_recording(path):
         for group, out in groups:
             for name, data in f[group].items():
                 out[name] = np.asarray(data[()])
-                unit = data.attrs.get("units", UNITS.get(name))
-                if unit is not None:
-                    rec.units[name] = _text(unit)
+                for attr, into in (("units", rec.units), ("description", rec.descriptions)):
+                    if attr in data.attrs:
+                        into[name] = _text(data.attrs[attr])
         steps = f["commands/applied_step"][()]
         requests = f["commands/request"][()]
         rec.commands = [Command(int(s), json.loads(_text(r))) for s, r in zip(steps, requests)]
