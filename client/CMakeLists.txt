@@ -22,10 +22,14 @@ add_library(chute_client STATIC
   chute_client/campaign_runner.cpp
   chute_client/cli.cpp
   chute_client/inspect.cpp
+  chute_client/plot.cpp
 )
 target_include_directories(chute_client PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 set_source_files_properties(chute_client/cli.cpp chute_client/recorder.cpp PROPERTIES
   COMPILE_DEFINITIONS CHUTE_VERSION="${PROJECT_VERSION}")
+# chutectl plot runs the Python package from the source tree.
+set_source_files_properties(chute_client/plot.cpp PROPERTIES
+  COMPILE_DEFINITIONS CHUTE_PYTHON_DIR="${PROJECT_SOURCE_DIR}/client/python")
 # HDF5 is public: recorder users (the tests) read the files back with it.
 target_link_libraries(chute_client PUBLIC chute_proto chute_scenefile chute_io cppzmq HDF5::HDF5
   PRIVATE CLI11::CLI11 tomlplusplus::tomlplusplus chute_warnings)

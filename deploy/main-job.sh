@@ -2,7 +2,9 @@
 # The main job on built-in defaults: the service workflow. Builds, starts
 # chuted on loopback (run directory: a new temporary folder, kept), runs
 # examples/protocols/quick.protocol with chutectl (it records quick.h5 in the
-# output folder), then prints a summary of the recorded file. Exits nonzero
+# output folder), then prints a summary of the recorded file and draws its
+# profiles and energy trace beside it (chutectl plot: the PNGs' paths are
+# the last lines of the output). Exits nonzero
 # if any step fails; chuted is stopped on exit.
 #
 #   ./deploy/main-job.sh [--out DIR] [--protocol FILE]
@@ -142,3 +144,5 @@ recorded=$(sed -n 's/^[[:space:]]*record[[:space:]]\+\([^[:space:]#]\+\).*/\1/p'
 [[ -n "$recorded" ]] || { echo "main-job: $protocol records nothing" >&2; exit 1; }
 [[ "$recorded" = /* ]] || recorded="$out/$recorded"
 "$summary" "$recorded"
+echo "main-job: pictures of $recorded:" >&2
+"$build_dir/client/chutectl" plot "$recorded"

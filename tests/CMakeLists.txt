@@ -77,6 +77,9 @@ add_test(NAME Campaigns.DriverSummarisesEachPointAndResumes
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign_driver.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(Campaigns.DriverSummarisesEachPointAndResumes PROPERTIES LABELS unit)
 
+add_test(NAME Chutectl.Plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/chutectl_plot.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(Chutectl.Plot PROPERTIES LABELS unit)
+
 # The Python side (client/python/chute) with Debian's interpreter and its
 # numpy, scipy, matplotlib and h5py (deploy/install-deps.sh), not whatever
 # python3 comes first on PATH.

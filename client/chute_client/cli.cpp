@@ -10,6 +10,7 @@
 #include "chute_client/command_client.hpp"
 #include "chute_client/errors.hpp"
 #include "chute_client/inspect.hpp"
+#include "chute_client/plot.hpp"
 #include "chute_client/protocol.hpp"
 #include "chute_client/protocol_runner.hpp"
 #include "chute_client/record.hpp"
@@ -267,6 +268,14 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   auto* inspect_cmd = app.add_subcommand("inspect", "summarise a recording, checkpoint or snapshot file");
   inspect_cmd->add_option("FILE", inspected, "the HDF5 file")->required();
   inspect_cmd->callback([&] { action = [&] { return inspect_file(inspected, out, err); }; });
+
+  std::string plotted, plot_dir;
+  std::optional<double> average_from;
+  auto* plot_cmd = app.add_subcommand("plot", "PNGs of a recording's profiles and energy trace (prints their paths)");
+  plot_cmd->add_option("FILE", plotted, "the recording (HDF5)")->required();
+  plot_cmd->add_option("-o,--output", plot_dir, "folder for the PNGs (default: the recording's)");
+  plot_cmd->add_option("--average-from", average_from, "start of the averaged frames [tau] (default: the last third)");
+  plot_cmd->callback([&] { action = [&] { return plot_file(plotted, plot_dir, average_from, out, err); }; });
 
   auto* watch_cmd = app.add_subcommand("watch", "live view of a run's profiles and kinetic energy");
   needs_run(watch_cmd);

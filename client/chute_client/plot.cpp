@@ -1,0 +1,62 @@
+#include "chute_client/plot.hpp"
+
+#include <sys/wait.h>
+
+#include <array>
+#include <cstdio>
+#include <cstdlib>
+#include <sstream>
+
+#include "chute_client/errors.hpp"
+
+namespace chute::client {
+
+namespace {
+
+// Debian's interpreter (with python3-matplotlib and -h5py), unless
+// CHUTE_PYTHON names another; the package from CHUTE_PYTHON_DIR (set at
+// build time to the source tree's client/python) unless the environment's
+// CHUTE_PYTHON_PATH says where an installed copy lies.
+std::string environment_or(const char* name, const std::string& fallback) {
+  const char* value = std::getenv(name);
+  return value != nullptr && *value != '\0' ? value : fallback;
+}
+
+// One word for sh -c: single-quoted, with ' written as '\''.
+std::string quoted(const std::string& word) {
+  std::string q = "'";
+  for (char c : word) q += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return q + "'";
+}
+
+}  // namespace
+
+int plot_file(const std::string& path, const std::string& out_dir, std::optional<double> average_from,
+              std::ostream& out, std::ostream& err) {
+  const std::string python = environment_or("CHUTE_PYTHON", "/usr/bin/python3");
+  const std::string package = environment_or("CHUTE_PYTHON_PATH", CHUTE_PYTHON_DIR);
+  const char* inherited = std::getenv("PYTHONPATH");
+  std::string python_path = package;
+  if (inherited != nullptr && *inherited != '\0') python_path.append(":").append(inherited);
+  std::ostringstream command;
+  command << "PYTHONPATH=" << quoted(python_path) << " " << quoted(python) << " -m chute.plot " << quoted(path);
+  if (!out_dir.empty()) command << " -o " << quoted(out_dir);
+  if (average_from) command << " --average-from " << *average_from;
+  FILE* pipe = ::popen(command.str().c_str(), "r");
+  if (pipe == nullptr) {
+    err << "chutectl plot: cannot run " << python << "\n";
+    return kUnreachable;
+  }
+  std::array<char, 4096> buffer{};
+  std::size_t n = 0;
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) out.write(buffer.data(), static_cast<std::streamsize>(n));
+  const int status = ::pclose(pipe);
+  const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  if (code == 0) return kOk;
+  if (code == 1) return kUsage;  // chute.plot could not read the file, and said why on stderr
+  err << "chutectl plot: " << python << " -m chute.plot failed (exit " << code << "); it needs Debian's python3, "
+      << "python3-matplotlib and python3-h5py, and the package chute in " << package << "\n";
+  return kUnreachable;
+}
+
+}  // namespace chute::client
