@@ -5,9 +5,11 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <deque>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -723,14 +725,61 @@ TEST(ClientRecord, AnIncompleteRowIsNotCountedAndAnAppendDropsIt) {
   std::filesystem::remove(path);
 }
 
-TEST(ClientWatch, DrawsBarsAndASparkline) {
-  const v1::StreamMessage frame = message("profile", 3, 4);
-  const std::string screen = render_watch("run-7", &frame, {0.1, 0.2, 0.4, 0.3}, "t = 1");
-  EXPECT_NE(screen.find("v_x"), std::string::npos);
-  EXPECT_NE(screen.find("phi"), std::string::npos);
-  EXPECT_NE(screen.find("|########################################"), std::string::npos);  // the top bin, full
+// A 0.5-d binned frame of a pile 50 d high in a frame 80 d tall, with
+// v_x rising to the top as in a flow.
+v1::StreamMessage tall_frame() {
+  v1::StreamMessage m;
+  v1::ProfileFrame* f = m.mutable_profile();
+  f->set_start_time(10.0);
+  f->set_end_time(10.25);
+  for (int i = 0; i < 160; ++i) {
+    const double z = 0.25 + 0.5 * i;
+    f->add_z(z);
+    f->add_volume_fraction(z < 50.0 ? 0.58 : 0.0);
+    f->add_velocity_x(z < 50.0 ? 0.02 * z : 0.0);
+  }
+  return m;
+}
+
+std::vector<std::string> lines_of(const std::string& screen) {
+  std::vector<std::string> lines;
+  std::istringstream in(screen);
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  return lines;
+}
+
+// Columns as a terminal counts them: each UTF-8 sparkline block is one.
+std::size_t columns(const std::string& line) {
+  return static_cast<std::size_t>(std::count_if(line.begin(), line.end(), [](char c) {
+    return (static_cast<unsigned char>(c) & 0xC0) != 0x80;
+  }));
+}
+
+TEST(ClientWatch, FitsAnEightyByTwentyFourTerminalAndStopsAtThePilesTop) {
+  const v1::StreamMessage frame = tall_frame();
+  std::deque<double> kinetic;
+  for (std::size_t i = 0; i < kWatchSparkline; ++i) kinetic.push_back(0.1 * static_cast<double>(i % 9));
+  WatchHeader header{"run-7", 4000, 10.25, 24.0, "STEADY", "FLOW_STATE"};
+  const std::vector<std::string> lines = lines_of(render_watch(header, &frame, kinetic));
+  EXPECT_LE(lines.size(), static_cast<std::size_t>(kWatchLines));
+  for (const std::string& line : lines) EXPECT_LE(columns(line), static_cast<std::size_t>(kWatchColumns)) << line;
+  EXPECT_EQ(lines[0].rfind("run run-7  step 4000  t 10.25 tau  tilt 24 deg  STEADY", 0), 0u) << lines[0];
+  // Rows up to the pile's top (50 d and a bin), not the frame's 80 d.
+  const ProfileRows rows = fit_rows(frame.profile(), kWatchProfileRows);
+  EXPECT_LE(rows.z.size(), static_cast<std::size_t>(kWatchProfileRows));
+  EXPECT_LT(rows.z.back(), 51.0);
+  EXPECT_GT(rows.z.back(), 45.0);
+  EXPECT_EQ(rows.bins_per_row, 7);  // 101 bins (100 in the pile and one above) in at most 16 rows
+  // The fastest row's v_x bar is full, the sparkline has its lowest and highest block.
+  const std::string screen = render_watch(header, &frame, kinetic);
+  EXPECT_NE(screen.find("|########################"), std::string::npos);
   EXPECT_NE(screen.find("\u2581"), std::string::npos);
   EXPECT_NE(screen.find("\u2588"), std::string::npos);
+  // Without a status yet the tilt is unknown, and without a profile the screen says so.
+  WatchHeader unknown{"run-8", 0, 0.0, std::nullopt, "UNSPECIFIED", ""};
+  const std::string empty = render_watch(unknown, nullptr, {});
+  EXPECT_NE(empty.find("tilt ?"), std::string::npos);
+  EXPECT_NE(empty.find("(no profile yet)"), std::string::npos);
 }
 
 }  // namespace

@@ -5,41 +5,55 @@
 #include <cstdio>
 #include <optional>
 
+#include "chute_client/command_client.hpp"
 #include "chute_client/errors.hpp"
+#include "chute_client/requests.hpp"
 #include "chute_client/stream.hpp"
 
 namespace chute::client {
 
 namespace {
-std::string fixed(double v, int decimals) {
+
+std::string format(const char* pattern, double v) {
   char buffer[64];
-  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, v);
+  std::snprintf(buffer, sizeof buffer, pattern, v);
   return buffer;
 }
-std::vector<double> to_vector(const google::protobuf::RepeatedField<double>& field) {
-  return {field.begin(), field.end()};
+
+std::string short_name(const std::string& name, const std::string& prefix) {
+  return name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : name;
 }
+
+// `width` columns: '#' for the value's share of [0, top], spaces after.
+std::string bar(double value, double top, int width) {
+  const double share = top > 0 && std::isfinite(value) ? std::clamp(value / top, 0.0, 1.0) : 0.0;
+  const auto filled = static_cast<std::size_t>(std::lround(share * width));
+  return std::string(filled, '#') + std::string(static_cast<std::size_t>(width) - filled, ' ');
+}
+
 }  // namespace
 
-std::string bar_chart(const std::string& title, const std::vector<double>& z, const std::vector<double>& values,
-                      int width) {
-  std::string out = title + "\n";
-  const std::size_t n = std::min(z.size(), values.size());
-  double lo = 0, hi = 0;
-  for (std::size_t i = 0; i < n; ++i) {
-    if (!std::isfinite(values[i])) continue;
-    lo = std::min(lo, values[i]);
-    hi = std::max(hi, values[i]);
-  }
-  const double span = hi - lo > 0 ? hi - lo : 1;
-  for (std::size_t k = n; k-- > 0;) {
-    const double v = std::isfinite(values[k]) ? values[k] : 0;
-    const int bar = static_cast<int>(std::lround((v - lo) / span * width));
-    std::string row(static_cast<std::size_t>(width), ' ');
-    std::fill_n(row.begin(), std::clamp(bar, 0, width), '#');
-    char zlabel[32];
-    std::snprintf(zlabel, sizeof zlabel, "%6.2f", z[k]);
-    out += std::string(zlabel) + " |" + row + " " + fixed(values[k], 3) + "\n";
+ProfileRows fit_rows(const v1::ProfileFrame& frame, int rows) {
+  const int n = std::min({frame.z_size(), frame.velocity_x_size(), frame.volume_fraction_size()});
+  int top = -1;
+  for (int i = 0; i < n; ++i)
+    if (frame.volume_fraction(i) > 0.05) top = i;
+  const int count = std::min(n, top + 2);  // the pile and one bin above it
+  ProfileRows out;
+  if (count <= 0) return out;
+  out.bins_per_row = (count + rows - 1) / rows;
+  for (int start = 0; start < count; start += out.bins_per_row) {
+    const int end = std::min(count, start + out.bins_per_row);
+    double z = 0, v = 0, phi = 0;
+    for (int i = start; i < end; ++i) {
+      z += frame.z(i);
+      v += std::isfinite(frame.velocity_x(i)) ? frame.velocity_x(i) : 0.0;
+      phi += frame.volume_fraction(i);
+    }
+    const double k = end - start;
+    out.z.push_back(z / k);
+    out.v_x.push_back(v / k);
+    out.phi.push_back(phi / k);
   }
   return out;
 }
@@ -54,28 +68,49 @@ std::string sparkline(const std::deque<double>& values) {
   return out;
 }
 
-std::string render_watch(const std::string& run_id, const v1::StreamMessage* profile,
-                         const std::deque<double>& kinetic, const std::string& state_line) {
-  std::string out = "run " + run_id + "  " + state_line + "\n\n";
-  if (profile) {
-    const v1::ProfileFrame& f = profile->profile();
-    out += "profile t = " + fixed(f.start_time(), 2) + " .. " + fixed(f.end_time(), 2) + " tau\n";
-    const std::vector<double> z = to_vector(f.z());
-    out += bar_chart("v_x [sqrt(g d)] against z [d]", z, to_vector(f.velocity_x()), 40) + "\n";
-    out += bar_chart("phi against z [d]", z, to_vector(f.volume_fraction()), 40) + "\n";
-  } else {
-    out += "(no profile yet)\n\n";
+std::string render_watch(const WatchHeader& h, const v1::StreamMessage* profile, const std::deque<double>& kinetic) {
+  constexpr int kBar = 24;
+  std::string run = h.run_id.size() > 20 ? h.run_id.substr(0, 19) + "~" : h.run_id;
+  std::string out = "run " + run + "  step " + std::to_string(h.step) + "  t " + format("%.2f", h.time) + " tau  tilt " +
+                    (h.tilt_deg ? format("%g", *h.tilt_deg) + " deg" : std::string("?")) + "  " + h.flow_state;
+  if (!h.event.empty() && out.size() + h.event.size() + 2 <= kWatchColumns) out += "  " + h.event;
+  out = out.substr(0, kWatchColumns) + "\n\n";
+  if (profile == nullptr) return out + "(no profile yet)\n\nKE per particle: " + sparkline(kinetic) + "\n";
+  const v1::ProfileFrame& f = profile->profile();
+  const ProfileRows rows = fit_rows(f, kWatchProfileRows);
+  double v_top = 0, phi_top = 0;
+  for (std::size_t i = 0; i < rows.z.size(); ++i) {
+    v_top = std::max(v_top, rows.v_x[i]);
+    phi_top = std::max(phi_top, rows.phi[i]);
   }
-  out += "KE per particle: " + sparkline(kinetic);
-  if (!kinetic.empty()) out += "  " + fixed(kinetic.back(), 6);
+  out += "profile " + format("%.2f", f.start_time()) + " .. " + format("%.2f", f.end_time()) + " tau, " +
+         std::to_string(rows.bins_per_row) + " bin(s) a row, up to the pile's top\n";
+  out += "  z [d] | v_x [sqrt(g d)]                 | phi\n";
+  for (std::size_t k = rows.z.size(); k-- > 0;) {
+    out += format("%7.2f", rows.z[k]) + " |" + bar(rows.v_x[k], v_top, kBar) + format(" %6.3f", rows.v_x[k]) + " |" +
+           bar(rows.phi[k], phi_top, kBar) + format(" %5.3f", rows.phi[k]) + "\n";
+  }
+  out += "\nKE per particle: " + sparkline(kinetic);
+  if (!kinetic.empty()) out += format("  %.4g", kinetic.back());
   return out + "\n";
 }
 
 int watch_run(const Session& session, const std::string& run_id) {
+  WatchHeader header;
+  header.run_id = run_id;
+  {  // The tilt and state to start from; the stream's commands and statuses update them.
+    CommandClient commands(*session.context, session.commands, session.timeout());
+    const v1::Reply reply = commands.call_ok(status_request(run_id));
+    if (reply.runs_size() > 0) {
+      header.tilt_deg = reply.runs(0).tilt_deg();
+      header.step = reply.runs(0).step();
+      header.time = reply.runs(0).time();
+      header.flow_state = short_name(v1::FlowState_Name(reply.runs(0).flow_state()), "FLOW_STATE_");
+    }
+  }
   StreamClient stream(*session.context, session.stream, run_id);
   std::optional<v1::StreamMessage> profile;
   std::deque<double> kinetic;
-  std::string state_line = "waiting for the stream";
   std::ostream& out = *session.out;
   int code = kOk;
   bool done = false;
@@ -83,22 +118,31 @@ int watch_run(const Session& session, const std::string& run_id) {
     std::optional<Received> received = stream.next(std::chrono::milliseconds(200));
     if (!received) continue;
     const v1::StreamMessage& m = received->message;
-    state_line = "t = " + fixed(m.header().time(), 2) + " tau, step " + std::to_string(m.header().step());
+    header.step = m.header().step();
+    header.time = m.header().time();
     if (m.has_profile()) profile = m;
     if (m.has_trace()) {
       kinetic.push_back(m.trace().kinetic_energy_per_particle());
-      while (kinetic.size() > 60) kinetic.pop_front();
+      while (kinetic.size() > kWatchSparkline) kinetic.pop_front();
+    }
+    if (m.has_applied_command() && m.applied_command().command().has_set_tilt()) {
+      const auto& tilt = m.applied_command().command().set_tilt();
+      // A ramp moves the tilt over time: say where it goes.
+      if (!tilt.has_ramp_rate_deg_per_tau()) header.tilt_deg = tilt.tilt_deg();
+      else header.event = "ramp to " + format("%g", tilt.tilt_deg()) + " deg";
     }
     if (m.has_status()) {
       const auto event = m.status().event();
-      state_line += ", " + v1::RunStatus::Event_Name(event) + ", " + v1::FlowState_Name(m.status().flow_state());
+      header.flow_state = short_name(v1::FlowState_Name(m.status().flow_state()), "FLOW_STATE_");
+      header.event = v1::RunStatus::Event_Name(event);
       if (event == v1::RunStatus::FAILED) {
         code = kRunFailed;
         done = true;
       }
       if (event == v1::RunStatus::FINISHED || event == v1::RunStatus::STOPPED) done = true;
     }
-    out << "\x1b[H\x1b[2J" << render_watch(run_id, profile ? &*profile : nullptr, kinetic, state_line);
+    // Home and clear, then the screen: it redraws in place.
+    out << "\x1b[H\x1b[2J" << render_watch(header, profile ? &*profile : nullptr, kinetic);
     out.flush();
   }
   return code;
