@@ -356,6 +356,13 @@ def section(init, ceasing, tan_r, tan_m, theta_r_fit):
         "0.5-d bins. Command: `campaigns/run.sh longbase --parallel 1 --threads 2`, then "
         "`/usr/bin/python3 campaigns/report.py`. One pour, one seed: the fronts' errors below are the "
         "regressions', not a spread over pours.")
+    costs = [(r.point, r.summary.get("wall_time")) for r in [run] + [c for c, _ in ceasing]]
+    costs = [(name, w) for name, w in costs if w]
+    if costs:
+        lines += ["", "What it cost (2 cores of this project's machine, wall time from each run's first to its last "
+                  "command, preparation not included): " + "; ".join(
+                      f"{name} {w['seconds'] / 60:.1f} min for {w['tau']:.0f} tau ({w['seconds'] / w['tau']:.1f} s "
+                      "per tau)" for name, w in costs) + "."]
     lines += [""] + initiation_lines(run, rows, speeds) + ["", "![initiation](reproduction/initiation.png)", ""]
     if ceasing:
         lines += cessation_lines(ceasing, run.surface_velocity(run.end.size - 1))

@@ -35,6 +35,7 @@ import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "client" / "python"))
 
+import h5py  # noqa: E402
 import numpy as np  # noqa: E402
 
 from chute.flowline import onset_tilt, stop_bracket, tilt_segments  # noqa: E402
@@ -124,6 +125,19 @@ def significant(values, digits=4):
     return None if not np.isfinite(v) else float(f"{v:.{digits}g}")
 
 
+def command_wall_span(recording):
+    """(wall seconds, simulated tau) from the recording's first to its last command."""
+    with h5py.File(recording, "r") as f:
+        if "commands/wall_time_unix_ns" not in f:
+            return None
+        wall = np.asarray(f["commands/wall_time_unix_ns"][()], dtype=float) * 1e-9
+        step = np.asarray(f["commands/applied_step"][()], dtype=float)
+        dt = json.loads(f["scene"][()])["time_step"]
+    if wall.size < 2:
+        return None
+    return {"seconds": float(wall.max() - wall.min()), "tau": float((step.max() - step.min()) * dt)}
+
+
 def transient_summary(point, recording):
     rec = open_recording(recording)
     t = np.asarray(rec.traces["time"], dtype=float)
@@ -151,6 +165,9 @@ def transient_summary(point, recording):
         "campaign": "transient", "point": point, "settings": settings_of(rec), "contact": rec.scene.get("contact", {}),
         "change_time": change, "tilt_before": tilt_before, "tilt_after": tilt_after,
         "samples_per_frame": int(np.median(rec.profiles["samples"])),
+        # What the run cost: wall seconds between its first and its last
+        # recorded command, and the simulated tau between them.
+        "wall_time": command_wall_span(recording),
         "traces": traces,
         "profiles": {"start_time": significant(starts, 8), "end_time": significant(ends, 8),
                      "frames": counts.tolist(), "z": significant(z[keep], 6),

@@ -28,6 +28,9 @@ def write_recording(path, scene, t, ke, commands, profiles=None):
         c = f.create_group("commands")
         c["applied_step"] = np.array([round(at / DT) for at, _ in commands], dtype=np.int64)
         c["request"] = np.array([json.dumps(r).encode() for _, r in commands])
+        # Two wall seconds per tau of simulated time.
+        c["wall_time_unix_ns"] = np.array([1_700_000_000_000_000_000 + int(2e9 * at) for at, _ in commands],
+                                          dtype=np.int64)
         if profiles:
             p = f.create_group("profiles")
             for k, v in profiles.items():
@@ -152,6 +155,7 @@ class TransientSummaryTest(unittest.TestCase):
         self.assertAlmostEqual(p["velocity_x"][0][0], 8.0)              # frame 8 starts at 2 tau
         self.assertAlmostEqual(p["velocity_x"][48][0], np.mean(np.arange(56, 76)))
         self.assertEqual(s["samples_per_frame"], 25)
+        self.assertEqual(s["wall_time"], {"seconds": 72.0, "tau": 36.0})   # commands at 4 and 40 tau
         self.assertEqual(len(s["traces"]["time"]), 400)
 
     def test_a_fork_changes_its_tilt_at_its_start(self):
