@@ -28,6 +28,10 @@ if(CHUTE_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# Installed programs keep the run paths of their libraries outside the
+# system's (Debian's serial HDF5 lives in a directory of its own).
+set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP)
 
@@ -45,3 +49,31 @@ include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+
+# Installation (cmake --install build) and the Debian package (cpack):
+# bin/ the three programs; share/chute/ the examples, protocols, scenes and
+# the Python package with its compiled schema; /etc/chute/chuted.conf and
+# the systemd unit. deploy/README.md says how to build and check the .deb.
+include(GNUInstallDirs)
+install(TARGETS chuted chutectl chute-run RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/examples USE_SOURCE_PERMISSIONS)
+install(DIRECTORY client/python/chute DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/python
+        PATTERN "__pycache__" EXCLUDE)
+install(DIRECTORY ${PROJECT_BINARY_DIR}/python/chute/v1 DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/python/chute
+        FILES_MATCHING PATTERN "*.py")
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+# The config and the unit go where Debian keeps them, whatever the prefix
+# (DESTDIR=... cmake --install build stages them elsewhere).
+install(FILES deploy/package/chuted.conf DESTINATION /etc/chute)
+install(FILES deploy/package/chuted.service DESTINATION /lib/systemd/system)
+
+set(CPACK_GENERATOR DEB)
+set(CPACK_PACKAGE_NAME chute-flow)
+set(CPACK_PACKAGE_CONTACT "chute-flow developers")
+set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "DEM simulation of granular chute flow, served over ZeroMQ")
+set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
+set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-numpy, python3-scipy, python3-matplotlib, python3-h5py, python3-zmq, python3-protobuf")
+set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${PROJECT_SOURCE_DIR}/deploy/package/conffiles)
+include(CPack)

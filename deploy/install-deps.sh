@@ -16,6 +16,8 @@ packages=(
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
   # the Python client (chute.client): ZeroMQ and the compiled schema
   python3-zmq python3-protobuf
+  # the package test: dpkg-shlibdeps (cpack's dependency list), systemd-analyze
+  dpkg-dev systemd
 )
 
 # The LAMMPS comparison needs the peer code; it is only installed on request.

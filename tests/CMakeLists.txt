@@ -77,6 +77,10 @@ add_test(NAME Campaigns.DriverSummarisesEachPointAndResumes
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign_driver.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(Campaigns.DriverSummarisesEachPointAndResumes PROPERTIES LABELS unit)
 
+# The .deb and the systemd unit (cpack, dpkg-deb, systemd-analyze).
+add_test(NAME Package.DebAndUnit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_check.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(Package.DebAndUnit PROPERTIES LABELS package TIMEOUT 300)
+
 add_test(NAME Chutectl.Plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/chutectl_plot.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Chutectl.Plot PROPERTIES LABELS unit)
 

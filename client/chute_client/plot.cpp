@@ -5,6 +5,7 @@
 #include <array>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <sstream>
 
 #include "chute_client/errors.hpp"
@@ -14,12 +15,22 @@ namespace chute::client {
 namespace {
 
 // Debian's interpreter (with python3-matplotlib and -h5py), unless
-// CHUTE_PYTHON names another; the package from CHUTE_PYTHON_DIR (set at
-// build time to the source tree's client/python) unless the environment's
-// CHUTE_PYTHON_PATH says where an installed copy lies.
+// CHUTE_PYTHON names another.
 std::string environment_or(const char* name, const std::string& fallback) {
   const char* value = std::getenv(name);
   return value != nullptr && *value != '\0' ? value : fallback;
+}
+
+// The Python package: CHUTE_PYTHON_PATH if set; else an installed copy
+// beside this program (<prefix>/share/chute/python for <prefix>/bin); else
+// the source tree's, where this program was built (CHUTE_PYTHON_DIR).
+std::string package_dir() {
+  if (const char* set = std::getenv("CHUTE_PYTHON_PATH"); set != nullptr && *set != '\0') return set;
+  std::error_code ignored;
+  const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ignored);
+  const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "chute" / "python";
+  if (!exe.empty() && std::filesystem::exists(installed / "chute" / "plot.py", ignored)) return installed.string();
+  return CHUTE_PYTHON_DIR;
 }
 
 // One word for sh -c: single-quoted, with ' written as '\''.
@@ -34,7 +45,7 @@ std::string quoted(const std::string& word) {
 int plot_file(const std::string& path, const std::string& out_dir, std::optional<double> average_from,
               std::ostream& out, std::ostream& err) {
   const std::string python = environment_or("CHUTE_PYTHON", "/usr/bin/python3");
-  const std::string package = environment_or("CHUTE_PYTHON_PATH", CHUTE_PYTHON_DIR);
+  const std::string package = package_dir();
   const char* inherited = std::getenv("PYTHONPATH");
   std::string python_path = package;
   if (inherited != nullptr && *inherited != '\0') python_path.append(":").append(inherited);
