@@ -122,14 +122,15 @@ def family_figure(results, route, path):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
-    fig, axes = plt.subplots(2, 3, figsize=(11, 7))
+    fig, axes = plt.subplots(2, 4, figsize=(14, 7))
     colours = plt.cm.viridis(np.linspace(0, 0.9, len(results)))
     for r, c in zip(results, colours):
         z, m, h = r["z"], r["mean"], r["h"]
         inside = (z >= 0) & (z <= h)
         label = label_of(r, route)
         axes[0, 0].plot(m["volume_fraction"][inside], z[inside], color=c, label=label)
-        for ax, q in ((axes[0, 1], "velocity_x"), (axes[0, 2], "strain_rate"), (axes[1, 0], "temperature_x")):
+        for ax, q in ((axes[0, 1], "velocity_x"), (axes[0, 2], "strain_rate"), (axes[1, 0], "temperature_x"),
+                      (axes[0, 3], "temperature")):
             peak = np.nanmax(np.abs(m[q][inside])) if inside.any() else 1.0
             ax.plot(m[q][inside] / (peak if peak > 0 else 1.0), z[inside] / h, color=c, label=label)
         bulk = bulk_bins(z, h, 0.05, 0.95)
@@ -138,16 +139,20 @@ def family_figure(results, route, path):
         axes[1, 1].axvline(np.tan(np.radians(r["tilt"])), color=c, ls=":", lw=0.8)
         rheo = bulk_bins(z, h, *RHEOLOGY_RANGE)
         axes[1, 2].loglog(m["shear_stress"][rheo], m["strain_rate"][rheo], ".", color=c, ms=4)
+        axes[1, 3].loglog(m["strain_rate"][rheo], m["temperature_x"][rheo], ".", color=c, ms=4)
     axes[0, 0].set_xlabel("phi")
     axes[0, 0].set_ylabel("z [d]")
     axes[0, 0].legend(fontsize=6)
-    for ax, name in ((axes[0, 1], "v_x / max"), (axes[0, 2], "strain rate / max"), (axes[1, 0], "T_x / max")):
+    for ax, name in ((axes[0, 1], "v_x / max"), (axes[0, 2], "strain rate / max"), (axes[1, 0], "T_x / max"),
+                     (axes[0, 3], "T / max")):
         ax.set_xlabel(name)
         ax.set_ylabel("z / h")
     axes[1, 1].set_xlabel("-sigma_xz / sigma_zz (dotted: tan theta)")
     axes[1, 1].set_ylabel("z / h")
     axes[1, 2].set_xlabel("-sigma_xz [m g / d^2]")
     axes[1, 2].set_ylabel("strain rate [1 / tau]")
+    axes[1, 3].set_xlabel("strain rate [1 / tau]")
+    axes[1, 3].set_ylabel("T_x [g d] (eq. 8: ~ strain rate^2)")
     title = (f"Route A: {ROUTE_A_TILT:g} deg, N = {spread([r['n'] for r in results])}" if route == "A"
              else f"Route B: N = {ROUTE_B_N}, {spread([r['tilt'] for r in results])} deg")
     w = results[0]["window"] if results else (0.0, 0.0)
