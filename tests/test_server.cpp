@@ -5,10 +5,12 @@
 #include <atomic>
 #include <fstream>
 #include <iterator>
+#include <mutex>
 #include <thread>
 
 #include "chute/accuracy.hpp"
 #include "chute_io/checkpoint.hpp"
+#include "chuted/log.hpp"
 #include "chuted/options.hpp"
 #include "chuted/run_control.hpp"
 #include "chuted/run_dir.hpp"
@@ -281,6 +283,77 @@ TEST_F(ServerTest, RefusesMalformedRequestsAndKeepsServing) {
   const v1::Reply st = client.request(status, 10);
   EXPECT_TRUE(st.ok());
   EXPECT_EQ(st.runs_size(), 0);
+}
+
+TEST(Log, PrintableEscapesControlBytesAndCutsLongText) {
+  using chute::server::printable;
+  EXPECT_EQ(printable("run-1\nforged\r\t\x01\\ \xc3\xa9", 100), "run-1\\nforged\\r\\t\\x01\\\\ \\xc3\\xa9");
+  const std::string cut = printable(std::string(5000, 'x'), 300);
+  EXPECT_LE(cut.size(), 300u + 40u);
+  EXPECT_EQ(cut.substr(0, 300), std::string(300, 'x'));
+  EXPECT_NE(cut.find("cut: 5000 bytes"), std::string::npos);
+  // An escape is never split at the cut.
+  EXPECT_EQ(printable("ab\n", 3).rfind("ab...", 0), 0u);
+}
+
+// What the log receives, line by line, while it lives.
+class CapturedLog {
+ public:
+  CapturedLog() {
+    chute::server::set_log_sink([this](const std::string& line) {
+      std::lock_guard lock(mutex_);
+      lines_.push_back(line);
+    });
+  }
+  ~CapturedLog() { chute::server::set_log_sink({}); }
+  std::vector<std::string> lines() {
+    std::lock_guard lock(mutex_);
+    return lines_;
+  }
+
+ private:
+  std::mutex mutex_;
+  std::vector<std::string> lines_;
+};
+
+TEST(Log, RefusalsAreRateLimitedAndTheDroppedAreCounted) {
+  CapturedLog log;
+  chute::server::RefusalLog refusals(3);
+  const auto t0 = std::chrono::steady_clock::now();
+  for (int i = 0; i < 10; ++i) refusals.refused("refused " + std::to_string(i), t0);
+  EXPECT_EQ(log.lines().size(), 3u);
+  refusals.refused("refused later", t0 + std::chrono::milliseconds(1500));
+  const auto lines = log.lines();
+  ASSERT_EQ(lines.size(), 4u);
+  EXPECT_NE(lines[3].find("refused later (and 7 refusals before it not logged"), std::string::npos) << lines[3];
+  EXPECT_EQ(refusals.dropped_total(), 7u);
+}
+
+// A hostile client: a 1 MB run id that carries a forged log line, then a
+// flood of refused requests. The reply and the log are escaped and cut;
+// the flood is logged at a bounded rate; every request still gets its reply.
+TEST_F(ServerTest, AHostileRunIdCannotForgeALogLineAndAFloodIsRateLimited) {
+  CapturedLog log;
+  Client client(ctx_, server_->commands_endpoint());
+  const std::string forged = "run-9\n2026-12-15T00:00:00 chuted info: forged line " + std::string(1 << 20, 'x');
+  const v1::Reply reply = client.request(tilt_request(forged, 20.0), 5);
+  EXPECT_FALSE(reply.ok());
+  EXPECT_LE(reply.error().reason().size(), chute::server::kMaxEchoed + 40);
+  EXPECT_EQ(reply.error().reason().find('\n'), std::string::npos);
+  for (int i = 0; i < 200; ++i) client.send(tilt_request("run-" + std::to_string(1000 + i), 20.0));
+  int replies = 0;
+  while (replies < 200 && client.receive(5000ms)) ++replies;
+  EXPECT_EQ(replies, 200);
+  const auto lines = log.lines();
+  int refusals = 0;
+  for (const std::string& line : lines) {
+    EXPECT_EQ(line.find('\n'), std::string::npos) << "a forged line";  // one line per call, never two
+    EXPECT_LE(line.size(), chute::server::kMaxLogLine + 100);
+    if (line.find("refused request") != std::string::npos) ++refusals;
+  }
+  // 201 refusals in a second or two, at most 10 a second logged.
+  EXPECT_GE(refusals, 10);
+  EXPECT_LE(refusals, 40);
 }
 
 // A client that sends a request and vanishes before the reply: the reply has

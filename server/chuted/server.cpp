@@ -380,12 +380,16 @@ void Server::send_reply(const std::string& identity, const v1::Reply& reply) {
 
 void Server::send_error(const std::string& identity, std::uint64_t request_id, const std::string& field,
                         const std::string& reason) {
-  log_warn("refused request {}: {}{}", request_id, field.empty() ? "" : field + ": ", reason);
+  // The reason may quote the client's own strings (a run id, a file name):
+  // escaped and cut in the reply, as in the log.
+  const std::string safe_field = printable(field, kMaxEchoed), safe_reason = printable(reason, kMaxEchoed);
+  refusals_.refused(fmt::format("refused request {}: {}{}", request_id, safe_field.empty() ? "" : safe_field + ": ",
+                                safe_reason));
   v1::Reply reply;
   reply.set_request_id(request_id);
   reply.set_ok(false);
-  reply.mutable_error()->set_field(field);
-  reply.mutable_error()->set_reason(reason);
+  reply.mutable_error()->set_field(safe_field);
+  reply.mutable_error()->set_reason(safe_reason);
   send_reply(identity, reply);
 }
 

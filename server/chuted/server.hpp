@@ -12,6 +12,7 @@
 
 #include "chuted/options.hpp"
 #include "chuted/run.hpp"
+#include "chuted/log.hpp"
 #include "chuted/stream_cache.hpp"
 
 namespace chute::server {
@@ -61,6 +62,7 @@ class Server {
   long next_run_ = 1;
   bool shutdown_asked_ = false;
   std::vector<std::pair<std::string, v1::Reply>> shutdown_replies_;
+  RefusalLog refusals_;  // a flood of bad requests does not flood the log
 };
 
 }  // namespace chute::server
