@@ -150,6 +150,26 @@ def figure_profiles(run, rows_k, labels, title, path):
     save_figure(fig, path)
 
 
+def figure_traces(runs, path):
+    """Each cessation's mean v_x and kinetic energy against time after the change."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    for run in runs:
+        after = run.t >= 0
+        label = f"{run.point} ({run.tilt:g} deg)"
+        axes[0].plot(run.t[after], run.v[after], lw=0.9, label=label)
+        axes[1].semilogy(run.t[after], np.maximum(run.ke[after], 1e-8), lw=0.9, label=label)
+    axes[0].set_ylabel("mean v_x [sqrt(g d)]")
+    axes[1].set_ylabel("kinetic energy per particle [m g d]")
+    for ax in axes:
+        ax.set_xlabel("time after the change [tau]")
+        ax.legend(fontsize=7)
+    fig.suptitle("Cessations from the same flowing state", fontsize=10)
+    save_figure(fig, path)
+
+
 def figure_stress(runs, tan_r, tan_m, path):
     """The bulk stress ratio against time for each transient, and Fig. 16: the
     ratio against tan(theta) at the end of each run and before the tilt."""
@@ -366,7 +386,8 @@ def section(init, ceasing, tan_r, tan_m, theta_r_fit):
     lines += [""] + initiation_lines(run, rows, speeds) + ["", "![initiation](reproduction/initiation.png)", ""]
     if ceasing:
         lines += cessation_lines(ceasing, run.surface_velocity(run.end.size - 1))
-        lines += ["", "![cessation](reproduction/cessation.png)", ""]
+        lines += ["", "![cessation](reproduction/cessation.png)", "",
+                  "![cessation traces](reproduction/cessation_traces.png)", ""]
         if theta_r_fit is not None:
             lines.append(f"This project's flow line puts theta_r at h = {run.h_at(run.end[-1]):.0f} d at "
                          f"{theta_r_fit[0]:.1f} ± {theta_r_fit[1]:.1f} deg (eq. 7 fit; the paper's is about 20 deg), so 18 "
@@ -454,6 +475,7 @@ def report(results, figures, fit, onset_theta_m):
         ks = sorted({c18.row_ending_at(t) for t in wanted})
         figure_profiles(c18, ks, [f"{c18.end[k]:.0f} tau" for k in ks],
                         f"Cessation: 24 -> {c18.tilt:g} deg (Fig. 6), 5-tau blocks", figures / "cessation.png")
+        figure_traces([c for c, _ in ceasing], figures / "cessation_traces.png")
     tan_r = theta_r_fit = None
     h = run.h_at(run.end[-1])
     if fit is not None:
