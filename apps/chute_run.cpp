@@ -13,6 +13,7 @@
 #include "chute/lammps_data.hpp"
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
+#include "chute_io/snapshot.hpp"
 
 namespace {
 
@@ -25,6 +26,8 @@ struct Options {
   bool json = false;
   std::string read_data;   // start from this LAMMPS data file instead of building a scene
   std::string write_data;  // write the final state as a LAMMPS data file
+  double snapshot_every = 0.0;          // [tau] between snapshots; 0: none
+  std::string snapshots = "snapshots";  // the series' stem: <stem>.h5 and <stem>.xmf
   // The accuracy preset, then the values given explicitly over it.
   std::string accuracy = "paper";
   std::optional<double> time_step, k_n, skin;
@@ -113,11 +116,23 @@ int run(const Options& o) {
   const double dt = sim.parameters().time_step;
   const auto total_steps = static_cast<std::int64_t>(std::llround(o.run_time / dt));
   const auto chunk = std::max<std::int64_t>(1, std::llround(o.report_every / dt));
+  if (!(o.snapshot_every >= 0.0)) throw chute::InputError("snapshot-every", "must be >= 0 tau (0: no snapshots)");
+  const std::int64_t snapshot_steps = o.snapshot_every > 0.0 ? std::max<std::int64_t>(1, std::llround(o.snapshot_every / dt)) : 0;
+  std::optional<chute_io::SnapshotSeries> snapshots;
+  if (snapshot_steps > 0) {
+    snapshots.emplace(o.snapshots);
+    snapshots->write(sim);
+  }
   const auto start = std::chrono::steady_clock::now();
-  for (std::int64_t done = 0; done < total_steps;) {
-    const std::int64_t n = std::min(chunk, total_steps - done);
-    sim.run(n);
-    done += n;
+  for (std::int64_t done = 0, next_report = chunk; done < total_steps;) {
+    // Up to the next progress line, the next snapshot or the end, whichever comes first.
+    std::int64_t until = std::min(next_report, total_steps);
+    if (snapshot_steps > 0) until = std::min(until, (done / snapshot_steps + 1) * snapshot_steps);
+    sim.run(until - done);
+    done = until;
+    if (snapshot_steps > 0 && done % snapshot_steps == 0) snapshots->write(sim);
+    if (done < next_report && done < total_steps) continue;
+    next_report += chunk;
     if (!o.quiet) {
       const chute::PileSummary s = chute::summarize(sim);
       fmt::print(stderr, "t = {:8.2f}  KE/N = {:10.4g}  <v_x> = {:9.4f}  h = {:6.2f}\n", sim.time(),
@@ -125,6 +140,12 @@ int run(const Options& o) {
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (snapshots) {
+    snapshots->close();
+    if (!o.quiet)
+      fmt::print(stderr, "snapshots: {} in {} (and {}), for ParaView\n", snapshots->size(), snapshots->xdmf_path(),
+                 snapshots->hdf5_path());
+  }
   print_summary(sim, o.accuracy, seconds > 0.0 ? static_cast<double>(total_steps) / seconds : 0.0, o.json);
   if (!o.write_data.empty())
     chute::write_lammps_data(o.write_data, sim.particles(), sim.box(),
@@ -167,6 +188,9 @@ int main(int argc, char** argv) {
   app.add_option("--report-every", o.report_every, "progress line interval in tau")->capture_default_str();
   app.add_option("--read-data", o.read_data, "start from a LAMMPS data file (atom type 1 mobile, 2 base)");
   app.add_option("--write-data", o.write_data, "write the final state as a LAMMPS data file");
+  app.add_option("--snapshot-every", o.snapshot_every,
+                 "tau between snapshots of every particle (a series ParaView opens; 0: none)")->capture_default_str();
+  app.add_option("--snapshots", o.snapshots, "the snapshot series' stem: STEM.h5 and STEM.xmf")->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "no progress output");
   app.add_flag("--json", o.json, "print the summary as one JSON object");
   try {

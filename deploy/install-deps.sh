@@ -14,8 +14,9 @@ packages=(
   libtomlplusplus-dev
   # analysis, figures and tests of the Python side (Debian's own builds)
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
-  # the Python client (chute.client): ZeroMQ and the compiled schema
-  python3-zmq python3-protobuf
+  # the Python client (chute.client): ZeroMQ and the compiled schema; an
+  # independent XDMF reader for the snapshot test
+  python3-zmq python3-protobuf python3-meshio
   # the package test: dpkg-shlibdeps (cpack's dependency list), systemd-analyze
   dpkg-dev systemd
 )

@@ -56,7 +56,8 @@ const char* kEveryField = R"({
   "trace_interval": 200,
   "flow_criteria": {"rest_kinetic_energy": 2e-4, "steady_fluctuation": 0.05, "trend": 0.2,
                     "avalanche_fluctuation": 0.6},
-  "checkpoint_interval": 0
+  "checkpoint_interval": 0,
+  "snapshot_interval": 250
 })";
 
 TEST(SceneFiles, EveryFieldReachesTheEngineAndRoundTrips) {
@@ -98,6 +99,7 @@ TEST(SceneFiles, EveryFieldReachesTheEngineAndRoundTrips) {
   EXPECT_EQ(c.flow.trend, 0.2);
   EXPECT_EQ(c.flow.avalanche_fluctuation, 0.6);
   EXPECT_EQ(c.checkpoint_interval, 0);
+  EXPECT_EQ(c.snapshot_interval, 250);
 
   // Through JSON and back: the same message, so the same config.
   const chute::v1::Scene stored = to_proto(c);
@@ -263,6 +265,7 @@ TEST(SceneFiles, OutOfRangeValuesNameTheSceneField) {
       {R"({"flow_criteria": {"trend": -1}})", "flow_criteria.trend"},
       {R"({"trace_interval": 0})", "trace_interval"},
       {R"({"checkpoint_interval": -1})", "checkpoint_interval"},
+      {R"({"snapshot_interval": -1})", "snapshot_interval"},
       {R"({"base": 7})", "base"},
   };
   for (const auto& [json, field] : cases) EXPECT_EQ(refused_field(json), field) << json;

@@ -101,7 +101,7 @@ void expect_xmf_describes(const std::string& xmf, const std::string& h5,
     EXPECT_EQ(std::stod(times[2 * k]), expected[k].time) << "Time of grid " << k;
     EXPECT_EQ(std::stoll(times[2 * k + 1]), expected[k].step) << "step of grid " << k;
   }
-  for (const char* name : {"velocity", "diameter", "fixed", "id"})
+  for (const char* name : {"position", "velocity", "diameter", "fixed", "id"})
     EXPECT_EQ(count(text, "<Attribute Name=\"" + std::string(name) + "\""), expected.size()) << name;
 
   const h5::File file = h5::open_file(h5);
@@ -125,7 +125,7 @@ void expect_xmf_describes(const std::string& xmf, const std::string& h5,
     EXPECT_EQ(dims.at(items), actual) << path;
     ++items;
   }
-  EXPECT_EQ(items, 6 * expected.size());  // connectivity, geometry and four attributes
+  EXPECT_EQ(items, 7 * expected.size());  // connectivity, geometry and five attributes (position again)
 }
 
 using Snapshot = chute::testing::TempDirTest;

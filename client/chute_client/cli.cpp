@@ -46,6 +46,7 @@ void print_run(const Session& s, const v1::RunInfo& info) {
   if (!info.origin().run_id().empty() || !info.origin().file().empty())
     *s.out << "  (from " << (info.origin().run_id().empty() ? info.origin().file() : info.origin().run_id())
            << " at step " << info.origin().step() << ")";
+  if (!info.snapshot_series().empty()) *s.out << "  (snapshots: " << info.snapshot_series() << ")";
   if (!info.failure_reason().empty()) *s.out << "  (" << info.failure_reason() << ")";
   *s.out << "\n";
 }

@@ -86,6 +86,9 @@ std::string xdmf_text(const std::string& h5_name, const std::vector<Entry>& entr
     out << "        </Topology>\n        <Geometry GeometryType=\"XYZ\">\n";
     data_item(out, n3, "Float", 8, h5_name, e.group + "/position");
     out << "        </Geometry>\n";
+    // The positions again as a field: readers that keep the first step's
+    // geometry for the whole series (meshio's) still see every step's.
+    attribute(out, "position", "Vector", n3, "Float", 8, h5_name, e.group + "/position");
     attribute(out, "velocity", "Vector", n3, "Float", 8, h5_name, e.group + "/velocity");
     attribute(out, "diameter", "Scalar", n, "Float", 8, h5_name, e.group + "/diameter");
     attribute(out, "fixed", "Scalar", n, "UChar", 1, h5_name, e.group + "/fixed");

@@ -54,6 +54,7 @@ void for_each_scalar(Config& c, Visit&& visit) {
   visit("profile.window", c.profile.window);
   visit("profile.every", c.profile.every);
   visit("trace_interval", c.trace_interval);
+  visit("snapshot_interval", c.snapshot_interval);
   visit("flow_criteria.rest_kinetic_energy", c.flow.rest_kinetic_energy);
   visit("flow_criteria.steady_fluctuation", c.flow.steady_fluctuation);
   visit("flow_criteria.trend", c.flow.trend);
@@ -148,6 +149,7 @@ void apply_accuracy(const std::string& name, RunConfig& c) {
                      c.profile.every;
   c.trace_interval = rescale(c.trace_interval);
   c.checkpoint_interval = rescale(c.checkpoint_interval);
+  c.snapshot_interval = rescale(c.snapshot_interval);
 }
 
 // The Scene path of a field the engine names in an InputError: the path
@@ -189,6 +191,8 @@ void validate(const RunConfig& c) {
           "must be > 0 steps, got " + std::to_string(c.trace_interval));
   require(c.checkpoint_interval >= 0, "checkpoint_interval",
           "must be >= 0 steps (0: on command only), got " + std::to_string(c.checkpoint_interval));
+  require(c.snapshot_interval >= 0, "snapshot_interval",
+          "must be >= 0 steps (0: no snapshots), got " + std::to_string(c.snapshot_interval));
 }
 
 RunConfig to_run_config(const v1::Scene& scene) {

@@ -19,6 +19,8 @@ struct RunConfig {
   std::int64_t trace_interval = 100;  // steps between energy-trace samples (the profile's default S)
   // Steps between checkpoints (10 tau at the paper's dt); 0: on command only.
   std::int64_t checkpoint_interval = 100000;
+  // Steps between snapshots of every particle (a series ParaView opens); 0: none.
+  std::int64_t snapshot_interval = 0;
   // The preset the engine's k_n, time step and skin came from (fields given
   // explicitly may have overridden it since).
   Accuracy accuracy = Accuracy::paper;

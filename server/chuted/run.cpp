@@ -17,6 +17,7 @@
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
 #include "chute_io/checkpoint.hpp"
+#include "chute_io/snapshot.hpp"
 #include "chute_scenefile/scene_json.hpp"
 #include "chuted/log.hpp"
 #include "chuted/run_control.hpp"
@@ -157,6 +158,7 @@ class RunThread {
         pending_.emplace(record.step(), Pending{record, resolved[i]});
     }
     profiler_.emplace(setup_.config.profile, *sim_);
+    open_snapshots();
     kinetic_window_ = static_cast<std::size_t>(
         std::max<std::int64_t>(3, setup_.config.profile.window / std::max<std::int64_t>(1, setup_.config.trace_interval)));
     run_.phase_ = control_.paused() ? v1::RUN_PHASE_PAUSED : v1::RUN_PHASE_RUNNING;
@@ -337,6 +339,32 @@ class RunThread {
       }
     }
     if (setup_.config.checkpoint_interval > 0 && step % setup_.config.checkpoint_interval == 0) write_checkpoint();
+    if (snapshots_ && step % setup_.config.snapshot_interval == 0) write_snapshot();
+  }
+
+  // The series starts with the first step's particles. A snapshot that
+  // cannot be written ends the series (logged), never the run.
+  void open_snapshots() {
+    if (setup_.config.snapshot_interval <= 0) return;
+    const std::string stem = setup_.paths.snapshots(sim_->step_count());
+    try {
+      snapshots_.emplace(stem);
+      log_info("{}: snapshots every {} steps in {}.xmf (and .h5)", setup_.id, setup_.config.snapshot_interval, stem);
+    } catch (const std::exception& e) {
+      log_error("{}: no snapshots: {}", setup_.id, e.what());
+      snapshots_.reset();
+      return;
+    }
+    write_snapshot();
+  }
+
+  void write_snapshot() {
+    try {
+      snapshots_->write(*sim_);
+    } catch (const std::exception& e) {
+      log_error("{}: snapshots end at step {}: {}", setup_.id, sim_->step_count(), e.what());
+      snapshots_.reset();
+    }
   }
 
   void write_checkpoint(const std::string& path = "") {
@@ -433,6 +461,7 @@ class RunThread {
   RunControl control_;
   std::optional<Simulation> sim_;
   std::optional<DepthProfiler> profiler_;
+  std::optional<chute_io::SnapshotSeries> snapshots_;
   struct Pending {
     v1::EventRecord record;
     bool wait_resolved = false;
@@ -566,6 +595,7 @@ v1::RunInfo Run::info() const {
   i.set_queue_position(queue_position_.load());
   i.set_label(setup_.label);
   if (setup_.run_time) i.set_run_time(*setup_.run_time);
+  if (setup_.config.snapshot_interval > 0) i.set_snapshot_series(setup_.paths.snapshots(setup_.first_step()) + ".xmf");
   return i;
 }
 

@@ -24,6 +24,10 @@ std::string RunPaths::kept_checkpoint(std::int64_t step) const {
   return dir + "/checkpoint-" + std::to_string(step) + ".h5";
 }
 
+std::string RunPaths::snapshots(std::int64_t first_step) const {
+  return dir + (first_step == 0 ? std::string("/snapshots") : "/snapshots-from-" + std::to_string(first_step));
+}
+
 long run_number(const std::string& run_id) {
   const std::string prefix = "run-";
   if (run_id.size() <= prefix.size() || run_id.compare(0, prefix.size(), prefix) != 0) return 0;

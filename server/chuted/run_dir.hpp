@@ -18,6 +18,10 @@ namespace chute::server {
 struct RunPaths {
   std::string dir, scene, events, checkpoint, final_state, finished, origin;
   std::string kept_checkpoint(std::int64_t step) const;  // checkpoint-<step>.h5
+  // The stem of the run's snapshot series (<stem>.h5, <stem>.xmf): "snapshots"
+  // for a run from step 0, "snapshots-from-<step>" for one that goes on from a
+  // saved state (a resumed run keeps the series it wrote before).
+  std::string snapshots(std::int64_t first_step) const;
 };
 RunPaths run_paths(const std::string& run_dir, const std::string& run_id);
 

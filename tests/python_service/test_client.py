@@ -12,6 +12,8 @@ import threading
 import time
 import unittest
 
+import numpy as np
+
 from chute.client import Client, Gap, Message, ServerError, Subscription, Unreachable
 from chute.recording import open_recording
 from chute.v1 import run_pb2, stream_pb2
@@ -109,6 +111,27 @@ class ClientAgainstChutedTest(unittest.TestCase):
         for s, ke in zip(rec.traces["step"], rec.traces["kinetic_energy_per_particle"]):
             if int(s) in steps:
                 self.assertEqual(ke, steps[int(s)])   # the same bits through both readers
+
+    def test_a_run_with_snapshots_says_where_its_series_is_and_meshio_opens_it(self):
+        import meshio
+        c = self.client
+        scene = dict(SCENE, snapshot_interval=100)
+        run = c.start(scene, run_time=1.0).run_id
+        deadline = time.time() + 120
+        while c.status(run).phase != run_pb2.RUN_PHASE_FINISHED:
+            self.assertLess(time.time(), deadline, "the run did not finish")
+            time.sleep(0.2)
+        series = pathlib.Path(c.status(run).snapshot_series)
+        self.assertEqual(series.name, "snapshots.xmf")
+        self.assertEqual(series.parent.name, run)              # in the run's directory
+        reader = meshio.xdmf.TimeSeriesReader(str(series))
+        points, _ = reader.read_points_cells()
+        times = [reader.read_data(k)[0] for k in range(reader.num_steps)]
+        dt = c.status(run).scene.time_step
+        np.testing.assert_allclose(times, np.arange(0, 401, 100) * dt)   # steps 0, 100, ..., 400
+        self.assertGreater(points.shape[0], SCENE["pile_count"])        # the base's spheres too
+        no_snapshots = c.start(SCENE, run_time=0.1)
+        self.assertEqual(no_snapshots.snapshot_series, "")
 
     def test_refusals_name_the_field_and_a_dead_endpoint_says_what_to_start(self):
         with self.assertRaises(ServerError) as e:
