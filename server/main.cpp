@@ -28,6 +28,17 @@ int main(int argc, char** argv) {
                                   "runs integrated at once, the rest queued in order (0: cores / threads)")
                        ->check(CLI::NonNegativeNumber)
                        ->capture_default_str();
+  auto* max_request = app.add_option("--max-request-bytes", options.max_request_bytes,
+                                     "largest request frame read; a larger one is refused unparsed")
+                          ->check(CLI::PositiveNumber)
+                          ->capture_default_str();
+  auto* max_particles = app.add_option("--max-particles", options.max_particles, "particles of one run, at most")
+                            ->check(CLI::PositiveNumber)
+                            ->capture_default_str();
+  auto* max_total = app.add_option("--max-total-particles", options.max_total_particles,
+                                   "particles of every run not ended (running or queued), at most")
+                        ->check(CLI::PositiveNumber)
+                        ->capture_default_str();
   app.add_option("--config", config_file, "key = value or JSON file with the same keys; the command line wins");
   app.set_version_flag("--version", std::string("chuted ") + CHUTE_VERSION);
   try {
@@ -43,6 +54,9 @@ int main(int argc, char** argv) {
       if (run_dir->count()) keep.push_back("run-dir");
       if (threads->count()) keep.push_back("threads");
       if (max_runs->count()) keep.push_back("max-runs");
+      if (max_request->count()) keep.push_back("max-request-bytes");
+      if (max_particles->count()) keep.push_back("max-particles");
+      if (max_total->count()) keep.push_back("max-total-particles");
       apply_config_file(config_file, options, keep);
     }
     std::signal(SIGINT, on_signal);

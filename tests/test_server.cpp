@@ -100,6 +100,19 @@ TEST(Options, ConfigFileKeyValueAndJsonAndCommandLineWins) {
     f << "colour = red\n";
   }
   EXPECT_THROW(chute::server::apply_config_file((dir / "c.conf").string(), o, {}), std::runtime_error);
+  {
+    std::ofstream f(dir / "d.conf");
+    f << "max-particles = 7000\nmax_total_particles = 9000\nmax-request-bytes = 4096\n";
+  }
+  chute::server::apply_config_file((dir / "d.conf").string(), o, {});
+  EXPECT_EQ(o.max_particles, 7000);
+  EXPECT_EQ(o.max_total_particles, 9000);
+  EXPECT_EQ(o.max_request_bytes, 4096);
+  {
+    std::ofstream f(dir / "e.conf");
+    f << "max-particles = 0\n";
+  }
+  EXPECT_THROW(chute::server::apply_config_file((dir / "e.conf").string(), o, {}), std::runtime_error);
   std::filesystem::remove_all(dir);
 }
 
@@ -335,9 +348,13 @@ TEST(Log, RefusalsAreRateLimitedAndTheDroppedAreCounted) {
 TEST_F(ServerTest, AHostileRunIdCannotForgeALogLineAndAFloodIsRateLimited) {
   CapturedLog log;
   Client client(ctx_, server_->commands_endpoint());
-  const std::string forged = "run-9\n2026-12-15T00:00:00 chuted info: forged line " + std::string(1 << 20, 'x');
-  const v1::Reply reply = client.request(tilt_request(forged, 20.0), 5);
+  // A preset's name is echoed in its refusal: the forged line rides on it.
+  v1::Scene scene = tiny_scene();
+  scene.set_preset("chute-b\n2026-12-15T00:00:00 chuted info: forged line " + std::string(100000, 'x'));
+  const v1::Reply reply = client.request(start_request(scene), 5);
   EXPECT_FALSE(reply.ok());
+  EXPECT_EQ(reply.error().field(), "start_run.scene.preset");
+  EXPECT_NE(reply.error().reason().find("\\n2026"), std::string::npos) << reply.error().reason();
   EXPECT_LE(reply.error().reason().size(), chute::server::kMaxEchoed + 40);
   EXPECT_EQ(reply.error().reason().find('\n'), std::string::npos);
   for (int i = 0; i < 200; ++i) client.send(tilt_request("run-" + std::to_string(1000 + i), 20.0));
@@ -354,6 +371,50 @@ TEST_F(ServerTest, AHostileRunIdCannotForgeALogLineAndAFloodIsRateLimited) {
   // 201 refusals in a second or two, at most 10 a second logged.
   EXPECT_GE(refusals, 10);
   EXPECT_LE(refusals, 40);
+}
+
+// Admission: a request frame beyond max-request-bytes is refused unread, a
+// run id outside its character set or length is refused, and a run beyond
+// max-particles, or beyond max-total-particles with the runs not ended.
+TEST_F(ServerTest, LimitsRefuseOversizedRequestsRunIdsAndParticleCounts) {
+  Client client(ctx_, server_->commands_endpoint());
+  client.send_frames({"", std::string(2 << 20, 'x')});
+  auto reply = client.receive();
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(reply->error().field(), "request");
+  EXPECT_NE(reply->error().reason().find("more than max-request-bytes (1048576)"), std::string::npos);
+  for (const std::string& id : {std::string("run-1\n"), std::string(65, 'a'), std::string("run 1")}) {
+    const v1::Reply r = client.request(tilt_request(id, 20.0), 7);
+    EXPECT_EQ(r.error().field(), "set_tilt.run_id") << id;
+    EXPECT_NE(r.error().reason().find("not a run id"), std::string::npos) << r.error().reason();
+  }
+  v1::Scene huge = tiny_scene();
+  huge.set_pile_count(6'000'000);
+  const v1::Reply r = client.request(start_request(huge), 8);
+  EXPECT_EQ(r.error().field(), "start_run.scene.pile_count");
+  EXPECT_NE(r.error().reason().find("more than max-particles (5000000)"), std::string::npos) << r.error().reason();
+  EXPECT_TRUE(chute::server::list_runs(dir_.string()).empty());  // nothing was made of them
+
+  // A server that allows 500 particles in all: one run of 300 fits, a second does not while the first lives.
+  const auto dir = temp_dir("chuted-limits");
+  ServerOptions o;
+  o.commands = "tcp://127.0.0.1:*";
+  o.stream = "tcp://127.0.0.1:*";
+  o.run_dir = dir.string();
+  o.max_total_particles = 500;
+  Server small(o);
+  std::atomic<bool> stop{false};
+  std::thread serving([&] { small.serve(stop); });
+  Client c2(ctx_, small.commands_endpoint());
+  EXPECT_TRUE(c2.request(start_request(tiny_scene()), 1).ok());
+  const v1::Reply second = c2.request(start_request(tiny_scene()), 2);
+  EXPECT_EQ(second.error().field(), "start_run.scene.pile_count");
+  EXPECT_NE(second.error().reason().find("with the 300 of the runs not ended more than max-total-particles (500)"),
+            std::string::npos)
+      << second.error().reason();
+  stop = true;
+  serving.join();
+  std::filesystem::remove_all(dir);
 }
 
 // A client that sends a request and vanishes before the reply: the reply has

@@ -82,9 +82,23 @@ void apply_config_file(const std::string& path, ServerOptions& options, const st
         throw std::runtime_error(path + ": max-runs: expected a whole number, got " + value);
       }
       if (options.max_runs < 0) throw std::runtime_error(path + ": max-runs: must be 0 (cores / threads) or more");
+    } else if (key == "max-request-bytes" || key == "max-particles" || key == "max-total-particles") {
+      long long parsed = 0;
+      try {
+        std::size_t used = 0;
+        parsed = std::stoll(value, &used);
+        if (used != value.size()) throw std::invalid_argument(value);
+      } catch (const std::exception&) {
+        throw std::runtime_error(path + ": " + key + ": expected a whole number, got " + value);
+      }
+      if (parsed < 1) throw std::runtime_error(path + ": " + key + ": must be at least 1, got " + value);
+      (key == "max-request-bytes" ? options.max_request_bytes
+       : key == "max-particles"   ? options.max_particles
+                                  : options.max_total_particles) = parsed;
     } else {
       throw std::runtime_error(path + ": unknown key " + key +
-                               " (expected commands, stream, run-dir, threads, max-runs)");
+                               " (expected commands, stream, run-dir, threads, max-runs, max-request-bytes, "
+                               "max-particles, max-total-particles)");
     }
   }
 }

@@ -13,10 +13,17 @@ struct ServerOptions {
   // Runs integrated at once; more are queued (RUN_PHASE_QUEUED) in the order
   // accepted. 0: the machine's cores divided by `threads`, at least 1.
   int max_runs = 0;
+  // Admission limits, so that one request cannot take the machine: the
+  // largest request frame read (before it is parsed), the particles of one
+  // run, and the particles of every run not ended (running or queued).
+  long long max_request_bytes = 1 << 20;
+  long long max_particles = 5'000'000;
+  long long max_total_particles = 10'000'000;
 };
 
 // A config file: `key = value` lines (# comments) or a flat JSON object,
-// with the keys commands, stream, run-dir (or run_dir), threads, max-runs. Sets the
+// with the keys commands, stream, run-dir (or run_dir), threads, max-runs,
+// max-request-bytes, max-particles, max-total-particles. Sets the
 // options it names in `options`, except those listed in `keep` (given on
 // the command line). Throws std::runtime_error naming the file and key.
 void apply_config_file(const std::string& path, ServerOptions& options, const std::vector<std::string>& keep);

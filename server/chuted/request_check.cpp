@@ -1,5 +1,7 @@
 #include "chuted/request_check.hpp"
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 
 #include "chute/errors.hpp"
@@ -57,10 +59,28 @@ std::optional<RequestError> check_schedule(const v1::Request& r) {
   return std::nullopt;
 }
 
+std::optional<RequestError> check_run_id(const std::string& field, const std::string& id) {
+  const bool fits = id.size() <= kMaxRunIdLength && std::all_of(id.begin(), id.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) || c == '.' || c == '_' || c == '-';
+  });
+  if (fits) return std::nullopt;
+  return RequestError{field, "not a run id (at most " + std::to_string(kMaxRunIdLength) +
+                                 " of A-Z a-z 0-9 . _ -), got " + std::to_string(id.size()) + " bytes"};
+}
+
+std::optional<RequestError> check_path(const std::string& field, const std::string& path) {
+  if (path.size() > kMaxPathLength)
+    return RequestError{field, "at most " + std::to_string(kMaxPathLength) + " bytes, got " + std::to_string(path.size())};
+  for (const char c : path)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return RequestError{field, "no control characters"};
+  return std::nullopt;
+}
+
 std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunConfig* config) {
   const std::string name = command_name(r);
   if (name.empty()) return RequestError{"command", "no command set (expected one of start_run, set_tilt, pause, "
                                                    "resume, stop, status, checkpoint, hold, shutdown)"};
+  if (auto error = check_run_id(name + ".run_id", target_run_id(r))) return error;
   if (auto error = check_schedule(r)) return error;
   switch (r.command_case()) {
     case v1::Request::kStartRun: {
@@ -71,6 +91,7 @@ std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunCo
           return RequestError{"start_run.label", "no control characters"};
       if (s.has_fork()) {
         if (s.fork().run_id().empty()) return RequestError{"start_run.fork.run_id", "required"};
+        if (auto error = check_run_id("start_run.fork.run_id", s.fork().run_id())) return error;
         if (s.fork().has_at_step() && s.fork().at_step() < 0)
           return RequestError{"start_run.fork.at_step", "must be a step >= 0, got " + std::to_string(s.fork().at_step())};
         if (!s.scene().preset().empty())
@@ -82,6 +103,8 @@ std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunCo
           return RequestError{"start_run.checkpoint_file", "empty path"};
         if (s.has_lammps_data_file() && s.lammps_data_file().empty())
           return RequestError{"start_run.lammps_data_file", "empty path"};
+        if (auto error = check_path("start_run.checkpoint_file", s.checkpoint_file())) return error;
+        if (auto error = check_path("start_run.lammps_data_file", s.lammps_data_file())) return error;
         try {
           *config = scenefile::to_run_config(s.scene());
         } catch (const InputError& e) {

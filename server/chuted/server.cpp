@@ -168,6 +168,12 @@ void Server::on_command() {
                    std::to_string(frames.size() - 1) + " frame(s)");
     return;
   }
+  if (static_cast<long long>(frames[2].size()) > options_.max_request_bytes) {
+    send_error(identity, 0, "request",
+               fmt::format("{} bytes, more than max-request-bytes ({}): not read", frames[2].size(),
+                           options_.max_request_bytes));
+    return;
+  }
   v1::Request request;
   if (!request.ParseFromArray(frames[2].data(), static_cast<int>(frames[2].size()))) {
     send_error(identity, 0, "request", "the payload does not parse as a chute.v1.Request");
@@ -231,6 +237,19 @@ void Server::handle(const std::string& identity, const v1::Request& request) {
   it->second->submit({identity, request});
 }
 
+std::optional<std::string> Server::over_particle_limits(std::int64_t particles) const {
+  if (particles > options_.max_particles)
+    return fmt::format("{} particles, more than max-particles ({}) of this server", particles, options_.max_particles);
+  std::int64_t others = 0;
+  for (const auto& [id, run] : runs_)
+    if (!run->ended()) others += run->info().scene().pile_count();
+  if (others + particles > options_.max_total_particles)
+    return fmt::format("{} particles, with the {} of the runs not ended more than max-total-particles ({}) of this "
+                       "server",
+                       particles, others, options_.max_total_particles);
+  return std::nullopt;
+}
+
 void Server::start_run(const std::string& identity, const v1::Request& request, scenefile::RunConfig config) {
   const v1::StartRun& start = request.start_run();
   std::optional<StartingState> from_state;
@@ -242,6 +261,8 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
     }
     config = from_state->config;
   }
+  if (auto refusal = over_particle_limits(config.scene.pile_count))
+    return send_error(identity, request.request_id(), "start_run.scene.pile_count", *refusal);
   RunSetup setup;
   setup.id = run_id_for(next_run_++);
   setup.paths = run_paths(options_.run_dir, setup.id);

@@ -39,6 +39,9 @@ class Server {
   void on_internal();
   void handle(const std::string& identity, const v1::Request& request);
   void start_run(const std::string& identity, const v1::Request& request, scenefile::RunConfig config);
+  // Why a run of `particles` would exceed max-particles or, with the runs
+  // not ended, max-total-particles; nothing when it fits.
+  std::optional<std::string> over_particle_limits(std::int64_t particles) const;
   // Starts queued runs, in the order accepted, while fewer than max_runs() run.
   void start_waiting_runs();
   int max_runs() const;
