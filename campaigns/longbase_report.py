@@ -446,8 +446,11 @@ def crossing_lines(runs, tan_r, tan_m):
         ratios = np.array([run.bulk_ratio(k) for k in after])
         below = first_time(run.end[after], ratios - tan_r, False)
         rest = run.rest_time()
-        out.append(f"- {run.point} ({run.tilt:g} deg): the bulk ratio is {ratios[0]:.4f} in the first frame and "
-                   f"{ratios[-1]:.4f} in the last; it falls below tan theta_r at {when(below)}, and the pile "
+        out.append(f"- {run.point} ({run.tilt:g} deg, tan theta = {np.tan(np.radians(run.tilt)):.4f}): the bulk ratio "
+                   f"is {ratios[0]:.4f} in the first frame and {ratios[-1]:.4f} in the last; "
+                   + (f"it falls below tan theta_r at {below:.1f} tau" if below is not None
+                      else "it does not fall below tan theta_r in the run")
+                   + ", and the pile "
                    + (f"is at rest from {rest:.1f} tau." if rest is not None else "is not at rest by the run's end."))
     return out
 
