@@ -230,6 +230,10 @@ TEST_F(ServerTest, ARunSaysWhichAccuracyMadeIt) {
   std::ifstream stored(dir_ / id / "scene.json");
   const std::string json((std::istreambuf_iterator<char>(stored)), std::istreambuf_iterator<char>());
   EXPECT_NE(json.find("\"accuracy\": \"fast\""), std::string::npos) << json;
+  // Prepared first (a Stop while preparing leaves no final state).
+  ASSERT_TRUE(sub.wait_for([&](const Received& r) {
+    return r.topic == id + "/status" && r.message.status().event() == v1::RunStatus::STARTED;
+  }));
   v1::Request stop;
   stop.mutable_stop()->set_run_id(id);
   ASSERT_TRUE(client.request(stop, 3).ok());
@@ -415,6 +419,43 @@ TEST_F(ServerTest, LimitsRefuseOversizedRequestsRunIdsAndParticleCounts) {
   stop = true;
   serving.join();
   std::filesystem::remove_all(dir);
+}
+
+// A run whose preparation takes long (a big pile, a long settling) answers
+// while it is prepared: a pause is logged and acknowledged at once, a Stop
+// ends the preparation, is logged, and leaves the run stopped.
+TEST_F(ServerTest, ARunBeingPreparedCanBePausedAndStopped) {
+  Client client(ctx_, server_->commands_endpoint());
+  v1::Scene slow = tiny_scene();
+  slow.set_pile_count(40000);
+  slow.set_length_x(20.0);
+  slow.set_length_y(20.0);
+  slow.mutable_preparation()->set_settle_time(200.0);
+  slow.mutable_preparation()->set_settled_kinetic_energy(1e-30);  // never settled: it would take minutes
+  const v1::Reply started = client.request(start_request(slow), 1);
+  ASSERT_TRUE(started.ok());
+  const std::string id = started.runs(0).run_id();
+  v1::Request pause;
+  pause.mutable_pause()->set_run_id(id);
+  const auto t0 = std::chrono::steady_clock::now();
+  const v1::Reply paused = client.request(pause, 2);
+  EXPECT_TRUE(paused.ok()) << paused.error().reason();
+  EXPECT_EQ(paused.effective_step(), 0);
+  v1::Request status;
+  status.mutable_status()->set_run_id(id);
+  EXPECT_EQ(client.request(status, 3).runs(0).phase(), v1::RUN_PHASE_PREPARING);
+  v1::Request stop;
+  stop.mutable_stop()->set_run_id(id);
+  const v1::Reply stopped = client.request(stop, 4);
+  EXPECT_TRUE(stopped.ok()) << stopped.error().reason();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 15s);  // far less than the preparation would take
+  EXPECT_TRUE(
+      eventually([&] { return client.request(status, 5).runs(0).phase() == v1::RUN_PHASE_STOPPED; }, 10000ms));
+  // Both commands are in the run's log, so a restart lists it as stopped instead of preparing it again.
+  std::ifstream log(dir_ / id / "events.log", std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(bytes.find(id), std::string::npos);
+  EXPECT_TRUE(std::filesystem::exists(dir_ / id / "finished"));
 }
 
 // A client that sends a request and vanishes before the reply: the reply has

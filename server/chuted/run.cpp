@@ -28,6 +28,10 @@ namespace chute::server {
 namespace {
 
 struct ShutdownDuringPreparation {};
+// A Stop that came while the run was being prepared: the preparation ends there.
+struct StopDuringPreparation {
+  QueuedCommand stop;
+};
 
 std::int64_t wall_time_ns() {
   return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
@@ -99,6 +103,8 @@ class RunThread {
       loop();
     } catch (const ShutdownDuringPreparation&) {
       log_info("{}: shut down while preparing (a restart rebuilds it from its seed)", setup_.id);
+    } catch (const StopDuringPreparation& s) {
+      stop_while_preparing(s.stop);
     } catch (const std::exception& e) {
       fail(e.what());
     }
@@ -106,8 +112,12 @@ class RunThread {
 
  private:
   void prepare() {
+    // Between chunks of the preparation (pouring, settling a large pile
+    // takes minutes): a shutdown or a Stop ends it; every other command is
+    // logged and answered now, and applies when the run starts.
     const auto progress = [this](const std::string&, double) {
       if (run_.shutdown_.load()) throw ShutdownDuringPreparation{};
+      take_commands_while_preparing();
     };
     const eventlog::EventLog& logged = setup_.log->recovered();
     const bool from_checkpoint = setup_.resume && exists(setup_.paths.checkpoint);
@@ -212,6 +222,54 @@ class RunThread {
       checkpoint = checkpoint || p.record.command().command_case() == v1::Request::kCheckpoint;
     }
     return checkpoint;
+  }
+
+  void take_commands_while_preparing() {
+    std::deque<QueuedCommand> batch;
+    {
+      std::lock_guard lock(run_.mutex_);
+      batch.swap(run_.queue_);
+    }
+    while (!batch.empty()) {
+      QueuedCommand c = std::move(batch.front());
+      batch.pop_front();
+      // A Stop for now (not one scheduled for a later step) ends the preparation.
+      const bool stop_now = c.request.command_case() == v1::Request::kStop &&
+                            target_step(c.request, setup_.first_step(), setup_.config.scene.engine.time_step) <=
+                                setup_.first_step();
+      if (stop_now) {
+        std::lock_guard lock(run_.mutex_);  // the rest wait for the stopped run to refuse them
+        run_.queue_.insert(run_.queue_.begin(), std::make_move_iterator(batch.begin()),
+                           std::make_move_iterator(batch.end()));
+        throw StopDuringPreparation{std::move(c)};
+      }
+      send_reply(c.identity, run_.log_while_queued(c.request));
+    }
+  }
+
+  // Logged at the first step, like a Stop to a queued run, so that a
+  // restart lists the run as stopped instead of preparing it again.
+  void stop_while_preparing(const QueuedCommand& stop) {
+    const std::int64_t step = setup_.first_step();
+    v1::Reply reply;
+    reply.set_request_id(stop.request.request_id());
+    try {
+      setup_.log->append(record_of(stop.request, step));
+      write_file_atomic(setup_.paths.finished,
+                        ended_marker(v1::RUN_PHASE_STOPPED, step, "stopped by a Stop command while preparing"));
+    } catch (const std::exception& e) {
+      reply.set_ok(false);
+      reply.mutable_error()->set_reason(std::string("could not log the stop: ") + e.what());
+      send_reply(stop.identity, reply);
+      return fail(std::string("a Stop while preparing could not be logged: ") + e.what());
+    }
+    run_.phase_ = v1::RUN_PHASE_STOPPED;
+    reply.set_ok(true);
+    reply.set_effective_step(step);
+    send_reply(stop.identity, reply);
+    publish_status(v1::RunStatus::STOPPED);
+    log_info("{}: stopped by a Stop command while preparing, at step {}", setup_.id, step);
+    reject_queued("has ended: stopped by a Stop command while preparing");
   }
 
   // Logs and acknowledges the queued commands; those for this step are
