@@ -100,7 +100,6 @@ set_tests_properties(Python.Unit PROPERTIES LABELS unit
 # the schema compiled to Python by proto/ (${CHUTE_PYTHON_PROTO_DIR}) and
 # the built server, chutectl and chute-run.
 add_test(NAME Python.Client
-         COMMAND ${CHUTE_PYTHON} -m unittest ${CMAKE_CURRENT_SOURCE_DIR}/python_service/test_client.py
-                 ${CMAKE_CURRENT_SOURCE_DIR}/python_service/test_snapshots.py -v)
+         COMMAND ${CHUTE_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python_service -v)
 set_tests_properties(Python.Client PROPERTIES LABELS service TIMEOUT 300
                      ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${CHUTE_PYTHON_PROTO_DIR};CHUTE_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
