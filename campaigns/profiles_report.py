@@ -227,7 +227,7 @@ def table(results, route):
             + " | " + (f"{r['linearity']:.4f}" if r["linearity"] is not None else "-") + " | "
             + (f"{phi[0]:.4f} ({phi[1]:.1f})" if phi else "-") + " | "
             + (f"{st['mean_ratio'] - st['tan']:+.4f} ± {st['error']:.4f} ({st['chi2_per_dof']:.1f})" if st else "-")
-            + f" | {r['inertia'][0]:+.4f} ± {r['inertia'][1]:.4f} | " + (fmt(tx.exponent, tx.exponent_error, 2) if tx else "-") + " | "
+            + f" | {r['inertia'][0]:+.4f} ± {r['inertia'][1]:.1g} | " + (fmt(tx.exponent, tx.exponent_error, 2) if tx else "-") + " | "
             + (fmt(sh.exponent, sh.exponent_error, 2) if sh else "-") + " |")
     return lines
 
@@ -312,7 +312,8 @@ def section(route_a, route_b, collapse, lull_rows, settings):
                         f"chi^2 per dof of the bins {r['stress']['chi2_per_dof']:.1f})"
                         for r in steady)
             + ". " + agreement([(r["stress"]["mean_ratio"] - r["stress"]["tan"]) / r["stress"]["error"] for r in steady],
-                               [f"N = {r['n']} at {r['tilt']:g} deg" for r in steady]))
+                               [f"N = {r['n']} at {r['tilt']:g} deg, whose slow drift gives -a / (g cos theta) = "
+                                f"{r['inertia'][0]:+.4f} of it" for r in steady]))
     if moving:
         ratios = [(r["stress"]["mean_ratio"] - r["stress"]["tan"]) / r["inertia"][0] for r in moving
                   if r["inertia"][0] < 0]
