@@ -143,7 +143,7 @@ def figure_profiles(run, rows_k, labels, title, path):
         axes[1].plot(np.where(tx > 0, tx, np.nan), run.z[inside], color=c, label=label)
     axes[0].set_xlabel("v_x [sqrt(g d)]")
     axes[0].set_ylabel("z [d]")
-    axes[1].set_xlabel("T_x less the frame's drift [g d] (gaps: none left)")
+    axes[1].set_xlabel("T_x [g d] (single frames less their drift; gaps: none left)")
     axes[1].set_xscale("log")
     axes[0].legend(fontsize=7)
     fig.suptitle(title, fontsize=10)
@@ -340,9 +340,10 @@ def cessation_lines(runs_rows, source_v):
              f"Ours: each cessation starts from the initiation run's last state (surface velocity {source_v:.2f} "
              "sqrt(g d)) with the lower tilt, a step change; profiles in blocks of 5 tau. The trapping front is "
              f"the top of the layer from the base moving slower than {TRAPPED:g} x that surface velocity.", "",
-             "| run | tilt [deg] | at rest after [tau] | trapping front speed [d / tau] | front at 50 / 100 / 150 tau "
-             "[d] | surface T_x / mid-depth T_x at 100 tau | largest overlap |",
-             "|---|---:|---:|---:|---|---:|---:|"]
+             "| run | tilt [deg] | at rest after [tau] | mean v_x, first -> last [sqrt(g d)] | its e-folding time over "
+             "the last 30 tau [tau] | trapping front speed [d / tau] | front at 50 / 100 / 150 tau [d] | surface T_x / "
+             "mid-depth T_x at 100 tau | largest overlap |",
+             "|---|---:|---:|---:|---:|---:|---|---:|---:|"]
     for run, rows in runs_rows:
         rest = run.rest_time()
         times = np.array([r["t"] for r in rows])
@@ -357,10 +358,27 @@ def cessation_lines(runs_rows, source_v):
         k100 = int(np.argmin(np.abs(times - 100.0))) if times.size else None
         salt = (rows[k100]["tx_top"] / rows[k100]["tx_mid"]
                 if k100 is not None and rows[k100]["tx_mid"] > 0 and abs(times[k100] - 100) < 5 else None)
+        after = run.t >= 0
+        late = run.t >= run.t[-1] - 30.0
+        slope = np.polyfit(run.t[late], np.log(np.maximum(np.abs(run.v[late]), 1e-12)), 1)[0]
+        efold = f"{-1.0 / slope:.0f}" if slope < 0 else ("grows" if slope > 0 else "-")
         lines.append(f"| {run.point} | {run.tilt:g} | " + (f"{rest:.1f}" if rest is not None else "not at rest by "
                                                              f"{run.t[-1]:.0f}")
+                     + f" | {run.v[after][0]:.3f} -> {run.v[after][-1]:.3f} | {efold}"
                      + " | " + (f"{sp.speed:.3f} ± {sp.error:.3f}" if sp else "-") + f" | {at(50)} / {at(100)} / {at(150)} | "
                      + (f"{salt:.1f}" if salt is not None else "-") + f" | {100 * np.max(run.overlap):.1f} % |")
+    run, rows = min(runs_rows, key=lambda rr: rr[0].tilt)
+    after = run.t >= 0
+    front = max((r["front"] for r in rows), default=0.0)
+    h = run.h_at(0.0)
+    said = (f"Against the paper, at {run.tilt:g} deg: the pile "
+            + ("comes to rest" if run.rest_time() is not None else f"does not come to rest within {run.t[-1]:.0f} tau")
+            + f"; its mean v_x falls from {run.v[after][0]:.2f} to {run.v[after][-1]:.2f} sqrt(g d). The slow layer at "
+            f"the base reaches at most {front:.1f} d of the {h:.0f} d pile")
+    said += (": no trapping front rises through it in the run, where the paper's Fig. 6 shows one rising from the base "
+             "in its curves from 100 tau on." if front < 0.5 * h
+             else ", a trapping front rising from the base as the paper describes.")
+    lines += ["", said]
     return lines
 
 
