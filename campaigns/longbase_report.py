@@ -170,7 +170,7 @@ def figure_traces(runs, path):
     save_figure(fig, path)
 
 
-def figure_stress(runs, tan_r, tan_m, path):
+def figure_stress(runs, tan_r, tan_m, h_r, h_m, path):
     """The bulk stress ratio against time for each transient, and Fig. 16: the
     ratio against tan(theta) at the end of each run and before the tilt."""
     import matplotlib
@@ -193,8 +193,8 @@ def figure_stress(runs, tan_r, tan_m, path):
         ratios = [run.bulk_ratio(k) for k in range(run.end.size)]
         axes[0].plot(run.end, ratios, ".-", ms=2, lw=0.8, label=f"{run.point} ({run.tilt:g} deg)")
         axes[0].axhline(np.tan(np.radians(run.tilt)), ls=":", lw=0.6, color="0.5")
-    for value, name, style in ((tan_r, "tan theta_r (h ~ 49 d, our flow line)", "--"),
-                               (tan_m, "tan theta_m (our thickest onset pile)", "-.")):
+    for value, name, style in ((tan_r, f"tan theta_r (h = {h_r:.0f} d, our flow line)", "--"),
+                               (tan_m, f"tan theta_m (our thickest onset pile, h = {h_m:.0f} d)", "-.")):
         if value is not None:
             for ax in axes[:2]:
                 ax.axhline(value, ls=style, color="k", lw=0.8, label=name)
@@ -254,7 +254,7 @@ def initiation_lines(run, rows, speeds):
              "Bagnold form.", "",
              f"Ours: the pile settled at 0 deg (h = {run.h_at(-0.01):.1f} d), tilted at once to {run.tilt:g} deg at "
              f"t = {run.change:g} tau. Each curve is one frame of 0.25 tau ({s['samples_per_frame']} samples, "
-             "averaged over the 200 x 10 d base).", ""]
+             f"averaged over the {s['settings']['length_x']:g} x {s['settings']['length_y']:g} d base).", ""]
     found = breathing_before(run)
     if found:
         b, ke_first, ke_last, v_max = found
@@ -382,7 +382,7 @@ def cessation_lines(runs_rows, source_v):
     return lines
 
 
-def section(init, ceasing, tan_r, tan_m, theta_r_fit):
+def section(init, ceasing, tan_r, tan_m, theta_r_fit, h_r=None, h_m=None):
     lines = ["## The start and the end of flow on the long base (Figs. 5, 6 and 16)", ""]
     if init is None:
         return "\n".join(lines + ["No long-base summaries yet (`campaigns/run.sh longbase`)."])
@@ -423,8 +423,8 @@ def section(init, ceasing, tan_r, tan_m, theta_r_fit):
                      f"{ratio - tan:+.4f} |")
     lines.append("")
     if tan_r is not None and tan_m is not None:
-        lines.append(f"tan theta_r(h ~ 49 d) = {tan_r:.4f} (our flow line), tan theta_m = {tan_m:.4f} (our "
-                     "thickest onset pile, h ~ 31 d: the long base's pile is thicker than any we ramped).")
+        lines.append(f"tan theta_r(h = {h_r:.0f} d) = {tan_r:.4f} (our flow line), tan theta_m = {tan_m:.4f} (our "
+                     f"thickest onset pile, h = {h_m:.0f} d: the long base's pile is thicker than any we ramped).")
         lines += [""] + crossing_lines(runs, tan_r, tan_m)
     lines += ["", "![stress ratio](reproduction/stress_ratio.png)"]
     return "\n".join(lines)
@@ -474,6 +474,7 @@ def crossing_lines(runs, tan_r, tan_m):
 
 
 def report(results, figures, fit, onset_theta_m):
+    """onset_theta_m: (theta_m [deg], its pile's static height [d]) of the thickest onset pile, or None."""
     points = {s["point"]: s for s in load_summaries(results / "longbase")}
     init_s = points.get("initiation-24")
     if init_s is None:
@@ -506,7 +507,8 @@ def report(results, figures, fit, onset_theta_m):
                                                              size=2000)
         spread = np.degrees(np.arctan([tan_theta_r(h, *d) for d in draws if d[2] > 0]))
         theta_r_fit = (float(theta), float(np.std(spread)))
-    tan_m = float(np.tan(np.radians(onset_theta_m))) if onset_theta_m is not None else None
-    figure_stress([run] + [c for c, _ in ceasing], tan_r, tan_m, figures / "stress_ratio.png")
+    tan_m = float(np.tan(np.radians(onset_theta_m[0]))) if onset_theta_m is not None else None
+    h_m = onset_theta_m[1] if onset_theta_m is not None else None
+    figure_stress([run] + [c for c, _ in ceasing], tan_r, tan_m, h, h_m or 0.0, figures / "stress_ratio.png")
     said = f"initiation and {len(ceasing)} cessations"
-    return section((run, rows, speeds), ceasing, tan_r, tan_m, theta_r_fit), said, {}
+    return section((run, rows, speeds), ceasing, tan_r, tan_m, theta_r_fit, h, h_m), said, {}

@@ -59,7 +59,8 @@ def main():
     sections[profiles_report.NAME] = body
     print(f"report: profiles: {said}")
     thickest = max(onset_report.combined(onset_points).items(), default=(None, None))[1]
-    body, said, longbase = longbase_report.report(results, figures, fit, thickest[1][0] if thickest else None)
+    body, said, longbase = longbase_report.report(results, figures, fit,
+                                                  (thickest[1][0], thickest[0][0]) if thickest else None)
     sections[longbase_report.NAME] = body
     print(f"report: long base: {said}")
     body, said, base_groups = bases_report.report(results)
