@@ -79,6 +79,13 @@ class Transient:
         inside = bulk_bins(self.z, self.h_at(self.end[k]), *BULK)
         return float(np.nanmean(self.q["stress_ratio"][k][inside]))
 
+    def bulk_ratio_over(self, rows):
+        """The bulk ratio's mean over frames or blocks `rows`, and the standard
+        error of that mean from their scatter (NaN for one row)."""
+        values = np.array([self.bulk_ratio(k) for k in rows])
+        error = float(values.std(ddof=1) / np.sqrt(values.size)) if values.size > 1 else float("nan")
+        return float(values.mean()), error
+
     def flowing_at(self, t):
         return bool(abs(np.interp(t, self.t, self.v)) > MOVING)
 
@@ -202,8 +209,9 @@ def figure_stress(runs, tan_r, tan_m, h_r, h_m, path):
     axes[0].set_xlabel("time after the change [tau]")
     axes[0].set_ylabel("bulk -sigma_xz / sigma_zz")
     axes[0].legend(fontsize=6)
-    for tan, ratio, flowing, label in fig16_points(runs):
-        axes[1].plot(tan, ratio, "o", color="tab:red" if flowing else "tab:blue", mfc=None if flowing else "none")
+    for tan, ratio, error, flowing, label in fig16_points(runs):
+        axes[1].errorbar(tan, ratio, yerr=error, fmt="o", color="tab:red" if flowing else "tab:blue",
+                         mfc=None if flowing else "none", capsize=2)
         axes[1].annotate(label, (tan, ratio), fontsize=6, xytext=(3, -8), textcoords="offset points")
     t = np.linspace(0, 0.5, 2)
     axes[1].plot(t, t, ":", color="0.5", lw=0.8, label="ratio = tan theta")
@@ -217,19 +225,20 @@ def figure_stress(runs, tan_r, tan_m, h_r, h_m, path):
 
 
 def fig16_points(runs):
-    """(tan theta, bulk ratio, flowing, label): each run's last frame, and the
-    initiation's last frame before the tilt."""
+    """(tan theta, bulk ratio, its error, flowing, label): each run's last four
+    frames or blocks, and the initiation's frames before the tilt; the error
+    is the standard error over those rows (their scatter in time)."""
     out = []
     for run in runs:
         if run.summary["tilt_before"] is not None:
             before = np.flatnonzero(run.end <= 0)
             if before.size:
-                k = before[-1]
-                out.append((np.tan(np.radians(run.summary["tilt_before"])), run.bulk_ratio(k),
-                            run.flowing_at(run.end[k]), f"before the tilt, {run.summary['tilt_before']:g} deg"))
-        k = run.end.size - 1
-        flowing = run.flowing_at(run.end[k])
-        out.append((np.tan(np.radians(run.tilt)), run.bulk_ratio(k), flowing, f"{run.point}, end"))
+                ratio, error = run.bulk_ratio_over(before)
+                out.append((np.tan(np.radians(run.summary["tilt_before"])), ratio, error,
+                            run.flowing_at(run.end[before[-1]]), f"before the tilt, {run.summary['tilt_before']:g} deg"))
+        last = np.arange(max(0, run.end.size - 4), run.end.size)
+        ratio, error = run.bulk_ratio_over(last)
+        out.append((np.tan(np.radians(run.tilt)), ratio, error, run.flowing_at(run.end[-1]), f"{run.point}, end"))
     return out
 
 
@@ -415,12 +424,13 @@ def section(init, ceasing, tan_r, tan_m, theta_r_fit, h_r=None, h_m=None):
     lines += ["", "### The stress ratio (Fig. 16)", "",
               "The paper: the stress ratio is linear in tan theta, and flow needs it above tan theta_m to start "
               "and below tan theta_r to stop.", ""]
-    lines.append("| state | tan theta | bulk -sigma_xz / sigma_zz | ratio - tan theta |")
+    lines.append("| state (the last 4 frames or blocks; before the tilt: its frames) | tan theta | bulk "
+                 "-sigma_xz / sigma_zz | ratio - tan theta |")
     lines.append("|---|---:|---:|---:|")
     runs = [run] + [r for r, _ in ceasing]
-    for tan, ratio, flowing, label in fig16_points(runs):
-        lines.append(f"| {label} ({'flowing' if flowing else 'static'}) | {tan:.4f} | {ratio:.4f} | "
-                     f"{ratio - tan:+.4f} |")
+    for tan, ratio, error, flowing, label in fig16_points(runs):
+        lines.append(f"| {label} ({'flowing' if flowing else 'static'}) | {tan:.4f} | {ratio:.4f} ± {error:.4f} | "
+                     f"{ratio - tan:+.4f} ({(ratio - tan) / error:+.1f} sigma) |")
     lines.append("")
     if tan_r is not None and tan_m is not None:
         lines.append(f"tan theta_r(h = {h_r:.0f} d) = {tan_r:.4f} (our flow line), tan theta_m = {tan_m:.4f} (our "
