@@ -350,7 +350,7 @@ def cessation_lines(runs_rows, source_v):
              "sqrt(g d)) with the lower tilt, a step change; profiles in blocks of 5 tau. The trapping front is "
              f"the top of the layer from the base moving slower than {TRAPPED:g} x that surface velocity.", "",
              "| run | tilt [deg] | at rest after [tau] | mean v_x, first -> last [sqrt(g d)] | its e-folding time over "
-             "the last 30 tau [tau] | trapping front speed [d / tau] | front at 50 / 100 / 150 tau [d] | surface T_x / "
+             "the last 30 tau [tau] (regression error, a lower bound) | trapping front speed [d / tau] | front at 50 / 100 / 150 tau [d] | surface T_x / "
              "mid-depth T_x at 100 tau | largest overlap |",
              "|---|---:|---:|---:|---:|---:|---|---:|---:|"]
     for run, rows in runs_rows:
@@ -369,8 +369,11 @@ def cessation_lines(runs_rows, source_v):
                 if k100 is not None and rows[k100]["tx_mid"] > 0 and abs(times[k100] - 100) < 5 else None)
         after = run.t >= 0
         late = run.t >= run.t[-1] - 30.0
-        slope = np.polyfit(run.t[late], np.log(np.maximum(np.abs(run.v[late]), 1e-12)), 1)[0]
-        efold = f"{-1.0 / slope:.0f}" if slope < 0 else ("grows" if slope > 0 else "-")
+        (slope, _), cov = np.polyfit(run.t[late], np.log(np.maximum(np.abs(run.v[late]), 1e-12)), 1, cov=True)
+        # The regression's error, propagated to 1 / slope (the trace's 0.1-tau samples are correlated:
+        # a lower bound).
+        efold = (f"{-1.0 / slope:.0f} ± {np.sqrt(cov[0, 0]) / slope ** 2:.1g}" if slope < 0
+                 else ("grows" if slope > 0 else "-"))
         lines.append(f"| {run.point} | {run.tilt:g} | " + (f"{rest:.1f}" if rest is not None else "not at rest by "
                                                              f"{run.t[-1]:.0f}")
                      + f" | {run.v[after][0]:.3f} -> {run.v[after][-1]:.3f} | {efold}"

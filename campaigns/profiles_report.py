@@ -93,17 +93,26 @@ def inertial_deficit(s):
     return -fit.slope / c, fit.stderr / c
 
 
-def intermittency(s):
-    """The kinetic energy's statistics over the summary's window: relative
-    fluctuation, skewness and the fraction of 0.5-tau means in a lull."""
+def _statistics(ke):
+    mean, std = float(ke.mean()), float(ke.std())
+    skew = float(np.mean((ke - mean) ** 3) / std ** 3) if std > 0 else 0.0
+    return np.array([mean, std / mean if mean > 0 else 0.0, skew, float(np.mean(ke < QUIET))])
+
+
+def intermittency(s, pieces=4):
+    """The kinetic energy's statistics over the summary's window: mean,
+    relative fluctuation, skewness and the fraction of 0.5-tau means in a
+    lull; each with an error from their scatter over `pieces` equal parts of
+    the window (standard error of the parts' mean)."""
     tr = s["trace"]
     t = np.array(tr["start_time"], dtype=float)
     ke = np.array(tr["kinetic_energy_per_particle"], dtype=float)
     ke = ke[t >= s["window"][0]]
-    mean, std = float(ke.mean()), float(ke.std())
-    skew = float(np.mean((ke - mean) ** 3) / std ** 3) if std > 0 else 0.0
-    return {"mean": mean, "fluctuation": std / mean if mean > 0 else 0.0, "skewness": skew,
-            "lulls": float(np.mean(ke < QUIET))}
+    whole = _statistics(ke)
+    parts = np.array([_statistics(part) for part in np.array_split(ke, pieces)])
+    errors = parts.std(axis=0, ddof=1) / np.sqrt(pieces)
+    names = ("mean", "fluctuation", "skewness", "lulls")
+    return {**dict(zip(names, whole)), **{f"{n}_error": float(e) for n, e in zip(names, errors)}}
 
 
 def routes(points):
@@ -358,20 +367,23 @@ def section(route_a, route_b, collapse, lull_rows, settings):
                   "The kinetic energy per particle over the averaging window, in 0.5-tau means: its relative "
                   "fluctuation (standard deviation over mean), its skewness (positive: bursts over a quiet "
                   f"background) and the fraction of the means below {QUIET:g} m g d, ten times the rest level "
-                  "(lulls). The last row, a flow far from theta_r, is the reference.",
+                  "(lulls); each with the standard error of its value over the window's four quarters. The last "
+                  "row, a flow far from theta_r, is the reference.",
                   "", "| N | tilt [deg] | h [d] | state | mean KE [m g d] | fluctuation | skewness | lulls |",
                   "|---:|---:|---:|---|---:|---:|---:|---:|"]
         for s, st in lull_rows:
             lines.append(f"| {s['settings']['pile_count']} | {s['tilt_deg']:g} | {s['height']['mean']:.1f} | "
-                         f"{s['state']} | {st['mean']:.3g} | {st['fluctuation']:.2f} | {st['skewness']:+.2f} | "
-                         f"{100 * st['lulls']:.0f} % |")
+                         f"{s['state']} | {st['mean']:.3g} ± {st['mean_error']:.2g} | {st['fluctuation']:.2f} ± "
+                         f"{st['fluctuation_error']:.2f} | {st['skewness']:+.2f} ± {st['skewness_error']:.2f} | "
+                         f"{100 * st['lulls']:.0f} ± {100 * st['lulls_error']:.0f} % |")
         bursty = [(s, st) for s, st in lull_rows if st["fluctuation"] > 0.5]
         calm = [st["fluctuation"] for s, st in lull_rows if st["fluctuation"] <= 0.5]
         if bursty:
             lines += ["", "Avalanche-like flow (fluctuation above 0.5) shows in "
                       + ", ".join(f"N = {s['settings']['pile_count']} at {s['tilt_deg']:g} deg (h = "
-                                  f"{s['height']['mean']:.1f} d: fluctuation {st['fluctuation']:.2f}, skewness "
-                                  f"{st['skewness']:+.2f}, lulls {100 * st['lulls']:.0f} %)" for s, st in bursty)
+                                  f"{s['height']['mean']:.1f} d: fluctuation {st['fluctuation']:.2f} ± "
+                                  f"{st['fluctuation_error']:.2f}, skewness {st['skewness']:+.2f}, lulls "
+                                  f"{100 * st['lulls']:.0f} %)" for s, st in bursty)
                       + (f", against {min(calm):.2f}-{max(calm):.2f} in the other flows" if calm else "")
                       + ". The paper describes such flow near theta_r without numbers to set beside these."]
         lines += ["", "![kinetic energy near theta_r](reproduction/intermittency.png)"]
