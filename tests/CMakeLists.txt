@@ -81,6 +81,13 @@ set_tests_properties(Campaigns.DriverSummarisesEachPointAndResumes PROPERTIES LA
 add_test(NAME Package.DebAndUnit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_check.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(Package.DebAndUnit PROPERTIES LABELS package TIMEOUT 300)
 
+# The READMEs' examples as written: they name build/ and the default ports,
+# so only for the tree in <source>/build, and alone (RUN_SERIAL).
+if(PROJECT_BINARY_DIR STREQUAL "${PROJECT_SOURCE_DIR}/build")
+  add_test(NAME Readme.Examples COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/readme_examples.sh ${PROJECT_SOURCE_DIR})
+  set_tests_properties(Readme.Examples PROPERTIES LABELS readme RUN_SERIAL TRUE TIMEOUT 900)
+endif()
+
 add_test(NAME Chutectl.Plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/chutectl_plot.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Chutectl.Plot PROPERTIES LABELS unit)
 
