@@ -18,7 +18,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from bases_report import stopped as stop_test_stopped
-from report_common import PAPER, draw_flow_lines, load_summaries, save_figure
+from report_common import PAPER, draw_flow_lines, load_summaries, pyplot, save_figure
 
 from chute.flowline import Bracket, fit_flow_line, h_stop, stop_bracket, theta_r
 
@@ -112,9 +112,7 @@ def flow_line_fit(points):
 
 
 def figure(lowering, stops, chosen, fit, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.4))
     for points, dx, colour in ((lowering, -0.12, "tab:gray"), (stops, 0.12, None)):
         for p in points.values():

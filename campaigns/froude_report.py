@@ -16,7 +16,7 @@ covariance; the larger of the two errors is the one quoted.
 """
 import numpy as np
 from onset_report import combined
-from report_common import PAPER, draw_flow_lines, load_summaries, save_figure
+from report_common import PAPER, draw_flow_lines, load_summaries, pyplot, save_figure
 
 from chute.flowline import fit_froude, froude_number, h_stop
 from chute.stats import deviation
@@ -83,9 +83,7 @@ def systematic_spread(points, kind, fit, rng):
 
 
 def phase_figure(flow_points, points, onset_points, fit, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 4.6))
     for p in flow_points:  # flowline_report.FlowPoint: the brackets the flow line is fitted to
         if p.bracket is not None and p.height is not None:
@@ -113,9 +111,7 @@ def phase_figure(flow_points, points, onset_points, fit, path):
 
 
 def froude_figure(points, fit, fits, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4.2))
     x = np.array([s["height"]["mean"] / float(fit.h_stop(s["tilt_deg"])) for s in points])
     for kind, colour, label in (("surface", "tab:red", "surface velocity"),

@@ -17,7 +17,7 @@ frame (0.25 tau near the change, 5 tau later). The stress ratio is
 (0.2 h-0.8 h) of each frame.
 """
 import numpy as np
-from report_common import load_summaries, save_figure
+from report_common import as_array, load_summaries, pyplot, save_figure
 
 from chute.flowline import tan_theta_r
 from chute.fronts import (breathing, drift_variance, front_speed, plug_bottom, rest_time, temperature_peak,
@@ -47,7 +47,7 @@ class Transient:
         self.start = np.array(p["start_time"], dtype=float) - self.change
         self.end = np.array(p["end_time"], dtype=float) - self.change
         self.frames = np.array(p["frames"])
-        self.q = {k: np.array([[np.nan if x is None else x for x in row] for row in p[k]], dtype=float)
+        self.q = {k: as_array(p[k])
                   for k in ("volume_fraction", "velocity_x", "temperature", "temperature_x", "stress_ratio")}
         # T_x less the drift of the mean velocity within each frame
         # (chute.fronts.drift_variance), over the run of single frames near the
@@ -137,9 +137,7 @@ def frame_mean_phi(run, k):
 
 
 def figure_profiles(run, rows_k, labels, title, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.6), sharey=True)
     colours = plt.cm.plasma(np.linspace(0, 0.85, len(rows_k)))
     h = max(run.height)
@@ -159,9 +157,7 @@ def figure_profiles(run, rows_k, labels, title, path):
 
 def figure_traces(runs, path):
     """Each cessation's mean v_x and kinetic energy against time after the change."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
     for run in runs:
         after = run.t >= 0
@@ -180,9 +176,7 @@ def figure_traces(runs, path):
 def figure_stress(runs, tan_r, tan_m, h_r, h_m, path):
     """The bulk stress ratio against time for each transient, and Fig. 16: the
     ratio against tan(theta) at the end of each run and before the tilt."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
     colours = plt.cm.plasma(np.linspace(0, 0.85, len(INITIATION_TIMES)))
     init = runs[0]

@@ -13,7 +13,7 @@ Bagnold's rheology both say 2). The intermittency near theta_r is read
 from the kinetic-energy traces in 0.5-tau means over the same window.
 """
 import numpy as np
-from report_common import load_summaries, save_figure
+from report_common import as_array, load_summaries, pyplot, save_figure
 
 from scipy import stats
 
@@ -32,11 +32,8 @@ QUIET = 1e-3          # [m g d]: a 0.5-tau mean kinetic energy below 10 x the re
 def arrays(s):
     """The point's profile as numpy arrays: z, {quantity: mean}, {quantity: error}."""
     p = s["profile"]
-
-    def a(v):
-        return np.array([np.nan if x is None else x for x in v], dtype=float)
-
-    return a(p["z"]), {q: a(v) for q, v in p["mean"].items()}, {q: a(v) for q, v in p["error"].items()}
+    return (as_array(p["z"]), {q: as_array(v) for q, v in p["mean"].items()},
+            {q: as_array(v) for q, v in p["error"].items()})
 
 
 def analyse(s):
@@ -128,9 +125,7 @@ def label_of(r, route):
 
 
 def family_figure(results, route, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, axes = plt.subplots(2, 4, figsize=(14, 7))
     colours = plt.cm.viridis(np.linspace(0, 0.9, len(results)))
     for r, c in zip(results, colours):
@@ -171,9 +166,7 @@ def family_figure(results, route, path):
 
 
 def collapse_figure(results, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6, 4.4))
     colours = plt.cm.viridis(np.linspace(0, 0.9, len(results)))
     zeta = np.linspace(0, 1, 100)
@@ -193,9 +186,7 @@ def collapse_figure(results, path):
 
 
 def kinetic_figure(points, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, axes = plt.subplots(len(points), 1, figsize=(7, 1.6 * len(points) + 0.6), sharex=True, squeeze=False)
     for ax, s in zip(axes[:, 0], points):
         tr = s["trace"]

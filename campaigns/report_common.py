@@ -1,8 +1,10 @@
-"""What the report's sections share: the paper's numbers and reading the
-committed summaries."""
+"""What the report's sections share: the paper's numbers, reading the
+committed summaries, and drawing figures."""
 import json
 import pathlib
 import sys
+
+import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "client" / "python"))
@@ -36,6 +38,22 @@ def draw_flow_lines(ax, fit, heights):
                 label=f"eq. (7) fit: {fit.theta_1:.1f}, {fit.theta_2:.1f} deg, l = {fit.length:.1f} d")
     ax.plot(theta_r(heights, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]), heights, "--", color="gray",
             label="paper: 19.6, 28.5 deg, l = 8.5 d")
+
+
+def as_array(values):
+    """A summary's list (or list of lists) as floats, with None (a NaN the
+    summary could not store in JSON) as NaN."""
+    if isinstance(values, (list, tuple)) and values and isinstance(values[0], (list, tuple)):
+        return np.array([as_array(row) for row in values], dtype=float)
+    return np.array([np.nan if x is None else x for x in values], dtype=float)
+
+
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (files only, no display)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    return plt
 
 
 def save_figure(fig, path):
