@@ -113,6 +113,10 @@ TEST(Options, ConfigFileKeyValueAndJsonAndCommandLineWins) {
     f << "max-particles = 0\n";
   }
   EXPECT_THROW(chute::server::apply_config_file((dir / "e.conf").string(), o, {}), std::runtime_error);
+  for (const char* bad : {"max-runs = 2x\n", "max-runs = -1\n", "max-runs = 99999999999\n", "max-particles = 7e3\n"}) {
+    std::ofstream(dir / "f.conf") << bad;
+    EXPECT_THROW(chute::server::apply_config_file((dir / "f.conf").string(), o, {}), std::runtime_error) << bad;
+  }
   std::filesystem::remove_all(dir);
 }
 
@@ -392,6 +396,17 @@ TEST_F(ServerTest, LimitsRefuseOversizedRequestsRunIdsAndParticleCounts) {
     EXPECT_EQ(r.error().field(), "set_tilt.run_id") << id;
     EXPECT_NE(r.error().reason().find("not a run id"), std::string::npos) << r.error().reason();
   }
+  // Free text: a label of at most 200 bytes, a file path of at most 4096, neither with control characters.
+  const auto labelled = [&](const std::string& label) {
+    v1::Request r = start_request(tiny_scene());
+    r.mutable_start_run()->set_label(label);
+    return r;
+  };
+  EXPECT_EQ(client.request(labelled(std::string(201, 'a')), 9).error().field(), "start_run.label");
+  EXPECT_EQ(client.request(labelled("point\nforged"), 10).error().reason(), "no control characters");
+  v1::Request from_file;
+  from_file.mutable_start_run()->set_checkpoint_file(std::string(4097, 'f'));
+  EXPECT_NE(client.request(from_file, 11).error().reason().find("at most 4096 bytes, got 4097"), std::string::npos);
   v1::Scene huge = tiny_scene();
   huge.set_pile_count(6'000'000);
   const v1::Reply r = client.request(start_request(huge), 8);

@@ -25,7 +25,7 @@ std::string environment_or(const char* name, const std::string& fallback) {
 // beside this program (<prefix>/share/chute/python for <prefix>/bin); else
 // the source tree's, where this program was built (CHUTE_PYTHON_DIR).
 std::string package_dir() {
-  if (const char* set = std::getenv("CHUTE_PYTHON_PATH"); set != nullptr && *set != '\0') return set;
+  if (std::string set = environment_or("CHUTE_PYTHON_PATH", ""); !set.empty()) return set;
   std::error_code ignored;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ignored);
   const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "chute" / "python";

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <sstream>
 #include <stdexcept>
@@ -52,6 +53,22 @@ std::map<std::string, std::string> parse(const std::string& path, const std::str
   return values;
 }
 
+// A config value that must be a whole number of at least `least` (and fit
+// an int when `as_int`); the error names the file and the key.
+long long whole_number(const std::string& path, const std::string& key, const std::string& value, long long least,
+                       const std::string& least_says, bool as_int = false) {
+  long long parsed = 0;
+  try {
+    std::size_t used = 0;
+    parsed = std::stoll(value, &used);
+    if (used != value.size() || (as_int && parsed > std::numeric_limits<int>::max())) throw std::invalid_argument(value);
+  } catch (const std::exception&) {
+    throw std::runtime_error(path + ": " + key + ": expected a whole number, got " + value);
+  }
+  if (parsed < least) throw std::runtime_error(path + ": " + key + ": " + least_says);
+  return parsed;
+}
+
 }  // namespace
 
 void apply_config_file(const std::string& path, ServerOptions& options, const std::vector<std::string>& keep) {
@@ -74,27 +91,13 @@ void apply_config_file(const std::string& path, ServerOptions& options, const st
       }
       if (options.threads < 1) throw std::runtime_error(path + ": threads: must be at least 1");
     } else if (key == "max-runs") {
-      try {
-        std::size_t used = 0;
-        options.max_runs = std::stoi(value, &used);
-        if (used != value.size()) throw std::invalid_argument(value);
-      } catch (const std::exception&) {
-        throw std::runtime_error(path + ": max-runs: expected a whole number, got " + value);
-      }
-      if (options.max_runs < 0) throw std::runtime_error(path + ": max-runs: must be 0 (cores / threads) or more");
-    } else if (key == "max-request-bytes" || key == "max-particles" || key == "max-total-particles") {
-      long long parsed = 0;
-      try {
-        std::size_t used = 0;
-        parsed = std::stoll(value, &used);
-        if (used != value.size()) throw std::invalid_argument(value);
-      } catch (const std::exception&) {
-        throw std::runtime_error(path + ": " + key + ": expected a whole number, got " + value);
-      }
-      if (parsed < 1) throw std::runtime_error(path + ": " + key + ": must be at least 1, got " + value);
-      (key == "max-request-bytes" ? options.max_request_bytes
-       : key == "max-particles"   ? options.max_particles
-                                  : options.max_total_particles) = parsed;
+      options.max_runs = static_cast<int>(whole_number(path, key, value, 0, "must be 0 (cores / threads) or more", true));
+    } else if (key == "max-request-bytes") {
+      options.max_request_bytes = whole_number(path, key, value, 1, "must be at least 1, got " + value);
+    } else if (key == "max-particles") {
+      options.max_particles = whole_number(path, key, value, 1, "must be at least 1, got " + value);
+    } else if (key == "max-total-particles") {
+      options.max_total_particles = whole_number(path, key, value, 1, "must be at least 1, got " + value);
     } else {
       throw std::runtime_error(path + ": unknown key " + key +
                                " (expected commands, stream, run-dir, threads, max-runs, max-request-bytes, "

@@ -68,10 +68,10 @@ std::optional<RequestError> check_run_id(const std::string& field, const std::st
                                  " of A-Z a-z 0-9 . _ -), got " + std::to_string(id.size()) + " bytes"};
 }
 
-std::optional<RequestError> check_path(const std::string& field, const std::string& path) {
-  if (path.size() > kMaxPathLength)
-    return RequestError{field, "at most " + std::to_string(kMaxPathLength) + " bytes, got " + std::to_string(path.size())};
-  for (const char c : path)
+std::optional<RequestError> check_text(const std::string& field, const std::string& text, std::size_t max_bytes) {
+  if (text.size() > max_bytes)
+    return RequestError{field, "at most " + std::to_string(max_bytes) + " bytes, got " + std::to_string(text.size())};
+  for (const char c : text)
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) return RequestError{field, "no control characters"};
   return std::nullopt;
 }
@@ -85,10 +85,7 @@ std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunCo
   switch (r.command_case()) {
     case v1::Request::kStartRun: {
       const auto& s = r.start_run();
-      if (s.label().size() > 200) return RequestError{"start_run.label", "at most 200 characters"};
-      for (const char c : s.label())
-        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7f)
-          return RequestError{"start_run.label", "no control characters"};
+      if (auto error = check_text("start_run.label", s.label(), kMaxLabelLength)) return error;
       if (s.has_fork()) {
         if (s.fork().run_id().empty()) return RequestError{"start_run.fork.run_id", "required"};
         if (auto error = check_run_id("start_run.fork.run_id", s.fork().run_id())) return error;
@@ -103,8 +100,9 @@ std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunCo
           return RequestError{"start_run.checkpoint_file", "empty path"};
         if (s.has_lammps_data_file() && s.lammps_data_file().empty())
           return RequestError{"start_run.lammps_data_file", "empty path"};
-        if (auto error = check_path("start_run.checkpoint_file", s.checkpoint_file())) return error;
-        if (auto error = check_path("start_run.lammps_data_file", s.lammps_data_file())) return error;
+        if (auto error = check_text("start_run.checkpoint_file", s.checkpoint_file(), kMaxPathLength)) return error;
+        if (auto error = check_text("start_run.lammps_data_file", s.lammps_data_file(), kMaxPathLength))
+          return error;
         try {
           *config = scenefile::to_run_config(s.scene());
         } catch (const InputError& e) {

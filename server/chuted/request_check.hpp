@@ -15,13 +15,15 @@ struct RequestError {
 };
 
 inline constexpr std::size_t kMaxRunIdLength = 64;
+inline constexpr std::size_t kMaxLabelLength = 200;
 inline constexpr std::size_t kMaxPathLength = 4096;
 
 // A run id is at most kMaxRunIdLength of A-Z a-z 0-9 . _ - (empty passes:
-// "every run" or "none"); a file path at most kMaxPathLength bytes without
-// control characters.
+// "every run" or "none").
 std::optional<RequestError> check_run_id(const std::string& field, const std::string& id);
-std::optional<RequestError> check_path(const std::string& field, const std::string& path);
+// A client's free text (a label, a file path): at most max_bytes, without
+// control characters.
+std::optional<RequestError> check_text(const std::string& field, const std::string& text, std::size_t max_bytes);
 
 // The run id a command addresses ("" for StartRun, Shutdown and a Status of every run).
 std::string target_run_id(const v1::Request& request);

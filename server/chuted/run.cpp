@@ -404,7 +404,7 @@ class RunThread {
   // cannot be written ends the series (logged), never the run.
   void open_snapshots() {
     if (setup_.config.snapshot_interval <= 0) return;
-    const std::string stem = setup_.paths.snapshots(sim_->step_count());
+    const std::string stem = setup_.paths.snapshots(setup_.first_step());
     try {
       snapshots_.emplace(stem);
       log_info("{}: snapshots every {} steps in {}.xmf (and .h5)", setup_.id, setup_.config.snapshot_interval, stem);

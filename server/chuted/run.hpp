@@ -85,6 +85,7 @@ class Run {
   void join();
 
   const std::string& id() const { return setup_.id; }
+  std::int64_t pile_count() const { return setup_.config.scene.pile_count; }
   v1::RunInfo info() const;
 
  private:

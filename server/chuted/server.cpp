@@ -242,7 +242,7 @@ std::optional<std::string> Server::over_particle_limits(std::int64_t particles) 
     return fmt::format("{} particles, more than max-particles ({}) of this server", particles, options_.max_particles);
   std::int64_t others = 0;
   for (const auto& [id, run] : runs_)
-    if (!run->ended()) others += run->info().scene().pile_count();
+    if (!run->ended()) others += run->pile_count();
   if (others + particles > options_.max_total_particles)
     return fmt::format("{} particles, with the {} of the runs not ended more than max-total-particles ({}) of this "
                        "server",
