@@ -35,7 +35,6 @@ import sys
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "client" / "python"))
 
-import h5py  # noqa: E402
 import numpy as np  # noqa: E402
 
 from chute.flowline import onset_tilt, stop_bracket, tilt_segments  # noqa: E402
@@ -64,14 +63,17 @@ def kinetic_energy_before(rec, times):
 
 
 def steady_point_summary(point, recording):
-    rec = open_recording(recording)
+    return steady_of(point, open_recording(recording))
+
+
+def steady_of(point, rec):
     s = steady_summary(rec)
     start, end = s.window
     tilt = rec.tilt_at(start)
     change_times = [at for at, _ in rec.tilt_changes()]
     changes = [at for at in change_times if start < at < end]
     if changes:
-        raise ValueError(f"{recording}: the tilt changes at {changes[0]:g} tau, inside the averaging window "
+        raise ValueError(f"{rec.path}: the tilt changes at {changes[0]:g} tau, inside the averaging window "
                          f"[{start:g}, {end:g}] tau")
     return {"campaign": "steady", "point": point, "settings": settings_of(rec),
             "tilt_deg": tilt, "start_tilt_deg": float(rec.scene.get("tilt_deg", 0.0)),
@@ -95,8 +97,8 @@ def block_means(t, x, block):
 
 
 def profiles_point_summary(point, recording):
-    summary = steady_point_summary(point, recording)
     rec = open_recording(recording)
+    summary = steady_of(point, rec)
     start, end = summary["window"]
     top = summary["height"]["mean"] + PROFILE_ABOVE_PILE
     try:
@@ -104,11 +106,10 @@ def profiles_point_summary(point, recording):
     except ValueError as e:  # too few frames: said in the summary, not hidden
         summary["profile"] = None
         summary["profile_problem"] = str(e)
-    summary["trace"] = {"block": TRACE_BLOCK}
-    for name in ("kinetic_energy_per_particle", "mean_velocity_x"):
-        times, means = block_means(rec.traces["time"], rec.traces[name], TRACE_BLOCK)
-        summary["trace"]["start_time"] = significant(times, 6)
-        summary["trace"][name] = significant(means, 5)
+    times, ke = block_means(rec.traces["time"], rec.traces["kinetic_energy_per_particle"], TRACE_BLOCK)
+    _, vx = block_means(rec.traces["time"], rec.traces["mean_velocity_x"], TRACE_BLOCK)
+    summary["trace"] = {"block": TRACE_BLOCK, "start_time": significant(times, 6),
+                        "kinetic_energy_per_particle": significant(ke, 5), "mean_velocity_x": significant(vx, 5)}
     return summary
 
 
@@ -125,17 +126,14 @@ def significant(values, digits=4):
     return None if not np.isfinite(v) else float(f"{v:.{digits}g}")
 
 
-def command_wall_span(recording):
+def command_wall_span(rec):
     """(wall seconds, simulated tau) from the recording's first to its last command."""
-    with h5py.File(recording, "r") as f:
-        if "commands/wall_time_unix_ns" not in f:
-            return None
-        wall = np.asarray(f["commands/wall_time_unix_ns"][()], dtype=float) * 1e-9
-        step = np.asarray(f["commands/applied_step"][()], dtype=float)
-        dt = json.loads(f["scene"][()])["time_step"]
-    if wall.size < 2:
+    timed = [c for c in rec.commands if c.wall_time_ns is not None]
+    if len(timed) < 2:
         return None
-    return {"seconds": float(wall.max() - wall.min()), "tau": float((step.max() - step.min()) * dt)}
+    wall = np.array([c.wall_time_ns for c in timed], dtype=float) * 1e-9
+    step = np.array([c.applied_step for c in timed], dtype=float)
+    return {"seconds": float(wall.max() - wall.min()), "tau": float((step.max() - step.min()) * rec.time_step)}
 
 
 def transient_summary(point, recording):
@@ -167,7 +165,7 @@ def transient_summary(point, recording):
         "samples_per_frame": int(np.median(rec.profiles["samples"])),
         # What the run cost: wall seconds between its first and its last
         # recorded command, and the simulated tau between them.
-        "wall_time": command_wall_span(recording),
+        "wall_time": command_wall_span(rec),
         "traces": traces,
         "profiles": {"start_time": significant(starts, 8), "end_time": significant(ends, 8),
                      "frames": counts.tolist(), "z": significant(z[keep], 6),

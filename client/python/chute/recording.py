@@ -15,6 +15,7 @@ import numpy as np
 class Command:
     applied_step: int
     request: dict          # the request as JSON (proto3 JSON field names)
+    wall_time_ns: int = None  # when the server accepted it (Unix ns), where the file has it
 
     @property
     def kind(self):
@@ -112,5 +113,7 @@ def open_recording(path):
                         into[name] = _text(data.attrs[attr])
         steps = f["commands/applied_step"][()]
         requests = f["commands/request"][()]
-        rec.commands = [Command(int(s), json.loads(_text(r))) for s, r in zip(steps, requests)]
+        walls = f["commands/wall_time_unix_ns"][()] if "commands/wall_time_unix_ns" in f else [None] * len(steps)
+        rec.commands = [Command(int(s), json.loads(_text(r)), None if w is None else int(w))
+                        for s, r, w in zip(steps, requests, walls)]
     return rec
