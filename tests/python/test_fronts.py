@@ -3,7 +3,7 @@ import unittest
 
 import numpy as np
 
-from chute.fronts import (breathing, drift_variance, front_speed, hot_front, layer_top, plug_bottom, rest_time,
+from chute.fronts import (breathing, drift_variance, front_speed, layer_top, plug_bottom, rest_time,
                           temperature_peak, trapped_front)
 
 Z = np.arange(-0.75, 55.0, 0.5)  # bin centres, 0.5 d bins, the lowest inside the base
@@ -16,15 +16,15 @@ class FrontTest(unittest.TestCase):
         self.assertEqual(layer_top(Z, mask), 10.0)
         self.assertEqual(layer_top(Z, ~mask), 0.0)   # the lowest bin in the pile is not in the layer
 
-    def test_a_hot_front_rising_at_a_known_speed_is_found(self):
+    def test_a_trapping_front_rising_at_a_known_speed_is_found(self):
         speed, h = 6.0, 50.0
         times = np.arange(0.25, 8.0, 0.25)
         fronts = []
         for t in times:
             position = speed * t
-            # T_x: hot below the front (falling off with height), cold plug above, a warm surface.
-            tx = np.where(Z < position, 1.0 - 0.5 * Z / h, 1e-3) + np.where(Z > h - 2, 0.05, 0.0)
-            fronts.append(hot_front(Z, tx, h, 0.1))
+            # Trapped below the front, flowing above it, a fast surface.
+            v = np.where(Z < position, 1e-3, 1.0) + np.where(Z > h - 2, 0.5, 0.0)
+            fronts.append(trapped_front(Z, v, 0.01))
         f = front_speed(times, fronts, h)
         self.assertAlmostEqual(f.speed, speed, delta=0.1)   # bins of 0.5 d: the front moves in steps
         self.assertLess(f.error, 0.1)

@@ -1,7 +1,7 @@
 """Fronts in depth profiles, for the start and the end of flow (Silbert et
-al. 2003, section VI): the thermalisation front that rises from the base
-when a static pile starts to flow, the trapping front that rises from the
-base when a flow stops; and the settled pile's breathing, and when a pile
+al. 2003, section VI): the melting plug's bottom and the T_x peak (the
+heat front) that rise from the base when a static pile starts to flow, the
+trapping front that rises from the base when a flow stops; and the settled pile's breathing, and when a pile
 comes to rest. z is the height of a bin's centre above the base surface [d].
 """
 from dataclasses import dataclass
@@ -23,14 +23,6 @@ def layer_top(z, mask):
             break
         top = float(z[i]) + 0.5 * width
     return top
-
-
-def hot_front(z, temperature_x, height, fraction):
-    """The thermalisation front: the top of the layer from the base whose T_x is
-    at least `fraction` of the largest T_x in the pile (0 <= z <= height)."""
-    z, tx = np.asarray(z, dtype=float), np.nan_to_num(np.asarray(temperature_x, dtype=float))
-    pile = (z >= 0) & (z <= height)
-    return layer_top(z, tx >= fraction * tx[pile].max())
 
 
 def trapped_front(z, velocity_x, level):
