@@ -28,18 +28,14 @@ const char* kExitCodes =
     "2 bad command-line usage (or an unreadable scene/protocol file), 3 the server could not be\n"
     "reached or did not answer within --timeout, 4 the run failed.";
 
-std::string short_name(const std::string& name, const std::string& prefix) {
-  return name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : name;
-}
-
 void print_run(const Session& s, const v1::RunInfo& info) {
   if (s.json) {
     *s.out << to_json_line(info) << "\n";
     return;
   }
-  *s.out << info.run_id() << "  " << short_name(v1::RunPhase_Name(info.phase()), "RUN_PHASE_") << "  step "
+  *s.out << info.run_id() << "  " << run_phase_name(info.phase()) << "  step "
          << info.step() << "  t " << info.time() << " tau  tilt " << info.tilt_deg() << " deg  "
-         << short_name(v1::FlowState_Name(info.flow_state()), "FLOW_STATE_");
+         << flow_state_name(info.flow_state());
   if (!info.label().empty()) *s.out << "  " << info.label();
   if (info.phase() == v1::RUN_PHASE_QUEUED) *s.out << "  (queue position " << info.queue_position() << ")";
   if (info.held()) *s.out << "  (held at step " << info.hold_step() << ")";

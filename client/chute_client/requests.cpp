@@ -116,4 +116,13 @@ std::string to_json_line(const google::protobuf::Message& message) {
   return json;
 }
 
+namespace {
+std::string without_prefix(const std::string& name, const std::string& prefix) {
+  return name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : name;
+}
+}  // namespace
+
+std::string flow_state_name(v1::FlowState state) { return without_prefix(v1::FlowState_Name(state), "FLOW_STATE_"); }
+std::string run_phase_name(v1::RunPhase phase) { return without_prefix(v1::RunPhase_Name(phase), "RUN_PHASE_"); }
+
 }  // namespace chute::client

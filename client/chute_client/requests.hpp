@@ -25,6 +25,11 @@ struct StartOptions {
   std::string scene_json;                // a scene as JSON text (a campaign point's); overrides below it apply
 };
 
+// An enum value's name without its prefix, as the CLI prints it:
+// FLOW_STATE_STEADY -> STEADY, RUN_PHASE_RUNNING -> RUNNING.
+std::string flow_state_name(v1::FlowState state);
+std::string run_phase_name(v1::RunPhase phase);
+
 // Throws ClientError(kUsage) for an unreadable or invalid scene file.
 v1::Request start_request(const StartOptions& options);
 v1::Request tilt_request(const std::string& run_id, double theta, std::optional<double> rate);

@@ -20,10 +20,6 @@ std::string format(const char* pattern, double v) {
   return buffer;
 }
 
-std::string short_name(const std::string& name, const std::string& prefix) {
-  return name.rfind(prefix, 0) == 0 ? name.substr(prefix.size()) : name;
-}
-
 // `width` columns: '#' for the value's share of [0, top], spaces after.
 std::string bar(double value, double top, int width) {
   const double share = top > 0 && std::isfinite(value) ? std::clamp(value / top, 0.0, 1.0) : 0.0;
@@ -105,7 +101,7 @@ int watch_run(const Session& session, const std::string& run_id) {
       header.tilt_deg = reply.runs(0).tilt_deg();
       header.step = reply.runs(0).step();
       header.time = reply.runs(0).time();
-      header.flow_state = short_name(v1::FlowState_Name(reply.runs(0).flow_state()), "FLOW_STATE_");
+      header.flow_state = flow_state_name(reply.runs(0).flow_state());
     }
   }
   StreamClient stream(*session.context, session.stream, run_id);
@@ -133,7 +129,7 @@ int watch_run(const Session& session, const std::string& run_id) {
     }
     if (m.has_status()) {
       const auto event = m.status().event();
-      header.flow_state = short_name(v1::FlowState_Name(m.status().flow_state()), "FLOW_STATE_");
+      header.flow_state = flow_state_name(m.status().flow_state());
       header.event = v1::RunStatus::Event_Name(event);
       if (event == v1::RunStatus::FAILED) {
         code = kRunFailed;
