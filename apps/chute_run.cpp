@@ -10,7 +10,7 @@
 
 #include "chute/accuracy.hpp"
 #include "chute/errors.hpp"
-#include "chute/lammps_data.hpp"
+#include "chute_io/lammps_data.hpp"
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
 #include "chute_io/snapshot.hpp"
@@ -57,7 +57,7 @@ chute::Simulation initial_state(const Options& o, const chute::ProgressFn& progr
   spec.base = chute::parse_base_kind(o.base);
   spec.engine = engine_parameters(o);
   if (!o.read_data.empty()) {
-    chute::LammpsData data = chute::read_lammps_data(o.read_data);
+    chute_io::LammpsData data = chute_io::read_lammps_data(o.read_data);
     if (!o.quiet)
       fmt::print(stderr, "starting from {}: {} mobile, {} base particles, A = {} x {}\n", o.read_data,
                  data.particles.mobile_count(), data.particles.fixed_count, data.box.length_x,
@@ -148,7 +148,7 @@ int run(const Options& o) {
   }
   print_summary(sim, o.accuracy, seconds > 0.0 ? static_cast<double>(total_steps) / seconds : 0.0, o.json);
   if (!o.write_data.empty())
-    chute::write_lammps_data(o.write_data, sim.particles(), sim.box(),
+    chute_io::write_lammps_data(o.write_data, sim.particles(), sim.box(),
                              fmt::format("chute-run: t = {} tau, tilt {} deg", sim.time(), sim.tilt_deg()));
   return 0;
 }

@@ -3,7 +3,7 @@ find_package(CLI11 REQUIRED CONFIG)
 
 # Our half of the LAMMPS comparison; compare_lammps.sh runs both halves.
 add_executable(chute-lammps-peer lammps_peer.cpp)
-target_link_libraries(chute-lammps-peer PRIVATE chute_engine chute_warnings CLI11::CLI11)
+target_link_libraries(chute-lammps-peer PRIVATE chute_engine chute_io chute_warnings CLI11::CLI11)
 find_package(fmt REQUIRED)
 
 # Speed and memory per particle over system size.

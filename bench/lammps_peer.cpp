@@ -18,7 +18,7 @@
 #include <exception>
 #include <string>
 
-#include "chute/lammps_data.hpp"
+#include "chute_io/lammps_data.hpp"
 #include "chute/scene.hpp"
 #include "chute/simulation.hpp"
 
@@ -105,7 +105,7 @@ void prepare_state(const Options& o, const chute::SceneSpec& spec) {
                "after %lld warm-up steps at %g degrees: %zu base + %zu mobile particles, mean v_x %.6g\n",
                static_cast<long long>(warmup_steps), o.tilt_deg, sim.particles().fixed_count,
                sim.particles().mobile_count(), mean_vx(sim.particles()));
-  chute::write_lammps_data(o.data_path, sim.particles(), sim.box(), title(o, sim.time()));
+  chute_io::write_lammps_data(o.data_path, sim.particles(), sim.box(), title(o, sim.time()));
 }
 
 // Runs in chunks of `trace_every` steps; a mean over the mobile particles
@@ -122,7 +122,7 @@ void run_traced(chute::Simulation& sim, std::int64_t steps, std::int64_t trace_e
 }
 
 void time_from_file(const Options& o, const chute::SceneSpec& spec) {
-  chute::LammpsData state = chute::read_lammps_data(o.data_path);
+  chute_io::LammpsData state = chute_io::read_lammps_data(o.data_path);
   chute::Simulation sim(std::move(state.particles), state.box, spec.engine, o.tilt_deg);
   const double vx_start = mean_vx(sim.particles());
   const std::size_t builds_start = sim.neighbour_list().build_count();

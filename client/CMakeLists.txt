@@ -31,7 +31,7 @@ set_source_files_properties(chute_client/cli.cpp chute_client/recorder.cpp PROPE
 set_source_files_properties(chute_client/plot.cpp PROPERTIES
   COMPILE_DEFINITIONS CHUTE_PYTHON_DIR="${PROJECT_SOURCE_DIR}/client/python")
 # HDF5 is public: recorder users (the tests) read the files back with it.
-target_link_libraries(chute_client PUBLIC chute_proto chute_scenefile chute_io cppzmq HDF5::HDF5
+target_link_libraries(chute_client PUBLIC chute_proto chute_scenejson chute_files cppzmq HDF5::HDF5
   PRIVATE CLI11::CLI11 tomlplusplus::tomlplusplus chute_warnings)
 
 add_executable(chutectl chutectl.cpp)

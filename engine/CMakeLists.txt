@@ -9,7 +9,6 @@ add_library(chute_engine
   chute/simulation.cpp
   chute/rough_base.cpp
   chute/scene.cpp
-  chute/lammps_data.cpp
   chute/pile_summary.cpp
   chute/depth_profile.cpp
   chute/pile_measures.cpp

@@ -28,7 +28,7 @@ chute_test(test_accuracy)
 chute_test(test_linear_law)
 chute_test(test_extremes)
 chute_test(test_extremes_long LABEL extremes)
-chute_test(test_lammps_data)
+chute_test(test_lammps_data LIBS chute_io)
 chute_test(test_conservation)
 chute_test(test_flow)
 chute_test(test_base_slip LABEL physics-long)
@@ -47,7 +47,7 @@ chute_test(test_server LIBS chute_server)
 chute_test(test_server_process LIBS chute_server)
 target_compile_definitions(test_server_process PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")
 add_dependencies(test_server_process chuted)
-chute_test(test_client LIBS chute_client)
+chute_test(test_client LIBS chute_client chute_io)
 chute_test(test_campaign_file LIBS chute_client)
 # The service end to end: chuted and chutectl as child processes.
 chute_test(test_service LIBS chute_server chute_client chute_io HDF5::HDF5)
@@ -76,6 +76,11 @@ set_tests_properties(CommandLine.KeepsItsWord PROPERTIES LABELS unit ENVIRONMENT
 add_test(NAME Campaigns.DriverSummarisesEachPointAndResumes
          COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/campaign_driver.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR})
 set_tests_properties(Campaigns.DriverSummarisesEachPointAndResumes PROPERTIES LABELS unit)
+
+# The libraries' public boundaries (no engine header in the client, no
+# internal header used outside its library).
+add_test(NAME Boundaries.Includes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_boundaries.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(Boundaries.Includes PROPERTIES LABELS unit)
 
 # The .deb and the systemd unit (cpack, dpkg-deb, systemd-analyze).
 add_test(NAME Package.DebAndUnit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_check.sh ${PROJECT_BINARY_DIR})

@@ -13,10 +13,13 @@
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
 #include "chute_io/checkpoint.hpp"
-#include "chute_io/hdf5_data.hpp"
+#include "chute_files/hdf5_data.hpp"
+#include "chute_io/vector_data.hpp"
 #include "test_util.hpp"
 
 namespace chute_io {
+
+namespace h5 = chute_files::h5;
 namespace {
 
 namespace fs = std::filesystem;
@@ -141,15 +144,15 @@ TEST_F(Checkpoint, RoundTripIsExactFieldByField) {
   EXPECT_EQ(back.info.scene_seed, info.scene_seed);
   EXPECT_EQ(back.info.random_state, info.random_state);
   // Every dataset says its units and what it is.
-  const chute_io::h5::File h5 = chute_io::h5::open_file(path);
+  const chute_files::h5::File h5 = chute_files::h5::open_file(path);
   for (const char* name : {"scene", "particles/position", "particles/velocity", "particles/angular_velocity",
                            "particles/force", "particles/torque", "particles/diameter", "particles/mass",
                            "particles/id", "particles/image_x", "particles/image_y", "contacts/id_first",
                            "contacts/id_second", "contacts/tangential_displacement"}) {
     const hid_t d = H5Dopen2(h5, name, H5P_DEFAULT);
     ASSERT_GE(d, 0) << name;
-    EXPECT_FALSE(chute_io::h5::read_string_attribute(d, "units").empty()) << name;
-    EXPECT_FALSE(chute_io::h5::read_string_attribute(d, "description").empty()) << name;
+    EXPECT_FALSE(chute_files::h5::read_string_attribute(d, "units").empty()) << name;
+    EXPECT_FALSE(chute_files::h5::read_string_attribute(d, "description").empty()) << name;
     H5Dclose(d);
   }
 }
@@ -263,10 +266,10 @@ TEST_F(Checkpoint, RefusesMissingInconsistentOrNonFiniteData) {
                  "the contacts are not sorted by (id_first, id_second)");
   expect_refused(damaged("nan.h5",
                          [&](hid_t f) {
-                           std::vector<Vec3> r = h5::read_vectors(f, "particles/position");
+                           std::vector<Vec3> r = chute_io::read_vectors(f, "particles/position");
                            r[n / 2].y() = std::numeric_limits<double>::quiet_NaN();
                            h5::check(H5Ldelete(f, "particles/position", H5P_DEFAULT), "rm");
-                           h5::write_vectors(f, "particles/position", r);
+                           chute_io::write_vectors(f, "particles/position", r);
                          }),
                  "particles/position row " + std::to_string(n / 2));
   expect_refused(damaged("inf.h5",

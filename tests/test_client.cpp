@@ -20,6 +20,7 @@
 
 #include <zmq.hpp>
 
+#include "chute/scene.hpp"
 #include "chute/v1/commands.pb.h"
 #include "chute/v1/stream.pb.h"
 #include "chute_client/cli.hpp"
@@ -29,7 +30,9 @@
 #include "chute_client/series.hpp"
 #include "chute_client/stream.hpp"
 #include "chute_client/watch.hpp"
-#include "chute_io/hdf5_data.hpp"
+#include "chute_files/hdf5_data.hpp"
+#include "chute_io/checkpoint.hpp"
+#include "chute_io/snapshot.hpp"
 
 namespace {
 
@@ -170,8 +173,8 @@ std::filesystem::path temp_path(const std::string& name) {
 
 // Rows (and columns) of a dataset.
 std::vector<hsize_t> shape(hid_t file, const std::string& path) {
-  const chute_io::h5::Dataset dataset(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open " + path);
-  const chute_io::h5::Dataspace space(H5Dget_space(dataset), "space " + path);
+  const chute_files::h5::Dataset dataset(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open " + path);
+  const chute_files::h5::Dataspace space(H5Dget_space(dataset), "space " + path);
   hsize_t dims[2] = {0, 0};
   const int rank = H5Sget_simple_extent_dims(space, dims, nullptr);
   return std::vector<hsize_t>(dims, dims + rank);
@@ -179,8 +182,8 @@ std::vector<hsize_t> shape(hid_t file, const std::string& path) {
 
 template <class T>
 std::vector<T> read_all(hid_t file, const std::string& path, hid_t type) {
-  const chute_io::h5::Dataset dataset(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open " + path);
-  const chute_io::h5::Dataspace space(H5Dget_space(dataset), "space " + path);
+  const chute_files::h5::Dataset dataset(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "open " + path);
+  const chute_files::h5::Dataspace space(H5Dget_space(dataset), "space " + path);
   std::vector<T> values(static_cast<std::size_t>(H5Sget_simple_extent_npoints(space)));
   if (!values.empty()) {
     EXPECT_GE(H5Dread(dataset, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, values.data()), 0);
@@ -570,7 +573,7 @@ TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
   const Result r = cli(with(server, {"record", "run-7", "-o", path.string()}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.err.find("3-4"), std::string::npos) << r.err;  // the gap, on stderr
-  const chute_io::h5::File file = chute_io::h5::open_file(path.string());
+  const chute_files::h5::File file = chute_files::h5::open_file(path.string());
   EXPECT_EQ(shape(file, "/profiles/velocity_x"), (std::vector<hsize_t>{3, 4}));
   EXPECT_EQ(shape(file, "/profiles/stress_kinetic_xz"), (std::vector<hsize_t>{3, 4}));
   EXPECT_EQ(shape(file, "/profiles/stress_contact_yz"), (std::vector<hsize_t>{3, 0}));  // never sent
@@ -585,8 +588,8 @@ TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
   EXPECT_EQ(shape(file, "/status/event"), std::vector<hsize_t>{2});
   EXPECT_EQ(read_all<std::uint64_t>(file, "/gaps/profile", H5T_NATIVE_UINT64), (std::vector<std::uint64_t>{3, 4}));
   EXPECT_EQ(shape(file, "/gaps/trace"), (std::vector<hsize_t>{0, 2}));
-  EXPECT_NE(chute_io::h5::read_string_dataset(file, "scene").find("\"pile_count\""), std::string::npos);
-  EXPECT_EQ(chute_io::h5::read_string_attribute(file, "run_id"), "run-7");
+  EXPECT_NE(chute_files::h5::read_string_dataset(file, "scene").find("\"pile_count\""), std::string::npos);
+  EXPECT_EQ(chute_files::h5::read_string_attribute(file, "run_id"), "run-7");
   // Self-describing: units and a description on every dataset, the format on the root.
   std::vector<std::string> undescribed;
   const auto check = [](hid_t root, const char* name, const H5O_info_t* info, void* data) -> herr_t {
@@ -601,12 +604,12 @@ TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
   EXPECT_TRUE(undescribed.empty()) << undescribed.size() << " datasets without units, the first "
                                    << (undescribed.empty() ? "" : undescribed[0]);
   const hid_t temperature = H5Dopen2(file, "profiles/temperature_x", H5P_DEFAULT);
-  EXPECT_EQ(chute_io::h5::read_string_attribute(temperature, "units"), "g d");
-  EXPECT_NE(chute_io::h5::read_string_attribute(temperature, "description").find("T_x"), std::string::npos);
+  EXPECT_EQ(chute_files::h5::read_string_attribute(temperature, "units"), "g d");
+  EXPECT_NE(chute_files::h5::read_string_attribute(temperature, "description").find("T_x"), std::string::npos);
   H5Dclose(temperature);
-  EXPECT_EQ(chute_io::h5::read_string_attribute(file, "format"), "chute-recording");
-  EXPECT_FALSE(chute_io::h5::read_string_attribute(file, "project_version").empty());
-  EXPECT_FALSE(chute_io::h5::read_string_attribute(file, "created").empty());
+  EXPECT_EQ(chute_files::h5::read_string_attribute(file, "format"), "chute-recording");
+  EXPECT_FALSE(chute_files::h5::read_string_attribute(file, "project_version").empty());
+  EXPECT_FALSE(chute_files::h5::read_string_attribute(file, "created").empty());
   // chutectl inspect tells what the file holds; a file that is none of ours exits 2.
   const Result summary = cli({"inspect", path.string()});
   EXPECT_EQ(summary.code, 0) << summary.err;
@@ -620,6 +623,45 @@ TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
   EXPECT_NE(refused.err.find("not-ours.h5"), std::string::npos) << refused.err;
   std::filesystem::remove(not_ours);
   std::filesystem::remove(path);
+}
+
+// chutectl inspect reads checkpoints and snapshot series without the engine
+// (from the layout chute_io writes): the numbers it prints are the state's.
+TEST(ClientInspect, SummarisesACheckpointAndASnapshotSeries) {
+  SceneSpec spec;
+  spec.length_x = 6.0;
+  spec.length_y = 5.0;
+  spec.pile_count = 120;
+  spec.base = BaseKind::monolayer;
+  spec.tilt_deg = 21.5;
+  Simulation sim = build_scene(spec);
+  sim.run(300);
+  const auto checkpoint = temp_path("inspect.chk.h5");
+  chute_io::write_checkpoint(checkpoint.string(), sim.state(), {});
+  const Result c = cli({"inspect", checkpoint.string()});
+  ASSERT_EQ(c.code, 0) << c.err;
+  const SimulationState s = sim.state();
+  EXPECT_NE(c.out.find("checkpoint at step 300 "), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("tilt 21.5 deg"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("120 mobile, " + std::to_string(s.particles.fixed_count) + " fixed"), std::string::npos)
+      << c.out;
+  EXPECT_NE(c.out.find("box:        6 x 5 d"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("contacts:   " + std::to_string(s.contacts.size()) + " with"), std::string::npos) << c.out;
+
+  const auto stem = temp_path("inspect-snapshots");
+  {
+    chute_io::SnapshotSeries series(stem.string());
+    series.write(sim);
+    sim.run(10);
+    series.write(sim);
+    series.close();
+  }
+  const Result n = cli({"inspect", stem.string() + ".h5"});
+  ASSERT_EQ(n.code, 0) << n.err;
+  EXPECT_NE(n.out.find("snapshot series: 2 snapshot(s)"), std::string::npos) << n.out;
+  std::filesystem::remove(checkpoint);
+  std::filesystem::remove(stem.string() + ".h5");
+  std::filesystem::remove(stem.string() + ".xmf");
 }
 
 TEST(ClientRecord, AKilledRecorderLeavesAReadableFile) {
@@ -658,15 +700,15 @@ TEST(ClientRecord, AKilledRecorderLeavesAReadableFile) {
     // HDF5 writes each dataset's extent separately, so a kill inside a flush
     // may leave the newest row in some datasets of a group only: a row is
     // complete when all of them have it, and there is at most one other.
-    const chute_io::h5::File file = chute_io::h5::open_file(path.string());
-    const std::size_t frames = complete_rows(chute_io::h5::open_group(file, "profiles"));
+    const chute_files::h5::File file = chute_files::h5::open_file(path.string());
+    const std::size_t frames = complete_rows(chute_files::h5::open_group(file, "profiles"));
     EXPECT_GE(frames, 50u);
     EXPECT_EQ(shape(file, "/profiles/z").at(1), 40u);
     for (const char* field : {"z", "velocity_x", "volume_fraction", "stress_kinetic_xz", "end_step", "sequence"}) {
       const hsize_t rows = shape(file, std::string("/profiles/") + field).at(0);
       EXPECT_TRUE(rows == frames || rows == frames + 1) << field << ": " << rows << " rows, " << frames << " complete";
     }
-    const std::size_t traces = complete_rows(chute_io::h5::open_group(file, "traces"));
+    const std::size_t traces = complete_rows(chute_files::h5::open_group(file, "traces"));
     EXPECT_GE(traces, 50u);
     EXPECT_GE(shape(file, "/gaps/profile").at(0), 49u);
     const auto v = read_all<double>(file, "/profiles/velocity_x", H5T_NATIVE_DOUBLE);
@@ -681,15 +723,15 @@ TEST(ClientRecord, AKilledRecorderLeavesAReadableFile) {
   // up in every dataset.
   std::size_t frames = 0;
   {
-    const chute_io::h5::File file = chute_io::h5::open_file(path.string());
-    frames = complete_rows(chute_io::h5::open_group(file, "profiles"));
+    const chute_files::h5::File file = chute_files::h5::open_file(path.string());
+    frames = complete_rows(chute_files::h5::open_group(file, "profiles"));
   }
   {
     Recorder recorder(path.string(), true);
     recorder.write(Received{"profile", message("profile", 1000, 40), std::nullopt});
     recorder.close();
   }
-  const chute_io::h5::File file = chute_io::h5::open_file(path.string());
+  const chute_files::h5::File file = chute_files::h5::open_file(path.string());
   for (const char* field : {"z", "velocity_x", "volume_fraction", "end_step", "sequence", "step"})
     EXPECT_EQ(shape(file, std::string("/profiles/") + field).at(0), frames + 1) << field;
   EXPECT_EQ(read_all<std::uint64_t>(file, "/profiles/sequence", H5T_NATIVE_UINT64).at(frames), 1000u);
@@ -706,8 +748,8 @@ TEST(ClientRecord, AnIncompleteRowIsNotCountedAndAnAppendDropsIt) {
     for (std::uint64_t s = 1; s <= 3; ++s) recorder.write(Received{"profile", message("profile", s, 40), std::nullopt});
   }
   {
-    const chute_io::h5::File file = chute_io::h5::open_file(path.string(), true);
-    const chute_io::h5::Dataset d(H5Dopen2(file, "profiles/velocity_x", H5P_DEFAULT), "open");
+    const chute_files::h5::File file = chute_files::h5::open_file(path.string(), true);
+    const chute_files::h5::Dataset d(H5Dopen2(file, "profiles/velocity_x", H5P_DEFAULT), "open");
     const hsize_t extent[2] = {4, 40};
     ASSERT_GE(H5Dset_extent(d, extent), 0);
   }
@@ -718,7 +760,7 @@ TEST(ClientRecord, AnIncompleteRowIsNotCountedAndAnAppendDropsIt) {
     Recorder recorder(path.string(), true);
     recorder.write(Received{"profile", message("profile", 4, 40), std::nullopt});
   }
-  const chute_io::h5::File file = chute_io::h5::open_file(path.string());
+  const chute_files::h5::File file = chute_files::h5::open_file(path.string());
   EXPECT_EQ(shape(file, "/profiles/velocity_x").at(0), 4u);
   EXPECT_EQ(shape(file, "/profiles/sequence").at(0), 4u);
   EXPECT_EQ(read_all<std::uint64_t>(file, "/profiles/sequence", H5T_NATIVE_UINT64), (std::vector<std::uint64_t>{1, 2, 3, 4}));

@@ -10,11 +10,13 @@
 #include <vector>
 
 #include "chute/errors.hpp"
-#include "chute/lammps_data.hpp"
+#include "chute_io/lammps_data.hpp"
 #include "chute/scene.hpp"
 
 namespace chute {
 namespace {
+
+using namespace chute_io;  // the reader and writer under test
 
 Simulation small_scene() {
   SceneSpec spec;

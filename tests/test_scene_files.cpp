@@ -11,8 +11,9 @@
 
 #include "chute_scenefile/presets.hpp"
 #include "chute_scenefile/run_config.hpp"
-#include "chute_scenefile/scene_error.hpp"
-#include "chute_scenefile/scene_json.hpp"
+#include "chute_scenejson/scene_error.hpp"
+#include "chute_scenefile/scene_file.hpp"
+#include "chute_scenejson/scene_json.hpp"
 #include "test_util.hpp"
 
 namespace {
@@ -281,8 +282,16 @@ TEST(SceneFiles, MalformedJsonSaysWhere) {
   EXPECT_NE(refusal(R"({"pile_count": 1.5})").find("pile_count"), std::string::npos);
 }
 
-TEST(SceneFiles, SceneErrorIsAnInputError) {
-  EXPECT_THROW(parse_scene_json(R"({"tilt_deg": 120})", "test"), chute::InputError);
+// The engine's refusals come back renamed to the Scene's field, as
+// SceneErrors (which the client can catch without the engine).
+TEST(SceneFiles, EngineRefusalsComeBackAsSceneErrors) {
+  try {
+    (void)parse_scene_json(R"({"pile_count": -3})", "test");
+    FAIL() << "a negative pile count was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.field(), "pile_count");
+    EXPECT_EQ(e.source(), "test");
+  }
 }
 
 TEST(SceneFiles, ExampleFilesLoad) {

@@ -8,7 +8,7 @@
 #include <filesystem>
 #include <set>
 
-#include "chute/lammps_data.hpp"
+#include "chute_io/lammps_data.hpp"
 #include "chute_eventlog/event_log.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/state_checksum.hpp"
@@ -298,7 +298,7 @@ TEST_F(Schedule, ARunStartsFromACheckpointFileOrALammpsDataFile) {
   // A LAMMPS data file: particles and box from the file, no contact history.
   const auto state = chute_io::read_checkpoint(saved).state;
   const std::string data = (dir_ / "state.data").string();
-  chute::write_lammps_data(data, state.particles, state.box, "from a test");
+  chute_io::write_lammps_data(data, state.particles, state.box, "from a test");
   v1::Request from_data = start_request(tiny_scene(), 0.02);
   from_data.mutable_start_run()->mutable_scene()->clear_pile_count();
   from_data.mutable_start_run()->mutable_scene()->clear_length_x();

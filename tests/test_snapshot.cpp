@@ -12,11 +12,14 @@
 #include <sstream>
 
 #include "chute/scene.hpp"
-#include "chute_io/hdf5_data.hpp"
+#include "chute_files/hdf5_data.hpp"
+#include "chute_io/vector_data.hpp"
 #include "chute_io/snapshot.hpp"
 #include "test_util.hpp"
 
 namespace chute_io {
+
+namespace h5 = chute_files::h5;
 namespace {
 
 namespace fs = std::filesystem;
@@ -71,8 +74,8 @@ void expect_h5_holds(const std::string& path, const std::vector<Written>& expect
     EXPECT_EQ(h5::read_attribute<std::int64_t>(group, "step"), expected[k].step);
     EXPECT_EQ(h5::read_attribute<double>(group, "time"), expected[k].time);
     // read_vectors and read_array check the shapes (n x 3, n) and types.
-    EXPECT_TRUE(same_bits(h5::read_vectors(file, g + "/position"), p.position));
-    EXPECT_TRUE(same_bits(h5::read_vectors(file, g + "/velocity"), p.velocity));
+    EXPECT_TRUE(same_bits(chute_io::read_vectors(file, g + "/position"), p.position));
+    EXPECT_TRUE(same_bits(chute_io::read_vectors(file, g + "/velocity"), p.velocity));
     EXPECT_TRUE(same_bits(h5::read_array<double>(file, g + "/diameter"), p.diameter));
     EXPECT_EQ(h5::read_array<std::int32_t>(file, g + "/id"), p.id);
     const std::vector<std::uint8_t> fixed = h5::read_array<std::uint8_t>(file, g + "/fixed");
@@ -161,13 +164,13 @@ TEST_F(Snapshot, SeriesHoldsTheParticlesAndDescribesThemAsATimeSeries) {
   expect_xmf_describes(stem + ".xmf", stem + ".h5", written);
   EXPECT_FALSE(fs::exists(stem + ".xmf.tmp"));
   // Every dataset of a snapshot says its units and what it is.
-  const chute_io::h5::File h5 = chute_io::h5::open_file(stem + ".h5");
+  const chute_files::h5::File h5 = chute_files::h5::open_file(stem + ".h5");
   for (const char* name : {"position", "velocity", "diameter", "fixed", "id"}) {
     const std::string path = std::string("snapshots/2/") + name;
     const hid_t d = H5Dopen2(h5, path.c_str(), H5P_DEFAULT);
     ASSERT_GE(d, 0) << path;
-    EXPECT_FALSE(chute_io::h5::read_string_attribute(d, "units").empty()) << path;
-    EXPECT_FALSE(chute_io::h5::read_string_attribute(d, "description").empty()) << path;
+    EXPECT_FALSE(chute_files::h5::read_string_attribute(d, "units").empty()) << path;
+    EXPECT_FALSE(chute_files::h5::read_string_attribute(d, "description").empty()) << path;
     H5Dclose(d);
   }
 }

@@ -12,8 +12,8 @@
 #include <sstream>
 
 #include "chute_client/errors.hpp"
-#include "chute_scenefile/scene_error.hpp"
-#include "chute_scenefile/scene_json.hpp"
+#include "chute_scenejson/scene_error.hpp"
+#include "chute_scenejson/scene_json.hpp"
 
 namespace chute::client {
 

@@ -19,8 +19,8 @@
 #include "chute_client/errors.hpp"
 #include "chute_client/protocol_runner.hpp"
 #include "chute_client/requests.hpp"
-#include "chute_io/files.hpp"
-#include "chute_scenefile/scene_json.hpp"
+#include "chute_files/files.hpp"
+#include "chute_scenejson/scene_json.hpp"
 
 namespace chute::client {
 
@@ -161,7 +161,7 @@ class CampaignRun {
     print.preserve_proto_field_names = true;
     std::string json;
     (void)google::protobuf::util::MessageToJsonString(state_, &json, print);
-    chute_io::write_text_file_atomically(state_path(campaign_), json);
+    chute_files::write_text_file_atomically(state_path(campaign_), json);
   }
 
   void update(const std::string& name, const std::function<void(PointState&)>& change) {

@@ -6,16 +6,14 @@
 
 #include "chute_client/errors.hpp"
 #include "chute_client/series.hpp"
-#include "chute_io/checkpoint.hpp"
-#include "chute_io/errors.hpp"
-#include "chute_io/hdf5_data.hpp"
-#include "chute_io/snapshot.hpp"
+#include "chute_files/file_formats.hpp"
+#include "chute_files/hdf5_data.hpp"
 
 namespace chute::client {
 
 namespace {
 
-namespace h5 = chute_io::h5;
+namespace h5 = chute_files::h5;
 
 hsize_t rows(hid_t file, const std::string& path) {
   if (!h5::exists(file, path)) return 0;
@@ -66,16 +64,25 @@ void recording(hid_t file, std::ostream& out) {
       << "\n";
 }
 
-void checkpoint(const std::string& path, std::ostream& out) {
-  const chute_io::CheckpointContents c = chute_io::read_checkpoint(path);
-  const auto& s = c.state;
-  out << "checkpoint at step " << s.step << " (t = " << static_cast<double>(s.step) * s.parameters.time_step
-      << " tau), tilt " << s.tilt_deg << " deg\n"
-      << "  particles:  " << s.particles.mobile_count() << " mobile, " << s.particles.fixed_count << " fixed\n"
-      << "  box:        " << s.box.length_x << " x " << s.box.length_y << " d\n"
-      << "  contacts:   " << s.contacts.size() << " with a tangential history\n"
-      << "  time step:  " << s.parameters.time_step << " tau, k_n " << s.parameters.contact.k_n << ", mu "
-      << s.parameters.contact.mu << "\n";
+// From the attributes and shapes of the layout chute_io/checkpoint.hpp
+// documents, so that inspecting needs no engine (chute-run's --read-checkpoint
+// and the server validate the whole state when they restore it).
+void checkpoint(hid_t file, std::ostream& out) {
+  const auto step = h5::read_attribute<std::int64_t>(file, "step");
+  const h5::Group parameters = h5::open_group(file, "parameters");
+  const h5::Group box = h5::open_group(file, "box");
+  const h5::Group particles = h5::open_group(file, "particles");
+  const auto time_step = h5::read_attribute<double>(parameters, "time_step");
+  const auto fixed = h5::read_attribute<std::uint64_t>(particles, "fixed_count");
+  const hsize_t all = rows(file, "particles/id");
+  out << "checkpoint at step " << step << " (t = " << static_cast<double>(step) * time_step << " tau), tilt "
+      << h5::read_attribute<double>(file, "tilt_deg") << " deg\n"
+      << "  particles:  " << (all >= fixed ? all - fixed : 0) << " mobile, " << fixed << " fixed\n"
+      << "  box:        " << h5::read_attribute<double>(box, "length_x") << " x "
+      << h5::read_attribute<double>(box, "length_y") << " d\n"
+      << "  contacts:   " << rows(file, "contacts/id_first") << " with a tangential history\n"
+      << "  time step:  " << time_step << " tau, k_n " << h5::read_attribute<double>(parameters, "k_n") << ", mu "
+      << h5::read_attribute<double>(parameters, "mu") << "\n";
 }
 
 void snapshots(hid_t file, std::ostream& out) {
@@ -95,11 +102,11 @@ int inspect_file(const std::string& path, std::ostream& out, std::ostream& err) 
   try {
     const h5::File file = h5::open_file(path);
     const std::string format = attribute_or(file, "format", "");
-    if (format == "chute-recording" || (format.empty() && h5::exists(file, "traces"))) {
+    if (format == chute_files::kRecordingFormat || (format.empty() && h5::exists(file, "traces"))) {
       recording(file, out);
-    } else if (format == chute_io::kCheckpointFormat) {
-      checkpoint(path, out);
-    } else if (format == chute_io::kSnapshotFormat) {
+    } else if (format == chute_files::kCheckpointFormat) {
+      checkpoint(file, out);
+    } else if (format == chute_files::kSnapshotFormat) {
       snapshots(file, out);
     } else {
       err << "chutectl: " << path << ": not a recording, checkpoint or snapshot series (format '" << format << "')\n";

@@ -8,7 +8,7 @@
 #include "chute_client/errors.hpp"
 #include "chute_client/recorder.hpp"
 #include "chute_client/requests.hpp"
-#include "chute_scenefile/scene_json.hpp"
+#include "chute_scenejson/scene_json.hpp"
 
 namespace chute::client {
 

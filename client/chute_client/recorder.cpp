@@ -9,12 +9,12 @@
 #include "chute_client/recording_metadata.hpp"
 #include "chute_client/requests.hpp"
 #include "chute_client/series.hpp"
-#include "chute_io/errors.hpp"
-#include "chute_io/hdf5_data.hpp"
+#include "chute_files/errors.hpp"
+#include "chute_files/hdf5_data.hpp"
 
 namespace chute::client {
 
-namespace h5 = chute_io::h5;
+namespace h5 = chute_files::h5;
 using google::protobuf::RepeatedField;
 
 namespace {
@@ -251,7 +251,7 @@ struct Recorder::Impl {
 Recorder::Recorder(const std::string& path, bool append) {
   try {
     impl_ = std::make_unique<Impl>(path, append);
-  } catch (const chute_io::Error& e) {
+  } catch (const chute_files::Error& e) {
     throw ClientError(kUsage, "cannot record to " + path + ": " + e.what());
   }
 }

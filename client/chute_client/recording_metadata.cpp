@@ -5,13 +5,13 @@
 #include <map>
 #include <vector>
 
-#include "chute_io/hdf5_data.hpp"
+#include "chute_files/hdf5_data.hpp"
 
 namespace chute::client {
 
 namespace {
 
-namespace h5 = chute_io::h5;
+namespace h5 = chute_files::h5;
 
 const std::map<std::string, DatasetMeaning>& table() {
   static const std::map<std::string, DatasetMeaning> t = [] {

@@ -7,10 +7,12 @@
 
 #include <string>
 
+#include "chute_files/file_formats.hpp"
+
 namespace chute::client {
 
-inline constexpr const char* kRecordingFormat = "chute-recording";
-inline constexpr long kRecordingVersion = 2;  // 2: units and descriptions, request_id, server_instance
+using chute_files::kRecordingFormat;
+using chute_files::kRecordingVersion;
 
 // The units and description of a recorder's dataset, by its path below the
 // root ("profiles/velocity_x"); empty units for one this table does not know.

@@ -3,8 +3,8 @@
 #include <google/protobuf/util/json_util.h>
 
 #include "chute_client/errors.hpp"
-#include "chute_scenefile/scene_error.hpp"
-#include "chute_scenefile/scene_json.hpp"
+#include "chute_scenejson/scene_error.hpp"
+#include "chute_scenejson/scene_json.hpp"
 
 #include <fstream>
 #include <sstream>

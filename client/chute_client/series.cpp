@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <limits>
 
-#include "chute_io/errors.hpp"
+#include "chute_files/errors.hpp"
 
 namespace chute::client {
 
-namespace h5 = chute_io::h5;
+namespace h5 = chute_files::h5;
 
 Series::Series(hid_t location, const std::string& name, hid_t type, int columns)
     : type_(H5Tcopy(type), "cannot copy the type of " + name), name_(name), two_d_(columns >= 0) {
@@ -34,7 +34,7 @@ Series Series::open(hid_t location, const std::string& name, hid_t type) {
   const h5::Dataspace space(H5Dget_space(s.dataset_), "cannot get the shape of " + name);
   hsize_t dims[2] = {0, 0};
   const int rank = H5Sget_simple_extent_dims(space, dims, nullptr);
-  if (rank != 1 && rank != 2) throw chute_io::Error(name + ": not a series (rank " + std::to_string(rank) + ")");
+  if (rank != 1 && rank != 2) throw chute_files::Error(name + ": not a series (rank " + std::to_string(rank) + ")");
   s.two_d_ = rank == 2;
   s.rows_ = dims[0];
   s.columns_ = s.two_d_ ? dims[1] : 0;

@@ -2,12 +2,11 @@
 // A chunked, extendible HDF5 dataset that grows by one row per append:
 // one-dimensional (a value per row) or rows x columns, where a longer row
 // widens the dataset and shorter rows are padded with the fill value (NaN
-// for floating point). Built on chute_io's handles (internal to chute_io:
-// whoever includes this links HDF5 itself).
+// for floating point). Built on chute_files' HDF5 handles.
 #include <cstddef>
 #include <string>
 
-#include "chute_io/hdf5_handles.hpp"
+#include "chute_files/hdf5_handles.hpp"
 
 namespace chute::client {
 
@@ -28,8 +27,8 @@ class Series {
   hid_t id() const { return dataset_; }
 
  private:
-  chute_io::h5::Dataset dataset_;
-  chute_io::h5::Datatype type_;
+  chute_files::h5::Dataset dataset_;
+  chute_files::h5::Datatype type_;
   std::string name_;
   bool two_d_ = false;
   std::size_t rows_ = 0, columns_ = 0;

@@ -7,10 +7,13 @@
 #include <utility>
 
 #include "chute/errors.hpp"
-#include "chute_io/files.hpp"
-#include "chute_io/hdf5_data.hpp"
+#include "chute_files/files.hpp"
+#include "chute_files/hdf5_data.hpp"
+#include "chute_io/vector_data.hpp"
 
 namespace chute_io {
+
+namespace h5 = chute_files::h5;
 
 namespace {
 using chute::EngineParameters;
@@ -165,7 +168,7 @@ void write_contents(hid_t file, const SimulationState& state, const CheckpointIn
   const Particles& p = state.particles;
   const h5::Group particles = h5::create_group(file, "particles");
   h5::write_attribute<std::uint64_t>(particles, "fixed_count", p.fixed_count);
-  for (auto [name, values] : vector_fields(p)) h5::write_vectors(file, in_particles(name), *values);
+  for (auto [name, values] : vector_fields(p)) write_vectors(file, in_particles(name), *values);
   for (auto [name, values] : scalar_fields(p)) h5::write_array(file, in_particles(name), *values);
   for (auto [name, values] : integer_fields(p)) h5::write_array(file, in_particles(name), *values);
 
@@ -181,7 +184,7 @@ void write_contents(hid_t file, const SimulationState& state, const CheckpointIn
   h5::create_group(file, "contacts");
   h5::write_array(file, "contacts/id_first", id_first);
   h5::write_array(file, "contacts/id_second", id_second);
-  h5::write_vectors(file, "contacts/tangential_displacement", displacement);
+  write_vectors(file, "contacts/tangential_displacement", displacement);
   describe_contents(file);
 }
 
@@ -233,14 +236,14 @@ CheckpointContents read_contents(const std::string& path) {
   Particles& p = state.particles;
   const h5::Group particles = h5::open_group(file, "particles");
   p.fixed_count = h5::read_attribute<std::uint64_t>(particles, "fixed_count");
-  for (auto [name, values] : vector_fields(p)) *values = h5::read_vectors(file, in_particles(name));
+  for (auto [name, values] : vector_fields(p)) *values = read_vectors(file, in_particles(name));
   for (auto [name, values] : scalar_fields(p)) *values = h5::read_array<double>(file, in_particles(name));
   for (auto [name, values] : integer_fields(p))
     *values = h5::read_array<std::int32_t>(file, in_particles(name));
 
   const auto id_first = h5::read_array<std::int32_t>(file, "contacts/id_first");
   const auto id_second = h5::read_array<std::int32_t>(file, "contacts/id_second");
-  const auto displacement = h5::read_vectors(file, "contacts/tangential_displacement");
+  const auto displacement = read_vectors(file, "contacts/tangential_displacement");
   if (id_second.size() != id_first.size() || displacement.size() != id_first.size())
     throw Error("contacts: id_first, id_second and tangential_displacement have " +
                 std::to_string(id_first.size()) + ", " + std::to_string(id_second.size()) + " and " +
@@ -257,18 +260,18 @@ CheckpointContents read_contents(const std::string& path) {
 void write_checkpoint(const std::string& path, const SimulationState& state, const CheckpointInfo& info) {
   if (const std::string problem = find_problem(state); !problem.empty())
     throw Error("writing checkpoint '" + path + "': the state could not be read back: " + problem);
-  const std::string temporary = temporary_name(path);
+  const std::string temporary = chute_files::temporary_name(path);
   try {
     h5::File file = h5::create_file(temporary);
     write_contents(file, state, info);
     h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), "cannot flush '" + temporary + "'");
     file.close("cannot close '" + temporary + "'");
-    commit_file(temporary, path);
+    chute_files::commit_file(temporary, path);
   } catch (const Error& e) {
-    discard_file(temporary);
+    chute_files::discard_file(temporary);
     throw Error("writing checkpoint '" + path + "': " + e.what());
   } catch (...) {
-    discard_file(temporary);
+    chute_files::discard_file(temporary);
     throw;
   }
 }

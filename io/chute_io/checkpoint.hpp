@@ -21,12 +21,13 @@
 #include <string>
 
 #include "chute/simulation.hpp"
+#include "chute_files/file_formats.hpp"
 #include "chute_io/errors.hpp"
 
 namespace chute_io {
 
-inline constexpr const char* kCheckpointFormat = "chute-checkpoint";
-inline constexpr std::int64_t kCheckpointVersion = 1;
+using chute_files::kCheckpointFormat;
+using chute_files::kCheckpointVersion;
 
 struct CheckpointInfo {
   std::string scene_description;  // free text (the service stores the scene as JSON); no NUL characters

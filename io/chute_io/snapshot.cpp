@@ -8,10 +8,13 @@
 #include <sstream>
 #include <vector>
 
-#include "chute_io/files.hpp"
-#include "chute_io/hdf5_data.hpp"
+#include "chute_files/files.hpp"
+#include "chute_files/hdf5_data.hpp"
+#include "chute_io/vector_data.hpp"
 
 namespace chute_io {
+
+namespace h5 = chute_files::h5;
 
 namespace {
 struct Entry {
@@ -125,8 +128,8 @@ struct SnapshotSeries::Impl {
     const h5::Group group = h5::create_group(snapshots, name);
     h5::write_attribute(group, "step", step);
     h5::write_attribute(group, "time", time);
-    h5::write_vectors(group, "position", p.position);
-    h5::write_vectors(group, "velocity", p.velocity);
+    write_vectors(group, "position", p.position);
+    write_vectors(group, "velocity", p.velocity);
     h5::write_array(group, "diameter", p.diameter);
     std::vector<std::uint8_t> fixed(n, 0);
     std::fill(fixed.begin(), fixed.begin() + static_cast<std::ptrdiff_t>(p.fixed_count), std::uint8_t{1});
@@ -145,7 +148,7 @@ struct SnapshotSeries::Impl {
     }
     h5::check(H5Fflush(file, H5F_SCOPE_LOCAL), "cannot flush");
     entries.push_back({"/snapshots/" + name, step, time, n});
-    write_text_file_atomically(xmf_path, xdmf_text(h5_name, entries));
+    chute_files::write_text_file_atomically(xmf_path, xdmf_text(h5_name, entries));
   }
 };
 
@@ -161,7 +164,7 @@ SnapshotSeries::SnapshotSeries(const std::string& stem) : impl_(std::make_unique
     s.snapshots = h5::create_group(s.file, "snapshots");
     s.polyvertex = h5::create_group(s.file, "polyvertex");
     h5::check(H5Fflush(s.file, H5F_SCOPE_LOCAL), "cannot flush");
-    write_text_file_atomically(s.xmf_path, xdmf_text(s.h5_name, s.entries));
+    chute_files::write_text_file_atomically(s.xmf_path, xdmf_text(s.h5_name, s.entries));
   } catch (const Error& e) {
     throw Error("creating snapshot series '" + s.h5_path + "': " + e.what());
   }

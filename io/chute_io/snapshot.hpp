@@ -23,12 +23,13 @@
 
 #include "chute/particles.hpp"
 #include "chute/simulation.hpp"
+#include "chute_files/file_formats.hpp"
 #include "chute_io/errors.hpp"
 
 namespace chute_io {
 
-inline constexpr const char* kSnapshotFormat = "chute-snapshots";
-inline constexpr std::int64_t kSnapshotVersion = 1;
+using chute_files::kSnapshotFormat;
+using chute_files::kSnapshotVersion;
 
 class SnapshotSeries {
  public:

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <numbers>
 
-#include "chute_scenefile/scene_error.hpp"
+#include "chute_scenejson/scene_error.hpp"
 
 namespace chute::scenefile {
 

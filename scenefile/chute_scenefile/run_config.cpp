@@ -8,7 +8,7 @@
 
 #include "chute/errors.hpp"
 #include "chute_scenefile/presets.hpp"
-#include "chute_scenefile/scene_error.hpp"
+#include "chute_scenejson/scene_error.hpp"
 
 namespace chute::scenefile {
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "chute/errors.hpp"
-#include "chute_scenefile/scene_error.hpp"
+#include "chute_scenejson/scene_error.hpp"
 
 namespace chute::server {
 
@@ -105,7 +105,7 @@ std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunCo
           return error;
         try {
           *config = scenefile::to_run_config(s.scene());
-        } catch (const InputError& e) {
+        } catch (const scenefile::SceneError& e) {
           return RequestError{"start_run.scene." + e.field(), e.reason()};
         }
       }

@@ -18,7 +18,7 @@
 #include "chute/scene.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/snapshot.hpp"
-#include "chute_scenefile/scene_json.hpp"
+#include "chute_scenejson/scene_json.hpp"
 #include "chuted/log.hpp"
 #include "chuted/run_control.hpp"
 #include "chuted/stream_convert.hpp"

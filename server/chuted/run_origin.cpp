@@ -5,11 +5,11 @@
 #include <optional>
 
 #include "chute/errors.hpp"
-#include "chute/lammps_data.hpp"
+#include "chute_io/lammps_data.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/state_checksum.hpp"
-#include "chute_scenefile/scene_error.hpp"
-#include "chute_scenefile/scene_json.hpp"
+#include "chute_scenejson/scene_error.hpp"
+#include "chute_scenejson/scene_json.hpp"
 #include "chuted/run_dir.hpp"
 
 namespace chute::server {
@@ -59,7 +59,7 @@ scenefile::RunConfig merged_config(const v1::Scene& source, const v1::Scene& ask
   if (!asked.has_tilt_deg()) scene.set_tilt_deg(state_tilt);
   try {
     return scenefile::to_run_config(scene);
-  } catch (const InputError& e) {
+  } catch (const scenefile::SceneError& e) {
     throw OriginError{"start_run.scene." + e.field(), e.reason()};
   }
 }
@@ -184,9 +184,9 @@ StartingState from_checkpoint_file(const v1::StartRun& start, const scenefile::R
 
 StartingState from_lammps_data(const v1::StartRun& start, const scenefile::RunConfig& requested) {
   const std::string& path = start.lammps_data_file();
-  LammpsData data;
+  chute_io::LammpsData data;
   try {
-    data = read_lammps_data(path);
+    data = chute_io::read_lammps_data(path);
   } catch (const std::exception& e) {
     throw OriginError{"start_run.lammps_data_file", e.what()};
   }

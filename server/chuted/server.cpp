@@ -10,7 +10,8 @@
 #include <vector>
 
 #include "chute_io/checkpoint.hpp"
-#include "chute_scenefile/scene_json.hpp"
+#include "chute_scenefile/scene_file.hpp"
+#include "chute_scenejson/scene_json.hpp"
 #include "chuted/log.hpp"
 #include "chuted/request_check.hpp"
 #include "chuted/run_origin.hpp"

@@ -1,4 +1,4 @@
-#include "chute/lammps_data.hpp"
+#include "chute_io/lammps_data.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -16,7 +16,12 @@
 
 #include "chute/errors.hpp"
 
-namespace chute {
+namespace chute_io {
+
+using chute::InputError;
+using chute::Particles;
+using chute::PeriodicBox;
+using chute::Vec3;
 
 namespace {
 
@@ -482,4 +487,4 @@ LammpsData read_lammps_data(const std::string& path) {
   return read_lammps_data(in, path);
 }
 
-}  // namespace chute
+}  // namespace chute_io

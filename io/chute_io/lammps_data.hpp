@@ -18,21 +18,21 @@
 #include "chute/box.hpp"
 #include "chute/particles.hpp"
 
-namespace chute {
+namespace chute_io {
 
 inline constexpr int kLammpsMobileType = 1;
 inline constexpr int kLammpsBaseType = 2;
 
 struct LammpsData {
-  Particles particles;
-  PeriodicBox box;
+  chute::Particles particles;
+  chute::PeriodicBox box;
 };
 
 // Writes atoms in the order of our ids, with file id = our id + 1 (LAMMPS
 // ids are positive). Throws std::runtime_error if the stream fails.
-void write_lammps_data(std::ostream& out, const Particles& particles, const PeriodicBox& box,
+void write_lammps_data(std::ostream& out, const chute::Particles& particles, const chute::PeriodicBox& box,
                        const std::string& title);
-void write_lammps_data(const std::string& path, const Particles& particles, const PeriodicBox& box,
+void write_lammps_data(const std::string& path, const chute::Particles& particles, const chute::PeriodicBox& box,
                        const std::string& title);
 
 // Reads a file written by us or by LAMMPS' write_data. Our ids are the ranks
@@ -48,4 +48,4 @@ double lammps_density(double mass, double diameter);
 // The mass LAMMPS computes from diameter and density (atom_vec_sphere.cpp).
 double lammps_mass(double diameter, double density);
 
-}  // namespace chute
+}  // namespace chute_io

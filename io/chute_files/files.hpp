@@ -4,7 +4,7 @@
 // the real name (atomic on POSIX), push the directory entry to the disk.
 #include <string>
 
-namespace chute_io {
+namespace chute_files {
 
 // The temporary name a file is written under before commit_file: path + ".tmp".
 std::string temporary_name(const std::string& path);
@@ -19,4 +19,4 @@ void write_text_file_atomically(const std::string& path, const std::string& text
 // Removes a leftover temporary after a failure; never throws.
 void discard_file(const std::string& path) noexcept;
 
-}  // namespace chute_io
+}  // namespace chute_files

@@ -1,8 +1,8 @@
-#include "chute_io/hdf5_handles.hpp"
+#include "chute_files/hdf5_handles.hpp"
 
-#include "chute_io/errors.hpp"
+#include "chute_files/errors.hpp"
 
-namespace chute_io::h5 {
+namespace chute_files::h5 {
 
 void quiet_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
@@ -77,4 +77,4 @@ bool exists(hid_t location, const std::string& path) {
   return true;
 }
 
-}  // namespace chute_io::h5
+}  // namespace chute_files::h5

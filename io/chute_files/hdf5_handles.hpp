@@ -3,16 +3,16 @@
 // of scope, so no identifier leaks when an exception unwinds (a leaked file
 // identifier keeps the file open and, with HDF5's file locking, locked).
 //
-// Internal to chute_io (and its tests): it includes hdf5.h, which the public
-// headers do not. Every handle is constructed from the return value of an
+// Public part of chute_files, for whoever writes HDF5 files (chute_io, the
+// client's recorder, the tests); it includes hdf5.h. Every handle is constructed from the return value of an
 // HDF5 call and a description of what the call did; a negative identifier
-// throws chute_io::Error with that description and HDF5's own reason.
+// throws chute_files::Error with that description and HDF5's own reason.
 #include <hdf5.h>
 
 #include <string>
 #include <utility>
 
-namespace chute_io::h5 {
+namespace chute_files::h5 {
 
 // Switches HDF5's automatic printing of its error stack off (for the calling
 // thread: a thread-safe HDF5 build, as Debian's is, keeps one per thread).
@@ -88,4 +88,4 @@ Group open_group(hid_t location, const std::string& name);
 // names an object. Walks the path one link at a time, as H5Lexists requires.
 bool exists(hid_t location, const std::string& path);
 
-}  // namespace chute_io::h5
+}  // namespace chute_files::h5

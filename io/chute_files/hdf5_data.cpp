@@ -1,11 +1,11 @@
-#include "chute_io/hdf5_data.hpp"
+#include "chute_files/hdf5_data.hpp"
 
 #include <algorithm>
 #include <functional>
 
-#include "chute_io/errors.hpp"
+#include "chute_files/errors.hpp"
 
-namespace chute_io::h5 {
+namespace chute_files::h5 {
 
 namespace {
 std::string describe(hid_t type) {
@@ -116,18 +116,6 @@ void read_raw(const Dataset& dataset, const std::string& name, hid_t memory_type
   check(H5Dread(dataset, memory_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data), "cannot read dataset " + name);
 }
 
-void write_vectors(hid_t location, const std::string& name, const std::vector<chute::Vec3>& values) {
-  write_raw(location, name, H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, values.size(), 3, values.data());
-}
-
-std::vector<chute::Vec3> read_vectors(hid_t location, const std::string& name) {
-  std::size_t rows = 0;
-  const Dataset dataset = open_checked(location, name, H5T_NATIVE_DOUBLE, 3, rows);
-  std::vector<chute::Vec3> values(rows);
-  read_raw(dataset, name, H5T_NATIVE_DOUBLE, rows, values.data());
-  return values;
-}
-
 void write_attribute_raw(hid_t object, const std::string& name, hid_t file_type, hid_t memory_type,
                          const void* value) {
   const Dataspace space(H5Screate(H5S_SCALAR), "cannot make the shape of attribute " + name);
@@ -202,4 +190,4 @@ std::string read_string_dataset(hid_t location, const std::string& name) {
   });
 }
 
-}  // namespace chute_io::h5
+}  // namespace chute_files::h5

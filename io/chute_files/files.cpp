@@ -1,4 +1,4 @@
-#include "chute_io/files.hpp"
+#include "chute_files/files.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -8,9 +8,9 @@
 #include <fstream>
 #include <system_error>
 
-#include "chute_io/errors.hpp"
+#include "chute_files/errors.hpp"
 
-namespace chute_io {
+namespace chute_files {
 
 namespace {
 [[noreturn]] void fail_errno(const std::string& what, int error) {
@@ -62,4 +62,4 @@ void discard_file(const std::string& path) noexcept {
   std::filesystem::remove(path, ignored);
 }
 
-}  // namespace chute_io
+}  // namespace chute_files

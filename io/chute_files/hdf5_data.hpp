@@ -1,6 +1,6 @@
 #pragma once
-// Typed datasets and attributes on top of the handles, shared by checkpoints
-// and snapshots. Writers store each C++ type as the little-endian HDF5 type
+// Typed datasets and attributes on top of the handles, shared by checkpoints,
+// snapshots and recordings. Writers store each C++ type as the little-endian HDF5 type
 // of the same size (on x86 exactly the bytes in memory, so doubles round-trip
 // bit for bit); readers accept only a dataset whose type converts to the
 // expected one without loss (same class, size and sign), so a float32 or
@@ -12,10 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "chute/vec3.hpp"
-#include "chute_io/hdf5_handles.hpp"
+#include "chute_files/hdf5_handles.hpp"
 
-namespace chute_io::h5 {
+namespace chute_files::h5 {
 
 template <class T>
 struct TypeOf;
@@ -73,12 +72,6 @@ std::vector<T> read_array(hid_t location, const std::string& name) {
   return values;
 }
 
-// Arrays of 3-vectors as rows x 3 datasets. Eigen's Vector3d is three
-// contiguous doubles without padding, so the array is written as it lies.
-static_assert(sizeof(chute::Vec3) == 3 * sizeof(double));
-void write_vectors(hid_t location, const std::string& name, const std::vector<chute::Vec3>& values);
-std::vector<chute::Vec3> read_vectors(hid_t location, const std::string& name);
-
 // Scalar attributes.
 template <class T>
 void write_attribute(hid_t object, const std::string& name, T value) {
@@ -103,4 +96,4 @@ std::string read_string_dataset(hid_t location, const std::string& name);
 // alone says what its arrays are (units of d, m, g and tau).
 void describe(hid_t location, const std::string& dataset, const std::string& units, const std::string& description);
 
-}  // namespace chute_io::h5
+}  // namespace chute_files::h5

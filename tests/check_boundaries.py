@@ -1,0 +1,79 @@
+#!/usr/bin/env python3
+"""The libraries' public boundaries, checked on the sources.
+
+- The client (client/), chute_files (io/chute_files/) and chute_scenejson
+  (scenefile/chute_scenejson/) include no engine header ("chute/*.hpp"; the
+  generated schema "chute/v1/*.pb.h" is not the engine) and no header of a
+  library that pulls the engine in (chute_io, chute_scenefile, chute_server).
+- A header whose opening comment says "Internal to <library>" is included
+  only inside that library's folder and by the tests.
+- The engine includes nothing of the project outside engine/.
+
+Usage: check_boundaries.py SOURCE_DIR. Prints each violation as
+file:line: what, and exits 1 if there is any.
+"""
+import pathlib
+import re
+import sys
+
+INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
+ENGINE_FREE = ["client", "io/chute_files", "scenefile/chute_scenejson"]
+ENGINE_PULLING = ("chute_io/", "chute_scenefile/", "chuted/")
+INTERNAL = re.compile(r"Internal to (\w+)")
+
+
+def sources(root, folder):
+    for path in sorted((root / folder).rglob("*")):
+        if path.suffix in (".hpp", ".cpp", ".h", ".cc"):
+            yield path
+
+
+def includes(path):
+    for number, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
+        m = INCLUDE.match(line)
+        if m:
+            yield number, m.group(1)
+
+
+def main(root):
+    root = pathlib.Path(root)
+    problems = []
+    for folder in ENGINE_FREE:
+        for path in sources(root, folder):
+            for number, header in includes(path):
+                engine = header.startswith("chute/") and not header.startswith("chute/v1/")
+                if engine or header.startswith(ENGINE_PULLING):
+                    problems.append(f"{path.relative_to(root)}:{number}: includes {header}, "
+                                    f"but {folder}/ must not depend on the engine")
+    for path in sources(root, "engine"):
+        for number, header in includes(path):
+            if not header.startswith("chute/"):
+                problems.append(f"{path.relative_to(root)}:{number}: the engine includes {header}")
+    # Headers marked internal, by the folder of the library they belong to.
+    internal = {}
+    for folder in ("engine", "io", "scenefile", "eventlog", "client", "server", "proto"):
+        for path in sources(root, folder):
+            if path.suffix != ".hpp":
+                continue
+            head = "\n".join(path.read_text(errors="replace").splitlines()[:15])
+            if INTERNAL.search(head):
+                internal[f"{path.parent.name}/{path.name}"] = path.parent
+    for folder in ("engine", "io", "scenefile", "eventlog", "client", "server", "apps", "bench"):
+        for path in sources(root, folder):
+            for number, header in includes(path):
+                home = internal.get(header)
+                if home is not None and path.parent != home:
+                    problems.append(f"{path.relative_to(root)}:{number}: includes {header}, "
+                                    f"internal to {home.relative_to(root)}")
+    for p in problems:
+        print(p)
+    if not problems:
+        print("boundaries hold: no engine header in the client, chute_files or chute_scenejson; "
+              f"{len(internal)} internal header(s) used only at home")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        sys.exit("usage: check_boundaries.py SOURCE_DIR")
+    sys.exit(main(sys.argv[1]))
