@@ -10,9 +10,9 @@
 
 #include "chute/accuracy.hpp"
 #include "chute/errors.hpp"
-#include "chute_io/lammps_data.hpp"
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
+#include "chute_io/lammps_data.hpp"
 #include "chute_io/snapshot.hpp"
 
 namespace {
@@ -24,8 +24,8 @@ struct Options {
   double report_every = 1.0;
   bool quiet = false;
   bool json = false;
-  std::string read_data;   // start from this LAMMPS data file instead of building a scene
-  std::string write_data;  // write the final state as a LAMMPS data file
+  std::string read_data;                // start from this LAMMPS data file instead of building a scene
+  std::string write_data;               // write the final state as a LAMMPS data file
   double snapshot_every = 0.0;          // [tau] between snapshots; 0: none
   std::string snapshots = "snapshots";  // the series' stem: <stem>.h5 and <stem>.xmf
   // The accuracy preset, then the values given explicitly over it.
@@ -71,14 +71,16 @@ chute::Simulation initial_state(const Options& o, const chute::ProgressFn& progr
   return chute::build_scene(spec, progress);
 }
 
-void print_summary(const chute::Simulation& sim, const std::string& accuracy, double steps_per_second, bool json) {
+void print_summary(const chute::Simulation& sim, const std::string& accuracy, double steps_per_second,
+                   bool json) {
   const chute::PileSummary s = chute::summarize(sim);
   const chute::EngineParameters& p = sim.parameters();
   if (json) {
     fmt::print(
         "{{\"time\": {}, \"steps\": {}, \"tilt_deg\": {}, \"mobile\": {}, \"fixed\": {}, "
         "\"kinetic_energy_per_particle\": {}, \"mean_vx\": {}, \"height\": {}, \"contacts\": {}, "
-        "\"steps_per_second\": {}, \"particle_steps_per_second\": {}, \"accuracy\": \"{}\", \"time_step\": {}, "
+        "\"steps_per_second\": {}, \"particle_steps_per_second\": {}, \"accuracy\": \"{}\", \"time_step\": "
+        "{}, "
         "\"contact_law\": \"{}\", \"k_n\": {}, \"k_t\": {}, \"gamma_n\": {}, \"gamma_t\": {}, \"mu\": {}, "
         "\"skin\": {}}}\n",
         sim.time(), sim.step_count(), sim.tilt_deg(), s.mobile_count, sim.particles().fixed_count,
@@ -88,9 +90,10 @@ void print_summary(const chute::Simulation& sim, const std::string& accuracy, do
         p.contact.mu, p.skin);
     return;
   }
-  fmt::print("accuracy                    {} (dt {} tau, {} law, k_n {:g}, gamma_n {:.4g}, mu {}, skin {} d)\n",
-             accuracy, p.time_step, chute::to_string(p.contact.law), p.contact.k_n, p.contact.gamma_n,
-             p.contact.mu, p.skin);
+  fmt::print(
+      "accuracy                    {} (dt {} tau, {} law, k_n {:g}, gamma_n {:.4g}, mu {}, skin {} d)\n",
+      accuracy, p.time_step, chute::to_string(p.contact.law), p.contact.k_n, p.contact.gamma_n, p.contact.mu,
+      p.skin);
   fmt::print("time                        {:.3f} tau ({} steps)\n", sim.time(), sim.step_count());
   fmt::print("tilt                        {:.2f} deg\n", sim.tilt_deg());
   fmt::print("particles                   {} mobile, {} in the base\n", s.mobile_count,
@@ -116,8 +119,10 @@ int run(const Options& o) {
   const double dt = sim.parameters().time_step;
   const auto total_steps = static_cast<std::int64_t>(std::llround(o.run_time / dt));
   const auto chunk = std::max<std::int64_t>(1, std::llround(o.report_every / dt));
-  if (!(o.snapshot_every >= 0.0)) throw chute::InputError("snapshot-every", "must be >= 0 tau (0: no snapshots)");
-  const std::int64_t snapshot_steps = o.snapshot_every > 0.0 ? std::max<std::int64_t>(1, std::llround(o.snapshot_every / dt)) : 0;
+  if (!(o.snapshot_every >= 0.0))
+    throw chute::InputError("snapshot-every", "must be >= 0 tau (0: no snapshots)");
+  const std::int64_t snapshot_steps =
+      o.snapshot_every > 0.0 ? std::max<std::int64_t>(1, std::llround(o.snapshot_every / dt)) : 0;
   std::optional<chute_io::SnapshotSeries> snapshots;
   if (snapshot_steps > 0) {
     snapshots.emplace(o.snapshots);
@@ -143,13 +148,14 @@ int run(const Options& o) {
   if (snapshots) {
     snapshots->close();
     if (!o.quiet)
-      fmt::print(stderr, "snapshots: {} in {} (and {}), for ParaView\n", snapshots->size(), snapshots->xdmf_path(),
-                 snapshots->hdf5_path());
+      fmt::print(stderr, "snapshots: {} in {} (and {}), for ParaView\n", snapshots->size(),
+                 snapshots->xdmf_path(), snapshots->hdf5_path());
   }
   print_summary(sim, o.accuracy, seconds > 0.0 ? static_cast<double>(total_steps) / seconds : 0.0, o.json);
   if (!o.write_data.empty())
-    chute_io::write_lammps_data(o.write_data, sim.particles(), sim.box(),
-                             fmt::format("chute-run: t = {} tau, tilt {} deg", sim.time(), sim.tilt_deg()));
+    chute_io::write_lammps_data(
+        o.write_data, sim.particles(), sim.box(),
+        fmt::format("chute-run: t = {} tau, tilt {} deg", sim.time(), sim.tilt_deg()));
   return 0;
 }
 
@@ -157,7 +163,9 @@ int run(const Options& o) {
 
 int main(int argc, char** argv) {
   Options o;
-  CLI::App app{"Runs a pile of spheres down a rough inclined plane (Silbert, Landry & Grest, Phys. Fluids 15, 1, 2003)."};
+  CLI::App app{
+      "Runs a pile of spheres down a rough inclined plane (Silbert, Landry & Grest, Phys. Fluids 15, 1, "
+      "2003)."};
   app.set_version_flag("--version", std::string("chute-run ") + CHUTE_VERSION);
   app.add_option("-n,--n", o.scene.pile_count, "number of mobile particles N")->capture_default_str();
   app.add_option("--theta", o.scene.tilt_deg, "tilt angle in degrees")->capture_default_str();
@@ -189,8 +197,10 @@ int main(int argc, char** argv) {
   app.add_option("--read-data", o.read_data, "start from a LAMMPS data file (atom type 1 mobile, 2 base)");
   app.add_option("--write-data", o.write_data, "write the final state as a LAMMPS data file");
   app.add_option("--snapshot-every", o.snapshot_every,
-                 "tau between snapshots of every particle (a series ParaView opens; 0: none)")->capture_default_str();
-  app.add_option("--snapshots", o.snapshots, "the snapshot series' stem: STEM.h5 and STEM.xmf")->capture_default_str();
+                 "tau between snapshots of every particle (a series ParaView opens; 0: none)")
+      ->capture_default_str();
+  app.add_option("--snapshots", o.snapshots, "the snapshot series' stem: STEM.h5 and STEM.xmf")
+      ->capture_default_str();
   app.add_flag("-q,--quiet", o.quiet, "no progress output");
   app.add_flag("--json", o.json, "print the summary as one JSON object");
   try {

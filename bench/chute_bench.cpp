@@ -88,8 +88,8 @@ Timing time_run(Simulation& sim, std::int64_t steps, std::int64_t profile_every 
   const auto mobile = static_cast<double>(sim.particles().mobile_count());
   return {mobile * static_cast<double>(steps) / seconds,
           static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.particles().size()),
-          static_cast<double>(steps) /
-              static_cast<double>(std::max<std::size_t>(1, sim.neighbour_list().build_count() - builds_before)),
+          static_cast<double>(steps) / static_cast<double>(std::max<std::size_t>(
+                                           1, sim.neighbour_list().build_count() - builds_before)),
           std::chrono::duration<double>(sampling).count() / seconds};
 }
 

@@ -18,9 +18,9 @@
 #include <exception>
 #include <string>
 
-#include "chute_io/lammps_data.hpp"
 #include "chute/scene.hpp"
 #include "chute/simulation.hpp"
+#include "chute_io/lammps_data.hpp"
 
 namespace {
 
@@ -88,7 +88,8 @@ double mean_vx(const chute::Particles& p) {
 
 std::string title(const Options& o, double time) {
   char buf[256];
-  std::snprintf(buf, sizeof buf, "chute-lammps-peer: N=%lld Lx=%g Ly=%g theta=%g seed=%llu base=%s law=%s mu=%g t=%g tau",
+  std::snprintf(buf, sizeof buf,
+                "chute-lammps-peer: N=%lld Lx=%g Ly=%g theta=%g seed=%llu base=%s law=%s mu=%g t=%g tau",
                 static_cast<long long>(o.pile_count), o.length_x, o.length_y, o.tilt_deg,
                 static_cast<unsigned long long>(o.seed), o.base.c_str(), o.law.c_str(), o.mu, time);
   return buf;

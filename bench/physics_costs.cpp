@@ -115,8 +115,10 @@ int main(int argc, char** argv) {
          p.diameter[0] = std::nextafter(p.diameter[0], 2.0);  // a base sphere
          return Simulation(std::move(p), s.box(), s.parameters(), s.tilt_deg(), s.contacts());
        }},
-      {"frictionless", [=](const Simulation& s) { return with_parameters(s, law(chute::ContactLaw::hertz, 0.0)); }},
-      {"linear", [=](const Simulation& s) { return with_parameters(s, law(chute::ContactLaw::linear, 0.5)); }},
+      {"frictionless",
+       [=](const Simulation& s) { return with_parameters(s, law(chute::ContactLaw::hertz, 0.0)); }},
+      {"linear",
+       [=](const Simulation& s) { return with_parameters(s, law(chute::ContactLaw::linear, 0.5)); }},
       {"linear frictionless",
        [=](const Simulation& s) { return with_parameters(s, law(chute::ContactLaw::linear, 0.0)); }},
       {"+ profile & trace", [](const Simulation& s) { return s; }, true},
@@ -131,8 +133,9 @@ int main(int argc, char** argv) {
 #ifdef _OPENMP
   threads = omp_get_max_threads();
 #endif
-  fmt::print("seed's scene, N = {} mobile, {} steps per variant, best of {} alternated rounds, {} thread(s)\n",
-             state.particles().mobile_count(), steps, rounds, threads);
+  fmt::print(
+      "seed's scene, N = {} mobile, {} steps per variant, best of {} alternated rounds, {} thread(s)\n",
+      state.particles().mobile_count(), steps, rounds, threads);
   fmt::print("{:<22} {:>16} {:>10} {:>12}\n", "variant", "particle-steps/s", "vs paper", "list builds");
   for (const Variant& v : variants)
     fmt::print("{:<22} {:>16.4g} {:>10.3f} {:>12}\n", v.name, v.best, v.best / variants[0].best, v.builds);

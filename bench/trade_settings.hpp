@@ -33,12 +33,12 @@ inline EngineParameters parameters_of(const TradeSetting& s) {
 // Candidates, not presets: the presets are chosen from what these measure.
 inline std::vector<TradeSetting> trade_settings() {
   return {
-      {"paper", 2.0e5, 1.0e-4, 0.05},       //
-      {"dt2e-4", 2.0e5, 2.0e-4, 0.08},      //
-      {"dt5e-4", 2.0e5, 5.0e-4, 0.15},      //
-      {"dt1e-3", 2.0e5, 1.0e-3, 0.25},      //
-      {"dt2e-3", 2.0e5, 2.0e-3, 0.35},      //
-      {"dt2.5e-3", 2.0e5, 2.5e-3, 0.4},     //
+      {"paper", 2.0e5, 1.0e-4, 0.05},              //
+      {"dt2e-4", 2.0e5, 2.0e-4, 0.08},             //
+      {"dt5e-4", 2.0e5, 5.0e-4, 0.15},             //
+      {"dt1e-3", 2.0e5, 1.0e-3, 0.25},             //
+      {"dt2e-3", 2.0e5, 2.0e-3, 0.35},             //
+      {"dt2.5e-3", 2.0e5, 2.5e-3, 0.4},            //
       {"kn2e4-dt1e-3", 2.0e4, 1.0e-3, 0.25, 5.0},  //
       {"kn2e4-dt2e-3", 2.0e4, 2.0e-3, 0.35, 5.0},  //
   };

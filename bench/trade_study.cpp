@@ -57,7 +57,9 @@ struct Options {
   double speed_time = 5.0;  // [tau] timed per round
 };
 
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double seconds_since(Clock::time_point t0) {
+  return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 std::int64_t steps_for(double time, const Simulation& sim) {
   return std::llround(time / sim.parameters().time_step);
@@ -80,7 +82,8 @@ std::string header(const TradeSetting& s) {
   return fmt::format(
       "\"setting\": \"{}\", \"k_n\": {}, \"gamma_n\": {:.6g}, \"time_step\": {}, \"skin\": {}, "
       "\"max_impact_speed\": {}, \"threads\": {}",
-      s.name, p.contact.k_n, p.contact.gamma_n, p.time_step, p.skin, p.max_impact_speed, omp_get_max_threads());
+      s.name, p.contact.k_n, p.contact.gamma_n, p.time_step, p.skin, p.max_impact_speed,
+      omp_get_max_threads());
 }
 
 // --- collisions -------------------------------------------------------------
@@ -129,14 +132,15 @@ void collisions(const TradeSetting& s, const fs::path& file) {
       try {
         c = collide(s, v, fixed);
       } catch (const IntegrationError& e) {  // a setting too soft or too coarse for this impact: a result too
-        rows += fmt::format("{}{{\"partner\": \"{}\", \"v_n\": {}, \"failed\": \"{}\"}}", rows.empty() ? "" : ", ",
-                            partner, v, e.what());
+        rows += fmt::format("{}{{\"partner\": \"{}\", \"v_n\": {}, \"failed\": \"{}\"}}",
+                            rows.empty() ? "" : ", ", partner, v, e.what());
         continue;
       }
-      rows += fmt::format("{}{{\"partner\": \"{}\", \"v_n\": {}, \"e_n\": {:.9g}, \"contact_time\": {:.9g}, "
-                          "\"steps_per_contact\": {:.4g}, \"max_overlap\": {:.6g}}}",
-                          rows.empty() ? "" : ", ", partner, v, c.restitution, c.duration,
-                          c.duration / s.time_step, c.max_overlap);
+      rows += fmt::format(
+          "{}{{\"partner\": \"{}\", \"v_n\": {}, \"e_n\": {:.9g}, \"contact_time\": {:.9g}, "
+          "\"steps_per_contact\": {:.4g}, \"max_overlap\": {:.6g}}}",
+          rows.empty() ? "" : ", ", partner, v, c.restitution, c.duration, c.duration / s.time_step,
+          c.max_overlap);
     }
   write_json(file, fmt::format("{{{}, \"collisions\": [{}]}}", header(s), rows));
 }
@@ -201,8 +205,10 @@ std::string profile_series(Simulation& sim, double frame_time, double total) {
     series["height"].push_back(m.height);
     series["kinetic_energy"].push_back(summarize(sim).kinetic_energy_per_particle);
   }
-  std::string body = fmt::format("\"frame_time\": {}, \"wall_seconds\": {:.4g}", frame_time, seconds_since(t0));
-  for (const auto& [name, values] : series) body += fmt::format(", \"{}\": [{:.8g}]", name, fmt::join(values, ", "));
+  std::string body =
+      fmt::format("\"frame_time\": {}, \"wall_seconds\": {:.4g}", frame_time, seconds_since(t0));
+  for (const auto& [name, values] : series)
+    body += fmt::format(", \"{}\": [{:.8g}]", name, fmt::join(values, ", "));
   return body;
 }
 
@@ -212,8 +218,8 @@ void pile(const TradeSetting& s, std::uint64_t seed, const fs::path& file) {
   const double prep = seconds_since(t0);
   // A static pile: 5 frames of 1 tau, whose mean the report takes.
   const std::string series = profile_series(sim, 1.0, 5.0);
-  write_json(file, fmt::format("{{{}, \"seed\": {}, \"preparation_seconds\": {:.4g}, {}}}", header(s), seed, prep,
-                               series));
+  write_json(file, fmt::format("{{{}, \"seed\": {}, \"preparation_seconds\": {:.4g}, {}}}", header(s), seed,
+                               prep, series));
 }
 
 void flow(const TradeSetting& s, std::uint64_t seed, const Options& o, const fs::path& file) {
@@ -222,8 +228,8 @@ void flow(const TradeSetting& s, std::uint64_t seed, const Options& o, const fs:
   sim.run(steps_for(o.approach, sim));
   const double approach_seconds = seconds_since(t0);
   const std::string series = profile_series(sim, 1.0, o.average);
-  write_json(file, fmt::format("{{{}, \"seed\": {}, \"approach\": {}, \"approach_seconds\": {:.4g}, {}}}", header(s),
-                               seed, o.approach, approach_seconds, series));
+  write_json(file, fmt::format("{{{}, \"seed\": {}, \"approach\": {}, \"approach_seconds\": {:.4g}, {}}}",
+                               header(s), seed, o.approach, approach_seconds, series));
 }
 
 void flowline(const TradeSetting& s, std::int64_t n, const Options& o, const fs::path& file) {
@@ -287,7 +293,8 @@ void speed(const std::vector<TradeSetting>& settings, const Options& o, const fs
         const std::string k = key(s, start.parameters.skin);
         seconds_per_tau[k].push_back(seconds_since(t0) / o.speed_time);
         const auto built = static_cast<std::int64_t>(sim.neighbour_list().build_count()) - builds;
-        steps_per_build[k].push_back(static_cast<double>(steps) / static_cast<double>(std::max<std::int64_t>(1, built)));
+        steps_per_build[k].push_back(static_cast<double>(steps) /
+                                     static_cast<double>(std::max<std::int64_t>(1, built)));
         fmt::print(stderr, "round {} {:20} {:.4g} s/tau\n", round + 1, k, seconds_per_tau[k].back());
       }
   std::string rows;
@@ -296,11 +303,13 @@ void speed(const std::vector<TradeSetting>& settings, const Options& o, const fs
     for (const double factor : kSkinFactors) {
       const double skin = std::min(1.0, s.skin * factor);
       const std::string k = key(s, skin);
-      skins += fmt::format("{}{{\"skin\": {:.3g}, \"seconds_per_tau\": [{:.5g}], \"steps_per_list_build\": [{:.4g}]}}",
-                           skins.empty() ? "" : ", ", skin, fmt::join(seconds_per_tau[k], ", "),
-                           fmt::join(steps_per_build[k], ", "));
+      skins += fmt::format(
+          "{}{{\"skin\": {:.3g}, \"seconds_per_tau\": [{:.5g}], \"steps_per_list_build\": [{:.4g}]}}",
+          skins.empty() ? "" : ", ", skin, fmt::join(seconds_per_tau[k], ", "),
+          fmt::join(steps_per_build[k], ", "));
     }
-    rows += fmt::format("{}\"{}\": {{{}, \"skins\": [{}]}}", rows.empty() ? "" : ", ", s.name, header(s), skins);
+    rows +=
+        fmt::format("{}\"{}\": {{{}, \"skins\": [{}]}}", rows.empty() ? "" : ", ", s.name, header(s), skins);
   }
   write_json(file, fmt::format("{{\"cpu\": \"{}\", \"pile_count\": 2000, \"timed_tau\": {}, \"rounds\": {}, "
                                "\"settings\": {{{}}}}}",
@@ -310,7 +319,8 @@ void speed(const std::vector<TradeSetting>& settings, const Options& o, const fs
 int run(const Options& o) {
   std::vector<TradeSetting> settings;
   for (const TradeSetting& s : bench::trade_settings())
-    if (o.only.empty() || std::find(o.only.begin(), o.only.end(), s.name) != o.only.end()) settings.push_back(s);
+    if (o.only.empty() || std::find(o.only.begin(), o.only.end(), s.name) != o.only.end())
+      settings.push_back(s);
   if (settings.empty()) throw InputError("only", "names no setting of the study");
   const fs::path out = o.out;
   const auto pending = [](const fs::path& f) { return !fs::exists(f); };
@@ -333,13 +343,16 @@ int run(const Options& o) {
         if (pending(dir / "collisions.json")) collisions(s, dir / "collisions.json");
       } else if (stage == "pile") {
         for (const std::uint64_t seed : o.seeds)
-          if (const fs::path f = dir / fmt::format("pile-seed{}.json", seed); pending(f)) attempt(s, f, [&] { pile(s, seed, f); });
+          if (const fs::path f = dir / fmt::format("pile-seed{}.json", seed); pending(f))
+            attempt(s, f, [&] { pile(s, seed, f); });
       } else if (stage == "flow") {
         for (const std::uint64_t seed : o.seeds)
-          if (const fs::path f = dir / fmt::format("flow-seed{}.json", seed); pending(f)) attempt(s, f, [&] { flow(s, seed, o, f); });
+          if (const fs::path f = dir / fmt::format("flow-seed{}.json", seed); pending(f))
+            attempt(s, f, [&] { flow(s, seed, o, f); });
       } else if (stage == "flowline") {
         for (const std::int64_t n : {500, 1000})
-          if (const fs::path f = dir / fmt::format("flowline-N{}.json", n); pending(f)) attempt(s, f, [&] { flowline(s, n, o, f); });
+          if (const fs::path f = dir / fmt::format("flowline-N{}.json", n); pending(f))
+            attempt(s, f, [&] { flowline(s, n, o, f); });
       } else {
         throw InputError("stage", "unknown stage '" + stage + "' (collisions, pile, flow, flowline, speed)");
       }

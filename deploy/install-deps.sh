@@ -19,6 +19,8 @@ packages=(
   python3-zmq python3-protobuf python3-meshio
   # the package test: dpkg-shlibdeps (cpack's dependency list), systemd-analyze
   dpkg-dev systemd
+  # the format check of the C++ sources (.clang-format)
+  clang-format
 )
 
 # The LAMMPS comparison needs the peer code; it is only installed on request.

@@ -1,6 +1,5 @@
 // chuted: hosts engine runs behind ZeroMQ (server/README.md).
 #include <CLI/CLI.hpp>
-
 #include <atomic>
 #include <csignal>
 
@@ -18,12 +17,13 @@ int main(int argc, char** argv) {
   ServerOptions options;
   std::string config_file;
   CLI::App app{"chuted: runs granular chute simulations behind ZeroMQ (commands on ROUTER, stream on XPUB)."};
-  auto* commands = app.add_option("--commands", options.commands, "command endpoint (ROUTER)")->capture_default_str();
+  auto* commands =
+      app.add_option("--commands", options.commands, "command endpoint (ROUTER)")->capture_default_str();
   auto* stream = app.add_option("--stream", options.stream, "stream endpoint (XPUB)")->capture_default_str();
   auto* run_dir = app.add_option("--run-dir", options.run_dir, "folder of the runs")->capture_default_str();
-  auto* threads =
-      app.add_option("--threads", options.threads, "engine (OpenMP) threads per run")->check(CLI::PositiveNumber)
-          ->capture_default_str();
+  auto* threads = app.add_option("--threads", options.threads, "engine (OpenMP) threads per run")
+                      ->check(CLI::PositiveNumber)
+                      ->capture_default_str();
   auto* max_runs = app.add_option("--max-runs", options.max_runs,
                                   "runs integrated at once, the rest queued in order (0: cores / threads)")
                        ->check(CLI::NonNegativeNumber)
@@ -32,14 +32,16 @@ int main(int argc, char** argv) {
                                      "largest request frame read; a larger one is refused unparsed")
                           ->check(CLI::PositiveNumber)
                           ->capture_default_str();
-  auto* max_particles = app.add_option("--max-particles", options.max_particles, "particles of one run, at most")
-                            ->check(CLI::PositiveNumber)
-                            ->capture_default_str();
+  auto* max_particles =
+      app.add_option("--max-particles", options.max_particles, "particles of one run, at most")
+          ->check(CLI::PositiveNumber)
+          ->capture_default_str();
   auto* max_total = app.add_option("--max-total-particles", options.max_total_particles,
                                    "particles of every run not ended (running or queued), at most")
                         ->check(CLI::PositiveNumber)
                         ->capture_default_str();
-  app.add_option("--config", config_file, "key = value or JSON file with the same keys; the command line wins");
+  app.add_option("--config", config_file,
+                 "key = value or JSON file with the same keys; the command line wins");
   app.set_version_flag("--version", std::string("chuted ") + CHUTE_VERSION);
   try {
     app.parse(argc, argv);

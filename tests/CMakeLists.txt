@@ -82,9 +82,19 @@ set_tests_properties(Campaigns.DriverSummarisesEachPointAndResumes PROPERTIES LA
 add_test(NAME Boundaries.Includes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_boundaries.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(Boundaries.Includes PROPERTIES LABELS unit)
 
+# The C++ sources follow .clang-format.
+add_test(NAME Format.ClangFormat COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh ${PROJECT_SOURCE_DIR})
+set_tests_properties(Format.ClangFormat PROPERTIES LABELS unit)
+
 # The .deb and the systemd unit (cpack, dpkg-deb, systemd-analyze).
 add_test(NAME Package.DebAndUnit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_check.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(Package.DebAndUnit PROPERTIES LABELS package TIMEOUT 300)
+
+# The .deb installed with apt-get on a clean Debian 12 (debootstrap chroot):
+# root, the Debian archive and minutes, so on purpose only.
+add_test(NAME Package.InstallsOnCleanDebian
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_install_chroot.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(Package.InstallsOnCleanDebian PROPERTIES LABELS package-install TIMEOUT 1200 RUN_SERIAL TRUE)
 
 # The READMEs' examples as written: they name build/ and the default ports,
 # so only for the tree in <source>/build, and alone (RUN_SERIAL).

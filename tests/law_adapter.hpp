@@ -35,7 +35,8 @@ ContactForce evaluate(const Law& law, const ContactGeometry& g, Vec3& u, double 
   c.effective_mass = g.effective_mass;
   const LawOutput out = law.evaluate(c, u.data(), dt);
   return {Vec3(out.force[0], out.force[1], out.force[2]),
-          Vec3(out.tangential[0], out.tangential[1], out.tangential[2]), out.normal_force, out.elastic_energy};
+          Vec3(out.tangential[0], out.tangential[1], out.tangential[2]), out.normal_force,
+          out.elastic_energy};
 }
 
 }  // namespace chute::testing

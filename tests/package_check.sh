@@ -4,8 +4,8 @@
 # the unit; the programs run from the unpacked package (chuted starts from
 # the packaged config and answers chutectl); systemd-analyze verifies the
 # unit against this machine's systemd units, with no warning.
-# Not checked here: installing the .deb with apt on a clean Debian 12 (see
-# deploy/README.md). Arguments: build dir.
+# Installing the .deb with apt on a clean Debian 12 is
+# package_install_chroot.sh (ctest -L package-install). Arguments: build dir.
 set -euo pipefail
 build=$(cd "$1" && pwd)
 tmp=$(mktemp -d)

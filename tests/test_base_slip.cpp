@@ -64,7 +64,8 @@ TEST_P(BaseSlip, LowestLayerMovesSlowlyNextToTheSurface) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Bases, BaseSlip, ::testing::Values(BaseKind::slab, BaseKind::monolayer, BaseKind::sparse),
+INSTANTIATE_TEST_SUITE_P(Bases, BaseSlip,
+                         ::testing::Values(BaseKind::slab, BaseKind::monolayer, BaseKind::sparse),
                          [](const auto& param_info) { return to_string(param_info.param); });
 
 }  // namespace

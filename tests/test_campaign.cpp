@@ -1,5 +1,6 @@
 // A campaign over two real servers that survives a killed client and a
 // killed server: run again, it completes every point exactly once.
+#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <hdf5.h>
 
@@ -11,8 +12,6 @@
 #include "test_child.hpp"
 #include "test_h5_read.hpp"
 #include "test_server_util.hpp"
-
-#include <google/protobuf/util/json_util.h>
 
 using namespace server_test;
 
@@ -32,7 +31,8 @@ preparation = { settle_time = 0.5, relax_time = 0.1 }
 std::string campaign_text(const std::string& output) {
   return R"([campaign]
 name = "resume-test"
-output = ")" + output + R"("
+output = ")" +
+         output + R"("
 
 [defaults]
 protocol = """
@@ -42,7 +42,8 @@ run 0.6 tau
 stop
 """
 
-)" + kTinyScene + R"(profile = { window = 500, every = 50 }
+)" + kTinyScene +
+         R"(profile = { window = 500, every = 50 }
 checkpoint_interval = 2000
 
 [[point]]
@@ -112,9 +113,15 @@ TEST(Campaign, SurvivesAKilledClientAndAKilledServerAndRunsEveryPointOnce) {
   std::optional<Chuted> a, b;
   a.emplace(ep(port_a, 0), ep(port_a, 1), runs_a.string(), std::vector<std::string>{"--max-runs", "1"});
   b.emplace(ep(port_b, 0), ep(port_b, 1), runs_b.string(), std::vector<std::string>{"--max-runs", "1"});
-  const std::vector<std::string> client = {CHUTECTL_PATH, "--quiet", "campaign", "run", file,
-                                           "--servers", "127.0.0.1:" + port_a + ",127.0.0.1:" + port_b,
-                                           "--patience", "120"};
+  const std::vector<std::string> client = {CHUTECTL_PATH,
+                                           "--quiet",
+                                           "campaign",
+                                           "run",
+                                           file,
+                                           "--servers",
+                                           "127.0.0.1:" + port_a + ",127.0.0.1:" + port_b,
+                                           "--patience",
+                                           "120"};
   const auto state_file = std::filesystem::path(output) / "campaign-state.json";
 
   // Kill the client once a point is done and another is half way.
@@ -179,8 +186,8 @@ TEST(Campaign, CtrlCStopsTheClientAtOnceAndARerunFinishes) {
   const std::string port = free_pair();
   const auto ep = [&](int offset) { return "tcp://127.0.0.1:" + std::to_string(std::stoi(port) + offset); };
   Chuted server(ep(0), ep(1), (dir / "runs").string(), {"--max-runs", "1"});
-  const std::vector<std::string> client = {CHUTECTL_PATH, "--quiet", "campaign", "run", file,
-                                           "--servers", "127.0.0.1:" + port};
+  const std::vector<std::string> client = {CHUTECTL_PATH, "--quiet",   "campaign",         "run",
+                                           file,          "--servers", "127.0.0.1:" + port};
   {
     // Interrupted while the forks still wait for their source.
     Child first(client, false);

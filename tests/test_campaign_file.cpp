@@ -52,7 +52,8 @@ TEST(CampaignFile, AGoodFileExpandsItsGridInOrder) {
   std::vector<std::string> names;
   for (const auto& p : c.points) names.push_back(p.name);
   // The first varied field in name order (pile_count) changes slowest.
-  EXPECT_EQ(names, (std::vector<std::string>{"source", "n500-t20", "n500-t22.5", "n1000-t20", "n1000-t22.5", "branch"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"source", "n500-t20", "n500-t22.5", "n1000-t20", "n1000-t22.5",
+                                             "branch"}));
   const CampaignPoint& grid = c.points[2];
   EXPECT_EQ(grid.scene.preset(), "standard");
   EXPECT_EQ(grid.scene.pile_count(), 500);
@@ -85,28 +86,36 @@ const std::string kHead = "[campaign]\nname = \"c\"\n";  // lines 1-2
 
 TEST(CampaignFile, EachMistakeNamesItsLine) {
   EXPECT_EQ(error_of(kHead + "[[point]]\nname = \"a\"\nprotocol = \"stop\"\ncolour = 3\n"),
-            "bad.toml:6: point: unknown key 'colour' (from, from_step, name, protocol, protocol_file, run_time, scene)");
+            "bad.toml:6: point: unknown key 'colour' (from, from_step, name, protocol, protocol_file, "
+            "run_time, scene)");
   EXPECT_NE(error_of(kHead + "[[point]\n").find("bad.toml:3:"), std::string::npos);  // TOML syntax
   EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a\"\nprotocol = \"run 1 tau\\ntilt abc\\nstop\"\n")
                 .find("bad.toml:5: point a: protocol line 2: tilt: 'abc' is not a number"),
             std::string::npos);
-  EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a\"\nprotocol = \"start\\nstop\"\n").find("protocol line 1: start"),
+  EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a\"\nprotocol = \"start\\nstop\"\n")
+                .find("protocol line 1: start"),
             std::string::npos);
   EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a\"\nprotocol = \"record x.h5\\nstop\"\n").find("record"),
             std::string::npos);
-  EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a\"\nprotocol = \"run 1 tau\"\n").find("bad.toml:3: point a never ends"),
+  EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a\"\nprotocol = \"run 1 tau\"\n")
+                .find("bad.toml:3: point a never ends"),
             std::string::npos);
-  EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a\"\nscene = { tilt_dge = 3 }\nprotocol = \"stop\"\n").find("tilt_dge"),
+  EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a\"\nscene = { tilt_dge = 3 }\nprotocol = \"stop\"\n")
+                .find("tilt_dge"),
             std::string::npos);
-  EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a\"\nprotocol = \"stop\"\n[[point]]\nname = \"a\"\nprotocol = \"stop\"\n")
-                .find("bad.toml:6: point a is defined twice (first on line 3)"),
-            std::string::npos);
-  EXPECT_NE(error_of(kHead + "[[point]]\nname = \"b\"\nfrom = \"a\"\nprotocol = \"stop\"\n").find("bad.toml:3:"),
-            std::string::npos);
+  EXPECT_NE(
+      error_of(kHead +
+               "[[point]]\nname = \"a\"\nprotocol = \"stop\"\n[[point]]\nname = \"a\"\nprotocol = \"stop\"\n")
+          .find("bad.toml:6: point a is defined twice (first on line 3)"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(kHead + "[[point]]\nname = \"b\"\nfrom = \"a\"\nprotocol = \"stop\"\n").find("bad.toml:3:"),
+      std::string::npos);
   EXPECT_NE(error_of(kHead + "[[grid]]\nname = \"g{n}\"\nvary = { tilt_deg = [1, 2] }\nprotocol = \"stop\"\n")
                 .find("bad.toml:4: grid.name"),
             std::string::npos);
-  EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a/b\"\nprotocol = \"stop\"\n").find("names files"), std::string::npos);
+  EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a/b\"\nprotocol = \"stop\"\n").find("names files"),
+            std::string::npos);
   EXPECT_NE(error_of("[defaults]\nrun_time = 3\n").find("no [campaign]"), std::string::npos);
   EXPECT_NE(error_of(kHead).find("no points"), std::string::npos);
 }

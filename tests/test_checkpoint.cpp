@@ -12,8 +12,8 @@
 #include "chute/errors.hpp"
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
-#include "chute_io/checkpoint.hpp"
 #include "chute_files/hdf5_data.hpp"
+#include "chute_io/checkpoint.hpp"
 #include "chute_io/vector_data.hpp"
 #include "test_util.hpp"
 
@@ -145,10 +145,10 @@ TEST_F(Checkpoint, RoundTripIsExactFieldByField) {
   EXPECT_EQ(back.info.random_state, info.random_state);
   // Every dataset says its units and what it is.
   const chute_files::h5::File h5 = chute_files::h5::open_file(path);
-  for (const char* name : {"scene", "particles/position", "particles/velocity", "particles/angular_velocity",
-                           "particles/force", "particles/torque", "particles/diameter", "particles/mass",
-                           "particles/id", "particles/image_x", "particles/image_y", "contacts/id_first",
-                           "contacts/id_second", "contacts/tangential_displacement"}) {
+  for (const char* name :
+       {"scene", "particles/position", "particles/velocity", "particles/angular_velocity", "particles/force",
+        "particles/torque", "particles/diameter", "particles/mass", "particles/id", "particles/image_x",
+        "particles/image_y", "contacts/id_first", "contacts/id_second", "contacts/tangential_displacement"}) {
     const hid_t d = H5Dopen2(h5, name, H5P_DEFAULT);
     ASSERT_GE(d, 0) << name;
     EXPECT_FALSE(chute_files::h5::read_string_attribute(d, "units").empty()) << name;

@@ -51,7 +51,8 @@ class Child {
   int finish() {
     if (out_fd_ >= 0) {
       char buf[4096];
-      for (ssize_t n; (n = ::read(out_fd_, buf, sizeof buf)) > 0;) out.append(buf, static_cast<std::size_t>(n));
+      for (ssize_t n; (n = ::read(out_fd_, buf, sizeof buf)) > 0;)
+        out.append(buf, static_cast<std::size_t>(n));
       ::close(out_fd_);
       out_fd_ = -1;
     }

@@ -17,7 +17,6 @@
 #include <sstream>
 #include <thread>
 #include <vector>
-
 #include <zmq.hpp>
 
 #include "chute/scene.hpp"
@@ -48,8 +47,10 @@ class FakeServer {
   using Publication = std::vector<std::pair<std::string, v1::StreamMessage>>;
 
   explicit FakeServer(Handler handler, std::function<Publication()> on_subscribe = {})
-      : handler_(std::move(handler)), on_subscribe_(std::move(on_subscribe)),
-        router_(context_, zmq::socket_type::router), xpub_(context_, zmq::socket_type::xpub) {
+      : handler_(std::move(handler)),
+        on_subscribe_(std::move(on_subscribe)),
+        router_(context_, zmq::socket_type::router),
+        xpub_(context_, zmq::socket_type::xpub) {
     router_.set(zmq::sockopt::linger, 0);
     xpub_.set(zmq::sockopt::linger, 0);
     router_.bind("tcp://127.0.0.1:*");
@@ -232,7 +233,8 @@ v1::StreamMessage status_message(std::uint64_t sequence, v1::RunStatus::Event ev
 
 TEST(ClientCommands, StartSendsThePresetAndOverridesAndPrintsTheRunId) {
   FakeServer server(standard_handler);
-  const Result r = cli(with(server, {"start", "--preset", "standard", "--n", "2000", "--theta", "22", "--time", "50"}));
+  const Result r =
+      cli(with(server, {"start", "--preset", "standard", "--n", "2000", "--theta", "22", "--time", "50"}));
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_EQ(r.out, "run-7\n");
   const auto requests = server.requests();
@@ -415,7 +417,7 @@ TEST(ClientProtocol, ParsesAGoodFile) {
 TEST(ClientProtocol, EachSyntaxErrorNamesItsLine) {
   const std::vector<std::pair<std::string, int>> bad = {
       {"start\nfly 3\n", 2},
-      {"tilt 18\n", 1},                          // before start
+      {"tilt 18\n", 1},  // before start
       {"start\n\n# x\ntilt steep\n", 4},
       {"start\ntilt 18 speed=2\n", 2},
       {"start\ntilt 18 rate=-1\n", 2},
@@ -545,7 +547,8 @@ TEST(ClientProtocol, ReleasesTheHoldWhenItEndsWithoutAStop) {
 TEST(ClientCampaign, ABadCampaignFileSendsNothing) {
   FakeServer server(standard_handler);
   const auto path = temp_path("bad.toml");
-  std::ofstream(path) << "[campaign]\nname = \"c\"\n[[point]]\nname = \"a\"\nprotocol = \"run 1 tau\\ntilt x\\nstop\"\n";
+  std::ofstream(path)
+      << "[campaign]\nname = \"c\"\n[[point]]\nname = \"a\"\nprotocol = \"run 1 tau\\ntilt x\\nstop\"\n";
   const Result r = cli(with(server, {"campaign", "run", path.string()}));
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bad.toml:5: point a: protocol line 2"), std::string::npos) << r.err;
@@ -579,14 +582,16 @@ TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
   EXPECT_EQ(shape(file, "/profiles/stress_contact_yz"), (std::vector<hsize_t>{3, 0}));  // never sent
   EXPECT_EQ(shape(file, "/profiles/end_step"), std::vector<hsize_t>{3});
   EXPECT_EQ(shape(file, "/profiles/start_time"), std::vector<hsize_t>{3});
-  EXPECT_EQ(read_all<std::uint64_t>(file, "/profiles/sequence", H5T_NATIVE_UINT64), (std::vector<std::uint64_t>{1, 2, 5}));
+  EXPECT_EQ(read_all<std::uint64_t>(file, "/profiles/sequence", H5T_NATIVE_UINT64),
+            (std::vector<std::uint64_t>{1, 2, 5}));
   EXPECT_EQ(read_all<double>(file, "/profiles/velocity_x", H5T_NATIVE_DOUBLE)[7], 4.5);
   EXPECT_EQ(shape(file, "/traces/kinetic_energy_per_particle"), std::vector<hsize_t>{6});
   EXPECT_EQ(shape(file, "/traces/mobile_count"), std::vector<hsize_t>{6});
   EXPECT_EQ(shape(file, "/traces/time"), std::vector<hsize_t>{6});
   EXPECT_EQ(shape(file, "/commands/request"), std::vector<hsize_t>{1});
   EXPECT_EQ(shape(file, "/status/event"), std::vector<hsize_t>{2});
-  EXPECT_EQ(read_all<std::uint64_t>(file, "/gaps/profile", H5T_NATIVE_UINT64), (std::vector<std::uint64_t>{3, 4}));
+  EXPECT_EQ(read_all<std::uint64_t>(file, "/gaps/profile", H5T_NATIVE_UINT64),
+            (std::vector<std::uint64_t>{3, 4}));
   EXPECT_EQ(shape(file, "/gaps/trace"), (std::vector<hsize_t>{0, 2}));
   EXPECT_NE(chute_files::h5::read_string_dataset(file, "scene").find("\"pile_count\""), std::string::npos);
   EXPECT_EQ(chute_files::h5::read_string_attribute(file, "run_id"), "run-7");
@@ -605,7 +610,8 @@ TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
                                    << (undescribed.empty() ? "" : undescribed[0]);
   const hid_t temperature = H5Dopen2(file, "profiles/temperature_x", H5P_DEFAULT);
   EXPECT_EQ(chute_files::h5::read_string_attribute(temperature, "units"), "g d");
-  EXPECT_NE(chute_files::h5::read_string_attribute(temperature, "description").find("T_x"), std::string::npos);
+  EXPECT_NE(chute_files::h5::read_string_attribute(temperature, "description").find("T_x"),
+            std::string::npos);
   H5Dclose(temperature);
   EXPECT_EQ(chute_files::h5::read_string_attribute(file, "format"), "chute-recording");
   EXPECT_FALSE(chute_files::h5::read_string_attribute(file, "project_version").empty());
@@ -643,10 +649,12 @@ TEST(ClientInspect, SummarisesACheckpointAndASnapshotSeries) {
   const SimulationState s = sim.state();
   EXPECT_NE(c.out.find("checkpoint at step 300 "), std::string::npos) << c.out;
   EXPECT_NE(c.out.find("tilt 21.5 deg"), std::string::npos) << c.out;
-  EXPECT_NE(c.out.find("120 mobile, " + std::to_string(s.particles.fixed_count) + " fixed"), std::string::npos)
+  EXPECT_NE(c.out.find("120 mobile, " + std::to_string(s.particles.fixed_count) + " fixed"),
+            std::string::npos)
       << c.out;
   EXPECT_NE(c.out.find("box:        6 x 5 d"), std::string::npos) << c.out;
-  EXPECT_NE(c.out.find("contacts:   " + std::to_string(s.contacts.size()) + " with"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("contacts:   " + std::to_string(s.contacts.size()) + " with"), std::string::npos)
+      << c.out;
 
   const auto stem = temp_path("inspect-snapshots");
   {
@@ -704,9 +712,11 @@ TEST(ClientRecord, AKilledRecorderLeavesAReadableFile) {
     const std::size_t frames = complete_rows(chute_files::h5::open_group(file, "profiles"));
     EXPECT_GE(frames, 50u);
     EXPECT_EQ(shape(file, "/profiles/z").at(1), 40u);
-    for (const char* field : {"z", "velocity_x", "volume_fraction", "stress_kinetic_xz", "end_step", "sequence"}) {
+    for (const char* field :
+         {"z", "velocity_x", "volume_fraction", "stress_kinetic_xz", "end_step", "sequence"}) {
       const hsize_t rows = shape(file, std::string("/profiles/") + field).at(0);
-      EXPECT_TRUE(rows == frames || rows == frames + 1) << field << ": " << rows << " rows, " << frames << " complete";
+      EXPECT_TRUE(rows == frames || rows == frames + 1)
+          << field << ": " << rows << " rows, " << frames << " complete";
     }
     const std::size_t traces = complete_rows(chute_files::h5::open_group(file, "traces"));
     EXPECT_GE(traces, 50u);
@@ -717,7 +727,8 @@ TEST(ClientRecord, AKilledRecorderLeavesAReadableFile) {
     // chutectl inspect counts the complete rows.
     const Result summary = cli({"inspect", path.string()});
     EXPECT_EQ(summary.code, 0) << summary.err;
-    EXPECT_NE(summary.out.find("profile frames:  " + std::to_string(frames) + " "), std::string::npos) << summary.out;
+    EXPECT_NE(summary.out.find("profile frames:  " + std::to_string(frames) + " "), std::string::npos)
+        << summary.out;
   }
   // Appending to it first drops an incomplete row, so the next frame lines
   // up in every dataset.
@@ -745,7 +756,8 @@ TEST(ClientRecord, AnIncompleteRowIsNotCountedAndAnAppendDropsIt) {
   {
     Recorder recorder(path.string());
     recorder.set_run("run-7", "{}");
-    for (std::uint64_t s = 1; s <= 3; ++s) recorder.write(Received{"profile", message("profile", s, 40), std::nullopt});
+    for (std::uint64_t s = 1; s <= 3; ++s)
+      recorder.write(Received{"profile", message("profile", s, 40), std::nullopt});
   }
   {
     const chute_files::h5::File file = chute_files::h5::open_file(path.string(), true);
@@ -763,7 +775,8 @@ TEST(ClientRecord, AnIncompleteRowIsNotCountedAndAnAppendDropsIt) {
   const chute_files::h5::File file = chute_files::h5::open_file(path.string());
   EXPECT_EQ(shape(file, "/profiles/velocity_x").at(0), 4u);
   EXPECT_EQ(shape(file, "/profiles/sequence").at(0), 4u);
-  EXPECT_EQ(read_all<std::uint64_t>(file, "/profiles/sequence", H5T_NATIVE_UINT64), (std::vector<std::uint64_t>{1, 2, 3, 4}));
+  EXPECT_EQ(read_all<std::uint64_t>(file, "/profiles/sequence", H5T_NATIVE_UINT64),
+            (std::vector<std::uint64_t>{1, 2, 3, 4}));
   std::filesystem::remove(path);
 }
 
@@ -792,9 +805,8 @@ std::vector<std::string> lines_of(const std::string& screen) {
 
 // Columns as a terminal counts them: each UTF-8 sparkline block is one.
 std::size_t columns(const std::string& line) {
-  return static_cast<std::size_t>(std::count_if(line.begin(), line.end(), [](char c) {
-    return (static_cast<unsigned char>(c) & 0xC0) != 0x80;
-  }));
+  return static_cast<std::size_t>(std::count_if(
+      line.begin(), line.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
 }
 
 TEST(ClientWatch, FitsAnEightyByTwentyFourTerminalAndStopsAtThePilesTop) {
@@ -804,7 +816,8 @@ TEST(ClientWatch, FitsAnEightyByTwentyFourTerminalAndStopsAtThePilesTop) {
   WatchHeader header{"run-7", 4000, 10.25, 24.0, "STEADY", "FLOW_STATE"};
   const std::vector<std::string> lines = lines_of(render_watch(header, &frame, kinetic));
   EXPECT_LE(lines.size(), static_cast<std::size_t>(kWatchLines));
-  for (const std::string& line : lines) EXPECT_LE(columns(line), static_cast<std::size_t>(kWatchColumns)) << line;
+  for (const std::string& line : lines)
+    EXPECT_LE(columns(line), static_cast<std::size_t>(kWatchColumns)) << line;
   EXPECT_EQ(lines[0].rfind("run run-7  step 4000  t 10.25 tau  tilt 24 deg  STEADY", 0), 0u) << lines[0];
   // Rows up to the pile's top (50 d and a bin), not the frame's 80 d.
   const ProfileRows rows = fit_rows(frame.profile(), kWatchProfileRows);

@@ -724,15 +724,17 @@ TEST_P(ContactLoop, EveryPairOfAFlowingPileHoldsWhatTheScalarLawGives) {
   EXPECT_GT(apart, 60u * 100u);
 }
 
-INSTANTIATE_TEST_SUITE_P(
-    Laws, ContactLoop,
-    ::testing::Values(LoopCase{ContactLaw::hertz, 0.5, 0.1}, LoopCase{ContactLaw::hertz, 0.5, 0.0},
-                      LoopCase{ContactLaw::hertz, 0.0, 0.1}, LoopCase{ContactLaw::linear, 0.5, 0.1},
-                      LoopCase{ContactLaw::linear, 0.0, 0.0}),
-    [](const ::testing::TestParamInfo<LoopCase>& c) {
-      return to_string(c.param.law) + (c.param.mu > 0.0 ? "Frictional" : "Frictionless") +
-             (c.param.polydispersity > 0.0 ? "Polydisperse" : "Monodisperse");
-    });
+INSTANTIATE_TEST_SUITE_P(Laws, ContactLoop,
+                         ::testing::Values(LoopCase{ContactLaw::hertz, 0.5, 0.1},
+                                           LoopCase{ContactLaw::hertz, 0.5, 0.0},
+                                           LoopCase{ContactLaw::hertz, 0.0, 0.1},
+                                           LoopCase{ContactLaw::linear, 0.5, 0.1},
+                                           LoopCase{ContactLaw::linear, 0.0, 0.0}),
+                         [](const ::testing::TestParamInfo<LoopCase>& c) {
+                           return to_string(c.param.law) +
+                                  (c.param.mu > 0.0 ? "Frictional" : "Frictionless") +
+                                  (c.param.polydispersity > 0.0 ? "Polydisperse" : "Monodisperse");
+                         });
 
 }  // namespace
 }  // namespace chute

@@ -35,8 +35,8 @@ void expect_finite_state(const Simulation& sim) {
 // profile frame's bulk measures (a frame of a few samples).
 void expect_finite_outputs(Simulation& sim) {
   const PileSummary s = summarize(sim);
-  for (const double x : {s.kinetic_energy_per_particle, s.potential_energy_per_particle, s.elastic_energy_per_particle,
-                         s.mean_velocity_x, s.height, s.max_overlap_ratio})
+  for (const double x : {s.kinetic_energy_per_particle, s.potential_energy_per_particle,
+                         s.elastic_energy_per_particle, s.mean_velocity_x, s.height, s.max_overlap_ratio})
     EXPECT_TRUE(std::isfinite(x));
   DepthProfiler profiler(ProfileSpec{0.5, 0.0, 300, 100}, sim);
   while (!profiler.frame_ready()) {
@@ -44,10 +44,10 @@ void expect_finite_outputs(Simulation& sim) {
     if (profiler.due(sim.step_count())) profiler.sample(sim);
   }
   const ProfileFrame f = profiler.take_frame();
-  const PileMeasures m =
-      measure_pile(f, static_cast<double>(sim.particles().mobile_count()) * std::numbers::pi / 6.0, sim.box().area(), 1.0);
-  for (const double x : {m.bulk_volume_fraction, m.height, m.surface_velocity, m.depth_averaged_velocity,
-                         m.froude_number})
+  const PileMeasures m = measure_pile(
+      f, static_cast<double>(sim.particles().mobile_count()) * std::numbers::pi / 6.0, sim.box().area(), 1.0);
+  for (const double x :
+       {m.bulk_volume_fraction, m.height, m.surface_velocity, m.depth_averaged_velocity, m.froude_number})
     EXPECT_TRUE(std::isfinite(x));
   for (std::size_t b = 0; b < f.bins(); ++b) {
     EXPECT_TRUE(std::isfinite(f.volume_fraction[b]) && std::isfinite(f.velocity_x[b]) &&
@@ -108,8 +108,9 @@ TEST(Extremes, TimeStepAroundTheStabilityLimitForStiffnessesFrom5e4To2e8) {
       p.time_step = fraction * limit;
       EXPECT_NO_THROW(validate(p, 1.0));
       const Outcome o = head_on(p, p.max_impact_speed);
-      std::printf("[ outcome ] k_n = %.0e, dt = %.2f x the accepted limit (%.3g tau): %s e = %.4f (fine step %.4f)\n",
-                  k_n, fraction, p.time_step, o.ok ? "collides," : o.error.c_str(), o.restitution, fine.restitution);
+      std::printf(
+          "[ outcome ] k_n = %.0e, dt = %.2f x the accepted limit (%.3g tau): %s e = %.4f (fine step %.4f)\n",
+          k_n, fraction, p.time_step, o.ok ? "collides," : o.error.c_str(), o.restitution, fine.restitution);
       ASSERT_TRUE(o.ok) << o.error;
       ASSERT_TRUE(std::isfinite(o.restitution));
       // Bounded, and within 3 % of the resolved collision. A nearly elastic
@@ -168,7 +169,8 @@ TEST(Extremes, TiltFromZeroTo89Point9DegreesMidRun) {
   sim.run(10000);  // 1 tau
   const double gained = summarize(sim).mean_velocity_x - v0;
   const double free_fall = std::sin(89.9 * std::numbers::pi / 180.0) * 1.0;
-  std::printf("[ outcome ] tilt 0 -> 89.9 deg: mean v_x gained %.4f in 1 tau (free fall %.4f)\n", gained, free_fall);
+  std::printf("[ outcome ] tilt 0 -> 89.9 deg: mean v_x gained %.4f in 1 tau (free fall %.4f)\n", gained,
+              free_fall);
   // The top of the pile falls freely; the bottom layer, caught in the base's
   // hollows, is held back by the bumps it must climb over.
   EXPECT_LE(gained, free_fall * 1.001);
@@ -211,8 +213,10 @@ TEST(Extremes, ASphereDroppedFrom100dBouncesOffTheBase) {
       highest_after = std::max(highest_after, sim.particles().position[i].z() - surface - 0.5);
     }
   }
-  std::printf("[ outcome ] drop from 100 d: impact %.2f (free fall %.2f), deepest overlap %.4f d, rebound to %.1f d\n",
-              fastest_down, impact, worst_overlap, highest_after);
+  std::printf(
+      "[ outcome ] drop from 100 d: impact %.2f (free fall %.2f), deepest overlap %.4f d, rebound to %.1f "
+      "d\n",
+      fastest_down, impact, worst_overlap, highest_after);
   EXPECT_NEAR(fastest_down, impact, 0.01 * impact);
   EXPECT_TRUE(bounced);
   EXPECT_LT(worst_overlap, settled.parameters().max_overlap_fraction);
@@ -233,7 +237,8 @@ TEST(Extremes, FrictionlessAndVeryRoughPiles) {
     expect_finite_state(sim);
     double spin = 0.0;
     const Particles& p = sim.particles();
-    for (std::size_t k = p.fixed_count; k < p.size(); ++k) spin = std::max(spin, p.angular_velocity[k].norm());
+    for (std::size_t k = p.fixed_count; k < p.size(); ++k)
+      spin = std::max(spin, p.angular_velocity[k].norm());
     std::printf("[ outcome ] mu = %g: largest spin %.3g after 0.5 tau at 24 deg, KE/N %.3g\n", mu, spin,
                 summarize(sim).kinetic_energy_per_particle);
     if (mu == 0.0) {
@@ -251,8 +256,9 @@ TEST(Extremes, OneSphereAndAPileThinnerThanOneLayer) {
     sim.run(5000);
     expect_finite_state(sim);
     expect_finite_outputs(sim);
-    std::printf("[ outcome ] N = %lld at 24 deg: KE/N %.3g, mean v_x %.3g after 0.5 tau\n", static_cast<long long>(n),
-                summarize(sim).kinetic_energy_per_particle, summarize(sim).mean_velocity_x);
+    std::printf("[ outcome ] N = %lld at 24 deg: KE/N %.3g, mean v_x %.3g after 0.5 tau\n",
+                static_cast<long long>(n), summarize(sim).kinetic_energy_per_particle,
+                summarize(sim).mean_velocity_x);
   }
 }
 

@@ -35,8 +35,10 @@ TEST(ExtremesLong, TenMillionStepsOfFreeFlightKeepThePositionsPrecision) {
   const double x = r.position[0].x() + r.image_x[0] * box.length_x;
   const double y = r.position[0].y() + r.image_y[0] * box.length_y;
   const double bound = 0.5 * static_cast<double>(steps) * std::nextafter(box.length_x, 20.0) * 0x1p-52;
-  std::printf("[ outcome ] 1e7 steps of free flight (%.0f s): x = %.9f, exact %.9f, error %.2e (bound %.1e); "
-              "images %d\n", seconds, x, r0.x() + v.x() * t, x - (r0.x() + v.x() * t), bound, r.image_x[0]);
+  std::printf(
+      "[ outcome ] 1e7 steps of free flight (%.0f s): x = %.9f, exact %.9f, error %.2e (bound %.1e); "
+      "images %d\n",
+      seconds, x, r0.x() + v.x() * t, x - (r0.x() + v.x() * t), bound, r.image_x[0]);
   EXPECT_EQ(sim.step_count(), steps);
   EXPECT_NEAR(x, r0.x() + v.x() * t, bound);
   EXPECT_NEAR(y, r0.y() + v.y() * t, bound);
@@ -58,9 +60,11 @@ TEST(ExtremesLong, TheLongBaseAndOneTenTimesItsArea) {
     sim.run(2000);
     const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     const PileSummary s = summarize(sim);
-    std::printf("[ outcome ] base %.0f x %.0f: %zu base + %zu mobile particles, %.0f MB, built and run 2000 steps "
-                "in %.0f s, KE/N %.3g\n", lx, ly, sim.particles().fixed_count, s.mobile_count,
-                static_cast<double>(sim.memory_bytes()) / 1e6, seconds, s.kinetic_energy_per_particle);
+    std::printf(
+        "[ outcome ] base %.0f x %.0f: %zu base + %zu mobile particles, %.0f MB, built and run 2000 steps "
+        "in %.0f s, KE/N %.3g\n",
+        lx, ly, sim.particles().fixed_count, s.mobile_count, static_cast<double>(sim.memory_bytes()) / 1e6,
+        seconds, s.kinetic_energy_per_particle);
     EXPECT_TRUE(std::isfinite(s.kinetic_energy_per_particle));
     EXPECT_TRUE(std::isfinite(s.height));
     EXPECT_LT(s.max_overlap_ratio, 0.1);

@@ -31,8 +31,11 @@ TEST(FlowStateCriteria, SyntheticTracesGetTheirStates) {
             FlowState::steady);
   // A steady flow's slow wander within +-9 % of its mean, a window catching
   // its rise from -9 % to +9 %: still steady (apparent trend 18 %).
-  EXPECT_EQ(classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.09 * std::sin(kPi * (k / 99.0 - 0.5)) + 0.02 * noise(k)); })),
-            FlowState::steady);
+  EXPECT_EQ(
+      classify_flow(trace(
+          100,
+          [&](int k) { return 0.2 * (1.0 + 0.09 * std::sin(kPi * (k / 99.0 - 0.5)) + 0.02 * noise(k)); })),
+      FlowState::steady);
   EXPECT_EQ(
       classify_flow(trace(100, [&](int k) { return 0.2 * (1.0 + 0.005 * k) * (1.0 + 0.02 * noise(k)); })),
       FlowState::accelerating);

@@ -10,8 +10,8 @@
 #include <vector>
 
 #include "chute/errors.hpp"
-#include "chute_io/lammps_data.hpp"
 #include "chute/scene.hpp"
+#include "chute_io/lammps_data.hpp"
 
 namespace chute {
 namespace {

@@ -145,7 +145,8 @@ Bounce bounce(ContactLaw law, double mu, double v_t, const Vec3& spin) {
   bool touched = false;
   while (sim.step_count() < 100'000) {
     sim.step();
-    if (!sim.neighbour_list().tangential_displacement.empty() || !sim.contacts().empty()) out.kept_history = true;
+    if (!sim.neighbour_list().tangential_displacement.empty() || !sim.contacts().empty())
+      out.kept_history = true;
     if (sim.last_contacts().contact_count > 0)
       touched = true;
     else if (touched)

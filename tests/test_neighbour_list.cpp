@@ -73,12 +73,13 @@ TEST_P(NeighbourListVsBruteForce, FindsExactlyTheSamePairs) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Boxes, NeighbourListVsBruteForce,
-                         ::testing::Values(Case{20.0, 10.0, 6.0, 100, 900, 0.0},
-                                           Case{3.6, 3.6, 10.0, 0, 300, 0.0},    // 3 cells: the smallest box
-                                           Case{7.3, 4.1, 5.0, 40, 400, 0.2},    // polydisperse
-                                           // Above kParallelMinimum: the search runs in blocks, joined in order.
-                                           Case{24.0, 12.0, 8.0, 300, 2700, 0.1}));
+INSTANTIATE_TEST_SUITE_P(
+    Boxes, NeighbourListVsBruteForce,
+    ::testing::Values(Case{20.0, 10.0, 6.0, 100, 900, 0.0},
+                      Case{3.6, 3.6, 10.0, 0, 300, 0.0},  // 3 cells: the smallest box
+                      Case{7.3, 4.1, 5.0, 40, 400, 0.2},  // polydisperse
+                      // Above kParallelMinimum: the search runs in blocks, joined in order.
+                      Case{24.0, 12.0, 8.0, 300, 2700, 0.1}));
 
 TEST(NeighbourList, IncidenceRowsAreSortedByPartnerIdAndCoverEveryPair) {
   const PeriodicBox box{10.0, 10.0};

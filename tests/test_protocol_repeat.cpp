@@ -70,11 +70,14 @@ std::string record_quick_protocol(const std::filesystem::path& dir, const std::s
   std::stringstream text;
   text << in.rdbuf();
   const std::string recording = (dir / "quick.h5").string();
-  const std::string protocol = std::regex_replace(text.str(), std::regex("record quick\\.h5"), "record " + recording);
+  const std::string protocol =
+      std::regex_replace(text.str(), std::regex("record quick\\.h5"), "record " + recording);
   EXPECT_NE(protocol, text.str()) << "quick.protocol no longer records quick.h5";
   const std::string protocol_path = (dir / "quick.protocol").string();
   std::ofstream(protocol_path) << protocol;
-  Child client({CHUTECTL_PATH, "--commands", commands, "--stream", stream, "--quiet", "protocol", protocol_path}, true);
+  Child client(
+      {CHUTECTL_PATH, "--commands", commands, "--stream", stream, "--quiet", "protocol", protocol_path},
+      true);
   const int status = client.finish();
   EXPECT_TRUE(exited_zero(status)) << "chutectl protocol exited with " << status;
   return recording;
@@ -92,7 +95,8 @@ TEST(ProtocolRepeat, TheQuickProtocolRecordsTheSameTwiceOnOneAndTwoThreads) {
   int compared = 0;
   for (const auto& [name, bytes] : first) {
     ASSERT_EQ(second.count(name), 1u) << name;
-    const bool server_process = name.size() > 16 && name.compare(name.size() - 16, 16, "/server_instance") == 0;
+    const bool server_process =
+        name.size() > 16 && name.compare(name.size() - 16, 16, "/server_instance") == 0;
     if (wall_clock.count(name) || server_process) continue;
     EXPECT_TRUE(bytes == second.at(name)) << name << " differs";
     ++compared;

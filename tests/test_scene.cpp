@@ -166,8 +166,11 @@ TEST(Scene, SparseBaseCoversItsFractionOnAPlateNoSphereCanPass) {
   }
   Random random(11);
   Particles p;
-  expect_input_error([&] { add_sparse_base(p, PeriodicBox{12.0, 8.0}, 0.0, 1.0, 0.6, random); },
-                     "base_area_fraction");
+  expect_input_error(
+      [&] {
+        add_sparse_base(p, PeriodicBox{12.0, 8.0}, 0.0, 1.0, 0.6, random);
+      },
+      "base_area_fraction");
 }
 
 TEST(SceneInput, ThePlatesSmallSpheresSetNoTimeStepLimit) {
@@ -179,7 +182,8 @@ TEST(SceneInput, ThePlatesSmallSpheresSetNoTimeStepLimit) {
   spec.engine.skin = 0.4;
   spec.settle_time = 0.5;
   spec.relax_time = 0.1;
-  ASSERT_LT(largest_time_step(spec.engine.contact, kPlateSphereDiameter, spec.engine.max_impact_speed), 0.0025);
+  ASSERT_LT(largest_time_step(spec.engine.contact, kPlateSphereDiameter, spec.engine.max_impact_speed),
+            0.0025);
   Simulation sim = build_scene(spec);
   sim.run(100);
   EXPECT_EQ(sim.particles().size() - sim.particles().fixed_count, 100u);
@@ -222,7 +226,8 @@ INSTANTIATE_TEST_SUITE_P(
     BasesAndAngles, NoFallThrough,
     ::testing::Combine(::testing::Values(BaseCase{BaseKind::monolayer, 1.0}, BaseCase{BaseKind::slab, 1.0},
                                          BaseCase{BaseKind::sparse, 1.0}, BaseCase{BaseKind::sparse, 2.0},
-                                         BaseCase{BaseKind::monolayer, 0.5}, BaseCase{BaseKind::monolayer, 2.0}),
+                                         BaseCase{BaseKind::monolayer, 0.5},
+                                         BaseCase{BaseKind::monolayer, 2.0}),
                        ::testing::Values(0.0, 30.0, 60.0, 89.0)));
 
 TEST(SceneInput, BadValuesAreRefusedNamingTheField) {

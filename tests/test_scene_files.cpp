@@ -11,8 +11,8 @@
 
 #include "chute_scenefile/presets.hpp"
 #include "chute_scenefile/run_config.hpp"
-#include "chute_scenejson/scene_error.hpp"
 #include "chute_scenefile/scene_file.hpp"
+#include "chute_scenejson/scene_error.hpp"
 #include "chute_scenejson/scene_json.hpp"
 #include "test_util.hpp"
 
@@ -199,7 +199,8 @@ TEST(SceneFiles, AnAccuracyPresetSetsTheStepStiffnessAndSkinAndKeepsIntervalsInT
   EXPECT_TRUE(MessageDifferencer::Equals(to_proto(paper), to_proto(named)));
 
   const RunConfig fast = parse_scene_json(R"({"accuracy": "fast", "preset": "initiation"})", "fast");
-  const chute::EngineParameters expected = chute::with_accuracy(chute::EngineParameters{}, chute::Accuracy::fast);
+  const chute::EngineParameters expected =
+      chute::with_accuracy(chute::EngineParameters{}, chute::Accuracy::fast);
   EXPECT_EQ(fast.accuracy, chute::Accuracy::fast);
   EXPECT_EQ(fast.scene.engine.time_step, expected.time_step);
   EXPECT_EQ(fast.scene.engine.contact.k_n, expected.contact.k_n);
@@ -215,8 +216,8 @@ TEST(SceneFiles, AnAccuracyPresetSetsTheStepStiffnessAndSkinAndKeepsIntervalsInT
   EXPECT_NEAR(static_cast<double>(fast.checkpoint_interval) * dt, 10.0, 0.5 * dt);
 
   // Fields given explicitly override the preset, and the name is kept.
-  const RunConfig mixed =
-      parse_scene_json(R"({"accuracy": "balanced", "time_step": 2e-4, "profile": {"window": 3000}})", "mixed");
+  const RunConfig mixed = parse_scene_json(
+      R"({"accuracy": "balanced", "time_step": 2e-4, "profile": {"window": 3000}})", "mixed");
   EXPECT_EQ(mixed.accuracy, chute::Accuracy::balanced);
   EXPECT_EQ(mixed.scene.engine.time_step, 2e-4);
   EXPECT_EQ(mixed.profile.window, 3000);

@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <set>
 
-#include "chute_io/lammps_data.hpp"
 #include "chute_eventlog/event_log.hpp"
 #include "chute_io/checkpoint.hpp"
+#include "chute_io/lammps_data.hpp"
 #include "chute_io/state_checksum.hpp"
 #include "test_server_util.hpp"
 
@@ -94,7 +94,8 @@ class Schedule : public ::testing::Test {
     return r;
   }
   std::string final_checksum(const std::string& run) {
-    return chute_io::state_checksum_hex(chute_io::read_checkpoint((run_path(run) / "final.h5").string()).state);
+    return chute_io::state_checksum_hex(
+        chute_io::read_checkpoint((run_path(run) / "final.h5").string()).state);
   }
   std::vector<v1::EventRecord> log_of(const std::string& run) {
     return chute::eventlog::read_event_log((run_path(run) / "events.log").string()).records;
@@ -127,10 +128,13 @@ TEST_F(Schedule, ACommandAppliesAtItsStepAndAPastStepIsRefused) {
   std::set<std::int64_t> applied_at;
   for (const auto& r : commands.seen)
     if (r.message.applied_command().command().has_set_tilt()) applied_at.insert(r.message.header().step());
-  commands.wait_for([&](const Received& r) {
-    if (r.message.applied_command().command().has_set_tilt()) applied_at.insert(r.message.header().step());
-    return applied_at.size() >= 2;
-  }, 5000ms);
+  commands.wait_for(
+      [&](const Received& r) {
+        if (r.message.applied_command().command().has_set_tilt())
+          applied_at.insert(r.message.header().step());
+        return applied_at.size() >= 2;
+      },
+      5000ms);
   EXPECT_EQ(applied_at, (std::set<std::int64_t>{1000, 1500}));
   EXPECT_DOUBLE_EQ(info(run).tilt_deg(), 26.0);
 
@@ -144,7 +148,8 @@ TEST_F(Schedule, ACommandAppliesAtItsStepAndAPastStepIsRefused) {
   const v1::Reply past = call(at(tilt_request(run, 20.0), 1999));
   EXPECT_FALSE(past.ok());
   EXPECT_EQ(past.error().field(), "at_step");
-  EXPECT_NE(past.error().reason().find("the run is at step 2000"), std::string::npos) << past.error().reason();
+  EXPECT_NE(past.error().reason().find("the run is at step 2000"), std::string::npos)
+      << past.error().reason();
   v1::Request past_time = tilt_request(run, 20.0);
   past_time.set_at_time(0.1);
   EXPECT_EQ(call(past_time).error().field(), "at_time");

@@ -113,9 +113,11 @@ TEST(Options, ConfigFileKeyValueAndJsonAndCommandLineWins) {
     f << "max-particles = 0\n";
   }
   EXPECT_THROW(chute::server::apply_config_file((dir / "e.conf").string(), o, {}), std::runtime_error);
-  for (const char* bad : {"max-runs = 2x\n", "max-runs = -1\n", "max-runs = 99999999999\n", "max-particles = 7e3\n"}) {
+  for (const char* bad :
+       {"max-runs = 2x\n", "max-runs = -1\n", "max-runs = 99999999999\n", "max-particles = 7e3\n"}) {
     std::ofstream(dir / "f.conf") << bad;
-    EXPECT_THROW(chute::server::apply_config_file((dir / "f.conf").string(), o, {}), std::runtime_error) << bad;
+    EXPECT_THROW(chute::server::apply_config_file((dir / "f.conf").string(), o, {}), std::runtime_error)
+        << bad;
   }
   std::filesystem::remove_all(dir);
 }
@@ -244,7 +246,8 @@ TEST_F(ServerTest, ARunSaysWhichAccuracyMadeIt) {
   ASSERT_TRUE(sub.wait_for([&](const Received& r) {
     return r.topic == id + "/status" && r.message.status().event() == v1::RunStatus::STOPPED;
   }));
-  const chute_io::CheckpointContents final_state = chute_io::read_checkpoint((dir_ / id / "final.h5").string());
+  const chute_io::CheckpointContents final_state =
+      chute_io::read_checkpoint((dir_ / id / "final.h5").string());
   EXPECT_NE(final_state.info.scene_description.find("\"accuracy\": \"fast\""), std::string::npos);
   EXPECT_EQ(final_state.state.parameters.time_step, fast.time_step);
   // An unknown preset is refused by name and starts nothing.
@@ -346,7 +349,8 @@ TEST(Log, RefusalsAreRateLimitedAndTheDroppedAreCounted) {
   refusals.refused("refused later", t0 + std::chrono::milliseconds(1500));
   const auto lines = log.lines();
   ASSERT_EQ(lines.size(), 4u);
-  EXPECT_NE(lines[3].find("refused later (and 7 refusals before it not logged"), std::string::npos) << lines[3];
+  EXPECT_NE(lines[3].find("refused later (and 7 refusals before it not logged"), std::string::npos)
+      << lines[3];
   EXPECT_EQ(refusals.dropped_total(), 7u);
 }
 
@@ -406,12 +410,14 @@ TEST_F(ServerTest, LimitsRefuseOversizedRequestsRunIdsAndParticleCounts) {
   EXPECT_EQ(client.request(labelled("point\nforged"), 10).error().reason(), "no control characters");
   v1::Request from_file;
   from_file.mutable_start_run()->set_checkpoint_file(std::string(4097, 'f'));
-  EXPECT_NE(client.request(from_file, 11).error().reason().find("at most 4096 bytes, got 4097"), std::string::npos);
+  EXPECT_NE(client.request(from_file, 11).error().reason().find("at most 4096 bytes, got 4097"),
+            std::string::npos);
   v1::Scene huge = tiny_scene();
   huge.set_pile_count(6'000'000);
   const v1::Reply r = client.request(start_request(huge), 8);
   EXPECT_EQ(r.error().field(), "start_run.scene.pile_count");
-  EXPECT_NE(r.error().reason().find("more than max-particles (5000000)"), std::string::npos) << r.error().reason();
+  EXPECT_NE(r.error().reason().find("more than max-particles (5000000)"), std::string::npos)
+      << r.error().reason();
   EXPECT_TRUE(chute::server::list_runs(dir_.string()).empty());  // nothing was made of them
 
   // A server that allows 500 particles in all: one run of 300 fits, a second does not while the first lives.
@@ -428,8 +434,9 @@ TEST_F(ServerTest, LimitsRefuseOversizedRequestsRunIdsAndParticleCounts) {
   EXPECT_TRUE(c2.request(start_request(tiny_scene()), 1).ok());
   const v1::Reply second = c2.request(start_request(tiny_scene()), 2);
   EXPECT_EQ(second.error().field(), "start_run.scene.pile_count");
-  EXPECT_NE(second.error().reason().find("with the 300 of the runs not ended more than max-total-particles (500)"),
-            std::string::npos)
+  EXPECT_NE(
+      second.error().reason().find("with the 300 of the runs not ended more than max-total-particles (500)"),
+      std::string::npos)
       << second.error().reason();
   stop = true;
   serving.join();
@@ -464,8 +471,8 @@ TEST_F(ServerTest, ARunBeingPreparedCanBePausedAndStopped) {
   const v1::Reply stopped = client.request(stop, 4);
   EXPECT_TRUE(stopped.ok()) << stopped.error().reason();
   EXPECT_LT(std::chrono::steady_clock::now() - t0, 15s);  // far less than the preparation would take
-  EXPECT_TRUE(
-      eventually([&] { return client.request(status, 5).runs(0).phase() == v1::RUN_PHASE_STOPPED; }, 10000ms));
+  EXPECT_TRUE(eventually([&] { return client.request(status, 5).runs(0).phase() == v1::RUN_PHASE_STOPPED; },
+                         10000ms));
   // Both commands are in the run's log, so a restart lists it as stopped instead of preparing it again.
   std::ifstream log(dir_ / id / "events.log", std::ios::binary);
   const std::string bytes((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());

@@ -66,12 +66,14 @@ struct View {
   std::uint64_t missing(const std::string& kind, std::uint64_t last) const {
     const auto d = distinct(kind);
     if (d.empty()) return last;
-    return (last - d.front() + 1) - static_cast<std::uint64_t>(std::count_if(d.begin(), d.end(), [&](auto x) { return x <= last; }));
+    return (last - d.front() + 1) -
+           static_cast<std::uint64_t>(std::count_if(d.begin(), d.end(), [&](auto x) { return x <= last; }));
   }
 };
 
 // Receives one message (topic, body) within the timeout.
-std::optional<std::pair<std::string, v1::StreamMessage>> receive(zmq::socket_t& s, std::chrono::milliseconds timeout) {
+std::optional<std::pair<std::string, v1::StreamMessage>> receive(zmq::socket_t& s,
+                                                                 std::chrono::milliseconds timeout) {
   zmq::pollitem_t item{s.handle(), 0, ZMQ_POLLIN, 0};
   zmq::poll(&item, 1, timeout);
   if (!(item.revents & ZMQ_POLLIN)) return std::nullopt;
@@ -110,7 +112,9 @@ class Service : public ::testing::Test {
   std::string start_run() const {
     return run_chutectl({"start", "--scene", scene_, "--time", std::to_string(kRunTime)});
   }
-  bool finished(const std::string& run) const { return std::filesystem::exists(dir_ / "runs" / run / "finished"); }
+  bool finished(const std::string& run) const {
+    return std::filesystem::exists(dir_ / "runs" / run / "finished");
+  }
 
   zmq::context_t ctx_;
   std::filesystem::path dir_;
@@ -161,7 +165,8 @@ TEST_F(Service, RecordTiltAndAFastAndASlowSubscriber) {
   ASSERT_TRUE(recorder_status.has_value()) << "the recorder did not stop";
   EXPECT_TRUE(exited_zero(*recorder_status)) << "record exited with " << *recorder_status;
   ASSERT_TRUE(eventually([&] { return finished(run); }, 60000ms));
-  const double with_subscribers = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double with_subscribers =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   fast_thread.join();
   ASSERT_TRUE(fast.finished) << "the fast subscriber did not see the run finish";
 
@@ -204,7 +209,8 @@ TEST_F(Service, RecordTiltAndAFastAndASlowSubscriber) {
   ASSERT_EQ(applied.size(), requests.size());
   bool tilt_logged = false;
   for (std::size_t i = 0; i < applied.size(); ++i)
-    if (applied[i] == tilt_step && requests[i].find("ilt") != std::string::npos && requests[i].find("30") != std::string::npos)
+    if (applied[i] == tilt_step && requests[i].find("ilt") != std::string::npos &&
+        requests[i].find("30") != std::string::npos)
       tilt_logged = true;
   EXPECT_TRUE(tilt_logged) << "no tilt to 30 deg at step " << tilt_step << " in /commands";
 

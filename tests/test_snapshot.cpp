@@ -13,8 +13,8 @@
 
 #include "chute/scene.hpp"
 #include "chute_files/hdf5_data.hpp"
-#include "chute_io/vector_data.hpp"
 #include "chute_io/snapshot.hpp"
+#include "chute_io/vector_data.hpp"
 #include "test_util.hpp"
 
 namespace chute_io {

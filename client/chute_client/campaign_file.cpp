@@ -32,7 +32,8 @@ void only_keys(const toml::table& table, const std::set<std::string>& allowed, c
     if (allowed.count(std::string(key.str()))) continue;
     std::string list;
     for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
-    throw CampaignError(line_of(value), where + ": unknown key '" + std::string(key.str()) + "' (" + list + ")");
+    throw CampaignError(line_of(value),
+                        where + ": unknown key '" + std::string(key.str()) + "' (" + list + ")");
   }
 }
 
@@ -80,16 +81,18 @@ struct Recipe {
   std::string from;
   std::optional<long long> from_step;
   std::string protocol_text;
-  int protocol_line = 0;  // where the protocol text starts (a file: 0)
+  int protocol_line = 0;        // where the protocol text starts (a file: 0)
   std::string protocol_source;  // "" inline, else the file's path
 };
 
 void read_recipe(const toml::table& table, const std::string& where, const std::filesystem::path& folder,
                  Recipe& recipe) {
-  if (auto n = table.get("scene")) recipe.scene.MergeFrom(scene_of(table_of(*n, where + ".scene"), where + ".scene"));
+  if (auto n = table.get("scene"))
+    recipe.scene.MergeFrom(scene_of(table_of(*n, where + ".scene"), where + ".scene"));
   if (auto n = table.get("run_time")) {
     recipe.run_time = number_of(*n, where + ".run_time");
-    if (!(*recipe.run_time > 0)) throw CampaignError(line_of(*n), where + ".run_time: must be a positive number of tau");
+    if (!(*recipe.run_time > 0))
+      throw CampaignError(line_of(*n), where + ".run_time: must be a positive number of tau");
   }
   if (auto n = table.get("from")) recipe.from = text_of(*n, where + ".from");
   if (auto n = table.get("from_step")) {
@@ -127,7 +130,8 @@ bool good_name(const std::string& name) {
 
 CampaignPoint make_point(const std::string& name, int line, const Recipe& recipe) {
   if (!good_name(name))
-    throw CampaignError(line, "point name '" + name + "': use letters, digits, '-', '_' and '.' (it names files)");
+    throw CampaignError(line,
+                        "point name '" + name + "': use letters, digits, '-', '_' and '.' (it names files)");
   CampaignPoint p;
   p.name = name;
   p.line = line;
@@ -135,7 +139,8 @@ CampaignPoint make_point(const std::string& name, int line, const Recipe& recipe
   p.run_time = recipe.run_time;
   p.from = recipe.from;
   p.from_step = recipe.from_step;
-  if (recipe.protocol_text.empty()) throw CampaignError(line, "point " + name + ": no protocol (protocol or protocol_file)");
+  if (recipe.protocol_text.empty())
+    throw CampaignError(line, "point " + name + ": no protocol (protocol or protocol_file)");
   ProtocolRules rules;
   rules.needs_start = false;
   rules.allow_record = false;
@@ -151,7 +156,8 @@ CampaignPoint make_point(const std::string& name, int line, const Recipe& recipe
   const bool ends = last.kind == ProtocolStep::Kind::Stop ||
                     (last.kind == ProtocolStep::Kind::WaitState && last.state == "finished");
   if (!ends && !p.run_time)
-    throw CampaignError(line, "point " + name + " never ends: give it a run_time, or end its protocol with stop");
+    throw CampaignError(line,
+                        "point " + name + " never ends: give it a run_time, or end its protocol with stop");
   return p;
 }
 
@@ -159,7 +165,8 @@ CampaignPoint make_point(const std::string& name, int line, const Recipe& recipe
 // varied field (in name order) changing slowest.
 void expand_grid(const toml::table& grid, const Recipe& base, const std::filesystem::path& folder,
                  std::vector<CampaignPoint>& points) {
-  only_keys(grid, {"name", "scene", "run_time", "from", "from_step", "protocol", "protocol_file", "vary"}, "grid");
+  only_keys(grid, {"name", "scene", "run_time", "from", "from_step", "protocol", "protocol_file", "vary"},
+            "grid");
   const int line = line_of(grid);
   Recipe recipe = base;
   if (grid.get("from")) recipe.scene.Clear();  // a fork's scene holds only what changes
@@ -174,7 +181,8 @@ void expand_grid(const toml::table& grid, const Recipe& base, const std::filesys
   for (auto&& [key, value] : vary) {
     const auto* values = value.as_array();
     if (!values || values->empty())
-      throw CampaignError(line_of(value), "grid.vary." + std::string(key.str()) + ": expected a non-empty array");
+      throw CampaignError(line_of(value),
+                          "grid.vary." + std::string(key.str()) + ": expected a non-empty array");
     axes.emplace_back(std::string(key.str()), values);
   }
   std::vector<std::size_t> index(axes.size(), 0);
@@ -229,7 +237,8 @@ Campaign parse(const std::string& text, const std::string& path) {
   const auto* name = campaign.get("name");
   if (!name) throw CampaignError(line_of(campaign), "campaign: needs a name");
   c.name = text_of(*name, "campaign.name");
-  if (!good_name(c.name)) throw CampaignError(line_of(*name), "campaign.name: use letters, digits, '-', '_' and '.'");
+  if (!good_name(c.name))
+    throw CampaignError(line_of(*name), "campaign.name: use letters, digits, '-', '_' and '.'");
   c.output = c.name;
   if (auto n = campaign.get("output")) c.output = text_of(*n, "campaign.output");
   if (auto n = campaign.get("servers")) {
@@ -265,7 +274,8 @@ Campaign parse(const std::string& text, const std::string& path) {
     c.points.push_back(make_point(text_of(*n, "point.name"), line_of(t), recipe));
   });
   each("grid", [&](const toml::table& t) { expand_grid(t, defaults, folder, c.points); });
-  std::stable_sort(blocks.begin(), blocks.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::stable_sort(blocks.begin(), blocks.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
   for (auto& [line, expand] : blocks) expand();
   if (c.points.empty()) throw CampaignError(line_of(root), "no points ([[point]] or [[grid]])");
   std::map<std::string, int> seen;
@@ -276,10 +286,12 @@ Campaign parse(const std::string& text, const std::string& path) {
   }
   for (const CampaignPoint& p : c.points) {
     if (p.from.empty()) continue;
-    if (!seen.count(p.from)) throw CampaignError(p.line, "point " + p.name + ": from = \"" + p.from + "\": no such point");
+    if (!seen.count(p.from))
+      throw CampaignError(p.line, "point " + p.name + ": from = \"" + p.from + "\": no such point");
     for (std::string at = p.from; !at.empty();) {
       if (at == p.name) throw CampaignError(p.line, "point " + p.name + ": its from chain comes back to it");
-      const auto it = std::find_if(c.points.begin(), c.points.end(), [&](const CampaignPoint& q) { return q.name == at; });
+      const auto it = std::find_if(c.points.begin(), c.points.end(),
+                                   [&](const CampaignPoint& q) { return q.name == at; });
       at = it->from;
     }
     if (!p.scene.preset().empty())

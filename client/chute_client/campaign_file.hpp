@@ -36,7 +36,7 @@ struct CampaignPoint {
 
 struct Campaign {
   std::string path, name, output;
-  std::vector<std::string> servers;  // host:port, from the file
+  std::vector<std::string> servers;   // host:port, from the file
   std::vector<CampaignPoint> points;  // in file order (grids expanded in place)
 };
 

@@ -33,7 +33,9 @@ std::int64_t now_unix() {
       .count();
 }
 
-std::string state_path(const Campaign& c) { return (std::filesystem::path(c.output) / "campaign-state.json").string(); }
+std::string state_path(const Campaign& c) {
+  return (std::filesystem::path(c.output) / "campaign-state.json").string();
+}
 
 std::string recording_path(const Campaign& c, const CampaignPoint& p) {
   return (std::filesystem::path(c.output) / (p.name + ".h5")).string();
@@ -47,10 +49,11 @@ v1::CampaignState load_state(const Campaign& c) {
     text << in.rdbuf();
     const auto status = google::protobuf::util::JsonStringToMessage(text.str(), &state);
     if (!status.ok())
-      throw ClientError(kUsage, state_path(c) + ": not a campaign state file: " + std::string(status.message()));
+      throw ClientError(kUsage,
+                        state_path(c) + ": not a campaign state file: " + std::string(status.message()));
     if (state.campaign() != c.name)
-      throw ClientError(kUsage, state_path(c) + " belongs to campaign " + state.campaign() + ", not " + c.name +
-                                    " (give this campaign another output)");
+      throw ClientError(kUsage, state_path(c) + " belongs to campaign " + state.campaign() + ", not " +
+                                    c.name + " (give this campaign another output)");
   }
   state.set_campaign(c.name);
   for (const CampaignPoint& p : c.points) {
@@ -95,7 +98,8 @@ class CampaignRun {
  public:
   CampaignRun(const Session& session, const Campaign& campaign, const CampaignOptions& options)
       : session_(session), campaign_(campaign), options_(options), state_(load_state(campaign)) {
-    if (options_.servers.empty()) options_.servers.push_back({session.commands, session.commands, session.stream});
+    if (options_.servers.empty())
+      options_.servers.push_back({session.commands, session.commands, session.stream});
     std::filesystem::create_directories(campaign_.output);
     save();
   }
@@ -138,7 +142,8 @@ class CampaignRun {
     for (const PointState& s : state_.points())
       if (s.status() == PointState::FAILED) {
         ++failed;
-        *session_.err << "campaign " << campaign_.name << ": point " << s.name() << " failed: " << s.reason() << "\n";
+        *session_.err << "campaign " << campaign_.name << ": point " << s.name() << " failed: " << s.reason()
+                      << "\n";
       }
     if (interrupted().load()) {
       *session_.err << "campaign " << campaign_.name << ": interrupted; run it again to continue\n";
@@ -354,15 +359,15 @@ class CampaignRun {
     const int done = count[PointState::DONE], failed = count[PointState::FAILED];
     const int running = count[PointState::RUNNING], pending = count[PointState::PENDING];
     const std::string summary = std::to_string(done) + "/" + std::to_string(total) + " done, " +
-                                std::to_string(running) + " running, " + std::to_string(pending) + " waiting, " +
-                                std::to_string(failed) + " failed";
+                                std::to_string(running) + " running, " + std::to_string(pending) +
+                                " waiting, " + std::to_string(failed) + " failed";
     const auto elapsed = std::chrono::steady_clock::now() - started_;
     const long seconds = std::chrono::duration_cast<std::chrono::seconds>(elapsed).count();
     if (isatty(STDERR_FILENO)) {
       const int width = 30;
       const int filled = total ? width * (done + failed) / total : width;
-      *session_.err << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] " << summary
-                    << ", " << seconds / 60 << "m" << seconds % 60 << "s  " << std::flush;
+      *session_.err << "\r[" << std::string(filled, '#') << std::string(width - filled, '.') << "] "
+                    << summary << ", " << seconds / 60 << "m" << seconds % 60 << "s  " << std::flush;
     } else if (force || summary != last_summary_) {
       *session_.err << "campaign " << campaign_.name << ": " << summary << " (" << seconds << " s)\n";
     }
@@ -398,7 +403,8 @@ std::vector<ServerAddress> parse_servers(const std::string& list) {
     if (colon == std::string::npos || colon == 0 || port <= 0 || port >= 65535)
       throw ClientError(kUsage, "--servers: expected host:port[,host:port...], got '" + item + "'");
     const std::string host = item.substr(0, colon);
-    servers.push_back({item, "tcp://" + host + ":" + std::to_string(port), "tcp://" + host + ":" + std::to_string(port + 1)});
+    servers.push_back({item, "tcp://" + host + ":" + std::to_string(port),
+                       "tcp://" + host + ":" + std::to_string(port + 1)});
   }
   if (servers.empty()) throw ClientError(kUsage, "--servers: no server given");
   return servers;
@@ -449,15 +455,15 @@ int show_campaign_status(const Session& session, const Campaign& campaign) {
       done_seconds += static_cast<double>(s.ended_unix() - s.submitted_unix());
     if (s.status() == PointState::FAILED) detail = s.reason();
     table << "  " << s.name() << "  " << v1::CampaignPointState::Status_Name(s.status()) << "  "
-          << (s.commands().empty() ? "-" : s.commands()) << "  " << where << (detail.empty() ? "" : "  " + detail)
-          << "\n";
+          << (s.commands().empty() ? "-" : s.commands()) << "  " << where
+          << (detail.empty() ? "" : "  " + detail) << "\n";
   }
   const int done = count[PointState::DONE], failed = count[PointState::FAILED];
   const int running = count[PointState::RUNNING], pending = count[PointState::PENDING];
   if (!session.json) {
-    *session.out << "campaign " << campaign.name << ": " << done << " done, " << running - queued << " running, "
-                 << queued << " queued, " << pending << " pending, " << failed << " failed (of "
-                 << state.points_size() << ")\n"
+    *session.out << "campaign " << campaign.name << ": " << done << " done, " << running - queued
+                 << " running, " << queued << " queued, " << pending << " pending, " << failed
+                 << " failed (of " << state.points_size() << ")\n"
                  << table.str();
     const int left = running + pending;
     if (left == 0) {
@@ -466,8 +472,9 @@ int show_campaign_status(const Session& session, const Campaign& campaign) {
       // Rough: the mean wall time of the points done, over as many at once as run now.
       const double mean = done_seconds / done;
       const double eta = mean * left / std::max(1, integrating);
-      *session.out << "time left: about " << static_cast<long>(eta / 60 + 0.5) << " min (mean " << static_cast<long>(mean)
-                   << " s per point done, " << std::max(1, integrating) << " at once)\n";
+      *session.out << "time left: about " << static_cast<long>(eta / 60 + 0.5) << " min (mean "
+                   << static_cast<long>(mean) << " s per point done, " << std::max(1, integrating)
+                   << " at once)\n";
     } else {
       *session.out << "time left: unknown until a point is done\n";
     }

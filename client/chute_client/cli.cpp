@@ -33,9 +33,8 @@ void print_run(const Session& s, const v1::RunInfo& info) {
     *s.out << to_json_line(info) << "\n";
     return;
   }
-  *s.out << info.run_id() << "  " << run_phase_name(info.phase()) << "  step "
-         << info.step() << "  t " << info.time() << " tau  tilt " << info.tilt_deg() << " deg  "
-         << flow_state_name(info.flow_state());
+  *s.out << info.run_id() << "  " << run_phase_name(info.phase()) << "  step " << info.step() << "  t "
+         << info.time() << " tau  tilt " << info.tilt_deg() << " deg  " << flow_state_name(info.flow_state());
   if (!info.label().empty()) *s.out << "  " << info.label();
   if (info.phase() == v1::RUN_PHASE_QUEUED) *s.out << "  (queue position " << info.queue_position() << ")";
   if (info.held()) *s.out << "  (held at step " << info.hold_step() << ")";
@@ -49,9 +48,12 @@ void print_run(const Session& s, const v1::RunInfo& info) {
 
 // A command that changes a run: text output is its effective step.
 int print_change(const Session& s, const v1::Reply& reply) {
-  if (s.json) *s.out << to_json_line(reply) << "\n";
-  else if (reply.has_effective_step()) *s.out << reply.effective_step() << "\n";
-  else if (!s.quiet) *s.out << "ok\n";
+  if (s.json)
+    *s.out << to_json_line(reply) << "\n";
+  else if (reply.has_effective_step())
+    *s.out << reply.effective_step() << "\n";
+  else if (!s.quiet)
+    *s.out << "ok\n";
   return kOk;
 }
 
@@ -102,10 +104,12 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
                         "fork this run: start from its latest checkpoint (a live run is checkpointed now)");
   start_cmd->add_option("--at-step", from_step, "with --from: its latest checkpoint at or before this step")
       ->check(CLI::NonNegativeNumber);
-  start_cmd->add_option("--checkpoint-file", start.checkpoint_file, "start from this checkpoint (a path on the server)");
+  start_cmd->add_option("--checkpoint-file", start.checkpoint_file,
+                        "start from this checkpoint (a path on the server)");
   start_cmd->add_option("--lammps-data", start.lammps_data_file,
                         "start from this LAMMPS data file (a path on the server; type 1 mobile, 2 base)");
-  start_cmd->add_flag("--hold", start.hold_at_start, "hold the run at its first step until `chutectl hold` moves it");
+  start_cmd->add_flag("--hold", start.hold_at_start,
+                      "hold the run at its first step until `chutectl hold` moves it");
   start_cmd->callback([&] {
     action = [&] {
       start.n = n;
@@ -114,8 +118,10 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       start.from_step = from_step;
       CommandClient client(*s.context, s.commands, s.timeout());
       const v1::Reply reply = start_run(client, start);
-      if (s.json) out << to_json_line(reply) << "\n";
-      else if (reply.runs_size() > 0) out << reply.runs(0).run_id() << "\n";
+      if (s.json)
+        out << to_json_line(reply) << "\n";
+      else if (reply.runs_size() > 0)
+        out << reply.runs(0).run_id() << "\n";
       return kOk;
     };
   });
@@ -141,7 +147,8 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   auto* tilt_cmd = app.add_subcommand("tilt", "set a run's tilt; prints the step it takes effect after");
   needs_run(tilt_cmd);
   tilt_cmd->add_option("THETA", tilt_deg, "the new tilt [deg]")->required();
-  tilt_cmd->add_option("--rate", rate, "ramp at this rate [deg/tau]; not given: a step change")->check(CLI::PositiveNumber);
+  tilt_cmd->add_option("--rate", rate, "ramp at this rate [deg/tau]; not given: a step change")
+      ->check(CLI::PositiveNumber);
   schedulable(tilt_cmd);
   tilt_cmd->callback([&] {
     action = [&] {
@@ -155,14 +162,15 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   auto* hold_cmd = app.add_subcommand(
       "hold", "let a run integrate up to STEP and wait there (or until a flow state); neither: release it");
   needs_run(hold_cmd);
-  auto* hold_step_opt = hold_cmd->add_option("STEP", hold_step, "the step to hold at")->check(CLI::NonNegativeNumber);
+  auto* hold_step_opt =
+      hold_cmd->add_option("STEP", hold_step, "the step to hold at")->check(CLI::NonNegativeNumber);
   hold_cmd->add_option("--until", hold_until, "hold at the first classification finding this state")
       ->check(CLI::IsMember({"steady", "rest"}))
       ->excludes(hold_step_opt);
   schedulable(hold_cmd);
   hold_cmd->callback([&] {
     action = [&] {
-      const v1::FlowState until = hold_until.empty()        ? v1::FLOW_STATE_UNSPECIFIED
+      const v1::FlowState until = hold_until.empty()       ? v1::FLOW_STATE_UNSPECIFIED
                                   : hold_until == "steady" ? v1::FLOW_STATE_STEADY
                                                            : v1::FLOW_STATE_AT_REST;
       CommandClient client(*s.context, s.commands, s.timeout());
@@ -175,10 +183,10 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     const char* help;
     v1::Request (*make)(const std::string&);
   };
-  for (const Simple& simple : {Simple{"pause", "pause a run", pause_request},
-                               Simple{"resume", "resume a paused run", resume_request},
-                               Simple{"stop", "stop a run", stop_request},
-                               Simple{"checkpoint", "checkpoint a run now", checkpoint_request}}) {
+  for (const Simple& simple :
+       {Simple{"pause", "pause a run", pause_request},
+        Simple{"resume", "resume a paused run", resume_request}, Simple{"stop", "stop a run", stop_request},
+        Simple{"checkpoint", "checkpoint a run now", checkpoint_request}}) {
     auto* sub = app.add_subcommand(simple.name, simple.help);
     needs_run(sub);
     schedulable(sub);
@@ -201,7 +209,8 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     }
     return code;
   };
-  auto* status_cmd = app.add_subcommand("status", "a run's state (every run's without RUN); exit 4 if RUN failed");
+  auto* status_cmd =
+      app.add_subcommand("status", "a run's state (every run's without RUN); exit 4 if RUN failed");
   status_cmd->add_option("RUN", run_id, "the run's id");
   status_cmd->callback([&] { action = status_action; });
   auto* list_cmd = app.add_subcommand("list", "every run's state");
@@ -211,12 +220,16 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   });
 
   RecordOptions record;
-  auto* record_cmd = app.add_subcommand("record", "record a run's stream to HDF5 until it ends (or --until, --duration, Ctrl-C)");
+  auto* record_cmd = app.add_subcommand(
+      "record", "record a run's stream to HDF5 until it ends (or --until, --duration, Ctrl-C)");
   needs_run(record_cmd);
   record_cmd->add_option("-o,--output", record.path, "the HDF5 file to write (truncated)")->required();
-  record_cmd->add_option("--until", record.until, "stop when the run is finished (or stopped), steady or at rest")
-      ->check(CLI::IsMember({"finished", "steady", "rest"}))->capture_default_str();
-  record_cmd->add_option("--duration", record.duration, "stop after this much simulated time [tau]")->check(CLI::PositiveNumber);
+  record_cmd
+      ->add_option("--until", record.until, "stop when the run is finished (or stopped), steady or at rest")
+      ->check(CLI::IsMember({"finished", "steady", "rest"}))
+      ->capture_default_str();
+  record_cmd->add_option("--duration", record.duration, "stop after this much simulated time [tau]")
+      ->check(CLI::PositiveNumber);
   record_cmd->callback([&] {
     action = [&] {
       record.run_id = run_id;
@@ -227,28 +240,30 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   std::string protocol_file;
   auto* protocol_cmd = app.add_subcommand("protocol", "run a scripted tilt protocol (see client/README.md)");
   protocol_cmd->add_option("FILE", protocol_file, "the protocol file")->required();
-  protocol_cmd->callback([&] {
-    action = [&] { return run_protocol(s, load_protocol(protocol_file)); };
-  });
+  protocol_cmd->callback([&] { action = [&] { return run_protocol(s, load_protocol(protocol_file)); }; });
 
   std::string campaign_file, servers;
   CampaignOptions campaign_options;
-  auto* campaign_cmd = app.add_subcommand("campaign", "run a campaign file over one or more servers (client/README.md)");
+  auto* campaign_cmd =
+      app.add_subcommand("campaign", "run a campaign file over one or more servers (client/README.md)");
   campaign_cmd->require_subcommand(1);
   auto* campaign_run = campaign_cmd->add_subcommand(
       "run", "submit and record every point; run it again to continue after a stop (nothing runs twice)");
   campaign_run->add_option("FILE", campaign_file, "the campaign file (TOML)")->required();
-  campaign_run->add_option("--servers", servers,
-                           "host:port,... (commands on port, stream on port + 1); default: the file's, else --commands/--stream");
-  campaign_run->add_option("--patience", campaign_options.patience_s,
-                           "seconds a server may be unreachable (restarting) before its points fail")
+  campaign_run->add_option(
+      "--servers", servers,
+      "host:port,... (commands on port, stream on port + 1); default: the file's, else --commands/--stream");
+  campaign_run
+      ->add_option("--patience", campaign_options.patience_s,
+                   "seconds a server may be unreachable (restarting) before its points fail")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
   campaign_run->add_flag("--retry-failed", campaign_options.retry_failed, "run the failed points again");
   campaign_run->callback([&] {
     action = [&] {
       const Campaign campaign = load_campaign(campaign_file);
-      if (!servers.empty()) campaign_options.servers = parse_servers(servers);
+      if (!servers.empty())
+        campaign_options.servers = parse_servers(servers);
       else if (!campaign.servers.empty()) {
         std::string list;
         for (const auto& server : campaign.servers) list += (list.empty() ? "" : ",") + server;
@@ -257,9 +272,11 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       return run_campaign(s, campaign, campaign_options);
     };
   });
-  auto* campaign_status = campaign_cmd->add_subcommand("status", "points done, running, queued, pending and failed");
+  auto* campaign_status =
+      campaign_cmd->add_subcommand("status", "points done, running, queued, pending and failed");
   campaign_status->add_option("FILE", campaign_file, "the campaign file (TOML)")->required();
-  campaign_status->callback([&] { action = [&] { return show_campaign_status(s, load_campaign(campaign_file)); }; });
+  campaign_status->callback(
+      [&] { action = [&] { return show_campaign_status(s, load_campaign(campaign_file)); }; });
 
   std::string inspected;
   auto* inspect_cmd = app.add_subcommand("inspect", "summarise a recording, checkpoint or snapshot file");
@@ -268,10 +285,12 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
 
   std::string plotted, plot_dir;
   std::optional<double> average_from;
-  auto* plot_cmd = app.add_subcommand("plot", "PNGs of a recording's profiles and energy trace (prints their paths)");
+  auto* plot_cmd =
+      app.add_subcommand("plot", "PNGs of a recording's profiles and energy trace (prints their paths)");
   plot_cmd->add_option("FILE", plotted, "the recording (HDF5)")->required();
   plot_cmd->add_option("-o,--output", plot_dir, "folder for the PNGs (default: the recording's)");
-  plot_cmd->add_option("--average-from", average_from, "start of the averaged frames [tau] (default: the last third)");
+  plot_cmd->add_option("--average-from", average_from,
+                       "start of the averaged frames [tau] (default: the last third)");
   plot_cmd->callback([&] { action = [&] { return plot_file(plotted, plot_dir, average_from, out, err); }; });
 
   auto* watch_cmd = app.add_subcommand("watch", "live view of a run's profiles and kinetic energy");

@@ -35,9 +35,9 @@ v1::Reply CommandClient::call(v1::Request request) {
   const auto unreachable = [&](const std::string& what) {
     std::ostringstream waited;
     waited << std::chrono::duration<double>(timeout_).count();
-    return ClientError(kUnreachable, what + " " + endpoint_ + " within " + waited.str() +
-                                         " s (--timeout); is chuted running? start it with: chuted --commands " +
-                                         endpoint_);
+    return ClientError(
+        kUnreachable, what + " " + endpoint_ + " within " + waited.str() +
+                          " s (--timeout); is chuted running? start it with: chuted --commands " + endpoint_);
   };
   zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLOUT, 0};
   if (zmq::poll(&item, 1, std::max(left(), std::chrono::milliseconds(0))) == 0)

@@ -6,7 +6,6 @@
 #include <chrono>
 #include <cstdint>
 #include <string>
-
 #include <zmq.hpp>
 
 #include "chute/v1/commands.pb.h"

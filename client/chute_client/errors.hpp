@@ -8,10 +8,10 @@ namespace chute::client {
 
 enum ExitCode : int {
   kOk = 0,
-  kServerError = 1,   // the server answered with an error (the message names the field)
-  kUsage = 2,         // bad command line, scene file or protocol file
-  kUnreachable = 3,   // the server could not be reached or did not answer in time
-  kRunFailed = 4,     // the run failed
+  kServerError = 1,  // the server answered with an error (the message names the field)
+  kUsage = 2,        // bad command line, scene file or protocol file
+  kUnreachable = 3,  // the server could not be reached or did not answer in time
+  kRunFailed = 4,    // the run failed
 };
 
 class ClientError : public std::runtime_error {

@@ -30,8 +30,9 @@ std::string attribute_or(hid_t object, const char* name, const std::string& fall
 
 void recording(hid_t file, std::ostream& out) {
   out << "recording of " << attribute_or(file, "run_id", "?") << " (format version "
-      << (H5Aexists(file, "format_version") > 0 ? std::to_string(h5::read_attribute<std::int64_t>(file, "format_version"))
-                                                 : std::string("1"))
+      << (H5Aexists(file, "format_version") > 0
+              ? std::to_string(h5::read_attribute<std::int64_t>(file, "format_version"))
+              : std::string("1"))
       << ", written by chute " << attribute_or(file, "project_version", "?") << ", created "
       << attribute_or(file, "created", "?") << ")\n";
   // A row counts when every dataset of its group has it (see complete_rows).
@@ -56,12 +57,13 @@ void recording(hid_t file, std::ostream& out) {
     if (n == 0) continue;
     std::vector<std::uint64_t> pairs(2 * n);
     const h5::Dataset d(H5Dopen2(file, path.c_str(), H5P_DEFAULT), "cannot open " + path);
-    h5::check(H5Dread(d, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, pairs.data()), "cannot read " + path);
+    h5::check(H5Dread(d, H5T_NATIVE_UINT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, pairs.data()),
+              "cannot read " + path);
     for (hsize_t i = 0; i < n; ++i) missed += pairs[2 * i + 1] - pairs[2 * i] + 1;
     ranges += n;
   }
-  out << "  messages missed: " << missed << (ranges ? " in " + std::to_string(ranges) + " gap(s), see /gaps" : "")
-      << "\n";
+  out << "  messages missed: " << missed
+      << (ranges ? " in " + std::to_string(ranges) + " gap(s), see /gaps" : "") << "\n";
 }
 
 // From the attributes and shapes of the layout chute_io/checkpoint.hpp
@@ -81,8 +83,8 @@ void checkpoint(hid_t file, std::ostream& out) {
       << "  box:        " << h5::read_attribute<double>(box, "length_x") << " x "
       << h5::read_attribute<double>(box, "length_y") << " d\n"
       << "  contacts:   " << rows(file, "contacts/id_first") << " with a tangential history\n"
-      << "  time step:  " << time_step << " tau, k_n " << h5::read_attribute<double>(parameters, "k_n") << ", mu "
-      << h5::read_attribute<double>(parameters, "mu") << "\n";
+      << "  time step:  " << time_step << " tau, k_n " << h5::read_attribute<double>(parameters, "k_n")
+      << ", mu " << h5::read_attribute<double>(parameters, "mu") << "\n";
 }
 
 void snapshots(hid_t file, std::ostream& out) {
@@ -109,7 +111,8 @@ int inspect_file(const std::string& path, std::ostream& out, std::ostream& err) 
     } else if (format == chute_files::kSnapshotFormat) {
       snapshots(file, out);
     } else {
-      err << "chutectl: " << path << ": not a recording, checkpoint or snapshot series (format '" << format << "')\n";
+      err << "chutectl: " << path << ": not a recording, checkpoint or snapshot series (format '" << format
+          << "')\n";
       return kUsage;
     }
   } catch (const std::exception& e) {

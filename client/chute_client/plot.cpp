@@ -29,7 +29,8 @@ std::string package_dir() {
   std::error_code ignored;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ignored);
   const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "chute" / "python";
-  if (!exe.empty() && std::filesystem::exists(installed / "chute" / "plot.py", ignored)) return installed.string();
+  if (!exe.empty() && std::filesystem::exists(installed / "chute" / "plot.py", ignored))
+    return installed.string();
   return CHUTE_PYTHON_DIR;
 }
 
@@ -50,7 +51,8 @@ int plot_file(const std::string& path, const std::string& out_dir, std::optional
   std::string python_path = package;
   if (inherited != nullptr && *inherited != '\0') python_path.append(":").append(inherited);
   std::ostringstream command;
-  command << "PYTHONPATH=" << quoted(python_path) << " " << quoted(python) << " -m chute.plot " << quoted(path);
+  command << "PYTHONPATH=" << quoted(python_path) << " " << quoted(python) << " -m chute.plot "
+          << quoted(path);
   if (!out_dir.empty()) command << " -o " << quoted(out_dir);
   if (average_from) command << " --average-from " << *average_from;
   FILE* pipe = ::popen(command.str().c_str(), "r");
@@ -60,12 +62,14 @@ int plot_file(const std::string& path, const std::string& out_dir, std::optional
   }
   std::array<char, 4096> buffer{};
   std::size_t n = 0;
-  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0) out.write(buffer.data(), static_cast<std::streamsize>(n));
+  while ((n = std::fread(buffer.data(), 1, buffer.size(), pipe)) > 0)
+    out.write(buffer.data(), static_cast<std::streamsize>(n));
   const int status = ::pclose(pipe);
   const int code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   if (code == 0) return kOk;
   if (code == 1) return kUsage;  // chute.plot could not read the file, and said why on stderr
-  err << "chutectl plot: " << python << " -m chute.plot failed (exit " << code << "); it needs Debian's python3, "
+  err << "chutectl plot: " << python << " -m chute.plot failed (exit " << code
+      << "); it needs Debian's python3, "
       << "python3-matplotlib and python3-h5py, and the package chute in " << package << "\n";
   return kUnreachable;
 }

@@ -25,7 +25,8 @@ double number(const std::string& text, const std::string& what, int line) {
   } catch (const std::exception&) {
     used = 0;
   }
-  if (used != text.size() || text.empty()) throw ProtocolError(line, what + ": '" + text + "' is not a number");
+  if (used != text.size() || text.empty())
+    throw ProtocolError(line, what + ": '" + text + "' is not a number");
   return value;
 }
 
@@ -53,7 +54,9 @@ double tau_duration(const std::vector<std::string>& w, int line) {
 
 }  // namespace
 
-std::vector<ProtocolStep> parse_protocol(const std::string& text) { return parse_protocol(text, ProtocolRules{}); }
+std::vector<ProtocolStep> parse_protocol(const std::string& text) {
+  return parse_protocol(text, ProtocolRules{});
+}
 
 std::vector<ProtocolStep> parse_protocol(const std::string& text, const ProtocolRules& rules) {
   std::vector<ProtocolStep> steps;
@@ -77,15 +80,24 @@ std::vector<ProtocolStep> parse_protocol(const std::string& text, const Protocol
       step.kind = ProtocolStep::Kind::Start;
       for (std::size_t i = 1; i < w.size(); ++i) {
         const auto [key, value] = key_value(w[i], line);
-        if (key == "preset") step.start.preset = value;
-        else if (key == "scene") step.start.scene_file = value;
-        else if (key == "n") step.start.n = integer(value, "n", line);
-        else if (key == "theta") step.start.theta = number(value, "theta", line);
-        else if (key == "time") step.start.run_time = number(value, "time", line);
-        else if (key == "from") step.start.from_run = value;
-        else if (key == "at_step") step.start.from_step = integer(value, "at_step", line);
-        else if (key == "checkpoint") step.start.checkpoint_file = value;
-        else if (key == "data") step.start.lammps_data_file = value;
+        if (key == "preset")
+          step.start.preset = value;
+        else if (key == "scene")
+          step.start.scene_file = value;
+        else if (key == "n")
+          step.start.n = integer(value, "n", line);
+        else if (key == "theta")
+          step.start.theta = number(value, "theta", line);
+        else if (key == "time")
+          step.start.run_time = number(value, "time", line);
+        else if (key == "from")
+          step.start.from_run = value;
+        else if (key == "at_step")
+          step.start.from_step = integer(value, "at_step", line);
+        else if (key == "checkpoint")
+          step.start.checkpoint_file = value;
+        else if (key == "data")
+          step.start.lammps_data_file = value;
         else
           throw ProtocolError(line, "start: unknown key '" + key +
                                         "' (preset, scene, n, theta, time, from, at_step, checkpoint, data)");
@@ -116,7 +128,8 @@ std::vector<ProtocolStep> parse_protocol(const std::string& text, const Protocol
       step.kind = ProtocolStep::Kind::Record;
       step.path = w[1];
     } else if (verb == "tilt") {
-      if (w.size() < 2 || w.size() > 3) throw ProtocolError(line, "tilt: expected 'tilt DEG [rate=DEG_PER_TAU]'");
+      if (w.size() < 2 || w.size() > 3)
+        throw ProtocolError(line, "tilt: expected 'tilt DEG [rate=DEG_PER_TAU]'");
       step.kind = ProtocolStep::Kind::Tilt;
       step.theta = number(w[1], "tilt", line);
       if (w.size() == 3) {
@@ -136,7 +149,8 @@ std::vector<ProtocolStep> parse_protocol(const std::string& text, const Protocol
     }
     steps.push_back(std::move(step));
   }
-  if (steps.empty()) throw ProtocolError(line, rules.needs_start ? "empty protocol (no start)" : "empty protocol");
+  if (steps.empty())
+    throw ProtocolError(line, rules.needs_start ? "empty protocol (no start)" : "empty protocol");
   return steps;
 }
 

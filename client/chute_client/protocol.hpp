@@ -24,12 +24,12 @@ struct ProtocolStep {
   enum class Kind { Start, WaitState, WaitTime, Record, Tilt, Pause, Resume, Checkpoint, Stop };
   Kind kind{};
   int line = 0;
-  StartOptions start;              // Start
-  std::string state;               // WaitState: steady, rest, finished
-  double duration = 0;             // WaitTime [tau]
-  std::string path;                // Record
-  double theta = 0;                // Tilt
-  std::optional<double> rate;      // Tilt
+  StartOptions start;          // Start
+  std::string state;           // WaitState: steady, rest, finished
+  double duration = 0;         // WaitTime [tau]
+  std::string path;            // Record
+  double theta = 0;            // Tilt
+  std::optional<double> rate;  // Tilt
 };
 
 class ProtocolError : public std::runtime_error {

@@ -2,8 +2,8 @@
 
 #include <cmath>
 #include <filesystem>
-#include <optional>
 #include <functional>
+#include <optional>
 #include <sstream>
 #include <thread>
 
@@ -50,7 +50,8 @@ class Runner {
   int run(const std::vector<ProtocolStep>& steps) {
     // Continuing: the recording that an earlier step started goes on.
     for (std::size_t i = 0; i < next_ && i < steps.size(); ++i) {
-      if (steps[i].kind == ProtocolStep::Kind::Record) start_recorder(steps[i], std::filesystem::exists(steps[i].path));
+      if (steps[i].kind == ProtocolStep::Kind::Record)
+        start_recorder(steps[i], std::filesystem::exists(steps[i].path));
       if (steps[i].kind == ProtocolStep::Kind::Stop) stopped_ = true;
     }
     for (; next_ < steps.size(); ++next_) {
@@ -62,7 +63,8 @@ class Runner {
       if (const int code = execute(step); code != kOk) return code;
       // Interrupted within the step: it may not be done; a later run does it again.
       if (interrupted().load()) return kOk;
-      if (options_.on_progress) options_.on_progress(ProtocolProgress{run_id_, next_ + 1, clock_, time_step_});
+      if (options_.on_progress)
+        options_.on_progress(ProtocolProgress{run_id_, next_ + 1, clock_, time_step_});
     }
     release();
     if (options_.wait_for_end && !interrupted().load()) {
@@ -131,13 +133,15 @@ class Runner {
       const v1::RunInfo info = status(line);
       const bool waiting = info.phase() == v1::RUN_PHASE_PREPARING || info.phase() == v1::RUN_PHASE_QUEUED;
       if (!waiting || interrupted().load()) return info;
-      std::this_thread::sleep_for(std::chrono::milliseconds(info.phase() == v1::RUN_PHASE_QUEUED ? 1000 : 100));
+      std::this_thread::sleep_for(
+          std::chrono::milliseconds(info.phase() == v1::RUN_PHASE_QUEUED ? 1000 : 100));
     }
   }
 
   // Sends a command at the clock; a refusal as past is taken as done when
   // `applied` says the command is in (its reply was lost and it was sent again).
-  void send_or_find_applied(const v1::Request& request, int line, const std::function<bool(const v1::RunInfo&)>& applied) {
+  void send_or_find_applied(const v1::Request& request, int line,
+                            const std::function<bool(const v1::RunInfo&)>& applied) {
     try {
       send_scheduled(request, line);
     } catch (const ClientError& e) {
@@ -149,14 +153,16 @@ class Runner {
   // Polls until done(info); reports progress every few seconds. Often at
   // first (a held run waits for the next command), then less (many points
   // of a campaign poll one server), and rarely for a queued run.
-  int wait(const ProtocolStep& step, const std::string& what, const std::function<bool(const v1::RunInfo&)>& done) {
+  int wait(const ProtocolStep& step, const std::string& what,
+           const std::function<bool(const v1::RunInfo&)>& done) {
     const auto started = std::chrono::steady_clock::now();
     auto last_report = started;
     for (;;) {
       const v1::RunInfo info = status(step.line);
       if (done(info)) return kOk;
       if (info.phase() == v1::RUN_PHASE_FAILED) {
-        *session_.err << "line " << step.line << ": run " << run_id_ << " failed: " << info.failure_reason() << "\n";
+        *session_.err << "line " << step.line << ": run " << run_id_ << " failed: " << info.failure_reason()
+                      << "\n";
         return kRunFailed;
       }
       if (ended(info.phase())) {
@@ -172,15 +178,15 @@ class Runner {
           say("line " + std::to_string(step.line) + ": " + what + ": " + run_id_ + " is paused at step " +
               std::to_string(info.step()) + "; waiting until it is resumed");
         else
-          say("line " + std::to_string(step.line) + ": " + what + ": t = " + plain(info.time()) + " tau, step " +
-              std::to_string(info.step()) + ", tilt " + plain(info.tilt_deg()) + " deg, " +
+          say("line " + std::to_string(step.line) + ": " + what + ": t = " + plain(info.time()) +
+              " tau, step " + std::to_string(info.step()) + ", tilt " + plain(info.tilt_deg()) + " deg, " +
               short_state(info.flow_state()));
       }
       if (interrupted().load()) return kOk;
       const bool early = now - started < std::chrono::seconds(2);
       std::this_thread::sleep_for(std::chrono::milliseconds(info.phase() == v1::RUN_PHASE_QUEUED ? 1000
-                                                            : early                            ? 50
-                                                                                               : 200));
+                                                            : early                              ? 50
+                                                                                                 : 200));
     }
   }
 
@@ -195,7 +201,8 @@ class Runner {
         if (auto existing = labelled_run(step.line)) {
           // Started before this client was stopped: the same run, never a second one.
           started = *existing;
-          say("line " + std::to_string(step.line) + ": " + options_.label + " is " + started.run_id() + " already");
+          say("line " + std::to_string(step.line) + ": " + options_.label + " is " + started.run_id() +
+              " already");
         } else {
           v1::Reply reply;
           try {
@@ -207,15 +214,16 @@ class Runner {
             std::this_thread::sleep_for(std::chrono::seconds(1));
             return execute(step);
           }
-          if (reply.runs_size() < 1) throw ClientError(kServerError, "server error: runs: StartRun reply names no run");
+          if (reply.runs_size() < 1)
+            throw ClientError(kServerError, "server error: runs: StartRun reply names no run");
           started = reply.runs(0);
         }
         run_id_ = started.run_id();
         clock_ = started.has_hold_step() ? started.hold_step() : started.step();
         time_step_ = started.scene().time_step();
         *session_.out << run_id_ << "\n";
-        say("line " + std::to_string(step.line) + ": started " + run_id_ + " (held at step " + std::to_string(clock_) +
-            " until the protocol moves it)");
+        say("line " + std::to_string(step.line) + ": started " + run_id_ + " (held at step " +
+            std::to_string(clock_) + " until the protocol moves it)");
         return kOk;
       }
       case K::WaitState: {
@@ -229,21 +237,23 @@ class Runner {
         const v1::FlowState wanted = state == "steady" ? v1::FLOW_STATE_STEADY : v1::FLOW_STATE_AT_REST;
         // Continuing a protocol, the hold may be in already, or reached.
         const auto reached = [&](const v1::RunInfo& info) {
-          return info.hold_reached_flow_state() == wanted && info.has_hold_step() && info.hold_step() >= clock_;
+          return info.hold_reached_flow_state() == wanted && info.has_hold_step() &&
+                 info.hold_step() >= clock_;
         };
         const v1::RunInfo before = settled_status(step.line);
         if (before.hold_until_flow_state() != wanted && !reached(before))
-          send_or_find_applied(hold_request(run_id_, std::nullopt, wanted), step.line, [&](const v1::RunInfo& info) {
-            return info.hold_until_flow_state() == wanted || reached(info);
-          });
+          send_or_find_applied(hold_request(run_id_, std::nullopt, wanted), step.line,
+                               [&](const v1::RunInfo& info) {
+                                 return info.hold_until_flow_state() == wanted || reached(info);
+                               });
         const int code = wait(step, "wait " + state, [](const v1::RunInfo& info) {
           return info.held() && info.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
         });
         if (code != kOk) return code;
         const v1::RunInfo info = status(step.line);
         clock_ = info.hold_step();
-        say("line " + std::to_string(step.line) + ": " + state + " at step " + std::to_string(clock_) + " (t = " +
-            plain(info.time()) + " tau)");
+        say("line " + std::to_string(step.line) + ": " + state + " at step " + std::to_string(clock_) +
+            " (t = " + plain(info.time()) + " tau)");
         return kOk;
       }
       case K::WaitTime: {
@@ -262,9 +272,8 @@ class Runner {
         start_recorder(step, false);
         // The run is held at the clock: it moves on only once the recording
         // has its first message, so that every run of the protocol records the same.
-        return wait(step, "record " + step.path, [this](const v1::RunInfo&) {
-          return recorder_ready_.load() || recorder_done_.load();
-        });
+        return wait(step, "record " + step.path,
+                    [this](const v1::RunInfo&) { return recorder_ready_.load() || recorder_done_.load(); });
       }
       case K::Tilt:
         return report(step, send_scheduled(tilt_request(run_id_, step.theta, step.rate), step.line), "tilt");
@@ -280,7 +289,8 @@ class Runner {
           return report(step, send_scheduled(stop_request(run_id_), step.line), "stop");
         } catch (const ClientError& e) {
           // Continuing a protocol whose stop was applied already.
-          if (e.code() == kServerError && std::string(e.what()).find(run_id_ + " has ended") != std::string::npos)
+          if (e.code() == kServerError &&
+              std::string(e.what()).find(run_id_ + " has ended") != std::string::npos)
             return kOk;
           throw;
         }
@@ -291,7 +301,8 @@ class Runner {
 
   int report(const ProtocolStep& step, const v1::Reply& reply, const std::string& what) {
     say("line " + std::to_string(step.line) + ": " + what +
-        (reply.has_effective_step() ? " at step " + std::to_string(reply.effective_step()) : std::string(" ok")));
+        (reply.has_effective_step() ? " at step " + std::to_string(reply.effective_step())
+                                    : std::string(" ok")));
     return kOk;
   }
 
@@ -305,8 +316,8 @@ class Runner {
       v1::Request request = hold_request(run_id_, std::nullopt);
       commands_.call_ok(schedule_at_step(request, clock_));
     } catch (const ClientError& e) {
-      *session_.err << "protocol: could not release " << run_id_ << " from its hold at step " << clock_ << ": "
-                    << e.what() << "\n";
+      *session_.err << "protocol: could not release " << run_id_ << " from its hold at step " << clock_
+                    << ": " << e.what() << "\n";
     }
   }
 
@@ -346,7 +357,7 @@ class Runner {
   const ProtocolOptions& options_;
   CommandClient commands_;
   std::string run_id_;
-  long long clock_ = 0;     // the protocol's clock: the step its next command applies at
+  long long clock_ = 0;      // the protocol's clock: the step its next command applies at
   double time_step_ = 1e-4;  // the run's dt [tau]
   std::size_t next_ = 0;     // the step being carried out
   bool stopped_ = false, released_ = false;

@@ -38,14 +38,14 @@ struct ProtocolOptions {
   // Seconds to keep retrying a server that does not answer (it may be
   // restarting) before giving up; 0: give up at the first timeout.
   double patience_s = 0;
-  std::string label;         // StartRun.label; with patience, a lost StartRun reply is found by it
+  std::string label;          // StartRun.label; with patience, a lost StartRun reply is found by it
   bool wait_for_end = false;  // after the last step, wait until the run has ended
 };
 
 // Runs steps[progress.next_step...]: all of them for a new progress, the
 // rest of them for one saved earlier (a recording the steps before it
 // started is continued). An exit code; throws ClientError.
-int run_protocol(const Session& session, const std::vector<ProtocolStep>& steps, ProtocolProgress progress = {},
-                 const ProtocolOptions& options = {});
+int run_protocol(const Session& session, const std::vector<ProtocolStep>& steps,
+                 ProtocolProgress progress = {}, const ProtocolOptions& options = {});
 
 }  // namespace chute::client

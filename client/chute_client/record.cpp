@@ -3,7 +3,6 @@
 #include <chrono>
 
 #include "chute/v1/run.pb.h"
-
 #include "chute_client/command_client.hpp"
 #include "chute_client/errors.hpp"
 #include "chute_client/recorder.hpp"
@@ -20,7 +19,8 @@ int record_run(const Session& session, const RecordOptions& options) {
   StreamClient stream(*session.context, session.stream, options.run_id);
   CommandClient commands(*session.context, session.commands, session.timeout());
   const v1::Reply reply = commands.call_ok(status_request(options.run_id));
-  if (reply.runs_size() < 1) throw ClientError(kServerError, "server error: runs: no run " + options.run_id + " in the Status reply");
+  if (reply.runs_size() < 1)
+    throw ClientError(kServerError, "server error: runs: no run " + options.run_id + " in the Status reply");
   const v1::RunInfo& info = reply.runs(0);
   Recorder recorder(options.path, options.append);
   if (options.append)
@@ -31,8 +31,8 @@ int record_run(const Session& session, const RecordOptions& options) {
   const double start_time = info.time();
   // A run that has ended sends nothing more: record what the server still
   // holds for it (its latest messages) and stop when the stream is quiet.
-  const bool already_ended = info.phase() == v1::RUN_PHASE_FINISHED || info.phase() == v1::RUN_PHASE_STOPPED ||
-                             info.phase() == v1::RUN_PHASE_FAILED;
+  const bool already_ended = info.phase() == v1::RUN_PHASE_FINISHED ||
+                             info.phase() == v1::RUN_PHASE_STOPPED || info.phase() == v1::RUN_PHASE_FAILED;
   auto quiet_since = std::chrono::steady_clock::now();
 
   int code = kOk;

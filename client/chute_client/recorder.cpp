@@ -23,16 +23,34 @@ using BinField = std::function<const RepeatedField<double>&(const v1::ProfileFra
 
 std::vector<std::pair<std::string, BinField>> bin_fields() {
   std::vector<std::pair<std::string, BinField>> fields;
-#define CHUTE_BIN(name) fields.emplace_back(#name, [](const v1::ProfileFrame& f) -> const RepeatedField<double>& { return f.name(); })
-  CHUTE_BIN(z); CHUTE_BIN(particle_count); CHUTE_BIN(volume_fraction);
-  CHUTE_BIN(velocity_x); CHUTE_BIN(velocity_y); CHUTE_BIN(velocity_z);
-  CHUTE_BIN(spin_x); CHUTE_BIN(spin_y); CHUTE_BIN(spin_z);
-  CHUTE_BIN(temperature_x); CHUTE_BIN(temperature_y); CHUTE_BIN(temperature_z);
-  CHUTE_BIN(temperature); CHUTE_BIN(strain_rate);
+#define CHUTE_BIN(name)      \
+  fields.emplace_back(#name, \
+                      [](const v1::ProfileFrame& f) -> const RepeatedField<double>& { return f.name(); })
+  CHUTE_BIN(z);
+  CHUTE_BIN(particle_count);
+  CHUTE_BIN(volume_fraction);
+  CHUTE_BIN(velocity_x);
+  CHUTE_BIN(velocity_y);
+  CHUTE_BIN(velocity_z);
+  CHUTE_BIN(spin_x);
+  CHUTE_BIN(spin_y);
+  CHUTE_BIN(spin_z);
+  CHUTE_BIN(temperature_x);
+  CHUTE_BIN(temperature_y);
+  CHUTE_BIN(temperature_z);
+  CHUTE_BIN(temperature);
+  CHUTE_BIN(strain_rate);
 #undef CHUTE_BIN
-#define CHUTE_STRESS(part, c) fields.emplace_back(#part "_" #c, [](const v1::ProfileFrame& f) -> const RepeatedField<double>& { return f.part().c(); })
-#define CHUTE_STRESS6(part) CHUTE_STRESS(part, xx); CHUTE_STRESS(part, yy); CHUTE_STRESS(part, zz); \
-  CHUTE_STRESS(part, xy); CHUTE_STRESS(part, xz); CHUTE_STRESS(part, yz)
+#define CHUTE_STRESS(part, c) \
+  fields.emplace_back(        \
+      #part "_" #c, [](const v1::ProfileFrame& f) -> const RepeatedField<double>& { return f.part().c(); })
+#define CHUTE_STRESS6(part) \
+  CHUTE_STRESS(part, xx);   \
+  CHUTE_STRESS(part, yy);   \
+  CHUTE_STRESS(part, zz);   \
+  CHUTE_STRESS(part, xy);   \
+  CHUTE_STRESS(part, xz);   \
+  CHUTE_STRESS(part, yz)
   CHUTE_STRESS6(stress_kinetic);
   CHUTE_STRESS6(stress_contact);
 #undef CHUTE_STRESS6
@@ -90,7 +108,8 @@ template <class Enum>
 void write_enum_legend(hid_t object, const google::protobuf::EnumDescriptor* descriptor) {
   std::string legend;
   for (int i = 0; i < descriptor->value_count(); ++i)
-    legend += (i ? ", " : "") + std::to_string(descriptor->value(i)->number()) + " " + descriptor->value(i)->name();
+    legend +=
+        (i ? ", " : "") + std::to_string(descriptor->value(i)->number()) + " " + descriptor->value(i)->name();
   h5::write_string_attribute(object, "values", legend);
 }
 
@@ -119,7 +138,9 @@ struct Recorder::Impl {
 
   Impl(const std::string& path, bool append) {
     file = append ? h5::open_file(path, true) : h5::create_file(path);
-    const auto group = [&](const char* name) { return append ? h5::open_group(file, name) : h5::create_group(file, name); };
+    const auto group = [&](const char* name) {
+      return append ? h5::open_group(file, name) : h5::create_group(file, name);
+    };
     const auto series = [&](hid_t location, const std::string& name, hid_t type, int columns) {
       return make_series(append, location, name, type, columns);
     };
@@ -134,7 +155,8 @@ struct Recorder::Impl {
     // its series are opened. (The gaps are one series per kind, not a group
     // of columns.)
     if (append)
-      for (const hid_t g : {hid_t{profiles}, hid_t{traces}, hid_t{commands}, hid_t{status}}) drop_incomplete_rows(g);
+      for (const hid_t g : {hid_t{profiles}, hid_t{traces}, hid_t{commands}, hid_t{status}})
+        drop_incomplete_rows(g);
 
     profile_header = HeaderSeries(profiles, append);
     start_step = series(profiles, "start_step", H5T_STD_I64LE, -1);
@@ -145,11 +167,18 @@ struct Recorder::Impl {
     for (const auto& [name, field] : bins) bin_series.push_back(series(profiles, name, H5T_IEEE_F64LE, 0));
 
     trace_header = HeaderSeries(traces, append);
-#define CHUTE_TD(name) trace_doubles.emplace_back([](const v1::TraceSample& t) { return t.name(); }, series(traces, #name, H5T_IEEE_F64LE, -1))
-    CHUTE_TD(kinetic_energy_per_particle); CHUTE_TD(translational_energy_per_particle);
-    CHUTE_TD(rotational_energy_per_particle); CHUTE_TD(potential_energy_per_particle);
-    CHUTE_TD(elastic_energy_per_particle); CHUTE_TD(mean_velocity_x); CHUTE_TD(base_surface);
-    CHUTE_TD(height); CHUTE_TD(max_overlap_ratio);
+#define CHUTE_TD(name)                                                          \
+  trace_doubles.emplace_back([](const v1::TraceSample& t) { return t.name(); }, \
+                             series(traces, #name, H5T_IEEE_F64LE, -1))
+    CHUTE_TD(kinetic_energy_per_particle);
+    CHUTE_TD(translational_energy_per_particle);
+    CHUTE_TD(rotational_energy_per_particle);
+    CHUTE_TD(potential_energy_per_particle);
+    CHUTE_TD(elastic_energy_per_particle);
+    CHUTE_TD(mean_velocity_x);
+    CHUTE_TD(base_surface);
+    CHUTE_TD(height);
+    CHUTE_TD(max_overlap_ratio);
 #undef CHUTE_TD
     trace_counts.emplace_back([](const v1::TraceSample& t) { return t.mobile_count(); },
                               series(traces, "mobile_count", H5T_STD_U64LE, -1));
@@ -164,7 +193,8 @@ struct Recorder::Impl {
 
     status_header = HeaderSeries(status, append);
     status_event = series(status, "event", H5T_STD_I32LE, -1);
-    if (!append) write_enum_legend<v1::RunStatus::Event>(status_event.id(), v1::RunStatus::Event_descriptor());
+    if (!append)
+      write_enum_legend<v1::RunStatus::Event>(status_event.id(), v1::RunStatus::Event_descriptor());
     status_flow = series(status, "flow_state", H5T_STD_I32LE, -1);
     if (!append) write_enum_legend<v1::FlowState>(status_flow.id(), v1::FlowState_descriptor());
     status_reason = series(status, "reason", text, -1);

@@ -18,13 +18,16 @@ const std::map<std::string, DatasetMeaning>& table() {
     std::map<std::string, DatasetMeaning> m;
     const std::string v = "sqrt(g d)", w = "sqrt(g/d)", e = "m g d", stress = "m g / d^2";
     m["profiles/z"] = {"d", "bin centre, height above the base's surface"};
-    m["profiles/particle_count"] = {"1", "mobile particles in the bin (shared by the volume of each sphere inside it)"};
+    m["profiles/particle_count"] = {
+        "1", "mobile particles in the bin (shared by the volume of each sphere inside it)"};
     m["profiles/volume_fraction"] = {"1", "phi: the volume fraction of mobile spheres"};
     for (const char* c : {"x", "y", "z"}) {
-      m[std::string("profiles/velocity_") + c] = {v, std::string("mass-weighted mean velocity, ") + c + " component"};
+      m[std::string("profiles/velocity_") + c] = {
+          v, std::string("mass-weighted mean velocity, ") + c + " component"};
       m[std::string("profiles/spin_") + c] = {w, std::string("mean angular velocity, ") + c + " component"};
       m[std::string("profiles/temperature_") + c] = {
-          "g d", std::string("granular temperature T_") + c + " = <v_" + c + "^2> - <v_" + c + ">^2 over the frame"};
+          "g d",
+          std::string("granular temperature T_") + c + " = <v_" + c + "^2> - <v_" + c + ">^2 over the frame"};
     }
     m["profiles/temperature"] = {"g d", "T = T_x + T_y + T_z"};
     m["profiles/strain_rate"] = {w, "dv_x/dz, central difference of the frame's v_x"};
@@ -33,13 +36,15 @@ const std::map<std::string, DatasetMeaning>& table() {
     for (const auto& [part, what] : parts)
       for (const char* c : {"xx", "yy", "zz", "xy", "xz", "yz"})
         m[std::string("profiles/") + part + "_" + c] = {
-            stress, std::string(what) + ", component " + c + ", compression positive (sigma_zz: weight above)"};
+            stress,
+            std::string(what) + ", component " + c + ", compression positive (sigma_zz: weight above)"};
     m["profiles/start_step"] = {"step", "first step of the frame's window"};
     m["profiles/end_step"] = {"step", "last step of the frame's window"};
     m["profiles/start_time"] = {"tau", "simulated time at start_step"};
     m["profiles/end_time"] = {"tau", "simulated time at end_step"};
     m["profiles/samples"] = {"1", "samples averaged in the frame"};
-    m["traces/kinetic_energy_per_particle"] = {e, "kinetic energy per mobile particle, translational + rotational"};
+    m["traces/kinetic_energy_per_particle"] = {
+        e, "kinetic energy per mobile particle, translational + rotational"};
     m["traces/translational_energy_per_particle"] = {e, "translational kinetic energy per mobile particle"};
     m["traces/rotational_energy_per_particle"] = {e, "rotational kinetic energy per mobile particle"};
     m["traces/potential_energy_per_particle"] = {e, "gravitational energy per mobile particle (x unwrapped)"};
@@ -59,14 +64,15 @@ const std::map<std::string, DatasetMeaning>& table() {
     m["status/reason"] = {"text", "why the run failed, for FAILED"};
     for (const char* group : {"profiles", "traces", "commands", "status"}) {
       const std::string g = group;
-      m[g + "/sequence"] = {"1", "the stream's sequence number of the message (per run, kind and server process)"};
+      m[g + "/sequence"] = {"1",
+                            "the stream's sequence number of the message (per run, kind and server process)"};
       m[g + "/step"] = {"step", "the run's step when the message was sent"};
       m[g + "/time"] = {"tau", "the run's simulated time when the message was sent"};
       m[g + "/server_instance"] = {"1", "the server process that numbered the message"};
     }
     for (const char* kind : {"profile", "trace", "status", "command"})
-      m[std::string("gaps/") + kind] = {"1", std::string("first and last sequence numbers of ") + kind +
-                                                 " messages that never arrived"};
+      m[std::string("gaps/") + kind] = {
+          "1", std::string("first and last sequence numbers of ") + kind + " messages that never arrived"};
     m["scene"] = {"JSON", "the run's complete chute.v1.Scene"};
     return m;
   }();
@@ -101,7 +107,8 @@ void describe_recording(hid_t file, const std::string& project_version) {
   char text[32];
   std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
   h5::write_string_attribute(file, "created", text);
-  h5::write_string_attribute(file, "units", "d = m = g = 1: lengths in d, masses in m, time in tau = sqrt(d/g)");
+  h5::write_string_attribute(file, "units",
+                             "d = m = g = 1: lengths in d, masses in m, time in tau = sqrt(d/g)");
 }
 
 }  // namespace chute::client

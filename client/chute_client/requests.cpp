@@ -2,12 +2,12 @@
 
 #include <google/protobuf/util/json_util.h>
 
+#include <fstream>
+#include <sstream>
+
 #include "chute_client/errors.hpp"
 #include "chute_scenejson/scene_error.hpp"
 #include "chute_scenejson/scene_json.hpp"
-
-#include <fstream>
-#include <sstream>
 
 namespace chute::client {
 
@@ -37,11 +37,15 @@ v1::Request start_request(const StartOptions& options) {
   if (options.n) scene->set_pile_count(*options.n);
   if (options.theta) scene->set_tilt_deg(*options.theta);
   if (options.run_time) start->set_run_time(*options.run_time);
-  const int origins = !options.from_run.empty() + !options.checkpoint_file.empty() + !options.lammps_data_file.empty();
-  if (origins > 1) throw ClientError(kUsage, "start: give at most one of --from, --checkpoint-file, --lammps-data");
-  if (options.from_step && options.from_run.empty()) throw ClientError(kUsage, "start: --at-step needs --from RUN");
+  const int origins =
+      !options.from_run.empty() + !options.checkpoint_file.empty() + !options.lammps_data_file.empty();
+  if (origins > 1)
+    throw ClientError(kUsage, "start: give at most one of --from, --checkpoint-file, --lammps-data");
+  if (options.from_step && options.from_run.empty())
+    throw ClientError(kUsage, "start: --at-step needs --from RUN");
   if (!options.from_run.empty()) {
-    if (!options.preset.empty()) throw ClientError(kUsage, "start: a fork (--from) takes the source run's scene, not --preset");
+    if (!options.preset.empty())
+      throw ClientError(kUsage, "start: a fork (--from) takes the source run's scene, not --preset");
     start->mutable_fork()->set_run_id(options.from_run);
     if (options.from_step) start->mutable_fork()->set_at_step(*options.from_step);
   }
@@ -122,7 +126,11 @@ std::string without_prefix(const std::string& name, const std::string& prefix) {
 }
 }  // namespace
 
-std::string flow_state_name(v1::FlowState state) { return without_prefix(v1::FlowState_Name(state), "FLOW_STATE_"); }
-std::string run_phase_name(v1::RunPhase phase) { return without_prefix(v1::RunPhase_Name(phase), "RUN_PHASE_"); }
+std::string flow_state_name(v1::FlowState state) {
+  return without_prefix(v1::FlowState_Name(state), "FLOW_STATE_");
+}
+std::string run_phase_name(v1::RunPhase phase) {
+  return without_prefix(v1::RunPhase_Name(phase), "RUN_PHASE_");
+}
 
 }  // namespace chute::client

@@ -16,13 +16,13 @@ struct StartOptions {
   std::optional<double> theta;
   std::optional<double> run_time;
   // From a saved state instead of a fresh pour (at most one of them):
-  std::string from_run;                  // fork this run of the same server...
-  std::optional<long long> from_step;    // ...at its latest checkpoint at or before this step
-  std::string checkpoint_file;           // a checkpoint file on the server's machine
-  std::string lammps_data_file;          // a LAMMPS data file on the server's machine
-  bool hold_at_start = false;            // held at its first step until a Hold moves it
-  std::string label;                     // StartRun.label
-  std::string scene_json;                // a scene as JSON text (a campaign point's); overrides below it apply
+  std::string from_run;                // fork this run of the same server...
+  std::optional<long long> from_step;  // ...at its latest checkpoint at or before this step
+  std::string checkpoint_file;         // a checkpoint file on the server's machine
+  std::string lammps_data_file;        // a LAMMPS data file on the server's machine
+  bool hold_at_start = false;          // held at its first step until a Hold moves it
+  std::string label;                   // StartRun.label
+  std::string scene_json;              // a scene as JSON text (a campaign point's); overrides below it apply
 };
 
 // An enum value's name without its prefix, as the CLI prints it:

@@ -14,7 +14,8 @@ Series::Series(hid_t location, const std::string& name, hid_t type, int columns)
   columns_ = two_d_ ? static_cast<std::size_t>(columns) : 0;
   const hsize_t dims[2] = {0, columns_};
   const hsize_t max_dims[2] = {H5S_UNLIMITED, H5S_UNLIMITED};
-  const h5::Dataspace space(H5Screate_simple(two_d_ ? 2 : 1, dims, max_dims), "cannot make the shape of " + name);
+  const h5::Dataspace space(H5Screate_simple(two_d_ ? 2 : 1, dims, max_dims),
+                            "cannot make the shape of " + name);
   const h5::PropertyList create(H5Pcreate(H5P_DATASET_CREATE), "cannot make the properties of " + name);
   const hsize_t chunk[2] = {two_d_ ? hsize_t{16} : hsize_t{512}, std::max<hsize_t>(columns_, 64)};
   h5::check(H5Pset_chunk(create, two_d_ ? 2 : 1, chunk), "cannot chunk " + name);
@@ -34,7 +35,8 @@ Series Series::open(hid_t location, const std::string& name, hid_t type) {
   const h5::Dataspace space(H5Dget_space(s.dataset_), "cannot get the shape of " + name);
   hsize_t dims[2] = {0, 0};
   const int rank = H5Sget_simple_extent_dims(space, dims, nullptr);
-  if (rank != 1 && rank != 2) throw chute_files::Error(name + ": not a series (rank " + std::to_string(rank) + ")");
+  if (rank != 1 && rank != 2)
+    throw chute_files::Error(name + ": not a series (rank " + std::to_string(rank) + ")");
   s.two_d_ = rank == 2;
   s.rows_ = dims[0];
   s.columns_ = s.two_d_ ? dims[1] : 0;
@@ -49,7 +51,8 @@ void Series::read_last(hid_t memory_type, void* value, std::size_t column) const
             "cannot select the last row of " + name_);
   const hsize_t one[1] = {1};
   const h5::Dataspace memory_space(H5Screate_simple(1, one, nullptr), "cannot shape a value of " + name_);
-  h5::check(H5Dread(dataset_, memory_type, memory_space, file_space, H5P_DEFAULT, value), "cannot read " + name_);
+  h5::check(H5Dread(dataset_, memory_type, memory_space, file_space, H5P_DEFAULT, value),
+            "cannot read " + name_);
 }
 
 namespace {
@@ -62,8 +65,9 @@ void for_each_series(hid_t group, Visit&& visit) {
   h5::check(H5Gget_info(group, &info), "cannot list a group of the recording");
   for (hsize_t i = 0; i < info.nlinks; ++i) {
     H5O_info_t object;
-    h5::check(H5Oget_info_by_idx2(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, &object, H5O_INFO_BASIC, H5P_DEFAULT),
-              "cannot read an object of the recording");
+    h5::check(
+        H5Oget_info_by_idx2(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, &object, H5O_INFO_BASIC, H5P_DEFAULT),
+        "cannot read an object of the recording");
     if (object.type != H5O_TYPE_DATASET) continue;
     const h5::Dataset d(H5Oopen_by_idx(group, ".", H5_INDEX_NAME, H5_ITER_INC, i, H5P_DEFAULT),
                         "cannot open a dataset of the recording");
@@ -80,7 +84,8 @@ void for_each_series(hid_t group, Visit&& visit) {
 
 std::size_t complete_rows(hid_t group) {
   std::size_t complete = std::numeric_limits<std::size_t>::max();
-  for_each_series(group, [&](hid_t, const hsize_t* dims) { complete = std::min<std::size_t>(complete, dims[0]); });
+  for_each_series(group,
+                  [&](hid_t, const hsize_t* dims) { complete = std::min<std::size_t>(complete, dims[0]); });
   return complete == std::numeric_limits<std::size_t>::max() ? 0 : complete;
 }
 
@@ -105,7 +110,8 @@ void Series::append(const void* row, std::size_t count) {
     h5::check(H5Sselect_hyperslab(file_space, H5S_SELECT_SET, start, nullptr, counts, nullptr),
               "cannot select the new row of " + name_);
     const hsize_t memory_dims[1] = {count};
-    const h5::Dataspace memory_space(H5Screate_simple(1, memory_dims, nullptr), "cannot shape a row of " + name_);
+    const h5::Dataspace memory_space(H5Screate_simple(1, memory_dims, nullptr),
+                                     "cannot shape a row of " + name_);
     h5::check(H5Dwrite(dataset_, type_, memory_space, file_space, H5P_DEFAULT, row), "cannot write " + name_);
   }
   ++rows_;

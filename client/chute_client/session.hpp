@@ -5,7 +5,6 @@
 #include <chrono>
 #include <ostream>
 #include <string>
-
 #include <zmq.hpp>
 
 namespace chute::client {

@@ -9,7 +9,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
 #include <zmq.hpp>
 
 #include "chute/v1/stream.pb.h"
@@ -37,7 +36,8 @@ class GapTracker {
   bool accept(const std::string& kind, std::uint64_t sequence, std::optional<Gap>* gap = nullptr,
               std::uint64_t instance = 0, std::int64_t step = 0);
   // Continues from a recording's last message of `kind`.
-  void resume(const std::string& kind, std::uint64_t last_sequence, std::uint64_t instance, std::int64_t last_step);
+  void resume(const std::string& kind, std::uint64_t last_sequence, std::uint64_t instance,
+              std::int64_t last_step);
   const std::map<std::string, std::vector<Gap>>& gaps() const { return gaps_; }
 
  private:

@@ -55,7 +55,8 @@ ProfileRows fit_rows(const v1::ProfileFrame& frame, int rows) {
 }
 
 std::string sparkline(const std::deque<double>& values) {
-  static const char* blocks[] = {"\u2581", "\u2582", "\u2583", "\u2584", "\u2585", "\u2586", "\u2587", "\u2588"};
+  static const char* blocks[] = {"\u2581", "\u2582", "\u2583", "\u2584",
+                                 "\u2585", "\u2586", "\u2587", "\u2588"};
   if (values.empty()) return "";
   const auto [lo, hi] = std::minmax_element(values.begin(), values.end());
   const double span = *hi - *lo > 0 ? *hi - *lo : 1;
@@ -64,11 +65,13 @@ std::string sparkline(const std::deque<double>& values) {
   return out;
 }
 
-std::string render_watch(const WatchHeader& h, const v1::StreamMessage* profile, const std::deque<double>& kinetic) {
+std::string render_watch(const WatchHeader& h, const v1::StreamMessage* profile,
+                         const std::deque<double>& kinetic) {
   constexpr int kBar = 24;
   std::string run = h.run_id.size() > 20 ? h.run_id.substr(0, 19) + "~" : h.run_id;
-  std::string out = "run " + run + "  step " + std::to_string(h.step) + "  t " + format("%.2f", h.time) + " tau  tilt " +
-                    (h.tilt_deg ? format("%g", *h.tilt_deg) + " deg" : std::string("?")) + "  " + h.flow_state;
+  std::string out = "run " + run + "  step " + std::to_string(h.step) + "  t " + format("%.2f", h.time) +
+                    " tau  tilt " + (h.tilt_deg ? format("%g", *h.tilt_deg) + " deg" : std::string("?")) +
+                    "  " + h.flow_state;
   if (!h.event.empty() && out.size() + h.event.size() + 2 <= kWatchColumns) out += "  " + h.event;
   out = out.substr(0, kWatchColumns) + "\n\n";
   if (profile == nullptr) return out + "(no profile yet)\n\nKE per particle: " + sparkline(kinetic) + "\n";
@@ -83,8 +86,8 @@ std::string render_watch(const WatchHeader& h, const v1::StreamMessage* profile,
          std::to_string(rows.bins_per_row) + " bin(s) a row, up to the pile's top\n";
   out += "  z [d] | v_x [sqrt(g d)]                 | phi\n";
   for (std::size_t k = rows.z.size(); k-- > 0;) {
-    out += format("%7.2f", rows.z[k]) + " |" + bar(rows.v_x[k], v_top, kBar) + format(" %6.3f", rows.v_x[k]) + " |" +
-           bar(rows.phi[k], phi_top, kBar) + format(" %5.3f", rows.phi[k]) + "\n";
+    out += format("%7.2f", rows.z[k]) + " |" + bar(rows.v_x[k], v_top, kBar) + format(" %6.3f", rows.v_x[k]) +
+           " |" + bar(rows.phi[k], phi_top, kBar) + format(" %5.3f", rows.phi[k]) + "\n";
   }
   out += "\nKE per particle: " + sparkline(kinetic);
   if (!kinetic.empty()) out += format("  %.4g", kinetic.back());
@@ -124,8 +127,10 @@ int watch_run(const Session& session, const std::string& run_id) {
     if (m.has_applied_command() && m.applied_command().command().has_set_tilt()) {
       const auto& tilt = m.applied_command().command().set_tilt();
       // A ramp moves the tilt over time: say where it goes.
-      if (!tilt.has_ramp_rate_deg_per_tau()) header.tilt_deg = tilt.tilt_deg();
-      else header.event = "ramp to " + format("%g", tilt.tilt_deg()) + " deg";
+      if (!tilt.has_ramp_rate_deg_per_tau())
+        header.tilt_deg = tilt.tilt_deg();
+      else
+        header.event = "ramp to " + format("%g", tilt.tilt_deg()) + " deg";
     }
     if (m.has_status()) {
       const auto event = m.status().event();

@@ -22,10 +22,10 @@ inline constexpr std::size_t kWatchSparkline = 48;  // kinetic-energy samples sh
 struct WatchHeader {
   std::string run_id;
   std::int64_t step = 0;
-  double time = 0;                // [tau]
+  double time = 0;                 // [tau]
   std::optional<double> tilt_deg;  // unknown until the run's status or a tilt command says
   std::string flow_state = "UNSPECIFIED";
-  std::string event;              // the latest status event, if any
+  std::string event;  // the latest status event, if any
 };
 
 // The profile's bins up to the pile's top (the highest bin with phi above

@@ -74,10 +74,11 @@ struct SharedConstants {
 // every instruction set and every split of the pairs among threads or
 // vector lanes gives the same bits. Returns the pairs' summary.
 template <class Law, class Constants, class PairIndex>
-[[gnu::always_inline]] inline ContactSummary law_over_pairs(const Particles& particles, const PeriodicBox& box,
-                                                           NeighbourList& list, const Law& law,
-                                                           const Constants& constants_of, double dt,
-                                                           std::size_t count, PairIndex pair_index) {
+[[gnu::always_inline]] inline ContactSummary law_over_pairs(const Particles& particles,
+                                                            const PeriodicBox& box, NeighbourList& list,
+                                                            const Law& law, const Constants& constants_of,
+                                                            double dt, std::size_t count,
+                                                            PairIndex pair_index) {
   const std::uint32_t* first = list.first.data();
   const std::uint32_t* second = list.second.data();
   // The particles' vectors as flat arrays (x, y, z of particle i at 3 i):
@@ -190,7 +191,8 @@ template <class Constants>
   const double length_y = box.length_y;
   for (std::size_t k = begin; k < end; ++k) {
     double r_ij[3];
-    pair_separation(position, 3 * std::size_t{first[k]}, 3 * std::size_t{second[k]}, length_x, length_y, r_ij);
+    pair_separation(position, 3 * std::size_t{first[k]}, 3 * std::size_t{second[k]}, length_x, length_y,
+                    r_ij);
     const PairConstants pair = constants(k, first[k], second[k]);
     const double reach = (1.0 + 1e-9) * 0.5 * (pair.diameter_first + pair.diameter_second);
     const double distance2 = r_ij[0] * r_ij[0] + r_ij[1] * r_ij[1] + r_ij[2] * r_ij[2];
@@ -210,7 +212,7 @@ ContactSummary evaluate_all(const Particles& particles, const PeriodicBox& box, 
   constexpr std::size_t kRange = 256;  // few enough that a range's marks fit on the stack
   const std::size_t contact_ranges = (apart_begin + kRange - 1) / kRange;
   const std::size_t apart_ranges = (pairs - apart_begin + kRange - 1) / kRange;
-#pragma omp parallel if (static_cast<std::ptrdiff_t>(pairs) > kParallelMinimum)
+#pragma omp parallel if (static_cast <std::ptrdiff_t>(pairs) > kParallelMinimum)
   {
     const int t = thread_index();
     const double start = wall_seconds();

@@ -111,7 +111,7 @@ class NeighbourList {
   // Pair arrays (index k). Public for the contact loop, which owns their use.
   std::vector<std::uint32_t> first;
   std::vector<std::uint32_t> second;
-  std::vector<PairConstants> constants;      // empty when has_shared_constants()
+  std::vector<PairConstants> constants;       // empty when has_shared_constants()
   std::vector<Vec3> tangential_displacement;  // empty unless keeps_history()
   std::vector<PairResult> result;
 
@@ -128,7 +128,8 @@ class NeighbourList {
   void for_each_pair_by_ids(const std::vector<std::size_t>& index_by_id, F f) const {
     for (std::size_t i : index_by_id)
       for (std::uint32_t e = incidence_start[i]; e < incidence_start[i + 1]; ++e)
-        if (incidence[e] >= 0) f(static_cast<std::size_t>(incidence[e]));  // i is first: its partners in id order
+        if (incidence[e] >= 0)
+          f(static_cast<std::size_t>(incidence[e]));  // i is first: its partners in id order
   }
 
   // Memory held by the list and its history, in bytes.

@@ -90,8 +90,8 @@ void validate(const EngineParameters& p, double min_diameter) {
   require(p.time_step > 0.0 && p.time_step <= dt_max, "time_step",
           "must be in (0, " + format_number(dt_max) +
               "], half the Verlet stability limit of the stiffest contact (" + to_string(c.law) +
-              " law, k_n = " + format_number(c.k_n) +
-              ", impact speed " + format_number(p.max_impact_speed) + "), got " + format_number(p.time_step));
+              " law, k_n = " + format_number(c.k_n) + ", impact speed " + format_number(p.max_impact_speed) +
+              "), got " + format_number(p.time_step));
 }
 
 }  // namespace chute

@@ -51,7 +51,8 @@ class PlaneGrid {
 };
 
 // The centre of cell (ix, iy) of an nx x ny grid laid over the box, at height z.
-Vec3 cell_centre(const PeriodicBox& box, std::size_t nx, std::size_t ny, std::size_t ix, std::size_t iy, double z) {
+Vec3 cell_centre(const PeriodicBox& box, std::size_t nx, std::size_t ny, std::size_t ix, std::size_t iy,
+                 double z) {
   return Vec3((static_cast<double>(ix) + 0.5) * box.length_x / static_cast<double>(nx),
               (static_cast<double>(iy) + 0.5) * box.length_y / static_cast<double>(ny), z);
 }

@@ -122,8 +122,9 @@ void validate(const SceneSpec& s) {
           "lambda = d_base / d must be in [0.5, 2], got " + format_number(s.base_diameter));
   require(s.base == BaseKind::slab ? s.base_diameter == 1.0 : true, "base_diameter",
           "a slab base is made of the pile's spheres (lambda = 1), got " + format_number(s.base_diameter));
-  require(s.base_area_fraction > 0.0 && s.base_area_fraction <= 0.54, "base_area_fraction",
-          "must be in (0, 0.54] (random addition stops near 0.547), got " + format_number(s.base_area_fraction));
+  require(
+      s.base_area_fraction > 0.0 && s.base_area_fraction <= 0.54, "base_area_fraction",
+      "must be in (0, 0.54] (random addition stops near 0.547), got " + format_number(s.base_area_fraction));
   require(s.settle_friction >= 0.0 && s.settle_friction <= 10.0, "settle_friction",
           "must be in [0, 10], got " + format_number(s.settle_friction));
   require(s.settle_damping_factor >= 1.0 && s.settle_damping_factor <= 100.0, "settle_damping_factor",

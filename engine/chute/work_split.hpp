@@ -108,7 +108,8 @@ class WorkSplit {
   }
   std::size_t boundary(std::size_t count, int t) const {
     if (t >= threads_) return count;
-    const auto at = static_cast<std::size_t>(static_cast<double>(count) * cumulative_[static_cast<std::size_t>(t)]);
+    const auto at =
+        static_cast<std::size_t>(static_cast<double>(count) * cumulative_[static_cast<std::size_t>(t)]);
     return std::min(at, count);
   }
 

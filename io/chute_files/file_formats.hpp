@@ -11,6 +11,7 @@ inline constexpr std::int64_t kCheckpointVersion = 1;
 inline constexpr const char* kSnapshotFormat = "chute-snapshots";
 inline constexpr std::int64_t kSnapshotVersion = 1;
 inline constexpr const char* kRecordingFormat = "chute-recording";
-inline constexpr std::int64_t kRecordingVersion = 2;  // 2: units and descriptions, request_id, server_instance
+inline constexpr std::int64_t kRecordingVersion =
+    2;  // 2: units and descriptions, request_id, server_instance
 
 }  // namespace chute_files

@@ -153,7 +153,8 @@ void write_string_attribute(hid_t object, const std::string& name, const std::st
   check(H5Awrite(attribute, type, padded.data()), "cannot write attribute " + name);
 }
 
-void describe(hid_t location, const std::string& dataset, const std::string& units, const std::string& description) {
+void describe(hid_t location, const std::string& dataset, const std::string& units,
+              const std::string& description) {
   const Dataset d(H5Dopen2(location, dataset.c_str(), H5P_DEFAULT), "cannot open dataset " + dataset);
   write_string_attribute(d, "units", units);
   write_string_attribute(d, "description", description);

@@ -94,6 +94,7 @@ std::string read_string_dataset(hid_t location, const std::string& name);
 
 // The `units` and `description` attributes of a dataset, so that a file
 // alone says what its arrays are (units of d, m, g and tau).
-void describe(hid_t location, const std::string& dataset, const std::string& units, const std::string& description);
+void describe(hid_t location, const std::string& dataset, const std::string& units,
+              const std::string& description);
 
 }  // namespace chute_files::h5

@@ -145,7 +145,8 @@ void describe_contents(hid_t file) {
       {"contacts/id_second", "1", "the larger particle id of each contact"},
       {"contacts/tangential_displacement", "d", "the contact's tangential elastic displacement u_t (m x 3)"}};
   for (const auto& [name, units, description] : table) h5::describe(file, name, units, description);
-  h5::write_string_attribute(file, "units", "d = m = g = 1: lengths in d, masses in m, time in tau = sqrt(d/g)");
+  h5::write_string_attribute(file, "units",
+                             "d = m = g = 1: lengths in d, masses in m, time in tau = sqrt(d/g)");
 }
 
 void write_contents(hid_t file, const SimulationState& state, const CheckpointInfo& info) {

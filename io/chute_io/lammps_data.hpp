@@ -32,8 +32,8 @@ struct LammpsData {
 // ids are positive). Throws std::runtime_error if the stream fails.
 void write_lammps_data(std::ostream& out, const chute::Particles& particles, const chute::PeriodicBox& box,
                        const std::string& title);
-void write_lammps_data(const std::string& path, const chute::Particles& particles, const chute::PeriodicBox& box,
-                       const std::string& title);
+void write_lammps_data(const std::string& path, const chute::Particles& particles,
+                       const chute::PeriodicBox& box, const std::string& title);
 
 // Reads a file written by us or by LAMMPS' write_data. Our ids are the ranks
 // of the file's ids (which may be any distinct positive integers, in any

@@ -101,7 +101,8 @@ BaseKind to_base_kind(v1::Scene::Base base) {
     case v1::Scene::SPARSE:
       return BaseKind::sparse;
     default:
-      throw SceneError("base", "unknown base kind " + std::to_string(base) + " (expected SLAB, MONOLAYER or SPARSE)");
+      throw SceneError("base",
+                       "unknown base kind " + std::to_string(base) + " (expected SLAB, MONOLAYER or SPARSE)");
   }
 }
 

@@ -25,12 +25,18 @@ std::string printable(std::string_view text, std::size_t max_bytes) {
   for (; used < text.size(); ++used) {
     const auto c = static_cast<unsigned char>(text[used]);
     std::string piece;
-    if (c == '\n') piece = "\\n";
-    else if (c == '\r') piece = "\\r";
-    else if (c == '\t') piece = "\\t";
-    else if (c == '\\') piece = "\\\\";
-    else if (c < 0x20 || c >= 0x7f) piece = fmt::format("\\x{:02x}", c);
-    else piece = std::string(1, static_cast<char>(c));
+    if (c == '\n')
+      piece = "\\n";
+    else if (c == '\r')
+      piece = "\\r";
+    else if (c == '\t')
+      piece = "\\t";
+    else if (c == '\\')
+      piece = "\\\\";
+    else if (c < 0x20 || c >= 0x7f)
+      piece = fmt::format("\\x{:02x}", c);
+    else
+      piece = std::string(1, static_cast<char>(c));
     if (out.size() + piece.size() > max_bytes) break;
     out += piece;
   }
@@ -45,7 +51,8 @@ void set_log_sink(std::function<void(const std::string&)> sink) {
 
 void log_line(const char* level, const std::string& text) {
   const auto now = std::chrono::floor<std::chrono::milliseconds>(std::chrono::system_clock::now());
-  const std::string line = fmt::format("{:%Y-%m-%dT%H:%M:%S} chuted {}: {}", now, level, printable(text, kMaxLogLine));
+  const std::string line =
+      fmt::format("{:%Y-%m-%dT%H:%M:%S} chuted {}: {}", now, level, printable(text, kMaxLogLine));
   std::lock_guard lock(log_mutex());
   if (log_sink()) {
     log_sink()(line);
@@ -67,8 +74,8 @@ void RefusalLog::refused(const std::string& text, std::chrono::steady_clock::tim
   }
   ++in_this_second_;
   if (dropped_ > 0) {
-    log_line("warn", fmt::format("{} (and {} refusals before it not logged: more than {} a second)", text, dropped_,
-                                 per_second_));
+    log_line("warn", fmt::format("{} (and {} refusals before it not logged: more than {} a second)", text,
+                                 dropped_, per_second_));
     dropped_ = 0;
     return;
   }

@@ -3,15 +3,15 @@
 // printable first (control bytes escaped, cut to kMaxLogLine), so that a
 // client's strings can neither forge a line nor flood one; refusals of
 // requests are rate-limited (RefusalLog).
+#include <fmt/chrono.h>
+#include <fmt/format.h>
+
 #include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <functional>
 #include <string>
 #include <string_view>
-
-#include <fmt/chrono.h>
-#include <fmt/format.h>
 
 namespace chute::server {
 
@@ -46,7 +46,8 @@ class RefusalLog {
  public:
   explicit RefusalLog(int per_second = 10) : per_second_(per_second) {}
   // Logs the refusal, or counts it when this second's share is used up.
-  void refused(const std::string& text, std::chrono::steady_clock::time_point now = std::chrono::steady_clock::now());
+  void refused(const std::string& text,
+               std::chrono::steady_clock::time_point now = std::chrono::steady_clock::now());
   std::uint64_t dropped_total() const { return dropped_total_; }
 
  private:

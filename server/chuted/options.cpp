@@ -47,7 +47,8 @@ std::map<std::string, std::string> parse(const std::string& path, const std::str
     line = trim(line.substr(0, line.find('#')));
     if (line.empty()) continue;
     const auto eq = line.find('=');
-    if (eq == std::string::npos) throw std::runtime_error(path + ":" + std::to_string(n) + ": expected key = value");
+    if (eq == std::string::npos)
+      throw std::runtime_error(path + ":" + std::to_string(n) + ": expected key = value");
     values[trim(line.substr(0, eq))] = trim(line.substr(eq + 1));
   }
   return values;
@@ -55,13 +56,14 @@ std::map<std::string, std::string> parse(const std::string& path, const std::str
 
 // A config value that must be a whole number of at least `least` (and fit
 // an int when `as_int`); the error names the file and the key.
-long long whole_number(const std::string& path, const std::string& key, const std::string& value, long long least,
-                       const std::string& least_says, bool as_int = false) {
+long long whole_number(const std::string& path, const std::string& key, const std::string& value,
+                       long long least, const std::string& least_says, bool as_int = false) {
   long long parsed = 0;
   try {
     std::size_t used = 0;
     parsed = std::stoll(value, &used);
-    if (used != value.size() || (as_int && parsed > std::numeric_limits<int>::max())) throw std::invalid_argument(value);
+    if (used != value.size() || (as_int && parsed > std::numeric_limits<int>::max()))
+      throw std::invalid_argument(value);
   } catch (const std::exception&) {
     throw std::runtime_error(path + ": " + key + ": expected a whole number, got " + value);
   }
@@ -71,8 +73,11 @@ long long whole_number(const std::string& path, const std::string& key, const st
 
 }  // namespace
 
-void apply_config_file(const std::string& path, ServerOptions& options, const std::vector<std::string>& keep) {
-  const auto kept = [&](const std::string& key) { return std::find(keep.begin(), keep.end(), key) != keep.end(); };
+void apply_config_file(const std::string& path, ServerOptions& options,
+                       const std::vector<std::string>& keep) {
+  const auto kept = [&](const std::string& key) {
+    return std::find(keep.begin(), keep.end(), key) != keep.end();
+  };
   for (const auto& [name, value] : parse(path, read_file(path))) {
     std::string key = name;
     std::replace(key.begin(), key.end(), '_', '-');
@@ -91,7 +96,8 @@ void apply_config_file(const std::string& path, ServerOptions& options, const st
       }
       if (options.threads < 1) throw std::runtime_error(path + ": threads: must be at least 1");
     } else if (key == "max-runs") {
-      options.max_runs = static_cast<int>(whole_number(path, key, value, 0, "must be 0 (cores / threads) or more", true));
+      options.max_runs =
+          static_cast<int>(whole_number(path, key, value, 0, "must be 0 (cores / threads) or more", true));
     } else if (key == "max-request-bytes") {
       options.max_request_bytes = whole_number(path, key, value, 1, "must be at least 1, got " + value);
     } else if (key == "max-particles") {

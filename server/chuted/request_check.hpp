@@ -23,7 +23,8 @@ inline constexpr std::size_t kMaxPathLength = 4096;
 std::optional<RequestError> check_run_id(const std::string& field, const std::string& id);
 // A client's free text (a label, a file path): at most max_bytes, without
 // control characters.
-std::optional<RequestError> check_text(const std::string& field, const std::string& text, std::size_t max_bytes);
+std::optional<RequestError> check_text(const std::string& field, const std::string& text,
+                                       std::size_t max_bytes);
 
 // The run id a command addresses ("" for StartRun, Shutdown and a Status of every run).
 std::string target_run_id(const v1::Request& request);

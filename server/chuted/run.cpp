@@ -34,18 +34,25 @@ struct StopDuringPreparation {
 };
 
 std::int64_t wall_time_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
+  return std::chrono::duration_cast<std::chrono::nanoseconds>(
+             std::chrono::system_clock::now().time_since_epoch())
       .count();
 }
 
 v1::FlowState to_proto(FlowState s) {
   switch (s) {
-    case FlowState::at_rest: return v1::FLOW_STATE_AT_REST;
-    case FlowState::steady: return v1::FLOW_STATE_STEADY;
-    case FlowState::accelerating: return v1::FLOW_STATE_ACCELERATING;
-    case FlowState::decelerating: return v1::FLOW_STATE_DECELERATING;
-    case FlowState::avalanching: return v1::FLOW_STATE_AVALANCHING;
-    case FlowState::irregular: return v1::FLOW_STATE_IRREGULAR;
+    case FlowState::at_rest:
+      return v1::FLOW_STATE_AT_REST;
+    case FlowState::steady:
+      return v1::FLOW_STATE_STEADY;
+    case FlowState::accelerating:
+      return v1::FLOW_STATE_ACCELERATING;
+    case FlowState::decelerating:
+      return v1::FLOW_STATE_DECELERATING;
+    case FlowState::avalanching:
+      return v1::FLOW_STATE_AVALANCHING;
+    case FlowState::irregular:
+      return v1::FLOW_STATE_IRREGULAR;
   }
   return v1::FLOW_STATE_UNSPECIFIED;
 }
@@ -67,9 +74,11 @@ std::optional<Refusal> refusal(const v1::Request& request, std::int64_t target, 
   if (target < earliest)
     return Refusal{request.has_at_step() ? "at_step" : "at_time",
                    "step " + std::to_string(target) + " is past: " + where};
-  if (request.command_case() == v1::Request::kHold && request.hold().has_step() && request.hold().step() < target)
+  if (request.command_case() == v1::Request::kHold && request.hold().has_step() &&
+      request.hold().step() < target)
     return Refusal{"hold.step", "step " + std::to_string(request.hold().step()) +
-                                    " is before the step the hold applies at (" + std::to_string(target) + ")"};
+                                    " is before the step the hold applies at (" + std::to_string(target) +
+                                    ")"};
   return std::nullopt;
 }
 
@@ -169,8 +178,8 @@ class RunThread {
     }
     profiler_.emplace(setup_.config.profile, *sim_);
     open_snapshots();
-    kinetic_window_ = static_cast<std::size_t>(
-        std::max<std::int64_t>(3, setup_.config.profile.window / std::max<std::int64_t>(1, setup_.config.trace_interval)));
+    kinetic_window_ = static_cast<std::size_t>(std::max<std::int64_t>(
+        3, setup_.config.profile.window / std::max<std::int64_t>(1, setup_.config.trace_interval)));
     run_.phase_ = control_.paused() ? v1::RUN_PHASE_PAUSED : v1::RUN_PHASE_RUNNING;
     publish_info();
     publish_status(v1::RunStatus::STARTED);
@@ -192,7 +201,8 @@ class RunThread {
         write_checkpoint(setup_.paths.kept_checkpoint(step));
         for (auto& [identity, reply] : checkpoint_replies) send_reply(identity, reply);
       }
-      if (control_.stopped()) return end(v1::RUN_PHASE_STOPPED, v1::RunStatus::STOPPED, "stopped by a Stop command");
+      if (control_.stopped())
+        return end(v1::RUN_PHASE_STOPPED, v1::RunStatus::STOPPED, "stopped by a Stop command");
       if (control_.reached_end(step))
         return end(v1::RUN_PHASE_FINISHED, v1::RunStatus::FINISHED, "reached its run_time");
       if (run_.shutdown_.load()) {
@@ -235,8 +245,8 @@ class RunThread {
       batch.pop_front();
       // A Stop for now (not one scheduled for a later step) ends the preparation.
       const bool stop_now = c.request.command_case() == v1::Request::kStop &&
-                            target_step(c.request, setup_.first_step(), setup_.config.scene.engine.time_step) <=
-                                setup_.first_step();
+                            target_step(c.request, setup_.first_step(),
+                                        setup_.config.scene.engine.time_step) <= setup_.first_step();
       if (stop_now) {
         std::lock_guard lock(run_.mutex_);  // the rest wait for the stopped run to refuse them
         run_.queue_.insert(run_.queue_.begin(), std::make_move_iterator(batch.begin()),
@@ -255,8 +265,8 @@ class RunThread {
     reply.set_request_id(stop.request.request_id());
     try {
       setup_.log->append(record_of(stop.request, step));
-      write_file_atomic(setup_.paths.finished,
-                        ended_marker(v1::RUN_PHASE_STOPPED, step, "stopped by a Stop command while preparing"));
+      write_file_atomic(setup_.paths.finished, ended_marker(v1::RUN_PHASE_STOPPED, step,
+                                                            "stopped by a Stop command while preparing"));
     } catch (const std::exception& e) {
       reply.set_ok(false);
       reply.mutable_error()->set_reason(std::string("could not log the stop: ") + e.what());
@@ -287,8 +297,8 @@ class RunThread {
       reply.set_request_id(c.request.request_id());
       const std::int64_t target = target_step(c.request, step, setup_.config.scene.engine.time_step);
       if (auto why = refusal(c.request, target, step,
-                             "the run is at step " + std::to_string(step) + " (t = " + format_number(sim_->time()) +
-                                 " tau)")) {
+                             "the run is at step " + std::to_string(step) +
+                                 " (t = " + format_number(sim_->time()) + " tau)")) {
         reply.set_ok(false);
         reply.mutable_error()->set_field(why->field);
         reply.mutable_error()->set_reason(why->reason);
@@ -362,7 +372,8 @@ class RunThread {
     try {
       setup_.log->append(record);
     } catch (const std::exception& e) {
-      log_error("{}: could not log the hold at step {} (a restart may hold elsewhere): {}", setup_.id, step, e.what());
+      log_error("{}: could not log the hold at step {} (a restart may hold elsewhere): {}", setup_.id, step,
+                e.what());
     }
     apply(record, false);
     log_info("{}: {} at step {}: held", setup_.id, v1::FlowState_Name(wanted), step);
@@ -388,15 +399,16 @@ class RunThread {
       kinetic_.push_back(s.kinetic_energy_per_particle);
       if (kinetic_.size() > kinetic_window_) kinetic_.pop_front();
       if (kinetic_.size() == kinetic_window_) {
-        const v1::FlowState state =
-            to_proto(classify_flow(std::vector<double>(kinetic_.begin(), kinetic_.end()), setup_.config.flow));
+        const v1::FlowState state = to_proto(
+            classify_flow(std::vector<double>(kinetic_.begin(), kinetic_.end()), setup_.config.flow));
         if (state != run_.flow_state_.load()) {
           run_.flow_state_ = state;
           publish_status(v1::RunStatus::FLOW_STATE);
         }
       }
     }
-    if (setup_.config.checkpoint_interval > 0 && step % setup_.config.checkpoint_interval == 0) write_checkpoint();
+    if (setup_.config.checkpoint_interval > 0 && step % setup_.config.checkpoint_interval == 0)
+      write_checkpoint();
     if (snapshots_ && step % setup_.config.snapshot_interval == 0) write_snapshot();
   }
 
@@ -407,7 +419,8 @@ class RunThread {
     const std::string stem = setup_.paths.snapshots(setup_.first_step());
     try {
       snapshots_.emplace(stem);
-      log_info("{}: snapshots every {} steps in {}.xmf (and .h5)", setup_.id, setup_.config.snapshot_interval, stem);
+      log_info("{}: snapshots every {} steps in {}.xmf (and .h5)", setup_.id, setup_.config.snapshot_interval,
+               stem);
     } catch (const std::exception& e) {
       log_error("{}: no snapshots: {}", setup_.id, e.what());
       snapshots_.reset();
@@ -548,8 +561,10 @@ void Run::mark_ended(const EndedMarker& marker) {
 
 void Run::set_queue_position(std::int64_t position) {
   queue_position_ = position;
-  if (position > 0) phase_ = v1::RUN_PHASE_QUEUED;
-  else if (phase_.load() == v1::RUN_PHASE_QUEUED) phase_ = v1::RUN_PHASE_PREPARING;
+  if (position > 0)
+    phase_ = v1::RUN_PHASE_QUEUED;
+  else if (phase_.load() == v1::RUN_PHASE_QUEUED)
+    phase_ = v1::RUN_PHASE_PREPARING;
 }
 
 v1::Reply Run::log_while_queued(const v1::Request& request) {
@@ -584,8 +599,8 @@ v1::Reply Run::log_while_queued(const v1::Request& request) {
 
 void Run::stop_queued(const v1::Request& stop) {
   setup_.log->append(record_of(stop, step_.load()));
-  write_file_atomic(setup_.paths.finished,
-                    ended_marker(v1::RUN_PHASE_STOPPED, step_.load(), "stopped by a Stop command before it started"));
+  write_file_atomic(setup_.paths.finished, ended_marker(v1::RUN_PHASE_STOPPED, step_.load(),
+                                                        "stopped by a Stop command before it started"));
   queue_position_ = 0;
   phase_ = v1::RUN_PHASE_STOPPED;
 }
@@ -595,7 +610,9 @@ Run::~Run() {
   join();
 }
 
-void Run::start() { thread_ = std::thread([this] { main(); }); }
+void Run::start() {
+  thread_ = std::thread([this] { main(); });
+}
 
 void Run::main() {
 #ifdef _OPENMP
@@ -653,7 +670,8 @@ v1::RunInfo Run::info() const {
   i.set_queue_position(queue_position_.load());
   i.set_label(setup_.label);
   if (setup_.run_time) i.set_run_time(*setup_.run_time);
-  if (setup_.config.snapshot_interval > 0) i.set_snapshot_series(setup_.paths.snapshots(setup_.first_step()) + ".xmf");
+  if (setup_.config.snapshot_interval > 0)
+    i.set_snapshot_series(setup_.paths.snapshots(setup_.first_step()) + ".xmf");
   return i;
 }
 

@@ -17,7 +17,6 @@
 #include <string>
 #include <thread>
 #include <vector>
-
 #include <zmq.hpp>
 #include <zmq_addon.hpp>
 
@@ -34,13 +33,13 @@ struct RunSetup {
   std::string id;
   RunPaths paths;
   scenefile::RunConfig config;
-  v1::Scene scene;                 // complete (scenefile::to_proto of config)
-  std::optional<double> run_time;  // [tau]
-  std::unique_ptr<eventlog::EventLogWriter> log;  // StartRun already appended
+  v1::Scene scene;                                   // complete (scenefile::to_proto of config)
+  std::optional<double> run_time;                    // [tau]
+  std::unique_ptr<eventlog::EventLogWriter> log;     // StartRun already appended
   std::vector<v1::EventRecord> logged_while_queued;  // appended to `log` after it was opened
-  bool resume = false;             // continue from checkpoint + log
-  bool hold_at_start = false;      // StartRun.hold_at_start
-  std::string label;               // StartRun.label
+  bool resume = false;                               // continue from checkpoint + log
+  bool hold_at_start = false;                        // StartRun.hold_at_start
+  std::string label;                                 // StartRun.label
   // A run from a saved state starts from paths.origin (written when the run
   // was accepted), at this step; a fresh pour starts at step 0.
   v1::RunOrigin origin;

@@ -37,9 +37,15 @@ void RunControl::apply(const v1::Request& request, std::int64_t step) {
       }
       break;
     }
-    case v1::Request::kPause: paused_ = true; break;
-    case v1::Request::kResume: paused_ = false; break;
-    case v1::Request::kStop: stopped_ = true; break;
+    case v1::Request::kPause:
+      paused_ = true;
+      break;
+    case v1::Request::kResume:
+      paused_ = false;
+      break;
+    case v1::Request::kStop:
+      stopped_ = true;
+      break;
     case v1::Request::kHold: {
       const auto& h = request.hold();
       hold_step_ = h.has_step() ? h.step() : -1;
@@ -47,7 +53,8 @@ void RunControl::apply(const v1::Request& request, std::int64_t step) {
       hold_reached_ = h.reached_flow_state();
       break;
     }
-    default: break;
+    default:
+      break;
   }
 }
 

@@ -16,7 +16,12 @@ namespace fs = std::filesystem;
 
 RunPaths run_paths(const std::string& run_dir, const std::string& run_id) {
   const std::string d = (fs::path(run_dir) / run_id).string();
-  return {d, d + "/scene.json", d + "/events.log", d + "/checkpoint.h5", d + "/final.h5", d + "/finished",
+  return {d,
+          d + "/scene.json",
+          d + "/events.log",
+          d + "/checkpoint.h5",
+          d + "/final.h5",
+          d + "/finished",
           d + "/origin.h5"};
 }
 
@@ -25,14 +30,16 @@ std::string RunPaths::kept_checkpoint(std::int64_t step) const {
 }
 
 std::string RunPaths::snapshots(std::int64_t first_step) const {
-  return dir + (first_step == 0 ? std::string("/snapshots") : "/snapshots-from-" + std::to_string(first_step));
+  return dir +
+         (first_step == 0 ? std::string("/snapshots") : "/snapshots-from-" + std::to_string(first_step));
 }
 
 long run_number(const std::string& run_id) {
   const std::string prefix = "run-";
   if (run_id.size() <= prefix.size() || run_id.compare(0, prefix.size(), prefix) != 0) return 0;
   const std::string digits = run_id.substr(prefix.size());
-  if (digits.size() > 15 || !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
+  if (digits.size() > 15 ||
+      !std::all_of(digits.begin(), digits.end(), [](char c) { return c >= '0' && c <= '9'; }))
     return 0;
   if (digits[0] == '0') return 0;
   return std::stol(digits);
@@ -62,7 +69,9 @@ long next_run_number(const std::string& run_dir) {
 }
 
 std::string ended_marker(v1::RunPhase phase, std::int64_t step, const std::string& reason) {
-  const char* name = phase == v1::RUN_PHASE_STOPPED ? "stopped" : phase == v1::RUN_PHASE_FAILED ? "failed" : "finished";
+  const char* name = phase == v1::RUN_PHASE_STOPPED  ? "stopped"
+                     : phase == v1::RUN_PHASE_FAILED ? "failed"
+                                                     : "finished";
   return std::string(name) + " at step " + std::to_string(step) + ": " + reason + "\n";
 }
 
@@ -75,7 +84,9 @@ EndedMarker parse_ended_marker(const std::string& text) {
   const auto colon = line.find(": ", at_pos == std::string::npos ? 0 : at_pos);
   if ((word == "finished" || word == "stopped" || word == "failed") && at_pos == word.size() &&
       colon != std::string::npos) {
-    m.phase = word == "stopped" ? v1::RUN_PHASE_STOPPED : word == "failed" ? v1::RUN_PHASE_FAILED : v1::RUN_PHASE_FINISHED;
+    m.phase = word == "stopped"  ? v1::RUN_PHASE_STOPPED
+              : word == "failed" ? v1::RUN_PHASE_FAILED
+                                 : v1::RUN_PHASE_FINISHED;
     try {
       m.step = std::stoll(line.substr(at_pos + at.size(), colon - at_pos - at.size()));
     } catch (const std::exception&) {

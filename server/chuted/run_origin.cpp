@@ -5,8 +5,8 @@
 #include <optional>
 
 #include "chute/errors.hpp"
-#include "chute_io/lammps_data.hpp"
 #include "chute_io/checkpoint.hpp"
+#include "chute_io/lammps_data.hpp"
 #include "chute_io/state_checksum.hpp"
 #include "chute_scenejson/scene_error.hpp"
 #include "chute_scenejson/scene_json.hpp"
@@ -26,13 +26,15 @@ void check_fixed_fields(const v1::Scene& asked, const v1::Scene& state_scene, co
     throw OriginError{"start_run.scene." + field,
                       "cannot change in a run from " + what + " (the state has " + value + ")"};
   };
-  if (asked.has_pile_count() && state_scene.has_pile_count() && asked.pile_count() != state_scene.pile_count())
+  if (asked.has_pile_count() && state_scene.has_pile_count() &&
+      asked.pile_count() != state_scene.pile_count())
     refuse("pile_count", std::to_string(state_scene.pile_count()));
   if (asked.has_length_x() && state_scene.has_length_x() && asked.length_x() != state_scene.length_x())
     refuse("length_x", format_number(state_scene.length_x()));
   if (asked.has_length_y() && state_scene.has_length_y() && asked.length_y() != state_scene.length_y())
     refuse("length_y", format_number(state_scene.length_y()));
-  if (asked.has_seed() && state_scene.has_seed() && asked.seed() != state_scene.seed()) refuse("seed", std::to_string(state_scene.seed()));
+  if (asked.has_seed() && state_scene.has_seed() && asked.seed() != state_scene.seed())
+    refuse("seed", std::to_string(state_scene.seed()));
   if (asked.has_polydispersity() && state_scene.has_polydispersity() &&
       asked.polydispersity() != state_scene.polydispersity())
     refuse("polydispersity", format_number(state_scene.polydispersity()));
@@ -67,7 +69,8 @@ scenefile::RunConfig merged_config(const v1::Scene& source, const v1::Scene& ask
 void check_state_matches(const SimulationState& state, const v1::Scene& scene, const std::string& what) {
   const auto mobile = static_cast<std::int64_t>(state.particles.mobile_count());
   if (mobile != scene.pile_count())
-    throw OriginError{"start_run", what + " holds " + std::to_string(mobile) + " mobile particles, its scene says " +
+    throw OriginError{"start_run", what + " holds " + std::to_string(mobile) +
+                                       " mobile particles, its scene says " +
                                        std::to_string(scene.pile_count())};
 }
 
@@ -121,12 +124,14 @@ StartingState from_fork(const std::string& run_dir, const v1::StartRun& start) {
   if (run_number(fork.run_id()) == 0)
     throw OriginError{"start_run.fork.run_id", "no run " + fork.run_id() + " on this server"};
   const RunPaths source = run_paths(run_dir, fork.run_id());
-  if (!exists(source.scene)) throw OriginError{"start_run.fork.run_id", "no run " + fork.run_id() + " on this server"};
+  if (!exists(source.scene))
+    throw OriginError{"start_run.fork.run_id", "no run " + fork.run_id() + " on this server"};
   std::map<std::int64_t, std::string> states;
   try {
     states = saved_states(source);
   } catch (const std::exception& e) {
-    throw OriginError{"start_run.fork.run_id", std::string("a saved state of ") + fork.run_id() + " is unreadable: " + e.what()};
+    throw OriginError{"start_run.fork.run_id",
+                      std::string("a saved state of ") + fork.run_id() + " is unreadable: " + e.what()};
   }
   auto chosen = states.end();
   if (fork.has_at_step()) {
@@ -138,7 +143,8 @@ StartingState from_fork(const std::string& run_dir, const v1::StartRun& start) {
     --chosen;
   } else {
     if (states.empty())
-      throw OriginError{"start_run.fork.run_id", fork.run_id() + " has no saved state yet (checkpoint it first)"};
+      throw OriginError{"start_run.fork.run_id",
+                        fork.run_id() + " has no saved state yet (checkpoint it first)"};
     chosen = std::prev(states.end());
   }
   chute_io::CheckpointContents saved = read_state(chosen->second, "start_run.fork");
@@ -174,7 +180,8 @@ StartingState from_checkpoint_file(const v1::StartRun& start, const scenefile::R
     check_fixed_fields(start.scene(), *source, path);
     s.config = merged_config(*source, start.scene(), saved.state.tilt_deg);
   } else {
-    s.config = config_for_bare_state(start.scene(), requested, geometry_of(saved.state.particles, saved.state.box), path);
+    s.config = config_for_bare_state(start.scene(), requested,
+                                     geometry_of(saved.state.particles, saved.state.box), path);
   }
   check_state_matches(saved.state, scenefile::to_proto(s.config), path);
   s.origin.set_file(fs::absolute(path).string());
@@ -212,10 +219,17 @@ StartingState starting_state(const std::string& run_dir, const v1::StartRun& sta
                              const scenefile::RunConfig& requested) {
   StartingState s;
   switch (start.origin_case()) {
-    case v1::StartRun::kFork: s = from_fork(run_dir, start); break;
-    case v1::StartRun::kCheckpointFile: s = from_checkpoint_file(start, requested); break;
-    case v1::StartRun::kLammpsDataFile: s = from_lammps_data(start, requested); break;
-    default: throw OriginError{"start_run", "no saved state to start from"};
+    case v1::StartRun::kFork:
+      s = from_fork(run_dir, start);
+      break;
+    case v1::StartRun::kCheckpointFile:
+      s = from_checkpoint_file(start, requested);
+      break;
+    case v1::StartRun::kLammpsDataFile:
+      s = from_lammps_data(start, requested);
+      break;
+    default:
+      throw OriginError{"start_run", "no saved state to start from"};
   }
   s.origin.set_step(s.state.step);
   s.origin.set_state_checksum(chute_io::state_checksum_hex(s.state));

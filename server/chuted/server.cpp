@@ -1,13 +1,12 @@
 #include "chuted/server.hpp"
 
-#include <zmq_addon.hpp>
-
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <optional>
 #include <thread>
 #include <vector>
+#include <zmq_addon.hpp>
 
 #include "chute_io/checkpoint.hpp"
 #include "chute_scenefile/scene_file.hpp"
@@ -25,7 +24,9 @@ std::string bind_socket(zmq::socket_t& socket, const std::string& endpoint) {
   return socket.get(zmq::sockopt::last_endpoint);
 }
 
-std::string as_string(const zmq::message_t& m) { return std::string(static_cast<const char*>(m.data()), m.size()); }
+std::string as_string(const zmq::message_t& m) {
+  return std::string(static_cast<const char*>(m.data()), m.size());
+}
 
 }  // namespace
 
@@ -41,14 +42,14 @@ Server::Server(ServerOptions options)
   pull_.bind(inproc_);
   router_.set(zmq::sockopt::linger, 1000);
   commands_endpoint_ = bind_socket(router_, options_.commands);
-  xpub_.set(zmq::sockopt::sndhwm, 1000);  // a slow subscriber loses messages; nothing waits for it
+  xpub_.set(zmq::sockopt::sndhwm, 1000);     // a slow subscriber loses messages; nothing waits for it
   xpub_.set(zmq::sockopt::xpub_verbose, 1);  // every subscription, also repeated ones, comes up
   xpub_.set(zmq::sockopt::linger, 0);
   stream_endpoint_ = bind_socket(xpub_, options_.stream);
   std::filesystem::create_directories(options_.run_dir);
   next_run_ = next_run_number(options_.run_dir);
-  log_info("commands on {}, stream on {}, runs in {}, {} thread(s) per run, {} run(s) at once", commands_endpoint_,
-           stream_endpoint_, options_.run_dir, options_.threads, max_runs());
+  log_info("commands on {}, stream on {}, runs in {}, {} thread(s) per run, {} run(s) at once",
+           commands_endpoint_, stream_endpoint_, options_.run_dir, options_.threads, max_runs());
   resume_runs();
 }
 
@@ -90,7 +91,8 @@ void Server::resume_runs() {
   start_waiting_runs();
 }
 
-RunSetup Server::setup_from_disk(const std::string& id, const RunPaths& paths, const eventlog::EventLog& log) const {
+RunSetup Server::setup_from_disk(const std::string& id, const RunPaths& paths,
+                                 const eventlog::EventLog& log) const {
   if (log.records.empty() || log.records.front().command().command_case() != v1::Request::kStartRun)
     throw std::runtime_error("the event log does not start with StartRun");
   RunSetup setup;
@@ -109,8 +111,8 @@ RunSetup Server::setup_from_disk(const std::string& id, const RunPaths& paths, c
 
 void Server::list_ended_run(const std::string& id, const RunPaths& paths) {
   try {
-    auto run = std::make_unique<Run>(setup_from_disk(id, paths, eventlog::read_event_log(paths.events)), context_,
-                                     inproc_);
+    auto run = std::make_unique<Run>(setup_from_disk(id, paths, eventlog::read_event_log(paths.events)),
+                                     context_, inproc_);
     run->mark_ended(parse_ended_marker(read_file(paths.finished)));
     runs_[id] = std::move(run);
   } catch (const std::exception& e) {
@@ -190,7 +192,8 @@ void Server::handle(const std::string& identity, const v1::Request& request) {
     return;
   }
   switch (request.command_case()) {
-    case v1::Request::kStartRun: return start_run(identity, request, std::move(config));
+    case v1::Request::kStartRun:
+      return start_run(identity, request, std::move(config));
     case v1::Request::kShutdown: {
       v1::Reply reply;
       reply.set_request_id(request.request_id());
@@ -203,19 +206,22 @@ void Server::handle(const std::string& identity, const v1::Request& request) {
       v1::Reply reply;
       reply.set_request_id(request.request_id());
       const std::string id = target_run_id(request);
-      if (!id.empty() && !runs_.count(id)) return send_error(identity, request.request_id(), "status.run_id",
-                                                             "no run " + id + " on this server");
+      if (!id.empty() && !runs_.count(id))
+        return send_error(identity, request.request_id(), "status.run_id",
+                          "no run " + id + " on this server");
       for (const auto& [rid, run] : runs_)
         if (id.empty() || rid == id) *reply.add_runs() = run->info();
       reply.set_ok(true);
       return send_reply(identity, reply);
     }
-    default: break;
+    default:
+      break;
   }
   const std::string field = command_name(request) + ".run_id";
   const std::string id = target_run_id(request);
   const auto it = runs_.find(id);
-  if (it == runs_.end()) return send_error(identity, request.request_id(), field, "no run " + id + " on this server");
+  if (it == runs_.end())
+    return send_error(identity, request.request_id(), field, "no run " + id + " on this server");
   if (it->second->ended() || it->second->exited())
     return send_error(identity, request.request_id(), field, id + " has ended");
   if (!it->second->started() && request.command_case() == v1::Request::kStop && !request.has_at_step() &&
@@ -224,7 +230,8 @@ void Server::handle(const std::string& identity, const v1::Request& request) {
     try {
       it->second->stop_queued(request);
     } catch (const std::exception& e) {
-      return send_error(identity, request.request_id(), field, std::string("could not stop the queued run: ") + e.what());
+      return send_error(identity, request.request_id(), field,
+                        std::string("could not stop the queued run: ") + e.what());
     }
     log_info("{}: stopped while queued", id);
     start_waiting_runs();
@@ -240,14 +247,16 @@ void Server::handle(const std::string& identity, const v1::Request& request) {
 
 std::optional<std::string> Server::over_particle_limits(std::int64_t particles) const {
   if (particles > options_.max_particles)
-    return fmt::format("{} particles, more than max-particles ({}) of this server", particles, options_.max_particles);
+    return fmt::format("{} particles, more than max-particles ({}) of this server", particles,
+                       options_.max_particles);
   std::int64_t others = 0;
   for (const auto& [id, run] : runs_)
     if (!run->ended()) others += run->pile_count();
   if (others + particles > options_.max_total_particles)
-    return fmt::format("{} particles, with the {} of the runs not ended more than max-total-particles ({}) of this "
-                       "server",
-                       particles, others, options_.max_total_particles);
+    return fmt::format(
+        "{} particles, with the {} of the runs not ended more than max-total-particles ({}) of this "
+        "server",
+        particles, others, options_.max_total_particles);
   return std::nullopt;
 }
 
@@ -296,9 +305,9 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
       *record.mutable_command() = request;
       *record.mutable_command()->mutable_start_run()->mutable_scene() = setup.scene;  // complete
       record.set_step(setup.origin.step());
-      record.set_wall_time_unix_ns(
-          std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::system_clock::now().time_since_epoch())
-              .count());
+      record.set_wall_time_unix_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
+                                       std::chrono::system_clock::now().time_since_epoch())
+                                       .count());
       if (from_state) *record.mutable_origin() = setup.origin;
       log.append(record);
     }
@@ -324,8 +333,8 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
   reply.set_effective_step(added.info().step());
   if (from_state)
     log_info("{}: accepted (N = {}), from {} {} at step {}", id, config.scene.pile_count,
-             from_state->origin.run_id().empty() ? "file" : from_state->origin.run_id(), from_state->origin.file(),
-             from_state->origin.step());
+             from_state->origin.run_id().empty() ? "file" : from_state->origin.run_id(),
+             from_state->origin.file(), from_state->origin.step());
   else
     log_info("{}: accepted (N = {})", id, config.scene.pile_count);
   start_waiting_runs();
@@ -387,7 +396,8 @@ void Server::on_internal() {
         zmq::send_multipart(xpub_, out, zmq::send_flags::dontwait);
       }
     } else if (frames.size() == 3 && as_string(frames[0]) == "R") {
-      std::array<zmq::const_buffer, 3> out{zmq::buffer(frames[1].data(), frames[1].size()), zmq::const_buffer{},
+      std::array<zmq::const_buffer, 3> out{zmq::buffer(frames[1].data(), frames[1].size()),
+                                           zmq::const_buffer{},
                                            zmq::buffer(frames[2].data(), frames[2].size())};
       zmq::send_multipart(router_, out, zmq::send_flags::dontwait);
     }
@@ -405,8 +415,8 @@ void Server::send_error(const std::string& identity, std::uint64_t request_id, c
   // The reason may quote the client's own strings (a run id, a file name):
   // escaped and cut in the reply, as in the log.
   const std::string safe_field = printable(field, kMaxEchoed), safe_reason = printable(reason, kMaxEchoed);
-  refusals_.refused(fmt::format("refused request {}: {}{}", request_id, safe_field.empty() ? "" : safe_field + ": ",
-                                safe_reason));
+  refusals_.refused(fmt::format("refused request {}: {}{}", request_id,
+                                safe_field.empty() ? "" : safe_field + ": ", safe_reason));
   v1::Reply reply;
   reply.set_request_id(request_id);
   reply.set_ok(false);

@@ -7,12 +7,11 @@
 #include <map>
 #include <memory>
 #include <string>
-
 #include <zmq.hpp>
 
+#include "chuted/log.hpp"
 #include "chuted/options.hpp"
 #include "chuted/run.hpp"
-#include "chuted/log.hpp"
 #include "chuted/stream_cache.hpp"
 
 namespace chute::server {

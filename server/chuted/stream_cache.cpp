@@ -8,11 +8,16 @@ std::string stream_topic(const std::string& run_id, const std::string& kind) { r
 
 std::string stream_kind(const v1::StreamMessage& message) {
   switch (message.body_case()) {
-    case v1::StreamMessage::kProfile: return "profile";
-    case v1::StreamMessage::kTrace: return "trace";
-    case v1::StreamMessage::kStatus: return "status";
-    case v1::StreamMessage::kAppliedCommand: return "command";
-    default: return "unknown";
+    case v1::StreamMessage::kProfile:
+      return "profile";
+    case v1::StreamMessage::kTrace:
+      return "trace";
+    case v1::StreamMessage::kStatus:
+      return "status";
+    case v1::StreamMessage::kAppliedCommand:
+      return "command";
+    default:
+      return "unknown";
   }
 }
 
@@ -30,10 +35,12 @@ std::pair<std::string, std::string> StreamCache::publish(v1::StreamMessage messa
   return {topic, std::move(bytes)};
 }
 
-std::vector<std::pair<std::string, std::string>> StreamCache::latest_matching(const std::string& prefix) const {
+std::vector<std::pair<std::string, std::string>> StreamCache::latest_matching(
+    const std::string& prefix) const {
   std::vector<std::pair<std::string, std::string>> out;
   for (const auto& [topic, bytes] : latest_)
-    if (topic.compare(0, prefix.size(), prefix) == 0 && topic.size() >= prefix.size()) out.emplace_back(topic, bytes);
+    if (topic.compare(0, prefix.size(), prefix) == 0 && topic.size() >= prefix.size())
+      out.emplace_back(topic, bytes);
   return out;
 }
 
