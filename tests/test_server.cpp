@@ -4,7 +4,9 @@
 
 #include <atomic>
 #include <fstream>
+#include <iostream>
 #include <iterator>
+#include <map>
 #include <mutex>
 #include <thread>
 
@@ -187,11 +189,25 @@ TEST_F(ServerTest, StreamsProfilesAndTracesAndAppliesTiltAtTheRepliedStep) {
   EXPECT_EQ(command->message.header().step(), tilted.effective_step());
   EXPECT_EQ(command->message.applied_command().command().set_tilt().tilt_deg(), 20.0);
 
-  // A late subscriber gets the latest of each kind at once.
-  Subscriber late(ctx_, server_->stream_endpoint(), id + "/");
-  const auto again = late.wait_for([&](const Received& r) { return r.topic == id + "/command"; }, 5000ms);
-  ASSERT_TRUE(again);
-  EXPECT_EQ(again->message.header().sequence(), command->message.header().sequence());
+  // A late subscriber gets the latest of each kind in the reply to Status
+  // {latest}; the stream itself sends nothing again (to it or to anyone).
+  Subscriber late(ctx_, server_->stream_endpoint(), id + "/command");
+  v1::Request latest;
+  latest.mutable_status()->set_run_id(id);
+  latest.mutable_status()->set_latest(true);
+  const v1::Reply with_latest = client.request(latest, 30);
+  ASSERT_TRUE(with_latest.ok());
+  std::map<std::string, v1::StreamMessage> newest;
+  for (const std::string& bytes : with_latest.latest_messages()) {
+    v1::StreamMessage m;
+    ASSERT_TRUE(m.ParseFromString(bytes));
+    EXPECT_EQ(m.header().run_id(), id);
+    newest[std::string(v1::StreamMessage::descriptor()->FindFieldByNumber(m.body_case())->name())] = m;
+  }
+  ASSERT_TRUE(newest.count("applied_command"));
+  EXPECT_EQ(newest["applied_command"].header().sequence(), command->message.header().sequence());
+  EXPECT_TRUE(newest.count("trace") && newest.count("profile") && newest.count("status"));
+  EXPECT_FALSE(late.wait_for([&](const Received&) { return true; }, 500ms)) << "a subscription made the stream re-send";
 
   v1::Request status;
   status.mutable_status();
@@ -217,6 +233,51 @@ TEST_F(ServerTest, StreamsProfilesAndTracesAndAppliesTiltAtTheRepliedStep) {
 
 // The accuracy preset and the values it set travel with the run: in its
 // status, its stored scene and its final checkpoint.
+// One peer subscribes, unsubscribes and reconnects in a loop while another
+// reads: the reader gets every message once, in sequence (before, every
+// subscription made the server re-send its latest messages to everyone).
+TEST_F(ServerTest, ASubscriptionFloodCostsAnotherReaderNothing) {
+  Subscriber reader(ctx_, server_->stream_endpoint(), "");
+  Client client(ctx_, server_->commands_endpoint());
+  std::this_thread::sleep_for(200ms);  // let the subscription arrive
+  const v1::Reply started = client.request(start_request(tiny_scene()), 1);
+  ASSERT_TRUE(started.ok()) << started.error().reason();
+  const std::string id = started.runs(0).run_id();
+  ASSERT_TRUE(reader.wait_for([&](const Received& r) { return r.topic == id + "/trace"; }));
+
+  std::atomic<bool> flooding{true};
+  std::atomic<long> subscriptions{0};
+  std::thread flood([&] {
+    while (flooding.load()) {
+      zmq::socket_t s(ctx_, zmq::socket_type::sub);
+      s.set(zmq::sockopt::linger, 0);
+      s.connect(server_->stream_endpoint());
+      for (int i = 0; i < 200 && flooding.load(); ++i) {
+        s.set(zmq::sockopt::subscribe, id + "/");
+        s.set(zmq::sockopt::unsubscribe, id + "/");
+        s.set(zmq::sockopt::subscribe, "");
+        subscriptions += 3;
+      }
+    }
+  });
+  (void)reader.wait_for([](const Received&) { return false; }, 3000ms);
+  flooding.store(false);
+  flood.join();
+  (void)reader.wait_for([](const Received&) { return false; }, 300ms);
+
+  std::map<std::string, std::vector<std::uint64_t>> sequences;
+  for (const Received& r : reader.seen)
+    if (r.topic.rfind(id + "/", 0) == 0) sequences[r.topic].push_back(r.message.header().sequence());
+  ASSERT_GT(sequences[id + "/trace"].size(), 20u);
+  for (const auto& [topic, seq] : sequences)
+    for (std::size_t i = 1; i < seq.size(); ++i)
+      ASSERT_EQ(seq[i], seq[i - 1] + 1) << topic << ": message " << i << " of " << seq.size() << " after "
+                                        << subscriptions.load() << " subscriptions by another peer";
+  std::cout << "[ flood    ] " << subscriptions.load() << " subscriptions by one peer; the reader got "
+            << sequences[id + "/trace"].size() << " traces and " << sequences[id + "/profile"].size()
+            << " profiles, each once and none missing\n";
+}
+
 TEST_F(ServerTest, ARunSaysWhichAccuracyMadeIt) {
   Subscriber sub(ctx_, server_->stream_endpoint(), "");
   Client client(ctx_, server_->commands_endpoint());

@@ -14,14 +14,16 @@ namespace chute::client {
 int record_run(const Session& session, const RecordOptions& options) {
   if (options.until != "finished" && options.until != "steady" && options.until != "rest")
     throw ClientError(kUsage, "--until: expected finished, steady or rest, got " + options.until);
-  // Subscribe first, so nothing between the Status reply and the first
-  // message is lost.
+  // Subscribe first and ask for the latest after the welcome, so that
+  // nothing between the Status reply and the first live message is lost.
   StreamClient stream(*session.context, session.stream, options.run_id);
   CommandClient commands(*session.context, session.commands, session.timeout());
-  const v1::Reply reply = commands.call_ok(status_request(options.run_id));
+  (void)stream.wait_welcome(join_wait(session));
+  const v1::Reply reply = commands.call_ok(status_with_latest_request(options.run_id));
   if (reply.runs_size() < 1)
     throw ClientError(kServerError, "server error: runs: no run " + options.run_id + " in the Status reply");
   const v1::RunInfo& info = reply.runs(0);
+  stream.take_latest(reply);
   Recorder recorder(options.path, options.append);
   if (options.append)
     for (const auto& [kind, last] : recorder.last_messages())

@@ -85,6 +85,11 @@ v1::Request status_request(const std::string& run_id) {
   request.mutable_status()->set_run_id(run_id);
   return request;
 }
+v1::Request status_with_latest_request(const std::string& run_id) {
+  v1::Request request = status_request(run_id);
+  request.mutable_status()->set_latest(true);
+  return request;
+}
 v1::Request checkpoint_request(const std::string& run_id) {
   v1::Request request;
   request.mutable_checkpoint()->set_run_id(run_id);

@@ -37,6 +37,8 @@ v1::Request pause_request(const std::string& run_id);
 v1::Request resume_request(const std::string& run_id);
 v1::Request stop_request(const std::string& run_id);
 v1::Request status_request(const std::string& run_id);  // empty: every run
+// Status of one run with its latest stream message of each kind (a late join).
+v1::Request status_with_latest_request(const std::string& run_id);
 v1::Request checkpoint_request(const std::string& run_id);
 // Holds the run at `step`, or at the first classification finding `until`;
 // neither: releases it.

@@ -1,6 +1,7 @@
 #pragma once
 // What every subcommand shares: endpoints, timeout, output mode, the
 // ZeroMQ context, and Ctrl-C.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <ostream>
@@ -23,6 +24,13 @@ struct Session {
     return std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));
   }
 };
+
+// How long a subscriber waits for the stream's welcome before it asks for
+// the latest messages anyway: the timeout, at most 5 s (a server that does
+// not answer is found out by the Status request that follows).
+inline std::chrono::milliseconds join_wait(const Session& session) {
+  return std::min(session.timeout(), std::chrono::milliseconds(5000));
+}
 
 // Set by SIGINT (once the handler is installed) or by a test.
 std::atomic<bool>& interrupted();

@@ -45,6 +45,7 @@ StreamClient::StreamClient(zmq::context_t& context, const std::string& endpoint,
     : socket_(context, zmq::socket_type::sub), prefix_(run_id + "/") {
   socket_.set(zmq::sockopt::linger, 0);
   socket_.set(zmq::sockopt::subscribe, prefix_);
+  socket_.set(zmq::sockopt::subscribe, kStreamWelcome);
   try {
     socket_.connect(endpoint);
   } catch (const zmq::error_t& e) {
@@ -52,7 +53,7 @@ StreamClient::StreamClient(zmq::context_t& context, const std::string& endpoint,
   }
 }
 
-std::optional<Received> StreamClient::next(std::chrono::milliseconds wait) {
+std::optional<Received> StreamClient::receive(std::chrono::milliseconds wait) {
   const auto deadline = std::chrono::steady_clock::now() + wait;
   for (;;) {
     auto left =
@@ -62,16 +63,67 @@ std::optional<Received> StreamClient::next(std::chrono::milliseconds wait) {
     if (zmq::poll(&item, 1, left) == 0) return std::nullopt;
     std::vector<zmq::message_t> frames;
     (void)zmq::recv_multipart(socket_, std::back_inserter(frames));
+    if (frames.size() == 1 && frames[0].to_string() == kStreamWelcome) {
+      welcomed_ = true;
+      return std::nullopt;
+    }
     if (frames.size() != 2) continue;
     const std::string topic = frames[0].to_string();
     if (topic.rfind(prefix_, 0) != 0) continue;
     Received received;
     received.kind = topic.substr(prefix_.size());
     if (!received.message.ParseFromArray(frames[1].data(), static_cast<int>(frames[1].size()))) continue;
-    if (!tracker_.accept(received.kind, received.message.header().sequence(), &received.gap,
-                         received.message.header().server_instance(), received.message.header().step()))
-      continue;
     return received;
+  }
+}
+
+bool StreamClient::wait_welcome(std::chrono::milliseconds wait) {
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  while (!welcomed_) {
+    const auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return false;
+    if (auto live = receive(left)) pending_.push_back(std::move(*live));
+  }
+  return true;
+}
+
+void StreamClient::take_latest(const v1::Reply& status) {
+  std::vector<Received> latest;
+  for (const std::string& bytes : status.latest_messages()) {
+    Received r;
+    if (!r.message.ParseFromString(bytes)) continue;
+    r.kind = kind_of(r.message);
+    if (!r.kind.empty()) latest.push_back(std::move(r));
+  }
+  // Older than anything live that came while waiting for the welcome.
+  pending_.insert(pending_.begin(), std::make_move_iterator(latest.begin()), std::make_move_iterator(latest.end()));
+}
+
+std::optional<Received> StreamClient::accepted(Received received) {
+  if (!tracker_.accept(received.kind, received.message.header().sequence(), &received.gap,
+                       received.message.header().server_instance(), received.message.header().step()))
+    return std::nullopt;
+  return received;
+}
+
+std::optional<Received> StreamClient::next(std::chrono::milliseconds wait) {
+  while (!pending_.empty()) {
+    Received r = std::move(pending_.front());
+    pending_.erase(pending_.begin());
+    if (auto a = accepted(std::move(r))) return a;
+  }
+  const auto deadline = std::chrono::steady_clock::now() + wait;
+  for (;;) {
+    auto left =
+        std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
+    if (left.count() < 0) left = std::chrono::milliseconds(0);
+    std::optional<Received> live = receive(left);
+    if (live) {
+      if (auto a = accepted(std::move(*live))) return a;
+      continue;
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
   }
 }
 

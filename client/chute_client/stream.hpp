@@ -1,7 +1,8 @@
 #pragma once
-// The stream channel: a SUB socket subscribed to "<run_id>/". Drops the
-// re-sent latest messages a late subscriber gets (same kind and sequence
-// number) and keeps, per kind, the sequence numbers that never arrived.
+// The stream channel: a SUB socket subscribed to "<run_id>/". It joins late
+// as stream.proto describes (the welcome, then the latest messages from a
+// Status reply, then the live stream without what the latest already
+// covered) and keeps, per kind, the sequence numbers that never arrived.
 #include <chrono>
 #include <cstdint>
 #include <map>
@@ -52,18 +53,36 @@ struct Received {
   std::optional<Gap> gap;  // set when messages of this kind were missed just before this one
 };
 
+// The one-frame message the server's stream socket sends to every new
+// connection (stream.proto).
+inline constexpr const char* kStreamWelcome = "!welcome";
+
 class StreamClient {
  public:
   StreamClient(zmq::context_t& context, const std::string& endpoint, const std::string& run_id);
   GapTracker& tracker() { return tracker_; }
+  // Waits up to `wait` for the server's welcome: once it has come, the
+  // subscription is on its way, and Status {latest} may be asked. False if
+  // it did not come (live messages that came meanwhile are kept).
+  bool wait_welcome(std::chrono::milliseconds wait);
+  // The latest messages of a Status {latest} reply: next() returns them
+  // first, and the live stream goes on after them.
+  void take_latest(const v1::Reply& status);
   // The next new message of the run, or nothing after `wait`.
   std::optional<Received> next(std::chrono::milliseconds wait);
   const GapTracker& tracker() const { return tracker_; }
 
  private:
+  // The next message of the run off the socket (the welcome noted, foreign
+  // topics skipped), not yet checked against the tracker.
+  std::optional<Received> receive(std::chrono::milliseconds wait);
+  std::optional<Received> accepted(Received received);
+
   zmq::socket_t socket_;
   std::string prefix_;
   GapTracker tracker_;
+  bool welcomed_ = false;
+  std::vector<Received> pending_;  // the latest, then live messages read while waiting for the welcome
 };
 
 // The kind of a body, as in topics.

@@ -97,17 +97,19 @@ std::string render_watch(const WatchHeader& h, const v1::StreamMessage* profile,
 int watch_run(const Session& session, const std::string& run_id) {
   WatchHeader header;
   header.run_id = run_id;
+  StreamClient stream(*session.context, session.stream, run_id);
   {  // The tilt and state to start from; the stream's commands and statuses update them.
     CommandClient commands(*session.context, session.commands, session.timeout());
-    const v1::Reply reply = commands.call_ok(status_request(run_id));
+    (void)stream.wait_welcome(join_wait(session));
+    const v1::Reply reply = commands.call_ok(status_with_latest_request(run_id));
     if (reply.runs_size() > 0) {
       header.tilt_deg = reply.runs(0).tilt_deg();
       header.step = reply.runs(0).step();
       header.time = reply.runs(0).time();
       header.flow_state = flow_state_name(reply.runs(0).flow_state());
     }
+    stream.take_latest(reply);
   }
-  StreamClient stream(*session.context, session.stream, run_id);
   std::optional<v1::StreamMessage> profile;
   std::deque<double> kinetic;
   std::ostream& out = *session.out;

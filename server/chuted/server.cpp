@@ -43,7 +43,7 @@ Server::Server(ServerOptions options)
   router_.set(zmq::sockopt::linger, 1000);
   commands_endpoint_ = bind_socket(router_, options_.commands);
   xpub_.set(zmq::sockopt::sndhwm, 1000);     // a slow subscriber loses messages; nothing waits for it
-  xpub_.set(zmq::sockopt::xpub_verbose, 1);  // every subscription, also repeated ones, comes up
+  xpub_.set(zmq::sockopt::xpub_welcome_msg, kStreamWelcome);  // to every new connection (stream.proto)
   xpub_.set(zmq::sockopt::linger, 0);
   stream_endpoint_ = bind_socket(xpub_, options_.stream);
   std::filesystem::create_directories(options_.run_dir);
@@ -211,6 +211,13 @@ void Server::handle(const std::string& identity, const v1::Request& request) {
                           "no run " + id + " on this server");
       for (const auto& [rid, run] : runs_)
         if (id.empty() || rid == id) *reply.add_runs() = run->info();
+      if (request.status().latest() && !id.empty()) {
+        // Subscriptions that came before this request take effect first, so
+        // that nothing published after this reply misses their subscriber.
+        on_subscription();
+        for (const auto& [topic, bytes] : cache_.latest_matching(stream_topic(id, "")))
+          reply.add_latest_messages(bytes);
+      }
       reply.set_ok(true);
       return send_reply(identity, reply);
     }
@@ -373,14 +380,11 @@ void Server::start_waiting_runs() {
 }
 
 void Server::on_subscription() {
+  // Read and dropped: a subscriber joins through the welcome and Status
+  // {latest} (stream.proto), so no subscription makes the server send
+  // anything, and no subscriber's behaviour reaches another's stream.
   zmq::message_t m;
   while (xpub_.recv(m, zmq::recv_flags::dontwait)) {
-    if (m.size() == 0 || static_cast<const char*>(m.data())[0] != 1) continue;
-    const std::string prefix(static_cast<const char*>(m.data()) + 1, m.size() - 1);
-    for (const auto& [topic, bytes] : cache_.latest_matching(prefix)) {
-      std::array<zmq::const_buffer, 2> frames{zmq::buffer(topic), zmq::buffer(bytes)};
-      zmq::send_multipart(xpub_, frames, zmq::send_flags::dontwait);
-    }
   }
 }
 

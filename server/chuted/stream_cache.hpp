@@ -1,7 +1,7 @@
 #pragma once
 // The stream's bookkeeping, owned by the I/O thread: sequence numbers per
-// run and kind (from 1), and the latest message of each topic, re-sent to a
-// new subscriber whose prefix matches.
+// run and kind (from 1), and the latest message of each topic, which
+// Status {latest} hands to a subscriber that joins late (stream.proto).
 #include <cstdint>
 #include <map>
 #include <string>
@@ -11,6 +11,9 @@
 #include "chute/v1/stream.pb.h"
 
 namespace chute::server {
+
+// The one-frame message the stream socket sends to every new connection.
+inline constexpr const char* kStreamWelcome = "!welcome";
 
 // "<run_id>/<kind>", kind one of profile, trace, status, command.
 std::string stream_topic(const std::string& run_id, const std::string& kind);

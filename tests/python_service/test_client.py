@@ -112,6 +112,24 @@ class ClientAgainstChutedTest(unittest.TestCase):
             if int(s) in steps:
                 self.assertEqual(ke, steps[int(s)])   # the same bits through both readers
 
+    def test_a_late_subscriber_starts_from_the_latest_and_misses_nothing_after(self):
+        c = self.client
+        run = c.start(SCENE, run_time=5.0).run_id
+        deadline = time.time() + 60
+        while c.status(run).step < 400:   # under way, with messages of each kind sent
+            self.assertLess(time.time(), deadline, "the run did not get going")
+            time.sleep(0.1)
+        received = list(c.subscribe(run, ("trace", "status"), timeout=60))
+        self.assertFalse([m for m in received if isinstance(m, Gap)], "a gap in the stream")
+        traces = [m for m in received if isinstance(m, Message) and m.kind == "trace"]
+        self.assertGreater(traces[0].header.sequence, 1)   # it joined late: the first is the latest, not number 1
+        sequences = [m.header.sequence for m in traces]
+        self.assertEqual(sequences, list(range(sequences[0], sequences[0] + len(sequences))))
+        self.assertEqual(received[-1].body.event, received[-1].body.FINISHED)
+        with self.assertRaises(ServerError) as e:
+            c.subscribe("no-such-run")
+        self.assertEqual(e.exception.field, "status.run_id")
+
     def test_a_run_with_snapshots_says_where_its_series_is_and_meshio_opens_it(self):
         import meshio
         c = self.client

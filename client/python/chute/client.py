@@ -18,6 +18,7 @@ that does not answer within the timeout raises Unreachable naming the
 endpoint, the timeout and how to start one.
 """
 import random
+import time
 from dataclasses import dataclass
 
 import zmq
@@ -26,6 +27,8 @@ from google.protobuf import json_format
 from chute.v1 import commands_pb2, run_pb2, scene_pb2, stream_pb2
 
 KINDS = ("trace", "profile", "status", "command")  # the stream's topics per run: <run>/<kind>
+# The kind of each StreamMessage body, as in topics.
+BODY_KINDS = {"trace": "trace", "profile": "profile", "status": "status", "applied_command": "command"}
 
 
 class ClientError(Exception):
@@ -225,13 +228,20 @@ class Client:
 
     # --- the stream ---------------------------------------------------------
 
+    def latest(self, run):
+        """The run's newest stream message of each kind, as raw bytes
+        (Status with latest; see stream.proto)."""
+        request = commands_pb2.Request(status=commands_pb2.Status(run_id=run, latest=True))
+        return list(self.call(request).latest_messages)
+
     def subscribe(self, run, kinds=KINDS, timeout=None, join=2.0):
         """A Subscription to the run's stream messages of `kinds`: iterate it for
         Message and Gap objects. It is connected when this returns: it waits
-        up to `join` seconds for the first message (the server sends the
-        latest of each kind to a new subscriber), so that a run held at its
-        start can be released afterwards without losing a message."""
-        return Subscription(self._context, self.stream, run, kinds, timeout, join)
+        up to `join` seconds for the server's welcome, then takes the latest
+        message of each kind from a Status request (stream.proto), so that a
+        run held at its start can be released afterwards without losing a
+        message, and nobody else's stream is touched."""
+        return Subscription(self._context, self.stream, run, kinds, timeout, join, self)
 
 
 class Subscription:
@@ -243,7 +253,9 @@ class Subscription:
 
     ENDED = (stream_pb2.RunStatus.FINISHED, stream_pb2.RunStatus.STOPPED, stream_pb2.RunStatus.FAILED)
 
-    def __init__(self, context, endpoint, run, kinds, timeout, join):
+    WELCOME = b"!welcome"  # what the server sends to every new connection (stream.proto)
+
+    def __init__(self, context, endpoint, run, kinds, timeout, join, client):
         bad = [k for k in kinds if k not in KINDS]
         if bad:
             raise ValueError(f"unknown stream kinds {bad} (expected some of {', '.join(KINDS)})")
@@ -253,19 +265,38 @@ class Subscription:
         self._socket.connect(endpoint)
         for k in kinds:
             self._socket.setsockopt(zmq.SUBSCRIBE, f"{run}/{k}".encode())
+        self._socket.setsockopt(zmq.SUBSCRIBE, self.WELCOME)
         self._last = {}      # kind -> (server instance, sequence)
         self._pending = []   # what to yield before reading on
         self._done = False
-        first = self._receive(join)
-        if first is not None:
-            self._pending.append(first)
+        deadline = time.monotonic() + join
+        while time.monotonic() < deadline:
+            live = self._receive(max(0.0, deadline - time.monotonic()))
+            if live is None or live is self.WELCOME:
+                break
+            self._pending.append(live)
+        wanted = set(kinds)
+        latest = []
+        for body in client.latest(run):
+            m = stream_pb2.StreamMessage()
+            m.ParseFromString(body)
+            kind = BODY_KINDS.get(m.WhichOneof("body"))
+            if kind in wanted:
+                latest.append((kind, body))
+        self._pending = latest + self._pending
 
     def _receive(self, wait):
-        """The next (topic, body) of this run within `wait` seconds (None: for ever), or None."""
+        """The next (kind, body) of this run within `wait` seconds (None: for
+        ever), WELCOME for the server's welcome, or None."""
         while True:
             if not self._socket.poll(None if wait is None else int(wait * 1000)):
                 return None
-            topic, body = self._socket.recv_multipart()[:2]
+            frames = self._socket.recv_multipart()
+            if frames == [self.WELCOME]:
+                return self.WELCOME
+            if len(frames) != 2:
+                continue
+            topic, body = frames
             if topic.decode().rpartition("/")[0] == self.run:  # not a longer run id with this prefix
                 return topic.decode().rpartition("/")[2], body
 
@@ -287,6 +318,8 @@ class Subscription:
                 self.close()
                 raise StopIteration
             got = self._receive(self.timeout)
+            if got is self.WELCOME:
+                continue  # a reconnection (a restarted server) says hello again
             if got is None:
                 self.close()
                 raise StopIteration
