@@ -17,8 +17,9 @@ packages=(
   # the Python client (chute.client): ZeroMQ and the compiled schema; an
   # independent XDMF reader for the snapshot test
   python3-zmq python3-protobuf python3-meshio
-  # the package test: dpkg-shlibdeps (cpack's dependency list), systemd-analyze
-  dpkg-dev systemd
+  # the package and its test: dpkg-shlibdeps and file (cpack's dependency
+  # list), systemd-analyze
+  dpkg-dev file systemd
   # the format check of the C++ sources (.clang-format)
   clang-format
 )

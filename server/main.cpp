@@ -3,6 +3,7 @@
 #include <atomic>
 #include <csignal>
 
+#include "chute_files/hdf5_handles.hpp"
 #include "chuted/log.hpp"
 #include "chuted/options.hpp"
 #include "chuted/server.hpp"
@@ -63,6 +64,12 @@ int main(int argc, char** argv) {
     }
     std::signal(SIGINT, on_signal);
     std::signal(SIGTERM, on_signal);
+    // A file-size limit (ulimit -f) makes a write fail with EFBIG, which the
+    // runs survive like a full disk, instead of killing the server.
+    std::signal(SIGXFSZ, SIG_IGN);
+    // A checkpoint that failed on a full disk must not make the exit fail
+    // inside HDF5's own teardown (see skip_library_teardown).
+    chute_files::h5::skip_library_teardown();
     Server server(options);
     server.serve(g_stop);
   } catch (const std::exception& e) {

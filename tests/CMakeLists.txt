@@ -47,6 +47,10 @@ chute_test(test_server LIBS chute_server)
 chute_test(test_server_process LIBS chute_server)
 target_compile_definitions(test_server_process PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")
 add_dependencies(test_server_process chuted)
+# The run directory on a disk that fills up, and an injected write failure.
+chute_test(test_disk_full LIBS chute_server)
+target_compile_definitions(test_disk_full PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")
+add_dependencies(test_disk_full chuted)
 chute_test(test_client LIBS chute_client chute_io)
 chute_test(test_campaign_file LIBS chute_client)
 # The service end to end: chuted and chutectl as child processes.

@@ -207,7 +207,8 @@ TEST_F(ServerTest, StreamsProfilesAndTracesAndAppliesTiltAtTheRepliedStep) {
   ASSERT_TRUE(newest.count("applied_command"));
   EXPECT_EQ(newest["applied_command"].header().sequence(), command->message.header().sequence());
   EXPECT_TRUE(newest.count("trace") && newest.count("profile") && newest.count("status"));
-  EXPECT_FALSE(late.wait_for([&](const Received&) { return true; }, 500ms)) << "a subscription made the stream re-send";
+  EXPECT_FALSE(late.wait_for([&](const Received&) { return true; }, 500ms))
+      << "a subscription made the stream re-send";
 
   v1::Request status;
   status.mutable_status();

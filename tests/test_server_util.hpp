@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
@@ -148,7 +149,7 @@ inline std::pair<std::string, std::string> free_endpoints() {
 }
 
 // The real chuted as a child process, with further options `extra`;
-// killed (SIGKILL) when destroyed.
+// killed (SIGKILL) when destroyed. Its stderr goes to `stderr_file` if given.
 class Chuted {
  public:
   Chuted(const std::string& commands, const std::string& stream, const std::string& run_dir,
@@ -159,11 +160,13 @@ class Chuted {
 #else
          = nullptr
 #endif
-  ) {
+         ,
+         const std::string& stderr_file = "") {
     std::vector<std::string> argv{path, "--commands", commands, "--stream", stream, "--run-dir", run_dir};
     argv.insert(argv.end(), extra.begin(), extra.end());
     pid_ = ::fork();
     if (pid_ == 0) {
+      if (!stderr_file.empty() && !std::freopen(stderr_file.c_str(), "w", stderr)) std::_Exit(126);
       std::vector<char*> args;
       for (auto& a : argv) args.push_back(a.data());
       args.push_back(nullptr);
@@ -174,6 +177,7 @@ class Chuted {
   ~Chuted() {
     if (pid_ > 0) kill(SIGKILL);
   }
+  pid_t pid() const { return pid_; }
   int kill(int signal) {
     ::kill(pid_, signal);
     return wait();

@@ -43,6 +43,7 @@ void print_run(const Session& s, const v1::RunInfo& info) {
            << " at step " << info.origin().step() << ")";
   if (!info.snapshot_series().empty()) *s.out << "  (snapshots: " << info.snapshot_series() << ")";
   if (!info.failure_reason().empty()) *s.out << "  (" << info.failure_reason() << ")";
+  if (!info.warning().empty()) *s.out << "  (warning: " << info.warning() << ")";
   *s.out << "\n";
 }
 

@@ -1,5 +1,6 @@
 #include "chute_client/stream.hpp"
 
+#include <algorithm>
 #include <iterator>
 #include <zmq_addon.hpp>  // recv_multipart
 
@@ -96,8 +97,17 @@ void StreamClient::take_latest(const v1::Reply& status) {
     r.kind = kind_of(r.message);
     if (!r.kind.empty()) latest.push_back(std::move(r));
   }
-  // Older than anything live that came while waiting for the welcome.
-  pending_.insert(pending_.begin(), std::make_move_iterator(latest.begin()), std::make_move_iterator(latest.end()));
+  // In the order they were sent: by step, a status after the others of its
+  // step (a FINISHED comes last). Older than anything live that came while
+  // waiting for the welcome.
+  std::stable_sort(latest.begin(), latest.end(), [](const Received& a, const Received& b) {
+    const auto key = [](const Received& r) {
+      return std::pair(r.message.header().step(), r.kind == "status");
+    };
+    return key(a) < key(b);
+  });
+  pending_.insert(pending_.begin(), std::make_move_iterator(latest.begin()),
+                  std::make_move_iterator(latest.end()));
 }
 
 std::optional<Received> StreamClient::accepted(Received received) {

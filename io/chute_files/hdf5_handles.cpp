@@ -6,6 +6,8 @@ namespace chute_files::h5 {
 
 void quiet_errors() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
 
+void skip_library_teardown() { H5dont_atexit(); }
+
 namespace {
 // What the walk collects: the innermost frame says what went wrong (for a
 // truncated file, "truncated file: eof = ..."), the outermost which API call

@@ -20,6 +20,14 @@ namespace chute_files::h5 {
 // is covered. Failures are reported by the exceptions instead.
 void quiet_errors();
 
+// Tells HDF5 not to tear itself down at exit. After a write that failed
+// for a full disk inside H5Fcreate, HDF5 1.10 keeps internal memory it
+// cannot free, and its exit handler then loops ("infinite loop closing
+// library") and may crash. A long-lived process whose own handles are all
+// closed before it returns (chuted) calls this first; the system frees
+// what is left, and every file was closed, and so flushed, before.
+void skip_library_teardown();
+
 // Throws Error("<what>: <HDF5's reason>"), the reason read from (and then
 // cleared off) the calling thread's HDF5 error stack.
 [[noreturn]] void fail(const std::string& what);

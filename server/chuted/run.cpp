@@ -197,20 +197,34 @@ class RunThread {
       hold_if_flow_state(step);
       // After every command of this step, so that the checkpoint holds them all.
       if (checkpoint) {
-        write_checkpoint();
-        write_checkpoint(setup_.paths.kept_checkpoint(step));
-        for (auto& [identity, reply] : checkpoint_replies) send_reply(identity, reply);
+        // A checkpoint that could not be written is refused to whoever asked;
+        // the run goes on (its previous checkpoint stays valid).
+        std::string why = try_checkpoint("", "the asked checkpoint");
+        if (why.empty()) why = try_checkpoint(setup_.paths.kept_checkpoint(step), "the kept checkpoint");
+        for (auto& [identity, reply] : checkpoint_replies) {
+          if (!why.empty()) {
+            reply.set_ok(false);
+            reply.mutable_error()->set_reason(why);
+          }
+          send_reply(identity, reply);
+        }
       }
-      if (control_.stopped())
-        return end(v1::RUN_PHASE_STOPPED, v1::RunStatus::STOPPED, "stopped by a Stop command");
-      if (control_.reached_end(step))
-        return end(v1::RUN_PHASE_FINISHED, v1::RunStatus::FINISHED, "reached its run_time");
-      if (run_.shutdown_.load()) {
-        write_checkpoint();
-        log_info("{}: checkpointed at step {} for shutdown", setup_.id, step);
+      if (control_.stopped()) {
+        end(v1::RUN_PHASE_STOPPED, v1::RunStatus::STOPPED, "stopped by a Stop command");
         return;
       }
-      if (control_.paused() || control_.held(step)) {
+      if (control_.reached_end(step)) {
+        end(v1::RUN_PHASE_FINISHED, v1::RunStatus::FINISHED, "reached its run_time");
+        return;
+      }
+      if (run_.shutdown_.load()) {
+        if (try_checkpoint("", "the shutdown checkpoint").empty())
+          log_info("{}: checkpointed at step {} for shutdown", setup_.id, step);
+        else
+          log_error("{}: a restart resumes it from its previous checkpoint and its event log", setup_.id);
+        return;
+      }
+      if (control_.paused() || control_.held(step) || io_paused_) {
         std::unique_lock lock(run_.mutex_);
         run_.wake_.wait_for(lock, 100ms, [&] { return !run_.queue_.empty() || run_.shutdown_.load(); });
         continue;
@@ -307,13 +321,18 @@ class RunThread {
       }
       v1::EventRecord record = record_of(c.request, target);
       try {
+        // The writer closes itself after a failed append (its file cut back
+        // to the last whole record); a paused run opens it again to try.
+        if (io_paused_) setup_.log = std::make_unique<eventlog::EventLogWriter>(setup_.paths.events);
         setup_.log->append(record);
       } catch (const std::exception& e) {
         reply.set_ok(false);
         reply.mutable_error()->set_reason(std::string("could not log the command: ") + e.what());
         send_reply(c.identity, reply);
+        pause_for_io(e.what());
         continue;
       }
+      if (io_paused_) resume_after_io();
       reply.set_ok(true);
       reply.set_effective_step(target);
       if (target > step) {
@@ -408,7 +427,7 @@ class RunThread {
       }
     }
     if (setup_.config.checkpoint_interval > 0 && step % setup_.config.checkpoint_interval == 0)
-      write_checkpoint();
+      (void)try_checkpoint("", kPeriodic);
     if (snapshots_ && step % setup_.config.snapshot_interval == 0) write_snapshot();
   }
 
@@ -445,9 +464,93 @@ class RunThread {
     chute_io::write_checkpoint(path.empty() ? setup_.paths.checkpoint : path, sim_->state(), info);
   }
 
+  static constexpr const char* kPeriodic = "the periodic checkpoint";
+
+  // Writes the checkpoint (the run's, or `path`); on failure warns, keeps
+  // the run going and returns why (the previous checkpoint stays valid:
+  // chute_io writes a new one beside it and renames it over only when whole).
+  std::string try_checkpoint(const std::string& path, const std::string& what) {
+    try {
+      write_checkpoint(path);
+    } catch (const std::exception& e) {
+      const std::string why =
+          what + " at step " + std::to_string(sim_->step_count()) + " could not be written: " + e.what();
+      const bool periodic = what == kPeriodic;
+      warn(why + (path.empty() ? "; the previous checkpoint stays valid" : "") +
+           (periodic ? ", and the next interval tries again" : ""));
+      return why;
+    }
+    if (path.empty()) clear_warning();
+    return "";
+  }
+
+  // The event log cannot be written: nothing more can be acknowledged, so
+  // the run stops integrating until a command can be logged again (a Resume,
+  // once there is space). The pause itself is not a command and is not
+  // logged: a restart resumes from the last checkpoint and the log.
+  void pause_for_io(const std::string& why) {
+    if (io_paused_) return;
+    io_paused_ = true;
+    run_.phase_ = v1::RUN_PHASE_PAUSED;
+    warn("the event log cannot be written (" + why +
+         "); the run is paused until a command can be logged: send Resume when there is space");
+  }
+
+  void resume_after_io() {
+    io_paused_ = false;
+    run_.phase_ = control_.paused() ? v1::RUN_PHASE_PAUSED : v1::RUN_PHASE_RUNNING;
+    clear_warning();
+    log_info("{}: the event log is written again; the run goes on", setup_.id);
+  }
+
+  void warn(const std::string& why) {
+    log_warn("{}: {}", setup_.id, why);
+    {
+      std::lock_guard lock(run_.mutex_);
+      run_.warning_ = why;
+    }
+    v1::StreamMessage m = header();
+    m.mutable_status()->set_event(v1::RunStatus::WARNING);
+    m.mutable_status()->set_flow_state(static_cast<v1::FlowState>(run_.flow_state_.load()));
+    m.mutable_status()->set_reason(why);
+    send_stream(m);
+  }
+
+  void clear_warning() {
+    {
+      std::lock_guard lock(run_.mutex_);
+      if (run_.warning_.empty()) return;
+      run_.warning_.clear();
+    }
+    log_info("{}: the I/O warning is cleared", setup_.id);
+    publish_status(v1::RunStatus::CLEARED);
+  }
+
+  // A run is marked ended only once its final state and its marker are on
+  // disk. Until they can be written it waits (retrying every 5 s, warned
+  // once); a shutdown meanwhile leaves it unmarked, so a restart resumes it
+  // from its last checkpoint and ends it again, with the same bits.
   void end(v1::RunPhase phase, v1::RunStatus::Event event, const std::string& reason) {
-    write_checkpoint(setup_.paths.final_state);
-    write_file_atomic(setup_.paths.finished, ended_marker(phase, sim_->step_count(), reason));
+    for (bool warned = false;;) {
+      try {
+        write_checkpoint(setup_.paths.final_state);
+        write_file_atomic(setup_.paths.finished, ended_marker(phase, sim_->step_count(), reason));
+        break;
+      } catch (const std::exception& e) {
+        if (!warned)
+          warn("it " + reason + " at step " + std::to_string(sim_->step_count()) +
+               " but its final state could not be written (" + e.what() +
+               "); it is not marked ended, and tries again every 5 s");
+        warned = true;
+      }
+      std::unique_lock lock(run_.mutex_);
+      if (run_.wake_.wait_for(lock, std::chrono::seconds(5), [&] { return run_.shutdown_.load(); })) {
+        log_error("{}: shut down before its final state could be written; a restart ends it again",
+                  setup_.id);
+        return;
+      }
+    }
+    clear_warning();
     run_.phase_ = phase;
     publish_status(event);
     log_info("{}: {} at step {}", setup_.id, reason, sim_->step_count());
@@ -541,6 +644,7 @@ class RunThread {
   // order within a step.
   std::multimap<std::int64_t, Pending> pending_;
   bool wait_resolved_ = false;
+  bool io_paused_ = false;  // the event log could not be written (pause_for_io)
   std::deque<double> kinetic_;
   std::size_t kinetic_window_ = 3;
 };
@@ -658,6 +762,7 @@ v1::RunInfo Run::info() const {
   {
     std::lock_guard lock(mutex_);
     i.set_failure_reason(failure_);
+    i.set_warning(warning_);
   }
   *i.mutable_scene() = setup_.scene;
   if (hold_step_.load() >= 0) i.set_hold_step(hold_step_.load());

@@ -110,6 +110,7 @@ class Run {
   std::atomic<int> hold_reached_{v1::FLOW_STATE_UNSPECIFIED};
   std::atomic<std::int64_t> queue_position_{0};
   std::string failure_;  // under mutex_
+  std::string warning_;  // under mutex_: the standing I/O warning, "" if none
 
   friend class RunThread;  // run.cpp: the thread's own state (simulation, measurements, socket)
 };

@@ -42,7 +42,7 @@ Server::Server(ServerOptions options)
   pull_.bind(inproc_);
   router_.set(zmq::sockopt::linger, 1000);
   commands_endpoint_ = bind_socket(router_, options_.commands);
-  xpub_.set(zmq::sockopt::sndhwm, 1000);     // a slow subscriber loses messages; nothing waits for it
+  xpub_.set(zmq::sockopt::sndhwm, 1000);  // a slow subscriber loses messages; nothing waits for it
   xpub_.set(zmq::sockopt::xpub_welcome_msg, kStreamWelcome);  // to every new connection (stream.proto)
   xpub_.set(zmq::sockopt::linger, 0);
   stream_endpoint_ = bind_socket(xpub_, options_.stream);

@@ -282,8 +282,10 @@ class Subscription:
             m.ParseFromString(body)
             kind = BODY_KINDS.get(m.WhichOneof("body"))
             if kind in wanted:
-                latest.append((kind, body))
-        self._pending = latest + self._pending
+                latest.append((m.header.step, kind == "status", kind, body))
+        # In the order they were sent: by step, a status after the others of
+        # its step (a FINISHED comes last, and ends the iteration).
+        self._pending = [(kind, body) for *_, kind, body in sorted(latest)] + self._pending
 
     def _receive(self, wait):
         """The next (kind, body) of this run within `wait` seconds (None: for
