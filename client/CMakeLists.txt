@@ -7,6 +7,7 @@ find_package(tomlplusplus REQUIRED)
 
 add_library(chute_client STATIC
   chute_client/command_client.cpp
+  chute_client/curve_keys.cpp
   chute_client/requests.cpp
   chute_client/start.cpp
   chute_client/stream.cpp

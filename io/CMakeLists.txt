@@ -1,6 +1,6 @@
 # Files, in two libraries:
 # - chute_files: HDF5 handles and typed datasets and attributes, atomic text
-#   files, the file formats' names and the errors. Knows no physics, so that
+#   files, CURVE key files, the file formats' names and the errors. Knows no physics, so that
 #   the client records and inspects files without the engine. Its headers
 #   include hdf5.h, and HDF5 is public.
 # - chute_io: the engine's state in files: checkpoints, snapshot series,
@@ -12,6 +12,7 @@ add_library(chute_files STATIC
   chute_files/hdf5_handles.cpp
   chute_files/hdf5_data.cpp
   chute_files/files.cpp
+  chute_files/key_file.cpp
 )
 target_include_directories(chute_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(chute_files PUBLIC HDF5::HDF5 PRIVATE chute_warnings)

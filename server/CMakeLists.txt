@@ -4,6 +4,7 @@ find_package(cppzmq REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 add_library(chute_server STATIC
+  chuted/curve_auth.cpp
   chuted/log.cpp
   chuted/options.cpp
   chuted/request_check.cpp

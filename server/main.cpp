@@ -41,6 +41,16 @@ int main(int argc, char** argv) {
                                    "particles of every run not ended (running or queued), at most")
                         ->check(CLI::PositiveNumber)
                         ->capture_default_str();
+  auto* curve_key =
+      app.add_option("--curve-key", options.curve_key,
+                     "the server's CURVE key pair file (chutectl keygen): authenticate clients");
+  auto* curve_allow = app.add_option("--curve-allow", options.curve_allow,
+                                     "the client public keys admitted, one per line (with --curve-key)");
+  auto* admin_keys =
+      app.add_option("--admin-keys", options.admin_keys,
+                     "the client public keys that may shut the server down (default: all admitted)");
+  auto* insecure = app.add_flag("--insecure-no-auth", options.insecure_no_auth,
+                                "bind beyond loopback without authentication (logged as a warning)");
   app.add_option("--config", config_file,
                  "key = value or JSON file with the same keys; the command line wins");
   app.set_version_flag("--version", std::string("chuted ") + CHUTE_VERSION);
@@ -60,6 +70,10 @@ int main(int argc, char** argv) {
       if (max_request->count()) keep.push_back("max-request-bytes");
       if (max_particles->count()) keep.push_back("max-particles");
       if (max_total->count()) keep.push_back("max-total-particles");
+      if (curve_key->count()) keep.push_back("curve-key");
+      if (curve_allow->count()) keep.push_back("curve-allow");
+      if (admin_keys->count()) keep.push_back("admin-keys");
+      if (insecure->count()) keep.push_back("insecure-no-auth");
       apply_config_file(config_file, options, keep);
     }
     std::signal(SIGINT, on_signal);

@@ -90,6 +90,11 @@ set_tests_properties(Boundaries.Includes PROPERTIES LABELS unit)
 add_test(NAME Format.ClangFormat COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_format.sh ${PROJECT_SOURCE_DIR})
 set_tests_properties(Format.ClangFormat PROPERTIES LABELS unit)
 
+# CURVE authentication, with a second host simulated in a network namespace
+# (root; skipped where a namespace cannot be made).
+add_test(NAME Service.CurveAuthAcrossANamespace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/curve_auth_netns.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(Service.CurveAuthAcrossANamespace PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)
+
 # The .deb and the systemd unit (cpack, dpkg-deb, systemd-analyze).
 add_test(NAME Package.DebAndUnit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_check.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(Package.DebAndUnit PROPERTIES LABELS package TIMEOUT 300)
@@ -99,6 +104,12 @@ set_tests_properties(Package.DebAndUnit PROPERTIES LABELS package TIMEOUT 300)
 add_test(NAME Package.InstallsOnCleanDebian
          COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_install_chroot.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(Package.InstallsOnCleanDebian PROPERTIES LABELS package-install TIMEOUT 1200 RUN_SERIAL TRUE)
+
+# The Containerfile built with Docker and its chuted run: a Docker daemon and
+# a full build, so on purpose only.
+add_test(NAME Package.ContainerBuildsAndRuns
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/container_check.sh ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(Package.ContainerBuildsAndRuns PROPERTIES LABELS container TIMEOUT 3600 RUN_SERIAL TRUE)
 
 # The READMEs' examples as written: they name build/ and the default ports,
 # so only for the tree in <source>/build, and alone (RUN_SERIAL).

@@ -8,21 +8,15 @@
 #
 # Needs root, debootstrap and the network path to the Debian archive;
 # minutes, so it is not in the default suite: ctest -L package-install.
-# The pristine chroot is cached as a tarball in $CHUTE_CHROOT_CACHE
-# (default /var/cache/chute-flow) so that a second run skips debootstrap.
+# The pristine chroot comes from deploy/debian12-rootfs.sh (made once with
+# debootstrap and cached), so that a second run skips debootstrap.
 # Arguments: build dir.
 set -euo pipefail
 build=$(cd "$1" && pwd)
 fail() { echo "FAIL: $*" >&2; exit 1; }
 [[ $(id -u) -eq 0 ]] || fail "needs root (debootstrap, chroot, mount)"
-command -v debootstrap > /dev/null || fail "debootstrap is not installed (apt-get install debootstrap)"
 
-# The mirror of this machine's apt sources (deb822 or one-line format), so
-# that nothing here names a host.
-mirror=$(awk '/^URIs:/ && !/security/ {print $2; exit}' /etc/apt/sources.list.d/*.sources 2>/dev/null || true)
-[[ -n "$mirror" ]] || mirror=$(awk '/^deb / && !/security/ {print $2; exit}' /etc/apt/sources.list 2>/dev/null || true)
-[[ -n "$mirror" ]] || fail "no Debian mirror in this machine's apt sources"
-
+pristine=$("$(dirname "$0")/../deploy/debian12-rootfs.sh") || fail "no Debian 12 root file system"
 tmp=$(mktemp -d /var/tmp/chute-chroot.XXXXXX)
 root="$tmp/root"
 cleanup() {
@@ -32,17 +26,8 @@ cleanup() {
 }
 trap cleanup EXIT
 
-cache=${CHUTE_CHROOT_CACHE:-/var/cache/chute-flow}
-pristine="$cache/bookworm-minbase.tar"
-mkdir -p "$root" "$cache"
-if [[ -f "$pristine" ]]; then
-  tar -xf "$pristine" -C "$root"
-else
-  echo "debootstrap bookworm from $mirror (once; cached in $pristine)"
-  debootstrap --variant=minbase bookworm "$root" "$mirror" > "$tmp/debootstrap.log" 2>&1 \
-    || { tail -20 "$tmp/debootstrap.log"; fail "debootstrap"; }
-  tar -cf "$pristine.part" -C "$root" . && mv "$pristine.part" "$pristine"
-fi
+mkdir -p "$root"
+tar -xf "$pristine" -C "$root"
 
 cpack --config "$build/CPackConfig.cmake" -B "$tmp/pkg" > "$tmp/cpack.log" 2>&1 || { cat "$tmp/cpack.log"; fail "cpack"; }
 deb=$(basename "$(ls "$tmp"/pkg/*.deb)")

@@ -333,7 +333,7 @@ class CampaignRun {
     }
     if (run_id.empty()) return;
     try {
-      CommandClient client(*session.context, session.commands, session.timeout());
+      CommandClient client(*session.context, session.commands, session.timeout(), session.curve);
       (void)client.call(stop_request(run_id));
     } catch (const std::exception&) {
     }
@@ -431,7 +431,7 @@ int show_campaign_status(const Session& session, const Campaign& campaign) {
     std::string detail;
     if (s.status() == PointState::RUNNING && !s.run_id().empty()) {
       try {
-        CommandClient client(*session.context, s.commands(), session.timeout());
+        CommandClient client(*session.context, s.commands(), session.timeout(), session.curve);
         const v1::Reply reply = client.call_ok(status_request(s.run_id()));
         if (reply.runs_size() > 0) {
           const v1::RunInfo& info = reply.runs(0);

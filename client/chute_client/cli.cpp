@@ -86,6 +86,12 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
           "SECONDS"));
   app.add_flag("--json", s.json, "machine-readable output: one JSON object per line");
   app.add_flag("--quiet", s.quiet, "no progress or informational messages");
+  std::string server_key, client_key;
+  app.add_option("--server-key", server_key,
+                 "the server's public key file (its .pub): talk CURVE to a server that authenticates");
+  app.add_option("--client-key", client_key,
+                 "this client's key pair file (chutectl keygen), with --server-key");
+  app.set_config("--config", "", "read options from this file (TOML or INI: server-key = \"...\", ...)");
 
   std::function<int()> action;
   std::string run_id;
@@ -117,7 +123,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       start.theta = theta;
       start.run_time = run_time;
       start.from_step = from_step;
-      CommandClient client(*s.context, s.commands, s.timeout());
+      CommandClient client(*s.context, s.commands, s.timeout(), s.curve);
       const v1::Reply reply = start_run(client, start);
       if (s.json)
         out << to_json_line(reply) << "\n";
@@ -153,7 +159,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   schedulable(tilt_cmd);
   tilt_cmd->callback([&] {
     action = [&] {
-      CommandClient client(*s.context, s.commands, s.timeout());
+      CommandClient client(*s.context, s.commands, s.timeout(), s.curve);
       return print_change(s, client.call_ok(scheduled(tilt_request(run_id, tilt_deg, rate))));
     };
   });
@@ -174,7 +180,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       const v1::FlowState until = hold_until.empty()       ? v1::FLOW_STATE_UNSPECIFIED
                                   : hold_until == "steady" ? v1::FLOW_STATE_STEADY
                                                            : v1::FLOW_STATE_AT_REST;
-      CommandClient client(*s.context, s.commands, s.timeout());
+      CommandClient client(*s.context, s.commands, s.timeout(), s.curve);
       return print_change(s, client.call_ok(scheduled(hold_request(run_id, hold_step, until))));
     };
   });
@@ -194,14 +200,14 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
     auto make = simple.make;
     sub->callback([&, make] {
       action = [&, make] {
-        CommandClient client(*s.context, s.commands, s.timeout());
+        CommandClient client(*s.context, s.commands, s.timeout(), s.curve);
         return print_change(s, client.call_ok(scheduled(make(run_id))));
       };
     });
   }
 
   auto status_action = [&] {
-    CommandClient client(*s.context, s.commands, s.timeout());
+    CommandClient client(*s.context, s.commands, s.timeout(), s.curve);
     const v1::Reply reply = client.call_ok(status_request(run_id));
     int code = kOk;
     for (const v1::RunInfo& info : reply.runs()) {
@@ -294,6 +300,30 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
                        "start of the averaged frames [tau] (default: the last third)");
   plot_cmd->callback([&] { action = [&] { return plot_file(plotted, plot_dir, average_from, out, err); }; });
 
+  auto* shutdown_cmd = app.add_subcommand(
+      "shutdown", "checkpoint every run and stop the server (a restart resumes them); may need an admin key");
+  shutdown_cmd->callback([&] {
+    action = [&] {
+      CommandClient client(*s.context, s.commands, s.timeout(), s.curve);
+      v1::Request request;
+      request.mutable_shutdown();
+      const v1::Reply reply = client.call_ok(request);
+      if (s.json) out << to_json_line(reply) << "\n";
+      return kOk;
+    };
+  });
+
+  std::string key_path;
+  auto* keygen_cmd = app.add_subcommand("keygen", "write a new CURVE key pair to FILE (secret) and FILE.pub");
+  keygen_cmd->add_option("FILE", key_path, "the key pair file to write")->required();
+  keygen_cmd->callback([&] {
+    action = [&] {
+      generate_key_files(key_path);
+      if (!s.quiet) out << key_path << "\n" << key_path << ".pub\n";
+      return kOk;
+    };
+  });
+
   auto* watch_cmd = app.add_subcommand("watch", "live view of a run's profiles and kinetic energy");
   needs_run(watch_cmd);
   watch_cmd->callback([&] { action = [&] { return watch_run(s, run_id); }; });
@@ -309,6 +339,7 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   }
   if (!action) return kUsage;
   try {
+    s.curve = read_curve_keys(server_key, client_key);
     zmq::context_t context(1);
     s.context = &context;
     return action();

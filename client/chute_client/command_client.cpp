@@ -10,9 +10,13 @@
 namespace chute::client {
 
 CommandClient::CommandClient(zmq::context_t& context, const std::string& endpoint,
-                             std::chrono::milliseconds timeout)
-    : socket_(context, zmq::socket_type::dealer), endpoint_(endpoint), timeout_(timeout) {
+                             std::chrono::milliseconds timeout, const CurveClientKeys& curve)
+    : socket_(context, zmq::socket_type::dealer),
+      endpoint_(endpoint),
+      timeout_(timeout),
+      curve_(curve.enabled()) {
   socket_.set(zmq::sockopt::linger, 0);
+  apply_curve(socket_, curve);
   // Random start, so that two clients' ids do not collide in a server's log.
   next_id_ = (std::random_device{}() & 0xffffffu) * 1000 + 1;
   try {
@@ -36,8 +40,12 @@ v1::Reply CommandClient::call(v1::Request request) {
     std::ostringstream waited;
     waited << std::chrono::duration<double>(timeout_).count();
     return ClientError(
-        kUnreachable, what + " " + endpoint_ + " within " + waited.str() +
-                          " s (--timeout); is chuted running? start it with: chuted --commands " + endpoint_);
+        kUnreachable,
+        what + " " + endpoint_ + " within " + waited.str() + " s (--timeout); " +
+            (curve_ ? "with CURVE: is this client's public key in the server's --curve-allow, and "
+                      "--server-key the server's? "
+                    : "") +
+            "is chuted running? start it with: chuted --commands " + endpoint_);
   };
   zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLOUT, 0};
   if (zmq::poll(&item, 1, std::max(left(), std::chrono::milliseconds(0))) == 0)

@@ -9,12 +9,14 @@
 #include <zmq.hpp>
 
 #include "chute/v1/commands.pb.h"
+#include "chute_client/curve_keys.hpp"
 
 namespace chute::client {
 
 class CommandClient {
  public:
-  CommandClient(zmq::context_t& context, const std::string& endpoint, std::chrono::milliseconds timeout);
+  CommandClient(zmq::context_t& context, const std::string& endpoint, std::chrono::milliseconds timeout,
+                const CurveClientKeys& curve = {});
 
   // Sets request.request_id. Throws ClientError(kUnreachable) on timeout.
   // Does not check reply.ok (see check_reply).
@@ -30,6 +32,7 @@ class CommandClient {
   std::string endpoint_;
   std::chrono::milliseconds timeout_;
   std::uint64_t next_id_;
+  bool curve_;
 };
 
 // Throws ClientError(kServerError, "<field>: <reason>") for a reply that is not ok.

@@ -39,7 +39,7 @@ class Runner {
   Runner(const Session& session, ProtocolProgress progress, const ProtocolOptions& options)
       : session_(session),
         options_(options),
-        commands_(*session.context, session.commands, session.timeout()),
+        commands_(*session.context, session.commands, session.timeout(), session.curve),
         run_id_(progress.run_id),
         clock_(progress.clock),
         time_step_(progress.time_step),

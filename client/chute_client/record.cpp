@@ -16,8 +16,8 @@ int record_run(const Session& session, const RecordOptions& options) {
     throw ClientError(kUsage, "--until: expected finished, steady or rest, got " + options.until);
   // Subscribe first and ask for the latest after the welcome, so that
   // nothing between the Status reply and the first live message is lost.
-  StreamClient stream(*session.context, session.stream, options.run_id);
-  CommandClient commands(*session.context, session.commands, session.timeout());
+  StreamClient stream(*session.context, session.stream, options.run_id, session.curve);
+  CommandClient commands(*session.context, session.commands, session.timeout(), session.curve);
   (void)stream.wait_welcome(join_wait(session));
   const v1::Reply reply = commands.call_ok(status_with_latest_request(options.run_id));
   if (reply.runs_size() < 1)

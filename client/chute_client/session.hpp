@@ -8,6 +8,8 @@
 #include <string>
 #include <zmq.hpp>
 
+#include "chute_client/curve_keys.hpp"
+
 namespace chute::client {
 
 struct Session {
@@ -19,6 +21,7 @@ struct Session {
   std::ostream* out = nullptr;
   std::ostream* err = nullptr;
   zmq::context_t* context = nullptr;
+  CurveClientKeys curve;  // --server-key and --client-key; none: no CURVE
 
   std::chrono::milliseconds timeout() const {
     return std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000));

@@ -42,9 +42,11 @@ void GapTracker::resume(const std::string& kind, std::uint64_t last_sequence, st
   last_step_[kind] = last_step;
 }
 
-StreamClient::StreamClient(zmq::context_t& context, const std::string& endpoint, const std::string& run_id)
+StreamClient::StreamClient(zmq::context_t& context, const std::string& endpoint, const std::string& run_id,
+                           const CurveClientKeys& curve)
     : socket_(context, zmq::socket_type::sub), prefix_(run_id + "/") {
   socket_.set(zmq::sockopt::linger, 0);
+  apply_curve(socket_, curve);
   socket_.set(zmq::sockopt::subscribe, prefix_);
   socket_.set(zmq::sockopt::subscribe, kStreamWelcome);
   try {

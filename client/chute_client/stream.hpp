@@ -13,6 +13,7 @@
 #include <zmq.hpp>
 
 #include "chute/v1/stream.pb.h"
+#include "chute_client/curve_keys.hpp"
 
 namespace chute::client {
 
@@ -59,7 +60,8 @@ inline constexpr const char* kStreamWelcome = "!welcome";
 
 class StreamClient {
  public:
-  StreamClient(zmq::context_t& context, const std::string& endpoint, const std::string& run_id);
+  StreamClient(zmq::context_t& context, const std::string& endpoint, const std::string& run_id,
+               const CurveClientKeys& curve = {});
   GapTracker& tracker() { return tracker_; }
   // Waits up to `wait` for the server's welcome: once it has come, the
   // subscription is on its way, and Status {latest} may be asked. False if

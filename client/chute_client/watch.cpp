@@ -97,9 +97,9 @@ std::string render_watch(const WatchHeader& h, const v1::StreamMessage* profile,
 int watch_run(const Session& session, const std::string& run_id) {
   WatchHeader header;
   header.run_id = run_id;
-  StreamClient stream(*session.context, session.stream, run_id);
+  StreamClient stream(*session.context, session.stream, run_id, session.curve);
   {  // The tilt and state to start from; the stream's commands and statuses update them.
-    CommandClient commands(*session.context, session.commands, session.timeout());
+    CommandClient commands(*session.context, session.commands, session.timeout(), session.curve);
     (void)stream.wait_welcome(join_wait(session));
     const v1::Reply reply = commands.call_ok(status_with_latest_request(run_id));
     if (reply.runs_size() > 0) {

@@ -104,10 +104,21 @@ void apply_config_file(const std::string& path, ServerOptions& options,
       options.max_particles = whole_number(path, key, value, 1, "must be at least 1, got " + value);
     } else if (key == "max-total-particles") {
       options.max_total_particles = whole_number(path, key, value, 1, "must be at least 1, got " + value);
+    } else if (key == "curve-key") {
+      options.curve_key = value;
+    } else if (key == "curve-allow") {
+      options.curve_allow = value;
+    } else if (key == "admin-keys") {
+      options.admin_keys = value;
+    } else if (key == "insecure-no-auth") {
+      if (value != "true" && value != "false")
+        throw std::runtime_error(path + ": insecure-no-auth: expected true or false, got " + value);
+      options.insecure_no_auth = value == "true";
     } else {
       throw std::runtime_error(path + ": unknown key " + key +
                                " (expected commands, stream, run-dir, threads, max-runs, max-request-bytes, "
-                               "max-particles, max-total-particles)");
+                               "max-particles, max-total-particles, curve-key, curve-allow, admin-keys, "
+                               "insecure-no-auth)");
     }
   }
 }

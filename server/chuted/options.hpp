@@ -19,11 +19,18 @@ struct ServerOptions {
   long long max_request_bytes = 1 << 20;
   long long max_particles = 5'000'000;
   long long max_total_particles = 10'000'000;
+  // Authentication (server/README.md): the server's CURVE key pair file,
+  // the allow-list of client public keys, and the keys that may shut the
+  // server down (empty: every allowed key). Binding beyond loopback needs
+  // them, unless insecure_no_auth says otherwise (logged as a warning).
+  std::string curve_key, curve_allow, admin_keys;
+  bool insecure_no_auth = false;
 };
 
 // A config file: `key = value` lines (# comments) or a flat JSON object,
 // with the keys commands, stream, run-dir (or run_dir), threads, max-runs,
-// max-request-bytes, max-particles, max-total-particles. Sets the
+// max-request-bytes, max-particles, max-total-particles, curve-key,
+// curve-allow, admin-keys, insecure-no-auth (true or false). Sets the
 // options it names in `options`, except those listed in `keep` (given on
 // the command line). Throws std::runtime_error naming the file and key.
 void apply_config_file(const std::string& path, ServerOptions& options, const std::vector<std::string>& keep);

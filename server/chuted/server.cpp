@@ -1,6 +1,7 @@
 #include "chuted/server.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <filesystem>
 #include <optional>
@@ -8,6 +9,7 @@
 #include <vector>
 #include <zmq_addon.hpp>
 
+#include "chute_files/key_file.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_scenefile/scene_file.hpp"
 #include "chute_scenejson/scene_json.hpp"
@@ -40,6 +42,7 @@ Server::Server(ServerOptions options)
   inproc_ = "inproc://chuted-runs-" + std::to_string(++instances);
   pull_.set(zmq::sockopt::rcvhwm, 100000);
   pull_.bind(inproc_);
+  secure_sockets();
   router_.set(zmq::sockopt::linger, 1000);
   commands_endpoint_ = bind_socket(router_, options_.commands);
   xpub_.set(zmq::sockopt::sndhwm, 1000);  // a slow subscriber loses messages; nothing waits for it
@@ -182,10 +185,52 @@ void Server::on_command() {
     send_error(identity, 0, "request", "the payload does not parse as a chute.v1.Request");
     return;
   }
-  handle(identity, request);
+  // Set by the ZAP handler (curve_auth.cpp) for an admitted CURVE client.
+  const char* user = zmq_msg_gets(frames[2].handle(), "User-Id");
+  handle(identity, request, user ? user : "");
 }
 
-void Server::handle(const std::string& identity, const v1::Request& request) {
+void Server::secure_sockets() {
+  const bool beyond = !is_loopback(options_.commands) || !is_loopback(options_.stream);
+  const std::string outside = !is_loopback(options_.commands) ? options_.commands : options_.stream;
+  if (options_.curve_key.empty()) {
+    if (!options_.curve_allow.empty() || !options_.admin_keys.empty())
+      throw std::runtime_error("--curve-allow and --admin-keys need --curve-key (the server's key pair)");
+    if (beyond && !options_.insecure_no_auth)
+      throw std::runtime_error(outside +
+                               " is beyond loopback: give --curve-key and --curve-allow (server/README.md, "
+                               "Authentication), or --insecure-no-auth to serve it to anyone who reaches it");
+    if (beyond)
+      log_warn("--insecure-no-auth: {} and {} take commands from anyone who reaches them, Shutdown included",
+               options_.commands, options_.stream);
+    return;
+  }
+  if (options_.curve_allow.empty())
+    throw std::runtime_error("--curve-key needs --curve-allow (the client public keys to admit)");
+  if (!zmq_has("curve")) throw std::runtime_error("--curve-key: this libzmq was built without CURVE");
+  const chute_files::CurveKeyPair keys = chute_files::read_key_file(options_.curve_key);
+  if (keys.secret_key.empty())
+    throw std::runtime_error(options_.curve_key + ": holds no secret key (give the key pair, not its .pub)");
+  std::set<std::string> admitted;
+  for (const auto& key : chute_files::read_public_keys(options_.curve_allow)) admitted.insert(key);
+  if (!options_.admin_keys.empty())
+    for (const auto& key : chute_files::read_public_keys(options_.admin_keys)) admins_.insert(key);
+  admitted.insert(admins_.begin(), admins_.end());
+  authenticator_ = std::make_unique<ZapAuthenticator>(context_, admitted);
+  std::array<std::uint8_t, 32> secret{};
+  zmq_z85_decode(secret.data(), keys.secret_key.c_str());
+  for (zmq::socket_t* socket : {&router_, &xpub_}) {
+    socket->set(zmq::sockopt::curve_server, 1);
+    socket->set(zmq::sockopt::curve_secretkey, zmq::const_buffer(secret.data(), secret.size()));
+    socket->set(zmq::sockopt::zap_domain, "chute");
+  }
+  log_info("CURVE on both sockets (server key {}): {} client key(s) admitted, {}", keys.public_key,
+           admitted.size(),
+           admins_.empty() ? std::string("each may shut the server down")
+                           : fmt::format("{} of them may shut the server down", admins_.size()));
+}
+
+void Server::handle(const std::string& identity, const v1::Request& request, const std::string& user) {
   scenefile::RunConfig config;
   if (auto error = check_request(request, &config)) {
     send_error(identity, request.request_id(), error->field, error->reason);
@@ -195,6 +240,10 @@ void Server::handle(const std::string& identity, const v1::Request& request) {
     case v1::Request::kStartRun:
       return start_run(identity, request, std::move(config));
     case v1::Request::kShutdown: {
+      if (!admins_.empty() && !admins_.count(user))
+        return send_error(identity, request.request_id(), "shutdown",
+                          "needs an administrator key (--admin-keys); this client's is " +
+                              (user.empty() ? std::string("none") : user));
       v1::Reply reply;
       reply.set_request_id(request.request_id());
       reply.set_ok(true);

@@ -6,9 +6,11 @@
 #include <deque>
 #include <map>
 #include <memory>
+#include <set>
 #include <string>
 #include <zmq.hpp>
 
+#include "chuted/curve_auth.hpp"
 #include "chuted/log.hpp"
 #include "chuted/options.hpp"
 #include "chuted/run.hpp"
@@ -36,7 +38,11 @@ class Server {
   void on_command();
   void on_subscription();
   void on_internal();
-  void handle(const std::string& identity, const v1::Request& request);
+  // `user`: the client's public key (Z85) under CURVE, "" without it.
+  void handle(const std::string& identity, const v1::Request& request, const std::string& user);
+  // CURVE on both sockets and the ZAP handler, or the check that nothing is
+  // bound beyond loopback without them; before the sockets are bound.
+  void secure_sockets();
   void start_run(const std::string& identity, const v1::Request& request, scenefile::RunConfig config);
   // Why a run of `particles` would exceed max-particles or, with the runs
   // not ended, max-total-particles; nothing when it fits.
@@ -56,6 +62,8 @@ class Server {
 
   ServerOptions options_;
   zmq::context_t context_;
+  std::unique_ptr<ZapAuthenticator> authenticator_;  // with CURVE: admits the allowed keys
+  std::set<std::string> admins_;                     // User-Ids that may shut the server down; empty: all
   zmq::socket_t router_, xpub_, pull_;
   std::string commands_endpoint_, stream_endpoint_, inproc_;
   StreamCache cache_;

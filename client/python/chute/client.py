@@ -240,8 +240,14 @@ class Client:
         up to `join` seconds for the server's welcome, then takes the latest
         message of each kind from a Status request (stream.proto), so that a
         run held at its start can be released afterwards without losing a
-        message, and nobody else's stream is touched."""
-        return Subscription(self._context, self.stream, run, kinds, timeout, join, self)
+        message, and nobody else's stream is touched. The Subscription asks
+        for the latest on a command socket of its own (ZeroMQ sockets are not
+        for two threads), so it may be read in another thread than this
+        client's."""
+        def latest():
+            with Client(self.commands, self.stream, self.timeout) as own:
+                return own.latest(run)
+        return Subscription(self._context, self.stream, run, kinds, timeout, join, latest)
 
 
 class Subscription:
@@ -255,7 +261,7 @@ class Subscription:
 
     WELCOME = b"!welcome"  # what the server sends to every new connection (stream.proto)
 
-    def __init__(self, context, endpoint, run, kinds, timeout, join, client):
+    def __init__(self, context, endpoint, run, kinds, timeout, join, fetch_latest):
         bad = [k for k in kinds if k not in KINDS]
         if bad:
             raise ValueError(f"unknown stream kinds {bad} (expected some of {', '.join(KINDS)})")
@@ -277,7 +283,7 @@ class Subscription:
             self._pending.append(live)
         wanted = set(kinds)
         latest = []
-        for body in client.latest(run):
+        for body in fetch_latest():
             m = stream_pb2.StreamMessage()
             m.ParseFromString(body)
             kind = BODY_KINDS.get(m.WhichOneof("body"))
