@@ -52,6 +52,9 @@ chute_test(test_disk_full LIBS chute_server)
 target_compile_definitions(test_disk_full PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")
 add_dependencies(test_disk_full chuted)
 chute_test(test_client LIBS chute_client chute_io)
+# Seeded random inputs for every reader of outside input (RELIABILITY.md).
+chute_test(test_fuzz LIBS chute_server chute_client)
+target_compile_definitions(test_fuzz PRIVATE CHUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chute_test(test_campaign_file LIBS chute_client)
 # The service end to end: chuted and chutectl as child processes.
 chute_test(test_service LIBS chute_server chute_client chute_io HDF5::HDF5)
