@@ -157,16 +157,36 @@ TEST_F(SmallDisk, AFullDiskLosesNothingAndARestartResumes) {
   }
 }
 
+// A real chuted on a folder of its own, a subscriber to run-1's statuses
+// and a command client, for the injected failures.
+class InjectedWriteFailure : public ::testing::Test {
+ protected:
+  InjectedWriteFailure()
+      : dir(temp_dir("chuted-injected")),
+        endpoints(free_endpoints()),
+        server(endpoints.first, endpoints.second, dir.string()),
+        sub(ctx, endpoints.second, "run-1/status"),
+        client(ctx, endpoints.first) {
+    std::this_thread::sleep_for(200ms);  // let the subscription arrive
+  }
+  ~InjectedWriteFailure() override { std::filesystem::remove_all(dir); }
+
+  void expect_clean_exit_on_sigterm() {
+    const int exit_status = server.kill(SIGTERM);
+    EXPECT_TRUE(WIFEXITED(exit_status) && WEXITSTATUS(exit_status) == 0);
+  }
+
+  zmq::context_t ctx;
+  std::filesystem::path dir;
+  std::pair<std::string, std::string> endpoints;
+  Chuted server;
+  Subscriber sub;
+  Client client;
+};
+
 // No mount needed: a directory where the checkpoint's temporary file goes
 // makes every periodic checkpoint fail until it is removed.
-TEST(InjectedWriteFailure, AFailedCheckpointWarnsAndTheNextOneClearsIt) {
-  zmq::context_t ctx;
-  const auto dir = temp_dir("chuted-injected");
-  const auto [commands, stream] = free_endpoints();
-  Chuted server(commands, stream, dir.string());
-  Subscriber sub(ctx, stream, "run-1/status");
-  Client client(ctx, commands);
-  std::this_thread::sleep_for(200ms);
+TEST_F(InjectedWriteFailure, AFailedCheckpointWarnsAndTheNextOneClearsIt) {
   v1::Scene scene = tiny_scene();
   scene.set_checkpoint_interval(500);
   ASSERT_TRUE(client.request(start_request(scene), 1).ok());
@@ -191,9 +211,7 @@ TEST(InjectedWriteFailure, AFailedCheckpointWarnsAndTheNextOneClearsIt) {
       [](const Received& r) { return r.message.status().event() == v1::RunStatus::CLEARED; }, 60000ms));
   EXPECT_TRUE(status_of(client, "run-1", 4).warning().empty());
   EXPECT_GT(checkpoint_step(checkpoint), kept);
-  const int exit_status = server.kill(SIGTERM);
-  EXPECT_TRUE(WIFEXITED(exit_status) && WEXITSTATUS(exit_status) == 0);
-  std::filesystem::remove_all(dir);
+  expect_clean_exit_on_sigterm();
 }
 
 // A file-size limit set on the running server (prlimit) makes every write
@@ -201,14 +219,7 @@ TEST(InjectedWriteFailure, AFailedCheckpointWarnsAndTheNextOneClearsIt) {
 // logged is refused, the run pauses and says so, and once the limit is
 // lifted a Resume is logged and the run goes on, with the refused command
 // absent from the log and everything acknowledged present.
-TEST(InjectedWriteFailure, AnEventLogThatCannotBeWrittenPausesTheRunUntilACommandIsLogged) {
-  zmq::context_t ctx;
-  const auto dir = temp_dir("chuted-fsize");
-  const auto [commands, stream] = free_endpoints();
-  Chuted server(commands, stream, dir.string());
-  Subscriber sub(ctx, stream, "run-1/status");
-  Client client(ctx, commands);
-  std::this_thread::sleep_for(200ms);
+TEST_F(InjectedWriteFailure, AnEventLogThatCannotBeWrittenPausesTheRunUntilACommandIsLogged) {
   ASSERT_TRUE(client.request(start_request(tiny_scene()), 1).ok());
   ASSERT_TRUE(
       eventually([&] { return status_of(client, "run-1", 2).phase() == v1::RUN_PHASE_RUNNING; }, 120000ms));
@@ -242,21 +253,12 @@ TEST(InjectedWriteFailure, AnEventLogThatCannotBeWrittenPausesTheRunUntilAComman
       },
       30000ms));
   EXPECT_EQ(status_of(client, "run-1", 10).tilt_deg(), 21.0);  // the refused 25 deg never applied
-  const int exit_status = server.kill(SIGTERM);
-  EXPECT_TRUE(WIFEXITED(exit_status) && WEXITSTATUS(exit_status) == 0);
-  std::filesystem::remove_all(dir);
+  expect_clean_exit_on_sigterm();
 }
 
 // A run that reaches its end when its final state cannot be written is not
 // marked ended: it says why, tries again, and ends once it can.
-TEST(InjectedWriteFailure, ARunIsMarkedEndedOnlyOnceItsFinalStateIsWritten) {
-  zmq::context_t ctx;
-  const auto dir = temp_dir("chuted-final");
-  const auto [commands, stream] = free_endpoints();
-  Chuted server(commands, stream, dir.string());
-  Subscriber sub(ctx, stream, "run-1/status");
-  Client client(ctx, commands);
-  std::this_thread::sleep_for(200ms);
+TEST_F(InjectedWriteFailure, ARunIsMarkedEndedOnlyOnceItsFinalStateIsWritten) {
   v1::Request start = start_request(tiny_scene(), 0.5);
   start.mutable_start_run()->set_hold_at_start(true);
   ASSERT_TRUE(client.request(start, 1).ok());
@@ -282,7 +284,5 @@ TEST(InjectedWriteFailure, ARunIsMarkedEndedOnlyOnceItsFinalStateIsWritten) {
   EXPECT_TRUE(std::filesystem::exists(dir / "run-1" / "finished"));
   EXPECT_TRUE(std::filesystem::exists(dir / "run-1" / "final.h5"));
   EXPECT_TRUE(status_of(client, "run-1", 5).warning().empty());
-  const int exit_status = server.kill(SIGTERM);
-  EXPECT_TRUE(WIFEXITED(exit_status) && WEXITSTATUS(exit_status) == 0);
-  std::filesystem::remove_all(dir);
+  expect_clean_exit_on_sigterm();
 }
