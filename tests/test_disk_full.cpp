@@ -193,7 +193,14 @@ TEST_F(InjectedWriteFailure, AFailedCheckpointWarnsAndTheNextOneClearsIt) {
   const auto checkpoint = dir / "run-1" / "checkpoint.h5";
   ASSERT_TRUE(eventually([&] { return checkpoint_step(checkpoint) > 0; }, 120000ms));
   const auto blocker = dir / "run-1" / "checkpoint.h5.tmp";
-  std::filesystem::create_directories(blocker / "in-the-way");
+  // Retried: a checkpoint being written holds that name for a moment.
+  ASSERT_TRUE(eventually(
+      [&] {
+        std::error_code busy;
+        std::filesystem::create_directories(blocker / "in-the-way", busy);
+        return !busy;
+      },
+      10000ms));
   const auto warned = sub.wait_for(
       [](const Received& r) { return r.message.status().event() == v1::RunStatus::WARNING; }, 60000ms);
   ASSERT_TRUE(warned);
