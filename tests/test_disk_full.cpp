@@ -15,6 +15,7 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <thread>
 
 #include "chute_io/checkpoint.hpp"
@@ -39,7 +40,7 @@ v1::RunInfo status_of(Client& client, const std::string& run, std::uint64_t id) 
   return reply.runs_size() == 1 ? reply.runs(0) : v1::RunInfo{};
 }
 
-// Fills the file system under `dir` to the last byte.
+// Fills the file system that holds `file` to the last byte.
 void fill(const std::filesystem::path& file) {
   std::ofstream out(file, std::ios::binary);
   const std::string block(64 * 1024, 'x');
@@ -92,9 +93,15 @@ TEST_F(SmallDisk, AFullDiskLosesNothingAndARestartResumes) {
     const auto checkpoint = runs / "run-1" / "checkpoint.h5";
     ASSERT_TRUE(eventually([&] { return checkpoint_step(checkpoint) > 0; }, 120000ms));
 
-    fill(filler);
-    const auto warned = sub.wait_for(
-        [](const Received& r) { return r.message.status().event() == v1::RunStatus::WARNING; }, 60000ms);
+    // Filled again until a checkpoint fails: filled while a checkpoint is
+    // being written, the disk gets that checkpoint's size back when it
+    // replaces the previous one, and the next one fits.
+    std::optional<Received> warned;
+    for (int k = 0; k < 30 && !warned; ++k) {
+      fill(filler.string() + std::to_string(k));
+      warned = sub.wait_for(
+          [](const Received& r) { return r.message.status().event() == v1::RunStatus::WARNING; }, 2000ms);
+    }
     ASSERT_TRUE(warned) << "no warning on the stream with the disk full";
     EXPECT_NE(warned->message.status().reason().find("could not be written"), std::string::npos)
         << warned->message.status().reason();
@@ -137,8 +144,10 @@ TEST_F(SmallDisk, AFullDiskLosesNothingAndARestartResumes) {
     std::cout << "[ disk     ] full: checkpoint of step " << valid << " kept; the tilt was "
               << (tilt_acknowledged ? "logged and acknowledged" : "refused and the run paused") << "\n";
   }
-  std::filesystem::remove(filler);
-  std::filesystem::remove(filler.string() + ".tail");
+  for (int k = 0; k < 30; ++k) {
+    std::filesystem::remove(filler.string() + std::to_string(k));
+    std::filesystem::remove(filler.string() + std::to_string(k) + ".tail");
+  }
   {
     Chuted server(commands, stream, runs.string());
     Client client(ctx, commands);
@@ -242,10 +251,12 @@ TEST_F(InjectedWriteFailure, AnEventLogThatCannotBeWrittenPausesTheRunUntilAComm
   EXPECT_TRUE(
       eventually([&] { return status_of(client, "run-1", 5).phase() == v1::RUN_PHASE_PAUSED; }, 10000ms));
   const v1::RunInfo paused = status_of(client, "run-1", 6);
+  EXPECT_EQ(paused.phase(), v1::RUN_PHASE_PAUSED) << paused.DebugString();
   EXPECT_NE(paused.warning().find("event log cannot be written"), std::string::npos) << paused.warning();
   const std::int64_t step = paused.step();
   std::this_thread::sleep_for(500ms);
-  EXPECT_EQ(status_of(client, "run-1", 7).step(), step) << "a run that cannot log commands must not go on";
+  const v1::RunInfo later = status_of(client, "run-1", 7);
+  EXPECT_EQ(later.step(), step) << "a run that cannot log commands must not go on: " << later.DebugString();
 
   const rlimit lifted{RLIM_INFINITY, RLIM_INFINITY};
   ASSERT_EQ(::prlimit(server.pid(), RLIMIT_FSIZE, &lifted, nullptr), 0);
@@ -253,12 +264,14 @@ TEST_F(InjectedWriteFailure, AnEventLogThatCannotBeWrittenPausesTheRunUntilAComm
   resume.mutable_resume()->set_run_id("run-1");
   const v1::Reply resumed = client.request(resume, 8);
   EXPECT_TRUE(resumed.ok()) << resumed.error().reason();
+  v1::RunInfo going;
   EXPECT_TRUE(eventually(
       [&] {
-        const v1::RunInfo i = status_of(client, "run-1", 9);
-        return i.phase() == v1::RUN_PHASE_RUNNING && i.step() > step && i.warning().empty();
+        going = status_of(client, "run-1", 9);
+        return going.phase() == v1::RUN_PHASE_RUNNING && going.step() > step && going.warning().empty();
       },
-      30000ms));
+      30000ms))
+      << going.DebugString();
   EXPECT_EQ(status_of(client, "run-1", 10).tilt_deg(), 21.0);  // the refused 25 deg never applied
   expect_clean_exit_on_sigterm();
 }
