@@ -427,7 +427,7 @@ class RunThread {
       }
     }
     if (setup_.config.checkpoint_interval > 0 && step % setup_.config.checkpoint_interval == 0)
-      (void)try_checkpoint("", kPeriodic);
+      (void)try_checkpoint("", "the periodic checkpoint", /*retried=*/true);
     if (snapshots_ && step % setup_.config.snapshot_interval == 0) write_snapshot();
   }
 
@@ -464,20 +464,18 @@ class RunThread {
     chute_io::write_checkpoint(path.empty() ? setup_.paths.checkpoint : path, sim_->state(), info);
   }
 
-  static constexpr const char* kPeriodic = "the periodic checkpoint";
-
   // Writes the checkpoint (the run's, or `path`); on failure warns, keeps
   // the run going and returns why (the previous checkpoint stays valid:
   // chute_io writes a new one beside it and renames it over only when whole).
-  std::string try_checkpoint(const std::string& path, const std::string& what) {
+  // `retried`: the next checkpoint interval tries again (said in the warning).
+  std::string try_checkpoint(const std::string& path, const std::string& what, bool retried = false) {
     try {
       write_checkpoint(path);
     } catch (const std::exception& e) {
       const std::string why =
           what + " at step " + std::to_string(sim_->step_count()) + " could not be written: " + e.what();
-      const bool periodic = what == kPeriodic;
       warn(why + (path.empty() ? "; the previous checkpoint stays valid" : "") +
-           (periodic ? ", and the next interval tries again" : ""));
+           (retried ? ", and the next interval tries again" : ""));
       return why;
     }
     if (path.empty()) clear_warning();
