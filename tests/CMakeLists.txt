@@ -51,6 +51,10 @@ add_dependencies(test_server_process chuted)
 chute_test(test_disk_full LIBS chute_server)
 target_compile_definitions(test_disk_full PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")
 add_dependencies(test_disk_full chuted)
+# The kill -9 soak: the real chuted killed at random 20 times during runs (RELIABILITY.md).
+chute_test(test_kill_soak LIBS chute_server)
+target_compile_definitions(test_kill_soak PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")
+add_dependencies(test_kill_soak chuted)
 chute_test(test_client LIBS chute_client chute_io)
 # Seeded random inputs for every reader of outside input (RELIABILITY.md).
 chute_test(test_fuzz LIBS chute_server chute_client)

@@ -27,10 +27,11 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 }
 
 // Particles compared by id, bit for bit: a restored run may store them in
-// another order.
-inline void expect_same_by_id(const chute::Particles& a, const chute::Particles& b) {
-  ASSERT_EQ(a.size(), b.size());
-  ASSERT_EQ(a.fixed_count, b.fixed_count);
+// another order. "" when they are the same, else what differs first.
+inline std::string difference_by_id(const chute::Particles& a, const chute::Particles& b) {
+  if (a.size() != b.size())
+    return "particle counts differ: " + std::to_string(a.size()) + " and " + std::to_string(b.size());
+  if (a.fixed_count != b.fixed_count) return "fixed counts differ";
   std::vector<std::size_t> index_b(b.size());
   for (std::size_t i = 0; i < b.size(); ++i) index_b[static_cast<std::size_t>(b.id[i])] = i;
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -41,8 +42,14 @@ inline void expect_same_by_id(const chute::Particles& a, const chute::Particles&
                       same_bits(a.diameter[i], b.diameter[j]) && same_bits(a.mass[i], b.mass[j]) &&
                       a.image_x[i] == b.image_x[j] && a.image_y[i] == b.image_y[j] &&
                       a.is_fixed(i) == b.is_fixed(j);
-    ASSERT_TRUE(same) << "particle " << a.id[i] << " differs";
+    if (!same) return "particle " + std::to_string(a.id[i]) + " differs";
   }
+  return "";
+}
+
+inline void expect_same_by_id(const chute::Particles& a, const chute::Particles& b) {
+  const std::string difference = difference_by_id(a, b);
+  ASSERT_TRUE(difference.empty()) << difference;
 }
 
 inline void expect_same_contacts(const std::vector<chute::ContactHistory>& a,
