@@ -13,6 +13,7 @@ add_library(chute_engine
   chute/depth_profile.cpp
   chute/pile_measures.cpp
   chute/flow_state.cpp
+  chute/memory_estimate.cpp
 )
 target_include_directories(chute_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(chute_engine PUBLIC Eigen3::Eigen PRIVATE chute_warnings)

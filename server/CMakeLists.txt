@@ -4,6 +4,7 @@ find_package(cppzmq REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
 add_library(chute_server STATIC
+  chuted/admission.cpp
   chuted/curve_auth.cpp
   chuted/log.cpp
   chuted/options.cpp
@@ -18,7 +19,7 @@ add_library(chute_server STATIC
 )
 target_include_directories(chute_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(chute_server PUBLIC chute_engine chute_io chute_scenefile chute_eventlog chute_proto cppzmq
-  fmt::fmt PRIVATE chute_warnings)
+  fmt::fmt PRIVATE chute_warnings CLI11::CLI11)
 
 add_executable(chuted main.cpp)
 target_link_libraries(chuted PRIVATE chute_server chute_warnings CLI11::CLI11)

@@ -41,6 +41,17 @@ int main(int argc, char** argv) {
                                    "particles of every run not ended (running or queued), at most")
                         ->check(CLI::PositiveNumber)
                         ->capture_default_str();
+  auto* max_run_memory =
+      app.add_option("--max-run-memory", options.max_run_memory,
+                     "memory one run may be estimated to need (4GB, 512MiB; 0: half the machine's)")
+          ->transform(CLI::AsSizeValue(true))
+          ->capture_default_str();
+  auto* max_total_memory =
+      app.add_option(
+             "--max-total-memory", options.max_total_memory,
+             "memory every run not ended may be estimated to need (0: three quarters of the machine's)")
+          ->transform(CLI::AsSizeValue(true))
+          ->capture_default_str();
   auto* curve_key =
       app.add_option("--curve-key", options.curve_key,
                      "the server's CURVE key pair file (chutectl keygen): authenticate clients");
@@ -70,6 +81,8 @@ int main(int argc, char** argv) {
       if (max_request->count()) keep.push_back("max-request-bytes");
       if (max_particles->count()) keep.push_back("max-particles");
       if (max_total->count()) keep.push_back("max-total-particles");
+      if (max_run_memory->count()) keep.push_back("max-run-memory");
+      if (max_total_memory->count()) keep.push_back("max-total-memory");
       if (curve_key->count()) keep.push_back("curve-key");
       if (curve_allow->count()) keep.push_back("curve-allow");
       if (admin_keys->count()) keep.push_back("admin-keys");

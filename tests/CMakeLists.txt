@@ -38,6 +38,8 @@ chute_test(test_depth_profile)
 find_package(HDF5 REQUIRED COMPONENTS C)
 chute_test(test_checkpoint LIBS chute_io HDF5::HDF5)
 chute_test(test_snapshot LIBS chute_io HDF5::HDF5)
+# What a scene will need, estimated before it is built, against built scenes.
+chute_test(test_memory_estimate LIBS chute_io)
 chute_test(test_flow_state)
 chute_test(test_steady_flow LABEL physics-long)
 chute_test(test_threads)

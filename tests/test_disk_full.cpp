@@ -15,10 +15,12 @@
 #include <cerrno>
 #include <cstring>
 #include <fstream>
+#include <iostream>
 #include <optional>
 #include <thread>
 
 #include "chute_io/checkpoint.hpp"
+#include "chuted/run_dir.hpp"
 #include "test_server_util.hpp"
 
 using namespace server_test;
@@ -112,9 +114,12 @@ TEST_F(SmallDisk, AFullDiskLosesNothingAndARestartResumes) {
     valid = checkpoint_step(checkpoint);
     EXPECT_GT(valid, 0) << "the previous checkpoint is no longer readable";
 
-    // A new run cannot be written: refused, and nothing of it stays.
+    // A new run cannot be written: refused before anything is written (its
+    // checkpoints would not fit), and nothing of it stays.
     const v1::Reply refused = client.request(start_request(tiny_scene()), 3);
     EXPECT_FALSE(refused.ok());
+    EXPECT_NE(refused.error().reason().find("the run directory has"), std::string::npos)
+        << refused.error().reason();
     for (const auto& entry : std::filesystem::directory_iterator(runs))
       EXPECT_EQ(entry.path().filename().string().rfind("run-2", 0), std::string::npos)
           << "a half-made run: " << entry.path();
@@ -173,12 +178,19 @@ class InjectedWriteFailure : public ::testing::Test {
   InjectedWriteFailure()
       : dir(temp_dir("chuted-injected")),
         endpoints(free_endpoints()),
-        server(endpoints.first, endpoints.second, dir.string()),
+        server(endpoints.first, endpoints.second, dir.string(), {}, CHUTED_PATH, server_log()),
         sub(ctx, endpoints.second, "run-1/status"),
         client(ctx, endpoints.first) {
     std::this_thread::sleep_for(200ms);  // let the subscription arrive
   }
-  ~InjectedWriteFailure() override { std::filesystem::remove_all(dir); }
+  ~InjectedWriteFailure() override {
+    if (HasFailure()) std::cerr << "chuted's log:\n" << chute::server::read_file(server_log());
+    std::filesystem::remove_all(dir);
+  }
+  // chuted's stderr is a file, so that a file-size limit set on chuted
+  // also makes its log unwritable: a log that cannot be written must not
+  // take the server down (it did: fmt::print threw from the run thread).
+  std::string server_log() const { return (dir / "chuted.log").string(); }
 
   void expect_clean_exit_on_sigterm() {
     const int exit_status = server.kill(SIGTERM);
@@ -304,5 +316,28 @@ TEST_F(InjectedWriteFailure, ARunIsMarkedEndedOnlyOnceItsFinalStateIsWritten) {
   EXPECT_TRUE(std::filesystem::exists(dir / "run-1" / "finished"));
   EXPECT_TRUE(std::filesystem::exists(dir / "run-1" / "final.h5"));
   EXPECT_TRUE(status_of(client, "run-1", 5).warning().empty());
+  expect_clean_exit_on_sigterm();
+}
+
+// A StartRun whose folder cannot be put in place (a file holds its name) is
+// refused with the reason, and leaves nothing of itself; the next one is
+// made. (On a full disk the admission estimate refuses it before any write:
+// SmallDisk above.)
+TEST_F(InjectedWriteFailure, AStartRunThatCannotBeWrittenIsRefusedAndLeavesNothing) {
+  ASSERT_TRUE(client.request(start_request(tiny_scene()), 1).ok());
+  const auto blocker = dir / "run-2";
+  std::ofstream(blocker) << "not a run";
+  const v1::Reply refused = client.request(start_request(tiny_scene()), 2);
+  EXPECT_FALSE(refused.ok());
+  EXPECT_NE(refused.error().reason().find("cannot create the run"), std::string::npos)
+      << refused.error().reason();
+  EXPECT_TRUE(std::filesystem::is_regular_file(blocker));
+  for (const auto& entry : std::filesystem::directory_iterator(dir))
+    EXPECT_EQ(entry.path().filename().string().find(".making"), std::string::npos)
+        << "a half-made run: " << entry.path();
+  std::filesystem::remove(blocker);
+  const v1::Reply made = client.request(start_request(tiny_scene()), 3);
+  ASSERT_TRUE(made.ok()) << made.error().reason();
+  EXPECT_TRUE(std::filesystem::exists(dir / made.runs(0).run_id() / "events.log"));
   expect_clean_exit_on_sigterm();
 }

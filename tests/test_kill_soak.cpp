@@ -58,7 +58,9 @@ class KilledServer {
     start();
   }
   // Three runs at once on any machine (the driver holds each in turn).
-  void start() { server_ = std::make_unique<Chuted>(commands_, stream_, dir_, std::vector<std::string>{"--max-runs", "3"}); }
+  void start() {
+    server_ = std::make_unique<Chuted>(commands_, stream_, dir_, std::vector<std::string>{"--max-runs", "3"});
+  }
   void kill_nine() {
     const int status = server_->kill(SIGKILL);
     EXPECT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << "chuted had exited before the kill";
@@ -79,21 +81,18 @@ class RetryingClient {
   v1::Reply call(v1::Request request) {
     request.set_request_id(next_id_++);
     for (int attempt = 0;; ++attempt) {
-      ++sent_;
       if (attempt > 0) ++retried_;
-      // A socket per try: a request queued to a dead server must not reach
-      // its successor after this try has been given up.
-      Client client(ctx_, endpoint_);
-      client.send(request);
-      if (auto reply = client.receive(2000ms); reply && reply->request_id() == request.request_id()) {
-        if (reply->ok() && request.command_case() != v1::Request::kStatus) ++acknowledged_;
-        return *reply;
-      }
+      if (auto reply = try_once(request, 2000ms)) return *reply;
       if (attempt > 600) {
         ADD_FAILURE() << "no reply in 600 tries to " << request.ShortDebugString();
         return {};
       }
     }
+  }
+  // One try, for a request that must not simply be sent again (StartRun).
+  std::optional<v1::Reply> call_once(v1::Request request, std::chrono::milliseconds timeout) {
+    request.set_request_id(next_id_++);
+    return try_once(request, timeout);
   }
   std::uint64_t last_id() const { return next_id_ - 1; }
   std::int64_t sent() const { return sent_; }
@@ -102,6 +101,18 @@ class RetryingClient {
   std::int64_t acknowledged() const { return acknowledged_.load(); }
 
  private:
+  // A socket per try, closed when the try is given up: a request queued for
+  // a dead server must not reach its successor later.
+  std::optional<v1::Reply> try_once(const v1::Request& request, std::chrono::milliseconds timeout) {
+    ++sent_;
+    Client client(ctx_, endpoint_);
+    client.send(request);
+    auto reply = client.receive(timeout);
+    if (!reply || reply->request_id() != request.request_id()) return std::nullopt;
+    if (reply->ok() && request.command_case() != v1::Request::kStatus) ++acknowledged_;
+    return reply;
+  }
+
   zmq::context_t& ctx_;
   std::string endpoint_;
   std::uint64_t next_id_ = 1;
@@ -216,7 +227,8 @@ class Driver {
         wait_held(run, c.step);
         if (c.kind == Scheduled::pause) {
           // Paused (and held) for a while, so that kills find it paused.
-          std::this_thread::sleep_for(std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 300)(rng_)));
+          std::this_thread::sleep_for(
+              std::chrono::milliseconds(std::uniform_int_distribution<int>(0, 300)(rng_)));
           v1::Request resume;
           resume.mutable_resume()->set_run_id(run.id);
           resume.set_at_step(c.step);
@@ -230,7 +242,11 @@ class Driver {
   }
 
  private:
-  // A lost reply to StartRun is found by the run's label before sending again.
+  // StartRun is not idempotent: a try without a reply may still have made
+  // the run (logged, then the server killed; or delivered to the restarted
+  // server before the try was given up). So each try is sent once, and
+  // before the next the run is looked for by its label, after a pause that
+  // lets a request the closed socket had delivered be taken first.
   void start(SoakRun& run) {
     v1::Request r;
     *r.mutable_start_run()->mutable_scene() = run.scene;
@@ -244,20 +260,25 @@ class Driver {
       for (const auto& info : listed.runs())
         if (info.label() == run.label) run.id = info.run_id();
       if (!run.id.empty()) return;
-      const v1::Reply started = client_.call(r);
-      if (started.ok()) {
-        run.id = started.runs(0).run_id();
+      const std::optional<v1::Reply> started = client_.call_once(r, 5000ms);
+      if (!started) {
+        std::this_thread::sleep_for(500ms);
+        continue;
+      }
+      if (started->ok()) {
+        run.id = started->runs(0).run_id();
         run.acknowledged.push_back({client_.last_id(), 0, v1::Request::kStartRun});
         return;
       }
-      ADD_FAILURE() << "StartRun refused: " << started.error().reason();
+      ADD_FAILURE() << "StartRun refused: " << started->error().reason();
       return;
     }
   }
 
   void command(SoakRun& run, const v1::Request& r, std::int64_t expected_step) {
     const v1::Reply reply = client_.call(r);
-    ASSERT_TRUE(reply.ok()) << run.id << ": " << r.ShortDebugString() << " refused: " << reply.error().reason();
+    ASSERT_TRUE(reply.ok()) << run.id << ": " << r.ShortDebugString()
+                            << " refused: " << reply.error().reason();
     EXPECT_EQ(reply.effective_step(), expected_step) << r.ShortDebugString();
     run.acknowledged.push_back({client_.last_id(), reply.effective_step(), r.command_case()});
   }
@@ -267,7 +288,8 @@ class Driver {
     r.mutable_hold()->set_run_id(run.id);
     if (step) r.mutable_hold()->set_step(*step);
     const v1::Reply reply = client_.call(r);
-    ASSERT_TRUE(reply.ok()) << run.id << ": " << r.ShortDebugString() << " refused: " << reply.error().reason();
+    ASSERT_TRUE(reply.ok()) << run.id << ": " << r.ShortDebugString()
+                            << " refused: " << reply.error().reason();
     run.acknowledged.push_back({client_.last_id(), reply.effective_step(), v1::Request::kHold});
   }
 
@@ -282,6 +304,11 @@ class Driver {
     ASSERT_TRUE(eventually(
         [&] {
           const v1::RunInfo info = status(run);
+          // Three runs may run at once: a queued one is a run made twice.
+          if (info.phase() == v1::RUN_PHASE_QUEUED) {
+            ADD_FAILURE() << run.id << " is queued: a StartRun made two runs";
+            return true;
+          }
           return info.held() && info.step() == step;
         },
         300000ms))
@@ -319,7 +346,7 @@ TEST(KillSoak, RandomKillNinesDuringRunsLoseNoCommandAndChangeNoBit) {
       const bool at_acknowledgement = std::uniform_int_distribution<int>(0, 2)(killer_rng) == 0;
       if (at_acknowledgement) {
         const std::int64_t seen = client.acknowledged();
-        while (client.acknowledged() == seen && round_on.load()) std::this_thread::yield();
+        while (client.acknowledged() == seen && round_on.load()) std::this_thread::sleep_for(100us);
       } else {
         std::this_thread::sleep_for(
             std::chrono::milliseconds(std::uniform_int_distribution<int>(100, 1500)(killer_rng)));
@@ -370,7 +397,8 @@ TEST(KillSoak, RandomKillNinesDuringRunsLoseNoCommandAndChangeNoBit) {
     EXPECT_EQ(final_state.state.step, end) << run.id;
     const chute::Simulation reference = reference_run(run, end);
     EXPECT_TRUE(chute::testing::same_bits(final_state.state.tilt_deg, reference.tilt_deg())) << run.id;
-    const std::string difference = chute::testing::difference_by_id(final_state.state.particles, reference.particles());
+    const std::string difference =
+        chute::testing::difference_by_id(final_state.state.particles, reference.particles());
     if (!difference.empty()) ++changed;
     EXPECT_EQ(difference, "") << run.id << " differs from the uninterrupted run";
 
@@ -396,12 +424,15 @@ TEST(KillSoak, RandomKillNinesDuringRunsLoseNoCommandAndChangeNoBit) {
   const int exit_status = server.process().wait();
   EXPECT_TRUE(WIFEXITED(exit_status) && WEXITSTATUS(exit_status) == 0);
 
-  std::printf("kill soak: %d kills (%d the moment a command was acknowledged), %zu runs, %lld scheduled commands, %lld acknowledged requests, "
-              "%lld requests sent (%lld sent again after no reply), %lld acknowledged and lost, "
-              "%lld runs that differ from the engine's\n",
-              kills.load(), kills_at_acknowledgement.load(), all.size(), static_cast<long long>(scheduled), static_cast<long long>(acknowledged),
-              static_cast<long long>(client.sent()), static_cast<long long>(client.retried()),
-              static_cast<long long>(lost), static_cast<long long>(changed));
+  std::printf(
+      "kill soak: %d kills (%d the moment a command was acknowledged), %zu runs, %lld scheduled commands, "
+      "%lld acknowledged requests, "
+      "%lld requests sent (%lld sent again after no reply), %lld acknowledged and lost, "
+      "%lld runs that differ from the engine's\n",
+      kills.load(), kills_at_acknowledgement.load(), all.size(), static_cast<long long>(scheduled),
+      static_cast<long long>(acknowledged), static_cast<long long>(client.sent()),
+      static_cast<long long>(client.retried()), static_cast<long long>(lost),
+      static_cast<long long>(changed));
   RecordProperty("kills", kills.load());
   RecordProperty("runs", static_cast<int>(all.size()));
   if (!HasFailure()) std::filesystem::remove_all(dir);

@@ -12,6 +12,7 @@
 
 #include "chute/accuracy.hpp"
 #include "chute_io/checkpoint.hpp"
+#include "chuted/admission.hpp"
 #include "chuted/log.hpp"
 #include "chuted/options.hpp"
 #include "chuted/run_control.hpp"
@@ -115,8 +116,15 @@ TEST(Options, ConfigFileKeyValueAndJsonAndCommandLineWins) {
     f << "max-particles = 0\n";
   }
   EXPECT_THROW(chute::server::apply_config_file((dir / "e.conf").string(), o, {}), std::runtime_error);
-  for (const char* bad :
-       {"max-runs = 2x\n", "max-runs = -1\n", "max-runs = 99999999999\n", "max-particles = 7e3\n"}) {
+  {
+    std::ofstream f(dir / "g.conf");
+    f << "max-run-memory = 4GB\nmax_total_memory = 512MiB\n";
+  }
+  chute::server::apply_config_file((dir / "g.conf").string(), o, {});
+  EXPECT_EQ(o.max_run_memory, 4'000'000'000LL);
+  EXPECT_EQ(o.max_total_memory, 512LL * 1024 * 1024);
+  for (const char* bad : {"max-runs = 2x\n", "max-runs = -1\n", "max-runs = 99999999999\n",
+                          "max-particles = 7e3\n", "max-run-memory = lots\n", "max-total-memory = -1GB\n"}) {
     std::ofstream(dir / "f.conf") << bad;
     EXPECT_THROW(chute::server::apply_config_file((dir / "f.conf").string(), o, {}), std::runtime_error)
         << bad;
@@ -503,6 +511,67 @@ TEST_F(ServerTest, LimitsRefuseOversizedRequestsRunIdsAndParticleCounts) {
   stop = true;
   serving.join();
   std::filesystem::remove_all(dir);
+}
+
+// Before a run is built its needs are estimated (admission.hpp) and held
+// against max-run-memory and max-total-memory: a pile too large and bins
+// too fine are refused naming their field, a run that fits reports its
+// estimate, and a second one is refused while the first lives.
+TEST(ServerAdmission, ARunIsAdmittedByWhatItIsEstimatedToNeed) {
+  const auto dir = temp_dir("chuted-memory");
+  const std::int64_t tiny =
+      chute::server::estimate_needs(chute::scenefile::to_run_config(tiny_scene())).memory_bytes();
+  ServerOptions o;
+  o.commands = "tcp://127.0.0.1:*";
+  o.stream = "tcp://127.0.0.1:*";
+  o.run_dir = dir.string();
+  o.max_run_memory = 30'000'000;
+  o.max_total_memory = tiny * 3 / 2;
+  Server server(o);
+  std::atomic<bool> stop{false};
+  std::thread serving([&] { server.serve(stop); });
+  zmq::context_t ctx;
+  Client client(ctx, server.commands_endpoint());
+
+  v1::Scene big = tiny_scene();
+  big.set_pile_count(200000);
+  big.set_length_x(100.0);
+  big.set_length_y(100.0);
+  const v1::Reply too_big = client.request(start_request(big), 1);
+  EXPECT_FALSE(too_big.ok());
+  EXPECT_EQ(too_big.error().field(), "start_run.scene.pile_count");
+  EXPECT_NE(too_big.error().reason().find("more than max-run-memory (30 MB)"), std::string::npos)
+      << too_big.error().reason();
+  EXPECT_NE(too_big.error().reason().find("particles and pairs"), std::string::npos)
+      << too_big.error().reason();
+
+  v1::Scene fine = tiny_scene();
+  fine.mutable_profile()->set_bin_width(0.001);
+  fine.mutable_profile()->set_height(90.0);  // 91000 bins, under the 100000 a frame may have
+  const v1::Reply too_fine = client.request(start_request(fine), 2);
+  EXPECT_FALSE(too_fine.ok());
+  EXPECT_EQ(too_fine.error().field(), "start_run.scene.profile.bin_width") << too_fine.error().reason();
+  EXPECT_TRUE(chute::server::list_runs(dir.string()).empty());  // nothing was made of either
+
+  const v1::Reply first = client.request(start_request(tiny_scene()), 3);
+  ASSERT_TRUE(first.ok()) << first.error().reason();
+  EXPECT_EQ(first.runs(0).memory_estimate_bytes(), tiny);
+  EXPECT_GT(first.runs(0).checkpoint_estimate_bytes(), 0);
+  const v1::Reply second = client.request(start_request(tiny_scene()), 4);
+  EXPECT_FALSE(second.ok());
+  EXPECT_NE(second.error().reason().find("with the " + chute::server::format_bytes(tiny) +
+                                         " of the runs not ended more than max-total-memory"),
+            std::string::npos)
+      << second.error().reason();
+  stop = true;
+  serving.join();
+  std::filesystem::remove_all(dir);
+}
+
+TEST(ServerAdmission, SizesAreWrittenInPowersOfAThousand) {
+  EXPECT_EQ(chute::server::format_bytes(999), "999 B");
+  EXPECT_EQ(chute::server::format_bytes(30'000'000), "30 MB");
+  EXPECT_EQ(chute::server::format_bytes(1'234'567'890), "1.23 GB");
 }
 
 // A run whose preparation takes long (a big pile, a long settling) answers

@@ -33,6 +33,10 @@ class CellGrid {
   std::size_t neighbour_cells(std::size_t cell, std::size_t out[27]) const;
   // Storage indices sorted by cell, for spatial sorting.
   const std::vector<std::uint32_t>& particles_by_cell() const { return sorted_; }
+  std::size_t memory_bytes() const {
+    return particle_cell_.capacity() * sizeof(std::size_t) + cell_start_.capacity() * sizeof(std::size_t) +
+           sorted_.capacity() * sizeof(std::uint32_t);
+  }
 
  private:
   std::size_t nx_ = 0, ny_ = 0, nz_ = 0;

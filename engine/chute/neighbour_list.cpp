@@ -197,7 +197,7 @@ std::size_t NeighbourList::memory_bytes() const {
          constants.capacity() * sizeof(PairConstants) + tangential_displacement.capacity() * sizeof(Vec3) +
          result.capacity() * sizeof(PairResult) + incidence_start.capacity() * sizeof(std::uint32_t) +
          incidence.capacity() * sizeof(std::int32_t) + scratch_row_start_.capacity() * sizeof(std::uint32_t) +
-         block_bytes;
+         block_bytes + grid_.memory_bytes();
 }
 
 }  // namespace chute

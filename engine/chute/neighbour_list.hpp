@@ -132,7 +132,7 @@ class NeighbourList {
           f(static_cast<std::size_t>(incidence[e]));  // i is first: its partners in id order
   }
 
-  // Memory held by the list and its history, in bytes.
+  // Memory held by the list, its history and its cell grid, in bytes.
   std::size_t memory_bytes() const;
 
  private:

@@ -270,7 +270,8 @@ std::size_t Simulation::memory_bytes() const {
           per_vec +
       (p.diameter.capacity() + p.mass.capacity()) * sizeof(double) +
       (p.id.capacity() + p.image_x.capacity() + p.image_y.capacity()) * sizeof(std::int32_t);
-  return particle_bytes + list_.memory_bytes();
+  const std::size_t inverse_bytes = (inverse_mass_.capacity() + inverse_inertia_.capacity()) * sizeof(double);
+  return particle_bytes + inverse_bytes + sort_grid_.memory_bytes() + list_.memory_bytes();
 }
 
 }  // namespace chute

@@ -76,7 +76,7 @@ class Simulation {
   // Contact histories keyed by particle ids (for checkpoints and tests).
   std::vector<ContactHistory> contacts() const { return list_.contacts(particles_); }
 
-  // Memory held by particles, neighbour list and contact history, in bytes.
+  // Memory held by particles, neighbour list, contact history and cell grids, in bytes.
   std::size_t memory_bytes() const;
 
  private:

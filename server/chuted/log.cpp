@@ -58,8 +58,12 @@ void log_line(const char* level, const std::string& text) {
     log_sink()(line);
     return;
   }
-  fmt::print(stderr, "{}\n", line);
-  std::fflush(stderr);
+  // A log that cannot be written (stderr on a full disk, past a file-size
+  // limit, a closed pipe) loses the line, never the server: fmt::print
+  // would throw from whichever thread logged.
+  const std::string out = line + "\n";
+  if (std::fwrite(out.data(), 1, out.size(), stderr) != out.size() || std::fflush(stderr) != 0)
+    std::clearerr(stderr);
 }
 
 void RefusalLog::refused(const std::string& text, std::chrono::steady_clock::time_point now) {

@@ -23,6 +23,7 @@ inline constexpr std::size_t kMaxEchoed = 300;    // bytes of a client's string 
 // long it was.
 std::string printable(std::string_view text, std::size_t max_bytes);
 
+// Never throws: a line that cannot be written is lost.
 void log_line(const char* level, const std::string& text);
 // Where the lines go: stderr unless a test sets a sink (empty: stderr again).
 void set_log_sink(std::function<void(const std::string& line)> sink);

@@ -3,6 +3,7 @@
 #include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <CLI/CLI.hpp>
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -104,6 +105,13 @@ void apply_config_file(const std::string& path, ServerOptions& options,
       options.max_particles = whole_number(path, key, value, 1, "must be at least 1, got " + value);
     } else if (key == "max-total-particles") {
       options.max_total_particles = whole_number(path, key, value, 1, "must be at least 1, got " + value);
+    } else if (key == "max-run-memory" || key == "max-total-memory") {
+      std::string bytes = value;
+      if (!CLI::AsSizeValue(true)(bytes).empty())
+        throw std::runtime_error(path + ": " + key + ": expected a size (4GB, 512MiB or bytes), got " +
+                                 value);
+      (key == "max-run-memory" ? options.max_run_memory : options.max_total_memory) =
+          whole_number(path, key, bytes, 0, "must be 0 (from the machine's memory) or more, got " + value);
     } else if (key == "curve-key") {
       options.curve_key = value;
     } else if (key == "curve-allow") {
@@ -117,8 +125,8 @@ void apply_config_file(const std::string& path, ServerOptions& options,
     } else {
       throw std::runtime_error(path + ": unknown key " + key +
                                " (expected commands, stream, run-dir, threads, max-runs, max-request-bytes, "
-                               "max-particles, max-total-particles, curve-key, curve-allow, admin-keys, "
-                               "insecure-no-auth)");
+                               "max-particles, max-total-particles, max-run-memory, max-total-memory, "
+                               "curve-key, curve-allow, admin-keys, insecure-no-auth)");
     }
   }
 }

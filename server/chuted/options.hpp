@@ -19,6 +19,11 @@ struct ServerOptions {
   long long max_request_bytes = 1 << 20;
   long long max_particles = 5'000'000;
   long long max_total_particles = 10'000'000;
+  // The memory one run, and every run not ended, may be estimated to need
+  // before it is accepted (admission.hpp), in bytes; 0: half and three
+  // quarters of the machine's physical memory.
+  long long max_run_memory = 0;
+  long long max_total_memory = 0;
   // Authentication (server/README.md): the server's CURVE key pair file,
   // the allow-list of client public keys, and the keys that may shut the
   // server down (empty: every allowed key). Binding beyond loopback needs
@@ -29,7 +34,8 @@ struct ServerOptions {
 
 // A config file: `key = value` lines (# comments) or a flat JSON object,
 // with the keys commands, stream, run-dir (or run_dir), threads, max-runs,
-// max-request-bytes, max-particles, max-total-particles, curve-key,
+// max-request-bytes, max-particles, max-total-particles, max-run-memory,
+// max-total-memory (sizes: 4GB, 512MiB, or bytes), curve-key,
 // curve-allow, admin-keys, insecure-no-auth (true or false). Sets the
 // options it names in `options`, except those listed in `keep` (given on
 // the command line). Throws std::runtime_error naming the file and key.

@@ -772,6 +772,8 @@ v1::RunInfo Run::info() const {
   *i.mutable_origin() = setup_.origin;
   i.set_queue_position(queue_position_.load());
   i.set_label(setup_.label);
+  i.set_memory_estimate_bytes(setup_.needs.memory_bytes());
+  i.set_checkpoint_estimate_bytes(setup_.needs.checkpoint_bytes);
   if (setup_.run_time) i.set_run_time(*setup_.run_time);
   if (setup_.config.snapshot_interval > 0)
     i.set_snapshot_series(setup_.paths.snapshots(setup_.first_step()) + ".xmf");

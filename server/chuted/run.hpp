@@ -25,6 +25,7 @@
 #include "chute/v1/run.pb.h"
 #include "chute_eventlog/event_log.hpp"
 #include "chute_scenefile/run_config.hpp"
+#include "chuted/admission.hpp"
 #include "chuted/run_dir.hpp"
 
 namespace chute::server {
@@ -47,6 +48,7 @@ struct RunSetup {
   std::int64_t checkpoint_step = -1;
   std::int64_t first_step() const { return checkpoint_step >= 0 ? checkpoint_step : origin.step(); }
   int omp_threads = 1;
+  RunNeeds needs;  // estimated when admitted
 };
 
 struct QueuedCommand {
@@ -85,6 +87,7 @@ class Run {
 
   const std::string& id() const { return setup_.id; }
   std::int64_t pile_count() const { return setup_.config.scene.pile_count; }
+  const RunNeeds& needs() const { return setup_.needs; }
   v1::RunInfo info() const;
 
  private:

@@ -4,6 +4,7 @@
 #include <array>
 #include <chrono>
 #include <filesystem>
+#include <limits>
 #include <optional>
 #include <thread>
 #include <vector>
@@ -13,6 +14,7 @@
 #include "chute_io/checkpoint.hpp"
 #include "chute_scenefile/scene_file.hpp"
 #include "chute_scenejson/scene_json.hpp"
+#include "chuted/admission.hpp"
 #include "chuted/log.hpp"
 #include "chuted/request_check.hpp"
 #include "chuted/run_origin.hpp"
@@ -51,6 +53,13 @@ Server::Server(ServerOptions options)
   stream_endpoint_ = bind_socket(xpub_, options_.stream);
   std::filesystem::create_directories(options_.run_dir);
   next_run_ = next_run_number(options_.run_dir);
+  const std::int64_t machine = physical_memory_bytes();
+  const long long unlimited = std::numeric_limits<long long>::max();
+  if (options_.max_run_memory == 0) options_.max_run_memory = machine > 0 ? machine / 2 : unlimited;
+  if (options_.max_total_memory == 0) options_.max_total_memory = machine > 0 ? machine / 4 * 3 : unlimited;
+  log_info("limits: {} particles per run, {} in all; {} per run, {} in all (estimated before a run is built)",
+           options_.max_particles, options_.max_total_particles, format_bytes(options_.max_run_memory),
+           format_bytes(options_.max_total_memory));
   log_info("commands on {}, stream on {}, runs in {}, {} thread(s) per run, {} run(s) at once",
            commands_endpoint_, stream_endpoint_, options_.run_dir, options_.threads, max_runs());
   resume_runs();
@@ -109,6 +118,7 @@ RunSetup Server::setup_from_disk(const std::string& id, const RunPaths& paths,
   setup.label = start.label();
   setup.origin = log.records.front().origin();
   setup.omp_threads = options_.threads;
+  setup.needs = estimate_needs(setup.config);
   return setup;
 }
 
@@ -316,6 +326,32 @@ std::optional<std::string> Server::over_particle_limits(std::int64_t particles) 
   return std::nullopt;
 }
 
+std::optional<std::pair<std::string, std::string>> Server::over_resource_limits(const RunNeeds& needs) const {
+  const std::int64_t bytes = needs.memory_bytes();
+  if (bytes > options_.max_run_memory)
+    return std::pair{needs.dominant_field(),
+                     fmt::format("the run would need about {}; more than max-run-memory ({}) of this server",
+                                 needs.breakdown(), format_bytes(options_.max_run_memory))};
+  std::int64_t others = 0;
+  for (const auto& [id, run] : runs_)
+    if (!run->ended()) others += run->needs().memory_bytes();
+  if (others + bytes > options_.max_total_memory)
+    return std::pair{
+        needs.dominant_field(),
+        fmt::format("the run would need about {}; with the {} of the runs not ended more than "
+                    "max-total-memory ({}) of this server",
+                    needs.breakdown(), format_bytes(others), format_bytes(options_.max_total_memory))};
+  // A checkpoint is written beside the previous one before it replaces it.
+  const std::int64_t free = free_disk_bytes(options_.run_dir);
+  if (free >= 0 && free < 2 * needs.checkpoint_bytes)
+    return std::pair{
+        std::string("start_run.scene.pile_count"),
+        fmt::format("a checkpoint of the run would take about {}, and two must fit while one replaces "
+                    "the other; the run directory has {} free",
+                    format_bytes(needs.checkpoint_bytes), format_bytes(free))};
+  return std::nullopt;
+}
+
 void Server::start_run(const std::string& identity, const v1::Request& request, scenefile::RunConfig config) {
   const v1::StartRun& start = request.start_run();
   std::optional<StartingState> from_state;
@@ -329,6 +365,10 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
   }
   if (auto refusal = over_particle_limits(config.scene.pile_count))
     return send_error(identity, request.request_id(), "start_run.scene.pile_count", *refusal);
+  const RunNeeds needs = estimate_needs(
+      config, from_state ? static_cast<std::int64_t>(from_state->state.particles.fixed_count) : -1);
+  if (auto refusal = over_resource_limits(needs))
+    return send_error(identity, request.request_id(), refusal->first, refusal->second);
   RunSetup setup;
   setup.id = run_id_for(next_run_++);
   setup.paths = run_paths(options_.run_dir, setup.id);
@@ -338,6 +378,7 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
   setup.hold_at_start = start.hold_at_start();
   setup.label = start.label();
   setup.omp_threads = options_.threads;
+  setup.needs = needs;
   if (from_state) setup.origin = from_state->origin;
   // Made complete under a temporary name, then renamed into place: a crash
   // or a full disk never leaves a half-made run (resume_runs removes the
@@ -393,6 +434,8 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
              from_state->origin.file(), from_state->origin.step());
   else
     log_info("{}: accepted (N = {})", id, config.scene.pile_count);
+  log_info("{}: estimated to need {}; a checkpoint {}", id, needs.breakdown(),
+           format_bytes(needs.checkpoint_bytes));
   start_waiting_runs();
   *reply.add_runs() = added.info();
   send_reply(identity, reply);

@@ -47,6 +47,10 @@ class Server {
   // Why a run of `particles` would exceed max-particles or, with the runs
   // not ended, max-total-particles; nothing when it fits.
   std::optional<std::string> over_particle_limits(std::int64_t particles) const;
+  // Why a run that needs `needs` would exceed max-run-memory, or with the
+  // runs not ended max-total-memory, or would not fit two checkpoints in
+  // the run directory's free space: the field to blame and the reason.
+  std::optional<std::pair<std::string, std::string>> over_resource_limits(const RunNeeds& needs) const;
   // Starts queued runs, in the order accepted, while fewer than max_runs() run.
   void start_waiting_runs();
   int max_runs() const;

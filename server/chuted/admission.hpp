@@ -1,0 +1,40 @@
+#pragma once
+// What a run will need before it is built (the engine's estimate_memory and
+// estimate_profile, and the stream's copies of a frame), and the server's
+// memory and disk limits it must fit.
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "chute_scenefile/run_config.hpp"
+
+namespace chute::server {
+
+struct RunNeeds {
+  std::int64_t simulation_bytes = 0;  // particles, pairs, histories, cell grids
+  std::int64_t profile_bytes = 0;     // the profiler's sums and the frame it hands out
+  std::int64_t stream_bytes = 0;      // a frame's copies on its way out (see admission.cpp)
+  std::int64_t checkpoint_bytes = 0;  // one checkpoint file; its state is also copied while written
+  std::int64_t memory_bytes() const {
+    return simulation_bytes + profile_bytes + stream_bytes + checkpoint_bytes;
+  }
+  // The Scene field that most of the memory comes from: start_run.scene.pile_count
+  // or start_run.scene.profile.bin_width.
+  std::string dominant_field() const;
+  // "1.2 GB: particles and pairs 1.1 GB, profile 3 MB, stream 5 MB, checkpoint copy 80 MB"
+  std::string breakdown() const;
+};
+
+// `base_particles` (>= 0): counted in the saved state a run starts from.
+RunNeeds estimate_needs(const scenefile::RunConfig& config, std::int64_t base_particles = -1);
+
+// Bytes in powers of 1000, two or three figures ("512 kB", "1.5 GB").
+std::string format_bytes(std::int64_t bytes);
+
+// The machine's physical memory in bytes (0 when it cannot be read).
+std::int64_t physical_memory_bytes();
+// The bytes free to an unprivileged writer on the file system of `path`
+// (-1 when it cannot be read).
+std::int64_t free_disk_bytes(const std::string& path);
+
+}  // namespace chute::server
