@@ -13,6 +13,8 @@ add_library(chute_proto STATIC
 )
 protobuf_generate(TARGET chute_proto LANGUAGE cpp)
 target_include_directories(chute_proto SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+# chute_proto/: small helpers over the schema that server and clients share.
+target_include_directories(chute_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(chute_proto PUBLIC protobuf::libprotobuf)
 
 # The schema compiled to Python, for the Python package client/python/chute:

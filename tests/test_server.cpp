@@ -17,6 +17,7 @@
 #include "chuted/options.hpp"
 #include "chuted/run_control.hpp"
 #include "chuted/run_dir.hpp"
+#include "chuted/run_publisher.hpp"
 #include "chuted/server.hpp"
 #include "chuted/stream_cache.hpp"
 #include "test_server_util.hpp"
@@ -27,28 +28,50 @@ using chute::server::Server;
 using chute::server::ServerOptions;
 using chute::server::StreamCache;
 
-TEST(StreamCache, NumbersPerRunAndKindFromOneAndKeepsTheLatest) {
+// A run numbers its own messages, per kind from 1, and sends them
+// serialised with their topic; the I/O thread's cache keeps the latest.
+TEST(RunPublisher, NumbersPerKindFromOneAndTheCacheKeepsTheLatest) {
+  zmq::context_t ctx;
+  zmq::socket_t pull(ctx, zmq::socket_type::pull);
+  pull.bind("inproc://publisher-test");
+  chute::server::RunPublisher publisher(ctx, "inproc://publisher-test", "run-1", 42);
   StreamCache cache;
-  v1::StreamMessage m;
-  m.mutable_header()->set_run_id("run-1");
-  m.mutable_trace();
-  EXPECT_EQ(cache.publish(m).first, "run-1/trace");
-  m.mutable_header()->set_step(7);
-  auto [topic, bytes] = cache.publish(m);
-  v1::StreamMessage back;
-  ASSERT_TRUE(back.ParseFromString(bytes));
-  EXPECT_EQ(back.header().sequence(), 2u);
-  m.mutable_status();
-  v1::StreamMessage other = m;
-  other.mutable_header()->set_run_id("run-2");
-  cache.publish(m);
-  cache.publish(other);
-  ASSERT_TRUE(back.ParseFromString(cache.publish(m).second));
-  EXPECT_EQ(back.header().sequence(), 2u);  // run-1/status
-  const auto latest = cache.latest_matching("run-1/");
+  const auto next = [&] {
+    std::vector<zmq::message_t> frames;
+    EXPECT_TRUE(zmq::recv_multipart(pull, std::back_inserter(frames)));
+    EXPECT_EQ(frames.size(), 3u);
+    EXPECT_EQ(frames[0].to_string(), "S");
+    v1::StreamMessage m;
+    EXPECT_TRUE(m.ParseFromArray(frames[2].data(), static_cast<int>(frames[2].size())));
+    cache.remember(frames[1].to_string(), frames[2]);
+    return std::pair{frames[1].to_string(), m};
+  };
+  v1::StreamMessage trace;
+  trace.mutable_header()->set_run_id("run-1");
+  trace.mutable_trace();
+  publisher.stream(trace);
+  auto [topic, first] = next();
+  EXPECT_EQ(topic, "run-1/trace");
+  EXPECT_EQ(first.header().sequence(), 1u);
+  EXPECT_EQ(first.header().server_instance(), 42u);
+  trace.mutable_header()->set_step(7);
+  publisher.stream(trace);
+  EXPECT_EQ(next().second.header().sequence(), 2u);
+  v1::StreamMessage status;
+  status.mutable_header()->set_run_id("run-1");
+  status.mutable_status();
+  publisher.stream(status);
+  const auto [status_topic, numbered] = next();
+  EXPECT_EQ(status_topic, "run-1/status");
+  EXPECT_EQ(numbered.header().sequence(), 1u);  // its own kind's numbering
+
+  zmq::message_t other("x", 1);
+  cache.remember("run-10/trace", other);  // a prefix of run-1's topics only as "run-1/"
+  const auto latest = cache.latest_matching(chute::server::stream_topic("run-1", ""));
   ASSERT_EQ(latest.size(), 2u);
   EXPECT_EQ(latest[0].first, "run-1/status");
   EXPECT_EQ(latest[1].first, "run-1/trace");
+  v1::StreamMessage back;
   ASSERT_TRUE(back.ParseFromString(latest[1].second));
   EXPECT_EQ(back.header().step(), 7);
   EXPECT_EQ(cache.latest_matching("").size(), 3u);

@@ -96,7 +96,7 @@ void StreamClient::take_latest(const v1::Reply& status) {
   for (const std::string& bytes : status.latest_messages()) {
     Received r;
     if (!r.message.ParseFromString(bytes)) continue;
-    r.kind = kind_of(r.message);
+    r.kind = proto::stream_kind(r.message);
     if (!r.kind.empty()) latest.push_back(std::move(r));
   }
   // In the order they were sent: by step, a status after the others of its
@@ -136,21 +136,6 @@ std::optional<Received> StreamClient::next(std::chrono::milliseconds wait) {
       continue;
     }
     if (std::chrono::steady_clock::now() >= deadline) return std::nullopt;
-  }
-}
-
-std::string kind_of(const v1::StreamMessage& message) {
-  switch (message.body_case()) {
-    case v1::StreamMessage::kProfile:
-      return "profile";
-    case v1::StreamMessage::kTrace:
-      return "trace";
-    case v1::StreamMessage::kStatus:
-      return "status";
-    case v1::StreamMessage::kAppliedCommand:
-      return "command";
-    default:
-      return "";
   }
 }
 

@@ -14,6 +14,7 @@
 
 #include "chute/v1/stream.pb.h"
 #include "chute_client/curve_keys.hpp"
+#include "chute_proto/stream_topics.hpp"
 
 namespace chute::client {
 
@@ -54,9 +55,7 @@ struct Received {
   std::optional<Gap> gap;  // set when messages of this kind were missed just before this one
 };
 
-// The one-frame message the server's stream socket sends to every new
-// connection (stream.proto).
-inline constexpr const char* kStreamWelcome = "!welcome";
+using proto::kStreamWelcome;
 
 class StreamClient {
  public:
@@ -86,8 +85,5 @@ class StreamClient {
   bool welcomed_ = false;
   std::vector<Received> pending_;  // the latest, then live messages read while waiting for the welcome
 };
-
-// The kind of a body, as in topics.
-std::string kind_of(const v1::StreamMessage& message);
 
 }  // namespace chute::client

@@ -21,6 +21,7 @@
 #include "chute_scenejson/scene_json.hpp"
 #include "chuted/log.hpp"
 #include "chuted/run_control.hpp"
+#include "chuted/run_publisher.hpp"
 #include "chuted/stream_convert.hpp"
 
 namespace chute::server {
@@ -98,13 +99,9 @@ class RunThread {
   explicit RunThread(Run& run)
       : run_(run),
         setup_(run.setup_),
-        push_(run.context_, zmq::socket_type::push),
+        publisher_(run.context_, run.inproc_, setup_.id, run.server_instance_),
         control_(setup_.config.scene.tilt_deg, setup_.config.scene.engine.time_step, setup_.run_time,
-                 setup_.origin.step(), setup_.hold_at_start) {
-    push_.set(zmq::sockopt::sndhwm, 100000);
-    push_.set(zmq::sockopt::linger, 0);
-    push_.connect(run.inproc_);
-  }
+                 setup_.origin.step(), setup_.hold_at_start) {}
 
   void run() {
     try {
@@ -613,23 +610,12 @@ class RunThread {
     run_.tilt_ = control_.tilt_for_step(sim_->step_count() - 1);
   }
 
-  void send_stream(const v1::StreamMessage& m) {
-    const std::string bytes = m.SerializeAsString();
-    std::array<zmq::const_buffer, 2> frames{zmq::str_buffer("S"), zmq::buffer(bytes)};
-    // Never block the run on the stream: drop when the I/O thread lags far behind.
-    zmq::send_multipart(push_, frames, zmq::send_flags::dontwait);
-  }
-
-  void send_reply(const std::string& identity, const v1::Reply& reply) {
-    if (identity.empty()) return;
-    const std::string bytes = reply.SerializeAsString();
-    std::array<zmq::const_buffer, 3> frames{zmq::str_buffer("R"), zmq::buffer(identity), zmq::buffer(bytes)};
-    zmq::send_multipart(push_, frames);
-  }
+  void send_stream(v1::StreamMessage& m) { publisher_.stream(m); }
+  void send_reply(const std::string& identity, const v1::Reply& reply) { publisher_.reply(identity, reply); }
 
   Run& run_;
   RunSetup& setup_;
-  zmq::socket_t push_;
+  RunPublisher publisher_;
   RunControl control_;
   std::optional<Simulation> sim_;
   std::optional<DepthProfiler> profiler_;
@@ -647,8 +633,11 @@ class RunThread {
   std::size_t kinetic_window_ = 3;
 };
 
-Run::Run(RunSetup setup, zmq::context_t& context, std::string inproc_endpoint)
-    : setup_(std::move(setup)), context_(context), inproc_(std::move(inproc_endpoint)) {
+Run::Run(RunSetup setup, zmq::context_t& context, std::string inproc_endpoint, std::uint64_t server_instance)
+    : setup_(std::move(setup)),
+      context_(context),
+      inproc_(std::move(inproc_endpoint)),
+      server_instance_(server_instance) {
   tilt_ = setup_.config.scene.tilt_deg;
   step_ = setup_.first_step();
   if (setup_.hold_at_start) hold_step_ = setup_.origin.step();
@@ -723,7 +712,7 @@ void Run::main() {
   {
     RunThread t(*this);
     t.run();
-  }  // the PUSH socket closes here, in its own thread
+  }  // the publisher's socket closes here, in its own thread
   exited_ = true;
 }
 

@@ -1,10 +1,8 @@
 #pragma once
 // One run: its own thread with its own chute::Simulation, a queue of
-// commands, and an inproc PUSH socket (created and used only in that
-// thread) to the I/O thread, which receives stream messages and replies.
+// commands, and a RunPublisher (run_publisher.hpp) to the I/O thread,
+// which forwards its stream messages and replies.
 //
-// Inproc messages to the I/O thread:  "S", topic kind, StreamMessage (sequence unset)
-//                                     "R", client identity, Reply
 // Between steps the run takes its queued commands in order; each is
 // appended to the event log (synced), applied, then acknowledged.
 #include <atomic>
@@ -58,7 +56,8 @@ struct QueuedCommand {
 
 class Run {
  public:
-  Run(RunSetup setup, zmq::context_t& context, std::string inproc_endpoint);
+  // `server_instance` numbers the run's stream messages (StreamHeader).
+  Run(RunSetup setup, zmq::context_t& context, std::string inproc_endpoint, std::uint64_t server_instance);
   ~Run();
   Run(const Run&) = delete;
   Run& operator=(const Run&) = delete;
@@ -96,6 +95,7 @@ class Run {
   RunSetup setup_;
   zmq::context_t& context_;
   std::string inproc_;
+  std::uint64_t server_instance_;
   std::thread thread_;
 
   mutable std::mutex mutex_;

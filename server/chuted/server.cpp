@@ -93,7 +93,7 @@ void Server::resume_runs() {
       setup.log = std::move(log);
       setup.resume = true;
       if (exists(paths.checkpoint)) setup.checkpoint_step = chute_io::read_checkpoint_step(paths.checkpoint);
-      runs_[id] = std::make_unique<Run>(std::move(setup), context_, inproc_);
+      runs_[id] = std::make_unique<Run>(std::move(setup), context_, inproc_, instance_);
       waiting_.push_back(id);  // in the order they were accepted
       log_info("{}: resuming", id);
     } catch (const std::exception& e) {
@@ -125,7 +125,7 @@ RunSetup Server::setup_from_disk(const std::string& id, const RunPaths& paths,
 void Server::list_ended_run(const std::string& id, const RunPaths& paths) {
   try {
     auto run = std::make_unique<Run>(setup_from_disk(id, paths, eventlog::read_event_log(paths.events)),
-                                     context_, inproc_);
+                                     context_, inproc_, instance_);
     run->mark_ended(parse_ended_marker(read_file(paths.finished)));
     runs_[id] = std::move(run);
   } catch (const std::exception& e) {
@@ -420,7 +420,7 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
     return send_error(identity, request.request_id(), "", std::string("cannot create the run: ") + e.what());
   }
   const std::string id = setup.id;
-  auto run = std::make_unique<Run>(std::move(setup), context_, inproc_);
+  auto run = std::make_unique<Run>(std::move(setup), context_, inproc_, instance_);
   Run& added = *run;
   runs_[id] = std::move(run);
   waiting_.push_back(id);
@@ -484,13 +484,11 @@ void Server::on_internal() {
   for (int i = 0; i < 1000; ++i) {
     std::vector<zmq::message_t> frames;
     if (!zmq::recv_multipart(pull_, std::back_inserter(frames), zmq::recv_flags::dontwait)) return;
-    if (frames.size() == 2 && as_string(frames[0]) == "S") {
-      v1::StreamMessage message;
-      if (message.ParseFromArray(frames[1].data(), static_cast<int>(frames[1].size()))) {
-        const auto [topic, bytes] = cache_.publish(std::move(message));
-        std::array<zmq::const_buffer, 2> out{zmq::buffer(topic), zmq::buffer(bytes)};
-        zmq::send_multipart(xpub_, out, zmq::send_flags::dontwait);
-      }
+    if (frames.size() == 3 && as_string(frames[0]) == "S") {
+      // Numbered and serialised by the run (run_publisher.hpp): only forwarded here.
+      cache_.remember(as_string(frames[1]), frames[2]);
+      std::array<zmq::message_t, 2> out{std::move(frames[1]), std::move(frames[2])};
+      zmq::send_multipart(xpub_, out, zmq::send_flags::dontwait);
     } else if (frames.size() == 3 && as_string(frames[0]) == "R") {
       std::array<zmq::const_buffer, 3> out{zmq::buffer(frames[1].data(), frames[1].size()),
                                            zmq::const_buffer{},

@@ -71,6 +71,7 @@ class Server {
   zmq::socket_t router_, xpub_, pull_;
   std::string commands_endpoint_, stream_endpoint_, inproc_;
   StreamCache cache_;
+  std::uint64_t instance_ = new_server_instance();  // StreamHeader.server_instance
   std::map<std::string, std::unique_ptr<Run>> runs_;
   std::deque<std::string> waiting_;  // queued runs, first to start first
   long next_run_ = 1;

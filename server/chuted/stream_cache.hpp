@@ -1,37 +1,34 @@
 #pragma once
-// The stream's bookkeeping, owned by the I/O thread: sequence numbers per
-// run and kind (from 1), and the latest message of each topic, which
+// The latest message of each topic, owned by the I/O thread, which
 // Status {latest} hands to a subscriber that joins late (stream.proto).
+// The messages arrive numbered and serialised (run_publisher.hpp): kept as
+// ZeroMQ messages, they are shared with the stream socket, not copied.
 #include <cstdint>
 #include <map>
 #include <string>
 #include <utility>
 #include <vector>
+#include <zmq.hpp>
 
-#include "chute/v1/stream.pb.h"
+#include "chute_proto/stream_topics.hpp"
 
 namespace chute::server {
 
-// The one-frame message the stream socket sends to every new connection.
-inline constexpr const char* kStreamWelcome = "!welcome";
-
-// "<run_id>/<kind>", kind one of profile, trace, status, command.
-std::string stream_topic(const std::string& run_id, const std::string& kind);
-std::string stream_kind(const v1::StreamMessage& message);
+using proto::kStreamWelcome;
+using proto::stream_topic;
 
 class StreamCache {
  public:
-  StreamCache();
-  // Numbers the message (header.sequence), remembers it as its topic's
-  // latest, and returns the topic and the bytes to send.
-  std::pair<std::string, std::string> publish(v1::StreamMessage message);
+  // Keeps `message` as its topic's latest (sharing its bytes).
+  void remember(const std::string& topic, zmq::message_t& message);
   // The latest message of every topic starting with `prefix`, in topic order.
   std::vector<std::pair<std::string, std::string>> latest_matching(const std::string& prefix) const;
 
  private:
-  std::uint64_t instance_;  // StreamHeader.server_instance: random per process
-  std::map<std::string, std::uint64_t> sequence_;
-  std::map<std::string, std::string> latest_;
+  std::map<std::string, zmq::message_t> latest_;
 };
+
+// StreamHeader.server_instance: random per server process.
+std::uint64_t new_server_instance();
 
 }  // namespace chute::server
