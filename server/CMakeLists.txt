@@ -10,7 +10,9 @@ add_library(chute_server STATIC
   chuted/options.cpp
   chuted/request_check.cpp
   chuted/run.cpp
+  chuted/run_command.cpp
   chuted/run_control.cpp
+  chuted/run_loop.cpp
   chuted/run_dir.cpp
   chuted/run_origin.cpp
   chuted/run_publisher.cpp

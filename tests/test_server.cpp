@@ -17,6 +17,7 @@
 #include "chuted/options.hpp"
 #include "chuted/run_control.hpp"
 #include "chuted/run_dir.hpp"
+#include "chuted/run_loop.hpp"
 #include "chuted/run_publisher.hpp"
 #include "chuted/server.hpp"
 #include "chuted/stream_cache.hpp"
@@ -75,6 +76,65 @@ TEST(RunPublisher, NumbersPerKindFromOneAndTheCacheKeepsTheLatest) {
   ASSERT_TRUE(back.ParseFromString(latest[1].second));
   EXPECT_EQ(back.header().step(), 7);
   EXPECT_EQ(cache.latest_matching("").size(), 3u);
+}
+
+// The run loop knows no transport: driven here through its shared queue
+// and a RunOutput that only collects, with no ZeroMQ socket anywhere, it
+// logs and acknowledges a scheduled tilt, applies it at its step, streams
+// and ends at its run_time with the tilt in its final state.
+namespace {
+struct CollectedOutput : chute::server::RunOutput {
+  std::vector<v1::StreamMessage> stream_messages;
+  std::vector<std::pair<std::string, v1::Reply>> replies;
+  void stream(v1::StreamMessage& m) override { stream_messages.push_back(m); }
+  void reply(const std::string& identity, const v1::Reply& r) override { replies.emplace_back(identity, r); }
+};
+}  // namespace
+
+TEST(RunLoop, RunsWithoutATransport) {
+  const auto dir = temp_dir("chuted-loop");
+  chute::server::RunSetup setup;
+  setup.id = "run-1";
+  setup.paths = chute::server::run_paths(dir.string(), "run-1");
+  std::filesystem::create_directories(setup.paths.dir);
+  setup.config = chute::scenefile::to_run_config(tiny_scene());
+  setup.scene = chute::scenefile::to_proto(setup.config);
+  setup.run_time = 0.05;  // 500 steps
+  setup.log = std::make_unique<chute::eventlog::EventLogWriter>(setup.paths.events);
+  v1::Request start = start_request(setup.scene, 0.05);
+  setup.log->append(chute::server::record_of(start, 0));
+  chute::server::RunShared shared;
+  v1::Request tilt = tilt_request("run-1", 19.5);
+  tilt.set_request_id(7);
+  tilt.set_at_step(200);
+  shared.queue.push_back({"client", tilt});
+  CollectedOutput out;
+  chute::server::run_loop(setup, shared, out);
+
+  ASSERT_EQ(out.replies.size(), 1u);
+  EXPECT_EQ(out.replies[0].first, "client");
+  EXPECT_TRUE(out.replies[0].second.ok());
+  EXPECT_EQ(out.replies[0].second.effective_step(), 200);
+  EXPECT_EQ(shared.phase.load(), v1::RUN_PHASE_FINISHED);
+  EXPECT_EQ(shared.step.load(), 500);
+  EXPECT_EQ(shared.tilt.load(), 19.5);
+  int traces = 0;
+  bool applied = false, finished = false;
+  for (const auto& m : out.stream_messages) {
+    traces += m.has_trace();
+    applied =
+        applied || (m.has_applied_command() && m.applied_command().step() == 200 && m.header().step() == 200);
+    finished = finished || (m.has_status() && m.status().event() == v1::RunStatus::FINISHED);
+  }
+  EXPECT_EQ(traces, 5);  // every 100 steps
+  EXPECT_TRUE(applied);
+  EXPECT_TRUE(finished);
+  EXPECT_EQ(chute_io::read_checkpoint(setup.paths.final_state).state.tilt_deg, 19.5);
+  const auto log = chute::eventlog::read_event_log(setup.paths.events);
+  ASSERT_EQ(log.records.size(), 2u);
+  EXPECT_EQ(log.records[1].command().request_id(), 7u);
+  EXPECT_EQ(log.records[1].step(), 200);
+  std::filesystem::remove_all(dir);
 }
 
 TEST(RunControl, RampIsAPureFunctionOfTheCommand) {

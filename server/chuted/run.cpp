@@ -1,699 +1,49 @@
 #include "chuted/run.hpp"
 
-#include <algorithm>
-#include <array>
-#include <chrono>
-#include <cmath>
-#include <deque>
-#include <map>
-
 #ifdef _OPENMP
 #include <omp.h>
 #endif
 
-#include "chute/depth_profile.hpp"
-#include "chute/errors.hpp"
-#include "chute/flow_state.hpp"
-#include "chute/pile_summary.hpp"
-#include "chute/scene.hpp"
-#include "chute_io/checkpoint.hpp"
-#include "chute_io/snapshot.hpp"
-#include "chute_scenejson/scene_json.hpp"
-#include "chuted/log.hpp"
-#include "chuted/run_control.hpp"
+#include "chuted/run_loop.hpp"
 #include "chuted/run_publisher.hpp"
-#include "chuted/stream_convert.hpp"
 
 namespace chute::server {
-
-namespace {
-
-struct ShutdownDuringPreparation {};
-// A Stop that came while the run was being prepared: the preparation ends there.
-struct StopDuringPreparation {
-  QueuedCommand stop;
-};
-
-std::int64_t wall_time_ns() {
-  return std::chrono::duration_cast<std::chrono::nanoseconds>(
-             std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
-
-v1::FlowState to_proto(FlowState s) {
-  switch (s) {
-    case FlowState::at_rest:
-      return v1::FLOW_STATE_AT_REST;
-    case FlowState::steady:
-      return v1::FLOW_STATE_STEADY;
-    case FlowState::accelerating:
-      return v1::FLOW_STATE_ACCELERATING;
-    case FlowState::decelerating:
-      return v1::FLOW_STATE_DECELERATING;
-    case FlowState::avalanching:
-      return v1::FLOW_STATE_AVALANCHING;
-    case FlowState::irregular:
-      return v1::FLOW_STATE_IRREGULAR;
-  }
-  return v1::FLOW_STATE_UNSPECIFIED;
-}
-
-// The step a command applies at: its at_step or at_time, or `now`.
-std::int64_t target_step(const v1::Request& request, std::int64_t now, double time_step) {
-  if (request.has_at_step()) return request.at_step();
-  if (request.has_at_time()) return std::llround(request.at_time() / time_step);
-  return now;
-}
-
-struct Refusal {
-  std::string field, reason;
-};
-
-// Why a command for `target` cannot be taken when the run is at `earliest`.
-std::optional<Refusal> refusal(const v1::Request& request, std::int64_t target, std::int64_t earliest,
-                               const std::string& where) {
-  if (target < earliest)
-    return Refusal{request.has_at_step() ? "at_step" : "at_time",
-                   "step " + std::to_string(target) + " is past: " + where};
-  if (request.command_case() == v1::Request::kHold && request.hold().has_step() &&
-      request.hold().step() < target)
-    return Refusal{"hold.step", "step " + std::to_string(request.hold().step()) +
-                                    " is before the step the hold applies at (" + std::to_string(target) +
-                                    ")"};
-  return std::nullopt;
-}
-
-v1::EventRecord record_of(const v1::Request& request, std::int64_t step) {
-  v1::EventRecord record;
-  *record.mutable_command() = request;
-  record.set_step(step);
-  record.set_wall_time_unix_ns(wall_time_ns());
-  return record;
-}
-
-}  // namespace
-
-// Everything the run thread owns.
-class RunThread {
- public:
-  explicit RunThread(Run& run)
-      : run_(run),
-        setup_(run.setup_),
-        publisher_(run.context_, run.inproc_, setup_.id, run.server_instance_),
-        control_(setup_.config.scene.tilt_deg, setup_.config.scene.engine.time_step, setup_.run_time,
-                 setup_.origin.step(), setup_.hold_at_start) {}
-
-  void run() {
-    try {
-      prepare();
-      loop();
-    } catch (const ShutdownDuringPreparation&) {
-      log_info("{}: shut down while preparing (a restart rebuilds it from its seed)", setup_.id);
-    } catch (const StopDuringPreparation& s) {
-      stop_while_preparing(s.stop);
-    } catch (const std::exception& e) {
-      fail(e.what());
-    }
-  }
-
- private:
-  void prepare() {
-    // Between chunks of the preparation (pouring, settling a large pile
-    // takes minutes): a shutdown or a Stop ends it; every other command is
-    // logged and answered now, and applies when the run starts.
-    const auto progress = [this](const std::string&, double) {
-      if (run_.shutdown_.load()) throw ShutdownDuringPreparation{};
-      take_commands_while_preparing();
-    };
-    const eventlog::EventLog& logged = setup_.log->recovered();
-    const bool from_checkpoint = setup_.resume && exists(setup_.paths.checkpoint);
-    if (from_checkpoint) {
-      chute_io::CheckpointContents c = chute_io::read_checkpoint(setup_.paths.checkpoint);
-      sim_.emplace(Simulation::restore(std::move(c.state)));
-      log_info("{}: resuming from the checkpoint at step {}", setup_.id, sim_->step_count());
-    } else if (exists(setup_.paths.origin)) {
-      // A run from a saved state, with this run's engine parameters and tilt.
-      chute_io::CheckpointContents c = chute_io::read_checkpoint(setup_.paths.origin);
-      c.state.parameters = setup_.config.scene.engine;
-      c.state.tilt_deg = setup_.config.scene.tilt_deg;
-      sim_.emplace(Simulation::restore(std::move(c.state)));
-      if (setup_.resume) log_info("{}: no checkpoint, starting again from its origin state", setup_.id);
-    } else {
-      if (setup_.resume) log_info("{}: no checkpoint, rebuilding the scene from its seed", setup_.id);
-      sim_.emplace(build_scene(setup_.config.scene, progress));
-    }
-    // The log's records in the order they apply: by step, and in log order
-    // within a step (a scheduled command is logged before its step comes).
-    // Those at or before the state's step are in the state but still set the
-    // control state; later ones, and every one of a run that starts from its
-    // first state, are applied (again) at their steps.
-    struct Logged {
-      v1::EventRecord record;
-      bool while_queued;  // logged after the checkpoint, while the run waited: none is in the state yet
-    };
-    std::vector<Logged> records;
-    for (const auto& record : logged.records)
-      if (record.command().command_case() != v1::Request::kStartRun) records.push_back({record, false});
-    for (const auto& record : setup_.logged_while_queued) records.push_back({record, true});
-    std::stable_sort(records.begin(), records.end(),
-                     [](const Logged& a, const Logged& b) { return a.record.step() < b.record.step(); });
-    // A Hold waiting for a flow state was resolved by the server-made Hold
-    // logged after it: replay that one, do not classify anew (the flow-state
-    // window starts empty after a restart, so it could decide otherwise).
-    std::vector<bool> resolved(records.size(), false);
-    bool later_server_hold = false;
-    for (std::size_t i = records.size(); i-- > 0;) {
-      resolved[i] = later_server_hold;
-      if (is_server_hold(records[i].record)) later_server_hold = true;
-    }
-    for (std::size_t i = 0; i < records.size(); ++i) {
-      const v1::EventRecord& record = records[i].record;
-      if (from_checkpoint && record.step() <= sim_->step_count() && !records[i].while_queued)
-        control_apply(record, resolved[i]);
-      else
-        pending_.emplace(record.step(), Pending{record, resolved[i]});
-    }
-    profiler_.emplace(setup_.config.profile, *sim_);
-    open_snapshots();
-    kinetic_window_ = static_cast<std::size_t>(std::max<std::int64_t>(
-        3, setup_.config.profile.window / std::max<std::int64_t>(1, setup_.config.trace_interval)));
-    run_.phase_ = control_.paused() ? v1::RUN_PHASE_PAUSED : v1::RUN_PHASE_RUNNING;
-    publish_info();
-    publish_status(v1::RunStatus::STARTED);
-    if (control_.paused()) publish_status(v1::RunStatus::PAUSED);
-  }
-
-  void loop() {
-    using namespace std::chrono_literals;
-    for (;;) {
-      const std::int64_t step = sim_->step_count();
-      std::vector<std::pair<std::string, v1::Reply>> checkpoint_replies;
-      bool checkpoint = apply_due(step);
-      checkpoint = take_commands(step, checkpoint_replies) || checkpoint;
-      // After this step's commands, as a replay sorts it (by step, then log order).
-      hold_if_flow_state(step);
-      // After every command of this step, so that the checkpoint holds them all.
-      if (checkpoint) {
-        // A checkpoint that could not be written is refused to whoever asked;
-        // the run goes on (its previous checkpoint stays valid).
-        std::string why = try_checkpoint("", "the asked checkpoint");
-        if (why.empty()) why = try_checkpoint(setup_.paths.kept_checkpoint(step), "the kept checkpoint");
-        for (auto& [identity, reply] : checkpoint_replies) {
-          if (!why.empty()) {
-            reply.set_ok(false);
-            reply.mutable_error()->set_reason(why);
-          }
-          send_reply(identity, reply);
-        }
-      }
-      if (control_.stopped()) {
-        end(v1::RUN_PHASE_STOPPED, v1::RunStatus::STOPPED, "stopped by a Stop command");
-        return;
-      }
-      if (control_.reached_end(step)) {
-        end(v1::RUN_PHASE_FINISHED, v1::RunStatus::FINISHED, "reached its run_time");
-        return;
-      }
-      if (run_.shutdown_.load()) {
-        if (try_checkpoint("", "the shutdown checkpoint").empty())
-          log_info("{}: checkpointed at step {} for shutdown", setup_.id, step);
-        else
-          log_error("{}: a restart resumes it from its previous checkpoint and its event log", setup_.id);
-        return;
-      }
-      if (control_.paused() || control_.held(step) || io_paused_) {
-        std::unique_lock lock(run_.mutex_);
-        run_.wake_.wait_for(lock, 100ms, [&] { return !run_.queue_.empty() || run_.shutdown_.load(); });
-        continue;
-      }
-      sim_->set_tilt_deg(control_.tilt_for_step(step));
-      sim_->step();
-      measure();
-    }
-  }
-
-  // The scheduled (or replayed) commands of this step, in the order logged.
-  // True if one of them is a checkpoint.
-  bool apply_due(std::int64_t step) {
-    bool checkpoint = false;
-    while (!pending_.empty() && pending_.begin()->first <= step) {
-      Pending p = std::move(pending_.begin()->second);
-      pending_.erase(pending_.begin());
-      apply(p.record, p.wait_resolved);
-      checkpoint = checkpoint || p.record.command().command_case() == v1::Request::kCheckpoint;
-    }
-    return checkpoint;
-  }
-
-  void take_commands_while_preparing() {
-    std::deque<QueuedCommand> batch;
-    {
-      std::lock_guard lock(run_.mutex_);
-      batch.swap(run_.queue_);
-    }
-    while (!batch.empty()) {
-      QueuedCommand c = std::move(batch.front());
-      batch.pop_front();
-      // A Stop for now (not one scheduled for a later step) ends the preparation.
-      const bool stop_now = c.request.command_case() == v1::Request::kStop &&
-                            target_step(c.request, setup_.first_step(),
-                                        setup_.config.scene.engine.time_step) <= setup_.first_step();
-      if (stop_now) {
-        std::lock_guard lock(run_.mutex_);  // the rest wait for the stopped run to refuse them
-        run_.queue_.insert(run_.queue_.begin(), std::make_move_iterator(batch.begin()),
-                           std::make_move_iterator(batch.end()));
-        throw StopDuringPreparation{std::move(c)};
-      }
-      send_reply(c.identity, run_.log_while_queued(c.request));
-    }
-  }
-
-  // Logged at the first step, like a Stop to a queued run, so that a
-  // restart lists the run as stopped instead of preparing it again.
-  void stop_while_preparing(const QueuedCommand& stop) {
-    const std::int64_t step = setup_.first_step();
-    v1::Reply reply;
-    reply.set_request_id(stop.request.request_id());
-    try {
-      setup_.log->append(record_of(stop.request, step));
-      write_file_atomic(setup_.paths.finished, ended_marker(v1::RUN_PHASE_STOPPED, step,
-                                                            "stopped by a Stop command while preparing"));
-    } catch (const std::exception& e) {
-      reply.set_ok(false);
-      reply.mutable_error()->set_reason(std::string("could not log the stop: ") + e.what());
-      send_reply(stop.identity, reply);
-      return fail(std::string("a Stop while preparing could not be logged: ") + e.what());
-    }
-    run_.phase_ = v1::RUN_PHASE_STOPPED;
-    reply.set_ok(true);
-    reply.set_effective_step(step);
-    send_reply(stop.identity, reply);
-    publish_status(v1::RunStatus::STOPPED);
-    log_info("{}: stopped by a Stop command while preparing, at step {}", setup_.id, step);
-    reject_queued("has ended: stopped by a Stop command while preparing");
-  }
-
-  // Logs and acknowledges the queued commands; those for this step are
-  // applied at once, later ones wait in pending_. True if a checkpoint is
-  // asked for now (its reply waits in checkpoint_replies until it is written).
-  bool take_commands(std::int64_t step, std::vector<std::pair<std::string, v1::Reply>>& checkpoint_replies) {
-    std::deque<QueuedCommand> batch;
-    {
-      std::lock_guard lock(run_.mutex_);
-      batch.swap(run_.queue_);
-    }
-    bool checkpoint_asked = false;
-    for (auto& c : batch) {
-      v1::Reply reply;
-      reply.set_request_id(c.request.request_id());
-      const std::int64_t target = target_step(c.request, step, setup_.config.scene.engine.time_step);
-      if (auto why = refusal(c.request, target, step,
-                             "the run is at step " + std::to_string(step) +
-                                 " (t = " + format_number(sim_->time()) + " tau)")) {
-        reply.set_ok(false);
-        reply.mutable_error()->set_field(why->field);
-        reply.mutable_error()->set_reason(why->reason);
-        send_reply(c.identity, reply);
-        continue;
-      }
-      v1::EventRecord record = record_of(c.request, target);
-      try {
-        // The writer closes itself after a failed append (its file cut back
-        // to the last whole record); a paused run opens it again to try.
-        if (io_paused_) setup_.log = std::make_unique<eventlog::EventLogWriter>(setup_.paths.events);
-        setup_.log->append(record);
-      } catch (const std::exception& e) {
-        reply.set_ok(false);
-        reply.mutable_error()->set_reason(std::string("could not log the command: ") + e.what());
-        send_reply(c.identity, reply);
-        pause_for_io(e.what());
-        continue;
-      }
-      if (io_paused_) resume_after_io();
-      reply.set_ok(true);
-      reply.set_effective_step(target);
-      if (target > step) {
-        pending_.emplace(target, Pending{std::move(record), false});
-        send_reply(c.identity, reply);
-        continue;
-      }
-      apply(record, false);
-      if (c.request.command_case() == v1::Request::kCheckpoint) {
-        checkpoint_asked = true;
-        checkpoint_replies.emplace_back(c.identity, reply);
-      } else {
-        send_reply(c.identity, reply);
-      }
-    }
-    return checkpoint_asked;
-  }
-
-  static bool is_server_hold(const v1::EventRecord& record) {
-    return record.command().command_case() == v1::Request::kHold && record.command().request_id() == 0;
-  }
-
-  // The control state's part of applying a record; `wait_resolved`: a Hold
-  // waiting for a flow state whose outcome the log already holds.
-  void control_apply(const v1::EventRecord& record, bool wait_resolved) {
-    control_.apply(record.command(), record.step());
-    if (record.command().command_case() == v1::Request::kHold) wait_resolved_ = wait_resolved;
-    run_.hold_step_ = control_.hold_step();
-    run_.hold_until_ = control_.hold_until();
-    run_.hold_reached_ = control_.hold_reached();
-  }
-
-  void apply(const v1::EventRecord& record, bool wait_resolved) {
-    const bool was_paused = control_.paused();
-    control_apply(record, wait_resolved);
-    v1::StreamMessage m = header();
-    *m.mutable_applied_command() = record;
-    send_stream(m);
-    if (control_.paused() != was_paused) {
-      run_.phase_ = control_.paused() ? v1::RUN_PHASE_PAUSED : v1::RUN_PHASE_RUNNING;
-      publish_status(control_.paused() ? v1::RunStatus::PAUSED : v1::RunStatus::RESUMED);
-    }
-    run_.tilt_ = control_.tilt_for_step(record.step());
-  }
-
-  // A Hold waiting for a flow state that the run is in: hold here, and log
-  // the step as a Hold of the server's own, so that a replay holds here too.
-  void hold_if_flow_state(std::int64_t step) {
-    const v1::FlowState wanted = control_.hold_until();
-    if (wanted == v1::FLOW_STATE_UNSPECIFIED || wait_resolved_ || run_.flow_state_.load() != wanted) return;
-    v1::Request hold;
-    hold.mutable_hold()->set_run_id(setup_.id);
-    hold.mutable_hold()->set_step(step);
-    hold.mutable_hold()->set_reached_flow_state(wanted);
-    const v1::EventRecord record = record_of(hold, step);
-    try {
-      setup_.log->append(record);
-    } catch (const std::exception& e) {
-      log_error("{}: could not log the hold at step {} (a restart may hold elsewhere): {}", setup_.id, step,
-                e.what());
-    }
-    apply(record, false);
-    log_info("{}: {} at step {}: held", setup_.id, v1::FlowState_Name(wanted), step);
-  }
-
-  void measure() {
-    const std::int64_t step = sim_->step_count();
-    run_.step_ = step;
-    run_.tilt_ = sim_->tilt_deg();
-    if (profiler_->due(step)) {
-      profiler_->sample(*sim_);
-      if (profiler_->frame_ready()) {
-        v1::StreamMessage m = header();
-        to_proto(profiler_->take_frame(), m.mutable_profile());
-        send_stream(m);
-      }
-    }
-    if (step % setup_.config.trace_interval == 0) {
-      const PileSummary s = summarize(*sim_);
-      v1::StreamMessage m = header();
-      to_proto(s, m.mutable_trace());
-      send_stream(m);
-      kinetic_.push_back(s.kinetic_energy_per_particle);
-      if (kinetic_.size() > kinetic_window_) kinetic_.pop_front();
-      if (kinetic_.size() == kinetic_window_) {
-        const v1::FlowState state = to_proto(
-            classify_flow(std::vector<double>(kinetic_.begin(), kinetic_.end()), setup_.config.flow));
-        if (state != run_.flow_state_.load()) {
-          run_.flow_state_ = state;
-          publish_status(v1::RunStatus::FLOW_STATE);
-        }
-      }
-    }
-    if (setup_.config.checkpoint_interval > 0 && step % setup_.config.checkpoint_interval == 0)
-      (void)try_checkpoint("", "the periodic checkpoint", /*retried=*/true);
-    if (snapshots_ && step % setup_.config.snapshot_interval == 0) write_snapshot();
-  }
-
-  // The series starts with the first step's particles. A snapshot that
-  // cannot be written ends the series (logged), never the run.
-  void open_snapshots() {
-    if (setup_.config.snapshot_interval <= 0) return;
-    const std::string stem = setup_.paths.snapshots(setup_.first_step());
-    try {
-      snapshots_.emplace(stem);
-      log_info("{}: snapshots every {} steps in {}.xmf (and .h5)", setup_.id, setup_.config.snapshot_interval,
-               stem);
-    } catch (const std::exception& e) {
-      log_error("{}: no snapshots: {}", setup_.id, e.what());
-      snapshots_.reset();
-      return;
-    }
-    write_snapshot();
-  }
-
-  void write_snapshot() {
-    try {
-      snapshots_->write(*sim_);
-    } catch (const std::exception& e) {
-      log_error("{}: snapshots end at step {}: {}", setup_.id, sim_->step_count(), e.what());
-      snapshots_.reset();
-    }
-  }
-
-  void write_checkpoint(const std::string& path = "") {
-    chute_io::CheckpointInfo info;
-    info.scene_description = scenefile::to_json(setup_.scene);
-    info.scene_seed = setup_.config.scene.seed;
-    chute_io::write_checkpoint(path.empty() ? setup_.paths.checkpoint : path, sim_->state(), info);
-  }
-
-  // Writes the checkpoint (the run's, or `path`); on failure warns, keeps
-  // the run going and returns why (the previous checkpoint stays valid:
-  // chute_io writes a new one beside it and renames it over only when whole).
-  // `retried`: the next checkpoint interval tries again (said in the warning).
-  std::string try_checkpoint(const std::string& path, const std::string& what, bool retried = false) {
-    try {
-      write_checkpoint(path);
-    } catch (const std::exception& e) {
-      const std::string why =
-          what + " at step " + std::to_string(sim_->step_count()) + " could not be written: " + e.what();
-      warn(why + (path.empty() ? "; the previous checkpoint stays valid" : "") +
-           (retried ? ", and the next interval tries again" : ""));
-      return why;
-    }
-    if (path.empty()) clear_warning();
-    return "";
-  }
-
-  // The event log cannot be written: nothing more can be acknowledged, so
-  // the run stops integrating until a command can be logged again (a Resume,
-  // once there is space). The pause itself is not a command and is not
-  // logged: a restart resumes from the last checkpoint and the log.
-  void pause_for_io(const std::string& why) {
-    if (io_paused_) return;
-    io_paused_ = true;
-    run_.phase_ = v1::RUN_PHASE_PAUSED;
-    warn("the event log cannot be written (" + why +
-         "); the run is paused until a command can be logged: send Resume when there is space");
-  }
-
-  void resume_after_io() {
-    io_paused_ = false;
-    run_.phase_ = control_.paused() ? v1::RUN_PHASE_PAUSED : v1::RUN_PHASE_RUNNING;
-    clear_warning();
-    log_info("{}: the event log is written again; the run goes on", setup_.id);
-  }
-
-  void warn(const std::string& why) {
-    log_warn("{}: {}", setup_.id, why);
-    {
-      std::lock_guard lock(run_.mutex_);
-      run_.warning_ = why;
-    }
-    v1::StreamMessage m = header();
-    m.mutable_status()->set_event(v1::RunStatus::WARNING);
-    m.mutable_status()->set_flow_state(static_cast<v1::FlowState>(run_.flow_state_.load()));
-    m.mutable_status()->set_reason(why);
-    send_stream(m);
-  }
-
-  void clear_warning() {
-    {
-      std::lock_guard lock(run_.mutex_);
-      if (run_.warning_.empty()) return;
-      run_.warning_.clear();
-    }
-    log_info("{}: the I/O warning is cleared", setup_.id);
-    publish_status(v1::RunStatus::CLEARED);
-  }
-
-  // A run is marked ended only once its final state and its marker are on
-  // disk. Until they can be written it waits (retrying every 5 s, warned
-  // once); a shutdown meanwhile leaves it unmarked, so a restart resumes it
-  // from its last checkpoint and ends it again, with the same bits.
-  void end(v1::RunPhase phase, v1::RunStatus::Event event, const std::string& reason) {
-    for (bool warned = false;;) {
-      try {
-        write_checkpoint(setup_.paths.final_state);
-        write_file_atomic(setup_.paths.finished, ended_marker(phase, sim_->step_count(), reason));
-        break;
-      } catch (const std::exception& e) {
-        if (!warned)
-          warn("it " + reason + " at step " + std::to_string(sim_->step_count()) +
-               " but its final state could not be written (" + e.what() +
-               "); it is not marked ended, and tries again every 5 s");
-        warned = true;
-      }
-      std::unique_lock lock(run_.mutex_);
-      if (run_.wake_.wait_for(lock, std::chrono::seconds(5), [&] { return run_.shutdown_.load(); })) {
-        log_error("{}: shut down before its final state could be written; a restart ends it again",
-                  setup_.id);
-        return;
-      }
-    }
-    clear_warning();
-    run_.phase_ = phase;
-    publish_status(event);
-    log_info("{}: {} at step {}", setup_.id, reason, sim_->step_count());
-    reject_queued("has ended: " + reason);
-  }
-
-  void fail(const std::string& reason) {
-    log_error("{}: failed: {}", setup_.id, reason);
-    {
-      std::lock_guard lock(run_.mutex_);
-      run_.failure_ = reason;
-    }
-    run_.phase_ = v1::RUN_PHASE_FAILED;
-    try {
-      write_file_atomic(setup_.paths.finished, ended_marker(v1::RUN_PHASE_FAILED, run_.step_.load(), reason));
-    } catch (const std::exception& e) {
-      log_error("{}: {}", setup_.id, e.what());
-    }
-    v1::StreamMessage m = header();
-    m.mutable_status()->set_event(v1::RunStatus::FAILED);
-    m.mutable_status()->set_flow_state(static_cast<v1::FlowState>(run_.flow_state_.load()));
-    m.mutable_status()->set_reason(reason);
-    send_stream(m);
-    reject_queued("has failed: " + reason);
-  }
-
-  // Commands still queued when the run ends get an answer.
-  void reject_queued(const std::string& reason) {
-    std::deque<QueuedCommand> batch;
-    {
-      std::lock_guard lock(run_.mutex_);
-      batch.swap(run_.queue_);
-    }
-    for (auto& c : batch) {
-      v1::Reply reply;
-      reply.set_request_id(c.request.request_id());
-      reply.set_ok(false);
-      reply.mutable_error()->set_field("run_id");
-      reply.mutable_error()->set_reason(setup_.id + " " + reason);
-      send_reply(c.identity, reply);
-    }
-  }
-
-  v1::StreamMessage header() const {
-    v1::StreamMessage m;
-    auto* h = m.mutable_header();
-    h->set_run_id(setup_.id);
-    h->set_step(sim_ ? sim_->step_count() : 0);
-    h->set_time(sim_ ? sim_->time() : 0.0);
-    return m;
-  }
-
-  void publish_status(v1::RunStatus::Event event) {
-    v1::StreamMessage m = header();
-    m.mutable_status()->set_event(event);
-    m.mutable_status()->set_flow_state(static_cast<v1::FlowState>(run_.flow_state_.load()));
-    send_stream(m);
-  }
-
-  void publish_info() {
-    run_.step_ = sim_->step_count();
-    run_.tilt_ = control_.tilt_for_step(sim_->step_count() - 1);
-  }
-
-  void send_stream(v1::StreamMessage& m) { publisher_.stream(m); }
-  void send_reply(const std::string& identity, const v1::Reply& reply) { publisher_.reply(identity, reply); }
-
-  Run& run_;
-  RunSetup& setup_;
-  RunPublisher publisher_;
-  RunControl control_;
-  std::optional<Simulation> sim_;
-  std::optional<DepthProfiler> profiler_;
-  std::optional<chute_io::SnapshotSeries> snapshots_;
-  struct Pending {
-    v1::EventRecord record;
-    bool wait_resolved = false;
-  };
-  // Logged commands for later steps, by step; a multimap keeps the log's
-  // order within a step.
-  std::multimap<std::int64_t, Pending> pending_;
-  bool wait_resolved_ = false;
-  bool io_paused_ = false;  // the event log could not be written (pause_for_io)
-  std::deque<double> kinetic_;
-  std::size_t kinetic_window_ = 3;
-};
 
 Run::Run(RunSetup setup, zmq::context_t& context, std::string inproc_endpoint, std::uint64_t server_instance)
     : setup_(std::move(setup)),
       context_(context),
       inproc_(std::move(inproc_endpoint)),
       server_instance_(server_instance) {
-  tilt_ = setup_.config.scene.tilt_deg;
-  step_ = setup_.first_step();
-  if (setup_.hold_at_start) hold_step_ = setup_.origin.step();
+  shared_.tilt = setup_.config.scene.tilt_deg;
+  shared_.step = setup_.first_step();
+  if (setup_.hold_at_start) shared_.hold_step = setup_.origin.step();
 }
 
 void Run::mark_ended(const EndedMarker& marker) {
-  phase_ = marker.phase;
-  step_ = marker.step;
-  std::lock_guard lock(mutex_);
-  if (marker.phase == v1::RUN_PHASE_FAILED) failure_ = marker.reason;
+  shared_.phase = marker.phase;
+  shared_.step = marker.step;
+  std::lock_guard lock(shared_.mutex);
+  if (marker.phase == v1::RUN_PHASE_FAILED) shared_.failure = marker.reason;
 }
 
 void Run::set_queue_position(std::int64_t position) {
-  queue_position_ = position;
+  shared_.queue_position = position;
   if (position > 0)
-    phase_ = v1::RUN_PHASE_QUEUED;
-  else if (phase_.load() == v1::RUN_PHASE_QUEUED)
-    phase_ = v1::RUN_PHASE_PREPARING;
+    shared_.phase = v1::RUN_PHASE_QUEUED;
+  else if (shared_.phase.load() == v1::RUN_PHASE_QUEUED)
+    shared_.phase = v1::RUN_PHASE_PREPARING;
 }
 
 v1::Reply Run::log_while_queued(const v1::Request& request) {
-  v1::Reply reply;
-  reply.set_request_id(request.request_id());
-  const std::int64_t first = setup_.first_step();
-  const std::int64_t target = target_step(request, first, setup_.config.scene.engine.time_step);
-  const auto refuse = [&](const std::string& field, const std::string& reason) {
-    reply.set_ok(false);
-    reply.mutable_error()->set_field(field);
-    reply.mutable_error()->set_reason(reason);
-    return reply;
-  };
-  if (auto why = refusal(request, target, first, "the queued run goes on from step " + std::to_string(first)))
-    return refuse(why->field, why->reason);
-  const v1::EventRecord record = record_of(request, target);
-  try {
-    setup_.log->append(record);
-  } catch (const std::exception& e) {
-    return refuse("", std::string("could not log the command: ") + e.what());
-  }
-  setup_.logged_while_queued.push_back(record);
-  if (request.command_case() == v1::Request::kHold) {
-    hold_step_ = request.hold().has_step() ? request.hold().step() : -1;
-    hold_until_ = request.hold().until_flow_state();
-    hold_reached_ = v1::FLOW_STATE_UNSPECIFIED;
-  }
-  reply.set_ok(true);
-  reply.set_effective_step(target);
-  return reply;
+  return server::log_while_queued(setup_, shared_, request);
 }
 
 void Run::stop_queued(const v1::Request& stop) {
-  setup_.log->append(record_of(stop, step_.load()));
-  write_file_atomic(setup_.paths.finished, ended_marker(v1::RUN_PHASE_STOPPED, step_.load(),
+  setup_.log->append(record_of(stop, shared_.step.load()));
+  write_file_atomic(setup_.paths.finished, ended_marker(v1::RUN_PHASE_STOPPED, shared_.step.load(),
                                                         "stopped by a Stop command before it started"));
-  queue_position_ = 0;
-  phase_ = v1::RUN_PHASE_STOPPED;
+  shared_.queue_position = 0;
+  shared_.phase = v1::RUN_PHASE_STOPPED;
 }
 
 Run::~Run() {
@@ -710,27 +60,27 @@ void Run::main() {
   omp_set_num_threads(setup_.omp_threads);
 #endif
   {
-    RunThread t(*this);
-    t.run();
+    RunPublisher publisher(context_, inproc_, setup_.id, server_instance_);
+    run_loop(setup_, shared_, publisher);
   }  // the publisher's socket closes here, in its own thread
   exited_ = true;
 }
 
 void Run::submit(QueuedCommand command) {
   {
-    std::lock_guard lock(mutex_);
-    queue_.push_back(std::move(command));
+    std::lock_guard lock(shared_.mutex);
+    shared_.queue.push_back(std::move(command));
   }
-  wake_.notify_all();
+  shared_.wake.notify_all();
 }
 
 void Run::request_shutdown() {
-  shutdown_ = true;
-  wake_.notify_all();
+  shared_.shutdown = true;
+  shared_.wake.notify_all();
 }
 
 bool Run::ended() const {
-  const int p = phase_.load();
+  const int p = shared_.phase.load();
   return p == v1::RUN_PHASE_FINISHED || p == v1::RUN_PHASE_STOPPED || p == v1::RUN_PHASE_FAILED;
 }
 
@@ -741,25 +91,25 @@ void Run::join() {
 v1::RunInfo Run::info() const {
   v1::RunInfo i;
   i.set_run_id(setup_.id);
-  i.set_phase(static_cast<v1::RunPhase>(phase_.load()));
-  i.set_step(step_.load());
-  i.set_time(static_cast<double>(step_.load()) * setup_.config.scene.engine.time_step);
-  i.set_tilt_deg(tilt_.load());
-  i.set_flow_state(static_cast<v1::FlowState>(flow_state_.load()));
+  i.set_phase(static_cast<v1::RunPhase>(shared_.phase.load()));
+  i.set_step(shared_.step.load());
+  i.set_time(static_cast<double>(shared_.step.load()) * setup_.config.scene.engine.time_step);
+  i.set_tilt_deg(shared_.tilt.load());
+  i.set_flow_state(static_cast<v1::FlowState>(shared_.flow_state.load()));
   {
-    std::lock_guard lock(mutex_);
-    i.set_failure_reason(failure_);
-    i.set_warning(warning_);
+    std::lock_guard lock(shared_.mutex);
+    i.set_failure_reason(shared_.failure);
+    i.set_warning(shared_.warning);
   }
   *i.mutable_scene() = setup_.scene;
-  if (hold_step_.load() >= 0) i.set_hold_step(hold_step_.load());
-  const int phase = phase_.load();
-  i.set_held((phase == v1::RUN_PHASE_RUNNING || phase == v1::RUN_PHASE_PAUSED) && hold_step_.load() >= 0 &&
-             step_.load() >= hold_step_.load());
-  i.set_hold_until_flow_state(static_cast<v1::FlowState>(hold_until_.load()));
-  i.set_hold_reached_flow_state(static_cast<v1::FlowState>(hold_reached_.load()));
+  if (shared_.hold_step.load() >= 0) i.set_hold_step(shared_.hold_step.load());
+  const int phase = shared_.phase.load();
+  i.set_held((phase == v1::RUN_PHASE_RUNNING || phase == v1::RUN_PHASE_PAUSED) &&
+             shared_.hold_step.load() >= 0 && shared_.step.load() >= shared_.hold_step.load());
+  i.set_hold_until_flow_state(static_cast<v1::FlowState>(shared_.hold_until.load()));
+  i.set_hold_reached_flow_state(static_cast<v1::FlowState>(shared_.hold_reached.load()));
   *i.mutable_origin() = setup_.origin;
-  i.set_queue_position(queue_position_.load());
+  i.set_queue_position(shared_.queue_position.load());
   i.set_label(setup_.label);
   i.set_memory_estimate_bytes(setup_.needs.memory_bytes());
   i.set_checkpoint_estimate_bytes(setup_.needs.checkpoint_bytes);

@@ -19,43 +19,42 @@ double RunControl::tilt_for_step(std::int64_t step) const {
   return target_ > base_tilt_ ? base_tilt_ + moved : base_tilt_ - moved;
 }
 
-void RunControl::apply(const v1::Request& request, std::int64_t step) {
-  switch (request.command_case()) {
-    case v1::Request::kSetTilt: {
-      const auto& c = request.set_tilt();
+void RunControl::apply(const RunCommand& command, std::int64_t step) {
+  switch (command.kind) {
+    case RunCommand::Kind::set_tilt: {
       // The ramp starts from the tilt the last step (step - 1 -> step) used.
       const double current = tilt_for_step(step - 1);
-      if (c.has_ramp_rate_deg_per_tau()) {
+      if (command.ramp_rate) {
         base_tilt_ = current;
         ramping_ = true;
-        target_ = c.tilt_deg();
-        rate_ = c.ramp_rate_deg_per_tau();
+        target_ = command.tilt_deg;
+        rate_ = *command.ramp_rate;
         ramp_start_ = step;
       } else {
-        base_tilt_ = c.tilt_deg();
+        base_tilt_ = command.tilt_deg;
         ramping_ = false;
       }
       break;
     }
-    case v1::Request::kPause:
+    case RunCommand::Kind::pause:
       paused_ = true;
       break;
-    case v1::Request::kResume:
+    case RunCommand::Kind::resume:
       paused_ = false;
       break;
-    case v1::Request::kStop:
+    case RunCommand::Kind::stop:
       stopped_ = true;
       break;
-    case v1::Request::kHold: {
-      const auto& h = request.hold();
-      hold_step_ = h.has_step() ? h.step() : -1;
-      hold_until_ = h.until_flow_state();
-      hold_reached_ = h.reached_flow_state();
+    case RunCommand::Kind::hold:
+      hold_step_ = command.hold_step.value_or(-1);
+      hold_until_ = command.hold_until;
+      hold_reached_ = command.hold_reached;
       break;
-    }
     default:
       break;
   }
 }
+
+void RunControl::apply(const v1::Request& request, std::int64_t step) { apply(command_of(request), step); }
 
 }  // namespace chute::server

@@ -8,6 +8,7 @@
 
 #include "chute/v1/commands.pb.h"
 #include "chute/v1/run.pb.h"
+#include "chuted/run_command.hpp"
 
 namespace chute::server {
 
@@ -23,7 +24,8 @@ class RunControl {
   double tilt_for_step(std::int64_t step) const;
   // Applies SetTilt, Pause, Resume, Stop, Hold at `step` (before step + 1);
   // other commands change nothing.
-  void apply(const v1::Request& request, std::int64_t step);
+  void apply(const RunCommand& command, std::int64_t step);
+  void apply(const v1::Request& request, std::int64_t step);  // apply(command_of(request), step)
 
   bool paused() const { return paused_; }
   bool stopped() const { return stopped_; }

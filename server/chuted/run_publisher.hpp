@@ -14,19 +14,20 @@
 
 #include "chute/v1/commands.pb.h"
 #include "chute/v1/stream.pb.h"
+#include "chuted/run_loop.hpp"
 
 namespace chute::server {
 
-class RunPublisher {
+class RunPublisher : public RunOutput {
  public:
   RunPublisher(zmq::context_t& context, const std::string& inproc_endpoint, std::string run_id,
                std::uint64_t server_instance);
 
   // Numbers and sends `message`; dropped rather than waited for when the
   // I/O thread lags far behind (the gap shows in the sequence numbers).
-  void stream(v1::StreamMessage& message);
+  void stream(v1::StreamMessage& message) override;
   // Sends a reply to the client `identity` ("": nobody asked; nothing is sent).
-  void reply(const std::string& identity, const v1::Reply& reply);
+  void reply(const std::string& identity, const v1::Reply& reply) override;
 
  private:
   zmq::socket_t push_;
