@@ -7,7 +7,8 @@ Starts a private chuted on loopback and times Status round trips (a
 DEALER, one request at a time) in three phases of the same server process:
 idle; with a large pile being prepared (N = 60000) and a flowing run that
 streams a profile frame and a trace every 10 steps; and with those plus a
-subscriber that reads everything. Prints the median, the 99th percentile
+subscriber that reads everything; then with a run streaming 19 MB profile
+frames (91000 bins) to a subscriber. Prints the median, the 99th percentile
 and the largest round trip of each phase and the ratio of the loaded
 medians to the idle one. The target (issue 14): Status within 100 ms under
 any load.
@@ -27,6 +28,10 @@ from chute.client import Client, Unreachable
 
 FLOWING = {"length_x": 20, "length_y": 10, "pile_count": 3000, "tilt_deg": 26, "accuracy": "fast",
            "trace_interval": 10, "profile": {"every": 10, "window": 10}}
+# 91000 bins: every frame is a 19 MB message, one every 1000 steps.
+LARGE_FRAMES = {"length_x": 8, "length_y": 6, "pile_count": 300, "base": "MONOLAYER", "accuracy": "fast",
+                "preparation": {"settle_time": 0.5, "relax_time": 0.1},
+                "profile": {"bin_width": 0.001, "height": 90, "every": 100, "window": 1000}}
 PREPARING = {"length_x": 60, "length_y": 40, "pile_count": 60000, "tilt_deg": 0, "accuracy": "fast",
              "preparation": {"settle_time": 200, "settled_kinetic_energy": 1e-30}}
 
@@ -95,6 +100,20 @@ def main():
                 c.stop(big)
                 reader.join(timeout=15)
                 print(f"(the subscriber read {received[0]} messages)")
+                large = c.start(LARGE_FRAMES).run_id
+                frames = [0]
+                large_sub = c.subscribe(large, kinds=("profile",), timeout=5)
+                large_reader = threading.Thread(
+                    target=lambda: frames.__setitem__(0, sum(1 for _ in large_sub)), daemon=True)
+                large_reader.start()
+                time.sleep(3.0)
+                heavy = round_trips(c, large, args.count)
+                describe("streaming 19 MB frames to a subscriber", heavy, np.median(idle))
+                c.stop(large)
+                large_reader.join(timeout=30)
+                print(f"target: Status within 100 ms with 19 MB frames: p99 {np.percentile(heavy, 99):.2f} ms -> "
+                      f"{'met' if np.percentile(heavy, 99) < 100 else 'NOT met'} "
+                      f"(the subscriber read {frames[0]} frames)")
         finally:
             server.terminate()
             server.wait(timeout=60)

@@ -7,6 +7,7 @@
 #   state checksums and LAMMPS data files. HDF5 stays private here: its
 #   public headers speak only chute types and std::string.
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(cppzmq REQUIRED)  # libzmq's Z85 decoding, for the key files
 
 add_library(chute_files STATIC
   chute_files/hdf5_handles.cpp
@@ -15,7 +16,7 @@ add_library(chute_files STATIC
   chute_files/key_file.cpp
 )
 target_include_directories(chute_files PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(chute_files PUBLIC HDF5::HDF5 PRIVATE chute_warnings)
+target_link_libraries(chute_files PUBLIC HDF5::HDF5 PRIVATE chute_warnings cppzmq)
 
 add_library(chute_io STATIC
   chute_io/vector_data.cpp

@@ -9,16 +9,6 @@
 
 namespace chute::client {
 
-namespace {
-
-std::array<std::uint8_t, 32> binary(const std::string& z85) {
-  std::array<std::uint8_t, 32> key{};
-  zmq_z85_decode(key.data(), z85.c_str());
-  return key;
-}
-
-}  // namespace
-
 CurveClientKeys read_curve_keys(const std::string& server_key_file, const std::string& client_key_file) {
   if (server_key_file.empty() != client_key_file.empty())
     throw ClientError(kUsage, "--server-key and --client-key go together (CURVE needs both)");
@@ -40,8 +30,9 @@ CurveClientKeys read_curve_keys(const std::string& server_key_file, const std::s
 
 void apply_curve(zmq::socket_t& socket, const CurveClientKeys& keys) {
   if (!keys.enabled()) return;
-  const auto server = binary(keys.server_public), mine = binary(keys.client_public),
-             secret = binary(keys.client_secret);
+  const auto server = chute_files::key_bytes(keys.server_public),
+             mine = chute_files::key_bytes(keys.client_public),
+             secret = chute_files::key_bytes(keys.client_secret);
   socket.set(zmq::sockopt::curve_serverkey, zmq::const_buffer(server.data(), server.size()));
   socket.set(zmq::sockopt::curve_publickey, zmq::const_buffer(mine.data(), mine.size()));
   socket.set(zmq::sockopt::curve_secretkey, zmq::const_buffer(secret.data(), secret.size()));

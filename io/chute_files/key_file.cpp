@@ -1,6 +1,7 @@
 #include "chute_files/key_file.hpp"
 
 #include <sys/stat.h>
+#include <zmq.h>
 
 #include <cstring>
 #include <fstream>
@@ -92,6 +93,13 @@ void write_key_files(const std::string& path, const CurveKeyPair& keys) {
     commit_file(temporary, path);
   }
   write_text_file_atomically(path + ".pub", "# chute CURVE public key\n" + pub);
+}
+
+std::array<std::uint8_t, 32> key_bytes(const std::string& z85_key) {
+  std::array<std::uint8_t, 32> key{};
+  if (!is_z85_key(z85_key) || !zmq_z85_decode(key.data(), z85_key.c_str()))
+    throw Error("not a CURVE key (40 characters of Z85): " + z85_key.substr(0, 40));
+  return key;
 }
 
 }  // namespace chute_files

@@ -8,6 +8,8 @@
 // <file>.pub with the public line alone, the one to hand to the other side.
 // An allow-list is a file of public keys: one per line, bare or as
 // "public = <key>" (so .pub files can be concatenated into one).
+#include <array>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -25,5 +27,7 @@ void write_key_files(const std::string& path, const CurveKeyPair& keys);
 
 // 40 characters of the Z85 alphabet.
 bool is_z85_key(const std::string& text);
+// The 32 bytes a key (is_z85_key) stands for, as ZeroMQ's CURVE options take them.
+std::array<std::uint8_t, 32> key_bytes(const std::string& z85_key);
 
 }  // namespace chute_files

@@ -17,6 +17,7 @@
 #include "chuted/admission.hpp"
 #include "chuted/log.hpp"
 #include "chuted/request_check.hpp"
+#include "chuted/run_loop.hpp"
 #include "chuted/run_origin.hpp"
 
 namespace chute::server {
@@ -227,8 +228,7 @@ void Server::secure_sockets() {
     for (const auto& key : chute_files::read_public_keys(options_.admin_keys)) admins_.insert(key);
   admitted.insert(admins_.begin(), admins_.end());
   authenticator_ = std::make_unique<ZapAuthenticator>(context_, admitted);
-  std::array<std::uint8_t, 32> secret{};
-  zmq_z85_decode(secret.data(), keys.secret_key.c_str());
+  const std::array<std::uint8_t, 32> secret = chute_files::key_bytes(keys.secret_key);
   for (zmq::socket_t* socket : {&router_, &xpub_}) {
     socket->set(zmq::sockopt::curve_server, 1);
     socket->set(zmq::sockopt::curve_secretkey, zmq::const_buffer(secret.data(), secret.size()));
@@ -398,13 +398,8 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
     }
     {
       eventlog::EventLogWriter log(making.events);
-      v1::EventRecord record;
-      *record.mutable_command() = request;
+      v1::EventRecord record = record_of(request, setup.origin.step());
       *record.mutable_command()->mutable_start_run()->mutable_scene() = setup.scene;  // complete
-      record.set_step(setup.origin.step());
-      record.set_wall_time_unix_ns(std::chrono::duration_cast<std::chrono::nanoseconds>(
-                                       std::chrono::system_clock::now().time_since_epoch())
-                                       .count());
       if (from_state) *record.mutable_origin() = setup.origin;
       log.append(record);
     }
