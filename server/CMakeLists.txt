@@ -16,6 +16,7 @@ add_library(chute_server STATIC
   chuted/run_dir.cpp
   chuted/run_origin.cpp
   chuted/run_publisher.cpp
+  chuted/run_replay.cpp
   chuted/server.cpp
   chuted/stream_cache.cpp
   chuted/stream_convert.cpp

@@ -8,6 +8,8 @@
 - A header whose opening comment says "Internal to <library>" is included
   only inside that library's folder and by the tests.
 - The engine includes nothing of the project outside engine/.
+- The run loop (server/chuted/run_loop.cpp) knows no transport: neither it
+  nor any server header it includes, however indirectly, includes ZeroMQ.
 
 Usage: check_boundaries.py SOURCE_DIR. Prints each violation as
 file:line: what, and exits 1 if there is any.
@@ -20,6 +22,8 @@ INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"')
 ENGINE_FREE = ["client", "io/chute_files", "scenefile/chute_scenejson"]
 ENGINE_PULLING = ("chute_io/", "chute_scenefile/", "chuted/")
 INTERNAL = re.compile(r"Internal to (\w+)")
+SYSTEM_INCLUDE = re.compile(r'^\s*#\s*include\s+<([^>]+)>')
+TRANSPORT_FREE = ["server/chuted/run_loop.cpp"]
 
 
 def sources(root, folder):
@@ -65,11 +69,24 @@ def main(root):
                 if home is not None and path.parent != home:
                     problems.append(f"{path.relative_to(root)}:{number}: includes {header}, "
                                     f"internal to {home.relative_to(root)}")
+    for start in TRANSPORT_FREE:
+        seen, todo = set(), [root / start]
+        while todo:
+            path = todo.pop()
+            if path in seen or not path.exists():
+                continue
+            seen.add(path)
+            for number, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
+                m = SYSTEM_INCLUDE.match(line)
+                if m and m.group(1).startswith("zmq"):
+                    problems.append(f"{path.relative_to(root)}:{number}: includes <{m.group(1)}>, "
+                                    f"but {start} must know no transport")
+            todo += [root / "server" / h for _, h in includes(path) if h.startswith("chuted/")]
     for p in problems:
         print(p)
     if not problems:
         print("boundaries hold: no engine header in the client, chute_files or chute_scenejson; "
-              f"{len(internal)} internal header(s) used only at home")
+              f"{len(internal)} internal header(s) used only at home; no ZeroMQ in the run loop")
     return 1 if problems else 0
 
 

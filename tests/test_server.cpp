@@ -19,6 +19,7 @@
 #include "chuted/run_dir.hpp"
 #include "chuted/run_loop.hpp"
 #include "chuted/run_publisher.hpp"
+#include "chuted/run_replay.hpp"
 #include "chuted/server.hpp"
 #include "chuted/stream_cache.hpp"
 #include "test_server_util.hpp"
@@ -135,6 +136,47 @@ TEST(RunLoop, RunsWithoutATransport) {
   EXPECT_EQ(log.records[1].command().request_id(), 7u);
   EXPECT_EQ(log.records[1].step(), 200);
   std::filesystem::remove_all(dir);
+}
+
+// A restarted run takes its log by step, in log order within a step; what
+// the restored state holds only sets the control state; commands logged
+// while it waited to start are never in a saved state; a Hold waiting for a
+// flow state that a later server-made Hold resolved is marked so.
+TEST(RunReplay, OrdersByStepKeepsLogOrderAndSplitsAtTheRestoredStep) {
+  const auto record = [](v1::Request r, std::uint64_t id, std::int64_t step) {
+    r.set_request_id(id);
+    return chute::server::record_of(r, step);
+  };
+  v1::Request wait_steady;
+  wait_steady.mutable_hold()->set_until_flow_state(v1::FLOW_STATE_STEADY);
+  v1::Request reached;
+  reached.mutable_hold()->set_step(80);
+  reached.mutable_hold()->set_reached_flow_state(v1::FLOW_STATE_STEADY);
+  v1::Request pause, checkpoint;
+  pause.mutable_pause()->set_run_id("run-1");
+  checkpoint.mutable_checkpoint()->set_run_id("run-1");
+  const std::vector<v1::EventRecord> logged{record(start_request(tiny_scene()), 1, 0),
+                                            record(tilt_request("run-1", 20.0), 2, 100),
+                                            record(pause, 3, 50),
+                                            record(wait_steady, 4, 30),
+                                            record(reached, 0, 80),
+                                            record(checkpoint, 5, 100)};
+  const std::vector<v1::EventRecord> while_queued{record(tilt_request("run-1", 21.0), 6, 40)};
+  const auto ids = [](const std::vector<chute::server::ReplayedRecord>& rs) {
+    std::vector<std::uint64_t> out;
+    for (const auto& r : rs) out.push_back(r.record.command().request_id());
+    return out;
+  };
+
+  const auto fresh = chute::server::plan_replay(logged, while_queued, std::nullopt);
+  EXPECT_TRUE(fresh.in_state.empty());
+  EXPECT_EQ(ids(fresh.to_apply), (std::vector<std::uint64_t>{4, 6, 3, 0, 2, 5}));
+
+  const auto resumed = chute::server::plan_replay(logged, while_queued, 60);
+  EXPECT_EQ(ids(resumed.in_state), (std::vector<std::uint64_t>{4, 3}));
+  EXPECT_EQ(ids(resumed.to_apply), (std::vector<std::uint64_t>{6, 0, 2, 5}));
+  EXPECT_TRUE(resumed.in_state[0].wait_resolved);   // the wait for STEADY: resolved at step 80
+  EXPECT_FALSE(resumed.to_apply[1].wait_resolved);  // the server's own Hold
 }
 
 TEST(RunControl, RampIsAPureFunctionOfTheCommand) {

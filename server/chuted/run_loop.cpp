@@ -21,7 +21,7 @@
 #include "chute_scenejson/scene_json.hpp"
 #include "chuted/log.hpp"
 #include "chuted/run_control.hpp"
-#include "chuted/run_publisher.hpp"
+#include "chuted/run_replay.hpp"
 #include "chuted/stream_convert.hpp"
 
 namespace chute::server {
@@ -143,38 +143,11 @@ class RunLoop {
       if (setup_.resume) log_info("{}: no checkpoint, rebuilding the scene from its seed", setup_.id);
       sim_.emplace(build_scene(setup_.config.scene, progress));
     }
-    // The log's records in the order they apply: by step, and in log order
-    // within a step (a scheduled command is logged before its step comes).
-    // Those at or before the state's step are in the state but still set the
-    // control state; later ones, and every one of a run that starts from its
-    // first state, are applied (again) at their steps.
-    struct Logged {
-      v1::EventRecord record;
-      bool while_queued;  // logged after the checkpoint, while the run waited: none is in the state yet
-    };
-    std::vector<Logged> records;
-    for (const auto& record : logged.records)
-      if (command_of(record.command()).kind != RunCommand::Kind::start_run)
-        records.push_back({record, false});
-    for (const auto& record : setup_.logged_while_queued) records.push_back({record, true});
-    std::stable_sort(records.begin(), records.end(),
-                     [](const Logged& a, const Logged& b) { return a.record.step() < b.record.step(); });
-    // A Hold waiting for a flow state was resolved by the server-made Hold
-    // logged after it: replay that one, do not classify anew (the flow-state
-    // window starts empty after a restart, so it could decide otherwise).
-    std::vector<bool> resolved(records.size(), false);
-    bool later_server_hold = false;
-    for (std::size_t i = records.size(); i-- > 0;) {
-      resolved[i] = later_server_hold;
-      if (is_server_hold(records[i].record)) later_server_hold = true;
-    }
-    for (std::size_t i = 0; i < records.size(); ++i) {
-      const v1::EventRecord& record = records[i].record;
-      if (from_checkpoint && record.step() <= sim_->step_count() && !records[i].while_queued)
-        control_apply(record, resolved[i]);
-      else
-        pending_.emplace(record.step(), Pending{record, resolved[i]});
-    }
+    const ReplayPlan plan = plan_replay(logged.records, setup_.logged_while_queued,
+                                        from_checkpoint ? std::optional(sim_->step_count()) : std::nullopt);
+    for (const ReplayedRecord& r : plan.in_state) control_apply(r.record, r.wait_resolved);
+    for (const ReplayedRecord& r : plan.to_apply)
+      pending_.emplace(r.record.step(), Pending{r.record, r.wait_resolved});
     profiler_.emplace(setup_.config.profile, *sim_);
     open_snapshots();
     kinetic_window_ = static_cast<std::size_t>(std::max<std::int64_t>(
@@ -348,11 +321,6 @@ class RunLoop {
       }
     }
     return checkpoint_asked;
-  }
-
-  static bool is_server_hold(const v1::EventRecord& record) {
-    const RunCommand c = command_of(record.command());
-    return c.kind == RunCommand::Kind::hold && c.logged_by_server;
   }
 
   // The control state's part of applying a record; `wait_resolved`: a Hold
