@@ -13,6 +13,7 @@ add_library(chute_server STATIC
   chuted/run_command.cpp
   chuted/run_control.cpp
   chuted/run_loop.cpp
+  chuted/run_maker.cpp
   chuted/run_dir.cpp
   chuted/run_origin.cpp
   chuted/run_publisher.cpp

@@ -699,6 +699,100 @@ TEST(ServerAdmission, SizesAreWrittenInPowersOfAThousand) {
   EXPECT_EQ(chute::server::format_bytes(1'234'567'890), "1.23 GB");
 }
 
+namespace {
+// A bare state (no scene in the file): a square monolayer and 40 layers of a
+// lattice above it, 392 000 mobile particles; about a second to read and check.
+void write_large_bare_state(const std::string& file) {
+  chute::Particles p;
+  const double length = 100.0;
+  std::int32_t id = 0;
+  for (int i = 0; i < 100; ++i)
+    for (int j = 0; j < 100; ++j) p.add({i + 0.5, j + 0.5, 0.0}, {}, {}, 1.0, 1.0, true, id++);
+  for (int k = 0; k < 40; ++k)
+    for (int i = 0; i < 99; ++i)
+      for (int j = 0; j < 99; ++j)
+        p.add({i * 1.01 + 0.5, j * 1.01 + 0.5, 1.2 + k * 1.05}, {}, {}, 1.0, 1.0, false, id++);
+  chute::PeriodicBox box;
+  box.length_x = box.length_y = length;
+  chute_io::write_checkpoint(
+      file, chute::Simulation(std::move(p), box, chute::EngineParameters{}, 0.0).state(), {});
+}
+}  // namespace
+
+// A run from a large saved state is read, checked (a restore of it) and
+// written into its folder off the I/O thread (RunMaker): a Status sent
+// after it is answered first, while the state is still being made into a
+// run (before, the I/O thread did all of it and answered in order).
+TEST_F(ServerTest, AStartRunFromALargeSavedStateDoesNotHoldStatus) {
+  const std::string file = (dir_ / "large.h5").string();
+  write_large_bare_state(file);
+  Client client(ctx_, server_->commands_endpoint());
+  v1::Request start;
+  start.mutable_start_run()->set_checkpoint_file(file);
+  start.mutable_start_run()->mutable_scene()->set_tilt_deg(0.0);
+  start.set_request_id(1);
+  v1::Request status;
+  status.mutable_status();
+  status.set_request_id(2);
+  const auto t0 = std::chrono::steady_clock::now();
+  client.send(start);
+  client.send(status);
+  const auto first = client.receive(60000ms);
+  const auto t_first = std::chrono::steady_clock::now();
+  const auto second = client.receive(120000ms);
+  const auto t_second = std::chrono::steady_clock::now();
+  ASSERT_TRUE(first && second);
+  EXPECT_EQ(first->request_id(), 2u) << "Status waited for the StartRun from a saved state";
+  EXPECT_EQ(second->request_id(), 1u);
+  EXPECT_TRUE(second->ok()) << second->error().reason();
+  using ms = std::chrono::duration<double, std::milli>;
+  std::printf("Status answered after %.1f ms; the StartRun from 402000 particles after %.0f ms\n",
+              ms(t_first - t0).count(), ms(t_second - t0).count());
+  ASSERT_EQ(second->runs_size(), 1);
+  v1::Request stop;
+  stop.mutable_stop()->set_run_id(second->runs(0).run_id());
+  EXPECT_TRUE(client.request(stop, 3).ok());
+}
+
+// A Shutdown while a run is being made from a saved state: that StartRun
+// is answered as not started, and nothing of it stays for a restart.
+TEST(ServerShutdown, AStartRunBeingMadeIsAnsweredAndLeavesNothing) {
+  const auto dir = temp_dir("chuted-making");
+  const std::string file = (dir / "large.h5").string();
+  write_large_bare_state(file);
+  const auto runs = dir / "runs";
+  ServerOptions o;
+  o.commands = "tcp://127.0.0.1:*";
+  o.stream = "tcp://127.0.0.1:*";
+  o.run_dir = runs.string();
+  Server server(o);
+  std::atomic<bool> stop{false};
+  std::thread serving([&] { server.serve(stop); });
+  zmq::context_t ctx;
+  Client client(ctx, server.commands_endpoint());
+  v1::Request start;
+  start.mutable_start_run()->set_checkpoint_file(file);
+  start.set_request_id(1);
+  client.send(start);
+  v1::Request shutdown;
+  shutdown.mutable_shutdown();
+  shutdown.set_request_id(2);
+  client.send(shutdown);
+  std::map<std::uint64_t, v1::Reply> replies;
+  for (int k = 0; k < 2; ++k)
+    if (auto r = client.receive(60000ms)) replies[r->request_id()] = *r;
+  serving.join();
+  ASSERT_EQ(replies.size(), 2u);
+  EXPECT_TRUE(replies[2].ok());
+  EXPECT_FALSE(replies[1].ok());
+  EXPECT_NE(replies[1].error().reason().find("shutting down"), std::string::npos)
+      << replies[1].error().reason();
+  EXPECT_TRUE(chute::server::list_runs(runs.string()).empty());
+  for (const auto& entry : std::filesystem::directory_iterator(runs))
+    ADD_FAILURE() << "left in the run directory: " << entry.path();
+  std::filesystem::remove_all(dir);
+}
+
 // A run whose preparation takes long (a big pile, a long settling) answers
 // while it is prepared: a pause is logged and acknowledged at once, a Stop
 // ends the preparation, is logged, and leaves the run stopped.

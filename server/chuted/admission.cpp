@@ -36,6 +36,16 @@ std::string RunNeeds::breakdown() const {
                      format_bytes(profile_bytes), format_bytes(stream_bytes), format_bytes(checkpoint_bytes));
 }
 
+std::optional<std::string> disk_refusal(const RunNeeds& needs, const std::string& run_dir) {
+  // A checkpoint is written beside the previous one before it replaces it.
+  const std::int64_t free = free_disk_bytes(run_dir);
+  if (free < 0 || free >= 2 * needs.checkpoint_bytes) return std::nullopt;
+  return fmt::format(
+      "a checkpoint of the run would take about {}, and two must fit while one replaces the other; the run "
+      "directory has {} free",
+      format_bytes(needs.checkpoint_bytes), format_bytes(free));
+}
+
 std::string format_bytes(std::int64_t bytes) {
   static const char* const units[] = {"B", "kB", "MB", "GB", "TB", "PB", "EB"};
   double value = static_cast<double>(bytes);

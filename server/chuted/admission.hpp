@@ -28,6 +28,11 @@ struct RunNeeds {
 // `base_particles` (>= 0): counted in the saved state a run starts from.
 RunNeeds estimate_needs(const scenefile::RunConfig& config, std::int64_t base_particles = -1);
 
+// Why a run whose checkpoints take `needs.checkpoint_bytes` cannot be written
+// in `run_dir`: two must fit while one replaces the other. Nothing when they fit
+// (or the free space cannot be read).
+std::optional<std::string> disk_refusal(const RunNeeds& needs, const std::string& run_dir);
+
 // Bytes in powers of 1000, two or three figures ("512 kB", "1.5 GB").
 std::string format_bytes(std::int64_t bytes);
 

@@ -18,6 +18,7 @@
 #include "chuted/log.hpp"
 #include "chuted/request_check.hpp"
 #include "chuted/run_loop.hpp"
+#include "chuted/run_maker.hpp"
 #include "chuted/run_origin.hpp"
 
 namespace chute::server {
@@ -54,6 +55,7 @@ Server::Server(ServerOptions options)
   stream_endpoint_ = bind_socket(xpub_, options_.stream);
   std::filesystem::create_directories(options_.run_dir);
   next_run_ = next_run_number(options_.run_dir);
+  maker_ = std::make_unique<RunMaker>(context_, inproc_, options_.run_dir);
   const std::int64_t machine = physical_memory_bytes();
   const long long unlimited = std::numeric_limits<long long>::max();
   if (options_.max_run_memory == 0) options_.max_run_memory = machine > 0 ? machine / 2 : unlimited;
@@ -150,6 +152,15 @@ void Server::serve(const std::atomic<bool>& stop) {
     if (items[0].revents & ZMQ_POLLIN) on_command();
     if (items[1].revents & ZMQ_POLLIN) on_subscription();
     if (!waiting_.empty()) start_waiting_runs();
+  }
+  // StartRuns from a saved state still being made are not started.
+  for (const MakeJob& job : maker_->stop())
+    send_error(job.identity, job.request.request_id(), "", "not started: the server is shutting down");
+  for (const MadeRun& made : maker_->take_made()) {
+    std::error_code ignored;
+    if (!made.making_dir.empty()) std::filesystem::remove_all(made.making_dir, ignored);
+    send_error(made.job.identity, made.job.request.request_id(), "",
+               "not started: the server is shutting down");
   }
   log_info("shutting down: checkpointing {} run(s)", runs_.size());
   shut_down_runs();
@@ -326,7 +337,7 @@ std::optional<std::string> Server::over_particle_limits(std::int64_t particles) 
   return std::nullopt;
 }
 
-std::optional<std::pair<std::string, std::string>> Server::over_resource_limits(const RunNeeds& needs) const {
+std::optional<std::pair<std::string, std::string>> Server::over_memory_limits(const RunNeeds& needs) const {
   const std::int64_t bytes = needs.memory_bytes();
   if (bytes > options_.max_run_memory)
     return std::pair{needs.dominant_field(),
@@ -341,80 +352,97 @@ std::optional<std::pair<std::string, std::string>> Server::over_resource_limits(
         fmt::format("the run would need about {}; with the {} of the runs not ended more than "
                     "max-total-memory ({}) of this server",
                     needs.breakdown(), format_bytes(others), format_bytes(options_.max_total_memory))};
-  // A checkpoint is written beside the previous one before it replaces it.
-  const std::int64_t free = free_disk_bytes(options_.run_dir);
-  if (free >= 0 && free < 2 * needs.checkpoint_bytes)
-    return std::pair{
-        std::string("start_run.scene.pile_count"),
-        fmt::format("a checkpoint of the run would take about {}, and two must fit while one replaces "
-                    "the other; the run directory has {} free",
-                    format_bytes(needs.checkpoint_bytes), format_bytes(free))};
   return std::nullopt;
 }
 
-void Server::start_run(const std::string& identity, const v1::Request& request, scenefile::RunConfig config) {
-  const v1::StartRun& start = request.start_run();
-  std::optional<StartingState> from_state;
-  if (start.origin_case() != v1::StartRun::ORIGIN_NOT_SET) {
-    try {
-      from_state = starting_state(options_.run_dir, start, config);
-    } catch (const OriginError& e) {
-      return send_error(identity, request.request_id(), e.field, e.reason);
-    }
-    config = from_state->config;
-  }
-  if (auto refusal = over_particle_limits(config.scene.pile_count))
-    return send_error(identity, request.request_id(), "start_run.scene.pile_count", *refusal);
-  const RunNeeds needs = estimate_needs(
-      config, from_state ? static_cast<std::int64_t>(from_state->state.particles.fixed_count) : -1);
-  if (auto refusal = over_resource_limits(needs))
-    return send_error(identity, request.request_id(), refusal->first, refusal->second);
+RunSetup Server::new_setup(const v1::StartRun& start) {
   RunSetup setup;
   setup.id = run_id_for(next_run_++);
   setup.paths = run_paths(options_.run_dir, setup.id);
-  setup.config = config;
-  setup.scene = scenefile::to_proto(config);
   if (start.has_run_time()) setup.run_time = start.run_time();
   setup.hold_at_start = start.hold_at_start();
   setup.label = start.label();
   setup.omp_threads = options_.threads;
+  return setup;
+}
+
+void Server::start_run(const std::string& identity, const v1::Request& request, scenefile::RunConfig config) {
+  const v1::StartRun& start = request.start_run();
+  if (start.origin_case() != v1::StartRun::ORIGIN_NOT_SET) {
+    // Reading and writing the saved state may take seconds: made by the
+    // RunMaker, admitted and answered in on_made().
+    maker_->submit({identity, request, std::move(config), new_setup(start)});
+    return;
+  }
+  if (auto refusal = over_particle_limits(config.scene.pile_count))
+    return send_error(identity, request.request_id(), "start_run.scene.pile_count", *refusal);
+  const RunNeeds needs = estimate_needs(config);
+  if (auto refusal = over_memory_limits(needs))
+    return send_error(identity, request.request_id(), refusal->first, refusal->second);
+  if (auto full = disk_refusal(needs, options_.run_dir))
+    return send_error(identity, request.request_id(), "start_run.scene.pile_count", *full);
+  RunSetup setup = new_setup(start);
+  setup.config = config;
+  setup.scene = scenefile::to_proto(config);
   setup.needs = needs;
-  if (from_state) setup.origin = from_state->origin;
-  // Made complete under a temporary name, then renamed into place: a crash
-  // or a full disk never leaves a half-made run (resume_runs removes the
+  const RunPaths making = run_paths(options_.run_dir, setup.id + kMakingSuffix);
+  try {
+    write_run_folder(making, setup, request, nullptr);
+  } catch (const std::exception& e) {
+    std::error_code ignored;
+    std::filesystem::remove_all(making.dir, ignored);
+    log_error("{}: cannot create the run: {}", setup.id, e.what());
+    return send_error(identity, request.request_id(), "", std::string("cannot create the run: ") + e.what());
+  }
+  admit(identity, request, std::move(setup), making.dir);
+}
+
+void Server::on_made() {
+  for (MadeRun& made : maker_->take_made()) {
+    const MakeJob& job = made.job;
+    if (made.refused) {
+      send_error(job.identity, job.request.request_id(), made.refused->first, made.refused->second);
+      continue;
+    }
+    std::optional<std::pair<std::string, std::string>> refusal;
+    if (auto r = over_particle_limits(job.setup.config.scene.pile_count))
+      refusal = std::pair{std::string("start_run.scene.pile_count"), *r};
+    else
+      refusal = over_memory_limits(job.setup.needs);
+    if (refusal) {
+      std::error_code ignored;
+      std::filesystem::remove_all(made.making_dir, ignored);
+      send_error(job.identity, job.request.request_id(), refusal->first, refusal->second);
+      continue;
+    }
+    admit(job.identity, job.request, std::move(made.job.setup), made.making_dir);
+  }
+}
+
+void Server::admit(const std::string& identity, const v1::Request& request, RunSetup setup,
+                   const std::string& making_dir) {
+  // Renamed into place only once made complete and admitted: a crash or a
+  // full disk never leaves a half-made run (resume_runs removes the
   // leftovers), and a run that is listed has its scene and its StartRun.
   const std::string final_dir = setup.paths.dir;
-  const RunPaths making = run_paths(options_.run_dir, setup.id + kMakingSuffix);
   bool renamed = false;
   try {
-    std::filesystem::remove_all(making.dir);
-    std::filesystem::create_directories(making.dir);
-    write_file_atomic(making.scene, scenefile::to_json(setup.scene));
-    if (from_state) {
-      chute_io::CheckpointInfo info;
-      info.scene_description = scenefile::to_json(setup.scene);
-      info.scene_seed = config.scene.seed;
-      chute_io::write_checkpoint(making.origin, from_state->state, info);
-    }
-    {
-      eventlog::EventLogWriter log(making.events);
-      v1::EventRecord record = record_of(request, setup.origin.step());
-      *record.mutable_command()->mutable_start_run()->mutable_scene() = setup.scene;  // complete
-      if (from_state) *record.mutable_origin() = setup.origin;
-      log.append(record);
-    }
-    std::filesystem::rename(making.dir, final_dir);
+    std::filesystem::rename(making_dir, final_dir);
     renamed = true;
     sync_directory(options_.run_dir);
     setup.log = std::make_unique<eventlog::EventLogWriter>(setup.paths.events);
   } catch (const std::exception& e) {
     // Refused: nothing of it may stay, or a restart would start it.
     std::error_code ignored;
-    std::filesystem::remove_all(renamed ? final_dir : making.dir, ignored);
+    std::filesystem::remove_all(renamed ? final_dir : making_dir, ignored);
     log_error("{}: cannot create the run: {}", setup.id, e.what());
     return send_error(identity, request.request_id(), "", std::string("cannot create the run: ") + e.what());
   }
   const std::string id = setup.id;
+  const RunNeeds needs = setup.needs;
+  const v1::RunOrigin origin = setup.origin;
+  const bool from_state = request.start_run().origin_case() != v1::StartRun::ORIGIN_NOT_SET;
+  const std::int64_t particles = setup.config.scene.pile_count;
   auto run = std::make_unique<Run>(std::move(setup), context_, inproc_, instance_);
   Run& added = *run;
   runs_[id] = std::move(run);
@@ -424,11 +452,10 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
   reply.set_ok(true);
   reply.set_effective_step(added.info().step());
   if (from_state)
-    log_info("{}: accepted (N = {}), from {} {} at step {}", id, config.scene.pile_count,
-             from_state->origin.run_id().empty() ? "file" : from_state->origin.run_id(),
-             from_state->origin.file(), from_state->origin.step());
+    log_info("{}: accepted (N = {}), from {} {} at step {}", id, particles,
+             origin.run_id().empty() ? "file" : origin.run_id(), origin.file(), origin.step());
   else
-    log_info("{}: accepted (N = {})", id, config.scene.pile_count);
+    log_info("{}: accepted (N = {})", id, particles);
   log_info("{}: estimated to need {}; a checkpoint {}", id, needs.breakdown(),
            format_bytes(needs.checkpoint_bytes));
   start_waiting_runs();
@@ -484,6 +511,8 @@ void Server::on_internal() {
       cache_.remember(as_string(frames[1]), frames[2]);
       std::array<zmq::message_t, 2> out{std::move(frames[1]), std::move(frames[2])};
       zmq::send_multipart(xpub_, out, zmq::send_flags::dontwait);
+    } else if (frames.size() == 1 && as_string(frames[0]) == "M") {
+      on_made();
     } else if (frames.size() == 3 && as_string(frames[0]) == "R") {
       std::array<zmq::const_buffer, 3> out{zmq::buffer(frames[1].data(), frames[1].size()),
                                            zmq::const_buffer{},

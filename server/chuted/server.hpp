@@ -14,6 +14,7 @@
 #include "chuted/log.hpp"
 #include "chuted/options.hpp"
 #include "chuted/run.hpp"
+#include "chuted/run_maker.hpp"
 #include "chuted/stream_cache.hpp"
 
 namespace chute::server {
@@ -48,9 +49,15 @@ class Server {
   // not ended, max-total-particles; nothing when it fits.
   std::optional<std::string> over_particle_limits(std::int64_t particles) const;
   // Why a run that needs `needs` would exceed max-run-memory, or with the
-  // runs not ended max-total-memory, or would not fit two checkpoints in
-  // the run directory's free space: the field to blame and the reason.
-  std::optional<std::pair<std::string, std::string>> over_resource_limits(const RunNeeds& needs) const;
+  // runs not ended max-total-memory: the field to blame and the reason.
+  std::optional<std::pair<std::string, std::string>> over_memory_limits(const RunNeeds& needs) const;
+  // A setup with the next run id and what the StartRun says of the run.
+  RunSetup new_setup(const v1::StartRun& start);
+  // The runs the RunMaker has made from saved states: admitted or refused, and answered.
+  void on_made();
+  // Renames the made folder into place, adds the run and answers.
+  void admit(const std::string& identity, const v1::Request& request, RunSetup setup,
+             const std::string& making_dir);
   // Starts queued runs, in the order accepted, while fewer than max_runs() run.
   void start_waiting_runs();
   int max_runs() const;
@@ -70,6 +77,7 @@ class Server {
   std::set<std::string> admins_;                     // User-Ids that may shut the server down; empty: all
   zmq::socket_t router_, xpub_, pull_;
   std::string commands_endpoint_, stream_endpoint_, inproc_;
+  std::unique_ptr<RunMaker> maker_;  // StartRuns from saved states, off this thread
   StreamCache cache_;
   std::uint64_t instance_ = new_server_instance();  // StreamHeader.server_instance
   std::map<std::string, std::unique_ptr<Run>> runs_;
