@@ -7,12 +7,27 @@ set -euo pipefail
 build=$1 source=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-port=$((20000 + RANDOM % 20000))
+# A port pair below the kernel's ephemeral range (from 32768): the suites
+# that bind "any free port" run beside this one and never land there. A
+# pair that another test holds all the same is tried again on another one
+# (a clean CI run once lost this test to such a collision: "chuted exited").
+pick_port() { port=$((20000 + (RANDOM % 6000) * 2)); }
+pick_port
 run() {
   /usr/bin/python3 "$source/campaigns/run.py" "$source/tests/campaigns/smoke.toml" --build-dir "$build" \
     --results "$tmp/results" --work "$tmp/work" --port "$port" 2>&1
 }
-run > "$tmp/first.log" || { cat "$tmp/first.log"; exit 1; }
+for attempt in 1 2 3; do
+  run > "$tmp/first.log" && break
+  if (( attempt < 3 )) && grep -qi "address already in use" "$tmp/work/chuted.log" 2>/dev/null; then
+    echo "port $port is taken; trying another" >&2
+    pick_port
+    continue
+  fi
+  cat "$tmp/first.log"
+  [[ -f "$tmp/work/chuted.log" ]] && tail -5 "$tmp/work/chuted.log"
+  exit 1
+done
 for point in n200 n300; do
   /usr/bin/python3 - "$tmp/results/$point.json" <<'PY' || { cat "$tmp/first.log"; exit 1; }
 import json, sys
