@@ -27,7 +27,7 @@ start=$(date +%s)
 docker build --network host -f "$src/deploy/Containerfile" -t "$tag" "$src" > "$log" 2>&1 \
   || { tail -30 "$log"; fail "docker build"; }
 built=$(($(date +%s) - start))
-port=$((20000 + RANDOM % 20000))
+port=$((20000 + (RANDOM % 6000) * 2))  # below the ephemeral range (32768-), where "any free port" binds land
 # Host networking (this machine's daemon may have no bridge): loopback ports of its own.
 docker run -d --name "$name" --network host "$tag" chuted --config /etc/chute/chuted.conf \
   --commands "tcp://127.0.0.1:$port" --stream "tcp://127.0.0.1:$((port + 1))" --run-dir /var/lib/chute/runs \

@@ -41,7 +41,7 @@ ip netns exec "$ns" ip link set lo up
 
 chuted="$build/server/chuted"
 chutectl="$build/client/chutectl"
-port=$((20000 + RANDOM % 20000))
+port=$((20000 + (RANDOM % 6000) * 2))  # below the ephemeral range (32768-), where "any free port" binds land
 endpoints=(--commands "tcp://$addr:$port" --stream "tcp://$addr:$((port + 1))")
 remote() { ip netns exec "$ns" "$chutectl" "${endpoints[@]}" --timeout 3 "$@"; }
 wait_up() {

@@ -26,7 +26,7 @@ dpkg-deb --ctrl-tarfile "$deb" | tar -xO ./conffiles | grep -qx /etc/chute/chute
 root="$tmp/root"
 dpkg -x "$deb" "$root"
 "$root/usr/bin/chuted" --version | grep -q "^chuted " || fail "chuted --version"
-port=$((20000 + RANDOM % 20000))
+port=$((20000 + (RANDOM % 6000) * 2))  # below the ephemeral range (32768-), where "any free port" binds land
 sed -e "s|127.0.0.1:5555|127.0.0.1:$port|; s|127.0.0.1:5556|127.0.0.1:$((port + 1))|; s|/var/lib/chute/runs|$tmp/runs|" \
   "$root/etc/chute/chuted.conf" > "$tmp/chuted.conf"
 "$root/usr/bin/chuted" --config "$tmp/chuted.conf" 2> "$tmp/chuted.log" &

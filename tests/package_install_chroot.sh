@@ -57,7 +57,7 @@ done
 [[ -f "$root/lib/systemd/system/chuted.service" ]] || fail "no chuted.service"
 
 # The chroot shares this machine's loopback: ports of its own.
-port=$((20000 + RANDOM % 20000))
+port=$((20000 + (RANDOM % 6000) * 2))  # below the ephemeral range (32768-), where "any free port" binds land
 mkdir -p "$root/var/lib/chute"
 sed -e "s|127.0.0.1:5555|127.0.0.1:$port|; s|127.0.0.1:5556|127.0.0.1:$((port + 1))|" \
   "$root/etc/chute/chuted.conf" > "$root/tmp/chuted.conf"
