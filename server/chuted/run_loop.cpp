@@ -1,15 +1,10 @@
 #include "chuted/run_loop.hpp"
 
 #include <algorithm>
-#include <array>
 #include <chrono>
 #include <cmath>
 #include <deque>
 #include <map>
-
-#ifdef _OPENMP
-#include <omp.h>
-#endif
 
 #include "chute/depth_profile.hpp"
 #include "chute/errors.hpp"

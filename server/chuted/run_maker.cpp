@@ -12,8 +12,10 @@
 
 namespace chute::server {
 
-void write_run_folder(const RunPaths& making, const RunSetup& setup, const v1::Request& request,
-                      const SimulationState* state) {
+namespace {
+
+void write_folder(const RunPaths& making, const RunSetup& setup, const v1::Request& request,
+                  const SimulationState* state) {
   std::filesystem::remove_all(making.dir);
   std::filesystem::create_directories(making.dir);
   write_file_atomic(making.scene, scenefile::to_json(setup.scene));
@@ -28,6 +30,21 @@ void write_run_folder(const RunPaths& making, const RunSetup& setup, const v1::R
   *record.mutable_command()->mutable_start_run()->mutable_scene() = setup.scene;  // complete
   if (state) *record.mutable_origin() = setup.origin;
   log.append(record);
+}
+
+}  // namespace
+
+std::optional<std::string> write_run_folder(const RunPaths& making, const RunSetup& setup,
+                                            const v1::Request& request, const SimulationState* state) {
+  try {
+    write_folder(making, setup, request, state);
+    return std::nullopt;
+  } catch (const std::exception& e) {
+    std::error_code ignored;
+    std::filesystem::remove_all(making.dir, ignored);
+    log_error("{}: cannot create the run: {}", setup.id, e.what());
+    return std::string("cannot create the run: ") + e.what();
+  }
 }
 
 RunMaker::RunMaker(zmq::context_t& context, std::string inproc_endpoint, std::string run_dir)
@@ -103,13 +120,8 @@ MadeRun RunMaker::make(MakeJob job) const {
     return made;
   }
   const RunPaths making = run_paths(run_dir_, setup.id + kMakingSuffix);
-  try {
-    write_run_folder(making, setup, made.job.request, &from.state);
-  } catch (const std::exception& e) {
-    std::error_code ignored;
-    std::filesystem::remove_all(making.dir, ignored);
-    log_error("{}: cannot create the run: {}", setup.id, e.what());
-    made.refused = {"", std::string("cannot create the run: ") + e.what()};
+  if (auto why = write_run_folder(making, setup, made.job.request, &from.state)) {
+    made.refused = {"", *why};
     return made;
   }
   made.making_dir = making.dir;

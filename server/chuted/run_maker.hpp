@@ -24,10 +24,11 @@
 namespace chute::server {
 
 // Writes the folder `making` of `setup` (its scene, its StartRun `request`
-// completed with the scene, and `state` as origin.h5 when given). Throws on
-// a failed write (the folder may be left: the caller removes it).
-void write_run_folder(const RunPaths& making, const RunSetup& setup, const v1::Request& request,
-                      const SimulationState* state);
+// completed with the scene, and `state` as origin.h5 when given). When a
+// write fails, removes the folder, logs, and returns why ("cannot create
+// the run: ...").
+std::optional<std::string> write_run_folder(const RunPaths& making, const RunSetup& setup,
+                                            const v1::Request& request, const SimulationState* state);
 
 struct MakeJob {
   std::string identity;

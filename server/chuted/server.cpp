@@ -337,7 +337,10 @@ std::optional<std::string> Server::over_particle_limits(std::int64_t particles) 
   return std::nullopt;
 }
 
-std::optional<std::pair<std::string, std::string>> Server::over_memory_limits(const RunNeeds& needs) const {
+std::optional<std::pair<std::string, std::string>> Server::over_limits(std::int64_t particles,
+                                                                       const RunNeeds& needs) const {
+  if (auto refusal = over_particle_limits(particles))
+    return std::pair{std::string("start_run.scene.pile_count"), *refusal};
   const std::int64_t bytes = needs.memory_bytes();
   if (bytes > options_.max_run_memory)
     return std::pair{needs.dominant_field(),
@@ -374,10 +377,8 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
     maker_->submit({identity, request, std::move(config), new_setup(start)});
     return;
   }
-  if (auto refusal = over_particle_limits(config.scene.pile_count))
-    return send_error(identity, request.request_id(), "start_run.scene.pile_count", *refusal);
   const RunNeeds needs = estimate_needs(config);
-  if (auto refusal = over_memory_limits(needs))
+  if (auto refusal = over_limits(config.scene.pile_count, needs))
     return send_error(identity, request.request_id(), refusal->first, refusal->second);
   if (auto full = disk_refusal(needs, options_.run_dir))
     return send_error(identity, request.request_id(), "start_run.scene.pile_count", *full);
@@ -386,14 +387,8 @@ void Server::start_run(const std::string& identity, const v1::Request& request, 
   setup.scene = scenefile::to_proto(config);
   setup.needs = needs;
   const RunPaths making = run_paths(options_.run_dir, setup.id + kMakingSuffix);
-  try {
-    write_run_folder(making, setup, request, nullptr);
-  } catch (const std::exception& e) {
-    std::error_code ignored;
-    std::filesystem::remove_all(making.dir, ignored);
-    log_error("{}: cannot create the run: {}", setup.id, e.what());
-    return send_error(identity, request.request_id(), "", std::string("cannot create the run: ") + e.what());
-  }
+  if (auto why = write_run_folder(making, setup, request, nullptr))
+    return send_error(identity, request.request_id(), "", *why);
   admit(identity, request, std::move(setup), making.dir);
 }
 
@@ -404,12 +399,7 @@ void Server::on_made() {
       send_error(job.identity, job.request.request_id(), made.refused->first, made.refused->second);
       continue;
     }
-    std::optional<std::pair<std::string, std::string>> refusal;
-    if (auto r = over_particle_limits(job.setup.config.scene.pile_count))
-      refusal = std::pair{std::string("start_run.scene.pile_count"), *r};
-    else
-      refusal = over_memory_limits(job.setup.needs);
-    if (refusal) {
+    if (auto refusal = over_limits(job.setup.config.scene.pile_count, job.setup.needs)) {
       std::error_code ignored;
       std::filesystem::remove_all(made.making_dir, ignored);
       send_error(job.identity, job.request.request_id(), refusal->first, refusal->second);

@@ -48,9 +48,11 @@ class Server {
   // Why a run of `particles` would exceed max-particles or, with the runs
   // not ended, max-total-particles; nothing when it fits.
   std::optional<std::string> over_particle_limits(std::int64_t particles) const;
-  // Why a run that needs `needs` would exceed max-run-memory, or with the
-  // runs not ended max-total-memory: the field to blame and the reason.
-  std::optional<std::pair<std::string, std::string>> over_memory_limits(const RunNeeds& needs) const;
+  // Why a run of `particles` that needs `needs` would exceed the particle
+  // limits, max-run-memory, or with the runs not ended max-total-memory:
+  // the field to blame and the reason. Both ways of starting a run admit by it.
+  std::optional<std::pair<std::string, std::string>> over_limits(std::int64_t particles,
+                                                                 const RunNeeds& needs) const;
   // A setup with the next run id and what the StartRun says of the run.
   RunSetup new_setup(const v1::StartRun& start);
   // The runs the RunMaker has made from saved states: admitted or refused, and answered.
