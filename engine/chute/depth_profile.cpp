@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "chute/errors.hpp"
 #include "chute/pile_summary.hpp"
@@ -9,7 +10,7 @@
 namespace chute {
 
 namespace {
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 constexpr int kSecondXX = 0, kSecondYY = 1, kSecondZZ = 2, kSecondXY = 3, kSecondXZ = 4, kSecondYZ = 5;
 }  // namespace
 

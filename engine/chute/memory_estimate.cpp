@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "chute/neighbour_list.hpp"
 
@@ -9,7 +10,7 @@ namespace chute {
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+constexpr double kPi = std::numbers::pi;
 // Densest packing of equal disks in a plane, and the densest random packing
 // of spheres: no base layer or pile can hold more.
 constexpr double kHexagonalDiskFraction = 0.9069;
@@ -17,10 +18,12 @@ constexpr double kRandomCloseFraction = 0.64;
 // Random sequential addition of disks saturates here.
 constexpr double kSaturatedDiskFraction = 0.547;
 
-// Per particle: 5 Vec3 + diameter + mass + id + 2 images (Particles),
-// 1/m and 1/I (Simulation), a cell index and a sorted entry in each of the
-// two cell grids (the neighbour list's and the spatial sort's).
-constexpr double kParticleBytes = 5 * 24 + 2 * 8 + 3 * 4 + 2 * 8 + 2 * (8 + 4);
+// Per particle: 5 Vec3 + diameter + mass + id + 2 images (Particles, and so
+// a checkpoint); in memory also 1/m and 1/I (Simulation), a cell index and a
+// sorted entry in each of the two cell grids (the neighbour list's and the
+// spatial sort's).
+constexpr double kStoredParticleBytes = 5 * 24 + 2 * 8 + 3 * 4;
+constexpr double kParticleBytes = kStoredParticleBytes + 2 * 8 + 2 * (8 + 4);
 // Per pair: both indices, the result row, two incidence entries and the
 // per-block copy of the indices made while building; with friction a
 // tangential history, with unlike particles a row of constants.
@@ -32,30 +35,32 @@ double disks_per_area(double fraction, double diameter) {
   return fraction / (kPi * diameter * diameter / 4.0);
 }
 
+// At most as many base spheres as the densest layers of the base kind hold.
+double base_estimate(const SceneSpec& spec) {
+  const double area = spec.length_x * spec.length_y;
+  const double d_min = 1.0 - spec.polydispersity;  // the smallest a drawn diameter can be
+  const double lambda = spec.base_diameter;
+  switch (spec.base) {
+    case BaseKind::monolayer:
+      return area * disks_per_area(kHexagonalDiskFraction, lambda * d_min);
+    case BaseKind::slab:
+      return area * disks_per_area(kHexagonalDiskFraction, d_min) +
+             area * spec.slab_thickness * kRandomCloseFraction / (kPi * d_min * d_min * d_min / 6.0);
+    case BaseKind::sparse: {
+      const double plate = area / (kPlateSphereDiameter * kPlateSphereDiameter);
+      const double covered = spec.base_area_fraction > 0.0 ? spec.base_area_fraction : kSaturatedDiskFraction;
+      return plate + area * disks_per_area(std::max(covered, kSaturatedDiskFraction), lambda * d_min);
+    }
+  }
+  return 0.0;
+}
+
 }  // namespace
 
 MemoryEstimate estimate_memory(const SceneSpec& spec, std::int64_t known_base_particles) {
   MemoryEstimate e;
-  const double area = spec.length_x * spec.length_y;
-  const double d_min = 1.0 - spec.polydispersity;  // the smallest a drawn diameter can be
-  const double lambda = spec.base_diameter;
-  double base = 0.0;
-  switch (spec.base) {
-    case BaseKind::monolayer:
-      base = area * disks_per_area(kHexagonalDiskFraction, lambda * d_min);
-      break;
-    case BaseKind::slab:
-      base = area * disks_per_area(kHexagonalDiskFraction, d_min) +
-             area * spec.slab_thickness * kRandomCloseFraction / (kPi * d_min * d_min * d_min / 6.0);
-      break;
-    case BaseKind::sparse: {
-      const double plate = area / (kPlateSphereDiameter * kPlateSphereDiameter);
-      const double covered = spec.base_area_fraction > 0.0 ? spec.base_area_fraction : kSaturatedDiskFraction;
-      base = plate + area * disks_per_area(std::max(covered, kSaturatedDiskFraction), lambda * d_min);
-      break;
-    }
-  }
-  if (known_base_particles >= 0) base = static_cast<double>(known_base_particles);
+  const double base =
+      known_base_particles >= 0 ? static_cast<double>(known_base_particles) : base_estimate(spec);
   e.base_particles = static_cast<std::int64_t>(std::ceil(base));
   const double particles = static_cast<double>(spec.pile_count) + base;
   // Pairs are listed within the two radii plus the skin. A sphere among
@@ -70,16 +75,15 @@ MemoryEstimate estimate_memory(const SceneSpec& spec, std::int64_t known_base_pa
   const double pairs = static_cast<double>(spec.pile_count) * per_sphere + base;
   e.pairs = static_cast<std::int64_t>(std::ceil(pairs));
   const bool friction = has_friction(spec.engine.contact);
-  const bool unlike = spec.polydispersity > 0.0 || lambda != 1.0 || spec.base == BaseKind::sparse;
+  const bool unlike = spec.polydispersity > 0.0 || spec.base_diameter != 1.0 || spec.base == BaseKind::sparse;
   const double pair_bytes = kPairBytes + (friction ? kHistoryBytes : 0.0) + (unlike ? kConstantsBytes : 0.0);
   e.simulation_bytes = static_cast<std::int64_t>(std::ceil(particles * kParticleBytes + pairs * pair_bytes));
   // A checkpoint stores 5 Vec3, diameter, mass, id and images per particle,
   // and (id, id, Vec3) per contact history: at most one per pair; and the
   // file's own structure and the scene's description.
-  const double stored_particle = 5 * 24 + 2 * 8 + 3 * 4;
   constexpr double kFileOverhead = 64 * 1024;
   e.checkpoint_bytes = static_cast<std::int64_t>(std::ceil(
-      kFileOverhead + particles * stored_particle + (friction ? pairs * (2 * 4 + kHistoryBytes) : 0.0)));
+      kFileOverhead + particles * kStoredParticleBytes + (friction ? pairs * (2 * 4 + kHistoryBytes) : 0.0)));
   return e;
 }
 
