@@ -94,6 +94,38 @@ void report(const char* reader, long accepted, long refused) {
             << " accepted, " << refused << " refused with its own error, 0 crashes or other exceptions\n";
 }
 
+// Feeds kIterations inputs made by Mutator(salt) from `seeds` to `read`:
+// each must be accepted (read returns; it may assert on what it read) or
+// refused with an `Error` (which `check_refusal` may look at further); any
+// other exception fails the test. `error_name` is "a SceneError" and so on.
+template <class Error, class Read, class CheckRefusal>
+void fuzz_reader(const char* reader, const char* error_name, const std::vector<std::string>& seeds,
+                 std::uint64_t salt, Read read, CheckRefusal check_refusal) {
+  Mutator mutate(salt);
+  long accepted = 0, refused = 0;
+  for (long i = 0; i < kIterations; ++i) {
+    const std::string text = mutate(seeds);
+    try {
+      read(text);
+      if (::testing::Test::HasFatalFailure()) return;
+      ++accepted;
+    } catch (const Error& e) {
+      check_refusal(e);
+      if (::testing::Test::HasFatalFailure()) return;
+      ++refused;
+    } catch (const std::exception& e) {
+      FAIL() << "input " << i << ": not " << error_name << ": " << e.what();
+    }
+  }
+  report(reader, accepted, refused);
+}
+
+template <class Error, class Read>
+void fuzz_reader(const char* reader, const char* error_name, const std::vector<std::string>& seeds,
+                 std::uint64_t salt, Read read) {
+  fuzz_reader<Error>(reader, error_name, seeds, salt, read, [](const Error&) {});
+}
+
 }  // namespace
 
 TEST(Fuzz, RequestFramesAreParsedAndCheckedOrRefused) {
@@ -134,60 +166,27 @@ TEST(Fuzz, SceneJsonIsReadOrRefusedWithASceneError) {
   for (const auto& entry : std::filesystem::directory_iterator(kExamples / "scenes"))
     seeds.push_back(read_text(entry.path()));
   ASSERT_FALSE(seeds.empty());
-  Mutator mutate(2);
-  long accepted = 0, refused = 0;
-  for (long i = 0; i < kIterations; ++i) {
-    const std::string text = mutate(seeds);
-    try {
-      (void)chute::scenefile::parse_scene_json(text, "fuzz");
-      ++accepted;
-    } catch (const chute::scenefile::SceneError&) {
-      ++refused;
-    } catch (const std::exception& e) {
-      FAIL() << "input " << i << ": not a SceneError: " << e.what();
-    }
-  }
-  report("scene JSON", accepted, refused);
+  fuzz_reader<chute::scenefile::SceneError>(
+      "scene JSON", "a SceneError", seeds, 2,
+      [](const std::string& text) { (void)chute::scenefile::parse_scene_json(text, "fuzz"); });
 }
 
 TEST(Fuzz, ProtocolsAreReadOrRefusedWithAProtocolError) {
   std::vector<std::string> seeds;
   for (const auto& entry : std::filesystem::directory_iterator(kExamples / "protocols"))
     seeds.push_back(read_text(entry.path()));
-  Mutator mutate(3);
-  long accepted = 0, refused = 0;
-  for (long i = 0; i < kIterations; ++i) {
-    const std::string text = mutate(seeds);
-    try {
-      (void)chute::client::parse_protocol(text);
-      ++accepted;
-    } catch (const chute::client::ProtocolError&) {
-      ++refused;
-    } catch (const std::exception& e) {
-      FAIL() << "input " << i << ": not a ProtocolError: " << e.what();
-    }
-  }
-  report("protocols", accepted, refused);
+  fuzz_reader<chute::client::ProtocolError>(
+      "protocols", "a ProtocolError", seeds, 3,
+      [](const std::string& text) { (void)chute::client::parse_protocol(text); });
 }
 
 // A campaign file is refused as bad usage (ClientError kUsage, naming path:line).
 TEST(Fuzz, CampaignFilesAreReadOrRefusedAsBadUsage) {
   const std::vector<std::string> seeds{read_text(kExamples / "campaigns" / "small.toml")};
-  Mutator mutate(4);
-  long accepted = 0, refused = 0;
-  for (long i = 0; i < kIterations; ++i) {
-    const std::string text = mutate(seeds);
-    try {
-      (void)chute::client::parse_campaign(text, "fuzz.toml");
-      ++accepted;
-    } catch (const chute::client::ClientError& e) {
-      ASSERT_EQ(e.code(), chute::client::kUsage) << e.what();
-      ++refused;
-    } catch (const std::exception& e) {
-      FAIL() << "input " << i << ": not a CampaignError: " << e.what();
-    }
-  }
-  report("campaign files", accepted, refused);
+  fuzz_reader<chute::client::ClientError>(
+      "campaign files", "a CampaignError", seeds, 4,
+      [](const std::string& text) { (void)chute::client::parse_campaign(text, "fuzz.toml"); },
+      [](const chute::client::ClientError& e) { ASSERT_EQ(e.code(), chute::client::kUsage) << e.what(); });
 }
 
 TEST(Fuzz, EventLogsAreReadOrRefusedWithAnEventLogError) {
@@ -204,24 +203,14 @@ TEST(Fuzz, EventLogsAreReadOrRefusedWithAnEventLogError) {
     }
   }
   const std::vector<std::string> seeds{read_text(path)};
-  Mutator mutate(5);
-  long accepted = 0, refused = 0;
-  for (long i = 0; i < kIterations; ++i) {
-    {
-      std::ofstream out(path, std::ios::binary | std::ios::trunc);
-      const std::string bytes = mutate(seeds);
-      out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    }
-    try {
-      const eventlog::EventLog log = eventlog::read_event_log(path.string());
-      ASSERT_LE(log.valid_bytes, log.file_bytes);
-      ++accepted;  // possibly with a damaged tail, reported
-    } catch (const eventlog::EventLogError&) {
-      ++refused;
-    } catch (const std::exception& e) {
-      FAIL() << "input " << i << ": not an EventLogError: " << e.what();
-    }
-  }
+  fuzz_reader<eventlog::EventLogError>(
+      "event logs", "an EventLogError", seeds, 5, [&](const std::string& bytes) {
+        {
+          std::ofstream out(path, std::ios::binary | std::ios::trunc);
+          out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+        }
+        const eventlog::EventLog log = eventlog::read_event_log(path.string());
+        ASSERT_LE(log.valid_bytes, log.file_bytes);  // accepted possibly with a damaged tail, reported
+      });
   std::filesystem::remove_all(dir);
-  report("event logs", accepted, refused);
 }
