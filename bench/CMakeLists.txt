@@ -19,3 +19,8 @@ target_link_libraries(chute-trade-study PRIVATE chute_engine chute_warnings CLI1
 # What each piece of physics and measurement costs (BENCHMARKS.md).
 add_executable(chute-physics-costs physics_costs.cpp)
 target_link_libraries(chute-physics-costs PRIVATE chute_engine chute_warnings CLI11::CLI11 fmt::fmt)
+
+# Where a step's time goes, pass by pass, at each preset (BENCHMARKS.md).
+add_executable(chute-step-account step_account.cpp)
+target_link_libraries(chute-step-account PRIVATE chute_engine chute_io chute_warnings CLI11::CLI11 fmt::fmt
+  OpenMP::OpenMP_CXX)

@@ -7,7 +7,11 @@
 # bench/chute-lammps-peer, and `lmp` (and for --np 2, `mpirun`) on the PATH.
 #
 #   BUILD_DIR=build bench/compare_lammps.sh [--np 1|2] [--repeat R] [--lammps-skin S] [--workdir DIR]
-#                                           [--law hertz|linear] [--mu MU] [peer options]
+#                                           [--law hertz|linear] [--mu MU] [--data FILE] [peer options]
+#
+# --data FILE times both codes from this LAMMPS data file (atom type 1
+# mobile, 2 base; for example a state of bench/chute-step-account) instead
+# of building the seed's state.
 #
 # --repeat R times both codes R times, alternately, from the same state
 # (default 1), and prints every round and the ratio of the best rates: on a
@@ -23,6 +27,7 @@ BUILD_DIR=${BUILD_DIR:-build}
 np=1
 repeat=1
 workdir=""
+data_file=""
 theta=24
 steps=20000
 thermo_every=1000
@@ -42,6 +47,7 @@ parse_args() {
       --repeat) repeat=${2:?--repeat needs a value}; shift 2 ;;
       --lammps-skin) lammps_skin=${2:?--lammps-skin needs a value}; shift 2 ;;
       --workdir) workdir=${2:?--workdir needs a value}; shift 2 ;;
+      --data) data_file=${2:?--data needs a value}; shift 2 ;;
       --theta) theta=${2:?}; peer_args+=("$1" "$2"); shift 2 ;;
       --law) law=${2:?--law needs a value}; peer_args+=("$1" "$2"); shift 2 ;;
       --mu) mu=${2:?--mu needs a value}; peer_args+=("$1" "$2"); shift 2 ;;
@@ -125,7 +131,7 @@ lammps_trace() {
 # later ones time from that file. Argument: round.
 run_ours() {
   local reuse=()
-  (($1 == 1)) || reuse=(--reuse-data)
+  (($1 == 1)) && [[ -z $data_file ]] || reuse=(--reuse-data)
   # Threads bound to cores, as mpirun binds LAMMPS' ranks (Open MPI binds
   # each rank to a core for -np <= 2); OMP_PROC_BIND from the caller wins.
   OMP_NUM_THREADS=$np OMP_PROC_BIND=${OMP_PROC_BIND:-true} "$peer" "${peer_args[@]}" --data "$workdir/state.data" --trace-every "$thermo_every" \
@@ -184,6 +190,10 @@ main() {
   workdir=${workdir:-$BUILD_DIR/compare_lammps}
   mkdir -p "$workdir"
   workdir=$(cd "$workdir" && pwd)  # LAMMPS runs inside it
+  if [[ -n $data_file ]]; then
+    [[ -f $data_file ]] || die "--data: no file '$data_file'"
+    cp "$data_file" "$workdir/state.data"
+  fi
   local r
   for ((r = 1; r <= repeat; r++)); do
     run_ours "$r"

@@ -2,6 +2,7 @@ add_library(chute_engine
   chute/particles.cpp
   chute/cell_grid.cpp
   chute/neighbour_list.cpp
+  chute/list_validity.cpp
   chute/contact_law.cpp
   chute/contact_forces.cpp
   chute/parameters.cpp

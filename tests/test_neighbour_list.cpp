@@ -2,13 +2,19 @@
 // image, for random dense configurations that straddle the periodic edges.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <set>
 #include <utility>
 
+#include "chute/accuracy.hpp"
 #include "chute/cell_grid.hpp"
 #include "chute/errors.hpp"
+#include "chute/list_validity.hpp"
 #include "chute/neighbour_list.hpp"
 #include "chute/random.hpp"
+#include "chute/scene.hpp"
 #include "chute/simulation.hpp"
 
 namespace chute {
@@ -124,19 +130,101 @@ TEST(NeighbourList, HistorySurvivesRebuildAfterStorageReorder) {
   }
 }
 
-TEST(NeighbourList, RebuildIsDueOnceTheDisplacementBoundExceedsHalfTheSkin) {
-  const PeriodicBox box{10.0, 10.0};
-  Particles p = random_particles(box, 0, 100, 5.0, 0.0, 11);
-  NeighbourList list(0.2);
-  list.build(p, box, {});
-  EXPECT_FALSE(list.needs_rebuild());
-  list.add_largest_displacement(0.06);
-  list.add_largest_displacement(0.039);  // 0.099: under half the skin
-  EXPECT_FALSE(list.needs_rebuild());
-  list.add_largest_displacement(0.002);
-  EXPECT_TRUE(list.needs_rebuild());
-  list.build(p, box, {});  // a build starts the bound afresh
-  EXPECT_FALSE(list.needs_rebuild());
+// The largest |d_i - d_j| over pairs of particles less than `reach` apart in
+// height now, by a search over all pairs (d: displacement since `before`,
+// unwrapped by the image counts).
+double brute_force_relative_displacement(const Particles& before, const Particles& now,
+                                         const PeriodicBox& box, double reach) {
+  auto displacement = [&](std::size_t i) {
+    return Vec3(
+        now.position[i].x() - before.position[i].x() + (now.image_x[i] - before.image_x[i]) * box.length_x,
+        now.position[i].y() - before.position[i].y() + (now.image_y[i] - before.image_y[i]) * box.length_y,
+        now.position[i].z() - before.position[i].z());
+  };
+  double largest = 0.0;
+  for (std::size_t i = 0; i < now.size(); ++i)
+    for (std::size_t j = i + 1; j < now.size(); ++j)
+      if (std::abs(now.position[i].z() - now.position[j].z()) < reach)
+        largest = std::max(largest, (displacement(i) - displacement(j)).norm());
+  return largest;
+}
+
+// Moves the mobile particles by `shift(z)` plus a random jiggle of up to
+// `jiggle` per axis, wrapping them into the box.
+template <class Shift>
+void displace(Particles& p, const PeriodicBox& box, Shift shift, double jiggle, Random& random) {
+  for (std::size_t i = p.fixed_count; i < p.size(); ++i) {
+    Vec3 d = shift(p.position[i].z());
+    for (int a = 0; a < 3; ++a) d[a] += jiggle * random.uniform(-1.0, 1.0);
+    p.position[i] += d;
+    box.wrap(p.position[i], p.image_x[i], p.image_y[i]);
+  }
+}
+
+double bound_after(const Particles& built, const Particles& now, const PeriodicBox& box, int threads) {
+  ListValidity validity;
+  validity.reset(built, box, 1.0);
+  validity.prepare(threads);
+  for (int t = 0; t < threads; ++t) validity.start(t);
+  for (std::size_t i = now.fixed_count; i < now.size(); ++i)
+    validity.note(static_cast<int>(i % static_cast<std::size_t>(threads)), i, now.position[i], now.image_x[i],
+                  now.image_y[i]);
+  validity.finish(threads);
+  return validity.relative_displacement_bound();
+}
+
+// A base of fixed spheres in z < 1 under mobile ones in [1, height).
+Particles pile_on_base(const PeriodicBox& box, std::size_t fixed, std::size_t mobile, double height,
+                       std::uint64_t seed) {
+  Particles base = random_particles(box, fixed, 0, 1.0, 0.0, seed);
+  Particles pile = random_particles(box, 0, mobile, height - 1.0, 0.0, seed + 1);
+  Particles p;
+  std::int32_t id = 0;
+  for (const Particles* part : {&base, &pile})
+    for (std::size_t i = 0; i < part->size(); ++i)
+      p.add(part->position[i] + Vec3(0.0, 0.0, part == &pile ? 1.0 : 0.0), Vec3::Zero(), Vec3::Zero(), 1.0,
+            1.0, part == &base, id++);
+  return p;
+}
+
+// The bound against the search over all pairs: never below it, whatever the
+// motion; zero for a rigid translation (however far, across the periodic
+// edges); far below the usual rule's bound for a shear flow over a base
+// (about the shear across a few layers, not the flow speed); and the same
+// for any number of threads taking the particles.
+TEST(ListValidity, BoundsTheRelativeDisplacementOfParticlesThatMayMeet) {
+  const PeriodicBox box{12.0, 8.0};
+  Random random(4);
+  const Particles free = random_particles(box, 0, 600, 10.0, 0.0, 21);
+  Particles translated = free;
+  displace(
+      translated, box, [](double) { return Vec3(37.3, -11.9, 0.0); }, 0.0, random);
+  EXPECT_LT(bound_after(free, translated, box, 1), 1e-12);
+
+  const double height = 12.0;
+  const Particles built = pile_on_base(box, 100, 700, height, 22);
+  struct Motion {
+    double surface_speed, jiggle;
+  };
+  for (const Motion m : {Motion{2.0, 0.0}, Motion{8.0, 0.02}, Motion{0.0, 0.3}, Motion{40.0, 0.1}}) {
+    // Bagnold's profile: zero at the base, the surface speed at the top.
+    const auto bagnold = [&](double z) {
+      const double depth = std::max(0.0, 1.0 - (z - 1.0) / (height - 1.0));
+      return Vec3(m.surface_speed * (1.0 - std::pow(depth, 1.5)), 0.0, 0.0);
+    };
+    Particles now = built;
+    displace(now, box, bagnold, m.jiggle, random);
+    const double exact = brute_force_relative_displacement(built, now, box, 1.0);
+    const double bound = bound_after(built, now, box, 1);
+    const double usual = 2.0 * (m.surface_speed + std::sqrt(3.0) * m.jiggle);
+    SCOPED_TRACE(testing::Message() << "surface speed " << m.surface_speed << ", jiggle " << m.jiggle);
+    EXPECT_GE(bound, exact);
+    EXPECT_LE(bound, usual);
+    EXPECT_EQ(bound, bound_after(built, now, box, 3)) << "the threads' boxes join exactly";
+    if (m.surface_speed > 1.0) {
+      EXPECT_LT(bound, 0.25 * usual) << "the mean flow costs little";
+    }
+  }
 }
 
 // The criterion in use, where it is tightest: a dense granular gas without
@@ -172,6 +260,46 @@ TEST(NeighbourList, ACollidingGasNeverTouchesOutsideTheList) {
   }
   EXPECT_GT(touching_seen, 3000u * 10u);  // collisions happen all along
   EXPECT_GT(sim.neighbour_list().build_count(), 20u);
+}
+
+// The criterion on what it is for: a pile flowing down a chute at `fast`,
+// whose mean flow is fast and whose neighbours move together. Every pair
+// that touches (found by a fresh list without skin, itself checked against
+// the search over all pairs above) is in the list at every step, while the
+// list is rebuilt less than half as often as the usual rule (twice the
+// largest travel reaching the skin) would have rebuilt it.
+TEST(NeighbourList, AFlowingChuteNeverTouchesOutsideTheListAndRebuildsRarely) {
+  SceneSpec spec;
+  spec.pile_count = 1200;
+  spec.length_x = 12.0;
+  spec.length_y = 8.0;
+  spec.tilt_deg = 28.0;  // fast: the surface at several d per tau within the run
+  spec.engine = with_accuracy(spec.engine, Accuracy::fast);
+  Simulation sim = build_scene(spec);
+  sim.run(4000);  // 10 tau: flowing
+  const std::size_t builds_before = sim.neighbour_list().build_count();
+  double usual_travel = 0.0;  // sum of dt max |v|
+  const int steps = 3000;
+  for (int step = 0; step < steps; ++step) {
+    sim.step();
+    const Particles& now = sim.particles();
+    double largest_speed = 0.0;
+    for (std::size_t i = now.fixed_count; i < now.size(); ++i)
+      largest_speed = std::max(largest_speed, now.velocity[i].norm());
+    usual_travel += sim.parameters().time_step * largest_speed;
+    NeighbourList touching(0.0);
+    touching.build(now, sim.box(), {});
+    const PairSet listed = listed_pairs(now, sim.neighbour_list());
+    for (const auto& pair : listed_pairs(now, touching))
+      ASSERT_TRUE(listed.count(pair)) << "pair (" << pair.first << ", " << pair.second
+                                      << ") touches but is not listed, step " << sim.step_count();
+  }
+  const auto builds = static_cast<double>(sim.neighbour_list().build_count() - builds_before);
+  const double usual_builds = usual_travel / (0.5 * sim.parameters().skin);
+  EXPECT_GT(usual_builds, 30.0) << "the flow is too slow to tell";
+  EXPECT_GE(builds, 2.0);
+  EXPECT_LT(builds, usual_builds / 2.0);
+  std::printf("list builds in %d steps: %.0f (the usual rule: about %.0f)\n", steps, builds, usual_builds);
 }
 
 TEST(CellGrid, RefusesABoxNarrowerThanThreeCells) {

@@ -29,8 +29,11 @@ TEST(Restart, RestoredStateContinuesBitForBit) {
   spec.pile_count = 800;
   spec.tilt_deg = 30.0;
   spec.polydispersity = 0.05;
+  // A thin skin, so that the young flow rebuilds its list every few hundred
+  // steps and the restored runs cross rebuilds at other steps than the reference.
+  spec.engine.skin = 0.01;
   Simulation reference = build_scene(spec);
-  reference.run(8000);  // flowing: the list is rebuilt every few hundred steps
+  reference.run(8000);  // flowing
   const std::size_t builds_before = reference.neighbour_list().build_count();
   const std::int64_t end = 12000;
   const std::int64_t tilt_change = 9500;

@@ -31,6 +31,11 @@ class CellGrid {
   // The cell indices of the 27 cells around (and including) `cell`; in z the
   // stencil is clipped at the grid's ends.
   std::size_t neighbour_cells(std::size_t cell, std::size_t out[27]) const;
+  // The forward half of that stencil: the 13 cells whose offset (dz, dy, dx)
+  // comes after (0, 0, 0) in lexicographic order, clipped in z. Over all
+  // cells, each two neighbouring cells are visited once, from one of them
+  // (with at least 3 cells in x and y, as check_box demands).
+  std::size_t forward_neighbour_cells(std::size_t cell, std::size_t out[13]) const;
   // Storage indices sorted by cell, for spatial sorting.
   const std::vector<std::uint32_t>& particles_by_cell() const { return sorted_; }
   std::size_t memory_bytes() const {

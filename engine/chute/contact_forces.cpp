@@ -16,6 +16,11 @@ namespace {
 void merge(ContactSummary& into, const ContactSummary& part) {
   into.contact_count += part.contact_count;
   into.max_overlap_ratio = std::max(into.max_overlap_ratio, part.max_overlap_ratio);
+  into.contact_part_pairs += part.contact_part_pairs;
+  into.apart_part_scanned += part.apart_part_scanned;
+  into.apart_part_evaluated += part.apart_part_evaluated;
+  into.contact_part_busy += part.contact_part_busy;
+  into.apart_part_busy += part.apart_part_busy;
 }
 
 // r_i - r_j by the minimum image, for positions wrapped into [0, L) and
@@ -152,7 +157,10 @@ template <class Law, class Constants, class PairIndex>
     max_overlap_ratio_bits = std::max(max_overlap_ratio_bits,
                                       std::bit_cast<std::int64_t>(overlap_ratio(contact.overlap, d_i, d_j)));
   }
-  return {std::bit_cast<double>(max_overlap_ratio_bits), contact_count};
+  ContactSummary summary;
+  summary.max_overlap_ratio = std::bit_cast<double>(max_overlap_ratio_bits);
+  summary.contact_count = contact_count;
+  return summary;
 }
 
 // The law over a range of pairs, and over listed pairs (distinct indices):
@@ -220,9 +228,11 @@ ContactSummary evaluate_all(const Particles& particles, const PeriodicBox& box, 
     const WorkSplit::Part contact_part = split.part(contact_ranges, t, thread_count());
     for (std::size_t range = contact_part.begin; range < contact_part.end; ++range) {
       const std::size_t begin = range * kRange;
-      merge(summary, evaluate_range(particles, box, list, law, constants, dt, begin,
-                                    std::min(apart_begin, begin + kRange)));
+      const std::size_t end = std::min(apart_begin, begin + kRange);
+      merge(summary, evaluate_range(particles, box, list, law, constants, dt, begin, end));
+      summary.contact_part_pairs += end - begin;
     }
+    const double contact_done = wall_seconds();
     // The pairs apart at the build: the law only for those that need it.
     const WorkSplit::Part apart_part = split.part(apart_ranges, t, thread_count());
     for (std::size_t range = apart_part.begin; range < apart_part.end; ++range) {
@@ -235,8 +245,13 @@ ContactSummary evaluate_all(const Particles& particles, const PeriodicBox& box, 
       for (std::size_t k = begin; k < end; ++k)
         if (marks[k - begin] != 0) listed[count++] = static_cast<std::uint32_t>(k);
       merge(summary, evaluate_listed(particles, box, list, law, constants, dt, listed, count));
+      summary.apart_part_scanned += end - begin;
+      summary.apart_part_evaluated += count;
     }
-    split.add_busy(t, wall_seconds() - start);
+    const double done = wall_seconds();
+    summary.contact_part_busy = contact_done - start;
+    summary.apart_part_busy = done - contact_done;
+    split.add_busy(t, done - start);
 #pragma omp critical(chute_contact_summary)
     merge(total, summary);
   }

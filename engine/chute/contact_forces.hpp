@@ -16,6 +16,14 @@ namespace chute {
 struct ContactSummary {
   double max_overlap_ratio = 0.0;  // largest delta / min(d_i, d_j)
   std::size_t contact_count = 0;
+  // What the loop did, for the step account (step_account.hpp): the pairs
+  // that touched at the list's build go through the law; the others are
+  // distance-tested and go through the law only when they may touch.
+  std::size_t contact_part_pairs = 0;
+  std::size_t apart_part_scanned = 0;
+  std::size_t apart_part_evaluated = 0;
+  double contact_part_busy = 0.0;  // thread-seconds
+  double apart_part_busy = 0.0;
 };
 
 // Fills list.result and updates the histories, with the law that `contact`

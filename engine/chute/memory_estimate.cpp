@@ -21,9 +21,10 @@ constexpr double kSaturatedDiskFraction = 0.547;
 // Per particle: 5 Vec3 + diameter + mass + id + 2 images (Particles, and so
 // a checkpoint); in memory also 1/m and 1/I (Simulation), a cell index and a
 // sorted entry in each of the two cell grids (the neighbour list's and the
-// spatial sort's).
+// spatial sort's), and the position at the list's build and its layer
+// (ListValidity).
 constexpr double kStoredParticleBytes = 5 * 24 + 2 * 8 + 3 * 4;
-constexpr double kParticleBytes = kStoredParticleBytes + 2 * 8 + 2 * (8 + 4);
+constexpr double kParticleBytes = kStoredParticleBytes + 2 * 8 + 2 * (8 + 4) + 24 + 4;
 // Per pair: both indices, the result row, two incidence entries and the
 // per-block copy of the indices made while building; with friction a
 // tangential history, with unlike particles a row of constants.

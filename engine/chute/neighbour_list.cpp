@@ -15,23 +15,28 @@ double NeighbourList::cutoff(const Particles& particles) const {
 void NeighbourList::find_pairs(const Particles& particles, const PeriodicBox& box, std::size_t begin,
                                std::size_t end, std::vector<std::uint32_t>& out_first,
                                std::vector<std::uint32_t>& out_second) const {
-  std::size_t cells[27];
+  // Each pair once: from i to the later particles of its own cell, and to
+  // every particle of the forward half of the neighbouring cells.
+  std::size_t cells[13];
+  auto consider = [&](std::size_t i, std::size_t j, bool i_fixed, const Vec3& ri, double ri_half) {
+    if (i_fixed && particles.is_fixed(j)) return;
+    const double reach = ri_half + 0.5 * particles.diameter[j] + skin_;
+    if (box.separation(ri, particles.position[j]).squaredNorm() >= reach * reach) return;
+    const bool i_first = particles.id[i] < particles.id[j];
+    out_first.push_back(static_cast<std::uint32_t>(i_first ? i : j));
+    out_second.push_back(static_cast<std::uint32_t>(i_first ? j : i));
+  };
   for (std::size_t i = begin; i < end; ++i) {
     const bool i_fixed = particles.is_fixed(i);
     const Vec3& ri = particles.position[i];
     const double ri_half = 0.5 * particles.diameter[i];
-    const std::size_t count = grid_.neighbour_cells(grid_.cell_of(i), cells);
-    for (std::size_t c = 0; c < count; ++c) {
-      for (const std::uint32_t* p = grid_.begin(cells[c]); p != grid_.end(cells[c]); ++p) {
-        const std::size_t j = *p;
-        if (j <= i || (i_fixed && particles.is_fixed(j))) continue;
-        const double reach = ri_half + 0.5 * particles.diameter[j] + skin_;
-        if (box.separation(ri, particles.position[j]).squaredNorm() >= reach * reach) continue;
-        const bool i_first = particles.id[i] < particles.id[j];
-        out_first.push_back(static_cast<std::uint32_t>(i_first ? i : j));
-        out_second.push_back(static_cast<std::uint32_t>(i_first ? j : i));
-      }
-    }
+    const std::size_t own = grid_.cell_of(i);
+    for (const std::uint32_t* p = grid_.begin(own); p != grid_.end(own); ++p)
+      if (*p > i) consider(i, *p, i_fixed, ri, ri_half);
+    const std::size_t count = grid_.forward_neighbour_cells(own, cells);
+    for (std::size_t c = 0; c < count; ++c)
+      for (const std::uint32_t* p = grid_.begin(cells[c]); p != grid_.end(cells[c]); ++p)
+        consider(i, *p, i_fixed, ri, ri_half);
   }
 }
 
@@ -65,7 +70,6 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
   build_constants(particles);
   build_incidence(particles);
   ++builds_;
-  travel_bound_ = 0.0;
 }
 
 void NeighbourList::restore_histories(const Particles& particles,
@@ -179,13 +183,27 @@ void NeighbourList::build_incidence(const Particles& particles) {
 std::vector<ContactHistory> NeighbourList::contacts(const Particles& particles) const {
   std::vector<ContactHistory> out;
   if (!keeps_history_) return out;
+  // By a counting sort on id_first (ids are dense in [0, n)), then each
+  // short row by id_second: the order of a full sort, in linear time.
+  const std::size_t n = particles.size();
+  std::vector<std::uint32_t> row_start(n + 1, 0);
+  std::size_t count = 0;
+  for (std::size_t k = 0; k < first.size(); ++k)
+    if (tangential_displacement[k] != Vec3::Zero()) {
+      ++row_start[static_cast<std::size_t>(particles.id[first[k]]) + 1];
+      ++count;
+    }
+  for (std::size_t i = 0; i < n; ++i) row_start[i + 1] += row_start[i];
+  out.resize(count);
+  std::vector<std::uint32_t> fill(row_start.begin(), row_start.end() - 1);
   for (std::size_t k = 0; k < first.size(); ++k) {
     if (tangential_displacement[k] == Vec3::Zero()) continue;
-    out.push_back({particles.id[first[k]], particles.id[second[k]], tangential_displacement[k]});
+    const std::int32_t a = particles.id[first[k]];
+    out[fill[static_cast<std::size_t>(a)]++] = {a, particles.id[second[k]], tangential_displacement[k]};
   }
-  std::sort(out.begin(), out.end(), [](const ContactHistory& a, const ContactHistory& b) {
-    return a.id_first != b.id_first ? a.id_first < b.id_first : a.id_second < b.id_second;
-  });
+  for (std::size_t i = 0; i < n; ++i)
+    std::sort(out.begin() + row_start[i], out.begin() + row_start[i + 1],
+              [](const ContactHistory& x, const ContactHistory& y) { return x.id_second < y.id_second; });
   return out;
 }
 

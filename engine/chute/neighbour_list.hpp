@@ -1,7 +1,7 @@
 #pragma once
 // Verlet list of candidate contact pairs with a skin, built from a cell grid
-// and rebuilt before any particle can have moved more than half the skin
-// since the last build (see needs_rebuild). Each pair carries its contact
+// and rebuilt before two particles that may meet can have closed the skin
+// (list_validity.hpp decides when). Each pair carries its contact
 // history (the tangential elastic displacement u_t), which survives
 // rebuilds: it is keyed by the particles' stable ids, not by storage indices.
 //
@@ -72,15 +72,6 @@ class NeighbourList {
   // Rebuilds the pairs from the current positions. Histories come from
   // `contacts` (sorted by (id_first, id_second)); pairs not in it start at zero.
   void build(const Particles& particles, const PeriodicBox& box, const std::vector<ContactHistory>& contacts);
-  // The rebuild criterion. The integrator reports each step's largest
-  // displacement of any particle (dt max |v|); their sum since the build
-  // bounds every particle's displacement, and once it exceeds half the skin
-  // two particles moving towards each other may have closed the whole skin.
-  // A bound is cheaper than comparing every position with its position at
-  // the build, and on a flowing chute it triggers the same rebuilds.
-  void add_largest_displacement(double distance) { travel_bound_ += distance; }
-  bool needs_rebuild() const { return travel_bound_ > 0.5 * skin_; }
-
   // The pairs with a nonzero history, sorted by ids: all that a rebuild or
   // a restart needs, since a pair missing from it starts from zero. (A pair
   // apart has zero history; one that touches has a nonzero one unless it
@@ -151,7 +142,6 @@ class NeighbourList {
   bool shared_constants_ = false;
   PairConstants shared_[2] = {};
   std::size_t builds_ = 0;
-  double travel_bound_ = 0.0;  // sum of the largest displacements since the build
   std::size_t contact_pairs_at_build_ = 0;
   CellGrid grid_;
   std::vector<std::uint32_t> scratch_row_start_;

@@ -147,6 +147,7 @@ void Simulation::rebuild_neighbours(const std::vector<ContactHistory>& saved) {
     inverse_inertia_[i] = 1.0 / particles_.moment_of_inertia(i);
   }
   list_.build(particles_, box_, saved);
+  validity_.reset(particles_, box_, list_.cutoff(particles_) - list_.skin());
 }
 
 void Simulation::evaluate_contacts(double history_dt) {
@@ -173,40 +174,62 @@ void Simulation::kick_particle(std::size_t i, double half_dt) {
 
 void Simulation::step() {
   const double dt = parameters_.time_step;
-  // First half kick and drift in one pass, which also tells whether the
-  // neighbour list must be rebuilt; a particle gone wild is not wrapped
-  // (its image count would overflow) but reported below. Each thread takes
-  // its part of the particles (work_split.hpp).
+  // First half kick and drift in one pass, which also takes each particle's
+  // displacement for the list's validity test; a particle gone wild is not
+  // wrapped (its image count would overflow) but reported below. Each
+  // thread takes its part of the particles (work_split.hpp).
   bool all_sane = true;
-  double largest_speed2 = 0.0;
   const std::size_t n = particles_.size();
   const std::size_t mobile_begin = particles_.fixed_count;
   const bool parallel = static_cast<std::ptrdiff_t>(n) > kParallelMinimum;
   int threads = 1;
-#pragma omp parallel if (parallel) reduction(&& : all_sane) reduction(max : largest_speed2)
+  double busy = 0.0;
+  const double step_start = wall_seconds();
+  validity_.prepare(parallel ? max_thread_count() : 1);
+#pragma omp parallel if (parallel) reduction(&& : all_sane) reduction(+ : busy)
   {
     const int t = thread_index();
     if (t == 0) threads = thread_count();
     const double start = wall_seconds();
+    validity_.start(t);
     const WorkSplit::Part part = split_.part(n - mobile_begin, t, thread_count());
     for (std::size_t i = mobile_begin + part.begin; i < mobile_begin + part.end; ++i) {
       kick_particle(i, 0.5 * dt);
       particles_.position[i] += dt * particles_.velocity[i];
-      if (sane(particles_, i))
+      if (sane(particles_, i)) {
         box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
-      else
+        validity_.note(t, i, particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
+      } else {
         all_sane = false;
-      largest_speed2 = std::max(largest_speed2, particles_.velocity[i].squaredNorm());
+      }
     }
-    split_.add_busy(t, wall_seconds() - start);
+    const double end = wall_seconds();
+    split_.add_busy(t, end - start);
+    busy += end - start;
   }
   ++step_;
   if (!all_sane) report_insane_particle();
-  list_.add_largest_displacement(dt * std::sqrt(largest_speed2));
-  if (list_.needs_rebuild()) rebuild_neighbours(list_.contacts(particles_));
+  validity_.finish(threads);
+  const bool rebuild = validity_.needs_rebuild(list_.skin());
+  const double drift_end = wall_seconds();
+  account_.busy[StepAccount::kick_drift] += busy;
+  account_.wall[StepAccount::kick_drift] += drift_end - step_start;
+  if (rebuild) {
+    rebuild_neighbours(list_.contacts(particles_));
+    ++account_.list_builds;
+  }
+  const double build_end = wall_seconds();
+  account_.wall[StepAccount::list_build] += build_end - drift_end;
+  account_.busy[StepAccount::list_build] += build_end - drift_end;
   evaluate_contacts(dt);
+  const double pairs_end = wall_seconds();
+  account_.wall[StepAccount::pair_loop] += pairs_end - build_end;
+  account_.busy[StepAccount::pair_loop] += summary_.contact_part_busy + summary_.apart_part_busy;
+  account_.contact_part_busy += summary_.contact_part_busy;
+  account_.apart_part_busy += summary_.apart_part_busy;
   // Sums and second half kick in one pass: a particle's kick needs only its own sum.
-#pragma omp parallel if (parallel)
+  busy = 0.0;
+#pragma omp parallel if (parallel) reduction(+ : busy)
   {
     const int t = thread_index();
     const double start = wall_seconds();
@@ -215,9 +238,20 @@ void Simulation::step() {
       sum_contacts(particles_, list_, i);
       kick_particle(i, 0.5 * dt);
     }
-    split_.add_busy(t, wall_seconds() - start);
+    const double end = wall_seconds();
+    split_.add_busy(t, end - start);
+    busy += end - start;
   }
   split_.rebalance(threads);
+  account_.wall[StepAccount::sum_kick] += wall_seconds() - pairs_end;
+  account_.busy[StepAccount::sum_kick] += busy;
+  account_.threads = threads;
+  ++account_.steps;
+  account_.particle_steps += static_cast<std::int64_t>(n - mobile_begin);
+  account_.contact_part_pairs += static_cast<std::int64_t>(summary_.contact_part_pairs);
+  account_.apart_part_scanned += static_cast<std::int64_t>(summary_.apart_part_scanned);
+  account_.apart_part_evaluated += static_cast<std::int64_t>(summary_.apart_part_evaluated);
+  account_.touching_pairs += static_cast<std::int64_t>(summary_.contact_count);
 }
 
 void Simulation::run(std::int64_t steps) {
@@ -272,7 +306,8 @@ std::size_t Simulation::memory_bytes() const {
       (p.diameter.capacity() + p.mass.capacity()) * sizeof(double) +
       (p.id.capacity() + p.image_x.capacity() + p.image_y.capacity()) * sizeof(std::int32_t);
   const std::size_t inverse_bytes = (inverse_mass_.capacity() + inverse_inertia_.capacity()) * sizeof(double);
-  return particle_bytes + inverse_bytes + sort_grid_.memory_bytes() + list_.memory_bytes();
+  return particle_bytes + inverse_bytes + sort_grid_.memory_bytes() + list_.memory_bytes() +
+         validity_.memory_bytes();
 }
 
 }  // namespace chute

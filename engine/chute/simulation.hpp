@@ -13,9 +13,11 @@
 
 #include "chute/box.hpp"
 #include "chute/contact_forces.hpp"
+#include "chute/list_validity.hpp"
 #include "chute/neighbour_list.hpp"
 #include "chute/parameters.hpp"
 #include "chute/particles.hpp"
+#include "chute/step_account.hpp"
 #include "chute/work_split.hpp"
 
 namespace chute {
@@ -69,6 +71,10 @@ class Simulation {
   const EngineParameters& parameters() const { return parameters_; }
   const NeighbourList& neighbour_list() const { return list_; }
   const ContactSummary& last_contacts() const { return summary_; }
+  // Where the steps' time went since the construction or the last reset
+  // (not part of the state: a restored simulation starts a new account).
+  const StepAccount& account() const { return account_; }
+  void reset_account() { account_ = StepAccount{}; }
 
   Energies energies() const;
   // Height of the base's surface (rough_base.hpp), fixed for the run.
@@ -96,12 +102,14 @@ class Simulation {
   PeriodicBox box_;
   EngineParameters parameters_;
   NeighbourList list_;
+  ListValidity validity_;  // when list_ must be rebuilt
   CellGrid sort_grid_;
   // 1/m and 1/I in storage order, renewed whenever the storage is reordered.
   std::vector<double> inverse_mass_;
   std::vector<double> inverse_inertia_;
   ContactSummary summary_;
   WorkSplit split_;  // the threads' parts of each step's loops
+  StepAccount account_;
   double base_surface_ = 0.0;
   double tilt_deg_ = 0.0;
   Vec3 gravity_ = Vec3(0.0, 0.0, -1.0);

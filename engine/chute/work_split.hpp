@@ -34,6 +34,14 @@ inline int thread_count() {
   return 1;
 #endif
 }
+// The most threads a parallel region started now may have.
+inline int max_thread_count() {
+#ifdef _OPENMP
+  return omp_get_max_threads();
+#else
+  return 1;
+#endif
+}
 inline double wall_seconds() {
   return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
