@@ -9,6 +9,7 @@ add_library(chute_server STATIC
   chuted/log.cpp
   chuted/options.cpp
   chuted/request_check.cpp
+  chuted/request_head.cpp
   chuted/run.cpp
   chuted/run_command.cpp
   chuted/run_control.cpp

@@ -15,6 +15,7 @@
 #include "chuted/admission.hpp"
 #include "chuted/log.hpp"
 #include "chuted/options.hpp"
+#include "chuted/request_head.hpp"
 #include "chuted/run_control.hpp"
 #include "chuted/run_dir.hpp"
 #include "chuted/run_loop.hpp"
@@ -578,6 +579,58 @@ TEST_F(ServerTest, AHostileRunIdCannotForgeALogLineAndAFloodIsRateLimited) {
   // 201 refusals in a second or two, at most 10 a second logged.
   EXPECT_GE(refusals, 10);
   EXPECT_LE(refusals, 40);
+}
+
+// The request_id of a frame that cannot be parsed, read from its head:
+// field 1 where the fields before it are well formed, skipped by length.
+TEST(RequestHead, ReadsTheRequestIdFromAFramesHeadWithoutParsingIt) {
+  v1::Request pause;
+  pause.set_request_id(0x1234567890ull);
+  pause.mutable_pause()->set_run_id(std::string(1 << 20, 'r'));
+  const std::string whole = pause.SerializeAsString();
+  EXPECT_EQ(chute::server::request_id_of(whole.data(), whole.size()), 0x1234567890ull);
+  // Cut in the middle of the run id: the head still names the request.
+  EXPECT_EQ(chute::server::request_id_of(whole.data(), 100), 0x1234567890ull);
+  // Field 1 after a field that the head skips by its length.
+  v1::Request late;
+  late.mutable_status();
+  std::string bytes = late.SerializeAsString();
+  bytes += std::string("\x08\x2a", 2);  // field 1 = 42
+  EXPECT_EQ(chute::server::request_id_of(bytes.data(), bytes.size()), 42u);
+  // No field 1, a damaged head, a field 1 that is not a varint, nothing.
+  EXPECT_EQ(chute::server::request_id_of(std::string(2 << 20, 'x').data(), 2 << 20), std::nullopt);
+  EXPECT_EQ(chute::server::request_id_of("\x08", 1), std::nullopt);
+  EXPECT_EQ(chute::server::request_id_of("\x0a\x05"
+                                         "ab",
+                                         4),
+            std::nullopt);
+  EXPECT_EQ(chute::server::request_id_of("", 0), std::nullopt);
+  const std::string truncated_length("\x12\xff\xff\xff\x0f", 5);  // a 4 GB field in a 5-byte frame
+  EXPECT_EQ(chute::server::request_id_of(truncated_length.data(), truncated_length.size()), std::nullopt);
+}
+
+// A frame too large to read, or one that does not parse, is refused naming
+// the request_id of its head, so that the client can match the refusal.
+TEST_F(ServerTest, AFrameThatCannotBeReadIsRefusedWithItsRequestId) {
+  Client client(ctx_, server_->commands_endpoint());
+  v1::Request pause;
+  pause.set_request_id(77);
+  pause.mutable_pause()->set_run_id(std::string(1 << 20, 'r'));
+  client.send(pause);
+  auto reply = client.receive();
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(reply->request_id(), 77u);
+  EXPECT_FALSE(reply->ok());
+  EXPECT_EQ(reply->error().field(), "request");
+  EXPECT_NE(reply->error().reason().find("more than max-request-bytes (1048576)"), std::string::npos);
+  v1::Request status;
+  status.set_request_id(78);
+  status.mutable_status();
+  client.send_frames({"", status.SerializeAsString() + "\xff"});  // a broken tag after a good head
+  reply = client.receive();
+  ASSERT_TRUE(reply);
+  EXPECT_EQ(reply->request_id(), 78u);
+  EXPECT_EQ(reply->error().reason(), "the payload does not parse as a chute.v1.Request");
 }
 
 // Admission: a request frame beyond max-request-bytes is refused unread, a

@@ -15,6 +15,7 @@
 #include <set>
 #include <thread>
 
+#include "chute_client/command_client.hpp"
 #include "test_child.hpp"
 #include "test_h5_read.hpp"
 #include "test_server_util.hpp"
@@ -227,4 +228,23 @@ TEST_F(Service, RecordTiltAndAFastAndASlowSubscriber) {
   EXPECT_LE(with_subscribers, 2.0 * without + 5.0) << "without subscribers: " << without << " s";
 }
 
+}  // namespace
+
+namespace {
+// A client written to the protocol, the project's own: a request that the
+// server cannot read in full (a Pause whose run id is 1 MiB long) gets its
+// refusal at once, naming the limit, not after the client's timeout.
+TEST_F(Service, ARequestTooLargeToReadIsRefusedAtOnceToTheClientThatSentIt) {
+  chute::client::CommandClient client(ctx_, commands_, std::chrono::seconds(20));
+  v1::Request pause;
+  pause.mutable_pause()->set_run_id(std::string(1 << 20, 'r'));
+  const auto start = std::chrono::steady_clock::now();
+  const v1::Reply reply = client.call(pause);
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_FALSE(reply.ok());
+  EXPECT_EQ(reply.error().field(), "request");
+  EXPECT_NE(reply.error().reason().find("more than max-request-bytes"), std::string::npos)
+      << reply.error().reason();
+  EXPECT_LT(seconds, 5.0);
+}
 }  // namespace

@@ -64,7 +64,9 @@ v1::Reply CommandClient::call(v1::Request request) {
     const zmq::message_t& last = frames.back();
     v1::Reply reply;
     if (!reply.ParseFromArray(last.data(), static_cast<int>(last.size()))) continue;
-    if (reply.request_id() != id) continue;  // an abandoned request's late reply
+    // Another id: an abandoned request's late reply. Id 0 on a refusal: a
+    // frame the server could not read at all (commands.proto), this one.
+    if (reply.request_id() != id && !(reply.request_id() == 0 && !reply.ok())) continue;
     return reply;
   }
 }

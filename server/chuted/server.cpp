@@ -17,6 +17,7 @@
 #include "chuted/admission.hpp"
 #include "chuted/log.hpp"
 #include "chuted/request_check.hpp"
+#include "chuted/request_head.hpp"
 #include "chuted/run_loop.hpp"
 #include "chuted/run_maker.hpp"
 #include "chuted/run_origin.hpp"
@@ -196,15 +197,18 @@ void Server::on_command() {
                    std::to_string(frames.size() - 1) + " frame(s)");
     return;
   }
+  // A frame that cannot be read in full is refused naming the request_id
+  // that its head holds, where it holds one, so that the client can match it.
+  const auto head_id = [&] { return request_id_of(frames[2].data(), frames[2].size()).value_or(0); };
   if (static_cast<long long>(frames[2].size()) > options_.max_request_bytes) {
-    send_error(identity, 0, "request",
+    send_error(identity, head_id(), "request",
                fmt::format("{} bytes, more than max-request-bytes ({}): not read", frames[2].size(),
                            options_.max_request_bytes));
     return;
   }
   v1::Request request;
   if (!request.ParseFromArray(frames[2].data(), static_cast<int>(frames[2].size()))) {
-    send_error(identity, 0, "request", "the payload does not parse as a chute.v1.Request");
+    send_error(identity, head_id(), "request", "the payload does not parse as a chute.v1.Request");
     return;
   }
   // Set by the ZAP handler (curve_auth.cpp) for an admitted CURVE client.

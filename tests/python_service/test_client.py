@@ -151,6 +151,14 @@ class ClientAgainstChutedTest(unittest.TestCase):
         no_snapshots = c.start(SCENE, run_time=0.1)
         self.assertEqual(no_snapshots.snapshot_series, "")
 
+    def test_a_request_too_large_to_read_is_refused_at_once_naming_the_limit(self):
+        started = time.monotonic()
+        with self.assertRaises(ServerError) as e:
+            self.client.pause("r" * (1 << 20))
+        self.assertEqual(e.exception.field, "request")
+        self.assertIn("more than max-request-bytes", str(e.exception))
+        self.assertLess(time.monotonic() - started, 5.0)
+
     def test_refusals_name_the_field_and_a_dead_endpoint_says_what_to_start(self):
         with self.assertRaises(ServerError) as e:
             self.client.start({"pile_count": -5})

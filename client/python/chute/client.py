@@ -133,7 +133,9 @@ class Client:
                 reply.ParseFromString(frames[-1])
             except Exception:  # noqa: BLE001 - not a Reply: skipped, as the C++ client does
                 continue
-            if reply.request_id == request.request_id:
+            # Another id: an abandoned request's late reply. Id 0 on a refusal:
+            # a frame the server could not read at all (commands.proto), this one.
+            if reply.request_id == request.request_id or (reply.request_id == 0 and not reply.ok):
                 return reply
 
     def call(self, request):
