@@ -142,7 +142,7 @@ def write_failure(point, reason, out_path):
 
 # The reproduction campaigns in the order `all` runs them, each with the
 # summary its points get (campaigns/summarize.py).
-CAMPAIGNS = {"flowline": "flowline", "froude": "profiles", "bases": "steady", "onset": "onset", "stops": "steady",
+CAMPAIGNS = {"flowline": "flowline", "froude": "profiles", "froude_steady": "profiles", "bases": "steady", "onset": "onset", "stops": "steady",
              "seeds": "steady", "longbase": "transient"}
 
 
