@@ -1,0 +1,136 @@
+"""docs/reproduction.md's stationarity section: whether each steady-flow
+point of the flow rule (campaigns/results/froude/, and the longer runs of
+campaigns/results/froude_steady/ once they exist) was steady over its
+averaging window, by the test of chute.stationarity (the approach after the
+tilt fitted by a saturating exponential, the window at least three fitted
+relaxation times after it, and no significant trend of the block means in
+the window), applied to the kinetic energy and the mean v_x traces that
+each summary keeps in 0.5-tau means. Made by campaigns/report.py.
+
+The time of the tilt is read from the campaign file's protocols (the runs
+before the tilt line), the same for every grid of a campaign.
+"""
+import re
+import tomllib
+
+from report_common import ROOT, load_summaries
+
+from chute.stationarity import stationarity
+
+NAME = "stationarity"
+CAMPAIGNS = ("froude", "froude_steady")
+SERIES = (("mean_velocity_x", "v_x"), ("kinetic_energy_per_particle", "KE"))
+
+
+def tilt_time(campaign):
+    """The simulated time [tau] at which every protocol of campaigns/CAMPAIGN.toml sets its tilt."""
+    spec = tomllib.loads((ROOT / "campaigns" / f"{campaign}.toml").read_text())
+    times = set()
+    for grid in spec.get("grid", []) + spec.get("point", []):
+        elapsed = 0.0
+        for line in grid["protocol"].splitlines():
+            words = line.split()
+            if words[:1] == ["tilt"]:
+                times.add(elapsed)
+                break
+            match = re.fullmatch(r"run\s+([0-9.eE+-]+)\s+tau", line.strip())
+            if match:
+                elapsed += float(match.group(1))
+    if len(times) != 1:
+        raise ValueError(f"stationarity_report: {campaign}.toml's protocols tilt at {sorted(times)}, expected one time")
+    return times.pop()
+
+
+def point_rows(campaign, summaries, change):
+    rows = []
+    for s in summaries:
+        trace = s.get("trace")
+        if not trace:
+            continue
+        row = {"campaign": campaign, "point": s["point"], "state": s["state"], "end": s["simulated_time"],
+               "window_start": s["window"][0], "seed": s["settings"]["seed"], "change": change}
+        if s["state"] == "at_rest":
+            rows.append(row)
+            continue
+        for key, label in SERIES:
+            row[label] = stationarity(trace["start_time"], trace[key], change, window_start=s["window"][0])
+        rows.append(row)
+    return rows
+
+
+def verdict_text(result):
+    return {"steady": "steady", "trend": "trend", "not_reached": "not reached"}[result.verdict]
+
+
+# A fitted relaxation time beyond this many run lengths says only that the
+# run saw no approach to an end: its digits are noise (and could differ in
+# the last bits from one machine's libraries to another's).
+FAR = 10.0
+
+
+def approach_text(result, span):
+    a = result.approach
+    if a is None:
+        return "no fit"
+    if a.relaxation_time > FAR * span:
+        return f"T > {FAR * span:.0f} (no end in sight)"
+    return f"{a.x_inf:.3g} +- {a.x_inf_error:.2g}, T = {a.relaxation_time:.3g} +- {a.relaxation_time_error:.2g}"
+
+
+def settled_text(results, change, span):
+    settled = max(r.settled_time for r in results)
+    return f"> {change + FAR * span:.0f}" if settled > change + FAR * span else f"{settled:.0f}"
+
+
+def section(rows, changes):
+    flowing = [r for r in rows if r["state"] != "at_rest"]
+    steady = [r for r in flowing if r["v_x"].steady and r["KE"].steady]
+    unreached = [r for r in flowing if "not_reached" in (r["v_x"].verdict, r["KE"].verdict)]
+    trends = [r for r in flowing if r not in steady and r not in unreached]
+    said_steady = {r["point"] for r in flowing if r["state"] == "steady"}
+    wrong = sorted(p for p in said_steady if p not in {r["point"] for r in steady})
+    lines = [
+        "## Steady means steady: the stationarity of every steady-flow point",
+        "",
+        "A flow is called steady here only where chute.stationarity says so: the approach after the tilt "
+        "fitted by a saturating exponential x_inf - A exp(-(t - t_tilt)/T), the averaging window starting at "
+        "least three fitted T after the tilt, and no trend of the block means (blocks of twice the correlation "
+        "time) beyond two standard errors in the window. Both the mean v_x and the kinetic energy must pass. "
+        "The traces are the summaries' own (0.5-tau means); the window starts where the summary averaged "
+        "from, or later where three relaxation times demand it. "
+        + ", ".join(f"{c}.toml tilts at t = {t:g} tau" for c, t in changes.items()) + ".",
+        "",
+        f"Of the {len(flowing)} flowing points ({len(rows) - len(flowing)} came to rest), {len(steady)} pass, "
+        f"{len(trends)} start late enough but drift over their window, and {len(unreached)} end before their "
+        f"steady state (three fitted relaxation times after the tilt, or a window of 20 tau after that, lie "
+        f"beyond the run). Of the {len(said_steady)} points that the summaries' own rule called steady, "
+        f"{len(wrong)} do not pass" + (f": {', '.join(wrong)}." if wrong else "."),
+        "",
+        "| campaign | point | seed | run end (tau) | summary's state | v_x | KE | window tested (tau) | "
+        "fitted v_x: v_inf, T (tau) | settled (tau) |",
+        "|---|---|---:|---:|---|---|---|---|---|---:|",
+    ]
+    for r in rows:
+        if r["state"] == "at_rest":
+            lines.append(f"| {r['campaign']} | {r['point']} | {r['seed']} | {r['end']:g} | at rest | | | | | |")
+            continue
+        v, k = r["v_x"], r["KE"]
+        window = f"{v.window[0]:.0f}-{v.window[1]:.0f}" if v.window else ""
+        span = r["end"] - r["change"]
+        lines.append(f"| {r['campaign']} | {r['point']} | {r['seed']} | {r['end']:g} | {r['state']} | "
+                     f"{verdict_text(v)} | {verdict_text(k)} | {window} | {approach_text(v, span)} | "
+                     f"{settled_text((v, k), r['change'], span)} |")
+    return "\n".join(lines)
+
+
+def report(results):
+    rows, changes = [], {}
+    for campaign in CAMPAIGNS:
+        summaries = load_summaries(results / campaign)
+        if not summaries:
+            continue
+        changes[campaign] = tilt_time(campaign)
+        rows += point_rows(campaign, summaries, changes[campaign])
+    flowing = [r for r in rows if r["state"] != "at_rest"]
+    said = f"{sum(r['v_x'].steady and r['KE'].steady for r in flowing)} of {len(flowing)} flowing points steady"
+    return section(rows, changes), said, rows

@@ -1,0 +1,154 @@
+"""Whether a series is steady over a window: a tested claim, not a label.
+
+A flow is called steady over an averaging window when two things hold:
+
+1. The window starts late enough. The approach after the last change of
+   tilt is fitted from the change on by a saturating exponential,
+   x(t) = x_inf - A exp(-(t - t_change) / T), and the window starts at least
+   `relaxations` (3) fitted relaxation times T after the change: by then
+   the approach has closed all but exp(-3) = 5 % of its distance. A run that
+   ends before that, or leaves less than `min_window` after it, has not
+   reached its steady state; x_inf, T and the time that was reached say how
+   far it got.
+2. The window holds no significant trend. The series is cut into blocks of
+   at least twice its correlation time (block averaging, chute.stats; at
+   least `min_blocks` of them), a straight line is fitted to the block
+   means by least squares, and the slope's standard error comes from their
+   scatter about the line. The trend is significant when the slope is more
+   than `z` (2) standard errors from zero (two-sided, about 95 %).
+
+Verdicts: "steady" (both hold), "trend" (the window is late enough but
+drifts), "not_reached" (the window cannot start three relaxation times
+after the change within the run, or too little is left after that).
+"""
+from dataclasses import asdict, dataclass
+
+import numpy as np
+from scipy.optimize import curve_fit
+
+from chute.stats import block_average
+
+RELAXATIONS = 3.0  # fitted relaxation times between the change and the window
+TREND_Z = 2.0      # a slope this many standard errors from zero is a trend
+MIN_BLOCKS = 8     # block means the trend is fitted to, at least
+
+
+@dataclass(frozen=True)
+class Approach:
+    """x(t) = x_inf - amplitude exp(-(t - change_time) / relaxation_time)."""
+    x_inf: float
+    x_inf_error: float
+    amplitude: float
+    relaxation_time: float        # T [tau]
+    relaxation_time_error: float
+
+
+@dataclass(frozen=True)
+class Trend:
+    slope: float          # per tau
+    slope_error: float
+    z: float              # slope / slope_error
+    relative_change: float  # slope x window length / |window mean|
+    blocks: int
+    block_length: float   # tau
+
+
+@dataclass(frozen=True)
+class Stationarity:
+    verdict: str            # "steady", "trend" or "not_reached"
+    window: tuple           # (start, end) tested [tau]; None when not reached
+    settled_time: float     # change + relaxations T: where a window may start [tau]
+    approach: object        # Approach, or None where the fit did not converge
+    trend: object           # Trend, or None when not reached
+
+    @property
+    def steady(self):
+        return self.verdict == "steady"
+
+    def as_dict(self):
+        return asdict(self)
+
+
+def fit_approach(t, x, change_time):
+    """The saturating exponential fitted to x(t) for t >= change_time (Approach),
+    or None where it does not converge (a series without an approach to fit)."""
+    t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    after = t >= change_time
+    t, x = t[after] - change_time, x[after]
+    if t.size < 8:
+        return None
+    span = float(t[-1] - t[0])
+    tail = x[t >= t[-1] - 0.2 * span]
+    guess = (float(tail.mean()), float(tail.mean() - x[0]), max(span / 10.0, 1e-3))
+
+    def model(s, x_inf, amplitude, relaxation):
+        return x_inf - amplitude * np.exp(-s / relaxation)
+
+    try:
+        p, cov = curve_fit(model, t, x, p0=guess, bounds=([-np.inf, -np.inf, 1e-6], [np.inf, np.inf, 1e6]),
+                           maxfev=20000)
+    except (RuntimeError, ValueError):
+        return None
+    errors = np.sqrt(np.clip(np.diag(cov), 0.0, np.inf)) if np.all(np.isfinite(cov)) else np.full(3, np.inf)
+    return Approach(float(p[0]), float(errors[0]), float(p[1]), float(p[2]), float(errors[2]))
+
+
+def fit_trend(t, x, min_blocks=MIN_BLOCKS):
+    """A straight line through the block means of x(t) (Trend), blocks of at
+    least twice the series' correlation time; None when the window holds
+    fewer than min_blocks such blocks."""
+    t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    if t.size < 2 * 16:
+        return None
+    dt = float(np.median(np.diff(t)))
+    # The correlation time of the scatter about the line: a trend itself
+    # would read as a long correlation.
+    line = np.polyfit(t - t.mean(), x, 1)
+    b = block_average(x - np.polyval(line, t - t.mean()), dt=dt)
+    per_block = max(1, int(np.ceil(2.0 * b.correlation_time / dt)))
+    blocks = t.size // per_block
+    if blocks < min_blocks:
+        return None
+    used = blocks * per_block
+    times = t[:used].reshape(blocks, per_block).mean(axis=1)
+    means = x[:used].reshape(blocks, per_block).mean(axis=1)
+    design = np.column_stack([np.ones(blocks), times - times.mean()])
+    coefficients, *_ = np.linalg.lstsq(design, means, rcond=None)
+    residuals = means - design @ coefficients
+    scatter2 = float(residuals @ residuals) / (blocks - 2)
+    slope = float(coefficients[1])
+    slope_error = float(np.sqrt(scatter2 / np.sum((times - times.mean()) ** 2)))
+    z = slope / slope_error if slope_error > 0 else (0.0 if slope == 0 else np.inf * np.sign(slope))
+    mean = float(np.mean(means))
+    length = float(t[-1] - t[0])
+    relative = slope * length / abs(mean) if mean != 0 else np.inf
+    return Trend(slope, slope_error, float(z), float(relative), int(blocks), float(per_block * dt))
+
+
+def stationarity(t, x, change_time, window_start=None, relaxations=RELAXATIONS, min_window=20.0,
+                 z=TREND_Z, min_blocks=MIN_BLOCKS):
+    """Whether x(t) is steady over [start, end of the series] (Stationarity).
+
+    `change_time`: the last change of tilt [tau]. `window_start`: the start
+    the caller would average from; the window starts no earlier than
+    change + relaxations T (fitted), whichever is later. Where the fit does
+    not converge, the window starts at `window_start` (or the change) and
+    only the trend decides.
+    """
+    t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    if t.ndim != 1 or t.shape != x.shape:
+        raise ValueError(f"stationarity: t and x must be 1-D of one length, got {t.shape} and {x.shape}")
+    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(x))):
+        raise ValueError("stationarity: the series holds a NaN or an infinity")
+    end = float(t[-1])
+    approach = fit_approach(t, x, change_time)
+    settled = change_time + relaxations * approach.relaxation_time if approach else change_time
+    start = max(settled, change_time if window_start is None else window_start)
+    if end - start < min_window:
+        return Stationarity("not_reached", None, float(settled), approach, None)
+    inside = t >= start
+    trend = fit_trend(t[inside], x[inside], min_blocks)
+    if trend is None:
+        return Stationarity("not_reached", (float(start), end), float(settled), approach, None)
+    verdict = "trend" if abs(trend.z) > z else "steady"
+    return Stationarity(verdict, (float(start), end), float(settled), approach, trend)

@@ -1,0 +1,98 @@
+"""chute.stationarity against series whose answer is known: an approach of
+known relaxation time with correlated noise, a drift, a run too short."""
+import unittest
+
+import numpy as np
+
+from chute.stationarity import fit_approach, fit_trend, stationarity
+
+DT = 0.5  # tau between samples, as the campaign summaries keep the traces
+
+
+def ar1_noise(n, correlation_time, sigma, rng):
+    """Stationary AR(1) noise of standard deviation sigma and the given correlation time [tau]."""
+    a = np.exp(-DT / correlation_time)
+    e = rng.standard_normal(n) * sigma * np.sqrt(1 - a * a)
+    x = np.empty(n)
+    x[0] = rng.standard_normal() * sigma
+    for k in range(1, n):
+        x[k] = a * x[k - 1] + e[k]
+    return x
+
+
+def approach(duration, x_inf, amplitude, relaxation, sigma, rng, change=0.0):
+    t = change + DT * np.arange(int(duration / DT))
+    x = x_inf - amplitude * np.exp(-(t - change) / relaxation) + ar1_noise(t.size, 2.0, sigma, rng)
+    return t, x
+
+
+class StationarityTest(unittest.TestCase):
+    def test_a_settled_approach_is_steady_from_three_relaxation_times_on(self):
+        rng = np.random.default_rng(3)
+        t, x = approach(1000.0, 6.0, 4.0, 25.0, 0.1, rng)
+        s = stationarity(t, x, change_time=0.0)
+        self.assertEqual(s.verdict, "steady")
+        self.assertAlmostEqual(s.approach.relaxation_time, 25.0, delta=3.0)
+        self.assertAlmostEqual(s.approach.x_inf, 6.0, delta=0.05)
+        self.assertGreaterEqual(s.window[0], 3 * s.approach.relaxation_time)
+        self.assertLess(abs(s.trend.z), 2.0)
+        # A later start asked for by the caller is kept.
+        self.assertEqual(stationarity(t, x, 0.0, window_start=400.0).window[0], 400.0)
+
+    def test_false_alarms_are_rare_on_stationary_noise(self):
+        rng = np.random.default_rng(11)
+        trends = 0
+        for _ in range(40):
+            t, x = approach(600.0, 2.0, 0.0, 1.0, 0.1, rng)
+            trends += stationarity(t, x, change_time=0.0, window_start=0.0).verdict == "trend"
+        self.assertLessEqual(trends, 6)  # ~5 % expected at z = 2: 2 of 40
+
+    def test_a_pile_still_approaching_is_not_reached_and_says_how_far_it_got(self):
+        # froude.toml's thick piles: T ~ 150 tau, 300 tau after the change.
+        rng = np.random.default_rng(5)
+        t, x = approach(320.0, 8.0, 5.0, 150.0, 0.05, rng, change=20.0)
+        s = stationarity(t, x, change_time=20.0, window_start=120.0)
+        self.assertEqual(s.verdict, "not_reached")
+        self.assertIsNone(s.trend)
+        self.assertAlmostEqual(s.approach.relaxation_time, 150.0, delta=30.0)
+        self.assertLess(abs(s.approach.x_inf - 8.0), max(3 * s.approach.x_inf_error, 0.3))
+        self.assertGreater(s.settled_time, t[-1])
+        # Its last two thirds, where froude.toml averaged: a trend.
+        late = t >= 120.0
+        self.assertGreater(fit_trend(t[late], x[late]).z, 2.0)
+
+    def test_a_slow_drift_is_never_steady_and_its_slope_is_measured(self):
+        rng = np.random.default_rng(8)
+        t = DT * np.arange(2000)
+        x = 3.0 + 0.0005 * t + ar1_noise(t.size, 2.0, 0.05, rng)  # +0.5 over 1000 tau, +15 %
+        # A straight drift is an approach whose relaxation time is beyond the run.
+        s = stationarity(t, x, change_time=0.0)
+        self.assertEqual(s.verdict, "not_reached")
+        self.assertGreater(s.settled_time, t[-1])
+        trend = fit_trend(t, x)
+        self.assertAlmostEqual(trend.slope, 0.0005, delta=0.0001)
+        self.assertGreater(trend.z, 2.0)
+        self.assertAlmostEqual(trend.relative_change, 0.5 / 3.25, delta=0.05)
+
+    def test_a_slowing_pile_settles_as_well_and_a_quiet_one_shows_its_remnant(self):
+        rng = np.random.default_rng(9)
+        t, x = approach(800.0, 1.0, -3.0, 40.0, 0.3, rng)
+        s = stationarity(t, x, change_time=0.0)
+        self.assertEqual(s.verdict, "steady")
+        self.assertAlmostEqual(s.approach.relaxation_time, 40.0, delta=5.0)
+        # Fifteen times less noise: the 5 % of the approach left after three
+        # relaxation times (0.15) is a trend over the window; eight are enough.
+        t, x = approach(800.0, 1.0, -3.0, 40.0, 0.02, rng)
+        self.assertEqual(stationarity(t, x, change_time=0.0).verdict, "trend")
+        self.assertEqual(stationarity(t, x, change_time=0.0, relaxations=8.0).verdict, "steady")
+
+    def test_bad_input_is_refused_by_name(self):
+        with self.assertRaisesRegex(ValueError, "NaN"):
+            stationarity(np.arange(100.0), np.full(100, np.nan), 0.0)
+        with self.assertRaisesRegex(ValueError, "one length"):
+            stationarity(np.arange(100.0), np.zeros(99), 0.0)
+        self.assertIsNone(fit_approach(np.arange(5.0), np.arange(5.0), 0.0))
+
+
+if __name__ == "__main__":
+    unittest.main()
