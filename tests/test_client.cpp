@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <atomic>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <deque>
 #include <filesystem>
@@ -214,6 +215,7 @@ v1::StreamMessage message(const std::string& kind, std::uint64_t sequence, int b
   } else if (kind == "trace") {
     m.mutable_trace()->set_kinetic_energy_per_particle(0.1 * static_cast<double>(sequence));
     m.mutable_trace()->set_mobile_count(6000);
+    if (sequence != 6) m.mutable_trace()->set_tilt_deg(24.0 - 0.5 * static_cast<double>(sequence));
   } else if (kind == "command") {
     m.mutable_applied_command()->set_step(150);
     m.mutable_applied_command()->mutable_command()->set_request_id(99);
@@ -588,6 +590,13 @@ TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
   EXPECT_EQ(shape(file, "/traces/kinetic_energy_per_particle"), std::vector<hsize_t>{6});
   EXPECT_EQ(shape(file, "/traces/mobile_count"), std::vector<hsize_t>{6});
   EXPECT_EQ(shape(file, "/traces/time"), std::vector<hsize_t>{6});
+  // The tilt each sample's step integrated with, as sent; NaN where none was sent (never 0).
+  const std::vector<double> tilts = read_all<double>(file, "/traces/tilt_deg", H5T_NATIVE_DOUBLE);
+  ASSERT_EQ(tilts.size(), 6u);
+  EXPECT_EQ(tilts[0], 23.5);
+  EXPECT_EQ(tilts[4], 21.5);
+  EXPECT_TRUE(std::isnan(tilts[5]));
+  EXPECT_EQ(shape(file, "/profiles/min_tilt_deg"), std::vector<hsize_t>{3});
   EXPECT_EQ(shape(file, "/commands/request"), std::vector<hsize_t>{1});
   EXPECT_EQ(shape(file, "/status/event"), std::vector<hsize_t>{2});
   EXPECT_EQ(read_all<std::uint64_t>(file, "/gaps/profile", H5T_NATIVE_UINT64),
@@ -809,11 +818,32 @@ std::size_t columns(const std::string& line) {
       line.begin(), line.end(), [](char c) { return (static_cast<unsigned char>(c) & 0xC0) != 0x80; }));
 }
 
+// The header's tilt is the one the run applied, from each trace (a ramp
+// moves it), and a change of flow state shows as the state, not as the
+// bare event name.
+TEST(ClientWatch, TheHeaderFollowsTheTiltTheTracesCarry) {
+  FakeServer server(standard_handler, [] {
+    FakeServer::Publication p;
+    p.emplace_back("run-7/status", status_message(1, v1::RunStatus::STARTED));
+    for (std::uint64_t s = 1; s <= 5; ++s) p.emplace_back("run-7/trace", message("trace", s));
+    p.emplace_back("run-7/status", status_message(2, v1::RunStatus::FLOW_STATE));
+    p.emplace_back("run-7/status", status_message(3, v1::RunStatus::FINISHED));
+    return p;
+  });
+  const Result r = cli(with(server, {"watch", "run-7"}));
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::size_t last = r.out.rfind("\x1b[H\x1b[2J");
+  ASSERT_NE(last, std::string::npos);
+  const std::string before_end = r.out.substr(r.out.rfind("\x1b[H\x1b[2J", last - 1));
+  EXPECT_NE(before_end.find("tilt 21.5 deg  STEADY"), std::string::npos) << before_end.substr(0, 100);
+  EXPECT_EQ(r.out.find("FLOW_STATE"), std::string::npos);
+}
+
 TEST(ClientWatch, FitsAnEightyByTwentyFourTerminalAndStopsAtThePilesTop) {
   const v1::StreamMessage frame = tall_frame();
   std::deque<double> kinetic;
   for (std::size_t i = 0; i < kWatchSparkline; ++i) kinetic.push_back(0.1 * static_cast<double>(i % 9));
-  WatchHeader header{"run-7", 4000, 10.25, 24.0, "STEADY", "FLOW_STATE"};
+  WatchHeader header{"run-7", 4000, 10.25, 24.0, "STEADY", ""};
   const std::vector<std::string> lines = lines_of(render_watch(header, &frame, kinetic));
   EXPECT_LE(lines.size(), static_cast<std::size_t>(kWatchLines));
   for (const std::string& line : lines)

@@ -139,6 +139,63 @@ TEST(RunLoop, RunsWithoutATransport) {
   std::filesystem::remove_all(dir);
 }
 
+// The stream says what the run applied: each trace the tilt its step
+// integrated with, a ramp's value step by step (worked out here from the
+// ramp: from the step after its command, at its rate, to its target), and
+// each profile frame the range of its window's tilts.
+TEST(RunLoop, TracesCarryTheTiltTheirStepIntegratedWithAndFramesTheirRange) {
+  const auto dir = temp_dir("chuted-loop-tilt");
+  chute::server::RunSetup setup;
+  setup.id = "run-1";
+  setup.paths = chute::server::run_paths(dir.string(), "run-1");
+  std::filesystem::create_directories(setup.paths.dir);
+  v1::Scene scene = tiny_scene();
+  scene.set_trace_interval(10);
+  setup.config = chute::scenefile::to_run_config(scene);
+  setup.scene = chute::scenefile::to_proto(setup.config);
+  setup.run_time = 0.05;  // 500 steps of 1e-4 tau
+  setup.log = std::make_unique<chute::eventlog::EventLogWriter>(setup.paths.events);
+  setup.log->append(chute::server::record_of(start_request(setup.scene, 0.05), 0));
+  chute::server::RunShared shared;
+  constexpr std::int64_t kRampAt = 120;
+  constexpr double kRate = 40.0, kTarget = 22.5, kDt = 1e-4;  // 24 -> 22.5 in 375 steps
+  v1::Request ramp = tilt_request("run-1", kTarget);
+  ramp.mutable_set_tilt()->set_ramp_rate_deg_per_tau(kRate);
+  ramp.set_at_step(kRampAt);
+  shared.queue.push_back({"client", ramp});
+  CollectedOutput out;
+  chute::server::run_loop(setup, shared, out);
+  const double start = setup.config.scene.tilt_deg;
+  ASSERT_EQ(start, 24.0);
+  const auto expected = [&](std::int64_t step) {  // the tilt that integrated step - 1 -> step
+    if (step <= kRampAt) return start;
+    return std::max(kTarget, start - kRate * (static_cast<double>(step - kRampAt) * kDt));
+  };
+  int traces = 0, frames = 0;
+  for (const auto& m : out.stream_messages) {
+    if (m.has_trace()) {
+      ++traces;
+      ASSERT_TRUE(m.trace().has_tilt_deg());
+      EXPECT_NEAR(m.trace().tilt_deg(), expected(m.header().step()), 1e-12) << "step " << m.header().step();
+    }
+    if (m.has_profile()) {
+      ++frames;
+      const v1::ProfileFrame& f = m.profile();
+      double low = 90.0, high = 0.0;
+      for (std::int64_t s = f.start_step() + 1; s <= f.end_step(); ++s) {
+        low = std::min(low, expected(s));
+        high = std::max(high, expected(s));
+      }
+      EXPECT_NEAR(f.min_tilt_deg(), low, 1e-12) << "frame ending at step " << f.end_step();
+      EXPECT_NEAR(f.max_tilt_deg(), high, 1e-12) << "frame ending at step " << f.end_step();
+    }
+  }
+  EXPECT_EQ(traces, 50);
+  EXPECT_EQ(frames, 1);
+  EXPECT_NEAR(shared.tilt.load(), kTarget, 1e-12);
+  std::filesystem::remove_all(dir);
+}
+
 // A restarted run takes its log by step, in log order within a step; what
 // the restored state holds only sets the control state; commands logged
 // while it waited to start are never in a saved state; a Hold waiting for a

@@ -1,5 +1,6 @@
 #include "chute_client/recorder.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <optional>
@@ -120,7 +121,7 @@ struct Recorder::Impl {
   h5::Group profiles, traces, commands, status, gaps;
   // profiles
   HeaderSeries profile_header;
-  Series start_step, end_step, start_time, end_time, samples;
+  Series start_step, end_step, start_time, end_time, samples, min_tilt, max_tilt;
   std::vector<std::pair<std::string, BinField>> bins = bin_fields();
   std::vector<Series> bin_series;
   // traces
@@ -164,6 +165,8 @@ struct Recorder::Impl {
     start_time = series(profiles, "start_time", H5T_IEEE_F64LE, -1);
     end_time = series(profiles, "end_time", H5T_IEEE_F64LE, -1);
     samples = series(profiles, "samples", H5T_STD_I32LE, -1);
+    min_tilt = series(profiles, "min_tilt_deg", H5T_IEEE_F64LE, -1);
+    max_tilt = series(profiles, "max_tilt_deg", H5T_IEEE_F64LE, -1);
     for (const auto& [name, field] : bins) bin_series.push_back(series(profiles, name, H5T_IEEE_F64LE, 0));
 
     trace_header = HeaderSeries(traces, append);
@@ -180,6 +183,10 @@ struct Recorder::Impl {
     CHUTE_TD(height);
     CHUTE_TD(max_overlap_ratio);
 #undef CHUTE_TD
+    // NaN where a server before this field sent none: never a tilt of 0.
+    trace_doubles.emplace_back(
+        [](const v1::TraceSample& t) { return t.has_tilt_deg() ? t.tilt_deg() : std::nan(""); },
+        series(traces, "tilt_deg", H5T_IEEE_F64LE, -1));
     trace_counts.emplace_back([](const v1::TraceSample& t) { return t.mobile_count(); },
                               series(traces, "mobile_count", H5T_STD_U64LE, -1));
     trace_counts.emplace_back([](const v1::TraceSample& t) { return t.contact_count(); },
@@ -226,6 +233,10 @@ struct Recorder::Impl {
         start_time.append(&t0);
         end_time.append(&t1);
         samples.append(&n);
+        const double low = f.has_min_tilt_deg() ? f.min_tilt_deg() : std::nan("");
+        const double high = f.has_max_tilt_deg() ? f.max_tilt_deg() : std::nan("");
+        min_tilt.append(&low);
+        max_tilt.append(&high);
         for (std::size_t i = 0; i < bins.size(); ++i) {
           const RepeatedField<double>& values = bins[i].second(f);
           bin_series[i].append(values.data(), static_cast<std::size_t>(values.size()));

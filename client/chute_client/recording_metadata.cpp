@@ -43,6 +43,8 @@ const std::map<std::string, DatasetMeaning>& table() {
     m["profiles/start_time"] = {"tau", "simulated time at start_step"};
     m["profiles/end_time"] = {"tau", "simulated time at end_step"};
     m["profiles/samples"] = {"1", "samples averaged in the frame"};
+    m["profiles/min_tilt_deg"] = {"deg", "lowest tilt the steps of the frame's window integrated with"};
+    m["profiles/max_tilt_deg"] = {"deg", "highest tilt the steps of the frame's window integrated with"};
     m["traces/kinetic_energy_per_particle"] = {
         e, "kinetic energy per mobile particle, translational + rotational"};
     m["traces/translational_energy_per_particle"] = {e, "translational kinetic energy per mobile particle"};
@@ -53,6 +55,7 @@ const std::map<std::string, DatasetMeaning>& table() {
     m["traces/base_surface"] = {"d", "z of the base's surface"};
     m["traces/height"] = {"d", "pile height above the base's surface"};
     m["traces/max_overlap_ratio"] = {"1", "largest overlap over the smaller diameter"};
+    m["traces/tilt_deg"] = {"deg", "the tilt the sample's step integrated with, as the run applied it"};
     m["traces/mobile_count"] = {"1", "mobile particles"};
     m["traces/contact_count"] = {"1", "contacts (touching pairs)"};
     m["commands/applied_step"] = {"step", "the command applied after this step, before the next"};

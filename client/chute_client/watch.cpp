@@ -123,12 +123,14 @@ int watch_run(const Session& session, const std::string& run_id) {
     header.time = m.header().time();
     if (m.has_profile()) profile = m;
     if (m.has_trace()) {
+      // The tilt the run applied at the sample's step, ramps included.
+      if (m.trace().has_tilt_deg()) header.tilt_deg = m.trace().tilt_deg();
       kinetic.push_back(m.trace().kinetic_energy_per_particle());
       while (kinetic.size() > kWatchSparkline) kinetic.pop_front();
     }
     if (m.has_applied_command() && m.applied_command().command().has_set_tilt()) {
       const auto& tilt = m.applied_command().command().set_tilt();
-      // A ramp moves the tilt over time: say where it goes.
+      // A ramp moves the tilt over time (the traces say where it is): say where it goes.
       if (!tilt.has_ramp_rate_deg_per_tau())
         header.tilt_deg = tilt.tilt_deg();
       else
@@ -137,7 +139,8 @@ int watch_run(const Session& session, const std::string& run_id) {
     if (m.has_status()) {
       const auto event = m.status().event();
       header.flow_state = flow_state_name(m.status().flow_state());
-      header.event = v1::RunStatus::Event_Name(event);
+      // A change of flow state shows as the state itself, already in the header.
+      header.event = event == v1::RunStatus::FLOW_STATE ? std::string() : v1::RunStatus::Event_Name(event);
       if (event == v1::RunStatus::FAILED) {
         code = kRunFailed;
         done = true;

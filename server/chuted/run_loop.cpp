@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <limits>
 #include <map>
 
 #include "chute/depth_profile.hpp"
@@ -365,11 +366,19 @@ class RunLoop {
   void measure() {
     const std::int64_t step = sim_->step_count();
     report_progress();
+    // The tilt this step integrated with (the simulation's until the next step's is set).
+    const double tilt = sim_->tilt_deg();
+    window_tilt_low_ = std::min(window_tilt_low_, tilt);
+    window_tilt_high_ = std::max(window_tilt_high_, tilt);
     if (profiler_->due(step)) {
       profiler_->sample(*sim_);
       if (profiler_->frame_ready()) {
         v1::StreamMessage m = header();
         to_proto(profiler_->take_frame(), m.mutable_profile());
+        m.mutable_profile()->set_min_tilt_deg(window_tilt_low_);
+        m.mutable_profile()->set_max_tilt_deg(window_tilt_high_);
+        window_tilt_low_ = std::numeric_limits<double>::infinity();
+        window_tilt_high_ = -std::numeric_limits<double>::infinity();
         send_stream(m);
       }
     }
@@ -377,6 +386,7 @@ class RunLoop {
       const PileSummary s = summarize(*sim_);
       v1::StreamMessage m = header();
       to_proto(s, m.mutable_trace());
+      m.mutable_trace()->set_tilt_deg(tilt);
       send_stream(m);
       kinetic_.push_back(s.kinetic_energy_per_particle);
       if (kinetic_.size() > kinetic_window_) kinetic_.pop_front();
@@ -602,6 +612,9 @@ class RunLoop {
   bool io_paused_ = false;  // the event log could not be written (pause_for_io)
   std::deque<double> kinetic_;
   std::size_t kinetic_window_ = 3;
+  // The tilts the steps of the profile frame being gathered integrated with.
+  double window_tilt_low_ = std::numeric_limits<double>::infinity();
+  double window_tilt_high_ = -std::numeric_limits<double>::infinity();
 };
 
 v1::Reply log_while_queued(RunSetup& setup, RunShared& shared, const v1::Request& request) {

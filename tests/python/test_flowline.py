@@ -203,6 +203,14 @@ class TiltSegmentsTest(unittest.TestCase):
         t = np.array([0.0, 9.9, 10.0, 20.0, 22.0, 30.0, 40.0, 50.0, 52.0, 60.0])
         np.testing.assert_allclose(rec.tilt_series(t), [30, 30, 15, 15, 16, 20, 25, 25, 23, 20], atol=1e-9)
 
+    def test_the_tilt_series_is_the_applied_one_where_the_traces_carry_it(self):
+        rec = self.recording()  # commands say 30, then 26 at 20 tau, ...
+        t = rec.traces["time"]
+        rec.traces["tilt_deg"] = np.where(t <= 50.0, 21.0, 21.0 - 0.01 * (t - 50.0))  # what the run applied
+        np.testing.assert_allclose(rec.tilt_series([0.0, 50.0, 50.05, 60.0]), [21.0, 21.0, 20.999, 20.9])
+        rec.traces["tilt_deg"][3] = np.nan  # a sample from a server that sent none: the replay again
+        self.assertEqual(rec.tilt_at(150.0), 24.0)
+
     def test_a_rest_shorter_than_the_rest_time_is_not_a_stop(self):
         from chute.flowline import tilt_segments
         rec = self.recording()

@@ -105,6 +105,10 @@ class ClientAgainstChutedTest(unittest.TestCase):
                           if c_.kind == "set_tilt"], [(TILT_AT, 26.0)])
         self.assertEqual(rec.tilt_at(TILT_AT * rec.time_step - 1e-6), 22.0)
         self.assertEqual(rec.tilt_at(TILT_AT * rec.time_step + 1e-6), 26.0)
+        # The traces carry the tilt the run applied: 22 up to the command's step, 26 after.
+        t, applied = rec.applied_tilts()
+        steps_of = np.asarray(rec.traces["step"])
+        np.testing.assert_array_equal(applied, np.where(steps_of <= TILT_AT, 22.0, 26.0))
         steps = {int(m.header.step): m.body.kinetic_energy_per_particle for m in traces}
         common = [s for s in rec.traces["step"] if int(s) in steps]
         self.assertGreater(len(common), 10)

@@ -63,10 +63,30 @@ class Recording:
                            None if rate is None else float(rate)))
         return pieces
 
+    def applied_tilts(self):
+        """(time, tilt_deg) of the trace samples: the tilt each sample's step
+        integrated with, as the run applied it (ramps included); None for a
+        recording made before the traces carried it."""
+        tilt = self.traces.get("tilt_deg")
+        if tilt is None or len(tilt) == 0 or not np.all(np.isfinite(tilt)):
+            return None
+        return np.asarray(self.traces["time"], dtype=float), np.asarray(tilt, dtype=float)
+
     def tilt_series(self, times):
-        """The tilt [deg] the run integrated with at each of `times` [tau]
-        (a command applied at time t counts from t on)."""
+        """The tilt [deg] the run integrated with at each of `times` [tau].
+
+        From the traces' applied tilts where the recording has them: at a
+        time, the tilt of the first sample at or after it (the steps up to a
+        sample integrate with its tilt), so a change shows at the trace
+        interval's resolution. Recordings made before the traces carried the
+        tilt replay the commands instead (a command applied at time t counts
+        from t on; a ramp from its command at its rate to its target)."""
         times = np.asarray(times, dtype=float)
+        applied = self.applied_tilts()
+        if applied is not None:
+            t, tilt = applied
+            which = np.minimum(np.searchsorted(t, times - 1e-9, side="left"), t.size - 1)
+            return tilt[which]
         pieces = self._tilt_pieces()
         starts = np.array([p[0] for p in pieces])
         which = np.searchsorted(starts, times + 1e-9, side="right") - 1
