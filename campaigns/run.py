@@ -13,14 +13,12 @@ machine a stopped campaign continues where it was; on a fresh machine the
 committed summaries say which points are done, and only the others run.
 """
 import argparse
-import itertools
 import json
 import pathlib
 import signal
 import subprocess
 import sys
 import time
-import tomllib
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
@@ -30,31 +28,25 @@ sys.path.insert(0, str(HERE))
 import summarize  # noqa: E402  (campaigns/summarize.py)
 
 
-def expand(campaign):
-    """The campaign's points as {name: {scene, protocol, run_time, from}} over
-    its defaults, for [[point]] and [[grid]] (a grid's varied fields combine
-    in name order, the first changing slowest, as chutectl does). A fork
-    (`from`) keeps its source's name: chutectl starts it from that run."""
+def planned_points(build, toml_path):
+    """The campaign's points as chutectl reads them, {name: recipe} in file
+    order (`chutectl campaign plan FILE --json`: the grids expanded, each
+    scene over the defaults): this script expands nothing itself. A recipe
+    holds what a [[point]] takes: scene, protocol, and run_time, from and
+    from_step where given."""
+    out = subprocess.run(chutectl(build, "--json", "campaign", "plan", str(toml_path)),
+                         capture_output=True, text=True, cwd="/tmp")
+    if out.returncode != 0:
+        raise SystemExit(f"run.py: chutectl cannot read {toml_path}: {out.stderr.strip()}")
+    plan = json.loads(out.stdout)
     points = {}
-    for p in campaign.get("point", []):
-        points[p["name"]] = {k: v for k, v in p.items() if k != "name"}
-    for g in campaign.get("grid", []):
-        fields = sorted(g["vary"])
-        for values in itertools.product(*(g["vary"][f] for f in fields)):
-            chosen = dict(zip(fields, values))
-            name = g["name"]
-            for f, v in chosen.items():
-                name = name.replace("{" + f + "}", toml_value(v).strip('"'))
-            scene = json.loads(json.dumps(g.get("scene", {})))
-            for f, v in chosen.items():
-                node = scene
-                *parents, leaf = f.split(".")
-                for part in parents:
-                    node = node.setdefault(part, {})
-                node[leaf] = v
-            points[name] = {k: v for k, v in g.items() if k not in ("name", "vary", "scene")}
-            points[name]["scene"] = scene
-    return points
+    for p in plan.get("points", []):
+        recipe = {"scene": p.get("scene", {}), "protocol": p["protocol"]}
+        for key in ("run_time", "from", "from_step"):
+            if key in p:
+                recipe[key] = int(p[key]) if key == "from_step" else p[key]
+        points[p["name"]] = recipe
+    return plan["campaign"], points
 
 
 def with_sources(todo, points):
@@ -89,12 +81,10 @@ def toml_value(v):
     raise TypeError(f"cannot write {v!r} as TOML")
 
 
-def write_plan(path, name, output, defaults, points):
+def write_plan(path, name, output, points):
+    """A campaign file of `points` alone (each recipe whole, no defaults)."""
     lines = ["# Written by campaigns/run.py: the points of the campaign without a summary yet.",
-             "[campaign]", f"name = {toml_value(name)}", f"output = {toml_value(str(output))}", "",
-             "[defaults]"]
-    for k, v in defaults.items():
-        lines.append(f"{k} = {toml_value(v)}")
+             "[campaign]", f"name = {toml_value(name)}", f"output = {toml_value(str(output))}"]
     for point, recipe in points.items():
         lines += ["", "[[point]]", f"name = {toml_value(point)}"]
         for k, v in recipe.items():
@@ -113,15 +103,6 @@ def chutectl(build, *args):
 def endpoints(port):
     """chuted's and chutectl's options for the private server on `port`."""
     return ["--commands", f"tcp://127.0.0.1:{port}", "--stream", f"tcp://127.0.0.1:{port + 1}"]
-
-
-def check_names(build, toml_path, expected):
-    """chutectl's own expansion must name the same points as ours."""
-    out = subprocess.run(chutectl(build, "campaign", "status", str(toml_path)),
-                         capture_output=True, text=True, cwd="/tmp")
-    names = {line.split()[0] for line in out.stdout.splitlines()[1:] if line.startswith("  ")}
-    if names != set(expected):
-        raise SystemExit(f"run.py: chutectl names {sorted(names)}, this script {sorted(expected)}")
 
 
 def ended_points(state_path):
@@ -184,10 +165,8 @@ def run_campaign(campaign_name, args):
     toml_path = toml_path.resolve()
     name = toml_path.stem
     build = pathlib.Path(args.build_dir).resolve()
-    campaign = tomllib.loads(toml_path.read_text())
     kind = args.summary or CAMPAIGNS.get(name, "flowline")
-    points = expand(campaign)
-    check_names(build, toml_path, points)
+    campaign_name, points = planned_points(build, toml_path)
     results = pathlib.Path(args.results) if args.results else HERE / "results" / name
     results.mkdir(parents=True, exist_ok=True)
     todo = {n: r for n, r in points.items() if not (results / f"{n}.json").exists()}
@@ -198,7 +177,7 @@ def run_campaign(campaign_name, args):
     work = (pathlib.Path(args.work) if args.work else HERE / "work" / name).resolve()
     (work / "runs").mkdir(parents=True, exist_ok=True)
     plan = work / "plan.toml"
-    write_plan(plan, campaign["campaign"]["name"], work / "out", campaign.get("defaults", {}), with_sources(todo, points))
+    write_plan(plan, campaign_name, work / "out", with_sources(todo, points))
     server = subprocess.Popen([str(build / "server" / "chuted"), *endpoints(args.port), "--run-dir", str(work / "runs"),
                                "--threads", str(args.threads), "--max-runs", str(args.parallel)],
                               stderr=open(work / "chuted.log", "a"))

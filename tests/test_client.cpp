@@ -1,5 +1,6 @@
 // chutectl against a fake server (a ROUTER + XPUB pair in a thread speaking
 // the wire protocol), the protocol-file parser, and the HDF5 recorder.
+#include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sys/wait.h>
@@ -21,6 +22,7 @@
 #include <zmq.hpp>
 
 #include "chute/scene.hpp"
+#include "chute/v1/campaign.pb.h"
 #include "chute/v1/commands.pb.h"
 #include "chute/v1/stream.pb.h"
 #include "chute_client/cli.hpp"
@@ -555,6 +557,45 @@ TEST(ClientCampaign, ABadCampaignFileSendsNothing) {
   EXPECT_EQ(r.code, 2);
   EXPECT_NE(r.err.find("bad.toml:5: point a: protocol line 2"), std::string::npos) << r.err;
   EXPECT_TRUE(server.requests().empty());
+  std::filesystem::remove(path);
+}
+
+// `campaign plan --json` prints the points as chutectl reads them: grids
+// expanded (the first varied field in name order changing slowest), each
+// scene over the defaults, a fork's scene only what changes, the protocol's
+// text; a tool that picks points reads this instead of expanding the file.
+TEST(ClientCampaign, PlanPrintsTheExpandedPointsAsJson) {
+  const auto path = temp_path("plan.toml");
+  std::ofstream(path) << "[campaign]\nname = \"c\"\n"
+                         "[defaults]\nscene = { preset = \"standard\", pile_count = 800 }\n"
+                         "protocol = \"run 2 tau\\nstop\"\n"
+                         "[[point]]\nname = \"flow\"\nrun_time = 5\n"
+                         "[[grid]]\nname = \"t{tilt_deg}-s{seed}\"\nfrom = \"flow\"\nfrom_step = 100\n"
+                         "vary = { tilt_deg = [20, 22], seed = [1, 2] }\n";
+  const Result r = cli({"--json", "campaign", "plan", path.string()});
+  ASSERT_EQ(r.code, 0) << r.err;
+  v1::CampaignPlan plan;
+  ASSERT_TRUE(google::protobuf::util::JsonStringToMessage(r.out, &plan).ok()) << r.out;
+  EXPECT_EQ(plan.campaign(), "c");
+  std::vector<std::string> names;
+  for (const auto& p : plan.points()) names.push_back(p.name());
+  EXPECT_EQ(names, (std::vector<std::string>{"flow", "t20-s1", "t22-s1", "t20-s2", "t22-s2"}));
+  const v1::CampaignPlannedPoint& flow = plan.points(0);
+  EXPECT_EQ(flow.scene().pile_count(), 800);
+  EXPECT_EQ(flow.scene().preset(), "standard");
+  EXPECT_EQ(flow.run_time(), 5.0);
+  EXPECT_EQ(flow.protocol(), "run 2 tau\nstop");
+  const v1::CampaignPlannedPoint& fork = plan.points(2);
+  EXPECT_EQ(fork.from(), "flow");
+  EXPECT_EQ(fork.from_step(), 100);
+  EXPECT_FALSE(fork.has_run_time());
+  EXPECT_EQ(fork.scene().tilt_deg(), 22.0);
+  EXPECT_EQ(fork.scene().seed(), 1u);
+  EXPECT_TRUE(fork.scene().preset().empty());  // a fork's scene holds only what changes
+  EXPECT_FALSE(fork.scene().has_pile_count());
+  const Result listed = cli({"campaign", "plan", path.string()});
+  EXPECT_NE(listed.out.find("5 points"), std::string::npos) << listed.out;
+  EXPECT_NE(listed.out.find("t22-s2  (forks flow)"), std::string::npos) << listed.out;
   std::filesystem::remove(path);
 }
 

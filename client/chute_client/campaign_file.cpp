@@ -139,6 +139,7 @@ CampaignPoint make_point(const std::string& name, int line, const Recipe& recipe
   p.run_time = recipe.run_time;
   p.from = recipe.from;
   p.from_step = recipe.from_step;
+  p.protocol_text = recipe.protocol_text;
   if (recipe.protocol_text.empty())
     throw CampaignError(line, "point " + name + ": no protocol (protocol or protocol_file)");
   ProtocolRules rules;
@@ -316,6 +317,22 @@ Campaign load_campaign(const std::string& path) {
   std::stringstream text;
   text << in.rdbuf();
   return parse_campaign(text.str(), path);
+}
+
+v1::CampaignPlan plan_of(const Campaign& campaign) {
+  v1::CampaignPlan plan;
+  plan.set_campaign(campaign.name);
+  plan.set_output(campaign.output);
+  for (const CampaignPoint& p : campaign.points) {
+    v1::CampaignPlannedPoint* out = plan.add_points();
+    out->set_name(p.name);
+    *out->mutable_scene() = p.scene;
+    if (p.run_time) out->set_run_time(*p.run_time);
+    out->set_from(p.from);
+    if (p.from_step) out->set_from_step(*p.from_step);
+    out->set_protocol(p.protocol_text);
+  }
+  return plan;
 }
 
 }  // namespace chute::client

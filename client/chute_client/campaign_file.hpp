@@ -19,6 +19,7 @@
 #include <string>
 #include <vector>
 
+#include "chute/v1/campaign.pb.h"
 #include "chute/v1/scene.pb.h"
 #include "chute_client/protocol.hpp"
 
@@ -32,6 +33,7 @@ struct CampaignPoint {
   std::string from;  // the point whose run this one forks (latest state, or from_step)
   std::optional<long long> from_step;
   std::vector<ProtocolStep> protocol;
+  std::string protocol_text;  // as written (inline or the file's)
 };
 
 struct Campaign {
@@ -43,5 +45,8 @@ struct Campaign {
 // Throws ClientError(kUsage) naming "path:line".
 Campaign load_campaign(const std::string& path);
 Campaign parse_campaign(const std::string& text, const std::string& path);
+
+// The campaign's points as the message `chutectl campaign plan` prints.
+v1::CampaignPlan plan_of(const Campaign& campaign);
 
 }  // namespace chute::client

@@ -285,6 +285,25 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
   campaign_status->callback(
       [&] { action = [&] { return show_campaign_status(s, load_campaign(campaign_file)); }; });
 
+  auto* campaign_plan = campaign_cmd->add_subcommand(
+      "plan",
+      "the campaign's points as read (grids expanded, scenes over the defaults); --json: one JSON line");
+  campaign_plan->add_option("FILE", campaign_file, "the campaign file (TOML)")->required();
+  campaign_plan->callback([&] {
+    action = [&] {
+      const v1::CampaignPlan plan = plan_of(load_campaign(campaign_file));
+      if (s.json) {
+        *s.out << to_json_line(plan) << "\n";
+        return kOk;
+      }
+      *s.out << "campaign " << plan.campaign() << ": " << plan.points_size() << " points, recordings in "
+             << plan.output() << "/\n";
+      for (const v1::CampaignPlannedPoint& p : plan.points())
+        *s.out << "  " << p.name() << (p.from().empty() ? "" : "  (forks " + p.from() + ")") << "\n";
+      return kOk;
+    };
+  });
+
   std::string inspected;
   auto* inspect_cmd = app.add_subcommand("inspect", "summarise a recording, checkpoint or snapshot file");
   inspect_cmd->add_option("FILE", inspected, "the HDF5 file")->required();
