@@ -91,20 +91,26 @@ struct CollectedOutput : chute::server::RunOutput {
   void stream(v1::StreamMessage& m) override { stream_messages.push_back(m); }
   void reply(const std::string& identity, const v1::Reply& r) override { replies.emplace_back(identity, r); }
 };
-}  // namespace
 
-TEST(RunLoop, RunsWithoutATransport) {
-  const auto dir = temp_dir("chuted-loop");
+// A run "run-1" of `scene` in `dir`, for 500 steps of 1e-4 tau, its
+// StartRun logged: what run_loop needs without a server.
+chute::server::RunSetup loop_setup(const std::filesystem::path& dir, const v1::Scene& scene) {
   chute::server::RunSetup setup;
   setup.id = "run-1";
   setup.paths = chute::server::run_paths(dir.string(), "run-1");
   std::filesystem::create_directories(setup.paths.dir);
-  setup.config = chute::scenefile::to_run_config(tiny_scene());
+  setup.config = chute::scenefile::to_run_config(scene);
   setup.scene = chute::scenefile::to_proto(setup.config);
-  setup.run_time = 0.05;  // 500 steps
+  setup.run_time = 0.05;
   setup.log = std::make_unique<chute::eventlog::EventLogWriter>(setup.paths.events);
-  v1::Request start = start_request(setup.scene, 0.05);
-  setup.log->append(chute::server::record_of(start, 0));
+  setup.log->append(chute::server::record_of(start_request(setup.scene, 0.05), 0));
+  return setup;
+}
+}  // namespace
+
+TEST(RunLoop, RunsWithoutATransport) {
+  const auto dir = temp_dir("chuted-loop");
+  chute::server::RunSetup setup = loop_setup(dir, tiny_scene());
   chute::server::RunShared shared;
   v1::Request tilt = tilt_request("run-1", 19.5);
   tilt.set_request_id(7);
@@ -145,17 +151,9 @@ TEST(RunLoop, RunsWithoutATransport) {
 // each profile frame the range of its window's tilts.
 TEST(RunLoop, TracesCarryTheTiltTheirStepIntegratedWithAndFramesTheirRange) {
   const auto dir = temp_dir("chuted-loop-tilt");
-  chute::server::RunSetup setup;
-  setup.id = "run-1";
-  setup.paths = chute::server::run_paths(dir.string(), "run-1");
-  std::filesystem::create_directories(setup.paths.dir);
   v1::Scene scene = tiny_scene();
   scene.set_trace_interval(10);
-  setup.config = chute::scenefile::to_run_config(scene);
-  setup.scene = chute::scenefile::to_proto(setup.config);
-  setup.run_time = 0.05;  // 500 steps of 1e-4 tau
-  setup.log = std::make_unique<chute::eventlog::EventLogWriter>(setup.paths.events);
-  setup.log->append(chute::server::record_of(start_request(setup.scene, 0.05), 0));
+  chute::server::RunSetup setup = loop_setup(dir, scene);
   chute::server::RunShared shared;
   constexpr std::int64_t kRampAt = 120;
   constexpr double kRate = 40.0, kTarget = 22.5, kDt = 1e-4;  // 24 -> 22.5 in 375 steps
