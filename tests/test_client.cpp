@@ -830,6 +830,40 @@ TEST(ClientRecord, AnIncompleteRowIsNotCountedAndAnAppendDropsIt) {
   std::filesystem::remove(path);
 }
 
+// A recording begun before the traces carried the tilt (its columns
+// removed here) is continued: the new columns are made, NaN for the rows
+// already there, and nothing that was there is lost.
+TEST(ClientRecord, ARecordingOfAnOlderFormatIsContinuedWithTheNewColumns) {
+  const auto path = temp_path("older.h5");
+  {
+    Recorder recorder(path.string());
+    recorder.set_run("run-7", "{}");
+    for (std::uint64_t s = 1; s <= 2; ++s) {
+      recorder.write(Received{"trace", message("trace", s), std::nullopt});
+      recorder.write(Received{"profile", message("profile", s), std::nullopt});
+    }
+  }
+  {
+    const chute_files::h5::File file = chute_files::h5::open_file(path.string(), true);
+    for (const char* name : {"traces/tilt_deg", "profiles/min_tilt_deg", "profiles/max_tilt_deg"})
+      ASSERT_GE(H5Ldelete(file, name, H5P_DEFAULT), 0) << name;
+  }
+  {
+    Recorder recorder(path.string(), true);
+    recorder.write(Received{"trace", message("trace", 3), std::nullopt});
+    recorder.write(Received{"profile", message("profile", 3), std::nullopt});
+  }
+  const chute_files::h5::File file = chute_files::h5::open_file(path.string());
+  const std::vector<double> tilts = read_all<double>(file, "/traces/tilt_deg", H5T_NATIVE_DOUBLE);
+  ASSERT_EQ(tilts.size(), 3u);
+  EXPECT_TRUE(std::isnan(tilts[0]) && std::isnan(tilts[1]));
+  EXPECT_EQ(tilts[2], 22.5);
+  EXPECT_EQ(shape(file, "/profiles/min_tilt_deg"), std::vector<hsize_t>{3});
+  EXPECT_EQ(read_all<std::uint64_t>(file, "/traces/sequence", H5T_NATIVE_UINT64),
+            (std::vector<std::uint64_t>{1, 2, 3}));
+  std::filesystem::remove(path);
+}
+
 // A 0.5-d binned frame of a pile 50 d high in a frame 80 d tall, with
 // v_x rising to the top as in a flow.
 v1::StreamMessage tall_frame() {

@@ -67,6 +67,18 @@ Series make_series(bool append, hid_t location, const std::string& name, hid_t t
   return append ? Series::open(location, name, type) : Series(location, name, type, columns);
 }
 
+// A column of doubles added to the format after a recording was begun: in a
+// continued recording that lacks it, it is made and holds NaN for the rows
+// already there, so that the recording goes on instead of failing.
+Series added_column(bool append, hid_t location, const std::string& name, std::size_t existing_rows) {
+  if (!append || H5Lexists(location, name.c_str(), H5P_DEFAULT) > 0)
+    return make_series(append, location, name, H5T_IEEE_F64LE, -1);
+  Series column(location, name, H5T_IEEE_F64LE, -1);
+  const double missing = std::nan("");
+  for (std::size_t r = 0; r < existing_rows; ++r) column.append(&missing);
+  return column;
+}
+
 // A group's header series: sequence, step, time, and the server instance
 // that numbered the sequence (so that a recording can be continued).
 struct HeaderSeries {
@@ -165,8 +177,8 @@ struct Recorder::Impl {
     start_time = series(profiles, "start_time", H5T_IEEE_F64LE, -1);
     end_time = series(profiles, "end_time", H5T_IEEE_F64LE, -1);
     samples = series(profiles, "samples", H5T_STD_I32LE, -1);
-    min_tilt = series(profiles, "min_tilt_deg", H5T_IEEE_F64LE, -1);
-    max_tilt = series(profiles, "max_tilt_deg", H5T_IEEE_F64LE, -1);
+    min_tilt = added_column(append, profiles, "min_tilt_deg", start_step.rows());
+    max_tilt = added_column(append, profiles, "max_tilt_deg", start_step.rows());
     for (const auto& [name, field] : bins) bin_series.push_back(series(profiles, name, H5T_IEEE_F64LE, 0));
 
     trace_header = HeaderSeries(traces, append);
@@ -186,7 +198,7 @@ struct Recorder::Impl {
     // NaN where a server before this field sent none: never a tilt of 0.
     trace_doubles.emplace_back(
         [](const v1::TraceSample& t) { return t.has_tilt_deg() ? t.tilt_deg() : std::nan(""); },
-        series(traces, "tilt_deg", H5T_IEEE_F64LE, -1));
+        added_column(append, traces, "tilt_deg", trace_header.sequence.rows()));
     trace_counts.emplace_back([](const v1::TraceSample& t) { return t.mobile_count(); },
                               series(traces, "mobile_count", H5T_STD_U64LE, -1));
     trace_counts.emplace_back([](const v1::TraceSample& t) { return t.contact_count(); },
