@@ -166,7 +166,7 @@ def run_campaign(campaign_name, args):
     name = toml_path.stem
     build = pathlib.Path(args.build_dir).resolve()
     kind = args.summary or CAMPAIGNS.get(name, "flowline")
-    campaign_name, points = planned_points(build, toml_path)
+    plan_name, points = planned_points(build, toml_path)
     results = pathlib.Path(args.results) if args.results else HERE / "results" / name
     results.mkdir(parents=True, exist_ok=True)
     todo = {n: r for n, r in points.items() if not (results / f"{n}.json").exists()}
@@ -177,7 +177,7 @@ def run_campaign(campaign_name, args):
     work = (pathlib.Path(args.work) if args.work else HERE / "work" / name).resolve()
     (work / "runs").mkdir(parents=True, exist_ok=True)
     plan = work / "plan.toml"
-    write_plan(plan, campaign_name, work / "out", with_sources(todo, points))
+    write_plan(plan, plan_name, work / "out", with_sources(todo, points))
     server = subprocess.Popen([str(build / "server" / "chuted"), *endpoints(args.port), "--run-dir", str(work / "runs"),
                                "--threads", str(args.threads), "--max-runs", str(args.parallel)],
                               stderr=open(work / "chuted.log", "a"))

@@ -74,25 +74,6 @@ void CellGrid::bin(const Particles& particles, const PeriodicBox& box, double mi
   for (std::size_t i = 0; i < n; ++i) sorted_[fill[particle_cell_[i]]++] = static_cast<std::uint32_t>(i);
 }
 
-std::size_t CellGrid::neighbour_cells(std::size_t cell, std::size_t out[27]) const {
-  const std::size_t cx = cell % nx_;
-  const std::size_t cy = (cell / nx_) % ny_;
-  const std::size_t cz = cell / (nx_ * ny_);
-  std::size_t count = 0;
-  for (int dz = -1; dz <= 1; ++dz) {
-    if ((dz < 0 && cz == 0) || (dz > 0 && cz + 1 == nz_)) continue;
-    const std::size_t z = cz + static_cast<std::size_t>(dz + 1) - 1;
-    for (int dy = -1; dy <= 1; ++dy) {
-      const std::size_t y = (cy + ny_ + static_cast<std::size_t>(dy + 1) - 1) % ny_;
-      for (int dx = -1; dx <= 1; ++dx) {
-        const std::size_t x = (cx + nx_ + static_cast<std::size_t>(dx + 1) - 1) % nx_;
-        out[count++] = (z * ny_ + y) * nx_ + x;
-      }
-    }
-  }
-  return count;
-}
-
 std::size_t CellGrid::forward_neighbour_cells(std::size_t cell, std::size_t out[13]) const {
   const std::size_t cx = cell % nx_;
   const std::size_t cy = (cell / nx_) % ny_;

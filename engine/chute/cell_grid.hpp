@@ -28,13 +28,11 @@ class CellGrid {
   // Particles (storage indices) of one cell.
   const std::uint32_t* begin(std::size_t cell) const { return &sorted_[cell_start_[cell]]; }
   const std::uint32_t* end(std::size_t cell) const { return &sorted_[0] + cell_start_[cell + 1]; }
-  // The cell indices of the 27 cells around (and including) `cell`; in z the
-  // stencil is clipped at the grid's ends.
-  std::size_t neighbour_cells(std::size_t cell, std::size_t out[27]) const;
-  // The forward half of that stencil: the 13 cells whose offset (dz, dy, dx)
-  // comes after (0, 0, 0) in lexicographic order, clipped in z. Over all
-  // cells, each two neighbouring cells are visited once, from one of them
-  // (with at least 3 cells in x and y, as check_box demands).
+  // The forward half of the 27 cells around `cell`: the 13 cells whose
+  // offset (dz, dy, dx) comes after (0, 0, 0) in lexicographic order,
+  // clipped in z at the grid's ends. Over all cells, each two neighbouring
+  // cells are visited once, from one of them (with at least 3 cells in x and
+  // y, as check_box demands).
   std::size_t forward_neighbour_cells(std::size_t cell, std::size_t out[13]) const;
   // Storage indices sorted by cell, for spatial sorting.
   const std::vector<std::uint32_t>& particles_by_cell() const { return sorted_; }

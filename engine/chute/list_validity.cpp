@@ -47,17 +47,10 @@ void ListValidity::reset(const Particles& particles, const PeriodicBox& box, dou
       b[a] = std::min(b[a], 0.0);
       b[3 + a] = std::max(b[3 + a], 0.0);
     }
-  boxes_.clear();
-  threads_ = 0;
-  prepare(1);
-  start(0);
+  boxes_.assign(1, empty_);
 }
 
-void ListValidity::prepare(int threads) {
-  if (threads == threads_) return;
-  threads_ = std::max(threads, 1);
-  boxes_.resize(static_cast<std::size_t>(threads_));
-}
+void ListValidity::prepare(int threads) { boxes_.resize(static_cast<std::size_t>(std::max(threads, 1))); }
 
 void ListValidity::start(int t) { boxes_[static_cast<std::size_t>(t)] = empty_; }
 

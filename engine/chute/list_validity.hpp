@@ -55,8 +55,6 @@ class ListValidity {
   double relative_displacement_bound() const;
   bool needs_rebuild(double skin) const { return relative_displacement_bound() >= (1.0 - 1e-6) * skin; }
 
-  std::size_t layer_count() const { return layers_; }
-  double layer_width() const { return width_; }
   std::size_t memory_bytes() const;
 
  private:
@@ -69,7 +67,6 @@ class ListValidity {
   std::vector<double> empty_;         // the boxes a step starts from
   // One box set per thread; finish merges them into the first.
   std::vector<std::vector<double>> boxes_;
-  int threads_ = 0;
   std::size_t layers_ = 0;
   double width_ = 0.0;
   double contact_reach_ = 0.0;

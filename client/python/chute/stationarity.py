@@ -98,13 +98,16 @@ def fit_trend(t, x, min_blocks=MIN_BLOCKS):
     least twice the series' correlation time; None when the window holds
     fewer than min_blocks such blocks."""
     t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
-    if t.size < 2 * 16:
+    if t.size < 2:
         return None
     dt = float(np.median(np.diff(t)))
     # The correlation time of the scatter about the line: a trend itself
     # would read as a long correlation.
     line = np.polyfit(t - t.mean(), x, 1)
-    b = block_average(x - np.polyval(line, t - t.mean()), dt=dt)
+    try:
+        b = block_average(x - np.polyval(line, t - t.mean()), dt=dt)
+    except ValueError:  # too few samples to tell their correlation time
+        return None
     per_block = max(1, int(np.ceil(2.0 * b.correlation_time / dt)))
     blocks = t.size // per_block
     if blocks < min_blocks:
