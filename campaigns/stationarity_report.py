@@ -48,7 +48,8 @@ def point_rows(campaign, summaries, change):
         if not trace:
             continue
         row = {"campaign": campaign, "point": s["point"], "state": s["state"], "end": s["simulated_time"],
-               "window_start": s["window"][0], "seed": s["settings"]["seed"], "change": change}
+               "window_start": s["window"][0], "seed": s["settings"]["seed"], "change": change,
+               "accuracy": s["settings"]["accuracy"]}
         if s["state"] == "at_rest":
             rows.append(row)
             continue
@@ -98,7 +99,9 @@ def section(rows, changes):
         "time) beyond two standard errors in the window. Both the mean v_x and the kinetic energy must pass. "
         "The traces are the summaries' own (0.5-tau means); the window starts where the summary averaged "
         "from, or later where three relaxation times demand it. "
-        + ", ".join(f"{c}.toml tilts at t = {t:g} tau" for c, t in changes.items()) + ".",
+        + ", ".join(f"{c}.toml tilts at t = {t:g} tau" for c, t in changes.items()) + "; accuracy preset "
+        + ", ".join(f"`{a}`" for a in sorted({r["accuracy"] for r in rows})) + " (the summaries' settings); "
+        "the errors are one standard error of the fit.",
         "",
         f"Of the {len(flowing)} flowing points ({len(rows) - len(flowing)} came to rest), {len(steady)} pass, "
         f"{len(trends)} start late enough but drift over their window, and {len(unreached)} end before their "
