@@ -156,14 +156,14 @@ SceneSpec standard_spec(const TradeSetting& s, std::int64_t n, double tilt, std:
   return spec;
 }
 
-// Bulk: the bins between 25 % and 75 % of the height, as measure_pile's phi.
+// Bulk: the bins of measure_pile's phi (kBulkLow to kBulkHigh of the height).
 struct Bulk {
   double temperature_x, stress_ratio;
 };
 Bulk bulk_of(const ProfileFrame& f, double height) {
   double tx = 0.0, weight = 0.0, xz = 0.0, zz = 0.0;
   for (std::size_t b = 0; b < f.bins(); ++b) {
-    if (f.z[b] < 0.25 * height || f.z[b] > 0.75 * height) continue;
+    if (f.z[b] < kBulkLow * height || f.z[b] > kBulkHigh * height) continue;
     tx += f.volume_fraction[b] * f.temperature_x[b];
     weight += f.volume_fraction[b];
     xz += f.stress(kXZ, b);

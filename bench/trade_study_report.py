@@ -31,6 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "client" / "pyth
 
 import numpy as np  # noqa: E402
 
+from chute.measures import REST_KINETIC_ENERGY  # noqa: E402
 from chute.stats import block_average, combine, deviation  # noqa: E402
 
 FLOW_OBSERVABLES = [
@@ -279,7 +280,7 @@ def main():
     w("## Near the flow line")
     w("")
     w("N = 500 and 1000 on 20 x 10, 20 tau at 30 deg, then 24 deg: the time at which the kinetic")
-    w("energy per particle falls below the rest threshold 1e-4 m g d and stays there 10 tau, or")
+    w(f"energy per particle falls below the rest threshold {REST_KINETIC_ENERGY:g} m g d and stays there 10 tau, or")
     w("the energy at the end when it keeps flowing (seed 1).")
     w("")
     w("| setting | N = 500 | N = 1000 |")

@@ -13,6 +13,7 @@ import math
 from report_common import PAPER, failed_points, load_summaries
 
 from chute.flowline import h_stop
+from chute.measures import REST_KINETIC_ENERGY
 
 NAME = "bases"
 # The campaign's bases (campaigns/bases.toml), by the prefix of their points' names.
@@ -122,7 +123,7 @@ def section(groups):
         f"Settings: {st.get('length_x')} x {st.get('length_y')} d, preset `{st.get('accuracy')}` "
         f"(dt = {st.get('time_step')} tau), seed {st.get('seed')}; piles of N = 300-3000 poured at 0 deg, "
         "flowing 10 tau at 30 deg, lowered to 22 or 24 deg and run 300 tau; at rest when the kinetic "
-        "energy per particle averaged over 103-310 tau is below 1e-4 m g d, or stopping when it is still "
+        f"energy per particle averaged over 103-310 tau is below {REST_KINETIC_ENERGY:g} m g d, or stopping when it is still "
         "slowing down (a fitted change below -25 % of its mean over the window); both count as stopped. "
         "Heights are measured from the mean top of the base's exposed spheres; on sparse and coarse bases "
         "part of every pile fills the holes first, so one N gives a smaller h there (the last table gives "

@@ -20,6 +20,7 @@ import numpy as np
 from bases_report import stopped as stop_test_stopped
 from report_common import PAPER, draw_flow_lines, load_summaries, pyplot, save_figure
 
+from chute.measures import REST_KINETIC_ENERGY
 from chute.flowline import Bracket, fit_flow_line, h_stop, stop_bracket, theta_r
 
 NAME = "flowline"
@@ -155,9 +156,9 @@ def section(lowering, stops, chosen, fit, problems):
         f"Settings: base SLAB 20 x 10 d, preset `{any_s.get('accuracy', 'fast')}` (dt = "
         f"{any_s.get('time_step', 0.0025)} tau), seed 1. Lowering: each pile lowered 1 degree at a time, "
         "150 tau at each tilt, from 30 deg (N <= 1500) or 26 deg; a tilt counts as stopped when the kinetic "
-        "energy per particle stays below 1e-4 m g d for the last 10 tau or more of its 150. Stop tests: a "
+        f"energy per particle stays below {REST_KINETIC_ENERGY:g} m g d for the last 10 tau or more of its 150. Stop tests: a "
         "fresh pile per tilt, poured at 0 deg, 10 tau at 30 deg, then 300 tau at the tilt; stopped when its "
-        "kinetic energy averaged over 103-310 tau is below 1e-4 m g d or still falling (by more than 25 % of "
+        f"kinetic energy averaged over 103-310 tau is below {REST_KINETIC_ENERGY:g} m g d or still falling (by more than 25 % of "
         "its mean over the window). Commands: `campaigns/run.sh flowline`, "
         "`campaigns/run.sh stops`, `campaigns/run.sh bases`, then `/usr/bin/python3 campaigns/report.py`.")
     lines += ["", "| N | h at rest [d] | lowering: theta_r bracket [deg] | stop tests: bracket [deg] | used | "

@@ -16,7 +16,7 @@ covariance; the larger of the two errors is the one quoted.
 """
 import numpy as np
 from onset_report import combined
-from report_common import PAPER, draw_flow_lines, load_summaries, pyplot, save_figure
+from report_common import PAPER, bulk_rule, draw_flow_lines, load_summaries, pyplot, save_figure, state_rule
 
 from chute.flowline import fit_froude, froude_number, h_stop
 from chute.stats import deviation
@@ -25,7 +25,9 @@ NAME = "froude"
 STATES = {  # marker, colour, label
     "at_rest": ("s", "tab:blue", "came to rest"),
     "decelerating": ("v", "tab:cyan", "still slowing down"),
-    "intermittent": ("D", "tab:purple", "intermittent (KE fluctuation > 0.5)"),
+    "intermittent": ("D", "tab:purple", "intermittent (KE fluctuation > 0.5, the rule of before)"),
+    "avalanching": ("D", "tab:purple", "avalanching"),
+    "irregular": ("P", "tab:olive", "irregular"),
     "steady": ("o", "tab:green", "steady"),
     "accelerating": ("^", "tab:red", "accelerating"),
 }
@@ -142,10 +144,8 @@ def section(points, rule, fit, fits, spreads):
         f"Settings: base {s0.get('base')} {s0.get('length_x')} x {s0.get('length_y')} d, preset "
         f"`{s0.get('accuracy')}` (dt = {s0.get('time_step')} tau), seed {s0.get('seed')}; each pile poured, "
         "run 20 tau at 26 deg, lowered to its tilt and run 300 tau there; averages over 107-320 tau, errors by "
-        "block averaging (the correlation times are in the summaries, 2-10 tau). The state is the kinetic "
-        "energy's: at rest (below 1e-4 m g d per particle), accelerating or decelerating (its fitted change "
-        "over the window beyond 25 % of its mean), intermittent (standard deviation beyond 50 % of the "
-        "mean), else steady. Command: `campaigns/run.sh froude`, then "
+        "block averaging (the correlation times are in the summaries, 2-10 tau). "
+        + state_rule(points) + " Command: `campaigns/run.sh froude`, then "
         "`/usr/bin/python3 campaigns/report.py`.")
     lines += ["", "| N | tilt [deg] | h [d] | state | depth-averaged v_x | surface v_x | bulk phi |",
               "|---:|---:|---:|---|---:|---:|---:|"]
@@ -160,7 +160,7 @@ def section(points, rule, fit, fits, spreads):
     if steady_phi:
         lo = min(steady_phi, key=lambda p: p["mean"])
         hi = max(steady_phi, key=lambda p: p["mean"])
-        lines += ["", f"Bulk volume fraction (0.2 h to 0.8 h) of the steady flows: {lo['mean']:.4f} ± "
+        lines += ["", f"Bulk volume fraction ({bulk_rule(points)}) of the steady flows: {lo['mean']:.4f} ± "
                   f"{lo['error']:.4f} to {hi['mean']:.4f} ± {hi['error']:.4f} (paper: 0.55-0.60)."]
     lines += ["", "![phase diagram](reproduction/phase.png)", ""]
     if fit is None or len(rule) < 2:

@@ -14,7 +14,8 @@ of flow: the trapping front, the top of the layer from the base whose v_x
 is below TRAPPED x the surface velocity at the change. Their resolution is the bin (0.5 d) and the
 frame (0.25 tau near the change, 5 tau later). The stress ratio is
 -sigma_xz / sigma_zz of the whole stress, averaged over the bulk bins
-(0.2 h-0.8 h) of each frame.
+(chute.measures.BULK_RANGE) of each frame. The surface velocity is
+chute.measures'.
 """
 import numpy as np
 from report_common import as_array, load_summaries, pyplot, save_figure
@@ -22,7 +23,9 @@ from report_common import as_array, load_summaries, pyplot, save_figure
 from chute.flowline import tan_theta_r
 from chute.fronts import (breathing, drift_variance, front_speed, plug_bottom, rest_time, temperature_peak,
                           trapped_front)
-from chute.profiles import bulk_bins, fit_bagnold
+from chute import measures
+from chute.measures import bulk_bins
+from chute.profiles import fit_bagnold
 
 NAME = "longbase"
 TRAPPED = 0.01          # fraction of the surface velocity at the change below which a layer is trapped
@@ -31,7 +34,6 @@ STILL = 1e-3           # [sqrt(g d)]: a pile whose mean v_x stays below this (fo
 STILL_FOR = 5.0        # [tau]
 INITIATION_TIMES = (0.25, 0.5, 1.0, 2.0, 3.0, 4.0)  # [tau] after the tilt: the paper's Fig. 5 curves
 CESSATION_FIRST, CESSATION_STEP = 100.0, 10.0       # [tau]: the paper's Fig. 6 curves
-BULK = (0.2, 0.8)
 
 
 class Transient:
@@ -71,12 +73,11 @@ class Transient:
         return int(np.argmin(np.abs(self.end - t)))
 
     def surface_velocity(self, k):
-        h = self.h_at(self.end[k])
-        top = (self.z >= h - 3.0) & (self.z <= h - 1.0)
-        return float(np.nanmean(self.q["velocity_x"][k][top]))
+        return measures.surface_velocity(self.z, self.q["volume_fraction"][k], self.q["velocity_x"][k],
+                                         self.h_at(self.end[k]))
 
     def bulk_ratio(self, k):
-        inside = bulk_bins(self.z, self.h_at(self.end[k]), *BULK)
+        inside = bulk_bins(self.z, self.h_at(self.end[k]))
         return float(np.nanmean(self.q["stress_ratio"][k][inside]))
 
     def bulk_ratio_over(self, rows):
@@ -132,7 +133,7 @@ def initiation(run):
 
 
 def frame_mean_phi(run, k):
-    inside = bulk_bins(run.z, run.h_at(run.end[k]), *BULK)
+    inside = bulk_bins(run.z, run.h_at(run.end[k]))
     return float(np.nanmean(run.q["volume_fraction"][k][inside]))
 
 
@@ -261,7 +262,7 @@ def initiation_lines(run, rows, speeds):
     found = breathing_before(run)
     if found:
         b, ke_first, ke_last, v_max = found
-        lines += [f"The settled pile is not at rest by the service's criterion (kinetic energy below {1e-4:g} m g d "
+        lines += [f"The settled pile is not at rest by the service's criterion (kinetic energy below {measures.REST_KINETIC_ENERGY:g} m g d "
                   f"per particle): over {b.span:.0f} tau at 0 deg its kinetic energy is {b.kinetic_mean:.1e} on "
                   f"average and up to {b.kinetic_max:.1e}, its height swings by {b.swing:.2f} d with a period of "
                   f"{b.period:.1f} tau, and its mean v_x stays below {v_max:.1e} sqrt(g d): the whole pile "
@@ -324,7 +325,7 @@ def cessation(run, v_ref):
             continue
         h = run.h_at(run.end[k])
         tx = run.q["temperature_x"][k]
-        top = (run.z >= h - 2.0) & (run.z <= h)
+        top = measures.surface_layer(run.z, h)
         mid = (run.z >= 0.45 * h) & (run.z <= 0.55 * h)
         low = (run.z >= 0.5) & (run.z <= 2.5)
         rows.append({"t": float(run.end[k]), "front": trapped_front(run.z, run.q["velocity_x"][k], TRAPPED * v_ref),

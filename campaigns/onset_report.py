@@ -6,6 +6,7 @@ from types import SimpleNamespace
 
 from report_common import load_summaries
 
+from chute.measures import REST_KINETIC_ENERGY
 from chute.stats import combine
 
 NAME = "onset"
@@ -70,8 +71,8 @@ def section(points):
     early = [s for s in points if s["first_motion_tilt"] is not None
              and s["first_motion_tilt"] - s["ramp"]["start_tilt"] < 0.5]
     if early:
-        lines += ["", f"In {len(early)} of {len(points)} piles the kinetic energy rises above the rest level (1e-4 "
-                  "m g d) within half a degree of the ramp's start: creep and rattles at the surface (the paper's "
+        lines += ["", f"In {len(early)} of {len(points)} piles the kinetic energy rises above the rest level "
+                  f"({REST_KINETIC_ENERGY:g} m g d) within half a degree of the ramp's start: creep and rattles at the surface (the paper's "
                   "\"a few particles at the free surface rearrange\"), not flow; theta_m is where motion grows "
                   "and lasts."]
     lines += ["", "The paper quotes 3-4 degrees of spread in theta_m from experiments on construction history. A "

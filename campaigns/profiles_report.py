@@ -6,8 +6,8 @@ campaigns/report.py).
 Route A is the tilt of 24 deg over every N, route B N = 6000 over every
 tilt. For each point: the Bagnold exponent fitted with alpha free over
 0.05 h-0.9 h (chute.profiles.fit_bagnold, weighted by the bins' errors),
-the straight line's R^2 over 0.1 h-0.9 h, phi's constancy over 0.2 h-0.8 h,
-the stress ratio against tan(theta) over 0.2 h-0.8 h, and the exponents of
+the straight line's R^2 over 0.1 h-0.9 h, phi's constancy and the stress
+ratio against tan(theta) over the bulk (chute.measures.BULK_RANGE), and the exponents of
 T_x and sigma_xz against the strain rate over 0.1 h-0.9 h (eq. 8 and
 Bagnold's rheology both say 2). The intermittency near theta_r is read
 from the kinetic-energy traces in 0.5-tau means over the same window.
@@ -17,6 +17,7 @@ from report_common import as_array, load_summaries, pyplot, save_figure
 
 from scipy import stats
 
+from chute import measures
 from chute.profiles import bulk_bins, bulk_constancy, fit_bagnold, fit_power_law, linearity
 
 NAME = "profiles"
@@ -24,7 +25,8 @@ ROUTE_A_TILT = 24.0
 ROUTE_B_N = 6000
 THICK = 20.0          # [d]: the paper's Bagnold piles, h >~ 20 d
 BAGNOLD_RANGE = (0.05, 0.9)
-BULK_RANGE = (0.2, 0.8)
+BULK_RANGE = measures.BULK_RANGE
+BULK_TEXT = f"{BULK_RANGE[0]:g} h-{BULK_RANGE[1]:g} h"
 RHEOLOGY_RANGE = (0.1, 0.9)
 QUIET = 1e-3          # [m g d]: a 0.5-tau mean kinetic energy below 10 x the rest level is a lull
 
@@ -249,8 +251,8 @@ def section(route_a, route_b, collapse, lull_rows, settings):
         f"{bin_width:g} d. Route A is {ROUTE_A_TILT:g} deg with N = "
         f"{spread([r['n'] for r in route_a])}, route B N = {ROUTE_B_N} at {spread([r['tilt'] for r in route_b])} deg. Fits: the Bagnold form "
         "v_x = A [h^alpha - (h - z)^alpha] with alpha free over 0.05 h-0.9 h; a straight line's R^2 over "
-        "0.1 h-0.9 h; phi against its bulk mean over 0.2 h-0.8 h; -sigma_xz / sigma_zz (contact plus kinetic "
-        "stress) against tan theta over 0.2 h-0.8 h; T_x and -sigma_xz against the strain rate as power laws "
+        f"0.1 h-0.9 h; phi against its bulk mean over {BULK_TEXT}; -sigma_xz / sigma_zz (contact plus kinetic "
+        f"stress) against tan theta over {BULK_TEXT}; T_x and -sigma_xz against the strain rate as power laws "
         "over 0.1 h-0.9 h (log-log, errors of y only). Command: `campaigns/run.sh froude`, then "
         "`/usr/bin/python3 campaigns/report.py`. Most of these flows are still accelerating over the window "
         "(the state column, as in the flow-rule section), so their profiles are averages over a slow drift, "
@@ -324,7 +326,7 @@ def section(route_a, route_b, collapse, lull_rows, settings):
             "accelerates the pile is not carried by the stress. The mean acceleration a (the slope of the mean v_x) "
             "predicts a deficit of a / (g cos theta) if every layer sped up alike; the measured bulk deficit is "
             + (f"{min(ratios):.1f} to {max(ratios):.1f} times that" if ratios else "not comparable")
-            + " (the bulk, 0.2 h-0.8 h, speeds up faster than the slow layers at the base). Not a failure of the "
+            + f" (the bulk, {BULK_TEXT}, speeds up faster than the slow layers at the base). Not a failure of the "
             "claim, which is for steady flows; a check of the stresses against the momentum balance.")
     tx = [r for r in every if r["tx_exponent"]]
     if tx:
@@ -367,10 +369,11 @@ def section(route_a, route_b, collapse, lull_rows, settings):
                          f"{s['state']} | {st['mean']:.3g} ± {st['mean_error']:.2g} | {st['fluctuation']:.2f} ± "
                          f"{st['fluctuation_error']:.2f} | {st['skewness']:+.2f} ± {st['skewness_error']:.2f} | "
                          f"{100 * st['lulls']:.0f} ± {100 * st['lulls_error']:.0f} % |")
-        bursty = [(s, st) for s, st in lull_rows if st["fluctuation"] > 0.5]
-        calm = [st["fluctuation"] for s, st in lull_rows if st["fluctuation"] <= 0.5]
+        bursty = [(s, st) for s, st in lull_rows if st["fluctuation"] >= measures.AVALANCHE_FLUCTUATION]
+        calm = [st["fluctuation"] for s, st in lull_rows if st["fluctuation"] < measures.AVALANCHE_FLUCTUATION]
         if bursty:
-            lines += ["", "Avalanche-like flow (fluctuation above 0.5) shows in "
+            lines += ["", f"Avalanche-like flow (fluctuation at least {measures.AVALANCHE_FLUCTUATION:g}, the flow "
+                      "state's avalanche criterion) shows in "
                       + ", ".join(f"N = {s['settings']['pile_count']} at {s['tilt_deg']:g} deg (h = "
                                   f"{s['height']['mean']:.1f} d: fluctuation {st['fluctuation']:.2f} ± "
                                   f"{st['fluctuation_error']:.2f}, skewness {st['skewness']:+.2f}, lulls "
@@ -417,9 +420,10 @@ def report(results_dir, figures):
     family_figure(route_b, "B", figures / "profiles_route_b.png")
     collapse_figure(route_a, figures / "bagnold_collapse.png")
     # Near theta_r: route A's thinnest pile, route B's two lowest tilts, every
-    # flowing point of the grid whose kinetic energy fluctuates by more than
-    # half its mean; and a flow far from theta_r for reference.
-    wild = [s for s in points if s["state"] != "at_rest" and s["kinetic_fluctuation"] > 0.5]
+    # flowing point of the grid whose kinetic energy fluctuates by the flow
+    # state's avalanche criterion; and a flow far from theta_r for reference.
+    wild = [s for s in points
+            if s["state"] != "at_rest" and s["kinetic_fluctuation"] >= measures.AVALANCHE_FLUCTUATION]
     near = a_points[:1] + b_points[-2:] + wild + [s for s in b_points if abs(s["tilt_deg"] - ROUTE_A_TILT) < 1e-6]
     near = list({s["point"]: s for s in near if s.get("trace")}.values())
     lull_rows = [(s, intermittency(s)) for s in near]

@@ -62,3 +62,40 @@ def save_figure(fig, path):
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=110)
     plt.close(fig)
+
+
+def state_rule(points):
+    """How the flow states of `points` (steady or profiles summaries) were
+    decided, in a sentence: chute.measures' one definition, or the analysis'
+    own rule of before (summaries without `definitions`), or both with
+    their counts."""
+    from chute import measures
+    shared = sum(1 for s in points if s.get("definitions", 1) >= 2)
+    now = (f"the project's one flow-state rule (chute.measures, the service's own): at rest below "
+           f"{measures.REST_KINETIC_ENERGY:g} m g d per particle; accelerating or decelerating when the "
+           f"least-squares change over the window exceeds {100 * measures.TREND:g} % of the mean and the "
+           f"scatter about the fit; else steady (scatter under {100 * measures.STEADY_FLUCTUATION:g} % of the "
+           f"mean), avalanching (at least {100 * measures.AVALANCHE_FLUCTUATION:g} %) or irregular")
+    before = (f"the analysis' rule of before the shared definitions: at rest below "
+              f"{measures.REST_KINETIC_ENERGY:g} m g d per particle, accelerating or decelerating when the fitted "
+              "change over the window exceeds 25 % of the mean, intermittent when the standard deviation about "
+              "the mean exceeds 50 % of it, else steady")
+    if shared == len(points):
+        return f"The state is {now}."
+    if shared == 0:
+        return f"The state is {before}."
+    return (f"The state of {shared} of these {len(points)} summaries is {now}; that of the "
+            f"{len(points) - shared} made before is {before}.")
+
+
+def bulk_rule(points):
+    """Over which bins the summaries' bulk phi was averaged (chute.measures'
+    bulk since the shared definitions, 0.2 h-0.8 h before)."""
+    from chute import measures
+    shared = sum(1 for s in points if s.get("definitions", 1) >= 2)
+    now = f"{measures.BULK_RANGE[0]:g} h to {measures.BULK_RANGE[1]:g} h"
+    if shared == len(points):
+        return now
+    if shared == 0:
+        return "0.2 h to 0.8 h"
+    return f"{now} in {shared} summaries, 0.2 h to 0.8 h in the {len(points) - shared} made before"

@@ -37,6 +37,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "client"
 
 import numpy as np  # noqa: E402
 
+from chute.measures import DEFINITIONS, rest_kinetic_energy  # noqa: E402
 from chute.flowline import onset_tilt, stop_bracket, tilt_segments  # noqa: E402
 from chute.profile_average import average_profiles, frames_in_blocks  # noqa: E402
 from chute.recording import open_recording  # noqa: E402
@@ -204,7 +205,7 @@ ONSET_SUSTAINED = 5.0        # [tau]
 
 def onset_summary(point, recording):
     """A static pile tilted slowly: its static height, the ramp, the tilt of
-    first motion (above the rest level, 1e-4 m g d, for 3 samples) and
+    first motion (above the run's rest level for 3 samples) and
     theta_m at each ONSET_LEVELS (None when it never started), both counted
     from the first moment the pile is at rest on the ramp."""
     rec = open_recording(recording)
@@ -221,7 +222,7 @@ def onset_summary(point, recording):
     # Motion left over from the step to the ramp's start (the pile settling
     # after an instant tilt) is not the onset: the ramp counts from the first
     # sample at which the pile is at rest on it.
-    rest_level = float(rec.scene.get("flow_criteria", {}).get("rest_kinetic_energy", 1e-4))
+    rest_level = rest_kinetic_energy(rec.scene)
     settled = np.flatnonzero((t >= ramp_at) & (ke < rest_level))
     on_ramp = t >= (t[settled[0]] if settled.size else np.inf)
     return {
@@ -247,6 +248,7 @@ def write_summary(kind, point, recording, out_path):
     if kind not in KINDS:
         raise ValueError(f"summarize: unknown summary kind '{kind}' (expected {', '.join(KINDS)})")
     summary = KINDS[kind](point, recording)
+    summary["definitions"] = DEFINITIONS  # which definitions of the measures made it (chute.measures)
     out = pathlib.Path(out_path)
     tmp = out.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(summary, indent=1, sort_keys=True) + "\n")

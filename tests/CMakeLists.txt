@@ -41,6 +41,10 @@ chute_test(test_snapshot LIBS chute_io HDF5::HDF5)
 # What a scene will need, estimated before it is built, against built scenes.
 chute_test(test_memory_estimate LIBS chute_io)
 chute_test(test_flow_state)
+# The measures' definitions against the test series the Python analysis also reads.
+find_package(tomlplusplus REQUIRED)
+chute_test(test_measures_series LIBS tomlplusplus::tomlplusplus)
+target_compile_definitions(test_measures_series PRIVATE CHUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chute_test(test_steady_flow LABEL physics-long)
 chute_test(test_threads)
 chute_test(test_scene_files LIBS chute_scenefile)

@@ -97,9 +97,9 @@ TEST(PileMeasures, HeightAndVelocitiesFromAProfileOfAKnownSlab) {
   EXPECT_DOUBLE_EQ(m.bulk_volume_fraction, 0.6);
   EXPECT_NEAR(m.height, 10.0, 0.01);
   EXPECT_NEAR(m.height_from_count, 10.0, 1e-12);
-  EXPECT_NEAR(m.surface_velocity, 9.5, 1e-12);  // bins at 9.25 and 9.75
+  EXPECT_NEAR(m.surface_velocity, 9.0, 1e-12);  // the top 2 d: bins at 8.25 to 9.75, equal phi
   EXPECT_NEAR(m.depth_averaged_velocity, 5.0, 1e-12);
-  EXPECT_NEAR(m.froude_number, 9.5 / std::sqrt(m.height), 1e-12);
+  EXPECT_NEAR(m.froude_number, 9.0 / std::sqrt(m.height), 1e-12);
 }
 
 }  // namespace

@@ -261,7 +261,7 @@ class SteadySummaryTest(unittest.TestCase):
         self.assertEqual(steady_summary(self.recording(lambda t: 5.0 - 0.015 * t)).state, "decelerating")
         # Bursts: at rest but for 1 tau in every 10 (no trend, O(1) fluctuations).
         bursts = steady_summary(self.recording(lambda t: np.where(np.mod(t, 10.0) < 1.0, 2.0, 1e-5)))
-        self.assertEqual(bursts.state, "intermittent")
+        self.assertEqual(bursts.state, "avalanching")
         self.assertAlmostEqual(bursts.kinetic_fluctuation, 3.0, delta=0.1)   # sqrt(p (1 - p)) / p, p = 0.1
         self.assertLess(steady_summary(self.recording(lambda t: np.full_like(t, 0.2))).kinetic_fluctuation, 1e-9)
         # Too few frames in the window for an error bar: no surface velocity rather than a wrong one.
@@ -286,6 +286,6 @@ class SteadySummaryTest(unittest.TestCase):
         self.assertAlmostEqual(s.height.mean, 14.0)
 
     def test_surface_velocity_refuses_an_empty_top(self):
-        from chute.steady import surface_velocity
+        from chute.measures import surface_velocity
         with self.assertRaisesRegex(ValueError, "no filled bin"):
             surface_velocity([0.25, 0.75], [0.5, 0.5], [1.0, 1.0], height=10.0)

@@ -18,6 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, stats
 
+from chute import measures
+
 
 def _tan(theta_deg):
     return np.tan(np.radians(theta_deg))
@@ -90,7 +92,7 @@ def stop_bracket(steps):
     return Bracket(max(stopped), min(flowing))
 
 
-def stop_time(times, kinetic, rest_kinetic_energy=1e-4):
+def stop_time(times, kinetic, rest_kinetic_energy=measures.REST_KINETIC_ENERGY):
     """The time from which the kinetic energy per particle stays below the rest level.
 
     None when the last sample is above it (the pile had not stopped).
@@ -105,7 +107,7 @@ def stop_time(times, kinetic, rest_kinetic_energy=1e-4):
     return float(times[0] if not above.size else times[above[-1] + 1])
 
 
-def onset_tilt(tilts, kinetic, rest_kinetic_energy=1e-4, sustained=3):
+def onset_tilt(tilts, kinetic, rest_kinetic_energy=measures.REST_KINETIC_ENERGY, sustained=3):
     """theta_m: the tilt at which a static pile, tilted slowly, starts to flow.
 
     `tilts` and `kinetic` are samples along the ramp. The onset is the first
@@ -266,15 +268,16 @@ def tilt_segments(recording, rest_kinetic_energy=None, min_rest=10.0):
     then each applied tilt until the next one or the end.
 
     A segment counts as stopped when its kinetic energy per particle falls
-    below the rest level (the scene's flow criterion, 1e-4 m g d by default)
-    and stays there for at least `min_rest` tau until the segment ends.
+    below the rest level (the scene's flow criterion, by default
+    chute.measures.REST_KINETIC_ENERGY) and stays there for at least
+    `min_rest` tau until the segment ends.
     """
     traces = recording.traces
     t = np.asarray(traces["time"], dtype=float)
     ke = np.asarray(traces["kinetic_energy_per_particle"], dtype=float)
     height = np.asarray(traces["height"], dtype=float)
     if rest_kinetic_energy is None:
-        rest_kinetic_energy = float(recording.scene.get("flow_criteria", {}).get("rest_kinetic_energy", 1e-4))
+        rest_kinetic_energy = measures.rest_kinetic_energy(recording.scene)
     changes = [(0.0, float(recording.scene.get("tilt_deg", 0.0)))] + recording.tilt_changes()
     end = recording.end_time()
     segments = []

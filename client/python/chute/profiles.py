@@ -10,18 +10,14 @@ how linear a thin pile's profile is; whether the volume fraction is constant
 through the bulk; and the stress ratio -sigma_xz / sigma_zz of each bulk bin
 against tan(theta). z is the height above the base surface [d], h the pile
 height [d]; "bulk" is the part of the pile away from the base and the free
-surface (from `low` h to `high` h).
+surface (from `low` h to `high` h; by default chute.measures.BULK_RANGE).
 """
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import optimize, stats
 
-
-def bulk_bins(z, h, low, high):
-    """The bins whose centres lie between low h and high h."""
-    z = np.asarray(z, dtype=float)
-    return (z >= low * h) & (z <= high * h)
+from chute.measures import BULK_RANGE, bulk_bins
 
 
 def bagnold_velocity(z, h, amplitude, alpha=1.5):
@@ -77,7 +73,7 @@ def linearity(z, v_x, h, low=0.1, high=0.9):
     return float(r * r)
 
 
-def bulk_constancy(z, phi, phi_error, h, low=0.2, high=0.8):
+def bulk_constancy(z, phi, phi_error, h, low=BULK_RANGE[0], high=BULK_RANGE[1]):
     """(mean phi over the bulk bins, chi^2 per dof of the bins against that
     mean): chi^2 per dof near 1 means constant within the errors."""
     z, phi, err = (np.asarray(a, dtype=float) for a in (z, phi, phi_error))
@@ -97,7 +93,7 @@ def stress_ratio(sigma_xz, sigma_zz):
         return np.where(zz != 0.0, -xz / zz, np.nan)
 
 
-def stress_ratio_deviation(z, sigma_xz, sigma_zz, h, tilt_deg, low=0.2, high=0.8):
+def stress_ratio_deviation(z, sigma_xz, sigma_zz, h, tilt_deg, low=BULK_RANGE[0], high=BULK_RANGE[1]):
     """The bulk bins' -sigma_xz / sigma_zz minus tan(theta): the paper's claim is
     that it vanishes in every bulk bin of a steady flow (the momentum balance
     of a uniform flow down an incline)."""

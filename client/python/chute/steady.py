@@ -5,14 +5,15 @@ window at the end of a run, the depth-averaged velocity (the mean v_x of
 all mobile particles: mass-weighted, Pouliquen's definition), the surface
 velocity (v_x at the top of the pile, the paper's), the height, the bulk
 volume fraction and the kinetic energy, each with its error and the
-correlation time of its series; and whether the flow was at rest, steady
-or still accelerating over the window.
+correlation time of its series; and the flow state over the window. The
+measures' definitions are chute.measures'.
 """
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from chute.profiles import bulk_bins
+from chute import measures
+from chute.measures import bulk_volume_fraction, surface_velocity
 from chute.stats import block_average
 
 
@@ -29,32 +30,12 @@ def _estimate(series, dt):
     return Estimate(b.mean, b.error, b.correlation_time, b.samples)
 
 
-def surface_velocity(z, phi, v_x, height, depth=2.0):
-    """v_x averaged, weighted by the volume fraction, over the bins whose centres
-    lie in the top `depth` of the pile: [height - depth, height]."""
-    z, phi, v_x = (np.asarray(a, dtype=float) for a in (z, phi, v_x))
-    top = (z >= height - depth) & (z <= height)
-    w = phi[top]
-    if not np.any(top) or w.sum() <= 0:
-        raise ValueError(f"surface_velocity: no filled bin in [{height - depth:g}, {height:g}] d")
-    return float(np.sum(w * v_x[top]) / w.sum())
-
-
-def bulk_volume_fraction(z, phi, height, low=0.2, high=0.8):
-    """The mean volume fraction of the bins between low h and high h."""
-    inside = bulk_bins(z, height, low, high)
-    phi = np.asarray(phi, dtype=float)
-    if not np.any(inside):
-        raise ValueError(f"bulk_volume_fraction: no bin in [{low * height:g}, {high * height:g}] d")
-    return float(phi[inside].mean())
-
-
 @dataclass(frozen=True)
 class SteadySummary:
     window: tuple             # (start, end) [tau]
-    state: str                # "at_rest", "steady", "intermittent", "accelerating" or "decelerating"
+    state: str                # one of chute.measures.FLOW_STATES, over the window
     kinetic_trend: float      # relative change of the kinetic energy over the window (linear fit)
-    kinetic_fluctuation: float  # standard deviation / mean of the kinetic energy over the window
+    kinetic_fluctuation: float  # scatter of the kinetic energy about that fit / its mean
     mean_velocity: Estimate   # depth-averaged (all particles) v_x [sqrt(g d)]
     surface_velocity: object  # Estimate, or None when at rest or without profiles
     height: Estimate          # [d]
@@ -65,18 +46,16 @@ class SteadySummary:
         return asdict(self)
 
 
-def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=1e-4, trend_limit=0.25,
-                   intermittent_fluctuation=0.5):
+def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=measures.REST_KINETIC_ENERGY):
     """Averages over the run's last (1 - skip_fraction), which the campaign
     makes long enough to be past the approach to the steady state.
 
-    The state says whether the averages describe a steady flow: at rest
-    (mean kinetic energy below the rest level), accelerating or
-    decelerating (the kinetic energy's fitted change over the window beyond
-    `trend_limit` of its mean, the service's own criterion), intermittent
-    (avalanche-like: the kinetic energy's standard deviation beyond
-    `intermittent_fluctuation` of its mean, the paper's O(1) fluctuations
-    and the service's avalanche criterion), else steady.
+    The state says whether the averages describe a steady flow: the flow
+    state of the window's kinetic energy by the project's one definition
+    (chute.measures.classify_flow, the service's own), with the run's rest
+    level. Whether the window is steady in the paper's sense (no
+    significant trend, far enough from the last tilt change) is
+    chute.stationarity's test.
     """
     tr = recording.traces
     t = np.asarray(tr["time"], dtype=float)
@@ -87,18 +66,9 @@ def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=1e-4,
         raise ValueError(f"steady_summary: {inside.sum()} trace samples in [{start:g}, {end:g}] tau, need 32")
     dt = float(np.median(np.diff(t[inside])))
     ke = np.asarray(tr["kinetic_energy_per_particle"], dtype=float)[inside]
-    ts = t[inside]
-    slope = np.polyfit(ts - ts.mean(), ke, 1)[0]
-    trend = float(slope * (ts[-1] - ts[0]) / ke.mean()) if ke.mean() > 0 else 0.0
-    fluctuation = float(ke.std() / ke.mean()) if ke.mean() > 0 else 0.0
-    if ke.mean() < rest_kinetic_energy:
-        state = "at_rest"
-    elif abs(trend) > trend_limit:
-        state = "accelerating" if trend > 0 else "decelerating"
-    elif fluctuation > intermittent_fluctuation:
-        state = "intermittent"
-    else:
-        state = "steady"
+    stats = measures.flow_statistics(ke)
+    state = measures.classify_flow(ke, rest_kinetic_energy=rest_kinetic_energy)
+    trend, fluctuation = stats.relative_trend, stats.relative_fluctuation
     height = _estimate(np.asarray(tr["height"], dtype=float)[inside], dt)
     surface = phi_bulk = None
     pr = recording.profiles

@@ -1,0 +1,148 @@
+"""The project's definitions of its measures, for the analysis.
+
+The same as the engine's (engine/chute/flow_state.hpp and
+engine/chute/pile_measures.hpp); docs/measures.md states each once, and
+tests/data/measures.toml pins both languages to the same answers
+(tests/python/test_measures_series.py here, tests/test_measures_series.cpp
+for the engine).
+
+- The flow state of a window of kinetic energy per particle, equally spaced
+  in time: at rest below the rest level; accelerating or decelerating when
+  the least-squares change over the window exceeds both `trend` of the mean
+  and the scatter about the fit; otherwise steady (scatter under
+  `steady_fluctuation` of the mean), avalanching (at least
+  `avalanche_fluctuation`) or irregular (between).
+- The profile height: where phi falls to half its bulk value, searched from
+  the top down. The trace's height (twice the particles' mean height above
+  the base surface) is the other height, and the one the campaigns' windows
+  use.
+- The bulk: bins with centres in [BULK_RANGE[0] h, BULK_RANGE[1] h].
+- The surface velocity: v_x weighted by phi over the bins with centres in
+  [h - SURFACE_DEPTH, h] (empty bins have no weight).
+- The depth-averaged velocity: sum phi v_x / sum phi over every bin.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+# The definitions' version, written into each campaign summary: 2 since the
+# one definition per measure (1, or no field: Python's own before, with the
+# bulk over 0.2 h-0.8 h and the flow state's fluctuation about the mean).
+DEFINITIONS = 2
+
+REST_KINETIC_ENERGY = 1e-4     # per particle [m g d]
+STEADY_FLUCTUATION = 0.10      # scatter about the fit / mean
+TREND = 0.25                   # |fitted change over the window| / mean
+AVALANCHE_FLUCTUATION = 0.5    # scatter about the fit / mean
+BULK_RANGE = (0.25, 0.75)      # of the height
+SURFACE_DEPTH = 2.0            # [d]
+
+def rest_kinetic_energy(scene):
+    """The rest level a run used: its scene's flow criteria, else the default."""
+    return float(scene.get("flow_criteria", {}).get("rest_kinetic_energy", REST_KINETIC_ENERGY))
+
+
+FLOW_STATES = ("at_rest", "steady", "accelerating", "decelerating", "avalanching", "irregular")
+
+
+@dataclass(frozen=True)
+class FlowStatistics:
+    mean: float
+    relative_fluctuation: float   # scatter about the least-squares line / mean
+    relative_trend: float         # the line's change over the window / mean
+
+
+def flow_statistics(kinetic_energy):
+    """Mean, trend and scatter about the trend of samples equally spaced in time."""
+    ke = np.asarray(kinetic_energy, dtype=float)
+    if ke.size < 3:
+        raise ValueError(f"a flow state needs at least 3 samples, got {ke.size}")
+    mean = float(ke.mean())
+    t = np.arange(ke.size) - 0.5 * (ke.size - 1)
+    slope = float(np.sum(t * (ke - mean)) / np.sum(t * t))
+    residual = float(np.mean((ke - mean - slope * t) ** 2))
+    if mean <= 0.0:
+        return FlowStatistics(mean, 0.0, 0.0)
+    return FlowStatistics(mean, float(np.sqrt(residual)) / mean, slope * (ke.size - 1) / mean)
+
+
+def classify_flow(kinetic_energy, rest_kinetic_energy=REST_KINETIC_ENERGY, steady_fluctuation=STEADY_FLUCTUATION,
+                  trend=TREND, avalanche_fluctuation=AVALANCHE_FLUCTUATION):
+    """One of FLOW_STATES for a window of kinetic energy per particle."""
+    s = flow_statistics(kinetic_energy)
+    if s.mean < rest_kinetic_energy:
+        return "at_rest"
+    # A trend counts when it beats the scatter about it too: an avalanching
+    # pile's bursts make spurious trends in a window.
+    if abs(s.relative_trend) > max(trend, s.relative_fluctuation):
+        return "accelerating" if s.relative_trend > 0 else "decelerating"
+    if s.relative_fluctuation < steady_fluctuation:
+        return "steady"
+    if s.relative_fluctuation >= avalanche_fluctuation:
+        return "avalanching"
+    return "irregular"
+
+
+def _arrays(*arrays):
+    return (np.asarray(a, dtype=float) for a in arrays)
+
+
+def bulk_bins(z, height, low=BULK_RANGE[0], high=BULK_RANGE[1]):
+    """The bins whose centres lie between low h and high h (the bulk by default)."""
+    z = np.asarray(z, dtype=float)
+    return (z >= low * height) & (z <= high * height)
+
+
+def profile_height(z, phi, bulk_volume_fraction):
+    """Where phi falls through half of `bulk_volume_fraction`, searched from the
+    top down, interpolated linearly between bin centres; 0 if it never does."""
+    z, phi = _arrays(z, phi)
+    level = 0.5 * bulk_volume_fraction
+    for b in range(z.size - 1, 0, -1):
+        if phi[b - 1] >= level and phi[b] < level:
+            return float(z[b - 1] + (phi[b - 1] - level) / (phi[b - 1] - phi[b]) * (z[b] - z[b - 1]))
+    return 0.0
+
+
+def bulk_volume_fraction(z, phi, height):
+    """The mean phi of the bulk bins of a pile of `height`."""
+    inside = bulk_bins(z, height)
+    if not np.any(inside):
+        raise ValueError(f"bulk_volume_fraction: no bin in [{BULK_RANGE[0] * height:g}, "
+                         f"{BULK_RANGE[1] * height:g}] d")
+    return float(np.asarray(phi, dtype=float)[inside].mean())
+
+
+def pile_profile_height(z, phi):
+    """The profile height with its bulk found in two passes, as the engine's
+    measure_pile: a first height from phi_max / 2, the bulk inside it, then
+    the height at half that bulk. Returns (height, phi_bulk)."""
+    z, phi = _arrays(z, phi)
+    bulk = bulk_volume_fraction(z, phi, profile_height(z, phi, float(phi.max())))
+    return profile_height(z, phi, bulk), bulk
+
+
+def surface_layer(z, height):
+    """The bins whose centres lie in the surface layer [h - SURFACE_DEPTH, h]."""
+    z = np.asarray(z, dtype=float)
+    return (z >= height - SURFACE_DEPTH) & (z <= height)
+
+
+def surface_velocity(z, phi, v_x, height):
+    """v_x weighted by phi over the surface layer of a pile of `height`."""
+    z, phi, v_x = _arrays(z, phi, v_x)
+    # Empty bins carry no weight (and may hold no velocity: NaN).
+    top = surface_layer(z, height) & (phi > 0)
+    w = phi[top]
+    if not np.any(top):
+        raise ValueError(f"surface_velocity: no filled bin in [{height - SURFACE_DEPTH:g}, {height:g}] d")
+    return float(np.sum(w * v_x[top]) / w.sum())
+
+
+def depth_averaged_velocity(phi, v_x):
+    """sum phi v_x / sum phi over every bin: the mass-weighted mean of the pile."""
+    phi, v_x = _arrays(phi, v_x)
+    filled = phi > 0
+    if not np.any(filled):
+        raise ValueError("depth_averaged_velocity: the profile holds no particles")
+    return float(np.sum(phi[filled] * v_x[filled]) / phi[filled].sum())
