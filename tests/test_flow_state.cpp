@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <optional>
 
 #include "chute/errors.hpp"
 #include "chute/flow_state.hpp"
@@ -54,6 +55,50 @@ TEST(FlowStateCriteria, StatisticsMatchAHandCalculation) {
   EXPECT_DOUBLE_EQ(s.mean, 2.0);
   EXPECT_DOUBLE_EQ(s.relative_trend, 1.0);
   EXPECT_NEAR(s.relative_fluctuation, 0.0, 1e-15);
+}
+
+// The last state a live window gave for `series`, fed sample by sample.
+FlowState live_state(const std::vector<double>& series, std::size_t samples) {
+  FlowStateWindow window(samples);
+  std::optional<FlowState> last;
+  for (double e : series)
+    if (auto s = window.add(e)) last = s;
+  EXPECT_TRUE(last.has_value());
+  return last.value_or(FlowState::irregular);
+}
+
+TEST(FlowStateWindow, ATrendTooSlowForTheShortWindowIsNotSteady) {
+  // A pile approaching its steady flow: +2 % of the mean per short window of
+  // 20 samples, with 1 % scatter. Each short window alone looks steady.
+  auto noise = [](int k) { return std::sin(1.7 * k) + 0.5 * std::sin(0.37 * k + 1.0); };
+  const auto rising = trace(400, [&](int k) { return 0.5 * (1.0 + 0.001 * k) * (1.0 + 0.01 * noise(k)); });
+  const std::vector<double> last_window(rising.end() - 20, rising.end());
+  EXPECT_EQ(classify_flow(last_window), FlowState::steady);
+  EXPECT_EQ(live_state(rising, 20), FlowState::accelerating);
+  // Falling as slowly: decelerating. Flat: steady, however long.
+  const auto falling = trace(400, [&](int k) { return 0.5 * (1.0 - 0.001 * k) * (1.0 + 0.01 * noise(k)); });
+  EXPECT_EQ(live_state(falling, 20), FlowState::decelerating);
+  const auto flat = trace(800, [&](int k) { return 0.5 * (1.0 + 0.01 * noise(k)); });
+  EXPECT_EQ(live_state(flat, 20), FlowState::steady);
+  // A run's first windows: the long window judges from 3 means on only, so
+  // the first two windows of the rise are steady, as the short window says.
+  const std::vector<double> start(rising.begin(), rising.begin() + 40);
+  EXPECT_EQ(live_state(start, 20), FlowState::steady);
+}
+
+TEST(FlowStateWindow, SpansAndRefusals) {
+  FlowStateWindow window(4);
+  for (int k = 0; k < 3; ++k) EXPECT_FALSE(window.add(1.0).has_value()) << "sample " << k;
+  EXPECT_EQ(window.add(1.0), FlowState::steady);
+  EXPECT_EQ(window.trend_span(), 0u);  // one mean: no long window yet
+  for (int k = 0; k < 8; ++k) (void)window.add(1.0);
+  EXPECT_EQ(window.trend_span(), 3u);
+  for (int k = 0; k < 100; ++k) (void)window.add(1.0);
+  EXPECT_EQ(window.trend_span(), FlowStateWindow::kTrendWindows);
+  EXPECT_THROW(FlowStateWindow(2), InputError);
+  FlowCriteria bad;
+  bad.trend = -1.0;
+  EXPECT_THROW(FlowStateWindow(5, bad), InputError);
 }
 
 std::vector<double> kinetic_trace(Simulation& sim, int samples, std::int64_t every) {

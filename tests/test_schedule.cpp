@@ -5,6 +5,7 @@
 // once, order kept across a restart).
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <set>
 
@@ -185,6 +186,12 @@ TEST_F(Schedule, AHoldUntilAFlowStateHoldsAtTheClassificationAndLogsItsStep) {
   EXPECT_GT(held.step(), 0);
   EXPECT_EQ(held.step() % 100, 0) << "not at a trace sample (every 100 steps)";
   EXPECT_EQ(held.hold_step(), held.step());
+  // It says over which windows it judged: the profile window's trace samples
+  // (500 steps), and a long window of whole short ones.
+  EXPECT_NEAR(held.flow_window_tau(), 500 * held.scene().time_step(), 1e-12);
+  const double windows = held.flow_trend_window_tau() / held.flow_window_tau();
+  EXPECT_NEAR(windows, std::round(windows), 1e-9);
+  EXPECT_TRUE(windows == 0.0 || windows >= 3.0) << windows;
   // The server logged the step as a Hold of its own.
   const auto records = log_of(run);
   ASSERT_FALSE(records.empty());

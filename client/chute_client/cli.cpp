@@ -34,7 +34,8 @@ void print_run(const Session& s, const v1::RunInfo& info) {
     return;
   }
   *s.out << info.run_id() << "  " << run_phase_name(info.phase()) << "  step " << info.step() << "  t "
-         << info.time() << " tau  tilt " << info.tilt_deg() << " deg  " << flow_state_name(info.flow_state());
+         << info.time() << " tau  tilt " << info.tilt_deg() << " deg  "
+         << flow_state_text(info.flow_state(), info.flow_window_tau(), info.flow_trend_window_tau());
   if (!info.label().empty()) *s.out << "  " << info.label();
   if (info.phase() == v1::RUN_PHASE_QUEUED) *s.out << "  (queue position " << info.queue_position() << ")";
   if (info.held()) *s.out << "  (held at step " << info.hold_step() << ")";

@@ -134,6 +134,14 @@ std::string without_prefix(const std::string& name, const std::string& prefix) {
 std::string flow_state_name(v1::FlowState state) {
   return without_prefix(v1::FlowState_Name(state), "FLOW_STATE_");
 }
+std::string flow_state_text(v1::FlowState state, double window_tau, double trend_window_tau) {
+  std::string text = flow_state_name(state);
+  if (!(window_tau > 0.0)) return text;
+  std::ostringstream windows;
+  windows << " (" << window_tau << " tau";
+  if (trend_window_tau > 0.0) windows << ", trend " << trend_window_tau << " tau";
+  return text + windows.str() + ")";
+}
 std::string run_phase_name(v1::RunPhase phase) {
   return without_prefix(v1::RunPhase_Name(phase), "RUN_PHASE_");
 }

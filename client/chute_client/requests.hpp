@@ -29,6 +29,9 @@ struct StartOptions {
 // FLOW_STATE_STEADY -> STEADY, RUN_PHASE_RUNNING -> RUNNING.
 std::string flow_state_name(v1::FlowState state);
 std::string run_phase_name(v1::RunPhase phase);
+// The flow state with the windows it was judged over, as the CLI prints it:
+// "STEADY (1 tau, trend 20 tau)"; the bare name while nothing was judged.
+std::string flow_state_text(v1::FlowState state, double window_tau, double trend_window_tau);
 
 // Throws ClientError(kUsage) for an unreadable or invalid scene file.
 v1::Request start_request(const StartOptions& options);

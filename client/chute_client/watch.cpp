@@ -106,7 +106,9 @@ int watch_run(const Session& session, const std::string& run_id) {
       header.tilt_deg = reply.runs(0).tilt_deg();
       header.step = reply.runs(0).step();
       header.time = reply.runs(0).time();
-      header.flow_state = flow_state_name(reply.runs(0).flow_state());
+      const v1::RunInfo& info = reply.runs(0);
+      header.flow_state =
+          flow_state_text(info.flow_state(), info.flow_window_tau(), info.flow_trend_window_tau());
     }
     stream.take_latest(reply);
   }
@@ -138,7 +140,8 @@ int watch_run(const Session& session, const std::string& run_id) {
     }
     if (m.has_status()) {
       const auto event = m.status().event();
-      header.flow_state = flow_state_name(m.status().flow_state());
+      const v1::RunStatus& s = m.status();
+      header.flow_state = flow_state_text(s.flow_state(), s.flow_window_tau(), s.flow_trend_window_tau());
       // A change of flow state shows as the state itself, already in the header.
       header.event = event == v1::RunStatus::FLOW_STATE ? std::string() : v1::RunStatus::Event_Name(event);
       if (event == v1::RunStatus::FAILED) {

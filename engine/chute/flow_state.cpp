@@ -63,6 +63,32 @@ FlowState classify_flow(const std::vector<double>& ke, const FlowCriteria& c) {
   return FlowState::irregular;
 }
 
+FlowStateWindow::FlowStateWindow(std::size_t samples, const FlowCriteria& criteria, std::size_t trend_windows)
+    : samples_(samples), trend_windows_(trend_windows), criteria_(criteria) {
+  if (samples < 3)
+    throw InputError("samples",
+                     "a flow-state window needs at least 3 samples, got " + std::to_string(samples));
+  validate(criteria);
+}
+
+std::optional<FlowState> FlowStateWindow::add(double ke) {
+  recent_.push_back(ke);
+  if (recent_.size() > samples_) recent_.pop_front();
+  // One mean per short window, of consecutive windows that do not overlap.
+  if (++since_mean_ == samples_) {
+    since_mean_ = 0;
+    double sum = 0.0;
+    for (double e : recent_) sum += e;
+    means_.push_back(sum / static_cast<double>(recent_.size()));
+    if (means_.size() > trend_windows_) means_.pop_front();
+  }
+  if (recent_.size() < samples_) return std::nullopt;
+  const FlowState now = classify_flow(std::vector<double>(recent_.begin(), recent_.end()), criteria_);
+  if (now != FlowState::steady || trend_span() == 0) return now;
+  const FlowState slow = classify_flow(std::vector<double>(means_.begin(), means_.end()), criteria_);
+  return slow == FlowState::accelerating || slow == FlowState::decelerating ? slow : now;
+}
+
 std::string to_string(FlowState state) {
   switch (state) {
     case FlowState::at_rest:

@@ -13,6 +13,9 @@
 //   avalanching   no trend but fluctuations of order one (std >= 50 % of the mean)
 //                 around a small mean;
 //   irregular     none of these (between steady and avalanching).
+#include <cstddef>
+#include <deque>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -42,5 +45,36 @@ FlowState classify_flow(const std::vector<double>& kinetic_energy_per_particle,
                         const FlowCriteria& criteria = {});
 
 std::string to_string(FlowState state);
+
+// The live flow state of a run: judged over a short window of trace samples,
+// and over a long one made of the means of the last `trend_windows` short
+// windows. A trend too slow to show in the short window (a pile still
+// approaching its steady flow over ~100 tau, whose short windows each look
+// steady) shows in the long one: a short window that would be steady is then
+// accelerating or decelerating, as the long window says. The long window
+// judges from 3 means on, so it is shorter than trend_windows short windows
+// in a run's first ones.
+class FlowStateWindow {
+ public:
+  static constexpr std::size_t kTrendWindows = 20;
+
+  // `samples` per short window (at least 3, InputError otherwise).
+  explicit FlowStateWindow(std::size_t samples, const FlowCriteria& criteria = {},
+                           std::size_t trend_windows = kTrendWindows);
+
+  // Adds one sample; the state once a short window is full, else nothing.
+  std::optional<FlowState> add(double kinetic_energy_per_particle);
+
+  std::size_t samples() const { return samples_; }
+  // How many short windows the long one spans now (0 while it judges nothing).
+  std::size_t trend_span() const { return means_.size() >= 3 ? means_.size() : 0; }
+
+ private:
+  std::size_t samples_, trend_windows_;
+  FlowCriteria criteria_;
+  std::deque<double> recent_;  // the last `samples_` samples
+  std::deque<double> means_;   // the means of the last short windows, one per window
+  std::size_t since_mean_ = 0;
+};
 
 }  // namespace chute

@@ -96,6 +96,8 @@ v1::RunInfo Run::info() const {
   i.set_time(static_cast<double>(shared_.step.load()) * setup_.config.scene.engine.time_step);
   i.set_tilt_deg(shared_.tilt.load());
   i.set_flow_state(static_cast<v1::FlowState>(shared_.flow_state.load()));
+  i.set_flow_window_tau(shared_.flow_window_tau.load());
+  i.set_flow_trend_window_tau(shared_.flow_trend_window_tau.load());
   {
     std::lock_guard lock(shared_.mutex);
     i.set_failure_reason(shared_.failure);

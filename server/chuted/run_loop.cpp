@@ -6,6 +6,7 @@
 #include <deque>
 #include <limits>
 #include <map>
+#include <optional>
 
 #include "chute/depth_profile.hpp"
 #include "chute/errors.hpp"
@@ -146,8 +147,10 @@ class RunLoop {
       pending_.emplace(r.record.step(), Pending{r.record, r.wait_resolved});
     profiler_.emplace(setup_.config.profile, *sim_);
     open_snapshots();
-    kinetic_window_ = static_cast<std::size_t>(std::max<std::int64_t>(
-        3, setup_.config.profile.window / std::max<std::int64_t>(1, setup_.config.trace_interval)));
+    flow_window_.emplace(
+        static_cast<std::size_t>(std::max<std::int64_t>(
+            3, setup_.config.profile.window / std::max<std::int64_t>(1, setup_.config.trace_interval))),
+        setup_.config.flow);
     shared_.phase = control_.paused() ? v1::RUN_PHASE_PAUSED : v1::RUN_PHASE_RUNNING;
     report_progress();
     publish_status(v1::RunStatus::STARTED);
@@ -388,11 +391,13 @@ class RunLoop {
       to_proto(s, m.mutable_trace());
       m.mutable_trace()->set_tilt_deg(tilt);
       send_stream(m);
-      kinetic_.push_back(s.kinetic_energy_per_particle);
-      if (kinetic_.size() > kinetic_window_) kinetic_.pop_front();
-      if (kinetic_.size() == kinetic_window_) {
-        const v1::FlowState state = to_proto(
-            classify_flow(std::vector<double>(kinetic_.begin(), kinetic_.end()), setup_.config.flow));
+      if (const std::optional<FlowState> judged = flow_window_->add(s.kinetic_energy_per_particle)) {
+        const v1::FlowState state = to_proto(*judged);
+        const double window_tau = static_cast<double>(flow_window_->samples()) *
+                                  static_cast<double>(setup_.config.trace_interval) *
+                                  setup_.config.scene.engine.time_step;
+        shared_.flow_window_tau = window_tau;
+        shared_.flow_trend_window_tau = static_cast<double>(flow_window_->trend_span()) * window_tau;
         if (state != shared_.flow_state.load()) {
           shared_.flow_state = state;
           publish_status(v1::RunStatus::FLOW_STATE);
@@ -482,7 +487,7 @@ class RunLoop {
     }
     v1::StreamMessage m = header();
     m.mutable_status()->set_event(v1::RunStatus::WARNING);
-    m.mutable_status()->set_flow_state(static_cast<v1::FlowState>(shared_.flow_state.load()));
+    set_flow(m.mutable_status());
     m.mutable_status()->set_reason(why);
     send_stream(m);
   }
@@ -543,7 +548,7 @@ class RunLoop {
     }
     v1::StreamMessage m = header();
     m.mutable_status()->set_event(v1::RunStatus::FAILED);
-    m.mutable_status()->set_flow_state(static_cast<v1::FlowState>(shared_.flow_state.load()));
+    set_flow(m.mutable_status());
     m.mutable_status()->set_reason(reason);
     send_stream(m);
     reject_queued("has failed: " + reason);
@@ -575,10 +580,17 @@ class RunLoop {
     return m;
   }
 
+  // The flow state and the windows it was judged over, as every status event carries them.
+  void set_flow(v1::RunStatus* status) const {
+    status->set_flow_state(static_cast<v1::FlowState>(shared_.flow_state.load()));
+    status->set_flow_window_tau(shared_.flow_window_tau.load());
+    status->set_flow_trend_window_tau(shared_.flow_trend_window_tau.load());
+  }
+
   void publish_status(v1::RunStatus::Event event) {
     v1::StreamMessage m = header();
     m.mutable_status()->set_event(event);
-    m.mutable_status()->set_flow_state(static_cast<v1::FlowState>(shared_.flow_state.load()));
+    set_flow(m.mutable_status());
     send_stream(m);
   }
 
@@ -610,8 +622,7 @@ class RunLoop {
   std::multimap<std::int64_t, Pending> pending_;
   bool wait_resolved_ = false;
   bool io_paused_ = false;  // the event log could not be written (pause_for_io)
-  std::deque<double> kinetic_;
-  std::size_t kinetic_window_ = 3;
+  std::optional<FlowStateWindow> flow_window_;
   // The tilts the steps of the profile frame being gathered integrated with.
   double window_tilt_low_ = std::numeric_limits<double>::infinity();
   double window_tilt_high_ = -std::numeric_limits<double>::infinity();

@@ -58,6 +58,9 @@ struct RunShared {
 
   std::atomic<int> phase{v1::RUN_PHASE_PREPARING};
   std::atomic<int> flow_state{v1::FLOW_STATE_UNSPECIFIED};
+  // The windows the flow state was judged over [tau] (FlowStateWindow).
+  std::atomic<double> flow_window_tau{0.0};
+  std::atomic<double> flow_trend_window_tau{0.0};
   std::atomic<std::int64_t> step{0};
   // The tilt the run's next step integrates with (RunControl owns the tilt;
   // this is its reported copy).
