@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "chute/errors.hpp"
+#include "chute/tilt.hpp"
 
 namespace chute {
 
@@ -112,8 +113,7 @@ void validate(const SceneSpec& s) {
   };
   require(s.pile_count > 0, "N", "the number of particles must be > 0, got " + std::to_string(s.pile_count));
   require(s.pile_count <= 50'000'000, "N", "at most 50000000 particles, got " + std::to_string(s.pile_count));
-  require(s.tilt_deg >= 0.0 && s.tilt_deg < 90.0, "tilt_deg",
-          "tilt must be in [0, 90) degrees, got " + format_number(s.tilt_deg));
+  require_tilt(s.tilt_deg);
   require(s.polydispersity >= 0.0 && s.polydispersity <= 0.3, "polydispersity",
           "relative width must be in [0, 0.3], got " + format_number(s.polydispersity));
   require(s.slab_thickness > 0.0 && s.slab_thickness <= 20.0, "slab_thickness",

@@ -8,6 +8,7 @@
 
 #include "chute/errors.hpp"
 #include "chute/rough_base.hpp"
+#include "chute/tilt.hpp"
 
 namespace chute {
 
@@ -124,8 +125,7 @@ void Simulation::check_and_prepare(const std::vector<ContactHistory>& contacts) 
 }
 
 void Simulation::set_tilt_deg(double tilt_deg) {
-  if (!(tilt_deg >= 0.0 && tilt_deg < 90.0))
-    throw InputError("tilt_deg", "tilt must be in [0, 90) degrees, got " + format_number(tilt_deg));
+  require_tilt(tilt_deg);
   tilt_deg_ = tilt_deg;
   const double theta = tilt_deg * kPi / 180.0;
   gravity_ = parameters_.gravity * Vec3(std::sin(theta), 0.0, -std::cos(theta));

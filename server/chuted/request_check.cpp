@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "chute/errors.hpp"
+#include "chute/tilt.hpp"
 #include "chute_scenejson/scene_error.hpp"
 
 namespace chute::server {
@@ -149,9 +150,7 @@ std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunCo
       const auto& c = r.set_tilt();
       if (c.run_id().empty()) return RequestError{"set_tilt.run_id", "required"};
       if (!c.has_tilt_deg()) return RequestError{"set_tilt.tilt_deg", "required"};
-      if (!(c.tilt_deg() >= 0.0 && c.tilt_deg() < 90.0))
-        return RequestError{"set_tilt.tilt_deg",
-                            "tilt must be in [0, 90) degrees, got " + format_number(c.tilt_deg())};
+      if (const auto problem = tilt_problem(c.tilt_deg())) return RequestError{"set_tilt.tilt_deg", *problem};
       if (c.has_ramp_rate_deg_per_tau() &&
           !(std::isfinite(c.ramp_rate_deg_per_tau()) && c.ramp_rate_deg_per_tau() > 0.0))
         return RequestError{"set_tilt.ramp_rate_deg_per_tau", "must be a positive rate in deg/tau, got " +
