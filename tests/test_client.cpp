@@ -35,6 +35,7 @@
 #include "chute_files/hdf5_data.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/snapshot.hpp"
+#include "small_pile.hpp"
 
 namespace {
 
@@ -684,11 +685,7 @@ TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
 // chutectl inspect reads checkpoints and snapshot series without the engine
 // (from the layout chute_io writes): the numbers it prints are the state's.
 TEST(ClientInspect, SummarisesACheckpointAndASnapshotSeries) {
-  SceneSpec spec;
-  spec.length_x = 6.0;
-  spec.length_y = 5.0;
-  spec.pile_count = 120;
-  spec.base = BaseKind::monolayer;
+  SceneSpec spec = chute::testing::small_pile(120, 6.0, 5.0);
   spec.tilt_deg = 21.5;
   Simulation sim = build_scene(spec);
   sim.run(300);

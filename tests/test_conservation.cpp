@@ -26,6 +26,7 @@
 #include "chute/rough_base.hpp"
 #include "chute/scene.hpp"
 #include "chute/simulation.hpp"
+#include "small_pile.hpp"
 
 namespace chute {
 namespace {
@@ -80,11 +81,7 @@ double total_energy_here(const Simulation& sim) {
 TEST(EnergyConservation, FrictionlessUndampedPileOnATiltedRoughBase) {
   const auto start = std::chrono::steady_clock::now();
   // A settled pile of 300 on a 6 x 6 monolayer, built with the seed's law...
-  SceneSpec spec;
-  spec.length_x = 6.0;
-  spec.length_y = 6.0;
-  spec.pile_count = 300;
-  spec.base = BaseKind::monolayer;
+  SceneSpec spec = testing::small_pile(300, 6.0, 6.0);
   spec.tilt_deg = 0.0;
   spec.seed = 5;
   const Simulation settled = build_scene(spec);
@@ -150,11 +147,7 @@ TEST(EnergyConservation, FrictionlessUndampedPileOnATiltedRoughBase) {
 // renumbered 0..N-1. Built once for the tests below.
 const Particles& settled_polydisperse_pile() {
   static const Particles pile = [] {
-    SceneSpec spec;
-    spec.length_x = 6.0;
-    spec.length_y = 6.0;
-    spec.pile_count = 300;
-    spec.base = BaseKind::monolayer;
+    SceneSpec spec = testing::small_pile(300, 6.0, 6.0);
     spec.polydispersity = 0.2;
     spec.tilt_deg = 0.0;
     spec.seed = 3;

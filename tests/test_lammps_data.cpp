@@ -12,6 +12,7 @@
 #include "chute/errors.hpp"
 #include "chute/scene.hpp"
 #include "chute_io/lammps_data.hpp"
+#include "small_pile.hpp"
 
 namespace chute {
 namespace {
@@ -19,11 +20,7 @@ namespace {
 using namespace chute_io;  // the reader and writer under test
 
 Simulation small_scene() {
-  SceneSpec spec;
-  spec.pile_count = 300;
-  spec.length_x = 8.0;
-  spec.length_y = 6.0;
-  spec.base = BaseKind::monolayer;
+  SceneSpec spec = testing::small_pile(300, 8.0, 6.0);
   spec.settle_time = 1.0;
   spec.relax_time = 0.2;
   Simulation sim = build_scene(spec);

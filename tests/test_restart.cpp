@@ -7,6 +7,7 @@
 #include "chute/errors.hpp"
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
+#include "small_pile.hpp"
 #include "test_util.hpp"
 
 namespace chute {
@@ -77,12 +78,7 @@ TEST(Restart, RestoredStateContinuesBitForBit) {
 }
 
 TEST(Restart, RefusesAnInconsistentState) {
-  SceneSpec spec;
-  spec.length_x = 6.0;
-  spec.length_y = 6.0;
-  spec.pile_count = 100;
-  spec.base = BaseKind::monolayer;
-  const Simulation sim = build_scene(spec);
+  const Simulation sim = build_scene(testing::small_pile(100, 6.0, 6.0));
   SimulationState bad = sim.state();
   bad.particles.force.pop_back();
   EXPECT_THROW(Simulation::restore(bad), InputError);
