@@ -208,4 +208,5 @@ def report(results, figures, fit, flow_points, onset_points):
             spreads[kind] = systematic_spread(rule, kind, fit, rng)
         froude_figure(rule, fit, fits, figures / "froude.png")
     said = f"{len(points)} points, {len(rule)} in the flow rule"
-    return section(points, rule, fit, fits, spreads), said, {"points": points, "fits": fits, "spreads": spreads}
+    return section(points, rule, fit, fits, spreads), said, {"points": points, "fits": fits, "spreads": spreads,
+                                                              "rule": rule}

@@ -13,7 +13,7 @@ Bagnold's rheology both say 2). The intermittency near theta_r is read
 from the kinetic-energy traces in 0.5-tau means over the same window.
 """
 import numpy as np
-from report_common import as_array, load_summaries, pyplot, save_figure
+from report_common import Row, as_array, load_summaries, pyplot, save_figure
 
 from scipy import stats
 
@@ -431,28 +431,35 @@ def report(results_dir, figures):
         kinetic_figure(near, figures / "intermittency.png")
     settings = (a_points or b_points)[0]["settings"]
     said = f"route A {len(route_a)} piles, route B {len(route_b)} tilts"
-    return section(route_a, route_b, collapse, lull_rows, settings), said, {"rows": table_rows(route_a, route_b)}
+    return section(route_a, route_b, collapse, lull_rows, settings), said, {"rows": table_rows(route_a, route_b, {s["point"]: s for s in points})}
 
 
-def table_rows(route_a, route_b):
-    """The side-by-side table's rows for the profile claims."""
+def table_rows(route_a, route_b, summaries):
+    """The side-by-side table's rows for the profile claims (`summaries`: by point name)."""
     rows = []
+
+    def behind(records):
+        return tuple(summaries[r["point"]] for r in records)
+
     thick = [r for r in route_a if r["h"] >= THICK and r["bagnold"]]
     if thick:
-        rows.append("| Bagnold exponent alpha, thick piles at 24 deg | 3/2 | "
-                    + "; ".join(f"{r['bagnold'].alpha:.2f} ± {r['bagnold'].alpha_error:.2f} (h = {r['h']:.0f})"
-                                for r in thick) + f" (states: {', '.join(sorted({r['state'] for r in thick}))}) | "
-                    "froude (route A) |")
+        rows.append(Row("Bagnold exponent alpha, thick piles at 24 deg", "3/2",
+                        "; ".join(f"{r['bagnold'].alpha:.2f} ± {r['bagnold'].alpha_error:.2f} (h = {r['h']:.0f})"
+                                  for r in thick) + f" (states: {', '.join(sorted({r['state'] for r in thick}))})",
+                        "froude (route A)", behind(thick), steady_claim=True))
     every = list({r["point"]: r for r in route_a + route_b}.values())
     steady = [r for r in every if r["state"] == "steady" and r["stress"]]
     if steady:
-        rows.append("| bulk -sigma_xz / sigma_zz - tan theta, steady flows | 0 | "
-                    + "; ".join(f"{r['stress']['mean_ratio'] - r['stress']['tan']:+.4f} ± {r['stress']['error']:.4f}"
-                                f" (N = {r['n']}, {r['tilt']:g} deg)" for r in steady) + " | froude |")
+        rows.append(Row("bulk -sigma_xz / sigma_zz - tan theta, steady flows", "0",
+                        "; ".join(f"{r['stress']['mean_ratio'] - r['stress']['tan']:+.4f} ± {r['stress']['error']:.4f}"
+                                  f" (N = {r['n']}, {r['tilt']:g} deg)" for r in steady),
+                        "froude", behind(steady), steady_claim=True))
     tx = [r for r in every if r["h"] >= THICK and r["tx_exponent"] and r["state"] in ("steady", "accelerating")]
     if tx:
-        rows.append(f"| p of T_x ~ strain rate^p, h >= {THICK:g} d | 2 | "
-                    f"{min(r['tx_exponent'].exponent for r in tx):.2f}-{max(r['tx_exponent'].exponent for r in tx):.2f}"
-                    f" (errors {min(r['tx_exponent'].exponent_error for r in tx):.2f}-"
-                    f"{max(r['tx_exponent'].exponent_error for r in tx):.2f}, {len(tx)} flows) | froude |")
+        rows.append(Row(f"p of T_x ~ strain rate^p, h >= {THICK:g} d", "2",
+                        f"{min(r['tx_exponent'].exponent for r in tx):.2f}-"
+                        f"{max(r['tx_exponent'].exponent for r in tx):.2f} (errors "
+                        f"{min(r['tx_exponent'].exponent_error for r in tx):.2f}-"
+                        f"{max(r['tx_exponent'].exponent_error for r in tx):.2f}, {len(tx)} flows)",
+                        "froude", behind(tx), steady_claim=True))
     return rows

@@ -21,7 +21,7 @@ import onset_report  # noqa: E402
 import profiles_report  # noqa: E402
 import stationarity_report  # noqa: E402
 import table_report  # noqa: E402
-from report_common import ROOT  # noqa: E402
+from report_common import ROOT, load_summaries  # noqa: E402
 
 HEADER = """# Reproducing Silbert, Landry and Grest (2003)
 
@@ -56,7 +56,7 @@ def main():
     body, said, froude = froude_report.report(results, figures, fit, flow_points, onset_points)
     sections[froude_report.NAME] = body
     print(f"report: flow rule: {said}")
-    body, said, _ = stationarity_report.report(results)
+    body, said, stationarity = stationarity_report.report(results)
     sections[stationarity_report.NAME] = body
     print(f"report: stationarity: {said}")
     body, said, profiles = profiles_report.report(results, figures)
@@ -70,8 +70,10 @@ def main():
     body, said, base_groups = bases_report.report(results)
     sections[bases_report.NAME] = body
     print(f"report: bases: {said}")
-    sections[table_report.NAME], _ = table_report.report(fit, froude, onset_points, base_groups,
-                                                         profiles["rows"] + longbase.get("rows", []))
+    # The summaries behind the flow line: the lowerings and the stop tests.
+    flow_summaries = load_summaries(results / "flowline") + load_summaries(results / "stops")
+    sections[table_report.NAME], _ = table_report.report(fit, flow_summaries, froude, onset_points, base_groups,
+                                                         stationarity, profiles["rows"] + longbase.get("rows", []))
     text = HEADER + "\n" + "\n\n".join(block(name, sections[name]) for name in ORDER) + "\n"
     doc.write_text(text)
     print(f"report: wrote {doc} and the figures in {figures}")

@@ -3,6 +3,7 @@ committed summaries, and drawing figures."""
 import json
 import pathlib
 import sys
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -99,3 +100,48 @@ def bulk_rule(points):
     if shared == 0:
         return "0.2 h to 0.8 h"
     return f"{now} in {shared} summaries, 0.2 h to 0.8 h in the {len(points) - shared} made before"
+
+
+@dataclass(frozen=True)
+class Row:
+    """A row of the side-by-side table: the quantity, the paper's value, ours,
+    the campaign that made it, and the summaries behind our value (their
+    pours, settings and stationarity go in the row). steady_claim: the value
+    rests on steady flows (so each point's stationarity verdict counts),
+    not on stop or onset verdicts."""
+    quantity: str
+    paper: str
+    ours: str
+    source: str
+    points: tuple = ()
+    steady_claim: bool = False
+
+
+def pours_text(points):
+    """How many pours (seeds) stand behind each of `points`' settings (N, tilt):
+    "1", or the range over the settings ("1-3")."""
+    seeds = {}
+    for s in points:
+        key = (s["settings"].get("pile_count"), s.get("tilt_deg"))
+        seeds.setdefault(key, set()).add(s["settings"].get("seed"))
+    counts = sorted(len(v) for v in seeds.values())
+    if not counts:
+        return "-"
+    return f"{counts[0]}" if counts[0] == counts[-1] else f"{counts[0]}-{counts[-1]}"
+
+
+def settings_text(points):
+    """The accuracy presets that made `points`."""
+    presets = sorted({str(s["settings"].get("accuracy")) for s in points})
+    return ", ".join(f"`{p}`" for p in presets) if presets else "-"
+
+
+def stationarity_text(row, verdicts):
+    """How many of the row's flowing points pass the stationarity test
+    (`verdicts`: point name -> passes), or why the test does not apply."""
+    if not row.steady_claim:
+        return "n/a (stop or onset verdicts)"
+    tested = [verdicts[s["point"]] for s in row.points if s["point"] in verdicts]
+    if not tested:
+        return "not tested"
+    return f"{sum(tested)} of {len(tested)} pass"

@@ -6,7 +6,7 @@ import math
 from bases_report import h_stop_bracket, paper_h_stop
 from froude_report import quoted_error
 from onset_report import combined, fmt
-from report_common import PAPER
+from report_common import PAPER, Row, pours_text, settings_text, stationarity_text
 
 from chute.stats import deviation
 
@@ -15,11 +15,11 @@ PAPER_H_STOP_24 = paper_h_stop(24.0)
 NAME = "table"
 
 
-def _fit_row(name, paper, fit, k, unit):
+def _fit_row(name, paper, fit, k, unit, flow_summaries):
     if fit is None:
-        return f"| {name} | {paper} | not fitted yet | flowline |"
+        return Row(name, paper, "not fitted yet", "flowline", tuple(flow_summaries))
     value, error = (fit.theta_1, fit.theta_2, fit.length)[k], fit.errors()[k]
-    return f"| {name} | {paper} | {value:.2f} ± {error:.2f} {unit} | flowline (eq. 7 fit, 1 seed) |"
+    return Row(name, paper, f"{value:.2f} ± {error:.2f} {unit}", "flowline (eq. 7 fit)", tuple(flow_summaries))
 
 
 def theta_max_brackets(points):
@@ -36,62 +36,82 @@ def theta_max_brackets(points):
     return out
 
 
-def section(fit, froude, onset_points, base_groups, extra_rows=()):
-    lines = ["## The paper against this project", "",
-             "Every value of ours is made by the campaign named beside it (its section above gives the "
-             "settings: base, preset, seed, lengths); errors are one standard error.", "",
-             "| quantity | paper | this project | from |", "|---|---|---|---|",
-             _fit_row("theta_1 [deg]", "19.6", fit, 0, "deg"),
-             _fit_row("theta_2 [deg]", "28.5", fit, 1, "deg"),
-             _fit_row("l [d]", "8.5", fit, 2, "d")]
+def rows_of(fit, flow_summaries, froude, onset_points, base_groups):
+    rows = [_fit_row("theta_1 [deg]", "19.6", fit, 0, "deg", flow_summaries),
+            _fit_row("theta_2 [deg]", "28.5", fit, 1, "deg", flow_summaries),
+            _fit_row("l [d]", "8.5", fit, 2, "d", flow_summaries)]
     fits, spreads = froude.get("fits", {}), froude.get("spreads", {})
+    rule = tuple(froude.get("rule", ()))
     for kind, name, paper in (("surface", "beta, surface velocity", "0.147"),
                               ("mean", "beta, depth-averaged velocity", "0.136 (Pouliquen's experiments)")):
         if kind in fits:
             f, (spread, _) = fits[kind], spreads[kind]
-            lines.append(f"| {name} | {paper} | {f.beta:.3f} ± {quoted_error(f, spread):.3f} | froude (h_stop from "
-                         "our flow line) |")
+            rows.append(Row(name, paper, f"{f.beta:.3f} ± {quoted_error(f, spread):.3f}",
+                            "froude (h_stop from our flow line)", rule, steady_claim=True))
         else:
-            lines.append(f"| {name} | {paper} | no flow rule yet | froude |")
+            rows.append(Row(name, paper, "no flow rule yet", "froude"))
     slab24 = base_groups.get("slab", {}).get(24.0, [])
     paper_hs = "6.3 (eq. 7 at 24 deg)"
     if slab24:
         low, high, ok = h_stop_bracket(slab24)
         hi = "inf" if math.isinf(high) else f"{high:.2f}"
-        lines.append(f"| h_stop(24 deg) [d] | {paper_hs} | ({low:.2f}, {hi}] (bracket{'' if ok else ', not monotonic'})"
-                     f" | bases (slab) |")
+        rows.append(Row("h_stop(24 deg) [d]", paper_hs, f"({low:.2f}, {hi}] (bracket{'' if ok else ', not monotonic'})",
+                        "bases (slab)", tuple(slab24)))
     elif fit is not None:
-        lines.append(f"| h_stop(24 deg) [d] | {paper_hs} | {float(fit.h_stop(24.0)):.2f} (eq. 7 fit) | flowline |")
-    phis = [s["bulk_volume_fraction"] for s in froude.get("points", []) if s["state"] == "steady"
-            and s["bulk_volume_fraction"]]
-    if phis:
+        rows.append(Row("h_stop(24 deg) [d]", paper_hs, f"{float(fit.h_stop(24.0)):.2f} (eq. 7 fit)", "flowline",
+                        tuple(flow_summaries)))
+    steady_points = [s for s in froude.get("points", []) if s["state"] == "steady" and s["bulk_volume_fraction"]]
+    if steady_points:
+        phis = [s["bulk_volume_fraction"] for s in steady_points]
         lo, hi = min(phis, key=lambda p: p["mean"]), max(phis, key=lambda p: p["mean"])
-        lines.append(f"| bulk phi in steady flow | 0.55-0.60 | {lo['mean']:.4f} ± {lo['error']:.4f} to "
-                     f"{hi['mean']:.4f} ± {hi['error']:.4f} ({len(phis)} flows) | froude |")
+        rows.append(Row("bulk phi in steady flow", "0.55-0.60", f"{lo['mean']:.4f} ± {lo['error']:.4f} to "
+                        f"{hi['mean']:.4f} ± {hi['error']:.4f} ({len(phis)} flows)", "froude", tuple(steady_points),
+                        steady_claim=True))
     onset = combined(onset_points)
+    at_5000 = tuple(s for s in onset_points if s["settings"]["pile_count"] == 5000)
     if 5000 in onset:
         h = onset[5000][0]
-        lines.append(f"| static h, N = 5000 [d] | ~22 | {fmt(h)} ({h[2]} pour{'s' if h[2] > 1 else ''}) | onset |")
+        rows.append(Row("static h, N = 5000 [d]", "~22", fmt(h), "onset", at_5000))
     else:
-        lines.append("| static h, N = 5000 [d] | ~22 | not measured yet | onset |")
-    route_a = {s["settings"]["pile_count"]: s["state"] for s in froude.get("points", []) if s["tilt_deg"] == 24.0}
+        rows.append(Row("static h, N = 5000 [d]", "~22", "not measured yet", "onset"))
+    at_24 = [s for s in froude.get("points", []) if s["tilt_deg"] == 24.0]
+    route_a = {s["settings"]["pile_count"]: s["state"] for s in at_24}
     route_a.update({s["settings"]["pile_count"]: s["state"] for s in slab24})  # the stop tests start dense
     if route_a:
         flowing = [n for n, state in sorted(route_a.items()) if state not in ("at_rest", "decelerating")]
         resting = [n for n, state in sorted(route_a.items()) if state in ("at_rest", "decelerating")]
-        lines.append(f"| route A: N flowing at 24 deg | 1000-8000 (N = 1000, h ~ 4.5 d, flows) | flows: "
-                     f"{', '.join(map(str, flowing)) or 'none'}; at rest: {', '.join(map(str, resting)) or 'none'} "
-                     "| bases (slab), froude |")
+        rows.append(Row("route A: N flowing at 24 deg", "1000-8000 (N = 1000, h ~ 4.5 d, flows)",
+                        f"flows: {', '.join(map(str, flowing)) or 'none'}; at rest: "
+                        f"{', '.join(map(str, resting)) or 'none'}", "bases (slab), froude",
+                        tuple(at_24) + tuple(slab24)))
     tm = theta_max_brackets(froude.get("points", []))
     if tm:
         cells = [f"N = {n}: ({a if a is not None else '-'}, {b if b is not None else '-'}]"
                  for n, (a, b) in sorted(tm.items())]
-        lines.append("| theta_max(h): (highest steady, lowest accelerating tilt] [deg] | roughly constant for "
-                     f"h >~ 10 d | {'; '.join(cells)} | froude |")
+        rows.append(Row("theta_max(h): (highest steady, lowest accelerating tilt] [deg]",
+                        "roughly constant for h >~ 10 d", "; ".join(cells), "froude",
+                        tuple(s for s in froude.get("points", []) if s["state"] in ("steady", "accelerating")),
+                        steady_claim=True))
     if onset:
-        lines.append("| theta_m(h) [deg] | above theta_r, history-dependent | " +
-                     "; ".join(f"h = {h[0]:.1f}: {fmt(t)}" for h, t, _ in onset.values()) + " | onset |")
-    return "\n".join(lines + list(extra_rows))
+        rows.append(Row("theta_m(h) [deg]", "above theta_r, history-dependent",
+                        "; ".join(f"h = {h[0]:.1f}: {fmt(t)}" for h, t, _ in onset.values()), "onset",
+                        tuple(onset_points)))
+    return rows
+
+
+def section(rows, verdicts):
+    lines = ["## The paper against this project", "",
+             "Every value of ours is made by the campaign named beside it (its section above gives the "
+             "settings: base, lengths, run times); errors are one standard error. Per row: the pours (independent "
+             "seeds) behind each of its points, the accuracy preset that ran them, and how many of its flowing "
+             "points pass the stationarity test of the section \"Steady means steady\" (for the values that "
+             "rest on steady flows).", "",
+             "| quantity | paper | this project | pours | setting | stationarity | from |",
+             "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r.quantity} | {r.paper} | {r.ours} | {pours_text(r.points)} | {settings_text(r.points)} | "
+                     f"{stationarity_text(r, verdicts)} | {r.source} |")
+    return "\n".join(lines)
 
 
 def conclusions(fit, froude, base_groups):
@@ -149,9 +169,12 @@ def conclusions(fit, froude, base_groups):
     return out
 
 
-def report(fit, froude, onset_points, base_groups, extra_rows=()):
-    """extra_rows: table rows that other sections make of their own results."""
-    text = section(fit, froude, onset_points, base_groups, extra_rows)
+def report(fit, flow_summaries, froude, onset_points, base_groups, stationarity_rows, extra_rows=()):
+    """extra_rows: Rows that other sections make of their own results;
+    stationarity_rows: the stationarity section's, one per tested point."""
+    verdicts = {r["point"]: bool(r["v_x"].steady and r["KE"].steady)
+                for r in stationarity_rows if r["state"] != "at_rest"}
+    text = section(rows_of(fit, flow_summaries, froude, onset_points, base_groups) + list(extra_rows), verdicts)
     said = conclusions(fit, froude, base_groups)
     if said:
         text += "\n\n### What the numbers say\n\n" + "\n\n".join(said)
