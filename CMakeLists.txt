@@ -28,6 +28,37 @@ if(CHUTE_NATIVE)
   add_compile_options(-march=native)
 endif()
 
+# Sanitizer builds (CMakePresets.json: sanitize-address, sanitize-thread;
+# tests/sanitize.sh runs the suites under them, RELIABILITY.md the results).
+# Every report fails: UBSan does not recover. The contact kernels are built
+# as one clone (contact_forces.cpp says why).
+set(CHUTE_SANITIZE "" CACHE STRING "Sanitizers to build with: address,undefined or thread (empty: none)")
+if(CHUTE_SANITIZE)
+  if(NOT CHUTE_SANITIZE MATCHES "^(address,undefined|address|undefined|thread)$")
+    message(FATAL_ERROR "CHUTE_SANITIZE: expected address,undefined, address, undefined or thread, "
+                        "got '${CHUTE_SANITIZE}'")
+  endif()
+  add_compile_options(-fsanitize=${CHUTE_SANITIZE} -fno-omit-frame-pointer -g)
+  add_link_options(-fsanitize=${CHUTE_SANITIZE})
+  if(CHUTE_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)
+  endif()
+  add_compile_definitions(CHUTE_SANITIZE)
+endif()
+# The libFuzzer harnesses (tests/fuzz, clang only; tests/fuzz.sh runs them):
+# every library instrumented for the fuzzer's coverage guidance and for
+# llvm-cov's source coverage, the harnesses linked with libFuzzer's main.
+# A build of its own (the preset fuzz): the guidance's comparison hooks make
+# the engine's loops some 30 times slower, too slow for the test suites.
+option(CHUTE_FUZZ "Build the libFuzzer harnesses of the readers of outside input (clang)" OFF)
+if(CHUTE_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "CHUTE_FUZZ needs clang (libFuzzer), not ${CMAKE_CXX_COMPILER_ID}")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link -fprofile-instr-generate -fcoverage-mapping)
+  add_link_options(-fprofile-instr-generate)
+endif()
+
 # Installed programs keep the run paths of their libraries outside the
 # system's (Debian's serial HDF5 lives in a directory of its own).
 set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)

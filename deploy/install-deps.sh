@@ -24,10 +24,16 @@ packages=(
   clang-format
 )
 
-# The LAMMPS comparison needs the peer code; it is only installed on request.
-if [[ "${1:-}" == "--with-lammps" ]]; then
-  packages+=(lammps openmpi-bin)
-fi
+# Installed only on request: the LAMMPS comparison's peer code; clang with
+# its sanitizer runtimes, OpenMP runtime (with the Archer tool) and coverage
+# tools for tests/sanitize.sh and tests/fuzz.sh.
+for option in "$@"; do
+  case "$option" in
+    --with-lammps) packages+=(lammps openmpi-bin) ;;
+    --with-sanitizers) packages+=(clang-14 libclang-rt-14-dev libomp-14-dev llvm-14) ;;
+    *) echo "install-deps.sh: unknown option '$option' (expected --with-lammps or --with-sanitizers)" >&2; exit 2 ;;
+  esac
+done
 
 missing=()
 for p in "${packages[@]}"; do

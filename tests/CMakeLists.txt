@@ -63,7 +63,7 @@ target_compile_definitions(test_kill_soak PRIVATE CHUTED_PATH="$<TARGET_FILE:chu
 add_dependencies(test_kill_soak chuted)
 chute_test(test_client LIBS chute_client chute_io)
 # Seeded random inputs for every reader of outside input (RELIABILITY.md).
-chute_test(test_fuzz LIBS chute_server chute_client)
+chute_test(test_fuzz LIBS chute_server chute_client chute_io)
 target_compile_definitions(test_fuzz PRIVATE CHUTE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 chute_test(test_campaign_file LIBS chute_client)
 # The service end to end: chuted and chutectl as child processes.
@@ -153,3 +153,7 @@ add_test(NAME Python.Client
          COMMAND ${CHUTE_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python_service -v)
 set_tests_properties(Python.Client PROPERTIES LABELS service TIMEOUT 300
                      ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${CHUTE_PYTHON_PROTO_DIR};CHUTE_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
+
+if(CHUTE_FUZZ)
+  add_subdirectory(fuzz)
+endif()

@@ -3,7 +3,8 @@
 // protocols, campaign files and event logs. Inputs are valid examples with
 // bytes flipped, inserted, deleted and cut, spliced with random bytes, and
 // random bytes alone. Each reader must either accept an input or refuse it
-// with its own error type: no other exception, no crash, no hang.
+// with its own error type: no other exception, no crash, no hang. The inputs
+// coverage-guided fuzzing found (tests/fuzz.sh) are replayed as regressions.
 // CHUTE_FUZZ_ITERATIONS (default 10000 per reader) runs longer on purpose;
 // CHUTE_FUZZ_SEED picks another sequence. The figures go to RELIABILITY.md.
 #include <gtest/gtest.h>
@@ -20,6 +21,8 @@
 #include "chute_client/errors.hpp"
 #include "chute_client/protocol.hpp"
 #include "chute_eventlog/event_log.hpp"
+#include "chute_io/checkpoint.hpp"
+#include "chute_io/errors.hpp"
 #include "chute_scenefile/scene_file.hpp"
 #include "chute_scenejson/scene_error.hpp"
 #include "chuted/request_check.hpp"
@@ -213,4 +216,25 @@ TEST(Fuzz, EventLogsAreReadOrRefusedWithAnEventLogError) {
         ASSERT_LE(log.valid_bytes, log.file_bytes);  // accepted possibly with a damaged tail, reported
       });
   std::filesystem::remove_all(dir);
+}
+
+// The corrupted checkpoints that libFuzzer found (tests/fuzz.sh,
+// RELIABILITY.md): each made HDF5 leak, overrun a buffer or ask for
+// gigabytes under AddressSanitizer. Read with the system's allocator, each is
+// refused with chute_io's Error naming the file.
+TEST(FuzzRegressions, CorruptedCheckpointsAreRefusedNamingTheFile) {
+  const auto dir =
+      std::filesystem::path(CHUTE_SOURCE_DIR) / "tests" / "fuzz" / "regressions" / "fuzz_checkpoint";
+  int replayed = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string path = entry.path().string();
+    try {
+      (void)chute_io::read_checkpoint(path);
+      ADD_FAILURE() << path << ": read as a checkpoint";
+    } catch (const chute_io::Error& e) {
+      EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+    }
+    ++replayed;
+  }
+  EXPECT_GE(replayed, 5);
 }

@@ -8,6 +8,17 @@
 
 #include "chute/vec3.hpp"
 
+// One clone of each kernel per instruction set, chosen when the program is
+// loaded by an ifunc resolver. A sanitizer build has one clone only: the
+// resolver runs before the sanitizer's runtime is up, and an instrumented
+// resolver crashes there (ThreadSanitizer). The clones give the same bits
+// (engine/CMakeLists.txt), so this changes no result.
+#if defined(CHUTE_SANITIZE)
+#define CHUTE_KERNEL_CLONES
+#else
+#define CHUTE_KERNEL_CLONES [[gnu::target_clones("default", "avx2", "avx512f")]]
+#endif
+
 namespace chute {
 
 namespace {
@@ -166,17 +177,19 @@ template <class Law, class Constants, class PairIndex>
 // The law over a range of pairs, and over listed pairs (distinct indices):
 // one pair of clones per law and constants store.
 template <class Law, class Constants>
-[[gnu::target_clones("default", "avx2", "avx512f")]] ContactSummary evaluate_range(
-    const Particles& particles, const PeriodicBox& box, NeighbourList& list, const Law& law,
-    const Constants& constants, double dt, std::size_t begin, std::size_t end) {
+CHUTE_KERNEL_CLONES ContactSummary evaluate_range(const Particles& particles, const PeriodicBox& box,
+                                                  NeighbourList& list, const Law& law,
+                                                  const Constants& constants, double dt, std::size_t begin,
+                                                  std::size_t end) {
   return law_over_pairs(particles, box, list, law, constants, dt, end - begin,
                         [begin](std::size_t m) { return begin + m; });
 }
 
 template <class Law, class Constants>
-[[gnu::target_clones("default", "avx2", "avx512f")]] ContactSummary evaluate_listed(
-    const Particles& particles, const PeriodicBox& box, NeighbourList& list, const Law& law,
-    const Constants& constants, double dt, const std::uint32_t* listed, std::size_t count) {
+CHUTE_KERNEL_CLONES ContactSummary evaluate_listed(const Particles& particles, const PeriodicBox& box,
+                                                   NeighbourList& list, const Law& law,
+                                                   const Constants& constants, double dt,
+                                                   const std::uint32_t* listed, std::size_t count) {
   return law_over_pairs(particles, box, list, law, constants, dt, count,
                         [listed](std::size_t m) { return listed[m]; });
 }
@@ -188,9 +201,9 @@ template <class Law, class Constants>
 // evaluation (their results and histories are to be cleared). The others
 // hold zeros, as the law would leave them.
 template <class Constants>
-[[gnu::target_clones("default", "avx2", "avx512f")]] void mark_pairs_to_evaluate(
-    const Particles& particles, const PeriodicBox& box, const NeighbourList& list, const Constants& constants,
-    std::size_t begin, std::size_t end, std::int64_t* marks) {
+CHUTE_KERNEL_CLONES void mark_pairs_to_evaluate(const Particles& particles, const PeriodicBox& box,
+                                                const NeighbourList& list, const Constants& constants,
+                                                std::size_t begin, std::size_t end, std::int64_t* marks) {
   const std::uint32_t* first = list.first.data();
   const std::uint32_t* second = list.second.data();
   const double* position = particles.position.data()->data();
@@ -204,7 +217,7 @@ template <class Constants>
     const PairConstants pair = constants(k, first[k], second[k]);
     const double reach = (1.0 + 1e-9) * 0.5 * (pair.diameter_first + pair.diameter_second);
     const double distance2 = r_ij[0] * r_ij[0] + r_ij[1] * r_ij[1] + r_ij[2] * r_ij[2];
-    marks[k - begin] = (distance2 < reach * reach) | (result[k].overlap > 0.0) ? 1 : 0;
+    marks[k - begin] = ((distance2 < reach * reach) | (result[k].overlap > 0.0)) ? 1 : 0;
   }
 }
 

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# The default suites under a sanitizer, on purpose (RELIABILITY.md records
+# the runs):
+#
+#   tests/sanitize.sh address    # AddressSanitizer + UndefinedBehaviorSanitizer (LeakSanitizer too)
+#   tests/sanitize.sh thread     # ThreadSanitizer, OpenMP through clang's runtime and its Archer tool
+#
+# Builds the CMake preset sanitize-address or sanitize-thread (clang 14, one
+# clone of the contact kernels) in build-asan/ or build-tsan/, then runs the
+# engine, server, client and service suites (ctest labels unit and service,
+# less the checks that run no project binary). Every sanitizer report goes
+# to a file under the build folder's sanitizer-reports/, from the tests and
+# from the servers and clients they start alike; the run fails when a test
+# fails or any report was written. Suppressions: tests/sanitizers/*.supp,
+# each with its reason. Extra arguments go to ctest (for example -R Server).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+kind="${1:-}"
+case "$kind" in
+  address) preset=sanitize-address; dir=build-asan ;;
+  thread) preset=sanitize-thread; dir=build-tsan ;;
+  *) echo "usage: tests/sanitize.sh address|thread [ctest arguments]" >&2; exit 2 ;;
+esac
+shift
+./deploy/install-deps.sh --with-sanitizers
+
+[[ -f "$dir/CMakeCache.txt" ]] || cmake --preset "$preset"
+cmake --build "$dir"
+
+root="$PWD"
+reports="$root/$dir/sanitizer-reports"
+rm -rf "$reports"
+mkdir -p "$reports"
+supp="$root/tests/sanitizers"
+export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan:suppressions=$supp/ubsan.supp"
+export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:strict_init_order=1:check_initialization_order=1:fast_unwind_on_malloc=0:log_path=$reports/asan"
+export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
+export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:log_path=$reports/tsan:suppressions=$supp/tsan.supp"
+# Archer tells ThreadSanitizer about OpenMP's barriers and reductions;
+# without it every parallel region would be reported as racing.
+[[ "$kind" == thread ]] && export OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so ARCHER_OPTIONS="verbose=0"
+
+status=0
+# Left out: the format and include checks, the Python analysis' unit tests
+# and the plot check (no sanitized binary in them), the network-namespace
+# test (root's netns only; it runs in the default suite).
+ctest --test-dir "$dir" --output-on-failure --parallel "$(nproc)" --timeout 3000 -L "unit|service" \
+  -E "Format|Boundaries|Python.Unit|Chutectl.Plot|CurveAuthAcrossANamespace" "$@" || status=$?
+found=$(find "$reports" -type f | wc -l)
+if (( found > 0 )); then
+  echo "sanitize.sh: $found sanitizer report(s) in $reports:" >&2
+  for f in "$reports"/*; do
+    echo "== $f" >&2
+    head -40 "$f" >&2
+  done
+  status=1
+fi
+(( status == 0 )) && echo "sanitize.sh: $kind: every test passed, no sanitizer report"
+exit "$status"
