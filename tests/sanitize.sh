@@ -33,7 +33,10 @@ rm -rf "$reports"
 mkdir -p "$reports"
 supp="$root/tests/sanitizers"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan:suppressions=$supp/ubsan.supp"
-export ASAN_OPTIONS="halt_on_error=1:detect_leaks=1:strict_init_order=1:check_initialization_order=1:fast_unwind_on_malloc=0:log_path=$reports/asan"
+# allocator_may_return_null: the regression checkpoints make HDF5 ask for
+# 1 TiB, which the system's allocator refuses (the reader then refuses the
+# file); ASan's would abort instead (RELIABILITY.md).
+export ASAN_OPTIONS="allocator_may_return_null=1:halt_on_error=1:detect_leaks=1:strict_init_order=1:check_initialization_order=1:fast_unwind_on_malloc=0:log_path=$reports/asan"
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 export TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:log_path=$reports/tsan:suppressions=$supp/tsan.supp"
 # Archer tells ThreadSanitizer about OpenMP's barriers and reductions;
