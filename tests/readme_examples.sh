@@ -6,6 +6,7 @@
 #   main-job.sh --protocol .../cessation.protocol  hours (the paper's large base)
 #   campaigns/run.sh all / flowline               hours (docs/reproduction.md's campaigns)
 #   sudo apt-get install, systemctl, docker       a system's packages, init and a registry
+#   tests/sanitize.sh, tests/fuzz.sh              clang builds of their own and 40 minutes or more
 #     (tests/package_check.sh checks the .deb and the unit instead)
 # Arguments: source dir. Files the examples write in the checkout are the
 # ones .gitignore names; they are removed again at the end.
