@@ -65,13 +65,20 @@ def save_figure(fig, path):
     plt.close(fig)
 
 
+def made_with_shared_definitions(points):
+    """How many of `points` were summarised with chute.measures' definitions
+    (their `definitions` field; none before it existed)."""
+    from chute import measures
+    return sum(1 for s in points if s.get("definitions", 1) >= measures.DEFINITIONS)
+
+
 def state_rule(points):
     """How the flow states of `points` (steady or profiles summaries) were
     decided, in a sentence: chute.measures' one definition, or the analysis'
     own rule of before (summaries without `definitions`), or both with
     their counts."""
     from chute import measures
-    shared = sum(1 for s in points if s.get("definitions", 1) >= 2)
+    shared = made_with_shared_definitions(points)
     now = (f"the project's one flow-state rule (chute.measures, the service's own): at rest below "
            f"{measures.REST_KINETIC_ENERGY:g} m g d per particle; accelerating or decelerating when the "
            f"least-squares change over the window exceeds {100 * measures.TREND:g} % of the mean and the "
@@ -93,7 +100,7 @@ def bulk_rule(points):
     """Over which bins the summaries' bulk phi was averaged (chute.measures'
     bulk since the shared definitions, 0.2 h-0.8 h before)."""
     from chute import measures
-    shared = sum(1 for s in points if s.get("definitions", 1) >= 2)
+    shared = made_with_shared_definitions(points)
     now = f"{measures.BULK_RANGE[0]:g} h to {measures.BULK_RANGE[1]:g} h"
     if shared == len(points):
         return now

@@ -59,6 +59,11 @@ def point_rows(campaign, summaries, change):
     return rows
 
 
+def passes(row):
+    """A tested flowing point is steady: both its mean v_x and its kinetic energy pass."""
+    return bool(row["v_x"].steady and row["KE"].steady)
+
+
 def verdict_text(result):
     return {"steady": "steady", "trend": "trend", "not_reached": "not reached"}[result.verdict]
 
@@ -85,7 +90,7 @@ def settled_text(results, change, span):
 
 def section(rows, changes):
     flowing = [r for r in rows if r["state"] != "at_rest"]
-    steady = [r for r in flowing if r["v_x"].steady and r["KE"].steady]
+    steady = [r for r in flowing if passes(r)]
     unreached = [r for r in flowing if "not_reached" in (r["v_x"].verdict, r["KE"].verdict)]
     trends = [r for r in flowing if r not in steady and r not in unreached]
     said_steady = {r["point"] for r in flowing if r["state"] == "steady"}
@@ -135,5 +140,5 @@ def report(results):
         changes[campaign] = tilt_time(campaign)
         rows += point_rows(campaign, summaries, changes[campaign])
     flowing = [r for r in rows if r["state"] != "at_rest"]
-    said = f"{sum(r['v_x'].steady and r['KE'].steady for r in flowing)} of {len(flowing)} flowing points steady"
+    said = f"{sum(passes(r) for r in flowing)} of {len(flowing)} flowing points steady"
     return section(rows, changes), said, rows

@@ -7,6 +7,7 @@ from bases_report import h_stop_bracket, paper_h_stop
 from froude_report import quoted_error
 from onset_report import combined, fmt
 from report_common import PAPER, Row, pours_text, settings_text, stationarity_text
+from stationarity_report import passes
 
 from chute.stats import deviation
 
@@ -172,8 +173,7 @@ def conclusions(fit, froude, base_groups):
 def report(fit, flow_summaries, froude, onset_points, base_groups, stationarity_rows, extra_rows=()):
     """extra_rows: Rows that other sections make of their own results;
     stationarity_rows: the stationarity section's, one per tested point."""
-    verdicts = {r["point"]: bool(r["v_x"].steady and r["KE"].steady)
-                for r in stationarity_rows if r["state"] != "at_rest"}
+    verdicts = {r["point"]: passes(r) for r in stationarity_rows if r["state"] != "at_rest"}
     text = section(rows_of(fit, flow_summaries, froude, onset_points, base_groups) + list(extra_rows), verdicts)
     said = conclusions(fit, froude, base_groups)
     if said:

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace chute {
 
@@ -27,25 +28,27 @@ double bulk_volume_fraction(const ProfileFrame& f, double height) {
   return count > 0 ? sum / count : 0.0;
 }
 
-double surface_velocity(const ProfileFrame& f, double height) {
+namespace {
+// v_x weighted by phi over the bins with centres in [lo, hi]; empty bins
+// carry no weight (and may hold no velocity). 0 if none holds particles.
+double weighted_velocity(const ProfileFrame& f, double lo, double hi) {
   double mass = 0.0, momentum = 0.0;
   for (std::size_t b = 0; b < f.bins(); ++b) {
-    // Empty bins carry no weight (and may hold no velocity).
-    if (f.z[b] < height - kSurfaceDepth || f.z[b] > height || !(f.volume_fraction[b] > 0.0)) continue;
+    if (f.z[b] < lo || f.z[b] > hi || !(f.volume_fraction[b] > 0.0)) continue;
     mass += f.volume_fraction[b];
     momentum += f.volume_fraction[b] * f.velocity_x[b];
   }
   return mass > 0.0 ? momentum / mass : 0.0;
 }
+}  // namespace
+
+double surface_velocity(const ProfileFrame& f, double height) {
+  return weighted_velocity(f, height - kSurfaceDepth, height);
+}
 
 double depth_averaged_velocity(const ProfileFrame& f) {
-  double mass = 0.0, momentum = 0.0;
-  for (std::size_t b = 0; b < f.bins(); ++b) {
-    if (!(f.volume_fraction[b] > 0.0)) continue;
-    mass += f.volume_fraction[b];
-    momentum += f.volume_fraction[b] * f.velocity_x[b];
-  }
-  return mass > 0.0 ? momentum / mass : 0.0;
+  return weighted_velocity(f, -std::numeric_limits<double>::infinity(),
+                           std::numeric_limits<double>::infinity());
 }
 
 PileMeasures measure_pile(const ProfileFrame& f, double particle_volume, double area, double gravity) {

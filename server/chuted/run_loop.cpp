@@ -151,6 +151,9 @@ class RunLoop {
         static_cast<std::size_t>(std::max<std::int64_t>(
             3, setup_.config.profile.window / std::max<std::int64_t>(1, setup_.config.trace_interval))),
         setup_.config.flow);
+    flow_window_tau_ = static_cast<double>(flow_window_->samples()) *
+                       static_cast<double>(setup_.config.trace_interval) *
+                       setup_.config.scene.engine.time_step;
     shared_.phase = control_.paused() ? v1::RUN_PHASE_PAUSED : v1::RUN_PHASE_RUNNING;
     report_progress();
     publish_status(v1::RunStatus::STARTED);
@@ -393,11 +396,8 @@ class RunLoop {
       send_stream(m);
       if (const std::optional<FlowState> judged = flow_window_->add(s.kinetic_energy_per_particle)) {
         const v1::FlowState state = to_proto(*judged);
-        const double window_tau = static_cast<double>(flow_window_->samples()) *
-                                  static_cast<double>(setup_.config.trace_interval) *
-                                  setup_.config.scene.engine.time_step;
-        shared_.flow_window_tau = window_tau;
-        shared_.flow_trend_window_tau = static_cast<double>(flow_window_->trend_span()) * window_tau;
+        shared_.flow_window_tau = flow_window_tau_;
+        shared_.flow_trend_window_tau = static_cast<double>(flow_window_->trend_span()) * flow_window_tau_;
         if (state != shared_.flow_state.load()) {
           shared_.flow_state = state;
           publish_status(v1::RunStatus::FLOW_STATE);
@@ -623,6 +623,7 @@ class RunLoop {
   bool wait_resolved_ = false;
   bool io_paused_ = false;  // the event log could not be written (pause_for_io)
   std::optional<FlowStateWindow> flow_window_;
+  double flow_window_tau_ = 0.0;  // the short window's length [tau]
   // The tilts the steps of the profile frame being gathered integrated with.
   double window_tilt_low_ = std::numeric_limits<double>::infinity();
   double window_tilt_high_ = -std::numeric_limits<double>::infinity();

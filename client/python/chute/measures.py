@@ -122,6 +122,15 @@ def pile_profile_height(z, phi):
     return profile_height(z, phi, bulk), bulk
 
 
+def _weighted_velocity(phi, v_x, bins):
+    """v_x weighted by phi over `bins`; empty bins carry no weight (and may hold
+    no velocity: NaN). None when none of them holds particles."""
+    filled = bins & (phi > 0)
+    if not np.any(filled):
+        return None
+    return float(np.sum(phi[filled] * v_x[filled]) / phi[filled].sum())
+
+
 def surface_layer(z, height):
     """The bins whose centres lie in the surface layer [h - SURFACE_DEPTH, h]."""
     z = np.asarray(z, dtype=float)
@@ -131,18 +140,16 @@ def surface_layer(z, height):
 def surface_velocity(z, phi, v_x, height):
     """v_x weighted by phi over the surface layer of a pile of `height`."""
     z, phi, v_x = _arrays(z, phi, v_x)
-    # Empty bins carry no weight (and may hold no velocity: NaN).
-    top = surface_layer(z, height) & (phi > 0)
-    w = phi[top]
-    if not np.any(top):
+    value = _weighted_velocity(phi, v_x, surface_layer(z, height))
+    if value is None:
         raise ValueError(f"surface_velocity: no filled bin in [{height - SURFACE_DEPTH:g}, {height:g}] d")
-    return float(np.sum(w * v_x[top]) / w.sum())
+    return value
 
 
 def depth_averaged_velocity(phi, v_x):
     """sum phi v_x / sum phi over every bin: the mass-weighted mean of the pile."""
     phi, v_x = _arrays(phi, v_x)
-    filled = phi > 0
-    if not np.any(filled):
+    value = _weighted_velocity(phi, v_x, np.ones(phi.shape, dtype=bool))
+    if value is None:
         raise ValueError("depth_averaged_velocity: the profile holds no particles")
-    return float(np.sum(phi[filled] * v_x[filled]) / phi[filled].sum())
+    return value
