@@ -88,7 +88,7 @@ endif()
 include(GNUInstallDirs)
 install(TARGETS chuted chutectl chute-run RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/examples USE_SOURCE_PERMISSIONS)
-install(DIRECTORY client/python/chute DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/python
+install(DIRECTORY python/chute DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/python
         PATTERN "__pycache__" EXCLUDE)
 install(DIRECTORY ${PROJECT_BINARY_DIR}/python/chute/v1 DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/python/chute
         FILES_MATCHING PATTERN "*.py")

@@ -1,7 +1,7 @@
 #!/usr/bin/python3
 """How fast chuted answers Status while it works, against the same server idle.
 
-    PYTHONPATH=client/python:build/python /usr/bin/python3 bench/service_latency.py [--build-dir build]
+    PYTHONPATH=python:build/python /usr/bin/python3 bench/service_latency.py [--build-dir build]
 
 Starts a private chuted on loopback and times Status round trips (a
 DEALER, one request at a time) in three phases of the same server process:

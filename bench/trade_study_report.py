@@ -10,13 +10,13 @@ percent, the speed-up, and a figure of wall time per tau against the
 largest deviation. Nothing in the report is typed by hand.
 
 Error bars. Each flow observable is a series of 1-tau frames, averaged by
-block averaging (chute.stats, at least 8 blocks); its correlation time is
+block averaging (chute.analysis.stats, at least 8 blocks); its correlation time is
 reported. A seed fixes the base and the pour, and different bases flow
 differently by more than a run's own error bar, so each setting is compared
 with the paper setting seed by seed (same base): the deviation is the mean
 over seeds of the paired differences, in units of their combined error
 (paired sigma). The noise floor is the paper setting's own spread between
-seeds: the error bar of the mean over seeds (chute.stats.combine), which is
+seeds: the error bar of the mean over seeds (chute.analysis.stats.combine), which is
 what another choice of base would change. A setting is "within its error
 bar" when its deviation is inside that noise floor, or within 2 %.
 """
@@ -27,12 +27,12 @@ import os
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "client" / "python"))
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "python"))
 
 import numpy as np  # noqa: E402
 
-from chute.measures import REST_KINETIC_ENERGY  # noqa: E402
-from chute.stats import block_average, combine, deviation  # noqa: E402
+from chute.analysis.measures import REST_KINETIC_ENERGY  # noqa: E402
+from chute.analysis.stats import block_average, combine, deviation  # noqa: E402
 
 FLOW_OBSERVABLES = [
     ("mean_vx", "mean v_x", "sqrt(g d)"),

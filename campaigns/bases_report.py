@@ -12,8 +12,8 @@ import math
 
 from report_common import PAPER, failed_points, load_summaries
 
-from chute.flowline import h_stop
-from chute.measures import REST_KINETIC_ENERGY
+from chute.analysis.flowline import h_stop
+from chute.analysis.measures import REST_KINETIC_ENERGY
 
 NAME = "bases"
 # The campaign's bases (campaigns/bases.toml), by the prefix of their points' names.

@@ -20,8 +20,8 @@ import numpy as np
 from bases_report import stopped as stop_test_stopped
 from report_common import PAPER, draw_flow_lines, load_summaries, pyplot, save_figure
 
-from chute.measures import REST_KINETIC_ENERGY
-from chute.flowline import Bracket, fit_flow_line, h_stop, stop_bracket, theta_r
+from chute.analysis.measures import REST_KINETIC_ENERGY
+from chute.analysis.flowline import Bracket, fit_flow_line, h_stop, stop_bracket, theta_r
 
 NAME = "flowline"
 

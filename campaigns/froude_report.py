@@ -18,8 +18,8 @@ import numpy as np
 from onset_report import combined
 from report_common import PAPER, bulk_rule, draw_flow_lines, load_summaries, pyplot, save_figure, state_rule
 
-from chute.flowline import fit_froude, froude_number, h_stop
-from chute.stats import deviation
+from chute.analysis.flowline import fit_froude, froude_number, h_stop
+from chute.analysis.stats import deviation
 
 NAME = "froude"
 STATES = {  # marker, colour, label

@@ -3,29 +3,29 @@ base (the paper's section VI: Figs. 5, 6 and 16), from the committed
 summaries in campaigns/results/longbase/ (summary kind `transient`; made by
 campaigns/report.py).
 
-Fronts are read from the profile frames (chute.fronts). At the start of
+Fronts are read from the profile frames (chute.analysis.fronts). At the start of
 flow: the plug's bottom (the layer from the surface down moving within 5 %
 of the surface velocity), below which the pile shears, and the peak of T_x
 inside the pile, the heat front. A frame's T_x pools all its samples, so in
 a pile that accelerates it holds the drift of the mean velocity across the
 frame (dv^2 / 12, as large as the thermal part in the plug): the frames
-near the change have it taken off (chute.fronts.drift_variance). At the end
+near the change have it taken off (chute.analysis.fronts.drift_variance). At the end
 of flow: the trapping front, the top of the layer from the base whose v_x
 is below TRAPPED x the surface velocity at the change. Their resolution is the bin (0.5 d) and the
 frame (0.25 tau near the change, 5 tau later). The stress ratio is
 -sigma_xz / sigma_zz of the whole stress, averaged over the bulk bins
-(chute.measures.BULK_RANGE) of each frame. The surface velocity is
-chute.measures'.
+(chute.analysis.measures.BULK_RANGE) of each frame. The surface velocity is
+chute.analysis.measures'.
 """
 import numpy as np
 from report_common import as_array, load_summaries, pyplot, save_figure
 
-from chute.flowline import tan_theta_r
-from chute.fronts import (breathing, drift_variance, front_speed, plug_bottom, rest_time, temperature_peak,
+from chute.analysis.flowline import tan_theta_r
+from chute.analysis.fronts import (breathing, drift_variance, front_speed, plug_bottom, rest_time, temperature_peak,
                           trapped_front)
-from chute import measures
-from chute.measures import bulk_bins
-from chute.profiles import fit_bagnold
+from chute.analysis import measures
+from chute.analysis.measures import bulk_bins
+from chute.analysis.profiles import fit_bagnold
 
 NAME = "longbase"
 TRAPPED = 0.01          # fraction of the surface velocity at the change below which a layer is trapped
@@ -52,7 +52,7 @@ class Transient:
         self.q = {k: as_array(p[k])
                   for k in ("volume_fraction", "velocity_x", "temperature", "temperature_x", "stress_ratio")}
         # T_x less the drift of the mean velocity within each frame
-        # (chute.fronts.drift_variance), over the run of single frames near the
+        # (chute.analysis.fronts.drift_variance), over the run of single frames near the
         # change; the 5-tau blocks change too slowly for it to matter.
         single = np.flatnonzero(self.frames == 1)
         self.q["thermal_x"] = self.q["temperature_x"].copy()
@@ -91,7 +91,7 @@ class Transient:
         return bool(abs(np.interp(t, self.t, self.v)) > MOVING)
 
     def rest_time(self):
-        """The time after the change from which the pile is at rest (chute.fronts.rest_time), or None."""
+        """The time after the change from which the pile is at rest (chute.analysis.fronts.rest_time), or None."""
         after = self.t > 0
         return rest_time(self.t[after], self.v[after], STILL, STILL_FOR)
 

@@ -6,8 +6,8 @@ from types import SimpleNamespace
 
 from report_common import load_summaries
 
-from chute.measures import REST_KINETIC_ENERGY
-from chute.stats import combine
+from chute.analysis.measures import REST_KINETIC_ENERGY
+from chute.analysis.stats import combine
 
 NAME = "onset"
 LEVEL = "0.001"  # the kinetic-energy level [m g d] whose theta_m the figures use
@@ -19,7 +19,7 @@ def theta_m_of(s, level=LEVEL):
 
 def mean_and_error(values):
     """(mean, standard error over the values, count) of the values that are not
-    None (chute.stats.combine); the error is None for a single value."""
+    None (chute.analysis.stats.combine); the error is None for a single value."""
     values = [v for v in values if v is not None]
     if not values:
         return None, None, 0

@@ -5,9 +5,9 @@ campaigns/report.py).
 
 Route A is the tilt of 24 deg over every N, route B N = 6000 over every
 tilt. For each point: the Bagnold exponent fitted with alpha free over
-0.05 h-0.9 h (chute.profiles.fit_bagnold, weighted by the bins' errors),
+0.05 h-0.9 h (chute.analysis.profiles.fit_bagnold, weighted by the bins' errors),
 the straight line's R^2 over 0.1 h-0.9 h, phi's constancy and the stress
-ratio against tan(theta) over the bulk (chute.measures.BULK_RANGE), and the exponents of
+ratio against tan(theta) over the bulk (chute.analysis.measures.BULK_RANGE), and the exponents of
 T_x and sigma_xz against the strain rate over 0.1 h-0.9 h (eq. 8 and
 Bagnold's rheology both say 2). The intermittency near theta_r is read
 from the kinetic-energy traces in 0.5-tau means over the same window.
@@ -17,8 +17,8 @@ from report_common import Row, as_array, load_summaries, pyplot, save_figure
 
 from scipy import stats
 
-from chute import measures
-from chute.profiles import bulk_bins, bulk_constancy, fit_bagnold, fit_power_law, linearity
+from chute.analysis import measures
+from chute.analysis.profiles import bulk_bins, bulk_constancy, fit_bagnold, fit_power_law, linearity
 
 NAME = "profiles"
 ROUTE_A_TILT = 24.0
@@ -247,7 +247,7 @@ def section(route_a, route_b, collapse, lull_rows, settings):
         f"Settings: the flow-rule runs (base {settings.get('base')} {settings.get('length_x')} x "
         f"{settings.get('length_y')} d, preset `{settings.get('accuracy')}`, seed {settings.get('seed')}; 20 tau at "
         f"26 deg, then 300 tau at the tilt). Each bin's profile is the mean of its {frame:g}-tau frames over "
-        f"{window[0]:.0f}-{window[1]:.0f} tau, with a block-averaged error (chute.profile_average); bins are "
+        f"{window[0]:.0f}-{window[1]:.0f} tau, with a block-averaged error (chute.analysis.profile_average); bins are "
         f"{bin_width:g} d. Route A is {ROUTE_A_TILT:g} deg with N = "
         f"{spread([r['n'] for r in route_a])}, route B N = {ROUTE_B_N} at {spread([r['tilt'] for r in route_b])} deg. Fits: the Bagnold form "
         "v_x = A [h^alpha - (h - z)^alpha] with alpha free over 0.05 h-0.9 h; a straight line's R^2 over "
@@ -297,7 +297,7 @@ def section(route_a, route_b, collapse, lull_rows, settings):
         thin_phi = [r for r in phis if r["h"] < THICK]
         lines.append(
             "- **phi constant through the bulk** (chi^2 per dof of the bulk bins against their mean; 1 is constant "
-            "within the errors, which are those of correlated frames, see chute.profile_average): "
+            "within the errors, which are those of correlated frames, see chute.analysis.profile_average): "
             f"{chi_range(thick_phi)} for the {len(thick_phi)} piles with h >= {THICK:g} d, "
             f"{chi_range(thin_phi)} for the {len(thin_phi)} thinner ones, whose bulk the base's layering reaches. "
             "Bulk phi falls with the tilt along route B (dilatancy, as the paper says): "

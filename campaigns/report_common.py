@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parent.parent
-sys.path.insert(0, str(ROOT / "client" / "python"))
+sys.path.insert(0, str(ROOT / "python"))
 
 # Silbert, Landry and Grest (2003): eq. (7) fitted to their flow line, and the
 # Froude slopes they quote (theirs from the surface velocity; Pouliquen's
@@ -33,7 +33,7 @@ def failed_points(folder):
 
 def draw_flow_lines(ax, fit, heights):
     """Eq. (7) as fitted here (when there is a fit) and as the paper fitted it, h against theta_r(h)."""
-    from chute.flowline import theta_r
+    from chute.analysis.flowline import theta_r
     if fit is not None:
         ax.plot(theta_r(heights, fit.theta_1, fit.theta_2, fit.length), heights, "-", color="k",
                 label=f"eq. (7) fit: {fit.theta_1:.1f}, {fit.theta_2:.1f} deg, l = {fit.length:.1f} d")
@@ -66,20 +66,20 @@ def save_figure(fig, path):
 
 
 def made_with_shared_definitions(points):
-    """How many of `points` were summarised with chute.measures' definitions
+    """How many of `points` were summarised with chute.analysis.measures' definitions
     (their `definitions` field; none before it existed)."""
-    from chute import measures
+    from chute.analysis import measures
     return sum(1 for s in points if s.get("definitions", 1) >= measures.DEFINITIONS)
 
 
 def state_rule(points):
     """How the flow states of `points` (steady or profiles summaries) were
-    decided, in a sentence: chute.measures' one definition, or the analysis'
+    decided, in a sentence: chute.analysis.measures' one definition, or the analysis'
     own rule of before (summaries without `definitions`), or both with
     their counts."""
-    from chute import measures
+    from chute.analysis import measures
     shared = made_with_shared_definitions(points)
-    now = (f"the project's one flow-state rule (chute.measures, the service's own): at rest below "
+    now = (f"the project's one flow-state rule (chute.analysis.measures, the service's own): at rest below "
            f"{measures.REST_KINETIC_ENERGY:g} m g d per particle; accelerating or decelerating when the "
            f"least-squares change over the window exceeds {100 * measures.TREND:g} % of the mean and the "
            f"scatter about the fit; else steady (scatter under {100 * measures.STEADY_FLUCTUATION:g} % of the "
@@ -97,9 +97,9 @@ def state_rule(points):
 
 
 def bulk_rule(points):
-    """Over which bins the summaries' bulk phi was averaged (chute.measures'
+    """Over which bins the summaries' bulk phi was averaged (chute.analysis.measures'
     bulk since the shared definitions, 0.2 h-0.8 h before)."""
-    from chute import measures
+    from chute.analysis import measures
     shared = made_with_shared_definitions(points)
     now = f"{measures.BULK_RANGE[0]:g} h to {measures.BULK_RANGE[1]:g} h"
     if shared == len(points):

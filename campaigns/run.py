@@ -22,7 +22,7 @@ import time
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
-sys.path.insert(0, str(ROOT / "client" / "python"))
+sys.path.insert(0, str(ROOT / "python"))
 sys.path.insert(0, str(HERE))
 
 import summarize  # noqa: E402  (campaigns/summarize.py)

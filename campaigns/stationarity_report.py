@@ -1,7 +1,7 @@
 """docs/reproduction.md's stationarity section: whether each steady-flow
 point of the flow rule (campaigns/results/froude/, and the longer runs of
 campaigns/results/froude_steady/ once they exist) was steady over its
-averaging window, by the test of chute.stationarity (the approach after the
+averaging window, by the test of chute.analysis.stationarity (the approach after the
 tilt fitted by a saturating exponential, the window at least three fitted
 relaxation times after it, and no significant trend of the block means in
 the window), applied to the kinetic energy and the mean v_x traces that
@@ -15,7 +15,7 @@ import tomllib
 
 from report_common import ROOT, load_summaries
 
-from chute.stationarity import stationarity
+from chute.analysis.stationarity import stationarity
 
 NAME = "stationarity"
 CAMPAIGNS = ("froude", "froude_steady")
@@ -98,7 +98,7 @@ def section(rows, changes):
     lines = [
         "## Steady means steady: the stationarity of every steady-flow point",
         "",
-        "A flow is called steady here only where chute.stationarity says so: the approach after the tilt "
+        "A flow is called steady here only where chute.analysis.stationarity says so: the approach after the tilt "
         "fitted by a saturating exponential x_inf - A exp(-(t - t_tilt)/T), the averaging window starting at "
         "least three fitted T after the tilt, and no trend of the block means (blocks of twice the correlation "
         "time) beyond two standard errors in the window. Both the mean v_x and the kinetic energy must pass. "

@@ -2,7 +2,7 @@
 
     /usr/bin/python3 campaigns/summarize.py KIND POINT RECORDING.h5 OUT.json
 
-KIND "steady": the averages of chute.steady over the run's last two thirds
+KIND "steady": the averages of chute.analysis.steady over the run's last two thirds
 (depth-averaged and surface v_x, height, bulk phi, kinetic energy, each
 with its block-averaged error and correlation time), the flow state, the
 tilt over the window and the kinetic energy when the pile was lowered to it.
@@ -10,7 +10,7 @@ tilt over the window and the kinetic energy when the pile was lowered to it.
 KIND "profiles": the "steady" summary plus the depth profiles (phi, v_x,
 the strain rate, T, T_x and -sigma_xz / sigma_zz) averaged bin by bin over
 the same window, with block-averaged errors, up to 3 d above the pile
-(chute.profile_average): the paper's profile families; and the kinetic
+(chute.analysis.profile_average): the paper's profile families; and the kinetic
 energy and mean velocity traces in means over 0.5 tau (the intermittent
 flows near theta_r, the acceleration of those still speeding up).
 
@@ -18,7 +18,7 @@ KIND "transient": a change of tilt and what followed (the start or the end
 of flow on the long base): the change's time and tilts, the traces every
 0.1 tau, and the profiles (phi, v_x, T, T_x, -sigma_xz / sigma_zz) frame
 by frame from 2 tau before the change to 10 tau after it, then in blocks
-of 5 tau (chute.profile_average.frames_in_blocks), up to 3 d above the
+of 5 tau (chute.analysis.profile_average.frames_in_blocks), up to 3 d above the
 highest pile, to 4 significant digits.
 
 For the flow line: the pile's tilt segments (tilt, whether and when it came
@@ -33,15 +33,15 @@ import json
 import pathlib
 import sys
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "client" / "python"))
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "python"))
 
 import numpy as np  # noqa: E402
 
-from chute.measures import DEFINITIONS, rest_kinetic_energy  # noqa: E402
-from chute.flowline import onset_tilt, stop_bracket, tilt_segments  # noqa: E402
-from chute.profile_average import average_profiles, frames_in_blocks  # noqa: E402
+from chute.analysis.measures import DEFINITIONS, rest_kinetic_energy  # noqa: E402
+from chute.analysis.flowline import onset_tilt, stop_bracket, tilt_segments  # noqa: E402
+from chute.analysis.profile_average import average_profiles, frames_in_blocks  # noqa: E402
 from chute.recording import open_recording  # noqa: E402
-from chute.steady import steady_summary  # noqa: E402
+from chute.analysis.steady import steady_summary  # noqa: E402
 
 SETTINGS = ("length_x", "length_y", "pile_count", "seed", "base", "base_diameter", "base_area_fraction",
             "accuracy", "time_step", "skin", "polydispersity", "trace_interval")
@@ -248,7 +248,7 @@ def write_summary(kind, point, recording, out_path):
     if kind not in KINDS:
         raise ValueError(f"summarize: unknown summary kind '{kind}' (expected {', '.join(KINDS)})")
     summary = KINDS[kind](point, recording)
-    summary["definitions"] = DEFINITIONS  # which definitions of the measures made it (chute.measures)
+    summary["definitions"] = DEFINITIONS  # which definitions of the measures made it (chute.analysis.measures)
     out = pathlib.Path(out_path)
     tmp = out.with_suffix(".json.tmp")
     tmp.write_text(json.dumps(summary, indent=1, sort_keys=True) + "\n")

@@ -9,7 +9,7 @@ from onset_report import combined, fmt
 from report_common import PAPER, Row, pours_text, settings_text, stationarity_text
 from stationarity_report import passes
 
-from chute.stats import deviation
+from chute.analysis.stats import deviation
 
 PAPER_H_STOP_24 = paper_h_stop(24.0)
 

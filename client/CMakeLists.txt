@@ -30,7 +30,7 @@ set_source_files_properties(chute_client/cli.cpp chute_client/recorder.cpp PROPE
   COMPILE_DEFINITIONS CHUTE_VERSION="${PROJECT_VERSION}")
 # chutectl plot runs the Python package from the source tree.
 set_source_files_properties(chute_client/plot.cpp PROPERTIES
-  COMPILE_DEFINITIONS CHUTE_PYTHON_DIR="${PROJECT_SOURCE_DIR}/client/python")
+  COMPILE_DEFINITIONS CHUTE_PYTHON_DIR="${PROJECT_SOURCE_DIR}/python")
 # HDF5 is public: recorder users (the tests) read the files back with it.
 target_link_libraries(chute_client PUBLIC chute_proto chute_scenejson chute_files cppzmq HDF5::HDF5
   PRIVATE CLI11::CLI11 tomlplusplus::tomlplusplus chute_warnings)

@@ -3,7 +3,7 @@
 step, subscribe to its traces, schedule a tilt, let it go, and average what
 came. Start a server first (build/server/chuted, defaults 5555/5556), then:
 
-    PYTHONPATH=client/python:build/python /usr/bin/python3 examples/python_client.py
+    PYTHONPATH=python:build/python /usr/bin/python3 examples/python_client.py
 
 (build/python holds chute.v1, the schema compiled by CMake.) About 10 s.
 """

@@ -17,7 +17,7 @@ target_include_directories(chute_proto SYSTEM PUBLIC ${CMAKE_CURRENT_BINARY_DIR}
 target_include_directories(chute_proto PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(chute_proto PUBLIC protobuf::libprotobuf)
 
-# The schema compiled to Python, for the Python package client/python/chute:
+# The schema compiled to Python, for the Python package python/chute:
 # the modules land in <build>/python/chute/v1/ (chute.v1.commands_pb2, ...),
 # which the package adds to itself when <build>/python is on sys.path.
 set(CHUTE_PYTHON_PROTO_DIR ${PROJECT_BINARY_DIR}/python)

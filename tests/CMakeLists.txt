@@ -134,7 +134,7 @@ endif()
 add_test(NAME Chutectl.Plot COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/chutectl_plot.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(Chutectl.Plot PROPERTIES LABELS unit)
 
-# The Python side (client/python/chute) with Debian's interpreter and its
+# The Python package (python/chute: the client and chute.analysis) with Debian's interpreter and its
 # numpy, scipy, matplotlib and h5py (deploy/install-deps.sh), not whatever
 # python3 comes first on PATH.
 find_program(CHUTE_PYTHON NAMES python3 PATHS /usr/bin NO_DEFAULT_PATH)
@@ -142,9 +142,9 @@ if(NOT CHUTE_PYTHON)
   find_program(CHUTE_PYTHON NAMES python3 REQUIRED)
 endif()
 add_test(NAME Python.Unit
-         COMMAND ${CHUTE_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python -v)
+         COMMAND ${CHUTE_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/python/tests -v)
 set_tests_properties(Python.Unit PROPERTIES LABELS unit
-                     ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python;PYTHONDONTWRITEBYTECODE=1")
+                     ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
 
 # chute.client against a real chuted, and snapshot series read with meshio:
 # the schema compiled to Python by proto/ (${CHUTE_PYTHON_PROTO_DIR}) and
@@ -152,7 +152,7 @@ set_tests_properties(Python.Unit PROPERTIES LABELS unit
 add_test(NAME Python.Client
          COMMAND ${CHUTE_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/python_service -v)
 set_tests_properties(Python.Client PROPERTIES LABELS service TIMEOUT 300
-                     ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/client/python:${CHUTE_PYTHON_PROTO_DIR};CHUTE_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
+                     ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${CHUTE_PYTHON_PROTO_DIR};CHUTE_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
 
 if(CHUTE_FUZZ)
   add_subdirectory(fuzz)

@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # chutectl plot: PNGs of a recording, their paths on stdout; exit 2 for a
 # file it cannot read, 3 when Python cannot be run. The recording is the
-# synthetic one of tests/python/test_plot.py. Arguments: build dir, source dir.
+# synthetic one of python/tests/test_plot.py. Arguments: build dir, source dir.
 set -euo pipefail
 build=$1 source=$2
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
-PYTHONPATH="$source/client/python:$source/tests/python" /usr/bin/python3 -c \
+PYTHONPATH="$source/python:$source/python/tests" /usr/bin/python3 -c \
   "import test_plot, sys; test_plot.write(sys.argv[1])" "$tmp/run.h5"
 "$build/client/chutectl" plot "$tmp/run.h5" -o "$tmp/pics" > "$tmp/paths"
 [[ "$(cat "$tmp/paths")" == "$tmp/pics/run-profiles.png"$'\n'"$tmp/pics/run-energy.png" ]] \

@@ -58,7 +58,7 @@ build/client/chutectl campaign status examples/campaigns/small.toml | grep -q "6
   || fail "the small campaign is not done: $(build/client/chutectl campaign status examples/campaigns/small.toml)"
 
 step "client/README: the Python client's example (on the first server)"
-PYTHONPATH=client/python:build/python /usr/bin/python3 examples/python_client.py > "$logs/python.log" \
+PYTHONPATH=python:build/python /usr/bin/python3 examples/python_client.py > "$logs/python.log" \
   || { cat "$logs/python.log"; fail "examples/python_client.py"; }
 grep -q "traces; after 6 tau" "$logs/python.log" || fail "examples/python_client.py printed no averages"
 

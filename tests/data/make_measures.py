@@ -2,7 +2,7 @@
 """Writes tests/data/measures.toml: the test series that pin the project's
 definitions of its measures (docs/measures.md) in both languages.
 
-tests/test_measures_series.cpp (gtest) and tests/python/test_measures_series.py
+tests/test_measures_series.cpp (gtest) and python/tests/test_measures_series.py
 (pytest) read the file and check the engine's and the analysis package's
 code against its answers. The answers come from constructions whose
 results are known in closed form, not from either implementation:

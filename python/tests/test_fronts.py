@@ -1,9 +1,9 @@
-"""chute.fronts on synthetic profiles with known fronts."""
+"""chute.analysis.fronts on synthetic profiles with known fronts."""
 import unittest
 
 import numpy as np
 
-from chute.fronts import (breathing, drift_variance, front_speed, layer_top, plug_bottom, rest_time,
+from chute.analysis.fronts import (breathing, drift_variance, front_speed, layer_top, plug_bottom, rest_time,
                           temperature_peak, trapped_front)
 
 Z = np.arange(-0.75, 55.0, 0.5)  # bin centres, 0.5 d bins, the lowest inside the base

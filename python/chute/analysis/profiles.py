@@ -10,14 +10,14 @@ how linear a thin pile's profile is; whether the volume fraction is constant
 through the bulk; and the stress ratio -sigma_xz / sigma_zz of each bulk bin
 against tan(theta). z is the height above the base surface [d], h the pile
 height [d]; "bulk" is the part of the pile away from the base and the free
-surface (from `low` h to `high` h; by default chute.measures.BULK_RANGE).
+surface (from `low` h to `high` h; by default chute.analysis.measures.BULK_RANGE).
 """
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import optimize, stats
 
-from chute.measures import BULK_RANGE, bulk_bins
+from chute.analysis.measures import BULK_RANGE, bulk_bins
 
 
 def bagnold_velocity(z, h, amplitude, alpha=1.5):

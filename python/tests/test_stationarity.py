@@ -1,10 +1,10 @@
-"""chute.stationarity against series whose answer is known: an approach of
+"""chute.analysis.stationarity against series whose answer is known: an approach of
 known relaxation time with correlated noise, a drift, a run too short."""
 import unittest
 
 import numpy as np
 
-from chute.stationarity import fit_approach, fit_trend, stationarity
+from chute.analysis.stationarity import fit_approach, fit_trend, stationarity
 
 DT = 0.5  # tau between samples, as the campaign summaries keep the traces
 

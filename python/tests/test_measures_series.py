@@ -7,9 +7,9 @@ import pathlib
 import tomllib
 import unittest
 
-from chute import measures
+from chute.analysis import measures
 
-SERIES = tomllib.loads((pathlib.Path(__file__).parents[1] / "data" / "measures.toml").read_text())
+SERIES = tomllib.loads((pathlib.Path(__file__).parents[2] / "tests" / "data" / "measures.toml").read_text())
 
 
 class CriteriaAndWindows(unittest.TestCase):

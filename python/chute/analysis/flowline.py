@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, stats
 
-from chute import measures
+from chute.analysis import measures
 
 
 def _tan(theta_deg):
@@ -269,7 +269,7 @@ def tilt_segments(recording, rest_kinetic_energy=None, min_rest=10.0):
 
     A segment counts as stopped when its kinetic energy per particle falls
     below the rest level (the scene's flow criterion, by default
-    chute.measures.REST_KINETIC_ENERGY) and stays there for at least
+    chute.analysis.measures.REST_KINETIC_ENERGY) and stays there for at least
     `min_rest` tau until the segment ends.
     """
     traces = recording.traces

@@ -3,24 +3,24 @@
 A recording's /profiles holds one frame per window of the run (each frame
 already averages its samples over the base area). Successive frames of a
 flow are correlated, so each bin's mean over the frames gets its error by
-block averaging (chute.stats), as the traces' averages do. The stress ratio
+block averaging (chute.analysis.stats), as the traces' averages do. The stress ratio
 -sigma_xz / sigma_zz uses the whole stress (contact plus kinetic) and is
 averaged frame by frame (as is the shear stress -sigma_xz, for the
 rheology); frames whose bin holds no normal stress (above the
 pile) do not count for that bin.
 
 A bin's series is short (a hundred or so frames), so its blocks go down to
-8 (chute.stats' default is 16) to reach block lengths past the correlation
+8 (chute.analysis.stats' default is 16) to reach block lengths past the correlation
 time. The errors are right for frames about as correlated as the flow
-rule's (inefficiency ~3, tests/python/test_profile_average.py); frames
+rule's (inefficiency ~3, python/tests/test_profile_average.py); frames
 correlated over 10-20 of them would get errors 20-35 % short.
 """
 from dataclasses import dataclass
 
 import numpy as np
 
-from chute.profiles import stress_ratio
-from chute.stats import block_average
+from chute.analysis.profiles import stress_ratio
+from chute.analysis.stats import block_average
 
 # The profiles of the paper's figures 3, 4, 5 and 6.
 QUANTITIES = ("volume_fraction", "velocity_x", "strain_rate", "temperature", "temperature_x")

@@ -1,9 +1,9 @@
-"""chute.profiles on synthetic profiles with known answers."""
+"""chute.analysis.profiles on synthetic profiles with known answers."""
 import unittest
 
 import numpy as np
 
-from chute.profiles import (bagnold_velocity, bulk_constancy, fit_bagnold, fit_power_law, linearity, stress_ratio,
+from chute.analysis.profiles import (bagnold_velocity, bulk_constancy, fit_bagnold, fit_power_law, linearity, stress_ratio,
                             stress_ratio_deviation)
 
 

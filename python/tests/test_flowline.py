@@ -1,9 +1,9 @@
-"""chute.flowline on synthetic data whose answer is known."""
+"""chute.analysis.flowline on synthetic data whose answer is known."""
 import unittest
 
 import numpy as np
 
-from chute.flowline import (Bracket, fit_flow_line, fit_froude, froude_number, h_stop, onset_tilt,
+from chute.analysis.flowline import (Bracket, fit_flow_line, fit_froude, froude_number, h_stop, onset_tilt,
                             stop_bracket, stop_time, theta_r)
 
 # The paper's fit (Silbert et al. 2003): theta_1 = 19.6, theta_2 = 28.5, l = 8.5 d.
@@ -173,7 +173,7 @@ class TiltSegmentsTest(unittest.TestCase):
         return rec
 
     def test_cuts_at_the_tilt_changes_and_finds_the_stop(self):
-        from chute.flowline import tilt_segments
+        from chute.analysis.flowline import tilt_segments
         segs = tilt_segments(self.recording())
         self.assertEqual([s.tilt for s in segs], [30.0, 26.0, 24.0, 22.0])
         self.assertEqual([s.stopped for s in segs], [False, False, True, True])
@@ -212,7 +212,7 @@ class TiltSegmentsTest(unittest.TestCase):
         self.assertEqual(rec.tilt_at(150.0), 24.0)
 
     def test_a_rest_shorter_than_the_rest_time_is_not_a_stop(self):
-        from chute.flowline import tilt_segments
+        from chute.analysis.flowline import tilt_segments
         rec = self.recording()
         t = rec.traces["time"]
         # At rest only for the last 5 tau of the 24 deg segment.
@@ -243,7 +243,7 @@ class SteadySummaryTest(unittest.TestCase):
         return rec
 
     def test_steady_averages_and_their_errors(self):
-        from chute.steady import steady_summary
+        from chute.analysis.steady import steady_summary
         s = steady_summary(self.recording(lambda t: np.full_like(t, 0.2), frames=120))
         self.assertEqual(s.state, "steady")
         self.assertAlmostEqual(s.window[0], 100.0, delta=0.1)
@@ -255,7 +255,7 @@ class SteadySummaryTest(unittest.TestCase):
         self.assertAlmostEqual(s.height.mean, 10.0, delta=0.01)
 
     def test_states(self):
-        from chute.steady import steady_summary
+        from chute.analysis.steady import steady_summary
         self.assertEqual(steady_summary(self.recording(lambda t: np.full_like(t, 1e-6))).state, "at_rest")
         self.assertEqual(steady_summary(self.recording(lambda t: 0.1 + 0.01 * t)).state, "accelerating")
         self.assertEqual(steady_summary(self.recording(lambda t: 5.0 - 0.015 * t)).state, "decelerating")
@@ -268,7 +268,7 @@ class SteadySummaryTest(unittest.TestCase):
         self.assertIsNone(steady_summary(self.recording(lambda t: np.full_like(t, 0.2), frames=30)).surface_velocity)
 
     def test_a_pile_sunk_into_the_base_has_no_surface_or_bulk(self):
-        from chute.steady import steady_summary
+        from chute.analysis.steady import steady_summary
         rec = self.recording(lambda t: np.full_like(t, 0.2), frames=120)
         rec.traces["height"] = np.full_like(rec.traces["time"], -0.4)
         s = steady_summary(rec)
@@ -278,7 +278,7 @@ class SteadySummaryTest(unittest.TestCase):
         self.assertAlmostEqual(s.mean_velocity.mean, 0.5, delta=0.01)
 
     def test_a_dilute_pile_without_a_dense_top_has_no_surface_velocity(self):
-        from chute.steady import steady_summary
+        from chute.analysis.steady import steady_summary
         rec = self.recording(lambda t: np.full_like(t, 0.2), frames=120)
         rec.traces["height"] = np.full_like(rec.traces["time"], 14.0)   # above every filled bin
         s = steady_summary(rec)
@@ -286,6 +286,6 @@ class SteadySummaryTest(unittest.TestCase):
         self.assertAlmostEqual(s.height.mean, 14.0)
 
     def test_surface_velocity_refuses_an_empty_top(self):
-        from chute.measures import surface_velocity
+        from chute.analysis.measures import surface_velocity
         with self.assertRaisesRegex(ValueError, "no filled bin"):
             surface_velocity([0.25, 0.75], [0.5, 0.5], [1.0, 1.0], height=10.0)

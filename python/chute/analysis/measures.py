@@ -3,7 +3,7 @@
 The same as the engine's (engine/chute/flow_state.hpp and
 engine/chute/pile_measures.hpp); docs/measures.md states each once, and
 tests/data/measures.toml pins both languages to the same answers
-(tests/python/test_measures_series.py here, tests/test_measures_series.cpp
+(python/tests/test_measures_series.py here, tests/test_measures_series.cpp
 for the engine).
 
 - The flow state of a window of kinetic energy per particle, equally spaced

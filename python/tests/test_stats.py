@@ -1,9 +1,9 @@
-"""chute.stats against series whose answer is known analytically."""
+"""chute.analysis.stats against series whose answer is known analytically."""
 import unittest
 
 import numpy as np
 
-from chute.stats import block_average, combine, deviation
+from chute.analysis.stats import block_average, combine, deviation
 
 
 def ar1(a, n, rng):
@@ -71,7 +71,7 @@ class DeviationTest(unittest.TestCase):
         self.assertAlmostEqual(percent, 3.0)
 
     def test_combine_widens_for_seeds_that_disagree(self):
-        from chute.stats import BlockAverage
+        from chute.analysis.stats import BlockAverage
         agree = [BlockAverage(1.0, 0.1, 1, 1, 100, ()), BlockAverage(1.02, 0.1, 1, 1, 100, ())]
         mean, error = combine(agree)
         self.assertAlmostEqual(mean, 1.01)

@@ -6,15 +6,15 @@ all mobile particles: mass-weighted, Pouliquen's definition), the surface
 velocity (v_x at the top of the pile, the paper's), the height, the bulk
 volume fraction and the kinetic energy, each with its error and the
 correlation time of its series; and the flow state over the window. The
-measures' definitions are chute.measures'.
+measures' definitions are chute.analysis.measures'.
 """
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from chute import measures
-from chute.measures import bulk_volume_fraction, surface_velocity
-from chute.stats import block_average
+from chute.analysis import measures
+from chute.analysis.measures import bulk_volume_fraction, surface_velocity
+from chute.analysis.stats import block_average
 
 
 @dataclass(frozen=True)
@@ -33,7 +33,7 @@ def _estimate(series, dt):
 @dataclass(frozen=True)
 class SteadySummary:
     window: tuple             # (start, end) [tau]
-    state: str                # one of chute.measures.FLOW_STATES, over the window
+    state: str                # one of chute.analysis.measures.FLOW_STATES, over the window
     kinetic_trend: float      # relative change of the kinetic energy over the window (linear fit)
     kinetic_fluctuation: float  # scatter of the kinetic energy about that fit / its mean
     mean_velocity: Estimate   # depth-averaged (all particles) v_x [sqrt(g d)]
@@ -52,10 +52,10 @@ def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=measu
 
     The state says whether the averages describe a steady flow: the flow
     state of the window's kinetic energy by the project's one definition
-    (chute.measures.classify_flow, the service's own), with the run's rest
+    (chute.analysis.measures.classify_flow, the service's own), with the run's rest
     level. Whether the window is steady in the paper's sense (no
     significant trend, far enough from the last tilt change) is
-    chute.stationarity's test.
+    chute.analysis.stationarity's test.
     """
     tr = recording.traces
     t = np.asarray(tr["time"], dtype=float)

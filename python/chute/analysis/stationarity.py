@@ -11,7 +11,7 @@ A flow is called steady over an averaging window when two things hold:
    reached its steady state; x_inf, T and the time that was reached say how
    far it got.
 2. The window holds no significant trend. The series is cut into blocks of
-   at least twice its correlation time (block averaging, chute.stats; at
+   at least twice its correlation time (block averaging, chute.analysis.stats; at
    least `min_blocks` of them), a straight line is fitted to the block
    means by least squares, and the slope's standard error comes from their
    scatter about the line. The trend is significant when the slope is more
@@ -26,7 +26,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import curve_fit
 
-from chute.stats import block_average
+from chute.analysis.stats import block_average
 
 RELAXATIONS = 3.0  # fitted relaxation times between the change and the window
 TREND_Z = 2.0      # a slope this many standard errors from zero is a trend

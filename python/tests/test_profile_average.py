@@ -1,9 +1,9 @@
-"""chute.profile_average on synthetic profile frames with known answers."""
+"""chute.analysis.profile_average on synthetic profile frames with known answers."""
 import unittest
 
 import numpy as np
 
-from chute.profile_average import average_profiles, frame_stress_ratio, frames_in_blocks
+from chute.analysis.profile_average import average_profiles, frame_stress_ratio, frames_in_blocks
 from chute.recording import Recording
 
 BIN = 0.5  # [d]
