@@ -37,6 +37,7 @@ sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "python"
 
 import numpy as np  # noqa: E402
 
+from chute.analysis import criteria  # noqa: E402
 from chute.analysis.measures import DEFINITIONS, rest_kinetic_energy  # noqa: E402
 from chute.analysis.flowline import onset_tilt, stop_bracket, tilt_segments  # noqa: E402
 from chute.analysis.profile_average import average_profiles, frames_in_blocks  # noqa: E402
@@ -199,8 +200,8 @@ def flowline_summary(point, recording):
 # theta_m: flow is bulk motion that lasts, not a surface rattle. The onset is
 # the tilt from which the kinetic energy per particle stays above a level for
 # ONSET_SUSTAINED tau; two levels show how much the choice matters.
-ONSET_LEVELS = (1e-3, 1e-2)  # [m g d]
-ONSET_SUSTAINED = 5.0        # [tau]
+ONSET_LEVELS = criteria.ONSET_LEVELS  # [m g d]
+ONSET_SUSTAINED = criteria.ONSET_SUSTAINED  # [tau]
 
 
 def onset_summary(point, recording):

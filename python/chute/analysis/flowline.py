@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize, stats
 
-from chute.analysis import measures
+from chute.analysis import criteria, measures
 
 
 def _tan(theta_deg):
@@ -92,7 +92,7 @@ def stop_bracket(steps):
     return Bracket(max(stopped), min(flowing))
 
 
-def stop_time(times, kinetic, rest_kinetic_energy=measures.REST_KINETIC_ENERGY):
+def stop_time(times, kinetic, rest_kinetic_energy=criteria.REST_KINETIC_ENERGY):
     """The time from which the kinetic energy per particle stays below the rest level.
 
     None when the last sample is above it (the pile had not stopped).
@@ -107,7 +107,7 @@ def stop_time(times, kinetic, rest_kinetic_energy=measures.REST_KINETIC_ENERGY):
     return float(times[0] if not above.size else times[above[-1] + 1])
 
 
-def onset_tilt(tilts, kinetic, rest_kinetic_energy=measures.REST_KINETIC_ENERGY, sustained=3):
+def onset_tilt(tilts, kinetic, rest_kinetic_energy=criteria.REST_KINETIC_ENERGY, sustained=3):
     """theta_m: the tilt at which a static pile, tilted slowly, starts to flow.
 
     `tilts` and `kinetic` are samples along the ramp. The onset is the first
@@ -263,13 +263,13 @@ class Segment:
     samples: int
 
 
-def tilt_segments(recording, rest_kinetic_energy=None, min_rest=10.0):
+def tilt_segments(recording, rest_kinetic_energy=None, min_rest=criteria.MIN_REST):
     """The recording cut at its tilt changes: the scene's tilt from t = 0,
     then each applied tilt until the next one or the end.
 
     A segment counts as stopped when its kinetic energy per particle falls
     below the rest level (the scene's flow criterion, by default
-    chute.analysis.measures.REST_KINETIC_ENERGY) and stays there for at least
+    chute.analysis.criteria.REST_KINETIC_ENERGY) and stays there for at least
     `min_rest` tau until the segment ends.
     """
     traces = recording.traces

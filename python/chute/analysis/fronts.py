@@ -9,6 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
+from chute.analysis import criteria
+
 
 def layer_top(z, mask):
     """The top [d] of the run of True bins that starts at the lowest bin in the
@@ -105,7 +107,7 @@ def drift_variance(velocity_x):
     return dv ** 2 / 12.0
 
 
-def plug_bottom(z, velocity_x, height, surface_velocity, within=0.05):
+def plug_bottom(z, velocity_x, height, surface_velocity, within=criteria.PLUG_WITHIN):
     """The bottom [d] of the plug: the layer from the free surface down that
     moves within `within` of the surface velocity. Below it the pile shears;
     at the start of flow that boundary is the front the paper's plug melts

@@ -25,17 +25,17 @@ from dataclasses import dataclass
 
 import numpy as np
 
+# The criteria and windows of these definitions live with every other
+# threshold in chute.analysis.criteria; they are named here too, as part of
+# the definitions.
+from chute.analysis.criteria import (AVALANCHE_FLUCTUATION, BULK_RANGE, REST_KINETIC_ENERGY,  # noqa: F401
+                                     STEADY_FLUCTUATION, SURFACE_DEPTH, TREND)
+
 # The definitions' version, written into each campaign summary: 2 since the
 # one definition per measure (1, or no field: Python's own before, with the
 # bulk over 0.2 h-0.8 h and the flow state's fluctuation about the mean).
 DEFINITIONS = 2
 
-REST_KINETIC_ENERGY = 1e-4     # per particle [m g d]
-STEADY_FLUCTUATION = 0.10      # scatter about the fit / mean
-TREND = 0.25                   # |fitted change over the window| / mean
-AVALANCHE_FLUCTUATION = 0.5    # scatter about the fit / mean
-BULK_RANGE = (0.25, 0.75)      # of the height
-SURFACE_DEPTH = 2.0            # [d]
 
 def rest_kinetic_energy(scene):
     """The rest level a run used: its scene's flow criteria, else the default."""

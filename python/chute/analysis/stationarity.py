@@ -26,11 +26,8 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy.optimize import curve_fit
 
+from chute.analysis.criteria import MIN_BLOCKS, MIN_WINDOW, RELAXATIONS, TREND_Z
 from chute.analysis.stats import block_average
-
-RELAXATIONS = 3.0  # fitted relaxation times between the change and the window
-TREND_Z = 2.0      # a slope this many standard errors from zero is a trend
-MIN_BLOCKS = 8     # block means the trend is fitted to, at least
 
 
 @dataclass(frozen=True)
@@ -128,7 +125,7 @@ def fit_trend(t, x, min_blocks=MIN_BLOCKS):
     return Trend(slope, slope_error, float(z), float(relative), int(blocks), float(per_block * dt))
 
 
-def stationarity(t, x, change_time, window_start=None, relaxations=RELAXATIONS, min_window=20.0,
+def stationarity(t, x, change_time, window_start=None, relaxations=RELAXATIONS, min_window=MIN_WINDOW,
                  z=TREND_Z, min_blocks=MIN_BLOCKS):
     """Whether x(t) is steady over [start, end of the series] (Stationarity).
 

@@ -12,7 +12,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from chute.analysis import measures
+from chute.analysis import criteria, measures
 from chute.analysis.measures import bulk_volume_fraction, surface_velocity
 from chute.analysis.stats import block_average
 
@@ -46,7 +46,8 @@ class SteadySummary:
         return asdict(self)
 
 
-def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=measures.REST_KINETIC_ENERGY):
+def steady_summary(recording, skip_fraction=criteria.STEADY_SKIP_FRACTION,
+                   rest_kinetic_energy=criteria.REST_KINETIC_ENERGY):
     """Averages over the run's last (1 - skip_fraction), which the campaign
     makes long enough to be past the approach to the steady state.
 
@@ -62,8 +63,9 @@ def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=measu
     end = float(t[-1])
     start = end * skip_fraction
     inside = t >= start
-    if inside.sum() < 32:
-        raise ValueError(f"steady_summary: {inside.sum()} trace samples in [{start:g}, {end:g}] tau, need 32")
+    if inside.sum() < criteria.MIN_WINDOW_SAMPLES:
+        raise ValueError(f"steady_summary: {inside.sum()} trace samples in [{start:g}, {end:g}] tau, "
+                         f"need {criteria.MIN_WINDOW_SAMPLES}")
     dt = float(np.median(np.diff(t[inside])))
     ke = np.asarray(tr["kinetic_energy_per_particle"], dtype=float)[inside]
     stats = measures.flow_statistics(ke)
@@ -77,7 +79,7 @@ def steady_summary(recording, skip_fraction=1.0 / 3.0, rest_kinetic_energy=measu
     if state != "at_rest" and height.mean >= 1.0 and "velocity_x" in pr and len(pr["velocity_x"]):
         frame_end = np.asarray(pr["end_time"], dtype=float)
         frames = np.flatnonzero(np.asarray(pr["start_time"], dtype=float) >= start - 1e-9)
-        if frames.size >= 32:
+        if frames.size >= criteria.MIN_WINDOW_SAMPLES:
             frame_dt = float(np.median(np.diff(frame_end[frames])))
             try:
                 v_s = [surface_velocity(pr["z"][k], pr["volume_fraction"][k], pr["velocity_x"][k], height.mean)
