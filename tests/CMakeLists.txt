@@ -95,7 +95,8 @@ add_test(NAME Campaigns.DriverSummarisesEachPointAndResumes
 set_tests_properties(Campaigns.DriverSummarisesEachPointAndResumes PROPERTIES LABELS unit)
 
 # The libraries' public boundaries (no engine header in the client, no
-# internal header used outside its library).
+# internal header used outside its library; the Python package's analysis and
+# client side import nothing of each other).
 add_test(NAME Boundaries.Includes COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/check_boundaries.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(Boundaries.Includes PROPERTIES LABELS unit)
 
@@ -145,6 +146,12 @@ add_test(NAME Python.Unit
          COMMAND ${CHUTE_PYTHON} -m unittest discover -s ${PROJECT_SOURCE_DIR}/python/tests -v)
 set_tests_properties(Python.Unit PROPERTIES LABELS unit
                      ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python;PYTHONDONTWRITEBYTECODE=1")
+
+# check_boundaries.py's rule on the Python package's rooms fails where an
+# import crosses between chute.analysis and the client side (small trees).
+add_test(NAME Boundaries.PythonRoomsRule
+         COMMAND ${CHUTE_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR} -p test_check_boundaries.py -v)
+set_tests_properties(Boundaries.PythonRoomsRule PROPERTIES LABELS unit ENVIRONMENT PYTHONDONTWRITEBYTECODE=1)
 
 # chute.client against a real chuted, and snapshot series read with meshio:
 # the schema compiled to Python by proto/ (${CHUTE_PYTHON_PROTO_DIR}) and

@@ -10,10 +10,17 @@
 - The engine includes nothing of the project outside engine/.
 - The run loop (server/chuted/run_loop.cpp) knows no transport: neither it
   nor any server header it includes, however indirectly, includes ZeroMQ.
+- The Python package's two rooms (python/chute): the analysis
+  (chute.analysis.*) imports nothing of the client side (chute.client,
+  chute.recording, the schema chute.v1, ZeroMQ, Protobuf), and the client
+  side (every other module of chute but the joint, chute.plot) imports
+  nothing of chute.analysis. Imports are read with Python's ast, relative
+  ones resolved, `from chute import analysis` included.
 
 Usage: check_boundaries.py SOURCE_DIR. Prints each violation as
 file:line: what, and exits 1 if there is any.
 """
+import ast
 import pathlib
 import re
 import sys
@@ -24,6 +31,13 @@ ENGINE_PULLING = ("chute_io/", "chute_scenefile/", "chuted/")
 INTERNAL = re.compile(r"Internal to (\w+)")
 SYSTEM_INCLUDE = re.compile(r'^\s*#\s*include\s+<([^>]+)>')
 TRANSPORT_FREE = ["server/chuted/run_loop.cpp"]
+PYTHON_PACKAGE = "python/chute"
+# The one module allowed in both rooms: chutectl plot's command line opens a
+# recording (client side) and draws it (analysis).
+PYTHON_JOINTS = {"chute.plot"}
+# What the analysis may not import: the client side's modules and what
+# only a client of the service needs.
+CLIENT_ONLY = ("zmq", "google.protobuf")
 
 
 def sources(root, folder):
@@ -37,6 +51,59 @@ def includes(path):
         m = INCLUDE.match(line)
         if m:
             yield number, m.group(1)
+
+
+def module_name(package_root, path):
+    """chute.analysis.stats for <package_root>/chute/analysis/stats.py."""
+    parts = list(path.relative_to(package_root).with_suffix("").parts)
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def python_imports(path, name):
+    """(line, the modules it imports) of every import statement in the file of
+    module `name`; `from X import y` names X.y too, since y may be a module."""
+    tree = ast.parse(path.read_text(), str(path))
+    package = name if path.name == "__init__.py" else name.rpartition(".")[0]
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            yield node.lineno, [alias.name for alias in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")
+                anchor = anchor[:len(anchor) - (node.level - 1)]
+                base = ".".join(anchor + ([base] if base else []))
+            yield node.lineno, [base] + [f"{base}.{alias.name}" for alias in node.names]
+
+
+def inside(module, prefix):
+    return module == prefix or module.startswith(prefix + ".")
+
+
+def python_room_problems(root):
+    """The imports that cross between chute.analysis and the client side."""
+    package_root = pathlib.Path(root) / PYTHON_PACKAGE
+    problems = []
+    if not package_root.is_dir():
+        return problems
+    for path in sorted(package_root.rglob("*.py")):
+        name = module_name(package_root.parent, path)
+        if name in PYTHON_JOINTS:
+            continue
+        where = path.relative_to(root)
+        for line, modules in python_imports(path, name):
+            if inside(name, "chute.analysis"):
+                crossing = [m for m in modules if (inside(m, "chute") and m != "chute"
+                                                   and not inside(m, "chute.analysis"))
+                            or any(inside(m, c) for c in CLIENT_ONLY)]
+                rule = "chute.analysis imports nothing of the client side"
+            else:
+                crossing = [m for m in modules if inside(m, "chute.analysis")
+                            or any(inside(m, j) for j in PYTHON_JOINTS)]
+                rule = "the client side imports nothing of chute.analysis"
+            if crossing:
+                problems.append(f"{where}:{line}: imports {min(crossing, key=len)}, but {rule}")
+    return problems
 
 
 def main(root):
@@ -82,11 +149,13 @@ def main(root):
                     problems.append(f"{path.relative_to(root)}:{number}: includes <{m.group(1)}>, "
                                     f"but {start} must know no transport")
             todo += [root / "server" / h for _, h in includes(path) if h.startswith("chuted/")]
+    problems += python_room_problems(root)
     for p in problems:
         print(p)
     if not problems:
         print("boundaries hold: no engine header in the client, chute_files or chute_scenejson; "
-              f"{len(internal)} internal header(s) used only at home; no ZeroMQ in the run loop")
+              f"{len(internal)} internal header(s) used only at home; no ZeroMQ in the run loop; "
+              "chute.analysis and the Python client side import nothing of each other")
     return 1 if problems else 0
 
 
