@@ -13,7 +13,7 @@ import math
 from report_common import PAPER, failed_points, load_summaries
 
 from chute.analysis.flowline import h_stop
-from chute.analysis.measures import REST_KINETIC_ENERGY
+from chute.analysis import criteria
 
 NAME = "bases"
 # The campaign's bases (campaigns/bases.toml), by the prefix of their points' names.
@@ -44,7 +44,7 @@ def stopped(s):
     return s["state"] in ("at_rest", "decelerating")
 
 
-def was_flowing(s, level=1e-3):
+def was_flowing(s, level=criteria.LOWERED_FLOWING):
     """The pile moved in bulk when it was lowered (else its rest proves nothing)."""
     ke = s.get("kinetic_energy_when_lowered")
     return ke is not None and ke > level
@@ -69,12 +69,22 @@ def paper_surface_velocity(h, theta):
     return PAPER["beta_surface"] * h / paper_h_stop(theta) * math.sqrt(h)
 
 
-def verdict(groups):
-    """Which base comes closest to the paper: the interval its 24 deg stop
-    tests leave for h_stop (between the tallest pile that stopped and the
-    shortest that flowed, either way round when they cross) against the
-    paper's 6.3 d; bases where no pile stopped, or none flowed, say nothing
-    of h_stop and are not ranked."""
+def standard_speeds(groups):
+    """(base, surface velocity, its ratio to the paper's flow rule at its height)
+    of the standard chute at 24 deg on each base where it flows, not accelerating."""
+    out = []
+    for b in BASES:
+        std = [s for s in groups.get(b, {}).get(24.0, []) if s["settings"]["pile_count"] == STANDARD_N
+               and not stopped(s) and s["surface_velocity"]]
+        if std and std[0]["state"] != "accelerating":
+            v = std[0]["surface_velocity"]["mean"]
+            out.append((b, v, v / paper_surface_velocity(std[0]["height"]["mean"], 24.0)))
+    return out
+
+
+def ranked(groups):
+    """(miss, base, low, high, consistent) of each base whose 24 deg stop tests
+    bracket h_stop, closest to the paper's first; and the bases they cannot rank."""
     target = paper_h_stop(24.0)
     scored, unranked = [], []
     for base in BASES:
@@ -88,58 +98,60 @@ def verdict(groups):
         lo, hi = min(low, high), max(low, high)
         miss = 0.0 if lo <= target <= hi else min(abs(target - lo), abs(target - hi))
         scored.append((miss, base, lo, hi, ok))
+    return sorted(scored), unranked
+
+
+def closest_text(scored):
+    """Which base comes closest to the paper's h_stop(24 deg), and how far the bases spread it."""
     if not scored:
         return "No base has both a pile that stopped and one that flowed at 24 deg yet."
-    scored.sort()
     miss, base, lo, hi, ok = scored[0]
-    speeds = []
-    for b in BASES:
-        std = [s for s in groups.get(b, {}).get(24.0, []) if s["settings"]["pile_count"] == STANDARD_N
-               and not stopped(s) and s["surface_velocity"]]
-        if std and std[0]["state"] != "accelerating":
-            v = std[0]["surface_velocity"]["mean"]
-            speeds.append((v, v / paper_surface_velocity(std[0]["height"]["mean"], 24.0)))
-    text = (f"Closest to the paper's h_stop(24 deg) = {target:.2f} d: {BASES[base]}, with h_stop between "
+    return (f"Closest to the paper's h_stop(24 deg) = {paper_h_stop(24.0):.2f} d: {BASES[base]}, with h_stop between "
             f"{lo:.2f} and {hi:.2f} d" + (" (the paper's value inside)" if miss == 0.0 else f" ({miss:.2f} d short)")
             + f". Over the {len(scored)} bases ranked, the interval's lower end runs from "
             f"{min(s[2] for s in scored):.2f} to {max(s[2] for s in scored):.2f} d: the flow line moves by about "
             "that much with the base alone.")
-    if unranked:
-        text += " Not ranked (no pile stopped, or none flowed, at 24 deg): " + "; ".join(unranked) + "."
-    if speeds:
-        v = [a for a, _ in speeds]
-        r = [b for _, b in speeds]
-        text += (f" The standard chute's steady surface velocity at 24 deg spans only {min(v):.2f}-{max(v):.2f} "
-                 f"sqrt(g d) over the {len(v)} bases where it flows steadily, {min(r):.1f}-{max(r):.1f} times what "
-                 "the paper's flow rule gives at each one's height: the base moves h_stop, hardly the speed.")
-    return text
+
+
+def unranked_text(unranked):
+    if not unranked:
+        return ""
+    return " Not ranked (no pile stopped, or none flowed, at 24 deg): " + "; ".join(unranked) + "."
+
+
+def relative_span(values):
+    return max(values) / min(values) - 1.0 if values and min(values) > 0 else float("nan")
+
+
+def speeds_text(scored, speeds):
+    """How far the base moves the standard chute's speed, set against how far it
+    moves h_stop: the relative spans of the two decide the phrasing."""
+    if not speeds:
+        return ""
+    v = [a for _, a, _ in speeds]
+    r = [b for _, _, b in speeds]
+    text = (f" The standard chute's steady surface velocity at 24 deg spans {min(v):.2f}-{max(v):.2f} "
+            f"sqrt(g d) over the {len(v)} bases where it flows steadily, {min(r):.1f}-{max(r):.1f} times what "
+            "the paper's flow rule gives at each one's height")
+    h_span, v_span = relative_span([s[2] for s in scored]), relative_span(v)
+    if not scored or not h_span > 0:
+        return text + "."
+    if v_span < 0.5 * h_span:
+        return text + (f": {100 * v_span:.0f} % against h_stop's {100 * h_span:.0f} %, so the base moves h_stop, "
+                       "hardly the speed.")
+    return text + (f": {100 * v_span:.0f} % against h_stop's {100 * h_span:.0f} %, so the base moves the speed "
+                   "about as much as h_stop.")
 
 
 def section(groups):
-    lines = ["## The base-roughness question", ""]
-    any_point = next(iter(next(iter(groups.values())).values()))[0] if groups else None
-    st = any_point["settings"] if any_point else {}
-    lines.append(
-        f"Settings: {st.get('length_x')} x {st.get('length_y')} d, preset `{st.get('accuracy')}` "
-        f"(dt = {st.get('time_step')} tau), seed {st.get('seed')}; piles of N = 300-3000 poured at 0 deg, "
-        "flowing 10 tau at 30 deg, lowered to 22 or 24 deg and run 300 tau; at rest when the kinetic "
-        f"energy per particle averaged over 103-310 tau is below {REST_KINETIC_ENERGY:g} m g d, or stopping when it is still "
-        "slowing down (a fitted change below -25 % of its mean over the window); both count as stopped. "
-        "Heights are measured from the mean top of the base's exposed spheres; on sparse and coarse bases "
-        "part of every pile fills the holes first, so one N gives a smaller h there (the last table gives "
-        "both). h_stop brackets: "
-        "(tallest pile that stopped, shortest that flowed]. Command: `campaigns/run.sh bases`, then "
-        "`/usr/bin/python3 campaigns/report.py`.")
-    p24, p22 = paper_h_stop(24.0), paper_h_stop(22.0)
-    lines += ["", "| base | h_stop(24 deg) [d] | h_stop(22 deg) [d] | N = 2000 at 24 deg: h [d] | "
-              "depth-averaged v_x | surface v_x | state |", "|---|---|---|---:|---:|---:|---|",
-              f"| paper (eq. 7 fit; v from its flow rule) | {p24:.2f} | {p22:.2f} | - | - | "
-              "0.147 h / h_stop(24) sqrt(g h) | steady |"]
-    notes = []
+    """The section's values (the template's slots but the failed runs and the seeds)."""
+    any_point = next(iter(next(iter(groups.values())).values()))[0]
+    st = any_point["settings"]
+    rows, notes = [], []
     for base, label in BASES.items():
         tilts = groups.get(base)
         if not tilts:
-            lines.append(f"| {label} | not run | | | | | |")
+            rows.append([label, "not run", "", "", "", "", ""])
             continue
         cells = []
         for tilt in (24.0, 22.0):
@@ -157,29 +169,29 @@ def section(groups):
             s = std[0]
             vs = s["surface_velocity"]
             surface = f"{vs['mean']:.3f} ± {vs['error']:.3f}" if vs else "-"
-            vel = (f"{s['height']['mean']:.2f} | {s['mean_velocity']['mean']:.3f} ± {s['mean_velocity']['error']:.3f}"
-                   f" | {surface} (paper's rule: {paper_surface_velocity(s['height']['mean'], 24.0):.2f}) | "
-                   f"{s['state']}")
+            vel = [f"{s['height']['mean']:.2f}", f"{s['mean_velocity']['mean']:.3f} ± {s['mean_velocity']['error']:.3f}",
+                   f"{surface} (paper's rule: {paper_surface_velocity(s['height']['mean'], 24.0):.2f})", s["state"]]
         elif std:
-            vel = f"{std[0]['height']['mean']:.2f} | 0 | 0 | at rest"
+            vel = [f"{std[0]['height']['mean']:.2f}", "0", "0", "at rest"]
         else:
-            vel = "- | - | - | -"
-        lines.append(f"| {label} | {cells[0]} | {cells[1]} | {vel} |")
-    if notes:
-        lines += ["", "Caveats: " + "; ".join(notes) + "."]
-    lines += ["", verdict(groups)]
-    lines += ["", "Each pile's state and height (h [d], state; N from 300 to 3000):", "",
-              "| base | tilt | " + " | ".join(f"N = {n}" for n in (300, 500, 700, 1000, 1400, 2000, 3000)) + " |",
-              "|---|---:|" + "---|" * 7]
+            vel = ["-", "-", "-", "-"]
+        rows.append([label] + cells + vel)
+    pile_rows = []
     for base in BASES:
         for tilt in (24.0, 22.0):
             pts = {s["settings"]["pile_count"]: s for s in groups.get(base, {}).get(tilt, [])}
-            if not pts:
-                continue
-            row = [f"{pts[n]['height']['mean']:.1f}, {pts[n]['state'].replace('_', ' ')}" if n in pts else "-"
-                   for n in (300, 500, 700, 1000, 1400, 2000, 3000)]
-            lines.append(f"| {base} | {tilt:g} | " + " | ".join(row) + " |")
-    return "\n".join(lines)
+            if pts:
+                pile_rows.append([base, f"{tilt:g}"] + [
+                    f"{pts[n]['height']['mean']:.1f}, {pts[n]['state'].replace('_', ' ')}" if n in pts else "-"
+                    for n in (300, 500, 700, 1000, 1400, 2000, 3000)])
+    scored, unranked = ranked(groups)
+    return {"length_x": st.get("length_x"), "length_y": st.get("length_y"), "accuracy": st.get("accuracy"),
+            "time_step": st.get("time_step"), "seed": st.get("seed"), "rest": criteria.REST_KINETIC_ENERGY,
+            "trend_percent": 100 * criteria.TREND, "paper_h_stop_24": paper_h_stop(24.0),
+            "paper_h_stop_22": paper_h_stop(22.0), "paper_beta": PAPER["beta_surface"], "rows": rows,
+            "caveats": "Caveats: " + "; ".join(notes) + "." if notes else "",
+            "closest": closest_text(scored), "unranked": unranked_text(unranked),
+            "speeds": speeds_text(scored, standard_speeds(groups)), "pile_rows": pile_rows}
 
 
 def seed_spread(groups, seeds):
@@ -216,11 +228,11 @@ def report(results):
     for tilts in groups.values():
         for pts in tilts.values():
             pts.sort(key=lambda s: s["settings"]["pile_count"])
-    body = section(groups) if groups else "## The base-roughness question\n\nNot run yet: `campaigns/run.sh bases`."
+    values = section(groups) if groups else {}
     failed = failed_points(results / "bases")
-    if failed:
-        body += ("\n\nRuns that failed (the engine stopped them, as it does when an overlap passes "
-                 "max_overlap_fraction; they fail the same way every time): "
-                 + "; ".join(f"{p}: {why}" for p, why in failed) + ".")
-    body += seed_spread(groups, load_summaries(results / "seeds"))
-    return body, f"{sum(len(p) for t in groups.values() for p in t.values())} points", groups
+    values["failed"] = ("Runs that failed (the engine stopped them, as it does when an overlap passes "
+                        "max_overlap_fraction; they fail the same way every time): "
+                        + "; ".join(f"{p}: {why}" for p, why in failed) + ".") if failed else ""
+    values["seed_spread"] = seed_spread(groups, load_summaries(results / "seeds")).strip("\n")
+    said = f"{sum(len(p) for t in groups.values() for p in t.values())} points"
+    return {"template": NAME if groups else "bases_not_run", "values": values}, said, groups

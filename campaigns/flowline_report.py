@@ -20,7 +20,7 @@ import numpy as np
 from bases_report import stopped as stop_test_stopped
 from report_common import PAPER, draw_flow_lines, load_summaries, pyplot, save_figure
 
-from chute.analysis.measures import REST_KINETIC_ENERGY
+from chute.analysis import criteria
 from chute.analysis.flowline import Bracket, fit_flow_line, h_stop, stop_bracket, theta_r
 
 NAME = "flowline"
@@ -34,11 +34,12 @@ class FlowPoint:
     bracket: object = None           # Bracket, or None
     problem: str = ""
     tests: list = field(default_factory=list)   # (tilt, stopped)
+    seeds: set = field(default_factory=set)     # the pours behind it
 
 
 # A lowered pile whose height grew beyond this factor of its height at rest
 # had lifted off into a dilute state: its stop is not a dense pile's.
-LIFT_OFF = 1.5
+LIFT_OFF = criteria.LIFT_OFF
 
 
 def lowering_points(results):
@@ -47,7 +48,7 @@ def lowering_points(results):
         b = s["bracket"]
         p = FlowPoint(s["settings"]["pile_count"], "lowering", s["height_at_rest"],
                       Bracket(b["stopped"], b["flowing"]) if b else None, s.get("bracket_problem", ""),
-                      [(seg["tilt"], seg["stopped"]) for seg in s["segments"]])
+                      [(seg["tilt"], seg["stopped"]) for seg in s["segments"]], {s["settings"]["seed"]})
         tallest = max(seg["height"] for seg in s["segments"])
         if p.height and tallest > LIFT_OFF * p.height:
             p.problem = (f"{p.bracket} but lifted off while lowered (height up to {tallest:.1f} d, "
@@ -68,7 +69,7 @@ def stop_test_points(results):
         tests = sorted((s["tilt_deg"], stop_test_stopped(s)) for s in runs)
         rest = [s for s in runs if stop_test_stopped(s)]
         height = max(rest, key=lambda s: s["tilt_deg"])["height"]["mean"] if rest else None
-        p = FlowPoint(n, "stop tests", height, tests=tests)
+        p = FlowPoint(n, "stop tests", height, tests=tests, seeds={s["settings"]["seed"] for s in runs})
         try:
             p.bracket = stop_bracket(tests)
         except ValueError as e:
@@ -149,50 +150,52 @@ def bracket_text(p):
     return f"({p.bracket.stopped:g}, {p.bracket.flowing:g}]" if p.bracket else f"none: {p.problem}"
 
 
+def error_basis(points):
+    """What the fit's error rests on: the brackets' widths, and whether the
+    pour-to-pour spread is in it (more than one seed at some height)."""
+    widths = sorted({p.bracket.flowing - p.bracket.stopped for p in points})
+    width = f"{widths[0]:g}" if widths[0] == widths[-1] else f"{widths[0]:g} to {widths[-1]:g}"
+    seeds = max(len(p.seeds) for p in points)
+    if seeds <= 1:
+        return (f"One seed per height: the brackets' width ({width} deg) is the only error in the fit, so the "
+                "intervals do not hold the pour-to-pour spread.")
+    return (f"Up to {seeds} seeds per height: the brackets' width ({width} deg) and the spread of the pours "
+            "at the same height are in the fit's error.")
+
+
 def section(lowering, stops, chosen, fit, problems):
-    lines = ["## The flow line (Fig. 3)", ""]
-    any_s = next(iter(load_settings_cache.values()), {}) if load_settings_cache else {}
-    lines.append(
-        f"Settings: base SLAB 20 x 10 d, preset `{any_s.get('accuracy', 'fast')}` (dt = "
-        f"{any_s.get('time_step', 0.0025)} tau), seed 1. Lowering: each pile lowered 1 degree at a time, "
-        "150 tau at each tilt, from 30 deg (N <= 1500) or 26 deg; a tilt counts as stopped when the kinetic "
-        f"energy per particle stays below {REST_KINETIC_ENERGY:g} m g d for the last 10 tau or more of its 150. Stop tests: a "
-        "fresh pile per tilt, poured at 0 deg, 10 tau at 30 deg, then 300 tau at the tilt; stopped when its "
-        f"kinetic energy averaged over 103-310 tau is below {REST_KINETIC_ENERGY:g} m g d or still falling (by more than 25 % of "
-        "its mean over the window). Commands: `campaigns/run.sh flowline`, "
-        "`campaigns/run.sh stops`, `campaigns/run.sh bases`, then `/usr/bin/python3 campaigns/report.py`.")
-    lines += ["", "| N | h at rest [d] | lowering: theta_r bracket [deg] | stop tests: bracket [deg] | used | "
-              "paper's eq. (7) at this h [deg] | ours - paper |", "|---:|---:|---|---|---|---:|---|"]
+    """The section's template and its values."""
+    st = next(iter(load_settings_cache.values()), {}) if load_settings_cache else {}
+    rows = []
     for p in chosen:
-        lo, st = lowering.get(p.n), stops.get(p.n)
+        lo, sp = lowering.get(p.n), stops.get(p.n)
         h = p.height
         if h is None or p.bracket is None:
-            lines.append(f"| {p.n} | {'-' if h is None else f'{h:.2f}'} | {bracket_text(lo)} | {bracket_text(st)} | "
-                         "none | - | - |")
+            rows.append([p.n, "-" if h is None else f"{h:.2f}", bracket_text(lo), bracket_text(sp), "none", "-", "-"])
             continue
         paper = float(theta_r(h, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
         diff = p.bracket.middle - paper
-        lines.append(f"| {p.n} | {h:.2f} | {bracket_text(lo)} | {bracket_text(st)} | {p.source} | {paper:.1f} | "
-                     f"{diff:+.1f} deg ({diff / p.bracket.error:+.0f} sigma) |")
-    lines.append("")
+        rows.append([p.n, f"{h:.2f}", bracket_text(lo), bracket_text(sp), p.source, f"{paper:.1f}",
+                     f"{diff:+.1f} deg ({diff / p.bracket.error:+.0f} sigma)"])
+    values = {"base": st.get("base"), "length_x": st.get("length_x"), "length_y": st.get("length_y"),
+              "accuracy": st.get("accuracy"), "time_step": st.get("time_step"), "seed": st.get("seed"),
+              "rest": criteria.REST_KINETIC_ENERGY, "min_rest": criteria.MIN_REST,
+              "trend_percent": 100 * criteria.TREND, "rows": rows}
     if fit is None:
-        lines.append("No fit yet: " + "; ".join(problems))
-        return "\n".join(lines + ["", "![flow line](reproduction/flowline.png)"])
+        return {"template": "flowline_no_fit", "values": {**values, "problems": "; ".join(problems)}}
     e = fit.errors()
+    values.update({f"paper_{k}": PAPER[k] for k in ("theta_1", "theta_2", "length")})
+    for k, (name, value) in enumerate((("theta_1", fit.theta_1), ("theta_2", fit.theta_2), ("length", fit.length))):
+        values.update({name: value, f"{name}_error": e[k], f"{name}_low": fit.interval[k][0],
+                       f"{name}_high": fit.interval[k][1]})
     hs, hs_err = float(fit.h_stop(24.0)), fit.h_stop_error(24.0)
-    paper_hs = float(h_stop(24.0, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
-    hs_text = (f"{hs:.2f} ± {hs_err:.2f}" if fit.theta_2 > 24.0 else
-               "0: the fitted theta_2 is below 24 deg")
-    lines += ["| | paper | this project (95 % interval) |", "|---|---:|---|",
-              f"| theta_1 [deg] | 19.60 | {fit.theta_1:.2f} ± {e[0]:.2f} ({fit.interval[0][0]:.2f}, {fit.interval[0][1]:.2f}) |",
-              f"| theta_2 [deg] | 28.50 | {fit.theta_2:.2f} ± {e[1]:.2f} ({fit.interval[1][0]:.2f}, {fit.interval[1][1]:.2f}) |",
-              f"| l [d] | 8.5 | {fit.length:.2f} ± {e[2]:.2f} ({fit.interval[2][0]:.2f}, {fit.interval[2][1]:.2f}) |",
-              f"| h_stop(24 deg) [d] from the fit | {paper_hs:.2f} | {hs_text} |",
-              "", f"Fitted to {len(usable(chosen))} heights; chi^2 per degree of freedom {fit.chi2_per_dof:.2f} "
-              "(the intervals are widened by it when it exceeds 1). One seed per height: the brackets' "
-              "width (1 degree) is the only error in the fit, so the intervals do not hold the pour-to-pour "
-              "spread." + (" Not used: " + "; ".join(problems) + "." if problems else "")]
-    return "\n".join(lines + ["", "![flow line](reproduction/flowline.png)"])
+    values["paper_h_stop_24"] = float(h_stop(24.0, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
+    values["h_stop_24"] = (f"{hs:.2f} ± {hs_err:.2f}" if fit.theta_2 > 24.0 else
+                           "0: the fitted theta_2 is below 24 deg")
+    values.update({"heights": len(usable(chosen)), "chi2_per_dof": fit.chi2_per_dof,
+                   "error_basis": error_basis(usable(chosen)),
+                   "not_used": " Not used: " + "; ".join(problems) + "." if problems else ""})
+    return {"template": NAME, "values": values}
 
 
 load_settings_cache = {}

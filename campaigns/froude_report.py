@@ -18,6 +18,7 @@ import numpy as np
 from onset_report import combined
 from report_common import PAPER, bulk_rule, draw_flow_lines, load_summaries, pyplot, save_figure, state_rule
 
+from chute.analysis import criteria
 from chute.analysis.flowline import fit_froude, froude_number, h_stop
 from chute.analysis.stats import deviation
 
@@ -25,7 +26,8 @@ NAME = "froude"
 STATES = {  # marker, colour, label
     "at_rest": ("s", "tab:blue", "came to rest"),
     "decelerating": ("v", "tab:cyan", "still slowing down"),
-    "intermittent": ("D", "tab:purple", "intermittent (KE fluctuation > 0.5, the rule of before)"),
+    "intermittent": ("D", "tab:purple",
+                     f"intermittent (KE fluctuation > {criteria.INTERMITTENT_BEFORE:g}, the rule of before)"),
     "avalanching": ("D", "tab:purple", "avalanching"),
     "irregular": ("P", "tab:olive", "irregular"),
     "steady": ("o", "tab:green", "steady"),
@@ -137,63 +139,82 @@ def froude_figure(points, fit, fits, path):
     save_figure(fig, path)
 
 
+def above_theta_2_text(points, fit):
+    """What the piles tilted at or above the fitted theta_2 did: h_stop = 0 says all flow."""
+    above = [s for s in points if s["tilt_deg"] >= fit.theta_2]
+    resting = [s for s in above if s["state"] == "at_rest"]
+    if not above:
+        return "no pile of this grid was tilted that far"
+    if not resting:
+        return f"all {len(above)} piles measured there flow"
+    return f"yet {len(resting)} of the {len(above)} piles measured there came to rest"
+
+
+def error_source_text(fits, spreads):
+    """Whether the flow line's uncertainty or the velocities' errors set beta's error."""
+    line = [k for k in fits if np.isfinite(spreads[k][0]) and spreads[k][0] > fits[k].error]
+    if len(line) == len(fits):
+        return ("theta_1 and l are pinned less well still (see the flow-line section): the flow line's "
+                "uncertainty, not the velocities', sets beta's")
+    if not line:
+        return "yet the velocities' errors, not the flow line's uncertainty, set beta's"
+    return ("the flow line's uncertainty sets beta's error for " + ", ".join(line)
+            + " and the velocities' errors for the other")
+
+
+ESTIMATES = ("mean_velocity", "surface_velocity", "height", "kinetic_energy", "bulk_volume_fraction")
+
+
+def correlation_times_text(points):
+    """The range of the correlation times of every estimate of the points [tau]."""
+    times = [s[k]["correlation_time"] for s in points for k in ESTIMATES if s.get(k)]
+    return f"{min(times):.0f}-{max(times):.0f}" if times else "-"
+
+
 def section(points, rule, fit, fits, spreads):
-    lines = ["## The phase diagram and the flow rule (Figs. 3 and 15)", ""]
+    """The section's template and its values."""
     s0 = points[0]["settings"] if points else {}
-    lines.append(
-        f"Settings: base {s0.get('base')} {s0.get('length_x')} x {s0.get('length_y')} d, preset "
-        f"`{s0.get('accuracy')}` (dt = {s0.get('time_step')} tau), seed {s0.get('seed')}; each pile poured, "
-        "run 20 tau at 26 deg, lowered to its tilt and run 300 tau there; averages over 107-320 tau, errors by "
-        "block averaging (the correlation times are in the summaries, 2-10 tau). "
-        + state_rule(points) + " Command: `campaigns/run.sh froude`, then "
-        "`/usr/bin/python3 campaigns/report.py`.")
-    lines += ["", "| N | tilt [deg] | h [d] | state | depth-averaged v_x | surface v_x | bulk phi |",
-              "|---:|---:|---:|---|---:|---:|---:|"]
+    rows = []
     for s in sorted(points, key=lambda s: (s["settings"]["pile_count"], s["tilt_deg"])):
         vs, phi = s["surface_velocity"], s["bulk_volume_fraction"]
-        lines.append(
-            f"| {s['settings']['pile_count']} | {s['tilt_deg']:g} | {s['height']['mean']:.2f} | {s['state']} | "
-            f"{s['mean_velocity']['mean']:.3f} ± {s['mean_velocity']['error']:.3f} | "
-            + (f"{vs['mean']:.3f} ± {vs['error']:.3f}" if vs else "-") + " | "
-            + (f"{phi['mean']:.4f} ± {phi['error']:.4f}" if phi else "-") + " |")
+        rows.append([s["settings"]["pile_count"], f"{s['tilt_deg']:g}", f"{s['height']['mean']:.2f}", s["state"],
+                     f"{s['mean_velocity']['mean']:.3f} ± {s['mean_velocity']['error']:.3f}",
+                     f"{vs['mean']:.3f} ± {vs['error']:.3f}" if vs else "-",
+                     f"{phi['mean']:.4f} ± {phi['error']:.4f}" if phi else "-"])
     steady_phi = [s["bulk_volume_fraction"] for s in points if s["state"] == "steady" and s["bulk_volume_fraction"]]
+    phi_text = ""
     if steady_phi:
         lo = min(steady_phi, key=lambda p: p["mean"])
         hi = max(steady_phi, key=lambda p: p["mean"])
-        lines += ["", f"Bulk volume fraction ({bulk_rule(points)}) of the steady flows: {lo['mean']:.4f} ± "
-                  f"{lo['error']:.4f} to {hi['mean']:.4f} ± {hi['error']:.4f} (paper: 0.55-0.60)."]
-    lines += ["", "![phase diagram](reproduction/phase.png)", ""]
+        phi_text = (f"Bulk volume fraction ({bulk_rule(points)}) of the steady flows: {lo['mean']:.4f} ± "
+                    f"{lo['error']:.4f} to {hi['mean']:.4f} ± {hi['error']:.4f} (paper: 0.55-0.60).")
+    windows = sorted({(round(s["window"][0]), round(s["window"][1])) for s in points})
+    values = {"base": s0.get("base"), "length_x": s0.get("length_x"), "length_y": s0.get("length_y"),
+              "accuracy": s0.get("accuracy"), "time_step": s0.get("time_step"), "seed": s0.get("seed"),
+              "window": ", ".join(f"{a}-{b} tau" for a, b in windows),
+              "correlation_times": correlation_times_text(points),
+              "state_rule": state_rule(points), "rows": rows, "steady_phi": phi_text, "rule_points": len(rule)}
     if fit is None or len(rule) < 2:
-        lines.append(f"No flow rule yet: {len(rule)} steady points with an h_stop of this project's flow line.")
-        return "\n".join(lines)
-    lines.append(
-        f"The flow rule uses the {len(rule)} steady points whose tilt lies between this project's fitted "
-        f"theta_1 = {fit.theta_1:.1f} and theta_2 = {fit.theta_2:.1f} deg, where h_stop(theta) exists; "
-        "at and above theta_2 every pile measured flows (h_stop = 0) and the rule cannot be formed.")
-    lines += ["", "| N | tilt [deg] | h [d] | h_stop [d] | h / h_stop | Fr (depth-averaged) | Fr (surface) |",
-              "|---:|---:|---:|---:|---:|---:|---:|"]
+        return {"template": "froude_no_rule", "values": values}
+    rule_rows = []
     for s in rule:
         hs = float(fit.h_stop(s["tilt_deg"]))
         fu, fs = froude_of(s, "mean"), froude_of(s, "surface")
-        lines.append(f"| {s['settings']['pile_count']} | {s['tilt_deg']:g} | {s['height']['mean']:.2f} | "
-                     f"{hs:.2f} ± {fit.h_stop_error(s['tilt_deg']):.2f} | {s['height']['mean'] / hs:.2f} | "
-                     f"{fu[0]:.4f} ± {fu[1]:.4f} | {fs[0]:.4f} ± {fs[1]:.4f} |")
-    lines += ["", "| beta | paper | this project | error (effective variance) | spread over drawn flow lines | "
-              "chi^2 per dof | ours - paper |", "|---|---:|---:|---:|---:|---:|---|"]
+        rule_rows.append([s["settings"]["pile_count"], f"{s['tilt_deg']:g}", f"{s['height']['mean']:.2f}",
+                          f"{hs:.2f} ± {fit.h_stop_error(s['tilt_deg']):.2f}", f"{s['height']['mean'] / hs:.2f}",
+                          f"{fu[0]:.4f} ± {fu[1]:.4f}", f"{fs[0]:.4f} ± {fs[1]:.4f}"])
+    beta_rows = []
     for kind, label, paper in (("surface", "surface velocity (the paper's)", PAPER["beta_surface"]),
                                ("mean", "depth-averaged (Pouliquen's)", PAPER["beta_pouliquen"])):
         f = fits[kind]
         spread, kept = spreads[kind]
         diff, sigmas, percent = deviation(f.beta, quoted_error(f, spread), paper, 0.0)
-        lines.append(f"| {label} | {paper:.3f} | {f.beta:.4f} | {f.error:.4f} | {spread:.4f} "
-                     f"({100 * kept:.0f} % of draws usable) | {f.chi2_per_dof:.1f} | {diff:+.3f} "
-                     f"({percent:+.0f} %, {sigmas:+.1f} sigma) |")
-    lines += ["", "Sigma is the larger of the two errors. When chi^2 per dof exceeds 1 the points scatter "
-              "about the line beyond their errors and the error is widened by sqrt(chi^2 per dof). "
-              "h_stop(theta) near theta_2 changes fast with theta_2, and theta_1 and l are poorly pinned "
-              "(see the flow-line section): the flow line's uncertainty, not the velocities', sets beta's.",
-              "", "![flow rule](reproduction/froude.png)"]
-    return "\n".join(lines)
+        beta_rows.append([label, f"{paper:.3f}", f"{f.beta:.4f}", f"{f.error:.4f}",
+                          f"{spread:.4f} ({100 * kept:.0f} % of draws usable)", f"{f.chi2_per_dof:.1f}",
+                          f"{diff:+.3f} ({percent:+.0f} %, {sigmas:+.1f} sigma)"])
+    values.update({"theta_1": fit.theta_1, "theta_2": fit.theta_2, "above_theta_2": above_theta_2_text(points, fit),
+                   "rule_rows": rule_rows, "beta_rows": beta_rows, "error_source": error_source_text(fits, spreads)})
+    return {"template": NAME, "values": values}
 
 
 def report(results, figures, fit, flow_points, onset_points):

@@ -23,15 +23,15 @@ from report_common import as_array, load_summaries, pyplot, save_figure
 from chute.analysis.flowline import tan_theta_r
 from chute.analysis.fronts import (breathing, drift_variance, front_speed, plug_bottom, rest_time, temperature_peak,
                           trapped_front)
-from chute.analysis import measures
+from chute.analysis import criteria, measures
 from chute.analysis.measures import bulk_bins
 from chute.analysis.profiles import fit_bagnold
 
 NAME = "longbase"
-TRAPPED = 0.01          # fraction of the surface velocity at the change below which a layer is trapped
-MOVING = 1e-2          # [sqrt(g d)]: a pile whose mean v_x is above this flows
-STILL = 1e-3           # [sqrt(g d)]: a pile whose mean v_x stays below this (for STILL_FOR) is at rest
-STILL_FOR = 5.0        # [tau]
+TRAPPED = criteria.TRAPPED
+MOVING = criteria.MOVING
+STILL = criteria.STILL
+STILL_FOR = criteria.STILL_FOR
 INITIATION_TIMES = (0.25, 0.5, 1.0, 2.0, 3.0, 4.0)  # [tau] after the tilt: the paper's Fig. 5 curves
 CESSATION_FIRST, CESSATION_STEP = 100.0, 10.0       # [tau]: the paper's Fig. 6 curves
 
@@ -122,7 +122,7 @@ def initiation(run):
     native = np.flatnonzero((run.frames == 1) & (run.end > 0))
     h = run.h_at(0.0)
     fronts = np.array([fronts_of(run, k) for k in native])
-    melted = np.flatnonzero(fronts[:, 0] >= 0.8 * h)
+    melted = np.flatnonzero(fronts[:, 0] >= criteria.PLUG_MELTED * h)
     rising = slice(0, melted[0] + 1 if melted.size else len(native))
     times = run.end[native][rising]
     bin_width = float(run.z[1] - run.z[0])
@@ -249,41 +249,38 @@ def breathing_before(run):
     return b, float(run.ke[first].max()), float(run.ke[last].max()), float(np.abs(run.v[before]).max())
 
 
-def initiation_lines(run, rows, speeds):
+def at_rest_text(kinetic_mean):
+    """Whether the settled pile is at rest by the service's criterion."""
+    verdict = "is not" if kinetic_mean >= criteria.REST_KINETIC_ENERGY else "is"
+    return (f"The settled pile {verdict} at rest by the service's criterion (kinetic energy below "
+            f"{criteria.REST_KINETIC_ENERGY:g} m g d per particle)")
+
+
+def initiation_values(run, rows, speeds):
+    """The initiation subsection's values."""
     s = run.summary
-    lines = ["### Initiation (Fig. 5)", "",
-             "The paper: a static, disordered pile (h ~ 50 d) tilted from 0 to 24 deg slips at the base and moves "
-             "as a plug; a thermalisation front rises from the base and melts the plug; the profile turns linear "
-             "with a crossover to the plug, and after the plug melts the pile dilates slightly and takes the "
-             "Bagnold form.", "",
-             f"Ours: the pile settled at 0 deg (h = {run.h_at(-0.01):.1f} d), tilted at once to {run.tilt:g} deg at "
-             f"t = {run.change:g} tau. Each curve is one frame of 0.25 tau ({s['samples_per_frame']} samples, "
-             f"averaged over the {s['settings']['length_x']:g} x {s['settings']['length_y']:g} d base).", ""]
+    values = {"h_settled": run.h_at(-0.01), "tilt": run.tilt, "change": run.change,
+              "samples_per_frame": s["samples_per_frame"], "breathing": ""}
     found = breathing_before(run)
     if found:
         b, ke_first, ke_last, v_max = found
-        lines += [f"The settled pile is not at rest by the service's criterion (kinetic energy below {measures.REST_KINETIC_ENERGY:g} m g d "
-                  f"per particle): over {b.span:.0f} tau at 0 deg its kinetic energy is {b.kinetic_mean:.1e} on "
+        values["breathing"] = (
+                  f"{at_rest_text(b.kinetic_mean)}: over {b.span:.0f} tau at 0 deg its kinetic energy is {b.kinetic_mean:.1e} on "
                   f"average and up to {b.kinetic_max:.1e}, its height swings by {b.swing:.2f} d with a period of "
                   f"{b.period:.1f} tau, and its mean v_x stays below {v_max:.1e} sqrt(g d): the whole pile "
                   "breathes vertically, a slow mode of the packing that the contacts' viscous damping hardly "
                   f"touches (the kinetic energy's peak is {ke_first:.1e} in the first 3 tau and {ke_last:.1e} in "
-                  "the last 3 tau before the tilt). The start of flow below begins from this state.", ""]
-    lines += [
-             "| t after the tilt [tau] | v_x at the base | v_x at the surface | slip (base / surface) | plug "
-             "thickness [d] | plug's bottom [d] | T_x peak [d] | bulk stress ratio |",
-             "|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    for r in rows:
-        lines.append(f"| {r['t']:.2f} | {r['v_base']:.3f} | {r['v_top']:.3f} | "
-                     + (f"{r['slip']:.2f}" if r["slip"] is not None else "-")
-                     + f" | {r['plug']:.1f} | {r['bottom']:.1f} | {r['peak']:.1f} | {r['ratio']:.4f} |")
-    lines.append("")
+                  "the last 3 tau before the tilt). The start of flow below begins from this state.")
+    values["initiation_rows"] = [
+        [f"{r['t']:.2f}", f"{r['v_base']:.3f}", f"{r['v_top']:.3f}", f"{r['slip']:.2f}" if r["slip"] is not None else "-",
+         f"{r['plug']:.1f}", f"{r['bottom']:.1f}", f"{r['peak']:.1f}", f"{r['ratio']:.4f}"] for r in rows]
+    lines = []
     for key, name in (("plug", "The plug's bottom (the top of the sheared layer)"),
                       ("peak", "The T_x peak (the heat front)")):
         sp = speeds[key]
         if sp:
             lines.append(f"- {name} rises at {sp.speed:.1f} ± {sp.error:.1f} d / tau (a line through {sp.frames} "
-                         "frames of 0.25 tau from the tilt until the plug's bottom reaches 0.8 h"
+                         f"frames of 0.25 tau from the tilt until the plug's bottom reaches {criteria.PLUG_MELTED:g} h"
                          + (f", at {speeds['melted']:.2f} tau" if speeds["melted"] is not None else "")
                          + "; the error is the regression's, at least a bin over the frames' span).")
         else:
@@ -291,15 +288,15 @@ def initiation_lines(run, rows, speeds):
     first, last = rows[0], rows[-1]
     lines.append(
         f"- Slip and plug: at {first['t']:.2f} tau the lowest bin in the pile moves at {first['slip']:.2f} of the "
-        f"surface velocity and the top {first['plug']:.1f} d move within 5 % of the surface; at {last['t']:.2f} tau "
+        f"surface velocity and the top {first['plug']:.1f} d move within {100 * criteria.PLUG_WITHIN:g} % of the surface; at {last['t']:.2f} tau "
         f"the base moves at {last['slip']:.2f} of the surface and the plug is {last['plug']:.1f} d. "
         + ("There is no slip at this rough base: the pile shears from the base up instead of sliding on it, "
-           "unlike the paper's \"slips at the bottom boundary\"." if first["slip"] is not None and first["slip"] < 0.2
+           "unlike the paper's \"slips at the bottom boundary\"." if first["slip"] is not None and first["slip"] < criteria.NO_SLIP
            else "The pile slips on the base at first, as the paper says."))
     k_end = run.end.size - 1
     h_end = run.h_at(run.end[k_end])
     try:
-        b = fit_bagnold(run.z, run.q["velocity_x"][k_end], h_end, None, 0.05, 0.9)
+        b = fit_bagnold(run.z, run.q["velocity_x"][k_end], h_end, None, *criteria.BAGNOLD_RANGE)
         bag = f"alpha = {b.alpha:.2f} ± {b.alpha_error:.2f}"
     except (ValueError, RuntimeError):
         bag = "no Bagnold fit"
@@ -309,12 +306,13 @@ def initiation_lines(run, rows, speeds):
     trend = np.polyfit(run.t[tail], run.ke[tail], 1)[0] * 20 / np.mean(run.ke[tail])
     lines.append(
         f"- Later: at {run.end[k_end]:.0f} tau after the tilt the last 5-tau block gives a Bagnold fit with {bag} "
-        f"(0.05 h-0.9 h, unweighted), bulk phi {frame_mean_phi(run, k_end):.4f} against {phi0:.4f} at rest "
+        f"({criteria.BAGNOLD_RANGE[0]:g} h-{criteria.BAGNOLD_RANGE[1]:g} h, unweighted), bulk phi {frame_mean_phi(run, k_end):.4f} against {phi0:.4f} at rest "
         f"(the dilation), h = {h_end:.1f} d; the kinetic energy still changes by {100 * trend:+.0f} % over the "
         "last 20 tau, so the flow the cessations start from is "
-        + ("not yet steady." if abs(trend) > 0.05 else "close to steady."))
+        + ("not yet steady." if abs(trend) > criteria.NEAR_STEADY else "close to steady."))
     lines.append(f"- The largest overlap over the run: {100 * np.max(run.overlap):.1f} % of a diameter.")
-    return lines
+    values["fronts"] = "\n".join(lines)
+    return values
 
 
 def cessation(run, v_ref):
@@ -335,19 +333,9 @@ def cessation(run, v_ref):
     return rows
 
 
-def cessation_lines(runs_rows, source_v):
-    lines = ["### Cessation (Fig. 6)", "",
-             "The paper: steady flow at 24 deg (h ~ 50 d) lowered to 18 deg, below theta_r: the slowest particles "
-             "at the base stop first and trap those above; the trapping front rises to the surface, the pile "
-             "cools from below, a thin saltating layer appears at the surface, and the velocity profile turns from "
-             "Bagnold to linear until flow stops. Its curves start 100 tau after the change, 10 tau apart.", "",
-             f"Ours: each cessation starts from the initiation run's last state (surface velocity {source_v:.2f} "
-             "sqrt(g d)) with the lower tilt, a step change; profiles in blocks of 5 tau. The trapping front is "
-             f"the top of the layer from the base moving slower than {TRAPPED:g} x that surface velocity.", "",
-             "| run | tilt [deg] | at rest after [tau] | mean v_x, first -> last [sqrt(g d)] | its e-folding time over "
-             "the last 30 tau [tau] (regression error, a lower bound) | trapping front speed [d / tau] | front at 50 / 100 / 150 tau [d] | surface T_x / "
-             "mid-depth T_x at 100 tau | largest overlap |",
-             "|---|---:|---:|---:|---:|---:|---|---:|---:|"]
+def cessation_values(runs_rows, source_v):
+    """The cessation subsection's values."""
+    lines = []
     for run, rows in runs_rows:
         rest = run.rest_time()
         times = np.array([r["t"] for r in rows])
@@ -369,11 +357,10 @@ def cessation_lines(runs_rows, source_v):
         # a lower bound).
         efold = (f"{-1.0 / slope:.0f} ± {np.sqrt(cov[0, 0]) / slope ** 2:.1g}" if slope < 0
                  else ("grows" if slope > 0 else "-"))
-        lines.append(f"| {run.point} | {run.tilt:g} | " + (f"{rest:.1f}" if rest is not None else "not at rest by "
-                                                             f"{run.t[-1]:.0f}")
-                     + f" | {run.v[after][0]:.3f} -> {run.v[after][-1]:.3f} | {efold}"
-                     + " | " + (f"{sp.speed:.3f} ± {sp.error:.3f}" if sp else "-") + f" | {at(50)} / {at(100)} / {at(150)} | "
-                     + (f"{salt:.1f}" if salt is not None else "-") + f" | {100 * np.max(run.overlap):.1f} % |")
+        lines.append([run.point, f"{run.tilt:g}", f"{rest:.1f}" if rest is not None else f"not at rest by {run.t[-1]:.0f}",
+                      f"{run.v[after][0]:.3f} -> {run.v[after][-1]:.3f}", efold,
+                      f"{sp.speed:.3f} ± {sp.error:.3f}" if sp else "-", f"{at(50)} / {at(100)} / {at(150)}",
+                      f"{salt:.1f}" if salt is not None else "-", f"{100 * np.max(run.overlap):.1f} %"])
     run, rows = min(runs_rows, key=lambda rr: rr[0].tilt)
     after = run.t >= 0
     front = max((r["front"] for r in rows), default=0.0)
@@ -383,59 +370,53 @@ def cessation_lines(runs_rows, source_v):
             + f"; its mean v_x falls from {run.v[after][0]:.2f} to {run.v[after][-1]:.2f} sqrt(g d). The slow layer at "
             f"the base reaches at most {front:.1f} d of the {h:.0f} d pile")
     said += (": no trapping front rises through it in the run, where the paper's Fig. 6 shows one rising from the base "
-             "in its curves from 100 tau on." if front < 0.5 * h
+             "in its curves from 100 tau on." if front < criteria.FRONT_RISEN * h
              else ", a trapping front rising from the base as the paper describes.")
-    lines += ["", said]
-    return lines
+    return {"source_velocity": source_v, "trapped": TRAPPED, "cessation_rows": lines, "against_paper": said}
 
 
 def section(init, ceasing, tan_r, tan_m, theta_r_fit, h_r=None, h_m=None):
-    lines = ["## The start and the end of flow on the long base (Figs. 5, 6 and 16)", ""]
+    """The section's template and its values."""
     if init is None:
-        return "\n".join(lines + ["No long-base summaries yet (`campaigns/run.sh longbase`)."])
+        return {"template": "longbase_none", "values": {}}
     run, rows, speeds = init
     st = run.summary["settings"]
-    lines.append(
-        f"Settings: base {st.get('base')} {st.get('length_x')} x {st.get('length_y')} d, N = {st.get('pile_count')}, "
-        f"preset `{st.get('accuracy')}` (dt = {st.get('time_step')} tau), seed {st.get('seed')}; profiles in "
-        "0.5-d bins. Command: `campaigns/run.sh longbase --parallel 1 --threads 2`, then "
-        "`/usr/bin/python3 campaigns/report.py`. One pour, one seed: the fronts' errors below are the "
-        "regressions', not a spread over pours.")
+    values = {"base": st.get("base"), "length_x": st.get("length_x"), "length_y": st.get("length_y"),
+              "pile_count": st.get("pile_count"), "accuracy": st.get("accuracy"), "time_step": st.get("time_step"),
+              "seed": st.get("seed")}
+    pours = {(s.summary["settings"].get("seed")) for s in [run] + [c for c, _ in ceasing]}
+    values["pours"] = ("One pour, one seed: the fronts' errors below are the regressions', not a spread over pours."
+                       if len(pours) == 1 else
+                       f"{len(pours)} seeds, one pour each: the fronts' errors below are the regressions'.")
     costs = [(r.point, r.summary.get("wall_time")) for r in [run] + [c for c, _ in ceasing]]
     costs = [(name, w) for name, w in costs if w]
-    if costs:
-        lines += ["", "What it cost (2 cores of this project's machine, wall time from each run's first to its last "
-                  "command, preparation not included): " + "; ".join(
-                      f"{name} {w['seconds'] / 60:.1f} min for {w['tau']:.0f} tau ({w['seconds'] / w['tau']:.1f} s "
-                      "per tau)" for name, w in costs) + "."]
-    lines += [""] + initiation_lines(run, rows, speeds) + ["", "![initiation](reproduction/initiation.png)", ""]
+    values["costs"] = ("What it cost (2 cores of this project's machine, wall time from each run's first to its last "
+                       "command, preparation not included): " + "; ".join(
+                           f"{name} {w['seconds'] / 60:.1f} min for {w['tau']:.0f} tau ({w['seconds'] / w['tau']:.1f} s "
+                           "per tau)" for name, w in costs) + ".") if costs else ""
+    values.update(initiation_values(run, rows, speeds))
     if ceasing:
-        lines += cessation_lines(ceasing, run.surface_velocity(run.end.size - 1))
-        lines += ["", "![cessation](reproduction/cessation.png)", "",
-                  "![cessation traces](reproduction/cessation_traces.png)", ""]
+        values.update(cessation_values(ceasing, run.surface_velocity(run.end.size - 1)))
+        values["theta_r"] = ""
         if theta_r_fit is not None:
-            lines.append(f"This project's flow line puts theta_r at h = {run.h_at(run.end[-1]):.0f} d at "
-                         f"{theta_r_fit[0]:.1f} ± {theta_r_fit[1]:.1f} deg (eq. 7 fit; the paper's is about 20 deg), so 18 "
-                         "deg is " + ("below it." if 18 < theta_r_fit[0] - theta_r_fit[1] else
-                                       "within its error of it: whether the pile must stop at 18 deg is not settled "
-                                       "by our flow line."))
-    lines += ["", "### The stress ratio (Fig. 16)", "",
-              "The paper: the stress ratio is linear in tan theta, and flow needs it above tan theta_m to start "
-              "and below tan theta_r to stop.", ""]
-    lines.append("| state (the last 4 frames or blocks; before the tilt: its frames) | tan theta | bulk "
-                 "-sigma_xz / sigma_zz | ratio - tan theta |")
-    lines.append("|---|---:|---:|---:|")
+            values["theta_r"] = (
+                f"This project's flow line puts theta_r at h = {run.h_at(run.end[-1]):.0f} d at "
+                f"{theta_r_fit[0]:.1f} ± {theta_r_fit[1]:.1f} deg (eq. 7 fit; the paper's is about 20 deg), so 18 "
+                "deg is " + ("below it." if 18 < theta_r_fit[0] - theta_r_fit[1] else
+                              "within its error of it: whether the pile must stop at 18 deg is not settled "
+                              "by our flow line."))
     runs = [run] + [r for r, _ in ceasing]
-    for tan, ratio, error, flowing, label in fig16_points(runs):
-        lines.append(f"| {label} ({'flowing' if flowing else 'static'}) | {tan:.4f} | {ratio:.4f} ± {error:.4f} | "
-                     f"{ratio - tan:+.4f} ({(ratio - tan) / error:+.1f} sigma) |")
-    lines.append("")
+    values["stress_rows"] = [[f"{label} ({'flowing' if flowing else 'static'})", f"{tan:.4f}",
+                              f"{ratio:.4f} ± {error:.4f}", f"{ratio - tan:+.4f} ({(ratio - tan) / error:+.1f} sigma)"]
+                             for tan, ratio, error, flowing, label in fig16_points(runs)]
+    values["thresholds"] = values["crossings"] = ""
     if tan_r is not None and tan_m is not None:
-        lines.append(f"tan theta_r(h = {h_r:.0f} d) = {tan_r:.4f} (our flow line), tan theta_m = {tan_m:.4f} (our "
-                     f"thickest onset pile, h = {h_m:.0f} d: the long base's pile is thicker than any we ramped).")
-        lines += [""] + crossing_lines(runs, tan_r, tan_m)
-    lines += ["", "![stress ratio](reproduction/stress_ratio.png)"]
-    return "\n".join(lines)
+        values["thresholds"] = (
+            f"tan theta_r(h = {h_r:.0f} d) = {tan_r:.4f} (our flow line), tan theta_m = {tan_m:.4f} (our "
+            f"thickest onset pile, h = {h_m:.0f} d: the long base's pile is "
+            + ("thicker than any we ramped)." if h_r > h_m else "no thicker than the piles we ramped)."))
+        values["crossings"] = "\n".join(crossing_lines(runs, tan_r, tan_m))
+    return {"template": NAME if ceasing else "longbase_no_cessation", "values": values}
 
 
 def first_time(times, values, above):

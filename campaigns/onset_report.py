@@ -6,11 +6,11 @@ from types import SimpleNamespace
 
 from report_common import load_summaries
 
-from chute.analysis.measures import REST_KINETIC_ENERGY
+from chute.analysis import criteria
 from chute.analysis.stats import combine
 
 NAME = "onset"
-LEVEL = "0.001"  # the kinetic-energy level [m g d] whose theta_m the figures use
+LEVEL = f"{criteria.ONSET_LEVEL:g}"  # the summaries' key of the level whose theta_m the figures use
 
 
 def theta_m_of(s, level=LEVEL):
@@ -38,8 +38,8 @@ def by_height(points):
 def combined(points):
     """Per N: (static h, theta_m at 1e-3, theta_m at 1e-2), each (mean, error, seeds)."""
     return {n: (mean_and_error([s["static_height"] for s in runs]),
-                mean_and_error([s["theta_m"].get("0.001") for s in runs]),
-                mean_and_error([s["theta_m"].get("0.01") for s in runs]))
+                mean_and_error([s["theta_m"].get(f"{criteria.ONSET_LEVELS[0]:g}") for s in runs]),
+                mean_and_error([s["theta_m"].get(f"{criteria.ONSET_LEVELS[1]:g}") for s in runs]))
             for n, runs in by_height(points).items()}
 
 
@@ -50,36 +50,38 @@ def fmt(estimate):
     return f"{m:.2f}" if e is None else f"{m:.2f} ± {e:.2f}"
 
 
+def exponent_text(x):
+    """1e-3 for 0.001: the levels as the table's header names them."""
+    return f"{x:.0e}".replace("e-0", "e-")
+
+
+def early_text(early, points):
+    """The piles that move within EARLY_MOTION of the ramp's start: creep, said
+    only where there is some."""
+    if not early:
+        return ""
+    return (f"In {len(early)} of {len(points)} piles the kinetic energy rises above the rest level "
+            f"({criteria.REST_KINETIC_ENERGY:g} m g d) within {criteria.EARLY_MOTION:g} deg of the ramp's start: "
+            "creep and rattles at the surface (the paper's \"a few particles at the free surface rearrange\"), "
+            "not flow; theta_m is where motion grows and lasts.")
+
+
 def section(points):
-    lines = ["## The onset of flow: theta_m (Fig. 3, open squares)", ""]
+    """The section's template and its values."""
     if not points:
-        return "\n".join(lines + ["Not run yet: `campaigns/run.sh onset`."])
+        return {"template": "onset_not_run", "values": {}}
     st, ramp = points[0]["settings"], points[0]["ramp"]
     seeds = sorted({s["settings"]["seed"] for s in points})
-    lines.append(
-        f"Settings: base {st.get('base')} {st.get('length_x')} x {st.get('length_y')} d, preset "
-        f"`{st.get('accuracy')}` (dt = {st.get('time_step')} tau), seeds {', '.join(map(str, seeds))}; each pile "
-        f"poured and settled at 0 deg (this project's preparation, phi ~ 0.60), tilted to {ramp['start_tilt']:g} "
-        f"deg, then ramped at {ramp['rate_deg_per_tau']:g} deg per tau to {ramp['target']:g} deg. theta_m: the tilt "
-        f"from which the kinetic energy per particle stays above the level for {points[0]['sustained_tau']:g} tau, "
-        "counted from the first moment the pile is at rest on the ramp. Means over the seeds, with the standard "
-        "error of the mean. Command: `campaigns/run.sh onset`, then `/usr/bin/python3 campaigns/report.py`.")
-    lines += ["", "| N | seeds | static h [d] | theta_m, KE > 1e-3 [deg] | theta_m, KE > 1e-2 [deg] |",
-              "|---:|---:|---:|---:|---:|"]
-    for n, (h, t3, t2) in combined(points).items():
-        lines.append(f"| {n} | {h[2]} | {fmt(h)} | {fmt(t3)} | {fmt(t2)} |")
     early = [s for s in points if s["first_motion_tilt"] is not None
-             and s["first_motion_tilt"] - s["ramp"]["start_tilt"] < 0.5]
-    if early:
-        lines += ["", f"In {len(early)} of {len(points)} piles the kinetic energy rises above the rest level "
-                  f"({REST_KINETIC_ENERGY:g} m g d) within half a degree of the ramp's start: creep and rattles at the surface (the paper's "
-                  "\"a few particles at the free surface rearrange\"), not flow; theta_m is where motion grows "
-                  "and lasts."]
-    lines += ["", "The paper quotes 3-4 degrees of spread in theta_m from experiments on construction history. A "
-              "ramp reads theta_m late by the rate times the time the flow takes to grow past the level "
-              f"({ramp['rate_deg_per_tau']:g} deg per tau of growth); the two levels' columns show how much that "
-              "is."]
-    return "\n".join(lines)
+             and s["first_motion_tilt"] - s["ramp"]["start_tilt"] < criteria.EARLY_MOTION]
+    return {"template": "onset", "values": {
+        "base": st.get("base"), "length_x": st.get("length_x"), "length_y": st.get("length_y"),
+        "accuracy": st.get("accuracy"), "time_step": st.get("time_step"), "seeds": ", ".join(map(str, seeds)),
+        "start_tilt": ramp["start_tilt"], "rate": ramp["rate_deg_per_tau"], "target": ramp["target"],
+        "sustained": points[0]["sustained_tau"],
+        "level_low": exponent_text(criteria.ONSET_LEVELS[0]), "level_high": exponent_text(criteria.ONSET_LEVELS[1]),
+        "rows": [[n, h[2], fmt(h), fmt(t3), fmt(t2)] for n, (h, t3, t2) in combined(points).items()],
+        "early": early_text(early, points)}}
 
 
 def report(results):

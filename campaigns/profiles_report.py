@@ -7,7 +7,7 @@ Route A is the tilt of 24 deg over every N, route B N = 6000 over every
 tilt. For each point: the Bagnold exponent fitted with alpha free over
 0.05 h-0.9 h (chute.analysis.profiles.fit_bagnold, weighted by the bins' errors),
 the straight line's R^2 over 0.1 h-0.9 h, phi's constancy and the stress
-ratio against tan(theta) over the bulk (chute.analysis.measures.BULK_RANGE), and the exponents of
+ratio against tan(theta) over the bulk (chute.analysis.criteria.BULK_RANGE), and the exponents of
 T_x and sigma_xz against the strain rate over 0.1 h-0.9 h (eq. 8 and
 Bagnold's rheology both say 2). The intermittency near theta_r is read
 from the kinetic-energy traces in 0.5-tau means over the same window.
@@ -17,18 +17,18 @@ from report_common import Row, as_array, load_summaries, pyplot, save_figure
 
 from scipy import stats
 
-from chute.analysis import measures
+from chute.analysis import criteria
 from chute.analysis.profiles import bulk_bins, bulk_constancy, fit_bagnold, fit_power_law, linearity
 
 NAME = "profiles"
 ROUTE_A_TILT = 24.0
 ROUTE_B_N = 6000
-THICK = 20.0          # [d]: the paper's Bagnold piles, h >~ 20 d
-BAGNOLD_RANGE = (0.05, 0.9)
-BULK_RANGE = measures.BULK_RANGE
+THICK = criteria.THICK
+BAGNOLD_RANGE = criteria.BAGNOLD_RANGE
+BULK_RANGE = criteria.BULK_RANGE
 BULK_TEXT = f"{BULK_RANGE[0]:g} h-{BULK_RANGE[1]:g} h"
-RHEOLOGY_RANGE = (0.1, 0.9)
-QUIET = 1e-3          # [m g d]: a 0.5-tau mean kinetic energy below 10 x the rest level is a lull
+RHEOLOGY_RANGE = criteria.RHEOLOGY_RANGE
+QUIET = criteria.QUIET
 
 
 def arrays(s):
@@ -202,11 +202,12 @@ def kinetic_figure(points, path):
 
 
 def agreement(sigmas, names):
-    """A sentence on which of the deviations (in sigma) lie within 2 sigma."""
-    out = [n for n, x in zip(names, sigmas) if abs(x) > 2]
+    """A sentence on which of the deviations (in sigma) lie within AGREEMENT_SIGMAS."""
+    k = criteria.AGREEMENT_SIGMAS
+    out = [n for n, x in zip(names, sigmas) if abs(x) > k]
     if not out:
-        return "All lie within 2 sigma of tan theta."
-    return (f"{len(sigmas) - len(out)} of {len(sigmas)} lie within 2 sigma of tan theta; beyond it: "
+        return f"All lie within {k:g} sigma of tan theta."
+    return (f"{len(sigmas) - len(out)} of {len(sigmas)} lie within {k:g} sigma of tan theta; beyond it: "
             + ", ".join(out) + ".")
 
 
@@ -215,76 +216,149 @@ def fmt(x, err, digits=3):
 
 
 def table(results, route):
-    head = "N" if route == "A" else "tilt [deg]"
-    lines = [f"| {head} | h [d] | state | Bagnold alpha (chi^2/dof) | line R^2 | bulk phi (chi^2/dof) | "
-             "stress ratio - tan theta (chi^2/dof) | -a / (g cos theta) | T_x ~ strain rate^p | -sigma_xz ~ strain rate^q |",
-             "|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|"]
+    """The route's table rows (cells)."""
+    rows = []
     for r in results:
         b, phi, st = r["bagnold"], r["phi"], r["stress"]
         tx, sh = r["tx_exponent"], r["shear_exponent"]
-        key = str(r["n"]) if route == "A" else f"{r['tilt']:g}"
-        lines.append(
-            f"| {key} | {r['h']:.1f} | "
-            f"{r['state']} | " + (f"{b.alpha:.3f} ± {b.alpha_error:.3f} ({b.chi2_per_dof:.1f})" if b else "-")
-            + " | " + (f"{r['linearity']:.4f}" if r["linearity"] is not None else "-") + " | "
-            + (f"{phi[0]:.4f} ({phi[1]:.1f})" if phi else "-") + " | "
-            + (f"{st['mean_ratio'] - st['tan']:+.4f} ± {st['error']:.4f} ({st['chi2_per_dof']:.1f})" if st else "-")
-            + f" | {r['inertia'][0]:+.4f} ± {r['inertia'][1]:.1g} | " + (fmt(tx.exponent, tx.exponent_error, 2) if tx else "-") + " | "
-            + (fmt(sh.exponent, sh.exponent_error, 2) if sh else "-") + " |")
-    return lines
+        rows.append([
+            str(r["n"]) if route == "A" else f"{r['tilt']:g}", f"{r['h']:.1f}", r["state"],
+            f"{b.alpha:.3f} ± {b.alpha_error:.3f} ({b.chi2_per_dof:.1f})" if b else "-",
+            f"{r['linearity']:.4f}" if r["linearity"] is not None else "-",
+            f"{phi[0]:.4f} ({phi[1]:.1f})" if phi else "-",
+            f"{st['mean_ratio'] - st['tan']:+.4f} ± {st['error']:.4f} ({st['chi2_per_dof']:.1f})" if st else "-",
+            f"{r['inertia'][0]:+.4f} ± {r['inertia'][1]:.1g}",
+            fmt(tx.exponent, tx.exponent_error, 2) if tx else "-", fmt(sh.exponent, sh.exponent_error, 2) if sh else "-"])
+    return rows
 
 
 def spread(values):
     return f"{min(values):g}-{max(values):g}" if values else "none"
 
 
-def section(route_a, route_b, collapse, lull_rows, settings):
-    lines = ["## Depth profiles: routes A and B (Figs. 7-14)", ""]
-    first = (route_a or route_b)[0]
-    window, frame = first["window"], first["frame_length"]
-    bin_width = float(first["z"][1] - first["z"][0])
-    lines.append(
-        f"Settings: the flow-rule runs (base {settings.get('base')} {settings.get('length_x')} x "
-        f"{settings.get('length_y')} d, preset `{settings.get('accuracy')}`, seed {settings.get('seed')}; 20 tau at "
-        f"26 deg, then 300 tau at the tilt). Each bin's profile is the mean of its {frame:g}-tau frames over "
-        f"{window[0]:.0f}-{window[1]:.0f} tau, with a block-averaged error (chute.analysis.profile_average); bins are "
-        f"{bin_width:g} d. Route A is {ROUTE_A_TILT:g} deg with N = "
-        f"{spread([r['n'] for r in route_a])}, route B N = {ROUTE_B_N} at {spread([r['tilt'] for r in route_b])} deg. Fits: the Bagnold form "
-        "v_x = A [h^alpha - (h - z)^alpha] with alpha free over 0.05 h-0.9 h; a straight line's R^2 over "
-        f"0.1 h-0.9 h; phi against its bulk mean over {BULK_TEXT}; -sigma_xz / sigma_zz (contact plus kinetic "
-        f"stress) against tan theta over {BULK_TEXT}; T_x and -sigma_xz against the strain rate as power laws "
-        "over 0.1 h-0.9 h (log-log, errors of y only). Command: `campaigns/run.sh froude`, then "
-        "`/usr/bin/python3 campaigns/report.py`. Most of these flows are still accelerating over the window "
-        "(the state column, as in the flow-rule section), so their profiles are averages over a slow drift, "
-        "not of a steady state.")
-    for route, results, fig in (("A", route_a, "profiles_route_a.png"), ("B", route_b, "profiles_route_b.png")):
-        lines += ["", f"### Route {route}", ""] + table(results, route) + ["", f"![route {route}](reproduction/{fig})"]
+def within(sigmas):
+    return abs(sigmas) <= criteria.AGREEMENT_SIGMAS
+
+
+def states_text(records):
+    """Whether the thick piles' flows are steady: a count, not a label."""
+    steady = [r for r in records if r["state"] == "steady"]
+    accelerating = [r for r in records if r["state"] == "accelerating"]
+    if not steady:
+        who = "all of them are" if len(accelerating) == len(records) else f"{len(accelerating)} of them are"
+        return f"None of them is steady: {who} still accelerating over the window."
+    return (f"{len(steady)} of them {'is' if len(steady) == 1 else 'are'} steady, {len(accelerating)} still "
+            "accelerating over the window.")
+
+
+def alpha_text(thick):
+    """How the thick piles' alpha moves with h, and which reach 3/2 within the errors."""
+    alphas = [r["bagnold"].alpha for r in sorted(thick, key=lambda r: r["h"])]
+    grows = all(b > a for a, b in zip(alphas, alphas[1:]))
+    reach = [r for r in thick if within((r["bagnold"].alpha - 1.5) / r["bagnold"].alpha_error)]
+    nearest = min(thick, key=lambda r: abs(r["bagnold"].alpha - 1.5) / r["bagnold"].alpha_error)
+    text = "alpha grows with h" if grows else "alpha does not grow steadily with h"
+    if not reach:
+        text += f" and reaches 1.5 within {criteria.AGREEMENT_SIGMAS:g} sigma in none of them"
+    elif len(reach) == len(thick):
+        text += f" and is 1.5 within {criteria.AGREEMENT_SIGMAS:g} sigma in all of them"
+    else:
+        text += (f" and reaches 1.5 within {criteria.AGREEMENT_SIGMAS:g} sigma only at "
+                 + ", ".join(f"h = {r['h']:.0f} d" for r in reach))
+    return (text + f" (closest: h = {nearest['h']:.0f} d, "
+            f"{(nearest['bagnold'].alpha - 1.5) / nearest['bagnold'].alpha_error:+.1f} sigma)")
+
+
+def steady_bagnold_text(steady_b):
+    """The steady thick flows' alpha (route B), and whether it is Bagnold's."""
+    if not steady_b:
+        return ""
+    bagnold = [r for r in steady_b if within((r["bagnold"].alpha - 1.5) / r["bagnold"].alpha_error)]
+    verdict = ("there the profile is not Bagnold" if not bagnold else
+               "there the profile is Bagnold" if len(bagnold) == len(steady_b) else
+               f"there the profile is Bagnold in {len(bagnold)} of {len(steady_b)}")
+    return (f" The steady thick flows are those near theta_r, and {verdict}: "
+            + "; ".join(f"alpha = {r['bagnold'].alpha:.2f} ± {r['bagnold'].alpha_error:.2f} at {r['tilt']:g} deg"
+                        for r in steady_b) + f" (route B, h ~ {np.mean([r['h'] for r in steady_b]):.0f} d).")
+
+
+def dilatancy_text(route_b):
+    """Whether bulk phi falls as the tilt rises along route B (the paper's dilatancy)."""
+    by_tilt = sorted((r["tilt"], r["phi"][0]) for r in route_b if r["phi"])
+    if len(by_tilt) < 2:
+        return ""
+    falls = all(b[1] < a[1] for a, b in zip(by_tilt, by_tilt[1:]))
+    said = ("Bulk phi falls with the tilt along route B (dilatancy, as the paper says): " if falls else
+            "Bulk phi does not fall steadily with the tilt along route B (the paper's dilatancy says it should): ")
+    return said + ", ".join(f"{phi:.4f} at {tilt:g} deg" for tilt, phi in reversed(by_tilt)) + "."
+
+
+def square_text(thick_tx):
+    """Whether the thick piles' p is 2 within the errors."""
+    sigmas = [abs(r["tx_exponent"].exponent - 2) / r["tx_exponent"].exponent_error for r in thick_tx]
+    agree = sum(within(s) for s in sigmas)
+    verdict = ("not equal to it within our errors" if agree == 0 else
+               "equal to it within our errors" if agree == len(sigmas) else
+               f"equal to it within our errors in {agree} of {len(sigmas)}")
+    return (f"{min(r['tx_exponent'].exponent for r in thick_tx):.2f}-{max(r['tx_exponent'].exponent for r in thick_tx):.2f}, "
+            f"{min(sigmas):.1f}-{max(sigmas):.1f} sigma from 2: near the paper's square, {verdict}")
+
+
+def thin_scatter_text(tx):
+    """Whether the thin piles' exponents scatter more than the thick ones' (the paper found them noisier)."""
+    thin = [r["tx_exponent"].exponent for r in tx if r["h"] < THICK]
+    thick = [r["tx_exponent"].exponent for r in tx if r["h"] >= THICK]
+    if len(thin) < 2 or len(thick) < 2:
+        return ""
+    if np.std(thin) > np.std(thick):
+        return (f"; the thin piles' exponents scatter more widely (standard deviation {np.std(thin):.2f} against "
+                f"{np.std(thick):.2f}), as the paper found their data noisier")
+    return (f"; the thin piles' exponents scatter no more than the thick ones' (standard deviation "
+            f"{np.std(thin):.2f} against {np.std(thick):.2f}), where the paper found their data noisier")
+
+
+def drifting_text(every):
+    """How many of the flows are still accelerating over the window."""
+    accelerating = [r for r in every if r["state"] == "accelerating"]
+    if not accelerating:
+        return "None of these flows is still accelerating over the window (the state column)."
+    return (f"{len(accelerating)} of these {len(every)} flows are still accelerating over the window (the state "
+            "column, as in the flow-rule section): their profiles are averages over a slow drift, not of a "
+            "steady state.")
+
+
+def below_text(moving):
+    """Where the accelerating flows' stress ratio lies against tan theta."""
+    deficits = [-(r["stress"]["mean_ratio"] - r["stress"]["tan"]) for r in moving]
+    below = sum(d > 0 for d in deficits)
+    where = ("lies below tan theta" if below == len(deficits) else
+             f"lies below tan theta in {below} of them")
+    return f"the ratio {where}, by {min(deficits):.4f} to {max(deficits):.4f}"
+
+
+def bullets(route_a, route_b, collapse):
+    """The claims' sentences, each "" where there is nothing to say."""
+    out = {k: "" for k in ("bagnold", "collapse", "thin", "phi", "stress", "accelerating", "tx", "shear")}
     thick = [r for r in route_a if r["h"] >= THICK and r["bagnold"]]
-    thin = [r for r in route_a if 5.0 <= r["h"] < 15.0 and r["linearity"] is not None]
-    lines += ["", "### What the profiles say against the paper", ""]
+    low, high = criteria.THIN_RANGE
+    thin = [r for r in route_a if low <= r["h"] < high and r["linearity"] is not None]
     if thick:
         parts = [f"{r['bagnold'].alpha:.2f} ± {r['bagnold'].alpha_error:.2f} (h = {r['h']:.0f}, {r['state']})"
                  for r in thick]
-        nearest = min(thick, key=lambda r: abs(r["bagnold"].alpha - 1.5) / r["bagnold"].alpha_error)
         steady_b = [r for r in route_b if r["state"] == "steady" and r["bagnold"]]
-        lines.append(
+        out["bagnold"] = (
             f"- **Bagnold profile of thick piles** (paper: alpha = 3/2 for h >~ 20 d). Route A's piles with "
-            f"h >= {THICK:g} d give alpha = {'; '.join(parts)}: alpha grows with h and reaches 1.5 only in the "
-            f"thickest, fastest flows (closest: h = {nearest['h']:.0f} d, "
-            f"{(nearest['bagnold'].alpha - 1.5) / nearest['bagnold'].alpha_error:+.1f} sigma). None of them is "
-            "steady: they are still accelerating over the window."
-            + (" The steady thick flows are those near theta_r, and there the profile is not Bagnold: "
-               + "; ".join(f"alpha = {r['bagnold'].alpha:.2f} ± {r['bagnold'].alpha_error:.2f} at {r['tilt']:g} deg"
-                           for r in steady_b) + " (route B, h ~ 28 d)." if steady_b else ""))
+            f"h >= {THICK:g} d give alpha = {'; '.join(parts)}: {alpha_text(thick)}. {states_text(thick)}"
+            + steady_bagnold_text(steady_b))
     if collapse:
-        lines.append(
+        out["collapse"] = (
             f"- **Collapse of v_x / h^1.5 against z / h** (thick piles, alpha fixed at 1.5): the amplitudes A are "
             f"{', '.join(f'{a:.4f} ± {e:.4f}' for a, e in collapse['amplitudes'])}; their spread is "
             f"{100 * collapse['spread']:.0f} % of their mean (chi^2 per dof against one A: "
             f"{collapse['chi2']:.0f}). A perfect collapse has one A.")
     if thin:
-        lines.append(
-            "- **Near-linear profiles of thin piles** (paper: 5 <~ h <~ 15 d): straight-line R^2 = "
+        out["thin"] = (
+            f"- **Near-linear profiles of thin piles** (paper: {low:g} <~ h <~ {high:g} d): straight-line R^2 = "
             + ", ".join(f"{r['linearity']:.4f} (h = {r['h']:.1f})" for r in thin)
             + "; alpha = " + ", ".join(fmt(r['bagnold'].alpha, r['bagnold'].alpha_error, 2) if r['bagnold'] else "-"
                                        for r in thin) + " (1 is a straight line).")
@@ -295,18 +369,17 @@ def section(route_a, route_b, collapse, lull_rows, settings):
             return f"{min(r['phi'][1] for r in rs):.1f}-{max(r['phi'][1] for r in rs):.1f}" if rs else "-"
         thick_phi = [r for r in phis if r["h"] >= THICK]
         thin_phi = [r for r in phis if r["h"] < THICK]
-        lines.append(
+        out["phi"] = (
             "- **phi constant through the bulk** (chi^2 per dof of the bulk bins against their mean; 1 is constant "
             "within the errors, which are those of correlated frames, see chute.analysis.profile_average): "
             f"{chi_range(thick_phi)} for the {len(thick_phi)} piles with h >= {THICK:g} d, "
             f"{chi_range(thin_phi)} for the {len(thin_phi)} thinner ones, whose bulk the base's layering reaches. "
-            "Bulk phi falls with the tilt along route B (dilatancy, as the paper says): "
-            + ", ".join(f"{r['phi'][0]:.4f} at {r['tilt']:g} deg" for r in route_b if r["phi"]) + ".")
+            + dilatancy_text(route_b))
     stress = [r for r in every if r["stress"]]
     steady = [r for r in stress if r["state"] == "steady"]
     moving = [r for r in stress if r["state"] == "accelerating"]
     if steady:
-        lines.append(
+        out["stress"] = (
             "- **Stress ratio = tan theta in every bulk bin** (the momentum balance of a uniform, steady flow). "
             "In the steady flows the bulk mean of -sigma_xz / sigma_zz - tan theta is "
             + ", ".join(f"{r['stress']['mean_ratio'] - r['stress']['tan']:+.4f} ± {r['stress']['error']:.4f} "
@@ -319,10 +392,8 @@ def section(route_a, route_b, collapse, lull_rows, settings):
     if moving:
         ratios = [(r["stress"]["mean_ratio"] - r["stress"]["tan"]) / r["inertia"][0] for r in moving
                   if r["inertia"][0] < 0]
-        lines.append(
-            f"- In the {len(moving)} accelerating flows the ratio lies below tan theta, by "
-            f"{min(-(r['stress']['mean_ratio'] - r['stress']['tan']) for r in moving):.4f} to "
-            f"{max(-(r['stress']['mean_ratio'] - r['stress']['tan']) for r in moving):.4f}: the part of gravity that "
+        out["accelerating"] = (
+            f"- In the {len(moving)} accelerating flows {below_text(moving)}: the part of gravity that "
             "accelerates the pile is not carried by the stress. The mean acceleration a (the slope of the mean v_x) "
             "predicts a deficit of a / (g cos theta) if every layer sped up alike; the measured bulk deficit is "
             + (f"{min(ratios):.1f} to {max(ratios):.1f} times that" if ratios else "not comparable")
@@ -331,21 +402,17 @@ def section(route_a, route_b, collapse, lull_rows, settings):
     tx = [r for r in every if r["tx_exponent"]]
     if tx:
         thick_tx = [r for r in tx if r["h"] >= THICK and r["state"] in ("steady", "accelerating")]
-        lines.append(
+        out["tx"] = (
             "- **T_x ~ strain rate^2 for all sizes** (eq. 8): route A's exponents p by N are "
             + ", ".join(f"{r['n']}: {fmt(r['tx_exponent'].exponent, r['tx_exponent'].exponent_error, 2)}"
                         for r in route_a if r["tx_exponent"])
             + (f". The thick piles (h >= {THICK:g} d, both routes, steady or accelerating) give p = "
-               f"{min(r['tx_exponent'].exponent for r in thick_tx):.2f}-{max(r['tx_exponent'].exponent for r in thick_tx):.2f}, "
-               f"{min(abs(r['tx_exponent'].exponent - 2) / r['tx_exponent'].exponent_error for r in thick_tx):.1f}-"
-               f"{max(abs(r['tx_exponent'].exponent - 2) / r['tx_exponent'].exponent_error for r in thick_tx):.1f} "
-               "sigma from 2: near the paper's square, not equal to it within our errors; the thin piles' "
-               "exponents scatter widely, as the paper found their data noisier" if thick_tx else "") + ".")
+               + square_text(thick_tx) + thin_scatter_text(tx) if thick_tx else "") + ".")
     sh = [r for r in route_a if r["shear_exponent"]]
     sh_thick = [r for r in sh if r["h"] >= THICK]
     negative = [r for r in sh if r["shear_exponent"].exponent + 2 * r["shear_exponent"].exponent_error < 0]
     if sh:
-        lines.append(
+        out["shear"] = (
             "- **Bagnold rheology of thick piles** (-sigma_xz ~ strain rate^2): route A's exponents q by N: "
             + ", ".join(f"{r['n']}: {fmt(r['shear_exponent'].exponent, r['shear_exponent'].exponent_error, 2)}"
                         for r in sh)
@@ -355,33 +422,53 @@ def section(route_a, route_b, collapse, lull_rows, settings):
             + ("; q is negative for " + ", ".join(f"h = {r['h']:.1f}" for r in negative)
                + ": the strain rate falls as the shear stress rises, as the paper found for its thinnest piles "
                "(h ~ 5 d)" if negative else "") + ".")
-    if lull_rows:
-        lines += ["", "### Near theta_r: intermittent flow", "",
-                  "The kinetic energy per particle over the averaging window, in 0.5-tau means: its relative "
-                  "fluctuation (standard deviation over mean), its skewness (positive: bursts over a quiet "
-                  f"background) and the fraction of the means below {QUIET:g} m g d, ten times the rest level "
-                  "(lulls); each with the standard error of its value over the window's four quarters. The last "
-                  "row, a flow far from theta_r, is the reference.",
-                  "", "| N | tilt [deg] | h [d] | state | mean KE [m g d] | fluctuation | skewness | lulls |",
-                  "|---:|---:|---:|---|---:|---:|---:|---:|"]
-        for s, st in lull_rows:
-            lines.append(f"| {s['settings']['pile_count']} | {s['tilt_deg']:g} | {s['height']['mean']:.1f} | "
-                         f"{s['state']} | {st['mean']:.3g} ± {st['mean_error']:.2g} | {st['fluctuation']:.2f} ± "
-                         f"{st['fluctuation_error']:.2f} | {st['skewness']:+.2f} ± {st['skewness_error']:.2f} | "
-                         f"{100 * st['lulls']:.0f} ± {100 * st['lulls_error']:.0f} % |")
-        bursty = [(s, st) for s, st in lull_rows if st["fluctuation"] >= measures.AVALANCHE_FLUCTUATION]
-        calm = [st["fluctuation"] for s, st in lull_rows if st["fluctuation"] < measures.AVALANCHE_FLUCTUATION]
-        if bursty:
-            lines += ["", f"Avalanche-like flow (fluctuation at least {measures.AVALANCHE_FLUCTUATION:g}, the flow "
-                      "state's avalanche criterion) shows in "
-                      + ", ".join(f"N = {s['settings']['pile_count']} at {s['tilt_deg']:g} deg (h = "
-                                  f"{s['height']['mean']:.1f} d: fluctuation {st['fluctuation']:.2f} ± "
-                                  f"{st['fluctuation_error']:.2f}, skewness {st['skewness']:+.2f}, lulls "
-                                  f"{100 * st['lulls']:.0f} %)" for s, st in bursty)
-                      + (f", against {min(calm):.2f}-{max(calm):.2f} in the other flows" if calm else "")
-                      + ". The paper describes such flow near theta_r without numbers to set beside these."]
-        lines += ["", "![kinetic energy near theta_r](reproduction/intermittency.png)"]
-    return "\n".join(lines)
+    return out
+
+
+def avalanches_text(lull_rows):
+    """Which of the near-theta_r flows fluctuate by the avalanche criterion."""
+    bursty = [(s, st) for s, st in lull_rows if st["fluctuation"] >= criteria.AVALANCHE_FLUCTUATION]
+    calm = [st["fluctuation"] for s, st in lull_rows if st["fluctuation"] < criteria.AVALANCHE_FLUCTUATION]
+    if not bursty:
+        return (f"None of these flows fluctuates by the flow state's avalanche criterion (at least "
+                f"{criteria.AVALANCHE_FLUCTUATION:g}).")
+    return (f"Avalanche-like flow (fluctuation at least {criteria.AVALANCHE_FLUCTUATION:g}, the flow "
+            "state's avalanche criterion) shows in "
+            + ", ".join(f"N = {s['settings']['pile_count']} at {s['tilt_deg']:g} deg (h = "
+                        f"{s['height']['mean']:.1f} d: fluctuation {st['fluctuation']:.2f} ± "
+                        f"{st['fluctuation_error']:.2f}, skewness {st['skewness']:+.2f}, lulls "
+                        f"{100 * st['lulls']:.0f} %)" for s, st in bursty)
+            + (f", against {min(calm):.2f}-{max(calm):.2f} in the other flows" if calm else "")
+            + ". The paper describes such flow near theta_r without numbers to set beside these.")
+
+
+def section(route_a, route_b, collapse, lull_rows, settings):
+    """The section's template and its values."""
+    first = (route_a or route_b)[0]
+    every = list({r["point"]: r for r in route_a + route_b}.values())
+
+    def range_text(low_high):
+        return f"{low_high[0]:g} h-{low_high[1]:g} h"
+
+    values = {"base": settings.get("base"), "length_x": settings.get("length_x"),
+              "length_y": settings.get("length_y"), "accuracy": settings.get("accuracy"),
+              "seed": settings.get("seed"), "frame": first["frame_length"], "window_start": first["window"][0],
+              "window_end": first["window"][1], "bin_width": float(first["z"][1] - first["z"][0]),
+              "route_a_tilt": ROUTE_A_TILT, "route_a_n": spread([r["n"] for r in route_a]), "route_b_n": ROUTE_B_N,
+              "route_b_tilts": spread([r["tilt"] for r in route_b]), "bagnold_range": range_text(BAGNOLD_RANGE),
+              "rheology_range": range_text(RHEOLOGY_RANGE), "bulk_range": BULK_TEXT,
+              "drifting": drifting_text(every), "route_a_rows": table(route_a, "A"),
+              "route_b_rows": table(route_b, "B"), **bullets(route_a, route_b, collapse)}
+    if not lull_rows:
+        return {"template": "profiles_no_lulls", "values": values}
+    values.update({"quiet": QUIET, "quiet_over_rest": QUIET / criteria.REST_KINETIC_ENERGY,
+                   "avalanches": avalanches_text(lull_rows), "lull_rows": [
+                       [s["settings"]["pile_count"], f"{s['tilt_deg']:g}", f"{s['height']['mean']:.1f}", s["state"],
+                        f"{st['mean']:.3g} ± {st['mean_error']:.2g}",
+                        f"{st['fluctuation']:.2f} ± {st['fluctuation_error']:.2f}",
+                        f"{st['skewness']:+.2f} ± {st['skewness_error']:.2f}",
+                        f"{100 * st['lulls']:.0f} ± {100 * st['lulls_error']:.0f} %"] for s, st in lull_rows]})
+    return {"template": NAME, "values": values}
 
 
 def collapse_of(route_a):
@@ -412,7 +499,7 @@ def report(results_dir, figures):
     points = load_summaries(results_dir / "froude")
     a_points, b_points = routes(points)
     if not a_points and not b_points:
-        return "## Depth profiles: routes A and B (Figs. 7-14)\n\nNo profile summaries yet.", "none", {"rows": []}
+        return {"template": "profiles_none", "values": {}}, "none", {"rows": []}
     route_a = [analyse(s) for s in a_points]
     route_b = [analyse(s) for s in b_points]
     collapse = collapse_of(route_a)
@@ -423,7 +510,7 @@ def report(results_dir, figures):
     # flowing point of the grid whose kinetic energy fluctuates by the flow
     # state's avalanche criterion; and a flow far from theta_r for reference.
     wild = [s for s in points
-            if s["state"] != "at_rest" and s["kinetic_fluctuation"] >= measures.AVALANCHE_FLUCTUATION]
+            if s["state"] != "at_rest" and s["kinetic_fluctuation"] >= criteria.AVALANCHE_FLUCTUATION]
     near = a_points[:1] + b_points[-2:] + wild + [s for s in b_points if abs(s["tilt_deg"] - ROUTE_A_TILT) < 1e-6]
     near = list({s["point"]: s for s in near if s.get("trace")}.values())
     lull_rows = [(s, intermittency(s)) for s in near]

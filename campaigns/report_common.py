@@ -77,17 +77,17 @@ def state_rule(points):
     decided, in a sentence: chute.analysis.measures' one definition, or the analysis'
     own rule of before (summaries without `definitions`), or both with
     their counts."""
-    from chute.analysis import measures
+    from chute.analysis import criteria
     shared = made_with_shared_definitions(points)
     now = (f"the project's one flow-state rule (chute.analysis.measures, the service's own): at rest below "
-           f"{measures.REST_KINETIC_ENERGY:g} m g d per particle; accelerating or decelerating when the "
-           f"least-squares change over the window exceeds {100 * measures.TREND:g} % of the mean and the "
-           f"scatter about the fit; else steady (scatter under {100 * measures.STEADY_FLUCTUATION:g} % of the "
-           f"mean), avalanching (at least {100 * measures.AVALANCHE_FLUCTUATION:g} %) or irregular")
+           f"{criteria.REST_KINETIC_ENERGY:g} m g d per particle; accelerating or decelerating when the "
+           f"least-squares change over the window exceeds {100 * criteria.TREND:g} % of the mean and the "
+           f"scatter about the fit; else steady (scatter under {100 * criteria.STEADY_FLUCTUATION:g} % of the "
+           f"mean), avalanching (at least {100 * criteria.AVALANCHE_FLUCTUATION:g} %) or irregular")
     before = (f"the analysis' rule of before the shared definitions: at rest below "
-              f"{measures.REST_KINETIC_ENERGY:g} m g d per particle, accelerating or decelerating when the fitted "
-              "change over the window exceeds 25 % of the mean, intermittent when the standard deviation about "
-              "the mean exceeds 50 % of it, else steady")
+              f"{criteria.REST_KINETIC_ENERGY:g} m g d per particle, accelerating or decelerating when the fitted "
+              f"change over the window exceeds {100 * criteria.TREND_BEFORE:g} % of the mean, intermittent when the "
+              f"standard deviation about the mean exceeds {100 * criteria.INTERMITTENT_BEFORE:g} % of it, else steady")
     if shared == len(points):
         return f"The state is {now}."
     if shared == 0:
@@ -99,14 +99,15 @@ def state_rule(points):
 def bulk_rule(points):
     """Over which bins the summaries' bulk phi was averaged (chute.analysis.measures'
     bulk since the shared definitions, 0.2 h-0.8 h before)."""
-    from chute.analysis import measures
+    from chute.analysis import criteria
     shared = made_with_shared_definitions(points)
-    now = f"{measures.BULK_RANGE[0]:g} h to {measures.BULK_RANGE[1]:g} h"
+    now = f"{criteria.BULK_RANGE[0]:g} h to {criteria.BULK_RANGE[1]:g} h"
     if shared == len(points):
         return now
+    before = f"{criteria.BULK_RANGE_BEFORE[0]:g} h to {criteria.BULK_RANGE_BEFORE[1]:g} h"
     if shared == 0:
-        return "0.2 h to 0.8 h"
-    return f"{now} in {shared} summaries, 0.2 h to 0.8 h in the {len(points) - shared} made before"
+        return before
+    return f"{now} in {shared} summaries, {before} in the {len(points) - shared} made before"
 
 
 @dataclass(frozen=True)
@@ -152,3 +153,19 @@ def stationarity_text(row, verdicts):
     if not tested:
         return "not tested"
     return f"{sum(tested)} of {len(tested)} pass"
+
+
+def plain(value):
+    """`value` with numpy's numbers and arrays as Python's, tuples as lists:
+    what the results file (JSON) can hold and give back unchanged."""
+    if isinstance(value, dict):
+        return {str(k): plain(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [plain(v) for v in value]
+    if isinstance(value, np.bool_):
+        return bool(value)
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.floating):
+        return float(value)
+    return value

@@ -15,6 +15,7 @@ import tomllib
 
 from report_common import ROOT, load_summaries
 
+from chute.analysis import criteria
 from chute.analysis.stationarity import stationarity
 
 NAME = "stationarity"
@@ -71,7 +72,7 @@ def verdict_text(result):
 # A fitted relaxation time beyond this many run lengths says only that the
 # run saw no approach to an end: its digits are noise (and could differ in
 # the last bits from one machine's libraries to another's).
-FAR = 10.0
+FAR = criteria.NO_END_IN_SIGHT
 
 
 def approach_text(result, span):
@@ -88,47 +89,38 @@ def settled_text(results, change, span):
     return f"> {change + FAR * span:.0f}" if settled > change + FAR * span else f"{settled:.0f}"
 
 
+def not_passing_text(wrong):
+    """How many of the points called steady by the summaries' rule fail the test, and which."""
+    if not wrong:
+        return "none fails the test"
+    return f"{len(wrong)} {'does' if len(wrong) == 1 else 'do'} not pass: {', '.join(wrong)}"
+
+
 def section(rows, changes):
+    """The section's template and its values."""
     flowing = [r for r in rows if r["state"] != "at_rest"]
     steady = [r for r in flowing if passes(r)]
     unreached = [r for r in flowing if "not_reached" in (r["v_x"].verdict, r["KE"].verdict)]
     trends = [r for r in flowing if r not in steady and r not in unreached]
     said_steady = {r["point"] for r in flowing if r["state"] == "steady"}
     wrong = sorted(p for p in said_steady if p not in {r["point"] for r in steady})
-    lines = [
-        "## Steady means steady: the stationarity of every steady-flow point",
-        "",
-        "A flow is called steady here only where chute.analysis.stationarity says so: the approach after the tilt "
-        "fitted by a saturating exponential x_inf - A exp(-(t - t_tilt)/T), the averaging window starting at "
-        "least three fitted T after the tilt, and no trend of the block means (blocks of twice the correlation "
-        "time) beyond two standard errors in the window. Both the mean v_x and the kinetic energy must pass. "
-        "The traces are the summaries' own (0.5-tau means); the window starts where the summary averaged "
-        "from, or later where three relaxation times demand it. "
-        + ", ".join(f"{c}.toml tilts at t = {t:g} tau" for c, t in changes.items()) + "; accuracy preset "
-        + ", ".join(f"`{a}`" for a in sorted({r["accuracy"] for r in rows})) + " (the summaries' settings); "
-        "the errors are one standard error of the fit.",
-        "",
-        f"Of the {len(flowing)} flowing points ({len(rows) - len(flowing)} came to rest), {len(steady)} pass, "
-        f"{len(trends)} start late enough but drift over their window, and {len(unreached)} end before their "
-        f"steady state (three fitted relaxation times after the tilt, or a window of 20 tau after that, lie "
-        f"beyond the run). Of the {len(said_steady)} points that the summaries' own rule called steady, "
-        f"{len(wrong)} do not pass" + (f": {', '.join(wrong)}." if wrong else "."),
-        "",
-        "| campaign | point | seed | run end (tau) | summary's state | v_x | KE | window tested (tau) | "
-        "fitted v_x: v_inf, T (tau) | settled (tau) |",
-        "|---|---|---:|---:|---|---|---|---|---|---:|",
-    ]
+    table = []
     for r in rows:
         if r["state"] == "at_rest":
-            lines.append(f"| {r['campaign']} | {r['point']} | {r['seed']} | {r['end']:g} | at rest | | | | | |")
+            table.append([r["campaign"], r["point"], r["seed"], f"{r['end']:g}", "at rest", "", "", "", "", ""])
             continue
         v, k = r["v_x"], r["KE"]
         window = f"{v.window[0]:.0f}-{v.window[1]:.0f}" if v.window else ""
         span = r["end"] - r["change"]
-        lines.append(f"| {r['campaign']} | {r['point']} | {r['seed']} | {r['end']:g} | {r['state']} | "
-                     f"{verdict_text(v)} | {verdict_text(k)} | {window} | {approach_text(v, span)} | "
-                     f"{settled_text((v, k), r['change'], span)} |")
-    return "\n".join(lines)
+        table.append([r["campaign"], r["point"], r["seed"], f"{r['end']:g}", r["state"], verdict_text(v),
+                      verdict_text(k), window, approach_text(v, span), settled_text((v, k), r["change"], span)])
+    return {"template": NAME, "values": {
+        "relaxations": criteria.RELAXATIONS, "trend_z": criteria.TREND_Z, "min_window": criteria.MIN_WINDOW,
+        "tilt_times": ", ".join(f"{c}.toml tilts at t = {t:g} tau" for c, t in changes.items()),
+        "presets": ", ".join(f"`{a}`" for a in sorted({r["accuracy"] for r in rows})),
+        "flowing": len(flowing), "at_rest": len(rows) - len(flowing), "steady": len(steady), "trends": len(trends),
+        "unreached": len(unreached), "said_steady": len(said_steady), "wrong": not_passing_text(wrong),
+        "rows": table}}
 
 
 def report(results):

@@ -3,7 +3,7 @@ this project's, each with its error and the campaign that made it, taken
 from the other sections' results (made by campaigns/report.py)."""
 import math
 
-from bases_report import h_stop_bracket, paper_h_stop
+from bases_report import BASES, STANDARD_N, h_stop_bracket, paper_h_stop, standard_speeds
 from froude_report import quoted_error
 from onset_report import combined, fmt
 from report_common import PAPER, Row, pours_text, settings_text, stationarity_text
@@ -100,73 +100,96 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups):
     return rows
 
 
-def section(rows, verdicts):
-    lines = ["## The paper against this project", "",
-             "Every value of ours is made by the campaign named beside it (its section above gives the "
-             "settings: base, lengths, run times); errors are one standard error. Per row: the pours (independent "
-             "seeds) behind each of its points, the accuracy preset that ran them, and how many of its flowing "
-             "points pass the stationarity test of the section \"Steady means steady\" (for the values that "
-             "rest on steady flows).", "",
-             "| quantity | paper | this project | pours | setting | stationarity | from |",
-             "|---|---|---|---|---|---|---|"]
-    for r in rows:
-        lines.append(f"| {r.quantity} | {r.paper} | {r.ours} | {pours_text(r.points)} | {settings_text(r.points)} | "
-                     f"{stationarity_text(r, verdicts)} | {r.source} |")
-    return "\n".join(lines)
+def base_verdict(speeds):
+    """Whether any base construction brings the standard chute's speed down to
+    the paper's flow rule (a ratio to the rule of 1 or less)."""
+    if not speeds:
+        return "No base construction has a steady standard chute to compare yet"
+    slow = [BASES[b] for b, _, ratio in speeds if ratio <= 1.0]
+    if not slow:
+        return (f"None of the {len(speeds)} base constructions where it flows steadily brings it down to the rule "
+                f"(the closest is still {min(r for _, _, r in speeds):.1f} times it; the base-roughness section "
+                "gives the spread)")
+    return (f"{len(slow)} of the {len(speeds)} base constructions where it flows steadily bring it down to the "
+            f"rule: {'; '.join(slow)}")
+
+
+def theta_max_text(tm, points):
+    """How theta_max moves from the thinnest to the thickest pile with an accelerating tilt."""
+    if len(tm) < 2:
+        return ""
+    (n0, b0), (n1, b1) = min(tm.items()), max(tm.items())
+    move = (f"falls from {b0[1]:g} deg (N = {n0}) to {b1[1]:g} deg (N = {n1})" if b1[1] < b0[1] else
+            f"rises from {b0[1]:g} deg (N = {n0}) to {b1[1]:g} deg (N = {n1})" if b1[1] > b0[1] else
+            f"stays at {b0[1]:g} deg from N = {n0} to N = {n1}")
+    windows = sorted({(round(s["window"][0]), round(s["window"][1])) for s in points})
+    ends = sorted({round(s["simulated_time"]) for s in points})
+    text = (f"theta_max: the lowest tilt at which a pile still accelerated over "
+            f"{', '.join(f'{a}-{b}' for a, b in windows)} tau {move}, where the paper has it roughly constant "
+            "for h >~ 10 d.")
+    if b1[1] < b0[1]:
+        text += (" The thick piles' acceleration may be their slow approach to a steady state (the paper ran "
+                 f"1000 tau before measuring; these runs {', '.join(map(str, ends))} tau), which the stationarity "
+                 "column of its row weighs.")
+    return text
+
+
+def evidence_text(zs, ps, zu, pu):
+    """Which velocity brings this model's beta nearer the paper's 0.147: a reading of the numbers."""
+    if abs(zu) >= abs(zs):
+        return ""
+    return (f"What the evidence points to: with the depth-averaged velocity (Pouliquen's definition) "
+            f"this model's beta is {zu:+.1f} sigma ({pu:+.0f} %) from the paper's 0.147; with the "
+            f"surface velocity its text names, {zs:+.1f} sigma ({ps:+.0f} %). So either the paper's "
+            "Fig. 15 used a velocity close to the depth average, or this model's steady flows are "
+            "faster than the paper's at a given h / h_stop. That is a reading of the numbers, not a settled cause.")
 
 
 def conclusions(fit, froude, base_groups):
-    """What the numbers say, in sentences made from them."""
-    out = []
+    """What the numbers say, each a sentence made from them ("" where there is nothing to say)."""
+    out = {k: "" for k in ("flow_line", "h_stop", "standard_chute", "theta_max", "flow_rule", "evidence")}
     if fit is not None:
         e = fit.errors()
         d1, d2 = fit.theta_1 - PAPER["theta_1"], fit.theta_2 - PAPER["theta_2"]
-        out.append(f"The flow line: theta_1 = {fit.theta_1:.1f} ± {e[0]:.1f} deg against the paper's 19.6 "
-                   f"({d1:+.1f} deg, {d1 / e[0]:+.1f} sigma), theta_2 = {fit.theta_2:.1f} ± {e[1]:.1f} deg against "
-                   f"28.5 ({d2:+.1f} deg, {d2 / e[1]:+.1f} sigma), l = {fit.length:.1f} ± {e[2]:.1f} d against 8.5.")
+        out["flow_line"] = (
+            f"The flow line: theta_1 = {fit.theta_1:.1f} ± {e[0]:.1f} deg against the paper's 19.6 "
+            f"({d1:+.1f} deg, {d1 / e[0]:+.1f} sigma), theta_2 = {fit.theta_2:.1f} ± {e[1]:.1f} deg against "
+            f"28.5 ({d2:+.1f} deg, {d2 / e[1]:+.1f} sigma), l = {fit.length:.1f} ± {e[2]:.1f} d against 8.5.")
     slab24 = base_groups.get("slab", {}).get(24.0, [])
     if slab24:
         low, high, ok = h_stop_bracket(slab24)
         target = PAPER_H_STOP_24
         if ok and not math.isinf(high):
             mid, half = 0.5 * (low + high), 0.5 * (high - low)
-            out.append(f"h_stop(24 deg) on the slab lies in ({low:.2f}, {high:.2f}] d, middle {mid:.2f} d: "
-                       f"{mid - target:+.2f} d from the paper's {target:.2f} ({100 * (mid - target) / target:+.0f} %, "
-                       f"{(mid - target) / (half / math.sqrt(3)):+.1f} sigma of the bracket).")
-    std = [s for s in slab24 if s["settings"]["pile_count"] == 2000 and s["surface_velocity"]]
+            out["h_stop"] = (
+                f"h_stop(24 deg) on the slab lies in ({low:.2f}, {high:.2f}] d, middle {mid:.2f} d: "
+                f"{mid - target:+.2f} d from the paper's {target:.2f} ({100 * (mid - target) / target:+.0f} %, "
+                f"{(mid - target) / (half / math.sqrt(3)):+.1f} sigma of the bracket).")
+    std = [s for s in slab24 if s["settings"]["pile_count"] == STANDARD_N and s["surface_velocity"]]
     if std:
         s = std[0]
         h = s["height"]["mean"]
         rule = PAPER["beta_surface"] * h / PAPER_H_STOP_24 * math.sqrt(h)
         vs = s["surface_velocity"]
-        out.append(f"The standard chute (N = 2000, h = {h:.1f} d) flows at 24 deg with a surface velocity of "
-                   f"{vs['mean']:.2f} ± {vs['error']:.2f} sqrt(g d), {vs['mean'] / rule:.1f} times the "
-                   f"{rule:.2f} that the paper's own flow rule (beta = 0.147, h_stop = 6.3 d) gives. No base "
-                   "construction tried brings it down to the rule (the base-roughness section gives the spread).")
-    tm = {n: b for n, b in theta_max_brackets(froude.get("points", [])).items() if b[1] is not None}
-    if len(tm) >= 2:
-        (n0, b0), (n1, b1) = min(tm.items()), max(tm.items())
-        out.append(f"theta_max: the lowest tilt at which a pile still accelerated over 107-320 tau falls from "
-                   f"{b0[1]:g} deg (N = {n0}) to {b1[1]:g} deg (N = {n1}), where the paper has it roughly constant "
-                   "for h >~ 10 d. The thick piles' acceleration may be their slow approach to a steady state "
-                   "(the paper ran 1000 tau before measuring; these runs 320 tau), so this row is the weakest "
-                   "of the table.")
+        out["standard_chute"] = (
+            f"The standard chute (N = {STANDARD_N}, h = {h:.1f} d) flows at 24 deg with a surface velocity of "
+            f"{vs['mean']:.2f} ± {vs['error']:.2f} sqrt(g d), {vs['mean'] / rule:.1f} times the "
+            f"{rule:.2f} that the paper's own flow rule (beta = 0.147, h_stop = 6.3 d) gives. "
+            f"{base_verdict(standard_speeds(base_groups))}.")
+    points = froude.get("points", [])
+    tm = {n: b for n, b in theta_max_brackets(points).items() if b[1] is not None}
+    out["theta_max"] = theta_max_text(tm, points)
     fits, spreads = froude.get("fits", {}), froude.get("spreads", {})
     if "surface" in fits and "mean" in fits:
         (bs, es), (bu, eu) = ((fits[k].beta, quoted_error(fits[k], spreads[k][0])) for k in ("surface", "mean"))
         _, zs, ps = deviation(bs, es, PAPER["beta_surface"], 0.0)
         _, zu, pu = deviation(bu, eu, PAPER["beta_surface"], 0.0)
         _, zp, _ = deviation(bu, eu, PAPER["beta_pouliquen"], 0.0)
-        out.append(f"The flow rule: beta from the surface velocity is {bs:.3f} ± {es:.3f}, {zs:+.1f} sigma from the "
-                   f"paper's 0.147; from the depth-averaged velocity it is {bu:.3f} ± {eu:.3f}, {zu:+.1f} sigma from "
-                   f"0.147 and {zp:+.1f} sigma from Pouliquen's 0.136.")
-        if abs(zu) < abs(zs):
-            out.append(f"What the evidence points to: with the depth-averaged velocity (Pouliquen's definition) "
-                       f"this model's beta is {zu:+.1f} sigma ({pu:+.0f} %) from the paper's 0.147; with the "
-                       f"surface velocity its text names, {zs:+.1f} sigma ({ps:+.0f} %). So either the paper's "
-                       "Fig. 15 used a velocity close to the depth average, or this model's steady flows are "
-                       "faster than the paper's at a given h / h_stop, by a factor that no base tried here sets. "
-                       "That is a reading of the numbers, not a settled cause.")
+        out["flow_rule"] = (
+            f"The flow rule: beta from the surface velocity is {bs:.3f} ± {es:.3f}, {zs:+.1f} sigma from the "
+            f"paper's 0.147; from the depth-averaged velocity it is {bu:.3f} ± {eu:.3f}, {zu:+.1f} sigma from "
+            f"0.147 and {zp:+.1f} sigma from Pouliquen's 0.136.")
+        out["evidence"] = evidence_text(zs, ps, zu, pu)
     return out
 
 
@@ -174,8 +197,7 @@ def report(fit, flow_summaries, froude, onset_points, base_groups, stationarity_
     """extra_rows: Rows that other sections make of their own results;
     stationarity_rows: the stationarity section's, one per tested point."""
     verdicts = {r["point"]: passes(r) for r in stationarity_rows if r["state"] != "at_rest"}
-    text = section(rows_of(fit, flow_summaries, froude, onset_points, base_groups) + list(extra_rows), verdicts)
-    said = conclusions(fit, froude, base_groups)
-    if said:
-        text += "\n\n### What the numbers say\n\n" + "\n\n".join(said)
-    return text, "table"
+    rows = [[r.quantity, r.paper, r.ours, pours_text(r.points), settings_text(r.points),
+             stationarity_text(r, verdicts), r.source]
+            for r in rows_of(fit, flow_summaries, froude, onset_points, base_groups) + list(extra_rows)]
+    return {"template": NAME, "values": {"rows": rows, **conclusions(fit, froude, base_groups)}}, "table"

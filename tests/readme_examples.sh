@@ -62,10 +62,11 @@ PYTHONPATH=python:build/python /usr/bin/python3 examples/python_client.py > "$lo
   || { cat "$logs/python.log"; fail "examples/python_client.py"; }
 grep -q "traces; after 6 tau" "$logs/python.log" || fail "examples/python_client.py printed no averages"
 
-step "README / campaigns/README: the report remakes docs/reproduction.md from the committed summaries, byte for byte"
+step "README / campaigns/README: the report remakes docs/reproduction.md and its results file from the committed summaries, byte for byte"
 /usr/bin/python3 campaigns/report.py > /dev/null
 if git rev-parse --git-dir > /dev/null 2>&1; then
-  git diff --quiet -- docs/reproduction.md || fail "campaigns/report.py changed docs/reproduction.md: $(git diff --stat -- docs)"
+  git diff --quiet -- docs/reproduction.md docs/reproduction/results.json \
+    || fail "campaigns/report.py changed docs/reproduction.md or its results.json: $(git diff --stat -- docs)"
 fi
 
 step "deploy/README: the package"

@@ -1,0 +1,135 @@
+"""The reproduction report's template filling (campaigns/template.py) and its
+verdict phrasings: a slot without a value, or a value without a slot, is an
+error naming it; each verdict function's phrasing follows the numbers, both
+ways; and the committed results file fills the committed templates into the
+committed docs/reproduction.md."""
+import json
+import pathlib
+import sys
+import unittest
+from types import SimpleNamespace
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "campaigns"))
+
+import bases_report  # noqa: E402
+import froude_report  # noqa: E402
+import longbase_report  # noqa: E402
+import profiles_report  # noqa: E402
+import report  # noqa: E402
+import stationarity_report  # noqa: E402
+import table_report  # noqa: E402
+from template import TemplateError, fill  # noqa: E402
+
+
+class Filling(unittest.TestCase):
+    def test_slots_take_their_numbers_with_their_format(self):
+        self.assertEqual(fill("theta_1 = {theta_1:.2f} deg, {n_steady} steady", {"theta_1": 17.714, "n_steady": 9}),
+                         "theta_1 = 17.71 deg, 9 steady")
+
+    def test_a_missing_slot_is_an_error_naming_it(self):
+        with self.assertRaisesRegex(TemplateError, r"no value for slot \{n_steady\}"):
+            fill("{theta_1:.2f} and {n_steady}", {"theta_1": 1.0}, "flowline")
+
+    def test_an_unused_value_is_an_error_naming_it(self):
+        with self.assertRaisesRegex(TemplateError, r"never used, no slot \{theta_2\}"):
+            fill("{theta_1:.2f}", {"theta_1": 1.0, "theta_2": 2.0})
+
+    def test_a_value_the_format_cannot_take_names_its_slot(self):
+        with self.assertRaisesRegex(TemplateError, r"\{level:g\}"):
+            fill("KE > {level:g}", {"level": "1e-3"})
+
+    def test_a_slot_needs_a_name(self):
+        with self.assertRaises(TemplateError):
+            fill("{} and {0}", {})
+
+    def test_a_table_slot_gives_the_rows(self):
+        self.assertEqual(fill("| a | b |\n|---|---|\n{rows}", {"rows": [[1, "x"], [2, "y"]]}),
+                         "| a | b |\n|---|---|\n| 1 | x |\n| 2 | y |")
+
+    def test_an_empty_paragraph_slot_leaves_no_blank_lines(self):
+        self.assertEqual(fill("First.\n\n{optional}\n\nLast.", {"optional": ""}), "First.\n\nLast.")
+        self.assertEqual(fill("First.\n\n{optional}\n\nLast.", {"optional": "Middle."}), "First.\n\nMiddle.\n\nLast.")
+
+
+def thick(h, alpha, error, state="accelerating"):
+    return {"h": h, "state": state, "bagnold": SimpleNamespace(alpha=alpha, alpha_error=error), "tilt": 24.0}
+
+
+class Verdicts(unittest.TestCase):
+    def test_states_count_the_steady_flows(self):
+        self.assertEqual(profiles_report.states_text([thick(21, 1.2, 0.1), thick(28, 1.4, 0.1)]),
+                         "None of them is steady: all of them are still accelerating over the window.")
+        self.assertEqual(profiles_report.states_text([thick(21, 1.2, 0.1, "steady"), thick(28, 1.4, 0.1)]),
+                         "1 of them is steady, 1 still accelerating over the window.")
+
+    def test_alpha_grows_or_not_and_reaches_three_halves_or_not(self):
+        said = profiles_report.alpha_text([thick(21, 1.2, 0.05), thick(28, 1.3, 0.05)])
+        self.assertTrue(said.startswith("alpha grows with h and reaches 1.5 within 2 sigma in none of them"), said)
+        said = profiles_report.alpha_text([thick(21, 1.5, 0.05), thick(28, 1.3, 0.05)])
+        self.assertTrue(said.startswith("alpha does not grow steadily with h and reaches 1.5 within 2 sigma only "
+                                        "at h = 21 d"), said)
+
+    def test_the_steady_thick_flows_are_bagnold_or_not(self):
+        self.assertIn("there the profile is not Bagnold", profiles_report.steady_bagnold_text([thick(28, 1.0, 0.05)]))
+        self.assertIn("there the profile is Bagnold:", profiles_report.steady_bagnold_text([thick(28, 1.52, 0.05)]))
+        self.assertEqual(profiles_report.steady_bagnold_text([]), "")
+
+    def test_dilatancy_holds_or_not(self):
+        def at(tilt, phi):
+            return {"tilt": tilt, "phi": (phi, 1.0)}
+        self.assertTrue(profiles_report.dilatancy_text([at(20, 0.59), at(22, 0.58)]).startswith(
+            "Bulk phi falls with the tilt"))
+        self.assertTrue(profiles_report.dilatancy_text([at(20, 0.58), at(22, 0.59)]).startswith(
+            "Bulk phi does not fall steadily"))
+
+    def test_the_square_holds_within_the_errors_or_not(self):
+        def p(exponent, error):
+            return {"tx_exponent": SimpleNamespace(exponent=exponent, exponent_error=error)}
+        self.assertIn("not equal to it within our errors", profiles_report.square_text([p(1.8, 0.02), p(1.9, 0.02)]))
+        self.assertIn(", equal to it within our errors", profiles_report.square_text([p(1.99, 0.02), p(2.01, 0.02)]))
+        self.assertIn("in 1 of 2", profiles_report.square_text([p(1.99, 0.02), p(1.8, 0.02)]))
+
+    def test_accelerating_flows_below_tan_theta_or_not(self):
+        def r(dev):
+            return {"stress": {"mean_ratio": 0.4 + dev, "tan": 0.4}}
+        self.assertIn("lies below tan theta,", profiles_report.below_text([r(-0.01), r(-0.02)]))
+        self.assertIn("lies below tan theta in 1 of them", profiles_report.below_text([r(-0.01), r(0.02)]))
+
+    def test_a_base_brings_the_speed_down_to_the_rule_or_none_does(self):
+        self.assertTrue(table_report.base_verdict([("slab", 2.2, 3.0), ("mono", 1.7, 2.5)]).startswith(
+            "None of the 2 base constructions"))
+        self.assertTrue(table_report.base_verdict([("slab", 2.2, 3.0), ("mono", 0.7, 0.9)]).startswith(
+            "1 of the 2 base constructions where it flows steadily bring it down"))
+
+    def test_the_base_moves_the_speed_or_hardly(self):
+        scored = [(0.0, "slab", 2.0, 3.0, True), (0.0, "mono", 4.0, 5.0, True)]
+        self.assertIn("hardly the speed", bases_report.speeds_text(scored, [("slab", 2.0, 3.0), ("mono", 2.1, 3.1)]))
+        self.assertIn("about as much as h_stop",
+                      bases_report.speeds_text(scored, [("slab", 1.0, 3.0), ("mono", 2.0, 3.1)]))
+
+    def test_what_the_piles_above_theta_2_did(self):
+        fit = SimpleNamespace(theta_2=27.0)
+        self.assertEqual(froude_report.above_theta_2_text([{"tilt_deg": 24.0, "state": "steady"}], fit),
+                         "no pile of this grid was tilted that far")
+        self.assertEqual(froude_report.above_theta_2_text([{"tilt_deg": 28.0, "state": "accelerating"}], fit),
+                         "all 1 piles measured there flow")
+        self.assertIn("came to rest", froude_report.above_theta_2_text([{"tilt_deg": 28.0, "state": "at_rest"}], fit))
+
+    def test_the_points_called_steady_that_fail(self):
+        self.assertEqual(stationarity_report.not_passing_text([]), "none fails the test")
+        self.assertEqual(stationarity_report.not_passing_text(["n1", "n2"]), "2 do not pass: n1, n2")
+
+    def test_the_settled_pile_at_rest_or_not(self):
+        self.assertIn("is not at rest", longbase_report.at_rest_text(1e-2))
+        self.assertIn("pile is at rest", longbase_report.at_rest_text(1e-6))
+
+
+class CommittedDocument(unittest.TestCase):
+    def test_the_results_file_fills_the_templates_into_the_document(self):
+        computed = json.loads((ROOT / "docs" / "reproduction" / "results.json").read_text())
+        self.assertEqual(report.document(computed), (ROOT / "docs" / "reproduction.md").read_text())
+
+
+if __name__ == "__main__":
+    unittest.main()
