@@ -6,6 +6,7 @@ find_package(CLI11 REQUIRED)
 add_library(chute_server STATIC
   chuted/admission.cpp
   chuted/curve_auth.cpp
+  chuted/dispatcher.cpp
   chuted/log.cpp
   chuted/options.cpp
   chuted/request_check.cpp
@@ -15,13 +16,16 @@ add_library(chute_server STATIC
   chuted/run_control.cpp
   chuted/run_loop.cpp
   chuted/run_maker.cpp
+  chuted/run_measurements.cpp
   chuted/run_dir.cpp
   chuted/run_origin.cpp
   chuted/run_publisher.cpp
+  chuted/run_registry.cpp
   chuted/run_replay.cpp
   chuted/server.cpp
   chuted/stream_cache.cpp
   chuted/stream_convert.cpp
+  chuted/transport.cpp
 )
 target_include_directories(chute_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(chute_server PUBLIC chute_engine chute_io chute_scenefile chute_eventlog chute_proto cppzmq

@@ -49,6 +49,8 @@ chute_test(test_steady_flow LABEL physics-long)
 chute_test(test_threads)
 chute_test(test_scene_files LIBS chute_scenefile)
 chute_test(test_event_log LIBS chute_eventlog)
+# The dispatcher with recorders for its clients and runs: no socket made.
+chute_test(test_dispatcher LIBS chute_server)
 chute_test(test_server LIBS chute_server)
 chute_test(test_server_process LIBS chute_server)
 target_compile_definitions(test_server_process PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>")

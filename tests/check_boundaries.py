@@ -8,8 +8,10 @@
 - A header whose opening comment says "Internal to <library>" is included
   only inside that library's folder and by the tests.
 - The engine includes nothing of the project outside engine/.
-- The run loop (server/chuted/run_loop.cpp) knows no transport: neither it
-  nor any server header it includes, however indirectly, includes ZeroMQ.
+- The dispatcher, the run registry, the run, the RunMaker, the run loop and
+  its measurements (server/chuted/) know no transport: neither they nor any
+  server header they include, however indirectly, include ZeroMQ; only the
+  transport and the run publisher do (links.hpp is the seam).
 - The Python package's two rooms (python/chute): the analysis
   (chute.analysis.*) imports nothing of the client side (chute.client,
   chute.recording, the schema chute.v1, ZeroMQ, Protobuf), and the client
@@ -30,7 +32,9 @@ ENGINE_FREE = ["client", "io/chute_files", "scenefile/chute_scenejson"]
 ENGINE_PULLING = ("chute_io/", "chute_scenefile/", "chuted/")
 INTERNAL = re.compile(r"Internal to (\w+)")
 SYSTEM_INCLUDE = re.compile(r'^\s*#\s*include\s+<([^>]+)>')
-TRANSPORT_FREE = ["server/chuted/run_loop.cpp"]
+TRANSPORT_FREE = ["server/chuted/" + name for name in (
+    "dispatcher.cpp", "run_registry.cpp", "run.cpp", "run_maker.cpp", "run_loop.cpp",
+    "run_measurements.cpp")]
 PYTHON_PACKAGE = "python/chute"
 # The one module allowed in both rooms: chutectl plot's command line opens a
 # recording (client side) and draws it (analysis).
@@ -154,7 +158,7 @@ def main(root):
         print(p)
     if not problems:
         print("boundaries hold: no engine header in the client, chute_files or chute_scenejson; "
-              f"{len(internal)} internal header(s) used only at home; no ZeroMQ in the run loop; "
+              f"{len(internal)} internal header(s) used only at home; no ZeroMQ in the dispatcher or the runs; "
               "chute.analysis and the Python client side import nothing of each other")
     return 1 if problems else 0
 

@@ -15,6 +15,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <mutex>
 #include <sstream>
 #include <thread>
@@ -35,6 +36,7 @@
 #include "chute_files/hdf5_data.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/snapshot.hpp"
+#include "chute_proto/command_values.hpp"
 #include "small_pile.hpp"
 
 namespace {
@@ -448,6 +450,24 @@ TEST(ClientProtocol, EachSyntaxErrorNamesItsLine) {
       EXPECT_NE(std::string(e.what()).find("line " + std::to_string(line)), std::string::npos);
     }
   }
+}
+
+// The protocol file refuses a ramp rate by the rule the server checks it
+// by (chute_proto/command_values.hpp), in the server's words, at its line.
+TEST(ClientProtocol, ARampRateIsCheckedByTheServersRule) {
+  for (const std::string rate : {"0", "-1", "-0.5"}) {
+    try {
+      parse_protocol("start\ntilt 18 rate=" + rate + "\n");
+      ADD_FAILURE() << "accepted rate " << rate;
+    } catch (const ProtocolError& e) {
+      EXPECT_EQ(e.line(), 2);
+      EXPECT_NE(std::string(e.what()).find(chute::proto::kRampRateRule), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("got " + rate), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_TRUE(chute::proto::is_ramp_rate(0.1));
+  EXPECT_FALSE(chute::proto::is_ramp_rate(std::numeric_limits<double>::infinity()));
+  EXPECT_FALSE(chute::proto::is_ramp_rate(std::numeric_limits<double>::quiet_NaN()));
 }
 
 TEST(ClientProtocol, ASyntaxErrorSendsNothing) {

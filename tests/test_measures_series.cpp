@@ -1,5 +1,5 @@
 // The engine's definitions of its measures against tests/data/measures.toml,
-// the test series that tests/python/test_measures_series.py also reads: the
+// the test series that python/tests/test_measures_series.py also reads: the
 // engine and the analysis package must give the same answers
 // (docs/measures.md). The answers are closed-form results of the series'
 // constructions (tests/data/make_measures.py), not outputs of either code.

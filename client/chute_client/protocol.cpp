@@ -5,6 +5,7 @@
 #include <sstream>
 
 #include "chute_client/errors.hpp"
+#include "chute_proto/command_values.hpp"
 
 namespace chute::client {
 
@@ -136,7 +137,8 @@ std::vector<ProtocolStep> parse_protocol(const std::string& text, const Protocol
         const auto [key, value] = key_value(w[2], line);
         if (key != "rate") throw ProtocolError(line, "tilt: unknown key '" + key + "' (rate)");
         step.rate = number(value, "rate", line);
-        if (!(*step.rate > 0)) throw ProtocolError(line, "tilt: the rate must be positive");
+        if (!proto::is_ramp_rate(*step.rate))
+          throw ProtocolError(line, std::string("tilt: the rate ") + proto::kRampRateRule + ", got " + value);
       }
     } else if (verb == "pause" || verb == "resume" || verb == "checkpoint" || verb == "stop") {
       if (w.size() != 1) throw ProtocolError(line, verb + ": takes no arguments");

@@ -4,7 +4,7 @@
 // number Fr = v / sqrt(g h) of the paper's eq. (9).
 //
 // These are the project's definitions of these measures (docs/measures.md);
-// the analysis package (client/python/chute/measures.py) holds the same, and
+// the analysis package (python/chute/analysis/measures.py) holds the same, and
 // tests/data/measures.toml pins both to the same answers.
 #include <cstddef>
 

@@ -6,6 +6,7 @@
 
 #include "chute/errors.hpp"
 #include "chute/tilt.hpp"
+#include "chute_proto/command_values.hpp"
 #include "chute_scenejson/scene_error.hpp"
 
 namespace chute::server {
@@ -151,9 +152,8 @@ std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunCo
       if (c.run_id().empty()) return RequestError{"set_tilt.run_id", "required"};
       if (!c.has_tilt_deg()) return RequestError{"set_tilt.tilt_deg", "required"};
       if (const auto problem = tilt_problem(c.tilt_deg())) return RequestError{"set_tilt.tilt_deg", *problem};
-      if (c.has_ramp_rate_deg_per_tau() &&
-          !(std::isfinite(c.ramp_rate_deg_per_tau()) && c.ramp_rate_deg_per_tau() > 0.0))
-        return RequestError{"set_tilt.ramp_rate_deg_per_tau", "must be a positive rate in deg/tau, got " +
+      if (c.has_ramp_rate_deg_per_tau() && !proto::is_ramp_rate(c.ramp_rate_deg_per_tau()))
+        return RequestError{"set_tilt.ramp_rate_deg_per_tau", std::string(proto::kRampRateRule) + ", got " +
                                                                   format_number(c.ramp_rate_deg_per_tau())};
       return std::nullopt;
     }

@@ -5,15 +5,10 @@
 #endif
 
 #include "chuted/run_loop.hpp"
-#include "chuted/run_publisher.hpp"
 
 namespace chute::server {
 
-Run::Run(RunSetup setup, zmq::context_t& context, std::string inproc_endpoint, std::uint64_t server_instance)
-    : setup_(std::move(setup)),
-      context_(context),
-      inproc_(std::move(inproc_endpoint)),
-      server_instance_(server_instance) {
+Run::Run(RunSetup setup, RunLinks& links) : setup_(std::move(setup)), links_(links) {
   shared_.tilt = setup_.config.scene.tilt_deg;
   shared_.step = setup_.first_step();
   if (setup_.hold_at_start) shared_.hold_step = setup_.origin.step();
@@ -60,9 +55,9 @@ void Run::main() {
   omp_set_num_threads(setup_.omp_threads);
 #endif
   {
-    RunPublisher publisher(context_, inproc_, setup_.id, server_instance_);
-    run_loop(setup_, shared_, publisher);
-  }  // the publisher's socket closes here, in its own thread
+    const std::unique_ptr<RunOutput> output = links_.output_for(setup_.id);
+    run_loop(setup_, shared_, *output);
+  }  // the way out closes here, in the thread that used it
   exited_ = true;
 }
 

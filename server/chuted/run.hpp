@@ -1,21 +1,21 @@
 #pragma once
 // One run as the I/O thread sees it: its thread, which runs run_loop()
-// (run_loop.hpp) with a RunPublisher (run_publisher.hpp) for its way out,
-// the queue it submits commands to, and what Status reports.
+// (run_loop.hpp) with the way out its RunLinks make (links.hpp), the queue
+// it submits commands to, and what Status reports.
 #include <atomic>
 #include <cstdint>
 #include <string>
 #include <thread>
-#include <zmq.hpp>
 
+#include "chuted/links.hpp"
 #include "chuted/run_state.hpp"
 
 namespace chute::server {
 
 class Run {
  public:
-  // `server_instance` numbers the run's stream messages (StreamHeader).
-  Run(RunSetup setup, zmq::context_t& context, std::string inproc_endpoint, std::uint64_t server_instance);
+  // `links` make the run's way out, in its thread; they outlive the run.
+  Run(RunSetup setup, RunLinks& links);
   ~Run();
   Run(const Run&) = delete;
   Run& operator=(const Run&) = delete;
@@ -51,9 +51,7 @@ class Run {
   void main();
 
   RunSetup setup_;
-  zmq::context_t& context_;
-  std::string inproc_;
-  std::uint64_t server_instance_;
+  RunLinks& links_;
   std::thread thread_;
   std::atomic<bool> exited_{false};
   RunShared shared_;

@@ -4,20 +4,17 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
-#include <limits>
 #include <map>
 #include <optional>
 
-#include "chute/depth_profile.hpp"
 #include "chute/errors.hpp"
-#include "chute/flow_state.hpp"
-#include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/snapshot.hpp"
 #include "chute_scenejson/scene_json.hpp"
 #include "chuted/log.hpp"
 #include "chuted/run_control.hpp"
+#include "chuted/run_measurements.hpp"
 #include "chuted/run_replay.hpp"
 #include "chuted/stream_convert.hpp"
 
@@ -37,24 +34,6 @@ std::int64_t wall_time_ns() {
       .count();
 }
 
-v1::FlowState to_proto(FlowState s) {
-  switch (s) {
-    case FlowState::at_rest:
-      return v1::FLOW_STATE_AT_REST;
-    case FlowState::steady:
-      return v1::FLOW_STATE_STEADY;
-    case FlowState::accelerating:
-      return v1::FLOW_STATE_ACCELERATING;
-    case FlowState::decelerating:
-      return v1::FLOW_STATE_DECELERATING;
-    case FlowState::avalanching:
-      return v1::FLOW_STATE_AVALANCHING;
-    case FlowState::irregular:
-      return v1::FLOW_STATE_IRREGULAR;
-  }
-  return v1::FLOW_STATE_UNSPECIFIED;
-}
-
 // The step a command applies at: its at_step or at_time, or `now`.
 std::int64_t target_step(const v1::Request& request, std::int64_t now, double time_step) {
   if (request.has_at_step()) return request.at_step();
@@ -67,12 +46,11 @@ struct Refusal {
 };
 
 // Why a command for `target` cannot be taken when the run is at `earliest`.
-std::optional<Refusal> refusal(const v1::Request& request, std::int64_t target, std::int64_t earliest,
-                               const std::string& where) {
+std::optional<Refusal> refusal(const v1::Request& request, const RunCommand& command, std::int64_t target,
+                               std::int64_t earliest, const std::string& where) {
   if (target < earliest)
     return Refusal{request.has_at_step() ? "at_step" : "at_time",
                    "step " + std::to_string(target) + " is past: " + where};
-  const RunCommand command = command_of(request);
   if (command.kind == RunCommand::Kind::hold && command.hold_step && *command.hold_step < target)
     return Refusal{"hold.step", "step " + std::to_string(*command.hold_step) +
                                     " is before the step the hold applies at (" + std::to_string(target) +
@@ -142,18 +120,12 @@ class RunLoop {
     }
     const ReplayPlan plan = plan_replay(logged.records, setup_.logged_while_queued,
                                         from_checkpoint ? std::optional(sim_->step_count()) : std::nullopt);
-    for (const ReplayedRecord& r : plan.in_state) control_apply(r.record, r.wait_resolved);
+    for (const ReplayedRecord& r : plan.in_state)
+      control_apply(r.record.step(), command_of(r.record.command()), r.wait_resolved);
     for (const ReplayedRecord& r : plan.to_apply)
-      pending_.emplace(r.record.step(), Pending{r.record, r.wait_resolved});
-    profiler_.emplace(setup_.config.profile, *sim_);
+      pending_.emplace(r.record.step(), Pending{r.record, command_of(r.record.command()), r.wait_resolved});
+    measurements_.emplace(setup_.config, *sim_);
     open_snapshots();
-    flow_window_.emplace(
-        static_cast<std::size_t>(std::max<std::int64_t>(
-            3, setup_.config.profile.window / std::max<std::int64_t>(1, setup_.config.trace_interval))),
-        setup_.config.flow);
-    flow_window_tau_ = static_cast<double>(flow_window_->samples()) *
-                       static_cast<double>(setup_.config.trace_interval) *
-                       setup_.config.scene.engine.time_step;
     shared_.phase = control_.paused() ? v1::RUN_PHASE_PAUSED : v1::RUN_PHASE_RUNNING;
     report_progress();
     publish_status(v1::RunStatus::STARTED);
@@ -216,8 +188,8 @@ class RunLoop {
     while (!pending_.empty() && pending_.begin()->first <= step) {
       Pending p = std::move(pending_.begin()->second);
       pending_.erase(pending_.begin());
-      apply(p.record, p.wait_resolved);
-      checkpoint = checkpoint || command_of(p.record.command()).kind == RunCommand::Kind::checkpoint;
+      apply(p.record, p.command, p.wait_resolved);
+      checkpoint = checkpoint || p.command.kind == RunCommand::Kind::checkpoint;
     }
     return checkpoint;
   }
@@ -231,8 +203,9 @@ class RunLoop {
     while (!batch.empty()) {
       QueuedCommand c = std::move(batch.front());
       batch.pop_front();
+      const RunCommand command = command_of(c.request);
       // A Stop for now (not one scheduled for a later step) ends the preparation.
-      const bool stop_now = command_of(c.request).kind == RunCommand::Kind::stop &&
+      const bool stop_now = command.kind == RunCommand::Kind::stop &&
                             target_step(c.request, setup_.first_step(),
                                         setup_.config.scene.engine.time_step) <= setup_.first_step();
       if (stop_now) {
@@ -241,7 +214,7 @@ class RunLoop {
                              std::make_move_iterator(batch.end()));
         throw StopDuringPreparation{std::move(c)};
       }
-      send_reply(c.identity, log_while_queued(setup_, shared_, c.request));
+      send_reply(c.identity, log_command_while_queued(setup_, shared_, c.request, command));
     }
   }
 
@@ -283,8 +256,9 @@ class RunLoop {
     for (auto& c : batch) {
       v1::Reply reply;
       reply.set_request_id(c.request.request_id());
+      const RunCommand command = command_of(c.request);
       const std::int64_t target = target_step(c.request, step, setup_.config.scene.engine.time_step);
-      if (auto why = refusal(c.request, target, step,
+      if (auto why = refusal(c.request, command, target, step,
                              "the run is at step " + std::to_string(step) +
                                  " (t = " + format_number(sim_->time()) + " tau)")) {
         reply.set_ok(false);
@@ -310,12 +284,12 @@ class RunLoop {
       reply.set_ok(true);
       reply.set_effective_step(target);
       if (target > step) {
-        pending_.emplace(target, Pending{std::move(record), false});
+        pending_.emplace(target, Pending{std::move(record), command, false});
         send_reply(c.identity, reply);
         continue;
       }
-      apply(record, false);
-      if (command_of(c.request).kind == RunCommand::Kind::checkpoint) {
+      apply(record, command, false);
+      if (command.kind == RunCommand::Kind::checkpoint) {
         checkpoint_asked = true;
         checkpoint_replies.emplace_back(c.identity, reply);
       } else {
@@ -325,20 +299,21 @@ class RunLoop {
     return checkpoint_asked;
   }
 
-  // The control state's part of applying a record; `wait_resolved`: a Hold
-  // waiting for a flow state whose outcome the log already holds.
-  void control_apply(const v1::EventRecord& record, bool wait_resolved) {
-    const RunCommand command = command_of(record.command());
-    control_.apply(command, record.step());
+  // The control state's part of applying `command` (logged at `step`);
+  // `wait_resolved`: a Hold waiting for a flow state whose outcome the log
+  // already holds.
+  void control_apply(std::int64_t step, const RunCommand& command, bool wait_resolved) {
+    control_.apply(command, step);
     if (command.kind == RunCommand::Kind::hold) wait_resolved_ = wait_resolved;
     shared_.hold_step = control_.hold_step();
     shared_.hold_until = control_.hold_until();
     shared_.hold_reached = control_.hold_reached();
   }
 
-  void apply(const v1::EventRecord& record, bool wait_resolved) {
+  // `command`: the record's, converted once where the record was made or read.
+  void apply(const v1::EventRecord& record, const RunCommand& command, bool wait_resolved) {
     const bool was_paused = control_.paused();
-    control_apply(record, wait_resolved);
+    control_apply(record.step(), command, wait_resolved);
     v1::StreamMessage m = header();
     *m.mutable_applied_command() = record;
     send_stream(m);
@@ -365,43 +340,30 @@ class RunLoop {
       log_error("{}: could not log the hold at step {} (a restart may hold elsewhere): {}", setup_.id, step,
                 e.what());
     }
-    apply(record, false);
+    apply(record, command_of(hold), false);
     log_info("{}: {} at step {}: held", setup_.id, v1::FlowState_Name(wanted), step);
   }
 
   void measure() {
     const std::int64_t step = sim_->step_count();
     report_progress();
-    // The tilt this step integrated with (the simulation's until the next step's is set).
-    const double tilt = sim_->tilt_deg();
-    window_tilt_low_ = std::min(window_tilt_low_, tilt);
-    window_tilt_high_ = std::max(window_tilt_high_, tilt);
-    if (profiler_->due(step)) {
-      profiler_->sample(*sim_);
-      if (profiler_->frame_ready()) {
-        v1::StreamMessage m = header();
-        to_proto(profiler_->take_frame(), m.mutable_profile());
-        m.mutable_profile()->set_min_tilt_deg(window_tilt_low_);
-        m.mutable_profile()->set_max_tilt_deg(window_tilt_high_);
-        window_tilt_low_ = std::numeric_limits<double>::infinity();
-        window_tilt_high_ = -std::numeric_limits<double>::infinity();
-        send_stream(m);
-      }
-    }
-    if (step % setup_.config.trace_interval == 0) {
-      const PileSummary s = summarize(*sim_);
+    StepMeasures measured = measurements_->after_step(*sim_);
+    if (measured.profile) {
       v1::StreamMessage m = header();
-      to_proto(s, m.mutable_trace());
-      m.mutable_trace()->set_tilt_deg(tilt);
+      m.mutable_profile()->Swap(&*measured.profile);  // a frame may be large: not copied
       send_stream(m);
-      if (const std::optional<FlowState> judged = flow_window_->add(s.kinetic_energy_per_particle)) {
-        const v1::FlowState state = to_proto(*judged);
-        shared_.flow_window_tau = flow_window_tau_;
-        shared_.flow_trend_window_tau = static_cast<double>(flow_window_->trend_span()) * flow_window_tau_;
-        if (state != shared_.flow_state.load()) {
-          shared_.flow_state = state;
-          publish_status(v1::RunStatus::FLOW_STATE);
-        }
+    }
+    if (measured.trace) {
+      v1::StreamMessage m = header();
+      m.mutable_trace()->Swap(&*measured.trace);
+      send_stream(m);
+    }
+    if (measured.flow) {
+      shared_.flow_window_tau = measured.flow->window_tau;
+      shared_.flow_trend_window_tau = measured.flow->trend_window_tau;
+      if (measured.flow->state != shared_.flow_state.load()) {
+        shared_.flow_state = measured.flow->state;
+        publish_status(v1::RunStatus::FLOW_STATE);
       }
     }
     if (setup_.config.checkpoint_interval > 0 && step % setup_.config.checkpoint_interval == 0)
@@ -611,10 +573,11 @@ class RunLoop {
   RunOutput& output_;
   RunControl control_;
   std::optional<Simulation> sim_;
-  std::optional<DepthProfiler> profiler_;
+  std::optional<RunMeasurements> measurements_;
   std::optional<chute_io::SnapshotSeries> snapshots_;
   struct Pending {
     v1::EventRecord record;
+    RunCommand command;  // the record's, converted once
     bool wait_resolved = false;
   };
   // Logged commands for later steps, by step; a multimap keeps the log's
@@ -622,14 +585,14 @@ class RunLoop {
   std::multimap<std::int64_t, Pending> pending_;
   bool wait_resolved_ = false;
   bool io_paused_ = false;  // the event log could not be written (pause_for_io)
-  std::optional<FlowStateWindow> flow_window_;
-  double flow_window_tau_ = 0.0;  // the short window's length [tau]
-  // The tilts the steps of the profile frame being gathered integrated with.
-  double window_tilt_low_ = std::numeric_limits<double>::infinity();
-  double window_tilt_high_ = -std::numeric_limits<double>::infinity();
 };
 
 v1::Reply log_while_queued(RunSetup& setup, RunShared& shared, const v1::Request& request) {
+  return log_command_while_queued(setup, shared, request, command_of(request));
+}
+
+v1::Reply log_command_while_queued(RunSetup& setup, RunShared& shared, const v1::Request& request,
+                                   const RunCommand& command) {
   v1::Reply reply;
   reply.set_request_id(request.request_id());
   const std::int64_t first = setup.first_step();
@@ -640,7 +603,8 @@ v1::Reply log_while_queued(RunSetup& setup, RunShared& shared, const v1::Request
     reply.mutable_error()->set_reason(reason);
     return reply;
   };
-  if (auto why = refusal(request, target, first, "the queued run goes on from step " + std::to_string(first)))
+  if (auto why = refusal(request, command, target, first,
+                         "the queued run goes on from step " + std::to_string(first)))
     return refuse(why->field, why->reason);
   const v1::EventRecord record = record_of(request, target);
   try {
@@ -649,9 +613,9 @@ v1::Reply log_while_queued(RunSetup& setup, RunShared& shared, const v1::Request
     return refuse("", std::string("could not log the command: ") + e.what());
   }
   setup.logged_while_queued.push_back(record);
-  if (const RunCommand c = command_of(request); c.kind == RunCommand::Kind::hold) {
-    shared.hold_step = c.hold_step.value_or(-1);
-    shared.hold_until = c.hold_until;
+  if (command.kind == RunCommand::Kind::hold) {
+    shared.hold_step = command.hold_step.value_or(-1);
+    shared.hold_until = command.hold_until;
     shared.hold_reached = v1::FLOW_STATE_UNSPECIFIED;
   }
   reply.set_ok(true);

@@ -2,15 +2,17 @@
 // A run from its preparation to its end, in the run's own thread, knowing
 // no transport: it prepares or restores the simulation, replays the event
 // log, then between steps takes the queued commands in order (each is
-// appended to the event log, synced, applied, then acknowledged), applies
-// the scheduled ones at their steps, measures, checkpoints, and sends its
-// stream messages and replies to a RunOutput.
+// converted once to the RunCommand it applies, appended to the event log,
+// synced, applied, then acknowledged), applies the scheduled ones at their
+// steps, has RunMeasurements measure, checkpoints, and sends its stream
+// messages and replies to a RunOutput.
 #include <cstdint>
 #include <string>
 
 #include "chute/v1/commands.pb.h"
 #include "chute/v1/event_log.pb.h"
 #include "chute/v1/stream.pb.h"
+#include "chuted/run_command.hpp"
 #include "chuted/run_state.hpp"
 
 namespace chute::server {
@@ -32,6 +34,9 @@ void run_loop(RunSetup& setup, RunShared& shared, RunOutput& output);
 // prepared): logged now, at its at_step or the run's first step, and
 // acknowledged; the run applies it from the log when it starts.
 v1::Reply log_while_queued(RunSetup& setup, RunShared& shared, const v1::Request& request);
+// The same, with the request already converted to `command` (command_of).
+v1::Reply log_command_while_queued(RunSetup& setup, RunShared& shared, const v1::Request& request,
+                                   const RunCommand& command);
 
 // The event-log record of `request` applied after `step`, stamped now.
 v1::EventRecord record_of(const v1::Request& request, std::int64_t step);

@@ -1,7 +1,6 @@
 #include "chuted/run_maker.hpp"
 
 #include <filesystem>
-#include <zmq_addon.hpp>
 
 #include "chute_io/checkpoint.hpp"
 #include "chute_scenefile/scene_file.hpp"
@@ -47,8 +46,7 @@ std::optional<std::string> write_run_folder(const RunPaths& making, const RunSet
   }
 }
 
-RunMaker::RunMaker(zmq::context_t& context, std::string inproc_endpoint, std::string run_dir)
-    : context_(context), inproc_(std::move(inproc_endpoint)), run_dir_(std::move(run_dir)) {
+RunMaker::RunMaker(RunLinks& links, std::string run_dir) : links_(links), run_dir_(std::move(run_dir)) {
   thread_ = std::thread([this] { main(); });
 }
 
@@ -79,10 +77,8 @@ std::vector<MakeJob> RunMaker::stop() {
 }
 
 void RunMaker::main() {
-  // Its own socket, in its own thread: "M" says that take_made() has more.
-  zmq::socket_t push(context_, zmq::socket_type::push);
-  push.set(zmq::sockopt::linger, 0);
-  push.connect(inproc_);
+  // Made in this thread, used only here: says that take_made() has more.
+  const std::function<void()> signal_made = links_.made_signal();
   for (;;) {
     MakeJob job;
     {
@@ -97,7 +93,7 @@ void RunMaker::main() {
       std::lock_guard lock(mutex_);
       made_.push_back(std::move(made));
     }
-    push.send(zmq::str_buffer("M"), zmq::send_flags::dontwait);
+    signal_made();
   }
 }
 

@@ -7,7 +7,7 @@
 // A run from a saved state (a fork, a checkpoint file, a LAMMPS data file)
 // is made in a thread of its own (RunMaker): reading and writing a state
 // of millions of particles takes seconds, and the I/O thread answers
-// Status meanwhile. It is told by an inproc "M" message when one is made.
+// Status meanwhile. It is told by the RunLinks' made signal when one is made.
 #include <condition_variable>
 #include <deque>
 #include <mutex>
@@ -16,9 +16,9 @@
 #include <thread>
 #include <utility>
 #include <vector>
-#include <zmq.hpp>
 
 #include "chute/simulation.hpp"
+#include "chuted/links.hpp"
 #include "chuted/run_state.hpp"
 
 namespace chute::server {
@@ -46,7 +46,8 @@ struct MadeRun {
 
 class RunMaker {
  public:
-  RunMaker(zmq::context_t& context, std::string inproc_endpoint, std::string run_dir);
+  // `links` outlive the maker.
+  RunMaker(RunLinks& links, std::string run_dir);
   ~RunMaker();
   RunMaker(const RunMaker&) = delete;
   RunMaker& operator=(const RunMaker&) = delete;
@@ -61,8 +62,8 @@ class RunMaker {
   void main();
   MadeRun make(MakeJob job) const;
 
-  zmq::context_t& context_;
-  std::string inproc_, run_dir_;
+  RunLinks& links_;
+  std::string run_dir_;
   std::mutex mutex_;
   std::condition_variable wake_;
   std::deque<MakeJob> jobs_;

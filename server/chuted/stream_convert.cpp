@@ -57,4 +57,22 @@ void to_proto(const PileSummary& s, v1::TraceSample* out) {
   out->set_max_overlap_ratio(s.max_overlap_ratio);
 }
 
+v1::FlowState to_proto(FlowState state) {
+  switch (state) {
+    case FlowState::at_rest:
+      return v1::FLOW_STATE_AT_REST;
+    case FlowState::steady:
+      return v1::FLOW_STATE_STEADY;
+    case FlowState::accelerating:
+      return v1::FLOW_STATE_ACCELERATING;
+    case FlowState::decelerating:
+      return v1::FLOW_STATE_DECELERATING;
+    case FlowState::avalanching:
+      return v1::FLOW_STATE_AVALANCHING;
+    case FlowState::irregular:
+      return v1::FLOW_STATE_IRREGULAR;
+  }
+  return v1::FLOW_STATE_UNSPECIFIED;
+}
+
 }  // namespace chute::server

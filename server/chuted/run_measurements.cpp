@@ -1,0 +1,60 @@
+#include "chuted/run_measurements.hpp"
+
+#include <algorithm>
+#include <limits>
+
+#include "chute/pile_summary.hpp"
+#include "chuted/stream_convert.hpp"
+
+namespace chute::server {
+
+namespace {
+
+constexpr double kNone = std::numeric_limits<double>::infinity();
+
+// One short flow window spans a profile window (at least 3 trace samples).
+std::size_t flow_window_samples(const scenefile::RunConfig& config) {
+  return static_cast<std::size_t>(
+      std::max<std::int64_t>(3, config.profile.window / std::max<std::int64_t>(1, config.trace_interval)));
+}
+
+}  // namespace
+
+RunMeasurements::RunMeasurements(const scenefile::RunConfig& config, const Simulation& sim)
+    : trace_interval_(config.trace_interval),
+      profiler_(config.profile, sim),
+      flow_window_(flow_window_samples(config), config.flow),
+      flow_window_tau_(static_cast<double>(flow_window_.samples()) *
+                       static_cast<double>(config.trace_interval) * config.scene.engine.time_step),
+      window_tilt_low_(kNone),
+      window_tilt_high_(-kNone) {}
+
+StepMeasures RunMeasurements::after_step(const Simulation& sim) {
+  StepMeasures out;
+  const std::int64_t step = sim.step_count();
+  // The tilt this step integrated with (the simulation's until the next step's is set).
+  const double tilt = sim.tilt_deg();
+  window_tilt_low_ = std::min(window_tilt_low_, tilt);
+  window_tilt_high_ = std::max(window_tilt_high_, tilt);
+  if (profiler_.due(step)) {
+    profiler_.sample(sim);
+    if (profiler_.frame_ready()) {
+      to_proto(profiler_.take_frame(), &out.profile.emplace());
+      out.profile->set_min_tilt_deg(window_tilt_low_);
+      out.profile->set_max_tilt_deg(window_tilt_high_);
+      window_tilt_low_ = kNone;
+      window_tilt_high_ = -kNone;
+    }
+  }
+  if (step % trace_interval_ == 0) {
+    const PileSummary summary = summarize(sim);
+    to_proto(summary, &out.trace.emplace());
+    out.trace->set_tilt_deg(tilt);
+    if (const std::optional<FlowState> judged = flow_window_.add(summary.kinetic_energy_per_particle))
+      out.flow = FlowJudgement{to_proto(*judged), flow_window_tau_,
+                               static_cast<double>(flow_window_.trend_span()) * flow_window_tau_};
+  }
+  return out;
+}
+
+}  // namespace chute::server
