@@ -13,6 +13,10 @@ Needs the schema compiled to Python (chute.v1, built by CMake into
 python3-protobuf. The stream endpoint defaults to the command port + 1, as
 chuted's own defaults (5555 and 5556).
 
+A server with CURVE keys (server/README.md, Authentication) takes
+`curve=CurveKeys.from_files(server_pub, client_key)` (chute.curve_keys) on
+both sockets.
+
 A command the server refuses raises ServerError naming the field; a server
 that does not answer within the timeout raises Unreachable naming the
 endpoint, the timeout and how to start one.
@@ -94,14 +98,16 @@ class Gap:
 
 
 class Client:
-    def __init__(self, commands="tcp://127.0.0.1:5555", stream=None, timeout=10.0):
+    def __init__(self, commands="tcp://127.0.0.1:5555", stream=None, timeout=10.0, curve=None):
         if not timeout > 0:
             raise ValueError(f"timeout must be positive seconds, got {timeout!r}")
-        self.commands, self.timeout = commands, float(timeout)
+        self.commands, self.timeout, self.curve = commands, float(timeout), curve
         self.stream = stream or stream_endpoint_of(commands)
         self._context = zmq.Context()
         self._socket = self._context.socket(zmq.DEALER)
         self._socket.setsockopt(zmq.LINGER, 0)
+        if curve is not None:
+            curve.apply(self._socket)
         self._socket.connect(commands)
         self._next_id = random.randrange(1, 1 << 24) * 1000 + 1
 
@@ -247,9 +253,9 @@ class Client:
         for two threads), so it may be read in another thread than this
         client's."""
         def latest():
-            with Client(self.commands, self.stream, self.timeout) as own:
+            with Client(self.commands, self.stream, self.timeout, self.curve) as own:
                 return own.latest(run)
-        return Subscription(self._context, self.stream, run, kinds, timeout, join, latest)
+        return Subscription(self._context, self.stream, run, kinds, timeout, join, latest, self.curve)
 
 
 class Subscription:
@@ -263,13 +269,15 @@ class Subscription:
 
     WELCOME = b"!welcome"  # what the server sends to every new connection (stream.proto)
 
-    def __init__(self, context, endpoint, run, kinds, timeout, join, fetch_latest):
+    def __init__(self, context, endpoint, run, kinds, timeout, join, fetch_latest, curve=None):
         bad = [k for k in kinds if k not in KINDS]
         if bad:
             raise ValueError(f"unknown stream kinds {bad} (expected some of {', '.join(KINDS)})")
         self.run, self.timeout = run, timeout
         self._socket = context.socket(zmq.SUB)
         self._socket.setsockopt(zmq.LINGER, 0)
+        if curve is not None:
+            curve.apply(self._socket)
         self._socket.connect(endpoint)
         for k in kinds:
             self._socket.setsockopt(zmq.SUBSCRIBE, f"{run}/{k}".encode())
