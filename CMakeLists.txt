@@ -75,6 +75,7 @@ add_subdirectory(server)
 add_subdirectory(client)
 add_subdirectory(apps)
 add_subdirectory(bench)
+add_subdirectory(python/chute/web/page)  # the dashboard's page: npm ci + esbuild (skipped without node/npm)
 
 include(CTest)
 if(BUILD_TESTING)
@@ -89,9 +90,14 @@ include(GNUInstallDirs)
 install(TARGETS chuted chutectl chute-run RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/examples USE_SOURCE_PERMISSIONS)
 install(DIRECTORY python/chute DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/python
-        PATTERN "__pycache__" EXCLUDE)
+        PATTERN "__pycache__" EXCLUDE PATTERN "page" EXCLUDE)
 install(DIRECTORY ${PROJECT_BINARY_DIR}/python/chute/v1 DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/python/chute
         FILES_MATCHING PATTERN "*.py")
+# The dashboard (chute.web): its launcher, and its page's bundle (page/ is
+# its source) where it was built (target chute_web_page; absent without npm).
+install(PROGRAMS python/bin/chute-web DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_BINARY_DIR}/python/chute/web/static DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/python/chute/web
+        OPTIONAL PATTERN "*.map" EXCLUDE)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 # The config and the unit go where Debian keeps them, whatever the prefix
 # (DESTDIR=... cmake --install build stages them elsewhere).
@@ -105,6 +111,6 @@ set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "DEM simulation of granular chute flow, se
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
 set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-numpy, python3-scipy, python3-matplotlib, python3-h5py, python3-zmq, python3-protobuf")
+set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-numpy, python3-scipy, python3-matplotlib, python3-h5py, python3-zmq, python3-protobuf, python3-aiohttp")
 set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${PROJECT_SOURCE_DIR}/deploy/package/conffiles)
 include(CPack)

@@ -17,6 +17,9 @@ packages=(
   # the Python client (chute.client): ZeroMQ and the compiled schema; an
   # independent XDMF reader for the snapshot test
   python3-zmq python3-protobuf python3-meshio
+  # the dashboard (chute-web): its HTTP and WebSocket server; headless
+  # Chromium for its browser tests
+  python3-aiohttp chromium chromium-driver
   # the package and its test: dpkg-shlibdeps and file (cpack's dependency
   # list), systemd-analyze
   dpkg-dev file systemd
@@ -34,6 +37,11 @@ for option in "$@"; do
     *) echo "install-deps.sh: unknown option '$option' (expected --with-lammps or --with-sanitizers)" >&2; exit 2 ;;
   esac
 done
+
+# The dashboard's page is bundled with npm packages (python/chute/web/page):
+# node and npm from Debian where the machine has none of its own.
+command -v node >/dev/null || packages+=(nodejs)
+command -v npm >/dev/null || packages+=(npm)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -163,6 +163,16 @@ add_test(NAME Python.Client
 set_tests_properties(Python.Client PROPERTIES LABELS service TIMEOUT 300
                      ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${CHUTE_PYTHON_PROTO_DIR};CHUTE_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
 
+# The dashboard (chute-web) in Debian's headless Chromium against a real
+# chuted: profiles drawn, the tilt control, the refusals, a reconnect; prints
+# the latency and keeps screenshots in <build>/browser. About 30 s. Skipped
+# (and says why) without chromium or without the page (target chute_web_page).
+add_test(NAME Browser.Dashboard
+         COMMAND ${CHUTE_PYTHON} -m unittest discover -s ${CMAKE_CURRENT_SOURCE_DIR}/browser -v)
+set_tests_properties(Browser.Dashboard PROPERTIES LABELS "service;browser" TIMEOUT 300
+                     SKIP_REGULAR_EXPRESSION "OK \\(skipped="
+                     ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${CHUTE_PYTHON_PROTO_DIR}:${CMAKE_CURRENT_SOURCE_DIR}/browser;CHUTE_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
+
 if(CHUTE_FUZZ)
   add_subdirectory(fuzz)
 endif()
