@@ -82,35 +82,59 @@ if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
 
-# Installation (cmake --install build) and the Debian package (cpack):
-# bin/ the three programs; share/chute/ the examples, protocols, scenes and
-# the Python package with its compiled schema; /etc/chute/chuted.conf and
-# the systemd unit. deploy/README.md says how to build and check the .deb.
+# Installation (cmake --install build) and the Debian packages (cpack), one
+# per kind of user (deploy/README.md):
+# - component `service`, the package chute-flow: bin/ the three programs;
+#   share/chute/examples the examples, protocols, scenes and campaigns
+#   (those written in Python go with the python component);
+#   /etc/chute/chuted.conf and the systemd unit. No Python.
+# - component `python`, the package python3-chute-flow: the Python package
+#   (chute.client and chute.analysis) with its compiled schema, where
+#   Debian's python3 finds it (lib/python3/dist-packages), with Debian's
+#   numpy, scipy, matplotlib, h5py, zmq and protobuf.
+# The same package as a wheel: python/pyproject.toml, deploy/build-wheel.sh.
 include(GNUInstallDirs)
-install(TARGETS chuted chutectl chute-run RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/examples USE_SOURCE_PERMISSIONS)
-install(DIRECTORY python/chute DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/python
-        PATTERN "__pycache__" EXCLUDE PATTERN "page" EXCLUDE)
-install(DIRECTORY ${PROJECT_BINARY_DIR}/python/chute/v1 DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/python/chute
-        FILES_MATCHING PATTERN "*.py")
-# The dashboard (chute.web): its launcher, and its page's bundle (page/ is
-# its source) where it was built (target chute_web_page; absent without npm).
-install(PROGRAMS python/bin/chute-web DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY ${PROJECT_BINARY_DIR}/python/chute/web/static DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/python/chute/web
-        OPTIONAL PATTERN "*.map" EXCLUDE)
-install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+set(CHUTE_PYTHON_INSTALL_DIR lib/python3/dist-packages)
+install(TARGETS chuted chutectl chute-run RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT service)
+install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/examples USE_SOURCE_PERMISSIONS
+        COMPONENT service PATTERN "*.py" EXCLUDE)
+install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT service)
 # The config and the unit go where Debian keeps them, whatever the prefix
 # (DESTDIR=... cmake --install build stages them elsewhere).
-install(FILES deploy/package/chuted.conf DESTINATION /etc/chute)
-install(FILES deploy/package/chuted.service DESTINATION /lib/systemd/system)
+install(FILES deploy/package/chuted.conf DESTINATION /etc/chute COMPONENT service)
+install(FILES deploy/package/chuted.service DESTINATION /lib/systemd/system COMPONENT service)
+install(DIRECTORY python/chute DESTINATION ${CHUTE_PYTHON_INSTALL_DIR} COMPONENT python
+        PATTERN "__pycache__" EXCLUDE PATTERN "page" EXCLUDE)
+install(DIRECTORY ${PROJECT_BINARY_DIR}/python/chute/v1 DESTINATION ${CHUTE_PYTHON_INSTALL_DIR}/chute
+        COMPONENT python FILES_MATCHING PATTERN "*.py")
+# The dashboard (chute.web): its launcher, and its page's bundle (page/ is
+# its source) where it was built (target chute_web_page; absent without npm).
+install(PROGRAMS python/bin/chute-web DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT python)
+install(DIRECTORY ${PROJECT_BINARY_DIR}/python/chute/web/static DESTINATION ${CHUTE_PYTHON_INSTALL_DIR}/chute/web
+        COMPONENT python OPTIONAL PATTERN "*.map" EXCLUDE)
+# The examples written in Python go with the package they need.
+file(GLOB CHUTE_PYTHON_EXAMPLES ${PROJECT_SOURCE_DIR}/examples/*.py)
+install(PROGRAMS ${CHUTE_PYTHON_EXAMPLES} DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/examples COMPONENT python)
 
 set(CPACK_GENERATOR DEB)
 set(CPACK_PACKAGE_NAME chute-flow)
 set(CPACK_PACKAGE_CONTACT "chute-flow developers")
 set(CPACK_PACKAGE_DESCRIPTION_SUMMARY "DEM simulation of granular chute flow, served over ZeroMQ")
 set(CPACK_PACKAGING_INSTALL_PREFIX /usr)
+set(CPACK_DEB_COMPONENT_INSTALL ON)
+set(CPACK_COMPONENTS_ALL service python)
 set(CPACK_DEBIAN_FILE_NAME DEB-DEFAULT)
-set(CPACK_DEBIAN_PACKAGE_SHLIBDEPS ON)
-set(CPACK_DEBIAN_PACKAGE_DEPENDS "python3, python3-numpy, python3-scipy, python3-matplotlib, python3-h5py, python3-zmq, python3-protobuf, python3-aiohttp")
-set(CPACK_DEBIAN_PACKAGE_CONTROL_EXTRA ${PROJECT_SOURCE_DIR}/deploy/package/conffiles)
+set(CPACK_DEBIAN_SERVICE_PACKAGE_NAME chute-flow)
+set(CPACK_COMPONENT_SERVICE_DESCRIPTION
+    "DEM simulation of granular chute flow, served over ZeroMQ\n chuted (the service), chutectl (its command line) and chute-run; examples, the config and the systemd unit.")
+set(CPACK_DEBIAN_SERVICE_PACKAGE_SHLIBDEPS ON)
+set(CPACK_DEBIAN_SERVICE_PACKAGE_SUGGESTS python3-chute-flow)
+set(CPACK_DEBIAN_SERVICE_PACKAGE_CONTROL_EXTRA ${PROJECT_SOURCE_DIR}/deploy/package/conffiles)
+set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-chute-flow)
+set(CPACK_COMPONENT_PYTHON_DESCRIPTION
+    "Python client and analysis of the chute-flow DEM service\n chute.client (commands and stream of chuted), chute.recording, and chute.analysis (measures, stationarity, flow line, profiles, figures).")
+set(CPACK_DEBIAN_PYTHON_PACKAGE_ARCHITECTURE all)
+set(CPACK_DEBIAN_PYTHON_PACKAGE_SECTION python)
+set(CPACK_DEBIAN_PYTHON_PACKAGE_DEPENDS
+    "python3 (>= 3.11), python3-numpy, python3-scipy, python3-matplotlib, python3-h5py, python3-zmq, python3-protobuf, python3-aiohttp")
 include(CPack)

@@ -20,6 +20,8 @@ packages=(
   # the dashboard (chute-web): its HTTP and WebSocket server; headless
   # Chromium for its browser tests
   python3-aiohttp chromium chromium-driver
+  # the Python package as a wheel and its test (deploy/build-wheel.sh)
+  python3-build python3-setuptools python3-wheel python3-venv
   # the package and its test: dpkg-shlibdeps and file (cpack's dependency
   # list), systemd-analyze
   dpkg-dev file systemd

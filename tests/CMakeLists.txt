@@ -111,9 +111,15 @@ set_tests_properties(Format.ClangFormat PROPERTIES LABELS unit)
 add_test(NAME Service.CurveAuthAcrossANamespace COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/curve_auth_netns.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(Service.CurveAuthAcrossANamespace PROPERTIES LABELS unit SKIP_RETURN_CODE 77 TIMEOUT 300)
 
-# The .deb and the systemd unit (cpack, dpkg-deb, systemd-analyze).
+# The two .debs (the service's without Python, the Python package's) and the
+# systemd unit (cpack, dpkg-deb, systemd-analyze).
 add_test(NAME Package.DebAndUnit COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package_check.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(Package.DebAndUnit PROPERTIES LABELS package TIMEOUT 300)
+# The Python package as a wheel (python/pyproject.toml) installed with pip
+# into a virtual environment, at the CMake project's version.
+add_test(NAME Package.PythonWheel
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/python_package_check.sh ${PROJECT_BINARY_DIR} ${PROJECT_VERSION})
+set_tests_properties(Package.PythonWheel PROPERTIES LABELS package TIMEOUT 300)
 
 # The .deb installed with apt-get on a clean Debian 12 (debootstrap chroot):
 # root, the Debian archive and minutes, so on purpose only.

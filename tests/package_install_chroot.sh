@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# The .deb on a clean Debian 12: a minimal Debian 12 made with debootstrap
-# (from the mirror this machine's own apt uses), the package installed in it
-# with apt-get (which fetches its dependencies from that mirror), then, in
-# the chroot: every program's --version, chuted started from the packaged
-# config, a run started, listed and stopped with chutectl, and the Python
-# package imported from where the package puts it.
+# The .debs on a clean Debian 12: a minimal Debian 12 made with debootstrap
+# (from the mirror this machine's own apt uses); the service's package
+# installed in it with apt-get (which fetches its dependencies from that
+# mirror), and shown to pull no Python; then, in the chroot: every
+# program's --version, chuted started from the packaged config, a run
+# started, listed and stopped with chutectl. Then the Python package
+# installed beside it, and imported by Debian's python3 with no PYTHONPATH.
 #
 # Needs root, debootstrap and the network path to the Debian archive;
 # minutes, so it is not in the default suite: ctest -L package-install.
@@ -30,8 +31,9 @@ mkdir -p "$root"
 tar -xf "$pristine" -C "$root"
 
 cpack --config "$build/CPackConfig.cmake" -B "$tmp/pkg" > "$tmp/cpack.log" 2>&1 || { cat "$tmp/cpack.log"; fail "cpack"; }
-deb=$(basename "$(ls "$tmp"/pkg/*.deb)")
-cp "$tmp/pkg/$deb" "$root/tmp/"
+deb=$(basename "$(ls "$tmp"/pkg/chute-flow_*_amd64.deb)")
+python_deb=$(basename "$(ls "$tmp"/pkg/python3-chute-flow_*_all.deb)")
+cp "$tmp/pkg/$deb" "$tmp/pkg/$python_deb" "$root/tmp/"
 
 mount -t proc proc "$root/proc"
 mount --bind /dev "$root/dev"
@@ -44,11 +46,16 @@ in_root() { chroot "$root" /usr/bin/env -i PATH=/usr/sbin:/usr/bin:/sbin:/bin HO
 
 echo "apt-get install ./$deb in a clean Debian 12"
 in_root apt-get update -q > "$tmp/apt.log" 2>&1 || { tail -20 "$tmp/apt.log"; fail "apt-get update"; }
+chroot_mb() { du -sm --exclude=proc --exclude=dev "$root" | cut -f1; }
+bare=$(chroot_mb)
 start=$(date +%s)
 in_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "/tmp/$deb" \
   >> "$tmp/apt.log" 2>&1 || { tail -30 "$tmp/apt.log"; fail "apt-get install of the .deb"; }
 installed=$(($(date +%s) - start))
-size=$(du -sm --exclude=proc --exclude=dev "$root" | cut -f1)
+size=$(chroot_mb)
+for python_package in python3 python3-numpy python3-scipy python3-matplotlib; do
+  ! in_root dpkg -s "$python_package" > /dev/null 2>&1 || fail "the service's package pulled $python_package"
+done
 
 for program in chuted chutectl chute-run; do
   in_root "$program" --version > /dev/null || fail "$program --version in the chroot"
@@ -77,7 +84,16 @@ ctl stop "$run" > /dev/null || fail "chutectl stop $run"
 kill -TERM "$chuted_pid"
 wait "$chuted_pid" || fail "chuted did not exit cleanly on SIGTERM: $(cat "$tmp/chuted.log")"
 chuted_pid=
-in_root env PYTHONPATH=/usr/share/chute/python python3 -c "import chute.client, chute.recording, chute.plot" \
+
+echo "apt-get install ./$python_deb beside it"
+start=$(date +%s)
+in_root env DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "/tmp/$python_deb" \
+  >> "$tmp/apt.log" 2>&1 || { tail -30 "$tmp/apt.log"; fail "apt-get install of the Python .deb"; }
+python_installed=$(($(date +%s) - start))
+python_size=$(chroot_mb)
+in_root python3 -c "import chute.client, chute.recording, chute.plot, chute.analysis.measures, chute.v1.commands_pb2" \
   || fail "the Python package does not import in the chroot"
-echo "installed: $deb with apt-get on a clean Debian 12 in ${installed} s (the chroot: ${size} MB);" \
-  "chuted, chutectl and chute-run run; a run started, listed and stopped; the Python package imports"
+echo "installed on a clean Debian 12 (a bare chroot of ${bare} MB):" \
+  "$deb with apt-get in ${installed} s, +$((size - bare)) MB and no Python;" \
+  "chuted, chutectl and chute-run run; a run started, listed and stopped;" \
+  "$python_deb in ${python_installed} s, +$((python_size - size)) MB; the Python package imports with no PYTHONPATH"

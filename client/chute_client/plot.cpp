@@ -22,13 +22,14 @@ std::string environment_or(const char* name, const std::string& fallback) {
 }
 
 // The Python package: CHUTE_PYTHON_PATH if set; else an installed copy
-// beside this program (<prefix>/share/chute/python for <prefix>/bin); else
+// beside this program (<prefix>/lib/python3/dist-packages for <prefix>/bin,
+// where the package python3-chute-flow and `cmake --install` put it); else
 // the source tree's, where this program was built (CHUTE_PYTHON_DIR).
 std::string package_dir() {
   if (std::string set = environment_or("CHUTE_PYTHON_PATH", ""); !set.empty()) return set;
   std::error_code ignored;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ignored);
-  const std::filesystem::path installed = exe.parent_path().parent_path() / "share" / "chute" / "python";
+  const std::filesystem::path installed = exe.parent_path().parent_path() / "lib" / "python3" / "dist-packages";
   if (!exe.empty() && std::filesystem::exists(installed / "chute" / "plot.py", ignored))
     return installed.string();
   return CHUTE_PYTHON_DIR;
@@ -69,8 +70,8 @@ int plot_file(const std::string& path, const std::string& out_dir, std::optional
   if (code == 0) return kOk;
   if (code == 1) return kUsage;  // chute.plot could not read the file, and said why on stderr
   err << "chutectl plot: " << python << " -m chute.plot failed (exit " << code
-      << "); it needs Debian's python3, "
-      << "python3-matplotlib and python3-h5py, and the package chute in " << package << "\n";
+      << "); it needs Debian's python3, python3-matplotlib and python3-h5py, and the Python package chute "
+      << "(the package python3-chute-flow, or a copy in " << package << ")\n";
   return kUnreachable;
 }
 
