@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 
 #include "chute/depth_profile.hpp"  // sphere_volume_between, tested in test_depth_profile
 #include "chute/errors.hpp"
@@ -50,6 +52,39 @@ TEST(Scene, SameSeedGivesBitIdenticalBasePileAndTrajectory) {
   spec.seed = 2;
   Simulation c = build_scene(spec);
   EXPECT_NE(c.particles().position[0], a.particles().position[0]) << "another seed, another base";
+}
+
+// FNV-1a over the bytes of every particle's position and velocity.
+std::uint64_t state_hash(const Particles& p) {
+  std::uint64_t h = 0xcbf29ce484222325ULL;
+  const auto mix = [&h](const Vec3& v) {
+    for (int k = 0; k < 3; ++k) {
+      unsigned char bytes[sizeof(double)];
+      std::memcpy(bytes, &v[k], sizeof(double));
+      for (unsigned char b : bytes) h = (h ^ b) * 0x100000001b3ULL;
+    }
+  };
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    mix(p.position[i]);
+    mix(p.velocity[i]);
+  }
+  return h;
+}
+
+// A seed builds the same scene with any compiler: the random draws of one
+// position or velocity are sequenced one by one (C++ leaves the order of a
+// call's arguments unspecified; GCC took the last first and clang the first,
+// which gave the same seed two bases). The value is the one the committed
+// campaigns' builds (GCC) give; a build by another compiler must give it too
+// (tests/sanitize.sh runs this suite with clang).
+TEST(Scene, ASeedBuildsTheSameSceneWithAnyCompiler) {
+  SceneSpec spec = small_scene(BaseKind::monolayer);
+  spec.pile_count = 200;
+  spec.settle_time = 0.2;
+  spec.relax_time = 0.05;
+  const Simulation sim = build_scene(spec);
+  EXPECT_EQ(sim.particles().fixed_count, 37u);
+  EXPECT_EQ(state_hash(sim.particles()), 18423635721464306014ULL);
 }
 
 TEST(Scene, SettledPileIsAtRestWithRandomCloseVolumeFraction) {

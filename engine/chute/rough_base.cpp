@@ -88,7 +88,11 @@ class GluedLayer {
     auto done = [&] { return area_fraction > 0.0 && covered_fraction() >= area_fraction; };
     const auto tries = static_cast<std::size_t>(60.0 * box_.area());
     for (std::size_t t = 0; t < tries && !done(); ++t) {
-      const Vec3 r(random_.uniform(0.0, box_.length_x), random_.uniform(0.0, box_.length_y), 0.0);
+      // y drawn first, as GCC ordered the two draws when they were one call's
+      // arguments (unspecified in C++): the same base from a seed everywhere.
+      const double y = random_.uniform(0.0, box_.length_y);
+      const double x = random_.uniform(0.0, box_.length_x);
+      const Vec3 r(x, y, 0.0);
       try_at(r);
     }
     for (std::size_t k : shuffled_lattice()) {

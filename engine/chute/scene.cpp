@@ -26,10 +26,19 @@ void pour(Particles& particles, const PeriodicBox& box, std::int64_t count, doub
     const std::int64_t layer = k / (nx * ny);
     const std::int64_t in_layer = k % (nx * ny);
     const double jitter = 0.45 * (a - (1.0 + polydispersity));  // never closer than d_max
-    const Vec3 r((static_cast<double>(in_layer % nx) + 0.5) * ax + random.uniform(-jitter, jitter),
-                 (static_cast<double>(in_layer / nx) + 0.5) * ay + random.uniform(-jitter, jitter),
+    // One draw per statement, the last component first: C++ leaves the
+    // order of a call's arguments unspecified, and this is the order GCC
+    // gave them (clang's is the reverse), so that a seed makes the pile the
+    // campaigns ran with every compiler.
+    const double jitter_y = random.uniform(-jitter, jitter);
+    const double jitter_x = random.uniform(-jitter, jitter);
+    const Vec3 r((static_cast<double>(in_layer % nx) + 0.5) * ax + jitter_x,
+                 (static_cast<double>(in_layer / nx) + 0.5) * ay + jitter_y,
                  z0 + 0.5 * a + static_cast<double>(layer) * a);
-    const Vec3 v(0.1 * random.normal(), 0.1 * random.normal(), 0.1 * random.normal());
+    const double vz = 0.1 * random.normal();
+    const double vy = 0.1 * random.normal();
+    const double vx = 0.1 * random.normal();
+    const Vec3 v(vx, vy, vz);
     const double d = draw_diameter(random, polydispersity);
     particles.add(r, v, Vec3::Zero(), d, sphere_mass(d), false, next_id++);
   }
