@@ -14,6 +14,7 @@ from report_common import PAPER, failed_points, load_summaries
 
 from chute.analysis.flowline import h_stop
 from chute.analysis import criteria
+from chute.analysis.stop_rule import stop_verdict
 
 NAME = "bases"
 # The campaign's bases (campaigns/bases.toml), by the prefix of their points' names.
@@ -36,12 +37,17 @@ def base_of(point):
     return point.rsplit("-t", 1)[0]  # "mono-l0.5-t24-n300" -> "mono-l0.5"
 
 
+def stop_test_verdict(s):
+    """A stop test's verdict by the one stop rule (chute.analysis.stop_rule):
+    its kinetic energy averaged over the window, against the rest level, and
+    its fitted change over the window with that mean's error."""
+    ke = s["kinetic_energy"]
+    return stop_verdict(ke["mean"], trend=s.get("kinetic_trend"), kinetic_error=ke.get("error"))
+
+
 def stopped(s):
-    """A stop test's outcome: at rest, or still slowing down at the end of its
-    300 tau (the kinetic energy's fitted change over the window below -25 % of
-    its mean), which is no steady flow either; flowing: steady,
-    intermittent or accelerating."""
-    return s["state"] in ("at_rest", "decelerating")
+    """A stop test's call: came to rest (provisionally, when its verdict is marginal)."""
+    return stop_test_verdict(s).stopped
 
 
 def was_flowing(s, level=criteria.LOWERED_FLOWING):

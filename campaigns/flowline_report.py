@@ -13,15 +13,21 @@ height with stop tests that bracket theta_r, the stop tests are used; the
 lowering otherwise. Eq. (7) is fitted to the brackets used (theta_r at each
 bracket's middle, its width spread evenly as the error) against the height
 at rest.
+
+Every tilt's verdict, lowered or tested, is the one stop rule's
+(chute.analysis.stop_rule): a marginal verdict keeps its provisional call in
+the brackets, and the fit is redone with each marginal call flipped.
 """
-from dataclasses import dataclass, field
+import copy
+from dataclasses import dataclass, field, replace
 
 import numpy as np
-from bases_report import stopped as stop_test_stopped
+from bases_report import stop_test_verdict
 from report_common import PAPER, draw_flow_lines, load_summaries, pyplot, save_figure
 
 from chute.analysis import criteria
-from chute.analysis.flowline import Bracket, fit_flow_line, h_stop, stop_bracket, theta_r
+from chute.analysis.flowline import fit_flow_line, h_stop, stop_bracket, theta_r
+from chute.analysis.stop_rule import stop_verdict
 
 NAME = "flowline"
 
@@ -33,8 +39,18 @@ class FlowPoint:
     height: object = None            # at rest [d], None when it never stopped
     bracket: object = None           # Bracket, or None
     problem: str = ""
-    tests: list = field(default_factory=list)   # (tilt, stopped)
+    # (tilt, height [d], StopVerdict) of each tilt: a lowering's in the
+    # order lowered, the stop tests' by tilt.
+    runs: list = field(default_factory=list)
     seeds: set = field(default_factory=set)     # the pours behind it
+    # Stop tests held longer in place of their 300-tau runs:
+    # (tilt, the 300-tau verdict, the held verdict, the time held [tau]).
+    held: list = field(default_factory=list)
+
+    @property
+    def tests(self):
+        """(tilt, stopped) by each verdict's call."""
+        return [(tilt, v.stopped) for tilt, _, v in self.runs]
 
 
 # A lowered pile whose height grew beyond this factor of its height at rest
@@ -42,39 +58,69 @@ class FlowPoint:
 LIFT_OFF = criteria.LIFT_OFF
 
 
-def lowering_points(results):
-    out = {}
-    for s in load_summaries(results / "flowline"):
-        b = s["bracket"]
-        p = FlowPoint(s["settings"]["pile_count"], "lowering", s["height_at_rest"],
-                      Bracket(b["stopped"], b["flowing"]) if b else None, s.get("bracket_problem", ""),
-                      [(seg["tilt"], seg["stopped"]) for seg in s["segments"]], {s["settings"]["seed"]})
-        tallest = max(seg["height"] for seg in s["segments"])
-        if p.height and tallest > LIFT_OFF * p.height:
+def segment_verdict(seg):
+    """A lowering segment's verdict by the one stop rule: its kinetic energy
+    at the segment's end against the rest level, whether it stayed at rest
+    for criteria.MIN_REST before the end, and (in summaries that keep it)
+    the trend over the segment's last third."""
+    return stop_verdict(seg["kinetic_end"], came_to_rest=seg["stopped"], trend=seg.get("kinetic_trend"),
+                        kinetic_error=seg.get("kinetic_error"))
+
+
+def settle(p):
+    """p with its height at rest, bracket and problem worked out from its runs' calls."""
+    p.bracket, p.problem = None, ""
+    rest = [(tilt, h) for tilt, h, v in p.runs if v.stopped]
+    if p.source == "lowering":
+        p.height = rest[-1][1] if rest else None  # the last tilt it stopped at, as lowered
+    else:
+        p.height = max(rest)[1] if rest else None  # the highest tilt a fresh pile stopped at
+    try:
+        p.bracket = stop_bracket(p.tests)
+    except ValueError as e:
+        p.problem = str(e)
+        return p
+    if p.source == "lowering" and p.height:
+        tallest = max(h for _, h, _ in p.runs)
+        if tallest > LIFT_OFF * p.height:
             p.problem = (f"{p.bracket} but lifted off while lowered (height up to {tallest:.1f} d, "
                          f"{tallest / p.height:.1f} times its {p.height:.1f} d at rest)")
             p.bracket = None
-        out[p.n] = p
+    return p
+
+
+def lowering_points(results):
+    out = {}
+    for s in load_summaries(results / "flowline"):
+        runs = [(seg["tilt"], seg["height"], segment_verdict(seg)) for seg in s["segments"]]
+        p = FlowPoint(s["settings"]["pile_count"], "lowering", runs=runs, seeds={s["settings"]["seed"]})
+        out[p.n] = settle(p)
     return out
 
 
 def stop_test_points(results):
     runs = load_summaries(results / "stops") + [s for s in load_summaries(results / "bases")
                                                 if s["point"].startswith("slab-")]
+    # A marginal stop test held longer (campaigns/stops_held.toml: the same
+    # pour, run on at the tilt) stands in for its 300-tau run.
+    held = {(s["settings"]["pile_count"], s["tilt_deg"]): s for s in load_summaries(results / "stops_held")}
+    replaced = {}  # N -> [(tilt, the 300-tau verdict, the held one)]
+    for k, s in enumerate(runs):
+        h = held.get((s["settings"]["pile_count"], s["tilt_deg"]))
+        if h is not None:
+            replaced.setdefault(s["settings"]["pile_count"], []).append(
+                (s["tilt_deg"], stop_test_verdict(s), stop_test_verdict(h), h["simulated_time"] - 10.0))
+            runs[k] = h
     by_n = {}
     for s in runs:
         by_n.setdefault(s["settings"]["pile_count"], []).append(s)
     out = {}
     for n, runs in by_n.items():
-        tests = sorted((s["tilt_deg"], stop_test_stopped(s)) for s in runs)
-        rest = [s for s in runs if stop_test_stopped(s)]
-        height = max(rest, key=lambda s: s["tilt_deg"])["height"]["mean"] if rest else None
-        p = FlowPoint(n, "stop tests", height, tests=tests, seeds={s["settings"]["seed"] for s in runs})
-        try:
-            p.bracket = stop_bracket(tests)
-        except ValueError as e:
-            p.problem = str(e)
-        out[n] = p
+        tests = sorted(((s["tilt_deg"], s["height"]["mean"], stop_test_verdict(s)) for s in runs),
+                       key=lambda r: r[0])
+        p = FlowPoint(n, "stop tests", runs=tests, seeds={s["settings"]["seed"] for s in runs},
+                      held=replaced.get(n, []))
+        out[n] = settle(p)
     return out
 
 
@@ -95,7 +141,8 @@ def chosen_points(lowering, stops):
             out.append(lo)
         else:
             if lo is not None and any(stopped for _, stopped in s.tests):
-                s.problem += f" (the lowering's {lo.bracket} is contradicted: a fresh pile came to rest higher)"
+                s = replace(s, problem=s.problem + f" (the lowering's {lo.bracket} is contradicted: a fresh "
+                                                   "pile came to rest higher)")
             out.append(s)
     return out
 
@@ -111,6 +158,77 @@ def flow_line_fit(points):
     if len(good) < 4:
         return None, problems + [f"{len(good)} usable points, the fit needs 4"]
     return fit_flow_line([p.height for p in good], [p.bracket for p in good]), problems
+
+
+@dataclass
+class Flip:
+    """A marginal verdict, and the flow line fitted with its call flipped."""
+    n: int
+    source: str
+    tilt: float
+    verdict: object   # StopVerdict
+    fit: object       # FlowLine, or None when the flipped points do not fit
+    problems: list
+
+
+def marginal_flips(lowering, stops):
+    """Each marginal verdict of either kind, with eq. (7) refitted on the
+    points as chosen once that one call is flipped (the rest as they are)."""
+    out = []
+    for kind in ("lowering", "stop tests"):
+        points = lowering if kind == "lowering" else stops
+        for n in sorted(points):
+            for k, (tilt, height, verdict) in enumerate(points[n].runs):
+                if not verdict.marginal:
+                    continue
+                lo, st = copy.deepcopy(lowering), copy.deepcopy(stops)
+                flipped = (lo if kind == "lowering" else st)[n]
+                flipped.runs[k] = (tilt, height, verdict.flipped())
+                settle(flipped)
+                fit, problems = flow_line_fit(chosen_points(lo, st))
+                out.append(Flip(n, kind, tilt, verdict, fit, problems))
+    return out
+
+
+def flip_rows(flips, fit):
+    rows = []
+    for f in flips:
+        call = "stopped" if f.verdict.stopped else "flowing"
+        if f.fit is None:
+            refit = f"no fit: {f.problems[-1]}" if f.problems else "no fit"
+        elif fit is None:
+            refit = (f"theta_1 {f.fit.theta_1:.2f}, theta_2 {f.fit.theta_2:.2f}, l {f.fit.length:.2f}, "
+                     f"chi^2/dof {f.fit.chi2_per_dof:.2f}")
+        else:
+            refit = (f"theta_1 {f.fit.theta_1:.2f} ({f.fit.theta_1 - fit.theta_1:+.2f}), "
+                     f"theta_2 {f.fit.theta_2:.2f} ({f.fit.theta_2 - fit.theta_2:+.2f}), "
+                     f"l {f.fit.length:.2f} ({f.fit.length - fit.length:+.2f}), chi^2/dof {f.fit.chi2_per_dof:.2f}")
+        rows.append([f.n, f.source, f"{f.tilt:g}", f.verdict.reason, call, refit])
+    return rows
+
+
+def held_text(stops):
+    """What holding the marginal stop tests longer settled."""
+    held = [(p.n, *h) for p in stops.values() for h in p.held]
+    if not held:
+        return ("No marginal stop test has been held longer yet (campaigns/stops_held.toml holds them "
+                "1000 tau from the same pour).")
+    parts = [f"N = {n} at {tilt:g} deg, held {time:g} tau: {new.verdict} ({new.reason}; after 300 tau "
+             f"{old.verdict}, {old.reason})" for n, tilt, old, new, time in sorted(held)]
+    settled = sum(1 for *_, new, _ in held if not new.marginal)
+    one = len(held) == 1
+    return (f"{len(held)} stop test{'' if one else 's'} whose verdict after 300 tau was marginal "
+            f"{'was' if one else 'were'} held longer from the same pour (campaigns/stops_held.toml), and "
+            f"{'its held verdict stands' if one else 'their held verdicts stand'} in above; {settled} of "
+            f"{len(held)} {'is' if settled == 1 else 'are'} no longer marginal: " + "; ".join(parts) + ".")
+
+
+def marginal_text(flips, verdicts):
+    """How many verdicts the flow line's brackets rest on are marginal."""
+    if not flips:
+        return f"None of the {verdicts} verdicts is marginal."
+    return (f"{len(flips)} of the {verdicts} verdicts are marginal; each keeps its provisional call in the "
+            "brackets above, and eq. (7) is fitted again with that one call flipped:")
 
 
 def figure(lowering, stops, chosen, fit, path):
@@ -163,7 +281,7 @@ def error_basis(points):
             "at the same height are in the fit's error.")
 
 
-def section(lowering, stops, chosen, fit, problems):
+def section(lowering, stops, chosen, fit, problems, flips):
     """The section's template and its values."""
     st = next(iter(load_settings_cache.values()), {}) if load_settings_cache else {}
     rows = []
@@ -177,10 +295,13 @@ def section(lowering, stops, chosen, fit, problems):
         diff = p.bracket.middle - paper
         rows.append([p.n, f"{h:.2f}", bracket_text(lo), bracket_text(sp), p.source, f"{paper:.1f}",
                      f"{diff:+.1f} deg ({diff / p.bracket.error:+.0f} sigma)"])
+    verdicts = sum(len(p.runs) for p in list(lowering.values()) + list(stops.values()))
     values = {"base": st.get("base"), "length_x": st.get("length_x"), "length_y": st.get("length_y"),
               "accuracy": st.get("accuracy"), "time_step": st.get("time_step"), "seed": st.get("seed"),
               "rest": criteria.REST_KINETIC_ENERGY, "min_rest": criteria.MIN_REST,
-              "trend_percent": 100 * criteria.TREND, "rows": rows}
+              "trend_percent": 100 * criteria.TREND, "factor": criteria.MARGINAL_FACTOR,
+              "trend_z": criteria.TREND_Z, "rows": rows, "marginal": marginal_text(flips, verdicts), "held": held_text(stops),
+              "flips": flip_rows(flips, fit) if flips else [["-", "-", "-", "-", "-", "-"]]}
     if fit is None:
         return {"template": "flowline_no_fit", "values": {**values, "problems": "; ".join(problems)}}
     e = fit.errors()
@@ -208,6 +329,7 @@ def report(results, figures):
     lowering, stops = lowering_points(results), stop_test_points(results)
     chosen = chosen_points(lowering, stops)
     fit, problems = flow_line_fit(chosen)
+    flips = marginal_flips(lowering, stops)
     figure(lowering, stops, chosen, fit, figures / "flowline.png")
-    return section(lowering, stops, chosen, fit, problems), \
+    return section(lowering, stops, chosen, fit, problems, flips), \
         f"{len(chosen)} heights, {len(usable(chosen))} usable", fit, chosen

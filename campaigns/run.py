@@ -124,7 +124,7 @@ def write_failure(point, reason, out_path):
 # The reproduction campaigns in the order `all` runs them, each with the
 # summary its points get (campaigns/summarize.py).
 CAMPAIGNS = {"flowline": "flowline", "froude": "profiles", "froude_steady": "profiles", "bases": "steady", "onset": "onset", "stops": "steady",
-             "seeds": "steady", "longbase": "transient"}
+             "stops_held": "steady", "seeds": "steady", "longbase": "transient"}
 
 
 def main():

@@ -40,6 +40,7 @@ MIN_WINDOW = 20.0              # [tau] left after the settled time, at least
 NO_END_IN_SIGHT = 10.0         # a fitted relaxation time beyond this many run lengths saw no approach to an end
 
 # -- Stops and onsets (chute.analysis.flowline, the flow-line and onset campaigns).
+MARGINAL_FACTOR = 3.0          # a stop verdict within this factor of the rest level is marginal (chute.analysis.stop_rule)
 MIN_REST = 10.0                # [tau] a lowered pile stays below the rest level before its tilt counts as stopped
 ONSET_LEVELS = (1e-3, 1e-2)    # [m g d]: theta_m is where the kinetic energy stays above a level ...
 ONSET_SUSTAINED = 5.0          # [tau] ... for this long

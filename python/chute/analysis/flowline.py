@@ -19,6 +19,7 @@ import numpy as np
 from scipy import optimize, stats
 
 from chute.analysis import criteria, measures
+from chute.analysis.stats import block_average
 
 
 def _tan(theta_deg):
@@ -261,6 +262,12 @@ class Segment:
     kinetic_end: float   # kinetic energy per particle at the end [m g d]
     height: float        # mean pile height over the segment's last tenth [d]
     samples: int
+    # Over the segment's last third, for the stop rule (chute.analysis.stop_rule):
+    # the kinetic energy's mean and its block-averaged error, and its fitted
+    # change over that window relative to the mean (None when too few samples).
+    kinetic_mean: object = None
+    kinetic_error: object = None
+    kinetic_trend: object = None
 
 
 def tilt_segments(recording, rest_kinetic_energy=None, min_rest=criteria.MIN_REST):
@@ -292,5 +299,15 @@ def tilt_segments(recording, rest_kinetic_energy=None, min_rest=criteria.MIN_RES
         last = ts >= stop - 0.1 * (stop - start)
         segments.append(Segment(tilt, start, stop, bool(stopped),
                                 None if rest_from is None else rest_from - start, float(ks[-1]),
-                                float(hs[last].mean()) if np.any(last) else float(hs[-1]), int(ts.size)))
+                                float(hs[last].mean()) if np.any(last) else float(hs[-1]), int(ts.size),
+                                *_end_window(ts, ks, stop - (stop - start) / 3.0)))
     return segments
+
+
+def _end_window(times, kinetic, since):
+    """(mean, error, relative trend) of the kinetic energy from `since` on."""
+    window = kinetic[times >= since]
+    if window.size < criteria.MIN_WINDOW_SAMPLES:
+        return None, None, None
+    block = block_average(window)
+    return float(block.mean), float(block.error), float(measures.flow_statistics(window).relative_trend)

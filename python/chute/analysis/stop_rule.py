@@ -1,0 +1,87 @@
+"""The one stop rule: whether a pile held at a tilt came to rest, kept
+flowing, or cannot be told yet, for a lowered pile and a stop test alike.
+
+A verdict is *marginal* when the run cannot tell: its kinetic energy per
+particle is within a factor of criteria.MARGINAL_FACTOR of the rest level
+(either side), it came to rest too late in its segment for the rest to be
+shown, or it was still decelerating (its fitted change over the window
+beyond criteria.TREND of its mean, significant or not: a deceleration
+beyond that has not come to rest either way). A marginal verdict keeps a
+provisional call (the side of the rest level it is on; a deceleration on its
+way to rest, as the campaigns' own rule called it), which the flow line
+uses, and whose flip gives the flow line's sensitivity to it; holding the
+pile longer at that tilt is what settles it.
+
+Units: kinetic energy per particle in m g d.
+"""
+import math
+from dataclasses import dataclass, replace
+
+from chute.analysis import criteria
+
+STOPPED, FLOWING, MARGINAL = "stopped", "flowing", "marginal"
+
+
+@dataclass(frozen=True)
+class StopVerdict:
+    verdict: str   # STOPPED, FLOWING or MARGINAL
+    stopped: bool  # the call the flow line takes (provisional when marginal)
+    reason: str
+
+    @property
+    def marginal(self):
+        return self.verdict == MARGINAL
+
+    def flipped(self):
+        """The other provisional call of a marginal verdict."""
+        if not self.marginal:
+            raise ValueError(f"flipped: a {self.verdict} verdict is decided ({self.reason})")
+        return replace(self, stopped=not self.stopped, reason=self.reason + ", flipped")
+
+
+def trend_z(relative_change, kinetic_mean, kinetic_error):
+    """The fitted change of the kinetic energy over its window, in standard errors.
+
+    For a straight line fitted by least squares to n evenly spaced samples
+    over a window T, var(slope) = 12 sigma^2 / (n T^2) for large n, while
+    the mean's variance is sigma^2 / n; so the change over the window, T
+    times the slope, has the standard error sqrt(12) times the mean's.
+    With the mean's block-averaged error (which holds the correlation), the
+    same factor gives the change's error from what a summary keeps.
+    None when the error is unknown or zero.
+    """
+    if kinetic_error is None or not kinetic_error > 0 or relative_change is None:
+        return None
+    return relative_change * kinetic_mean / (math.sqrt(12.0) * kinetic_error)
+
+
+def stop_verdict(kinetic, came_to_rest=True, trend=None, kinetic_error=None,
+                 rest=criteria.REST_KINETIC_ENERGY, factor=criteria.MARGINAL_FACTOR):
+    """The verdict of a pile whose kinetic energy per particle is `kinetic`
+    at the end of its time at a tilt (a window's mean, or the last sample).
+
+    `came_to_rest`: it stayed below the rest level long enough to show it
+    (a lowering segment's criteria.MIN_REST; a stop test's window mean says
+    so itself). `trend`: the fitted change over the window relative to its
+    mean (None when not measured), with `kinetic_error` the mean's standard
+    error, for its significance (trend_z).
+    """
+    if not (kinetic >= 0 and math.isfinite(kinetic)):
+        raise ValueError(f"stop_verdict: the kinetic energy must be finite and >= 0, got {kinetic}")
+    level = kinetic / rest
+    if level < 1.0 / factor:
+        if came_to_rest:
+            return StopVerdict(STOPPED, True, f"at rest ({level:.2g} of the rest level)")
+        return StopVerdict(MARGINAL, True, f"at rest ({level:.2g} of the rest level) only at the end, "
+                                           "too late to show it")
+    if level <= factor:
+        return StopVerdict(MARGINAL, level < 1.0, f"{level:.2f} times the rest level, within a factor "
+                                                  f"of {factor:g}")
+    if trend is not None and trend < -criteria.TREND:
+        # On its way to rest, as far as the run shows: called stopped, and
+        # marginal because it has not come to rest (significant or not).
+        z = trend_z(trend, kinetic, kinetic_error)
+        said = "" if z is None else (f", {z:.1f} sigma" + ("" if z <= -criteria.TREND_Z else ", within its noise"))
+        return StopVerdict(MARGINAL, True, f"{level:.3g} times the rest level and decelerating "
+                                           f"({100 * trend:+.0f} % over the window{said})")
+    return StopVerdict(FLOWING, False, f"flowing ({level:.3g} times the rest level)")

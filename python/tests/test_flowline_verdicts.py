@@ -1,0 +1,76 @@
+"""The flow-line section's use of the one stop rule (campaigns/flowline_report.py):
+a point's bracket and height follow its verdicts' calls, a marginal
+verdict's flip refits the line on copies (the points themselves are left as
+they were), and a held stop test stands in for its 300-tau run."""
+import pathlib
+import sys
+import unittest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "campaigns"))
+
+import flowline_report as fr  # noqa: E402
+
+from chute.analysis import criteria  # noqa: E402
+from chute.analysis.flowline import theta_r  # noqa: E402
+from chute.analysis.stop_rule import stop_verdict  # noqa: E402
+
+REST = criteria.REST_KINETIC_ENERGY
+LINE = (20.0, 28.0, 8.0)  # theta_1, theta_2, l of the synthetic points
+
+
+def stop_point(n, height, marginal_at=None):
+    """Stop tests 1 deg apart around theta_r(height) of LINE: stopped below, flowing above;
+    the test at `marginal_at` is within a factor of 3 of the rest level (on the stopped side)."""
+    edge = float(theta_r(height, *LINE))
+    runs = []
+    for tilt in range(18, 30):
+        ke = 0.01 * REST if tilt < edge else 100 * REST
+        if tilt == marginal_at:
+            ke = 0.5 * REST
+        runs.append((float(tilt), height, stop_verdict(ke)))
+    return fr.settle(fr.FlowPoint(n, "stop tests", runs=runs, seeds={1}))
+
+
+class FlowLineVerdicts(unittest.TestCase):
+    def points(self, marginal_at=None):
+        heights = {300: 2.0, 700: 4.0, 1000: 6.0, 1500: 9.0, 2000: 12.0, 3000: 18.0}
+        return {n: stop_point(n, h, marginal_at if n == 1000 else None) for n, h in heights.items()}
+
+    def test_brackets_and_heights_follow_the_calls(self):
+        stops = self.points()
+        p = stops[1000]
+        edge = float(theta_r(6.0, *LINE))
+        self.assertLess(p.bracket.stopped, edge)
+        self.assertGreater(p.bracket.flowing, edge)
+        self.assertEqual(p.bracket.flowing - p.bracket.stopped, 1.0)
+        self.assertEqual(p.height, 6.0)
+
+    def test_a_flip_refits_on_copies_and_moves_the_bracket(self):
+        stops = self.points(marginal_at=23)  # theta_r(6 d) of LINE is 23.9: 23 stopped, provisionally
+        self.assertEqual((stops[1000].bracket.stopped, stops[1000].bracket.flowing), (23.0, 24.0))
+        fit, _ = fr.flow_line_fit(fr.chosen_points({}, stops))
+        flips = fr.marginal_flips({}, stops)
+        self.assertEqual(len(flips), 1)
+        f = flips[0]
+        self.assertEqual((f.n, f.source, f.tilt, f.verdict.stopped), (1000, "stop tests", 23.0, True))
+        self.assertEqual((stops[1000].bracket.stopped, stops[1000].bracket.flowing), (23.0, 24.0),
+                         "the flip works on copies")
+        self.assertIsNotNone(f.fit)
+        self.assertGreater(f.fit.chi2_per_dof, fit.chi2_per_dof,
+                           "the flip takes one height's bracket off the line the others lie on")
+        row = fr.flip_rows(flips, fit)[0]
+        self.assertEqual(row[:3], [1000, "stop tests", "23"])
+        self.assertIn(f"({f.fit.theta_1 - fit.theta_1:+.2f})", row[5])
+
+    def test_a_decided_verdict_is_not_flipped(self):
+        self.assertEqual(fr.marginal_flips({}, self.points()), [])
+
+    def test_the_marginal_text_counts(self):
+        self.assertIn("None of the 12", fr.marginal_text([], 12))
+        stops = self.points(marginal_at=23)
+        self.assertTrue(fr.marginal_text(fr.marginal_flips({}, stops), 72).startswith("1 of the 72"))
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -1,0 +1,80 @@
+"""The one stop rule (chute.analysis.stop_rule): each branch, the flip of a
+marginal verdict, and the trend's standard error against a least-squares
+fit of a series whose noise is known."""
+import math
+import unittest
+
+import numpy as np
+
+from chute.analysis import criteria
+from chute.analysis.stop_rule import FLOWING, MARGINAL, STOPPED, stop_verdict, trend_z
+
+REST = criteria.REST_KINETIC_ENERGY
+
+
+class StopRuleTest(unittest.TestCase):
+    def test_far_below_the_rest_level_is_stopped_when_it_showed_it(self):
+        v = stop_verdict(0.1 * REST)
+        self.assertEqual((v.verdict, v.stopped), (STOPPED, True))
+        late = stop_verdict(0.1 * REST, came_to_rest=False)
+        self.assertEqual((late.verdict, late.stopped), (MARGINAL, True))
+        self.assertIn("too late", late.reason)
+
+    def test_within_the_factor_either_side_is_marginal_on_its_side(self):
+        f = criteria.MARGINAL_FACTOR
+        below, above = stop_verdict(0.5 * REST), stop_verdict(1.8 * REST)
+        self.assertEqual((below.verdict, below.stopped), (MARGINAL, True))
+        self.assertEqual((above.verdict, above.stopped), (MARGINAL, False))
+        self.assertEqual(stop_verdict(1.01 * REST / f).verdict, MARGINAL)
+        self.assertEqual(stop_verdict(0.99 * REST / f).verdict, STOPPED)
+        self.assertEqual(stop_verdict(0.99 * REST * f).verdict, MARGINAL)
+        self.assertEqual(stop_verdict(1.01 * REST * f).verdict, FLOWING)
+
+    def test_a_deceleration_is_marginal_on_its_way_to_rest_and_says_its_significance(self):
+        ke = 500 * REST
+        significant = stop_verdict(ke, trend=-1.0, kinetic_error=0.01 * ke)
+        self.assertEqual((significant.verdict, significant.stopped), (MARGINAL, True))
+        self.assertNotIn("noise", significant.reason)
+        noisy = stop_verdict(ke, trend=-1.0, kinetic_error=1.0 * ke)
+        self.assertEqual((noisy.verdict, noisy.stopped), (MARGINAL, True))
+        self.assertIn("within its noise", noisy.reason)
+        unknown = stop_verdict(ke, trend=-1.0)
+        self.assertEqual((unknown.verdict, unknown.stopped), (MARGINAL, True))
+        mild = stop_verdict(ke, trend=-0.5 * criteria.TREND, kinetic_error=0.01 * ke)
+        self.assertEqual(mild.verdict, FLOWING)
+        rising = stop_verdict(ke, trend=+2.0, kinetic_error=0.01 * ke)
+        self.assertEqual(rising.verdict, FLOWING)
+
+    def test_only_a_marginal_verdict_flips(self):
+        v = stop_verdict(0.5 * REST)
+        self.assertFalse(v.flipped().stopped)
+        self.assertIn("flipped", v.flipped().reason)
+        with self.assertRaises(ValueError):
+            stop_verdict(10 * REST * criteria.MARGINAL_FACTOR).flipped()
+
+    def test_bad_kinetic_energy_is_refused(self):
+        for bad in (-1.0, float("nan"), float("inf")):
+            with self.assertRaises(ValueError):
+                stop_verdict(bad)
+
+    def test_the_changes_error_is_sqrt12_times_the_means(self):
+        # White noise about a slope: the least-squares change over the window
+        # scattered over many series against trend_z's estimate from the mean's error.
+        rng = np.random.default_rng(7)
+        n, sigma, mean = 400, 0.3, 2.0
+        t = np.linspace(0.0, 1.0, n)
+        changes = []
+        for _ in range(2000):
+            y = mean + sigma * rng.standard_normal(n)
+            changes.append(np.polyfit(t, y, 1)[0] * (t[-1] - t[0]))
+        measured = float(np.std(changes))
+        mean_error = sigma / math.sqrt(n)
+        predicted = math.sqrt(12.0) * mean_error
+        self.assertAlmostEqual(measured / predicted, 1.0, delta=0.05)
+        # and so a change of 3 predicted errors is 3 sigma
+        self.assertAlmostEqual(trend_z(-3 * predicted / mean, mean, mean_error), -3.0, places=9)
+        self.assertIsNone(trend_z(-0.5, mean, 0.0))
+
+
+if __name__ == "__main__":
+    unittest.main()
