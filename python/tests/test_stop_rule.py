@@ -29,6 +29,9 @@ class StopRuleTest(unittest.TestCase):
         self.assertEqual(stop_verdict(0.99 * REST / f).verdict, STOPPED)
         self.assertEqual(stop_verdict(0.99 * REST * f).verdict, MARGINAL)
         self.assertEqual(stop_verdict(1.01 * REST * f).verdict, FLOWING)
+        falling = stop_verdict(1.8 * REST, trend=-2.0)
+        self.assertEqual((falling.verdict, falling.stopped), (MARGINAL, True))
+        self.assertIn("decelerating", falling.reason)
 
     def test_a_deceleration_is_marginal_on_its_way_to_rest_and_says_its_significance(self):
         ke = 500 * REST

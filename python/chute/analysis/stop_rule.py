@@ -7,8 +7,8 @@ particle is within a factor of criteria.MARGINAL_FACTOR of the rest level
 shown, or it was still decelerating (its fitted change over the window
 beyond criteria.TREND of its mean, significant or not: a deceleration
 beyond that has not come to rest either way). A marginal verdict keeps a
-provisional call (the side of the rest level it is on; a deceleration on its
-way to rest, as the campaigns' own rule called it), which the flow line
+provisional call (the side of the rest level it is on; a pile decelerating
+is on its way to rest, as the campaigns' own rule called it), which the flow line
 uses, and whose flip gives the flow line's sensitivity to it; holding the
 pile longer at that tilt is what settles it.
 
@@ -74,10 +74,13 @@ def stop_verdict(kinetic, came_to_rest=True, trend=None, kinetic_error=None,
             return StopVerdict(STOPPED, True, f"at rest ({level:.2g} of the rest level)")
         return StopVerdict(MARGINAL, True, f"at rest ({level:.2g} of the rest level) only at the end, "
                                            "too late to show it")
+    decelerating = trend is not None and trend < -criteria.TREND
     if level <= factor:
-        return StopVerdict(MARGINAL, level < 1.0, f"{level:.2f} times the rest level, within a factor "
-                                                  f"of {factor:g}")
-    if trend is not None and trend < -criteria.TREND:
+        # Above the rest level but falling through it: on its way to rest.
+        return StopVerdict(MARGINAL, level < 1.0 or decelerating,
+                           f"{level:.2f} times the rest level, within a factor of {factor:g}"
+                           + (f", and decelerating ({100 * trend:+.0f} % over the window)" if decelerating else ""))
+    if decelerating:
         # On its way to rest, as far as the run shows: called stopped, and
         # marginal because it has not come to rest (significant or not).
         z = trend_z(trend, kinetic, kinetic_error)
