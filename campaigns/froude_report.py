@@ -20,7 +20,7 @@ from report_common import PAPER, bulk_rule, draw_flow_lines, load_summaries, pyp
 
 from chute.analysis import criteria
 from chute.analysis.flowline import fit_froude, froude_number, h_stop
-from chute.analysis.stats import deviation
+from chute.analysis.stats import BlockAverage, combine, deviation
 
 NAME = "froude"
 STATES = {  # marker, colour, label
@@ -45,15 +45,41 @@ def froude_of(s, kind):
     return fr, abs(fr) * float(rel)
 
 
-def rule_points(points, fit):
-    """The steady points that have an h_stop of this project's flow line."""
-    out = []
-    for s in points:
-        if s["state"] != "steady" or s["surface_velocity"] is None:
-            continue
-        if fit.theta_1 < s["tilt_deg"] < fit.theta_2:
-            out.append(s)
+POOLED = ("height", "surface_velocity", "mean_velocity")
+
+
+def steady_pours(summaries, passes):
+    """Per (N, tilt): the pours (seeds) whose longest run passes the
+    stationarity test (`passes`: point name -> verdict). A pour's shorter
+    run (froude.toml's 300 tau, where froude_steady.toml ran the same pour
+    1000 tau) is the same pour's start, not another pour."""
+    longest = {}
+    for s in summaries:
+        key = (s["settings"]["pile_count"], s["tilt_deg"], s["settings"]["seed"])
+        if key not in longest or s["simulated_time"] > longest[key]["simulated_time"]:
+            longest[key] = s
+    out = {}
+    for (n, tilt, _), s in sorted(longest.items()):
+        if passes.get(s["point"]) and s["surface_velocity"] is not None:
+            out.setdefault((n, tilt), []).append(s)
     return out
+
+
+def pooled(n, tilt, runs):
+    """One point of the flow rule from its pours: each estimate the mean of
+    the pours, its error the larger of the propagated block errors and the
+    pours' scatter (chute.analysis.stats.combine)."""
+    point = {"settings": {"pile_count": n}, "tilt_deg": tilt, "pours": len(runs), "runs": runs}
+    for key in POOLED:
+        mean, error = combine([BlockAverage(r[key]["mean"], r[key]["error"], 1.0, 0.0, 0, ()) for r in runs])
+        point[key] = {"mean": mean, "error": error}
+    return point
+
+
+def rule_points(pours, fit):
+    """The pooled steady points that have an h_stop of this project's flow line."""
+    return [pooled(n, tilt, runs) for (n, tilt), runs in sorted(pours.items())
+            if fit.theta_1 < tilt < fit.theta_2]
 
 
 def fit_beta(points, kind, theta_1, theta_2, length, h_stop_error):
@@ -200,7 +226,8 @@ def section(points, rule, fit, fits, spreads):
     for s in rule:
         hs = float(fit.h_stop(s["tilt_deg"]))
         fu, fs = froude_of(s, "mean"), froude_of(s, "surface")
-        rule_rows.append([s["settings"]["pile_count"], f"{s['tilt_deg']:g}", f"{s['height']['mean']:.2f}",
+        rule_rows.append([s["settings"]["pile_count"], f"{s['tilt_deg']:g}", s["pours"],
+                          ", ".join(r["point"] for r in s["runs"]), f"{s['height']['mean']:.2f}",
                           f"{hs:.2f} ± {fit.h_stop_error(s['tilt_deg']):.2f}", f"{s['height']['mean'] / hs:.2f}",
                           f"{fu[0]:.4f} ± {fu[1]:.4f}", f"{fs[0]:.4f} ± {fs[1]:.4f}"])
     beta_rows = []
@@ -217,10 +244,13 @@ def section(points, rule, fit, fits, spreads):
     return {"template": NAME, "values": values}
 
 
-def report(results, figures, fit, flow_points, onset_points):
+def report(results, figures, fit, flow_points, onset_points, passes):
+    """`passes`: point name -> whether it passes the stationarity test (stationarity_report)."""
     points = load_summaries(results / "froude")
+    steady_runs = load_summaries(results / "froude_steady")
     phase_figure(flow_points, points, onset_points, fit, figures / "phase.png")
-    rule = rule_points(points, fit) if fit is not None else []
+    pours = steady_pours(points + steady_runs, passes)
+    rule = rule_points(pours, fit) if fit is not None else []
     fits, spreads = {}, {}
     if fit is not None and len(rule) >= 2:
         rng = np.random.default_rng(1)
@@ -229,5 +259,6 @@ def report(results, figures, fit, flow_points, onset_points):
             spreads[kind] = systematic_spread(rule, kind, fit, rng)
         froude_figure(rule, fit, fits, figures / "froude.png")
     said = f"{len(points)} points, {len(rule)} in the flow rule"
+    behind = [r for p in rule for r in p["runs"]]  # the summaries behind the rule, for the table's columns
     return section(points, rule, fit, fits, spreads), said, {"points": points, "fits": fits, "spreads": spreads,
-                                                              "rule": rule}
+                                                              "rule": behind}

@@ -46,11 +46,12 @@ def compute(results, figures):
     print(f"report: flow line: {said}")
     sections[onset_report.NAME], said, onset_points = onset_report.report(results)
     print(f"report: onset: {said}")
-    sections[froude_report.NAME], said, froude = froude_report.report(results, figures, fit, flow_points,
-                                                                      onset_points)
-    print(f"report: flow rule: {said}")
     sections[stationarity_report.NAME], said, stationarity = stationarity_report.report(results)
     print(f"report: stationarity: {said}")
+    passes = {r["point"]: stationarity_report.passes(r) for r in stationarity if r["state"] != "at_rest"}
+    sections[froude_report.NAME], said, froude = froude_report.report(results, figures, fit, flow_points,
+                                                                      onset_points, passes)
+    print(f"report: flow rule: {said}")
     sections[profiles_report.NAME], said, profiles = profiles_report.report(results, figures)
     print(f"report: profiles: {said}")
     thickest = max(onset_report.combined(onset_points).items(), default=(None, None))[1]

@@ -1,0 +1,43 @@
+"""The flow rule's points from their pours (campaigns/froude_report.py): a
+pour counts by its longest run and only when that run passes the
+stationarity test; the pours of one N and tilt combine to their mean, with
+the larger of the propagated errors and their scatter."""
+import math
+import pathlib
+import sys
+import unittest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "campaigns"))
+
+import froude_report as fr  # noqa: E402
+
+
+def run(point, seed, time, v, error=0.01, n=4500, tilt=21.0):
+    est = {"mean": v, "error": error}
+    return {"point": point, "settings": {"pile_count": n, "seed": seed}, "tilt_deg": tilt, "simulated_time": time,
+            "height": {"mean": 20.0, "error": 0.01}, "surface_velocity": est, "mean_velocity": est}
+
+
+class FroudePours(unittest.TestCase):
+    def test_a_pour_counts_by_its_longest_run_when_that_passes(self):
+        runs = [run("short-s1", 1, 320.0, 1.0), run("long-s1", 1, 1020.0, 1.0), run("long-s2", 2, 1020.0, 1.2)]
+        pours = fr.steady_pours(runs, {"short-s1": True, "long-s1": False, "long-s2": True})
+        self.assertEqual([r["point"] for r in pours[(4500, 21.0)]], ["long-s2"],
+                         "seed 1's 300 tau pass, but its 1000 tau (the same pour, longer) do not")
+        self.assertEqual(fr.steady_pours(runs, {}), {}, "untested runs are not steady")
+
+    def test_pours_combine_to_their_mean_with_their_scatter(self):
+        runs = [run("a", 1, 1020.0, 1.0), run("b", 2, 1020.0, 1.2)]
+        p = fr.pooled(4500, 21.0, runs)
+        self.assertEqual(p["pours"], 2)
+        self.assertAlmostEqual(p["surface_velocity"]["mean"], 1.1)
+        scatter = math.sqrt(((1.0 - 1.1) ** 2 + (1.2 - 1.1) ** 2) / 1) / math.sqrt(2)
+        self.assertAlmostEqual(p["surface_velocity"]["error"], scatter)
+        agreeing = fr.pooled(4500, 21.0, [run("a", 1, 1020.0, 1.0, 0.05), run("b", 2, 1020.0, 1.0, 0.05)])
+        self.assertAlmostEqual(agreeing["surface_velocity"]["error"], math.sqrt(2 * 0.05 ** 2) / 2,
+                               msg="pours that agree keep their propagated error")
+
+
+if __name__ == "__main__":
+    unittest.main()
