@@ -8,6 +8,7 @@ add_library(chute_server STATIC
   chuted/curve_auth.cpp
   chuted/dispatcher.cpp
   chuted/log.cpp
+  chuted/logged_requests.cpp
   chuted/options.cpp
   chuted/request_check.cpp
   chuted/request_head.cpp

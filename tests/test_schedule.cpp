@@ -417,3 +417,37 @@ TEST_F(Schedule, AResumedQueuedRunTakesCommandsFromItsCheckpointStep) {
 }
 
 }  // namespace
+
+// A request sent again under its id (its reply lost to a slow network, or a
+// client started again) is answered with the step it was logged at and not
+// logged or applied twice: neither while the run is held, nor once the run
+// has passed the step, nor after a kill -9 (the log is read back). The same
+// id with other bytes (another client's numbering) is a new command.
+TEST_F(Schedule, ARequestSentAgainUnderItsIdIsLoggedAndAppliedOnce) {
+  start_server();
+  const std::string run = start_held();
+  ASSERT_TRUE(held_at(run, 0));
+  const v1::Request tilt = at(tilt_request(run, 30.0), 300);
+  const v1::Reply first = client_->request(tilt, 7001);
+  ASSERT_TRUE(first.ok()) << first.error().reason();
+  const v1::Reply again = client_->request(tilt, 7001);
+  ASSERT_TRUE(again.ok()) << again.error().reason();
+  EXPECT_EQ(again.effective_step(), first.effective_step());
+  const v1::Reply other = client_->request(at(tilt_request(run, 31.0), 300), 7001);
+  EXPECT_TRUE(other.ok()) << "the same id with other bytes is another command";
+  call_ok(hold(run, 800));
+  ASSERT_TRUE(held_at(run, 800));
+  // Past its step: a copy is still answered as the first, not refused as past.
+  const v1::Reply late = client_->request(tilt, 7001);
+  EXPECT_TRUE(late.ok()) << late.error().field() << ": " << late.error().reason();
+  EXPECT_EQ(late.effective_step(), 300);
+  server_->kill(SIGKILL);
+  start_server();
+  ASSERT_TRUE(held_at(run, 800));  // its log's hold
+  const v1::Reply restarted = client_->request(tilt, 7001);
+  EXPECT_TRUE(restarted.ok()) << restarted.error().reason();
+  EXPECT_EQ(restarted.effective_step(), 300);
+  int tilts = 0;
+  for (const v1::EventRecord& r : log_of(run)) tilts += r.command().has_set_tilt();
+  EXPECT_EQ(tilts, 2) << "the tilt to 30 once and the other command once";
+}

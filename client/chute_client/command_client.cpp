@@ -27,8 +27,8 @@ CommandClient::CommandClient(zmq::context_t& context, const std::string& endpoin
 }
 
 v1::Reply CommandClient::call(v1::Request request) {
-  const std::uint64_t id = next_id_++;
-  request.set_request_id(id);
+  if (request.request_id() == 0) request.set_request_id(fresh_id());
+  const std::uint64_t id = request.request_id();
   std::string body;
   request.SerializeToString(&body);
   const auto deadline = std::chrono::steady_clock::now() + timeout_;
@@ -83,7 +83,7 @@ void check_reply(const v1::Reply& reply) {
   std::string message = "server error: ";
   if (!error.field().empty()) message += error.field() + ": ";
   message += error.reason().empty() ? "request refused (no reason given)" : error.reason();
-  throw ClientError(kServerError, message);
+  throw ClientError(kServerError, message, error.transient());
 }
 
 }  // namespace chute::client

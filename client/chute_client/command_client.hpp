@@ -18,9 +18,14 @@ class CommandClient {
   CommandClient(zmq::context_t& context, const std::string& endpoint, std::chrono::milliseconds timeout,
                 const CurveClientKeys& curve = {});
 
-  // Sets request.request_id. Throws ClientError(kUnreachable) on timeout.
+  // Sets request.request_id unless it has one (a request sent again keeps
+  // its id: the server answers a copy of a logged command without applying
+  // it twice, commands.proto). Throws ClientError(kUnreachable) on timeout.
   // Does not check reply.ok (see check_reply).
   v1::Reply call(v1::Request request);
+
+  // An id for a request that may be sent more than once.
+  std::uint64_t fresh_id() { return next_id_++; }
 
   // call() and check_reply().
   v1::Reply call_ok(v1::Request request);
@@ -35,7 +40,8 @@ class CommandClient {
   bool curve_;
 };
 
-// Throws ClientError(kServerError, "<field>: <reason>") for a reply that is not ok.
+// Throws ClientError(kServerError, "<field>: <reason>") for a reply that is
+// not ok, transient() when the server said so.
 void check_reply(const v1::Reply& reply);
 
 }  // namespace chute::client

@@ -16,11 +16,15 @@ enum ExitCode : int {
 
 class ClientError : public std::runtime_error {
  public:
-  ClientError(ExitCode code, const std::string& message) : std::runtime_error(message), code_(code) {}
+  ClientError(ExitCode code, const std::string& message, bool transient = false)
+      : std::runtime_error(message), code_(code), transient_(transient) {}
   ExitCode code() const { return code_; }
+  // A refusal the server said may not hold later (Error.transient: a full disk).
+  bool transient() const { return transient_; }
 
  private:
   ExitCode code_;
+  bool transient_;
 };
 
 }  // namespace chute::client

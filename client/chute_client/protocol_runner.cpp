@@ -85,23 +85,26 @@ class Runner {
     if (!session_.quiet) *session_.err << text << "\n";
   }
 
-  // With patience, a server that does not answer is asked again (it may
-  // be restarting): every command of a protocol applies at a fixed step, so
-  // one that arrived twice applies once more at the same step, which
-  // changes nothing.
-  v1::Reply send(const v1::Request& request, int line) {
+  // With patience, a server that does not answer is asked again (it may be
+  // restarting, or the network slow), under the same request_id: a copy of
+  // a command the run has logged is answered with its step and not applied
+  // again (commands.proto). A refusal the server calls transient (a full
+  // disk: nothing was logged) is tried again too, every few seconds.
+  v1::Reply send(v1::Request request, int line) {
     const auto give_up = std::chrono::steady_clock::now() +
                          std::chrono::milliseconds(static_cast<long long>(options_.patience_s * 1000));
+    if (request.request_id() == 0) request.set_request_id(commands_.fresh_id());
     for (;;) {
       try {
         return commands_.call_ok(request);
       } catch (const ClientError& e) {
-        if (e.code() == kUnreachable && std::chrono::steady_clock::now() < give_up && !interrupted().load()) {
+        const bool again = e.code() == kUnreachable || e.transient();
+        if (again && std::chrono::steady_clock::now() < give_up && !interrupted().load()) {
           say("line " + std::to_string(line) + ": " + e.what() + "; asking again");
-          std::this_thread::sleep_for(std::chrono::seconds(1));
+          std::this_thread::sleep_for(std::chrono::seconds(e.transient() ? 3 : 1));
           continue;
         }
-        throw ClientError(e.code(), "line " + std::to_string(line) + ": " + e.what());
+        throw ClientError(e.code(), "line " + std::to_string(line) + ": " + e.what(), e.transient());
       }
     }
   }
@@ -117,7 +120,23 @@ class Runner {
 
   // The command at the protocol's clock.
   v1::Reply send_scheduled(v1::Request request, int line) {
+    request.set_request_id(scheduled_id());
     return send(schedule_at_step(request, clock_), line);
+  }
+
+  // A labelled protocol (a campaign's point) numbers its commands by the
+  // label and the step of the protocol, so that a client started again
+  // after it was killed sends a command it may have sent already under
+  // the same id: the server answers the copy without applying it twice.
+  // Without a label: a fresh id, kept while the command is asked again.
+  std::uint64_t scheduled_id() {
+    if (options_.label.empty()) return commands_.fresh_id();
+    std::uint64_t hash = 14695981039346656037ull;  // FNV-1a
+    for (const unsigned char c : options_.label) hash = (hash ^ c) * 1099511628211ull;
+    if (next_ != id_step_) sent_in_step_ = 0;
+    id_step_ = next_;
+    const std::uint64_t within = (static_cast<std::uint64_t>(next_) << 4) | (sent_in_step_++ & 0xf);
+    return ((hash << 20) ^ (within & 0xfffff)) | (1ull << 63);
   }
 
   v1::RunInfo status(int line) {
@@ -208,10 +227,12 @@ class Runner {
           try {
             reply = start_run(commands_, options);
           } catch (const ClientError& e) {
-            if (e.code() != kUnreachable || options_.patience_s <= 0)
+            if ((e.code() != kUnreachable && !e.transient()) || options_.patience_s <= 0)
               throw ClientError(e.code(), "line " + std::to_string(step.line) + ": " + e.what());
-            // Perhaps accepted and the reply lost: look for it, else ask again.
-            std::this_thread::sleep_for(std::chrono::seconds(1));
+            // Perhaps accepted and the reply lost: look for it, else ask again
+            // (a transient refusal made nothing: ask again once there may be space).
+            say("line " + std::to_string(step.line) + ": " + e.what() + "; asking again");
+            std::this_thread::sleep_for(std::chrono::seconds(e.transient() ? 3 : 1));
             return execute(step);
           }
           if (reply.runs_size() < 1)
@@ -313,8 +334,9 @@ class Runner {
     try {
       const v1::RunInfo info = status(0);
       if (ended(info.phase())) return;
-      v1::Request request = hold_request(run_id_, std::nullopt);
-      commands_.call_ok(schedule_at_step(request, clock_));
+      // With patience like every command: a release lost to a slow network
+      // would leave the run held, and this client waiting for its end, for ever.
+      send_scheduled(hold_request(run_id_, std::nullopt), 0);
     } catch (const ClientError& e) {
       *session_.err << "protocol: could not release " << run_id_ << " from its hold at step " << clock_
                     << ": " << e.what() << "\n";
@@ -361,6 +383,7 @@ class Runner {
   double time_step_ = 1e-4;  // the run's dt [tau]
   std::size_t next_ = 0;     // the step being carried out
   bool stopped_ = false, released_ = false;
+  std::size_t id_step_ = 0, sent_in_step_ = 0;  // scheduled_id(): the step, the commands it sent
   std::thread recorder_;
   std::atomic<bool> stop_recording_{false}, recorder_done_{false}, recorder_ready_{false};
   int record_code_ = kOk;

@@ -79,6 +79,7 @@ void Dispatcher::resume_runs() {
     try {
       auto log = std::make_unique<eventlog::EventLogWriter>(paths.events);
       RunSetup setup = setup_from_disk(id, paths, log->recovered());
+      setup.logged.add_all(log->recovered().records);
       setup.log = std::move(log);
       setup.resume = true;
       if (exists(paths.checkpoint)) setup.checkpoint_step = chute_io::read_checkpoint_step(paths.checkpoint);
@@ -244,14 +245,14 @@ void Dispatcher::on_start_run(const std::string& identity, const v1::Request& re
   if (auto refusal = over_limits(config.scene.pile_count, needs))
     return refuse(identity, request.request_id(), refusal->first, refusal->second);
   if (auto full = disk_refusal(needs, options_.run_dir))
-    return refuse(identity, request.request_id(), "start_run.scene.pile_count", *full);
+    return refuse_for_now(identity, request.request_id(), "start_run.scene.pile_count", *full);
   RunSetup setup = new_setup(start);
   setup.config = config;
   setup.scene = scenefile::to_proto(config);
   setup.needs = needs;
   const RunPaths making = run_paths(options_.run_dir, setup.id + kMakingSuffix);
   if (auto why = write_run_folder(making, setup, request, nullptr))
-    return refuse(identity, request.request_id(), "", *why);
+    return refuse_for_now(identity, request.request_id(), "", *why);
   admit(identity, request, std::move(setup), making.dir);
 }
 
@@ -289,7 +290,8 @@ void Dispatcher::admit(const std::string& identity, const v1::Request& request, 
     std::error_code ignored;
     std::filesystem::remove_all(renamed ? final_dir : making_dir, ignored);
     log_error("{}: cannot create the run: {}", setup.id, e.what());
-    return refuse(identity, request.request_id(), "", std::string("cannot create the run: ") + e.what());
+    return refuse_for_now(identity, request.request_id(), "",
+                          std::string("cannot create the run: ") + e.what());
   }
   const std::string id = setup.id;
   const RunNeeds needs = setup.needs;
@@ -315,6 +317,16 @@ void Dispatcher::admit(const std::string& identity, const v1::Request& request, 
 
 void Dispatcher::refuse(const std::string& identity, std::uint64_t request_id, const std::string& field,
                         const std::string& reason) {
+  refuse_with(identity, request_id, field, reason, false);
+}
+
+void Dispatcher::refuse_for_now(const std::string& identity, std::uint64_t request_id,
+                                const std::string& field, const std::string& reason) {
+  refuse_with(identity, request_id, field, reason, true);
+}
+
+void Dispatcher::refuse_with(const std::string& identity, std::uint64_t request_id, const std::string& field,
+                             const std::string& reason, bool transient) {
   // The reason may quote the client's own strings (a run id, a file name):
   // escaped and cut in the reply, as in the log.
   const std::string safe_field = printable(field, kMaxEchoed), safe_reason = printable(reason, kMaxEchoed);
@@ -325,6 +337,7 @@ void Dispatcher::refuse(const std::string& identity, std::uint64_t request_id, c
   reply.set_ok(false);
   reply.mutable_error()->set_field(safe_field);
   reply.mutable_error()->set_reason(safe_reason);
+  reply.mutable_error()->set_transient(transient);
   clients_.reply(identity, reply);
 }
 

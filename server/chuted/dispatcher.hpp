@@ -43,6 +43,9 @@ class Dispatcher : public RequestHandler {
   void refuse(const std::string& identity, std::uint64_t request_id, const std::string& field,
               const std::string& reason) override;
   void on_made() override;
+  // A refusal that may not hold later: the disk was full (Error.transient).
+  void refuse_for_now(const std::string& identity, std::uint64_t request_id, const std::string& field,
+                      const std::string& reason);
 
   // Starts queued runs while fewer than max_runs() integrate.
   void start_waiting_runs() { registry_.start_waiting(); }
@@ -60,6 +63,8 @@ class Dispatcher : public RequestHandler {
   void answer_shutdown();
 
  private:
+  void refuse_with(const std::string& identity, std::uint64_t request_id, const std::string& field,
+                   const std::string& reason, bool transient);
   // One handler per request kind.
   void on_start_run(const std::string& identity, const v1::Request& request, scenefile::RunConfig config);
   void on_shutdown(const std::string& identity, const v1::Request& request, const std::string& user);

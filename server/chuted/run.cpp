@@ -34,7 +34,9 @@ v1::Reply Run::log_while_queued(const v1::Request& request) {
 }
 
 void Run::stop_queued(const v1::Request& stop) {
-  setup_.log->append(record_of(stop, shared_.step.load()));
+  const v1::EventRecord record = record_of(stop, shared_.step.load());
+  setup_.log->append(record);
+  setup_.logged.add(record);
   write_file_atomic(setup_.paths.finished, ended_marker(v1::RUN_PHASE_STOPPED, shared_.step.load(),
                                                         "stopped by a Stop command before it started"));
   shared_.queue_position = 0;

@@ -225,7 +225,9 @@ class RunLoop {
     v1::Reply reply;
     reply.set_request_id(stop.request.request_id());
     try {
-      setup_.log->append(record_of(stop.request, step));
+      const v1::EventRecord record = record_of(stop.request, step);
+      setup_.log->append(record);
+      setup_.logged.add(record);
       write_file_atomic(setup_.paths.finished, ended_marker(v1::RUN_PHASE_STOPPED, step,
                                                             "stopped by a Stop command while preparing"));
     } catch (const std::exception& e) {
@@ -258,6 +260,13 @@ class RunLoop {
       reply.set_request_id(c.request.request_id());
       const RunCommand command = command_of(c.request);
       const std::int64_t target = target_step(c.request, step, setup_.config.scene.engine.time_step);
+      if (const auto logged = setup_.logged.logged_step(c.request)) {
+        // A copy of a logged request: answered as the first was, not applied again.
+        reply.set_ok(true);
+        reply.set_effective_step(*logged);
+        send_reply(c.identity, reply);
+        continue;
+      }
       if (auto why = refusal(c.request, command, target, step,
                              "the run is at step " + std::to_string(step) +
                                  " (t = " + format_number(sim_->time()) + " tau)")) {
@@ -276,10 +285,12 @@ class RunLoop {
       } catch (const std::exception& e) {
         reply.set_ok(false);
         reply.mutable_error()->set_reason(std::string("could not log the command: ") + e.what());
+        reply.mutable_error()->set_transient(true);
         send_reply(c.identity, reply);
         pause_for_io(e.what());
         continue;
       }
+      setup_.logged.add(record);
       if (io_paused_) resume_after_io();
       reply.set_ok(true);
       reply.set_effective_step(target);
@@ -603,6 +614,11 @@ v1::Reply log_command_while_queued(RunSetup& setup, RunShared& shared, const v1:
     reply.mutable_error()->set_reason(reason);
     return reply;
   };
+  if (const auto logged = setup.logged.logged_step(request)) {
+    reply.set_ok(true);
+    reply.set_effective_step(*logged);
+    return reply;
+  }
   if (auto why = refusal(request, command, target, first,
                          "the queued run goes on from step " + std::to_string(first)))
     return refuse(why->field, why->reason);
@@ -610,8 +626,11 @@ v1::Reply log_command_while_queued(RunSetup& setup, RunShared& shared, const v1:
   try {
     setup.log->append(record);
   } catch (const std::exception& e) {
-    return refuse("", std::string("could not log the command: ") + e.what());
+    refuse("", std::string("could not log the command: ") + e.what());
+    reply.mutable_error()->set_transient(true);
+    return reply;
   }
+  setup.logged.add(record);
   setup.logged_while_queued.push_back(record);
   if (command.kind == RunCommand::Kind::hold) {
     shared.hold_step = command.hold_step.value_or(-1);

@@ -17,6 +17,7 @@
 #include "chute_eventlog/event_log.hpp"
 #include "chute_scenefile/run_config.hpp"
 #include "chuted/admission.hpp"
+#include "chuted/logged_requests.hpp"
 #include "chuted/run_dir.hpp"
 
 namespace chute::server {
@@ -29,6 +30,7 @@ struct RunSetup {
   std::optional<double> run_time;                    // [tau]
   std::unique_ptr<eventlog::EventLogWriter> log;     // StartRun already appended
   std::vector<v1::EventRecord> logged_while_queued;  // appended to `log` after it was opened
+  LoggedRequests logged;                             // every request in `log`: a copy is not logged again
   bool resume = false;                               // continue from checkpoint + log
   bool hold_at_start = false;                        // StartRun.hold_at_start
   std::string label;                                 // StartRun.label
