@@ -90,10 +90,24 @@ def settle(p):
 
 
 def lowering_points(results):
+    # A lowering held longer at its marginal tilts (campaigns/flowline_held.toml:
+    # the same pour) stands in for flowline.toml's at its N.
+    held = {s["settings"]["pile_count"]: s for s in load_summaries(results / "flowline_held")}
     out = {}
     for s in load_summaries(results / "flowline"):
+        h = held.get(s["settings"]["pile_count"])
+        replaced = []
+        if h is not None:
+            after = {seg["tilt"]: seg for seg in h["segments"]}
+            for seg in s["segments"]:
+                v = segment_verdict(seg)
+                if v.marginal and seg["tilt"] in after:
+                    longer = after[seg["tilt"]]
+                    replaced.append((seg["tilt"], v, segment_verdict(longer), longer["end"] - longer["start"]))
+            s = h
         runs = [(seg["tilt"], seg["height"], segment_verdict(seg)) for seg in s["segments"]]
-        p = FlowPoint(s["settings"]["pile_count"], "lowering", runs=runs, seeds={s["settings"]["seed"]})
+        p = FlowPoint(s["settings"]["pile_count"], "lowering", runs=runs, seeds={s["settings"]["seed"]},
+                      held=replaced)
         out[p.n] = settle(p)
     return out
 
@@ -207,18 +221,19 @@ def flip_rows(flips, fit):
     return rows
 
 
-def held_text(stops):
-    """What holding the marginal stop tests longer settled."""
-    held = [(p.n, *h) for p in stops.values() for h in p.held]
+def held_text(lowering, stops):
+    """What holding the marginal verdicts longer settled."""
+    held = [(p.n, p.source, *h) for p in list(lowering.values()) + list(stops.values()) for h in p.held]
     if not held:
-        return ("No marginal stop test has been held longer yet (campaigns/stops_held.toml holds them "
-                "1000 tau from the same pour).")
-    parts = [f"N = {n} at {tilt:g} deg, held {time:g} tau: {new.verdict} ({new.reason}; after 300 tau "
-             f"{old.verdict}, {old.reason})" for n, tilt, old, new, time in sorted(held)]
+        return ("No marginal verdict has been held longer yet (campaigns/stops_held.toml holds stop tests "
+                "1000 tau from the same pour, campaigns/flowline_held.toml the thick lowerings at 19 and 18 deg).")
+    parts = [f"N = {n} ({source}) at {tilt:g} deg, held {time:g} tau: {new.verdict} ({new.reason}; after "
+             f"{'300' if source == 'stop tests' else '150'} tau {old.verdict}, {old.reason})"
+             for n, source, tilt, old, new, time in sorted(held, key=lambda h: (h[1], h[0], h[2]))]
     settled = sum(1 for *_, new, _ in held if not new.marginal)
     one = len(held) == 1
-    return (f"{len(held)} stop test{'' if one else 's'} whose verdict after 300 tau was marginal "
-            f"{'was' if one else 'were'} held longer from the same pour (campaigns/stops_held.toml), and "
+    return (f"{len(held)} marginal verdict{'' if one else 's'} {'was' if one else 'were'} held longer from the "
+            "same pour (campaigns/stops_held.toml, campaigns/flowline_held.toml), and "
             f"{'its held verdict stands' if one else 'their held verdicts stand'} in above; {settled} of "
             f"{len(held)} {'is' if settled == 1 else 'are'} no longer marginal: " + "; ".join(parts) + ".")
 
@@ -300,7 +315,7 @@ def section(lowering, stops, chosen, fit, problems, flips):
               "accuracy": st.get("accuracy"), "time_step": st.get("time_step"), "seed": st.get("seed"),
               "rest": criteria.REST_KINETIC_ENERGY, "min_rest": criteria.MIN_REST,
               "trend_percent": 100 * criteria.TREND, "factor": criteria.MARGINAL_FACTOR,
-              "trend_z": criteria.TREND_Z, "rows": rows, "marginal": marginal_text(flips, verdicts), "held": held_text(stops),
+              "trend_z": criteria.TREND_Z, "rows": rows, "marginal": marginal_text(flips, verdicts), "held": held_text(lowering, stops),
               "flips": flip_rows(flips, fit) if flips else [["-", "-", "-", "-", "-", "-"]]}
     if fit is None:
         return {"template": "flowline_no_fit", "values": {**values, "problems": "; ".join(problems)}}
