@@ -6,13 +6,15 @@ the page's bundle in python/chute/web/static) and the Python package on
 PYTHONPATH (ctest sets both)."""
 import os
 import re
-import socket
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 from chute.client import Client, Unreachable
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # tests/: loopback_ports
+from loopback_ports import free_port, free_port_pair  # noqa: E402,F401  (test_dashboard takes free_port from here)
 
 BUILD = Path(os.environ.get("CHUTE_BUILD_DIR", "build")).resolve()
 STATIC = BUILD / "python" / "chute" / "web" / "static"
@@ -22,25 +24,6 @@ STATIC = BUILD / "python" / "chute" / "web" / "static"
 SCENE = {"length_x": 6, "length_y": 6, "pile_count": 150, "tilt_deg": 22, "accuracy": "fast",
          "trace_interval": 100, "profile": {"every": 20, "window": 2000}}
 RUN_TIME = 1e6
-
-
-def free_port():
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
-
-
-def free_port_pair():
-    """A port p with p and p + 1 free on loopback (commands and stream)."""
-    for _ in range(50):
-        port = free_port()
-        try:
-            with socket.socket() as b:
-                b.bind(("127.0.0.1", port + 1))
-            return port
-        except OSError:
-            continue
-    raise RuntimeError("no free pair of loopback ports")
 
 
 class Chuted:

@@ -5,8 +5,8 @@ Needs CHUTE_BUILD_DIR (the build tree: server/chuted, client/chutectl and
 python/chute/v1) and the Python package on PYTHONPATH (ctest sets both)."""
 import os
 import pathlib
-import socket
 import subprocess
+import sys
 import tempfile
 import threading
 import time
@@ -18,25 +18,13 @@ from chute.client import Client, Gap, Message, ServerError, Subscription, Unreac
 from chute.recording import open_recording
 from chute.v1 import run_pb2, stream_pb2
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1]))  # tests/: loopback_ports
+from loopback_ports import free_port_pair  # noqa: E402
+
 BUILD = pathlib.Path(os.environ.get("CHUTE_BUILD_DIR", "build")).resolve()
 SCENE = {"length_x": 6, "length_y": 6, "pile_count": 150, "tilt_deg": 22, "accuracy": "fast",
          "trace_interval": 20, "profile": {"every": 20, "window": 200}}
 TILT_AT = 200  # step of the scheduled tilt
-
-
-def free_port_pair():
-    """A port p with p and p + 1 free on loopback (commands and stream)."""
-    for _ in range(50):
-        with socket.socket() as a:
-            a.bind(("127.0.0.1", 0))
-            port = a.getsockname()[1]
-        try:
-            with socket.socket() as b:
-                b.bind(("127.0.0.1", port + 1))
-            return port
-        except OSError:
-            continue
-    raise RuntimeError("no free pair of loopback ports")
 
 
 class ClientAgainstChutedTest(unittest.TestCase):
