@@ -3,9 +3,9 @@ chuted running a short small scene: the page shows profiles that update,
 its tilt control changes the run's tilt in Status, a refusal shows its
 reason; the gateway refuses what comes without the token and cross-origin
 WebSockets; a page reconnects by itself after the gateway restarts and
-shows the gap. Prints the latency from a profile frame's receipt at the
-gateway to its drawing in the page, and keeps a screenshot under the build
-folder (its path printed)."""
+shows the gap. Prints the latency from a profile frame leaving chuted (and
+from its receipt at the gateway) to its drawing in the page, and keeps a
+screenshot under the build folder (its path printed)."""
 import asyncio
 import json
 import os
@@ -22,6 +22,7 @@ from chute.client import Client
 
 from cdp import Browser, find_chromium
 from harness import BUILD, RUN_TIME, SCENE, STATIC, Chuted, Gateway, free_port
+from stream_clock import FrameClock
 
 OUT = BUILD / "browser"
 SKIP = 77  # ctest's SKIP_RETURN_CODE for this suite: no chromium or no page
@@ -105,17 +106,31 @@ class DashboardTest(unittest.IsolatedAsyncioTestCase):
                                           "(document.getElementById('reply').textContent)", 10, "a refusal shown")
             self.assertIn("set_tilt.tilt_deg", refused)
 
-            # The latency: a profile frame's receipt at the gateway to its drawing.
-            await asyncio.sleep(5)
-            latencies = await page.evaluate("window.chuteWeb.latencies")
+            # The latency of a profile frame: from leaving chuted (its receipt by
+            # a subscriber of chuted's own, FrameClock) and from its receipt at
+            # the gateway, to its drawing in the page.
+            clock = FrameClock(self.chuted.stream, self.run_id)
+            try:
+                await asyncio.sleep(5)
+                latencies = await page.evaluate("window.chuteWeb.latencies")
+                drawn = await page.evaluate("window.chuteWeb.drawn")
+            finally:
+                clock.close()
+            from_chuted = [at - clock.received[seq] for seq, at in drawn if seq in clock.received]
             self.assertGreater(len(latencies), 20)
-            report = {"frames": len(latencies), "median_ms": statistics.median(latencies),
-                      "p95_ms": float(np.percentile(latencies, 95)), "max_ms": max(latencies)}
+            self.assertGreater(len(from_chuted), 20, "frames seen both by the clock and drawn")
+
+            def figures(values):
+                return {"frames": len(values), "median_ms": statistics.median(values),
+                        "p95_ms": float(np.percentile(values, 95)), "max_ms": max(values)}
+            report = {"from_chuted": figures(from_chuted), "from_gateway": figures(latencies)}
             (OUT / "latency.json").write_text(json.dumps(report, indent=1) + "\n")
-            print(f"\nlatency, profile frame received by chute-web -> drawn in the page: {report['frames']} frames, "
-                  f"median {report['median_ms']:.1f} ms, 95th percentile {report['p95_ms']:.1f} ms, "
-                  f"max {report['max_ms']:.1f} ms ({OUT / 'latency.json'})")
-            self.assertLess(report["median_ms"], 250)
+            for key, what in (("from_chuted", "leaving chuted"), ("from_gateway", "received by chute-web")):
+                r = report[key]
+                print(f"\nlatency, profile frame {what} -> drawn in the page: {r['frames']} frames, "
+                      f"median {r['median_ms']:.1f} ms, 95th percentile {r['p95_ms']:.1f} ms, max {r['max_ms']:.1f} ms")
+            print(f"({OUT / 'latency.json'})")
+            self.assertLess(report["from_chuted"]["median_ms"], 250)
 
             shot = OUT / "dashboard-1280x800.png"
             await page.screenshot(shot)

@@ -22,7 +22,7 @@ const state = {
 };
 // Read by the browser tests and the latency bench: every drawn live profile
 // frame's delay from the gateway's receipt to the end of its drawing [ms].
-window.chuteWeb = { latencies: [], profilesDrawn: 0, stressRatio, state };
+window.chuteWeb = { latencies: [], drawn: [], profilesDrawn: 0, stressRatio, state };
 
 let plots = null;
 
@@ -149,6 +149,11 @@ function draw() {
 
 function profileDrawn(frame) {
   window.chuteWeb.profilesDrawn += 1;
+  // When each live frame was drawn, by its sequence number: the browser
+  // test matches it against the frame's receipt by a subscriber of chuted's own.
+  const d = window.chuteWeb.drawn;
+  d.push([frame.seq, Date.now()]);
+  if (d.length > 10000) d.splice(0, d.length - 10000);
   if (frame.cached) return;  // sent before the gateway listened: no receipt time to measure from
   const l = window.chuteWeb.latencies;
   l.push(Date.now() - frame.received_ms);
