@@ -3,7 +3,7 @@ chuted running a short small scene: the page shows profiles that update,
 its tilt control changes the run's tilt in Status, a refusal shows its
 reason; the gateway refuses what comes without the token and cross-origin
 WebSockets; a page reconnects by itself after the gateway restarts and
-shows the gap. Prints the latency from a profile frame leaving chuted (and
+shows the gap, and follows the run through a restart of chuted. Prints the latency from a profile frame leaving chuted (and
 from its receipt at the gateway) to its drawing in the page, and keeps a
 screenshot under the build folder (its path printed)."""
 import asyncio
@@ -176,6 +176,23 @@ class DashboardTest(unittest.IsolatedAsyncioTestCase):
             await b.page.goto(self.gateway.base + "/")
             text = await b.page.evaluate("document.body.innerText")
             self.assertIn("a token is needed", text)
+
+    async def test_a_page_follows_the_run_through_a_chuted_restart(self):
+        # chuted checkpoints its run on SIGTERM and resumes it when started
+        # again on the same run directory and ports: the page draws the
+        # resumed run's frames by itself and says that chuted restarted.
+        async with Browser(1280, 800) as b:
+            await b.page.goto(self.gateway.url)
+            await b.page.wait_for("window.chuteWeb.profilesDrawn >= 2", 15, "profiles drawn")
+            await asyncio.to_thread(self.chuted.stop)
+            await asyncio.sleep(1.0)
+            drawn = await profiles_drawn(b.page)
+            await asyncio.to_thread(self.chuted.start)
+            await b.page.wait_for(f"window.chuteWeb.profilesDrawn > {drawn + 2}", 30,
+                                  "profiles of the resumed run after chuted's restart")
+            gaps = await b.page.evaluate("document.getElementById('gaps').textContent")
+            self.assertIn("chuted restarted 1x", gaps)
+            print(f"\nafter a chuted restart the page says: {gaps}")
 
     async def test_cross_origin_websockets_and_commands_are_refused(self):
         base, token = self.gateway.base, self.gateway.token

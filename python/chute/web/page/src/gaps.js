@@ -7,15 +7,22 @@ export class GapCounter {
   constructor() {
     this.last = new Map();   // kind -> {instance, seq}
     this.missed = new Map(); // kind -> messages missed
-    this.restarts = 0;
+    this.instances = [];     // the server instances seen, in order: one restart each after the first
+  }
+
+  get restarts() {
+    return Math.max(0, this.instances.length - 1);
   }
 
   // True for a message to take; false for one already seen.
   take(kind, instance, seq) {
     const last = this.last.get(kind);
-    if (last && last.instance === instance && seq <= last.seq) return false;
-    if (last && last.instance !== instance) this.restarts += 1;
-    else if (last && seq > last.seq + 1) this.missed.set(kind, (this.missed.get(kind) || 0) + seq - last.seq - 1);
+    const sameProcess = last && last.instance === instance;
+    if (sameProcess && seq <= last.seq) return false;
+    // One restart of chuted changes the instance of every kind: counted
+    // once; a new process numbers from 1, so nothing across it counts as missed.
+    if (!this.instances.includes(instance)) this.instances.push(instance);
+    if (sameProcess && seq > last.seq + 1) this.missed.set(kind, (this.missed.get(kind) || 0) + seq - last.seq - 1);
     this.last.set(kind, { instance, seq });
     return true;
   }
