@@ -702,6 +702,72 @@ TEST(ClientRecord, WritesTheStreamWithItsGapsAndScene) {
   std::filesystem::remove(path);
 }
 
+// A recorder killed while it made a new file (kill -9 of a campaign client,
+// found by the campaign soak) left a truncated file under the recording's
+// name, which the continued campaign then failed to append to. The file is
+// made under another name and takes the recording's once it is readable.
+TEST(ClientRecord, ANewRecordingTakesItsNameOnlyOnceItIsReadable) {
+  const auto path = temp_path("record-made.h5");
+  const std::filesystem::path part = path.string() + ".part";
+  std::filesystem::remove(path);
+  {
+    Recorder recorder(path.string());
+    EXPECT_FALSE(std::filesystem::exists(path)) << "named before it is readable";
+    EXPECT_TRUE(std::filesystem::exists(part));
+    recorder.set_run("run-7", "{}");
+    EXPECT_TRUE(std::filesystem::exists(path));
+    EXPECT_FALSE(std::filesystem::exists(part));
+    recorder.close();
+  }
+  Recorder continued(path.string(), true);  // and it can be continued
+  continued.close();
+  std::filesystem::remove(path);
+}
+
+// The run's last messages, its end status among them, lost on the way (a
+// connection reset, a partition): the recorder, finding the stream quiet,
+// asks where the run is and takes the server's latest messages, so it ends
+// and marks what it missed, instead of waiting for ever.
+TEST(ClientRecord, AQuietStreamAsksForTheLatestAndALostEndIsRecovered) {
+  std::atomic<int> statuses{0};
+  FakeServer server(
+      [&](const v1::Request& request) {
+        v1::Reply reply = standard_handler(request);
+        if (!request.has_status() || statuses.fetch_add(1) == 0) return reply;  // first: running, nothing yet
+        reply.mutable_runs(0)->set_phase(v1::RUN_PHASE_STOPPED);
+        reply.mutable_runs(0)->set_step(900);
+        if (request.status().latest()) {
+          reply.add_latest_messages(message("trace", 9).SerializeAsString());
+          v1::StreamMessage stopped = status_message(4, v1::RunStatus::STOPPED);
+          stopped.mutable_header()->set_step(900);  // the run's last step, as its trace 9's
+          reply.add_latest_messages(stopped.SerializeAsString());
+        }
+        return reply;
+      },
+      [] {
+        FakeServer::Publication p;
+        p.emplace_back("run-7/status", status_message(1, v1::RunStatus::STARTED));
+        for (std::uint64_t s = 1; s <= 3; ++s) p.emplace_back("run-7/trace", message("trace", s));
+        return p;  // and nothing more: traces 4-8, statuses 2-3 and the STOPPED are lost
+      });
+  const auto path = temp_path("record-lost-end.h5");
+  const auto started = std::chrono::steady_clock::now();
+  const Result r = cli(with(server, {"record", "run-7", "-o", path.string()}));
+  EXPECT_EQ(r.code, 0) << r.err;
+  EXPECT_LT(std::chrono::steady_clock::now() - started, std::chrono::seconds(20));
+  const chute_files::h5::File file = chute_files::h5::open_file(path.string());
+  EXPECT_EQ(read_all<std::uint64_t>(file, "/traces/sequence", H5T_NATIVE_UINT64),
+            (std::vector<std::uint64_t>{1, 2, 3, 9}));
+  EXPECT_EQ(read_all<std::uint64_t>(file, "/gaps/trace", H5T_NATIVE_UINT64),
+            (std::vector<std::uint64_t>{4, 8}));
+  EXPECT_EQ(read_all<std::uint64_t>(file, "/gaps/status", H5T_NATIVE_UINT64),
+            (std::vector<std::uint64_t>{2, 3}));
+  const std::vector<std::int32_t> events = read_all<std::int32_t>(file, "/status/event", H5T_NATIVE_INT32);
+  ASSERT_FALSE(events.empty());
+  EXPECT_EQ(events.back(), v1::RunStatus::STOPPED);
+  std::filesystem::remove(path);
+}
+
 // chutectl inspect reads checkpoints and snapshot series without the engine
 // (from the layout chute_io writes): the numbers it prints are the state's.
 TEST(ClientInspect, SummarisesACheckpointAndASnapshotSeries) {

@@ -1,5 +1,6 @@
 #include "chute_client/record.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "chute/v1/run.pb.h"
@@ -10,6 +11,12 @@
 #include "chute_scenejson/scene_json.hpp"
 
 namespace chute::client {
+
+namespace {
+// How long the stream may be quiet before the server is asked whether
+// something was missed (runs that integrate send traces many times a second).
+constexpr auto kQuietBeforeAsking = std::chrono::seconds(5);
+}  // namespace
 
 int record_run(const Session& session, const RecordOptions& options) {
   if (options.until != "finished" && options.until != "steady" && options.until != "rest")
@@ -35,7 +42,27 @@ int record_run(const Session& session, const RecordOptions& options) {
   // holds for it (its latest messages) and stop when the stream is quiet.
   const bool already_ended = info.phase() == v1::RUN_PHASE_FINISHED ||
                              info.phase() == v1::RUN_PHASE_STOPPED || info.phase() == v1::RUN_PHASE_FAILED;
-  auto quiet_since = std::chrono::steady_clock::now();
+  auto quiet_since = std::chrono::steady_clock::now(), asked = quiet_since;
+  std::int64_t last_step = info.step();
+  // A stream quiet for long may have lost what came last (a connection
+  // reset or a partition, while the run went on or ended: its end status
+  // too, after which nothing more comes). The server is asked where the
+  // run is, and where it has gone further, for its latest messages, which
+  // go on the recording (a gap before them is marked as such).
+  const auto catch_up = [&] {
+    try {
+      const v1::Reply now = commands.call(status_request(options.run_id));
+      if (!now.ok() || now.runs_size() < 1) return;
+      const v1::RunInfo& run = now.runs(0);
+      const bool ended = run.phase() == v1::RUN_PHASE_FINISHED || run.phase() == v1::RUN_PHASE_STOPPED ||
+                         run.phase() == v1::RUN_PHASE_FAILED;
+      if (!ended && run.step() <= last_step) return;  // held or queued: nothing was missed
+      const v1::Reply latest = commands.call(status_with_latest_request(options.run_id));
+      if (latest.ok()) stream.take_latest(latest);
+    } catch (const ClientError&) {
+      // Not reachable now either: asked again at the next quiet interval.
+    }
+  };
 
   int code = kOk;
   std::ostream& err = *session.err;
@@ -43,10 +70,16 @@ int record_run(const Session& session, const RecordOptions& options) {
     if (interrupted().load() || (options.stop && options.stop->load())) break;
     std::optional<Received> received = stream.next(std::chrono::milliseconds(200));
     if (!received) {
-      if (already_ended && std::chrono::steady_clock::now() - quiet_since > std::chrono::seconds(1)) break;
+      const auto now = std::chrono::steady_clock::now();
+      if (already_ended && now - quiet_since > std::chrono::seconds(1)) break;
+      if (now - quiet_since > kQuietBeforeAsking && now - asked > kQuietBeforeAsking) {
+        asked = now;
+        catch_up();
+      }
       continue;
     }
     quiet_since = std::chrono::steady_clock::now();
+    last_step = std::max(last_step, received->message.header().step());
     recorder.write(*received);
     if (options.ready) options.ready->store(true);
     const v1::StreamMessage& m = received->message;

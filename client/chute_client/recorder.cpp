@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <vector>
@@ -301,12 +302,21 @@ struct Recorder::Impl {
   }
 };
 
-Recorder::Recorder(const std::string& path, bool append) {
+Recorder::Recorder(const std::string& path, bool append) : path_(path) {
+  if (!append) part_path_ = path + ".part";
   try {
-    impl_ = std::make_unique<Impl>(path, append);
+    impl_ = std::make_unique<Impl>(append ? path : part_path_, append);
   } catch (const chute_files::Error& e) {
     throw ClientError(kUsage, "cannot record to " + path + ": " + e.what());
   }
+}
+
+void Recorder::take_name() {
+  if (part_path_.empty()) return;
+  std::error_code error;
+  std::filesystem::rename(part_path_, path_, error);
+  if (error) throw ClientError(kUsage, "cannot record to " + path_ + ": " + error.message());
+  part_path_.clear();
 }
 
 Recorder::~Recorder() = default;
@@ -316,6 +326,7 @@ void Recorder::set_run(const std::string& run_id, const std::string& scene_json)
   h5::write_string_dataset(impl_->file, "scene", scene_json);
   describe_recording(impl_->file, CHUTE_VERSION);
   impl_->flush();
+  take_name();
 }
 
 void Recorder::write(const Received& received) { impl_->write(received); }
@@ -334,6 +345,7 @@ std::map<std::string, Recorder::LastMessage> Recorder::last_messages() const {
 void Recorder::close() {
   if (!impl_) return;
   impl_->flush();
+  take_name();
   impl_.reset();  // datasets and groups first, the file last (declared first)
 }
 

@@ -16,13 +16,17 @@ namespace chute::client {
 class Recorder {
  public:
   // Creates (truncates) the file, or with `append` opens a recording this
-  // class made, to continue it. Throws ClientError(kUsage) if it cannot.
+  // class made, to continue it. Throws ClientError(kUsage) if it cannot. A
+  // new file is made as `<path>.part` and takes its name once its layout
+  // and its run are written (set_run), so a recorder killed while making it
+  // leaves no half-made file that a continued campaign would try to append to.
   explicit Recorder(const std::string& path, bool append = false);
   ~Recorder();
   Recorder(const Recorder&) = delete;
   Recorder& operator=(const Recorder&) = delete;
 
-  // The run's id (a root attribute) and its complete Scene as JSON (/scene).
+  // The run's id (a root attribute) and its complete Scene as JSON (/scene);
+  // a new file is flushed and takes its name.
   void set_run(const std::string& run_id, const std::string& scene_json);
   // Appends a message (and the gap before it, if any) and flushes.
   void write(const Received& received);
@@ -36,8 +40,10 @@ class Recorder {
   void close();
 
  private:
+  void take_name();
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  std::string part_path_, path_;  // a new file's name while it is made, and its name
 };
 
 }  // namespace chute::client
