@@ -77,6 +77,34 @@ chute_test(test_protocol_repeat LIBS chute_server HDF5::HDF5)
 target_compile_definitions(test_protocol_repeat PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>"
   CHUTECTL_PATH="$<TARGET_FILE:chutectl>" CHUTE_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 add_dependencies(test_protocol_repeat chuted chutectl)
+# The campaign soak: many small points over two servers killed at random,
+# their client killed, their disk filled and freed (RELIABILITY.md). The
+# short one is in the default suite; the hour-long one runs on purpose:
+#   ctest --test-dir build -L soak
+add_executable(test_campaign_soak test_campaign_soak.cpp)
+target_link_libraries(test_campaign_soak PRIVATE chute_engine chute_warnings GTest::gtest_main chute_server)
+target_compile_definitions(test_campaign_soak PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>"
+  CHUTECTL_PATH="$<TARGET_FILE:chutectl>")
+add_dependencies(test_campaign_soak chuted chutectl)
+add_test(NAME CampaignSoak.Short COMMAND test_campaign_soak)
+set_tests_properties(CampaignSoak.Short PROPERTIES LABELS service TIMEOUT 300
+  ENVIRONMENT "OMP_NUM_THREADS=1;CHUTE_CAMPAIGN_SOAK_POINTS=8;CHUTE_CAMPAIGN_SOAK_VARIANTS=3;CHUTE_CAMPAIGN_SOAK_EVERY=1")
+add_test(NAME CampaignSoak.Hour COMMAND nice -n 15 $<TARGET_FILE:test_campaign_soak>)
+set_tests_properties(CampaignSoak.Hour PROPERTIES LABELS soak TIMEOUT 14400 RUN_SERIAL TRUE
+  ENVIRONMENT "OMP_NUM_THREADS=1;CHUTE_CAMPAIGN_SOAK_SECONDS=3600;CHUTE_CAMPAIGN_SOAK_POINTS=120;CHUTE_CAMPAIGN_SOAK_VARIANTS=12;CHUTE_CAMPAIGN_SOAK_EVERY=8")
+# A campaign over two servers behind a faulty network (netfault/fault_proxy.py:
+# delay, held-back chunks, resets, a 30 s partition; RELIABILITY.md). About
+# 2 minutes, so not in the default suite: ctest --test-dir build -L netfault
+find_package(HDF5 REQUIRED COMPONENTS C)
+add_executable(test_netfault_campaign test_netfault_campaign.cpp)
+target_link_libraries(test_netfault_campaign PRIVATE chute_engine chute_warnings GTest::gtest_main chute_server
+  HDF5::HDF5)
+target_compile_definitions(test_netfault_campaign PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>"
+  CHUTECTL_PATH="$<TARGET_FILE:chutectl>" NETFAULT_PROXY="${CMAKE_CURRENT_SOURCE_DIR}/netfault/fault_proxy.py")
+add_dependencies(test_netfault_campaign chuted chutectl)
+add_test(NAME NetFault.Campaign COMMAND test_netfault_campaign)
+set_tests_properties(NetFault.Campaign PROPERTIES LABELS "netfault;soak" TIMEOUT 1200 RUN_SERIAL TRUE
+  ENVIRONMENT OMP_NUM_THREADS=1)
 # A campaign over two servers, a killed client and a killed server.
 chute_test(test_campaign LIBS chute_server HDF5::HDF5)
 target_compile_definitions(test_campaign PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>"
