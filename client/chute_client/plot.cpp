@@ -29,7 +29,8 @@ std::string package_dir() {
   if (std::string set = environment_or("CHUTE_PYTHON_PATH", ""); !set.empty()) return set;
   std::error_code ignored;
   const std::filesystem::path exe = std::filesystem::read_symlink("/proc/self/exe", ignored);
-  const std::filesystem::path installed = exe.parent_path().parent_path() / "lib" / "python3" / "dist-packages";
+  const std::filesystem::path installed =
+      exe.parent_path().parent_path() / "lib" / "python3" / "dist-packages";
   if (!exe.empty() && std::filesystem::exists(installed / "chute" / "plot.py", ignored))
     return installed.string();
   return CHUTE_PYTHON_DIR;
