@@ -1,12 +1,17 @@
 """docs/reproduction.md's onset section (theta_m, the static heights), from
-the committed summaries in campaigns/results/onset/ (made by
-campaigns/report.py). Heights poured with several seeds are averaged, with
-the standard error of the mean over the seeds as the error."""
+the committed summaries in campaigns/results/onset/ (poured piles) and
+campaigns/results/onset_flowed/ (the paper's procedure: piles that flowed
+and were brought to rest), made by campaigns/report.py. Heights poured with
+several seeds are averaged, with the standard error of the mean over the
+seeds as the error. Each theta_m is set beside this project's theta_r at its
+static height (the flow line's eq. 7 fit), and one below it is flagged: a
+pile cannot start flowing below the tilt at which a flowing one stops."""
 from types import SimpleNamespace
 
 from report_common import load_summaries
 
 from chute.analysis import criteria
+from chute.analysis.flowline import theta_r
 from chute.analysis.stats import combine
 
 NAME = "onset"
@@ -66,7 +71,48 @@ def early_text(early, points):
             "not flow; theta_m is where motion grows and lasts.")
 
 
-def section(points):
+def theta_r_at(fit, h):
+    return None if fit is None or h is None else float(theta_r(h, fit.theta_1, fit.theta_2, fit.length))
+
+
+def below_theta_r(rows):
+    """Where theta_m lies below theta_r: (N, kind, theta_m, theta_r)."""
+    return [(n, kind, tm, tr) for n, kind, tm, tr in rows if tm is not None and tr is not None and tm < tr]
+
+
+def comparison_rows(poured, flowed, fit):
+    """(table rows, flag entries) of theta_m poured and flowed beside theta_r(static h)."""
+    pc, fc = combined(poured), combined(flowed)
+    table, flags = [], []
+    for n in sorted(set(pc) | set(fc)):
+        cells = [n]
+        for kind, c in (("poured", pc), ("flowed", fc)):
+            h, t3, _ = c.get(n, ((None, None, 0), (None, None, 0), (None, None, 0)))
+            tr = theta_r_at(fit, h[0])
+            cells += [fmt(h) if h[2] else "-", fmt(t3) if h[2] else "-", "-" if tr is None else f"{tr:.2f}"]
+            flags.append((n, kind, t3[0], tr))
+        table.append(cells)
+    return table, below_theta_r(flags)
+
+
+def flag_text(flags):
+    if not flags:
+        return "No theta_m lies below theta_r at its height."
+    parts = [f"N = {n} ({kind}: theta_m {tm:.2f} against theta_r {tr:.2f} deg)" for n, kind, tm, tr in flags]
+    return (f"theta_m lies below theta_r in {len(flags)} case{'' if len(flags) == 1 else 's'}, which is not "
+            "physical (a static pile would start to flow where a flowing one stops): " + "; ".join(parts) + ".")
+
+
+def flowed_text(flowed):
+    if not flowed:
+        return ("The paper's procedure (campaigns/onset_flowed.toml: flowed 10 tau at 30 deg, brought back to "
+                "0 deg at 0.5 deg per tau, relaxed, then the same ramp) has not run yet.")
+    return (f"The paper's procedure, {len(flowed)} piles (campaigns/onset_flowed.toml, seed "
+            f"{', '.join(sorted({str(s['settings']['seed']) for s in flowed}))}): each flowed 10 tau at 30 deg, "
+            "was brought back to 0 deg at 0.5 deg per tau and relaxed, then took the same ramp.")
+
+
+def section(points, flowed=(), fit=None):
     """The section's template and its values."""
     if not points:
         return {"template": "onset_not_run", "values": {}}
@@ -74,6 +120,7 @@ def section(points):
     seeds = sorted({s["settings"]["seed"] for s in points})
     early = [s for s in points if s["first_motion_tilt"] is not None
              and s["first_motion_tilt"] - s["ramp"]["start_tilt"] < criteria.EARLY_MOTION]
+    table, flags = comparison_rows(points, list(flowed), fit)
     return {"template": "onset", "values": {
         "base": st.get("base"), "length_x": st.get("length_x"), "length_y": st.get("length_y"),
         "accuracy": st.get("accuracy"), "time_step": st.get("time_step"), "seeds": ", ".join(map(str, seeds)),
@@ -81,9 +128,13 @@ def section(points):
         "sustained": points[0]["sustained_tau"],
         "level_low": exponent_text(criteria.ONSET_LEVELS[0]), "level_high": exponent_text(criteria.ONSET_LEVELS[1]),
         "rows": [[n, h[2], fmt(h), fmt(t3), fmt(t2)] for n, (h, t3, t2) in combined(points).items()],
-        "early": early_text(early, points)}}
+        "early": early_text(early, points), "flowed": flowed_text(list(flowed)), "comparison_rows": table,
+        "below_theta_r": flag_text(flags)}}
 
 
-def report(results):
-    points = sorted(load_summaries(results / "onset"), key=lambda s: s["settings"]["pile_count"])
-    return section(points), f"{len(points)} points", points
+def report(results, fit=None):
+    """`fit`: the flow line (eq. 7), for theta_r at each static height."""
+    order = lambda s: s["settings"]["pile_count"]  # noqa: E731
+    points = sorted(load_summaries(results / "onset"), key=order)
+    flowed = sorted(load_summaries(results / "onset_flowed"), key=order)
+    return section(points, flowed, fit), f"{len(points)} points, {len(flowed)} flowed", points

@@ -44,7 +44,7 @@ def compute(results, figures):
     sections = {}
     sections[flowline_report.NAME], said, fit, flow_points = flowline_report.report(results, figures)
     print(f"report: flow line: {said}")
-    sections[onset_report.NAME], said, onset_points = onset_report.report(results)
+    sections[onset_report.NAME], said, onset_points = onset_report.report(results, fit)
     print(f"report: onset: {said}")
     sections[stationarity_report.NAME], said, stationarity = stationarity_report.report(results)
     print(f"report: stationarity: {said}")

@@ -205,7 +205,8 @@ ONSET_SUSTAINED = criteria.ONSET_SUSTAINED  # [tau]
 
 
 def onset_summary(point, recording):
-    """A static pile tilted slowly: its static height, the ramp, the tilt of
+    """A static pile tilted slowly: its static height (over the rest since the
+    last tilt before the ramp), the last ramp (the one up), the tilt of
     first motion (above the run's rest level for 3 samples) and
     theta_m at each ONSET_LEVELS (None when it never started), both counted
     from the first moment the pile is at rest on the ramp."""
@@ -216,10 +217,17 @@ def onset_summary(point, recording):
     ramps = [c for c in rec.commands if c.kind == "set_tilt" and "ramp_rate_deg_per_tau" in c.request["set_tilt"]]
     if not ramps:
         raise ValueError(f"{recording}: no tilt ramp, nothing to take theta_m from")
-    ramp_at = ramps[0].applied_step * rec.time_step
+    # The last ramp is the one up to the onset (onset_flowed.toml first ramps
+    # a flowing pile down to rest).
+    ramp = ramps[-1]
+    ramp_at = ramp.applied_step * rec.time_step
     sample_dt = float(np.median(np.diff(t)))
     sustained = max(1, int(round(ONSET_SUSTAINED / sample_dt)))
-    before = t < ramp_at
+    # The static height: over the rest before the ramp, since the last tilt
+    # command before it (onset.toml: the 5 tau at 15 deg).
+    changes = [c.applied_step * rec.time_step for c in rec.commands
+               if c.kind == "set_tilt" and c.applied_step * rec.time_step < ramp_at]
+    before = (t < ramp_at) & (t >= (max(changes) if changes else -np.inf))
     # Motion left over from the step to the ramp's start (the pile settling
     # after an instant tilt) is not the onset: the ramp counts from the first
     # sample at which the pile is at rest on it.
@@ -229,8 +237,8 @@ def onset_summary(point, recording):
     return {
         "campaign": "onset", "point": point, "settings": settings_of(rec), "contact": rec.scene.get("contact", {}),
         "ramp": {"start_time": ramp_at, "start_tilt": float(rec.tilt_series([ramp_at])[0]),
-                 "rate_deg_per_tau": float(ramps[0].request["set_tilt"]["ramp_rate_deg_per_tau"]),
-                 "target": float(ramps[0].request["set_tilt"]["tilt_deg"])},
+                 "rate_deg_per_tau": float(ramp.request["set_tilt"]["ramp_rate_deg_per_tau"]),
+                 "target": float(ramp.request["set_tilt"]["tilt_deg"])},
         "static_height": float(np.mean(rec.traces["height"][before])) if before.any() else None,
         "settled_on_ramp_tilt": float(tilt[settled[0]]) if settled.size else None,
         "first_motion_tilt": onset_tilt(tilt[on_ramp], ke[on_ramp], rest_level),

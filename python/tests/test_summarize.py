@@ -16,13 +16,13 @@ import summarize  # noqa: E402
 DT = 2.5e-3
 
 
-def write_recording(path, scene, t, ke, commands, profiles=None):
+def write_recording(path, scene, t, ke, commands, profiles=None, height=None):
     with h5py.File(path, "w") as f:
         f["scene"] = json.dumps(scene)
         tr = f.create_group("traces")
         tr["time"] = t
         tr["kinetic_energy_per_particle"] = ke
-        tr["height"] = np.full_like(t, 10.0)
+        tr["height"] = np.full_like(t, 10.0) if height is None else height
         tr["mean_velocity_x"] = np.where(ke > 1e-4, 0.5, 0.0)
         tr["max_overlap_ratio"] = np.full_like(t, 0.01)
         c = f.create_group("commands")
@@ -62,6 +62,29 @@ class OnsetSummaryTest(unittest.TestCase):
         self.assertAlmostEqual(s["theta_m"]["0.01"], 25.0, delta=0.01)
         self.assertEqual(s["static_height"], 10.0)
         self.assertEqual(s["settings"]["pile_count"], 1000)
+
+    def test_a_flowed_pile_takes_the_last_ramp_and_the_rest_before_it(self):
+        """onset_flowed.toml: flowing at 30 deg (dilated, h = 12), ramped down
+        to 0 at 0.5 deg / tau, at rest (h = 10) at 15 deg, then ramped up from
+        130 tau: the ramp is the last one, the static height the rest's."""
+        t = np.arange(0.1, 500.0 + 1e-9, 0.1)
+        tilt = np.where(t < 130.0, 15.0, np.minimum(15.0 + 0.05 * (t - 130.0), 34.0))
+        ke = np.where(t < 80.0, 0.3, 1e-6)
+        ke[tilt >= 26.0] = 0.5
+        height = np.where(t < 80.0, 12.0, 10.0)
+        scene = {"time_step": DT, "tilt_deg": 0.0, "pile_count": "1000", "seed": "1", "accuracy": "fast"}
+        commands = [(5.0, {"set_tilt": {"tilt_deg": 30.0}}),
+                    (15.0, {"set_tilt": {"tilt_deg": 0.0, "ramp_rate_deg_per_tau": 0.5}}),
+                    (125.0, {"set_tilt": {"tilt_deg": 15.0}}),
+                    (130.0, {"set_tilt": {"tilt_deg": 34.0, "ramp_rate_deg_per_tau": 0.05}})]
+        with tempfile.TemporaryDirectory() as tmp:
+            path = pathlib.Path(tmp) / "flowed.h5"
+            write_recording(path, scene, t, ke, commands, height=height)
+            s = summarize.onset_summary("flowed-n1000", str(path))
+        self.assertAlmostEqual(s["ramp"]["start_time"], 130.0)
+        self.assertAlmostEqual(s["ramp"]["rate_deg_per_tau"], 0.05)
+        self.assertEqual(s["static_height"], 10.0)
+        self.assertAlmostEqual(s["theta_m"]["0.001"], 26.0, delta=0.01)
 
     def test_a_run_without_a_ramp_is_refused(self):
         t = np.arange(0.1, 50.0, 0.1)
