@@ -33,16 +33,16 @@ class StopRuleTest(unittest.TestCase):
         self.assertEqual((falling.verdict, falling.stopped), (MARGINAL, True))
         self.assertIn("decelerating", falling.reason)
 
-    def test_a_deceleration_is_marginal_on_its_way_to_rest_and_says_its_significance(self):
+    def test_a_deceleration_far_above_rest_is_marginal_flowing_and_says_its_significance(self):
         ke = 500 * REST
         significant = stop_verdict(ke, trend=-1.0, kinetic_error=0.01 * ke)
-        self.assertEqual((significant.verdict, significant.stopped), (MARGINAL, True))
+        self.assertEqual((significant.verdict, significant.stopped), (MARGINAL, False))
         self.assertNotIn("noise", significant.reason)
         noisy = stop_verdict(ke, trend=-1.0, kinetic_error=1.0 * ke)
-        self.assertEqual((noisy.verdict, noisy.stopped), (MARGINAL, True))
+        self.assertEqual((noisy.verdict, noisy.stopped), (MARGINAL, False))
         self.assertIn("within its noise", noisy.reason)
         unknown = stop_verdict(ke, trend=-1.0)
-        self.assertEqual((unknown.verdict, unknown.stopped), (MARGINAL, True))
+        self.assertEqual((unknown.verdict, unknown.stopped), (MARGINAL, False))
         mild = stop_verdict(ke, trend=-0.5 * criteria.TREND, kinetic_error=0.01 * ke)
         self.assertEqual(mild.verdict, FLOWING)
         rising = stop_verdict(ke, trend=+2.0, kinetic_error=0.01 * ke)

@@ -7,10 +7,12 @@ particle is within a factor of criteria.MARGINAL_FACTOR of the rest level
 shown, or it was still decelerating (its fitted change over the window
 beyond criteria.TREND of its mean, significant or not: a deceleration
 beyond that has not come to rest either way). A marginal verdict keeps a
-provisional call (the side of the rest level it is on; a pile decelerating
-is on its way to rest, as the campaigns' own rule called it), which the flow line
-uses, and whose flip gives the flow line's sensitivity to it; holding the
-pile longer at that tilt is what settles it.
+provisional call, which the flow line uses and whose flip gives the flow
+line's sensitivity to it: the side of the rest level it is on, except that
+a pile within the factor and still decelerating is on its way to rest (a
+decelerating pile far above the rest level flows now: held longer, such
+piles went either way). Holding the pile longer at that tilt is what
+settles it.
 
 Units: kinetic energy per particle in m g d.
 """
@@ -81,10 +83,11 @@ def stop_verdict(kinetic, came_to_rest=True, trend=None, kinetic_error=None,
                            f"{level:.2f} times the rest level, within a factor of {factor:g}"
                            + (f", and decelerating ({100 * trend:+.0f} % over the window)" if decelerating else ""))
     if decelerating:
-        # On its way to rest, as far as the run shows: called stopped, and
-        # marginal because it has not come to rest (significant or not).
+        # Far above the rest level it flows now, whatever it will do: called
+        # flowing, and marginal because it may yet stop (held longer, the
+        # piles of this kind went either way).
         z = trend_z(trend, kinetic, kinetic_error)
         said = "" if z is None else (f", {z:.1f} sigma" + ("" if z <= -criteria.TREND_Z else ", within its noise"))
-        return StopVerdict(MARGINAL, True, f"{level:.3g} times the rest level and decelerating "
-                                           f"({100 * trend:+.0f} % over the window{said})")
+        return StopVerdict(MARGINAL, False, f"{level:.3g} times the rest level and decelerating "
+                                            f"({100 * trend:+.0f} % over the window{said})")
     return StopVerdict(FLOWING, False, f"flowing ({level:.3g} times the rest level)")
