@@ -191,13 +191,25 @@ def section(groups):
                     f"{pts[n]['height']['mean']:.1f}, {pts[n]['state'].replace('_', ' ')}" if n in pts else "-"
                     for n in (300, 500, 700, 1000, 1400, 2000, 3000)])
     scored, unranked = ranked(groups)
+    verdicts = [stop_test_verdict(s) for tilts in groups.values() for pts in tilts.values() for s in pts]
     return {"length_x": st.get("length_x"), "length_y": st.get("length_y"), "accuracy": st.get("accuracy"),
+            "factor": criteria.MARGINAL_FACTOR, "marginal": marginal_text(verdicts),
             "time_step": st.get("time_step"), "seed": st.get("seed"), "rest": criteria.REST_KINETIC_ENERGY,
             "trend_percent": 100 * criteria.TREND, "paper_h_stop_24": paper_h_stop(24.0),
             "paper_h_stop_22": paper_h_stop(22.0), "paper_beta": PAPER["beta_surface"], "rows": rows,
             "caveats": "Caveats: " + "; ".join(notes) + "." if notes else "",
             "closest": closest_text(scored), "unranked": unranked_text(unranked),
             "speeds": speeds_text(scored, standard_speeds(groups)), "pile_rows": pile_rows}
+
+
+def marginal_text(verdicts):
+    """How many of the section's stop verdicts are marginal, and so provisional."""
+    marginal = sum(v.marginal for v in verdicts)
+    if not marginal:
+        return f"None of the {len(verdicts)} stop verdicts is marginal."
+    return (f"{marginal} of the {len(verdicts)} stop verdicts are marginal (most of them still decelerating after "
+            "their 300 tau): their calls are provisional, and the brackets that rest on them move when they are "
+            "held longer.")
 
 
 def seed_spread(groups, seeds):
