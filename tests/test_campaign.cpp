@@ -78,26 +78,8 @@ std::size_t run_dirs(const std::filesystem::path& dir) {
   return n;
 }
 
-std::string port_of(const std::string& endpoint) { return endpoint.substr(endpoint.rfind(':') + 1); }
-
 // Two ports p, p + 1 free for a server's commands and stream.
-std::string free_pair() {
-  for (int attempt = 0; attempt < 50; ++attempt) {
-    zmq::context_t probe;
-    zmq::socket_t a(probe, zmq::socket_type::rep);
-    a.bind("tcp://127.0.0.1:*");
-    const int port = std::stoi(port_of(a.get(zmq::sockopt::last_endpoint)));
-    zmq::socket_t b(probe, zmq::socket_type::rep);
-    try {
-      b.bind("tcp://127.0.0.1:" + std::to_string(port + 1));
-    } catch (const zmq::error_t&) {
-      continue;
-    }
-    return std::to_string(port);
-  }
-  ADD_FAILURE() << "no two adjacent free ports";
-  return "0";
-}
+std::string free_pair() { return std::to_string(free_port_pair()); }
 
 TEST(Campaign, SurvivesAKilledClientAndAKilledServerAndRunsEveryPointOnce) {
   const auto dir = temp_dir("chute-campaign");

@@ -99,25 +99,6 @@ int log_write_failures(const std::filesystem::path& log) {
 
 std::string endpoint(int port) { return "tcp://127.0.0.1:" + std::to_string(port); }
 
-// Two ports p, p + 1 free (chutectl's --servers host:port names both).
-int free_pair() {
-  for (int attempt = 0; attempt < 50; ++attempt) {
-    zmq::context_t probe;
-    zmq::socket_t a(probe, zmq::socket_type::rep), b(probe, zmq::socket_type::rep);
-    a.bind("tcp://127.0.0.1:*");
-    const std::string last = a.get(zmq::sockopt::last_endpoint);
-    const int port = std::stoi(last.substr(last.rfind(':') + 1));
-    try {
-      b.bind(endpoint(port + 1));
-    } catch (const zmq::error_t&) {
-      continue;
-    }
-    return port;
-  }
-  ADD_FAILURE() << "no two adjacent free ports";
-  return 0;
-}
-
 // Fills the file system that holds `file` to the last byte.
 void fill(const std::filesystem::path& file) {
   std::ofstream out(file, std::ios::binary);
@@ -199,7 +180,7 @@ class CampaignSoak : public ::testing::Test {
     const auto out = dir_ / "reference";
     const auto file = dir_ / "reference.toml";
     std::ofstream(file) << campaign_text("soak-reference", out.string(), 0, variants, true);
-    SoakServer server{free_pair(), dir_ / "reference-runs", dir_ / "reference-chuted.log", {}};
+    SoakServer server{free_port_pair(), dir_ / "reference-runs", dir_ / "reference-chuted.log", {}};
     server.start();
     Child client({kChutectl, "--quiet", "campaign", "run", file.string(), "--servers",
                   "127.0.0.1:" + std::to_string(server.port)},
@@ -247,7 +228,7 @@ TEST_F(CampaignSoak, KilledServersAndClientsAndAFullDiskLoseNothing) {
     std::ofstream(file) << campaign_text(name, out.string(), points, variants, false);
     std::array<SoakServer, 2> servers;
     for (int s = 0; s < 2; ++s) {
-      servers[s].port = free_pair();
+      servers[s].port = free_port_pair();
       servers[s].run_dir = disk_ / (name + "-runs-" + std::to_string(s));
       servers[s].log = dir_ / (name + "-chuted-" + std::to_string(s) + ".log");
       servers[s].start();

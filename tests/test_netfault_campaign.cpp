@@ -27,24 +27,6 @@ namespace {
 
 std::string endpoint(int port) { return "tcp://127.0.0.1:" + std::to_string(port); }
 
-int free_pair() {
-  for (int attempt = 0; attempt < 50; ++attempt) {
-    zmq::context_t probe;
-    zmq::socket_t a(probe, zmq::socket_type::rep), b(probe, zmq::socket_type::rep);
-    a.bind("tcp://127.0.0.1:*");
-    const std::string last = a.get(zmq::sockopt::last_endpoint);
-    const int port = std::stoi(last.substr(last.rfind(':') + 1));
-    try {
-      b.bind(endpoint(port + 1));
-    } catch (const zmq::error_t&) {
-      continue;
-    }
-    return port;
-  }
-  ADD_FAILURE() << "no two adjacent free ports";
-  return 0;
-}
-
 std::string campaign_text(const std::string& output) {
   return R"([campaign]
 name = "netfault"
@@ -144,7 +126,7 @@ TEST(NetFault, ACampaignOverFaultyNetworksRunsEveryPointOnceAndItsRecordingsReco
   const std::string output = (dir / "out").string();
   const std::string file = (dir / "netfault.toml").string();
   std::ofstream(file) << campaign_text(output);
-  std::array<int, 2> server_ports{free_pair(), free_pair()};
+  std::array<int, 2> server_ports{free_port_pair(), free_port_pair()};
   std::array<std::optional<Chuted>, 2> servers;
   std::array<Proxy, 2> proxies;
   for (int s = 0; s < 2; ++s) {
@@ -152,7 +134,7 @@ TEST(NetFault, ACampaignOverFaultyNetworksRunsEveryPointOnceAndItsRecordingsReco
                        (dir / ("runs-" + std::to_string(s))).string(),
                        std::vector<std::string>{"--max-runs", "1"}, CHUTED_PATH,
                        (dir / ("chuted-" + std::to_string(s) + ".log")).string());
-    proxies[s].port = free_pair();
+    proxies[s].port = free_port_pair();
     proxies[s].stats = dir / ("proxy-" + std::to_string(s) + ".json");
     proxies[s].start(server_ports[s]);
   }

@@ -126,6 +126,26 @@ inline std::pair<std::string, std::string> free_endpoints() {
   return endpoints;
 }
 
+// A port p with p and p + 1 both free on loopback: chutectl's --servers
+// host:port names a server's commands port and its stream port, the next.
+inline int free_port_pair() {
+  for (int attempt = 0; attempt < 50; ++attempt) {
+    zmq::context_t probe;  // of its own, as in free_endpoints
+    zmq::socket_t a(probe, zmq::socket_type::rep), b(probe, zmq::socket_type::rep);
+    a.bind("tcp://127.0.0.1:*");
+    const std::string last = a.get(zmq::sockopt::last_endpoint);
+    const int port = std::stoi(last.substr(last.rfind(':') + 1));
+    try {
+      b.bind("tcp://127.0.0.1:" + std::to_string(port + 1));
+    } catch (const zmq::error_t&) {
+      continue;
+    }
+    return port;
+  }
+  ADD_FAILURE() << "no two adjacent free ports";
+  return 0;
+}
+
 // The real chuted as a child process, with further options `extra`;
 // killed (SIGKILL) when destroyed. Its stderr goes to `stderr_file` if given.
 class Chuted {
