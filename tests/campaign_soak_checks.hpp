@@ -3,20 +3,34 @@
 // run directories once a campaign is done: which run each point got (by
 // its label, from the StartRun record), whether its event log is whole,
 // whether any command is in it twice, and the checksum of its final state.
+#include <google/protobuf/util/json_util.h>
+
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <set>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "chute/v1/campaign.pb.h"
 #include "chute_eventlog/event_log.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/state_checksum.hpp"
 
 namespace soak {
+
+// The campaign state chutectl keeps (JSON), as a message; empty when unreadable.
+inline chute::v1::CampaignState read_state(const std::filesystem::path& path) {
+  chute::v1::CampaignState state;
+  std::ifstream in(path);
+  std::stringstream text;
+  text << in.rdbuf();
+  (void)google::protobuf::util::JsonStringToMessage(text.str(), &state);
+  return state;
+}
 
 struct RunOnDisk {
   std::filesystem::path dir;

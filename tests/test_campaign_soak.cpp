@@ -72,15 +72,6 @@ std::string campaign_text(const std::string& name, const std::string& output, in
   return t.str();
 }
 
-chute::v1::CampaignState read_state(const std::filesystem::path& path) {
-  chute::v1::CampaignState state;
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  (void)google::protobuf::util::JsonStringToMessage(text.str(), &state);
-  return state;
-}
-
 const char* program(const char* variable, const char* built) {
   const char* other = std::getenv(variable);
   return other && *other ? other : built;
@@ -264,7 +255,7 @@ TEST_F(CampaignSoak, KilledServersAndClientsAndAFullDiskLoseNothing) {
         full_until.reset();
       }
       if (auto status = client->wait_for(std::chrono::milliseconds(0))) {
-        const chute::v1::CampaignState state = read_state(out / "campaign-state.json");
+        const chute::v1::CampaignState state = soak::read_state(out / "campaign-state.json");
         int settled = 0;
         for (const auto& p : state.points()) {
           ASSERT_NE(p.status(), chute::v1::CampaignPointState::FAILED)
@@ -318,7 +309,7 @@ TEST_F(CampaignSoak, KilledServersAndClientsAndAFullDiskLoseNothing) {
     f.points += points;
 
     // Every point once, whole, with the undisturbed run's final state.
-    const chute::v1::CampaignState state = read_state(out / "campaign-state.json");
+    const chute::v1::CampaignState state = soak::read_state(out / "campaign-state.json");
     const auto runs = soak::runs_by_label({servers[0].run_dir, servers[1].run_dir});
     EXPECT_EQ(runs.size(), static_cast<std::size_t>(points)) << name << ": runs on disk";
     for (const auto& p : state.points()) {

@@ -66,15 +66,6 @@ vary = { tilt_deg = [18, 19] }
 )";
 }
 
-chute::v1::CampaignState read_state(const std::filesystem::path& path) {
-  chute::v1::CampaignState state;
-  std::ifstream in(path);
-  std::stringstream text;
-  text << in.rdbuf();
-  (void)google::protobuf::util::JsonStringToMessage(text.str(), &state);
-  return state;
-}
-
 // Messages a recording lists as missed (/gaps/<kind>: n x 2 first, last).
 std::uint64_t missed(const std::string& recording) {
   const hid_t file = H5Fopen(recording.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
@@ -147,7 +138,7 @@ TEST(NetFault, ACampaignOverFaultyNetworksRunsEveryPointOnceAndItsRecordingsReco
   const auto state_file = std::filesystem::path(output) / "campaign-state.json";
   const auto running = [&](int at_least) {
     int n = 0;
-    const chute::v1::CampaignState now = read_state(state_file);
+    const chute::v1::CampaignState now = soak::read_state(state_file);
     for (const auto& p : now.points())
       n += p.status() == chute::v1::CampaignPointState::DONE ||
            (p.status() == chute::v1::CampaignPointState::RUNNING && p.next_step() >= 3);
@@ -175,7 +166,7 @@ TEST(NetFault, ACampaignOverFaultyNetworksRunsEveryPointOnceAndItsRecordingsReco
   for (auto& p : proxies) p.process->send(SIGTERM);
   std::this_thread::sleep_for(1500ms);
 
-  const chute::v1::CampaignState state = read_state(state_file);
+  const chute::v1::CampaignState state = soak::read_state(state_file);
   const auto runs = soak::runs_by_label({dir / "runs-0", dir / "runs-1"});
   EXPECT_EQ(runs.size(), static_cast<std::size_t>(state.points_size())) << "runs made";
   std::uint64_t gaps = 0;
