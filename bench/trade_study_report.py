@@ -368,6 +368,7 @@ def main():
     w("- The speed-up lags the step ratio: a larger step needs a larger skin to keep the list")
     w("  rebuilds rare, and a larger skin more candidate pairs per step.")
     w("")
+    lines.extend(hinge_section(Path(__file__).resolve().parent.parent / "docs" / "reproduction" / "results.json"))
     if seconds and points:
         figure = Path(args.out) / "speed-accuracy.png"
         plot(points, seconds["paper"], figure)
@@ -378,6 +379,23 @@ def main():
     with open(out, "w") as f:
         f.write(text)
     print(text)
+
+
+def hinge_section(results_path):
+    """The verdicts near a threshold at both settings, as docs/reproduction.md
+    has them (campaigns/report.py's results file, from campaigns/stops_paper.toml)."""
+    out = ["## Where a verdict hinges: `fast` against the paper's setting", ""]
+    section = json.loads(results_path.read_text()).get("paper_checks") if results_path.exists() else None
+    if section is None or section["template"] != "paper_checks":
+        return out + ["Not run yet: `campaigns/run.sh stops_paper`, then `/usr/bin/python3 campaigns/report.py`.", ""]
+    v = section["values"]
+    out += [f"The marginal stop tests held {v['held']} tau at each setting, from docs/reproduction.md's section",
+            "of the same name (campaigns/stops_paper.toml; verdicts by chute.analysis.stop_rule, kinetic energy",
+            "per particle in m g d over the last two thirds of the hold):", "",
+            "| N | tilt [deg] | `fast`, 300 tau | `fast`, held 1000 tau | `fast`, held: KE | `paper`, held | `paper`, held: KE |",
+            "|---:|---:|---|---|---:|---|---:|"]
+    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in v["rows"]]
+    return out + ["", v["differences"], ""]
 
 
 def plot(points, paper_seconds, path):

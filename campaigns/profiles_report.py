@@ -18,6 +18,7 @@ from report_common import Row, as_array, load_summaries, pyplot, save_figure
 from scipy import stats
 
 from chute.analysis import criteria
+from chute.analysis.flowline import theta_r
 from chute.analysis.profiles import bulk_bins, bulk_constancy, fit_bagnold, fit_power_law, linearity
 
 NAME = "profiles"
@@ -442,7 +443,7 @@ def avalanches_text(lull_rows):
             + ". The paper describes such flow near theta_r without numbers to set beside these.")
 
 
-def section(route_a, route_b, collapse, lull_rows, settings):
+def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None):
     """The section's template and its values."""
     first = (route_a or route_b)[0]
     every = list({r["point"]: r for r in route_a + route_b}.values())
@@ -458,7 +459,8 @@ def section(route_a, route_b, collapse, lull_rows, settings):
               "route_b_tilts": spread([r["tilt"] for r in route_b]), "bagnold_range": range_text(BAGNOLD_RANGE),
               "rheology_range": range_text(RHEOLOGY_RANGE), "bulk_range": BULK_TEXT,
               "drifting": drifting_text(every), "route_a_rows": table(route_a, "A"),
-              "route_b_rows": table(route_b, "B"), **bullets(route_a, route_b, collapse)}
+              "route_b_rows": table(route_b, "B"), **bullets(route_a, route_b, collapse),
+              "route_b_rheology": route_b_rheology_text(rheology_b)}
     if not lull_rows:
         return {"template": "profiles_no_lulls", "values": values}
     values.update({"quiet": QUIET, "quiet_over_rest": QUIET / criteria.REST_KINETIC_ENERGY,
@@ -469,6 +471,88 @@ def section(route_a, route_b, collapse, lull_rows, settings):
                         f"{st['skewness']:+.2f} ± {st['skewness_error']:.2f}",
                         f"{100 * st['lulls']:.0f} ± {100 * st['lulls_error']:.0f} %"] for s, st in lull_rows]})
     return {"template": NAME, "values": values}
+
+
+def route_b_rheology(route_b, fit):
+    """Fig. 14: route B's strain rate over (theta - theta_r) against -sigma_xz.
+
+    Each tilt's strain rate is fitted as c (-sigma_xz)^q over the rheology
+    bins; its scaled rate at one stress common to every tilt (the geometric
+    middle of the stresses they share) is then c sigma_ref^q / (theta - theta_r),
+    theta_r taken at the pile's own height from our flow line. The paper: the
+    curves collapse for theta - theta_r >~ 1 deg, the one closest to theta_r
+    departs. None without a flow line or with fewer than three fitted tilts."""
+    if fit is None:
+        return None
+    curves = []
+    for r in route_b:
+        rheo = bulk_bins(r["z"], r["h"], *RHEOLOGY_RANGE)
+        stress, rate, rate_error = (r["mean"]["shear_stress"][rheo], r["mean"]["strain_rate"][rheo],
+                                    r["error"]["strain_rate"][rheo])
+        try:
+            law = fit_power_law(stress, rate, rate_error)
+        except (ValueError, np.linalg.LinAlgError):
+            continue
+        above = r["tilt"] - float(theta_r(r["h"], fit.theta_1, fit.theta_2, fit.length))
+        ok = (stress > 0) & (rate > 0)
+        curves.append({"tilt": r["tilt"], "h": r["h"], "state": r["state"], "above": above, "law": law,
+                       "low": float(stress[ok].min()), "high": float(stress[ok].max())})
+    if len(curves) < 3 or any(c["above"] <= 0 for c in curves):
+        return None
+    low, high = max(c["low"] for c in curves), min(c["high"] for c in curves)
+    reference = float(np.sqrt(low * high)) if high > low else float(np.median([c["low"] for c in curves]))
+    for c in curves:
+        c["scaled"] = c["law"].prefactor * reference ** c["law"].exponent / c["above"]
+    far = [c for c in curves if c["above"] >= criteria.ROUTE_B_COLLAPSE_MARGIN]
+    mean_far = float(np.mean([c["scaled"] for c in far])) if far else None
+    spread_far = float(np.std([c["scaled"] for c in far], ddof=1) / mean_far) if len(far) > 1 else None
+    return {"curves": sorted(curves, key=lambda c: -c["tilt"]), "reference": reference,
+            "shared": high > low, "far_mean": mean_far, "far_spread": spread_far}
+
+
+def route_b_rheology_text(rb):
+    if rb is None:
+        return ("- **Route B's rheology scaled by theta - theta_r** (Fig. 14): not made (no flow line, or fewer "
+                "than three route-B tilts fitted).")
+    margin = criteria.ROUTE_B_COLLAPSE_MARGIN
+    cells = "; ".join(f"{c['tilt']:g} deg (theta - theta_r = {c['above']:.2f}, {c['state']}): "
+                      f"{c['scaled']:.3g}" for c in rb["curves"])
+    near = [c for c in rb["curves"] if c["above"] < margin]
+    text = (f"- **Route B's rheology scaled by theta - theta_r** (Fig. 14; N = {ROUTE_B_N}, theta_r at each pile's "
+            f"height from our flow line): the strain rate over (theta - theta_r) [1 / (tau deg)] at -sigma_xz = "
+            f"{rb['reference']:.3g} m g / d^2 (from c (-sigma_xz)^q fitted to each tilt over the rheology range"
+            f"{'' if rb['shared'] else '; the tilts share no stress range, so this is an extrapolation'}) is "
+            f"{cells}.")
+    if rb["far_spread"] is not None:
+        text += (f" The tilts at least {margin:g} deg above theta_r spread by {100 * rb['far_spread']:.0f} % "
+                 "(standard deviation over mean)")
+        if near:
+            text += ("; closer to theta_r, " + ", ".join(
+                f"{c['tilt']:g} deg lies at {c['scaled'] / rb['far_mean']:.2f} times their mean" for c in near))
+        text += (". The paper finds the curves collapse for theta - theta_r >~ 1 deg and the closest departs; "
+                 + ("the same holds here" if near and rb["far_spread"] < criteria.ROUTE_B_COLLAPSE_SPREAD
+                    and all(abs(c["scaled"] / rb["far_mean"] - 1.0) > 2 * rb["far_spread"] for c in near)
+                    else "that is not what these numbers show") + ".")
+    return text
+
+
+def route_b_rheology_figure(route_b, rb, path):
+    plt = pyplot()
+    above = {c["tilt"]: c["above"] for c in rb["curves"]}
+    fig, ax = plt.subplots(figsize=(5.5, 4.2), dpi=110)
+    for r in route_b:
+        if r["tilt"] not in above:
+            continue
+        rheo = bulk_bins(r["z"], r["h"], *RHEOLOGY_RANGE)
+        ax.loglog(r["mean"]["shear_stress"][rheo], r["mean"]["strain_rate"][rheo] / above[r["tilt"]], ".-", ms=4,
+                  label=f"{r['tilt']:g} deg (theta - theta_r = {above[r['tilt']]:.1f})")
+    ax.axvline(rb["reference"], color="grey", lw=0.5, ls="--")
+    ax.set_xlabel("-sigma_xz [m g / d^2]")
+    ax.set_ylabel("strain rate / (theta - theta_r) [1 / (tau deg)]")
+    ax.set_title(f"route B, N = {ROUTE_B_N} (Fig. 14)", fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which="both")
+    save_figure(fig, path)
 
 
 def collapse_of(route_a):
@@ -495,7 +579,8 @@ def collapse_of(route_a):
             "chi2": float(np.sum(w * (a[:, 0] - mean) ** 2)) / (len(a) - 1)}
 
 
-def report(results_dir, figures):
+def report(results_dir, figures, fit=None):
+    """`fit`: the flow line (eq. 7), for theta_r of route B's pile (Fig. 14)."""
     points = load_summaries(results_dir / "froude")
     a_points, b_points = routes(points)
     if not a_points and not b_points:
@@ -506,6 +591,9 @@ def report(results_dir, figures):
     family_figure(route_a, "A", figures / "profiles_route_a.png")
     family_figure(route_b, "B", figures / "profiles_route_b.png")
     collapse_figure(route_a, figures / "bagnold_collapse.png")
+    rheology_b = route_b_rheology(route_b, fit)
+    if rheology_b is not None:
+        route_b_rheology_figure(route_b, rheology_b, figures / "route_b_rheology.png")
     # Near theta_r: route A's thinnest pile, route B's two lowest tilts, every
     # flowing point of the grid whose kinetic energy fluctuates by the flow
     # state's avalanche criterion; and a flow far from theta_r for reference.
@@ -518,7 +606,7 @@ def report(results_dir, figures):
         kinetic_figure(near, figures / "intermittency.png")
     settings = (a_points or b_points)[0]["settings"]
     said = f"route A {len(route_a)} piles, route B {len(route_b)} tilts"
-    return section(route_a, route_b, collapse, lull_rows, settings), said, {"rows": table_rows(route_a, route_b, {s["point"]: s for s in points})}
+    return section(route_a, route_b, collapse, lull_rows, settings, rheology_b), said, {"rows": table_rows(route_a, route_b, {s["point"]: s for s in points})}
 
 
 def table_rows(route_a, route_b, summaries):

@@ -25,13 +25,14 @@ import flowline_report  # noqa: E402
 import froude_report  # noqa: E402
 import longbase_report  # noqa: E402
 import onset_report  # noqa: E402
+import paper_checks_report  # noqa: E402
 import profiles_report  # noqa: E402
 import stationarity_report  # noqa: E402
 import table_report  # noqa: E402
 import template  # noqa: E402
 from report_common import ROOT, load_summaries, plain  # noqa: E402
 
-ORDER = ("table", "flowline", "onset", "froude", "stationarity", "profiles", "longbase", "bases")
+ORDER = ("table", "flowline", "onset", "froude", "stationarity", "profiles", "longbase", "bases", "paper_checks")
 
 
 def block(name, body):
@@ -52,7 +53,7 @@ def compute(results, figures):
     sections[froude_report.NAME], said, froude = froude_report.report(results, figures, fit, flow_points,
                                                                       onset_points, passes)
     print(f"report: flow rule: {said}")
-    sections[profiles_report.NAME], said, profiles = profiles_report.report(results, figures)
+    sections[profiles_report.NAME], said, profiles = profiles_report.report(results, figures, fit)
     print(f"report: profiles: {said}")
     thickest = max(onset_report.combined(onset_points).items(), default=(None, None))[1]
     sections[longbase_report.NAME], said, longbase = longbase_report.report(
@@ -60,6 +61,8 @@ def compute(results, figures):
     print(f"report: long base: {said}")
     sections[bases_report.NAME], said, base_groups = bases_report.report(results)
     print(f"report: bases: {said}")
+    sections[paper_checks_report.NAME], said = paper_checks_report.report(results)
+    print(f"report: the paper's setting: {said}")
     # The summaries behind the flow line: the lowerings and the stop tests.
     flow_summaries = load_summaries(results / "flowline") + load_summaries(results / "stops")
     sections[table_report.NAME], _ = table_report.report(fit, flow_summaries, froude, onset_points, base_groups,

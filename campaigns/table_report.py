@@ -12,6 +12,7 @@ from stationarity_report import passes
 from chute.analysis.stats import deviation
 
 PAPER_H_STOP_24 = paper_h_stop(24.0)
+PAPER_H_8000 = 39.6  # Fig. 2: the height of N = 8000 on the 20 x 10 base, flowing at 24 deg
 
 NAME = "table"
 
@@ -76,6 +77,15 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups):
     else:
         rows.append(Row("static h, N = 5000 [d]", "~22", "not measured yet", "onset"))
     at_24 = [s for s in froude.get("points", []) if s["tilt_deg"] == 24.0]
+    at_8000 = [s for s in at_24 if s["settings"]["pile_count"] == 8000]
+    if at_8000:
+        h = at_8000[0]["height"]
+        _, sigmas, percent = deviation(h["mean"], h["error"], PAPER_H_8000, 0.0)
+        rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)",
+                        f"{h['mean']:.2f} ± {h['error']:.2f} ({percent:+.1f} %, {sigmas:+.0f} of our errors; "
+                        f"{at_8000[0]['state']})", "froude", tuple(at_8000), steady_claim=True))
+    else:
+        rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)", "not run yet", "froude"))
     route_a = {s["settings"]["pile_count"]: s["state"] for s in at_24}
     route_a.update({s["settings"]["pile_count"]: s["state"] for s in slab24})  # the stop tests start dense
     if route_a:

@@ -57,6 +57,12 @@ THICK = 20.0                   # [d]: the paper's Bagnold piles, h >~ 20 d
 THIN_RANGE = (5.0, 15.0)       # [d]: the paper's near-linear piles, 5 <~ h <~ 15 d
 BAGNOLD_RANGE = (0.05, 0.9)    # of the height: the bins the Bagnold form is fitted to
 RHEOLOGY_RANGE = (0.1, 0.9)    # of the height: the line's R^2 and the power laws
+ROUTE_B_COLLAPSE_MARGIN = 1.0  # [deg]: the paper's Fig. 14 collapses route B for theta - theta_r >~ 1 deg
+# A collapse: the scaled rates of those tilts spread by less than this
+# (standard deviation over mean), while theta - theta_r itself varies
+# several-fold across them; and a tilt closer to theta_r departs from their
+# mean by more than twice that spread.
+ROUTE_B_COLLAPSE_SPREAD = 0.2
 QUIET = 1e-3                   # [m g d]: a 0.5-tau mean kinetic energy below 10 x the rest level is a lull
 
 # -- Fronts on the long base (chute.analysis.fronts, the long-base section).

@@ -1,0 +1,73 @@
+"""Two verdicts of docs/reproduction.md that follow their numbers, each
+tested both ways: whether the paper's setting changes a stop test's call
+(campaigns/paper_checks_report.py), and whether route B's rheology scaled
+by theta - theta_r collapses as the paper's Fig. 14 (campaigns/profiles_report.py)."""
+import pathlib
+import sys
+import unittest
+from types import SimpleNamespace
+
+import numpy as np
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+sys.path.insert(0, str(ROOT / "campaigns"))
+
+import paper_checks_report as pc  # noqa: E402
+import profiles_report as pr  # noqa: E402
+
+
+def stop_test(kinetic, n=300, tilt=22.0, time=1010.0, trend=0.0):
+    return {"point": f"n{n}-t{tilt:g}", "settings": {"pile_count": n, "time_step": 1e-4, "skin": 0.05},
+            "tilt_deg": tilt, "simulated_time": time, "kinetic_energy": {"mean": kinetic, "error": kinetic * 0.01},
+            "kinetic_trend": trend}
+
+
+class PaperChecks(unittest.TestCase):
+    def test_the_same_call_at_both_settings_changes_no_conclusion(self):
+        values = pc.section([stop_test(1e-9)], [stop_test(3e-4, time=310.0)], [stop_test(1e-12)])["values"]
+        self.assertIn("Of these, 1 have the same call", values["differences"])
+        self.assertIn("No conclusion of the flow line changes", values["differences"])
+        self.assertEqual(values["rows"][0][:4], [300, "22", "marginal (provisionally flowing)", "stopped"])
+
+    def test_a_call_that_changes_is_named_with_both_verdicts(self):
+        values = pc.section([stop_test(0.5)], [], [stop_test(1e-12)])["values"]
+        self.assertIn("The call changes at N = 300 at 22 deg: stopped at `fast`, flowing at `paper`",
+                      values["differences"])
+        self.assertNotIn("No conclusion", values["differences"])
+
+    def test_without_runs_at_the_paper_setting_the_section_says_so(self):
+        self.assertEqual(pc.section([], [], [])["template"], "paper_checks_not_run")
+
+
+def route_b_pile(tilt, rate_scale):
+    """A pile whose strain rate is rate_scale (-sigma_xz)^1.5 through its bulk."""
+    z = np.linspace(0.25, 27.75, 56)
+    stress = 0.4 * (28.0 - z)
+    rate = rate_scale * stress ** 1.5
+    return {"tilt": tilt, "h": 28.0, "state": "steady", "z": z,
+            "mean": {"shear_stress": stress, "strain_rate": rate}, "error": {"strain_rate": 0.01 * rate}}
+
+
+FLAT = SimpleNamespace(theta_1=19.5, theta_2=19.5 + 1e-9, length=7.0)  # theta_r = 19.5 deg at every height
+
+
+class RouteBCollapse(unittest.TestCase):
+    def test_rates_proportional_to_theta_minus_theta_r_collapse_and_the_closest_departs(self):
+        piles = [route_b_pile(t, 0.01 * (t - 19.5)) for t in (26.0, 24.0, 22.0)] + [route_b_pile(20.0, 0.02)]
+        rb = pr.route_b_rheology(piles, FLAT)
+        self.assertLess(rb["far_spread"], 1e-6)
+        self.assertIn("the same holds here", pr.route_b_rheology_text(rb))
+
+    def test_rates_that_do_not_scale_are_not_called_a_collapse(self):
+        piles = [route_b_pile(t, 0.01) for t in (26.0, 24.0, 22.0)] + [route_b_pile(20.0, 0.02)]
+        rb = pr.route_b_rheology(piles, FLAT)
+        self.assertGreater(rb["far_spread"], 0.3)
+        self.assertIn("that is not what these numbers show", pr.route_b_rheology_text(rb))
+
+    def test_without_a_flow_line_there_is_no_scaling(self):
+        self.assertIsNone(pr.route_b_rheology([route_b_pile(24.0, 0.01)] * 3, None))
+        self.assertIn("not made", pr.route_b_rheology_text(None))
+
+
+if __name__ == "__main__":
+    unittest.main()
