@@ -381,5 +381,25 @@ TEST(SimulationInput, NonFiniteStateAndBadTiltAreRefused) {
   expect_input_error([&] { Simulation(one, PeriodicBox{10.0, 1e300}, EngineParameters{}, 0.0); }, "length_y");
 }
 
+// The drag while settling acts on the preparation alone: a bad value is
+// refused by name, and with one the preparation ends at rest (none leaves
+// the scene as it was: Scene.ASeedBuildsTheSameSceneWithAnyCompiler).
+TEST(Scene, ADragWhileSettlingIsNamedWhenBadAndEndsThePreparationAtRest) {
+  for (double bad : {-1.0, std::nan(""), 1e4}) {
+    SceneSpec spec = small_scene(BaseKind::slab);
+    spec.settle_drag = bad;
+    expect_input_error([&] { build_scene(spec); }, "settle_drag");
+  }
+  SceneSpec spec = small_scene(BaseKind::slab);
+  spec.relax_time = 0.1;
+  spec.settle_time = 20.0;  // the drag slows the fall (to 1 sqrt(g d) at most), so it needs longer
+  spec.settle_drag = 1.0;
+  const Simulation dragged = build_scene(spec);
+  EXPECT_LT(summarize(dragged).kinetic_energy_per_particle, 1e-4);
+  spec.settle_drag = 0.0;
+  const Simulation plain = build_scene(spec);
+  EXPECT_NE(plain.particles().position, dragged.particles().position);
+}
+
 }  // namespace
 }  // namespace chute

@@ -83,8 +83,17 @@ Simulation settle(Particles particles, const SceneSpec& spec, const ProgressFn& 
   };
 
   Simulation damped(std::move(particles), box, prep, 0.0);
+  const double drag_factor = std::exp(-spec.settle_drag * chunk_time);
   for (std::int64_t c = 0; c < fall_chunks + settle_chunks; ++c) {
     damped.run(chunk);
+    if (spec.settle_drag > 0.0) {
+      SimulationState state = damped.state();
+      for (std::size_t i = state.particles.fixed_count; i < state.particles.size(); ++i) {
+        state.particles.velocity[i] *= drag_factor;
+        state.particles.angular_velocity[i] *= drag_factor;
+      }
+      damped = Simulation::restore(std::move(state));
+    }
     report();
     if (c >= fall_chunks && kinetic_energy_per_particle(damped) < spec.settled_kinetic_energy) break;
   }
@@ -139,6 +148,8 @@ void validate(const SceneSpec& s) {
   require(s.settle_damping_factor >= 1.0 && s.settle_damping_factor <= 100.0, "settle_damping_factor",
           "must be in [1, 100], got " + format_number(s.settle_damping_factor));
   require(s.settle_time >= 0.0 && s.settle_time <= 1e4, "settle_time", "must be in [0, 1e4] tau");
+  require(s.settle_drag >= 0.0 && s.settle_drag <= 1e3, "settle_drag",
+          "must be in [0, 1e3] per tau, got " + format_number(s.settle_drag));
   require(s.relax_time >= 0.0 && s.relax_time <= 1e4, "relax_time", "must be in [0, 1e4] tau");
   require(std::isfinite(s.length_x), "length_x", "box length must be finite");
   require(std::isfinite(s.length_y), "length_y", "box length must be finite");

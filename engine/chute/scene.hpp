@@ -39,6 +39,12 @@ struct SceneSpec {
   // not flow at 24 deg. 0.25 gives the paper's phi ~ 0.60, at rest at
   // 15 deg and flowing at 24 deg (docs/physics.md has the measurements).
   double settle_friction = 0.25;
+  // A global drag while settling [1 / tau]: after each 0.1 tau of the
+  // damped settling every velocity and spin is multiplied by
+  // exp(-settle_drag * 0.1 tau). Contact damping alone leaves a thick pile's
+  // slow vertical mode ("breathing") ringing for tens of tau: its damping
+  // vanishes with the overlaps, which are small near the top. 0: none.
+  double settle_drag = 0.0;
   double settle_time = 5.0;              // [tau] after the fall, at most
   double relax_time = 1.0;               // [tau] under the real law afterwards
   double settled_kinetic_energy = 1e-5;  // per particle [m g d]: settled when below

@@ -49,6 +49,7 @@ void for_each_scalar(Config& c, Visit&& visit) {
   visit("preparation.settle_damping_factor", s.settle_damping_factor);
   visit("preparation.settle_friction", s.settle_friction);
   visit("preparation.settled_kinetic_energy", s.settled_kinetic_energy);
+  visit("preparation.settle_drag", s.settle_drag);
   visit("profile.bin_width", c.profile.bin_width);
   visit("profile.height", c.profile.height);
   visit("profile.window", c.profile.window);
