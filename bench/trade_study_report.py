@@ -395,7 +395,7 @@ def hinge_section(results_path):
             "| N | tilt [deg] | `fast`, 300 tau | `fast`, held 1000 tau | `fast`, held: KE | `paper`, held | `paper`, held: KE |",
             "|---:|---:|---|---|---:|---|---:|"]
     out += ["| " + " | ".join(str(c) for c in row) + " |" for row in v["rows"]]
-    return out + ["", v["differences"], ""]
+    return out + ["", v["differences"], "", "The thick steady flow at both settings:", "", v["thick_flow"], ""]
 
 
 def plot(points, paper_seconds, path):

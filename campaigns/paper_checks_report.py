@@ -4,10 +4,19 @@ marginal stop tests run again at the paper's setting, held 1000 tau) beside
 the same points at `fast`: their 300-tau stop tests (campaigns/results/stops,
 or the slab rows of campaigns/results/bases) and their held runs
 (campaigns/results/stops_held). Every verdict is the one stop rule's
-(chute.analysis.stop_rule), as the flow line takes it. Made by
-campaigns/report.py."""
+(chute.analysis.stop_rule), as the flow line takes it. And one thick steady
+flow at both settings: campaigns/results/froude_paper/ beside the same
+point of campaigns/results/froude_steady/, each with its stationarity
+verdict. Made by campaigns/report.py."""
+
+THICK_QUANTITIES = (("height", "height h [d]"), ("mean_velocity", "mean v_x [sqrt(g d)]"),
+                    ("surface_velocity", "surface v_x [sqrt(g d)]"),
+                    ("bulk_volume_fraction", "bulk phi"), ("kinetic_energy", "kinetic energy [m g d]"))
+import stationarity_report
 from bases_report import stop_test_verdict
 from report_common import load_summaries
+
+from chute.analysis.stats import deviation
 
 NAME = "paper_checks"
 
@@ -63,7 +72,48 @@ def differences_text(rows):
     return " ".join(out)
 
 
-def section(paper, stops, held):
+def stationarity_of(campaign, s):
+    """'steady', or what the stationarity test found instead, for v_x and KE."""
+    row = stationarity_report.point_rows(campaign, [s], stationarity_report.tilt_time(campaign))[0]
+    if stationarity_report.passes(row):
+        return "steady"
+    return ", ".join(f"{label}: {stationarity_report.verdict_text(row[label])}"
+                     for _, label in stationarity_report.SERIES)
+
+
+def thick_flow_text(paper_runs, fast_runs, verdicts=None):
+    """The thick flow's table at both settings and what it says; `verdicts`
+    (campaign, summary) -> text, the stationarity test by default."""
+    verdicts = verdicts or stationarity_of
+    fast = {s["point"]: s for s in fast_runs}
+    pairs = [(fast[s["point"]], s) for s in paper_runs if s["point"] in fast]
+    if not pairs:
+        return "Not run yet: `campaigns/run.sh froude_paper`, then `/usr/bin/python3 campaigns/report.py`."
+    out = []
+    for f, p in pairs:
+        out += [f"{p['point']} (N = {p['settings']['pile_count']}, {p['tilt_deg']:g} deg, seed "
+                f"{p['settings']['seed']}): `fast` over {f['window'][0]:.0f}-{f['window'][1]:.0f} tau, stationarity "
+                f"{verdicts('froude_steady', f)}; `paper` over {p['window'][0]:.0f}-{p['window'][1]:.0f} tau, "
+                f"stationarity {verdicts('froude_paper', p)}.", "",
+                "| quantity | `fast` | `paper` | `fast` - `paper` |", "|---|---:|---:|---:|"]
+        apart = []
+        for key, name in THICK_QUANTITIES:
+            a, b = f.get(key), p.get(key)
+            if not a or not b:
+                continue
+            diff, sigmas, percent = deviation(a["mean"], a["error"], b["mean"], b["error"])
+            out.append(f"| {name} | {a['mean']:.4g} ± {a['error']:.2g} | {b['mean']:.4g} ± {b['error']:.2g} | "
+                       f"{diff:+.3g} ({percent:+.1f} %, {sigmas:+.1f} sigma) |")
+            if abs(sigmas) > 2.0:
+                apart.append(f"{name.split(' [')[0]} ({percent:+.1f} %)")
+        out += ["", ("The two settings differ by more than 2 sigma in " + ", ".join(apart) + ". Each setting "
+                     "made its own pour, so the difference holds the spread between pours as well (for this "
+                     "N and tilt, the flow-rule section gives it over three pours at `fast`).")
+                if apart else "The two settings agree within 2 sigma in every quantity."]
+    return "\n".join(out)
+
+
+def section(paper, stops, held, thick=""):
     if not paper:
         return {"template": "paper_checks_not_run", "values": {}}
     by_key = lambda runs: {key(s): s for s in runs}  # noqa: E731
@@ -77,7 +127,7 @@ def section(paper, stops, held):
              for n, t, a, h, p in rows]
     return {"template": "paper_checks", "values": {
         "time_step": st.get("time_step"), "skin": st.get("skin"), "held": f"{paper[0]['simulated_time'] - 10.0:g}",
-        "rows": table, "differences": differences_text(rows)}}
+        "rows": table, "differences": differences_text(rows), "thick_flow": thick}}
 
 
 def report(results):
@@ -85,4 +135,5 @@ def report(results):
     stops = load_summaries(results / "stops") + [s for s in load_summaries(results / "bases")
                                                  if s["point"].startswith("slab-")]
     held = load_summaries(results / "stops_held")
-    return section(paper, stops, held), f"{len(paper)} points at the paper's setting"
+    thick = thick_flow_text(load_summaries(results / "froude_paper"), load_summaries(results / "froude_steady"))
+    return section(paper, stops, held, thick), f"{len(paper)} points at the paper's setting"

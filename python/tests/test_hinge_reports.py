@@ -39,6 +39,30 @@ class PaperChecks(unittest.TestCase):
         self.assertEqual(pc.section([], [], [])["template"], "paper_checks_not_run")
 
 
+def thick_flow(v, accuracy):
+    est = lambda m: {"mean": m, "error": 0.01 * m}  # noqa: E731
+    return {"point": "n6000-t24-s1", "settings": {"pile_count": 6000, "seed": 1, "accuracy": accuracy},
+            "tilt_deg": 24.0, "window": [340.0, 1020.0], "height": est(28.5), "mean_velocity": est(v),
+            "surface_velocity": est(1.7 * v), "bulk_volume_fraction": est(0.566), "kinetic_energy": est(0.5 * v * v)}
+
+
+class ThickFlowAtBothSettings(unittest.TestCase):
+    steady = staticmethod(lambda campaign, s: "steady")
+
+    def test_agreeing_settings_are_said_to_agree(self):
+        text = pc.thick_flow_text([thick_flow(7.5, "paper")], [thick_flow(7.5, "fast")], self.steady)
+        self.assertIn("agree within 2 sigma in every quantity", text)
+        self.assertIn("| mean v_x [sqrt(g d)] | 7.5 ± 0.075 | 7.5 ± 0.075 | +0 (+0.0 %, +0.0 sigma) |", text)
+
+    def test_a_difference_is_named_in_percent(self):
+        text = pc.thick_flow_text([thick_flow(7.0, "paper")], [thick_flow(7.5, "fast")], self.steady)
+        self.assertIn("differ by more than 2 sigma in mean v_x (+7.1 %)", text)
+        self.assertNotIn("agree", text)
+
+    def test_without_the_paper_run_the_text_says_how_to_make_it(self):
+        self.assertIn("campaigns/run.sh froude_paper", pc.thick_flow_text([], [thick_flow(7.5, "fast")]))
+
+
 def route_b_pile(tilt, rate_scale):
     """A pile whose strain rate is rate_scale (-sigma_xz)^1.5 through its bulk."""
     z = np.linspace(0.25, 27.75, 56)
