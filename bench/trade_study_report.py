@@ -382,20 +382,16 @@ def main():
 
 
 def hinge_section(results_path):
-    """The verdicts near a threshold at both settings, as docs/reproduction.md
-    has them (campaigns/report.py's results file, from campaigns/stops_paper.toml)."""
-    out = ["## Where a verdict hinges: `fast` against the paper's setting", ""]
+    """docs/reproduction.md's section on the verdicts near a threshold at both
+    settings, filled from campaigns/report.py's results file with the same
+    template (campaigns/templates/paper_checks.md)."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "campaigns"))
+    import template
     section = json.loads(results_path.read_text()).get("paper_checks") if results_path.exists() else None
-    if section is None or section["template"] != "paper_checks":
-        return out + ["Not run yet: `campaigns/run.sh stops_paper`, then `/usr/bin/python3 campaigns/report.py`.", ""]
-    v = section["values"]
-    out += [f"The marginal stop tests held {v['held']} tau at each setting, from docs/reproduction.md's section",
-            "of the same name (campaigns/stops_paper.toml; verdicts by chute.analysis.stop_rule, kinetic energy",
-            "per particle in m g d over the last two thirds of the hold):", "",
-            "| N | tilt [deg] | `fast`, 300 tau | `fast`, held 1000 tau | `fast`, held: KE | `paper`, held | `paper`, held: KE |",
-            "|---:|---:|---|---|---:|---|---:|"]
-    out += ["| " + " | ".join(str(c) for c in row) + " |" for row in v["rows"]]
-    return out + ["", v["differences"], "", "The thick steady flow at both settings:", "", v["thick_flow"], ""]
+    if section is None:
+        section = {"template": "paper_checks_not_run", "values": {}}
+    text = template.fill(template.load(section["template"]), section["values"], section["template"])
+    return text.splitlines() + [""]
 
 
 def plot(points, paper_seconds, path):

@@ -9,9 +9,6 @@ flow at both settings: campaigns/results/froude_paper/ beside the same
 point of campaigns/results/froude_steady/, each with its stationarity
 verdict. Made by campaigns/report.py."""
 
-THICK_QUANTITIES = (("height", "height h [d]"), ("mean_velocity", "mean v_x [sqrt(g d)]"),
-                    ("surface_velocity", "surface v_x [sqrt(g d)]"),
-                    ("bulk_volume_fraction", "bulk phi"), ("kinetic_energy", "kinetic energy [m g d]"))
 import stationarity_report
 from bases_report import stop_test_verdict
 from report_common import load_summaries
@@ -19,6 +16,9 @@ from report_common import load_summaries
 from chute.analysis.stats import deviation
 
 NAME = "paper_checks"
+THICK_QUANTITIES = (("height", "height h [d]"), ("mean_velocity", "mean v_x [sqrt(g d)]"),
+                    ("surface_velocity", "surface v_x [sqrt(g d)]"),
+                    ("bulk_volume_fraction", "bulk phi"), ("kinetic_energy", "kinetic energy [m g d]"))
 
 
 def key(s):
@@ -113,7 +113,13 @@ def thick_flow_text(paper_runs, fast_runs, verdicts=None):
     return "\n".join(out)
 
 
-def section(paper, stops, held, thick=""):
+def held_for(s, tilt_time):
+    """How long a stop test was held at its tilt [tau]."""
+    return f"{s['simulated_time'] - tilt_time:g}"
+
+
+def section(paper, stops, held, thick="", tilt_times=(10.0, 10.0)):
+    """`tilt_times`: when stops_paper's and stops_held's protocols set the tilt [tau]."""
     if not paper:
         return {"template": "paper_checks_not_run", "values": {}}
     by_key = lambda runs: {key(s): s for s in runs}  # noqa: E731
@@ -126,7 +132,10 @@ def section(paper, stops, held, thick=""):
     table = [[n, f"{t:g}", verdict_text(a), verdict_text(h), kinetic_text(h), verdict_text(p), kinetic_text(p)]
              for n, t, a, h, p in rows]
     return {"template": "paper_checks", "values": {
-        "time_step": st.get("time_step"), "skin": st.get("skin"), "held": f"{paper[0]['simulated_time'] - 10.0:g}",
+        "time_step": st.get("time_step"), "skin": st.get("skin"), "base": st.get("base"),
+        "length_x": st.get("length_x"), "length_y": st.get("length_y"), "seed": st.get("seed"),
+        "held": held_for(paper[0], tilt_times[0]),
+        "fast_held": held_for(held[0], tilt_times[1]) if held else "-",
         "rows": table, "differences": differences_text(rows), "thick_flow": thick}}
 
 
@@ -136,4 +145,5 @@ def report(results):
                                                  if s["point"].startswith("slab-")]
     held = load_summaries(results / "stops_held")
     thick = thick_flow_text(load_summaries(results / "froude_paper"), load_summaries(results / "froude_steady"))
-    return section(paper, stops, held, thick), f"{len(paper)} points at the paper's setting"
+    tilt_times = tuple(stationarity_report.tilt_time(c) for c in ("stops_paper", "stops_held"))
+    return section(paper, stops, held, thick, tilt_times), f"{len(paper)} points at the paper's setting"

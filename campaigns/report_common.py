@@ -13,7 +13,8 @@ sys.path.insert(0, str(ROOT / "python"))
 # Silbert, Landry and Grest (2003): eq. (7) fitted to their flow line, and the
 # Froude slopes they quote (theirs from the surface velocity; Pouliquen's
 # from the depth-averaged one).
-PAPER = {"theta_1": 19.60, "theta_2": 28.50, "length": 8.5, "beta_surface": 0.147, "beta_pouliquen": 0.136}
+PAPER = {"theta_1": 19.60, "theta_2": 28.50, "length": 8.5, "beta_surface": 0.147, "beta_pouliquen": 0.136,
+         "height_8000_at_24": 39.6}  # [d], Fig. 2: N = 8000 on the 20 x 10 base, flowing at 24 deg
 
 
 def _all(folder):

@@ -12,7 +12,7 @@ from stationarity_report import passes
 from chute.analysis.stats import deviation
 
 PAPER_H_STOP_24 = paper_h_stop(24.0)
-PAPER_H_8000 = 39.6  # Fig. 2: the height of N = 8000 on the 20 x 10 base, flowing at 24 deg
+PAPER_H_8000 = PAPER["height_8000_at_24"]
 
 NAME = "table"
 
