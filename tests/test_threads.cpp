@@ -4,6 +4,9 @@
 // the contact loop is compiled for (linear, frictionless, monodisperse).
 #include <gtest/gtest.h>
 
+#include <thread>
+#include <vector>
+
 #ifdef _OPENMP
 #include <omp.h>
 #endif
@@ -122,6 +125,45 @@ INSTANTIATE_TEST_SUITE_P(
                       ThreadCase{"LinearMonodisperse", Accuracy::paper, ContactLaw::linear, 0.5, 0.0},
                       ThreadCase{"Frictionless", Accuracy::paper, ContactLaw::hertz, 0.0, 0.05}),
     [](const auto& c) { return std::string(c.param.name); });
+
+// chuted advances each run on a thread of its own, and each opens its own
+// OpenMP team: two runs stepped at once on two such threads (two OpenMP
+// threads each) end with the bits of the same run stepped alone. Under
+// ThreadSanitizer this is also the case that crashed clang's OpenMP runtime
+// in a named critical section of the contact loop (RELIABILITY.md).
+TEST(Threads, RunsOnThreadsOfTheirOwnGiveTheBitsOfOneRunAlone) {
+  SceneSpec spec;
+  spec.engine = with_accuracy(spec.engine, Accuracy::fast);
+  spec.length_x = 16.0;
+  spec.length_y = 10.0;
+  spec.pile_count = 2500;  // above kParallelMinimum in every loop
+  spec.tilt_deg = 28.0;
+  omp_set_num_threads(1);
+  Simulation start = build_scene(spec);
+  start.run(200);
+  Simulation alone = start;
+  alone.run(100);
+
+  std::vector<Simulation> runs(2, start);
+  std::vector<std::thread> threads;
+  for (Simulation& run : runs)
+    threads.emplace_back([&run] {
+      omp_set_num_threads(2);  // this thread's own setting
+      run.run(100);
+    });
+  for (std::thread& thread : threads) thread.join();
+  omp_set_num_threads(omp_get_num_procs());
+  for (const Simulation& run : runs) {
+    const Particles& a = alone.particles();
+    const Particles& b = run.particles();
+    ASSERT_EQ(a.id, b.id);
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      ASSERT_EQ(a.position[i], b.position[i]) << "particle " << a.id[i];
+      ASSERT_EQ(a.velocity[i], b.velocity[i]) << "particle " << a.id[i];
+      ASSERT_EQ(a.angular_velocity[i], b.angular_velocity[i]) << "particle " << a.id[i];
+    }
+  }
+}
 #else
 TEST(Threads, BuiltWithoutOpenMP) { GTEST_SKIP() << "no OpenMP: the engine runs on one thread"; }
 #endif

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
+#include <vector>
 
 #include "chute/vec3.hpp"
 
@@ -224,10 +225,15 @@ CHUTE_KERNEL_CLONES void mark_pairs_to_evaluate(const Particles& particles, cons
 // Each pair writes only its own slots, so the pairs may be shared among
 // threads in any way without changing a bit: each thread takes its part of
 // the ranges of pairs (work_split.hpp).
+//
+// Each thread leaves its summary in a slot of its own, folded in thread
+// order after the region: no lock. (A named critical section there crashed
+// clang's OpenMP runtime under ThreadSanitizer when runs on threads of
+// their own each opened a team: RELIABILITY.md.)
 template <class Law, class Constants>
 ContactSummary evaluate_all(const Particles& particles, const PeriodicBox& box, NeighbourList& list,
                             const Law& law, const Constants& constants, double dt, WorkSplit& split) {
-  ContactSummary total;
+  std::vector<ContactSummary> summaries(static_cast<std::size_t>(max_thread_count()));
   const std::size_t pairs = list.pair_count();
   const std::size_t apart_begin = list.contact_pairs_at_build();
   constexpr std::size_t kRange = 256;  // few enough that a range's marks fit on the stack
@@ -265,9 +271,10 @@ ContactSummary evaluate_all(const Particles& particles, const PeriodicBox& box, 
     summary.contact_part_busy = contact_done - start;
     summary.apart_part_busy = done - contact_done;
     split.add_busy(t, done - start);
-#pragma omp critical(chute_contact_summary)
-    merge(total, summary);
+    summaries[static_cast<std::size_t>(t)] = summary;
   }
+  ContactSummary total;
+  for (const ContactSummary& summary : summaries) merge(total, summary);
   return total;
 }
 }  // namespace
