@@ -450,7 +450,16 @@ TEST_F(ServerTest, ASubscriptionFloodCostsAnotherReaderNothing) {
       }
     }
   });
-  (void)reader.wait_for([](const Received&) { return false; }, 3000ms);
+  // The flood goes on for at least 3 s and until the reader has had 25
+  // traces during it: a slow build (a sanitizer's) sends fewer per second.
+  const auto flood_began = std::chrono::steady_clock::now();
+  std::size_t traces_during_flood = 0;
+  (void)reader.wait_for(
+      [&](const Received& r) {
+        if (r.topic == id + "/trace") ++traces_during_flood;
+        return traces_during_flood >= 25 && std::chrono::steady_clock::now() - flood_began >= 3000ms;
+      },
+      120000ms);
   flooding.store(false);
   flood.join();
   (void)reader.wait_for([](const Received&) { return false; }, 300ms);

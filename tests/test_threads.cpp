@@ -4,6 +4,8 @@
 // the contact loop is compiled for (linear, frictionless, monodisperse).
 #include <gtest/gtest.h>
 
+#include <cstdint>
+#include <optional>
 #include <thread>
 #include <vector>
 
@@ -127,8 +129,8 @@ INSTANTIATE_TEST_SUITE_P(
     [](const auto& c) { return std::string(c.param.name); });
 
 // chuted advances each run on a thread of its own, and each opens its own
-// OpenMP team: two runs stepped at once on two such threads (two OpenMP
-// threads each) end with the bits of the same run stepped alone. Under
+// OpenMP team: two runs built and stepped at once on two such threads end
+// with the bits of the same run stepped alone (on two OpenMP threads). Under
 // ThreadSanitizer this is also the case that crashed clang's OpenMP runtime
 // in a named critical section of the contact loop (RELIABILITY.md).
 TEST(Threads, RunsOnThreadsOfTheirOwnGiveTheBitsOfOneRunAlone) {
@@ -138,24 +140,25 @@ TEST(Threads, RunsOnThreadsOfTheirOwnGiveTheBitsOfOneRunAlone) {
   spec.length_y = 10.0;
   spec.pile_count = 2500;  // above kParallelMinimum in every loop
   spec.tilt_deg = 28.0;
-  omp_set_num_threads(1);
-  Simulation start = build_scene(spec);
-  start.run(200);
-  Simulation alone = start;
-  alone.run(100);
-
-  std::vector<Simulation> runs(2, start);
+  constexpr std::int64_t kSteps = 300;
+  // Each thread builds its run too, so that the process's first parallel
+  // regions are opened by both at once, as in a freshly started chuted.
+  std::vector<std::optional<Simulation>> runs(2);
   std::vector<std::thread> threads;
-  for (Simulation& run : runs)
-    threads.emplace_back([&run] {
-      omp_set_num_threads(2);  // this thread's own setting
-      run.run(100);
+  for (std::optional<Simulation>& run : runs)
+    threads.emplace_back([&run, &spec] {
+      omp_set_num_threads(1);  // this thread's own setting: two teams of one, no core oversubscribed
+      run.emplace(build_scene(spec));
+      run->run(kSteps);
     });
   for (std::thread& thread : threads) thread.join();
+  omp_set_num_threads(2);
+  Simulation alone = build_scene(spec);
+  alone.run(kSteps);
   omp_set_num_threads(omp_get_num_procs());
-  for (const Simulation& run : runs) {
+  for (const std::optional<Simulation>& run : runs) {
     const Particles& a = alone.particles();
-    const Particles& b = run.particles();
+    const Particles& b = run->particles();
     ASSERT_EQ(a.id, b.id);
     for (std::size_t i = 0; i < a.size(); ++i) {
       ASSERT_EQ(a.position[i], b.position[i]) << "particle " << a.id[i];
