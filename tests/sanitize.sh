@@ -39,8 +39,9 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan
 export ASAN_OPTIONS="allocator_may_return_null=1:halt_on_error=1:detect_leaks=1:strict_init_order=1:check_initialization_order=1:fast_unwind_on_malloc=0:log_path=$reports/asan"
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 # ignore_noninstrumented_modules: libomp's own lock handling, which
-# ThreadSanitizer cannot see, reported as races (tests/sanitizers/tsan.supp).
-export TSAN_OPTIONS="ignore_noninstrumented_modules=1:halt_on_error=1:second_deadlock_stack=1:log_path=$reports/tsan:suppressions=$supp/tsan.supp"
+# ThreadSanitizer cannot see, reported as races (tests/sanitizers/tsan.supp);
+# allocator_may_return_null as for ASan above.
+export TSAN_OPTIONS="ignore_noninstrumented_modules=1:allocator_may_return_null=1:halt_on_error=1:second_deadlock_stack=1:log_path=$reports/tsan:suppressions=$supp/tsan.supp"
 # Archer tells ThreadSanitizer about OpenMP's barriers and reductions;
 # without it every parallel region would be reported as racing.
 [[ "$kind" == thread ]] && export OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so ARCHER_OPTIONS="verbose=0"

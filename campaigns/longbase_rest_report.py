@@ -1,0 +1,103 @@
+"""docs/reproduction.md's section on the long base from rest to rest (the
+issue's item 6), from the committed summaries in campaigns/results/
+longbase_rest/ (summary kind `transient`; made by campaigns/report.py).
+
+The pile of longbase.toml, settled under a global drag (scene
+preparation.settle_drag), so that it starts at rest: its kinetic energy
+before the tilt against that of longbase's pile, which was settled without
+one and breathes. Then the flow at 24 deg, tested for stationarity
+(chute.analysis.stationarity) on its mean v_x from the tilt on: whether the
+cessations, which the paper starts from steady flow, can fork from it.
+"""
+import numpy as np
+from longbase_report import Transient, breathing_before
+from report_common import load_summaries
+
+from chute.analysis import criteria
+from chute.analysis.stationarity import stationarity
+
+NAME = "longbase_rest"
+CAMPAIGN_POINTS = ("initiation-24", "flow-24", "cessation-18", "cessation-20", "cessation-22")  # longbase_rest.toml
+AFTER_TILT = (1.0, 10.0, 50.0, 100.0, 200.0, 300.0, 400.0)  # [tau]: the table's times
+
+
+def rest_before_tilt(run):
+    """(mean, largest) kinetic energy per particle and the height's swing [d]
+    over the pile's time at 0 deg past its first tau, and that time [tau]."""
+    found = breathing_before(run)
+    if found is None:
+        return None
+    b = found[0]
+    return {"ke_mean": b.kinetic_mean, "ke_max": b.kinetic_max, "swing": b.swing, "span": b.span}
+
+
+def after_tilt_rows(run):
+    rows = []
+    for t in AFTER_TILT:
+        if t > run.t[-1] + 1e-9:
+            break
+        k = int(np.argmin(np.abs(run.t - t)))
+        rows.append([f"{run.t[k]:.0f}", f"{run.v[k]:.3f}", f"{run.ke[k]:.3g}", f"{run.height[k]:.2f}"])
+    return rows
+
+
+def stationarity_text(result, reached, v_last):
+    a = result.approach
+    fit = (f"The approach of the mean v_x fits v_inf - A exp(-t / T) with v_inf = {a.x_inf:.2f} ± {a.x_inf_error:.2f} "
+           f"sqrt(g d) and T = {a.relaxation_time:.0f} ± {a.relaxation_time_error:.1f} tau (the regression's errors "
+           "on a smooth curve: the extrapolation is less sure than they say)"
+           if a is not None else "The approach of the mean v_x does not fit a saturating exponential")
+    if result.verdict == "steady":
+        tr = result.trend
+        return (f"{fit}. Over {result.window[0]:.0f}-{result.window[1]:.0f} tau after the tilt it is steady: its "
+                f"trend is {tr.z:+.1f} standard errors ({tr.blocks} blocks of {tr.block_length:.1f} tau).")
+    if result.verdict == "trend":
+        tr = result.trend
+        return (f"{fit}. Over {result.window[0]:.0f}-{result.window[1]:.0f} tau after the tilt it still drifts: its "
+                f"trend is {tr.z:+.1f} standard errors, {100 * tr.relative_change:+.1f} % over the window.")
+    return (f"{fit}. So it is not steady: three relaxation times take it to {result.settled_time:.0f} tau after the "
+            f"tilt, and the run reached {reached:.0f} tau ({100 * reached / result.settled_time:.0f} % of that), "
+            f"with a mean v_x of {v_last:.2f}, {100 * (a.x_inf - v_last) / a.x_inf:.0f} % below v_inf."
+            if a is not None else f"{fit}; the run reached {reached:.0f} tau after the tilt.")
+
+
+def section(results):
+    points = {s["point"]: s for s in load_summaries(results / NAME)}
+    init_s = points.get("initiation-24")
+    if init_s is None:
+        return {"template": "longbase_rest_not_run", "values": {}}, "no summaries"
+    run = Transient(init_s)
+    st = init_s["settings"]
+    values = {k: st.get(k) for k in ("base", "length_x", "length_y", "pile_count", "accuracy", "time_step", "seed")}
+    values["tilt"] = run.tilt
+    rest = rest_before_tilt(run)
+    values["rest"] = (
+        f"Before the tilt, over {rest['span']:.0f} tau at 0 deg, its kinetic energy is {rest['ke_mean']:.1e} m g d per "
+        f"particle on average and up to {rest['ke_max']:.1e}, and its height swings by {rest['swing']:.2g} d. "
+        + ("It is at rest by the service's criterion" if rest["ke_mean"] < criteria.REST_KINETIC_ENERGY
+           else "It is not at rest by the service's criterion")
+        + f" (below {criteria.REST_KINETIC_ENERGY:g}).") if rest else "Too short a time at 0 deg to say."
+    lb = {s["point"]: s for s in load_summaries(results / "longbase")}.get("initiation-24")
+    lb_rest = rest_before_tilt(Transient(lb)) if lb else None
+    values["against_breathing"] = (
+        f"The same pile settled without the drag (longbase.toml, section above) had {lb_rest['ke_mean']:.1e} on average "
+        f"and up to {lb_rest['ke_max']:.1e}, with a height swing of {lb_rest['swing']:.3f} d: the drag takes the "
+        f"average down {lb_rest['ke_mean'] / rest['ke_mean']:.0f} times."
+        if lb_rest and rest else "")
+    values["after_tilt_rows"] = after_tilt_rows(run)
+    after = run.t >= 0.0
+    reached = float(run.t[-1])
+    result = stationarity(run.t[after], run.v[after], 0.0)
+    values["stationarity"] = stationarity_text(result, reached, float(run.v[-1]))
+    values["verdict"] = {"steady": "steady", "trend": "drifting", "not_reached": "not reached"}[result.verdict]
+    wall = init_s.get("wall_time")
+    values["cost"] = (f"The initiation took {wall['seconds'] / 60:.0f} min of wall time for {wall['tau']:.0f} tau "
+                      f"({wall['seconds'] / wall['tau']:.1f} s per tau; the threads of the command in the campaign's "
+                      "header, beside other work)." if wall else "")
+    missing = [p for p in CAMPAIGN_POINTS if p not in points]
+    values["not_run"] = ("Not run yet: " + ", ".join(missing) + "." if missing else "Every point has run.")
+    return {"template": NAME, "values": values}, f"{len(points)} of {len(CAMPAIGN_POINTS)} points"
+
+
+def report(results):
+    return section(results)
