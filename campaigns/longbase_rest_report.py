@@ -34,7 +34,7 @@ def rest_before_tilt(run):
 def after_tilt_rows(run):
     rows = []
     for t in AFTER_TILT:
-        if t > run.t[-1] + 1e-9:
+        if t > run.t[-1] + 0.5:  # the last trace sample lies a sample short of the end
             break
         k = int(np.argmin(np.abs(run.t - t)))
         rows.append([f"{run.t[k]:.0f}", f"{run.v[k]:.3f}", f"{run.ke[k]:.3g}", f"{run.height[k]:.2f}"])

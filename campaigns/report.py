@@ -24,6 +24,7 @@ import bases_report  # noqa: E402
 import flowline_report  # noqa: E402
 import froude_report  # noqa: E402
 import longbase_report  # noqa: E402
+import longbase_rest_report  # noqa: E402
 import onset_report  # noqa: E402
 import paper_checks_report  # noqa: E402
 import profiles_report  # noqa: E402
@@ -32,7 +33,7 @@ import table_report  # noqa: E402
 import template  # noqa: E402
 from report_common import ROOT, load_summaries, plain  # noqa: E402
 
-ORDER = ("table", "flowline", "onset", "froude", "stationarity", "profiles", "longbase", "bases", "paper_checks")
+ORDER = ("table", "flowline", "onset", "froude", "stationarity", "profiles", "longbase", "longbase_rest", "bases", "paper_checks")
 
 
 def block(name, body):
@@ -59,6 +60,8 @@ def compute(results, figures):
     sections[longbase_report.NAME], said, longbase = longbase_report.report(
         results, figures, fit, (thickest[1][0], thickest[0][0]) if thickest else None)
     print(f"report: long base: {said}")
+    sections[longbase_rest_report.NAME], said = longbase_rest_report.report(results)
+    print(f"report: long base from rest: {said}")
     sections[bases_report.NAME], said, base_groups = bases_report.report(results)
     print(f"report: bases: {said}")
     sections[paper_checks_report.NAME], said = paper_checks_report.report(results)
