@@ -45,6 +45,11 @@ export TSAN_OPTIONS="ignore_noninstrumented_modules=1:allocator_may_return_null=
 # Archer tells ThreadSanitizer about OpenMP's barriers and reductions;
 # without it every parallel region would be reported as racing.
 [[ "$kind" == thread ]] && export OMP_TOOL_LIBRARIES=/usr/lib/llvm-14/lib/libarcher.so ARCHER_OPTIONS="verbose=0"
+# OpenMP's threads sleep at a barrier instead of spinning: on a machine with
+# other work the spinning threads of an oversubscribed core slowed a team
+# many times over (a Threads case did not end in 10 minutes; passive, 80-105
+# s). It changes no result and no check.
+export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-passive}"
 
 status=0
 # Left out: the format and include checks, the Python analysis' unit tests

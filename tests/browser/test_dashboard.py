@@ -8,7 +8,6 @@ from its receipt at the gateway) to its drawing in the page, and keeps a
 screenshot under the build folder (its path printed)."""
 import asyncio
 import json
-import os
 import statistics
 import tempfile
 import unittest
@@ -111,12 +110,17 @@ class DashboardTest(unittest.IsolatedAsyncioTestCase):
             # the gateway, to its drawing in the page.
             clock = FrameClock(self.chuted.stream, self.run_id)
             try:
-                await asyncio.sleep(5)
+                # At least 5 s, and until 21 frames were both clocked and drawn
+                # (a slow build, a sanitizer's, draws fewer per second), at most 60 s.
+                for waited in range(1, 121):
+                    await asyncio.sleep(0.5)
+                    drawn = await page.evaluate("window.chuteWeb.drawn")
+                    from_chuted = [at - clock.received[seq] for seq, at in drawn if seq in clock.received]
+                    if waited >= 10 and len(from_chuted) > 20:
+                        break
                 latencies = await page.evaluate("window.chuteWeb.latencies")
-                drawn = await page.evaluate("window.chuteWeb.drawn")
             finally:
                 clock.close()
-            from_chuted = [at - clock.received[seq] for seq, at in drawn if seq in clock.received]
             self.assertGreater(len(latencies), 20)
             self.assertGreater(len(from_chuted), 20, "frames seen both by the clock and drawn")
 
