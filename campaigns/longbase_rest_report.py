@@ -10,10 +10,9 @@ one and breathes. Then the flow at 24 deg, tested for stationarity
 cessations, which the paper starts from steady flow, can fork from it.
 """
 import numpy as np
-from longbase_report import Transient, breathing_before
+from longbase_report import Transient, at_rest_text, breathing_before
 from report_common import load_summaries
 
-from chute.analysis import criteria
 from chute.analysis.stationarity import stationarity
 
 NAME = "longbase_rest"
@@ -22,13 +21,10 @@ AFTER_TILT = (1.0, 10.0, 50.0, 100.0, 200.0, 300.0, 400.0)  # [tau]: the table's
 
 
 def rest_before_tilt(run):
-    """(mean, largest) kinetic energy per particle and the height's swing [d]
-    over the pile's time at 0 deg past its first tau, and that time [tau]."""
+    """The pile's breathing at 0 deg before the tilt (chute.analysis.fronts.Breathing:
+    its kinetic energy's mean and peak, the height's swing, the time span), or None."""
     found = breathing_before(run)
-    if found is None:
-        return None
-    b = found[0]
-    return {"ke_mean": b.kinetic_mean, "ke_max": b.kinetic_max, "swing": b.swing, "span": b.span}
+    return found[0] if found else None
 
 
 def after_tilt_rows(run):
@@ -61,7 +57,8 @@ def stationarity_text(result, reached, v_last):
             if a is not None else f"{fit}; the run reached {reached:.0f} tau after the tilt.")
 
 
-def section(results):
+def report(results):
+    """The section's template and values, and what it found, in a few words."""
     points = {s["point"]: s for s in load_summaries(results / NAME)}
     init_s = points.get("initiation-24")
     if init_s is None:
@@ -70,19 +67,19 @@ def section(results):
     st = init_s["settings"]
     values = {k: st.get(k) for k in ("base", "length_x", "length_y", "pile_count", "accuracy", "time_step", "seed")}
     values["tilt"] = run.tilt
+    seeds = {p["settings"].get("seed") for p in points.values()}
+    values["pours"] = "One pour, one seed." if len(seeds) == 1 else f"{len(seeds)} seeds, one pour each."
     rest = rest_before_tilt(run)
     values["rest"] = (
-        f"Before the tilt, over {rest['span']:.0f} tau at 0 deg, its kinetic energy is {rest['ke_mean']:.1e} m g d per "
-        f"particle on average and up to {rest['ke_max']:.1e}, and its height swings by {rest['swing']:.2g} d. "
-        + ("It is at rest by the service's criterion" if rest["ke_mean"] < criteria.REST_KINETIC_ENERGY
-           else "It is not at rest by the service's criterion")
-        + f" (below {criteria.REST_KINETIC_ENERGY:g}).") if rest else "Too short a time at 0 deg to say."
+        f"Before the tilt, over {rest.span:.0f} tau at 0 deg, its kinetic energy is {rest.kinetic_mean:.1e} m g d per "
+        f"particle on average and up to {rest.kinetic_max:.1e}, and its height swings by {rest.swing:.2g} d. "
+        f"{at_rest_text(rest.kinetic_mean)}.") if rest else "Too short a time at 0 deg to say."
     lb = {s["point"]: s for s in load_summaries(results / "longbase")}.get("initiation-24")
     lb_rest = rest_before_tilt(Transient(lb)) if lb else None
     values["against_breathing"] = (
-        f"The same pile settled without the drag (longbase.toml, section above) had {lb_rest['ke_mean']:.1e} on average "
-        f"and up to {lb_rest['ke_max']:.1e}, with a height swing of {lb_rest['swing']:.3f} d: the drag takes the "
-        f"average down {lb_rest['ke_mean'] / rest['ke_mean']:.0f} times."
+        f"The same pile settled without the drag (longbase.toml, section above) had {lb_rest.kinetic_mean:.1e} on "
+        f"average and up to {lb_rest.kinetic_max:.1e}, with a height swing of {lb_rest.swing:.3f} d: the drag takes "
+        f"the average down {lb_rest.kinetic_mean / rest.kinetic_mean:.0f} times."
         if lb_rest and rest else "")
     values["after_tilt_rows"] = after_tilt_rows(run)
     after = run.t >= 0.0
@@ -92,12 +89,8 @@ def section(results):
     values["verdict"] = {"steady": "steady", "trend": "drifting", "not_reached": "not reached"}[result.verdict]
     wall = init_s.get("wall_time")
     values["cost"] = (f"The initiation took {wall['seconds'] / 60:.0f} min of wall time for {wall['tau']:.0f} tau "
-                      f"({wall['seconds'] / wall['tau']:.1f} s per tau; the threads of the command in the campaign's "
-                      "header, beside other work)." if wall else "")
+                      f"({wall['seconds'] / wall['tau']:.1f} s per tau, from its first to its last command)."
+                      if wall else "")
     missing = [p for p in CAMPAIGN_POINTS if p not in points]
     values["not_run"] = ("Not run yet: " + ", ".join(missing) + "." if missing else "Every point has run.")
     return {"template": NAME, "values": values}, f"{len(points)} of {len(CAMPAIGN_POINTS)} points"
-
-
-def report(results):
-    return section(results)

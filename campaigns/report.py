@@ -33,7 +33,8 @@ import table_report  # noqa: E402
 import template  # noqa: E402
 from report_common import ROOT, load_summaries, plain  # noqa: E402
 
-ORDER = ("table", "flowline", "onset", "froude", "stationarity", "profiles", "longbase", "longbase_rest", "bases", "paper_checks")
+ORDER = ("table", "flowline", "onset", "froude", "stationarity", "profiles", "longbase", "longbase_rest", "bases",
+         "paper_checks")
 
 
 def block(name, body):

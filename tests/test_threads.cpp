@@ -157,14 +157,8 @@ TEST(Threads, RunsOnThreadsOfTheirOwnGiveTheBitsOfOneRunAlone) {
   alone.run(kSteps);
   omp_set_num_threads(omp_get_num_procs());
   for (const std::optional<Simulation>& run : runs) {
-    const Particles& a = alone.particles();
-    const Particles& b = run->particles();
-    ASSERT_EQ(a.id, b.id);
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      ASSERT_EQ(a.position[i], b.position[i]) << "particle " << a.id[i];
-      ASSERT_EQ(a.velocity[i], b.velocity[i]) << "particle " << a.id[i];
-      ASSERT_EQ(a.angular_velocity[i], b.angular_velocity[i]) << "particle " << a.id[i];
-    }
+    ASSERT_EQ(alone.particles().id, run->particles().id);  // the same storage order too
+    testing::expect_same_by_id(alone.particles(), run->particles());
   }
 }
 #else
