@@ -3,7 +3,8 @@ point of the flow rule (campaigns/results/froude/, and the longer runs of
 campaigns/results/froude_steady/ once they exist) was steady over its
 averaging window, by the test of chute.analysis.stationarity (the approach after the
 tilt fitted by a saturating exponential, the window at least three fitted
-relaxation times after it, and no significant trend of the block means in
+relaxation times after it and late enough that the approach's remnant is
+below the error of the window's mean, and no significant trend of the block means in
 the window), applied to the kinetic energy and the mean v_x traces that
 each summary keeps in 0.5-tau means. Made by campaigns/report.py.
 
@@ -115,7 +116,7 @@ def section(rows, changes):
         table.append([r["campaign"], r["point"], r["seed"], f"{r['end']:g}", r["state"], verdict_text(v),
                       verdict_text(k), window, approach_text(v, span), settled_text((v, k), r["change"], span)])
     return {"template": NAME, "values": {
-        "relaxations": criteria.RELAXATIONS, "trend_z": criteria.TREND_Z, "min_window": criteria.MIN_WINDOW,
+        "relaxations": criteria.RELAXATIONS, "remnant_errors": criteria.REMNANT_ERRORS, "trend_z": criteria.TREND_Z, "min_window": criteria.MIN_WINDOW,
         "tilt_times": ", ".join(f"{c}.toml tilts at t = {t:g} tau" for c, t in changes.items()),
         "presets": ", ".join(f"`{a}`" for a in sorted({r["accuracy"] for r in rows})),
         "flowing": len(flowing), "at_rest": len(rows) - len(flowing), "steady": len(steady), "trends": len(trends),

@@ -74,17 +74,45 @@ class StationarityTest(unittest.TestCase):
         self.assertGreater(trend.z, 2.0)
         self.assertAlmostEqual(trend.relative_change, 0.5 / 3.25, delta=0.05)
 
-    def test_a_slowing_pile_settles_as_well_and_a_quiet_one_shows_its_remnant(self):
+    def test_a_slowing_pile_settles_as_well(self):
         rng = np.random.default_rng(9)
         t, x = approach(800.0, 1.0, -3.0, 40.0, 0.3, rng)
         s = stationarity(t, x, change_time=0.0)
         self.assertEqual(s.verdict, "steady")
         self.assertAlmostEqual(s.approach.relaxation_time, 40.0, delta=5.0)
-        # Fifteen times less noise: the 5 % of the approach left after three
-        # relaxation times (0.15) is a trend over the window; eight are enough.
-        t, x = approach(800.0, 1.0, -3.0, 40.0, 0.02, rng)
-        self.assertEqual(stationarity(t, x, change_time=0.0).verdict, "trend")
-        self.assertEqual(stationarity(t, x, change_time=0.0, relaxations=8.0).verdict, "steady")
+
+    def test_a_quiet_pile_is_steady_only_once_its_remnant_is_below_the_error(self):
+        # Fifteen times less noise than above: the 5 % of the approach left
+        # after three relaxation times (0.15) is a trend over a window from
+        # 3 T on, in every pour; from where the remnant is below the error
+        # of the window's mean (about 7.5 T here), the pours are steady but
+        # for the test's false alarms.
+        at_3t = steady = 0
+        for seed in range(20):
+            t, x = approach(800.0, 1.0, -3.0, 40.0, 0.02, np.random.default_rng(100 + seed))
+            at_3t += stationarity(t, x, 0.0, remnant_errors=np.inf).verdict == "trend"
+            s = stationarity(t, x, 0.0)
+            steady += s.verdict == "steady"
+            self.assertGreater(s.window[0], 6.0 * s.approach.relaxation_time)
+        self.assertGreaterEqual(at_3t, 18)
+        self.assertGreaterEqual(steady, 17)
+
+    def test_pure_approaches_of_any_relaxation_time_are_steady_once_settled(self):
+        # v = 10 (1 - exp(-t / T)) with white noise 0.2, every 0.1 tau over
+        # 400 tau. From 3 T on the remnant reads as a trend (T = 10: 10 of 10
+        # pours, the window's mean 1.2 errors below 10); a pile whose remnant
+        # stays above the error to the end has not reached its steady state.
+        t = np.arange(0.0, 400.0, 0.1)
+        for relaxation, least_steady, most_at_3t in ((1.0, 8, 10), (5.0, 8, 4), (10.0, 8, 1), (20.0, 8, 1)):
+            steady = steady_at_3t = 0
+            for seed in range(10):
+                x = 10.0 * (1.0 - np.exp(-t / relaxation)) + np.random.default_rng(seed).normal(0.0, 0.2, t.size)
+                steady += stationarity(t, x, 0.0).steady
+                steady_at_3t += stationarity(t, x, 0.0, remnant_errors=np.inf).steady
+            self.assertGreaterEqual(steady, least_steady, relaxation)
+            self.assertLessEqual(steady_at_3t, most_at_3t, relaxation)
+        x = 10.0 * (1.0 - np.exp(-t / 50.0)) + np.random.default_rng(0).normal(0.0, 0.2, t.size)
+        self.assertEqual(stationarity(t, x, 0.0).verdict, "not_reached")
 
     def test_bad_input_is_refused_by_name(self):
         with self.assertRaisesRegex(ValueError, "NaN"):

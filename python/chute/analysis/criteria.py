@@ -34,6 +34,7 @@ MIN_WINDOW_SAMPLES = 32        # trace samples or frames a window's block averag
 
 # -- Stationarity (chute.analysis.stationarity): steady in the paper's sense.
 RELAXATIONS = 3.0              # fitted relaxation times between the tilt change and the window
+REMNANT_ERRORS = 1.0           # ... and the window starts where the approach's remnant is below this many errors of its mean
 TREND_Z = 2.0                  # a slope this many standard errors from zero is a trend
 MIN_BLOCKS = 8                 # block means the trend is fitted to, at least
 MIN_WINDOW = 20.0              # [tau] left after the settled time, at least

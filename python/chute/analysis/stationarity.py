@@ -5,11 +5,20 @@ A flow is called steady over an averaging window when two things hold:
 1. The window starts late enough. The approach after the last change of
    tilt is fitted from the change on by a saturating exponential,
    x(t) = x_inf - A exp(-(t - t_change) / T), and the window starts at least
-   `relaxations` (3) fitted relaxation times T after the change: by then
-   the approach has closed all but exp(-3) = 5 % of its distance. A run that
-   ends before that, or leaves less than `min_window` after it, has not
-   reached its steady state; x_inf, T and the time that was reached say how
-   far it got.
+   `relaxations` (3) fitted relaxation times T after the change, and no
+   earlier than where the approach's remnant A exp(-(t - t_change) / T)
+   has fallen below `remnant_errors` (1) standard errors of the window's
+   mean. Three relaxation times leave 5 % of the distance, which a long,
+   quiet window resolves: a pure exponential of T = 10 tau, noise 0.2 in
+   10, sampled every 0.1 tau over 400 tau, showed a trend from 3 T on in
+   10 of 10 pours, its window mean biased by the remnant by 1.2 of its
+   standard errors (python/tests/test_stationarity.py). From where the
+   remnant is below one standard error, it biases the mean by less than
+   T / L of one (L the window's length) and the slope by less than about
+   1.7 T / L of the slope's error: a trend found there is not the approach.
+   A run that ends before the window's start, or leaves less than
+   `min_window` after it, has not reached its steady state; x_inf, T and
+   the time that was reached say how far it got.
 2. The window holds no significant trend. The series is cut into blocks of
    at least twice its correlation time (block averaging, chute.analysis.stats; at
    least `min_blocks` of them), a straight line is fitted to the block
@@ -18,16 +27,20 @@ A flow is called steady over an averaging window when two things hold:
    than `z` (2) standard errors from zero (two-sided, about 95 %).
 
 Verdicts: "steady" (both hold), "trend" (the window is late enough but
-drifts), "not_reached" (the window cannot start three relaxation times
-after the change within the run, or too little is left after that).
+drifts), "not_reached" (the window cannot start where 1. puts it within the
+run, or too little is left after that).
 """
 from dataclasses import asdict, dataclass
 
 import numpy as np
 from scipy.optimize import curve_fit
 
-from chute.analysis.criteria import MIN_BLOCKS, MIN_WINDOW, RELAXATIONS, TREND_Z
+from chute.analysis.criteria import MIN_BLOCKS, MIN_WINDOW, RELAXATIONS, REMNANT_ERRORS, TREND_Z
 from chute.analysis.stats import block_average
+
+
+def _approach_model(s, x_inf, amplitude, relaxation):
+    return x_inf - amplitude * np.exp(-s / relaxation)
 
 
 @dataclass(frozen=True)
@@ -54,7 +67,7 @@ class Trend:
 class Stationarity:
     verdict: str            # "steady", "trend" or "not_reached"
     window: tuple           # (start, end) tested [tau]; None when not reached
-    settled_time: float     # change + relaxations T: where a window may start [tau]
+    settled_time: float     # where a window may start: change + relaxations T, or where the remnant is small [tau]
     approach: object        # Approach, or None where the fit did not converge
     trend: object           # Trend, or None when not reached
 
@@ -78,16 +91,33 @@ def fit_approach(t, x, change_time):
     tail = x[t >= t[-1] - 0.2 * span]
     guess = (float(tail.mean()), float(tail.mean() - x[0]), max(span / 10.0, 1e-3))
 
-    def model(s, x_inf, amplitude, relaxation):
-        return x_inf - amplitude * np.exp(-s / relaxation)
-
     try:
-        p, cov = curve_fit(model, t, x, p0=guess, bounds=([-np.inf, -np.inf, 1e-6], [np.inf, np.inf, 1e6]),
+        p, cov = curve_fit(_approach_model, t, x, p0=guess, bounds=([-np.inf, -np.inf, 1e-6], [np.inf, np.inf, 1e6]),
                            maxfev=20000)
     except (RuntimeError, ValueError):
         return None
     errors = np.sqrt(np.clip(np.diag(cov), 0.0, np.inf)) if np.all(np.isfinite(cov)) else np.full(3, np.inf)
     return Approach(float(p[0]), float(errors[0]), float(p[1]), float(p[2]), float(errors[2]))
+
+
+def remnant_time(t, x, change_time, approach, earliest, remnant_errors=REMNANT_ERRORS):
+    """The earliest time >= `earliest` at which the approach's remnant
+    |A| exp(-(t - change) / T) is at most `remnant_errors` standard errors
+    of the mean of x over [that time, end]. The error is the block error of
+    the scatter about the fitted approach over [earliest, end]; a later
+    window has fewer samples and a larger error, so the condition holds
+    there too. `earliest` itself where too few samples are left to tell."""
+    t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
+    inside = t >= earliest
+    if inside.sum() < 32:
+        return float(earliest)
+    residual = x[inside] - _approach_model(t[inside] - change_time, approach.x_inf, approach.amplitude,
+                                          approach.relaxation_time)
+    error = block_average(residual, dt=float(np.median(np.diff(t[inside])))).error
+    if error <= 0 or abs(approach.amplitude) <= remnant_errors * error:
+        return float(earliest)
+    return max(float(earliest),
+               change_time + approach.relaxation_time * float(np.log(abs(approach.amplitude) / (remnant_errors * error))))
 
 
 def fit_trend(t, x, min_blocks=MIN_BLOCKS):
@@ -126,12 +156,14 @@ def fit_trend(t, x, min_blocks=MIN_BLOCKS):
 
 
 def stationarity(t, x, change_time, window_start=None, relaxations=RELAXATIONS, min_window=MIN_WINDOW,
-                 z=TREND_Z, min_blocks=MIN_BLOCKS):
+                 z=TREND_Z, min_blocks=MIN_BLOCKS, remnant_errors=REMNANT_ERRORS):
     """Whether x(t) is steady over [start, end of the series] (Stationarity).
 
     `change_time`: the last change of tilt [tau]. `window_start`: the start
     the caller would average from; the window starts no earlier than
-    change + relaxations T (fitted), whichever is later. Where the fit does
+    change + relaxations T (fitted) nor than where the remnant of the fitted
+    approach is below remnant_errors standard errors of the window's mean
+    (remnant_time), whichever is latest. Where the fit does
     not converge, the window starts at `window_start` (or the change) and
     only the trend decides.
     """
@@ -143,6 +175,8 @@ def stationarity(t, x, change_time, window_start=None, relaxations=RELAXATIONS, 
     end = float(t[-1])
     approach = fit_approach(t, x, change_time)
     settled = change_time + relaxations * approach.relaxation_time if approach else change_time
+    if approach and settled < end:
+        settled = remnant_time(t, x, change_time, approach, settled, remnant_errors)
     start = max(settled, change_time if window_start is None else window_start)
     if end - start < min_window:
         return Stationarity("not_reached", None, float(settled), approach, None)
