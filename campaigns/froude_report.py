@@ -261,4 +261,4 @@ def report(results, figures, fit, flow_points, onset_points, passes):
     said = f"{len(points)} points, {len(rule)} in the flow rule"
     behind = [r for p in rule for r in p["runs"]]  # the summaries behind the rule, for the table's columns
     return section(points, rule, fit, fits, spreads), said, {"points": points, "fits": fits, "spreads": spreads,
-                                                              "rule": behind}
+                                                              "rule": behind, "steady_runs": steady_runs}

@@ -13,8 +13,10 @@ machine a stopped campaign continues where it was; on a fresh machine the
 committed summaries say which points are done, and only the others run.
 """
 import argparse
+import hashlib
 import json
 import pathlib
+import re
 import signal
 import subprocess
 import sys
@@ -22,6 +24,7 @@ import time
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent
+STATES = HERE / "states"  # committed states, xz-compressed, and the README with their sha256
 sys.path.insert(0, str(ROOT / "python"))
 sys.path.insert(0, str(HERE))
 
@@ -32,8 +35,8 @@ def planned_points(build, toml_path):
     """The campaign's points as chutectl reads them, {name: recipe} in file
     order (`chutectl campaign plan FILE --json`: the grids expanded, each
     scene over the defaults): this script expands nothing itself. A recipe
-    holds what a [[point]] takes: scene, protocol, and run_time, from and
-    from_step where given."""
+    holds what a [[point]] takes: scene, protocol, and run_time, from,
+    from_step and from_state (an absolute path) where given."""
     out = subprocess.run(chutectl(build, "--json", "campaign", "plan", str(toml_path)),
                          capture_output=True, text=True, cwd="/tmp")
     if out.returncode != 0:
@@ -42,7 +45,7 @@ def planned_points(build, toml_path):
     points = {}
     for p in plan.get("points", []):
         recipe = {"scene": p.get("scene", {}), "protocol": p["protocol"]}
-        for key in ("run_time", "from", "from_step"):
+        for key in ("run_time", "from", "from_step", "from_state"):
             if key in p:
                 recipe[key] = int(p[key]) if key == "from_step" else p[key]
         points[p["name"]] = recipe
@@ -65,6 +68,55 @@ def with_sources(todo, points):
             if "from" in points[source]:
                 pending.append(points[source]["from"])
     return {n: plan[n] for n in points if n in plan}  # in the campaign file's order
+
+
+def recorded_sha256(states=STATES):
+    """{path under `states`: sha256 of the uncompressed file}, from the
+    lines "sha256 of PATH (uncompressed): HEX" of its README.md."""
+    text = (states / "README.md").read_text()
+    return dict(re.findall(r"sha256 of (\S+) \(uncompressed\): ([0-9a-f]{64})", text))
+
+
+def file_sha256(path):
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for chunk in iter(lambda: f.read(1 << 20), b""):
+            digest.update(chunk)
+    return digest.hexdigest()
+
+
+def unpack_states(points, states=STATES):
+    """Makes each state file a point starts from (from_state) exist: a state
+    committed as FILE.xz under `states` is unpacked to FILE (ignored by git)
+    when FILE is missing or not the bits its README records. A state file
+    elsewhere is the user's own and must exist; a committed one whose
+    sha256 is not recorded, or does not match once unpacked, is refused."""
+    sums = None
+    for name, recipe in points.items():
+        if "from_state" not in recipe:
+            continue
+        path = pathlib.Path(recipe["from_state"])
+        packed = path.with_name(path.name + ".xz")
+        if not packed.exists():
+            if not path.exists():
+                raise SystemExit(f"run.py: point {name}: from_state {path}: no such file (nor {packed.name})")
+            continue
+        if not path.is_relative_to(states):
+            raise SystemExit(f"run.py: point {name}: {packed} is not under {states}, whose README records "
+                             "the sha256 of each committed state")
+        if sums is None:
+            sums = recorded_sha256(states)
+        key = str(path.relative_to(states))
+        if key not in sums:
+            raise SystemExit(f"run.py: point {name}: no sha256 of {key} in {states / 'README.md'}")
+        if path.exists() and file_sha256(path) == sums[key]:
+            continue
+        print(f"run.py: unpacking {packed}", file=sys.stderr)
+        subprocess.run(["xz", "--decompress", "--keep", "--force", str(packed)], check=True)
+        got = file_sha256(path)
+        if got != sums[key]:
+            raise SystemExit(f"run.py: point {name}: {path} unpacked has sha256 {got}, "
+                             f"{states / 'README.md'} records {sums[key]}")
 
 
 def toml_value(v):
@@ -178,7 +230,9 @@ def run_campaign(campaign_name, args):
     work = (pathlib.Path(args.work) if args.work else HERE / "work" / name).resolve()
     (work / "runs").mkdir(parents=True, exist_ok=True)
     plan = work / "plan.toml"
-    write_plan(plan, plan_name, work / "out", with_sources(todo, points))
+    planned = with_sources(todo, points)
+    unpack_states(planned)
+    write_plan(plan, plan_name, work / "out", planned)
     server = subprocess.Popen([str(build / "server" / "chuted"), *endpoints(args.port), "--run-dir", str(work / "runs"),
                                "--threads", str(args.threads), "--max-runs", str(args.parallel)],
                               stderr=open(work / "chuted.log", "a"))

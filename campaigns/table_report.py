@@ -9,7 +9,7 @@ from onset_report import combined, fmt
 from report_common import PAPER, Row, pours_text, settings_text, stationarity_text
 from stationarity_report import passes
 
-from chute.analysis.stats import deviation
+from chute.analysis.stats import BlockAverage, combine, deviation
 
 PAPER_H_STOP_24 = paper_h_stop(24.0)
 PAPER_H_8000 = PAPER["height_8000_at_24"]
@@ -77,13 +77,18 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups):
     else:
         rows.append(Row("static h, N = 5000 [d]", "~22", "not measured yet", "onset"))
     at_24 = [s for s in froude.get("points", []) if s["tilt_deg"] == 24.0]
-    at_8000 = [s for s in at_24 if s["settings"]["pile_count"] == 8000]
+    # Fig. 2's pile: froude_steady's long pours where they exist, else froude.toml's 300 tau.
+    long_8000 = [s for s in froude.get("steady_runs", [])
+                 if s["tilt_deg"] == 24.0 and s["settings"]["pile_count"] == 8000]
+    at_8000 = long_8000 or [s for s in at_24 if s["settings"]["pile_count"] == 8000]
     if at_8000:
-        h = at_8000[0]["height"]
-        _, sigmas, percent = deviation(h["mean"], h["error"], PAPER_H_8000, 0.0)
+        mean, error = combine([BlockAverage(s["height"]["mean"], s["height"]["error"], 1.0, 0.0, 0, ())
+                               for s in at_8000])
+        _, sigmas, percent = deviation(mean, error, PAPER_H_8000, 0.0)
+        states = ", ".join(sorted({s["state"] for s in at_8000}))
         rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)",
-                        f"{h['mean']:.2f} ± {h['error']:.2f} ({percent:+.1f} %, {sigmas:+.0f} of our errors; "
-                        f"{at_8000[0]['state']})", "froude", tuple(at_8000), steady_claim=True))
+                        f"{mean:.2f} ± {error:.2f} ({percent:+.1f} %, {sigmas:+.0f} of our errors; {states})",
+                        "froude_steady" if long_8000 else "froude", tuple(at_8000), steady_claim=True))
     else:
         rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)", "not run yet", "froude"))
     route_a = {s["settings"]["pile_count"]: s["state"] for s in at_24}

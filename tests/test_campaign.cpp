@@ -242,4 +242,83 @@ stop
   std::filesystem::remove_all(dir);
 }
 
+// A point that starts from a state file (from_state, a path relative to
+// its campaign file) gives the bits of a fork of the run that wrote it.
+TEST(Campaign, APointFromAStateFileGivesTheBitsOfAForkOfItsSource) {
+  const auto dir = temp_dir("chute-campaign-state");
+  const std::string port = free_pair();
+  const auto ep = [&](int offset) { return "tcp://127.0.0.1:" + std::to_string(std::stoi(port) + offset); };
+  const auto runs = dir / "runs";
+  Chuted server(ep(0), ep(1), runs.string(), {"--max-runs", "1"});
+  const auto run_campaign = [&](const std::string& file) {
+    Child run({CHUTECTL_PATH, "--quiet", "campaign", "run", file, "--servers", "127.0.0.1:" + port}, false);
+    const auto status = run.wait_for(120000ms);
+    return status.has_value() && exited_zero(*status);
+  };
+  const std::string fork_protocol = R"(
+scene = { tilt_deg = 18 }
+protocol = """
+run 0.4 tau
+stop
+"""
+)";
+  std::ofstream(dir / "first.toml") << "[campaign]\nname = \"first\"\noutput = \"" << (dir / "out1").string()
+                                    << "\"\n\n"
+                                    << kTinyScene << R"(
+[[point]]
+name = "source"
+protocol = "tilt 24\nrun 0.5 tau\ncheckpoint\nstop"
+
+[[point]]
+name = "fork"
+from = "source")" << fork_protocol;
+  ASSERT_TRUE(run_campaign((dir / "first.toml").string()));
+  const v1::CampaignState first = read_state(dir / "out1" / "campaign-state.json");
+  ASSERT_EQ(first.points_size(), 2);
+  const auto final_state = runs / first.points(0).run_id() / "final.h5";
+  ASSERT_TRUE(std::filesystem::exists(final_state)) << final_state;
+
+  std::filesystem::create_directories(dir / "second");
+  std::ofstream(dir / "second" / "again.toml")
+      << "[campaign]\nname = \"second\"\noutput = \"" << (dir / "out2").string() << R"("
+
+[[point]]
+name = "again"
+from_state = "../runs/)"
+      << first.points(0).run_id() << R"(/final.h5")" << fork_protocol;
+  ASSERT_TRUE(run_campaign((dir / "second" / "again.toml").string()));
+  const v1::CampaignState second = read_state(dir / "out2" / "campaign-state.json");
+  ASSERT_EQ(second.points_size(), 1);
+  EXPECT_EQ(second.points(0).status(), v1::CampaignPointState::DONE) << second.points(0).reason();
+
+  const std::string fork = first.points(1).recording(), again = second.points(0).recording();
+  const auto steps = read_int64(fork, "/traces/step");
+  ASSERT_GT(steps.size(), 10u);
+  EXPECT_EQ(read_int64(again, "/traces/step"), steps);
+  const auto energy = read_doubles(fork, "/traces/kinetic_energy_per_particle");
+  ASSERT_EQ(energy.size(), steps.size());
+  EXPECT_GT(energy.back(), 0.0);
+  EXPECT_EQ(read_doubles(again, "/traces/kinetic_energy_per_particle"), energy) << "not the same bits";
+  EXPECT_EQ(read_doubles(again, "/traces/tilt_deg"), read_doubles(fork, "/traces/tilt_deg"));
+
+  // A state file that is not there: the point fails, naming the file.
+  std::ofstream(dir / "second" / "missing.toml") << "[campaign]\nname = \"missing\"\noutput = \""
+                                                 << (dir / "out3").string() << R"("
+
+[[point]]
+name = "lost"
+from_state = "no-such-state.h5")" << fork_protocol;
+  Child lost({CHUTECTL_PATH, "--quiet", "campaign", "run", (dir / "second" / "missing.toml").string(),
+              "--servers", "127.0.0.1:" + port},
+             false);
+  const auto lost_status = lost.wait_for(60000ms);
+  ASSERT_TRUE(lost_status.has_value());
+  EXPECT_TRUE(WIFEXITED(*lost_status) && WEXITSTATUS(*lost_status) == 4) << *lost_status;
+  const v1::CampaignState third = read_state(dir / "out3" / "campaign-state.json");
+  ASSERT_EQ(third.points_size(), 1);
+  EXPECT_EQ(third.points(0).status(), v1::CampaignPointState::FAILED);
+  EXPECT_NE(third.points(0).reason().find("no-such-state.h5"), std::string::npos) << third.points(0).reason();
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace

@@ -70,6 +70,23 @@ TEST(CampaignFile, AGoodFileExpandsItsGridInOrder) {
   EXPECT_FALSE(branch.scene.has_pile_count());
 }
 
+TEST(CampaignFile, AStateFileIsNamedRelativeToTheCampaignFile) {
+  const Campaign c = parse_campaign(
+      "[campaign]\nname = \"c\"\n[defaults]\nscene = { preset = \"standard\", pile_count = 700 }\n"
+      "[[grid]]\nname = \"stop-{tilt_deg}\"\nfrom_state = \"../states/flow.h5\"\n"
+      "vary = { tilt_deg = [18, 20] }\nprotocol = \"run 1 tau\\nstop\"\n",
+      "/data/campaigns/c.toml");
+  ASSERT_EQ(c.points.size(), 2u);
+  for (const CampaignPoint& p : c.points) {
+    EXPECT_EQ(p.from_state, "/data/states/flow.h5");
+    EXPECT_TRUE(p.from.empty());
+    EXPECT_TRUE(p.scene.preset().empty()) << "a fork's scene holds only what changes";
+    EXPECT_FALSE(p.scene.has_pile_count());
+  }
+  EXPECT_DOUBLE_EQ(c.points[1].scene.tilt_deg(), 20.0);
+  EXPECT_EQ(plan_of(c).points(0).from_state(), "/data/states/flow.h5");
+}
+
 // The error for `text`, which must be refused.
 std::string error_of(const std::string& text) {
   try {
@@ -85,9 +102,10 @@ std::string error_of(const std::string& text) {
 const std::string kHead = "[campaign]\nname = \"c\"\n";  // lines 1-2
 
 TEST(CampaignFile, EachMistakeNamesItsLine) {
-  EXPECT_EQ(error_of(kHead + "[[point]]\nname = \"a\"\nprotocol = \"stop\"\ncolour = 3\n"),
-            "bad.toml:6: point: unknown key 'colour' (from, from_step, name, protocol, protocol_file, "
-            "run_time, scene)");
+  EXPECT_EQ(
+      error_of(kHead + "[[point]]\nname = \"a\"\nprotocol = \"stop\"\ncolour = 3\n"),
+      "bad.toml:6: point: unknown key 'colour' (from, from_state, from_step, name, protocol, protocol_file, "
+      "run_time, scene)");
   EXPECT_NE(error_of(kHead + "[[point]\n").find("bad.toml:3:"), std::string::npos);  // TOML syntax
   EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a\"\nprotocol = \"run 1 tau\\ntilt abc\\nstop\"\n")
                 .find("bad.toml:5: point a: protocol line 2: tilt: 'abc' is not a number"),
@@ -117,6 +135,22 @@ TEST(CampaignFile, EachMistakeNamesItsLine) {
   EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a/b\"\nprotocol = \"stop\"\n").find("names files"),
             std::string::npos);
   EXPECT_NE(error_of("[defaults]\nrun_time = 3\n").find("no [campaign]"), std::string::npos);
+  EXPECT_NE(
+      error_of(kHead + "[[point]]\nname = \"a\"\nfrom = \"b\"\nfrom_state = \"s.h5\"\nprotocol = \"stop\"\n")
+          .find("bad.toml:6: point a: give from (a point) or from_state (a file), not both"),
+      std::string::npos);
+  EXPECT_NE(
+      error_of(kHead + "[[point]]\nname = \"a\"\nfrom_state = \"s.h5\"\nfrom_step = 3\nprotocol = \"stop\"\n")
+          .find("bad.toml:5: point a.from_step: a state file holds one step"),
+      std::string::npos);
+  EXPECT_NE(error_of(kHead + "[[point]]\nname = \"a\"\nfrom_state = \"\"\nprotocol = \"stop\"\n")
+                .find("bad.toml:5: point a.from_state: empty path"),
+            std::string::npos);
+  EXPECT_NE(
+      error_of(kHead + "[[point]]\nname = \"a\"\nfrom_state = \"s.h5\"\nscene = { preset = \"standard\" }\n"
+                       "protocol = \"stop\"\n")
+          .find("bad.toml:3: point a: a state file's run brings its scene: no preset"),
+      std::string::npos);
   EXPECT_NE(error_of(kHead).find("no points"), std::string::npos);
 }
 

@@ -10,18 +10,23 @@
 namespace server_test {
 
 // HDF5 reads of the recorder's 1-D datasets.
-inline std::vector<std::int64_t> read_int64(hid_t file, const char* path) {
-  std::vector<std::int64_t> v;
+template <typename T>
+std::vector<T> read_numbers(hid_t file, const char* path, hid_t type) {
+  std::vector<T> v;
   const hid_t d = H5Dopen2(file, path, H5P_DEFAULT);
   if (d < 0) return v;
   const hid_t space = H5Dget_space(d);
   hsize_t n = 0;
   H5Sget_simple_extent_dims(space, &n, nullptr);
   v.resize(n);
-  if (n > 0) H5Dread(d, H5T_NATIVE_INT64, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
+  if (n > 0) H5Dread(d, type, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data());
   H5Sclose(space);
   H5Dclose(d);
   return v;
+}
+
+inline std::vector<std::int64_t> read_int64(hid_t file, const char* path) {
+  return read_numbers<std::int64_t>(file, path, H5T_NATIVE_INT64);
 }
 
 inline std::vector<std::string> read_strings(hid_t file, const char* path) {
@@ -54,6 +59,14 @@ inline std::vector<std::int64_t> read_int64(const std::string& path, const char*
   const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file < 0) return {};
   std::vector<std::int64_t> v = read_int64(file, dataset);
+  H5Fclose(file);
+  return v;
+}
+
+inline std::vector<double> read_doubles(const std::string& path, const char* dataset) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
+  if (file < 0) return {};
+  std::vector<double> v = read_numbers<double>(file, dataset, H5T_NATIVE_DOUBLE);
   H5Fclose(file);
   return v;
 }

@@ -80,6 +80,7 @@ struct Recipe {
   std::optional<double> run_time;
   std::string from;
   std::optional<long long> from_step;
+  std::string from_state;
   std::string protocol_text;
   int protocol_line = 0;        // where the protocol text starts (a file: 0)
   std::string protocol_source;  // "" inline, else the file's path
@@ -95,6 +96,16 @@ void read_recipe(const toml::table& table, const std::string& where, const std::
       throw CampaignError(line_of(*n), where + ".run_time: must be a positive number of tau");
   }
   if (auto n = table.get("from")) recipe.from = text_of(*n, where + ".from");
+  if (auto n = table.get("from_state")) {
+    const std::string file = text_of(*n, where + ".from_state");
+    if (file.empty()) throw CampaignError(line_of(*n), where + ".from_state: empty path");
+    if (table.get("from"))
+      throw CampaignError(line_of(*n), where + ": give from (a point) or from_state (a file), not both");
+    if (table.get("from_step"))
+      throw CampaignError(line_of(*n),
+                          where + ".from_step: a state file holds one step; from_step is for from");
+    recipe.from_state = std::filesystem::absolute(folder / file).lexically_normal().string();
+  }
   if (auto n = table.get("from_step")) {
     const auto step = n->value<long long>();
     if (!step || *step < 0) throw CampaignError(line_of(*n), where + ".from_step: expected a step >= 0");
@@ -139,6 +150,7 @@ CampaignPoint make_point(const std::string& name, int line, const Recipe& recipe
   p.run_time = recipe.run_time;
   p.from = recipe.from;
   p.from_step = recipe.from_step;
+  p.from_state = recipe.from_state;
   p.protocol_text = recipe.protocol_text;
   if (recipe.protocol_text.empty())
     throw CampaignError(line, "point " + name + ": no protocol (protocol or protocol_file)");
@@ -166,11 +178,14 @@ CampaignPoint make_point(const std::string& name, int line, const Recipe& recipe
 // varied field (in name order) changing slowest.
 void expand_grid(const toml::table& grid, const Recipe& base, const std::filesystem::path& folder,
                  std::vector<CampaignPoint>& points) {
-  only_keys(grid, {"name", "scene", "run_time", "from", "from_step", "protocol", "protocol_file", "vary"},
-            "grid");
+  only_keys(
+      grid,
+      {"name", "scene", "run_time", "from", "from_step", "from_state", "protocol", "protocol_file", "vary"},
+      "grid");
   const int line = line_of(grid);
   Recipe recipe = base;
-  if (grid.get("from")) recipe.scene.Clear();  // a fork's scene holds only what changes
+  if (grid.get("from") || grid.get("from_state"))
+    recipe.scene.Clear();  // a fork's scene holds only what changes
   read_recipe(grid, "grid", folder, recipe);
   const auto* name_node = grid.get("name");
   if (!name_node) throw CampaignError(line, "grid: needs a name template, for example \"t{tilt_deg}\"");
@@ -266,11 +281,13 @@ Campaign parse(const std::string& text, const std::string& path) {
     }
   };
   each("point", [&](const toml::table& t) {
-    only_keys(t, {"name", "scene", "run_time", "from", "from_step", "protocol", "protocol_file"}, "point");
+    only_keys(t,
+              {"name", "scene", "run_time", "from", "from_step", "from_state", "protocol", "protocol_file"},
+              "point");
     const auto* n = t.get("name");
     if (!n) throw CampaignError(line_of(t), "point: needs a name");
     Recipe recipe = defaults;
-    if (t.get("from")) recipe.scene.Clear();  // a fork's scene holds only what changes
+    if (t.get("from") || t.get("from_state")) recipe.scene.Clear();  // a fork's scene holds only what changes
     read_recipe(t, "point " + text_of(*n, "point.name"), folder, recipe);
     c.points.push_back(make_point(text_of(*n, "point.name"), line_of(t), recipe));
   });
@@ -286,6 +303,8 @@ Campaign parse(const std::string& text, const std::string& path) {
                                       std::to_string(seen[p.name]) + ")");
   }
   for (const CampaignPoint& p : c.points) {
+    if (!p.from_state.empty() && !p.scene.preset().empty())
+      throw CampaignError(p.line, "point " + p.name + ": a state file's run brings its scene: no preset");
     if (p.from.empty()) continue;
     if (!seen.count(p.from))
       throw CampaignError(p.line, "point " + p.name + ": from = \"" + p.from + "\": no such point");
@@ -330,6 +349,7 @@ v1::CampaignPlan plan_of(const Campaign& campaign) {
     if (p.run_time) out->set_run_time(*p.run_time);
     out->set_from(p.from);
     if (p.from_step) out->set_from_step(*p.from_step);
+    out->set_from_state(p.from_state);
     out->set_protocol(p.protocol_text);
   }
   return plan;

@@ -32,6 +32,11 @@ struct CampaignPoint {
   std::optional<double> run_time;
   std::string from;  // the point whose run this one forks (latest state, or from_step)
   std::optional<long long> from_step;
+  // A checkpoint file this point starts from, as a fork of the run that
+  // wrote it (its scene holds only what changes): a state committed or
+  // kept on disk, from another campaign or an earlier machine. An absolute
+  // path on the server's machine; the file names it relative to itself.
+  std::string from_state;
   std::vector<ProtocolStep> protocol;
   std::string protocol_text;  // as written (inline or the file's)
 };

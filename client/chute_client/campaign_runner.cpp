@@ -273,6 +273,7 @@ class CampaignRun {
     start.start.run_time = p.run_time;
     start.start.from_run = source_run;
     start.start.from_step = p.from_step;
+    start.start.checkpoint_file = p.from_state;
     steps.push_back(start);
     ProtocolStep record;
     record.kind = ProtocolStep::Kind::Record;

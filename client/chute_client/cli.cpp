@@ -300,7 +300,8 @@ int run_cli(const std::vector<std::string>& args, std::ostream& out, std::ostrea
       *s.out << "campaign " << plan.campaign() << ": " << plan.points_size() << " points, recordings in "
              << plan.output() << "/\n";
       for (const v1::CampaignPlannedPoint& p : plan.points())
-        *s.out << "  " << p.name() << (p.from().empty() ? "" : "  (forks " + p.from() + ")") << "\n";
+        *s.out << "  " << p.name() << (p.from().empty() ? "" : "  (forks " + p.from() + ")")
+               << (p.from_state().empty() ? "" : "  (from the state " + p.from_state() + ")") << "\n";
       return kOk;
     };
   });

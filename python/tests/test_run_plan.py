@@ -3,6 +3,7 @@ the campaign file it writes for them. The points come from chutectl's own
 reading of the campaign file (`chutectl campaign plan --json`, tested with
 chutectl, and end to end by tests/campaign_driver.sh); here they are given
 in the shape run.planned_points returns."""
+import lzma
 import pathlib
 import sys
 import tempfile
@@ -46,6 +47,45 @@ class PlanTest(unittest.TestCase):
             self.assertEqual(back[name]["protocol"], recipe["protocol"])
             self.assertEqual({k: back[name][k] for k in ("from", "from_step", "run_time") if k in back[name]},
                              {k: recipe[k] for k in ("from", "from_step", "run_time") if k in recipe})
+
+
+class StatesTest(unittest.TestCase):
+    """A point that starts from a committed state (from_state): the .xz is
+    unpacked beside it, checked against the sha256 its README records."""
+
+    def setUp(self):
+        self.dir = tempfile.TemporaryDirectory()
+        self.states = pathlib.Path(self.dir.name) / "states"
+        (self.states / "c").mkdir(parents=True)
+        self.data = b"a checkpoint's bytes" * 1000
+        (self.states / "c" / "flow.h5.xz").write_bytes(lzma.compress(self.data))
+        digest = run.hashlib.sha256(self.data).hexdigest()
+        (self.states / "README.md").write_text(f"sha256 of c/flow.h5 (uncompressed): {digest}\n")
+        self.point = {"stop": {"protocol": "stop\n", "from_state": str(self.states / "c" / "flow.h5")}}
+
+    def tearDown(self):
+        self.dir.cleanup()
+
+    def test_a_committed_state_is_unpacked_and_a_damaged_copy_replaced(self):
+        run.unpack_states(self.point, self.states)
+        self.assertEqual((self.states / "c" / "flow.h5").read_bytes(), self.data)
+        (self.states / "c" / "flow.h5").write_bytes(b"damaged")
+        run.unpack_states(self.point, self.states)
+        self.assertEqual((self.states / "c" / "flow.h5").read_bytes(), self.data)
+        self.assertTrue((self.states / "c" / "flow.h5.xz").exists())
+
+    def test_a_state_whose_bits_are_not_the_recorded_ones_is_refused(self):
+        (self.states / "README.md").write_text("sha256 of c/flow.h5 (uncompressed): " + "0" * 64 + "\n")
+        with self.assertRaisesRegex(SystemExit, "records 0000"):
+            run.unpack_states(self.point, self.states)
+        (self.states / "README.md").write_text("no sums\n")
+        with self.assertRaisesRegex(SystemExit, "no sha256 of c/flow.h5"):
+            run.unpack_states(self.point, self.states)
+
+    def test_a_missing_state_is_refused_by_name(self):
+        missing = {"stop": {"protocol": "stop\n", "from_state": str(self.states / "c" / "gone.h5")}}
+        with self.assertRaisesRegex(SystemExit, "point stop: from_state .*gone.h5: no such file"):
+            run.unpack_states(missing, self.states)
 
 
 if __name__ == "__main__":
