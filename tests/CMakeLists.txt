@@ -208,6 +208,20 @@ set_tests_properties(Browser.Dashboard PROPERTIES LABELS "service;browser" TIMEO
                      SKIP_REGULAR_EXPRESSION "OK \\(skipped="
                      ENVIRONMENT "PYTHONPATH=${PROJECT_SOURCE_DIR}/python:${CHUTE_PYTHON_PROTO_DIR}:${CMAKE_CURRENT_SOURCE_DIR}/browser;CHUTE_BUILD_DIR=${PROJECT_BINARY_DIR};PYTHONDONTWRITEBYTECODE=1")
 
+# Under a sanitizer the project's code runs 5-40 times slower: each fixed
+# limit of the tests added here is given ten times its time (CampaignSoak.Short,
+# 300 s in the release build, ran past 300 s under AddressSanitizer).
+if(CHUTE_SANITIZE)
+  get_property(chute_tests DIRECTORY PROPERTY TESTS)
+  foreach(test IN LISTS chute_tests)
+    get_test_property(${test} TIMEOUT limit)
+    if(limit)
+      math(EXPR limit "${limit} * 10")
+      set_tests_properties(${test} PROPERTIES TIMEOUT ${limit})
+    endif()
+  endforeach()
+endif()
+
 if(CHUTE_FUZZ)
   add_subdirectory(fuzz)
 endif()

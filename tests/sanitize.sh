@@ -36,7 +36,7 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan
 # allocator_may_return_null: the regression checkpoints make HDF5 ask for
 # 1 TiB, which the system's allocator refuses (the reader then refuses the
 # file); ASan's would abort instead (RELIABILITY.md).
-export ASAN_OPTIONS="allocator_may_return_null=1:halt_on_error=1:detect_leaks=1:strict_init_order=1:check_initialization_order=1:fast_unwind_on_malloc=0:log_path=$reports/asan"
+export ASAN_OPTIONS="suppressions=$supp/asan.supp:allocator_may_return_null=1:halt_on_error=1:detect_leaks=1:strict_init_order=1:check_initialization_order=1:fast_unwind_on_malloc=0:log_path=$reports/asan"
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 # ignore_noninstrumented_modules: libomp's own lock handling, which
 # ThreadSanitizer cannot see, reported as races (tests/sanitizers/tsan.supp);

@@ -2,8 +2,11 @@
 // state survives the round trip exactly, and a damaged or foreign file is
 // refused with a message that names the file and the problem.
 #include <gtest/gtest.h>
+#include <malloc.h>
+#include <sys/resource.h>
 
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -312,6 +315,50 @@ TEST_F(Checkpoint, AFailedWriteLeavesThePreviousCheckpoint) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("no/such/dir/x.h5"), std::string::npos) << e.what();
   }
+}
+
+// A checkpoint that meets a full disk (here a file-size limit of 4 kB, so
+// that the writes past it fail with EFBIG) fails naming the reason, leaves
+// nothing behind, and keeps no memory: HDF5 1.10.8 writing to the disk
+// itself could not close such a file and kept about 0.5 MB of it per
+// failure (LeakSanitizer), which a server retrying every few seconds piles up.
+TEST_F(Checkpoint, WritesThatMeetAFullDiskKeepNoMemory) {
+  const std::string path = valid_checkpoint("full.h5");
+  const auto size = fs::file_size(path);
+  const auto fail_once = [&] {
+    try {
+      write_checkpoint(path, small_pile().state(), CheckpointInfo{"{}", 7, 0});
+      ADD_FAILURE() << "wrote past the file-size limit";
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find("File too large"), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(path + ".tmp")) << "the temporary was left behind";
+  };
+  struct Limit {  // the limit for this process while the test runs; a write past it fails, no signal
+    rlimit before{};
+    void (*handler)(int) = nullptr;
+    Limit() {
+      handler = std::signal(SIGXFSZ, SIG_IGN);
+      ::getrlimit(RLIMIT_FSIZE, &before);
+      const rlimit small{4096, before.rlim_max};
+      ::setrlimit(RLIMIT_FSIZE, &small);
+    }
+    ~Limit() {
+      ::setrlimit(RLIMIT_FSIZE, &before);
+      std::signal(SIGXFSZ, handler);
+    }
+  };
+  {
+    const Limit limit;
+    fail_once();  // the first one sets up what later writes reuse
+    const std::size_t before = mallinfo2().uordblks;
+    for (int k = 0; k < 50; ++k) fail_once();
+    const std::size_t after = mallinfo2().uordblks;
+    EXPECT_LT(static_cast<double>(after) - static_cast<double>(before), 1e6)
+        << "50 failed writes kept " << (after - before) << " bytes";
+  }
+  EXPECT_EQ(fs::file_size(path), size);
+  EXPECT_NO_THROW(read_checkpoint(path));
 }
 
 }  // namespace

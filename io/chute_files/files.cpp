@@ -5,7 +5,6 @@
 
 #include <cerrno>
 #include <filesystem>
-#include <fstream>
 #include <system_error>
 
 #include "chute_files/errors.hpp"
@@ -40,16 +39,22 @@ void commit_file(const std::string& temporary, const std::string& path) {
   sync(parent.empty() ? std::string(".") : parent.string(), true);
 }
 
-void write_text_file_atomically(const std::string& path, const std::string& text) {
+void write_file_atomically(const std::string& path, std::string_view bytes) {
   const std::string temporary = temporary_name(path);
   try {
-    {
-      std::ofstream out(temporary, std::ios::binary | std::ios::trunc);
-      if (!out) throw Error("cannot create '" + temporary + "'");
-      out << text;
-      out.close();
-      if (!out) throw Error("cannot write '" + temporary + "'");
+    const int fd = ::open(temporary.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) fail_errno("cannot create '" + temporary + "'", errno);
+    while (!bytes.empty()) {
+      const ssize_t written = ::write(fd, bytes.data(), bytes.size());
+      if (written < 0 && errno == EINTR) continue;
+      if (written <= 0) {
+        const int error = written < 0 ? errno : ENOSPC;
+        ::close(fd);
+        fail_errno("cannot write '" + temporary + "'", error);
+      }
+      bytes.remove_prefix(static_cast<std::size_t>(written));
     }
+    if (::close(fd) != 0) fail_errno("cannot write '" + temporary + "'", errno);
     commit_file(temporary, path);
   } catch (...) {
     discard_file(temporary);

@@ -48,6 +48,24 @@ File create_file(const std::string& path) {
   return File(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), "cannot create HDF5 file");
 }
 
+File create_in_memory(const std::string& name) {
+  quiet_errors();
+  const PropertyList access(H5Pcreate(H5P_FILE_ACCESS), "cannot make a file access list for " + name);
+  // Grown 4 MiB at a time; backing_store 0: never written to `name`.
+  check(H5Pset_fapl_core(access, std::size_t{4} << 20, 0), "cannot choose the in-memory driver for " + name);
+  return File(H5Fcreate(name.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access),
+              "cannot create the in-memory HDF5 file " + name);
+}
+
+std::string image_of(hid_t file, const std::string& name) {
+  check(H5Fflush(file, H5F_SCOPE_GLOBAL), "cannot flush the in-memory file " + name);
+  const ssize_t size = H5Fget_file_image(file, nullptr, 0);
+  if (size < 0) fail("cannot size the image of " + name);
+  std::string bytes(static_cast<std::size_t>(size), '\0');
+  if (H5Fget_file_image(file, bytes.data(), bytes.size()) != size) fail("cannot copy the image of " + name);
+  return bytes;
+}
+
 File open_file(const std::string& path, bool writable) {
   quiet_errors();
   return File(H5Fopen(path.c_str(), writable ? H5F_ACC_RDWR : H5F_ACC_RDONLY, H5P_DEFAULT),

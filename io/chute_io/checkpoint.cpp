@@ -261,19 +261,19 @@ CheckpointContents read_contents(const std::string& path) {
 void write_checkpoint(const std::string& path, const SimulationState& state, const CheckpointInfo& info) {
   if (const std::string problem = find_problem(state); !problem.empty())
     throw Error("writing checkpoint '" + path + "': the state could not be read back: " + problem);
-  const std::string temporary = chute_files::temporary_name(path);
+  // Made in memory and written by write_file_atomically, so that a full
+  // disk fails our write, never HDF5's (h5::create_in_memory says why).
   try {
-    h5::File file = h5::create_file(temporary);
-    write_contents(file, state, info);
-    h5::check(H5Fflush(file, H5F_SCOPE_GLOBAL), "cannot flush '" + temporary + "'");
-    file.close("cannot close '" + temporary + "'");
-    chute_files::commit_file(temporary, path);
+    std::string image;
+    {
+      h5::File file = h5::create_in_memory(path);
+      write_contents(file, state, info);
+      image = h5::image_of(file, path);
+      file.close("cannot close the in-memory file " + path);
+    }
+    chute_files::write_file_atomically(path, image);
   } catch (const Error& e) {
-    chute_files::discard_file(temporary);
     throw Error("writing checkpoint '" + path + "': " + e.what());
-  } catch (...) {
-    chute_files::discard_file(temporary);
-    throw;
   }
 }
 

@@ -25,15 +25,16 @@ RunNeeds estimate_needs(const scenefile::RunConfig& config, std::int64_t base_pa
 }
 
 std::string RunNeeds::dominant_field() const {
-  return profile_bytes + stream_bytes > simulation_bytes + checkpoint_bytes
+  return profile_bytes + stream_bytes > simulation_bytes + kCheckpointCopies * checkpoint_bytes
              ? "start_run.scene.profile.bin_width"
              : "start_run.scene.pile_count";
 }
 
 std::string RunNeeds::breakdown() const {
-  return fmt::format("{}: particles and pairs {}, profile {}, stream {}, checkpoint copy {}",
+  return fmt::format("{}: particles and pairs {}, profile {}, stream {}, checkpoint copies {}",
                      format_bytes(memory_bytes()), format_bytes(simulation_bytes),
-                     format_bytes(profile_bytes), format_bytes(stream_bytes), format_bytes(checkpoint_bytes));
+                     format_bytes(profile_bytes), format_bytes(stream_bytes),
+                     format_bytes(kCheckpointCopies * checkpoint_bytes));
 }
 
 std::optional<std::string> disk_refusal(const RunNeeds& needs, const std::string& run_dir) {

@@ -14,14 +14,18 @@ struct RunNeeds {
   std::int64_t simulation_bytes = 0;  // particles, pairs, histories, cell grids
   std::int64_t profile_bytes = 0;     // the profiler's sums and the frame it hands out
   std::int64_t stream_bytes = 0;      // a frame's copies on its way out (see admission.cpp)
-  std::int64_t checkpoint_bytes = 0;  // one checkpoint file; its state is also copied while written
+  std::int64_t checkpoint_bytes = 0;  // one checkpoint file
+  // While a checkpoint is written its state is copied, made into a file in
+  // memory, and that file's bytes copied out to be written (chute_io's
+  // write_checkpoint): three checkpoints' worth at the peak.
+  static constexpr std::int64_t kCheckpointCopies = 3;
   std::int64_t memory_bytes() const {
-    return simulation_bytes + profile_bytes + stream_bytes + checkpoint_bytes;
+    return simulation_bytes + profile_bytes + stream_bytes + kCheckpointCopies * checkpoint_bytes;
   }
   // The Scene field that most of the memory comes from: start_run.scene.pile_count
   // or start_run.scene.profile.bin_width.
   std::string dominant_field() const;
-  // "1.2 GB: particles and pairs 1.1 GB, profile 3 MB, stream 5 MB, checkpoint copy 80 MB"
+  // "1.2 GB: particles and pairs 1.1 GB, profile 3 MB, stream 5 MB, checkpoint copies 240 MB"
   std::string breakdown() const;
 };
 
