@@ -17,7 +17,22 @@ from chute.analysis.stationarity import stationarity
 
 NAME = "longbase_rest"
 CAMPAIGN_POINTS = ("initiation-24", "flow-24", "cessation-18", "cessation-20", "cessation-22")  # longbase_rest.toml
-AFTER_TILT = (1.0, 10.0, 50.0, 100.0, 200.0, 300.0, 400.0)  # [tau]: the table's times
+AFTER_TILT = (1.0, 10.0, 50.0, 100.0, 200.0, 300.0, 400.0, 500.0, 700.0, 900.0, 1100.0)  # [tau]: the table's times
+SERIES = ("time", "mean_velocity_x", "kinetic_energy_per_particle", "height")
+
+
+def flow_series(run, flow):
+    """The traces from the tilt on [tau after it]: the initiation's, then
+    flow-24's (`flow`, its summary, or None), which goes on from the
+    initiation's last state on the same clock. {name: array} of SERIES."""
+    out = {"time": run.t, "mean_velocity_x": run.v, "kinetic_energy_per_particle": run.ke, "height": run.height}
+    if flow is not None:
+        tr = flow["traces"]
+        later = np.array(tr["time"], dtype=float) - run.change > run.t[-1]
+        for key in SERIES:
+            shift = run.change if key == "time" else 0.0
+            out[key] = np.concatenate([out[key], np.array(tr[key], dtype=float)[later] - shift])
+    return out
 
 
 def rest_before_tilt(run):
@@ -27,13 +42,15 @@ def rest_before_tilt(run):
     return found[0] if found else None
 
 
-def after_tilt_rows(run):
+def after_tilt_rows(series):
+    t = series["time"]
     rows = []
-    for t in AFTER_TILT:
-        if t > run.t[-1] + 0.5:  # the last trace sample lies a sample short of the end
+    for when in AFTER_TILT:
+        if when > t[-1] + 0.5:  # the last trace sample lies a sample short of the end
             break
-        k = int(np.argmin(np.abs(run.t - t)))
-        rows.append([f"{run.t[k]:.0f}", f"{run.v[k]:.3f}", f"{run.ke[k]:.3g}", f"{run.height[k]:.2f}"])
+        k = int(np.argmin(np.abs(t - when)))
+        rows.append([f"{t[k]:.0f}", f"{series['mean_velocity_x'][k]:.3f}",
+                     f"{series['kinetic_energy_per_particle'][k]:.3g}", f"{series['height'][k]:.2f}"])
     return rows
 
 
@@ -81,16 +98,21 @@ def report(results):
         f"average and up to {lb_rest.kinetic_max:.1e}, with a height swing of {lb_rest.swing:.3f} d: the drag takes "
         f"the average down {lb_rest.kinetic_mean / rest.kinetic_mean:.0f} times."
         if lb_rest and rest else "")
-    values["after_tilt_rows"] = after_tilt_rows(run)
-    after = run.t >= 0.0
-    reached = float(run.t[-1])
-    result = stationarity(run.t[after], run.v[after], 0.0)
-    values["stationarity"] = stationarity_text(result, reached, float(run.v[-1]))
+    series = flow_series(run, points.get("flow-24"))
+    values["after_tilt_rows"] = after_tilt_rows(series)
+    t, v = series["time"], series["mean_velocity_x"]
+    after = t >= 0.0
+    reached = float(t[-1])
+    result = stationarity(t[after], v[after], 0.0)
+    values["stationarity"] = stationarity_text(result, reached, float(v[-1]))
     values["verdict"] = {"steady": "steady", "trend": "drifting", "not_reached": "not reached"}[result.verdict]
-    wall = init_s.get("wall_time")
-    values["cost"] = (f"The initiation took {wall['seconds'] / 60:.0f} min of wall time for {wall['tau']:.0f} tau "
-                      f"({wall['seconds'] / wall['tau']:.1f} s per tau, from its first to its last command)."
-                      if wall else "")
+    costs = []
+    for name in ("initiation-24", "flow-24"):
+        wall = points.get(name, {}).get("wall_time")
+        if wall:
+            costs.append(f"{name} took {wall['seconds'] / 60:.0f} min of wall time for {wall['tau']:.0f} tau "
+                         f"({wall['seconds'] / wall['tau']:.1f} s per tau)")
+    values["cost"] = ("; ".join(costs) + ", from the first to the last command of each." if costs else "")
     missing = [p for p in CAMPAIGN_POINTS if p not in points]
     values["not_run"] = ("Not run yet: " + ", ".join(missing) + "." if missing else "Every point has run.")
     return {"template": NAME, "values": values}, f"{len(points)} of {len(CAMPAIGN_POINTS)} points"

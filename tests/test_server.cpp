@@ -437,9 +437,14 @@ TEST_F(ServerTest, ASubscriptionFloodCostsAnotherReaderNothing) {
 
   std::atomic<bool> flooding{true};
   std::atomic<long> subscriptions{0};
+  // The flooding peer has a context of its own, as another process would:
+  // sharing the reader's, its subscriptions went through the reader's own
+  // I/O thread, and under AddressSanitizer that thread delivered the reader
+  // no trace at all during the flood (the server was not what starved it).
+  zmq::context_t flood_context;
   std::thread flood([&] {
     while (flooding.load()) {
-      zmq::socket_t s(ctx_, zmq::socket_type::sub);
+      zmq::socket_t s(flood_context, zmq::socket_type::sub);
       s.set(zmq::sockopt::linger, 0);
       s.connect(server_->stream_endpoint());
       for (int i = 0; i < 200 && flooding.load(); ++i) {

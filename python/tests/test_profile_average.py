@@ -75,6 +75,29 @@ class AverageProfilesTest(unittest.TestCase):
         rec.profiles["z"][40] += 0.25
         with self.assertRaisesRegex(ValueError, "bins change"):
             average_profiles(rec, 0.0)
+        rec, _, _, _ = incline_frames(np.random.default_rng(3), frames=64)
+        rec.profiles["z"][40] = rec.profiles["z"][40][0] + 0.6 * np.arange(rec.profiles["z"][40].size)
+        with self.assertRaisesRegex(ValueError, "bins change"):
+            average_profiles(rec, 0.0)
+
+    def test_frames_with_more_of_the_same_bins_share_one_grid(self):
+        # As after a restart over a taller pile: the first 40 frames lack the
+        # top 4 bins (NaN-padded, as the recording pads shorter frames).
+        rec, z, v_true, _ = incline_frames(np.random.default_rng(6), frames=100)
+        pr = rec.profiles
+        for key in [k for k in pr if k not in ("start_time", "end_time")]:
+            pr[key] = np.array(pr[key], dtype=float)
+            pr[key][:40, -4:] = np.nan
+        avg = average_profiles(rec, 0.0)
+        np.testing.assert_array_equal(avg.z, z)
+        whole = average_profiles(incline_frames(np.random.default_rng(6), frames=100)[0], 0.0)
+        np.testing.assert_allclose(avg.mean["velocity_x"][:-4], whole.mean["velocity_x"][:-4], rtol=1e-12)
+        top = rec.profiles["velocity_x"][40:, -4:]
+        np.testing.assert_allclose(avg.mean["velocity_x"][-4:], top.mean(axis=0), rtol=1e-12)
+        starts, _, _, zb, rows = frames_in_blocks(rec, [0.0, 80.0, 200.0], ("velocity_x",))
+        np.testing.assert_array_equal(zb, z)
+        self.assertTrue(np.all(np.isnan(rows["velocity_x"][0][-4:])))
+        np.testing.assert_allclose(rows["velocity_x"][1][-4:], pr["velocity_x"][40:100, -4:].mean(axis=0))
 
     def test_as_dict_keeps_the_bins_up_to_top_and_nan_as_none(self):
         rec, z, _, _ = incline_frames(np.random.default_rng(4))

@@ -39,6 +39,33 @@ def frame_stress_ratio(profiles):
     return np.where(zz > 0.0, stress_ratio(total_stress(profiles, "xz"), zz), np.nan)
 
 
+def common_bins(z_rows, what):
+    """One grid for frames whose bins are the same bins, some frames holding
+    more of them than others (a restart made the profiler again over a
+    taller pile; the shorter frames are padded with NaN): the union of the
+    bin centres and a function that puts a frames x bins array on it (NaN
+    where a frame has no such bin). A ValueError("<what>: the profile bins
+    change ...") where the frames' bins are not one grid (shifted, or of
+    another width)."""
+    rows = [np.asarray(r, dtype=float) for r in z_rows]
+    valid = [np.flatnonzero(np.isfinite(r)) for r in rows]
+    centres = [r[v] for r, v in zip(rows, valid)]
+    union = np.unique(np.concatenate(centres))
+    widths = {float(w) for c in centres for w in np.diff(c)} | {float(w) for w in np.diff(union)}
+    if len(widths) > 1:
+        raise ValueError(f"{what}: the profile bins change (bin spacings {sorted(widths)})")
+    columns = [np.searchsorted(union, c) for c in centres]
+
+    def place(values):
+        values = np.asarray(values, dtype=float)
+        out = np.full((len(rows), union.size), np.nan)
+        for k, (v, c) in enumerate(zip(valid, columns)):
+            out[k, c] = values[k, v]
+        return out
+
+    return union, place
+
+
 @dataclass(frozen=True)
 class AveragedProfile:
     window: tuple       # (start of the first frame, end of the last) [tau]
@@ -72,7 +99,8 @@ def _bin_average(series, dt):
 def average_profiles(recording, start, end=np.inf, quantities=QUANTITIES):
     """The profiles of the frames that lie wholly in [start, end] [tau], averaged
     bin by bin, plus "shear_stress" (-sigma_xz) and "stress_ratio". A ValueError when fewer than 32 frames
-    lie there or their bins differ (a frame height changed in the window)."""
+    lie there or their bins are not one grid (common_bins: frames that hold
+    more of the same bins are put on their union)."""
     pr = recording.profiles
     if "z" not in pr or not len(pr["z"]):
         raise ValueError(f"{recording.path}: no profile frames")
@@ -81,15 +109,13 @@ def average_profiles(recording, start, end=np.inf, quantities=QUANTITIES):
     frames = np.flatnonzero((t0 >= start - 1e-9) & (t1 <= end + 1e-9))
     if frames.size < 32:
         raise ValueError(f"{recording.path}: {frames.size} profile frames in [{start:g}, {end:g}] tau, need 32")
-    z = np.asarray(pr["z"][frames[0]], dtype=float)
-    if any(not np.array_equal(pr["z"][k], z) for k in frames):
-        raise ValueError(f"{recording.path}: the profile bins change inside [{start:g}, {end:g}] tau")
+    z, place = common_bins([pr["z"][k] for k in frames], f"{recording.path} inside [{start:g}, {end:g}] tau")
     # A frame's start and end are its first and last samples' times, so the
     # spacing of the frames is the length of one.
     frame_length = float(np.median(np.diff(t1[frames])))
-    series = {q: np.asarray(pr[q], dtype=float)[frames] for q in quantities}
-    series["shear_stress"] = -total_stress(pr, "xz")[frames]
-    series["stress_ratio"] = frame_stress_ratio(pr)[frames]
+    series = {q: place(np.asarray(pr[q], dtype=float)[frames]) for q in quantities}
+    series["shear_stress"] = place(-total_stress(pr, "xz")[frames])
+    series["stress_ratio"] = place(frame_stress_ratio(pr)[frames])
     mean, error = {}, {}
     for q, s in series.items():
         pairs = [_bin_average(s[:, i], frame_length) for i in range(z.size)]
@@ -110,11 +136,9 @@ def frames_in_blocks(recording, edges, quantities=QUANTITIES):
         raise ValueError(f"{recording.path}: no profile frames")
     t0 = np.asarray(pr["start_time"], dtype=float)
     t1 = np.asarray(pr["end_time"], dtype=float)
-    z = np.asarray(pr["z"][0], dtype=float)
-    if any(not np.array_equal(row, z) for row in pr["z"]):
-        raise ValueError(f"{recording.path}: the profile bins change during the run")
-    series = {q: np.asarray(pr[q], dtype=float) for q in quantities}
-    series["stress_ratio"] = frame_stress_ratio(pr)
+    z, place = common_bins(pr["z"], f"{recording.path} during the run")
+    series = {q: place(pr[q]) for q in quantities}
+    series["stress_ratio"] = place(frame_stress_ratio(pr))
     starts, ends, counts, rows = [], [], [], {q: [] for q in series}
     for a, b in zip(edges[:-1], edges[1:]):
         inside = np.flatnonzero((t0 >= a - 1e-9) & (t1 <= b + 1e-9))
