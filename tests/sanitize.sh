@@ -33,10 +33,12 @@ rm -rf "$reports"
 mkdir -p "$reports"
 supp="$root/tests/sanitizers"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:log_path=$reports/ubsan:suppressions=$supp/ubsan.supp"
+# The fast unwinder (ASan's default) for every binary but test_fuzz, which
+# asks for the full one itself (tests/test_fuzz.cpp says why).
 # allocator_may_return_null: the regression checkpoints make HDF5 ask for
 # 1 TiB, which the system's allocator refuses (the reader then refuses the
 # file); ASan's would abort instead (RELIABILITY.md).
-export ASAN_OPTIONS="suppressions=$supp/asan.supp:allocator_may_return_null=1:halt_on_error=1:detect_leaks=1:strict_init_order=1:check_initialization_order=1:fast_unwind_on_malloc=0:log_path=$reports/asan"
+export ASAN_OPTIONS="suppressions=$supp/asan.supp:allocator_may_return_null=1:halt_on_error=1:detect_leaks=1:strict_init_order=1:check_initialization_order=1:log_path=$reports/asan"
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 # ignore_noninstrumented_modules: libomp's own lock handling, which
 # ThreadSanitizer cannot see, reported as races (tests/sanitizers/tsan.supp);
@@ -57,13 +59,22 @@ status=0
 # test (root's netns only; it runs in the default suite).
 ctest --test-dir "$dir" --output-on-failure --parallel "$(nproc)" --timeout 3000 -L "unit|service" \
   -E "Format|Boundaries|Python.Unit|Chutectl.Plot|CurveAuthAcrossANamespace" "$@" || status=$?
-found=$(find "$reports" -type f | wc -l)
-if (( found > 0 )); then
-  echo "sanitize.sh: $found sanitizer report(s) in $reports:" >&2
-  for f in "$reports"/*; do
+# A report is an error of a sanitizer, a UBSan runtime error or a TSan
+# warning; a file that holds only the allocator's notes of a refused huge
+# allocation (allocator_may_return_null above) is listed, not counted.
+found=0
+for f in "$reports"/*; do
+  [[ -f "$f" ]] || continue
+  if grep -qE "ERROR: [A-Za-z]+Sanitizer|runtime error:|WARNING: ThreadSanitizer:" "$f"; then
+    found=$((found + 1))
     echo "== $f" >&2
     head -40 "$f" >&2
-  done
+  else
+    echo "sanitize.sh: a note, not a report: $f: $(head -1 "$f")" >&2
+  fi
+done
+if (( found > 0 )); then
+  echo "sanitize.sh: $found sanitizer report(s) in $reports (above)" >&2
   status=1
 fi
 (( status == 0 )) && echo "sanitize.sh: $kind: every test passed, no sanitizer report"

@@ -28,6 +28,19 @@
 #include "chuted/request_check.hpp"
 #include "test_server_util.hpp"
 
+// Under AddressSanitizer this binary unwinds every allocation in full: the
+// corrupted checkpoints leak inside HDF5, whose frames have no frame
+// pointers, and tests/sanitizers/lsan.supp matches those leaks by a frame
+// deep in HDF5 (H5C_protect). tests/sanitize.sh leaves the fast unwinder
+// on for every other binary: with the full one on every allocation, the
+// server's thread spent its time unwinding and a subscription flood kept
+// a reader from getting any trace for 120 s (RELIABILITY.md).
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+extern "C" const char* __asan_default_options() { return "fast_unwind_on_malloc=0"; }
+#endif
+#endif
+
 namespace {
 
 long setting(const char* name, long fallback) {

@@ -437,14 +437,9 @@ TEST_F(ServerTest, ASubscriptionFloodCostsAnotherReaderNothing) {
 
   std::atomic<bool> flooding{true};
   std::atomic<long> subscriptions{0};
-  // The flooding peer has a context of its own, as another process would:
-  // sharing the reader's, its subscriptions went through the reader's own
-  // I/O thread, and under AddressSanitizer that thread delivered the reader
-  // no trace at all during the flood (the server was not what starved it).
-  zmq::context_t flood_context;
   std::thread flood([&] {
     while (flooding.load()) {
-      zmq::socket_t s(flood_context, zmq::socket_type::sub);
+      zmq::socket_t s(ctx_, zmq::socket_type::sub);
       s.set(zmq::sockopt::linger, 0);
       s.connect(server_->stream_endpoint());
       for (int i = 0; i < 200 && flooding.load(); ++i) {
@@ -942,7 +937,9 @@ TEST_F(ServerTest, ARunBeingPreparedCanBePausedAndStopped) {
   stop.mutable_stop()->set_run_id(id);
   const v1::Reply stopped = client.request(stop, 4);
   EXPECT_TRUE(stopped.ok()) << stopped.error().reason();
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, 15s);  // far less than the preparation would take
+  // Far less than the preparation would take (minutes; under ASan, 17.8 s of
+  // these commands beside other work ran past a bound of 15 s).
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, 15s * kSanitizerSlowdown);
   EXPECT_TRUE(eventually([&] { return client.request(status, 5).runs(0).phase() == v1::RUN_PHASE_STOPPED; },
                          10000ms));
   // Both commands are in the run's log, so a restart lists it as stopped instead of preparing it again.

@@ -30,6 +30,15 @@ namespace server_test {
 using namespace std::chrono_literals;
 namespace v1 = chute::v1;
 
+// Under a sanitizer the project's code runs 5-40 times slower (and the
+// sanitizer runs share the machine): a wall-time bound of a test is this
+// many times longer there, as ctest's limits are (tests/CMakeLists.txt).
+#ifdef CHUTE_SANITIZE
+inline constexpr int kSanitizerSlowdown = 10;
+#else
+inline constexpr int kSanitizerSlowdown = 1;
+#endif
+
 class Client {
  public:
   Client(zmq::context_t& ctx, const std::string& endpoint) : socket_(ctx, zmq::socket_type::dealer) {
