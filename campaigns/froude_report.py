@@ -65,13 +65,18 @@ def steady_pours(summaries, passes):
     return out
 
 
+def pooled_estimate(runs, key):
+    """The summaries' estimates `key` ({"mean", "error"}) of independent pours
+    combined: (the mean of the pours, the larger of the propagated block
+    errors and the pours' scatter), chute.analysis.stats.combine."""
+    return combine([BlockAverage(r[key]["mean"], r[key]["error"], 1.0, 0.0, 0, ()) for r in runs])
+
+
 def pooled(n, tilt, runs):
-    """One point of the flow rule from its pours: each estimate the mean of
-    the pours, its error the larger of the propagated block errors and the
-    pours' scatter (chute.analysis.stats.combine)."""
+    """One point of the flow rule from its pours, each estimate pooled_estimate's."""
     point = {"settings": {"pile_count": n}, "tilt_deg": tilt, "pours": len(runs), "runs": runs}
     for key in POOLED:
-        mean, error = combine([BlockAverage(r[key]["mean"], r[key]["error"], 1.0, 0.0, 0, ()) for r in runs])
+        mean, error = pooled_estimate(runs, key)
         point[key] = {"mean": mean, "error": error}
     return point
 

@@ -69,7 +69,8 @@ def stationarity_text(result, reached, v_last):
         return (f"{fit}. Over {result.window[0]:.0f}-{result.window[1]:.0f} tau after the tilt it still drifts: its "
                 f"trend is {tr.z:+.1f} standard errors, {100 * tr.relative_change:+.1f} % over the window.")
     return (f"{fit}. So it is not steady: its window could start no earlier than {result.settled_time:.0f} tau "
-            f"after the tilt (three relaxation times; later where the remnant is above the mean's error), and the run reached {reached:.0f} tau ({100 * reached / result.settled_time:.0f} % of that), "
+            f"after the tilt (three relaxation times; later where the remnant is above the mean's error), and the "
+            f"run reached {reached:.0f} tau ({100 * reached / result.settled_time:.0f} % of that), "
             f"with a mean v_x of {v_last:.2f}, {100 * (a.x_inf - v_last) / a.x_inf:.0f} % below v_inf."
             if a is not None else f"{fit}; the run reached {reached:.0f} tau after the tilt.")
 

@@ -116,7 +116,8 @@ def section(rows, changes):
         table.append([r["campaign"], r["point"], r["seed"], f"{r['end']:g}", r["state"], verdict_text(v),
                       verdict_text(k), window, approach_text(v, span), settled_text((v, k), r["change"], span)])
     return {"template": NAME, "values": {
-        "relaxations": criteria.RELAXATIONS, "remnant_errors": criteria.REMNANT_ERRORS, "trend_z": criteria.TREND_Z, "min_window": criteria.MIN_WINDOW,
+        "relaxations": criteria.RELAXATIONS, "remnant_errors": criteria.REMNANT_ERRORS, "trend_z": criteria.TREND_Z,
+        "min_window": criteria.MIN_WINDOW,
         "tilt_times": ", ".join(f"{c}.toml tilts at t = {t:g} tau" for c, t in changes.items()),
         "presets": ", ".join(f"`{a}`" for a in sorted({r["accuracy"] for r in rows})),
         "flowing": len(flowing), "at_rest": len(rows) - len(flowing), "steady": len(steady), "trends": len(trends),

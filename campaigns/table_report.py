@@ -4,12 +4,12 @@ from the other sections' results (made by campaigns/report.py)."""
 import math
 
 from bases_report import BASES, STANDARD_N, h_stop_bracket, paper_h_stop, standard_speeds
-from froude_report import quoted_error
+from froude_report import pooled_estimate, quoted_error
 from onset_report import combined, fmt
 from report_common import PAPER, Row, pours_text, settings_text, stationarity_text
 from stationarity_report import passes
 
-from chute.analysis.stats import BlockAverage, combine, deviation
+from chute.analysis.stats import deviation
 
 PAPER_H_STOP_24 = paper_h_stop(24.0)
 PAPER_H_8000 = PAPER["height_8000_at_24"]
@@ -82,8 +82,7 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups):
                  if s["tilt_deg"] == 24.0 and s["settings"]["pile_count"] == 8000]
     at_8000 = long_8000 or [s for s in at_24 if s["settings"]["pile_count"] == 8000]
     if at_8000:
-        mean, error = combine([BlockAverage(s["height"]["mean"], s["height"]["error"], 1.0, 0.0, 0, ())
-                               for s in at_8000])
+        mean, error = pooled_estimate(at_8000, "height")
         _, sigmas, percent = deviation(mean, error, PAPER_H_8000, 0.0)
         states = ", ".join(sorted({s["state"] for s in at_8000}))
         rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)",

@@ -109,15 +109,16 @@ def remnant_time(t, x, change_time, approach, earliest, remnant_errors=REMNANT_E
     there too. `earliest` itself where too few samples are left to tell."""
     t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
     inside = t >= earliest
-    if inside.sum() < 32:
-        return float(earliest)
     residual = x[inside] - _approach_model(t[inside] - change_time, approach.x_inf, approach.amplitude,
                                           approach.relaxation_time)
-    error = block_average(residual, dt=float(np.median(np.diff(t[inside])))).error
+    try:
+        error = block_average(residual, dt=float(np.median(np.diff(t[inside])))).error
+    except ValueError:  # too few samples to tell their error
+        return float(earliest)
     if error <= 0 or abs(approach.amplitude) <= remnant_errors * error:
         return float(earliest)
-    return max(float(earliest),
-               change_time + approach.relaxation_time * float(np.log(abs(approach.amplitude) / (remnant_errors * error))))
+    fades = change_time + approach.relaxation_time * float(np.log(abs(approach.amplitude) / (remnant_errors * error)))
+    return max(float(earliest), fades)
 
 
 def fit_trend(t, x, min_blocks=MIN_BLOCKS):
