@@ -320,7 +320,7 @@ TEST_F(Checkpoint, AFailedWriteLeavesThePreviousCheckpoint) {
 // A checkpoint that meets a full disk (here a file-size limit of 4 kB, so
 // that the writes past it fail with EFBIG) fails naming the reason, leaves
 // nothing behind, and keeps no memory: HDF5 1.10.8 writing to the disk
-// itself could not close such a file and kept about 0.5 MB of it per
+// itself could not close such a file and kept about 0.7 MB of it per
 // failure (LeakSanitizer), which a server retrying every few seconds piles up.
 TEST_F(Checkpoint, WritesThatMeetAFullDiskKeepNoMemory) {
   const std::string path = valid_checkpoint("full.h5");

@@ -55,20 +55,21 @@ inline std::vector<std::string> read_strings(hid_t file, const char* path) {
 }
 
 // The same, opening the file at `path`.
-inline std::vector<std::int64_t> read_int64(const std::string& path, const char* dataset) {
+template <typename T>
+std::vector<T> read_numbers(const std::string& path, const char* dataset, hid_t type) {
   const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
   if (file < 0) return {};
-  std::vector<std::int64_t> v = read_int64(file, dataset);
+  std::vector<T> v = read_numbers<T>(file, dataset, type);
   H5Fclose(file);
   return v;
 }
 
+inline std::vector<std::int64_t> read_int64(const std::string& path, const char* dataset) {
+  return read_numbers<std::int64_t>(path, dataset, H5T_NATIVE_INT64);
+}
+
 inline std::vector<double> read_doubles(const std::string& path, const char* dataset) {
-  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT);
-  if (file < 0) return {};
-  std::vector<double> v = read_numbers<double>(file, dataset, H5T_NATIVE_DOUBLE);
-  H5Fclose(file);
-  return v;
+  return read_numbers<double>(path, dataset, H5T_NATIVE_DOUBLE);
 }
 
 }  // namespace server_test

@@ -132,6 +132,10 @@ void read_recipe(const toml::table& table, const std::string& where, const std::
   }
 }
 
+// A point or grid that starts from another run's state (a point of the
+// file, or a state file): its scene holds only what changes, not the defaults.
+bool forks(const toml::table& table) { return table.get("from") || table.get("from_state"); }
+
 bool good_name(const std::string& name) {
   if (name.empty() || name.size() > 100 || name[0] == '.') return false;
   for (const char c : name)
@@ -184,8 +188,7 @@ void expand_grid(const toml::table& grid, const Recipe& base, const std::filesys
       "grid");
   const int line = line_of(grid);
   Recipe recipe = base;
-  if (grid.get("from") || grid.get("from_state"))
-    recipe.scene.Clear();  // a fork's scene holds only what changes
+  if (forks(grid)) recipe.scene.Clear();
   read_recipe(grid, "grid", folder, recipe);
   const auto* name_node = grid.get("name");
   if (!name_node) throw CampaignError(line, "grid: needs a name template, for example \"t{tilt_deg}\"");
@@ -287,7 +290,7 @@ Campaign parse(const std::string& text, const std::string& path) {
     const auto* n = t.get("name");
     if (!n) throw CampaignError(line_of(t), "point: needs a name");
     Recipe recipe = defaults;
-    if (t.get("from") || t.get("from_state")) recipe.scene.Clear();  // a fork's scene holds only what changes
+    if (forks(t)) recipe.scene.Clear();
     read_recipe(t, "point " + text_of(*n, "point.name"), folder, recipe);
     c.points.push_back(make_point(text_of(*n, "point.name"), line_of(t), recipe));
   });

@@ -92,7 +92,7 @@ File open_file(const std::string& path, bool writable = false);
 // A file held in memory (HDF5's core driver, nothing written to disk) and
 // its bytes, for a writer that puts them on the disk itself
 // (write_file_atomically). HDF5 1.10.8 cannot close a file whose flush
-// failed: each checkpoint that met a full disk kept about 0.5 MB of its
+// failed: each checkpoint that met a full disk kept about 0.7 MB of its
 // metadata cache for good (LeakSanitizer, RELIABILITY.md), and a server
 // retrying every 5 s would grow without bound. In memory, HDF5 never meets
 // the disk's errors.
