@@ -395,8 +395,9 @@ TEST(ClientProtocol, ParsesAGoodFile) {
       "wait rest\n"
       "run 200 tau\n"
       "pause\nresume\ncheckpoint\n"
+      "wait rest within 300 tau\n"
       "stop\n");
-  ASSERT_EQ(steps.size(), 12u);
+  ASSERT_EQ(steps.size(), 13u);
   using K = ProtocolStep::Kind;
   EXPECT_EQ(steps[0].kind, K::Start);
   EXPECT_EQ(steps[0].line, 2);
@@ -417,7 +418,14 @@ TEST(ClientProtocol, ParsesAGoodFile) {
   EXPECT_EQ(steps[6].state, "rest");
   EXPECT_EQ(steps[7].kind, K::WaitTime);
   EXPECT_DOUBLE_EQ(steps[7].duration, 200);
-  EXPECT_EQ(steps[11].kind, K::Stop);
+  EXPECT_FALSE(steps[6].within);
+  EXPECT_EQ(steps[11].kind, K::WaitState);
+  EXPECT_EQ(steps[11].state, "rest");
+  EXPECT_DOUBLE_EQ(*steps[11].within, 300);
+  EXPECT_EQ(steps[12].kind, K::Stop);
+  for (const char* bad :
+       {"wait finished within 3 tau", "wait rest within -1 tau", "wait rest within 3", "wait rest for 3 tau"})
+    EXPECT_THROW(parse_protocol(std::string("start\n") + bad + "\n"), ProtocolError) << bad;
   EXPECT_EQ(steps[11].line, 14);
 }
 
@@ -497,7 +505,10 @@ class FakeHeldRun {
       until_ = request.hold().until_flow_state();
     }
     if (request.has_status()) {
-      const std::int64_t limit = until_ == v1::FLOW_STATE_STEADY ? kSteadyFrom : hold_;
+      // A hold with a step and the state: whichever comes first.
+      const std::int64_t limit = until_ != v1::FLOW_STATE_STEADY ? hold_
+                                 : hold_ < 0                     ? kSteadyFrom
+                                                                 : std::min(hold_, kSteadyFrom);
       step_ = limit < 0 ? step_ + 5000 : std::min(limit, step_ + 5000);
       if (until_ == v1::FLOW_STATE_STEADY && step_ >= kSteadyFrom) {
         hold_ = step_;
@@ -553,6 +564,29 @@ TEST(ClientProtocol, RunsItsCommandsAsAScheduleOnTheRunsClock) {
   EXPECT_EQ(sent[4].at_step(), FakeHeldRun::kSteadyFrom + 10000);
   EXPECT_EQ(sent[4].stop().run_id(), "run-7");
   std::filesystem::remove(path);
+}
+
+// wait steady within T tau: one hold with the step T on and the state; the
+// clock moves to where the run was held, the state's step or that limit.
+TEST(ClientProtocol, AWaitWithinALimitHoldsAtTheStateOrTheLimit) {
+  for (const double within : {2.0, 5.0}) {
+    FakeHeldRun run;
+    FakeServer server([&](const v1::Request& request) { return run.handle(request); });
+    const auto path = temp_path("within.protocol");
+    std::ofstream(path) << "start preset=standard\nwait steady within " << within << " tau\nstop\n";
+    const Result r = cli(with(server, {"--quiet", "protocol", path.string()}));
+    ASSERT_EQ(r.code, 0) << r.err;
+    std::vector<v1::Request> sent;
+    for (const auto& q : server.requests())
+      if (!q.has_status()) sent.push_back(q);
+    ASSERT_EQ(sent.size(), 3u);
+    EXPECT_EQ(sent[1].hold().until_flow_state(), v1::FLOW_STATE_STEADY);
+    EXPECT_EQ(sent[1].hold().step(), std::llround(within * 1e4));
+    ASSERT_TRUE(sent[2].has_stop());
+    // Steady from 3 tau on: not within 2 tau (held at 2 tau), found within 5.
+    EXPECT_EQ(sent[2].at_step(), within < 3.0 ? 20000 : FakeHeldRun::kSteadyFrom) << within;
+    std::filesystem::remove(path);
+  }
 }
 
 TEST(ClientProtocol, ReleasesTheHoldWhenItEndsWithoutAStop) {

@@ -165,7 +165,41 @@ TEST_F(Schedule, ACommandAppliesAtItsStepAndAPastStepIsRefused) {
   status.set_at_step(10);
   EXPECT_EQ(call(status).error().field(), "at_step");
   EXPECT_EQ(call(at(hold(run, 2100), 2500)).error().field(), "hold.step");
-  EXPECT_EQ(call(hold(run, 2100, v1::FLOW_STATE_STEADY)).error().field(), "hold.until_flow_state");
+}
+
+// A hold with a step and a flow state holds at whichever comes first.
+TEST_F(Schedule, AHoldWithAStepAndAFlowStateHoldsAtWhicheverComesFirst) {
+  start_server();
+  v1::Request r = start_request(tiny_scene());
+  r.mutable_start_run()->mutable_scene()->set_tilt_deg(10.0);  // comes to rest
+  r.mutable_start_run()->set_hold_at_start(true);
+  const std::string limited = start(r);
+  // The step first: held there, still waiting for the state.
+  call_ok(at(hold(limited, 200, v1::FLOW_STATE_AT_REST), 0));
+  ASSERT_TRUE(held_at(limited, 200));
+  const v1::RunInfo at_limit = info(limited);
+  EXPECT_EQ(at_limit.hold_step(), 200);
+  EXPECT_EQ(at_limit.hold_until_flow_state(), v1::FLOW_STATE_AT_REST);
+  EXPECT_NE(at_limit.flow_state(), v1::FLOW_STATE_AT_REST);
+  call_ok(at(stop(limited), 200));
+  // The state first: held at the classification that found it, as without a step.
+  const std::string found = start(r);
+  call_ok(at(hold(found, 10'000'000, v1::FLOW_STATE_AT_REST), 0));
+  ASSERT_TRUE(eventually(
+      [&] {
+        const v1::RunInfo i = info(found);
+        return i.held() && i.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
+      },
+      120000ms));
+  const v1::RunInfo held = info(found);
+  EXPECT_EQ(held.flow_state(), v1::FLOW_STATE_AT_REST);
+  EXPECT_GT(held.step(), 200);
+  EXPECT_LT(held.step(), 10'000'000);
+  EXPECT_EQ(held.hold_step(), held.step());
+  const auto records = log_of(found);
+  ASSERT_FALSE(records.empty());
+  EXPECT_EQ(records.back().command().request_id(), 0u);
+  EXPECT_EQ(records.back().command().hold().reached_flow_state(), v1::FLOW_STATE_AT_REST);
 }
 
 TEST_F(Schedule, AHoldUntilAFlowStateHoldsAtTheClassificationAndLogsItsStep) {

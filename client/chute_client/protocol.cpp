@@ -110,14 +110,20 @@ std::vector<ProtocolStep> parse_protocol(const std::string& text, const Protocol
       if (!o.from_run.empty() && !o.preset.empty())
         throw ProtocolError(line, "start: a fork (from=RUN) takes the source run's scene, not a preset");
     } else if (verb == "wait") {
-      if (w.size() == 2 && (w[1] == "steady" || w[1] == "rest" || w[1] == "finished")) {
+      const bool state = w.size() >= 2 && (w[1] == "steady" || w[1] == "rest" || w[1] == "finished");
+      if (state && w.size() == 2) {
         step.kind = ProtocolStep::Kind::WaitState;
         step.state = w[1];
+      } else if (state && w[1] != "finished" && w.size() == 5 && w[2] == "within") {
+        step.kind = ProtocolStep::Kind::WaitState;
+        step.state = w[1];
+        step.within = tau_duration({w[2], w[3], w[4]}, line);
       } else if (w.size() == 3) {
         step.kind = ProtocolStep::Kind::WaitTime;
         step.duration = tau_duration(w, line);
       } else {
-        throw ProtocolError(line, "wait: expected steady, rest, finished or 'T tau'");
+        throw ProtocolError(
+            line, "wait: expected steady, rest or finished, 'steady|rest within T tau', or 'T tau'");
       }
     } else if (verb == "run") {
       step.kind = ProtocolStep::Kind::WaitTime;

@@ -7,6 +7,7 @@
 //   start [preset=NAME] [scene=FILE] [n=N] [theta=DEG] [time=TAU]
 //         [from=RUN [at_step=S] | checkpoint=FILE | data=FILE]
 //   wait steady | wait rest | wait finished | wait T tau
+//   wait steady|rest within T tau   (held where found, or T tau on if not)
 //   run T tau                       (as wait T tau: let the run go on T tau)
 //   record FILE.h5                  (records in the background until the end)
 //   tilt DEG [rate=DEG_PER_TAU]
@@ -24,12 +25,13 @@ struct ProtocolStep {
   enum class Kind { Start, WaitState, WaitTime, Record, Tilt, Pause, Resume, Checkpoint, Stop };
   Kind kind{};
   int line = 0;
-  StartOptions start;          // Start
-  std::string state;           // WaitState: steady, rest, finished
-  double duration = 0;         // WaitTime [tau]
-  std::string path;            // Record
-  double theta = 0;            // Tilt
-  std::optional<double> rate;  // Tilt
+  StartOptions start;            // Start
+  std::string state;             // WaitState: steady, rest, finished
+  std::optional<double> within;  // WaitState steady or rest: the longest wait [tau]
+  double duration = 0;           // WaitTime [tau]
+  std::string path;              // Record
+  double theta = 0;              // Tilt
+  std::optional<double> rate;    // Tilt
 };
 
 class ProtocolError : public std::runtime_error {

@@ -256,25 +256,37 @@ class Runner {
           });
         }
         const v1::FlowState wanted = state == "steady" ? v1::FLOW_STATE_STEADY : v1::FLOW_STATE_AT_REST;
+        // `within`: the server holds at whichever comes first, the state or this step.
+        const std::optional<long long> limit =
+            step.within ? std::optional(clock_ + std::llround(*step.within / time_step_)) : std::nullopt;
+        const auto at_limit = [&](const v1::RunInfo& info) {
+          return limit && info.has_hold_step() && info.hold_step() == *limit;
+        };
         // Continuing a protocol, the hold may be in already, or reached.
         const auto reached = [&](const v1::RunInfo& info) {
           return info.hold_reached_flow_state() == wanted && info.has_hold_step() &&
                  info.hold_step() >= clock_;
         };
+        const auto asked = [&](const v1::RunInfo& info) {
+          return info.hold_until_flow_state() == wanted && (!limit || at_limit(info));
+        };
         const v1::RunInfo before = settled_status(step.line);
-        if (before.hold_until_flow_state() != wanted && !reached(before))
-          send_or_find_applied(hold_request(run_id_, std::nullopt, wanted), step.line,
-                               [&](const v1::RunInfo& info) {
-                                 return info.hold_until_flow_state() == wanted || reached(info);
-                               });
-        const int code = wait(step, "wait " + state, [](const v1::RunInfo& info) {
-          return info.held() && info.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
+        if (!asked(before) && !reached(before))
+          send_or_find_applied(hold_request(run_id_, limit, wanted), step.line,
+                               [&](const v1::RunInfo& info) { return asked(info) || reached(info); });
+        const int code = wait(step, "wait " + state, [&](const v1::RunInfo& info) {
+          return info.held() &&
+                 (info.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED || at_limit(info));
         });
         if (code != kOk) return code;
         const v1::RunInfo info = status(step.line);
         clock_ = info.hold_step();
-        say("line " + std::to_string(step.line) + ": " + state + " at step " + std::to_string(clock_) +
-            " (t = " + plain(info.time()) + " tau)");
+        if (info.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED)
+          say("line " + std::to_string(step.line) + ": " + state + " at step " + std::to_string(clock_) +
+              " (t = " + plain(info.time()) + " tau)");
+        else
+          say("line " + std::to_string(step.line) + ": not " + state + " within " + plain(*step.within) +
+              " tau: held at step " + std::to_string(clock_) + " (t = " + plain(info.time()) + " tau)");
         return kOk;
       }
       case K::WaitTime: {

@@ -162,8 +162,6 @@ std::optional<RequestError> check_request(const v1::Request& r, scenefile::RunCo
       if (h.run_id().empty()) return RequestError{"hold.run_id", "required"};
       if (h.has_step() && h.step() < 0)
         return RequestError{"hold.step", "must be a step >= 0, got " + std::to_string(h.step())};
-      if (h.has_step() && h.until_flow_state() != v1::FLOW_STATE_UNSPECIFIED)
-        return RequestError{"hold.until_flow_state", "give a step or a flow state to hold at, not both"};
       if (h.reached_flow_state() != v1::FLOW_STATE_UNSPECIFIED)
         return RequestError{"hold.reached_flow_state", "set by the server only, on the Hold it logs"};
       if (!v1::FlowState_IsValid(h.until_flow_state()))
