@@ -9,11 +9,18 @@
 //   flow        the standard chute at 24 deg: --approach tau, then --average
 //               tau of 1-tau frames (mean and surface v_x, phi_bulk, bulk
 //               T_x, stress ratio per frame; the report block-averages them)
+//   ownpile     pile and flow again for a setting that runs on another's base
+//               and pile (pile_from), on the ones its own scene pours
 //   flowline    N = 500 and 1000 at 24 deg from a flowing start (20 tau at
 //               30 deg): the kinetic energy per tau, and when it comes to rest
+//   thick       a thick flow (N = 6000 on 20 x 10, h ~ 28 d) at 24 deg: each
+//               seed's pile flowed --thick-source tau at the source setting,
+//               then every setting from that same state: --thick-settle tau,
+//               then --thick-average tau of 1-tau frames (as flow)
 //   speed       wall time per tau of every setting from the paper setting's
-//               steady state, in alternated rounds (run it on a quiet machine;
-//               it is never skipped: its file is rewritten)
+//               steady state of the standard chute and from the thick flow's
+//               state (seed 1), in alternated rounds (run it on a quiet
+//               machine; it is never skipped: its file is rewritten)
 // bench/trade_study_report.py turns the files into docs/speed-accuracy.md.
 #include <fmt/core.h>
 #include <fmt/ranges.h>
@@ -27,6 +34,7 @@
 #include <fstream>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -47,12 +55,15 @@ using Clock = std::chrono::steady_clock;
 
 struct Options {
   std::string out = "bench/trade-study";
-  std::vector<std::string> stages = {"collisions", "pile", "flow", "flowline"};
+  std::vector<std::string> stages = {"collisions", "pile", "flow", "ownpile", "flowline", "thick"};
   std::vector<std::string> only;  // setting names; empty: all
   std::vector<std::uint64_t> seeds = {1, 2, 3};
   double approach = 100.0;  // [tau]
   double average = 200.0;   // [tau]
   double flowline_time = 300.0;
+  double thick_source = 500.0;  // [tau] at kThickSource before the settings take over
+  double thick_settle = 10.0;   // [tau] of each setting before its frames
+  double thick_average = 100.0;
   int speed_rounds = 3;
   double speed_time = 5.0;  // [tau] timed per round
 };
@@ -81,9 +92,9 @@ std::string header(const TradeSetting& s) {
   const EngineParameters p = bench::parameters_of(s);
   return fmt::format(
       "\"setting\": \"{}\", \"k_n\": {}, \"gamma_n\": {:.6g}, \"time_step\": {}, \"skin\": {}, "
-      "\"max_impact_speed\": {}, \"threads\": {}",
+      "\"max_impact_speed\": {}, \"pile_from\": \"{}\", \"threads\": {}",
       s.name, p.contact.k_n, p.contact.gamma_n, p.time_step, p.skin, p.max_impact_speed,
-      omp_get_max_threads());
+      s.pile_from.empty() ? s.name : s.pile_from, omp_get_max_threads());
 }
 
 // --- collisions -------------------------------------------------------------
@@ -177,6 +188,39 @@ PileMeasures measures(const ProfileFrame& f, const Simulation& sim) {
                       sim.box().area(), sim.parameters().gravity);
 }
 
+// The thick flow's source states are made at one setting (the `fast` preset
+// of the study's first rounds); from there each setting integrates its own way.
+constexpr const char* kThickSource = "dt2.5e-3";
+constexpr std::int64_t kThickCount = 6000;
+
+const TradeSetting& setting_named(const std::string& name) {
+  static const std::vector<TradeSetting> all = bench::trade_settings();
+  for (const TradeSetting& s : all)
+    if (s.name == name) return s;
+  throw InputError("setting", "no setting named " + name);
+}
+
+// Seed `seed`'s thick pile after `time` tau at 24 deg at kThickSource.
+SimulationState thick_source(std::uint64_t seed, double time) {
+  Simulation sim = build_scene(standard_spec(setting_named(kThickSource), kThickCount, 24.0, seed));
+  sim.run(steps_for(time, sim));
+  return sim.state();
+}
+
+// A simulation from `state` integrated by setting `s` (the skin may differ).
+Simulation continued(const SimulationState& state, const TradeSetting& s, double skin) {
+  SimulationState start = state;
+  start.parameters = bench::parameters_of(s);
+  start.parameters.skin = skin;
+  return Simulation(start.particles, start.box, start.parameters, start.tilt_deg, start.contacts);
+}
+
+// Setting `s`'s chute of N = n at `tilt`, poured as its pile_from says.
+Simulation prepared(const TradeSetting& s, std::int64_t n, double tilt, std::uint64_t seed) {
+  if (s.pile_from.empty()) return build_scene(standard_spec(s, n, tilt, seed));
+  return continued(build_scene(standard_spec(setting_named(s.pile_from), n, tilt, seed)).state(), s, s.skin);
+}
+
 // Frames of `frame_time` for `total` tau; each frame's numbers as JSON arrays.
 std::string profile_series(Simulation& sim, double frame_time, double total) {
   const std::int64_t window = steps_for(frame_time, sim);
@@ -214,7 +258,7 @@ std::string profile_series(Simulation& sim, double frame_time, double total) {
 
 void pile(const TradeSetting& s, std::uint64_t seed, const fs::path& file) {
   const auto t0 = Clock::now();
-  Simulation sim = build_scene(standard_spec(s, 2000, 0.0, seed));
+  Simulation sim = prepared(s, 2000, 0.0, seed);
   const double prep = seconds_since(t0);
   // A static pile: 5 frames of 1 tau, whose mean the report takes.
   const std::string series = profile_series(sim, 1.0, 5.0);
@@ -224,7 +268,7 @@ void pile(const TradeSetting& s, std::uint64_t seed, const fs::path& file) {
 
 void flow(const TradeSetting& s, std::uint64_t seed, const Options& o, const fs::path& file) {
   const auto t0 = Clock::now();
-  Simulation sim = build_scene(standard_spec(s, 2000, 24.0, seed));
+  Simulation sim = prepared(s, 2000, 24.0, seed);
   sim.run(steps_for(o.approach, sim));
   const double approach_seconds = seconds_since(t0);
   const std::string series = profile_series(sim, 1.0, o.average);
@@ -233,7 +277,7 @@ void flow(const TradeSetting& s, std::uint64_t seed, const Options& o, const fs:
 }
 
 void flowline(const TradeSetting& s, std::int64_t n, const Options& o, const fs::path& file) {
-  Simulation sim = build_scene(standard_spec(s, n, 30.0, 1));
+  Simulation sim = prepared(s, n, 30.0, 1);
   sim.run(steps_for(20.0, sim));
   sim.set_tilt_deg(24.0);
   std::vector<double> kinetic;
@@ -256,6 +300,20 @@ void flowline(const TradeSetting& s, std::int64_t n, const Options& o, const fs:
                                header(s), n, rest_time, fmt::join(kinetic, ", ")));
 }
 
+void thick(const TradeSetting& s, const SimulationState& source, std::uint64_t seed, const Options& o,
+           const fs::path& file) {
+  Simulation sim = continued(source, s, s.skin);
+  const auto t0 = Clock::now();
+  sim.run(steps_for(o.thick_settle, sim));
+  const double settle_seconds = seconds_since(t0);
+  const std::string series = profile_series(sim, 1.0, o.thick_average);
+  write_json(file,
+             fmt::format("{{{}, \"seed\": {}, \"pile_count\": {}, \"tilt_deg\": 24, \"source\": \"{}\", "
+                         "\"source_time\": {}, \"settle\": {}, \"settle_seconds\": {:.4g}, {}}}",
+                         header(s), seed, kThickCount, kThickSource, o.thick_source, o.thick_settle,
+                         settle_seconds, series));
+}
+
 // --- speed ------------------------------------------------------------------
 
 // The CPU, as /proc/cpuinfo names it: timings are only comparable on one.
@@ -266,12 +324,10 @@ std::string cpu_model() {
   return "unknown";
 }
 
-void speed(const std::vector<TradeSetting>& settings, const Options& o, const fs::path& file) {
-  // One flowing state for every setting: the paper's chute after its approach.
-  const TradeSetting paper = bench::trade_settings().front();
-  Simulation source = build_scene(standard_spec(paper, 2000, 24.0, 1));
-  source.run(steps_for(o.approach, source));
-  const SimulationState state = source.state();
+// Seconds per tau of each setting and skin from `state`, timed in rounds
+// that alternate the settings; JSON rows keyed by setting.
+std::string time_settings(const std::vector<TradeSetting>& settings, const SimulationState& state,
+                          const Options& o, const std::string& label) {
   // The skin changes no force, so each setting is also timed with a smaller
   // and a larger one: the report takes the fastest.
   constexpr double kSkinFactors[] = {0.6, 1.0, 1.6};
@@ -281,21 +337,23 @@ void speed(const std::vector<TradeSetting>& settings, const Options& o, const fs
   for (int round = 0; round < o.speed_rounds; ++round)
     for (const TradeSetting& s : settings)
       for (const double factor : kSkinFactors) {
-        SimulationState start = state;
-        start.parameters = bench::parameters_of(s);
-        start.parameters.skin = std::min(1.0, s.skin * factor);
-        Simulation sim(start.particles, start.box, start.parameters, start.tilt_deg, start.contacts);
-        sim.run(steps_for(1.0, sim));  // the new step and stiffness settle in
-        const auto builds = static_cast<std::int64_t>(sim.neighbour_list().build_count());
-        const std::int64_t steps = steps_for(o.speed_time, sim);
-        const auto t0 = Clock::now();
-        sim.run(steps);
-        const std::string k = key(s, start.parameters.skin);
-        seconds_per_tau[k].push_back(seconds_since(t0) / o.speed_time);
-        const auto built = static_cast<std::int64_t>(sim.neighbour_list().build_count()) - builds;
-        steps_per_build[k].push_back(static_cast<double>(steps) /
-                                     static_cast<double>(std::max<std::int64_t>(1, built)));
-        fmt::print(stderr, "round {} {:20} {:.4g} s/tau\n", round + 1, k, seconds_per_tau[k].back());
+        try {
+          Simulation sim = continued(state, s, std::min(1.0, s.skin * factor));
+          sim.run(steps_for(1.0, sim));  // the new step and stiffness settle in
+          const auto builds = static_cast<std::int64_t>(sim.neighbour_list().build_count());
+          const std::int64_t steps = steps_for(o.speed_time, sim);
+          const auto t0 = Clock::now();
+          sim.run(steps);
+          const std::string k = key(s, sim.parameters().skin);
+          seconds_per_tau[k].push_back(seconds_since(t0) / o.speed_time);
+          const auto built = static_cast<std::int64_t>(sim.neighbour_list().build_count()) - builds;
+          steps_per_build[k].push_back(static_cast<double>(steps) /
+                                       static_cast<double>(std::max<std::int64_t>(1, built)));
+          fmt::print(stderr, "{} round {} {:20} {:.4g} s/tau\n", label, round + 1, k,
+                     seconds_per_tau[k].back());
+        } catch (const IntegrationError& e) {  // a setting that cannot integrate this state has no speed
+          fmt::print(stderr, "{} round {} {}: {}\n", label, round + 1, s.name, e.what());
+        }
       }
   std::string rows;
   for (const TradeSetting& s : settings) {
@@ -303,17 +361,31 @@ void speed(const std::vector<TradeSetting>& settings, const Options& o, const fs
     for (const double factor : kSkinFactors) {
       const double skin = std::min(1.0, s.skin * factor);
       const std::string k = key(s, skin);
+      if (seconds_per_tau[k].empty()) continue;
       skins += fmt::format(
           "{}{{\"skin\": {:.3g}, \"seconds_per_tau\": [{:.5g}], \"steps_per_list_build\": [{:.4g}]}}",
           skins.empty() ? "" : ", ", skin, fmt::join(seconds_per_tau[k], ", "),
           fmt::join(steps_per_build[k], ", "));
     }
+    if (skins.empty()) continue;
     rows +=
         fmt::format("{}\"{}\": {{{}, \"skins\": [{}]}}", rows.empty() ? "" : ", ", s.name, header(s), skins);
   }
+  return rows;
+}
+
+void speed(const std::vector<TradeSetting>& settings, const Options& o, const fs::path& file) {
+  // One flowing state for every setting: the paper's chute after its approach.
+  const TradeSetting paper = bench::trade_settings().front();
+  Simulation source = build_scene(standard_spec(paper, 2000, 24.0, 1));
+  source.run(steps_for(o.approach, source));
+  const std::string chute = time_settings(settings, source.state(), o, "chute2000");
+  const std::string thick = time_settings(settings, thick_source(1, o.thick_source), o, "thick6000");
   write_json(file, fmt::format("{{\"cpu\": \"{}\", \"pile_count\": 2000, \"timed_tau\": {}, \"rounds\": {}, "
-                               "\"settings\": {{{}}}}}",
-                               cpu_model(), o.speed_time, o.speed_rounds, rows));
+                               "\"settings\": {{{}}}, \"thick\": {{\"pile_count\": {}, \"source\": \"{}\", "
+                               "\"source_time\": {}, \"settings\": {{{}}}}}}}",
+                               cpu_model(), o.speed_time, o.speed_rounds, chute, kThickCount, kThickSource,
+                               o.thick_source, thick));
 }
 
 int run(const Options& o) {
@@ -337,6 +409,18 @@ int run(const Options& o) {
       speed(settings, o, out / "speed.json");
       continue;
     }
+    if (stage == "thick") {
+      // Seeds outer: each source state is made once and kept while every setting runs from it.
+      for (const std::uint64_t seed : o.seeds) {
+        std::optional<SimulationState> source;
+        for (const TradeSetting& s : settings)
+          if (const fs::path f = out / s.name / fmt::format("thick-seed{}.json", seed); pending(f)) {
+            if (!source) source = thick_source(seed, o.thick_source);
+            attempt(s, f, [&] { thick(s, *source, seed, o, f); });
+          }
+      }
+      continue;
+    }
     for (const TradeSetting& s : settings) {
       const fs::path dir = out / s.name;
       if (stage == "collisions") {
@@ -349,12 +433,24 @@ int run(const Options& o) {
         for (const std::uint64_t seed : o.seeds)
           if (const fs::path f = dir / fmt::format("flow-seed{}.json", seed); pending(f))
             attempt(s, f, [&] { flow(s, seed, o, f); });
+      } else if (stage == "ownpile") {
+        // A setting that runs on another's pile, here on the one its own scene pours.
+        if (s.pile_from.empty()) continue;
+        TradeSetting own = s;
+        own.pile_from.clear();
+        for (const std::uint64_t seed : o.seeds) {
+          if (const fs::path f = dir / fmt::format("pile-ownpile-seed{}.json", seed); pending(f))
+            attempt(own, f, [&] { pile(own, seed, f); });
+          if (const fs::path f = dir / fmt::format("flow-ownpile-seed{}.json", seed); pending(f))
+            attempt(own, f, [&] { flow(own, seed, o, f); });
+        }
       } else if (stage == "flowline") {
         for (const std::int64_t n : {500, 1000})
           if (const fs::path f = dir / fmt::format("flowline-N{}.json", n); pending(f))
             attempt(s, f, [&] { flowline(s, n, o, f); });
       } else {
-        throw InputError("stage", "unknown stage '" + stage + "' (collisions, pile, flow, flowline, speed)");
+        throw InputError("stage", "unknown stage '" + stage +
+                                      "' (collisions, pile, flow, ownpile, flowline, thick, speed)");
       }
     }
   }
@@ -367,11 +463,17 @@ int main(int argc, char** argv) {
   Options o;
   CLI::App app{"Measures what each time step and stiffness costs in accuracy and gains in speed."};
   app.add_option("--out", o.out, "folder of the results (one JSON file per case)")->capture_default_str();
-  app.add_option("--stage", o.stages, "collisions, pile, flow, flowline, speed")->capture_default_str();
+  app.add_option("--stage", o.stages, "collisions, pile, flow, ownpile, flowline, thick, speed")
+      ->capture_default_str();
   app.add_option("--only", o.only, "settings to run (names from trade_settings.hpp)");
   app.add_option("--seeds", o.seeds, "seeds of the pile and flow cases")->capture_default_str();
   app.add_option("--approach", o.approach, "tau of flow before averaging")->capture_default_str();
   app.add_option("--average", o.average, "tau averaged, in 1-tau frames")->capture_default_str();
+  app.add_option("--thick-source", o.thick_source, "tau of the thick pile's flow before the settings")
+      ->capture_default_str();
+  app.add_option("--thick-settle", o.thick_settle, "tau of each setting before its thick-flow frames")
+      ->capture_default_str();
+  app.add_option("--thick-average", o.thick_average, "tau of thick-flow frames")->capture_default_str();
   app.add_option("--speed-rounds", o.speed_rounds, "alternated timing rounds")->capture_default_str();
   try {
     app.parse(argc, argv);

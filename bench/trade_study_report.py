@@ -23,7 +23,6 @@ bar" when its deviation is inside that noise floor, or within 2 %.
 import argparse
 import json
 import math
-import os
 import sys
 from pathlib import Path
 
@@ -41,6 +40,8 @@ FLOW_OBSERVABLES = [
     ("bulk_temperature_x", "bulk T_x", "g d"),
     ("stress_ratio", "-sigma_xz/sigma_zz", ""),
 ]
+# The thick flow also dilates: its height is an observable of its own.
+THICK_OBSERVABLES = FLOW_OBSERVABLES + [("height", "height h", "d")]
 MIN_BLOCKS = 8
 TOLERANCE_PERCENT = 2.0
 # The presets of engine/chute/accuracy.cpp and the measured setting each one
@@ -63,16 +64,16 @@ def seeds_of(folder, case):
     return sorted(int(p.stem.split("seed")[1]) for p in folder.glob(f"{case}-seed*.json"))
 
 
-def flow_averages(folder):
+def flow_averages(folder, case="flow", observables=FLOW_OBSERVABLES):
     """{seed: {observable: BlockAverage}} or {seed: failure text}."""
     out = {}
-    for seed in seeds_of(folder, "flow"):
-        d = load(folder / f"flow-seed{seed}.json")
+    for seed in seeds_of(folder, case):
+        d = load(folder / f"{case}-seed{seed}.json")
         if "failed" in d:
             out[seed] = d["failed"]
             continue
         out[seed] = {key: block_average(d[key], dt=d["frame_time"], min_blocks=MIN_BLOCKS)
-                     for key, _, _ in FLOW_OBSERVABLES}
+                     for key, _, _ in observables}
     return out
 
 
@@ -94,6 +95,91 @@ def paired(setting, paper):
     return float(np.mean(diffs)), float(np.sqrt(np.sum(np.square(errors))) / len(seeds))
 
 
+def within_error_bars(*deviations):
+    """Every observable of every flow within its noise floor or TOLERANCE_PERCENT."""
+    return all(dev and all(abs(fl) <= 1.0 or abs(pct) <= TOLERANCE_PERCENT for _, _, pct, fl in dev)
+               for dev in deviations)
+
+
+def speed_table(w, names, timed):
+    """The table of each setting's skins and its fastest; returns {setting: s per tau}."""
+    w("| setting | skin [d]: median s per tau (rounds; steps per list build) | fastest skin | s per tau | speed-up |")
+    w("|---|---|---:|---:|---:|")
+    seconds, best_skin = {}, {}
+    for n in names:
+        s = timed.get(n)
+        if not s:
+            continue
+        medians = [(float(np.median(k["seconds_per_tau"])), k["skin"]) for k in s["skins"]]
+        seconds[n], best_skin[n] = min(medians)
+    for n in names:
+        if n not in seconds:
+            continue
+        scan = "; ".join(
+            f"{k['skin']:g}: {np.median(k['seconds_per_tau']):.3g} "
+            f"({', '.join(f'{x:.3g}' for x in k['seconds_per_tau'])}; {np.median(k['steps_per_list_build']):.0f})"
+            for k in timed[n]["skins"])
+        w(f"| {n} | {scan} | {best_skin[n]:g} | {seconds[n]:.3g} | {seconds['paper'] / seconds[n]:.1f} |")
+    return seconds
+
+
+def flow_tables(w, names, flows, observables, paper_flows=None):
+    """The paper setting per seed with its noise floor, then each setting's
+    paired deviation from it. Returns the floor {observable: (mean, error)}
+    and {setting: [(observable, sigma, percent, floors)] or None if it failed}.
+    With paper_flows: only the deviations of `flows` from those."""
+    paper = {s: v for s, v in (paper_flows or flows)["paper"].items() if isinstance(v, dict)}
+    floor = {key: combine([paper[s][key] for s in sorted(paper)]) for key, _, _ in observables}
+    if paper_flows:
+        return floor, deviation_rows(w, names, flows, observables, paper, floor)
+    w("Paper setting, per seed, and the noise floor (error of the mean over seeds):")
+    w("")
+    w("| observable | " + " | ".join(f"seed {s} (tau_c)" for s in sorted(paper)) + " | mean over seeds |")
+    w("|---|" + "---:|" * (len(paper) + 1))
+    floor = {}
+    for key, label, unit in observables:
+        cells = [f"{fmt(paper[s][key].mean, paper[s][key].error)} ({paper[s][key].correlation_time:.1f})"
+                 for s in sorted(paper)]
+        mean, err = combine([paper[s][key] for s in sorted(paper)])
+        floor[key] = (mean, err)
+        name = f"{label} [{unit}]" if unit else label
+        w(f"| {name} | " + " | ".join(cells) + f" | {fmt(mean, err)} |")
+    w("")
+    w("Each setting against the paper, seed by seed (paired): the difference, in units of the")
+    w("paired error (sigma), in percent, and in units of the noise floor (floor).")
+    w("")
+    return floor, deviation_rows(w, names, flows, observables, paper, floor)
+
+
+def deviation_rows(w, names, flows, observables, paper, floor):
+    w("| setting | " + " | ".join(label for _, label, _ in observables) + " |")
+    w("|---|" + "---|" * len(observables))
+    deviations = {}
+    for n in names[1:]:
+        f = flows[n]
+        if not f:
+            continue
+        failed = [v for v in f.values() if isinstance(v, str)]
+        if failed:
+            w(f"| {n} | failed: {failed[0]} |" + " |" * (len(observables) - 1))
+            deviations[n] = None
+            continue
+        cells, worst = [], []
+        for key, _, _ in observables:
+            p = paired({s: v[key] for s, v in f.items()}, {s: v[key] for s, v in paper.items()})
+            if p is None:
+                cells.append("")
+                continue
+            d, e = p
+            pct = 100 * d / floor[key][0]
+            in_floor = d / floor[key][1]
+            worst.append((key, d / e, pct, in_floor))
+            cells.append(f"{d:+.3g} ({d / e:+.1f} sigma, {pct:+.1f} %, {in_floor:+.1f} floor)")
+        deviations[n] = worst
+        w(f"| {n} | " + " | ".join(cells) + " |")
+    return deviations
+
+
 def fmt(x, err=None):
     if err is None or err == 0:
         return f"{x:.4g}"
@@ -113,8 +199,8 @@ def main():
     info = {n: load(data / n / "collisions.json") for n in names}
     speed = load(data / "speed.json") if (data / "speed.json").exists() else None
     flows = {n: flow_averages(data / n) for n in names}
+    thicks = {n: flow_averages(data / n, "thick", THICK_OBSERVABLES) for n in names}
     piles = {n: pile_values(data / n) for n in names}
-    paper_flow = {s: v for s, v in flows["paper"].items() if isinstance(v, dict)}
 
     lines = []
     w = lines.append
@@ -130,17 +216,23 @@ def main():
     w("scaled as k_n^(3/5) so that the restitution stays the paper's (chute::softened_contact).")
     w("The skin changes no force, only the speed.")
     w("")
-    w("| setting | k_n | gamma_n | dt [tau] | skin [d] | steps per collision at v_n = 1 |")
-    w("|---|---:|---:|---:|---:|---:|")
+    w("The engine accepts a step of at most half the Verlet limit of the stiffest contact, an")
+    w("impact at max_impact_speed (10 sqrt(g d) by default): for the paper's law 2.85e-3 tau. Each")
+    w("larger step is run with the fastest impact at which it is accepted, and on the base and")
+    w("pile poured by the setting named (a scene's preparation step follows max_impact_speed).")
+    w("")
+    w("| setting | k_n | gamma_n | dt [tau] | skin [d] | steps per collision at v_n = 1 | fastest impact accepted [sqrt(g d)] | base and pile of |")
+    w("|---|---:|---:|---:|---:|---:|---:|---|")
     for n in names:
         c = info[n]
         at1 = [x for x in c["collisions"] if x["partner"] == "sphere" and x["v_n"] == 1 and "e_n" in x]
-        w(f"| {n} | {c['k_n']:g} | {c['gamma_n']:.4g} | {c['time_step']:g} | {c['skin']:g} | "
-          f"{at1[0]['steps_per_contact']:.0f} |" if at1 else f"| {n} | {c['k_n']:g} | | {c['time_step']:g} | | |")
+        steps = f"{at1[0]['steps_per_contact']:.0f}" if at1 else ""
+        w(f"| {n} | {c['k_n']:g} | {c['gamma_n']:.4g} | {c['time_step']:g} | {c['skin']:g} | {steps} | "
+          f"{c.get('max_impact_speed', 10):g} | {c.get('pile_from', n)} |")
     w("")
 
     # --- speed
-    seconds = {}
+    seconds, thick_seconds = {}, {}
     if speed:
         w("## Speed")
         w("")
@@ -153,24 +245,15 @@ def main():
         w("Each setting is timed with its skin and with 0.6 and 1.6 times it (the skin changes no")
         w("force); the fastest counts.")
         w("")
-        w("| setting | skin [d]: median s per tau (rounds; steps per list build) | fastest skin | s per tau | speed-up |")
-        w("|---|---|---:|---:|---:|")
-        best_skin = {}
-        for n in names:
-            s = speed["settings"].get(n)
-            if not s:
-                continue
-            medians = [(float(np.median(k["seconds_per_tau"])), k["skin"]) for k in s["skins"]]
-            seconds[n], best_skin[n] = min(medians)
-        for n in names:
-            if n not in seconds:
-                continue
-            scan = "; ".join(
-                f"{k['skin']:g}: {np.median(k['seconds_per_tau']):.3g} "
-                f"({', '.join(f'{x:.3g}' for x in k['seconds_per_tau'])}; {np.median(k['steps_per_list_build']):.0f})"
-                for k in speed["settings"][n]["skins"])
-            w(f"| {n} | {scan} | {best_skin[n]:g} | {seconds[n]:.3g} | {seconds['paper'] / seconds[n]:.1f} |")
+        seconds = speed_table(w, names, speed["settings"])
         w("")
+        if "thick" in speed:
+            t = speed["thick"]
+            w(f"The same from the thick flow's state (N = {t['pile_count']}, seed 1, {t['source_time']:g} tau at "
+              f"{t['source']}), in the same rounds:")
+            w("")
+            thick_seconds = speed_table(w, names, t["settings"])
+            w("")
 
     # --- collisions
     w("## Binary collisions")
@@ -229,52 +312,41 @@ def main():
     # --- steady flow
     w("## Steady flow of the standard chute")
     w("")
-    some = load(data / "paper" / f"flow-seed{min(paper_flow)}.json")
+    some = next(load(p) for p in sorted((data / "paper").glob("flow-seed*.json")))
     w(f"N = 2000 on 20 x 10 at 24 deg, {some['approach']:g} tau of approach, then "
       f"{len(some['time'])} frames of {some['frame_time']:g} tau;")
-    w(f"seeds {', '.join(str(s) for s in sorted(paper_flow))}. Block averages (at least {MIN_BLOCKS} blocks),")
+    w(f"seeds {', '.join(str(s) for s in seeds_of(data / 'paper', 'flow'))}. Block averages (at least {MIN_BLOCKS} blocks),")
     w("tau_c the integrated correlation time of the 1-tau frames.")
     w("")
-    w("Paper setting, per seed, and the noise floor (error of the mean over seeds):")
+    floor, flow_dev = flow_tables(w, names, flows, FLOW_OBSERVABLES)
     w("")
-    w("| observable | " + " | ".join(f"seed {s} (tau_c)" for s in sorted(paper_flow)) + " | mean over seeds |")
-    w("|---|" + "---:|" * (len(paper_flow) + 1))
-    floor = {}
-    for key, label, unit in FLOW_OBSERVABLES:
-        cells = [f"{fmt(paper_flow[s][key].mean, paper_flow[s][key].error)} ({paper_flow[s][key].correlation_time:.1f})"
-                 for s in sorted(paper_flow)]
-        mean, err = combine([paper_flow[s][key] for s in sorted(paper_flow)])
-        floor[key] = (mean, err)
-        w(f"| {label} [{unit}] | " + " | ".join(cells) + f" | {fmt(mean, err)} |" if unit else
-          f"| {label} | " + " | ".join(cells) + f" | {fmt(mean, err)} |")
-    w("")
-    w("Each setting against the paper, seed by seed (paired): the difference, in units of the")
-    w("paired error (sigma), in percent, and in units of the noise floor (floor).")
-    w("")
-    w("| setting | " + " | ".join(label for _, label, _ in FLOW_OBSERVABLES) + " |")
-    w("|---|" + "---|" * len(FLOW_OBSERVABLES))
-    flow_dev = {}
-    for n in names[1:]:
-        f = {s: v for s, v in flows[n].items()}
-        failed = [v for v in f.values() if isinstance(v, str)]
-        if failed:
-            w(f"| {n} | failed: {failed[0]} |" + " |" * (len(FLOW_OBSERVABLES) - 1))
-            flow_dev[n] = None
-            continue
-        cells, worst = [], []
-        for key, _, _ in FLOW_OBSERVABLES:
-            p = paired({s: v[key] for s, v in f.items()}, {s: v[key] for s, v in paper_flow.items()})
-            if p is None:
-                cells.append("")
-                continue
-            d, e = p
-            pct = 100 * d / floor[key][0]
-            in_floor = d / floor[key][1]
-            worst.append((key, d / e, pct, in_floor))
-            cells.append(f"{d:+.3g} ({d / e:+.1f} sigma, {pct:+.1f} %, {in_floor:+.1f} floor)")
-        flow_dev[n] = worst
-        w(f"| {n} | " + " | ".join(cells) + " |")
-    w("")
+    own = {n: flow_averages(data / n, "flow-ownpile") for n in names}
+    if any(own.values()):
+        w("The steps past 2.85e-3 tau are accepted only for impacts slower than 10 sqrt(g d), and a")
+        w("scene's preparation step follows that speed, so each would pour its own slab base and pile.")
+        w("Above, they run on the base and pile of " +
+          ", ".join(sorted({info[n]['pile_from'] for n in names if info[n].get('pile_from', n) != n})) +
+          ". On their own (the same seeds), against the paper setting:")
+        w("")
+        flow_tables(w, ["paper"] + [n for n in names if own[n]], own, FLOW_OBSERVABLES, paper_flows=flows)
+        w("")
+
+    # --- thick flow
+    thick_dev = {}
+    if thicks["paper"]:
+        some = next(load(p) for p in sorted((data / "paper").glob("thick-seed*.json")))
+        w("## A thick flow")
+        w("")
+        w(f"N = {some['pile_count']} on 20 x 10 at 24 deg (h ~ 28 d): each seed's pile flowed "
+          f"{some['source_time']:g} tau at {some['source']},")
+        w(f"then every setting from that same state: {some['settle']:g} tau to settle in, then "
+          f"{len(some['time'])} frames of {some['frame_time']:g} tau.")
+        w("The pile is still approaching its steady flow there (its relaxation time is 100-200 tau),")
+        w("so the window's means hold that approach, the same for every setting from the same state;")
+        w("the block errors hold it as well, and overstate the noise of a steady window.")
+        w("")
+        _, thick_dev = flow_tables(w, names, thicks, THICK_OBSERVABLES)
+        w("")
 
     # --- flow line
     w("## Near the flow line")
@@ -305,45 +377,63 @@ def main():
     # --- summary and figure
     w("## Summary")
     w("")
-    w("The largest deviation of the steady flow from the paper setting, in paired sigma and in")
-    w("noise floors, and the largest change of e_n in percent:")
+    w("The largest deviation of each flow from the paper setting, in paired sigma and in")
+    w("noise floors, and the largest change of e_n in percent. A setting is within its error bars")
+    w("when every observable of both flows deviates by less than its noise floor, or by less")
+    w(f"than {TOLERANCE_PERCENT:g} %.")
     w("")
-    w("| setting | speed-up | largest flow deviation | largest in floors | e_n change | static phi |")
-    w("|---|---:|---|---:|---:|---:|")
+    w("| setting | speed-up: chute, thick | standard chute: largest deviation | in floors | thick flow: largest deviation | in floors | e_n change | static phi | within its error bars |")
+    w("|---|---:|---|---:|---|---:|---:|---:|---|")
     points = []
     for n in names[1:]:
-        up = f"{seconds['paper'] / seconds[n]:.1f}" if n in seconds else ""
+        ups = [f"{t['paper'] / t[n]:.1f}" if n in t and "paper" in t else "" for t in (seconds, thick_seconds)]
+        cells = []
+        for deviations in (flow_dev, thick_dev):
+            dev = deviations.get(n)
+            if dev:
+                key, sig, pct, _ = max(dev, key=lambda t: abs(t[1]))
+                key_f, _, _, fl_f = max(dev, key=lambda t: abs(t[3]))
+                cells += [f"{sig:+.1f} sigma ({pct:+.1f} %, {key})", f"{fl_f:+.1f} ({key_f})"]
+            else:
+                cells += ["failed" if n in deviations else "not run", ""]
         dev = flow_dev.get(n)
-        if dev:
-            key, sig, pct, fl = max(dev, key=lambda t: abs(t[1]))
-            key_f, _, pct_f, fl_f = max(dev, key=lambda t: abs(t[3]))
-            dev_text = f"{sig:+.1f} sigma ({pct:+.1f} %, {key})"
-            floor_text = f"{fl_f:+.1f} ({key_f})"
-            if n in seconds:
-                points.append((n, seconds[n], abs(sig)))
-        else:
-            dev_text, floor_text = "failed", ""
+        if dev and n in seconds:
+            points.append((n, seconds[n], abs(max(dev, key=lambda t: abs(t[1]))[1])))
         sp, pp = pile_dev.get(n, (math.nan, math.nan))
-        w(f"| {n} | {up} | {dev_text} | {floor_text} | {worst_collision[n]:.2f} % | {pp:+.2f} % |")
+        within = "yes" if within_error_bars(flow_dev.get(n), thick_dev.get(n)) else "no"
+        w(f"| {n} | {', '.join(ups)} | {' | '.join(cells)} | {worst_collision[n]:.2f} % | {pp:+.2f} % | {within} |")
     w("")
     w("## The presets")
     w("")
     w("`accuracy` in a scene (or `chute-run --accuracy`) names one of these; `paper` is the default.")
-    w("A setting is within its error bar when each flow observable deviates by less than the")
-    w(f"noise floor, or by less than {TOLERANCE_PERCENT:g} %.")
     w("")
-    w("| preset | setting | speed-up | asked | largest deviation in floors | within its error bars |")
+    w("| preset | setting | speed-up: chute, thick | asked | largest deviation in floors: chute, thick | within its error bars |")
     w("|---|---|---:|---:|---|---|")
     for preset, (n, asked) in PRESETS.items():
-        dev = flow_dev.get(n) or []
-        worst = max(dev, key=lambda t: abs(t[3])) if dev else None
-        within = all(abs(fl) <= 1.0 or abs(pct) <= TOLERANCE_PERCENT for _, _, pct, fl in dev) if dev else False
+        worst = [max(dev, key=lambda t: abs(t[3])) if dev else None for dev in (flow_dev.get(n), thick_dev.get(n))]
+        text = ", ".join(f"{t[3]:+.1f} ({t[0]}, {t[2]:+.1f} %)" if t else "not run" for t in worst)
         up = seconds["paper"] / seconds[n] if n in seconds else float("nan")
+        thick_up = (f", {thick_seconds['paper'] / thick_seconds[n]:.1f}"
+                    if n in thick_seconds and "paper" in thick_seconds else "")
         verdict = "meets it" if up >= asked else f"falls short ({up:.1f}x of {asked:g}x)"
-        w(f"| {preset} | {n} | {up:.1f} ({verdict}) | {asked:g}x | "
-          f"{worst[3]:+.1f} ({worst[0]}, {worst[2]:+.1f} %) | {'yes' if within else 'no'} |" if worst else
-          f"| {preset} | {n} | | {asked:g}x | | |")
+        within = "yes" if within_error_bars(flow_dev.get(n), thick_dev.get(n)) else "no"
+        w(f"| {preset} | {n} | {up:.1f}{thick_up} ({verdict}) | {asked:g}x | {text} | {within} |")
     w("")
+    for preset, (n, asked) in PRESETS.items():
+        if n not in seconds or seconds["paper"] / seconds[n] >= asked:
+            continue
+        quicker = [m for m in names[1:] if m in seconds and seconds["paper"] / seconds[m] >= asked]
+        fit = [m for m in quicker if within_error_bars(flow_dev.get(m), thick_dev.get(m))]
+        held = [m for m in names[1:] if m in seconds and within_error_bars(flow_dev.get(m), thick_dev.get(m))]
+        fastest = min(held, key=lambda m: seconds[m]) if held else None
+        w(f"`{preset}` was asked for {asked:g}x. " + (
+            f"Of the settings that reach it on the standard chute ({', '.join(quicker)}), "
+            + (f"{', '.join(fit)} is within its error bars." if fit else
+               "none is within its error bars (Reading the numbers says why).") if quicker else
+            "No setting measured reaches it.") +
+            (f" The fastest setting within them is {fastest} ({seconds['paper'] / seconds[fastest]:.1f}x)."
+             if fastest else ""))
+        w("")
     w("## Reading the numbers")
     w("")
     w("- A seed fixes the base and the pour. Each setting prepares its own pile with its own")
@@ -353,15 +443,25 @@ def main():
     w("  and its sigma, made of the runs' own block errors, understates it: dt2e-4, the smallest")
     w("  change of step, deviates by more paired sigmas than dt2.5e-3. The noise floor (the paper")
     w("  setting's spread between seeds) is the yardstick that holds that variation.")
-    same_law = [n for n in names[1:] if info[n]["k_n"] == info["paper"]["k_n"] and flow_dev.get(n)]
-    largest_step = max(info[n]["time_step"] for n in same_law)
-    worst_floor = max(abs(t[3]) for n in same_law for t in flow_dev[n])
-    w(f"- No step of the paper's law up to {largest_step:g} tau shifts the steady flow by more than")
-    w(f"  {worst_floor:.1f} noise floors.")
+    same_law = sorted((n for n in names[1:] if info[n]["k_n"] == info["paper"]["k_n"]),
+                      key=lambda n: info[n]["time_step"])
+    held = [n for n in same_law if within_error_bars(flow_dev.get(n), thick_dev.get(n))]
+    broken = [n for n in same_law if n not in held]
+    if held:
+        steps = ", ".join(f"{info[n]['time_step']:g}" for n in held)
+        w(f"- Steps of the paper's law within their error bars on both flows: {steps} tau.")
+    for n in broken:
+        impact = f"fastest impact accepted {info[n].get('max_impact_speed', 10):g} sqrt(g d)"
+        failed = [flow for flow, d in (("chute", flow_dev), ("thick flow", thick_dev)) if not d.get(n)]
+        beyond = [(flow, t) for flow, d in (("chute", flow_dev), ("thick flow", thick_dev)) for t in d.get(n) or []
+                  if abs(t[3]) > 1.0 and abs(t[2]) > TOLERANCE_PERCENT]
+        reasons = [f"the {flow} failed or was not run" for flow in failed]
+        reasons += [f"{flow} {t[0]} {t[2]:+.1f} % ({t[3]:+.1f} noise floors)" for flow, t in beyond]
+        w(f"- {n} ({impact}) is not: " + "; ".join(reasons) + ".")
     soft = [n for n in names[1:] if info[n]["k_n"] < info["paper"]["k_n"] and flow_dev.get(n)]
     if soft:
         d = {t[0]: t[2] for t in flow_dev[soft[0]]}
-        w(f"  Softening the contact shifts it by far: with k_n = {info[soft[0]]['k_n']:g} (its restitution kept)")
+        w(f"- Softening the contact shifts the flow by far: with k_n = {info[soft[0]]['k_n']:g} (its restitution kept)")
         w(f"  the chute's mean v_x is {d['mean_vx']:+.0f} % and its bulk T_x {d['bulk_temperature_x']:+.0f} %, and")
         w(f"  the static pile is denser ({pile_dev[soft[0]][1]:+.1f} %). Speed must come from the step, not")
         w("  from the stiffness.")
@@ -372,7 +472,7 @@ def main():
     if seconds and points:
         figure = Path(args.out) / "speed-accuracy.png"
         plot(points, seconds["paper"], figure)
-        w(f"![wall time per tau against the largest deviation](speed-accuracy.png)")
+        w("![wall time per tau against the largest deviation](speed-accuracy.png)")
         w("")
     out = Path(args.out) / "speed-accuracy.md"
     text = "\n".join(lines) + "\n"
