@@ -68,6 +68,15 @@ class Schedule : public ::testing::Test {
         },
         timeout);
   }
+  // Held where a Hold waiting for a flow state found it (the wait is over).
+  bool held_at_flow_state(const std::string& run) {
+    return eventually(
+        [&] {
+          const v1::RunInfo i = info(run);
+          return i.held() && i.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
+        },
+        120000ms);
+  }
   bool finished(const std::string& run, std::chrono::milliseconds timeout = 120000ms) {
     return eventually([&] { return std::filesystem::exists(run_path(run) / "finished"); }, timeout);
   }
@@ -185,12 +194,7 @@ TEST_F(Schedule, AHoldWithAStepAndAFlowStateHoldsAtWhicheverComesFirst) {
   // The state first: held at the classification that found it, as without a step.
   const std::string found = start(r);
   call_ok(at(hold(found, 10'000'000, v1::FLOW_STATE_AT_REST), 0));
-  ASSERT_TRUE(eventually(
-      [&] {
-        const v1::RunInfo i = info(found);
-        return i.held() && i.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
-      },
-      120000ms));
+  ASSERT_TRUE(held_at_flow_state(found));
   const v1::RunInfo held = info(found);
   EXPECT_EQ(held.flow_state(), v1::FLOW_STATE_AT_REST);
   EXPECT_GT(held.step(), 200);
@@ -209,12 +213,7 @@ TEST_F(Schedule, AHoldUntilAFlowStateHoldsAtTheClassificationAndLogsItsStep) {
   r.mutable_start_run()->set_hold_at_start(true);
   const std::string run = start(r);
   call_ok(at(hold(run, std::nullopt, v1::FLOW_STATE_AT_REST), 0));
-  ASSERT_TRUE(eventually(
-      [&] {
-        const v1::RunInfo i = info(run);
-        return i.held() && i.hold_until_flow_state() == v1::FLOW_STATE_UNSPECIFIED;
-      },
-      120000ms));
+  ASSERT_TRUE(held_at_flow_state(run));
   const v1::RunInfo held = info(run);
   EXPECT_EQ(held.flow_state(), v1::FLOW_STATE_AT_REST);
   EXPECT_GT(held.step(), 0);
