@@ -8,9 +8,13 @@ before the tilt against that of longbase's pile, which was settled without
 one and breathes. Then the flow at 24 deg, tested for stationarity
 (chute.analysis.stationarity) on its mean v_x from the tilt on: whether the
 cessations, which the paper starts from steady flow, can fork from it.
+Then the cessations from flow-24's last state, read as the long base's
+(longbase_report: the trapping front, the rest time, the paper's Fig. 6).
 """
 import numpy as np
-from longbase_report import Transient, at_rest_text, breathing_before
+import template
+from longbase_report import (CESSATION_FIRST, CESSATION_STEP, Transient, at_rest_text, breathing_before, cessation,
+                             cessation_values, figure_profiles, figure_traces)
 from report_common import load_summaries
 
 from chute.analysis.stationarity import stationarity
@@ -75,7 +79,29 @@ def stationarity_text(result, reached, v_last):
             if a is not None else f"{fit}; the run reached {reached:.0f} tau after the tilt.")
 
 
-def report(results):
+def cessations(points, figures):
+    """The cessations' subsection, filled (campaigns/templates/longbase_rest_cessations.md),
+    with its figures; "" while none has a summary."""
+    source = points.get("flow-24")
+    done = [Transient(points[p]) for p in CAMPAIGN_POINTS if p.startswith("cessation-") and p in points]
+    if source is None or not done:
+        return ""
+    flow = Transient(source)
+    v_ref = flow.surface_velocity(flow.end.size - 1)
+    ceasing = [(c, cessation(c, v_ref)) for c in done]
+    values = cessation_values(ceasing, v_ref)
+    lowest = min(done, key=lambda c: c.tilt)
+    wanted = np.arange(CESSATION_FIRST, lowest.end[-1] + 1e-9, CESSATION_STEP)
+    ks = sorted({lowest.row_ending_at(t) for t in wanted}) or [lowest.end.size - 1]
+    figure_profiles(lowest, ks, [f"{lowest.end[k]:.0f} tau" for k in ks],
+                    f"Cessation from rest-to-rest flow: 24 -> {lowest.tilt:g} deg (Fig. 6), 5-tau blocks",
+                    figures / "longbase_rest_cessation.png")
+    figure_traces(done, figures / "longbase_rest_cessation_traces.png")
+    name = "longbase_rest_cessations"
+    return template.fill(template.load(name), values, name).rstrip("\n")
+
+
+def report(results, figures):
     """The section's template and values, and what it found, in a few words."""
     points = {s["point"]: s for s in load_summaries(results / NAME)}
     init_s = points.get("initiation-24")
@@ -114,6 +140,7 @@ def report(results):
             costs.append(f"{name} took {wall['seconds'] / 60:.0f} min of wall time for {wall['tau']:.0f} tau "
                          f"({wall['seconds'] / wall['tau']:.1f} s per tau)")
     values["cost"] = ("; ".join(costs) + ", from the first to the last command of each." if costs else "")
+    values["cessations"] = cessations(points, figures)
     missing = [p for p in CAMPAIGN_POINTS if p not in points]
     values["not_run"] = ("Not run yet: " + ", ".join(missing) + "." if missing else "Every point has run.")
     return {"template": NAME, "values": values}, f"{len(points)} of {len(CAMPAIGN_POINTS)} points"

@@ -61,7 +61,7 @@ def compute(results, figures):
     sections[longbase_report.NAME], said, longbase = longbase_report.report(
         results, figures, fit, (thickest[1][0], thickest[0][0]) if thickest else None)
     print(f"report: long base: {said}")
-    sections[longbase_rest_report.NAME], said = longbase_rest_report.report(results)
+    sections[longbase_rest_report.NAME], said = longbase_rest_report.report(results, figures)
     print(f"report: long base from rest: {said}")
     sections[bases_report.NAME], said, base_groups = bases_report.report(results)
     print(f"report: bases: {said}")

@@ -41,17 +41,60 @@ def transient(point, relaxation, run_after_tilt, rest_ke, swing, seed=1, noise=0
                                                          "temperature_x", "stress_ratio")}}}
 
 
+def layered(point, t, v, blocks, change):
+    """A transient summary of a 50 d pile whose v_x grows linearly with height
+    to its surface value, that value following v(t) (mean v_x = v / 2)."""
+    z = np.arange(0.25, 50.0, 0.5)
+    ends = np.arange(change + 5.0, change + blocks * 5.0 + 1e-9, 5.0)
+    surface = np.interp(ends - 2.5, t, 2.0 * v)
+    rows = [(s * z / 50.0).tolist() for s in surface]
+    filled = [[0.6] * z.size] * ends.size
+    return {"point": point, "change_time": change, "tilt_before": None, "tilt_after": 18.0,
+            "settings": {"base": "SLAB", "length_x": 200.0, "length_y": 10.0, "pile_count": 114592,
+                         "accuracy": "fast", "time_step": 0.0025, "seed": 1},
+            "samples_per_frame": 12, "wall_time": None,
+            "traces": {"time": t.tolist(), "kinetic_energy_per_particle": (0.5 * v ** 2).tolist(),
+                       "mean_velocity_x": v.tolist(), "height": [50.0] * t.size,
+                       "max_overlap_ratio": [0.01] * t.size},
+            "profiles": {"z": z.tolist(), "start_time": (ends - 5.0).tolist(), "end_time": ends.tolist(),
+                         "frames": [5] * ends.size, "velocity_x": rows, "volume_fraction": filled,
+                         "temperature": filled, "temperature_x": filled, "stress_ratio": filled}}
+
+
 class LongbaseRestTest(unittest.TestCase):
-    def section(self, rest_run, breathing_run=None):
+    def section(self, rest_run, breathing_run=None, later=()):
         with tempfile.TemporaryDirectory() as tmp:
             root = pathlib.Path(tmp)
             (root / "longbase_rest").mkdir()
             if rest_run is not None:
                 (root / "longbase_rest" / "initiation-24.json").write_text(json.dumps(rest_run))
+            for s in later:
+                (root / "longbase_rest" / f"{s['point']}.json").write_text(json.dumps(s))
             if breathing_run is not None:
                 (root / "longbase").mkdir()
                 (root / "longbase" / "initiation-24.json").write_text(json.dumps(breathing_run))
-            return lr.report(root)[0]
+            section = lr.report(root, root)[0]
+            self.figures = sorted(p.name for p in root.glob("*.png"))
+            return section
+
+    def test_a_cessation_that_comes_to_rest_says_when_and_draws_its_profiles(self):
+        init = transient("initiation-24", relaxation=20.0, run_after_tilt=100.0, rest_ke=1e-6, swing=0.0)
+        t = np.arange(110.0, 1110.0 + 1e-9, 0.5)
+        flow = layered("flow-24", t, np.full(t.size, 10.0), blocks=200, change=110.0)
+        t = np.arange(1110.0, 1410.0 + 1e-9, 0.5)
+        stopping = layered("cessation-18", t, np.maximum(0.0, 10.0 * (1.0 - (t - 1110.0) / 200.0)), blocks=60,
+                           change=1110.0)
+        values = self.section(init, later=(flow, stopping))["values"]
+        text = values["cessations"]
+        self.assertIn("| cessation-18 | 18 | 200.0 |", text)
+        self.assertIn("comes to rest", text)
+        self.assertIn("Not run yet: cessation-20, cessation-22.", values["not_run"])
+        self.assertEqual(self.figures, ["longbase_rest_cessation.png", "longbase_rest_cessation_traces.png"])
+
+    def test_no_cessation_no_subsection(self):
+        init = transient("initiation-24", relaxation=20.0, run_after_tilt=100.0, rest_ke=1e-6, swing=0.0)
+        self.assertEqual(self.section(init)["values"]["cessations"], "")
+        self.assertEqual(self.figures, [])
 
     def test_a_flow_whose_approach_is_over_and_flat_is_steady(self):
         # A fast approach: the test flags the tail of a slower one (5 % of its
