@@ -45,7 +45,8 @@ THICK_OBSERVABLES = FLOW_OBSERVABLES + [("height", "height h", "d")]
 MIN_BLOCKS = 8
 TOLERANCE_PERCENT = 2.0
 # The presets of engine/chute/accuracy.cpp and the measured setting each one
-# is (the same k_n, dt and skin), with the speed-up the issue asked of it.
+# is (the same k_n and dt; its skin the fastest of the setting's scan, which
+# changes no force), with the speed-up the issue asked of it.
 PRESETS = {"balanced": ("dt1e-3", 5.0), "fast": ("dt2.5e-3", 20.0)}
 
 

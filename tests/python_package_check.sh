@@ -21,9 +21,11 @@ wheel=$("$source_dir/deploy/build-wheel.sh" "$build" "$tmp/dist") || fail "the w
 "$tmp/venv/bin/pip" install --quiet --no-index --no-deps "$wheel" || fail "pip install of the wheel"
 # Debian's python3-h5py names its distribution h5py.-debian-h5py-serial, so
 # pip check cannot see that h5py is there: that one line is let through,
-# and the import below shows that h5py is there.
+# and the import below shows that h5py is there. Lines about other
+# distributions (Debian's own, such as pygobject without pycairo where a
+# package pulled in python3-gi alone) say nothing of this wheel.
 "$tmp/venv/bin/pip" check > "$tmp/check" 2>&1 || true
-if grep -v "^chute-flow [0-9.]* requires h5py, which is not installed.$" "$tmp/check" | grep -qv "^No broken requirements found.$"; then
+if grep "^chute-flow " "$tmp/check" | grep -qv "^chute-flow [0-9.]* requires h5py, which is not installed.$"; then
   cat "$tmp/check"
   fail "the wheel's dependencies are not met"
 fi

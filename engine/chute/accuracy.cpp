@@ -16,11 +16,15 @@ struct Preset {
   double skin;       // [d]
 };
 
-// docs/speed-accuracy.md has the measurements behind each row.
+// docs/speed-accuracy.md has the measurements behind each row. The skin
+// changes no force (the same bits for any skin), only the speed: `fast`'s
+// 0.25 d is the fastest of its scans (BENCHMARKS.md, the long base 0.85
+// times the wall time of 0.4 d; the standard chute and the thick flow 0.97
+// and 0.99).
 constexpr Preset kPresets[] = {
     {Accuracy::paper, "paper", 2.0e5, 1.0e-4, 0.05},
     {Accuracy::balanced, "balanced", 2.0e5, 1.0e-3, 0.25},
-    {Accuracy::fast, "fast", 2.0e5, 2.5e-3, 0.4},
+    {Accuracy::fast, "fast", 2.0e5, 2.5e-3, 0.25},
 };
 
 const Preset& preset(Accuracy a) {
