@@ -17,6 +17,7 @@ from longbase_report import (CESSATION_FIRST, CESSATION_STEP, Transient, at_rest
                              cessation_values, figure_profiles, figure_traces)
 from report_common import load_summaries
 
+from chute.analysis.criteria import REST_KINETIC_ENERGY
 from chute.analysis.stationarity import stationarity
 
 NAME = "longbase_rest"
@@ -79,6 +80,22 @@ def stationarity_text(result, reached, v_last):
             if a is not None else f"{fit}; the run reached {reached:.0f} tau after the tilt.")
 
 
+def run_end_text(c, tail=20.0):
+    """How far a cessation ran, and whether its end is at rest by the service's
+    criterion (kinetic energy) as well as the analysis' (mean v_x)."""
+    last = c.t >= c.t[-1] - tail
+    ke_mean, ke_max = float(np.mean(c.ke[last])), float(np.max(c.ke[last]))
+    v = float(np.max(np.abs(c.v[last])))
+    said = (f"{c.point} ran {c.t[-1]:.0f} tau after the change; over its last {tail:g} tau the kinetic energy is "
+            f"{ke_mean:.1e} m g d per particle on average and up to {ke_max:.1e}, and |mean v_x| at most {v:.1e} "
+            "sqrt(g d): ")
+    if ke_max < REST_KINETIC_ENERGY:
+        return said + "at rest by the service's criterion too."
+    return said + (f"the kinetic energy is above the service's rest level ({REST_KINETIC_ENERGY:g}), so its `wait rest` "
+                   "had not ended" + (" while nothing flows: the arrested pile breathes." if c.rest_time() is not None
+                                      else "."))
+
+
 def cessations(points, figures):
     """The cessations' subsection, filled (campaigns/templates/longbase_rest_cessations.md),
     with its figures; "" while none has a summary."""
@@ -90,6 +107,7 @@ def cessations(points, figures):
     v_ref = flow.surface_velocity(flow.end.size - 1)
     ceasing = [(c, cessation(c, v_ref)) for c in done]
     values = cessation_values(ceasing, v_ref)
+    values["ends"] = " ".join(run_end_text(c) for c in done)
     lowest = min(done, key=lambda c: c.tilt)
     wanted = np.arange(CESSATION_FIRST, lowest.end[-1] + 1e-9, CESSATION_STEP)
     ks = sorted({lowest.row_ending_at(t) for t in wanted}) or [lowest.end.size - 1]

@@ -88,6 +88,12 @@ class LongbaseRestTest(unittest.TestCase):
         text = values["cessations"]
         self.assertIn("| cessation-18 | 18 | 200.0 |", text)
         self.assertIn("comes to rest", text)
+        self.assertIn("cessation-18 ran 300 tau after the change", text)
+        self.assertIn("at rest by the service's criterion too", text)
+        # Nothing flows, but the kinetic energy stays above the rest level: a breathing pile.
+        breathing = dict(stopping, traces=dict(stopping["traces"], kinetic_energy_per_particle=[3e-3] * t.size))
+        text = self.section(init, later=(flow, breathing))["values"]["cessations"]
+        self.assertIn("had not ended while nothing flows: the arrested pile breathes", text)
         self.assertIn("Not run yet: cessation-20, cessation-22.", values["not_run"])
         self.assertEqual(self.figures, ["longbase_rest_cessation.png", "longbase_rest_cessation_traces.png"])
 
