@@ -109,7 +109,10 @@ def cessations(points, figures):
     values = cessation_values(ceasing, v_ref)
     values["ends"] = " ".join(run_end_text(c) for c in done)
     lowest = min(done, key=lambda c: c.tilt)
-    wanted = np.arange(CESSATION_FIRST, lowest.end[-1] + 1e-9, CESSATION_STEP)
+    # The paper's curves are 10 tau apart over its ~100 tau of stopping; ours
+    # stops over hundreds of tau: at most about ten curves, as many as its.
+    step = max(CESSATION_STEP, CESSATION_STEP * np.ceil((lowest.end[-1] - CESSATION_FIRST) / (10 * CESSATION_STEP)))
+    wanted = np.arange(CESSATION_FIRST, lowest.end[-1] + 1e-9, step)
     ks = sorted({lowest.row_ending_at(t) for t in wanted}) or [lowest.end.size - 1]
     figure_profiles(lowest, ks, [f"{lowest.end[k]:.0f} tau" for k in ks],
                     f"Cessation from rest-to-rest flow: 24 -> {lowest.tilt:g} deg (Fig. 6), 5-tau blocks",
