@@ -124,35 +124,32 @@ def speed_table(w, names, timed):
     return seconds
 
 
-def flow_tables(w, names, flows, observables, paper_flows=None):
+def flow_tables(w, names, flows, observables):
     """The paper setting per seed with its noise floor, then each setting's
-    paired deviation from it. Returns the floor {observable: (mean, error)}
-    and {setting: [(observable, sigma, percent, floors)] or None if it failed}.
-    With paper_flows: only the deviations of `flows` from those."""
-    paper = {s: v for s, v in (paper_flows or flows)["paper"].items() if isinstance(v, dict)}
+    paired deviation from it. Returns the paper's {seed: averages}, the floor
+    {observable: (mean, error)} and {setting: [(observable, sigma, percent,
+    floors)] or None if it failed}."""
+    paper = {s: v for s, v in flows["paper"].items() if isinstance(v, dict)}
     floor = {key: combine([paper[s][key] for s in sorted(paper)]) for key, _, _ in observables}
-    if paper_flows:
-        return floor, deviation_rows(w, names, flows, observables, paper, floor)
     w("Paper setting, per seed, and the noise floor (error of the mean over seeds):")
     w("")
     w("| observable | " + " | ".join(f"seed {s} (tau_c)" for s in sorted(paper)) + " | mean over seeds |")
     w("|---|" + "---:|" * (len(paper) + 1))
-    floor = {}
     for key, label, unit in observables:
         cells = [f"{fmt(paper[s][key].mean, paper[s][key].error)} ({paper[s][key].correlation_time:.1f})"
                  for s in sorted(paper)]
-        mean, err = combine([paper[s][key] for s in sorted(paper)])
-        floor[key] = (mean, err)
         name = f"{label} [{unit}]" if unit else label
-        w(f"| {name} | " + " | ".join(cells) + f" | {fmt(mean, err)} |")
+        w(f"| {name} | " + " | ".join(cells) + f" | {fmt(*floor[key])} |")
     w("")
     w("Each setting against the paper, seed by seed (paired): the difference, in units of the")
     w("paired error (sigma), in percent, and in units of the noise floor (floor).")
     w("")
-    return floor, deviation_rows(w, names, flows, observables, paper, floor)
+    return paper, floor, deviation_rows(w, names, flows, observables, paper, floor)
 
 
 def deviation_rows(w, names, flows, observables, paper, floor):
+    """The table of each setting's paired deviations from `paper` (seed by
+    seed), in units of `floor` too; returns them as flow_tables says."""
     w("| setting | " + " | ".join(label for _, label, _ in observables) + " |")
     w("|---|" + "---|" * len(observables))
     deviations = {}
@@ -319,7 +316,7 @@ def main():
     w(f"seeds {', '.join(str(s) for s in seeds_of(data / 'paper', 'flow'))}. Block averages (at least {MIN_BLOCKS} blocks),")
     w("tau_c the integrated correlation time of the 1-tau frames.")
     w("")
-    floor, flow_dev = flow_tables(w, names, flows, FLOW_OBSERVABLES)
+    paper_flow, floor, flow_dev = flow_tables(w, names, flows, FLOW_OBSERVABLES)
     w("")
     own = {n: flow_averages(data / n, "flow-ownpile") for n in names}
     if any(own.values()):
@@ -329,7 +326,7 @@ def main():
           ", ".join(sorted({info[n]['pile_from'] for n in names if info[n].get('pile_from', n) != n})) +
           ". On their own (the same seeds), against the paper setting:")
         w("")
-        flow_tables(w, ["paper"] + [n for n in names if own[n]], own, FLOW_OBSERVABLES, paper_flows=flows)
+        deviation_rows(w, ["paper"] + [n for n in names if own[n]], own, FLOW_OBSERVABLES, paper_flow, floor)
         w("")
 
     # --- thick flow
@@ -346,7 +343,7 @@ def main():
         w("so the window's means hold that approach, the same for every setting from the same state;")
         w("the block errors hold it as well, and overstate the noise of a steady window.")
         w("")
-        _, thick_dev = flow_tables(w, names, thicks, THICK_OBSERVABLES)
+        _, _, thick_dev = flow_tables(w, names, thicks, THICK_OBSERVABLES)
         w("")
 
     # --- flow line
