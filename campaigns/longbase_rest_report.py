@@ -17,7 +17,6 @@ from longbase_report import (CESSATION_FIRST, CESSATION_STEP, Transient, at_rest
                              cessation_values, figure_profiles, figure_traces)
 from report_common import load_summaries
 
-from chute.analysis.criteria import REST_KINETIC_ENERGY
 from chute.analysis.stationarity import stationarity
 
 NAME = "longbase_rest"
@@ -82,16 +81,17 @@ def stationarity_text(result, reached, v_last):
 
 def run_end_text(c, tail=20.0):
     """How far a cessation ran, and whether its end is at rest by the service's
-    criterion (kinetic energy) as well as the analysis' (mean v_x)."""
+    criterion (kinetic energy below its run's rest level) as well as the analysis' (mean v_x)."""
+    rest_level = c.summary["rest_kinetic_energy"]
     last = c.t >= c.t[-1] - tail
     ke_mean, ke_max = float(np.mean(c.ke[last])), float(np.max(c.ke[last]))
     v = float(np.max(np.abs(c.v[last])))
     said = (f"{c.point} ran {c.t[-1]:.0f} tau after the change; over its last {tail:g} tau the kinetic energy is "
             f"{ke_mean:.1e} m g d per particle on average and up to {ke_max:.1e}, and |mean v_x| at most {v:.1e} "
             "sqrt(g d): ")
-    if ke_max < REST_KINETIC_ENERGY:
+    if ke_max < rest_level:
         return said + "at rest by the service's criterion too."
-    return said + (f"the kinetic energy is above the service's rest level ({REST_KINETIC_ENERGY:g}), so its `wait rest` "
+    return said + (f"the kinetic energy is above the service's rest level ({rest_level:g}), so its `wait rest` "
                    "had not ended" + (" while nothing flows: the arrested pile breathes." if c.rest_time() is not None
                                       else "."))
 

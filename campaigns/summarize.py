@@ -164,6 +164,8 @@ def transient_summary(point, recording):
     return {
         "campaign": "transient", "point": point, "settings": settings_of(rec), "contact": rec.scene.get("contact", {}),
         "change_time": change, "tilt_before": tilt_before, "tilt_after": tilt_after,
+        # The level below which the service called the run at rest (its scene's flow criteria).
+        "rest_kinetic_energy": rest_kinetic_energy(rec.scene),
         "samples_per_frame": int(np.median(rec.profiles["samples"])),
         # What the run cost: wall seconds between its first and its last
         # recorded command, and the simulated tau between them.

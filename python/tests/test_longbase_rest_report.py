@@ -50,6 +50,7 @@ def layered(point, t, v, blocks, change):
     rows = [(s * z / 50.0).tolist() for s in surface]
     filled = [[0.6] * z.size] * ends.size
     return {"point": point, "change_time": change, "tilt_before": None, "tilt_after": 18.0,
+            "rest_kinetic_energy": 1e-4,
             "settings": {"base": "SLAB", "length_x": 200.0, "length_y": 10.0, "pile_count": 114592,
                          "accuracy": "fast", "time_step": 0.0025, "seed": 1},
             "samples_per_frame": 12, "wall_time": None,
