@@ -30,8 +30,6 @@ from chute.analysis.profiles import fit_bagnold
 NAME = "longbase"
 TRAPPED = criteria.TRAPPED
 MOVING = criteria.MOVING
-STILL = criteria.STILL
-STILL_FOR = criteria.STILL_FOR
 INITIATION_TIMES = (0.25, 0.5, 1.0, 2.0, 3.0, 4.0)  # [tau] after the tilt: the paper's Fig. 5 curves
 CESSATION_FIRST, CESSATION_STEP = 100.0, 10.0       # [tau]: the paper's Fig. 6 curves
 
@@ -91,9 +89,10 @@ class Transient:
         return bool(abs(np.interp(t, self.t, self.v)) > MOVING)
 
     def rest_time(self):
-        """The time after the change from which the pile is at rest (chute.analysis.fronts.rest_time), or None."""
+        """The time after the change at which the pile is first at rest, still over the window before it
+        (chute.analysis.fronts.rest_time), or None."""
         after = self.t > 0
-        return rest_time(self.t[after], self.v[after], STILL, STILL_FOR)
+        return rest_time(self.t[after], self.v[after])
 
 
 def fronts_of(run, k):
@@ -366,9 +365,11 @@ def cessation_values(runs_rows, source_v):
     front = max((r["front"] for r in rows), default=0.0)
     h = run.h_at(0.0)
     said = (f"Against the paper, at {run.tilt:g} deg: the pile "
-            + ("comes to rest" if run.rest_time() is not None else f"does not come to rest within {run.t[-1]:.0f} tau")
+            + (f"comes to rest by {run.rest_time():.0f} tau after the change" if run.rest_time() is not None
+               else f"does not come to rest within {run.t[-1]:.0f} tau")
             + f"; its mean v_x falls from {run.v[after][0]:.2f} to {run.v[after][-1]:.2f} sqrt(g d). The slow layer at "
-            f"the base reaches at most {front:.1f} d of the {h:.0f} d pile")
+            + (f"the base reaches at most {front:.1f} d of the {h:.0f} d pile" if front < h
+               else f"the base reaches the top of the {h:.0f} d pile (its top filled bin, {front:.1f} d)"))
     said += (": no trapping front rises through it in the run, where the paper's Fig. 6 shows one rising from the base "
              "in its curves from 100 tau on." if front < criteria.FRONT_RISEN * h
              else ", a trapping front rising from the base as the paper describes.")
@@ -458,7 +459,7 @@ def crossing_lines(runs, tan_r, tan_m):
                    + (f"it falls below tan theta_r at {below:.1f} tau" if below is not None
                       else "it does not fall below tan theta_r in the run")
                    + ", and the pile "
-                   + (f"is at rest from {rest:.1f} tau." if rest is not None else "is not at rest by the run's end."))
+                   + (f"is at rest by {rest:.1f} tau." if rest is not None else "is not at rest by the run's end."))
     return out
 
 

@@ -17,6 +17,7 @@ from longbase_report import (CESSATION_FIRST, CESSATION_STEP, Transient, at_rest
                              cessation_values, figure_profiles, figure_traces)
 from report_common import load_summaries
 
+from chute.analysis import criteria, measures
 from chute.analysis.stationarity import stationarity
 
 NAME = "longbase_rest"
@@ -79,21 +80,27 @@ def stationarity_text(result, reached, v_last):
             if a is not None else f"{fit}; the run reached {reached:.0f} tau after the tilt.")
 
 
-def run_end_text(c, tail=20.0):
-    """How far a cessation ran, and whether its end is at rest by the service's
-    criterion (kinetic energy below its run's rest level) as well as the analysis' (mean v_x)."""
+def run_end_text(c, tail=criteria.STILL_WINDOW):
+    """How far a cessation ran, and how its end stands against the service's
+    two criteria of rest (docs/measures.md): the kinetic energy below its
+    run's rest level, or the pile still (its mean v_x averaged over the
+    still window below the still speed)."""
     rest_level = c.summary["rest_kinetic_energy"]
     last = c.t >= c.t[-1] - tail
-    ke_mean, ke_max = float(np.mean(c.ke[last])), float(np.max(c.ke[last]))
-    v = float(np.max(np.abs(c.v[last])))
+    ke_mean = float(np.mean(c.ke[last]))
+    drift, swing = float(np.mean(c.v[last])), float(np.max(np.abs(c.v[last])))
     said = (f"{c.point} ran {c.t[-1]:.0f} tau after the change; over its last {tail:g} tau the kinetic energy is "
-            f"{ke_mean:.1e} m g d per particle on average and up to {ke_max:.1e}, and |mean v_x| at most {v:.1e} "
-            "sqrt(g d): ")
-    if ke_max < rest_level:
-        return said + "at rest by the service's criterion too."
-    return said + (f"the kinetic energy is above the service's rest level ({rest_level:g}), so its `wait rest` "
-                   "had not ended" + (" while nothing flows: the arrested pile breathes." if c.rest_time() is not None
-                                      else "."))
+            f"{ke_mean:.1e} m g d per particle on average (the rest level: {rest_level:g}), and the mean v_x "
+            f"{drift:+.1e} sqrt(g d) on average, swinging up to {swing:.1e} (still below {criteria.STILL_SPEED:g}): ")
+    low, still = ke_mean < rest_level, measures.is_still(c.v[last])
+    if low and still:
+        return said + "at rest by both criteria."
+    if still:
+        return said + ("still, so at rest, while the kinetic energy stays above the rest level: the arrested pile "
+                       "rings.")
+    if low:
+        return said + "at rest by its kinetic energy."
+    return said + "not at rest."
 
 
 def cessations(points, figures):

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 #include <optional>
 
 #include "chute/errors.hpp"
@@ -62,7 +63,7 @@ FlowState live_state(const std::vector<double>& series, std::size_t samples) {
   FlowStateWindow window(samples);
   std::optional<FlowState> last;
   for (double e : series)
-    if (auto s = window.add(e)) last = s;
+    if (auto s = window.add(e, 1.0)) last = s;
   EXPECT_TRUE(last.has_value());
   return last.value_or(FlowState::irregular);
 }
@@ -88,17 +89,65 @@ TEST(FlowStateWindow, ATrendTooSlowForTheShortWindowIsNotSteady) {
 
 TEST(FlowStateWindow, SpansAndRefusals) {
   FlowStateWindow window(4);
-  for (int k = 0; k < 3; ++k) EXPECT_FALSE(window.add(1.0).has_value()) << "sample " << k;
-  EXPECT_EQ(window.add(1.0), FlowState::steady);
-  EXPECT_EQ(window.trend_span(), 0u);  // one mean: no long window yet
-  for (int k = 0; k < 8; ++k) (void)window.add(1.0);
+  for (int k = 0; k < 3; ++k) EXPECT_FALSE(window.add(1.0, 0.0).has_value()) << "sample " << k;
+  EXPECT_EQ(window.add(1.0, 0.0), FlowState::steady);  // no still window: the kinetic energy alone
+  EXPECT_EQ(window.trend_span(), 0u);                  // one mean: no long window yet
+  for (int k = 0; k < 8; ++k) (void)window.add(1.0, 0.0);
   EXPECT_EQ(window.trend_span(), 3u);
-  for (int k = 0; k < 100; ++k) (void)window.add(1.0);
+  for (int k = 0; k < 100; ++k) (void)window.add(1.0, 0.0);
   EXPECT_EQ(window.trend_span(), FlowStateWindow::kTrendWindows);
   EXPECT_THROW(FlowStateWindow(2), InputError);
+  EXPECT_THROW(FlowStateWindow(5, {}, FlowStateWindow::kTrendWindows, 2), InputError);
   FlowCriteria bad;
   bad.trend = -1.0;
   EXPECT_THROW(FlowStateWindow(5, bad), InputError);
+  FlowCriteria no_still;
+  no_still.still_speed = 0.0;
+  EXPECT_THROW(FlowStateWindow(5, no_still), InputError);
+  no_still = {};
+  no_still.still_window = std::nan("");
+  EXPECT_THROW(FlowStateWindow(5, no_still), InputError);
+  EXPECT_THROW(is_still({0.0, 0.0}), InputError);
+}
+
+// An arrested pile that rings: kinetic energy 3 times the rest level, its mean
+// v_x oscillating with an amplitude of 5e-3 and a period of 8 tau about zero
+// (the long base after its cessation at 18 deg). Sampled every 0.02 tau; short
+// windows of 1 tau, a still window of 20 tau.
+TEST(FlowStateWindow, AnArrestedPileThatRingsIsAtRest) {
+  const double dt = 0.02, period = 8.0, amplitude = 5e-3;
+  const std::size_t short_window = 50, still = 1000;
+  auto ringing = [&](int k) { return amplitude * std::sin(2.0 * std::numbers::pi * k * dt / period); };
+  auto ke = [&](int k) { return 3e-4 * (1.0 + 0.05 * std::sin(1.7 * k)); };
+  FlowStateWindow window(short_window, {}, FlowStateWindow::kTrendWindows, still);
+  std::vector<FlowState> states;  // one per sample once the short window is full
+  for (int k = 0; k < 3000; ++k)
+    if (auto s = window.add(ke(k), ringing(k))) states.push_back(*s);
+  ASSERT_EQ(states.size(), 3000u - short_window + 1);
+  // Until the still window has filled, the kinetic energy alone: steady.
+  const std::size_t full = still - short_window;  // the index of the first state with a full still window
+  EXPECT_EQ(states[full - 1], FlowState::steady);
+  // From then on the pile is still: its window mean of v_x is at most
+  // amplitude period / (pi 20 tau) = 6.4e-4 < 1e-3.
+  for (std::size_t k = full; k < states.size(); ++k)
+    ASSERT_EQ(states[k], FlowState::at_rest) << "state " << k;
+  // The same kinetic energy with a drift of 2e-3 on top: it flows (creep).
+  FlowStateWindow creeping(short_window, {}, FlowStateWindow::kTrendWindows, still);
+  std::optional<FlowState> last;
+  for (int k = 0; k < 3000; ++k)
+    if (auto s = creeping.add(ke(k), 2e-3 + ringing(k))) last = s;
+  EXPECT_EQ(last, FlowState::steady);
+  // ... and without the still window, the ringing pile is not at rest either.
+  EXPECT_EQ(live_state(std::vector<double>(3000, 3e-4), short_window), FlowState::steady);
+}
+
+TEST(FlowState, StillnessIsTheWindowMeanOfTheMeanVelocity) {
+  EXPECT_TRUE(is_still({5e-3, -5e-3, 1e-4}));        // mean 3.3e-5: the samples' size does not matter
+  EXPECT_FALSE(is_still({1.1e-3, 1.1e-3, 1.0e-3}));  // moving 1.07e-3 per tau
+  EXPECT_FALSE(is_still({-2e-3, -2e-3, -2e-3}));     // backwards counts as well
+  FlowCriteria loose;
+  loose.still_speed = 3e-3;
+  EXPECT_TRUE(is_still({-2e-3, -2e-3, -2e-3}, loose));
 }
 
 std::vector<double> kinetic_trace(Simulation& sim, int samples, std::int64_t every) {

@@ -47,6 +47,8 @@ TEST(MeasureSeries, TheCriteriaDefaultsAndWindowsAreTheFilesOnes) {
   EXPECT_EQ(defaults.steady_fluctuation, number(criteria, "steady_fluctuation"));
   EXPECT_EQ(defaults.trend, number(criteria, "trend"));
   EXPECT_EQ(defaults.avalanche_fluctuation, number(criteria, "avalanche_fluctuation"));
+  EXPECT_EQ(defaults.still_speed, number(criteria, "still_speed"));
+  EXPECT_EQ(defaults.still_window, number(criteria, "still_window"));
   const toml::table& windows = *series_file()["windows"].as_table();
   EXPECT_EQ(kBulkLow, number(windows, "bulk_low"));
   EXPECT_EQ(kBulkHigh, number(windows, "bulk_high"));
@@ -63,6 +65,14 @@ TEST(MeasureSeries, FlowStatesAndStatistics) {
     EXPECT_NEAR(stats.relative_trend, number(s, "relative_trend"), 1e-9) << name;
     EXPECT_NEAR(stats.relative_fluctuation, number(s, "relative_fluctuation"), 1e-9) << name;
     EXPECT_EQ(to_string(classify_flow(ke)), s["state"].value_or(std::string{})) << name;
+  }
+}
+
+TEST(MeasureSeries, Stillness) {
+  for (const auto& node : entries("still")) {
+    const toml::table& s = *node.as_table();
+    const std::string name = s["name"].value_or(std::string{});
+    EXPECT_EQ(is_still(numbers(s, "mean_velocity_x")), s["still"].value<bool>().value()) << name;
   }
 }
 

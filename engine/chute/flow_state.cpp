@@ -18,6 +18,8 @@ void validate(const FlowCriteria& c) {
   require(c.trend > 0.0 && std::isfinite(c.trend), "trend", c.trend);
   require(c.avalanche_fluctuation > c.steady_fluctuation && std::isfinite(c.avalanche_fluctuation),
           "avalanche_fluctuation", c.avalanche_fluctuation);
+  require(c.still_speed > 0.0 && std::isfinite(c.still_speed), "still_speed", c.still_speed);
+  require(c.still_window > 0.0 && std::isfinite(c.still_window), "still_window", c.still_window);
 }
 
 FlowStatistics flow_statistics(const std::vector<double>& ke) {
@@ -63,17 +65,33 @@ FlowState classify_flow(const std::vector<double>& ke, const FlowCriteria& c) {
   return FlowState::irregular;
 }
 
-FlowStateWindow::FlowStateWindow(std::size_t samples, const FlowCriteria& criteria, std::size_t trend_windows)
-    : samples_(samples), trend_windows_(trend_windows), criteria_(criteria) {
+bool is_still(const std::vector<double>& v, const FlowCriteria& c) {
+  if (v.size() < 3)
+    throw InputError("samples", "stillness needs at least 3 samples, got " + std::to_string(v.size()));
+  double mean = 0.0;
+  for (double x : v) mean += x / static_cast<double>(v.size());
+  return std::abs(mean) < c.still_speed;
+}
+
+FlowStateWindow::FlowStateWindow(std::size_t samples, const FlowCriteria& criteria, std::size_t trend_windows,
+                                 std::size_t still_samples)
+    : samples_(samples), trend_windows_(trend_windows), still_samples_(still_samples), criteria_(criteria) {
   if (samples < 3)
     throw InputError("samples",
                      "a flow-state window needs at least 3 samples, got " + std::to_string(samples));
+  if (still_samples != 0 && still_samples < 3)
+    throw InputError("still_samples",
+                     "a still window needs at least 3 samples, got " + std::to_string(still_samples));
   validate(criteria);
 }
 
-std::optional<FlowState> FlowStateWindow::add(double ke) {
+std::optional<FlowState> FlowStateWindow::add(double ke, double mean_velocity_x) {
   recent_.push_back(ke);
   if (recent_.size() > samples_) recent_.pop_front();
+  if (still_samples_ != 0) {
+    velocities_.push_back(mean_velocity_x);
+    if (velocities_.size() > still_samples_) velocities_.pop_front();
+  }
   // One mean per short window, of consecutive windows that do not overlap.
   if (++since_mean_ == samples_) {
     since_mean_ = 0;
@@ -84,6 +102,9 @@ std::optional<FlowState> FlowStateWindow::add(double ke) {
   }
   if (recent_.size() < samples_) return std::nullopt;
   const FlowState now = classify_flow(std::vector<double>(recent_.begin(), recent_.end()), criteria_);
+  if (now != FlowState::at_rest && still_samples_ != 0 && velocities_.size() == still_samples_ &&
+      is_still(std::vector<double>(velocities_.begin(), velocities_.end()), criteria_))
+    return FlowState::at_rest;
   if (now != FlowState::steady || trend_span() == 0) return now;
   const FlowState slow = classify_flow(std::vector<double>(means_.begin(), means_.end()), criteria_);
   return slow == FlowState::accelerating || slow == FlowState::decelerating ? slow : now;

@@ -65,13 +65,25 @@ class PlugAndPeakTest(unittest.TestCase):
 
 
 class RestAndBreathingTest(unittest.TestCase):
-    def test_rest_is_when_the_mean_velocity_stays_small(self):
+    def test_rest_is_when_the_window_mean_velocity_is_small(self):
         t = np.arange(0.0, 60.0, 0.1)
         v = np.where(t < 30.0, 1.0 - t / 30.0, 0.0) + 1e-4 * np.sin(7 * t)
         v[(t > 10.0) & (t < 10.5)] = 1e-4               # a brief stall is not rest
-        self.assertAlmostEqual(rest_time(t, v, 1e-3, 5.0), 30.0 - 0.03, delta=0.11)
+        # The 5-tau window ending at t holds the ramp's last s = 35 - t tau, whose
+        # mean is s^2 / (60 x 5): below 1e-3 from s = sqrt(0.3) on.
+        self.assertAlmostEqual(rest_time(t, v, 1e-3, 5.0), 35.0 - np.sqrt(0.3), delta=0.15)
         self.assertIsNone(rest_time(t, np.ones_like(t), 1e-3, 5.0))
         self.assertIsNone(rest_time(t, np.where(t > 57.0, 0.0, 1.0), 1e-3, 5.0))  # too short before the end
+
+    def test_an_arrested_pile_that_rings_is_at_rest_and_creep_is_not(self):
+        t = np.arange(0.0, 100.0, 0.1)
+        ring = 5e-3 * np.sin(2 * np.pi * t / 8.0)   # mean v_x of the long base after its cessation at 18 deg
+        v = np.where(t < 30.0, 1.0 - t / 30.0, ring)
+        rest = rest_time(t, v)                      # the shared 20-tau window
+        self.assertIsNotNone(rest)
+        self.assertGreater(rest, 45.0)              # the ramp's tail must leave the window first
+        self.assertLess(rest, 60.0)
+        self.assertIsNone(rest_time(t, np.where(t < 30.0, v, 2e-3 + ring)))  # creep at 2e-3
 
     def test_breathing_period_and_swing(self):
         t = np.arange(0.0, 12.0, 0.02)

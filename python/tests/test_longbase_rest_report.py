@@ -87,14 +87,21 @@ class LongbaseRestTest(unittest.TestCase):
                            change=1110.0)
         values = self.section(init, later=(flow, stopping))["values"]
         text = values["cessations"]
-        self.assertIn("| cessation-18 | 18 | 200.0 |", text)
+        # Stopped at 200 tau; at rest at the end of the first still window: the 20 tau
+        # before it hold the ramp's last s tau, mean 0.05 s^2 / 40 < 1e-3 from s = 0.89 on.
+        self.assertIn("| cessation-18 | 18 | 219.0 |", text)
         self.assertIn("comes to rest", text)
         self.assertIn("cessation-18 ran 300 tau after the change", text)
-        self.assertIn("at rest by the service's criterion too", text)
-        # Nothing flows, but the kinetic energy stays above the rest level: a breathing pile.
+        self.assertIn("at rest by both criteria", text)
+        # Nothing flows, but the kinetic energy stays above the rest level: a ringing pile.
         breathing = dict(stopping, traces=dict(stopping["traces"], kinetic_energy_per_particle=[3e-3] * t.size))
         text = self.section(init, later=(flow, breathing))["values"]["cessations"]
-        self.assertIn("had not ended while nothing flows: the arrested pile breathes", text)
+        self.assertIn("still, so at rest, while the kinetic energy stays above the rest level", text)
+        # Creeping at 2e-3 with a kinetic energy below the rest level.
+        creeping = dict(stopping, traces=dict(stopping["traces"], mean_velocity_x=[2e-3] * t.size,
+                                              kinetic_energy_per_particle=[2e-6] * t.size))
+        text = self.section(init, later=(flow, creeping))["values"]["cessations"]
+        self.assertIn("at rest by its kinetic energy", text)
         self.assertIn("Not run yet: cessation-20, cessation-22.", values["not_run"])
         self.assertEqual(self.figures, ["longbase_rest_cessation.png", "longbase_rest_cessation_traces.png"])
 

@@ -7,7 +7,7 @@ import pathlib
 import tomllib
 import unittest
 
-from chute.analysis import measures
+from chute.analysis import criteria, measures
 
 SERIES = tomllib.loads((pathlib.Path(__file__).parents[2] / "tests" / "data" / "measures.toml").read_text())
 
@@ -19,6 +19,8 @@ class CriteriaAndWindows(unittest.TestCase):
         self.assertEqual(measures.STEADY_FLUCTUATION, c["steady_fluctuation"])
         self.assertEqual(measures.TREND, c["trend"])
         self.assertEqual(measures.AVALANCHE_FLUCTUATION, c["avalanche_fluctuation"])
+        self.assertEqual(measures.STILL_SPEED, c["still_speed"])
+        self.assertEqual(criteria.STILL_WINDOW, c["still_window"])  # the window rest_time and the service use
         self.assertEqual(measures.BULK_RANGE, (w["bulk_low"], w["bulk_high"]))
         self.assertEqual(measures.SURFACE_DEPTH, w["surface_depth"])
 
@@ -36,6 +38,17 @@ class FlowStates(unittest.TestCase):
     def test_too_few_samples_are_refused(self):
         with self.assertRaisesRegex(ValueError, "at least 3 samples"):
             measures.classify_flow([1.0, 2.0])
+
+
+class Stillness(unittest.TestCase):
+    def test_every_series_is_still_or_not_as_built(self):
+        for s in SERIES["still"]:
+            with self.subTest(s["name"]):
+                self.assertEqual(measures.is_still(s["mean_velocity_x"]), s["still"])
+
+    def test_too_few_samples_are_refused(self):
+        with self.assertRaisesRegex(ValueError, "at least 3 samples"):
+            measures.is_still([0.0, 0.0])
 
 
 class ProfileMeasures(unittest.TestCase):

@@ -60,6 +60,8 @@ void for_each_scalar(Config& c, Visit&& visit) {
   visit("flow_criteria.steady_fluctuation", c.flow.steady_fluctuation);
   visit("flow_criteria.trend", c.flow.trend);
   visit("flow_criteria.avalanche_fluctuation", c.flow.avalanche_fluctuation);
+  visit("flow_criteria.still_speed", c.flow.still_speed);
+  visit("flow_criteria.still_window", c.flow.still_window);
   visit("checkpoint_interval", c.checkpoint_interval);
 }
 

@@ -1,6 +1,7 @@
 #include "chuted/run_measurements.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "chute/pile_summary.hpp"
@@ -18,12 +19,20 @@ std::size_t flow_window_samples(const scenefile::RunConfig& config) {
       std::max<std::int64_t>(3, config.profile.window / std::max<std::int64_t>(1, config.trace_interval)));
 }
 
+// The trace samples of the criteria's still window (at least 3).
+std::size_t still_window_samples(const scenefile::RunConfig& config) {
+  const double sample_tau =
+      static_cast<double>(std::max<std::int64_t>(1, config.trace_interval)) * config.scene.engine.time_step;
+  return static_cast<std::size_t>(std::max(3.0, std::round(config.flow.still_window / sample_tau)));
+}
+
 }  // namespace
 
 RunMeasurements::RunMeasurements(const scenefile::RunConfig& config, const Simulation& sim)
     : trace_interval_(config.trace_interval),
       profiler_(config.profile, sim),
-      flow_window_(flow_window_samples(config), config.flow),
+      flow_window_(flow_window_samples(config), config.flow, FlowStateWindow::kTrendWindows,
+                   still_window_samples(config)),
       flow_window_tau_(static_cast<double>(flow_window_.samples()) *
                        static_cast<double>(config.trace_interval) * config.scene.engine.time_step),
       window_tilt_low_(kNone),
@@ -50,7 +59,8 @@ StepMeasures RunMeasurements::after_step(const Simulation& sim) {
     const PileSummary summary = summarize(sim);
     to_proto(summary, &out.trace.emplace());
     out.trace->set_tilt_deg(tilt);
-    if (const std::optional<FlowState> judged = flow_window_.add(summary.kinetic_energy_per_particle))
+    if (const std::optional<FlowState> judged =
+            flow_window_.add(summary.kinetic_energy_per_particle, summary.mean_velocity_x))
       out.flow = FlowJudgement{to_proto(*judged), flow_window_tau_,
                                static_cast<double>(flow_window_.trend_span()) * flow_window_tau_};
   }

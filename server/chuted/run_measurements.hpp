@@ -3,7 +3,8 @@
 // loop that steps it: the depth profile frames (with the range of tilts
 // their window integrated with), the trace samples (with the tilt of their
 // step), and the live flow state, judged by a FlowStateWindow over the
-// traces' kinetic energy (docs/measures.md), with the windows it judged over.
+// traces' kinetic energy and mean v_x (docs/measures.md), with the windows
+// it judged over.
 #include <cstdint>
 #include <optional>
 

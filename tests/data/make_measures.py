@@ -11,6 +11,7 @@ results are known in closed form, not from either implementation:
   s_k = cos(2 pi m (k - (n-1)/2) / n): s has zero mean, is orthogonal to
   the index and has mean square 1/2, so the least-squares slope is b, the
   mean a, the scatter about the fit |c| / sqrt(2);
+- mean-velocity series a + c s_k for stillness, whose mean is a;
 - depth profiles built from slabs with linear edges, whose half-bulk
   crossing lies on a bin-to-bin segment of the edge (linear interpolation
   is exact there), and sums over bins for the velocities.
@@ -29,7 +30,7 @@ BINS = 50
 
 # The flow criteria's defaults: both languages must hold these.
 CRITERIA = {"rest_kinetic_energy": 1e-4, "steady_fluctuation": 0.10, "trend": 0.25,
-            "avalanche_fluctuation": 0.5}
+            "avalanche_fluctuation": 0.5, "still_speed": 1e-3, "still_window": 20.0}
 BULK_RANGE = (0.25, 0.75)   # of the height
 SURFACE_DEPTH = 2.0         # [d]: the surface layer is [h - 2, h]
 
@@ -47,12 +48,28 @@ SERIES = [
     ("a trend beyond the limit but within the scatter", 0.5, 0.3, 0.35, "irregular"),
 ]
 
+# Stillness: (name, mean a of the mean v_x, amplitude c of its oscillation, still)
+# for series x_k = a + c s_k over the still window, whose mean is exactly a.
+STILL = [
+    ("an arrested pile that rings", 2e-5, 5e-3, True),
+    ("just under the still speed", 9e-4, 0.0, True),
+    ("creep under a ringing", 1.5e-3, 5e-3, False),
+    ("creep backwards", -1.5e-3, 1e-3, False),
+    ("a flow", 0.5, 0.01, False),
+]
+
 
 def series(a, trend, fluctuation):
     centre = 0.5 * (N - 1)
     b = trend * a / (N - 1)
     c = fluctuation * a * math.sqrt(2.0)
     return [a + b * (k - centre) + c * math.cos(2 * math.pi * M * (k - centre) / N) for k in range(N)]
+
+
+def ringing(a, c):
+    """a + c s_k: M whole cycles about a, so that the mean is a."""
+    centre = 0.5 * (N - 1)
+    return [a + c * math.cos(2 * math.pi * M * (k - centre) / N) for k in range(N)]
 
 
 def frame(phi_of, v_of):
@@ -117,6 +134,9 @@ def main():
         out += ["", "[[flow_state]]", f"name = {name!r}".replace("'", '"'), f"state = \"{state}\"",
                 f"mean = {a!r}", f"relative_trend = {trend!r}", f"relative_fluctuation = {fluctuation!r}",
                 f"kinetic_energy = {array(series(a, trend, fluctuation))}"]
+    for name, a, c, still in STILL:
+        out += ["", "[[still]]", f"name = \"{name}\"", f"still = {str(still).lower()}", f"mean = {a!r}",
+                f"mean_velocity_x = {array(ringing(a, c))}"]
     for name, phi_of, v_of, height, phi_bulk, at in FRAMES:
         z, phi, v = frame(phi_of, v_of)
         # every bin of the bulk holds phi_bulk, at the crossing and at the given heights

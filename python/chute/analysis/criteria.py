@@ -16,6 +16,8 @@ REST_KINETIC_ENERGY = 1e-4     # [m g d] per particle: below it a pile is at res
 STEADY_FLUCTUATION = 0.10      # scatter about the fit / mean: below it, steady
 TREND = 0.25                   # |fitted change over the window| / mean: beyond it, accelerating or decelerating
 AVALANCHE_FLUCTUATION = 0.5    # scatter about the fit / mean: from it on, avalanching
+STILL_SPEED = 1e-3             # [sqrt(g d)]: |the mean v_x averaged over STILL_WINDOW| below it: at rest ...
+STILL_WINDOW = 20.0            # [tau] ... whatever the kinetic energy (an arrested pile that rings)
 
 # -- The measures' windows (chute.analysis.measures).
 BULK_RANGE = (0.25, 0.75)      # of the height: the bulk bins
@@ -72,7 +74,5 @@ PLUG_MELTED = 0.8              # of the height: once the plug's bottom is this h
 TRAPPED = 0.01                 # of the surface velocity at the change: a slower layer is trapped
 FRONT_RISEN = 0.5              # of the height: a trapping front that reaches this high has risen through the pile
 MOVING = 1e-2                  # [sqrt(g d)]: a pile whose mean v_x is above this flows
-STILL = 1e-3                   # [sqrt(g d)]: a pile whose mean v_x stays below this ...
-STILL_FOR = 5.0                # [tau] ... for this long is at rest
 NO_SLIP = 0.2                  # base / surface velocity below this: the pile shears from the base, it does not slide
 NEAR_STEADY = 0.05             # |relative change of the kinetic energy over the last 20 tau| below this: close to steady

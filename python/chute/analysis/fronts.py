@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import stats
 
-from chute.analysis import criteria
+from chute.analysis import criteria, measures
 
 
 def layer_top(z, mask):
@@ -56,17 +56,17 @@ def front_speed(times, fronts, height, low=1.0, high=0.9, resolution=0.0):
     return FrontSpeed(float(fit.slope), max(float(fit.stderr), resolution / span), int(moving.sum()))
 
 
-def rest_time(t, mean_velocity_x, still, still_for):
-    """The first time from which |mean v_x| stays below `still` for `still_for`
-    (within the series); None when the pile never comes to rest so. The mean
-    v_x and not the kinetic energy: a settled pile's breathing keeps its
+def rest_time(t, mean_velocity_x, still_speed=criteria.STILL_SPEED, window=criteria.STILL_WINDOW):
+    """The first time at which the pile has been still over the `window`
+    before it (measures.is_still of the mean v_x samples in (t - window, t]):
+    when the service's flow state first says at rest whatever the kinetic
+    energy. None when that never happens within the series. The mean v_x
+    and not the kinetic energy: an arrested pile that rings keeps its
     kinetic energy above a rest level while nothing flows."""
-    t, v = np.asarray(t, dtype=float), np.abs(np.asarray(mean_velocity_x, dtype=float))
-    below = v < still
-    for i in np.flatnonzero(below):
-        if t[-1] < t[i] + still_for:
-            return None
-        if below[(t >= t[i]) & (t <= t[i] + still_for)].all():
+    t, v = np.asarray(t, dtype=float), np.asarray(mean_velocity_x, dtype=float)
+    for i in np.flatnonzero(t >= t[0] + window):
+        first = int(np.searchsorted(t, t[i] - window, side="right"))
+        if i + 1 - first >= 3 and measures.is_still(v[first:i + 1], still_speed):
             return float(t[i])
     return None
 

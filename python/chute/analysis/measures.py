@@ -11,7 +11,11 @@ for the engine).
   the least-squares change over the window exceeds both `trend` of the mean
   and the scatter about the fit; otherwise steady (scatter under
   `steady_fluctuation` of the mean), avalanching (at least
-  `avalanche_fluctuation`) or irregular (between).
+  `avalanche_fluctuation`) or irregular (between). A pile is at rest too
+  when it is still: its mean v_x averaged over STILL_WINDOW below
+  STILL_SPEED, whatever its kinetic energy (an arrested pile that rings in
+  long-wavelength modes keeps a kinetic energy above the rest level while
+  nothing flows).
 - The profile height: where phi falls to half its bulk value, searched from
   the top down. The trace's height (twice the particles' mean height above
   the base surface) is the other height, and the one the campaigns' windows
@@ -29,7 +33,7 @@ import numpy as np
 # threshold in chute.analysis.criteria; they are named here too, as part of
 # the definitions.
 from chute.analysis.criteria import (AVALANCHE_FLUCTUATION, BULK_RANGE, REST_KINETIC_ENERGY,  # noqa: F401
-                                     STEADY_FLUCTUATION, SURFACE_DEPTH, TREND)
+                                     STEADY_FLUCTUATION, STILL_SPEED, SURFACE_DEPTH, TREND)
 
 # The definitions' version, written into each campaign summary: 2 since the
 # one definition per measure (1, or no field: Python's own before, with the
@@ -81,6 +85,15 @@ def classify_flow(kinetic_energy, rest_kinetic_energy=REST_KINETIC_ENERGY, stead
     if s.relative_fluctuation >= avalanche_fluctuation:
         return "avalanching"
     return "irregular"
+
+
+def is_still(mean_velocity_x, still_speed=STILL_SPEED):
+    """Whether a pile whose mean v_x is sampled equally spaced in time over a
+    still window is still: |the samples' mean| below `still_speed`."""
+    v = np.asarray(mean_velocity_x, dtype=float)
+    if v.size < 3:
+        raise ValueError(f"stillness needs at least 3 samples, got {v.size}")
+    return bool(abs(v.mean()) < still_speed)
 
 
 def _arrays(*arrays):
