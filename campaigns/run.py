@@ -157,6 +157,31 @@ def endpoints(port):
     return ["--commands", f"tcp://127.0.0.1:{port}", "--stream", f"tcp://127.0.0.1:{port + 1}"]
 
 
+LIVE_PHASES = ("RUN_PHASE_PREPARING", "RUN_PHASE_RUNNING", "RUN_PHASE_PAUSED", "RUN_PHASE_QUEUED")
+
+
+def stop_orphans(build, port, campaign_name, planned):
+    """Stops the server's live runs of this campaign whose points are not in
+    the plan (summarised since they started): chuted resumes every run it
+    checkpointed, but no client drives or records such a run, so it would
+    hold the queue forever (a point already summarised while it ran).
+    Returns the points stopped."""
+    out = subprocess.run(chutectl(build, *endpoints(port), "--json", "list"), capture_output=True, text=True)
+    if out.returncode != 0:
+        raise SystemExit(f"run.py: chutectl list failed: {out.stderr.strip()}")
+    stopped = []
+    for line in out.stdout.splitlines():
+        run = json.loads(line)
+        campaign, _, point = run.get("label", "").partition("/")
+        if campaign == campaign_name and point not in planned and run.get("phase") in LIVE_PHASES:
+            subprocess.run(chutectl(build, *endpoints(port), "--quiet", "stop", run["run_id"]), check=True,
+                           capture_output=True)
+            print(f"run.py: {point}: stopped its run {run['run_id']}, which the server had resumed: the point is "
+                  "summarised", file=sys.stderr)
+            stopped.append(point)
+    return stopped
+
+
 def ended_points(state_path):
     """{name: (status, recording, reason)} of the points that are DONE or FAILED."""
     try:
@@ -177,7 +202,7 @@ def write_failure(point, reason, out_path):
 # summary its points get (campaigns/summarize.py).
 CAMPAIGNS = {"flowline": "flowline", "flowline_held": "flowline", "froude": "profiles", "froude_steady": "profiles", "froude_paper": "profiles", "bases": "steady", "onset": "onset", "onset_flowed": "onset", "stops": "steady",
              "stops_held": "steady", "stops_paper": "steady", "seeds": "steady", "longbase": "transient",
-             "longbase_rest": "transient"}
+             "longbase_rest": "transient", "size_check": "profiles"}
 
 
 def main():
@@ -244,6 +269,7 @@ def run_campaign(campaign_name, args):
             if server.poll() is not None:
                 raise SystemExit(f"run.py: chuted exited (see {work / 'chuted.log'})")
             time.sleep(0.2)
+        stop_orphans(build, args.port, plan_name, planned)
         runner = subprocess.Popen(chutectl(build, "campaign", "run", str(plan), "--servers", f"127.0.0.1:{args.port}"),
                                   cwd=str(work))
         summarised = set()

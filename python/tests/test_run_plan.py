@@ -3,6 +3,7 @@ the campaign file it writes for them. The points come from chutectl's own
 reading of the campaign file (`chutectl campaign plan --json`, tested with
 chutectl, and end to end by tests/campaign_driver.sh); here they are given
 in the shape run.planned_points returns."""
+import json
 import lzma
 import pathlib
 import sys
@@ -20,6 +21,33 @@ POINTS = {
     "stop-20": {"scene": {"tilt_deg": 20}, "protocol": "run 1 tau\nstop\n", "from": "flow", "from_step": 400},
     "deeper": {"scene": {}, "protocol": "run 1 tau\nstop\n", "from": "stop-18", "run_time": 2.5},
 }
+
+
+FAKE_CHUTECTL = """#!/bin/sh
+# A stand-in for chutectl: `list` prints the runs below, `stop RUN` is logged.
+for a in "$@"; do last=$a; done
+case " $* " in
+  *" list "*) cat "$(dirname "$0")/runs.jsonl" ;;
+  *" stop "*) echo "$last" >> "$(dirname "$0")/stopped" ;;
+esac
+"""
+
+
+class OrphanTest(unittest.TestCase):
+    def test_live_runs_of_points_no_longer_planned_are_stopped(self):
+        runs = [{"run_id": "run-1", "label": "c/done", "phase": "RUN_PHASE_RUNNING"},      # summarised: an orphan
+                {"run_id": "run-2", "label": "c/todo", "phase": "RUN_PHASE_QUEUED"},       # planned: kept
+                {"run_id": "run-3", "label": "c/old", "phase": "RUN_PHASE_STOPPED"},       # ended already
+                {"run_id": "run-4", "label": "other/done", "phase": "RUN_PHASE_PAUSED"},   # another campaign's
+                {"run_id": "run-5", "phase": "RUN_PHASE_RUNNING"}]                         # no label
+        with tempfile.TemporaryDirectory() as d:
+            client = pathlib.Path(d) / "client"
+            client.mkdir()
+            (client / "chutectl").write_text(FAKE_CHUTECTL)
+            (client / "chutectl").chmod(0o755)
+            (client / "runs.jsonl").write_text("".join(json.dumps(r) + "\n" for r in runs))
+            self.assertEqual(run.stop_orphans(pathlib.Path(d), 5999, "c", {"todo": {}}), ["done"])
+            self.assertEqual((client / "stopped").read_text(), "run-1\n")
 
 
 class PlanTest(unittest.TestCase):
