@@ -443,7 +443,7 @@ def avalanches_text(lull_rows):
             + ". The paper describes such flow near theta_r without numbers to set beside these.")
 
 
-def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None):
+def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None, route_b_steady=""):
     """The section's template and its values."""
     first = (route_a or route_b)[0]
     every = list({r["point"]: r for r in route_a + route_b}.values())
@@ -460,7 +460,7 @@ def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None):
               "rheology_range": range_text(RHEOLOGY_RANGE), "bulk_range": BULK_TEXT,
               "drifting": drifting_text(every), "route_a_rows": table(route_a, "A"),
               "route_b_rows": table(route_b, "B"), **bullets(route_a, route_b, collapse),
-              "route_b_rheology": route_b_rheology_text(rheology_b)}
+              "route_b_rheology": route_b_rheology_text(rheology_b), "route_b_steady": route_b_steady}
     if not lull_rows:
         return {"template": "profiles_no_lulls", "values": values}
     values.update({"quiet": QUIET, "quiet_over_rest": QUIET / criteria.REST_KINETIC_ENERGY,
@@ -536,6 +536,106 @@ def route_b_rheology_text(rb):
     return text
 
 
+def route_b_pours(pours, fit):
+    """Fig. 14 at steady state with the spread between pours: route_b_rheology
+    over every pour of froude_steady's N = 6000 (1000 tau at each tilt), each
+    pour a curve scaled at one common stress, then per tilt the pours' mean
+    with the standard error of their spread. The collapse: the tilts at
+    least criteria.ROUTE_B_COLLAPSE_MARGIN above theta_r against their mean,
+    and each closer tilt's departure from it in units of its error. None
+    when route_b_rheology makes nothing."""
+    rb = route_b_rheology(pours, fit)
+    if rb is None:
+        return None
+    by_tilt = {}
+    for c in rb["curves"]:
+        by_tilt.setdefault(c["tilt"], []).append(c)
+    tilts = []
+    for tilt in sorted(by_tilt, reverse=True):
+        cs = by_tilt[tilt]
+        scaled = np.array([c["scaled"] for c in cs])
+        tilts.append({"tilt": tilt, "above": float(np.mean([c["above"] for c in cs])), "pours": len(cs),
+                      "scaled": float(scaled.mean()),
+                      "error": float(scaled.std(ddof=1) / np.sqrt(scaled.size)) if scaled.size > 1 else float("nan"),
+                      "states": sorted({c["state"] for c in cs})})
+    far = [t for t in tilts if t["above"] >= criteria.ROUTE_B_COLLAPSE_MARGIN]
+    far_values = np.array([t["scaled"] for t in far])
+    far_mean = float(far_values.mean()) if far else None
+    far_spread = float(far_values.std(ddof=1) / far_mean) if len(far) > 1 else None
+    far_errors = np.array([t["error"] for t in far])
+    far_chi2 = (float(np.sum(((far_values - far_mean) / far_errors) ** 2) / (len(far) - 1))
+                if len(far) > 1 and np.all(far_errors > 0) else None)
+    # Whether the far tilts' scaled rates rise (or fall) with the tilt all the way.
+    steps = np.sign(np.diff([t["scaled"] for t in sorted(far, key=lambda t: t["tilt"])]))
+    far_trend = int(steps[0]) if steps.size and np.all(steps == steps[0]) else 0
+    for t in tilts:
+        if far_mean is not None and far_spread is not None and t["above"] < criteria.ROUTE_B_COLLAPSE_MARGIN:
+            t["departure"] = (t["scaled"] - far_mean) / float(np.hypot(t["error"], far_spread * far_mean))
+    return {**rb, "tilts": tilts, "far_mean": far_mean, "far_spread": far_spread, "far_chi2": far_chi2,
+            "far_trend": far_trend}
+
+
+def route_b_pours_text(rp, pours_total):
+    if rp is None:
+        return (f"Not made: froude_steady's N = {ROUTE_B_N} pours ({pours_total} summaries) give fewer than three "
+                "fitted curves, or no flow line.")
+    margin = criteria.ROUTE_B_COLLAPSE_MARGIN
+    rows = "\n".join(f"| {t['tilt']:g} | {t['above']:.2f} | {t['pours']} | {', '.join(t['states'])} | "
+                      f"{t['scaled']:.4f} ± {t['error']:.4f} | "
+                      + (f"{t['departure']:+.1f}" if "departure" in t else "-") + " |" for t in rp["tilts"])
+    text = ("| tilt [deg] | theta - theta_r [deg] | pours | state | strain rate / (theta - theta_r) at -sigma_xz = "
+            f"{rp['reference']:.3g} [1 / (tau deg)] | departure from the far tilts' mean [sigma] |\n"
+            "|---:|---:|---:|---|---:|---:|\n" + rows + "\n\n")
+    near = [t for t in rp["tilts"] if "departure" in t]
+    if rp["far_spread"] is None:
+        return text + f"Fewer than two tilts lie at least {margin:g} deg above theta_r: no collapse to test."
+    text += (f"The tilts at least {margin:g} deg above theta_r spread by {100 * rp['far_spread']:.0f} % (standard "
+             f"deviation of their pour means over their mean, {rp['far_mean']:.4f})")
+    if rp["far_chi2"] is not None:
+        text += (f"; that scatter is {rp['far_chi2']:.0f} times what the pours' errors allow (chi^2 per dof)"
+                 + ({1: ", the scaled rate rising with the tilt all the way: a collapse within that spread, not "
+                        "within the errors",
+                     -1: ", the scaled rate falling with the tilt all the way: a collapse within that spread, not "
+                         "within the errors"}.get(rp["far_trend"], "") if rp["far_chi2"] > 4 else ""))
+    if not near:
+        return text + f"; no tilt lies closer to theta_r than {margin:g} deg, so the departure is not tested here."
+    departs = [t for t in near if abs(t["departure"]) > criteria.AGREEMENT_SIGMAS]
+    text += "; closer to theta_r, " + ", ".join(
+        f"{t['tilt']:g} deg lies at {t['scaled'] / rp['far_mean']:.2f} times their mean ({t['departure']:+.1f} sigma)"
+        for t in near)
+    collapse = rp["far_spread"] < criteria.ROUTE_B_COLLAPSE_SPREAD
+    return text + (". The paper: the curves collapse for theta - theta_r >~ 1 deg and the closest departs. Here the "
+                   + ("far tilts collapse" if collapse else "far tilts do not collapse (spread beyond "
+                                                            f"{100 * criteria.ROUTE_B_COLLAPSE_SPREAD:.0f} %)")
+                   + (" and the closest departs beyond its error." if departs and len(departs) == len(near)
+                      else " but the closest does not depart beyond its error." if not departs
+                      else " and some of the closer tilts depart beyond their errors.")
+                   + " The same numbers over froude.toml's 300 tau are in the bullet above.")
+
+
+def route_b_pours_figure(pours, rp, path):
+    plt = pyplot()
+    above = {t["tilt"]: t["above"] for t in rp["tilts"]}
+    colours = dict(zip(sorted(above), plt.cm.viridis(np.linspace(0, 0.9, len(above)))))
+    fig, ax = plt.subplots(figsize=(5.5, 4.2), dpi=110)
+    labelled = set()
+    for r in pours:
+        if r["tilt"] not in above:
+            continue
+        rheo = bulk_bins(r["z"], r["h"], *RHEOLOGY_RANGE)
+        label = None if r["tilt"] in labelled else f"{r['tilt']:g} deg (theta - theta_r = {above[r['tilt']]:.1f})"
+        labelled.add(r["tilt"])
+        ax.loglog(r["mean"]["shear_stress"][rheo], r["mean"]["strain_rate"][rheo] / above[r["tilt"]], ".-", ms=3,
+                  lw=0.7, color=colours[r["tilt"]], label=label)
+    ax.axvline(rp["reference"], color="grey", lw=0.5, ls="--")
+    ax.set_xlabel("-sigma_xz [m g / d^2]")
+    ax.set_ylabel("strain rate / (theta - theta_r) [1 / (tau deg)]")
+    ax.set_title(f"route B at steady state, N = {ROUTE_B_N}, every pour (Fig. 14)", fontsize=9)
+    ax.legend(fontsize=7)
+    ax.grid(alpha=0.3, which="both")
+    save_figure(fig, path)
+
+
 def route_b_rheology_figure(route_b, rb, path):
     plt = pyplot()
     above = {c["tilt"]: c["above"] for c in rb["curves"]}
@@ -594,6 +694,12 @@ def report(results_dir, figures, fit=None):
     rheology_b = route_b_rheology(route_b, fit)
     if rheology_b is not None:
         route_b_rheology_figure(route_b, rheology_b, figures / "route_b_rheology.png")
+    steady_b = [s for s in load_summaries(results_dir / "froude_steady")
+                if s["settings"]["pile_count"] == ROUTE_B_N and s.get("profile")]
+    pours_b = [analyse(s) for s in steady_b]
+    route_b_steady = route_b_pours(pours_b, fit)
+    if route_b_steady is not None:
+        route_b_pours_figure(pours_b, route_b_steady, figures / "route_b_steady_rheology.png")
     # Near theta_r: route A's thinnest pile, route B's two lowest tilts, every
     # flowing point of the grid whose kinetic energy fluctuates by the flow
     # state's avalanche criterion; and a flow far from theta_r for reference.
@@ -606,7 +712,8 @@ def report(results_dir, figures, fit=None):
         kinetic_figure(near, figures / "intermittency.png")
     settings = (a_points or b_points)[0]["settings"]
     said = f"route A {len(route_a)} piles, route B {len(route_b)} tilts"
-    return section(route_a, route_b, collapse, lull_rows, settings, rheology_b), said, {"rows": table_rows(route_a, route_b, {s["point"]: s for s in points})}
+    return section(route_a, route_b, collapse, lull_rows, settings, rheology_b,
+                   route_b_pours_text(route_b_steady, len(steady_b))), said, {"rows": table_rows(route_a, route_b, {s["point"]: s for s in points})}
 
 
 def table_rows(route_a, route_b, summaries):

@@ -28,13 +28,14 @@ import longbase_rest_report  # noqa: E402
 import onset_report  # noqa: E402
 import paper_checks_report  # noqa: E402
 import profiles_report  # noqa: E402
+import size_check_report  # noqa: E402
 import stationarity_report  # noqa: E402
 import table_report  # noqa: E402
 import template  # noqa: E402
 from report_common import ROOT, load_summaries, plain  # noqa: E402
 
-ORDER = ("table", "flowline", "onset", "froude", "stationarity", "profiles", "longbase", "longbase_rest", "bases",
-         "paper_checks")
+ORDER = ("table", "flowline", "onset", "froude", "stationarity", "profiles", "size_check", "longbase", "longbase_rest",
+         "bases", "paper_checks")
 
 
 def block(name, body):
@@ -57,6 +58,8 @@ def compute(results, figures):
     print(f"report: flow rule: {said}")
     sections[profiles_report.NAME], said, profiles = profiles_report.report(results, figures, fit)
     print(f"report: profiles: {said}")
+    sections[size_check_report.NAME], said, size_rows = size_check_report.report(results, figures)
+    print(f"report: size check: {said}")
     thickest = max(onset_report.combined(onset_points).items(), default=(None, None))[1]
     sections[longbase_report.NAME], said, longbase = longbase_report.report(
         results, figures, fit, (thickest[1][0], thickest[0][0]) if thickest else None)
@@ -70,7 +73,7 @@ def compute(results, figures):
     # The summaries behind the flow line: the lowerings and the stop tests.
     flow_summaries = load_summaries(results / "flowline") + load_summaries(results / "stops")
     sections[table_report.NAME], _ = table_report.report(fit, flow_summaries, froude, onset_points, base_groups,
-                                                         stationarity, profiles["rows"] + longbase.get("rows", []))
+                                                         stationarity, profiles["rows"] + size_rows + longbase.get("rows", []))
     return {name: sections[name] for name in ORDER}
 
 

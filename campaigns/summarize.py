@@ -12,7 +12,9 @@ the strain rate, T, T_x and -sigma_xz / sigma_zz) averaged bin by bin over
 the same window, with block-averaged errors, up to 3 d above the pile
 (chute.analysis.profile_average): the paper's profile families; and the kinetic
 energy and mean velocity traces in means over 0.5 tau (the intermittent
-flows near theta_r, the acceleration of those still speeding up).
+flows near theta_r, the acceleration of those still speeding up), and the
+bulk's stress frame by frame over the whole run (its fluctuations: the
+size check near theta_r).
 
 KIND "transient": a change of tilt and what followed (the start or the end
 of flow on the long base): the change's time and tilts, the traces every
@@ -40,7 +42,7 @@ import numpy as np  # noqa: E402
 from chute.analysis import criteria  # noqa: E402
 from chute.analysis.measures import DEFINITIONS, rest_kinetic_energy  # noqa: E402
 from chute.analysis.flowline import onset_tilt, stop_bracket, tilt_segments  # noqa: E402
-from chute.analysis.profile_average import average_profiles, frames_in_blocks  # noqa: E402
+from chute.analysis.profile_average import average_profiles, bulk_stress_series, frames_in_blocks  # noqa: E402
 from chute.recording import open_recording  # noqa: E402
 from chute.analysis.steady import steady_summary  # noqa: E402
 
@@ -112,6 +114,12 @@ def profiles_point_summary(point, recording):
     _, vx = block_means(rec.traces["time"], rec.traces["mean_velocity_x"], TRACE_BLOCK)
     summary["trace"] = {"block": TRACE_BLOCK, "start_time": significant(times, 6),
                         "kinetic_energy_per_particle": significant(ke, 5), "mean_velocity_x": significant(vx, 5)}
+    try:
+        ends, shear, normal = bulk_stress_series(rec, summary["height"]["mean"])
+        summary["bulk_stress"] = {"end_time": significant(ends, 6), "shear": significant(shear, 5),
+                                  "normal": significant(normal, 5)}
+    except ValueError as e:
+        summary["bulk_stress_problem"] = str(e)
     return summary
 
 

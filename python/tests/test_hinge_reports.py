@@ -91,6 +91,32 @@ class RouteBCollapse(unittest.TestCase):
     def test_without_a_flow_line_there_is_no_scaling(self):
         self.assertIsNone(pr.route_b_rheology([route_b_pile(24.0, 0.01)] * 3, None))
         self.assertIn("not made", pr.route_b_rheology_text(None))
+        self.assertIn("Not made", pr.route_b_pours_text(None, 0))
+
+    def test_pours_give_each_tilt_an_error_and_the_closest_departs_in_sigma(self):
+        # Three pours a tilt scattering by +-1 % about a rate proportional to theta - theta_r,
+        # and a closest tilt at twice that rate.
+        piles = [route_b_pile(t, 0.01 * (t - 19.5) * (1.0 + 0.01 * k)) for t in (26.0, 24.0, 22.0) for k in (-1, 0, 1)]
+        piles += [route_b_pile(20.0, 0.02 * (1.0 + 0.01 * k)) for k in (-1, 0, 1)]
+        rp = pr.route_b_pours(piles, FLAT)
+        self.assertEqual([t["pours"] for t in rp["tilts"]], [3, 3, 3, 3])
+        far_mean = rp["far_mean"]
+        self.assertLess(rp["far_spread"], 1e-6)
+        # Each tilt's error: the +-1 % pours' standard error, 1 % / sqrt(3) of the rate.
+        self.assertAlmostEqual(rp["tilts"][0]["error"] / far_mean, 0.01 / np.sqrt(3.0), delta=1e-6)
+        closest = rp["tilts"][-1]
+        self.assertAlmostEqual(closest["scaled"] / far_mean, 4.0, delta=1e-6)  # 0.02 / 0.5 over 0.01
+        self.assertGreater(closest["departure"], 100.0)
+        text = pr.route_b_pours_text(rp, len(piles))
+        self.assertIn("| 20 | 0.50 | 3 |", text)
+        self.assertIn("the closest departs beyond its error", text)
+
+    def test_pours_that_resolve_a_trend_say_the_collapse_is_not_within_the_errors(self):
+        piles = [route_b_pile(t, 0.01 * (t - 19.5) * (1.0 + 0.01 * (t - 24.0) + 0.001 * k))
+                 for t in (26.0, 24.0, 22.0) for k in (-1, 0, 1)]
+        text = pr.route_b_pours_text(pr.route_b_pours(piles, FLAT), len(piles))
+        self.assertIn("the scaled rate rising with the tilt all the way", text)
+        self.assertIn("not tested here", text)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,7 @@ import unittest
 
 import numpy as np
 
-from chute.analysis.profile_average import average_profiles, frame_stress_ratio, frames_in_blocks
+from chute.analysis.profile_average import average_profiles, bulk_stress_series, frame_stress_ratio, frames_in_blocks
 from chute.recording import Recording
 
 BIN = 0.5  # [d]
@@ -105,6 +105,21 @@ class AverageProfilesTest(unittest.TestCase):
         self.assertEqual(len(d["z"]), int(np.sum(z <= 16.0)))
         self.assertIsNone(d["mean"]["stress_ratio"][-1])   # above the pile
         self.assertEqual(d["frames"], 200)
+
+
+class BulkStressSeriesTest(unittest.TestCase):
+    def test_the_bulk_mean_of_the_momentum_balance(self):
+        rec, z, _, _ = incline_frames(np.random.default_rng(2), frames=10, h=15.0, tilt=24.0)
+        ends, shear, normal = bulk_stress_series(rec, 15.0)
+        np.testing.assert_allclose(ends, 2.0 * np.arange(1, 11))
+        # The bulk bins' centres run 3.75-11.25 d: a mean depth of 7.5 d under a 15 d pile.
+        np.testing.assert_allclose(normal, 0.58 * np.cos(np.radians(24.0)) * 7.5, rtol=1e-12)
+        np.testing.assert_allclose(shear, np.tan(np.radians(24.0)) * normal, rtol=1e-12)
+
+    def test_no_bulk_bin_is_refused(self):
+        rec, _, _, _ = incline_frames(np.random.default_rng(2), frames=3)
+        with self.assertRaisesRegex(ValueError, "no frame has a bin in the bulk"):
+            bulk_stress_series(rec, 400.0)
 
 
 class FramesInBlocksTest(unittest.TestCase):

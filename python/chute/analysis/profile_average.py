@@ -19,6 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from chute.analysis.measures import bulk_bins
 from chute.analysis.profiles import stress_ratio
 from chute.analysis.stats import block_average
 
@@ -153,3 +154,23 @@ def frames_in_blocks(recording, edges, quantities=QUANTITIES):
             with np.errstate(invalid="ignore"):
                 rows[q].append(np.where(finite > 0, np.nansum(block, axis=0) / np.maximum(finite, 1), np.nan))
     return np.array(starts), np.array(ends), np.array(counts), z, {q: np.array(r) for q, r in rows.items()}
+
+
+def bulk_stress_series(recording, height):
+    """Frame by frame, the bulk's mean whole stress of a pile of `height` [d]
+    (measures.bulk_bins of each frame's own bins): (the frames' end times
+    [tau], -sigma_xz, sigma_zz) [m g / d^2], for the stress's fluctuations
+    in time. A ValueError when the recording has no frames or no frame has
+    a bulk bin."""
+    pr = recording.profiles
+    if "z" not in pr or not len(pr["z"]):
+        raise ValueError(f"{recording.path}: no profile frames")
+    xz, zz = total_stress(pr, "xz"), total_stress(pr, "zz")
+    shear, normal = [], []
+    for k, z in enumerate(np.asarray(pr["z"], dtype=float)):
+        inside = bulk_bins(z, height) & np.isfinite(z)
+        shear.append(float(-xz[k][inside].mean()) if inside.any() else np.nan)
+        normal.append(float(zz[k][inside].mean()) if inside.any() else np.nan)
+    if not np.isfinite(shear).any():
+        raise ValueError(f"{recording.path}: no frame has a bin in the bulk of a {height:g} d pile")
+    return np.asarray(pr["end_time"], dtype=float), np.array(shear), np.array(normal)
