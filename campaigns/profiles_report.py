@@ -613,13 +613,15 @@ def route_b_pours_text(rp, pours_total):
                    + " The same numbers over froude.toml's 300 tau are in the bullet above.")
 
 
-def route_b_pours_figure(pours, rp, path):
+def scaled_rheology_figure(rows, above, reference, title, path):
+    """Fig. 14: each row's strain rate over its tilt's theta - theta_r (`above`,
+    {tilt: deg}) against -sigma_xz over the rheology range, one colour per
+    tilt (its pours alike), the common stress `reference` marked."""
     plt = pyplot()
-    above = {t["tilt"]: t["above"] for t in rp["tilts"]}
     colours = dict(zip(sorted(above), plt.cm.viridis(np.linspace(0, 0.9, len(above)))))
     fig, ax = plt.subplots(figsize=(5.5, 4.2), dpi=110)
     labelled = set()
-    for r in pours:
+    for r in rows:
         if r["tilt"] not in above:
             continue
         rheo = bulk_bins(r["z"], r["h"], *RHEOLOGY_RANGE)
@@ -627,29 +629,10 @@ def route_b_pours_figure(pours, rp, path):
         labelled.add(r["tilt"])
         ax.loglog(r["mean"]["shear_stress"][rheo], r["mean"]["strain_rate"][rheo] / above[r["tilt"]], ".-", ms=3,
                   lw=0.7, color=colours[r["tilt"]], label=label)
-    ax.axvline(rp["reference"], color="grey", lw=0.5, ls="--")
+    ax.axvline(reference, color="grey", lw=0.5, ls="--")
     ax.set_xlabel("-sigma_xz [m g / d^2]")
     ax.set_ylabel("strain rate / (theta - theta_r) [1 / (tau deg)]")
-    ax.set_title(f"route B at steady state, N = {ROUTE_B_N}, every pour (Fig. 14)", fontsize=9)
-    ax.legend(fontsize=7)
-    ax.grid(alpha=0.3, which="both")
-    save_figure(fig, path)
-
-
-def route_b_rheology_figure(route_b, rb, path):
-    plt = pyplot()
-    above = {c["tilt"]: c["above"] for c in rb["curves"]}
-    fig, ax = plt.subplots(figsize=(5.5, 4.2), dpi=110)
-    for r in route_b:
-        if r["tilt"] not in above:
-            continue
-        rheo = bulk_bins(r["z"], r["h"], *RHEOLOGY_RANGE)
-        ax.loglog(r["mean"]["shear_stress"][rheo], r["mean"]["strain_rate"][rheo] / above[r["tilt"]], ".-", ms=4,
-                  label=f"{r['tilt']:g} deg (theta - theta_r = {above[r['tilt']]:.1f})")
-    ax.axvline(rb["reference"], color="grey", lw=0.5, ls="--")
-    ax.set_xlabel("-sigma_xz [m g / d^2]")
-    ax.set_ylabel("strain rate / (theta - theta_r) [1 / (tau deg)]")
-    ax.set_title(f"route B, N = {ROUTE_B_N} (Fig. 14)", fontsize=9)
+    ax.set_title(title, fontsize=9)
     ax.legend(fontsize=7)
     ax.grid(alpha=0.3, which="both")
     save_figure(fig, path)
@@ -693,13 +676,17 @@ def report(results_dir, figures, fit=None):
     collapse_figure(route_a, figures / "bagnold_collapse.png")
     rheology_b = route_b_rheology(route_b, fit)
     if rheology_b is not None:
-        route_b_rheology_figure(route_b, rheology_b, figures / "route_b_rheology.png")
+        scaled_rheology_figure(route_b, {c["tilt"]: c["above"] for c in rheology_b["curves"]}, rheology_b["reference"],
+                               f"route B, N = {ROUTE_B_N} (Fig. 14)", figures / "route_b_rheology.png")
     steady_b = [s for s in load_summaries(results_dir / "froude_steady")
                 if s["settings"]["pile_count"] == ROUTE_B_N and s.get("profile")]
     pours_b = [analyse(s) for s in steady_b]
     route_b_steady = route_b_pours(pours_b, fit)
     if route_b_steady is not None:
-        route_b_pours_figure(pours_b, route_b_steady, figures / "route_b_steady_rheology.png")
+        scaled_rheology_figure(pours_b, {t["tilt"]: t["above"] for t in route_b_steady["tilts"]},
+                               route_b_steady["reference"],
+                               f"route B at steady state, N = {ROUTE_B_N}, every pour (Fig. 14)",
+                               figures / "route_b_steady_rheology.png")
     # Near theta_r: route A's thinnest pile, route B's two lowest tilts, every
     # flowing point of the grid whose kinetic energy fluctuates by the flow
     # state's avalanche criterion; and a flow far from theta_r for reference.

@@ -29,13 +29,14 @@ import onset_report  # noqa: E402
 import paper_checks_report  # noqa: E402
 import profiles_report  # noqa: E402
 import size_check_report  # noqa: E402
+import stress_sweep_report  # noqa: E402
 import stationarity_report  # noqa: E402
 import table_report  # noqa: E402
 import template  # noqa: E402
 from report_common import ROOT, load_summaries, plain  # noqa: E402
 
 ORDER = ("table", "flowline", "onset", "froude", "stationarity", "profiles", "size_check", "longbase", "longbase_rest",
-         "bases", "paper_checks")
+         "stress_sweep", "bases", "paper_checks")
 
 
 def block(name, body):
@@ -66,6 +67,8 @@ def compute(results, figures):
     print(f"report: long base: {said}")
     sections[longbase_rest_report.NAME], said = longbase_rest_report.report(results, figures)
     print(f"report: long base from rest: {said}")
+    sections[stress_sweep_report.NAME], said = stress_sweep_report.report(results, figures, fit)
+    print(f"report: stress sweep: {said}")
     sections[bases_report.NAME], said, base_groups = bases_report.report(results)
     print(f"report: bases: {said}")
     sections[paper_checks_report.NAME], said = paper_checks_report.report(results)

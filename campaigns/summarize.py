@@ -30,6 +30,10 @@ The settings that made it (scene, preset, time step, seed) go with it.
 
 KIND "onset": a static pile tilted slowly (a ramp): its static height, the
 tilt of its first motion and theta_m, the tilt from which it flows.
+
+KIND "sweep": a pile swept slowly up and down in tilt (Fig. 16): the traces
+(tilt, kinetic energy, mean v_x, height) in 0.5-tau means and the bulk's
+stress frame by frame with the tilts each frame integrated with.
 """
 import json
 import pathlib
@@ -259,8 +263,33 @@ def onset_summary(point, recording):
     }
 
 
+def sweep_summary(point, recording):
+    """A pile swept slowly up and down in tilt: its traces in TRACE_BLOCK
+    means and the bulk's stress frame by frame (bulk_stress_series, the bulk
+    of the pile's median height), each frame with the lowest and highest
+    tilt its steps integrated with."""
+    rec = open_recording(recording)
+    t = np.asarray(rec.traces["time"], dtype=float)
+    height = float(np.median(rec.traces["height"]))
+    trace = {"block": TRACE_BLOCK}
+    for key, series in (("tilt_deg", rec.tilt_series(t)), ("kinetic_energy_per_particle", None),
+                        ("mean_velocity_x", None), ("height", None)):
+        starts, means = block_means(t, rec.traces[key] if series is None else series, TRACE_BLOCK)
+        trace["start_time"] = significant(starts, 7)
+        trace[key] = significant(means, 6)
+    ends, shear, normal = bulk_stress_series(rec, height)
+    pr = rec.profiles
+    return {"campaign": "sweep", "point": point, "settings": settings_of(rec), "contact": rec.scene.get("contact", {}),
+            "rest_kinetic_energy": rest_kinetic_energy(rec.scene), "height": height,
+            "simulated_time": rec.end_time(), "trace": trace,
+            "bulk_stress": {"end_time": significant(ends, 7), "shear": significant(shear, 6),
+                            "normal": significant(normal, 6),
+                            "min_tilt_deg": significant(np.asarray(pr["min_tilt_deg"], dtype=float), 6),
+                            "max_tilt_deg": significant(np.asarray(pr["max_tilt_deg"], dtype=float), 6)}}
+
+
 KINDS = {"flowline": flowline_summary, "steady": steady_point_summary, "profiles": profiles_point_summary,
-         "onset": onset_summary, "transient": transient_summary}
+         "onset": onset_summary, "sweep": sweep_summary, "transient": transient_summary}
 
 
 def write_summary(kind, point, recording, out_path):

@@ -4,7 +4,7 @@ import unittest
 import numpy as np
 
 from chute.analysis.flowline import (Bracket, fit_flow_line, fit_froude, froude_number, h_stop, onset_tilt,
-                            stop_bracket, stop_time, theta_r)
+                                     rest_from, stop_bracket, stop_time, theta_r)
 
 # The paper's fit (Silbert et al. 2003): theta_1 = 19.6, theta_2 = 28.5, l = 8.5 d.
 PAPER = (19.6, 28.5, 8.5)
@@ -50,6 +50,21 @@ class StopTimeAndOnsetTest(unittest.TestCase):
         self.assertAlmostEqual(stop_time(t, ke), 9.3, places=9)
         self.assertIsNone(stop_time(t, np.ones_like(t)))
         self.assertEqual(stop_time(t, np.zeros_like(t)), 0.0)
+
+    def test_rest_from_counts_a_ringing_pile_at_rest_from_when_it_stopped(self):
+        t = np.arange(0.0, 200.0, 0.5)
+        flowing = t < 60.0
+        ring = 5e-3 * np.sin(2 * np.pi * t / 8.0)
+        v = np.where(flowing, 1.0, ring)
+        ke = np.where(flowing, 0.5, 3e-4)     # rings above the rest level after the stop
+        self.assertIsNone(stop_time(t, ke))   # the kinetic energy alone never calls it stopped
+        # Still over every 20-tau window that starts at 60 tau or later (ringing
+        # means at most 6.4e-4), and over none that holds a flowing sample.
+        self.assertEqual(rest_from(t, ke, v), 60.0)
+        self.assertIsNone(rest_from(t, ke, np.where(flowing, 1.0, 2e-3 + ring)))   # creep is not rest
+        self.assertEqual(rest_from(t, np.where(flowing, 0.5, 1e-6), v), 60.0)       # below the rest level
+        with self.assertRaisesRegex(ValueError, "differ"):
+            rest_from(t, ke, v[1:])
 
     def test_onset_needs_sustained_motion(self):
         tilt = np.linspace(20.0, 30.0, 101)

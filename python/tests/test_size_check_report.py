@@ -1,6 +1,5 @@
 """campaigns/size_check_report.py: the size check near theta_r, on synthetic
 summaries whose fluctuations are known by construction."""
-import json
 import pathlib
 import sys
 import tempfile
@@ -10,6 +9,9 @@ import numpy as np
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "campaigns"))
 import size_check_report as sc  # noqa: E402
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+from report_sections import section_of  # noqa: E402
 
 
 def summary(n, tilt, seed, fluctuation, stress_fluctuation, state="steady", mean=0.1, wobble=0.1):
@@ -34,14 +36,9 @@ def summary(n, tilt, seed, fluctuation, stress_fluctuation, state="steady", mean
 
 class SizeCheckTest(unittest.TestCase):
     def section(self, summaries):
-        with tempfile.TemporaryDirectory() as tmp:
-            root = pathlib.Path(tmp)
-            (root / "size_check").mkdir()
-            for s in summaries:
-                (root / "size_check" / f"{s['point']}.json").write_text(json.dumps(s))
-            section, _, self.rows = sc.report(root, root)
-            self.figure = (root / "size_check.png").exists()
-            return section
+        (section, _, self.rows), figures = section_of(sc, summaries)
+        self.figure = "size_check.png" in figures
+        return section
 
     def test_ordinary_flow_shrinks_and_avalanches_do_not(self):
         pours = [summary(2000, 24, seed, 0.08 + 0.002 * seed, 0.04) for seed in (1, 2, 3)]
