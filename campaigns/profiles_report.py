@@ -443,7 +443,7 @@ def avalanches_text(lull_rows):
             + ". The paper describes such flow near theta_r without numbers to set beside these.")
 
 
-def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None, route_b_steady=""):
+def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None, route_b_steady="", route_a_steady=""):
     """The section's template and its values."""
     first = (route_a or route_b)[0]
     every = list({r["point"]: r for r in route_a + route_b}.values())
@@ -460,7 +460,8 @@ def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None, ro
               "rheology_range": range_text(RHEOLOGY_RANGE), "bulk_range": BULK_TEXT,
               "drifting": drifting_text(every), "route_a_rows": table(route_a, "A"),
               "route_b_rows": table(route_b, "B"), **bullets(route_a, route_b, collapse),
-              "route_b_rheology": route_b_rheology_text(rheology_b), "route_b_steady": route_b_steady}
+              "route_b_rheology": route_b_rheology_text(rheology_b), "route_b_steady": route_b_steady,
+              "route_a_steady": route_a_steady}
     if not lull_rows:
         return {"template": "profiles_no_lulls", "values": values}
     values.update({"quiet": QUIET, "quiet_over_rest": QUIET / criteria.REST_KINETIC_ENERGY,
@@ -534,6 +535,57 @@ def route_b_rheology_text(rb):
                     and all(abs(c["scaled"] / rb["far_mean"] - 1.0) > 2 * rb["far_spread"] for c in near)
                     else "that is not what these numbers show") + ".")
     return text
+
+
+def pour_mean(values):
+    """(mean, standard error of the pours' spread; NaN for one pour) of `values`, or None when empty."""
+    v = np.asarray(values, dtype=float)
+    if not v.size:
+        return None
+    if v.size == 1:
+        return float(v[0]), float("nan")
+    spread = float(v.std(ddof=1))
+    # Pours that agree to rounding have no spread to count sigmas by.
+    return float(v.mean()), spread / np.sqrt(v.size) if spread > 1e-12 * abs(float(v.mean())) else 0.0
+
+
+def route_a_pours(pours):
+    """Route A at steady state with the spread between pours: froude_steady's
+    thick piles (h >= THICK) at ROUTE_A_TILT, per N the pours' Bagnold alpha
+    and T_x exponent p (pour_mean), their mean height and their states."""
+    groups = {}
+    for r in pours:
+        if abs(r["tilt"] - ROUTE_A_TILT) < 1e-6 and r["h"] >= THICK:
+            groups.setdefault(r["n"], []).append(r)
+    return [{"n": n, "h": float(np.mean([r["h"] for r in rs])), "pours": len(rs), "records": rs,
+             "states": sorted({r["state"] for r in rs}),
+             "alpha": pour_mean([r["bagnold"].alpha for r in rs if r["bagnold"]]),
+             "p": pour_mean([r["tx_exponent"].exponent for r in rs if r["tx_exponent"]])}
+            for n, rs in sorted(groups.items())]
+
+
+def route_a_pours_text(ra):
+    if not ra:
+        return "Not made: froude_steady has no thick pile at 24 deg yet."
+
+    def cell(pair):
+        return "-" if pair is None else f"{pair[0]:.3f} ± {pair[1]:.3f}"
+
+    def sigmas(pair, target):
+        return "" if pair is None or not pair[1] > 0 else f" ({(pair[0] - target) / pair[1]:+.1f} sigma)"
+
+    rows = "\n".join(f"| {g['n']} | {g['h']:.1f} | {g['pours']} | {', '.join(g['states'])} | {cell(g['alpha'])}"
+                      f"{sigmas(g['alpha'], 1.5)} | {cell(g['p'])}{sigmas(g['p'], 2.0)} |" for g in ra)
+    alphas = [g["alpha"][0] for g in ra if g["alpha"]]
+    grows = len(alphas) > 1 and all(b > a for a, b in zip(alphas, alphas[1:]))
+    reach = [g for g in ra if g["alpha"] and g["alpha"][1] > 0
+             and abs(g["alpha"][0] - 1.5) <= criteria.AGREEMENT_SIGMAS * g["alpha"][1]]
+    said = (("alpha grows with h" if grows else "alpha does not grow steadily with h")
+            + (f"; it is 3/2 within {criteria.AGREEMENT_SIGMAS:g} sigma of the pours' spread at "
+               + ", ".join(f"h = {g['h']:.0f} d" for g in reach) if reach
+               else f"; it is 3/2 within {criteria.AGREEMENT_SIGMAS:g} sigma of the pours' spread at no height"))
+    return ("| N | h [d] | pours | states | Bagnold alpha (paper: 3/2) | p of T_x ~ strain rate^p (paper: 2) |\n"
+            "|---:|---:|---:|---|---:|---:|\n" + rows + "\n\n" + said[0].upper() + said[1:] + ".")
 
 
 def route_b_pours(pours, fit):
@@ -678,9 +730,11 @@ def report(results_dir, figures, fit=None):
     if rheology_b is not None:
         scaled_rheology_figure(route_b, {c["tilt"]: c["above"] for c in rheology_b["curves"]}, rheology_b["reference"],
                                f"route B, N = {ROUTE_B_N} (Fig. 14)", figures / "route_b_rheology.png")
-    steady_b = [s for s in load_summaries(results_dir / "froude_steady")
-                if s["settings"]["pile_count"] == ROUTE_B_N and s.get("profile")]
+    steady_points = [s for s in load_summaries(results_dir / "froude_steady") if s.get("profile")]
+    steady_b = [s for s in steady_points if s["settings"]["pile_count"] == ROUTE_B_N]
     pours_b = [analyse(s) for s in steady_b]
+    route_a_steady = route_a_pours([analyse(s) for s in steady_points
+                                    if abs(s["tilt_deg"] - ROUTE_A_TILT) < 1e-6])
     route_b_steady = route_b_pours(pours_b, fit)
     if route_b_steady is not None:
         scaled_rheology_figure(pours_b, {t["tilt"]: t["above"] for t in route_b_steady["tilts"]},
@@ -700,18 +754,28 @@ def report(results_dir, figures, fit=None):
     settings = (a_points or b_points)[0]["settings"]
     said = f"route A {len(route_a)} piles, route B {len(route_b)} tilts"
     return section(route_a, route_b, collapse, lull_rows, settings, rheology_b,
-                   route_b_pours_text(route_b_steady, len(steady_b))), said, {"rows": table_rows(route_a, route_b, {s["point"]: s for s in points})}
+                   route_b_pours_text(route_b_steady, len(steady_b)), route_a_pours_text(route_a_steady)), said, {"rows": table_rows(route_a, route_b, {s["point"]: s for s in points}, route_a_steady,
+                                                                        {s["point"]: s for s in steady_points})}
 
 
-def table_rows(route_a, route_b, summaries):
-    """The side-by-side table's rows for the profile claims (`summaries`: by point name)."""
+def table_rows(route_a, route_b, summaries, steady_a=(), steady_summaries=None):
+    """The side-by-side table's rows for the profile claims (`summaries`: by
+    point name). With route A at steady state (route_a_pours, over
+    `steady_summaries` by point name), its thick piles give the Bagnold and
+    T_x rows, with the pours' spread."""
     rows = []
 
-    def behind(records):
-        return tuple(summaries[r["point"]] for r in records)
+    def behind(records, by_name=summaries):
+        return tuple(by_name[r["point"]] for r in records)
 
     thick = [r for r in route_a if r["h"] >= THICK and r["bagnold"]]
-    if thick:
+    with_alpha = [g for g in steady_a if g["alpha"]]
+    if with_alpha:
+        rows.append(Row("Bagnold exponent alpha, thick piles at 24 deg", "3/2",
+                        "; ".join(f"{g['alpha'][0]:.2f} ± {g['alpha'][1]:.2f} (h = {g['h']:.0f})" for g in with_alpha)
+                        + " (mean of the pours, error of their spread)", "froude_steady (route A)",
+                        behind([r for g in with_alpha for r in g["records"]], steady_summaries), steady_claim=True))
+    elif thick:
         rows.append(Row("Bagnold exponent alpha, thick piles at 24 deg", "3/2",
                         "; ".join(f"{r['bagnold'].alpha:.2f} ± {r['bagnold'].alpha_error:.2f} (h = {r['h']:.0f})"
                                   for r in thick) + f" (states: {', '.join(sorted({r['state'] for r in thick}))})",
@@ -724,7 +788,13 @@ def table_rows(route_a, route_b, summaries):
                                   f" (N = {r['n']}, {r['tilt']:g} deg)" for r in steady),
                         "froude", behind(steady), steady_claim=True))
     tx = [r for r in every if r["h"] >= THICK and r["tx_exponent"] and r["state"] in ("steady", "accelerating")]
-    if tx:
+    with_p = [g for g in steady_a if g["p"]]
+    if with_p:
+        rows.append(Row(f"p of T_x ~ strain rate^p, h >= {THICK:g} d", "2",
+                        "; ".join(f"{g['p'][0]:.2f} ± {g['p'][1]:.2f} (h = {g['h']:.0f})" for g in with_p)
+                        + " (at 24 deg, mean of the pours, error of their spread)", "froude_steady (route A)",
+                        behind([r for g in with_p for r in g["records"]], steady_summaries), steady_claim=True))
+    elif tx:
         rows.append(Row(f"p of T_x ~ strain rate^p, h >= {THICK:g} d", "2",
                         f"{min(r['tx_exponent'].exponent for r in tx):.2f}-"
                         f"{max(r['tx_exponent'].exponent for r in tx):.2f} (errors "

@@ -75,6 +75,33 @@ def route_b_pile(tilt, rate_scale):
 FLAT = SimpleNamespace(theta_1=19.5, theta_2=19.5 + 1e-9, length=7.0)  # theta_r = 19.5 deg at every height
 
 
+def route_a_pour(n, h, alpha, p, state="steady", seed=1):
+    return {"point": f"n{n}-t24-s{seed}", "n": n, "h": h, "tilt": 24.0, "state": state,
+            "bagnold": SimpleNamespace(alpha=alpha, alpha_error=0.01), "tx_exponent": SimpleNamespace(exponent=p)}
+
+
+class RouteAPours(unittest.TestCase):
+    def test_each_height_gets_the_pours_mean_and_spread(self):
+        pours = [route_a_pour(4500, 21.0 + 0.1 * k, 1.2 + 0.03 * k, 1.85, seed=k) for k in (-1, 0, 1)]
+        pours += [route_a_pour(8000, 38.0, 1.5 + 0.02 * k, 1.98 + 0.01 * k, seed=k) for k in (-1, 0, 1)]
+        pours += [route_a_pour(2000, 9.5, 1.0, 1.0), dict(route_a_pour(6000, 28.0, 1.3, 1.9), tilt=22.0)]  # thin; not 24 deg
+        ra = pr.route_a_pours(pours)
+        self.assertEqual([g["n"] for g in ra], [4500, 8000])
+        self.assertAlmostEqual(ra[0]["alpha"][0], 1.2)
+        self.assertAlmostEqual(ra[0]["alpha"][1], 0.03 / np.sqrt(3.0))   # the pours' standard error
+        text = pr.route_a_pours_text(ra)
+        self.assertIn("| 4500 | 21.0 | 3 | steady | 1.200 ± 0.017 (-17.3 sigma) | 1.850 ± 0.000 |", text)
+        self.assertIn("Alpha grows with h; it is 3/2 within 2 sigma of the pours' spread at h = 38 d.", text)
+        rows = pr.table_rows([], [], {}, ra, {p["point"]: {"settings": {"pile_count": p["n"], "seed": p["point"][-1]},
+                                                            "tilt_deg": 24.0} for p in pours})
+        self.assertIn("1.20 ± 0.02 (h = 21); 1.50 ± 0.01 (h = 38)", rows[0].ours)
+        self.assertEqual(rows[0].source, "froude_steady (route A)")
+
+    def test_nothing_thick_at_24_deg(self):
+        self.assertEqual(pr.route_a_pours([route_a_pour(2000, 9.5, 1.0, 1.0)]), [])
+        self.assertIn("Not made", pr.route_a_pours_text([]))
+
+
 class RouteBCollapse(unittest.TestCase):
     def test_rates_proportional_to_theta_minus_theta_r_collapse_and_the_closest_departs(self):
         piles = [route_b_pile(t, 0.01 * (t - 19.5)) for t in (26.0, 24.0, 22.0)] + [route_b_pile(20.0, 0.02)]
