@@ -45,7 +45,7 @@ def froude_of(s, kind):
     return fr, abs(fr) * float(rel)
 
 
-POOLED = ("height", "surface_velocity", "mean_velocity")
+POOLED = ("height", "surface_velocity", "mean_velocity", "bulk_volume_fraction")
 
 
 def steady_pours(summaries, passes):
@@ -76,6 +76,9 @@ def pooled(n, tilt, runs):
     """One point of the flow rule from its pours, each estimate pooled_estimate's."""
     point = {"settings": {"pile_count": n}, "tilt_deg": tilt, "pours": len(runs), "runs": runs}
     for key in POOLED:
+        if any(r.get(key) is None for r in runs):  # a summary without it (no bulk bins): not pooled
+            point[key] = None
+            continue
         mean, error = pooled_estimate(runs, key)
         point[key] = {"mean": mean, "error": error}
     return point
@@ -265,5 +268,7 @@ def report(results, figures, fit, flow_points, onset_points, passes):
         froude_figure(rule, fit, fits, figures / "froude.png")
     said = f"{len(points)} points, {len(rule)} in the flow rule"
     behind = [r for p in rule for r in p["runs"]]  # the summaries behind the rule, for the table's columns
+    steady = [pooled(n, tilt, runs) for (n, tilt), runs in sorted(pours.items())]  # every steady point, pooled
     return section(points, rule, fit, fits, spreads), said, {"points": points, "fits": fits, "spreads": spreads,
-                                                              "rule": behind, "steady_runs": steady_runs}
+                                                              "rule": behind, "steady_runs": steady_runs,
+                                                              "steady": steady}

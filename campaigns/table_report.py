@@ -62,13 +62,20 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups):
     elif fit is not None:
         rows.append(Row("h_stop(24 deg) [d]", paper_hs, f"{float(fit.h_stop(24.0)):.2f} (eq. 7 fit)", "flowline",
                         tuple(flow_summaries)))
-    steady_points = [s for s in froude.get("points", []) if s["state"] == "steady" and s["bulk_volume_fraction"]]
-    if steady_points:
-        phis = [s["bulk_volume_fraction"] for s in steady_points]
-        lo, hi = min(phis, key=lambda p: p["mean"]), max(phis, key=lambda p: p["mean"])
-        rows.append(Row("bulk phi in steady flow", "0.55-0.60", f"{lo['mean']:.4f} ± {lo['error']:.4f} to "
-                        f"{hi['mean']:.4f} ± {hi['error']:.4f} ({len(phis)} flows)", "froude", tuple(steady_points),
-                        steady_claim=True))
+    # Bulk phi over the flows that pass the stationarity test, each pooled over its pours.
+    steady = [p for p in froude.get("steady", []) if p["bulk_volume_fraction"] is not None]
+    if steady:
+        lo = min(steady, key=lambda p: p["bulk_volume_fraction"]["mean"])
+        hi = max(steady, key=lambda p: p["bulk_volume_fraction"]["mean"])
+
+        def cell(p):
+            phi = p["bulk_volume_fraction"]
+            return (f"{phi['mean']:.4f} ± {phi['error']:.4f} (N = {p['settings']['pile_count']}, "
+                    f"{p['tilt_deg']:g} deg, {p['pours']} pour{'' if p['pours'] == 1 else 's'})")
+
+        rows.append(Row("bulk phi in steady flow", "0.55-0.60",
+                        f"{cell(lo)} to {cell(hi)} ({len(steady)} flows that pass the stationarity test)",
+                        "froude, froude_steady", tuple(r for p in steady for r in p["runs"]), steady_claim=True))
     onset = combined(onset_points)
     at_5000 = tuple(s for s in onset_points if s["settings"]["pile_count"] == 5000)
     if 5000 in onset:

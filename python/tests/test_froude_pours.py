@@ -37,6 +37,9 @@ class FroudePours(unittest.TestCase):
         agreeing = fr.pooled(4500, 21.0, [run("a", 1, 1020.0, 1.0, 0.05), run("b", 2, 1020.0, 1.0, 0.05)])
         self.assertAlmostEqual(agreeing["surface_velocity"]["error"], math.sqrt(2 * 0.05 ** 2) / 2,
                                msg="pours that agree keep their propagated error")
+        self.assertIsNone(p["bulk_volume_fraction"], "a key a summary lacks is not pooled")
+        with_phi = [dict(r, bulk_volume_fraction={"mean": phi, "error": 0.001}) for r, phi in zip(runs, (0.57, 0.58))]
+        self.assertAlmostEqual(fr.pooled(4500, 21.0, with_phi)["bulk_volume_fraction"]["mean"], 0.575)
 
 
 if __name__ == "__main__":
