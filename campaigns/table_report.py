@@ -24,18 +24,38 @@ def _fit_row(name, paper, fit, k, unit, flow_summaries):
     return Row(name, paper, f"{value:.2f} ± {error:.2f} {unit}", "flowline (eq. 7 fit)", tuple(flow_summaries))
 
 
+def longest_runs(froude):
+    """Per pour (N, tilt, seed): its longest run of froude.toml's and
+    froude_steady.toml's (the shorter one is the same pour's start)."""
+    longest = {}
+    for s in froude.get("points", []) + froude.get("steady_runs", []):
+        key = (s["settings"]["pile_count"], s["tilt_deg"], s["settings"].get("seed"))
+        if key not in longest or s["simulated_time"] > longest[key]["simulated_time"]:
+            longest[key] = s
+    return [longest[k] for k in sorted(longest, key=str)]
+
+
 def theta_max_brackets(points):
-    """Per N: (highest tilt with a steady flow, lowest that accelerated)."""
+    """Per N: (highest tilt with a steady flow, lowest tilt above it that
+    accelerated). Above, not anywhere: a wandering flow near theta_r can fit
+    a trend over its window (N = 6000 at 20 deg), which is not the unstable
+    flow that theta_max bounds."""
     out = {}
-    for s in points:
-        n = s["settings"]["pile_count"]
-        steady, accel = out.get(n, (None, None))
-        if s["state"] == "steady":
-            steady = max(steady or -1.0, s["tilt_deg"])
-        if s["state"] == "accelerating":
-            accel = min(accel or 99.0, s["tilt_deg"])
+    for n in sorted({s["settings"]["pile_count"] for s in points}):
+        mine = [s for s in points if s["settings"]["pile_count"] == n]
+        steady = max((s["tilt_deg"] for s in mine if s["state"] == "steady"), default=None)
+        accel = min((s["tilt_deg"] for s in mine if s["state"] == "accelerating"
+                     and (steady is None or s["tilt_deg"] > steady)), default=None)
         out[n] = (steady, accel)
     return out
+
+
+def mixed_tilts(points):
+    """(N, tilt) where one pour was steady and another accelerated."""
+    states = {}
+    for s in points:
+        states.setdefault((s["settings"]["pile_count"], s["tilt_deg"]), set()).add(s["state"])
+    return sorted(k for k, v in states.items() if {"steady", "accelerating"} <= v)
 
 
 def rows_of(fit, flow_summaries, froude, onset_points, base_groups):
@@ -106,14 +126,16 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups):
                         f"flows: {', '.join(map(str, flowing)) or 'none'}; at rest: "
                         f"{', '.join(map(str, resting)) or 'none'}", "bases (slab), froude",
                         tuple(at_24) + tuple(slab24)))
-    tm = theta_max_brackets(froude.get("points", []))
+    runs = longest_runs(froude)
+    tm = theta_max_brackets(runs)
     if tm:
         cells = [f"N = {n}: ({a if a is not None else '-'}, {b if b is not None else '-'}]"
                  for n, (a, b) in sorted(tm.items())]
-        rows.append(Row("theta_max(h): (highest steady, lowest accelerating tilt] [deg]",
-                        "roughly constant for h >~ 10 d", "; ".join(cells), "froude",
-                        tuple(s for s in froude.get("points", []) if s["state"] in ("steady", "accelerating")),
-                        steady_claim=True))
+        rows.append(Row("theta_max(h): (highest steady, lowest accelerating tilt above it] [deg]",
+                        "roughly constant for h >~ 10 d", "; ".join(cells) + " (over every pour's longest run"
+                        + "".join(f"; pours steady and accelerating at N = {n}, {t:g} deg" for n, t in mixed_tilts(runs))
+                        + ")", "froude, froude_steady",
+                        tuple(s for s in runs if s["state"] in ("steady", "accelerating")), steady_claim=True))
     if onset:
         rows.append(Row("theta_m(h) [deg]", "above theta_r, history-dependent",
                         "; ".join(f"h = {h[0]:.1f}: {fmt(t)}" for h, t, _ in onset.values()), "onset",
@@ -197,7 +219,7 @@ def conclusions(fit, froude, base_groups):
             f"{vs['mean']:.2f} ± {vs['error']:.2f} sqrt(g d), {vs['mean'] / rule:.1f} times the "
             f"{rule:.2f} that the paper's own flow rule (beta = 0.147, h_stop = 6.3 d) gives. "
             f"{base_verdict(standard_speeds(base_groups))}.")
-    points = froude.get("points", [])
+    points = longest_runs(froude)
     tm = {n: b for n, b in theta_max_brackets(points).items() if b[1] is not None}
     out["theta_max"] = theta_max_text(tm, points)
     fits, spreads = froude.get("fits", {}), froude.get("spreads", {})

@@ -1,0 +1,29 @@
+"""campaigns/table_report.py's theta_max row on synthetic runs: each pour by
+its longest run, the bracket above the highest steady tilt."""
+import pathlib
+import sys
+import unittest
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "campaigns"))
+import table_report as tr  # noqa: E402
+
+
+def run(n, tilt, seed, state, time=1020.0):
+    return {"point": f"n{n}-t{tilt}-s{seed}-{time:g}", "settings": {"pile_count": n, "seed": seed},
+            "tilt_deg": float(tilt), "state": state, "simulated_time": time}
+
+
+class ThetaMax(unittest.TestCase):
+    def test_a_pour_counts_by_its_longest_run(self):
+        froude = {"points": [run(6000, 24, 1, "accelerating", 320.0)], "steady_runs": [run(6000, 24, 1, "steady")]}
+        self.assertEqual([r["state"] for r in tr.longest_runs(froude)], ["steady"])
+
+    def test_the_bracket_lies_above_the_highest_steady_tilt(self):
+        runs = [run(6000, 20, 3, "accelerating"), run(6000, 24, 1, "steady"), run(6000, 25, 1, "steady"),
+                run(6000, 25, 2, "accelerating"), run(6000, 26, 1, "accelerating"), run(2000, 24, 1, "steady")]
+        self.assertEqual(tr.theta_max_brackets(runs), {2000: (24.0, None), 6000: (25.0, 26.0)})
+        self.assertEqual(tr.mixed_tilts(runs), [(6000, 25.0)])
+
+
+if __name__ == "__main__":
+    unittest.main()
