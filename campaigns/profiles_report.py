@@ -714,8 +714,9 @@ def collapse_of(route_a):
             "chi2": float(np.sum(w * (a[:, 0] - mean) ** 2)) / (len(a) - 1)}
 
 
-def report(results_dir, figures, fit=None):
-    """`fit`: the flow line (eq. 7), for theta_r of route B's pile (Fig. 14)."""
+def report(results_dir, figures, fit=None, passes=None):
+    """`fit`: the flow line (eq. 7), for theta_r of route B's pile (Fig. 14);
+    `passes`: point -> stationarity verdict, for the steady stress ratios."""
     points = load_summaries(results_dir / "froude")
     a_points, b_points = routes(points)
     if not a_points and not b_points:
@@ -733,8 +734,9 @@ def report(results_dir, figures, fit=None):
     steady_points = [s for s in load_summaries(results_dir / "froude_steady") if s.get("profile")]
     steady_b = [s for s in steady_points if s["settings"]["pile_count"] == ROUTE_B_N]
     pours_b = [analyse(s) for s in steady_b]
-    route_a_steady = route_a_pours([analyse(s) for s in steady_points
-                                    if abs(s["tilt_deg"] - ROUTE_A_TILT) < 1e-6])
+    steady_records = [analyse(s) for s in steady_points]
+    route_a_steady = route_a_pours(steady_records)
+    steady_stress = stress_pours(steady_records, passes or {})
     route_b_steady = route_b_pours(pours_b, fit)
     if route_b_steady is not None:
         scaled_rheology_figure(pours_b, {t["tilt"]: t["above"] for t in route_b_steady["tilts"]},
@@ -755,10 +757,27 @@ def report(results_dir, figures, fit=None):
     said = f"route A {len(route_a)} piles, route B {len(route_b)} tilts"
     return section(route_a, route_b, collapse, lull_rows, settings, rheology_b,
                    route_b_pours_text(route_b_steady, len(steady_b)), route_a_pours_text(route_a_steady)), said, {"rows": table_rows(route_a, route_b, {s["point"]: s for s in points}, route_a_steady,
-                                                                        {s["point"]: s for s in steady_points})}
+                                                                        {s["point"]: s for s in steady_points},
+                                                                        steady_stress)}
 
 
-def table_rows(route_a, route_b, summaries, steady_a=(), steady_summaries=None):
+def stress_pours(records, passes):
+    """Per (N, tilt), the bulk stress ratio minus tan theta over the pours
+    whose run passes the stationarity test (`passes`: point -> verdict):
+    (n, tilt, (mean, error), records), the error the pours' spread (pour_mean)
+    or, for one pour, its own."""
+    groups = {}
+    for r in records:
+        if r["stress"] and passes.get(r["point"]):
+            groups.setdefault((r["n"], r["tilt"]), []).append(r)
+    out = []
+    for (n, tilt), rs in sorted(groups.items()):
+        mean, error = pour_mean([r["stress"]["mean_ratio"] - r["stress"]["tan"] for r in rs])
+        out.append((n, tilt, (mean, rs[0]["stress"]["error"] if len(rs) == 1 else error), rs))
+    return out
+
+
+def table_rows(route_a, route_b, summaries, steady_a=(), steady_summaries=None, steady_stress=()):
     """The side-by-side table's rows for the profile claims (`summaries`: by
     point name). With route A at steady state (route_a_pours, over
     `steady_summaries` by point name), its thick piles give the Bagnold and
@@ -782,7 +801,13 @@ def table_rows(route_a, route_b, summaries, steady_a=(), steady_summaries=None):
                         "froude (route A)", behind(thick), steady_claim=True))
     every = list({r["point"]: r for r in route_a + route_b}.values())
     steady = [r for r in every if r["state"] == "steady" and r["stress"]]
-    if steady:
+    if steady_stress:
+        rows.append(Row("bulk -sigma_xz / sigma_zz - tan theta, steady flows", "0",
+                        "; ".join(f"{m:+.4f} ± {e:.4f} (N = {n}, {t:g} deg, {len(rs)} pour{'' if len(rs) == 1 else 's'})"
+                                  for n, t, (m, e), rs in steady_stress) + " (flows that pass the stationarity test)",
+                        "froude_steady", behind([r for *_, rs in steady_stress for r in rs], steady_summaries),
+                        steady_claim=True))
+    elif steady:
         rows.append(Row("bulk -sigma_xz / sigma_zz - tan theta, steady flows", "0",
                         "; ".join(f"{r['stress']['mean_ratio'] - r['stress']['tan']:+.4f} ± {r['stress']['error']:.4f}"
                                   f" (N = {r['n']}, {r['tilt']:g} deg)" for r in steady),

@@ -57,7 +57,7 @@ def compute(results, figures):
     sections[froude_report.NAME], said, froude = froude_report.report(results, figures, fit, flow_points,
                                                                       onset_points, passes)
     print(f"report: flow rule: {said}")
-    sections[profiles_report.NAME], said, profiles = profiles_report.report(results, figures, fit)
+    sections[profiles_report.NAME], said, profiles = profiles_report.report(results, figures, fit, passes)
     print(f"report: profiles: {said}")
     sections[size_check_report.NAME], said, size_rows = size_check_report.report(results, figures)
     print(f"report: size check: {said}")

@@ -97,6 +97,21 @@ class RouteAPours(unittest.TestCase):
         self.assertIn("1.20 ± 0.02 (h = 21); 1.50 ± 0.01 (h = 38)", rows[0].ours)
         self.assertEqual(rows[0].source, "froude_steady (route A)")
 
+    def test_stress_ratios_pool_the_pours_that_pass_stationarity(self):
+        def rec(point, n, tilt, deviation):
+            tan = np.tan(np.radians(tilt))
+            return {"point": point, "n": n, "tilt": tilt, "stress": {"mean_ratio": tan + deviation, "tan": tan,
+                                                                     "error": 0.0002}}
+        records = [rec("a", 4500, 21.0, 0.001), rec("b", 4500, 21.0, 0.003), rec("c", 4500, 21.0, 0.5),
+                   rec("d", 6000, 22.0, -0.001)]
+        pooled = pr.stress_pours(records, {"a": True, "b": True, "c": False, "d": True})
+        (n0, t0, (m0, e0), rs0), (n1, t1, (m1, e1), rs1) = pooled
+        self.assertEqual((n0, t0, len(rs0)), (4500, 21.0, 2))      # c does not pass: left out
+        self.assertAlmostEqual(m0, 0.002)
+        self.assertAlmostEqual(e0, 0.001)                           # the two pours' standard error
+        self.assertAlmostEqual(m1, -0.001)
+        self.assertEqual(e1, 0.0002)                                # one pour: its own error
+
     def test_nothing_thick_at_24_deg(self):
         self.assertEqual(pr.route_a_pours([route_a_pour(2000, 9.5, 1.0, 1.0)]), [])
         self.assertIn("Not made", pr.route_a_pours_text([]))
