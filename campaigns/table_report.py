@@ -117,15 +117,21 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups):
                         "froude_steady" if long_8000 else "froude", tuple(at_8000), steady_claim=True))
     else:
         rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)", "not run yet", "froude"))
-    route_a = {s["settings"]["pile_count"]: s["state"] for s in at_24}
-    route_a.update({s["settings"]["pile_count"]: s["state"] for s in slab24})  # the stop tests start dense
+    # Per N, whether its pours flow at 24 deg: froude's and froude_steady's
+    # longest run of each pour, and the slab's stop tests (they start dense).
+    every_24 = [s for s in longest_runs(froude) if s["tilt_deg"] == 24.0] + list(slab24)
+    route_a = {}
+    for s in every_24:
+        route_a.setdefault(s["settings"]["pile_count"], []).append(s["state"] not in ("at_rest", "decelerating"))
     if route_a:
-        flowing = [n for n, state in sorted(route_a.items()) if state not in ("at_rest", "decelerating")]
-        resting = [n for n, state in sorted(route_a.items()) if state in ("at_rest", "decelerating")]
+        flowing = [n for n, flows in sorted(route_a.items()) if all(flows)]
+        resting = [n for n, flows in sorted(route_a.items()) if not any(flows)]
+        mixed = [n for n, flows in sorted(route_a.items()) if any(flows) and not all(flows)]
         rows.append(Row("route A: N flowing at 24 deg", "1000-8000 (N = 1000, h ~ 4.5 d, flows)",
                         f"flows: {', '.join(map(str, flowing)) or 'none'}; at rest: "
-                        f"{', '.join(map(str, resting)) or 'none'}", "bases (slab), froude",
-                        tuple(at_24) + tuple(slab24)))
+                        f"{', '.join(map(str, resting)) or 'none'}"
+                        + (f"; pours disagree: {', '.join(map(str, mixed))}" if mixed else ""),
+                        "bases (slab), froude, froude_steady", tuple(every_24)))
     runs = longest_runs(froude)
     tm = theta_max_brackets(runs)
     if tm:

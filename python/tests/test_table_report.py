@@ -25,5 +25,15 @@ class ThetaMax(unittest.TestCase):
         self.assertEqual(tr.mixed_tilts(runs), [(6000, 25.0)])
 
 
+class RouteA(unittest.TestCase):
+    def test_pours_that_disagree_are_named(self):
+        froude = {"points": [run(1000, 24, 1, "steady", 320.0)],
+                  "steady_runs": [run(2000, 24, 1, "steady"), run(2000, 24, 2, "decelerating"),
+                                  run(500, 24, 1, "at_rest")]}
+        rows = tr.rows_of(None, [], froude, [], {})
+        row = [r for r in rows if r.quantity == "route A: N flowing at 24 deg"][0]
+        self.assertEqual(row.ours, "flows: 1000; at rest: 500; pours disagree: 2000")
+
+
 if __name__ == "__main__":
     unittest.main()
