@@ -115,6 +115,7 @@ def cessations(points, figures):
     ceasing = [(c, cessation(c, v_ref)) for c in done]
     values = cessation_values(ceasing, v_ref)
     values["ends"] = " ".join(run_end_text(c) for c in done)
+    values.update(still_window=criteria.STILL_WINDOW, still_speed=criteria.STILL_SPEED)
     lowest = min(done, key=lambda c: c.tilt)
     # The paper's curves are 10 tau apart over its ~100 tau of stopping; ours
     # stops over hundreds of tau: at most about ten curves, as many as its.

@@ -154,5 +154,6 @@ def report(results, figures, fit=None):
     first = sweeps[0]
     values = {"rows": rows(sweeps), "findings": findings(sweeps, fit), "low": first.low, "top": first.top,
               "onset_level": criteria.ONSET_LEVEL, "sustained": criteria.ONSET_SUSTAINED,
-              "rest": first.s["rest_kinetic_energy"]}
+              "rest": first.s["rest_kinetic_energy"], "still_window": criteria.STILL_WINDOW,
+              "still_speed": criteria.STILL_SPEED}
     return {"template": NAME, "values": values}, f"{len(sweeps)} sweeps"
