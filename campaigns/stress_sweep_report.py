@@ -87,15 +87,21 @@ def rows(sweeps):
     return "\n".join(out)
 
 
-def findings(sweeps, fit=None):
-    """What each sweep shows; with `fit` (the flow line, eq. 7), its stop set beside theta_r at its height."""
+def findings(sweeps, fit=None, ramped=None):
+    """What each sweep shows; with `fit` (the flow line, eq. 7), its stop set
+    beside theta_r at its height; with `ramped` ({(N, seed): onset summary}),
+    its start beside the same pour's theta_m at another ramp rate."""
     out = []
     for w in sweeps:
         n = w.s["settings"]["pile_count"]
         if w.onset is None:
             out.append(f"- N = {n}: the pile did not start to flow on the way up to {w.top:g} deg.")
             continue
-        said = (f"- N = {n} (h = {w.s['height']:.1f} d): flow starts at {w.onset:.2f} deg on the way up and "
+        same = (ramped or {}).get((n, w.s["settings"].get("seed")))
+        theta_m = same["theta_m"].get(f"{criteria.ONSET_LEVEL:g}") if same else None
+        said = (f"- N = {n} (h = {w.s['height']:.1f} d): flow starts at {w.onset:.2f} deg on the way up"
+                + (f" (the same pour ramped at {same['ramp']['rate_deg_per_tau']:g} deg per tau, onset_flowed.toml: "
+                   f"{theta_m:.2f} deg)" if theta_m is not None else "") + " and "
                 + (f"stops at {w.stop:.2f} deg on the way down" if w.stop is not None
                    else f"still flows at {w.low:g} deg at the end of the way down")
                 + (f", {w.onset - w.stop:.2f} deg lower: the hysteresis of theta_m over theta_r" if w.stop is not None
@@ -152,7 +158,9 @@ def report(results, figures, fit=None):
     sweeps = sorted((Sweep(s) for s in summaries), key=lambda w: w.s["settings"]["pile_count"])
     figure(sweeps, figures / "stress_sweep.png")
     first = sweeps[0]
-    values = {"rows": rows(sweeps), "findings": findings(sweeps, fit), "low": first.low, "top": first.top,
+    ramped = {(s["settings"]["pile_count"], s["settings"].get("seed")): s
+              for s in load_summaries(results / "onset_flowed")}
+    values = {"rows": rows(sweeps), "findings": findings(sweeps, fit, ramped), "low": first.low, "top": first.top,
               "onset_level": criteria.ONSET_LEVEL, "sustained": criteria.ONSET_SUSTAINED,
               "rest": first.s["rest_kinetic_energy"], "still_window": criteria.STILL_WINDOW,
               "still_speed": criteria.STILL_SPEED}

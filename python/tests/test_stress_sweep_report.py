@@ -71,6 +71,10 @@ class StressSweepTest(unittest.TestCase):
         flat = SimpleNamespace(theta_1=19.5, theta_2=19.5 + 1e-9, length=7.0)  # theta_r = 19.5 deg at every height
         text = sw.findings([sw.Sweep(sweep_summary())], flat)
         self.assertIn("(our flow line's theta_r at h = 9.5 d: 19.50 deg, -0.50 deg)", text)
+        ramped = {(2000, 1): {"theta_m": {"0.001": 22.4}, "ramp": {"rate_deg_per_tau": 0.05}}}
+        text = sw.findings([sw.Sweep(sweep_summary())], None, ramped)
+        self.assertIn("flow starts at 22.00 deg on the way up (the same pour ramped at 0.05 deg per tau, "
+                      "onset_flowed.toml: 22.40 deg) and stops", text)
 
     def test_a_pile_that_never_starts_or_never_stops(self):
         self.assertIn("did not start to flow", sw.findings([sw.Sweep(sweep_summary(onset=40.0))]))
