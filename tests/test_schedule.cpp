@@ -206,6 +206,35 @@ TEST_F(Schedule, AHoldWithAStepAndAFlowStateHoldsAtWhicheverComesFirst) {
   EXPECT_EQ(records.back().command().hold().reached_flow_state(), v1::FLOW_STATE_AT_REST);
 }
 
+// At rest is also still (docs/measures.md): with a rest level no kinetic
+// energy reaches, a pile that stops is found at rest by its mean v_x over
+// the still window; with a still speed nothing reaches either, it is not.
+TEST_F(Schedule, AStillPileIsAtRestWhateverItsKineticEnergy) {
+  start_server();
+  v1::Request r = start_request(tiny_scene());
+  v1::Scene& scene = *r.mutable_start_run()->mutable_scene();
+  scene.set_tilt_deg(10.0);  // comes to rest
+  scene.mutable_flow_criteria()->set_rest_kinetic_energy(1e-30);
+  scene.mutable_flow_criteria()->set_still_window(1.0);
+  r.mutable_start_run()->set_hold_at_start(true);
+  const std::string still = start(r);
+  call_ok(at(hold(still, 2'000'000, v1::FLOW_STATE_AT_REST), 0));
+  ASSERT_TRUE(held_at_flow_state(still));
+  const v1::RunInfo held = info(still);
+  EXPECT_EQ(held.flow_state(), v1::FLOW_STATE_AT_REST);
+  EXPECT_LT(held.step(), 2'000'000);
+  // The still window must have filled first: 1 tau of trace samples.
+  EXPECT_GE(static_cast<double>(held.step()) * held.scene().time_step(), 1.0);
+  call_ok(at(stop(still), held.step()));
+  // Nothing is still below 1e-30 sqrt(g d): held at the limit instead.
+  scene.mutable_flow_criteria()->set_still_speed(1e-30);
+  const std::string never = start(r);
+  const std::int64_t limit = held.step() + 5000;
+  call_ok(at(hold(never, limit, v1::FLOW_STATE_AT_REST), 0));
+  ASSERT_TRUE(held_at(never, limit));
+  EXPECT_NE(info(never).flow_state(), v1::FLOW_STATE_AT_REST);
+}
+
 TEST_F(Schedule, AHoldUntilAFlowStateHoldsAtTheClassificationAndLogsItsStep) {
   start_server();
   v1::Request r = start_request(tiny_scene());
