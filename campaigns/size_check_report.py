@@ -11,6 +11,7 @@ from profiles_report import intermittency
 from report_common import Row, load_summaries, pyplot
 
 from chute.analysis import criteria
+from chute.analysis.flowline import rest_from
 
 NAME = "size_check"
 SMALL, BIG = 2000, 32000
@@ -35,12 +36,24 @@ def stress_fluctuation(s):
     return float(x.std() / x.mean()), float(np.std(parts, ddof=1) / 2.0)
 
 
+def came_to_rest(s):
+    """The time from which the run stays at rest by the service's criteria
+    (flowline.rest_from over its 0.5-tau trace), or None. A pile that stops
+    inside the averaging window has a window state of decelerating."""
+    tr = s["trace"]
+    return rest_from(tr["start_time"], tr["kinetic_energy_per_particle"], tr["mean_velocity_x"],
+                     s.get("rest_kinetic_energy", criteria.REST_KINETIC_ENERGY))
+
+
 def point_row(s):
-    """One run's numbers: kinetic energy statistics (intermittency) and the stress's fluctuation."""
+    """One run's numbers: kinetic energy statistics (intermittency) and the stress's fluctuation;
+    its state is at_rest when it came to rest within the run, else its window's flow state."""
     ke = intermittency(s)
     stress = stress_fluctuation(s)
+    rest = came_to_rest(s)
     return {"point": s["point"], "n": s["settings"]["pile_count"], "tilt": s["tilt_deg"], "seed": s["settings"]["seed"],
-            "h": s["height"]["mean"], "state": s["state"], "summary": s,
+            "h": s["height"]["mean"], "state": "at_rest" if rest is not None else s["state"], "rest_from": rest,
+            "summary": s,
             "fluctuation": ke["fluctuation"], "fluctuation_error": ke["fluctuation_error"],
             "stress": stress[0] if stress else None, "stress_error": stress[1] if stress else None}
 
@@ -107,10 +120,12 @@ def verdict(e):
     resting = {n: sum(r["state"] == "at_rest" for r in rs) for n, rs in ((SMALL, e["small"]), (BIG, e["big"]))}
     pours = {SMALL: len(e["small"]), BIG: len(e["big"])}
     if resting[SMALL] == pours[SMALL] and resting[BIG] == pours[BIG]:
-        return (f"- {e['tilt']:g} deg: both systems come to rest within the window (every pour at rest), so their "
+        return (f"- {e['tilt']:g} deg: both systems come to rest within the run (every pour; at rest from "
+                + ", ".join(f"{r['rest_from']:.0f}" for r in e["small"]) + f" tau at N = {SMALL}, "
+                + ", ".join(f"{r['rest_from']:.0f}" for r in e["big"]) + f" tau at N = {BIG}), so their "
                 "fluctuations are those of the last bursts before rest and of a static pile; neither flows.")
     if resting[SMALL] or resting[BIG]:
-        counts = "; ".join(f"N = {n}: {resting[n]} of {pours[n]} pours at rest "
+        counts = "; ".join(f"N = {n}: {resting[n]} of {pours[n]} pours come to rest "
                            f"({states_text(e['small'] if n == SMALL else e['big'])})" for n in (SMALL, BIG))
         moves = ("the size moves this tilt's verdict" if {resting[SMALL] / pours[SMALL], resting[BIG] / pours[BIG]}
                  == {0.0, 1.0} else "the verdict here hangs on the pour")

@@ -29,7 +29,7 @@ def summary(n, tilt, seed, fluctuation, stress_fluctuation, state="steady", mean
     return {"point": f"n{n}-t{tilt}-s{seed}", "settings": {"pile_count": n, "seed": seed}, "tilt_deg": float(tilt),
             "state": state, "height": {"mean": 9.5}, "window": [106.0, 320.0],
             "trace": {"block": 0.5, "start_time": t.tolist(), "kinetic_energy_per_particle": ke.tolist(),
-                      "mean_velocity_x": [0.0] * t.size},
+                      "mean_velocity_x": [0.0 if state == "at_rest" else 1.0] * t.size},
             "bulk_stress": {"end_time": ends.tolist(), "shear": (2.0 * (1.0 + stress_fluctuation * wave)).tolist(),
                             "normal": [5.0] * ends.size}}
 
@@ -75,14 +75,23 @@ class SizeCheckTest(unittest.TestCase):
     def test_rest_and_a_size_that_moves_the_verdict(self):
         pours = [summary(2000, 21, seed, 3.0, 0.0, state="at_rest", mean=1e-5) for seed in (1, 2)]
         values = self.section(pours + [summary(32000, 21, 1, 0.6, 0.02, state="avalanching")])["values"]
-        self.assertIn("N = 2000: 2 of 2 pours at rest (at_rest); N = 32000: 0 of 1 pours at rest (avalanching): "
+        self.assertIn("N = 2000: 2 of 2 pours come to rest (at_rest); N = 32000: 0 of 1 pours come to rest (avalanching): "
                       "the size moves this tilt's verdict", values["verdicts"])
         mixed = pours + [summary(2000, 21, 3, 0.6, 0.02, state="decelerating")]
         values = self.section(mixed + [summary(32000, 21, 1, 3.0, 0.0, state="at_rest", mean=1e-5)])["values"]
-        self.assertIn("N = 2000: 2 of 3 pours at rest (at_rest, decelerating); N = 32000: 1 of 1 pours at rest "
+        self.assertIn("N = 2000: 2 of 3 pours come to rest (at_rest, decelerating); N = 32000: 1 of 1 pours come to rest "
                       "(at_rest): the verdict here hangs on the pour", values["verdicts"])
         values = self.section(pours + [summary(32000, 21, 1, 3.0, 0.0, state="at_rest", mean=1e-5)])["values"]
         self.assertIn("both systems come to rest", values["verdicts"])
+
+    def test_a_pour_that_stops_inside_its_window_counts_as_at_rest(self):
+        s = summary(2000, 21, 1, 0.6, 0.02, state="decelerating")
+        t = np.array(s["trace"]["start_time"])
+        s["trace"]["kinetic_energy_per_particle"] = np.where(t < 150.0, 0.1, 1e-7).tolist()
+        s["trace"]["mean_velocity_x"] = np.where(t < 150.0, 0.5, 0.0).tolist()
+        row = sc.point_row(s)
+        self.assertEqual((row["state"], row["rest_from"]), ("at_rest", 150.0))
+        self.assertEqual(sc.point_row(summary(2000, 21, 1, 0.6, 0.02, state="decelerating"))["state"], "decelerating")
 
     def test_nothing_run(self):
         with tempfile.TemporaryDirectory() as tmp:
