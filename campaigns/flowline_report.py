@@ -89,13 +89,14 @@ def settle(p):
     return p
 
 
-def lowering_points(results):
-    # A lowering held longer at its marginal tilts (campaigns/flowline_held.toml:
-    # the same pour) stands in for flowline.toml's at its N.
-    held = {s["settings"]["pile_count"]: s for s in load_summaries(results / "flowline_held")}
+def lowering_pours(results):
+    """Every lowering, one FlowPoint per pour: {N: [the first pour's, the others' by seed]}.
+    A lowering held longer at its marginal tilts (campaigns/flowline_held.toml:
+    the same pour) stands in for that pour's flowline.toml run."""
+    held = {(s["settings"]["pile_count"], s["settings"]["seed"]): s for s in load_summaries(results / "flowline_held")}
     out = {}
-    for s in load_summaries(results / "flowline"):
-        h = held.get(s["settings"]["pile_count"])
+    for s in sorted(load_summaries(results / "flowline"), key=lambda s: s["settings"]["seed"]):
+        h = held.get((s["settings"]["pile_count"], s["settings"]["seed"]))
         replaced = []
         if h is not None:
             after = {seg["tilt"]: seg for seg in h["segments"]}
@@ -108,8 +109,14 @@ def lowering_points(results):
         runs = [(seg["tilt"], seg["height"], segment_verdict(seg)) for seg in s["segments"]]
         p = FlowPoint(s["settings"]["pile_count"], "lowering", runs=runs, seeds={s["settings"]["seed"]},
                       held=replaced)
-        out[p.n] = settle(p)
+        out.setdefault(p.n, []).append(settle(p))
     return out
+
+
+def lowering_points(results):
+    """The first pour's lowering of each N (the one the stop tests are weighed
+    against); the others are lowering_pours'."""
+    return {n: pours[0] for n, pours in lowering_pours(results).items()}
 
 
 def stop_test_points(results):
@@ -266,7 +273,7 @@ def figure(lowering, stops, chosen, fit, path):
     ax.set_xlim(17, 31)
     ax.set_ylim(0, 48)  # room for the legend above the thickest pile
     ax.legend(fontsize=7, loc="upper right")
-    ax.set_title("Flow line on the slab base (preset fast, seed 1)", fontsize=9)
+    ax.set_title("Flow line on the slab base (preset fast, the first pour of each height)", fontsize=9)
     save_figure(fig, path)
 
 
@@ -288,31 +295,51 @@ def error_basis(points):
     pour-to-pour spread is in it (more than one seed at some height)."""
     widths = sorted({p.bracket.flowing - p.bracket.stopped for p in points})
     width = f"{widths[0]:g}" if widths[0] == widths[-1] else f"{widths[0]:g} to {widths[-1]:g}"
-    seeds = max(len(p.seeds) for p in points)
+    per_height = {}
+    for p in points:
+        per_height.setdefault(p.n, set()).update(p.seeds)
+    seeds = max(len(v) for v in per_height.values())
     if seeds <= 1:
         return (f"One seed per height: the brackets' width ({width} deg) is the only error in the fit, so the "
                 "intervals do not hold the pour-to-pour spread.")
-    return (f"Up to {seeds} seeds per height: the brackets' width ({width} deg) and the spread of the pours "
-            "at the same height are in the fit's error.")
+    return (f"Up to {seeds} seeds per height (each pour's lowering a point of the fit): the brackets' width "
+            f"({width} deg) and the spread of the pours at the same height are in the fit's error (its chi^2). "
+            "The marginal verdicts below are the first pour's; the other pours' are not flipped.")
 
 
-def section(lowering, stops, chosen, fit, problems, flips):
+def more_pours(chosen, pours):
+    """The other pours' lowerings of the heights whose lowering is chosen:
+    each is a point of the fit as well (their spread enters the fit)."""
+    return [q for p in chosen if p.source == "lowering" for q in pours.get(p.n, [])[1:]]
+
+
+def pours_text(lo, others):
+    """A lowering's bracket, and its other pours' by seed."""
+    return bracket_text(lo) + "".join(f"; seed {min(q.seeds)}: {bracket_text(q)}" for q in others)
+
+
+def section(lowering, stops, chosen, fit, problems, flips, pours=None):
     """The section's template and its values."""
     st = next(iter(load_settings_cache.values()), {}) if load_settings_cache else {}
+    pours = pours or {}
     rows = []
     for p in chosen:
         lo, sp = lowering.get(p.n), stops.get(p.n)
+        others = pours.get(p.n, [])[1:]
         h = p.height
         if h is None or p.bracket is None:
-            rows.append([p.n, "-" if h is None else f"{h:.2f}", bracket_text(lo), bracket_text(sp), "none", "-", "-"])
+            rows.append([p.n, "-" if h is None else f"{h:.2f}", pours_text(lo, others), bracket_text(sp), "none", "-",
+                         "-"])
             continue
         paper = float(theta_r(h, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
         diff = p.bracket.middle - paper
-        rows.append([p.n, f"{h:.2f}", bracket_text(lo), bracket_text(sp), p.source, f"{paper:.1f}",
+        rows.append([p.n, f"{h:.2f}", pours_text(lo, others), bracket_text(sp), p.source, f"{paper:.1f}",
                      f"{diff:+.1f} deg ({diff / p.bracket.error:+.0f} sigma)"])
     verdicts = sum(len(p.runs) for p in list(lowering.values()) + list(stops.values()))
+    seeds = sorted({seed for ps in pours.values() for q in ps for seed in q.seeds}) or [st.get("seed")]
     values = {"base": st.get("base"), "length_x": st.get("length_x"), "length_y": st.get("length_y"),
-              "accuracy": st.get("accuracy"), "time_step": st.get("time_step"), "seed": st.get("seed"),
+              "accuracy": st.get("accuracy"), "time_step": st.get("time_step"),
+              "seed": ("seed " if len(seeds) == 1 else "seeds ") + ", ".join(map(str, seeds)),
               "rest": criteria.REST_KINETIC_ENERGY, "min_rest": criteria.MIN_REST,
               "trend_percent": 100 * criteria.TREND, "factor": criteria.MARGINAL_FACTOR,
               "trend_z": criteria.TREND_Z, "rows": rows, "marginal": marginal_text(flips, verdicts), "held": held_text(lowering, stops),
@@ -328,8 +355,9 @@ def section(lowering, stops, chosen, fit, problems, flips):
     values["paper_h_stop_24"] = float(h_stop(24.0, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
     values["h_stop_24"] = (f"{hs:.2f} ± {hs_err:.2f}" if fit.theta_2 > 24.0 else
                            "0: the fitted theta_2 is below 24 deg")
-    values.update({"heights": len(usable(chosen)), "chi2_per_dof": fit.chi2_per_dof,
-                   "error_basis": error_basis(usable(chosen)),
+    fitted = usable(chosen + more_pours(chosen, pours))
+    values.update({"heights": len(usable(chosen)), "points": len(fitted), "chi2_per_dof": fit.chi2_per_dof,
+                   "error_basis": error_basis(fitted),
                    "not_used": " Not used: " + "; ".join(problems) + "." if problems else ""})
     return {"template": NAME, "values": values}
 
@@ -341,10 +369,11 @@ def report(results, figures):
     """(markdown, what it says in one line, the fit) from the flow-line summaries."""
     for s in load_summaries(results / "flowline")[:1]:
         load_settings_cache["flowline"] = s["settings"]
-    lowering, stops = lowering_points(results), stop_test_points(results)
+    pours = lowering_pours(results)
+    lowering, stops = {n: ps[0] for n, ps in pours.items()}, stop_test_points(results)
     chosen = chosen_points(lowering, stops)
-    fit, problems = flow_line_fit(chosen)
+    fit, problems = flow_line_fit(chosen + more_pours(chosen, pours))
     flips = marginal_flips(lowering, stops)
     figure(lowering, stops, chosen, fit, figures / "flowline.png")
-    return section(lowering, stops, chosen, fit, problems, flips), \
+    return section(lowering, stops, chosen, fit, problems, flips, pours), \
         f"{len(chosen)} heights, {len(usable(chosen))} usable", fit, chosen

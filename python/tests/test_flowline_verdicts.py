@@ -2,8 +2,10 @@
 a point's bracket and height follow its verdicts' calls, a marginal
 verdict's flip refits the line on copies (the points themselves are left as
 they were), and a held stop test stands in for its 300-tau run."""
+import json
 import pathlib
 import sys
+import tempfile
 import unittest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
@@ -74,3 +76,30 @@ class FlowLineVerdicts(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+def lowering_summary(n, seed, stop_below, height=10.0):
+    """A lowering from 26 deg, 1 deg a segment: flowing down to stop_below + 1, at rest from stop_below on."""
+    segments = [{"tilt": float(t), "height": height, "kinetic_end": 0.01 * REST if t <= stop_below else 100 * REST,
+                 "stopped": t <= stop_below} for t in range(26, 17, -1)]
+    return {"point": f"thick-n{n}-s{seed}", "settings": {"pile_count": n, "seed": seed}, "segments": segments}
+
+
+class LoweringPours(unittest.TestCase):
+    def test_each_pour_is_a_point_and_a_held_run_stands_in_for_its_own_pour_only(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            for folder in ("flowline", "flowline_held"):
+                (root / folder).mkdir()
+            for seed, stop in ((1, 19), (2, 18), (3, 19)):
+                (root / "flowline" / f"thick-n7000-s{seed}.json").write_text(json.dumps(lowering_summary(7000, seed, stop)))
+            # The held run of seed 1's pour stops one degree higher.
+            (root / "flowline_held" / "held-n7000.json").write_text(json.dumps(lowering_summary(7000, 1, 20)))
+            pours = fr.lowering_pours(root)
+        self.assertEqual([min(p.seeds) for p in pours[7000]], [1, 2, 3])
+        self.assertEqual([str(p.bracket) for p in pours[7000]], ["(20, 21] deg", "(18, 19] deg", "(19, 20] deg"])
+        chosen = [pours[7000][0]]
+        self.assertEqual(fr.more_pours(chosen, pours), pours[7000][1:])
+        self.assertEqual(fr.pours_text(pours[7000][0], pours[7000][1:]), "(20, 21]; seed 2: (18, 19]; seed 3: (19, 20]")
+        self.assertIn("Up to 3 seeds per height", fr.error_basis(pours[7000]))
+        self.assertIn("One seed per height", fr.error_basis(chosen))
