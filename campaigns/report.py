@@ -76,7 +76,8 @@ def compute(results, figures):
     # The summaries behind the flow line: the lowerings and the stop tests.
     flow_summaries = load_summaries(results / "flowline") + load_summaries(results / "stops")
     sections[table_report.NAME], _ = table_report.report(fit, flow_summaries, froude, onset_points, base_groups,
-                                                         stationarity, profiles["rows"] + size_rows + longbase.get("rows", []))
+                                                         stationarity, profiles["rows"] + size_rows + longbase.get("rows", []),
+                                                         load_summaries(results / "seeds"))
     return {name: sections[name] for name in ORDER}
 
 

@@ -58,7 +58,8 @@ def mixed_tilts(points):
     return sorted(k for k, v in states.items() if {"steady", "accelerating"} <= v)
 
 
-def rows_of(fit, flow_summaries, froude, onset_points, base_groups):
+def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=()):
+    """`slab_pours`: the slab's stop tests at 24 deg of other seeds (campaigns/seeds.toml)."""
     rows = [_fit_row("theta_1 [deg]", "19.6", fit, 0, "deg", flow_summaries),
             _fit_row("theta_2 [deg]", "28.5", fit, 1, "deg", flow_summaries),
             _fit_row("l [d]", "8.5", fit, 2, "d", flow_summaries)]
@@ -75,10 +76,19 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups):
     slab24 = base_groups.get("slab", {}).get(24.0, [])
     paper_hs = "6.3 (eq. 7 at 24 deg)"
     if slab24:
-        low, high, ok = h_stop_bracket(slab24)
+        by_seed = {}
+        for s in list(slab24) + [p for p in slab_pours if p["tilt_deg"] == 24.0]:
+            by_seed.setdefault(s["settings"]["seed"], []).append(s)
+        brackets = [h_stop_bracket(pts) for _, pts in sorted(by_seed.items())]
+        low, high, ok = brackets[0]
         hi = "inf" if math.isinf(high) else f"{high:.2f}"
-        rows.append(Row("h_stop(24 deg) [d]", paper_hs, f"({low:.2f}, {hi}] (bracket{'' if ok else ', not monotonic'})",
-                        "bases (slab)", tuple(slab24)))
+        ours = f"({low:.2f}, {hi}] (bracket{'' if ok else ', not monotonic'})"
+        if len(brackets) > 1:
+            lows, highs = [b[0] for b in brackets], [b[1] for b in brackets]
+            ours = (f"({min(lows):.2f}-{max(lows):.2f}, {min(highs):.2f}-{max(highs):.2f}] over {len(brackets)} "
+                    f"pours (the brackets' ends from pour to pour; seed {min(by_seed)}: {ours})")
+        rows.append(Row("h_stop(24 deg) [d]", paper_hs, ours, "bases (slab), seeds",
+                        tuple(s for pts in by_seed.values() for s in pts)))
     elif fit is not None:
         rows.append(Row("h_stop(24 deg) [d]", paper_hs, f"{float(fit.h_stop(24.0)):.2f} (eq. 7 fit)", "flowline",
                         tuple(flow_summaries)))
@@ -242,11 +252,11 @@ def conclusions(fit, froude, base_groups):
     return out
 
 
-def report(fit, flow_summaries, froude, onset_points, base_groups, stationarity_rows, extra_rows=()):
+def report(fit, flow_summaries, froude, onset_points, base_groups, stationarity_rows, extra_rows=(), slab_pours=()):
     """extra_rows: Rows that other sections make of their own results;
     stationarity_rows: the stationarity section's, one per tested point."""
     verdicts = {r["point"]: passes(r) for r in stationarity_rows if r["state"] != "at_rest"}
     rows = [[r.quantity, r.paper, r.ours, pours_text(r.points), settings_text(r.points),
              stationarity_text(r, verdicts), r.source]
-            for r in rows_of(fit, flow_summaries, froude, onset_points, base_groups) + list(extra_rows)]
+            for r in rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours) + list(extra_rows)]
     return {"template": NAME, "values": {"rows": rows, **conclusions(fit, froude, base_groups)}}, "table"

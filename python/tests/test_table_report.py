@@ -35,5 +35,25 @@ class RouteA(unittest.TestCase):
         self.assertEqual(row.ours, "flows: 1000; at rest: 500; pours disagree: 2000")
 
 
+def stop_test(n, seed, h, rests):
+    return {"point": f"slab-t24-n{n}-s{seed}", "settings": {"pile_count": n, "seed": seed}, "tilt_deg": 24.0,
+            "height": {"mean": h}, "kinetic_energy": {"mean": 1e-8 if rests else 0.5, "error": 1e-9},
+            "state": "at_rest" if rests else "steady"}
+
+
+class HStop(unittest.TestCase):
+    def test_the_bracket_over_pours(self):
+        slab = [stop_test(500, 1, 2.7, True), stop_test(700, 1, 3.7, True), stop_test(1000, 1, 5.1, False)]
+        pours = [stop_test(700, 2, 3.6, True), stop_test(1000, 2, 5.0, False), dict(stop_test(700, 2, 3.6, True),
+                                                                                   tilt_deg=22.0)]
+        row = [r for r in tr.rows_of(None, [], {}, [], {"slab": {24.0: slab}}, pours)
+               if r.quantity == "h_stop(24 deg) [d]"][0]
+        self.assertEqual(row.ours, "(3.60-3.70, 5.00-5.10] over 2 pours (the brackets' ends from pour to pour; "
+                                   "seed 1: (3.70, 5.10] (bracket))")
+        self.assertEqual(len(row.points), 5)  # the 22-deg test is not a 24-deg pour
+        alone = [r for r in tr.rows_of(None, [], {}, [], {"slab": {24.0: slab}}) if r.quantity == "h_stop(24 deg) [d]"]
+        self.assertEqual(alone[0].ours, "(3.70, 5.10] (bracket)")
+
+
 if __name__ == "__main__":
     unittest.main()
