@@ -12,6 +12,8 @@ T_x and sigma_xz against the strain rate over 0.1 h-0.9 h (eq. 8 and
 Bagnold's rheology both say 2). The intermittency near theta_r is read
 from the kinetic-energy traces in 0.5-tau means over the same window.
 """
+from types import SimpleNamespace
+
 import numpy as np
 from report_common import Row, as_array, load_summaries, pyplot, save_figure
 
@@ -20,6 +22,7 @@ from scipy import stats
 from chute.analysis import criteria
 from chute.analysis.flowline import theta_r
 from chute.analysis.profiles import bulk_bins, bulk_constancy, fit_bagnold, fit_power_law, linearity
+from chute.analysis.stats import combine
 
 NAME = "profiles"
 ROUTE_A_TILT = 24.0
@@ -537,16 +540,13 @@ def route_b_rheology_text(rb):
     return text
 
 
-def pour_mean(values):
-    """(mean, standard error of the pours' spread; NaN for one pour) of `values`, or None when empty."""
-    v = np.asarray(values, dtype=float)
-    if not v.size:
+def pour_mean(estimates):
+    """Independent pours' (value, error) combined as every pooled number is
+    (chute.analysis.stats.combine: their mean, with the larger of the
+    propagated error and the pours' scatter), or None when there are none."""
+    if not estimates:
         return None
-    if v.size == 1:
-        return float(v[0]), float("nan")
-    spread = float(v.std(ddof=1))
-    # Pours that agree to rounding have no spread to count sigmas by.
-    return float(v.mean()), spread / np.sqrt(v.size) if spread > 1e-12 * abs(float(v.mean())) else 0.0
+    return combine([SimpleNamespace(mean=m, error=e) for m, e in estimates])
 
 
 def route_a_pours(pours):
@@ -559,8 +559,9 @@ def route_a_pours(pours):
             groups.setdefault(r["n"], []).append(r)
     return [{"n": n, "h": float(np.mean([r["h"] for r in rs])), "pours": len(rs), "records": rs,
              "states": sorted({r["state"] for r in rs}),
-             "alpha": pour_mean([r["bagnold"].alpha for r in rs if r["bagnold"]]),
-             "p": pour_mean([r["tx_exponent"].exponent for r in rs if r["tx_exponent"]])}
+             "alpha": pour_mean([(r["bagnold"].alpha, r["bagnold"].alpha_error) for r in rs if r["bagnold"]]),
+             "p": pour_mean([(r["tx_exponent"].exponent, r["tx_exponent"].exponent_error)
+                             for r in rs if r["tx_exponent"]])}
             for n, rs in sorted(groups.items())]
 
 
@@ -581,9 +582,9 @@ def route_a_pours_text(ra):
     reach = [g for g in ra if g["alpha"] and g["alpha"][1] > 0
              and abs(g["alpha"][0] - 1.5) <= criteria.AGREEMENT_SIGMAS * g["alpha"][1]]
     said = (("alpha grows with h" if grows else "alpha does not grow steadily with h")
-            + (f"; it is 3/2 within {criteria.AGREEMENT_SIGMAS:g} sigma of the pours' spread at "
+            + (f"; it is 3/2 within {criteria.AGREEMENT_SIGMAS:g} sigma of the pooled error at "
                + ", ".join(f"h = {g['h']:.0f} d" for g in reach) if reach
-               else f"; it is 3/2 within {criteria.AGREEMENT_SIGMAS:g} sigma of the pours' spread at no height"))
+               else f"; it is 3/2 within {criteria.AGREEMENT_SIGMAS:g} sigma of the pooled error at no height"))
     return ("| N | h [d] | pours | states | Bagnold alpha (paper: 3/2) | p of T_x ~ strain rate^p (paper: 2) |\n"
             "|---:|---:|---:|---|---:|---:|\n" + rows + "\n\n" + said[0].upper() + said[1:] + ".")
 
@@ -732,9 +733,8 @@ def report(results_dir, figures, fit=None, passes=None):
         scaled_rheology_figure(route_b, {c["tilt"]: c["above"] for c in rheology_b["curves"]}, rheology_b["reference"],
                                f"route B, N = {ROUTE_B_N} (Fig. 14)", figures / "route_b_rheology.png")
     steady_points = [s for s in load_summaries(results_dir / "froude_steady") if s.get("profile")]
-    steady_b = [s for s in steady_points if s["settings"]["pile_count"] == ROUTE_B_N]
-    pours_b = [analyse(s) for s in steady_b]
     steady_records = [analyse(s) for s in steady_points]
+    pours_b = [r for r in steady_records if r["n"] == ROUTE_B_N]
     route_a_steady = route_a_pours(steady_records)
     steady_stress = stress_pours(steady_records, passes or {})
     route_b_steady = route_b_pours(pours_b, fit)
@@ -755,25 +755,25 @@ def report(results_dir, figures, fit=None, passes=None):
         kinetic_figure(near, figures / "intermittency.png")
     settings = (a_points or b_points)[0]["settings"]
     said = f"route A {len(route_a)} piles, route B {len(route_b)} tilts"
+    rows = table_rows(route_a, route_b, {s["point"]: s for s in points}, route_a_steady,
+                      {s["point"]: s for s in steady_points}, steady_stress)
     return section(route_a, route_b, collapse, lull_rows, settings, rheology_b,
-                   route_b_pours_text(route_b_steady, len(steady_b)), route_a_pours_text(route_a_steady)), said, {"rows": table_rows(route_a, route_b, {s["point"]: s for s in points}, route_a_steady,
-                                                                        {s["point"]: s for s in steady_points},
-                                                                        steady_stress)}
+                   route_b_pours_text(route_b_steady, len(pours_b)), route_a_pours_text(route_a_steady)), said, \
+        {"rows": rows}
 
 
 def stress_pours(records, passes):
     """Per (N, tilt), the bulk stress ratio minus tan theta over the pours
     whose run passes the stationarity test (`passes`: point -> verdict):
-    (n, tilt, (mean, error), records), the error the pours' spread (pour_mean)
-    or, for one pour, its own."""
+    (n, tilt, (mean, error), records), combined by pour_mean."""
     groups = {}
     for r in records:
         if r["stress"] and passes.get(r["point"]):
             groups.setdefault((r["n"], r["tilt"]), []).append(r)
     out = []
     for (n, tilt), rs in sorted(groups.items()):
-        mean, error = pour_mean([r["stress"]["mean_ratio"] - r["stress"]["tan"] for r in rs])
-        out.append((n, tilt, (mean, rs[0]["stress"]["error"] if len(rs) == 1 else error), rs))
+        out.append((n, tilt, pour_mean([(r["stress"]["mean_ratio"] - r["stress"]["tan"], r["stress"]["error"])
+                                        for r in rs]), rs))
     return out
 
 
@@ -792,7 +792,7 @@ def table_rows(route_a, route_b, summaries, steady_a=(), steady_summaries=None, 
     if with_alpha:
         rows.append(Row("Bagnold exponent alpha, thick piles at 24 deg", "3/2",
                         "; ".join(f"{g['alpha'][0]:.2f} ± {g['alpha'][1]:.2f} (h = {g['h']:.0f})" for g in with_alpha)
-                        + " (mean of the pours, error of their spread)", "froude_steady (route A)",
+                        + " (the pours pooled: their mean, the larger of the propagated error and their scatter)", "froude_steady (route A)",
                         behind([r for g in with_alpha for r in g["records"]], steady_summaries), steady_claim=True))
     elif thick:
         rows.append(Row("Bagnold exponent alpha, thick piles at 24 deg", "3/2",
@@ -817,7 +817,7 @@ def table_rows(route_a, route_b, summaries, steady_a=(), steady_summaries=None, 
     if with_p:
         rows.append(Row(f"p of T_x ~ strain rate^p, h >= {THICK:g} d", "2",
                         "; ".join(f"{g['p'][0]:.2f} ± {g['p'][1]:.2f} (h = {g['h']:.0f})" for g in with_p)
-                        + " (at 24 deg, mean of the pours, error of their spread)", "froude_steady (route A)",
+                        + " (at 24 deg, the pours pooled: their mean, the larger of the propagated error and their scatter)", "froude_steady (route A)",
                         behind([r for g in with_p for r in g["records"]], steady_summaries), steady_claim=True))
     elif tx:
         rows.append(Row(f"p of T_x ~ strain rate^p, h >= {THICK:g} d", "2",

@@ -6,12 +6,15 @@ shear stress over each run's averaging window. An ordinary flow's relative
 fluctuations shrink as 1 / sqrt(N) (4 times from the small system to the
 big one); avalanche-like flow keeps fluctuations of order one (the flow
 state's avalanche criterion) at any size. Made by campaigns/report.py."""
+from types import SimpleNamespace
+
 import numpy as np
 from profiles_report import intermittency
 from report_common import Row, load_summaries, pyplot
 
 from chute.analysis import criteria
 from chute.analysis.flowline import rest_from
+from chute.analysis.stats import combine
 
 NAME = "size_check"
 SMALL, BIG = 2000, 32000
@@ -59,15 +62,13 @@ def point_row(s):
 
 
 def combined(rows, key):
-    """(mean, error) of rows' `key` over the pours of one system: the spread
-    between pours (standard error of their mean) for several, the one
-    pour's own error (`key`_error) for one."""
-    values, errors = [r[key] for r in rows], [r[key + "_error"] for r in rows]
-    if not values or any(v is None for v in values):
+    """(mean, error) of rows' `key` over the pours of one system, pooled as
+    every pooled number is (chute.analysis.stats.combine: the larger of the
+    propagated error, from `key`_error, and the pours' scatter); None when a
+    pour lacks it."""
+    if not rows or any(r[key] is None for r in rows):
         return None
-    if len(values) == 1:
-        return values[0], errors[0]
-    return float(np.mean(values)), float(np.std(values, ddof=1) / np.sqrt(len(values)))
+    return combine([SimpleNamespace(mean=r[key], error=r[key + "_error"]) for r in rows])
 
 
 def ratio(small, big):

@@ -77,7 +77,8 @@ FLAT = SimpleNamespace(theta_1=19.5, theta_2=19.5 + 1e-9, length=7.0)  # theta_r
 
 def route_a_pour(n, h, alpha, p, state="steady", seed=1):
     return {"point": f"n{n}-t24-s{seed}", "n": n, "h": h, "tilt": 24.0, "state": state,
-            "bagnold": SimpleNamespace(alpha=alpha, alpha_error=0.01), "tx_exponent": SimpleNamespace(exponent=p)}
+            "bagnold": SimpleNamespace(alpha=alpha, alpha_error=0.01),
+            "tx_exponent": SimpleNamespace(exponent=p, exponent_error=0.01)}
 
 
 class RouteAPours(unittest.TestCase):
@@ -88,10 +89,11 @@ class RouteAPours(unittest.TestCase):
         ra = pr.route_a_pours(pours)
         self.assertEqual([g["n"] for g in ra], [4500, 8000])
         self.assertAlmostEqual(ra[0]["alpha"][0], 1.2)
-        self.assertAlmostEqual(ra[0]["alpha"][1], 0.03 / np.sqrt(3.0))   # the pours' standard error
+        self.assertAlmostEqual(ra[0]["alpha"][1], 0.03 / np.sqrt(3.0))   # the pours' scatter, above the propagated 0.006
         text = pr.route_a_pours_text(ra)
-        self.assertIn("| 4500 | 21.0 | 3 | steady | 1.200 ± 0.017 (-17.3 sigma) | 1.850 ± 0.000 |", text)
-        self.assertIn("Alpha grows with h; it is 3/2 within 2 sigma of the pours' spread at h = 38 d.", text)
+        # Pours that agree keep their propagated error (0.01 / sqrt(3)), as stats.combine pools them.
+        self.assertIn("| 4500 | 21.0 | 3 | steady | 1.200 ± 0.017 (-17.3 sigma) | 1.850 ± 0.006 (-26.0 sigma) |", text)
+        self.assertIn("Alpha grows with h; it is 3/2 within 2 sigma of the pooled error at h = 38 d.", text)
         rows = pr.table_rows([], [], {}, ra, {p["point"]: {"settings": {"pile_count": p["n"], "seed": p["point"][-1]},
                                                             "tilt_deg": 24.0} for p in pours})
         self.assertIn("1.20 ± 0.02 (h = 21); 1.50 ± 0.01 (h = 38)", rows[0].ours)
