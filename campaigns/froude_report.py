@@ -48,18 +48,23 @@ def froude_of(s, kind):
 POOLED = ("height", "surface_velocity", "mean_velocity", "bulk_volume_fraction")
 
 
-def steady_pours(summaries, passes):
-    """Per (N, tilt): the pours (seeds) whose longest run passes the
-    stationarity test (`passes`: point name -> verdict). A pour's shorter
-    run (froude.toml's 300 tau, where froude_steady.toml ran the same pour
-    1000 tau) is the same pour's start, not another pour."""
+def longest_runs(summaries):
+    """{(N, tilt, seed): the pour's longest run}. A pour's shorter run
+    (froude.toml's 300 tau, where froude_steady.toml ran the same pour 1000
+    tau) is the same pour's start, not another pour."""
     longest = {}
     for s in summaries:
-        key = (s["settings"]["pile_count"], s["tilt_deg"], s["settings"]["seed"])
+        key = (s["settings"]["pile_count"], s["tilt_deg"], s["settings"].get("seed"))
         if key not in longest or s["simulated_time"] > longest[key]["simulated_time"]:
             longest[key] = s
+    return longest
+
+
+def steady_pours(summaries, passes):
+    """Per (N, tilt): the pours (seeds) whose longest run (longest_runs)
+    passes the stationarity test (`passes`: point name -> verdict)."""
     out = {}
-    for (n, tilt, _), s in sorted(longest.items()):
+    for (n, tilt, _), s in sorted(longest_runs(summaries).items()):
         if passes.get(s["point"]) and s["surface_velocity"] is not None:
             out.setdefault((n, tilt), []).append(s)
     return out

@@ -4,6 +4,7 @@ from the other sections' results (made by campaigns/report.py)."""
 import math
 
 from bases_report import BASES, STANDARD_N, h_stop_bracket, paper_h_stop, standard_speeds
+from froude_report import longest_runs as froude_longest_runs
 from froude_report import pooled_estimate, quoted_error
 from onset_report import combined, fmt
 from report_common import PAPER, Row, pours_text, settings_text, stationarity_text
@@ -25,14 +26,9 @@ def _fit_row(name, paper, fit, k, unit, flow_summaries):
 
 
 def longest_runs(froude):
-    """Per pour (N, tilt, seed): its longest run of froude.toml's and
-    froude_steady.toml's (the shorter one is the same pour's start)."""
-    longest = {}
-    for s in froude.get("points", []) + froude.get("steady_runs", []):
-        key = (s["settings"]["pile_count"], s["tilt_deg"], s["settings"].get("seed"))
-        if key not in longest or s["simulated_time"] > longest[key]["simulated_time"]:
-            longest[key] = s
-    return [longest[k] for k in sorted(longest, key=str)]
+    """Every pour's longest run of froude.toml's and froude_steady.toml's (froude_report.longest_runs)."""
+    runs = froude_longest_runs(froude.get("points", []) + froude.get("steady_runs", []))
+    return [s for _, s in sorted(runs.items())]
 
 
 def theta_max_brackets(points):
