@@ -102,18 +102,23 @@ def stop_time(times, kinetic, rest_kinetic_energy=criteria.REST_KINETIC_ENERGY):
     kinetic = np.asarray(kinetic, dtype=float)
     if times.shape != kinetic.shape or times.ndim != 1:
         raise ValueError(f"stop_time: times {times.shape} and kinetic {kinetic.shape} differ")
-    above = np.flatnonzero(kinetic >= rest_kinetic_energy)
-    if above.size and above[-1] == kinetic.size - 1:
+    return _at_rest_from(times, kinetic < rest_kinetic_energy)
+
+
+def _at_rest_from(times, at_rest):
+    """The time from which every sample is at rest, or None when the last is not."""
+    moving = np.flatnonzero(~at_rest)
+    if moving.size and moving[-1] == at_rest.size - 1:
         return None
-    return float(times[0] if not above.size else times[above[-1] + 1])
+    return float(times[0] if not moving.size else times[moving[-1] + 1])
 
 
 def rest_from(times, kinetic, mean_velocity_x, rest_kinetic_energy=criteria.REST_KINETIC_ENERGY,
               still_speed=criteria.STILL_SPEED, window=criteria.STILL_WINDOW):
     """The time from which the pile stays at rest by the service's two
     criteria (docs/measures.md): each sample below the rest level, or inside
-    a still window (the samples of a `window` over which the mean v_x
-    averages below `still_speed`, measures.is_still: the pile moved less than
+    a still window (measures.still_windows: the samples of a `window` over
+    which the mean v_x averages below `still_speed`; the pile moved less than
     still_speed x window in that time, so it rested through all of it; the
     service can say so only at the window's end). An arrested pile that
     rings keeps its kinetic energy about the rest level, so stop_time alone
@@ -123,14 +128,9 @@ def rest_from(times, kinetic, mean_velocity_x, rest_kinetic_energy=criteria.REST
     if not (t.shape == ke.shape == v.shape) or t.ndim != 1:
         raise ValueError(f"rest_from: times {t.shape}, kinetic {ke.shape} and mean v_x {v.shape} differ")
     at_rest = ke < rest_kinetic_energy
-    for k in np.flatnonzero(t >= t[0] + window):
-        first = int(np.searchsorted(t, t[k] - window, side="right"))
-        if k + 1 - first >= 3 and not at_rest[first:k + 1].all() and measures.is_still(v[first:k + 1], still_speed):
-            at_rest[first:k + 1] = True
-    moving = np.flatnonzero(~at_rest)
-    if moving.size and moving[-1] == t.size - 1:
-        return None
-    return float(t[0] if not moving.size else t[moving[-1] + 1])
+    for first, last in measures.still_windows(t, v, still_speed, window):
+        at_rest[first:last + 1] = True
+    return _at_rest_from(t, at_rest)
 
 
 def onset_tilt(tilts, kinetic, rest_kinetic_energy=criteria.REST_KINETIC_ENERGY, sustained=3):

@@ -58,16 +58,13 @@ def front_speed(times, fronts, height, low=1.0, high=0.9, resolution=0.0):
 
 def rest_time(t, mean_velocity_x, still_speed=criteria.STILL_SPEED, window=criteria.STILL_WINDOW):
     """The first time at which the pile has been still over the `window`
-    before it (measures.is_still of the mean v_x samples in (t - window, t]):
+    before it (the end of the first of measures.still_windows):
     when the service's flow state first says at rest whatever the kinetic
     energy. None when that never happens within the series. The mean v_x
     and not the kinetic energy: an arrested pile that rings keeps its
     kinetic energy above a rest level while nothing flows."""
-    t, v = np.asarray(t, dtype=float), np.asarray(mean_velocity_x, dtype=float)
-    for i in np.flatnonzero(t >= t[0] + window):
-        first = int(np.searchsorted(t, t[i] - window, side="right"))
-        if i + 1 - first >= 3 and measures.is_still(v[first:i + 1], still_speed):
-            return float(t[i])
+    for _, last in measures.still_windows(t, mean_velocity_x, still_speed, window):
+        return float(np.asarray(t, dtype=float)[last])
     return None
 
 

@@ -33,7 +33,7 @@ import numpy as np
 # threshold in chute.analysis.criteria; they are named here too, as part of
 # the definitions.
 from chute.analysis.criteria import (AVALANCHE_FLUCTUATION, BULK_RANGE, REST_KINETIC_ENERGY,  # noqa: F401
-                                     STEADY_FLUCTUATION, STILL_SPEED, SURFACE_DEPTH, TREND)
+                                     STEADY_FLUCTUATION, STILL_SPEED, STILL_WINDOW, SURFACE_DEPTH, TREND)
 
 # The definitions' version, written into each campaign summary: 2 since the
 # one definition per measure (1, or no field: Python's own before, with the
@@ -94,6 +94,19 @@ def is_still(mean_velocity_x, still_speed=STILL_SPEED):
     if v.size < 3:
         raise ValueError(f"stillness needs at least 3 samples, got {v.size}")
     return bool(abs(v.mean()) < still_speed)
+
+
+def still_windows(times, mean_velocity_x, still_speed=STILL_SPEED, window=STILL_WINDOW):
+    """The still windows of a trace, in time order: (first, last) sample
+    indices of each window (t_last - window, t_last] over which the pile is
+    still (is_still, at least 3 samples), for every last sample at least a
+    window after the first one: where the service's flow state says at rest
+    whatever the kinetic energy."""
+    t, v = np.asarray(times, dtype=float), np.asarray(mean_velocity_x, dtype=float)
+    for last in np.flatnonzero(t >= t[0] + window):
+        first = int(np.searchsorted(t, t[last] - window, side="right"))
+        if last + 1 - first >= 3 and is_still(v[first:last + 1], still_speed):
+            yield first, int(last)
 
 
 def _arrays(*arrays):
