@@ -102,6 +102,14 @@ def _statistics(ke):
     return np.array([mean, std / mean if mean > 0 else 0.0, skew, float(np.mean(ke < QUIET))])
 
 
+def over_parts(x, statistic, pieces=4):
+    """statistic(x) over a window's samples, with an error from its scatter
+    over `pieces` equal parts of the window (the standard error of the
+    parts' mean): (value, error), arrays where the statistic gives several."""
+    parts = np.array([statistic(part) for part in np.array_split(x, pieces)])
+    return statistic(x), parts.std(axis=0, ddof=1) / np.sqrt(pieces)
+
+
 def intermittency(s, pieces=4):
     """The kinetic energy's statistics over the summary's window: mean,
     relative fluctuation, skewness and the fraction of 0.5-tau means in a
@@ -110,10 +118,7 @@ def intermittency(s, pieces=4):
     tr = s["trace"]
     t = np.array(tr["start_time"], dtype=float)
     ke = np.array(tr["kinetic_energy_per_particle"], dtype=float)
-    ke = ke[t >= s["window"][0]]
-    whole = _statistics(ke)
-    parts = np.array([_statistics(part) for part in np.array_split(ke, pieces)])
-    errors = parts.std(axis=0, ddof=1) / np.sqrt(pieces)
+    whole, errors = over_parts(ke[t >= s["window"][0]], _statistics, pieces)
     names = ("mean", "fluctuation", "skewness", "lulls")
     return {**dict(zip(names, whole)), **{f"{n}_error": float(e) for n, e in zip(names, errors)}}
 

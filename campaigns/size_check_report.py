@@ -9,7 +9,7 @@ state's avalanche criterion) at any size. Made by campaigns/report.py."""
 from types import SimpleNamespace
 
 import numpy as np
-from profiles_report import intermittency
+from profiles_report import intermittency, over_parts
 from report_common import Row, load_summaries, pyplot
 
 from chute.analysis import criteria
@@ -24,7 +24,8 @@ UNSTEADY = {"avalanching", "irregular", "intermittent"}  # flow states of a flow
 
 def stress_fluctuation(s):
     """The bulk shear stress -sigma_xz over the window's frames: (relative
-    fluctuation std / mean, its error from the window's four quarters), or
+    fluctuation std / mean, its error from the window's four quarters,
+    profiles_report.over_parts as the kinetic energy's), or
     None without the series."""
     bs = s.get("bulk_stress")
     if bs is None:
@@ -35,8 +36,8 @@ def stress_fluctuation(s):
     x = shear[inside]
     if x.size < 8 or not x.mean() > 0:
         return None
-    parts = [p.std() / p.mean() for p in np.array_split(x, 4)]
-    return float(x.std() / x.mean()), float(np.std(parts, ddof=1) / 2.0)
+    value, error = over_parts(x, lambda part: part.std() / part.mean())
+    return float(value), float(error)
 
 
 def came_to_rest(s):
