@@ -10,7 +10,7 @@ from types import SimpleNamespace
 
 import numpy as np
 from profiles_report import intermittency, over_parts
-from report_common import Row, load_summaries, pyplot
+from report_common import Row, as_array, load_summaries, pyplot
 
 from chute.analysis import criteria
 from chute.analysis.flowline import rest_from
@@ -31,7 +31,7 @@ def stress_fluctuation(s):
     if bs is None:
         return None
     t = np.array(bs["end_time"], dtype=float)
-    shear = np.array([np.nan if x is None else x for x in bs["shear"]], dtype=float)
+    shear = as_array(bs["shear"])
     inside = (t > s["window"][0]) & (t <= s["window"][1] + 1e-9) & np.isfinite(shear)
     x = shear[inside]
     if x.size < 8 or not x.mean() > 0:

@@ -7,7 +7,7 @@ numbers say how far each branch departs from it, and at which tilts the
 flow started on the way up and stopped on the way down. Made by
 campaigns/report.py."""
 import numpy as np
-from report_common import load_summaries, pyplot
+from report_common import as_array, load_summaries, pyplot
 
 from chute.analysis import criteria
 from chute.analysis.flowline import onset_tilt, rest_from, theta_r
@@ -26,9 +26,9 @@ class Sweep:
         self.ke = np.array(tr["kinetic_energy_per_particle"], dtype=float)
         self.v = np.array(tr["mean_velocity_x"], dtype=float)
         self.end = np.array(bs["end_time"], dtype=float)
+        self.frame_length = float(np.median(np.diff(self.end)))
         self.frame_tilt = 0.5 * (np.array(bs["min_tilt_deg"], dtype=float) + np.array(bs["max_tilt_deg"], dtype=float))
-        shear = np.array([np.nan if x is None else x for x in bs["shear"]], dtype=float)
-        normal = np.array([np.nan if x is None else x for x in bs["normal"]], dtype=float)
+        shear, normal = as_array(bs["shear"]), as_array(bs["normal"])
         self.ratio = np.where(normal > 0, shear / np.where(normal > 0, normal, 1.0), np.nan)
         # The sweep: what follows the pile's last rest at 0 deg (before it, the
         # pile was made), from its ramp's start (the last sample at its lowest
@@ -51,8 +51,9 @@ class Sweep:
 
     def branch(self, up, moving=None):
         """The frames of one branch (up or down), static (moving False) or flowing (True) or all (None)."""
-        inside = (self.end > self.start_time + 2.0) & np.isfinite(self.ratio)
-        inside &= (self.end <= self.top_time) if up else (self.end > self.top_time + 2.0)
+        # Whole frames of the branch: a frame ends a frame's length after its start.
+        inside = (self.end > self.start_time + self.frame_length) & np.isfinite(self.ratio)
+        inside &= (self.end <= self.top_time) if up else (self.end > self.top_time + self.frame_length)
         if moving is None:
             return inside
         if up:

@@ -275,8 +275,8 @@ def sweep_summary(point, recording):
     for key, series in (("tilt_deg", rec.tilt_series(t)), ("kinetic_energy_per_particle", None),
                         ("mean_velocity_x", None), ("height", None)):
         starts, means = block_means(t, rec.traces[key] if series is None else series, TRACE_BLOCK)
-        trace["start_time"] = significant(starts, 7)
         trace[key] = significant(means, 6)
+    trace["start_time"] = significant(starts, 7)  # the same blocks for every series
     ends, shear, normal = bulk_stress_series(rec, height)
     pr = rec.profiles
     return {"campaign": "sweep", "point": point, "settings": settings_of(rec), "contact": rec.scene.get("contact", {}),

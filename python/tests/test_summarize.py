@@ -159,6 +159,30 @@ class ProfilesSummaryTest(unittest.TestCase):
         self.assertAlmostEqual(tr["kinetic_energy_per_particle"][3], 0.3)
 
 
+class SweepSummaryTest(unittest.TestCase):
+    def test_the_traces_in_blocks_and_the_bulk_stress_with_each_frames_tilts(self):
+        t = np.arange(0.1, 300.0 + 1e-9, 0.1)
+        frames = profile_frames(300.0, 2.0)
+        frames["min_tilt_deg"] = np.full(frames["end_time"].size, 15.0)
+        frames["max_tilt_deg"] = np.full(frames["end_time"].size, 15.1)
+        ramp = [(10.0, {"set_tilt": {"tilt_deg": 25.0, "ramp_rate_deg_per_tau": 0.05}})]
+        with tempfile.TemporaryDirectory() as tmp:
+            path = pathlib.Path(tmp) / "w.h5"
+            write_recording(path, {"time_step": DT, "tilt_deg": 15.0}, t, np.full_like(t, 0.3), ramp, frames)
+            s = summarize.sweep_summary("w", str(path))
+        tr = s["trace"]
+        self.assertEqual(len(tr["start_time"]), 600)
+        for key in ("tilt_deg", "kinetic_energy_per_particle", "mean_velocity_x", "height"):
+            self.assertEqual(len(tr[key]), 600, key)
+        # The block starting at 50.1 tau: 40 tau into the ramp at 0.05 deg per tau.
+        self.assertAlmostEqual(tr["tilt_deg"][100], 15.0 + 0.05 * (50.35 - 10.0), delta=0.01)
+        bs = s["bulk_stress"]
+        # The pile's height 10 d: its bulk bins 2.75-7.25 d, 8 d of stress depth: mean depth 3 d.
+        self.assertAlmostEqual(bs["normal"][0], 3.0, places=4)
+        self.assertAlmostEqual(bs["shear"][0] / bs["normal"][0], np.tan(np.radians(24.0)), places=4)
+        self.assertEqual((bs["min_tilt_deg"][0], bs["max_tilt_deg"][0]), (15.0, 15.1))
+
+
 class TransientSummaryTest(unittest.TestCase):
     def test_frames_near_the_change_are_kept_and_later_ones_grouped(self):
         t = np.arange(0.01, 40.0 + 1e-9, 0.01)
