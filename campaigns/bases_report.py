@@ -212,13 +212,19 @@ def marginal_text(verdicts):
             "held longer.")
 
 
+def slab_pours_at_24(slab24, seeds):
+    """{seed: its stop tests at 24 deg}, in seed order: the slab's (bases.toml)
+    and the other seeds' (seeds.toml)."""
+    by_seed = {}
+    for s in list(slab24) + [p for p in seeds if p["tilt_deg"] == 24.0]:
+        by_seed.setdefault(s["settings"]["seed"], []).append(s)
+    return dict(sorted(by_seed.items()))
+
+
 def seed_spread(groups, seeds):
     """The slab's stop tests at 24 deg over seeds: per N, which seeds stopped,
     and h_stop(24 deg) bracketed per seed."""
-    runs = [s for s in groups.get("slab", {}).get(24.0, [])] + seeds
-    by_seed = {}
-    for s in runs:
-        by_seed.setdefault(s["settings"]["seed"], []).append(s)
+    by_seed = slab_pours_at_24(groups.get("slab", {}).get(24.0, []), seeds)
     if len(by_seed) < 2:
         return ""
     ns = sorted({s["settings"]["pile_count"] for s in seeds})
@@ -227,7 +233,7 @@ def seed_spread(groups, seeds):
              "| seed | " + " | ".join(f"N = {n}" for n in ns) + " | h_stop(24 deg) bracket [d] |",
              "|---:|" + "---|" * (len(ns) + 1)]
     lows = []
-    for seed, pts in sorted(by_seed.items()):
+    for seed, pts in by_seed.items():
         at = {s["settings"]["pile_count"]: s for s in pts}
         cells = [f"{at[n]['height']['mean']:.1f}, {'rest' if stopped(at[n]) else 'flows'}" if n in at else "-"
                  for n in ns]

@@ -3,7 +3,7 @@ this project's, each with its error and the campaign that made it, taken
 from the other sections' results (made by campaigns/report.py)."""
 import math
 
-from bases_report import BASES, STANDARD_N, h_stop_bracket, paper_h_stop, standard_speeds
+from bases_report import BASES, STANDARD_N, h_stop_bracket, paper_h_stop, slab_pours_at_24, standard_speeds
 from froude_report import longest_runs as froude_longest_runs
 from froude_report import pooled_estimate, quoted_error
 from onset_report import combined, fmt
@@ -72,10 +72,8 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
     slab24 = base_groups.get("slab", {}).get(24.0, [])
     paper_hs = "6.3 (eq. 7 at 24 deg)"
     if slab24:
-        by_seed = {}
-        for s in list(slab24) + [p for p in slab_pours if p["tilt_deg"] == 24.0]:
-            by_seed.setdefault(s["settings"]["seed"], []).append(s)
-        brackets = [h_stop_bracket(pts) for _, pts in sorted(by_seed.items())]
+        by_seed = slab_pours_at_24(slab24, slab_pours)
+        brackets = [h_stop_bracket(pts) for pts in by_seed.values()]
         low, high, ok = brackets[0]
         hi = "inf" if math.isinf(high) else f"{high:.2f}"
         ours = f"({low:.2f}, {hi}] (bracket{'' if ok else ', not monotonic'})"
@@ -125,7 +123,8 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
         rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)", "not run yet", "froude"))
     # Per N, whether its pours flow at 24 deg: froude's and froude_steady's
     # longest run of each pour, and the slab's stop tests (they start dense).
-    every_24 = [s for s in longest_runs(froude) if s["tilt_deg"] == 24.0] + list(slab24)
+    runs = longest_runs(froude)
+    every_24 = [s for s in runs if s["tilt_deg"] == 24.0] + list(slab24)
     route_a = {}
     for s in every_24:
         route_a.setdefault(s["settings"]["pile_count"], []).append(s["state"] not in ("at_rest", "decelerating"))
@@ -138,7 +137,6 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
                         f"{', '.join(map(str, resting)) or 'none'}"
                         + (f"; pours disagree: {', '.join(map(str, mixed))}" if mixed else ""),
                         "bases (slab), froude, froude_steady", tuple(every_24)))
-    runs = longest_runs(froude)
     tm = theta_max_brackets(runs)
     if tm:
         cells = [f"N = {n}: ({a if a is not None else '-'}, {b if b is not None else '-'}]"
