@@ -113,12 +113,6 @@ def lowering_pours(results):
     return out
 
 
-def lowering_points(results):
-    """The first pour's lowering of each N (the one the stop tests are weighed
-    against); the others are lowering_pours'."""
-    return {n: pours[0] for n, pours in lowering_pours(results).items()}
-
-
 def stop_test_points(results):
     runs = load_summaries(results / "stops") + [s for s in load_summaries(results / "bases")
                                                 if s["point"].startswith("slab-")]
@@ -318,8 +312,9 @@ def pours_text(lo, others):
     return bracket_text(lo) + "".join(f"; seed {min(q.seeds)}: {bracket_text(q)}" for q in others)
 
 
-def section(lowering, stops, chosen, fit, problems, flips, pours=None):
-    """The section's template and its values."""
+def section(lowering, stops, chosen, fit, problems, flips, pours=None, fitted=None):
+    """The section's template and its values; `fitted`: the points the fit
+    took (the chosen ones and the other pours', more_pours)."""
     st = next(iter(load_settings_cache.values()), {}) if load_settings_cache else {}
     pours = pours or {}
     rows = []
@@ -355,7 +350,7 @@ def section(lowering, stops, chosen, fit, problems, flips, pours=None):
     values["paper_h_stop_24"] = float(h_stop(24.0, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
     values["h_stop_24"] = (f"{hs:.2f} ± {hs_err:.2f}" if fit.theta_2 > 24.0 else
                            "0: the fitted theta_2 is below 24 deg")
-    fitted = usable(chosen + more_pours(chosen, pours))
+    fitted = usable(fitted if fitted is not None else chosen)
     values.update({"heights": len(usable(chosen)), "points": len(fitted), "chi2_per_dof": fit.chi2_per_dof,
                    "error_basis": error_basis(fitted),
                    "not_used": " Not used: " + "; ".join(problems) + "." if problems else ""})
@@ -372,8 +367,9 @@ def report(results, figures):
     pours = lowering_pours(results)
     lowering, stops = {n: ps[0] for n, ps in pours.items()}, stop_test_points(results)
     chosen = chosen_points(lowering, stops)
-    fit, problems = flow_line_fit(chosen + more_pours(chosen, pours))
+    fitted = chosen + more_pours(chosen, pours)
+    fit, problems = flow_line_fit(fitted)
     flips = marginal_flips(lowering, stops)
     figure(lowering, stops, chosen, fit, figures / "flowline.png")
-    return section(lowering, stops, chosen, fit, problems, flips, pours), \
+    return section(lowering, stops, chosen, fit, problems, flips, pours, fitted), \
         f"{len(chosen)} heights, {len(usable(chosen))} usable", fit, chosen
