@@ -151,7 +151,7 @@ void Simulation::rebuild_neighbours(const std::vector<ContactHistory>& saved) {
 }
 
 void Simulation::evaluate_contacts(double history_dt) {
-  summary_ = evaluate_pairs(particles_, box_, list_, parameters_.contact, history_dt, &split_);
+  summary_ = evaluate_pairs(particles_, box_, list_, parameters_.contact, history_dt, &pair_split_);
   if (summary_.max_overlap_ratio > parameters_.max_overlap_fraction) {
     const std::size_t k = worst_overlap_pair(list_, particles_);
     const std::size_t i = particles_.is_fixed(list_.first[k]) ? list_.second[k] : list_.first[k];
@@ -192,7 +192,7 @@ void Simulation::step() {
     if (t == 0) threads = thread_count();
     const double start = wall_seconds();
     validity_.start(t);
-    const WorkSplit::Part part = split_.part(n - mobile_begin, t, thread_count());
+    const WorkSplit::Part part = drift_split_.part(n - mobile_begin, t, thread_count());
     for (std::size_t i = mobile_begin + part.begin; i < mobile_begin + part.end; ++i) {
       kick_particle(i, 0.5 * dt);
       particles_.position[i] += dt * particles_.velocity[i];
@@ -204,7 +204,7 @@ void Simulation::step() {
       }
     }
     const double end = wall_seconds();
-    split_.add_busy(t, end - start);
+    drift_split_.add_busy(t, end - start);
     busy += end - start;
   }
   ++step_;
@@ -233,16 +233,18 @@ void Simulation::step() {
   {
     const int t = thread_index();
     const double start = wall_seconds();
-    const WorkSplit::Part part = split_.part(n - mobile_begin, t, thread_count());
+    const WorkSplit::Part part = sum_split_.part(n - mobile_begin, t, thread_count());
     for (std::size_t i = mobile_begin + part.begin; i < mobile_begin + part.end; ++i) {
       sum_contacts(particles_, list_, i);
       kick_particle(i, 0.5 * dt);
     }
     const double end = wall_seconds();
-    split_.add_busy(t, end - start);
+    sum_split_.add_busy(t, end - start);
     busy += end - start;
   }
-  split_.rebalance(threads);
+  drift_split_.rebalance(threads);
+  pair_split_.rebalance(threads);
+  sum_split_.rebalance(threads);
   account_.wall[StepAccount::sum_kick] += wall_seconds() - pairs_end;
   account_.busy[StepAccount::sum_kick] += busy;
   account_.threads = threads;

@@ -108,7 +108,10 @@ class Simulation {
   std::vector<double> inverse_mass_;
   std::vector<double> inverse_inertia_;
   ContactSummary summary_;
-  WorkSplit split_;  // the threads' parts of each step's loops
+  // The threads' parts of each pass, each sized by that pass's own timings:
+  // a thread's particles may cost more in one pass than in another (the
+  // base's contacts, the surface's few).
+  WorkSplit drift_split_, pair_split_, sum_split_;
   StepAccount account_;
   double base_surface_ = 0.0;
   double tilt_deg_ = 0.0;
