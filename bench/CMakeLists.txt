@@ -24,3 +24,7 @@ target_link_libraries(chute-physics-costs PRIVATE chute_engine chute_warnings CL
 add_executable(chute-step-account step_account.cpp)
 target_link_libraries(chute-step-account PRIVATE chute_engine chute_io chute_warnings CLI11::CLI11 fmt::fmt
   OpenMP::OpenMP_CXX)
+
+# What two threads pay to work together: a region, a barrier, a cache line's round trip (BENCHMARKS.md).
+add_executable(chute-thread-costs thread_costs.cpp)
+target_link_libraries(chute-thread-costs PRIVATE chute_warnings CLI11::CLI11 fmt::fmt OpenMP::OpenMP_CXX)

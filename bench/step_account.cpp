@@ -11,7 +11,10 @@
 // preset and thread count is then timed from that same state, for
 // --tau of simulated time after a short warm-up. One line per run:
 // the cost of each pass in ns per mobile particle-step of wall time, the
-// waits at the passes' ends, and what the list did.
+// waits at the passes' ends, and what the list did. With --trace-every and
+// --profile-every the run also measures as chuted does (a trace: the pile
+// summary; a depth-profile sample), and the column `measure` is their wall
+// time (the long base's campaign: --trace-every 8 --profile-every 20).
 #include <fmt/core.h>
 
 #include <CLI/CLI.hpp>
@@ -21,7 +24,10 @@
 #include <vector>
 
 #include "chute/accuracy.hpp"
+#include "chute/depth_profile.hpp"
+#include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
+#include "chute/work_split.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/lammps_data.hpp"
 #include "tiling.hpp"
@@ -47,7 +53,9 @@ struct Options {
   double flow_time = 500.0;
   double tau = 2.0;
   double paper_tau = 0.2;
-  double skin = 0.0;  // > 0: this skin instead of the preset's
+  double skin = 0.0;               // > 0: this skin instead of the preset's
+  std::int64_t trace_every = 0;    // steps between pile summaries (0: none)
+  std::int64_t profile_every = 0;  // steps between depth-profile samples (0: none)
 };
 
 const CaseSpec& case_named(const std::string& name) {
@@ -95,6 +103,7 @@ chute::SimulationState flowing_state(const CaseSpec& c, const Options& o) {
 void print_header() {
   fmt::print("{:<10} {:<6} {:>5} {:>3} {:>8} {:>9}", "case", "preset", "skin", "thr", "s/tau", "ns/p-step");
   for (const char* name : chute::StepAccount::kPassNames) fmt::print(" {:>10}", name);
+  fmt::print(" {:>7}", "measure");
   fmt::print(" {:>7} {:>7} {:>7} {:>8} {:>8} {:>7} {:>7}\n", "wait", "law-c", "apart", "steps/bd", "contacts",
              "cand", "tested");
 }
@@ -117,9 +126,31 @@ void time_one(const CaseSpec& c, const chute::SimulationState& flowing, const st
   const auto steps = std::max<std::int64_t>(1, std::llround(tau / dt));
   sim.run(std::max<std::int64_t>(20, steps / 10));  // warm-up: caches, thread parts
   sim.reset_account();
-  sim.run(steps);
+  chute::ProfileSpec profile;
+  if (o.profile_every > 0) {
+    profile.every = o.profile_every;
+    profile.window = 5 * o.profile_every;
+  }
+  chute::DepthProfiler profiler(profile, sim);
+  double measure = 0.0;
+  double checksum = 0.0;  // read, so that no measurement is optimised away
+  for (std::int64_t s = 0; s < steps; ++s) {
+    sim.step();
+    const std::int64_t step = sim.step_count();
+    const bool trace = o.trace_every > 0 && step % o.trace_every == 0;
+    const bool sample = o.profile_every > 0 && profiler.due(step);
+    if (!trace && !sample) continue;
+    const double start = chute::wall_seconds();
+    if (sample) {
+      profiler.sample(sim);
+      if (profiler.frame_ready()) checksum += profiler.take_frame().volume_fraction.at(0);
+    }
+    if (trace) checksum += chute::summarize(sim).kinetic_energy_per_particle;
+    measure += chute::wall_seconds() - start;
+  }
+  if (!std::isfinite(checksum)) throw std::runtime_error("a measurement is not finite");
   const chute::StepAccount& a = sim.account();
-  const double wall = a.total_wall();
+  const double wall = a.total_wall() + measure;
   double wait = 0.0;
   for (int p = 0; p < chute::StepAccount::pass_count; ++p)
     if (p != chute::StepAccount::list_build) wait += a.wall[p] * a.threads - a.busy[p];
@@ -132,6 +163,7 @@ void time_one(const CaseSpec& c, const chute::SimulationState& flowing, const st
              a.threads, wall / (static_cast<double>(a.steps) * dt), per_particle_step(wall, a));
   for (int p = 0; p < chute::StepAccount::pass_count; ++p)
     fmt::print(" {:>10.1f}", per_particle_step(a.wall[p], a));
+  fmt::print(" {:>7.1f}", per_particle_step(measure, a));
   fmt::print(" {:>7.1f} {:>7.1f} {:>7.1f} {:>8.1f} {:>8.2f} {:>7.2f} {:>7.3f}\n", per_particle_step(wait, a),
              per_particle_step(a.contact_part_busy / a.threads, a),
              per_particle_step(a.apart_part_busy / a.threads, a),
@@ -162,6 +194,12 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber)
       ->capture_default_str();
   app.add_option("--skin", o.skin, "this skin [d] instead of each preset's")->check(CLI::PositiveNumber);
+  app.add_option("--trace-every", o.trace_every, "steps between pile summaries, as chuted's trace (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  app.add_option("--profile-every", o.profile_every, "steps between depth-profile samples (0: none)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   CLI11_PARSE(app, argc, argv);
   try {
     std::vector<std::pair<const CaseSpec*, chute::SimulationState>> states;

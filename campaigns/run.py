@@ -192,6 +192,19 @@ def ended_points(state_path):
             for p in state.get("points", []) if p.get("status") in ("DONE", "FAILED")}
 
 
+def running_elsewhere(state_path, commands, points):
+    """{name: endpoint} of the given points that the campaign state has
+    running on another server than `commands`: chutectl resumes a point on
+    the server it started on, so a private server on another port would
+    leave them unreachable (and failed)."""
+    try:
+        state = json.loads(state_path.read_text())
+    except (FileNotFoundError, json.JSONDecodeError):
+        return {}
+    return {p["name"]: p.get("commands", "") for p in state.get("points", [])
+            if p.get("name") in points and p.get("status") == "RUNNING" and p.get("commands", commands) != commands}
+
+
 def write_failure(point, reason, out_path):
     """A failed point's summary: the run failed deterministically (same scene,
     seed and commands fail the same way), so it is recorded, not retried."""
@@ -256,6 +269,11 @@ def run_campaign(campaign_name, args):
     (work / "runs").mkdir(parents=True, exist_ok=True)
     plan = work / "plan.toml"
     planned = with_sources(todo, points)
+    elsewhere = running_elsewhere(work / "out" / "campaign-state.json", endpoints(args.port)[1], planned)
+    if elsewhere:
+        where = ", ".join(f"{p} on {c}" for p, c in sorted(elsewhere.items()))
+        raise SystemExit(f"run.py: {name}: running points are on another port ({where}, in "
+                         f"{work / 'out' / 'campaign-state.json'}): run it with that --port")
     unpack_states(planned)
     write_plan(plan, plan_name, work / "out", planned)
     server = subprocess.Popen([str(build / "server" / "chuted"), *endpoints(args.port), "--run-dir", str(work / "runs"),

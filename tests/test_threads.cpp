@@ -14,6 +14,8 @@
 #endif
 
 #include "chute/accuracy.hpp"
+#include "chute/contact_law.hpp"
+#include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
 #include "chute/work_split.hpp"
 #include "test_util.hpp"
@@ -67,6 +69,52 @@ TEST(WorkSplit, PartsCoverTheItemsAndFollowTheThreadsSpeeds) {
 }
 
 #ifdef _OPENMP
+// The energies and the summary's sums are those of one loop over the
+// particles and one over the pairs in id order, on one thread (the engine's
+// first way), bit for bit: the parallel terms and the ordered additions
+// (id_order_sum.hpp) change no bit of any trace.
+void expect_sums_of_one_loop_in_id_order(const Simulation& sim) {
+  const Particles& p = sim.particles();
+  const PeriodicBox& box = sim.box();
+  const Vec3 g = sim.gravity();
+  Energies want;
+  double vx = 0.0, z = 0.0;
+  const std::vector<std::size_t> index_by_id = p.index_by_id();
+  for (std::size_t i : index_by_id) {
+    if (p.is_fixed(i)) continue;
+    const double m = p.mass[i];
+    want.kinetic_translational += 0.5 * m * p.velocity[i].squaredNorm();
+    want.kinetic_rotational += 0.5 * p.moment_of_inertia(i) * p.angular_velocity[i].squaredNorm();
+    const double x_unwrapped = p.position[i].x() + p.image_x[i] * box.length_x;
+    want.gravitational -= m * (p.position[i].z() * g.z() + x_unwrapped * g.x());
+    vx += p.velocity[i].x();
+    z += p.position[i].z();
+  }
+  const NeighbourList& list = sim.neighbour_list();
+  std::size_t touching = 0;
+  with_law(sim.parameters().contact, [&](const auto& law) {
+    list.for_each_pair_by_ids(index_by_id, [&](std::size_t k) {
+      const PairConstants c = list.constants_of(k, p);
+      const double delta = 0.5 * (c.diameter_first + c.diameter_second) -
+                           box.separation(p.position[list.first[k]], p.position[list.second[k]]).norm();
+      if (delta <= 0.0) return;
+      ++touching;
+      const double* u = list.keeps_history() ? list.tangential_displacement[k].data() : nullptr;
+      want.elastic += law.elastic_energy(delta, c.effective_diameter, u);
+    });
+  });
+  ASSERT_GT(touching, p.mobile_count() / 2);
+  const Energies got = sim.energies();
+  EXPECT_EQ(got.kinetic_translational, want.kinetic_translational);
+  EXPECT_EQ(got.kinetic_rotational, want.kinetic_rotational);
+  EXPECT_EQ(got.gravitational, want.gravitational);
+  EXPECT_EQ(got.elastic, want.elastic);
+  const PileSummary summary = summarize(sim);
+  const auto n = static_cast<double>(p.mobile_count());
+  EXPECT_EQ(summary.mean_velocity_x, vx / n);
+  EXPECT_EQ(summary.height, 2.0 * (z / n - sim.base_surface()));
+}
+
 struct ThreadCase {
   const char* name;
   Accuracy accuracy;
@@ -104,6 +152,11 @@ TEST_P(Threads, TrajectoryIsBitIdenticalForAnyThreadCountAndFromTheSavedState) {
   Simulation restored = Simulation::restore(start.state());
   restored.run(3000);
   testing::expect_same_by_id(runs[0].particles(), restored.particles());
+  for (int threads : {1, 2, 3}) {
+    omp_set_num_threads(threads);
+    SCOPED_TRACE(::testing::Message() << threads << " threads");
+    expect_sums_of_one_loop_in_id_order(runs[0]);
+  }
   omp_set_num_threads(omp_get_num_procs());
   ASSERT_GT(runs[0].neighbour_list().build_count(), start.neighbour_list().build_count() + 2);
   for (std::size_t r = 1; r < runs.size(); ++r) {

@@ -1,5 +1,7 @@
 #include "chute/pile_summary.hpp"
 
+#include "chute/id_order_sum.hpp"
+
 namespace chute {
 
 PileSummary summarize(const Simulation& sim) {
@@ -16,12 +18,10 @@ PileSummary summarize(const Simulation& sim) {
   s.kinetic_energy_per_particle = s.translational_energy_per_particle + s.rotational_energy_per_particle;
   s.potential_energy_per_particle = e.gravitational / n;
   s.elastic_energy_per_particle = e.elastic / n;
-  double vx = 0.0, z = 0.0;
-  for (std::size_t i : p.index_by_id()) {  // in id order: the same bits whatever the storage order
-    if (p.is_fixed(i)) continue;
-    vx += p.velocity[i].x();
-    z += p.position[i].z();
-  }
+  const auto [vx, z] = sum_mobile_by_id<2>(p, [&](std::size_t i, double* out) {
+    out[0] = p.velocity[i].x();
+    out[1] = p.position[i].z();
+  });
   s.mean_velocity_x = vx / n;
   s.height = 2.0 * (z / n - s.base_surface);
   s.max_overlap_ratio = sim.last_contacts().max_overlap_ratio;

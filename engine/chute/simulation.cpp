@@ -7,6 +7,7 @@
 #include <string>
 
 #include "chute/errors.hpp"
+#include "chute/id_order_sum.hpp"
 #include "chute/rough_base.hpp"
 #include "chute/tilt.hpp"
 
@@ -268,31 +269,33 @@ void Simulation::report_insane_particle() const {
 }
 
 Energies Simulation::energies() const {
-  Energies e;
   const double g_x = gravity_.x();
   const double g_z = gravity_.z();
-  // Sums in the order of the ids (see Particles::index_by_id).
-  const std::vector<std::size_t> index_by_id = particles_.index_by_id();
-  for (std::size_t i : index_by_id) {
-    if (particles_.is_fixed(i)) continue;
-    const double m = particles_.mass[i];
-    e.kinetic_translational += 0.5 * m * particles_.velocity[i].squaredNorm();
-    e.kinetic_rotational +=
-        0.5 * particles_.moment_of_inertia(i) * particles_.angular_velocity[i].squaredNorm();
-    const Vec3& r = particles_.position[i];
-    const double x_unwrapped = r.x() + particles_.image_x[i] * box_.length_x;
-    e.gravitational -= m * (r.z() * g_z + x_unwrapped * g_x);
-  }
+  // Sums in the order of the ids (id_order_sum.hpp). The potential is
+  // added as its negative: a - b and a + (-b) are the same bits.
+  const auto [translational, rotational, gravitational] =
+      sum_mobile_by_id<3>(particles_, [&](std::size_t i, double* out) {
+        const double m = particles_.mass[i];
+        out[0] = 0.5 * m * particles_.velocity[i].squaredNorm();
+        out[1] = 0.5 * particles_.moment_of_inertia(i) * particles_.angular_velocity[i].squaredNorm();
+        const Vec3& r = particles_.position[i];
+        const double x_unwrapped = r.x() + particles_.image_x[i] * box_.length_x;
+        out[2] = -(m * (r.z() * g_z + x_unwrapped * g_x));
+      });
+  Energies e;
+  e.kinetic_translational = translational;
+  e.kinetic_rotational = rotational;
+  e.gravitational = gravitational;
   // The law's own energy, pair by pair in the order of the ids.
   with_law(parameters_.contact, [&](const auto& law) {
-    list_.for_each_pair_by_ids(index_by_id, [&](std::size_t k) {
+    e.elastic = sum_pairs_by_ids(list_, particles_.index_by_id(), [&](std::size_t k) {
       const std::size_t i = list_.first[k], j = list_.second[k];
       const PairConstants c = list_.constants_of(k, particles_);
       const double delta = 0.5 * (c.diameter_first + c.diameter_second) -
                            box_.separation(particles_.position[i], particles_.position[j]).norm();
-      if (delta <= 0.0) return;
+      if (delta <= 0.0) return 0.0;
       const double* u = list_.keeps_history() ? list_.tangential_displacement[k].data() : nullptr;
-      e.elastic += law.elastic_energy(delta, c.effective_diameter, u);
+      return law.elastic_energy(delta, c.effective_diameter, u);
     });
   });
   return e;

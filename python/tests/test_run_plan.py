@@ -50,6 +50,22 @@ class OrphanTest(unittest.TestCase):
             self.assertEqual((client / "stopped").read_text(), "run-1\n")
 
 
+class ResumePortTest(unittest.TestCase):
+    def test_points_running_on_another_port_are_named(self):
+        state = {"points": [
+            {"name": "a", "status": "RUNNING", "commands": "tcp://127.0.0.1:5691"},   # elsewhere: named
+            {"name": "b", "status": "RUNNING", "commands": "tcp://127.0.0.1:5711"},   # this server
+            {"name": "c", "status": "DONE", "commands": "tcp://127.0.0.1:5691"},      # ended
+            {"name": "d", "status": "RUNNING", "commands": "tcp://127.0.0.1:5691"},   # not planned
+            {"name": "e", "status": "PENDING"}]}                                       # not yet assigned
+        with tempfile.TemporaryDirectory() as d:
+            path = pathlib.Path(d) / "campaign-state.json"
+            self.assertEqual(run.running_elsewhere(path, "tcp://127.0.0.1:5711", {"a": {}}), {})  # no state yet
+            path.write_text(json.dumps(state))
+            self.assertEqual(run.running_elsewhere(path, "tcp://127.0.0.1:5711", {"a": {}, "b": {}, "c": {}, "e": {}}),
+                             {"a": "tcp://127.0.0.1:5691"})
+
+
 class PlanTest(unittest.TestCase):
     def test_a_fork_to_run_brings_its_sources_at_any_depth_in_the_campaigns_order(self):
         plan = run.with_sources({"deeper": POINTS["deeper"]}, POINTS)
