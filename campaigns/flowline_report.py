@@ -186,22 +186,41 @@ class Flip:
     problems: list
 
 
-def marginal_flips(lowering, stops):
-    """Each marginal verdict of either kind, with eq. (7) refitted on the
-    points as chosen once that one call is flipped (the rest as they are)."""
+def fitted_points(pours, stops):
+    """The points eq. (7) is fitted to: the chosen point of each height (the
+    first pour's lowering or the stop tests) and the other pours' lowerings
+    of the heights whose lowering is chosen."""
+    chosen = chosen_points({n: ps[0] for n, ps in pours.items()}, stops)
+    return chosen + more_pours(chosen, pours)
+
+
+def marginal_flips(pours, stops):
+    """Each marginal verdict of every pour's lowering and of the stop tests,
+    with eq. (7) refitted on the points the fit takes (fitted_points) once
+    that one call is flipped (the rest as they are). `pours`: lowering_pours."""
     out = []
-    for kind in ("lowering", "stop tests"):
-        points = lowering if kind == "lowering" else stops
-        for n in sorted(points):
-            for k, (tilt, height, verdict) in enumerate(points[n].runs):
+
+    def flip(point, k, tilt, height, verdict):
+        point.runs[k] = (tilt, height, verdict.flipped())
+        settle(point)
+
+    for n in sorted(pours):
+        for q, pour in enumerate(pours[n]):
+            for k, (tilt, height, verdict) in enumerate(pour.runs):
                 if not verdict.marginal:
                     continue
-                lo, st = copy.deepcopy(lowering), copy.deepcopy(stops)
-                flipped = (lo if kind == "lowering" else st)[n]
-                flipped.runs[k] = (tilt, height, verdict.flipped())
-                settle(flipped)
-                fit, problems = flow_line_fit(chosen_points(lo, st))
-                out.append(Flip(n, kind, tilt, verdict, fit, problems))
+                ps = copy.deepcopy(pours)
+                flip(ps[n][q], k, tilt, height, verdict)
+                fit, problems = flow_line_fit(fitted_points(ps, stops))
+                out.append(Flip(n, f"lowering, seed {min(pour.seeds)}", tilt, verdict, fit, problems))
+    for n in sorted(stops):
+        for k, (tilt, height, verdict) in enumerate(stops[n].runs):
+            if not verdict.marginal:
+                continue
+            st = copy.deepcopy(stops)
+            flip(st[n], k, tilt, height, verdict)
+            fit, problems = flow_line_fit(fitted_points(pours, st))
+            out.append(Flip(n, "stop tests", tilt, verdict, fit, problems))
     return out
 
 
@@ -237,6 +256,20 @@ def held_text(lowering, stops):
             "same pour (campaigns/stops_held.toml, campaigns/flowline_held.toml), and "
             f"{'its held verdict stands' if one else 'their held verdicts stand'} in above; {settled} of "
             f"{len(held)} {'is' if settled == 1 else 'are'} no longer marginal: " + "; ".join(parts) + ".")
+
+
+def flip_range_text(flips, fit):
+    """How far the single flips move the fit: the span of each parameter's change."""
+    moved = [f.fit for f in flips if f.fit is not None]
+    if fit is None or not moved:
+        return ""
+    e = fit.errors()
+    parts = []
+    for k, (name, unit, value) in enumerate((("theta_1", " deg", lambda f: f.theta_1),
+                                             ("theta_2", " deg", lambda f: f.theta_2), ("l", " d", lambda f: f.length))):
+        changes = [value(f) - value(fit) for f in moved]
+        parts.append(f"{name} by {min(changes):+.2f} to {max(changes):+.2f}{unit} (its error {e[k]:.2f})")
+    return f" One flip at a time moves {', '.join(parts)}."
 
 
 def marginal_text(flips, verdicts):
@@ -298,7 +331,7 @@ def error_basis(points):
                 "intervals do not hold the pour-to-pour spread.")
     return (f"Up to {seeds} seeds per height (each pour's lowering a point of the fit): the brackets' width "
             f"({width} deg) and the spread of the pours at the same height are in the fit's error (its chi^2). "
-            "The marginal verdicts below are the first pour's; the other pours' are not flipped.")
+            "Every pour's marginal verdicts are flipped below, one at a time.")
 
 
 def more_pours(chosen, pours):
@@ -337,7 +370,7 @@ def section(lowering, stops, chosen, fit, problems, flips, pours=None, fitted=No
               "seed": ("seed " if len(seeds) == 1 else "seeds ") + ", ".join(map(str, seeds)),
               "rest": criteria.REST_KINETIC_ENERGY, "min_rest": criteria.MIN_REST,
               "trend_percent": 100 * criteria.TREND, "factor": criteria.MARGINAL_FACTOR,
-              "trend_z": criteria.TREND_Z, "rows": rows, "marginal": marginal_text(flips, verdicts), "held": held_text(lowering, stops),
+              "trend_z": criteria.TREND_Z, "rows": rows, "marginal": marginal_text(flips, verdicts) + flip_range_text(flips, fit), "held": held_text(lowering, stops),
               "flips": flip_rows(flips, fit) if flips else [["-", "-", "-", "-", "-", "-"]]}
     if fit is None:
         return {"template": "flowline_no_fit", "values": {**values, "problems": "; ".join(problems)}}
@@ -367,9 +400,9 @@ def report(results, figures):
     pours = lowering_pours(results)
     lowering, stops = {n: ps[0] for n, ps in pours.items()}, stop_test_points(results)
     chosen = chosen_points(lowering, stops)
-    fitted = chosen + more_pours(chosen, pours)
+    fitted = fitted_points(pours, stops)
     fit, problems = flow_line_fit(fitted)
-    flips = marginal_flips(lowering, stops)
+    flips = marginal_flips(pours, stops)
     figure(lowering, stops, chosen, fit, figures / "flowline.png")
     return section(lowering, stops, chosen, fit, problems, flips, pours, fitted), \
         f"{len(chosen)} heights, {len(usable(chosen))} usable", fit, chosen

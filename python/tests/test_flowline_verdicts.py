@@ -2,6 +2,7 @@
 a point's bracket and height follow its verdicts' calls, a marginal
 verdict's flip refits the line on copies (the points themselves are left as
 they were), and a held stop test stands in for its 300-tau run."""
+import copy
 import json
 import pathlib
 import sys
@@ -64,6 +65,9 @@ class FlowLineVerdicts(unittest.TestCase):
         row = fr.flip_rows(flips, fit)[0]
         self.assertEqual(row[:3], [1000, "stop tests", "23"])
         self.assertIn(f"({f.fit.theta_1 - fit.theta_1:+.2f})", row[5])
+        d = f.fit.theta_1 - fit.theta_1
+        self.assertIn(f"theta_1 by {d:+.2f} to {d:+.2f} deg", fr.flip_range_text(flips, fit))
+        self.assertEqual(fr.flip_range_text([], fit), "")
 
     def test_a_decided_verdict_is_not_flipped(self):
         self.assertEqual(fr.marginal_flips({}, self.points()), [])
@@ -102,4 +106,35 @@ class LoweringPours(unittest.TestCase):
         self.assertEqual(fr.more_pours(chosen, pours), pours[7000][1:])
         self.assertEqual(fr.pours_text(pours[7000][0], pours[7000][1:]), "(20, 21]; seed 2: (18, 19]; seed 3: (19, 20]")
         self.assertIn("Up to 3 seeds per height", fr.error_basis(pours[7000]))
+        self.assertEqual(fr.fitted_points(pours, {}), pours[7000])
         self.assertIn("One seed per height", fr.error_basis(chosen))
+
+    def test_every_pours_marginal_verdict_is_flipped_with_the_fit_over_every_pour(self):
+        # Five heights, three pours each; seed 2's pour at N = 7000 has a marginal call at 19 deg.
+        stops_at = {3000: 22, 5000: 20, 7000: 19, 9000: 18, 12000: 18}
+        heights = {3000: 4.0, 5000: 6.0, 7000: 8.0, 9000: 10.0, 12000: 14.0}
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            (root / "flowline").mkdir()
+            for n, stop in stops_at.items():
+                for seed in (1, 2, 3):
+                    s = lowering_summary(n, seed, stop - (seed == 3), heights[n])
+                    if n == 7000 and seed == 2:
+                        marginal = next(seg for seg in s["segments"] if seg["tilt"] == 19.0)
+                        marginal["kinetic_end"] = 0.5 * REST  # within the factor of the rest level
+                    (root / "flowline" / f"thick-n{n}-s{seed}.json").write_text(json.dumps(s))
+            pours = fr.lowering_pours(root)
+        self.assertTrue(pours[7000][1].runs[7][2].marginal)
+        flips = fr.marginal_flips(pours, {})
+        self.assertEqual([(f.n, f.source, f.tilt) for f in flips], [(7000, "lowering, seed 2", 19.0)])
+        # The refit is the fit over every pour with that one call flipped, and works on copies.
+        flipped = copy.deepcopy(pours)
+        tilt, height, verdict = flipped[7000][1].runs[7]
+        flipped[7000][1].runs[7] = (tilt, height, verdict.flipped())
+        fr.settle(flipped[7000][1])
+        want, _ = fr.flow_line_fit(fr.fitted_points(flipped, {}))
+        self.assertEqual(len(fr.fitted_points(pours, {})), 15)
+        self.assertAlmostEqual(flips[0].fit.theta_1, want.theta_1, places=12)
+        # Provisionally stopped at 19 deg; flipped, it flows there and stops at 18.
+        self.assertEqual((verdict.stopped, str(pours[7000][1].bracket)), (True, "(19, 20] deg"))
+        self.assertEqual(str(flipped[7000][1].bracket), "(18, 19] deg")
