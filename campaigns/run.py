@@ -205,6 +205,13 @@ def running_elsewhere(state_path, commands, points):
             if p.get("name") in points and p.get("status") == "RUNNING" and p.get("commands", commands) != commands}
 
 
+def server_unreachable(reason):
+    """Whether a point failed because chutectl could not reach its server
+    (command_client.cpp's message): not the run's failure, and not the same
+    for the same scene, seed and commands."""
+    return "is chuted running?" in reason
+
+
 def write_failure(point, reason, out_path):
     """A failed point's summary: the run failed deterministically (same scene,
     seed and commands fail the same way), so it is recorded, not retried."""
@@ -296,6 +303,10 @@ def run_campaign(campaign_name, args):
             for point, (status, recording, reason) in ended_points(work / "out" / "campaign-state.json").items():
                 if point in todo and point not in summarised:
                     summarised.add(point)
+                    if status == "FAILED" and server_unreachable(reason):
+                        print(f"run.py: {point}: not summarised, its server was unreachable ({reason}); "
+                              "chutectl runs it again next time", file=sys.stderr)
+                        continue
                     if status == "FAILED":
                         write_failure(point, reason, results / f"{point}.json")
                         print(f"run.py: {point}: failed: {reason}", file=sys.stderr)

@@ -66,6 +66,13 @@ class ResumePortTest(unittest.TestCase):
                              {"a": "tcp://127.0.0.1:5691"})
 
 
+    def test_a_point_failed_for_an_unreachable_server_is_not_a_run_that_failed(self):
+        self.assertTrue(run.server_unreachable(
+            "line 1: no reply from the server at tcp://127.0.0.1:5691 within 10 s (--timeout); is chuted running? "
+            "start it with: chuted --commands tcp://127.0.0.1:5691"))
+        self.assertFalse(run.server_unreachable("the run failed: overlap 0.2 of the diameter exceeds max_overlap_fraction"))
+
+
 class PlanTest(unittest.TestCase):
     def test_a_fork_to_run_brings_its_sources_at_any_depth_in_the_campaigns_order(self):
         plan = run.with_sources({"deeper": POINTS["deeper"]}, POINTS)
