@@ -24,7 +24,9 @@ namespace chute {
 template <std::size_t K, class Terms>
 std::array<double, K> sum_mobile_by_id(const Particles& particles, Terms terms) {
   // Per calling thread, kept between calls: a measurement every few steps
-  // should not allocate and fault in megabytes each time.
+  // should not allocate and fault in megabytes each time. (K + 1/8 doubles
+  // per particle that Simulation::memory_bytes does not count, held until
+  // the thread ends.)
   thread_local std::vector<double> slots;
   thread_local std::vector<std::uint8_t> mobile;
   const std::size_t n = particles.size();
