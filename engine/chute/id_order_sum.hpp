@@ -20,32 +20,31 @@ namespace chute {
 // Sums of K terms over the mobile particles in id order: `terms(i, out)`
 // writes particle i's K terms (storage index i) to out[0..K). Each sum
 // starts at +0.0 and adds the terms one id after another, as a loop over
-// index_by_id() would.
+// index_by_id() that skips the fixed particles would: their slots hold
+// +0.0, which changes no bit of such a sum (see sum_pairs_by_ids).
 template <std::size_t K, class Terms>
 std::array<double, K> sum_mobile_by_id(const Particles& particles, Terms terms) {
   // Per calling thread, kept between calls: a measurement every few steps
-  // should not allocate and fault in megabytes each time. (K + 1/8 doubles
-  // per particle that Simulation::memory_bytes does not count, held until
-  // the thread ends.)
+  // should not allocate and fault in megabytes each time. (K doubles per
+  // particle that Simulation::memory_bytes does not count, held until the
+  // thread ends.)
   thread_local std::vector<double> slots;
-  thread_local std::vector<std::uint8_t> mobile;
   const std::size_t n = particles.size();
   slots.resize(K * n);
-  mobile.assign(n, 0);
   const auto end = static_cast<std::ptrdiff_t>(n);
   double* slot = slots.data();
-  std::uint8_t* is_mobile = mobile.data();
 #pragma omp parallel for schedule(static) if (end > kParallelMinimum)
-  for (auto i = static_cast<std::ptrdiff_t>(particles.fixed_count); i < end; ++i) {
-    const auto id = static_cast<std::size_t>(particles.id[static_cast<std::size_t>(i)]);
-    is_mobile[id] = 1;
-    terms(static_cast<std::size_t>(i), slot + K * id);
+  for (std::ptrdiff_t i = 0; i < end; ++i) {
+    const auto index = static_cast<std::size_t>(i);
+    double* out = slot + K * static_cast<std::size_t>(particles.id[index]);
+    if (particles.is_fixed(index))
+      for (std::size_t c = 0; c < K; ++c) out[c] = 0.0;
+    else
+      terms(index, out);
   }
   std::array<double, K> sum{};
-  for (std::size_t id = 0; id < n; ++id) {
-    if (is_mobile[id] == 0) continue;
+  for (std::size_t id = 0; id < n; ++id)
     for (std::size_t c = 0; c < K; ++c) sum[c] += slot[K * id + c];
-  }
   return sum;
 }
 
