@@ -152,9 +152,14 @@ def chutectl(build, *args):
     return [str(build / "client" / "chutectl"), *args]
 
 
+def local_endpoint(port):
+    """The private server's ZeroMQ endpoint on `port` (its commands; port + 1: its stream)."""
+    return f"tcp://127.0.0.1:{port}"
+
+
 def endpoints(port):
     """chuted's and chutectl's options for the private server on `port`."""
-    return ["--commands", f"tcp://127.0.0.1:{port}", "--stream", f"tcp://127.0.0.1:{port + 1}"]
+    return ["--commands", local_endpoint(port), "--stream", local_endpoint(port + 1)]
 
 
 LIVE_PHASES = ("RUN_PHASE_PREPARING", "RUN_PHASE_RUNNING", "RUN_PHASE_PAUSED", "RUN_PHASE_QUEUED")
@@ -276,7 +281,7 @@ def run_campaign(campaign_name, args):
     (work / "runs").mkdir(parents=True, exist_ok=True)
     plan = work / "plan.toml"
     planned = with_sources(todo, points)
-    elsewhere = running_elsewhere(work / "out" / "campaign-state.json", endpoints(args.port)[1], planned)
+    elsewhere = running_elsewhere(work / "out" / "campaign-state.json", local_endpoint(args.port), planned)
     if elsewhere:
         where = ", ".join(f"{p} on {c}" for p, c in sorted(elsewhere.items()))
         raise SystemExit(f"run.py: {name}: running points are on another port ({where}, in "
