@@ -513,3 +513,33 @@ TEST_F(Schedule, ARequestSentAgainUnderItsIdIsLoggedAndAppliedOnce) {
   for (const v1::EventRecord& r : log_of(run)) tilts += r.command().has_set_tilt();
   EXPECT_EQ(tilts, 2) << "the tilt to 30 once and the other command once";
 }
+
+// A run may reach its end between a command's logging and its reply (the
+// reply lost, the server killed): the copy the client sends then is
+// answered as the first was, before and after a restart, while a new
+// command to the ended run is still refused.
+TEST_F(Schedule, ACopySentAfterItsRunEndedIsAnsweredAsTheFirst) {
+  start_server();
+  const std::string run = start_held(0.05);  // 500 steps
+  ASSERT_TRUE(held_at(run, 0));
+  const v1::Request release = hold(run, std::nullopt);
+  const v1::Reply first = client_->request(release, 7101);
+  ASSERT_TRUE(first.ok()) << first.error().reason();
+  ASSERT_TRUE(finished(run));
+  ASSERT_TRUE(eventually([&] { return info(run).phase() == v1::RUN_PHASE_FINISHED; }, 10000ms));
+  const auto expect_answered_as_first = [&](const char* when) {
+    const v1::Reply again = client_->request(release, 7101);
+    EXPECT_TRUE(again.ok()) << when << ": " << again.error().reason();
+    EXPECT_EQ(again.effective_step(), first.effective_step()) << when;
+    const v1::Reply other = client_->request(release, 7102);
+    EXPECT_FALSE(other.ok()) << when << ": a new command to an ended run";
+    EXPECT_EQ(other.error().reason(), run + " has ended") << when;
+  };
+  expect_answered_as_first("the run ended in this server");
+  server_->kill(SIGKILL);
+  start_server();
+  expect_answered_as_first("the run ended before this server started");
+  int holds = 0;
+  for (const v1::EventRecord& r : log_of(run)) holds += r.command().has_hold();
+  EXPECT_EQ(holds, 1) << "the release logged once";
+}

@@ -113,8 +113,10 @@ RunSetup Dispatcher::setup_from_disk(const std::string& id, const RunPaths& path
 
 void Dispatcher::list_ended_run(const std::string& id, const RunPaths& paths) {
   try {
-    auto run =
-        std::make_unique<Run>(setup_from_disk(id, paths, eventlog::read_event_log(paths.events)), links_);
+    const eventlog::EventLog log = eventlog::read_event_log(paths.events);
+    RunSetup setup = setup_from_disk(id, paths, log);
+    setup.logged.add_all(log.records);  // so that a copy sent again is answered as its first
+    auto run = std::make_unique<Run>(std::move(setup), links_);
     run->mark_ended(parse_ended_marker(read_file(paths.finished)));
     registry_.add(std::move(run), /*queued=*/false);
   } catch (const std::exception& e) {
@@ -179,7 +181,12 @@ void Dispatcher::on_run_command(const std::string& identity, const v1::Request& 
   const std::string id = target_run_id(request);
   Run* run = registry_.find(id);
   if (!run) return refuse(identity, request.request_id(), field, "no run " + id + " on this server");
-  if (run->ended() || run->exited()) return refuse(identity, request.request_id(), field, id + " has ended");
+  if (run->ended() || run->exited()) {
+    // A copy of a request the run logged (its reply lost while the run went
+    // on to its end) is answered as the first was; anything else is refused.
+    if (const auto logged = run->logged_step(request)) return ok(identity, request, *logged);
+    return refuse(identity, request.request_id(), field, id + " has ended");
+  }
   if (run->started()) return run->submit({identity, request});
   if (request.command_case() != v1::Request::kStop || request.has_at_step() || request.has_at_time())
     return clients_.reply(identity, run->log_while_queued(request));  // waits in its queue

@@ -4,6 +4,7 @@
 // it submits commands to, and what Status reports.
 #include <atomic>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -40,6 +41,11 @@ class Run {
   void request_shutdown();
   bool exited() const { return exited_.load(); }
   bool ended() const;  // finished, stopped or failed
+  // The step `request` was logged at, if this very request is in the run's
+  // log (a copy sent again is answered with it, even once the run ended).
+  std::optional<std::int64_t> logged_step(const v1::Request& request) const {
+    return setup_.logged.logged_step(request);
+  }
   void join();
 
   const std::string& id() const { return setup_.id; }
