@@ -9,11 +9,13 @@
 #include <filesystem>
 #include <set>
 
+#include "chute/simulation.hpp"
 #include "chute_eventlog/event_log.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/lammps_data.hpp"
 #include "chute_io/state_checksum.hpp"
 #include "test_server_util.hpp"
+#include "test_util.hpp"
 
 using namespace server_test;
 
@@ -338,6 +340,53 @@ TEST_F(Schedule, AForkReproducesItsSourceBitForBit) {
   bad = f;
   bad.mutable_start_run()->mutable_scene()->set_preset("standard");
   EXPECT_EQ(call(bad).error().field(), "start_run.scene.preset");
+}
+
+// A fork in another time step (the paper's setting from a state reached at
+// `fast`, say) goes on at its state's time: its steps count in its own time
+// step, and it is the engine continued from that state at the new step. A
+// time step that does not make a whole number of steps of the state's time
+// is refused by name.
+TEST_F(Schedule, AForkInAnotherTimeStepGoesOnAtItsStatesTime) {
+  start_server({"--max-runs", "3"});
+  const std::string source = start_held();
+  call_ok(hold(source, 1000));
+  ASSERT_TRUE(held_at(source, 1000));
+  call_ok(checkpoint(source));  // t = 0.1 tau at dt = 1e-4
+  const auto saved = chute_io::read_checkpoint((run_path(source) / "checkpoint-1000.h5").string());
+
+  v1::Request f;
+  f.mutable_start_run()->mutable_fork()->set_run_id(source);
+  f.mutable_start_run()->mutable_fork()->set_at_step(1000);
+  f.mutable_start_run()->set_hold_at_start(true);
+  f.mutable_start_run()->mutable_scene()->set_time_step(5e-5);
+  const v1::Reply reply = call_ok(f);
+  ASSERT_EQ(reply.runs_size(), 1);
+  const std::string fork = reply.runs(0).run_id();
+  EXPECT_EQ(reply.runs(0).step(), 2000);
+  EXPECT_NEAR(reply.runs(0).time(), 0.1, 1e-12);
+  EXPECT_EQ(reply.runs(0).origin().step(), 2000);
+  call_ok(hold(fork, 2100));
+  ASSERT_TRUE(held_at(fork, 2100));
+  EXPECT_NEAR(info(fork).time(), 0.105, 1e-12);
+  call_ok(checkpoint(fork));
+
+  // The engine alone: the source's state, renumbered, 100 steps of 5e-5.
+  chute::SimulationState state = saved.state;
+  state.parameters.time_step = 5e-5;
+  state.step = 2000;
+  chute::Simulation reference = chute::Simulation::restore(std::move(state));
+  reference.run(100);
+  const auto forked = chute_io::read_checkpoint((run_path(fork) / "checkpoint-2100.h5").string());
+  EXPECT_EQ(chute::testing::difference_by_id(forked.state.particles, reference.particles()), "");
+
+  v1::Request bad = f;
+  bad.mutable_start_run()->mutable_scene()->set_time_step(3e-5);  // 0.1 tau is 3333.3 steps
+  const v1::Reply refused = call(bad);
+  EXPECT_FALSE(refused.ok());
+  EXPECT_EQ(refused.error().field(), "start_run.scene.time_step");
+  EXPECT_NE(refused.error().reason().find("not a whole number of steps"), std::string::npos)
+      << refused.error().reason();
 }
 
 TEST_F(Schedule, ARunStartsFromACheckpointFileOrALammpsDataFile) {

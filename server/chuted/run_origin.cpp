@@ -1,5 +1,7 @@
 #include "chuted/run_origin.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <optional>
@@ -213,6 +215,23 @@ StartingState from_lammps_data(const v1::StartRun& start, const scenefile::RunCo
   return s;
 }
 
+// A run in another time step than its state's goes on at the state's time:
+// its steps count in its own time step, so that time = step * dt holds for
+// it too (the ratio of the two time steps must make a whole step).
+void renumber_for_time_step(SimulationState& state, double time_step) {
+  const double old_step = state.parameters.time_step;
+  if (state.step == 0 || old_step == time_step || !(old_step > 0.0) || !(time_step > 0.0)) return;
+  const double time = static_cast<double>(state.step) * old_step;
+  const double steps = time / time_step;
+  const double whole = std::round(steps);
+  if (std::abs(steps - whole) > 1e-6 * std::max(1.0, whole) || whole > 9.0e15)
+    throw OriginError{"start_run.scene.time_step",
+                      "the state's time, t = " + format_number(time) + " tau (step " +
+                          std::to_string(state.step) + " of dt = " + format_number(old_step) +
+                          "), is not a whole number of steps of dt = " + format_number(time_step)};
+  state.step = static_cast<std::int64_t>(whole);
+}
+
 }  // namespace
 
 StartingState starting_state(const std::string& run_dir, const v1::StartRun& start,
@@ -231,6 +250,7 @@ StartingState starting_state(const std::string& run_dir, const v1::StartRun& sta
     default:
       throw OriginError{"start_run", "no saved state to start from"};
   }
+  renumber_for_time_step(s.state, s.config.scene.engine.time_step);
   s.origin.set_step(s.state.step);
   s.origin.set_state_checksum(chute_io::state_checksum_hex(s.state));
   if (start.has_run_time() && start.run_time() / s.config.scene.engine.time_step > 1e15)

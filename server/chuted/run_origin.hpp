@@ -4,7 +4,9 @@
 // file. Finds the state, works out the new run's scene (the fields that
 // define the particles, the base and the box come from the state; the tilt,
 // the law, the time step and the measurements may change) and refuses, with
-// the field named, a scene that would contradict the state.
+// the field named, a scene that would contradict the state. A run in another
+// time step than its state's counts its steps in its own time step from the
+// state's time (its origin names the renumbered step and state).
 #include <string>
 
 #include "chute/simulation.hpp"
