@@ -7,10 +7,15 @@ or the slab rows of campaigns/results/bases) and their held runs
 (chute.analysis.stop_rule), as the flow line takes it. And one thick steady
 flow at both settings: campaigns/results/froude_paper/ beside the same
 point of campaigns/results/froude_steady/, each with its stationarity
-verdict. Made by campaigns/report.py."""
+verdict. And the thick flow line at 20 and 19 deg: campaigns/results/
+flowline_paper/ (the lowering at `fast` down to 21 deg, then 20 and 19 deg
+at the paper's setting) beside the same pour's lowering at `fast`
+(campaigns/results/flowline_held/ and flowline/). Made by
+campaigns/report.py."""
 
 import stationarity_report
 from bases_report import stop_test_verdict
+from flowline_report import segment_verdict
 from report_common import load_summaries
 
 from chute.analysis.stats import deviation
@@ -113,12 +118,69 @@ def thick_flow_text(paper_runs, fast_runs, verdicts=None):
     return "\n".join(out)
 
 
+def segment_text(seg):
+    """A lowering segment's verdict by the one stop rule, with when it came to rest."""
+    if seg is None:
+        return "-"
+    v = segment_verdict(seg)
+    call = f"marginal (provisionally {'stopped' if v.stopped else 'flowing'})" if v.marginal else v.verdict
+    rest = f", at rest after {seg['stop_time']:.0f} tau" if seg.get("stop_time") is not None else ""
+    return f"{call} ({seg['end'] - seg['start']:.0f} tau{rest}; KE at end {seg['kinetic_end']:.3g})"
+
+
+def by_tilt(summary):
+    return {seg["tilt"]: seg for seg in summary["segments"]} if summary else {}
+
+
+def same_segments(a, b):
+    """Whether lowering `a`'s segments are `b`'s at the tilts `a` has, to every digit."""
+    other = by_tilt(b)
+    return all(other.get(seg["tilt"]) == seg for seg in a["segments"])
+
+
+def flowline_paper_text(paper_runs, held_runs, lowering_runs):
+    """flowline_paper's points at 20 and 19 deg beside the same pour at
+    `fast`: its 150 tau (flowline.toml) and its held lowering
+    (flowline_held.toml); and whether flowline_paper's own `fast` part
+    repeated the held lowering's bits."""
+    def pour(runs, n):
+        return next((s for s in runs if s["settings"]["pile_count"] == n and s["settings"]["seed"] == 1), None)
+    papers = sorted((s for s in paper_runs if s["point"].startswith("paper-")), key=lambda s: s["settings"]["pile_count"])
+    if not papers:
+        return "Not run yet: `campaigns/run.sh flowline_paper`, then `/usr/bin/python3 campaigns/report.py`."
+    out = ["| N | tilt [deg] | `fast`, 150 tau | `fast`, held | `paper` |", "|---:|---:|---|---|---|"]
+    notes, changed = [], []
+    for p in papers:
+        n = p["settings"]["pile_count"]
+        short, held = by_tilt(pour(lowering_runs, n)), by_tilt(pour(held_runs, n))
+        for tilt, seg in sorted(by_tilt(p).items(), reverse=True):
+            out.append(f"| {n} | {tilt:g} | {segment_text(short.get(tilt))} | {segment_text(held.get(tilt))} | "
+                       f"{segment_text(seg)} |")
+            if tilt in held and segment_verdict(held[tilt]).stopped != segment_verdict(seg).stopped:
+                changed.append(f"N = {n} at {tilt:g} deg")
+        fast_part = next((s for s in paper_runs if s["point"] == f"lower-n{n}"), None)
+        held_pour = pour(held_runs, n)
+        if fast_part and held_pour:
+            notes.append(f"lower-n{n}'s segments at {max(by_tilt(fast_part)):g}-{min(by_tilt(fast_part)):g} deg "
+                         + ("are held-thick-n{}'s to every digit (the same bits).".format(n)
+                            if same_segments(fast_part, held_pour)
+                            else f"differ from held-thick-n{n}'s: the `fast` part did not repeat its bits."))
+    st = papers[0]["settings"]
+    out += ["", f"`paper`: dt = {st['time_step']:g} tau, skin {st['skin']:g} d, from the `fast` lowering's state at "
+            "the end of its 21 deg (seed 1). " + " ".join(notes)]
+    out.append("The call changes at the paper's setting at " + ", ".join(changed) + ": the flow line's bracket "
+               "there rests on a verdict that the step size decides." if changed else
+               "Every call at the paper's setting is the one `fast` gave held as long: the flow line's brackets "
+               "at these heights stand at the paper's setting.")
+    return "\n".join(out)
+
+
 def held_for(s, tilt_time):
     """How long a stop test was held at its tilt [tau]."""
     return f"{s['simulated_time'] - tilt_time:g}"
 
 
-def section(paper, stops, held, thick="", tilt_times=(10.0, 10.0)):
+def section(paper, stops, held, thick="", tilt_times=(10.0, 10.0), flowline=""):
     """`tilt_times`: when stops_paper's and stops_held's protocols set the tilt [tau]."""
     if not paper:
         return {"template": "paper_checks_not_run", "values": {}}
@@ -136,7 +198,8 @@ def section(paper, stops, held, thick="", tilt_times=(10.0, 10.0)):
         "length_x": st.get("length_x"), "length_y": st.get("length_y"), "seed": st.get("seed"),
         "held": held_for(paper[0], tilt_times[0]),
         "fast_held": held_for(held[0], tilt_times[1]) if held else "-",
-        "rows": table, "differences": differences_text(rows), "thick_flow": thick}}
+        "rows": table, "differences": differences_text(rows), "thick_flow": thick,
+        "flowline_paper": flowline}}
 
 
 def report(results):
@@ -146,4 +209,6 @@ def report(results):
     held = load_summaries(results / "stops_held")
     thick = thick_flow_text(load_summaries(results / "froude_paper"), load_summaries(results / "froude_steady"))
     tilt_times = tuple(stationarity_report.tilt_time(c) for c in ("stops_paper", "stops_held"))
-    return section(paper, stops, held, thick, tilt_times), f"{len(paper)} points at the paper's setting"
+    flowline = flowline_paper_text(load_summaries(results / "flowline_paper"), load_summaries(results / "flowline_held"),
+                                   load_summaries(results / "flowline"))
+    return section(paper, stops, held, thick, tilt_times, flowline), f"{len(paper)} points at the paper's setting"

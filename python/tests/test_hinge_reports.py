@@ -63,6 +63,51 @@ class ThickFlowAtBothSettings(unittest.TestCase):
         self.assertIn("campaigns/run.sh froude_paper", pc.thick_flow_text([], [thick_flow(7.5, "fast")]))
 
 
+def segment(tilt, start, length, kinetic_end, stop_time=None):
+    return {"tilt": tilt, "start": start, "end": start + length, "height": 27.5, "kinetic_end": kinetic_end,
+            "kinetic_error": 0.01 * kinetic_end, "kinetic_mean": kinetic_end, "kinetic_trend": -0.1,
+            "stopped": stop_time is not None, "stop_time": stop_time}
+
+
+def lowering(point, segments, time_step=2.5e-3, skin=0.25):
+    return {"point": point, "settings": {"pile_count": 6000, "seed": 1, "time_step": time_step, "skin": skin},
+            "segments": segments}
+
+
+class ThickFlowLineAtBothSettings(unittest.TestCase):
+    short = lowering("thick-n6000", [segment(20.0, 770.0, 150.0, 0.6), segment(19.0, 920.0, 150.0, 1.8e-4)])
+    fast_part = [segment(21.0, 620.0, 150.0, 4.6)]
+    held = lowering("held-thick-n6000", fast_part + [segment(20.0, 770.0, 150.0, 0.6),
+                                                      segment(19.0, 920.0, 1000.0, 0.0, stop_time=239.4)])
+
+    def paper(self, kinetic_at_19, stop_time):
+        return [lowering("lower-n6000", self.fast_part),
+                lowering("paper-n6000", [segment(20.0, 770.0, 150.0, 0.7),
+                                         segment(19.0, 920.0, 300.0, kinetic_at_19, stop_time)], 1e-4, 0.05)]
+
+    def test_the_same_calls_leave_the_brackets_standing(self):
+        text = pc.flowline_paper_text(self.paper(0.0, 260.0), [self.held], [self.short])
+        self.assertIn("| 6000 | 19 | marginal (provisionally flowing) (150 tau; KE at end 0.00018) | stopped (1000 tau, "
+                      "at rest after 239 tau; KE at end 0) | stopped (300 tau, at rest after 260 tau; KE at end 0) |",
+                      text)
+        self.assertIn("`paper`: dt = 0.0001 tau, skin 0.05 d", text)
+        self.assertIn("lower-n6000's segments at 21-21 deg are held-thick-n6000's to every digit", text)
+        self.assertIn("brackets at these heights stand at the paper's setting", text)
+
+    def test_a_call_that_changes_is_named(self):
+        text = pc.flowline_paper_text(self.paper(5.0, None), [self.held], [self.short])
+        self.assertIn("The call changes at the paper's setting at N = 6000 at 19 deg", text)
+        self.assertNotIn("stand at the paper's setting", text)
+
+    def test_a_fast_part_with_other_bits_is_said_to_differ(self):
+        runs = self.paper(0.0, 260.0)
+        runs[0]["segments"] = [dict(self.fast_part[0], kinetic_end=4.7)]
+        self.assertIn("differ from held-thick-n6000's", pc.flowline_paper_text(runs, [self.held], [self.short]))
+
+    def test_without_the_paper_runs_the_text_says_how_to_make_them(self):
+        self.assertIn("campaigns/run.sh flowline_paper", pc.flowline_paper_text([], [self.held], [self.short]))
+
+
 def route_b_pile(tilt, rate_scale):
     """A pile whose strain rate is rate_scale (-sigma_xz)^1.5 through its bulk."""
     z = np.linspace(0.25, 27.75, 56)
