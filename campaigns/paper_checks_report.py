@@ -10,9 +10,11 @@ point of campaigns/results/froude_steady/, each with its stationarity
 verdict. And the thick flow line at 20 and 19 deg: campaigns/results/
 flowline_paper/ (the lowering at `fast` down to 21 deg, then 20 and 19 deg
 at the paper's setting) beside the same pour's lowering at `fast`
-(campaigns/results/flowline_held/ and flowline/). Made by
-campaigns/report.py."""
+(campaigns/results/flowline_held/ and flowline/). And the long base's first
+10 tau after the tilt and its settling (campaigns/longbase_paper_report.py).
+Made by campaigns/report.py."""
 
+import longbase_paper_report
 import stationarity_report
 from bases_report import stop_test_verdict
 from flowline_report import segment_verdict
@@ -180,7 +182,7 @@ def held_for(s, tilt_time):
     return f"{s['simulated_time'] - tilt_time:g}"
 
 
-def section(paper, stops, held, thick="", tilt_times=(10.0, 10.0), flowline=""):
+def section(paper, stops, held, thick="", tilt_times=(10.0, 10.0), flowline="", longbase=("", "")):
     """`tilt_times`: when stops_paper's and stops_held's protocols set the tilt [tau]."""
     if not paper:
         return {"template": "paper_checks_not_run", "values": {}}
@@ -199,7 +201,7 @@ def section(paper, stops, held, thick="", tilt_times=(10.0, 10.0), flowline=""):
         "held": held_for(paper[0], tilt_times[0]),
         "fast_held": held_for(held[0], tilt_times[1]) if held else "-",
         "rows": table, "differences": differences_text(rows), "thick_flow": thick,
-        "flowline_paper": flowline}}
+        "flowline_paper": flowline, "longbase_tilt": longbase[0], "longbase_settling": longbase[1]}}
 
 
 def report(results):
@@ -211,4 +213,8 @@ def report(results):
     tilt_times = tuple(stationarity_report.tilt_time(c) for c in ("stops_paper", "stops_held"))
     flowline = flowline_paper_text(load_summaries(results / "flowline_paper"), load_summaries(results / "flowline_held"),
                                    load_summaries(results / "flowline"))
-    return section(paper, stops, held, thick, tilt_times, flowline), f"{len(paper)} points at the paper's setting"
+    lb = load_summaries(results / "longbase_paper")
+    initiation = next((s for s in load_summaries(results / "longbase_rest") if s["point"] == "initiation-24"), None)
+    longbase = (longbase_paper_report.tilt_text(lb, initiation), longbase_paper_report.settling_text(lb))
+    return (section(paper, stops, held, thick, tilt_times, flowline, longbase),
+            f"{len(paper)} points at the paper's setting")

@@ -12,6 +12,7 @@ import numpy as np
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "campaigns"))
 
+import longbase_paper_report as lp  # noqa: E402
 import paper_checks_report as pc  # noqa: E402
 import profiles_report as pr  # noqa: E402
 
@@ -106,6 +107,41 @@ class ThickFlowLineAtBothSettings(unittest.TestCase):
 
     def test_without_the_paper_runs_the_text_says_how_to_make_them(self):
         self.assertIn("campaigns/run.sh flowline_paper", pc.flowline_paper_text([], [self.held], [self.short]))
+
+
+def transient(point, scale=1.0, change=10.0, span=10.0, accuracy="fast", kinetic=None, n=114592, length=200.0):
+    """A transient summary whose v_x grows as scale * (t - change) after its change."""
+    t = np.round(np.arange(0.0, change + span + 1e-9, 0.1), 6)
+    after = np.clip(t - change, 0.0, None)
+    ke = kinetic if kinetic is not None else 1e-6 + 0.5 * (scale * after) ** 2
+    return {"point": point, "change_time": change, "tilt_after": 24.0, "rest_kinetic_energy": 1e-4,
+            "settings": {"pile_count": n, "length_x": length, "length_y": 10.0, "accuracy": accuracy,
+                         "time_step": 2.5e-3 if accuracy == "fast" else 1e-4, "skin": 0.25 if accuracy == "fast" else 0.05},
+            "traces": {"time": t.tolist(), "mean_velocity_x": (scale * after).tolist(),
+                       "kinetic_energy_per_particle": np.broadcast_to(ke, t.shape).tolist(),
+                       "height": np.full(t.shape, 50.0).tolist(), "max_overlap_ratio": np.full(t.shape, 1e-3).tolist()}}
+
+
+class LongBaseAtBothSettings(unittest.TestCase):
+    def test_the_tilt_is_tabulated_with_its_differences_and_its_source_checked(self):
+        runs = [transient("tilt-fast", 1.02), transient("tilt-paper", 1.0, accuracy="paper")]
+        text = lp.tilt_text(runs, initiation=transient("initiation-24", 1.02))
+        self.assertIn("| 5 | 5.1 / 5 (+2.0 %) |", text)
+        self.assertIn("Largest difference over these times: mean v_x 2.0 %", text)
+        self.assertIn("to every digit the summaries keep", text)
+        self.assertIn("differ from initiation-24's",
+                      lp.tilt_text(runs, initiation=transient("initiation-24", 1.03)))
+
+    def test_the_column_settles_below_the_rest_level_at_one_setting(self):
+        runs = [transient("column-fast", kinetic=5e-5, n=11459, length=20.0),
+                transient("column-paper", accuracy="paper", kinetic=3e-4, n=11459, length=20.0)]
+        text = lp.settling_text(runs)
+        self.assertIn("| column-paper | 11459 | 20 x 10 | `paper` | 0.0003 | 0.0003 | 0.0001 | 50.00 |", text)
+        self.assertIn("stays below the rest level (0.0001 m g d) at `fast`.", text)
+
+    def test_without_the_runs_the_texts_say_how_to_make_them(self):
+        self.assertIn("campaigns/run.sh longbase_paper", lp.tilt_text([transient("tilt-fast")]))
+        self.assertIn("campaigns/run.sh longbase_paper", lp.settling_text([transient("rest-fast")]))
 
 
 def route_b_pile(tilt, rate_scale):
