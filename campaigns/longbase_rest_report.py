@@ -89,10 +89,11 @@ def run_end_text(c, tail=criteria.STILL_WINDOW):
     last = c.t >= c.t[-1] - tail
     ke_mean = float(np.mean(c.ke[last]))
     drift, swing = float(np.mean(c.v[last])), float(np.max(np.abs(c.v[last])))
+    low, still = ke_mean < rest_level, measures.is_still(c.v[last])
     said = (f"{c.point} ran {c.t[-1]:.0f} tau after the change; over its last {tail:g} tau the kinetic energy is "
             f"{ke_mean:.1e} m g d per particle on average (the rest level: {rest_level:g}), and the mean v_x "
-            f"{drift:+.1e} sqrt(g d) on average, swinging up to {swing:.1e} (still below {criteria.STILL_SPEED:g}): ")
-    low, still = ke_mean < rest_level, measures.is_still(c.v[last])
+            f"{drift:+.1e} sqrt(g d) on average ({'below' if still else 'not below'} the still speed, "
+            f"{criteria.STILL_SPEED:g}), swinging up to {swing:.1e}: ")
     if low and still:
         return said + "at rest by both criteria."
     if still:

@@ -93,6 +93,7 @@ class LongbaseRestTest(unittest.TestCase):
         self.assertIn("comes to rest", text)
         self.assertIn("cessation-18 ran 300 tau after the change", text)
         self.assertIn("at rest by both criteria", text)
+        self.assertIn("sqrt(g d) on average (below the still speed, 0.001)", text)
         # Nothing flows, but the kinetic energy stays above the rest level: a ringing pile.
         breathing = dict(stopping, traces=dict(stopping["traces"], kinetic_energy_per_particle=[3e-3] * t.size))
         text = self.section(init, later=(flow, breathing))["values"]["cessations"]
@@ -102,6 +103,7 @@ class LongbaseRestTest(unittest.TestCase):
                                               kinetic_energy_per_particle=[2e-6] * t.size))
         text = self.section(init, later=(flow, creeping))["values"]["cessations"]
         self.assertIn("at rest by its kinetic energy", text)
+        self.assertIn("+2.0e-03 sqrt(g d) on average (not below the still speed, 0.001)", text)
         self.assertIn("Not run yet: cessation-20, cessation-22.", values["not_run"])
         self.assertEqual(self.figures, ["longbase_rest_cessation.png", "longbase_rest_cessation_traces.png"])
 
