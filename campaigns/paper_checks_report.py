@@ -127,6 +127,8 @@ def segment_text(seg):
     v = segment_verdict(seg)
     call = f"marginal (provisionally {'stopped' if v.stopped else 'flowing'})" if v.marginal else v.verdict
     rest = f", at rest after {seg['stop_time']:.0f} tau" if seg.get("stop_time") is not None else ""
+    if seg.get("still_time") is not None and not seg["stopped"]:
+        rest += f", still after {seg['still_time']:.0f} tau with its kinetic energy above the rest level (ringing)"
     return f"{call} ({seg['end'] - seg['start']:.0f} tau{rest}; KE at end {seg['kinetic_end']:.3g})"
 
 
@@ -135,9 +137,11 @@ def by_tilt(summary):
 
 
 def same_segments(a, b):
-    """Whether lowering `a`'s segments are `b`'s at the tilts `a` has, to every digit."""
+    """Whether lowering `a`'s segments are `b`'s at the tilts `a` has, to every
+    digit, in every field both summaries keep."""
     other = by_tilt(b)
-    return all(other.get(seg["tilt"]) == seg for seg in a["segments"])
+    return all(seg["tilt"] in other and all(other[seg["tilt"]][k] == v for k, v in seg.items()
+                                            if k in other[seg["tilt"]]) for seg in a["segments"])
 
 
 def flowline_paper_text(paper_runs, held_runs, lowering_runs):
@@ -151,7 +155,7 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
     if not papers:
         return "Not run yet: `campaigns/run.sh flowline_paper`, then `/usr/bin/python3 campaigns/report.py`."
     out = ["| N | tilt [deg] | `fast`, 150 tau | `fast`, held | `paper` |", "|---:|---:|---|---|---|"]
-    notes, changed = [], []
+    notes, changed, marginal = [], [], []
     for p in papers:
         n = p["settings"]["pile_count"]
         short, held = by_tilt(pour(lowering_runs, n)), by_tilt(pour(held_runs, n))
@@ -160,6 +164,8 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
                        f"{segment_text(seg)} |")
             if tilt in held and segment_verdict(held[tilt]).stopped != segment_verdict(seg).stopped:
                 changed.append(f"N = {n} at {tilt:g} deg")
+            if segment_verdict(seg).marginal:
+                marginal.append(f"N = {n} at {tilt:g} deg (held {seg['end'] - seg['start']:.0f} tau)")
         fast_part = next((s for s in paper_runs if s["point"] == f"lower-n{n}"), None)
         held_pour = pour(held_runs, n)
         if fast_part and held_pour:
@@ -172,8 +178,10 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
             "the end of its 21 deg (seed 1). " + " ".join(notes)]
     out.append("The call changes at the paper's setting at " + ", ".join(changed) + ": the flow line's bracket "
                "there rests on a verdict that the step size decides." if changed else
-               "Every call at the paper's setting is the one `fast` gave held as long: the flow line's brackets "
-               "at these heights stand at the paper's setting.")
+               "Every call at the paper's setting, provisional where marginal, is the one `fast` gave held "
+               "longer: the flow line's brackets at these heights stand at the paper's setting.")
+    if marginal:
+        out.append("Marginal at the paper's setting, to be held longer there: " + "; ".join(marginal) + ".")
     return "\n".join(out)
 
 

@@ -96,6 +96,16 @@ class Recording:
         """The tilt [deg] in force at `time` [tau]."""
         return float(self.tilt_series([time])[0])
 
+    def start_time(self):
+        """The time the recorded run starts from [tau]: 0 for a run from its
+        pour, the state's time for a fork (its first trace sample less one
+        trace interval)."""
+        t = np.asarray(self.traces.get("time", []), dtype=float)
+        if t.size < 2:
+            return 0.0
+        start = float(t[0] - (t[1] - t[0]))
+        return start if start > 0.5 * (t[1] - t[0]) else 0.0
+
     def end_time(self):
         """The time of the last trace sample, or of a stop command if that is later."""
         t = float(self.traces["time"][-1]) if len(self.traces.get("time", [])) else 0.0

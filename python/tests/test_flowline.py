@@ -200,6 +200,43 @@ class TiltSegmentsTest(unittest.TestCase):
         bracket = stop_bracket([(s.tilt, s.stopped) for s in segs])
         self.assertEqual((bracket.stopped, bracket.flowing), (24.0, 26.0))
 
+    def test_a_fork_starts_its_first_segment_at_its_states_time(self):
+        """A fork from a state at 770 tau: its first tilt's segment is 150 tau
+        long, and its last third (for the stop rule) is that of those 150 tau."""
+        from chute.analysis.flowline import tilt_segments
+        from chute.recording import Command, Recording
+        dt = 1e-4
+        t = np.round(np.arange(770.1, 1070.0 + 1e-9, 0.1), 9)
+        ke = np.where(t < 870.0, 1.0, 0.2)  # falls 100 tau in: the last third of 770-920 sees 0.2 alone
+        rec = Recording(path="synthetic", scene={"time_step": dt, "tilt_deg": 20.0})
+        rec.traces = {"time": t, "kinetic_energy_per_particle": ke, "height": np.full_like(t, 27.0)}
+        rec.commands = [Command(round(920.0 / dt), {"set_tilt": {"tilt_deg": 19.0}})]
+        self.assertAlmostEqual(rec.start_time(), 770.0, places=9)
+        first = tilt_segments(rec)[0]
+        self.assertAlmostEqual(first.start, 770.0, places=9)
+        self.assertAlmostEqual(first.end, 920.0, places=9)
+        self.assertAlmostEqual(first.kinetic_mean, 0.2, places=9)
+        self.assertAlmostEqual(self.recording().start_time(), 0.0)  # a run from its pour
+        self.assertIsNone(first.still_time)  # no mean v_x in this recording
+
+    def test_a_ringing_pile_is_still_before_its_kinetic_energy_is_at_rest(self):
+        """Flowing until 150 tau, then ringing: mean v_x +-6e-3 about 0 with a
+        4 tau period and a kinetic energy of 1e-3 (ten times the rest level).
+        Still from the end of the first 20 tau window whose mean is below
+        1e-3; never at rest by the kinetic energy."""
+        from chute.analysis.flowline import tilt_segments
+        rec = self.recording()
+        t = rec.traces["time"]
+        rec.traces["mean_velocity_x"] = np.where(t < 150.0, 0.5, 6e-3 * np.sin(2 * np.pi * t / 4.0))
+        rec.traces["kinetic_energy_per_particle"] = np.where(t < 150.0, 0.05, 1e-3)
+        segs = tilt_segments(rec)
+        self.assertFalse(segs[2].stopped)
+        self.assertIsNotNone(segs[2].still_time)
+        self.assertGreater(segs[2].still_time, 49.5)   # 150 + 20 - 120, give or take a period
+        self.assertLess(segs[2].still_time, 54.0)
+        self.assertIsNone(segs[1].still_time)          # flowing throughout
+        self.assertAlmostEqual(segs[3].still_time, 20.1, places=6)  # a window after its first sample
+
     def test_the_tilt_in_force_follows_the_commands(self):
         rec = self.recording()
         self.assertEqual(rec.tilt_at(0.0), 30.0)       # the scene's, before any command

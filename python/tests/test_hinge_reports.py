@@ -94,10 +94,19 @@ class ThickFlowLineAtBothSettings(unittest.TestCase):
         self.assertIn("`paper`: dt = 0.0001 tau, skin 0.05 d", text)
         self.assertIn("lower-n6000's segments at 21-21 deg are held-thick-n6000's to every digit", text)
         self.assertIn("brackets at these heights stand at the paper's setting", text)
+        self.assertNotIn("Marginal at the paper's setting", text)
 
     def test_a_call_that_changes_is_named(self):
         text = pc.flowline_paper_text(self.paper(5.0, None), [self.held], [self.short])
         self.assertIn("The call changes at the paper's setting at N = 6000 at 19 deg", text)
+
+    def test_a_marginal_call_is_named_to_be_held_longer(self):
+        runs = self.paper(2e-4, None)
+        runs[1]["segments"][1]["still_time"] = 194.0
+        text = pc.flowline_paper_text(runs, [self.held], [self.short])
+        self.assertIn("still after 194 tau with its kinetic energy above the rest level (ringing)", text)
+        self.assertIn("Marginal at the paper's setting, to be held longer there: N = 6000 at 19 deg "
+                      "(held 300 tau).", text)
         self.assertNotIn("stand at the paper's setting", text)
 
     def test_a_fast_part_with_other_bits_is_said_to_differ(self):

@@ -293,11 +293,17 @@ class Segment:
     kinetic_mean: object = None
     kinetic_error: object = None
     kinetic_trend: object = None
+    # tau after the segment's start at which the pile was first still (the
+    # service's other criterion of rest, chute.analysis.measures.still_windows:
+    # an arrested pile that rings), or None. Told beside the verdict, which
+    # it does not change. None also where the recording has no mean v_x.
+    still_time: object = None
 
 
 def tilt_segments(recording, rest_kinetic_energy=None, min_rest=criteria.MIN_REST):
-    """The recording cut at its tilt changes: the scene's tilt from t = 0,
-    then each applied tilt until the next one or the end.
+    """The recording cut at its tilt changes: the scene's tilt from the
+    run's start (0, or a fork's state's time), then each applied tilt until
+    the next one or the end.
 
     A segment counts as stopped when its kinetic energy per particle falls
     below the rest level (the scene's flow criterion, by default
@@ -308,9 +314,10 @@ def tilt_segments(recording, rest_kinetic_energy=None, min_rest=criteria.MIN_RES
     t = np.asarray(traces["time"], dtype=float)
     ke = np.asarray(traces["kinetic_energy_per_particle"], dtype=float)
     height = np.asarray(traces["height"], dtype=float)
+    velocity = np.asarray(traces["mean_velocity_x"], dtype=float) if "mean_velocity_x" in traces else None
     if rest_kinetic_energy is None:
         rest_kinetic_energy = measures.rest_kinetic_energy(recording.scene)
-    changes = [(0.0, float(recording.scene.get("tilt_deg", 0.0)))] + recording.tilt_changes()
+    changes = [(recording.start_time(), float(recording.scene.get("tilt_deg", 0.0)))] + recording.tilt_changes()
     end = recording.end_time()
     segments = []
     for k, (start, tilt) in enumerate(changes):
@@ -322,10 +329,14 @@ def tilt_segments(recording, rest_kinetic_energy=None, min_rest=criteria.MIN_RES
         rest_from = stop_time(ts, ks, rest_kinetic_energy)
         stopped = rest_from is not None and stop - rest_from >= min_rest
         last = ts >= stop - 0.1 * (stop - start)
+        still = None
+        if velocity is not None:
+            first_still = next(measures.still_windows(ts, velocity[inside]), None)
+            still = None if first_still is None else float(ts[first_still[1]] - start)
         segments.append(Segment(tilt, start, stop, bool(stopped),
                                 None if rest_from is None else rest_from - start, float(ks[-1]),
                                 float(hs[last].mean()) if np.any(last) else float(hs[-1]), int(ts.size),
-                                *_end_window(ts, ks, stop - (stop - start) / 3.0)))
+                                *_end_window(ts, ks, stop - (stop - start) / 3.0), still))
     return segments
 
 
