@@ -138,10 +138,12 @@ def by_tilt(summary):
 
 def same_segments(a, b):
     """Whether lowering `a`'s segments are `b`'s at the tilts `a` has, to every
-    digit, in every field both summaries keep."""
+    digit, in every measured field both summaries keep (not the count of
+    trace samples: a recorder that missed a few messages counts fewer)."""
     other = by_tilt(b)
     return all(seg["tilt"] in other and all(other[seg["tilt"]][k] == v for k, v in seg.items()
-                                            if k in other[seg["tilt"]]) for seg in a["segments"])
+                                            if k in other[seg["tilt"]] and k != "samples")
+               for seg in a["segments"])
 
 
 def flowline_paper_text(paper_runs, held_runs, lowering_runs):
@@ -162,10 +164,14 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
         for tilt, seg in sorted(by_tilt(p).items(), reverse=True):
             out.append(f"| {n} | {tilt:g} | {segment_text(short.get(tilt))} | {segment_text(held.get(tilt))} | "
                        f"{segment_text(seg)} |")
-            if tilt in held and segment_verdict(held[tilt]).stopped != segment_verdict(seg).stopped:
+            v, other = segment_verdict(seg), segment_verdict(held[tilt]) if tilt in held else None
+            if v.marginal:
+                differs = other is not None and other.stopped != v.stopped
+                marginal.append(f"N = {n} at {tilt:g} deg (held {seg['end'] - seg['start']:.0f} tau"
+                                + (f"; provisionally {'stopped' if v.stopped else 'flowing'}, where `fast` held "
+                                   f"longer is {other.verdict})" if differs else ")"))
+            elif other is not None and other.stopped != v.stopped:
                 changed.append(f"N = {n} at {tilt:g} deg")
-            if segment_verdict(seg).marginal:
-                marginal.append(f"N = {n} at {tilt:g} deg (held {seg['end'] - seg['start']:.0f} tau)")
         fast_part = next((s for s in paper_runs if s["point"] == f"lower-n{n}"), None)
         held_pour = pour(held_runs, n)
         if fast_part and held_pour:
@@ -178,10 +184,12 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
             "the end of its 21 deg (seed 1). " + " ".join(notes)]
     out.append("The call changes at the paper's setting at " + ", ".join(changed) + ": the flow line's bracket "
                "there rests on a verdict that the step size decides." if changed else
-               "Every call at the paper's setting, provisional where marginal, is the one `fast` gave held "
-               "longer: the flow line's brackets at these heights stand at the paper's setting.")
+               "No decided call at the paper's setting differs from the one `fast` gave held longer.")
     if marginal:
-        out.append("Marginal at the paper's setting, to be held longer there: " + "; ".join(marginal) + ".")
+        out.append("Marginal at the paper's setting, to be held longer there before the flow line's brackets at "
+                   "these heights can be said to stand or move: " + "; ".join(marginal) + ".")
+    elif not changed:
+        out.append("The flow line's brackets at these heights stand at the paper's setting.")
     return "\n".join(out)
 
 

@@ -67,7 +67,7 @@ class ThickFlowAtBothSettings(unittest.TestCase):
 def segment(tilt, start, length, kinetic_end, stop_time=None):
     return {"tilt": tilt, "start": start, "end": start + length, "height": 27.5, "kinetic_end": kinetic_end,
             "kinetic_error": 0.01 * kinetic_end, "kinetic_mean": kinetic_end, "kinetic_trend": -0.1,
-            "stopped": stop_time is not None, "stop_time": stop_time}
+            "stopped": stop_time is not None, "stop_time": stop_time, "samples": int(round(10 * length))}
 
 
 def lowering(point, segments, time_step=2.5e-3, skin=0.25):
@@ -105,12 +105,16 @@ class ThickFlowLineAtBothSettings(unittest.TestCase):
         runs[1]["segments"][1]["still_time"] = 194.0
         text = pc.flowline_paper_text(runs, [self.held], [self.short])
         self.assertIn("still after 194 tau with its kinetic energy above the rest level (ringing)", text)
-        self.assertIn("Marginal at the paper's setting, to be held longer there: N = 6000 at 19 deg "
-                      "(held 300 tau).", text)
+        self.assertIn("to be held longer there before the flow line's brackets at these heights can be said "
+                      "to stand or move: N = 6000 at 19 deg (held 300 tau; provisionally flowing, where `fast` "
+                      "held longer is stopped).", text)
+        self.assertNotIn("The call changes", text)
         self.assertNotIn("stand at the paper's setting", text)
 
     def test_a_fast_part_with_other_bits_is_said_to_differ(self):
         runs = self.paper(0.0, 260.0)
+        runs[0]["segments"] = [dict(self.fast_part[0], samples=1497)]  # fewer samples recorded: the same bits
+        self.assertIn("are held-thick-n6000's to every digit", pc.flowline_paper_text(runs, [self.held], [self.short]))
         runs[0]["segments"] = [dict(self.fast_part[0], kinetic_end=4.7)]
         self.assertIn("differ from held-thick-n6000's", pc.flowline_paper_text(runs, [self.held], [self.short]))
 
