@@ -28,3 +28,8 @@ target_link_libraries(chute-step-account PRIVATE chute_engine chute_io chute_war
 # What two threads pay to work together: a region, a barrier, a cache line's round trip (BENCHMARKS.md).
 add_executable(chute-thread-costs thread_costs.cpp)
 target_link_libraries(chute-thread-costs PRIVATE chute_warnings CLI11::CLI11 fmt::fmt OpenMP::OpenMP_CXX)
+
+# One depth-profile sample's wall time by thread count (BENCHMARKS.md).
+add_executable(chute-profile-cost profile_cost.cpp)
+target_link_libraries(chute-profile-cost PRIVATE chute_engine chute_io chute_warnings CLI11::CLI11 fmt::fmt
+  OpenMP::OpenMP_CXX)

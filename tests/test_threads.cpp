@@ -6,6 +6,7 @@
 
 #include <cstdint>
 #include <optional>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -15,6 +16,7 @@
 
 #include "chute/accuracy.hpp"
 #include "chute/contact_law.hpp"
+#include "chute/depth_profile.hpp"
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
 #include "chute/work_split.hpp"
@@ -115,6 +117,57 @@ void expect_sums_of_one_loop_in_id_order(const Simulation& sim) {
   EXPECT_EQ(summary.height, 2.0 * (z / n - sim.base_surface()));
 }
 
+// A depth profile's frame is the same, bin by bin and bit for bit, on any
+// thread count and from the saved state (another storage order): each bin
+// sums its terms in id order whichever thread owns it (depth_profile.cpp).
+// One thread is the one loop over the particles, and one over the pairs.
+void expect_the_same_profile_on_any_thread_count(const Simulation& start) {
+  const auto frame_of = [](const Simulation& s) {
+    DepthProfiler profiler(ProfileSpec{.bin_width = 0.37, .window = 2, .every = 1}, s);
+    profiler.sample(s);
+    profiler.sample(s);
+    return profiler.take_frame();
+  };
+  const auto columns = [](const ProfileFrame& f) {
+    std::vector<const std::vector<double>*> c = {
+        &f.z,           &f.particle_count, &f.volume_fraction, &f.velocity_x,
+        &f.velocity_y,  &f.velocity_z,     &f.spin_x,          &f.spin_y,
+        &f.spin_z,      &f.temperature_x,  &f.temperature_y,   &f.temperature_z,
+        &f.temperature, &f.strain_rate};
+    for (int k = 0; k < kStressComponents; ++k) {
+      c.push_back(&f.stress_kinetic[k]);
+      c.push_back(&f.stress_contact[k]);
+    }
+    return c;
+  };
+  // One step on from `start`, so that a restored run (whose forces are
+  // taken as saved, its pairs' results not) has evaluated its pairs too.
+  omp_set_num_threads(1);
+  Simulation sim = start;
+  sim.step();
+  const ProfileFrame one = frame_of(sim);
+  std::size_t filled = 0, stressed = 0;
+  for (std::size_t b = 0; b < one.bins(); ++b) {
+    filled += one.particle_count[b] > 0.0;
+    stressed += one.stress_contact[kZZ][b] != 0.0;
+  }
+  ASSERT_GT(filled, 10u);
+  ASSERT_GT(stressed, 10u);
+  std::vector<std::pair<std::string, ProfileFrame>> others;
+  for (int threads : {2, 3}) {
+    omp_set_num_threads(threads);
+    others.emplace_back(std::to_string(threads) + " threads", frame_of(sim));
+  }
+  omp_set_num_threads(2);
+  Simulation restored = Simulation::restore(start.state());
+  restored.step();
+  others.emplace_back("the saved state on 2 threads", frame_of(restored));
+  for (const auto& [name, other] : others) {
+    const auto a = columns(one), b = columns(other);
+    for (std::size_t c = 0; c < a.size(); ++c) EXPECT_EQ(*a[c], *b[c]) << name << ", column " << c;
+  }
+}
+
 struct ThreadCase {
   const char* name;
   Accuracy accuracy;
@@ -157,6 +210,7 @@ TEST_P(Threads, TrajectoryIsBitIdenticalForAnyThreadCountAndFromTheSavedState) {
     SCOPED_TRACE(::testing::Message() << threads << " threads");
     expect_sums_of_one_loop_in_id_order(runs[0]);
   }
+  expect_the_same_profile_on_any_thread_count(runs[0]);
   omp_set_num_threads(omp_get_num_procs());
   ASSERT_GT(runs[0].neighbour_list().build_count(), start.neighbour_list().build_count() + 2);
   for (std::size_t r = 1; r < runs.size(); ++r) {
