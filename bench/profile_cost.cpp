@@ -5,13 +5,13 @@
 // thread is the serial loop in id order that every thread count must equal
 // bit for bit (test_threads), so the ratio is what the parallel sums gain.
 //   chute-profile-cost --state bench/step-account-states/longbase-t500.h5 --threads 1,2
+#include <fmt/format.h>
 #include <omp.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
-#include <fmt/format.h>
 #include <map>
 #include <vector>
 
@@ -59,8 +59,8 @@ int main(int argc, char** argv) {
   for (const auto& [t, v] : times) {
     std::string rounds_text;
     for (double s : v) rounds_text += fmt::format(" {:.2f}", 1e3 * s);
-    fmt::print("{:>8} {:>14.3f} {:>14.2f} {:>18}   rounds (ms):{}\n", t, 1e3 * best(v), 1e9 * best(v) / mobile,
-               one > 0.0 ? fmt::format("{:.2f}x", one / best(v)) : "-", rounds_text);
+    fmt::print("{:>8} {:>14.3f} {:>14.2f} {:>18}   rounds (ms):{}\n", t, 1e3 * best(v),
+               1e9 * best(v) / mobile, one > 0.0 ? fmt::format("{:.2f}x", one / best(v)) : "-", rounds_text);
   }
   return 0;
 }
