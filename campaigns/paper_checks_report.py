@@ -149,25 +149,32 @@ def same_segments(a, b):
 def flowline_paper_text(paper_runs, held_runs, lowering_runs):
     """flowline_paper's points at 20 and 19 deg beside the same pour at
     `fast`: its 150 tau (flowline.toml) and its held lowering
-    (flowline_held.toml); and whether flowline_paper's own `fast` part
-    repeated the held lowering's bits."""
+    (flowline_held.toml); a paper point held longer (paper-nN-held, a fork
+    of paper-nN's last state) gives the verdict where it ran. And whether
+    flowline_paper's own `fast` part repeated the held lowering's bits."""
     def pour(runs, n):
         return next((s for s in runs if s["settings"]["pile_count"] == n and s["settings"]["seed"] == 1), None)
-    papers = sorted((s for s in paper_runs if s["point"].startswith("paper-")), key=lambda s: s["settings"]["pile_count"])
+    papers = sorted((s for s in paper_runs if s["point"].startswith("paper-") and not s["point"].endswith("-held")),
+                    key=lambda s: s["settings"]["pile_count"])
+    longer_of = {s["point"][:-len("-held")]: s for s in paper_runs if s["point"].endswith("-held")}
     if not papers:
         return "Not run yet: `campaigns/run.sh flowline_paper`, then `/usr/bin/python3 campaigns/report.py`."
-    out = ["| N | tilt [deg] | `fast`, 150 tau | `fast`, held | `paper` |", "|---:|---:|---|---|---|"]
+    out = ["| N | tilt [deg] | `fast`, 150 tau | `fast`, held | `paper` | `paper`, held longer |",
+           "|---:|---:|---|---|---|---|"]
     notes, changed, marginal = [], [], []
     for p in papers:
         n = p["settings"]["pile_count"]
         short, held = by_tilt(pour(lowering_runs, n)), by_tilt(pour(held_runs, n))
+        longer = by_tilt(longer_of.get(p["point"]))
         for tilt, seg in sorted(by_tilt(p).items(), reverse=True):
+            last = longer.get(tilt, seg)  # the latest word on this tilt
             out.append(f"| {n} | {tilt:g} | {segment_text(short.get(tilt))} | {segment_text(held.get(tilt))} | "
-                       f"{segment_text(seg)} |")
-            v, other = segment_verdict(seg), segment_verdict(held[tilt]) if tilt in held else None
+                       f"{segment_text(seg)} | {segment_text(longer.get(tilt))} |")
+            v, other = segment_verdict(last), segment_verdict(held[tilt]) if tilt in held else None
             if v.marginal:
+                length = seg["end"] - seg["start"] + (last["end"] - last["start"] if last is not seg else 0.0)
                 differs = other is not None and other.stopped != v.stopped
-                marginal.append(f"N = {n} at {tilt:g} deg (held {seg['end'] - seg['start']:.0f} tau"
+                marginal.append(f"N = {n} at {tilt:g} deg (held {length:.0f} tau"
                                 + (f"; provisionally {'stopped' if v.stopped else 'flowing'}, where `fast` held "
                                    f"longer is {other.verdict})" if differs else ")"))
             elif other is not None and other.stopped != v.stopped:
@@ -181,7 +188,8 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
                             else f"differ from held-thick-n{n}'s: the `fast` part did not repeat its bits."))
     st = papers[0]["settings"]
     out += ["", f"`paper`: dt = {st['time_step']:g} tau, skin {st['skin']:g} d, from the `fast` lowering's state at "
-            "the end of its 21 deg (seed 1). " + " ".join(notes)]
+            "the end of its 21 deg (seed 1); held longer: from the `paper` run's last state, at its last tilt. "
+            + " ".join(notes)]
     out.append("The call changes at the paper's setting at " + ", ".join(changed) + ": the flow line's bracket "
                "there rests on a verdict that the step size decides." if changed else
                "No decided call at the paper's setting differs from the one `fast` gave held longer.")

@@ -111,6 +111,18 @@ class ThickFlowLineAtBothSettings(unittest.TestCase):
         self.assertNotIn("The call changes", text)
         self.assertNotIn("stand at the paper's setting", text)
 
+    def test_a_paper_pile_held_longer_gives_the_verdict(self):
+        runs = self.paper(2e-4, None)
+        runs.append(lowering("paper-n6000-held", [segment(19.0, 1220.0, 300.0, 1e-7, stop_time=120.0)], 1e-4, 0.05))
+        text = pc.flowline_paper_text(runs, [self.held], [self.short])
+        self.assertIn("| stopped (300 tau, at rest after 120 tau; KE at end 1e-07) |", text)
+        self.assertIn("No decided call at the paper's setting differs", text)
+        self.assertIn("The flow line's brackets at these heights stand at the paper's setting.", text)
+        self.assertNotIn("Marginal at the paper's setting", text)
+        runs[-1]["segments"][0].update(kinetic_end=2e-4, stopped=False, stop_time=None)
+        self.assertIn("N = 6000 at 19 deg (held 600 tau; provisionally flowing",
+                      pc.flowline_paper_text(runs, [self.held], [self.short]))
+
     def test_a_fast_part_with_other_bits_is_said_to_differ(self):
         runs = self.paper(0.0, 260.0)
         runs[0]["segments"] = [dict(self.fast_part[0], samples=1497)]  # fewer samples recorded: the same bits
