@@ -84,10 +84,11 @@ def settled(summary):
 
 
 def settling_text(runs):
-    """The settled kinetic energy of the column at both settings, and of the long base at `fast`."""
+    """The settled kinetic energy and height of the long base and of the
+    column, each prepared at both settings."""
     p = by_point(runs)
-    rows = [(name, p[name]) for name in ("rest-fast", "column-fast", "column-paper") if name in p]
-    if not any(name.startswith("column-") for name, _ in rows):
+    rows = [(name, p[name]) for name in ("rest-fast", "rest-paper", "column-fast", "column-paper") if name in p]
+    if not any(name.endswith("-paper") for name, _ in rows):
         return "Not run yet: `campaigns/run.sh longbase_paper`, then `/usr/bin/python3 campaigns/report.py`."
     out = ["| point | N | box [d] | setting | KE over the last 5 tau: mean | largest | rest level | height h [d] |",
            "|---|---:|---|---|---:|---:|---:|---:|"]
@@ -96,13 +97,16 @@ def settling_text(runs):
         st = s["settings"]
         out.append(f"| {name} | {st['pile_count']} | {st['length_x']:g} x {st['length_y']:g} | "
                    f"`{st.get('accuracy')}` | {mean:.3g} | {top:.3g} | {s['rest_kinetic_energy']:.3g} | {height:.2f} |")
-    cols = {name: settled(s) for name, s in rows if name.startswith("column-")}
-    if len(cols) == 2:
-        fh, ph = cols["column-fast"][2], cols["column-paper"][2]
-        rest = p["column-paper"]["rest_kinetic_energy"]
-        below = [name for name, (_, top, _) in cols.items() if top < rest]
-        out += ["", f"The column settles to a height {percent(fh, ph):+.2f} % apart at the two settings "
-                f"({fh:.2f} and {ph:.2f} d); its kinetic energy over the last 5 tau stays below the rest level "
-                f"({rest:.3g} m g d) at " + (" and ".join(f"`{n.split('-')[1]}`" for n in below) if below
-                                              else "neither setting") + "."]
-    return "\n".join(out)
+    out.append("")
+    for pile, label in (("rest", "The long base"), ("column", "The column")):
+        pair = {name.split("-")[1]: settled(s) for name, s in rows if name.startswith(pile + "-")}
+        if len(pair) != 2:
+            continue
+        fh, ph = pair["fast"][2], pair["paper"][2]
+        rest = p[f"{pile}-paper"]["rest_kinetic_energy"]
+        below = [setting for setting, (_, top, _) in pair.items() if top < rest]
+        out.append(f"{label} settles to a height {percent(fh, ph):+.2f} % apart at the two settings "
+                   f"({fh:.2f} and {ph:.2f} d); its kinetic energy over the last 5 tau stays below the rest level "
+                   f"({rest:.3g} m g d) at " + (" and ".join(f"`{b}`" for b in below) if below else "neither setting")
+                   + ".")
+    return "\n".join(out).rstrip("\n")

@@ -162,7 +162,13 @@ class LongBaseAtBothSettings(unittest.TestCase):
                 transient("column-paper", accuracy="paper", kinetic=3e-4, n=11459, length=20.0)]
         text = lp.settling_text(runs)
         self.assertIn("| column-paper | 11459 | 20 x 10 | `paper` | 0.0003 | 0.0003 | 0.0001 | 50.00 |", text)
+        self.assertIn("The column settles to a height +0.00 % apart", text)
         self.assertIn("stays below the rest level (0.0001 m g d) at `fast`.", text)
+        self.assertNotIn("The long base settles", text)
+        runs += [transient("rest-fast", kinetic=5e-5), transient("rest-paper", accuracy="paper", kinetic=6e-5)]
+        self.assertIn("The long base settles to a height +0.00 % apart at the two settings (50.00 and 50.00 d); its "
+                      "kinetic energy over the last 5 tau stays below the rest level (0.0001 m g d) at `fast` and "
+                      "`paper`.", lp.settling_text(runs))
 
     def test_without_the_runs_the_texts_say_how_to_make_them(self):
         self.assertIn("campaigns/run.sh longbase_paper", lp.tilt_text([transient("tilt-fast")]))
