@@ -32,14 +32,14 @@ def key(s):
     return s["settings"]["pile_count"], s["tilt_deg"]
 
 
+def call_text(v):
+    """A StopVerdict as 'stopped', 'flowing' or 'marginal (provisionally ...)'."""
+    return f"marginal (provisionally {'stopped' if v.stopped else 'flowing'})" if v.marginal else v.verdict
+
+
 def verdict_text(s):
-    """'stopped', 'flowing' or 'marginal (provisionally ...)', or a dash when not run."""
-    if s is None:
-        return "-"
-    v = stop_test_verdict(s)
-    if v.marginal:
-        return f"marginal (provisionally {'stopped' if v.stopped else 'flowing'})"
-    return v.verdict
+    """A stop test's call_text, or a dash when not run."""
+    return "-" if s is None else call_text(stop_test_verdict(s))
 
 
 def kinetic_text(s):
@@ -124,8 +124,7 @@ def segment_text(seg):
     """A lowering segment's verdict by the one stop rule, with when it came to rest."""
     if seg is None:
         return "-"
-    v = segment_verdict(seg)
-    call = f"marginal (provisionally {'stopped' if v.stopped else 'flowing'})" if v.marginal else v.verdict
+    call = call_text(segment_verdict(seg))
     rest = f", at rest after {seg['stop_time']:.0f} tau" if seg.get("stop_time") is not None else ""
     if seg.get("still_time") is not None and not seg["stopped"]:
         rest += f", still after {seg['still_time']:.0f} tau with its kinetic energy above the rest level (ringing)"
