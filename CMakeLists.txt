@@ -65,6 +65,12 @@ set(CMAKE_INSTALL_RPATH_USE_LINK_PATH ON)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(OpenMP)
+# One run shared among MPI ranks (engine/chute_mpi): its C API, from
+# Debian's Open MPI (deploy/install-deps.sh installs it).
+option(CHUTE_MPI "Build the runs shared among MPI ranks (needs MPI)" ON)
+if(CHUTE_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+endif()
 
 add_subdirectory(engine)
 add_subdirectory(io)

@@ -12,6 +12,8 @@ packages=(
   libgtest-dev libgmock-dev
   libcli11-dev libfmt-dev libspdlog-dev
   libtomlplusplus-dev
+  # one run shared among processes and hosts (engine/chute_mpi): Open MPI
+  libopenmpi-dev openmpi-bin
   # analysis, figures and tests of the Python side (Debian's own builds)
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
   # the Python client (chute.client): ZeroMQ and the compiled schema; an
@@ -34,7 +36,7 @@ packages=(
 # tools for tests/sanitize.sh and tests/fuzz.sh.
 for option in "$@"; do
   case "$option" in
-    --with-lammps) packages+=(lammps openmpi-bin) ;;
+    --with-lammps) packages+=(lammps) ;;
     --with-sanitizers) packages+=(clang-14 libclang-rt-14-dev libomp-14-dev llvm-14) ;;
     *) echo "install-deps.sh: unknown option '$option' (expected --with-lammps or --with-sanitizers)" >&2; exit 2 ;;
   esac

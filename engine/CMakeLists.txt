@@ -40,3 +40,15 @@ check_cxx_compiler_flag(-mtune-ctrl=use_gather CHUTE_HAS_TUNE_CTRL_GATHER)
 if(CHUTE_VECTOR_GATHERS AND CHUTE_HAS_TUNE_CTRL_GATHER)
   set_source_files_properties(chute/contact_forces.cpp PROPERTIES COMPILE_OPTIONS -mtune-ctrl=use_gather)
 endif()
+
+# A run shared among MPI ranks by domains, with the one-process bits
+# (chute_mpi/domain_simulation.hpp). The C API only.
+if(CHUTE_MPI)
+  add_library(chute_engine_mpi
+    chute_mpi/domain_grid.cpp
+    chute_mpi/domain_simulation.cpp
+  )
+  target_include_directories(chute_engine_mpi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(chute_engine_mpi PUBLIC OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
+  target_link_libraries(chute_engine_mpi PUBLIC chute_engine MPI::MPI_C PRIVATE chute_warnings)
+endif()

@@ -106,6 +106,28 @@ add_dependencies(test_netfault_campaign chuted chutectl)
 add_test(NAME NetFault.Campaign COMMAND test_netfault_campaign)
 set_tests_properties(NetFault.Campaign PROPERTIES LABELS "netfault;soak" TIMEOUT 1200 RUN_SERIAL TRUE
   ENVIRONMENT OMP_NUM_THREADS=1)
+# One run shared among MPI ranks against the same run on one process, bit
+# for bit (mpi/domain_bits.cpp): 1-4 ranks (oversubscribed on two cores)
+# times 1 and 2 threads, and a 2 x 2 grid of domains. As root (CI), Open MPI
+# needs to be told that is meant.
+if(CHUTE_MPI)
+  add_executable(test_mpi_bits mpi/domain_bits.cpp)
+  target_link_libraries(test_mpi_bits PRIVATE chute_engine_mpi chute_warnings)
+  set(chute_mpirun ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG})
+  set(chute_mpi_env OMP_WAIT_POLICY=passive OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+      OMPI_MCA_btl_vader_single_copy_mechanism=none)
+  foreach(ranks 1 2 3 4)
+    foreach(threads 1 2)
+      set(name Mpi.SameBitsOn${ranks}RanksWith${threads}Threads)
+      add_test(NAME ${name} COMMAND ${chute_mpirun} ${ranks} $<TARGET_FILE:test_mpi_bits>)
+      set_tests_properties(${name} PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2
+        ENVIRONMENT "${chute_mpi_env};OMP_NUM_THREADS=${threads}")
+    endforeach()
+  endforeach()
+  add_test(NAME Mpi.SameBitsOnA2x2Grid COMMAND ${chute_mpirun} 4 $<TARGET_FILE:test_mpi_bits> --domains 2x2)
+  set_tests_properties(Mpi.SameBitsOnA2x2Grid PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2
+    ENVIRONMENT "${chute_mpi_env};OMP_NUM_THREADS=1")
+endif()
 # A campaign over two servers, a killed client and a killed server.
 chute_test(test_campaign LIBS chute_server HDF5::HDF5)
 target_compile_definitions(test_campaign PRIVATE CHUTED_PATH="$<TARGET_FILE:chuted>"

@@ -7,7 +7,9 @@
   library that pulls the engine in (chute_io, chute_scenefile, chute_server).
 - A header whose opening comment says "Internal to <library>" is included
   only inside that library's folder and by the tests.
-- The engine includes nothing of the project outside engine/.
+- The engine includes nothing of the project outside engine/, and the
+  one-process engine (engine/chute/) nothing of the run shared among MPI
+  ranks (engine/chute_mpi/), MPI's header included.
 - The dispatcher, the run registry, the run, the RunMaker, the run loop and
   its measurements (server/chuted/) know no transport: neither they nor any
   server header they include, however indirectly, include ZeroMQ; only the
@@ -110,6 +112,25 @@ def python_room_problems(root):
     return problems
 
 
+def engine_problems(root):
+    """The engine's includes: nothing outside engine/, and nothing of the
+    shared run (chute_mpi, <mpi.h>) in the one-process engine."""
+    problems = []
+    for path in sources(root, "engine"):
+        one_process = path.relative_to(root).parts[1] == "chute"
+        for number, header in includes(path):
+            if not header.startswith(("chute/", "chute_mpi/")):
+                problems.append(f"{path.relative_to(root)}:{number}: the engine includes {header}")
+            elif one_process and header.startswith("chute_mpi/"):
+                problems.append(f"{path.relative_to(root)}:{number}: the one-process engine includes {header}")
+        if one_process:
+            for number, line in enumerate(path.read_text(errors="replace").splitlines(), 1):
+                m = SYSTEM_INCLUDE.match(line)
+                if m and m.group(1) == "mpi.h":
+                    problems.append(f"{path.relative_to(root)}:{number}: the one-process engine includes <mpi.h>")
+    return problems
+
+
 def main(root):
     root = pathlib.Path(root)
     problems = []
@@ -120,10 +141,7 @@ def main(root):
                 if engine or header.startswith(ENGINE_PULLING):
                     problems.append(f"{path.relative_to(root)}:{number}: includes {header}, "
                                     f"but {folder}/ must not depend on the engine")
-    for path in sources(root, "engine"):
-        for number, header in includes(path):
-            if not header.startswith("chute/"):
-                problems.append(f"{path.relative_to(root)}:{number}: the engine includes {header}")
+    problems += engine_problems(root)
     # Headers marked internal, by the folder of the library they belong to.
     internal = {}
     for folder in ("engine", "io", "scenefile", "eventlog", "client", "server", "proto"):

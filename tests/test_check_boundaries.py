@@ -1,6 +1,7 @@
-"""check_boundaries.py's rule on the Python package's two rooms, on small
-trees made for it: the rule passes a clean tree and names each import that
-crosses, in either direction (ctest Boundaries.PythonRoomsRule)."""
+"""check_boundaries.py's rules on the Python package's two rooms and on the
+engine's includes, on small trees made for them: each rule passes a clean
+tree and names each import or include that crosses (ctest
+Boundaries.PythonRoomsRule)."""
 import pathlib
 import sys
 import tempfile
@@ -8,7 +9,7 @@ import unittest
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 
-from check_boundaries import python_room_problems  # noqa: E402
+from check_boundaries import engine_problems, python_room_problems  # noqa: E402
 
 CLEAN = {
     "chute/__init__.py": "from pkgutil import extend_path\n",
@@ -58,6 +59,37 @@ class PythonRooms(unittest.TestCase):
 
     def test_the_real_package_passes(self):
         self.assertEqual(python_room_problems(pathlib.Path(__file__).resolve().parents[1]), [])
+
+
+def engine_tree(files):
+    root = pathlib.Path(tempfile.mkdtemp())
+    for name, text in files.items():
+        path = root / "engine" / name
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(text)
+    return root
+
+
+class EngineIncludes(unittest.TestCase):
+    CLEAN = {"chute/simulation.cpp": '#include "chute/simulation.hpp"\n#include <vector>\n',
+             "chute_mpi/domain_simulation.cpp": '#include <mpi.h>\n#include "chute/simulation.hpp"\n'
+                                                '#include "chute_mpi/domain_grid.hpp"\n'}
+
+    def test_a_clean_engine_passes(self):
+        self.assertEqual(engine_problems(engine_tree(self.CLEAN)), [])
+
+    def test_the_one_process_engine_including_mpi_fails(self):
+        for text, culprit in (('#include "chute_mpi/domain_grid.hpp"\n', "chute_mpi/domain_grid.hpp"),
+                              ("#include <mpi.h>\n", "<mpi.h>"),
+                              ('#include "chuted/run.hpp"\n', "chuted/run.hpp")):
+            with self.subTest(text):
+                problems = engine_problems(engine_tree({**self.CLEAN, "chute/bad.cpp": text}))
+                self.assertEqual(len(problems), 1, problems)
+                self.assertIn("engine/chute/bad.cpp:1", problems[0])
+                self.assertIn(culprit, problems[0])
+
+    def test_the_real_engine_passes(self):
+        self.assertEqual(engine_problems(pathlib.Path(__file__).resolve().parents[1]), [])
 
 
 if __name__ == "__main__":

@@ -11,24 +11,31 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 }  // namespace
 
 void ListValidity::reset(const Particles& particles, const PeriodicBox& box, double contact_reach) {
+  double z_low = kInfinity, z_high = -kInfinity;
+  for (const Vec3& r : particles.position) {
+    z_low = std::min(z_low, r.z());
+    z_high = std::max(z_high, r.z());
+  }
+  reset(particles, box, contact_reach, z_low, z_high);
+}
+
+void ListValidity::reset(const Particles& particles, const PeriodicBox& box, double contact_reach,
+                         double z_low, double z_high) {
   const std::size_t n = particles.size();
   length_x_ = box.length_x;
   length_y_ = box.length_y;
   contact_reach_ = contact_reach;
   reference_.resize(n);
   layer_.resize(n);
-  double z_low = kInfinity, z_high = -kInfinity;
   for (std::size_t i = 0; i < n; ++i) {
     const Vec3& r = particles.position[i];
     reference_[i] = Vec3(r.x() + static_cast<double>(particles.image_x[i]) * length_x_,
                          r.y() + static_cast<double>(particles.image_y[i]) * length_y_, r.z());
-    z_low = std::min(z_low, r.z());
-    z_high = std::max(z_high, r.z());
   }
   // Layers a quarter of the reach thick: a run of them close enough to meet
   // is then at most a quarter of the reach taller than it must be. A pile
   // spread over an extreme height gets thicker layers, never too many.
-  const double extent = n > 0 ? z_high - z_low : 0.0;
+  const double extent = z_high >= z_low ? z_high - z_low : 0.0;
   width_ = std::max(0.25 * contact_reach, extent / static_cast<double>(kMaxLayers - 1));
   layers_ = static_cast<std::size_t>(extent / width_) + 1;
   for (std::size_t i = 0; i < n; ++i)

@@ -30,6 +30,11 @@ class ListValidity {
   // each in its layer. `contact_reach` bounds every pair's contact distance
   // (the largest diameter).
   void reset(const Particles& particles, const PeriodicBox& box, double contact_reach);
+  // The same for a run shared among processes (engine/chute_mpi): the
+  // layers span [z_low, z_high], the height range of every process's
+  // particles, so that each process puts a height in the same layer.
+  void reset(const Particles& particles, const PeriodicBox& box, double contact_reach, double z_low,
+             double z_high);
 
   // Before the drift pass, on one thread: room for `threads` threads' boxes.
   void prepare(int threads);
@@ -49,6 +54,11 @@ class ListValidity {
   }
   // After the pass, on one thread: joins the boxes of the `threads` that took part.
   void finish(int threads);
+  // The boxes that finish joined: per layer the lowest x, y and z
+  // displacement, then the highest. A shared run joins them with the other
+  // processes' (minima of the lows, maxima of the highs) before asking for
+  // the bound, which is then the bound of one process holding them all.
+  std::vector<double>& joined_boxes() { return boxes_[0]; }
   // The bound on the relative displacement since the build of any two
   // particles that may touch now (after finish). The list is valid while it
   // stays below the skin; needs_rebuild keeps a margin far above rounding.

@@ -3,6 +3,7 @@
 // index range [0, fixed_count) and mobile ones [fixed_count, size), so loops
 // over mobile particles need no test. Storage order may change (spatial
 // sorting); `id` is the particle's stable name and orders every force sum.
+#include <cmath>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -44,6 +45,16 @@ struct Particles {
   // which a restored run chooses afresh.
   std::vector<std::size_t> index_by_id() const;
 };
+
+// A particle this far away has left any physics the engine integrates
+// (and its periodic image count would overflow).
+inline constexpr double kFarAway = 1.0e9;
+// Whether particle i is still within reach: finite and nearer than kFarAway.
+inline bool within_reach(const Particles& p, std::size_t i) {
+  const Vec3& r = p.position[i];
+  return std::abs(r.x()) < kFarAway && std::abs(r.y()) < kFarAway && std::abs(r.z()) < kFarAway &&
+         std::isfinite(p.velocity[i].sum() + p.angular_velocity[i].sum());
+}
 
 // Below this many particles (or pairs) a loop runs on one thread: starting
 // threads would cost more than the work. Threads never change results.

@@ -2,10 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <numbers>
 #include <numeric>
 #include <string>
 
+#include "chute/energy_terms.hpp"
 #include "chute/errors.hpp"
 #include "chute/id_order_sum.hpp"
 #include "chute/rough_base.hpp"
@@ -14,16 +14,6 @@
 namespace chute {
 
 namespace {
-constexpr double kPi = std::numbers::pi;
-
-// A particle this far away has left any physics the engine integrates
-// (and its periodic image count would overflow).
-constexpr double kFarAway = 1.0e9;
-bool sane(const Particles& p, std::size_t i) {
-  const Vec3& r = p.position[i];
-  return std::abs(r.x()) < kFarAway && std::abs(r.y()) < kFarAway && std::abs(r.z()) < kFarAway &&
-         std::isfinite(p.velocity[i].sum() + p.angular_velocity[i].sum());
-}
 
 void check_particles(const Particles& p) {
   if (p.mobile_count() == 0) throw InputError("N", "the pile has no mobile particles (N must be > 0)");
@@ -128,8 +118,7 @@ void Simulation::check_and_prepare(const std::vector<ContactHistory>& contacts) 
 void Simulation::set_tilt_deg(double tilt_deg) {
   require_tilt(tilt_deg);
   tilt_deg_ = tilt_deg;
-  const double theta = tilt_deg * kPi / 180.0;
-  gravity_ = parameters_.gravity * Vec3(std::sin(theta), 0.0, -std::cos(theta));
+  gravity_ = gravity_vector(parameters_.gravity, tilt_deg);
 }
 
 void Simulation::rebuild_neighbours(const std::vector<ContactHistory>& saved) {
@@ -197,7 +186,7 @@ void Simulation::step() {
     for (std::size_t i = mobile_begin + part.begin; i < mobile_begin + part.end; ++i) {
       kick_particle(i, 0.5 * dt);
       particles_.position[i] += dt * particles_.velocity[i];
-      if (sane(particles_, i)) {
+      if (within_reach(particles_, i)) {
         box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
         validity_.note(t, i, particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
       } else {
@@ -264,24 +253,16 @@ void Simulation::run(std::int64_t steps) {
 void Simulation::report_insane_particle() const {
   std::int32_t worst = -1;
   for (std::size_t i = particles_.fixed_count; i < particles_.size(); ++i)
-    if (!sane(particles_, i) && (worst < 0 || particles_.id[i] < worst)) worst = particles_.id[i];
+    if (!within_reach(particles_, i) && (worst < 0 || particles_.id[i] < worst)) worst = particles_.id[i];
   throw IntegrationError(step_, worst, "position or velocity is not finite or beyond 1e9 d");
 }
 
 Energies Simulation::energies() const {
-  const double g_x = gravity_.x();
-  const double g_z = gravity_.z();
-  // Sums in the order of the ids (id_order_sum.hpp). The potential is
-  // added as its negative: a - b and a + (-b) are the same bits.
-  const auto [translational, rotational, gravitational] =
-      sum_mobile_by_id<3>(particles_, [&](std::size_t i, double* out) {
-        const double m = particles_.mass[i];
-        out[0] = 0.5 * m * particles_.velocity[i].squaredNorm();
-        out[1] = 0.5 * particles_.moment_of_inertia(i) * particles_.angular_velocity[i].squaredNorm();
-        const Vec3& r = particles_.position[i];
-        const double x_unwrapped = r.x() + particles_.image_x[i] * box_.length_x;
-        out[2] = -(m * (r.z() * g_z + x_unwrapped * g_x));
-      });
+  // Sums in the order of the ids (id_order_sum.hpp), of the terms that a
+  // run shared among processes sums too (energy_terms.hpp).
+  const auto [translational, rotational, gravitational] = sum_mobile_by_id<3>(
+      particles_,
+      [&](std::size_t i, double* out) { particle_energy_terms(particles_, box_, gravity_, i, out); });
   Energies e;
   e.kinetic_translational = translational;
   e.kinetic_rotational = rotational;
@@ -289,13 +270,7 @@ Energies Simulation::energies() const {
   // The law's own energy, pair by pair in the order of the ids.
   with_law(parameters_.contact, [&](const auto& law) {
     e.elastic = sum_pairs_by_ids(list_, particles_.index_by_id(), [&](std::size_t k) {
-      const std::size_t i = list_.first[k], j = list_.second[k];
-      const PairConstants c = list_.constants_of(k, particles_);
-      const double delta = 0.5 * (c.diameter_first + c.diameter_second) -
-                           box_.separation(particles_.position[i], particles_.position[j]).norm();
-      if (delta <= 0.0) return 0.0;
-      const double* u = list_.keeps_history() ? list_.tangential_displacement[k].data() : nullptr;
-      return law.elastic_energy(delta, c.effective_diameter, u);
+      return pair_elastic_energy(law, particles_, box_, list_, k);
     });
   });
   return e;

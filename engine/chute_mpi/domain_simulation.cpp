@@ -1,0 +1,429 @@
+#include "chute_mpi/domain_simulation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+
+#include "chute/energy_terms.hpp"
+#include "chute/errors.hpp"
+#include "chute/tilt.hpp"
+#include "chute/work_split.hpp"
+#include "chute_mpi/exchange.hpp"
+
+namespace chute::mpi {
+
+namespace {
+constexpr int kGhostTag = 71;
+constexpr double kInfinity = std::numeric_limits<double>::infinity();
+
+bool contains(const std::vector<int>& ranks, int rank) {
+  return std::binary_search(ranks.begin(), ranks.end(), rank);
+}
+
+bool by_ids(const HistoryRecord& a, const HistoryRecord& b) {
+  return a.id_first < b.id_first || (a.id_first == b.id_first && a.id_second < b.id_second);
+}
+}  // namespace
+
+DomainSimulation::DomainSimulation(MPI_Comm comm, const SimulationState& state, const DomainGrid& grid)
+    : comm_(comm),
+      grid_(grid),
+      box_(state.box),
+      parameters_(state.parameters),
+      list_(state.parameters.skin, has_friction(state.parameters.contact)) {
+  MPI_Comm_rank(comm_, &rank_);
+  MPI_Comm_size(comm_, &ranks_);
+  if (grid_.ranks() != ranks_)
+    throw InputError("ranks", "a grid of " + std::to_string(grid_.count_x()) + "x" +
+                                  std::to_string(grid_.count_y()) + " domains for " + std::to_string(ranks_) +
+                                  " ranks");
+  // Validated and put in shape (positions wrapped, histories of listed
+  // pairs only) exactly as a run restored on one process.
+  const SimulationState checked = Simulation::restore(state).state();
+  tilt_deg_ = checked.tilt_deg;
+  gravity_ = gravity_vector(parameters_.gravity, tilt_deg_);
+  step_ = checked.step;
+  const Particles& p = checked.particles;
+  run_particle_count_ = p.size();
+  // As Simulation takes them: the list's cutoff, and the reach as the cutoff less the skin.
+  halo_ = list_.cutoff(p);
+  contact_reach_ = halo_ - list_.skin();
+  std::vector<ParticleRecord> own, ghosts;
+  std::vector<int> near;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const ParticleRecord record = record_of(p, i, p.id[i]);
+    if (p.is_fixed(i)) {
+      base_.push_back(record);
+    } else if (grid_.owner(p.position[i]) == rank_) {
+      own.push_back(record);
+    } else {
+      grid_.ranks_near(p.position[i], halo_, near);
+      if (contains(near, rank_)) ghosts.push_back(record);
+    }
+  }
+  std::vector<HistoryRecord> histories;
+  histories.reserve(checked.contacts.size());
+  for (const ContactHistory& c : checked.contacts) {
+    HistoryRecord h{c.id_first, c.id_second, {}};
+    copy_to(c.tangential_displacement, h.tangential_displacement);
+    histories.push_back(h);
+  }
+  assemble(own, ghosts, std::move(histories));
+}
+
+void DomainSimulation::assemble(const std::vector<ParticleRecord>& own,
+                                const std::vector<ParticleRecord>& ghosts,
+                                std::vector<HistoryRecord> histories) {
+  std::vector<int> near;
+  std::vector<const ParticleRecord*> fixed;
+  for (const ParticleRecord& b : base_) {
+    grid_.ranks_near(vec(b.position), halo_, near);
+    if (contains(near, rank_)) fixed.push_back(&b);
+  }
+  // Local ids in the order of the run's ids.
+  run_id_.clear();
+  for (const ParticleRecord* b : fixed) run_id_.push_back(b->id);
+  for (const ParticleRecord& r : own) run_id_.push_back(r.id);
+  for (const ParticleRecord& r : ghosts) run_id_.push_back(r.id);
+  std::sort(run_id_.begin(), run_id_.end());
+  auto local_id = [&](std::int32_t id) {
+    return static_cast<std::int32_t>(std::lower_bound(run_id_.begin(), run_id_.end(), id) - run_id_.begin());
+  };
+  Particles p;
+  p.reserve(run_id_.size());
+  for (const ParticleRecord* b : fixed) add_record(p, *b, local_id(b->id));
+  for (const ParticleRecord& r : own) add_record(p, r, local_id(r.id));
+  for (const ParticleRecord& r : ghosts) add_record(p, r, local_id(r.id));
+  const std::size_t own_end = p.fixed_count + own.size();
+  // Neighbours in space become neighbours in memory: own particles by
+  // cell, then the ghosts by cell (the base keeps its order).
+  sort_grid_.bin(p, box_, halo_);
+  std::vector<std::size_t> order(p.fixed_count);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  for (std::uint32_t i : sort_grid_.particles_by_cell())
+    if (!p.is_fixed(i) && i < own_end) order.push_back(i);
+  for (std::uint32_t i : sort_grid_.particles_by_cell())
+    if (i >= own_end) order.push_back(i);
+  p.permute(order);
+  local_ = std::move(p);
+  own_end_ = own_end;
+  owns_.assign(local_.size(), 0);
+  for (std::size_t i = 0; i < local_.size(); ++i)
+    owns_[i] = (i < local_.fixed_count ? grid_.owner(local_.position[i]) == rank_ : i < own_end_) ? 1 : 0;
+  inverse_mass_.resize(local_.size());
+  inverse_inertia_.resize(local_.size());
+  for (std::size_t i = 0; i < local_.size(); ++i) {
+    inverse_mass_[i] = 1.0 / local_.mass[i];
+    inverse_inertia_[i] = 1.0 / local_.moment_of_inertia(i);
+  }
+  // The histories of pairs held here, by local ids, once each.
+  std::sort(histories.begin(), histories.end(), by_ids);
+  std::vector<ContactHistory> saved;
+  for (std::size_t k = 0; k < histories.size(); ++k) {
+    const HistoryRecord& h = histories[k];
+    if (k > 0 && !by_ids(histories[k - 1], h)) continue;  // a repeat from another rank: the same bits
+    if (!std::binary_search(run_id_.begin(), run_id_.end(), h.id_first) ||
+        !std::binary_search(run_id_.begin(), run_id_.end(), h.id_second))
+      continue;
+    saved.push_back({local_id(h.id_first), local_id(h.id_second), vec(h.tangential_displacement)});
+  }
+  list_.build(local_, box_, saved);
+  // The validity's layers over the run's height range.
+  double range[2] = {kInfinity, kInfinity};  // lowest z, and the negative of the highest
+  for (const Vec3& r : local_.position) {
+    range[0] = std::min(range[0], r.z());
+    range[1] = std::min(range[1], -r.z());
+  }
+  MPI_Allreduce(MPI_IN_PLACE, range, 2, MPI_DOUBLE, MPI_MIN, comm_);
+  validity_.reset(local_, box_, contact_reach_, range[0], -range[1]);
+  // Who sends whose ghost updates: both sides list them in id order.
+  send_index_.assign(static_cast<std::size_t>(ranks_), {});
+  receive_index_.assign(static_cast<std::size_t>(ranks_), {});
+  for (std::size_t i = local_.fixed_count; i < own_end_; ++i) {
+    grid_.ranks_near(local_.position[i], halo_, near);
+    for (int r : near)
+      if (r != rank_) send_index_[static_cast<std::size_t>(r)].push_back(static_cast<std::uint32_t>(i));
+  }
+  for (std::size_t i = own_end_; i < local_.size(); ++i)
+    receive_index_[static_cast<std::size_t>(grid_.owner(local_.position[i]))].push_back(
+        static_cast<std::uint32_t>(i));
+  auto id_order = [&](std::uint32_t a, std::uint32_t b) { return local_.id[a] < local_.id[b]; };
+  send_peers_.clear();
+  receive_peers_.clear();
+  for (int r = 0; r < ranks_; ++r) {
+    auto& sends = send_index_[static_cast<std::size_t>(r)];
+    auto& receives = receive_index_[static_cast<std::size_t>(r)];
+    std::sort(sends.begin(), sends.end(), id_order);
+    std::sort(receives.begin(), receives.end(), id_order);
+    if (!sends.empty()) send_peers_.push_back(r);
+    if (!receives.empty()) receive_peers_.push_back(r);
+  }
+  send_buffer_.resize(static_cast<std::size_t>(ranks_));
+  receive_buffer_.resize(static_cast<std::size_t>(ranks_));
+}
+
+void DomainSimulation::redistribute() {
+  const std::vector<std::size_t> index = local_.index_by_id();
+  std::vector<int> near, near_second;
+  // Each history from the ranks that own one of its particles (theirs is
+  // right: the pair has been listed there since it was made) to every rank
+  // that will hold one of them.
+  std::vector<std::vector<HistoryRecord>> history_out(static_cast<std::size_t>(ranks_));
+  for (const ContactHistory& c : list_.contacts(local_)) {
+    const std::size_t i = index[static_cast<std::size_t>(c.id_first)];
+    const std::size_t j = index[static_cast<std::size_t>(c.id_second)];
+    if (!owns_[i] && !owns_[j]) continue;
+    HistoryRecord h{
+        run_id_[static_cast<std::size_t>(c.id_first)], run_id_[static_cast<std::size_t>(c.id_second)], {}};
+    copy_to(c.tangential_displacement, h.tangential_displacement);
+    grid_.ranks_near(local_.position[i], halo_, near);
+    grid_.ranks_near(local_.position[j], halo_, near_second);
+    near.insert(near.end(), near_second.begin(), near_second.end());
+    std::sort(near.begin(), near.end());
+    near.erase(std::unique(near.begin(), near.end()), near.end());
+    for (int r : near) history_out[static_cast<std::size_t>(r)].push_back(h);
+  }
+  // Own particles that left the domain go to their new owner.
+  std::vector<std::vector<ParticleRecord>> migrants(static_cast<std::size_t>(ranks_));
+  std::vector<ParticleRecord> own;
+  for (std::size_t i = local_.fixed_count; i < own_end_; ++i) {
+    const int owner = grid_.owner(local_.position[i]);
+    const ParticleRecord r = record_of(local_, i, run_id(i));
+    if (owner == rank_)
+      own.push_back(r);
+    else
+      migrants[static_cast<std::size_t>(owner)].push_back(r);
+  }
+  const std::vector<ParticleRecord> arrived = exchange(comm_, migrants, exchanged_.rebuild_bytes);
+  own.insert(own.end(), arrived.begin(), arrived.end());
+  exchanged_.migrants += static_cast<std::int64_t>(arrived.size());
+  // Each own particle to every other rank it is near, as a ghost.
+  std::vector<std::vector<ParticleRecord>> ghost_out(static_cast<std::size_t>(ranks_));
+  for (const ParticleRecord& r : own) {
+    grid_.ranks_near(vec(r.position), halo_, near);
+    for (int q : near)
+      if (q != rank_) ghost_out[static_cast<std::size_t>(q)].push_back(r);
+  }
+  const std::vector<ParticleRecord> ghosts = exchange(comm_, ghost_out, exchanged_.rebuild_bytes);
+  std::vector<HistoryRecord> histories = exchange(comm_, history_out, exchanged_.rebuild_bytes);
+  assemble(own, ghosts, std::move(histories));
+  ++exchanged_.rebuilds;
+}
+
+void DomainSimulation::update_ghosts() {
+  std::vector<MPI_Request> requests;
+  requests.reserve(send_peers_.size() + receive_peers_.size());
+  for (int r : receive_peers_) {
+    auto& buffer = receive_buffer_[static_cast<std::size_t>(r)];
+    buffer.resize(receive_index_[static_cast<std::size_t>(r)].size());
+    requests.emplace_back();
+    MPI_Irecv(buffer.data(), detail::byte_count(buffer.size(), sizeof(GhostUpdate)), MPI_BYTE, r, kGhostTag,
+              comm_, &requests.back());
+  }
+  for (int r : send_peers_) {
+    const auto& sends = send_index_[static_cast<std::size_t>(r)];
+    auto& buffer = send_buffer_[static_cast<std::size_t>(r)];
+    buffer.resize(sends.size());
+    for (std::size_t k = 0; k < sends.size(); ++k) {
+      copy_to(local_.position[sends[k]], buffer[k].position);
+      copy_to(local_.velocity[sends[k]], buffer[k].velocity);
+      copy_to(local_.angular_velocity[sends[k]], buffer[k].angular_velocity);
+    }
+    const int bytes = detail::byte_count(buffer.size(), sizeof(GhostUpdate));
+    exchanged_.ghost_update_bytes += bytes;
+    requests.emplace_back();
+    MPI_Isend(buffer.data(), bytes, MPI_BYTE, r, kGhostTag, comm_, &requests.back());
+  }
+  MPI_Waitall(static_cast<int>(requests.size()), requests.data(), MPI_STATUSES_IGNORE);
+  for (int r : receive_peers_) {
+    const auto& receives = receive_index_[static_cast<std::size_t>(r)];
+    const auto& buffer = receive_buffer_[static_cast<std::size_t>(r)];
+    for (std::size_t k = 0; k < receives.size(); ++k) {
+      local_.position[receives[k]] = vec(buffer[k].position);
+      local_.velocity[receives[k]] = vec(buffer[k].velocity);
+      local_.angular_velocity[receives[k]] = vec(buffer[k].angular_velocity);
+    }
+  }
+}
+
+bool DomainSimulation::rebuild_due() {
+  // The layers' boxes joined over the ranks: the lows by their minimum and
+  // the highs by their maximum, taken as the minimum of their negatives
+  // (exact), in one reduction.
+  std::vector<double>& boxes = validity_.joined_boxes();
+  auto negate_highs = [&] {
+    for (std::size_t at = 0; at < boxes.size(); at += 6)
+      for (std::size_t a = 3; a < 6; ++a) boxes[at + a] = -boxes[at + a];
+  };
+  negate_highs();
+  MPI_Allreduce(MPI_IN_PLACE, boxes.data(), static_cast<int>(boxes.size()), MPI_DOUBLE, MPI_MIN, comm_);
+  negate_highs();
+  return validity_.needs_rebuild(list_.skin());
+}
+
+void DomainSimulation::evaluate_contacts(double history_dt) {
+  summary_ = evaluate_pairs(local_, box_, list_, parameters_.contact, history_dt);
+  double largest = summary_.max_overlap_ratio;
+  MPI_Allreduce(MPI_IN_PLACE, &largest, 1, MPI_DOUBLE, MPI_MAX, comm_);
+  if (!(largest > parameters_.max_overlap_fraction)) return;
+  // The particle of the worst pair, the lowest id among equals.
+  struct {
+    double ratio;
+    int id;
+  } worst{summary_.max_overlap_ratio, std::numeric_limits<int>::max()};
+  if (list_.pair_count() > 0) {
+    const std::size_t k = worst_overlap_pair(list_, local_);
+    const std::size_t i = local_.is_fixed(list_.first[k]) ? list_.second[k] : list_.first[k];
+    worst.id = run_id(i);
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &worst, 1, MPI_DOUBLE_INT, MPI_MAXLOC, comm_);
+  throw IntegrationError(step_, worst.id,
+                         "overlap " + format_number(largest) +
+                             " of the diameter exceeds max_overlap_fraction " +
+                             format_number(parameters_.max_overlap_fraction) + " (time step too large?)");
+}
+
+void DomainSimulation::kick(std::size_t i, double half_dt) {
+  local_.velocity[i] += half_dt * (local_.force[i] * inverse_mass_[i] + gravity_);
+  local_.angular_velocity[i] += half_dt * (local_.torque[i] * inverse_inertia_[i]);
+}
+
+void DomainSimulation::step() {
+  const double dt = parameters_.time_step;
+  const std::size_t begin = local_.fixed_count;
+  const std::size_t own = own_end_ - begin;
+  const bool parallel = static_cast<std::ptrdiff_t>(own) > kParallelMinimum;
+  int threads = 1;
+  bool all_sane = true;
+  validity_.prepare(parallel ? max_thread_count() : 1);
+#pragma omp parallel if (parallel) reduction(&& : all_sane)
+  {
+    const int t = thread_index();
+    if (t == 0) threads = thread_count();
+    validity_.start(t);
+    const std::size_t count = static_cast<std::size_t>(thread_count());
+    const std::size_t t_index = static_cast<std::size_t>(t);
+    for (std::size_t i = begin + own * t_index / count; i < begin + own * (t_index + 1) / count; ++i) {
+      kick(i, 0.5 * dt);
+      local_.position[i] += dt * local_.velocity[i];
+      if (within_reach(local_, i)) {
+        box_.wrap(local_.position[i], local_.image_x[i], local_.image_y[i]);
+        validity_.note(t, i, local_.position[i], local_.image_x[i], local_.image_y[i]);
+      } else {
+        all_sane = false;
+      }
+    }
+  }
+  ++step_;
+  int sane = all_sane ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &sane, 1, MPI_INT, MPI_MIN, comm_);
+  if (sane == 0) {
+    int worst = std::numeric_limits<int>::max();
+    for (std::size_t i = begin; i < own_end_; ++i)
+      if (!within_reach(local_, i)) worst = std::min(worst, static_cast<int>(run_id(i)));
+    MPI_Allreduce(MPI_IN_PLACE, &worst, 1, MPI_INT, MPI_MIN, comm_);
+    throw IntegrationError(step_, worst, "position or velocity is not finite or beyond 1e9 d");
+  }
+  validity_.finish(threads);
+  if (rebuild_due())
+    redistribute();
+  else
+    update_ghosts();
+  evaluate_contacts(dt);
+  // Sums and the second half kick of the own particles (the ghosts' are their owners').
+  const std::size_t own_after = own_end_ - local_.fixed_count;
+  const auto end = static_cast<std::ptrdiff_t>(own_end_);
+#pragma omp parallel for schedule(static) if (static_cast <std::ptrdiff_t>(own_after) > kParallelMinimum)
+  for (std::ptrdiff_t i = static_cast<std::ptrdiff_t>(local_.fixed_count); i < end; ++i) {
+    sum_contacts(local_, list_, static_cast<std::size_t>(i));
+    kick(static_cast<std::size_t>(i), 0.5 * dt);
+  }
+}
+
+void DomainSimulation::run(std::int64_t steps) {
+  for (std::int64_t s = 0; s < steps; ++s) step();
+}
+
+void DomainSimulation::set_tilt_deg(double tilt_deg) {
+  require_tilt(tilt_deg);
+  tilt_deg_ = tilt_deg;
+  gravity_ = gravity_vector(parameters_.gravity, tilt_deg);
+}
+
+Energies DomainSimulation::energies() const {
+  std::vector<EnergyTermRecord> terms;
+  terms.reserve(own_mobile_count());
+  for (std::size_t i = local_.fixed_count; i < own_end_; ++i) {
+    EnergyTermRecord r{run_id(i), {}};
+    particle_energy_terms(local_, box_, gravity_, i, r.term);
+    terms.push_back(r);
+  }
+  std::vector<PairEnergyRecord> pairs;
+  with_law(parameters_.contact, [&](const auto& law) {
+    for (std::size_t k = 0; k < list_.pair_count(); ++k) {
+      if (!owns_[list_.first[k]]) continue;  // summed where its first particle is owned: once
+      const double energy = pair_elastic_energy(law, local_, box_, list_, k);
+      if (energy != 0.0) pairs.push_back({run_id(list_.first[k]), run_id(list_.second[k]), energy});
+    }
+  });
+  const std::vector<EnergyTermRecord> all_terms = gather(comm_, terms, 0);
+  std::vector<PairEnergyRecord> all_pairs = gather(comm_, pairs, 0);
+  double sums[4] = {0.0, 0.0, 0.0, 0.0};
+  if (rank_ == 0) {
+    // As sum_mobile_by_id and sum_pairs_by_ids add them: in id order, from
+    // +0.0, where the fixed spheres' slots and the pairs apart add +0.0,
+    // which changes no bit.
+    std::vector<double> slot(3 * run_particle_count_, 0.0);
+    for (const EnergyTermRecord& r : all_terms)
+      std::copy(r.term, r.term + 3, slot.begin() + 3 * static_cast<std::ptrdiff_t>(r.id));
+    for (std::size_t id = 0; id < run_particle_count_; ++id)
+      for (std::size_t c = 0; c < 3; ++c) sums[c] += slot[3 * id + c];
+    std::sort(all_pairs.begin(), all_pairs.end(), [](const PairEnergyRecord& a, const PairEnergyRecord& b) {
+      return a.id_first < b.id_first || (a.id_first == b.id_first && a.id_second < b.id_second);
+    });
+    for (const PairEnergyRecord& r : all_pairs) sums[3] += r.energy;
+  }
+  MPI_Bcast(sums, 4, MPI_DOUBLE, 0, comm_);
+  Energies e;
+  e.kinetic_translational = sums[0];
+  e.kinetic_rotational = sums[1];
+  e.gravitational = sums[2];
+  e.elastic = sums[3];
+  return e;
+}
+
+SimulationState DomainSimulation::state() const {
+  std::vector<ParticleRecord> own;
+  own.reserve(own_mobile_count());
+  for (std::size_t i = local_.fixed_count; i < own_end_; ++i) own.push_back(record_of(local_, i, run_id(i)));
+  std::vector<ParticleRecord> mobile = gather(comm_, own);
+  std::sort(mobile.begin(), mobile.end(),
+            [](const ParticleRecord& a, const ParticleRecord& b) { return a.id < b.id; });
+  const std::vector<std::size_t> index = local_.index_by_id();
+  std::vector<HistoryRecord> mine;
+  for (const ContactHistory& c : list_.contacts(local_)) {
+    if (!owns_[index[static_cast<std::size_t>(c.id_first)]]) continue;  // its first particle's owner gives it
+    HistoryRecord h{
+        run_id_[static_cast<std::size_t>(c.id_first)], run_id_[static_cast<std::size_t>(c.id_second)], {}};
+    copy_to(c.tangential_displacement, h.tangential_displacement);
+    mine.push_back(h);
+  }
+  std::vector<HistoryRecord> histories = gather(comm_, mine);
+  std::sort(histories.begin(), histories.end(), by_ids);
+  SimulationState s;
+  s.particles.reserve(base_.size() + mobile.size());
+  for (const ParticleRecord& b : base_) add_record(s.particles, b, b.id);
+  for (const ParticleRecord& r : mobile) add_record(s.particles, r, r.id);
+  s.box = box_;
+  s.parameters = parameters_;
+  s.tilt_deg = tilt_deg_;
+  s.step = step_;
+  s.contacts.reserve(histories.size());
+  for (const HistoryRecord& h : histories)
+    s.contacts.push_back({h.id_first, h.id_second, vec(h.tangential_displacement)});
+  return s;
+}
+
+}  // namespace chute::mpi

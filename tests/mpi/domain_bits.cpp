@@ -1,0 +1,176 @@
+// The same bits on any number of MPI ranks: a flowing chute advanced by
+// chute::mpi::DomainSimulation on this run's ranks against the same chute
+// advanced by chute::Simulation on one process (each rank runs that
+// reference too), particle by particle, after a flow at one tilt, a tilt
+// change, a ramp, and a checkpoint gathered from these ranks and restarted
+// on fewer of them. Run under mpirun with any number of ranks and
+// OMP_NUM_THREADS; `--domains KxM` picks the grid (default: for_ranks).
+// Prints what it compared and exits 1 on the first phase that differs.
+#include <mpi.h>
+#include <omp.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "chute/accuracy.hpp"
+#include "chute/scene.hpp"
+#include "chute_mpi/domain_simulation.hpp"
+
+namespace {
+
+using chute::mpi::DomainGrid;
+using chute::mpi::DomainSimulation;
+
+bool same_bits(const chute::Vec3& a, const chute::Vec3& b) {
+  return std::memcmp(a.data(), b.data(), 3 * 8) == 0;
+}
+
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+
+// Every particle of the shared run against the reference, on its owner;
+// true on every rank when all agree and each was compared once.
+bool compare(MPI_Comm comm, const DomainSimulation& shared, const chute::Simulation& alone,
+             const char* phase) {
+  const chute::Particles& local = shared.local_particles();
+  const chute::Particles& ref = alone.particles();
+  const std::vector<std::size_t> ref_index = ref.index_by_id();
+  long counts[2] = {0, 0};  // compared, differing
+  for (std::size_t i = local.fixed_count; i < local.fixed_count + shared.own_mobile_count(); ++i) {
+    const std::size_t j = ref_index[static_cast<std::size_t>(shared.run_id(i))];
+    ++counts[0];
+    const bool same = same_bits(local.position[i], ref.position[j]) &&
+                      same_bits(local.velocity[i], ref.velocity[j]) &&
+                      same_bits(local.angular_velocity[i], ref.angular_velocity[j]) &&
+                      same_bits(local.force[i], ref.force[j]) && same_bits(local.torque[i], ref.torque[j]);
+    if (!same && counts[1]++ == 0)
+      std::fprintf(stderr, "rank %d, %s: particle %d differs (x %.17g against %.17g)\n", shared.rank(), phase,
+                   shared.run_id(i), local.position[i].x(), ref.position[j].x());
+  }
+  MPI_Allreduce(MPI_IN_PLACE, counts, 2, MPI_LONG, MPI_SUM, comm);
+  const chute::Energies a = shared.energies(), b = alone.energies();
+  const bool energies_same = same_bits(a.kinetic_translational, b.kinetic_translational) &&
+                             same_bits(a.kinetic_rotational, b.kinetic_rotational) &&
+                             same_bits(a.gravitational, b.gravitational) && same_bits(a.elastic, b.elastic);
+  const bool ok = counts[1] == 0 && counts[0] == static_cast<long>(ref.mobile_count()) && energies_same;
+  if (shared.rank() == 0)
+    std::printf("%-28s step %6lld: %ld of %zu particles compared, %ld differ; energies %s (KE %.6g)\n", phase,
+                static_cast<long long>(alone.step_count()), counts[0], ref.mobile_count(), counts[1],
+                energies_same ? "the same bits" : "DIFFER", b.kinetic_translational);
+  return ok;
+}
+
+bool same_state(const chute::SimulationState& a, const chute::SimulationState& b) {
+  const std::vector<std::size_t> ia = a.particles.index_by_id(), ib = b.particles.index_by_id();
+  for (std::size_t id = 0; id < ia.size(); ++id) {
+    const std::size_t i = ia[id], j = ib[id];
+    if (!same_bits(a.particles.position[i], b.particles.position[j]) ||
+        !same_bits(a.particles.velocity[i], b.particles.velocity[j]) ||
+        !same_bits(a.particles.force[i], b.particles.force[j]) ||
+        a.particles.image_x[i] != b.particles.image_x[j] ||
+        a.particles.is_fixed(i) != b.particles.is_fixed(j))
+      return false;
+  }
+  if (a.contacts.size() != b.contacts.size() || a.step != b.step || !same_bits(a.tilt_deg, b.tilt_deg))
+    return false;
+  for (std::size_t k = 0; k < a.contacts.size(); ++k)
+    if (a.contacts[k].id_first != b.contacts[k].id_first ||
+        a.contacts[k].id_second != b.contacts[k].id_second ||
+        !same_bits(a.contacts[k].tangential_displacement, b.contacts[k].tangential_displacement))
+      return false;
+  return true;
+}
+
+int fail(MPI_Comm comm, const char* why) {
+  int rank = 0;
+  MPI_Comm_rank(comm, &rank);
+  if (rank == 0) std::printf("FAILED: %s\n", why);
+  MPI_Finalize();
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  MPI_Init(&argc, &argv);
+  MPI_Comm world = MPI_COMM_WORLD;
+  int rank = 0, ranks = 1;
+  MPI_Comm_rank(world, &rank);
+  MPI_Comm_size(world, &ranks);
+  std::string domains;
+  for (int a = 1; a + 1 < argc; ++a)
+    if (std::string(argv[a]) == "--domains") domains = argv[a + 1];
+
+  // test_threads' chute: above kParallelMinimum, polydisperse (a constants
+  // row per pair), frictional (histories to carry), at `fast` (the largest
+  // steps, the most migration per step).
+  chute::SceneSpec spec;
+  spec.engine = chute::with_accuracy(spec.engine, chute::Accuracy::fast);
+  spec.length_x = 16.0;
+  spec.length_y = 10.0;
+  spec.pile_count = 2500;
+  spec.tilt_deg = 28.0;
+  spec.polydispersity = 0.05;
+  chute::Simulation alone = chute::build_scene(spec);
+  alone.run(2000);  // flowing
+  const DomainGrid grid =
+      domains.empty() ? DomainGrid::for_ranks(alone.box(), ranks) : DomainGrid::parse(alone.box(), domains);
+  DomainSimulation shared(world, alone.state(), grid);
+  if (rank == 0)
+    std::printf("%d ranks as %dx%d domains, %d threads each: N = %zu at %g deg, dt = %g\n", ranks,
+                grid.count_x(), grid.count_y(), omp_get_max_threads(), alone.particles().mobile_count(),
+                alone.tilt_deg(), alone.parameters().time_step);
+  if (!compare(world, shared, alone, "from the state")) return fail(world, "the start differs");
+  alone.run(800);
+  shared.run(800);
+  if (!compare(world, shared, alone, "flowing at 28 deg")) return fail(world, "the flow differs");
+  alone.set_tilt_deg(22.0);
+  shared.set_tilt_deg(22.0);
+  alone.run(600);
+  shared.run(600);
+  if (!compare(world, shared, alone, "after a change to 22 deg"))
+    return fail(world, "the tilt change differs");
+  for (int k = 1; k <= 30; ++k) {
+    alone.set_tilt_deg(22.0 + 0.1 * k);
+    shared.set_tilt_deg(22.0 + 0.1 * k);
+    alone.run(20);
+    shared.run(20);
+  }
+  if (!compare(world, shared, alone, "after a ramp to 25 deg")) return fail(world, "the ramp differs");
+  long moved[2] = {static_cast<long>(shared.exchanged().rebuilds),
+                   static_cast<long>(shared.exchanged().migrants)};
+  MPI_Allreduce(MPI_IN_PLACE, moved, 2, MPI_LONG, MPI_SUM, world);
+  if (rank == 0) std::printf("rebuilds %ld (all ranks), migrants %ld\n", moved[0] / ranks, moved[1]);
+  if (moved[0] < 3L * ranks) return fail(world, "fewer than 3 list rebuilds: the test did not exercise them");
+  if (ranks > 1 && moved[1] == 0) return fail(world, "no particle migrated: the test did not exercise it");
+
+  // A checkpoint gathered from these ranks is the one-process state, and
+  // restarts on fewer ranks (one rank fewer, at least one) with the same bits.
+  const chute::SimulationState saved = shared.state();
+  const chute::SimulationState expected = alone.state();
+  int state_same = same_state(saved, expected) ? 1 : 0;
+  MPI_Allreduce(MPI_IN_PLACE, &state_same, 1, MPI_INT, MPI_MIN, world);
+  if (rank == 0)
+    std::printf("state gathered from %d ranks: %s\n", ranks,
+                state_same ? "the one-process state" : "DIFFERS");
+  if (!state_same) return fail(world, "the gathered state differs");
+  const int fewer = ranks > 1 ? ranks - 1 : 1;
+  MPI_Comm part = MPI_COMM_NULL;
+  MPI_Comm_split(world, rank < fewer ? 0 : MPI_UNDEFINED, rank, &part);
+  int ok = 1;
+  if (part != MPI_COMM_NULL) {
+    DomainSimulation resumed(part, saved, DomainGrid::for_ranks(saved.box, fewer));
+    alone.run(600);
+    resumed.run(600);
+    char phase[64];
+    std::snprintf(phase, sizeof phase, "restarted on %d rank(s)", fewer);
+    ok = compare(part, resumed, alone, phase) ? 1 : 0;
+    MPI_Comm_free(&part);
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &ok, 1, MPI_INT, MPI_MIN, world);
+  if (!ok) return fail(world, "the restart differs");
+  if (rank == 0) std::printf("the same bits on %d ranks\n", ranks);
+  MPI_Finalize();
+  return 0;
+}
