@@ -1,11 +1,18 @@
 // chute-run: builds a chute scene on built-in defaults (or from options),
 // runs it, shows progress on stderr and prints a summary on stdout.
+// Started by mpirun (or srun), it shares the run among the ranks by domains
+// (chute_mpi/domain_simulation.hpp), with the bits of one process: every
+// rank builds the scene (or reads the data file), rank 0 prints and writes.
 #include <fmt/core.h>
 #include <unistd.h>
+#ifdef CHUTE_WITH_MPI
+#include <mpi.h>
+#endif
 
 #include <CLI/CLI.hpp>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 
 #include "chute/accuracy.hpp"
@@ -14,6 +21,9 @@
 #include "chute/scene.hpp"
 #include "chute_io/lammps_data.hpp"
 #include "chute_io/snapshot.hpp"
+#ifdef CHUTE_WITH_MPI
+#include "chute_mpi/domain_simulation.hpp"
+#endif
 
 namespace {
 
@@ -32,6 +42,7 @@ struct Options {
   std::string accuracy = "paper";
   std::optional<double> time_step, k_n, skin;
   std::string contact_law = "hertz";
+  std::string domains;  // KxM domains of a run under mpirun; empty: chosen for the rank count
 };
 
 // The engine's parameters: the preset's, then each one given on the command
@@ -52,28 +63,57 @@ chute::EngineParameters engine_parameters(const Options& o) {
 // The run's starting state: a scene built from the options, or a LAMMPS data
 // file (atom type 1 mobile, 2 base; no contact history) run with the
 // options' engine parameters and tilt.
-chute::Simulation initial_state(const Options& o, const chute::ProgressFn& progress) {
+chute::Simulation initial_state(const Options& o, const chute::ProgressFn& progress, bool reporter) {
   chute::SceneSpec spec = o.scene;
   spec.base = chute::parse_base_kind(o.base);
   spec.engine = engine_parameters(o);
   if (!o.read_data.empty()) {
     chute_io::LammpsData data = chute_io::read_lammps_data(o.read_data);
-    if (!o.quiet)
+    if (!o.quiet && reporter)
       fmt::print(stderr, "starting from {}: {} mobile, {} base particles, A = {} x {}\n", o.read_data,
                  data.particles.mobile_count(), data.particles.fixed_count, data.box.length_x,
                  data.box.length_y);
     return chute::Simulation(std::move(data.particles), data.box, spec.engine, spec.tilt_deg);
   }
   chute::validate(spec);
-  if (!o.quiet)
+  if (!o.quiet && reporter)
     fmt::print(stderr, "building scene: A = {} x {}, N = {}, base {}, seed {}\n", spec.length_x,
                spec.length_y, spec.pile_count, o.base, spec.seed);
   return chute::build_scene(spec, progress);
 }
 
-void print_summary(const chute::Simulation& sim, const std::string& accuracy, double steps_per_second,
-                   bool json) {
-  const chute::PileSummary s = chute::summarize(sim);
+// What the run loop asks of a run on one process and of one shared among
+// MPI ranks (where each call is collective: every rank makes it).
+chute::PileSummary summary_of(const chute::Simulation& sim) { return chute::summarize(sim); }
+std::size_t fixed_count_of(const chute::Simulation& sim) { return sim.particles().fixed_count; }
+void write_snapshot(std::optional<chute_io::SnapshotSeries>& series, const chute::Simulation& sim) {
+  series->write(sim);
+}
+void write_data(const std::string& path, const chute::Simulation& sim) {
+  chute_io::write_lammps_data(path, sim.particles(), sim.box(),
+                              fmt::format("chute-run: t = {} tau, tilt {} deg", sim.time(), sim.tilt_deg()));
+}
+#ifdef CHUTE_WITH_MPI
+chute::PileSummary summary_of(const chute::mpi::DomainSimulation& sim) { return sim.summary(); }
+std::size_t fixed_count_of(const chute::mpi::DomainSimulation& sim) { return sim.fixed_count(); }
+// The state gathered on every rank; rank 0 (the one holding the series) writes it.
+void write_snapshot(std::optional<chute_io::SnapshotSeries>& series,
+                    const chute::mpi::DomainSimulation& sim) {
+  const chute::SimulationState state = sim.state();
+  if (series) series->write(state.particles, state.step, sim.time());
+}
+void write_data(const std::string& path, const chute::mpi::DomainSimulation& sim) {
+  const chute::SimulationState state = sim.state();
+  if (sim.rank() == 0)
+    chute_io::write_lammps_data(
+        path, state.particles, state.box,
+        fmt::format("chute-run: t = {} tau, tilt {} deg", sim.time(), sim.tilt_deg()));
+}
+#endif
+
+template <class Run>
+void print_summary(const Run& sim, const chute::PileSummary& s, const std::string& accuracy,
+                   double steps_per_second, bool json, int ranks) {
   const chute::EngineParameters& p = sim.parameters();
   if (json) {
     fmt::print(
@@ -82,12 +122,12 @@ void print_summary(const chute::Simulation& sim, const std::string& accuracy, do
         "\"steps_per_second\": {}, \"particle_steps_per_second\": {}, \"accuracy\": \"{}\", \"time_step\": "
         "{}, "
         "\"contact_law\": \"{}\", \"k_n\": {}, \"k_t\": {}, \"gamma_n\": {}, \"gamma_t\": {}, \"mu\": {}, "
-        "\"skin\": {}}}\n",
-        sim.time(), sim.step_count(), sim.tilt_deg(), s.mobile_count, sim.particles().fixed_count,
+        "\"skin\": {}, \"ranks\": {}}}\n",
+        sim.time(), sim.step_count(), sim.tilt_deg(), s.mobile_count, fixed_count_of(sim),
         s.kinetic_energy_per_particle, s.mean_velocity_x, s.height, s.contact_count, steps_per_second,
         steps_per_second * static_cast<double>(s.mobile_count), accuracy, p.time_step,
         chute::to_string(p.contact.law), p.contact.k_n, p.contact.k_t, p.contact.gamma_n, p.contact.gamma_t,
-        p.contact.mu, p.skin);
+        p.contact.mu, p.skin, ranks);
     return;
   }
   fmt::print(
@@ -96,37 +136,29 @@ void print_summary(const chute::Simulation& sim, const std::string& accuracy, do
       p.skin);
   fmt::print("time                        {:.3f} tau ({} steps)\n", sim.time(), sim.step_count());
   fmt::print("tilt                        {:.2f} deg\n", sim.tilt_deg());
-  fmt::print("particles                   {} mobile, {} in the base\n", s.mobile_count,
-             sim.particles().fixed_count);
+  fmt::print("particles                   {} mobile, {} in the base\n", s.mobile_count, fixed_count_of(sim));
   fmt::print("kinetic energy per particle {:.6g} m g d\n", s.kinetic_energy_per_particle);
   fmt::print("mean v_x                    {:.6g} sqrt(g d)\n", s.mean_velocity_x);
   fmt::print("pile height                 {:.3f} d\n", s.height);
   fmt::print("contacts                    {}\n", s.contact_count);
-  fmt::print("speed                       {:.1f} steps/s, {:.3g} particle-steps/s\n", steps_per_second,
-             steps_per_second * static_cast<double>(s.mobile_count));
+  fmt::print("speed                       {:.1f} steps/s, {:.3g} particle-steps/s{}\n", steps_per_second,
+             steps_per_second * static_cast<double>(s.mobile_count),
+             ranks > 1 ? fmt::format(" on {} ranks", ranks) : "");
 }
 
-int run(const Options& o) {
-  const bool show_progress = !o.quiet && isatty(fileno(stderr));
-  auto progress = [&](const std::string& stage, double fraction) {
-    if (show_progress) fmt::print(stderr, "\r{:<28} {:5.1f} %", stage, 100.0 * fraction);
-  };
-  if (!(o.run_time >= 0.0)) throw chute::InputError("time", "run time must be >= 0");
-  if (!(o.report_every > 0.0)) throw chute::InputError("report-every", "must be > 0");
-  chute::Simulation sim = initial_state(o, progress);
-  if (show_progress) fmt::print(stderr, "\n");
-
+// Runs `sim` for the options' time, with progress lines, snapshots, the
+// summary and the data file; `reporter` prints and writes them (rank 0).
+template <class Run>
+int run_loop(Run& sim, const Options& o, bool reporter, int ranks) {
   const double dt = sim.parameters().time_step;
   const auto total_steps = static_cast<std::int64_t>(std::llround(o.run_time / dt));
   const auto chunk = std::max<std::int64_t>(1, std::llround(o.report_every / dt));
-  if (!(o.snapshot_every >= 0.0))
-    throw chute::InputError("snapshot-every", "must be >= 0 tau (0: no snapshots)");
   const std::int64_t snapshot_steps =
       o.snapshot_every > 0.0 ? std::max<std::int64_t>(1, std::llround(o.snapshot_every / dt)) : 0;
   std::optional<chute_io::SnapshotSeries> snapshots;
   if (snapshot_steps > 0) {
-    snapshots.emplace(o.snapshots);
-    snapshots->write(sim);
+    if (reporter) snapshots.emplace(o.snapshots);
+    write_snapshot(snapshots, sim);
   }
   const auto start = std::chrono::steady_clock::now();
   for (std::int64_t done = 0, next_report = chunk; done < total_steps;) {
@@ -135,13 +167,14 @@ int run(const Options& o) {
     if (snapshot_steps > 0) until = std::min(until, (done / snapshot_steps + 1) * snapshot_steps);
     sim.run(until - done);
     done = until;
-    if (snapshot_steps > 0 && done % snapshot_steps == 0) snapshots->write(sim);
+    if (snapshot_steps > 0 && done % snapshot_steps == 0) write_snapshot(snapshots, sim);
     if (done < next_report && done < total_steps) continue;
     next_report += chunk;
     if (!o.quiet) {
-      const chute::PileSummary s = chute::summarize(sim);
-      fmt::print(stderr, "t = {:8.2f}  KE/N = {:10.4g}  <v_x> = {:9.4f}  h = {:6.2f}\n", sim.time(),
-                 s.kinetic_energy_per_particle, s.mean_velocity_x, s.height);
+      const chute::PileSummary s = summary_of(sim);
+      if (reporter)
+        fmt::print(stderr, "t = {:8.2f}  KE/N = {:10.4g}  <v_x> = {:9.4f}  h = {:6.2f}\n", sim.time(),
+                   s.kinetic_energy_per_particle, s.mean_velocity_x, s.height);
     }
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -151,12 +184,58 @@ int run(const Options& o) {
       fmt::print(stderr, "snapshots: {} in {} (and {}), for ParaView\n", snapshots->size(),
                  snapshots->xdmf_path(), snapshots->hdf5_path());
   }
-  print_summary(sim, o.accuracy, seconds > 0.0 ? static_cast<double>(total_steps) / seconds : 0.0, o.json);
-  if (!o.write_data.empty())
-    chute_io::write_lammps_data(
-        o.write_data, sim.particles(), sim.box(),
-        fmt::format("chute-run: t = {} tau, tilt {} deg", sim.time(), sim.tilt_deg()));
+  const chute::PileSummary summary = summary_of(sim);
+  if (reporter)
+    print_summary(sim, summary, o.accuracy, seconds > 0.0 ? static_cast<double>(total_steps) / seconds : 0.0,
+                  o.json, ranks);
+  if (!o.write_data.empty()) write_data(o.write_data, sim);
   return 0;
+}
+
+#ifdef CHUTE_WITH_MPI
+// Whether a launcher started this process as one of an MPI job: mpirun
+// (Open MPI), or a PMI launcher (srun, MPICH's hydra).
+bool launched_by_mpi() {
+  return std::getenv("OMPI_COMM_WORLD_SIZE") != nullptr || std::getenv("PMI_SIZE") != nullptr ||
+         std::getenv("PMIX_RANK") != nullptr;
+}
+
+// The built run shared among the world's ranks by the grid `domains`
+// ("KxM", or chosen for the rank count); the one-process copy is let go.
+chute::mpi::DomainSimulation share(chute::Simulation built, const std::string& domains, int ranks) {
+  const chute::mpi::DomainGrid grid = domains.empty() ? chute::mpi::DomainGrid::for_ranks(built.box(), ranks)
+                                                      : chute::mpi::DomainGrid::parse(built.box(), domains);
+  return chute::mpi::DomainSimulation(MPI_COMM_WORLD, built.state(), grid);
+}
+#endif
+
+int run(const Options& o, bool shared) {
+  int rank = 0, ranks = 1;
+#ifdef CHUTE_WITH_MPI
+  if (shared) {
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
+    MPI_Comm_size(MPI_COMM_WORLD, &ranks);
+  }
+#endif
+  const bool show_progress = !o.quiet && rank == 0 && isatty(fileno(stderr));
+  auto progress = [&](const std::string& stage, double fraction) {
+    if (show_progress) fmt::print(stderr, "\r{:<28} {:5.1f} %", stage, 100.0 * fraction);
+  };
+  if (!(o.run_time >= 0.0)) throw chute::InputError("time", "run time must be >= 0");
+  if (!(o.report_every > 0.0)) throw chute::InputError("report-every", "must be > 0");
+  if (!(o.snapshot_every >= 0.0))
+    throw chute::InputError("snapshot-every", "must be >= 0 tau (0: no snapshots)");
+  if (!shared && !o.domains.empty())
+    throw chute::InputError("domains", "shares a run among MPI ranks: start chute-run with mpirun");
+  chute::Simulation sim = initial_state(o, progress, rank == 0);
+  if (show_progress) fmt::print(stderr, "\n");
+#ifdef CHUTE_WITH_MPI
+  if (shared) {
+    chute::mpi::DomainSimulation domains = share(std::move(sim), o.domains, ranks);
+    return run_loop(domains, o, rank == 0, ranks);
+  }
+#endif
+  return run_loop(sim, o, true, 1);
 }
 
 }  // namespace
@@ -201,6 +280,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--snapshots", o.snapshots, "the snapshot series' stem: STEM.h5 and STEM.xmf")
       ->capture_default_str();
+  app.add_option("--domains", o.domains,
+                 "under mpirun: the grid of domains KxM in x and y (default: the one cutting the least)");
   app.add_flag("-q,--quiet", o.quiet, "no progress output");
   app.add_flag("--json", o.json, "print the summary as one JSON object");
   try {
@@ -209,16 +290,36 @@ int main(int argc, char** argv) {
     // --help and --version exit 0; every bad command line exits 2 (README).
     return app.exit(e) == 0 ? 0 : 2;
   }
-  try {
-    return run(o);
-  } catch (const chute::InputError& e) {
-    fmt::print(stderr, "chute-run: invalid input: {}\n", e.what());
-    return 2;
-  } catch (const chute::IntegrationError& e) {
-    fmt::print(stderr, "chute-run: integration failed: {}\n", e.what());
-    return 3;
-  } catch (const std::exception& e) {  // files that cannot be read or written
-    fmt::print(stderr, "chute-run: {}\n", e.what());
-    return 1;
+  bool shared = false;
+  int rank = 0;
+#ifdef CHUTE_WITH_MPI
+  shared = launched_by_mpi();
+  if (shared) {
+    MPI_Init(&argc, &argv);
+    MPI_Comm_rank(MPI_COMM_WORLD, &rank);
   }
+#endif
+  // Bad input and a failed integration are found by every rank alike (the
+  // shared run decides them together): rank 0 says so, and all exit.
+  int code = 0;
+  try {
+    code = run(o, shared);
+  } catch (const chute::InputError& e) {
+    if (rank == 0) fmt::print(stderr, "chute-run: invalid input: {}\n", e.what());
+    code = 2;
+  } catch (const chute::IntegrationError& e) {
+    if (rank == 0) fmt::print(stderr, "chute-run: integration failed: {}\n", e.what());
+    code = 3;
+  } catch (const std::exception& e) {  // files that cannot be read or written
+    fmt::print(stderr, "chute-run: {}{}\n", shared ? fmt::format("rank {}: ", rank) : "", e.what());
+    code = 1;
+  }
+#ifdef CHUTE_WITH_MPI
+  if (shared) {
+    // A file error may be one rank's alone, with the others waiting in a collective.
+    if (code == 1) MPI_Abort(MPI_COMM_WORLD, 1);
+    MPI_Finalize();
+  }
+#endif
+  return code;
 }

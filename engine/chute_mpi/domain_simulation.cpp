@@ -36,12 +36,14 @@ DomainSimulation::DomainSimulation(MPI_Comm comm, const SimulationState& state, 
   MPI_Comm_rank(comm_, &rank_);
   MPI_Comm_size(comm_, &ranks_);
   if (grid_.ranks() != ranks_)
-    throw InputError("ranks", "a grid of " + std::to_string(grid_.count_x()) + "x" +
-                                  std::to_string(grid_.count_y()) + " domains for " + std::to_string(ranks_) +
-                                  " ranks");
+    throw InputError("ranks", std::to_string(ranks_) + " ranks cannot hold a grid of " +
+                                  std::to_string(grid_.count_x()) + "x" + std::to_string(grid_.count_y()) +
+                                  " domains (" + std::to_string(grid_.ranks()) + " ranks)");
   // Validated and put in shape (positions wrapped, histories of listed
   // pairs only) exactly as a run restored on one process.
-  const SimulationState checked = Simulation::restore(state).state();
+  const Simulation restored = Simulation::restore(state);
+  const SimulationState checked = restored.state();
+  base_surface_ = restored.base_surface();
   tilt_deg_ = checked.tilt_deg;
   gravity_ = gravity_vector(parameters_.gravity, tilt_deg_);
   step_ = checked.step;
@@ -267,6 +269,7 @@ void DomainSimulation::evaluate_contacts(double history_dt) {
   summary_ = evaluate_pairs(local_, box_, list_, parameters_.contact, history_dt);
   double largest = summary_.max_overlap_ratio;
   MPI_Allreduce(MPI_IN_PLACE, &largest, 1, MPI_DOUBLE, MPI_MAX, comm_);
+  largest_overlap_ratio_ = largest;
   if (!(largest > parameters_.max_overlap_fraction)) return;
   // The particle of the worst pair, the lowest id among equals.
   struct {
@@ -352,46 +355,93 @@ void DomainSimulation::set_tilt_deg(double tilt_deg) {
   gravity_ = gravity_vector(parameters_.gravity, tilt_deg);
 }
 
-Energies DomainSimulation::energies() const {
-  std::vector<EnergyTermRecord> terms;
-  terms.reserve(own_mobile_count());
+template <std::size_t K, class Terms>
+std::array<double, K> DomainSimulation::sum_mobile_by_id(Terms terms) const {
+  struct Record {
+    std::int64_t id;
+    double term[K];
+  };
+  std::vector<Record> mine;
+  mine.reserve(own_mobile_count());
   for (std::size_t i = local_.fixed_count; i < own_end_; ++i) {
-    EnergyTermRecord r{run_id(i), {}};
-    particle_energy_terms(local_, box_, gravity_, i, r.term);
-    terms.push_back(r);
+    Record r{run_id(i), {}};
+    terms(i, r.term);
+    mine.push_back(r);
   }
+  const std::vector<Record> all = gather(comm_, mine, 0);
+  std::array<double, K> sums{};
+  if (rank_ == 0) {
+    // In id order from +0.0, where the fixed spheres' slots add +0.0,
+    // which changes no bit.
+    std::vector<double> slot(K * run_particle_count_, 0.0);
+    for (const Record& r : all)
+      std::copy(r.term, r.term + K, slot.begin() + static_cast<std::ptrdiff_t>(K * r.id));
+    for (std::size_t id = 0; id < run_particle_count_; ++id)
+      for (std::size_t c = 0; c < K; ++c) sums[c] += slot[K * id + c];
+  }
+  MPI_Bcast(sums.data(), static_cast<int>(K), MPI_DOUBLE, 0, comm_);
+  return sums;
+}
+
+Energies DomainSimulation::energies() const {
+  const auto [translational, rotational, gravitational] = sum_mobile_by_id<3>(
+      [&](std::size_t i, double* out) { particle_energy_terms(local_, box_, gravity_, i, out); });
+  // The pairs' elastic energies, each from the rank that owns its first
+  // particle, summed in the order of (id_first, id_second) as
+  // sum_pairs_by_ids adds them (the pairs apart add +0.0).
   std::vector<PairEnergyRecord> pairs;
   with_law(parameters_.contact, [&](const auto& law) {
     for (std::size_t k = 0; k < list_.pair_count(); ++k) {
-      if (!owns_[list_.first[k]]) continue;  // summed where its first particle is owned: once
+      if (!owns_[list_.first[k]]) continue;
       const double energy = pair_elastic_energy(law, local_, box_, list_, k);
       if (energy != 0.0) pairs.push_back({run_id(list_.first[k]), run_id(list_.second[k]), energy});
     }
   });
-  const std::vector<EnergyTermRecord> all_terms = gather(comm_, terms, 0);
   std::vector<PairEnergyRecord> all_pairs = gather(comm_, pairs, 0);
-  double sums[4] = {0.0, 0.0, 0.0, 0.0};
+  double elastic = 0.0;
   if (rank_ == 0) {
-    // As sum_mobile_by_id and sum_pairs_by_ids add them: in id order, from
-    // +0.0, where the fixed spheres' slots and the pairs apart add +0.0,
-    // which changes no bit.
-    std::vector<double> slot(3 * run_particle_count_, 0.0);
-    for (const EnergyTermRecord& r : all_terms)
-      std::copy(r.term, r.term + 3, slot.begin() + 3 * static_cast<std::ptrdiff_t>(r.id));
-    for (std::size_t id = 0; id < run_particle_count_; ++id)
-      for (std::size_t c = 0; c < 3; ++c) sums[c] += slot[3 * id + c];
     std::sort(all_pairs.begin(), all_pairs.end(), [](const PairEnergyRecord& a, const PairEnergyRecord& b) {
       return a.id_first < b.id_first || (a.id_first == b.id_first && a.id_second < b.id_second);
     });
-    for (const PairEnergyRecord& r : all_pairs) sums[3] += r.energy;
+    for (const PairEnergyRecord& r : all_pairs) elastic += r.energy;
   }
-  MPI_Bcast(sums, 4, MPI_DOUBLE, 0, comm_);
+  MPI_Bcast(&elastic, 1, MPI_DOUBLE, 0, comm_);
   Energies e;
-  e.kinetic_translational = sums[0];
-  e.kinetic_rotational = sums[1];
-  e.gravitational = sums[2];
-  e.elastic = sums[3];
+  e.kinetic_translational = translational;
+  e.kinetic_rotational = rotational;
+  e.gravitational = gravitational;
+  e.elastic = elastic;
   return e;
+}
+
+PileSummary DomainSimulation::summary() const {
+  // chute::summarize's arithmetic, on sums gathered in id order.
+  PileSummary s;
+  s.step = step_;
+  s.time = time();
+  s.mobile_count = run_particle_count_ - base_.size();
+  s.base_surface = base_surface_;
+  const Energies e = energies();
+  const auto n = static_cast<double>(s.mobile_count);
+  s.translational_energy_per_particle = e.kinetic_translational / n;
+  s.rotational_energy_per_particle = e.kinetic_rotational / n;
+  s.kinetic_energy_per_particle = s.translational_energy_per_particle + s.rotational_energy_per_particle;
+  s.potential_energy_per_particle = e.gravitational / n;
+  s.elastic_energy_per_particle = e.elastic / n;
+  const auto [vx, z] = sum_mobile_by_id<2>([&](std::size_t i, double* out) {
+    out[0] = local_.velocity[i].x();
+    out[1] = local_.position[i].z();
+  });
+  s.mean_velocity_x = vx / n;
+  s.height = 2.0 * (z / n - s.base_surface);
+  s.max_overlap_ratio = largest_overlap_ratio_;
+  // Touching pairs, each counted where its first particle is owned.
+  long touching = 0;
+  for (std::size_t k = 0; k < list_.pair_count(); ++k)
+    if (owns_[list_.first[k]] && list_.result[k].overlap > 0.0) ++touching;
+  MPI_Allreduce(MPI_IN_PLACE, &touching, 1, MPI_LONG, MPI_SUM, comm_);
+  s.contact_count = static_cast<std::size_t>(touching);
+  return s;
 }
 
 SimulationState DomainSimulation::state() const {

@@ -22,6 +22,7 @@
 // communicator calls it, in the same order.
 #include <mpi.h>
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -29,6 +30,7 @@
 #include "chute/contact_forces.hpp"
 #include "chute/list_validity.hpp"
 #include "chute/neighbour_list.hpp"
+#include "chute/pile_summary.hpp"
 #include "chute/simulation.hpp"
 #include "chute_mpi/domain_grid.hpp"
 #include "chute_mpi/records.hpp"
@@ -61,8 +63,12 @@ class DomainSimulation {
   const EngineParameters& parameters() const { return parameters_; }
   const PeriodicBox& box() const { return box_; }
 
-  // The same bits as Simulation::energies of the run on one process.
+  // The same bits as Simulation::energies and chute::summarize of the run
+  // on one process.
   Energies energies() const;
+  PileSummary summary() const;
+  double base_surface() const { return base_surface_; }
+  std::size_t fixed_count() const { return base_.size(); }
   // The whole state on every rank: fixed spheres first, then the mobile
   // ones by id; contacts sorted by ids. Restored on any number of ranks
   // (or by Simulation::restore) it goes on with the same bits.
@@ -91,6 +97,10 @@ class DomainSimulation {
   bool rebuild_due();
   void evaluate_contacts(double history_dt);
   void kick(std::size_t i, double half_dt);
+  // The sums over the run's mobile particles in id order of K terms that
+  // `terms(i, out)` writes for own particle i, as sum_mobile_by_id adds them.
+  template <std::size_t K, class Terms>
+  std::array<double, K> sum_mobile_by_id(Terms terms) const;
 
   MPI_Comm comm_;
   int rank_ = 0;
@@ -116,6 +126,8 @@ class DomainSimulation {
   ListValidity validity_;
   CellGrid sort_grid_;
   ContactSummary summary_;
+  double base_surface_ = 0.0;
+  double largest_overlap_ratio_ = 0.0;  // over every rank, at the last evaluation
   // Per peer rank: the own particles whose ghost it holds, and the ghosts
   // this rank holds of its particles, both by run id (storage indices).
   std::vector<int> send_peers_, receive_peers_;

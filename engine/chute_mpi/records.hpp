@@ -42,12 +42,6 @@ struct HistoryRecord {
 };
 static_assert(std::is_trivially_copyable_v<HistoryRecord>);
 
-// One particle's energy terms (energy_terms.hpp) under its id.
-struct EnergyTermRecord {
-  std::int64_t id;
-  double term[3];
-};
-
 // One touching pair's elastic energy under its ids.
 struct PairEnergyRecord {
   std::int32_t id_first;

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# chute-run started by mpirun: on 2 and 3 ranks (and a 1x2 grid) the same
+# summary and the same final data file, byte for byte, as on one process;
+# bad input exits 2 with one message, from rank 0; --domains without mpirun
+# is refused. Usage: chute_run_shared.sh BUILD_DIR MPIEXEC
+set -euo pipefail
+build=$1
+mpiexec=$2
+run="$build/apps/chute-run"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive
+args=(-n 1500 --time 4 --accuracy fast --theta 26 --json -q)
+# The summary without its speed, which differs from run to run.
+summary() { python3 -c 'import json, sys
+d = json.load(open(sys.argv[1]))
+for k in ("steps_per_second", "particle_steps_per_second", "ranks"): d.pop(k)
+print(json.dumps(d, sort_keys=True))' "$1"; }
+
+"$run" "${args[@]}" --write-data "$work/one.data" > "$work/one.json"
+for case in "2" "3" "2 --domains 1x2"; do
+  set -- $case
+  ranks=$1; shift
+  "$mpiexec" --oversubscribe -np "$ranks" "$run" "${args[@]}" "$@" --write-data "$work/shared.data" > "$work/shared.json"
+  if [[ "$(summary "$work/one.json")" != "$(summary "$work/shared.json")" ]]; then
+    echo "FAIL: $ranks ranks ($*): the summary differs"; cat "$work/one.json" "$work/shared.json"; exit 1
+  fi
+  cmp "$work/one.data" "$work/shared.data" || { echo "FAIL: $ranks ranks ($*): the data file differs"; exit 1; }
+  python3 -c 'import json, sys; assert json.load(open(sys.argv[1]))["ranks"] == int(sys.argv[2])' "$work/shared.json" "$ranks"
+  echo "ok: $ranks ranks $*: the one-process summary and data file"
+done
+
+# Bad input: exit 2, the message once (rank 0), nothing on stdout.
+set +e
+"$mpiexec" --oversubscribe -np 2 "$run" -n 500 --time 0.1 --theta 95 -q > "$work/out" 2> "$work/err"
+code=$?
+set -e
+[[ $code -eq 2 ]] || { echo "FAIL: a bad tilt under mpirun exited $code, not 2"; cat "$work/err"; exit 1; }
+[[ $(grep -c "chute-run: invalid input: tilt_deg" "$work/err") -eq 1 ]] || { echo "FAIL: not one message"; cat "$work/err"; exit 1; }
+[[ ! -s "$work/out" ]] || { echo "FAIL: a refused run printed on stdout"; exit 1; }
+set +e
+"$mpiexec" --oversubscribe -np 2 "$run" -n 500 --time 0.1 --domains 3x1 -q 2> "$work/err"
+code=$?
+"$run" -n 500 --time 0.1 --domains 2x1 -q 2> "$work/err1"
+code1=$?
+set -e
+[[ $code -eq 2 ]] && grep -q "ranks: 2 ranks cannot hold a grid of 3x1" "$work/err" ||
+  { echo "FAIL: a grid for 3 ranks on 2 exited $code"; cat "$work/err"; exit 1; }
+[[ $code1 -eq 2 ]] && grep -q "domains: shares a run among MPI ranks" "$work/err1" ||
+  { echo "FAIL: --domains without mpirun exited $code1"; cat "$work/err1"; exit 1; }
+echo "ok: bad input refused (exit 2, one message)"
