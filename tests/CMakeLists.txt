@@ -128,6 +128,10 @@ if(CHUTE_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/chute_run_shared.sh ${CMAKE_BINARY_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(Mpi.ChuteRunUnderMpirun PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2
     ENVIRONMENT "${chute_mpi_env}")
+  add_test(NAME Mpi.TwoHostsOverTcp
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/two_hosts_netns.sh ${CMAKE_BINARY_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(Mpi.TwoHostsOverTcp PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2 SKIP_RETURN_CODE 77
+    ENVIRONMENT "${chute_mpi_env}")
   add_test(NAME Mpi.SameBitsOnA2x2Grid COMMAND ${chute_mpirun} 4 $<TARGET_FILE:test_mpi_bits> --domains 2x2)
   set_tests_properties(Mpi.SameBitsOnA2x2Grid PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2
     ENVIRONMENT "${chute_mpi_env};OMP_NUM_THREADS=1")
