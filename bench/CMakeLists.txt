@@ -5,6 +5,11 @@ find_package(CLI11 REQUIRED CONFIG)
 add_executable(chute-lammps-peer lammps_peer.cpp)
 target_link_libraries(chute-lammps-peer PRIVATE chute_engine chute_io chute_warnings CLI11::CLI11)
 find_package(fmt REQUIRED)
+# The same half as K MPI ranks (compare_lammps.sh --ours-ranks K).
+if(CHUTE_MPI)
+  add_executable(chute-mpi-peer mpi_peer.cpp)
+  target_link_libraries(chute-mpi-peer PRIVATE chute_engine_mpi chute_io chute_warnings CLI11::CLI11)
+endif()
 
 # Speed and memory per particle over system size.
 add_executable(chute-bench chute_bench.cpp)

@@ -7,7 +7,13 @@
 # bench/chute-lammps-peer, and `lmp` (and for --np 2, `mpirun`) on the PATH.
 #
 #   BUILD_DIR=build bench/compare_lammps.sh [--np 1|2] [--repeat R] [--lammps-skin S] [--workdir DIR]
-#                                           [--law hertz|linear] [--mu MU] [--data FILE] [peer options]
+#                                           [--law hertz|linear] [--mu MU] [--data FILE] [--ours-ranks K]
+#                                           [peer options]
+#
+# --ours-ranks K times ours as K MPI ranks of one thread each
+# (bench/chute-mpi-peer under mpirun) instead of one process of --np
+# threads; LAMMPS still runs on --np ranks. The state is made by
+# chute-lammps-peer as before (its own timing then not used).
 #
 # --data FILE times both codes from this LAMMPS data file (atom type 1
 # mobile, 2 base; for example a state of bench/chute-step-account) instead
@@ -34,6 +40,7 @@ thermo_every=1000
 # LAMMPS' own best skin on this scene (0.05 and 0.1 measured the same
 # within noise, see BENCHMARKS.md); ours is EngineParameters::skin.
 lammps_skin=0.1
+ours_ranks=0
 law=hertz
 mu=0.5
 peer_args=()
@@ -48,6 +55,7 @@ parse_args() {
       --lammps-skin) lammps_skin=${2:?--lammps-skin needs a value}; shift 2 ;;
       --workdir) workdir=${2:?--workdir needs a value}; shift 2 ;;
       --data) data_file=${2:?--data needs a value}; shift 2 ;;
+      --ours-ranks) ours_ranks=${2:?--ours-ranks needs a value}; shift 2 ;;
       --theta) theta=${2:?}; peer_args+=("$1" "$2"); shift 2 ;;
       --law) law=${2:?--law needs a value}; peer_args+=("$1" "$2"); shift 2 ;;
       --mu) mu=${2:?--mu needs a value}; peer_args+=("$1" "$2"); shift 2 ;;
@@ -62,6 +70,7 @@ parse_args() {
   [[ $mu =~ ^[0-9]*\.?[0-9]+([eE][-+]?[0-9]+)?$ ]] || die "--mu must be a number >= 0, got '$mu'"
   [[ $steps =~ ^[0-9]+$ ]] || die "--steps must be a positive integer, got '$steps'"
   [[ $repeat =~ ^[1-9][0-9]*$ ]] || die "--repeat must be a positive integer, got '$repeat'"
+  [[ $ours_ranks =~ ^[0-9]+$ ]] || die "--ours-ranks must be a whole number, got '$ours_ranks'"
 }
 
 # The model of engine/chute/contact_law.hpp in LAMMPS' terms (DESIGN.md,
@@ -132,6 +141,18 @@ lammps_trace() {
 run_ours() {
   local reuse=()
   (($1 == 1)) && [[ -z $data_file ]] || reuse=(--reuse-data)
+  if ((ours_ranks > 0)); then
+    # The state first (once), then ours as ranks from it.
+    if ((${#reuse[@]} == 0)); then
+      "$peer" "${peer_args[@]}" --data "$workdir/state.data" --steps 1 --trace-every 0 >/dev/null \
+        2>"$workdir/chute.err" || { cat "$workdir/chute.err" >&2; die "chute-lammps-peer failed"; }
+    fi
+    OMP_NUM_THREADS=1 mpirun --allow-run-as-root -np "$ours_ranks" "$BUILD_DIR/bench/chute-mpi-peer" \
+      --data "$workdir/state.data" --theta "$theta" --law "$law" --mu "$mu" --steps "$steps" \
+      --trace-every "$thermo_every" >"$workdir/chute.$1.out" 2>"$workdir/chute.err" ||
+      { cat "$workdir/chute.err" >&2; die "chute-mpi-peer failed"; }
+    return
+  fi
   # Threads bound to cores, as mpirun binds LAMMPS' ranks (Open MPI binds
   # each rank to a core for -np <= 2); OMP_PROC_BIND from the caller wins.
   OMP_NUM_THREADS=$np OMP_PROC_BIND=${OMP_PROC_BIND:-true} "$peer" "${peer_args[@]}" --data "$workdir/state.data" --trace-every "$thermo_every" \
@@ -161,7 +182,7 @@ round_figures() {
 report() {
   local r
   for ((r = 1; r <= repeat; r++)); do round_figures "$r"; done |
-    awk -v s="$steps" -v np="$np" -v repeat="$repeat" '{
+    awk -v s="$steps" -v np="$np" -v repeat="$repeat" -v ours_ranks="$ours_ranks" '{
       m = $1; ours = $2; lammps = m * s / $4; atoms = $5
       if (repeat > 1) printf "round %d: chute %.4g, lammps %.4g particle-steps/s, ratio %.3f\n", NR, ours, lammps, ours / lammps
       if (ours > best_ours) { best_ours = ours; best_ours_s = $3 }
@@ -169,7 +190,8 @@ report() {
     } END {
       of = repeat > 1 ? sprintf(", best of %d", repeat) : ""
       printf "mobile particles %d (LAMMPS has %d atoms with the base); rates count mobile particles only\n", m, atoms
-      printf "chute : %.4g particle-steps/s (%.3f s for %d steps, OMP_NUM_THREADS=%d%s)\n", best_ours, best_ours_s, s, np, of
+      how = ours_ranks > 0 ? sprintf("%d MPI ranks of 1 thread", ours_ranks) : sprintf("OMP_NUM_THREADS=%d", np)
+      printf "chute : %.4g particle-steps/s (%.3f s for %d steps, %s%s)\n", best_ours, best_ours_s, s, how, of
       printf "lammps: %.4g particle-steps/s (%.3f s for %d steps, %d MPI proc%s)\n", best_lammps, best_lammps_s, s, np, of
       printf "ratio chute/lammps: %.3f\n", best_ours / best_lammps
     }'

@@ -267,8 +267,10 @@ bool DomainSimulation::rebuild_due() {
 
 void DomainSimulation::evaluate_contacts(double history_dt) {
   summary_ = evaluate_pairs(local_, box_, list_, parameters_.contact, history_dt);
+  const double communication_start = wall_seconds();
   double largest = summary_.max_overlap_ratio;
   MPI_Allreduce(MPI_IN_PLACE, &largest, 1, MPI_DOUBLE, MPI_MAX, comm_);
+  exchanged_.communication_seconds += wall_seconds() - communication_start;
   largest_overlap_ratio_ = largest;
   if (!(largest > parameters_.max_overlap_fraction)) return;
   // The particle of the worst pair, the lowest id among equals.
@@ -294,6 +296,7 @@ void DomainSimulation::kick(std::size_t i, double half_dt) {
 }
 
 void DomainSimulation::step() {
+  const double step_start = wall_seconds();
   const double dt = parameters_.time_step;
   const std::size_t begin = local_.fixed_count;
   const std::size_t own = own_end_ - begin;
@@ -320,6 +323,7 @@ void DomainSimulation::step() {
     }
   }
   ++step_;
+  const double communication_start = wall_seconds();
   int sane = all_sane ? 1 : 0;
   MPI_Allreduce(MPI_IN_PLACE, &sane, 1, MPI_INT, MPI_MIN, comm_);
   if (sane == 0) {
@@ -330,10 +334,13 @@ void DomainSimulation::step() {
     throw IntegrationError(step_, worst, "position or velocity is not finite or beyond 1e9 d");
   }
   validity_.finish(threads);
+  // The rebuild's own work (sorting, the list) counts as communication
+  // here: a rank's part of it is small, and it happens once in many steps.
   if (rebuild_due())
     redistribute();
   else
     update_ghosts();
+  exchanged_.communication_seconds += wall_seconds() - communication_start;
   evaluate_contacts(dt);
   // Sums and the second half kick of the own particles (the ghosts' are their owners').
   const std::size_t own_after = own_end_ - local_.fixed_count;
@@ -343,6 +350,7 @@ void DomainSimulation::step() {
     sum_contacts(local_, list_, static_cast<std::size_t>(i));
     kick(static_cast<std::size_t>(i), 0.5 * dt);
   }
+  exchanged_.step_seconds += wall_seconds() - step_start;
 }
 
 void DomainSimulation::run(std::int64_t steps) {

@@ -43,6 +43,10 @@ struct ExchangeCount {
   std::int64_t rebuild_bytes = 0;       // migrants, new ghosts, histories at the rebuilds
   std::int64_t rebuilds = 0;
   std::int64_t migrants = 0;  // particles that arrived from another rank at a rebuild
+  // Wall time of the steps, and the part of it spent in MPI calls (moving
+  // data, and waiting there for the other ranks).
+  double step_seconds = 0.0;
+  double communication_seconds = 0.0;
 };
 
 class DomainSimulation {
