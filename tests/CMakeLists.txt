@@ -111,6 +111,7 @@ set_tests_properties(NetFault.Campaign PROPERTIES LABELS "netfault;soak" TIMEOUT
 # times 1 and 2 threads, and a 2 x 2 grid of domains. As root (CI), Open MPI
 # needs to be told that is meant.
 if(CHUTE_MPI)
+  chute_test(test_domain_grid LIBS chute_engine_mpi)
   add_executable(test_mpi_bits mpi/domain_bits.cpp)
   target_link_libraries(test_mpi_bits PRIVATE chute_engine_mpi chute_warnings)
   set(chute_mpirun ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG})
