@@ -19,6 +19,7 @@
 #include "chute/errors.hpp"
 #include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
+#include "chute_io/checkpoint.hpp"
 #include "chute_io/lammps_data.hpp"
 #include "chute_io/snapshot.hpp"
 #ifdef CHUTE_WITH_MPI
@@ -42,8 +43,19 @@ struct Options {
   std::string accuracy = "paper";
   std::optional<double> time_step, k_n, skin;
   std::string contact_law = "hertz";
-  std::string domains;  // KxM domains of a run under mpirun; empty: chosen for the rank count
+  std::string domains;            // KxM domains of a run under mpirun; empty: chosen for the rank count
+  std::string checkpoint;         // write the state here every checkpoint_every tau and at the end
+  double checkpoint_every = 0.0;  // [tau]; 0: at the end only
+  std::string resume;             // go on from this checkpoint (to --time from the run's start)
 };
+
+// What a checkpoint of chute-run says about the run besides its state.
+std::string checkpoint_description(const std::string& accuracy) { return "chute-run accuracy=" + accuracy; }
+std::string accuracy_of(const chute_io::CheckpointInfo& info) {
+  const std::string key = "accuracy=";
+  const std::size_t at = info.scene_description.find(key);
+  return at == std::string::npos ? "as checkpointed" : info.scene_description.substr(at + key.size());
+}
 
 // The engine's parameters: the preset's, then each one given on the command
 // line. k_t follows k_n with the paper's ratio, as in a scene file.
@@ -93,7 +105,15 @@ void write_data(const std::string& path, const chute::Simulation& sim) {
   chute_io::write_lammps_data(path, sim.particles(), sim.box(),
                               fmt::format("chute-run: t = {} tau, tilt {} deg", sim.time(), sim.tilt_deg()));
 }
+void write_checkpoint(const std::string& path, const std::string& accuracy, const chute::Simulation& sim) {
+  chute_io::write_checkpoint(path, sim.state(), {checkpoint_description(accuracy), 0, 0});
+}
 #ifdef CHUTE_WITH_MPI
+void write_checkpoint(const std::string& path, const std::string& accuracy,
+                      const chute::mpi::DomainSimulation& sim) {
+  const chute::SimulationState state = sim.state();
+  if (sim.rank() == 0) chute_io::write_checkpoint(path, state, {checkpoint_description(accuracy), 0, 0});
+}
 chute::PileSummary summary_of(const chute::mpi::DomainSimulation& sim) { return sim.summary(); }
 std::size_t fixed_count_of(const chute::mpi::DomainSimulation& sim) { return sim.fixed_count(); }
 // The state gathered on every rank; rank 0 (the one holding the series) writes it.
@@ -146,30 +166,41 @@ void print_summary(const Run& sim, const chute::PileSummary& s, const std::strin
              ranks > 1 ? fmt::format(" on {} ranks", ranks) : "");
 }
 
-// Runs `sim` for the options' time, with progress lines, snapshots, the
-// summary and the data file; `reporter` prints and writes them (rank 0).
+// Runs `sim` up to the options' time from the run's start, with progress
+// lines, snapshots, checkpoints, the summary and the data file; `reporter`
+// prints and writes them (rank 0). Every interval counts from the run's
+// start, so that a resumed run writes where the first would have.
 template <class Run>
-int run_loop(Run& sim, const Options& o, bool reporter, int ranks) {
+int run_loop(Run& sim, const Options& o, const std::string& accuracy, bool reporter, int ranks) {
   const double dt = sim.parameters().time_step;
-  const auto total_steps = static_cast<std::int64_t>(std::llround(o.run_time / dt));
-  const auto chunk = std::max<std::int64_t>(1, std::llround(o.report_every / dt));
-  const std::int64_t snapshot_steps =
-      o.snapshot_every > 0.0 ? std::max<std::int64_t>(1, std::llround(o.snapshot_every / dt)) : 0;
+  const auto end = static_cast<std::int64_t>(std::llround(o.run_time / dt));
+  const std::int64_t first = sim.step_count();
+  if (end < first)
+    throw chute::InputError("time", "the run is at t = " + chute::format_number(sim.time()) +
+                                        " tau already, beyond --time " + chute::format_number(o.run_time));
+  auto steps_of = [&](double every) {
+    return every > 0.0 ? std::max<std::int64_t>(1, std::llround(every / dt)) : std::int64_t{0};
+  };
+  const std::int64_t report_steps = steps_of(o.report_every);
+  const std::int64_t snapshot_steps = steps_of(o.snapshot_every);
+  const std::int64_t checkpoint_steps = o.checkpoint.empty() ? 0 : steps_of(o.checkpoint_every);
   std::optional<chute_io::SnapshotSeries> snapshots;
   if (snapshot_steps > 0) {
     if (reporter) snapshots.emplace(o.snapshots);
     write_snapshot(snapshots, sim);
   }
   const auto start = std::chrono::steady_clock::now();
-  for (std::int64_t done = 0, next_report = chunk; done < total_steps;) {
-    // Up to the next progress line, the next snapshot or the end, whichever comes first.
-    std::int64_t until = std::min(next_report, total_steps);
-    if (snapshot_steps > 0) until = std::min(until, (done / snapshot_steps + 1) * snapshot_steps);
-    sim.run(until - done);
-    done = until;
-    if (snapshot_steps > 0 && done % snapshot_steps == 0) write_snapshot(snapshots, sim);
-    if (done < next_report && done < total_steps) continue;
-    next_report += chunk;
+  auto due = [](std::int64_t step, std::int64_t every) { return every > 0 && step % every == 0; };
+  for (std::int64_t step = first; step < end;) {
+    // Up to the next progress line, snapshot, checkpoint or the end, whichever comes first.
+    std::int64_t until = std::min(end, (step / report_steps + 1) * report_steps);
+    if (snapshot_steps > 0) until = std::min(until, (step / snapshot_steps + 1) * snapshot_steps);
+    if (checkpoint_steps > 0) until = std::min(until, (step / checkpoint_steps + 1) * checkpoint_steps);
+    sim.run(until - step);
+    step = until;
+    if (due(step, snapshot_steps)) write_snapshot(snapshots, sim);
+    if (due(step, checkpoint_steps) && step < end) write_checkpoint(o.checkpoint, accuracy, sim);
+    if (!due(step, report_steps) && step < end) continue;
     if (!o.quiet) {
       const chute::PileSummary s = summary_of(sim);
       if (reporter)
@@ -184,9 +215,10 @@ int run_loop(Run& sim, const Options& o, bool reporter, int ranks) {
       fmt::print(stderr, "snapshots: {} in {} (and {}), for ParaView\n", snapshots->size(),
                  snapshots->xdmf_path(), snapshots->hdf5_path());
   }
+  if (!o.checkpoint.empty()) write_checkpoint(o.checkpoint, accuracy, sim);
   const chute::PileSummary summary = summary_of(sim);
   if (reporter)
-    print_summary(sim, summary, o.accuracy, seconds > 0.0 ? static_cast<double>(total_steps) / seconds : 0.0,
+    print_summary(sim, summary, accuracy, seconds > 0.0 ? static_cast<double>(end - first) / seconds : 0.0,
                   o.json, ranks);
   if (!o.write_data.empty()) write_data(o.write_data, sim);
   return 0;
@@ -225,17 +257,31 @@ int run(const Options& o, bool shared) {
   if (!(o.report_every > 0.0)) throw chute::InputError("report-every", "must be > 0");
   if (!(o.snapshot_every >= 0.0))
     throw chute::InputError("snapshot-every", "must be >= 0 tau (0: no snapshots)");
+  if (!(o.checkpoint_every >= 0.0))
+    throw chute::InputError("checkpoint-every", "must be >= 0 tau (0: at the end only)");
   if (!shared && !o.domains.empty())
     throw chute::InputError("domains", "shares a run among MPI ranks: start chute-run with mpirun");
-  chute::Simulation sim = initial_state(o, progress, rank == 0);
+  std::string accuracy = o.accuracy;
+  std::optional<chute::Simulation> built;
+  if (o.resume.empty()) {
+    built.emplace(initial_state(o, progress, rank == 0));
+  } else {
+    chute_io::CheckpointContents c = chute_io::read_checkpoint(o.resume);
+    accuracy = accuracy_of(c.info);
+    built.emplace(chute::Simulation::restore(std::move(c.state)));
+    if (!o.quiet && rank == 0)
+      fmt::print(stderr, "resuming from {} at t = {} tau (step {})\n", o.resume, built->time(),
+                 built->step_count());
+  }
   if (show_progress) fmt::print(stderr, "\n");
 #ifdef CHUTE_WITH_MPI
   if (shared) {
-    chute::mpi::DomainSimulation domains = share(std::move(sim), o.domains, ranks);
-    return run_loop(domains, o, rank == 0, ranks);
+    chute::mpi::DomainSimulation domains = share(std::move(*built), o.domains, ranks);
+    built.reset();
+    return run_loop(domains, o, accuracy, rank == 0, ranks);
   }
 #endif
-  return run_loop(sim, o, true, 1);
+  return run_loop(*built, o, accuracy, true, 1);
 }
 
 }  // namespace
@@ -282,6 +328,19 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--domains", o.domains,
                  "under mpirun: the grid of domains KxM in x and y (default: the one cutting the least)");
+  app.add_option("--checkpoint", o.checkpoint,
+                 "write the run's state to this file (HDF5) every --checkpoint-every tau and at the end");
+  app.add_option("--checkpoint-every", o.checkpoint_every, "tau between checkpoints (0: at the end only)")
+      ->capture_default_str();
+  auto* resume = app.add_option("--resume", o.resume,
+                                "go on from this checkpoint up to --time (from the run's start); the "
+                                "checkpoint holds the scene and the engine's parameters");
+  // The checkpoint holds the scene and the engine: options that would set
+  // them again are refused with it, not silently dropped.
+  for (const char* scene_option :
+       {"--n", "--theta", "--lx", "--ly", "--seed", "--base", "--base-diameter", "--base-area-fraction",
+        "--polydispersity", "--accuracy", "--dt", "--kn", "--skin", "--mu", "--contact-law", "--read-data"})
+    resume->excludes(app.get_option(scene_option));
   app.add_flag("-q,--quiet", o.quiet, "no progress output");
   app.add_flag("--json", o.json, "print the summary as one JSON object");
   try {
