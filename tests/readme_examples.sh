@@ -37,6 +37,14 @@ step "README: the engine alone, a state written and read back"
 ./deploy/main-job.sh --engine-only --read-data state.data --theta 24 --time 10 --write-data after.data > /dev/null
 [[ -s after.data ]] || fail "no after.data"
 
+step "README: one run over MPI ranks"
+# As root (CI), Open MPI must be told that is meant (the README says so).
+OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMP_NUM_THREADS=1 \
+  mpirun -np 2 build/apps/chute-run --n 2000 --time 2 --json > "$logs/mpi.json" 2> "$logs/mpi.err" ||
+  { cat "$logs/mpi.err"; fail "mpirun -np 2 chute-run"; }
+/usr/bin/python3 -c "import json, sys; assert json.load(open(sys.argv[1]))['ranks'] == 2" "$logs/mpi.json" ||
+  fail "mpirun -np 2 chute-run: not one JSON summary of 2 ranks"
+
 step "README: snapshots for ParaView"
 ./deploy/main-job.sh --engine-only --n 2000 --time 5 --snapshot-every 0.5 --snapshots pile > /dev/null
 grep -c "<Grid Name=\"step" pile.xmf | grep -qx 11 || fail "pile.xmf does not hold 11 snapshots"
