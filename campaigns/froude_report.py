@@ -16,7 +16,8 @@ covariance; the larger of the two errors is the one quoted.
 """
 import numpy as np
 from onset_report import combined
-from report_common import PAPER, bulk_rule, draw_flow_lines, load_summaries, pyplot, save_figure, state_rule
+from report_common import (PAPER, bulk_rule, draw_flow_lines, load_summaries, longest_runs, pyplot, save_figure,
+                           state_rule, steady_flow_runs)
 
 from chute.analysis import criteria
 from chute.analysis.flowline import fit_froude, froude_number, h_stop
@@ -46,18 +47,6 @@ def froude_of(s, kind):
 
 
 POOLED = ("height", "surface_velocity", "mean_velocity", "bulk_volume_fraction")
-
-
-def longest_runs(summaries):
-    """{(N, tilt, seed): the pour's longest run}. A pour's shorter run
-    (froude.toml's 300 tau, where froude_steady.toml ran the same pour 1000
-    tau) is the same pour's start, not another pour."""
-    longest = {}
-    for s in summaries:
-        key = (s["settings"]["pile_count"], s["tilt_deg"], s["settings"].get("seed"))
-        if key not in longest or s["simulated_time"] > longest[key]["simulated_time"]:
-            longest[key] = s
-    return longest
 
 
 def steady_pours(summaries, passes):
@@ -260,7 +249,7 @@ def section(points, rule, fit, fits, spreads):
 def report(results, figures, fit, flow_points, onset_points, passes):
     """`passes`: point name -> whether it passes the stationarity test (stationarity_report)."""
     points = load_summaries(results / "froude")
-    steady_runs = load_summaries(results / "froude_steady")
+    steady_runs = steady_flow_runs(results)
     phase_figure(flow_points, points, onset_points, fit, figures / "phase.png")
     pours = steady_pours(points + steady_runs, passes)
     rule = rule_points(pours, fit) if fit is not None else []

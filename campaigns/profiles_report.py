@@ -15,7 +15,7 @@ from the kinetic-energy traces in 0.5-tau means over the same window.
 from types import SimpleNamespace
 
 import numpy as np
-from report_common import Row, as_array, load_summaries, pyplot, save_figure
+from report_common import Row, as_array, load_summaries, pyplot, save_figure, steady_flow_runs
 
 from scipy import stats
 
@@ -737,7 +737,7 @@ def report(results_dir, figures, fit=None, passes=None):
     if rheology_b is not None:
         scaled_rheology_figure(route_b, {c["tilt"]: c["above"] for c in rheology_b["curves"]}, rheology_b["reference"],
                                f"route B, N = {ROUTE_B_N} (Fig. 14)", figures / "route_b_rheology.png")
-    steady_points = [s for s in load_summaries(results_dir / "froude_steady") if s.get("profile")]
+    steady_points = [s for s in steady_flow_runs(results_dir) if s.get("profile")]
     steady_records = [analyse(s) for s in steady_points]
     pours_b = [r for r in steady_records if r["n"] == ROUTE_B_N]
     route_a_steady = route_a_pours(steady_records)

@@ -27,6 +27,31 @@ def load_summaries(folder):
     return [s for s in _all(folder) if "failed" not in s]
 
 
+# The campaigns of steady flows run long (froude_steady.toml's 1000 tau, and
+# froude_long.toml's same pours run longer: the same scene, seed and
+# commands, so that their first 1020 tau are froude_steady's bits).
+STEADY_CAMPAIGNS = ("froude_steady", "froude_long")
+
+
+def longest_runs(summaries):
+    """{(N, tilt, seed): the pour's longest run}. A pour's shorter runs
+    (froude.toml's 300 tau, froude_steady.toml's 1000 tau where
+    froude_long.toml ran the same pour longer) are the same pour's start,
+    not other pours."""
+    longest = {}
+    for s in summaries:
+        key = (s["settings"]["pile_count"], s["tilt_deg"], s["settings"].get("seed"))
+        if key not in longest or s["simulated_time"] > longest[key]["simulated_time"]:
+            longest[key] = s
+    return longest
+
+
+def steady_flow_runs(results):
+    """The summaries of STEADY_CAMPAIGNS under `results`, each pour's longest run only, in point order."""
+    runs = [s for campaign in STEADY_CAMPAIGNS for s in load_summaries(results / campaign)]
+    return sorted(longest_runs(runs).values(), key=lambda s: s["point"])
+
+
 def failed_points(folder):
     """(point, reason) of the points whose run failed."""
     return [(s["point"], s["failed"]) for s in _all(folder) if "failed" in s]

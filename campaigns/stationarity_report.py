@@ -20,7 +20,7 @@ from chute.analysis import criteria
 from chute.analysis.stationarity import stationarity
 
 NAME = "stationarity"
-CAMPAIGNS = ("froude", "froude_steady")
+CAMPAIGNS = ("froude", "froude_steady", "froude_long")
 SERIES = (("mean_velocity_x", "v_x"), ("kinetic_energy_per_particle", "KE"))
 
 

@@ -4,10 +4,10 @@ from the other sections' results (made by campaigns/report.py)."""
 import math
 
 from bases_report import BASES, STANDARD_N, h_stop_bracket, paper_h_stop, slab_pours_at_24, standard_speeds
-from froude_report import longest_runs as froude_longest_runs
 from froude_report import pooled_estimate, quoted_error
 from onset_report import combined, fmt
 from report_common import PAPER, Row, pours_text, settings_text, stationarity_text
+from report_common import longest_runs as froude_longest_runs
 from stationarity_report import passes
 
 from chute.analysis.stats import deviation
@@ -26,7 +26,7 @@ def _fit_row(name, paper, fit, k, unit, flow_summaries):
 
 
 def longest_runs(froude):
-    """Every pour's longest run of froude.toml's and froude_steady.toml's (froude_report.longest_runs)."""
+    """Every pour's longest run of froude.toml's and the steady-flow campaigns' (report_common.longest_runs)."""
     runs = froude_longest_runs(froude.get("points", []) + froude.get("steady_runs", []))
     return [s for _, s in sorted(runs.items())]
 

@@ -2,15 +2,18 @@
 pour counts by its longest run and only when that run passes the
 stationarity test; the pours of one N and tilt combine to their mean, with
 the larger of the propagated errors and their scatter."""
+import json
 import math
 import pathlib
 import sys
+import tempfile
 import unittest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "campaigns"))
 
 import froude_report as fr  # noqa: E402
+import report_common  # noqa: E402
 
 
 def run(point, seed, time, v, error=0.01, n=4500, tilt=21.0):
@@ -40,6 +43,18 @@ class FroudePours(unittest.TestCase):
         self.assertIsNone(p["bulk_volume_fraction"], "a key a summary lacks is not pooled")
         with_phi = [dict(r, bulk_volume_fraction={"mean": phi, "error": 0.001}) for r, phi in zip(runs, (0.57, 0.58))]
         self.assertAlmostEqual(fr.pooled(4500, 21.0, with_phi)["bulk_volume_fraction"]["mean"], 0.575)
+
+    def test_a_pour_run_longer_in_froude_long_replaces_its_froude_steady_run(self):
+        results = pathlib.Path(tempfile.mkdtemp())
+        for campaign, summaries in (("froude_steady", [run("n4500-t21-s1", 1, 1020.0, 1.0),
+                                                       run("n4500-t21-s2", 2, 1020.0, 1.1)]),
+                                    ("froude_long", [run("n4500-t21-s1-long", 1, 2520.0, 1.05)])):
+            (results / campaign).mkdir()
+            for s in summaries:
+                (results / campaign / f"{s['point']}.json").write_text(json.dumps(s))
+        runs = report_common.steady_flow_runs(results)
+        self.assertEqual([s["point"] for s in runs], ["n4500-t21-s1-long", "n4500-t21-s2"])
+        self.assertEqual(report_common.steady_flow_runs(results / "none"), [], "no campaign run yet: no runs")
 
 
 if __name__ == "__main__":
