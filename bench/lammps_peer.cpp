@@ -21,10 +21,11 @@
 #include "chute/scene.hpp"
 #include "chute/simulation.hpp"
 #include "chute_io/lammps_data.hpp"
+#include "peer_options.hpp"
 
 namespace {
 
-struct Options {
+struct Options : PeerModelOptions {
   std::int64_t pile_count = 6000;
   double length_x = 20.0;
   double length_y = 10.0;
@@ -32,12 +33,8 @@ struct Options {
   std::uint64_t seed = 1;
   std::string base = "slab";
   double warmup_time = 2.0;
-  std::int64_t steps = 20000;
   std::string data_path = "lammps_peer.data";
-  std::int64_t trace_every = 1000;
   bool reuse_data = false;
-  std::string law = "hertz";
-  double mu = 0.5;
 };
 
 void add_options(CLI::App& app, Options& o) {
@@ -52,19 +49,10 @@ void add_options(CLI::App& app, Options& o) {
   app.add_option("--warmup-time", o.warmup_time, "flow at the tilt before the state is written [tau]")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  app.add_option("--law", o.law, "contact law: hertz or linear")
-      ->check(CLI::IsMember({"hertz", "linear"}))
-      ->capture_default_str();
-  app.add_option("--mu", o.mu, "friction coefficient (0: frictionless)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  app.add_option("--steps", o.steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
+  add_model_options(app, o);
   app.add_option("--data", o.data_path, "LAMMPS data file to write")->capture_default_str();
   app.add_flag("--reuse-data", o.reuse_data,
                "time from the existing --data file instead of building and writing a new state");
-  app.add_option("--trace-every", o.trace_every, "steps between mean v_x traces (0: none)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
 }
 
 chute::SceneSpec scene_spec(const Options& o) {

@@ -20,16 +20,13 @@
 #include "chute/simulation.hpp"
 #include "chute_io/lammps_data.hpp"
 #include "chute_mpi/domain_simulation.hpp"
+#include "peer_options.hpp"
 
 namespace {
 
-struct Options {
+struct Options : PeerModelOptions {
   std::string data_path = "lammps_peer.data";
   double tilt_deg = 24.0;
-  std::string law = "hertz";
-  double mu = 0.5;
-  std::int64_t steps = 20000;
-  std::int64_t trace_every = 1000;
   std::string domains;
 };
 
@@ -99,16 +96,7 @@ int main(int argc, char** argv) {
   app.add_option("--data", o.data_path, "LAMMPS data file to time from (chute-lammps-peer's)")
       ->capture_default_str();
   app.add_option("--theta", o.tilt_deg, "tilt [degrees]")->capture_default_str();
-  app.add_option("--law", o.law, "contact law: hertz or linear")
-      ->check(CLI::IsMember({"hertz", "linear"}))
-      ->capture_default_str();
-  app.add_option("--mu", o.mu, "friction coefficient (0: frictionless)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  app.add_option("--steps", o.steps, "timed steps")->check(CLI::PositiveNumber)->capture_default_str();
-  app.add_option("--trace-every", o.trace_every, "steps between mean v_x traces (0: none)")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
+  add_model_options(app, o);
   app.add_option("--domains", o.domains, "the grid of domains KxM (default: the one cutting the least)");
   CLI11_PARSE(app, argc, argv);
   MPI_Init(&argc, &argv);

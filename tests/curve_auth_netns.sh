@@ -23,21 +23,15 @@ ns_if="chb$$"
 net=$((10 + $$ % 240))
 addr="10.231.$net.1"
 tmp=$(mktemp -d)
+source "$(dirname "$0")/netns_pair.sh"
 cleanup() {
   [[ -n "${pid:-}" ]] && kill -9 "$pid" 2> /dev/null
-  ip link del "$host_if" 2> /dev/null || true
-  ip netns del "$ns" 2> /dev/null || true
+  netns_pair_remove "$ns" "$host_if"
   rm -rf "$tmp"
 }
 trap cleanup EXIT
-ip netns add "$ns" 2> "$tmp/netns.err" || skip "cannot make a network namespace: $(cat "$tmp/netns.err")"
-ip link add "$host_if" type veth peer name "$ns_if"
-ip link set "$ns_if" netns "$ns"
-ip addr add "$addr/30" dev "$host_if"
-ip link set "$host_if" up
-ip netns exec "$ns" ip addr add "10.231.$net.2/30" dev "$ns_if"
-ip netns exec "$ns" ip link set "$ns_if" up
-ip netns exec "$ns" ip link set lo up
+netns_pair_make "$ns" "$host_if" "$ns_if" "$addr" "10.231.$net.2" "$tmp/netns.err" ||
+  skip "cannot make a network namespace: $(cat "$tmp/netns.err")"
 
 chuted="$build/server/chuted"
 chutectl="$build/client/chutectl"

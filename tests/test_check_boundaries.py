@@ -22,10 +22,10 @@ CLEAN = {
 }
 
 
-def tree(files):
+def tree(files, folder="python"):
     root = pathlib.Path(tempfile.mkdtemp())
     for name, text in files.items():
-        path = root / "python" / name
+        path = root / folder / name
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text(text)
     return root
@@ -61,29 +61,20 @@ class PythonRooms(unittest.TestCase):
         self.assertEqual(python_room_problems(pathlib.Path(__file__).resolve().parents[1]), [])
 
 
-def engine_tree(files):
-    root = pathlib.Path(tempfile.mkdtemp())
-    for name, text in files.items():
-        path = root / "engine" / name
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(text)
-    return root
-
-
 class EngineIncludes(unittest.TestCase):
     CLEAN = {"chute/simulation.cpp": '#include "chute/simulation.hpp"\n#include <vector>\n',
              "chute_mpi/domain_simulation.cpp": '#include <mpi.h>\n#include "chute/simulation.hpp"\n'
                                                 '#include "chute_mpi/domain_grid.hpp"\n'}
 
     def test_a_clean_engine_passes(self):
-        self.assertEqual(engine_problems(engine_tree(self.CLEAN)), [])
+        self.assertEqual(engine_problems(tree(self.CLEAN, "engine")), [])
 
     def test_the_one_process_engine_including_mpi_fails(self):
         for text, culprit in (('#include "chute_mpi/domain_grid.hpp"\n', "chute_mpi/domain_grid.hpp"),
                               ("#include <mpi.h>\n", "<mpi.h>"),
                               ('#include "chuted/run.hpp"\n', "chuted/run.hpp")):
             with self.subTest(text):
-                problems = engine_problems(engine_tree({**self.CLEAN, "chute/bad.cpp": text}))
+                problems = engine_problems(tree({**self.CLEAN, "chute/bad.cpp": text}, "engine"))
                 self.assertEqual(len(problems), 1, problems)
                 self.assertIn("engine/chute/bad.cpp:1", problems[0])
                 self.assertIn(culprit, problems[0])

@@ -31,4 +31,10 @@ struct PileSummary {
 
 PileSummary summarize(const Simulation& sim);
 
+// The per-particle numbers of a summary from its sums over the mobile
+// particles (in id order): the energies, sum v_x and sum z. summarize uses
+// it, and so does a run shared among processes (engine/chute_mpi), so that
+// both give the same bits.
+void set_from_sums(PileSummary& s, const Energies& e, double sum_velocity_x, double sum_z);
+
 }  // namespace chute

@@ -430,18 +430,11 @@ PileSummary DomainSimulation::summary() const {
   s.mobile_count = run_particle_count_ - base_.size();
   s.base_surface = base_surface_;
   const Energies e = energies();
-  const auto n = static_cast<double>(s.mobile_count);
-  s.translational_energy_per_particle = e.kinetic_translational / n;
-  s.rotational_energy_per_particle = e.kinetic_rotational / n;
-  s.kinetic_energy_per_particle = s.translational_energy_per_particle + s.rotational_energy_per_particle;
-  s.potential_energy_per_particle = e.gravitational / n;
-  s.elastic_energy_per_particle = e.elastic / n;
   const auto [vx, z] = sum_mobile_by_id<2>([&](std::size_t i, double* out) {
     out[0] = local_.velocity[i].x();
     out[1] = local_.position[i].z();
   });
-  s.mean_velocity_x = vx / n;
-  s.height = 2.0 * (z / n - s.base_surface);
+  set_from_sums(s, e, vx, z);
   s.max_overlap_ratio = largest_overlap_ratio_;
   // Touching pairs, each counted where its first particle is owned.
   long touching = 0;

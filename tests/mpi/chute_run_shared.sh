@@ -13,11 +13,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive
 args=(-n 1500 --time 4 --accuracy fast --theta 26 --json -q)
-# The summary without its speed, which differs from run to run.
-summary() { python3 -c 'import json, sys
-d = json.load(open(sys.argv[1]))
-for k in ("steps_per_second", "particle_steps_per_second", "ranks"): d.pop(k)
-print(json.dumps(d, sort_keys=True))' "$1"; }
+summary() { python3 "$(dirname "$0")/summary_without_speed.py" "$1"; }
 
 "$run" "${args[@]}" --write-data "$work/one.data" > "$work/one.json"
 for case in "2" "3" "2 --domains 1x2"; do

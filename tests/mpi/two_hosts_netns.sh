@@ -23,21 +23,14 @@ net=$((10 + $$ % 240))
 host_a="10.232.$net.1"
 host_b="10.232.$net.2"
 tmp=$(mktemp -d)
+source "$here/../netns_pair.sh"
 cleanup() {
-  ip link del "$host_if" 2> /dev/null || true
-  ip netns pids "$ns" 2> /dev/null | xargs -r kill -9 2> /dev/null || true
-  ip netns del "$ns" 2> /dev/null || true
+  netns_pair_remove "$ns" "$host_if"
   rm -rf "$tmp"
 }
 trap cleanup EXIT
-ip netns add "$ns" 2> "$tmp/netns.err" || skip "cannot make a network namespace: $(cat "$tmp/netns.err")"
-ip link add "$host_if" type veth peer name "$ns_if"
-ip link set "$ns_if" netns "$ns"
-ip addr add "$host_a/30" dev "$host_if"
-ip link set "$host_if" up
-ip netns exec "$ns" ip addr add "$host_b/30" dev "$ns_if"
-ip netns exec "$ns" ip link set "$ns_if" up
-ip netns exec "$ns" ip link set lo up
+netns_pair_make "$ns" "$host_if" "$ns_if" "$host_a" "$host_b" "$tmp/netns.err" ||
+  skip "cannot make a network namespace: $(cat "$tmp/netns.err")"
 export "CHUTE_NETNS_FOR_${host_b//./_}=$ns"
 export OMP_NUM_THREADS=1 OMP_WAIT_POLICY=passive
 
@@ -47,10 +40,7 @@ mpi=("$mpiexec" --oversubscribe --host "$host_a:2,$host_b:2" -np 4
      --mca oob_tcp_if_include "10.232.$net.0/30" --mca btl_tcp_if_include "10.232.$net.0/30"
      -x OMP_NUM_THREADS -x OMP_WAIT_POLICY)
 args=(-n 1500 --time 4 --accuracy fast --theta 26 --json -q)
-summary() { python3 -c 'import json, sys
-d = json.load(open(sys.argv[1]))
-for k in ("steps_per_second", "particle_steps_per_second", "ranks"): d.pop(k)
-print(json.dumps(d, sort_keys=True))' "$1"; }
+summary() { python3 "$here/summary_without_speed.py" "$1"; }
 
 "$run" "${args[@]}" --write-data "$tmp/one.data" > "$tmp/one.json"
 # Where each rank ran: two on each host.
