@@ -563,6 +563,42 @@ TEST_F(Schedule, ARequestSentAgainUnderItsIdIsLoggedAndAppliedOnce) {
   EXPECT_EQ(tilts, 2) << "the tilt to 30 once and the other command once";
 }
 
+// After a restart a run replays from its last checkpoint, which may lie
+// before steps its earlier life had reached. A command sent for "now" then
+// (the release of a hold, say) must come after every command that life had
+// taken: logged at the replay's step, it was applied first and undone by an
+// older Hold replayed after it, and the run stayed held for good (the kill
+// soak's rare hang). Here the restarted run waits in the queue (one slot,
+// held by another run), so the release meets it before its replay.
+TEST_F(Schedule, ACommandForNowAfterARestartComesAfterWhatTheRunHadTaken) {
+  start_server({"--max-runs", "2"});
+  const std::string blocker = start_held();  // accepted first: it takes the slot after the restart
+  const std::string run = start_held(0.1);   // 1000 steps
+  ASSERT_TRUE(held_at(run, 0));
+  call_ok(at(checkpoint(run), 100));
+  call_ok(hold(run, 100));  // sent for now: logged at 0
+  ASSERT_TRUE(held_at(run, 100));
+  const std::filesystem::path saved = run_path(run) / "checkpoint.h5";
+  ASSERT_TRUE(eventually(
+      [&] { return std::filesystem::exists(saved) && chute_io::read_checkpoint_step(saved.string()) == 100; },
+      30000ms));
+  call_ok(hold(run, 300));  // logged at 100
+  ASSERT_TRUE(held_at(run, 300));
+  call_ok(hold(run, 600));  // logged at 300
+  ASSERT_TRUE(held_at(run, 600));
+  server_->kill(SIGKILL);  // no checkpoint since 100
+  start_server({"--max-runs", "1"});
+  ASSERT_EQ(info(run).phase(), v1::RUN_PHASE_QUEUED);
+  const v1::Reply release = call_ok(hold(run, std::nullopt));
+  EXPECT_GE(release.effective_step(), 300) << "the run had reached 600; its hold for now was logged at 300";
+  call_ok(stop(blocker));
+  EXPECT_TRUE(finished(run, 60000ms)) << "held at " << info(run).step();
+  const auto records = log_of(run);
+  ASSERT_FALSE(records.empty());
+  EXPECT_TRUE(records.back().command().has_hold());
+  EXPECT_GE(records.back().step(), 300);
+}
+
 // A run may reach its end between a command's logging and its reply (the
 // reply lost, the server killed): the copy the client sends then is
 // answered as the first was, before and after a restart, while a new

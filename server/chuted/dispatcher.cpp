@@ -26,6 +26,18 @@ ServerOptions with_memory_limits(ServerOptions options) {
   return options;
 }
 
+// RunSetup::now_floor from a run's recovered log: the latest step of a
+// command sent for "now" (neither at_step nor at_time), StartRun aside.
+std::int64_t now_floor_of(const std::vector<v1::EventRecord>& records) {
+  std::int64_t floor = -1;
+  for (const v1::EventRecord& r : records) {
+    const v1::Request& c = r.command();
+    if (c.has_start_run() || c.has_at_step() || c.has_at_time()) continue;
+    floor = std::max(floor, r.step());
+  }
+  return floor;
+}
+
 }  // namespace
 
 int max_runs_of(const ServerOptions& options) {
@@ -80,6 +92,7 @@ void Dispatcher::resume_runs() {
       auto log = std::make_unique<eventlog::EventLogWriter>(paths.events);
       RunSetup setup = setup_from_disk(id, paths, log->recovered());
       setup.logged.add_all(log->recovered().records);
+      setup.now_floor = now_floor_of(log->recovered().records);
       setup.log = std::move(log);
       setup.resume = true;
       if (exists(paths.checkpoint)) setup.checkpoint_step = chute_io::read_checkpoint_step(paths.checkpoint);

@@ -259,7 +259,8 @@ class RunLoop {
       v1::Reply reply;
       reply.set_request_id(c.request.request_id());
       const RunCommand command = command_of(c.request);
-      const std::int64_t target = target_step(c.request, step, setup_.config.scene.engine.time_step);
+      const std::int64_t target =
+          target_step(c.request, setup_.now(step), setup_.config.scene.engine.time_step);
       if (const auto logged = setup_.logged.logged_step(c.request)) {
         // A copy of a logged request: answered as the first was, not applied again.
         reply.set_ok(true);
@@ -607,7 +608,7 @@ v1::Reply log_command_while_queued(RunSetup& setup, RunShared& shared, const v1:
   v1::Reply reply;
   reply.set_request_id(request.request_id());
   const std::int64_t first = setup.first_step();
-  const std::int64_t target = target_step(request, first, setup.config.scene.engine.time_step);
+  const std::int64_t target = target_step(request, setup.now(first), setup.config.scene.engine.time_step);
   const auto refuse = [&](const std::string& field, const std::string& reason) {
     reply.set_ok(false);
     reply.mutable_error()->set_field(field);

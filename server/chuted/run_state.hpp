@@ -1,6 +1,7 @@
 #pragma once
 // What a run's thread and the I/O thread share: the run's setup, its queue
 // of commands, and what Status reports of it (written by the run's thread).
+#include <algorithm>
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -40,6 +41,14 @@ struct RunSetup {
   // A resumed run goes on from its checkpoint's step (-1: none, from its origin).
   std::int64_t checkpoint_step = -1;
   std::int64_t first_step() const { return checkpoint_step >= 0 ? checkpoint_step : origin.step(); }
+  // A resumed run had reached at least this step before the restart: the
+  // latest step at which its log holds a command sent for "now" (no step,
+  // no time; -1: none). A command for "now" is logged no earlier, so that it
+  // comes after everything the run had taken before (a Hold sent while the
+  // resumed run replays from an older checkpoint would otherwise be undone
+  // by an earlier one replayed after it).
+  std::int64_t now_floor = -1;
+  std::int64_t now(std::int64_t step) const { return std::max(step, now_floor); }
   int omp_threads = 1;
   RunNeeds needs;  // estimated when admitted
 };
