@@ -13,6 +13,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
+#include <limits>
 #include <optional>
 
 #include "chute/accuracy.hpp"
@@ -111,19 +112,19 @@ void write_checkpoint(const std::string& path, const std::string& accuracy, cons
 #ifdef CHUTE_WITH_MPI
 void write_checkpoint(const std::string& path, const std::string& accuracy,
                       const chute::mpi::DomainSimulation& sim) {
-  const chute::SimulationState state = sim.state();
+  const chute::SimulationState state = sim.state(0);
   if (sim.rank() == 0) chute_io::write_checkpoint(path, state, {checkpoint_description(accuracy), 0, 0});
 }
 chute::PileSummary summary_of(const chute::mpi::DomainSimulation& sim) { return sim.summary(); }
 std::size_t fixed_count_of(const chute::mpi::DomainSimulation& sim) { return sim.fixed_count(); }
-// The state gathered on every rank; rank 0 (the one holding the series) writes it.
+// The state gathered on rank 0 (the one holding the series), which writes it.
 void write_snapshot(std::optional<chute_io::SnapshotSeries>& series,
                     const chute::mpi::DomainSimulation& sim) {
-  const chute::SimulationState state = sim.state();
+  const chute::SimulationState state = sim.state(0);
   if (series) series->write(state.particles, state.step, sim.time());
 }
 void write_data(const std::string& path, const chute::mpi::DomainSimulation& sim) {
-  const chute::SimulationState state = sim.state();
+  const chute::SimulationState state = sim.state(0);
   if (sim.rank() == 0)
     chute_io::write_lammps_data(
         path, state.particles, state.box,
@@ -359,26 +360,42 @@ int main(int argc, char** argv) {
   }
 #endif
   // Bad input and a failed integration are found by every rank alike (the
-  // shared run decides them together): rank 0 says so, and all exit.
+  // shared run decides them together, and what one rank meets alone it makes
+  // every rank's: PeerFailure): the lowest rank with an error of its own says
+  // it, and all exit with the worst code. A file that cannot be written may
+  // be one rank's alone while the others wait in a collective: that aborts.
   int code = 0;
+  std::string message;
   try {
     code = run(o, shared);
+#ifdef CHUTE_WITH_MPI
+  } catch (const chute::mpi::PeerFailure&) {
+    code = 2;
+#endif
   } catch (const chute::InputError& e) {
-    if (rank == 0) fmt::print(stderr, "chute-run: invalid input: {}\n", e.what());
+    message = fmt::format("chute-run: invalid input: {}", e.what());
     code = 2;
   } catch (const chute::IntegrationError& e) {
-    if (rank == 0) fmt::print(stderr, "chute-run: integration failed: {}\n", e.what());
+    message = fmt::format("chute-run: integration failed: {}", e.what());
     code = 3;
   } catch (const std::exception& e) {  // files that cannot be read or written
-    fmt::print(stderr, "chute-run: {}{}\n", shared ? fmt::format("rank {}: ", rank) : "", e.what());
+    message = fmt::format("chute-run: {}{}", shared ? fmt::format("rank {}: ", rank) : "", e.what());
     code = 1;
   }
 #ifdef CHUTE_WITH_MPI
   if (shared) {
-    // A file error may be one rank's alone, with the others waiting in a collective.
-    if (code == 1) MPI_Abort(MPI_COMM_WORLD, 1);
+    if (code == 1) {
+      fmt::print(stderr, "{}\n", message);
+      MPI_Abort(MPI_COMM_WORLD, 1);
+    }
+    int speaker = message.empty() ? std::numeric_limits<int>::max() : rank;
+    MPI_Allreduce(MPI_IN_PLACE, &speaker, 1, MPI_INT, MPI_MIN, MPI_COMM_WORLD);
+    MPI_Allreduce(MPI_IN_PLACE, &code, 1, MPI_INT, MPI_MAX, MPI_COMM_WORLD);
+    if (rank == speaker) fmt::print(stderr, "{}\n", message);
     MPI_Finalize();
+    return code;
   }
 #endif
+  if (!message.empty()) fmt::print(stderr, "{}\n", message);
   return code;
 }

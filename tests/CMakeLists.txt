@@ -125,6 +125,17 @@ if(CHUTE_MPI)
         ENVIRONMENT "${chute_mpi_env};OMP_NUM_THREADS=${threads}")
     endforeach()
   endforeach()
+  # Each rank above kParallelMinimum, so that its loops run on its threads.
+  add_test(NAME Mpi.SameBitsThreadedOn2Ranks COMMAND ${chute_mpirun} 2 $<TARGET_FILE:test_mpi_bits> --n 5000 --lx 20)
+  set_tests_properties(Mpi.SameBitsThreadedOn2Ranks PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2
+    ENVIRONMENT "${chute_mpi_env};OMP_NUM_THREADS=2")
+  # The linear law without friction (no histories) on a sparse base of
+  # spheres twice as large (the halo set by them), at `balanced` (the
+  # linear law's stability limit is below `fast`'s step).
+  add_test(NAME Mpi.SameBitsLinearFrictionlessOnASparseBase
+           COMMAND ${chute_mpirun} 3 $<TARGET_FILE:test_mpi_bits> --law linear --mu 0 --base sparse --base-diameter 2 --accuracy balanced)
+  set_tests_properties(Mpi.SameBitsLinearFrictionlessOnASparseBase PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2
+    ENVIRONMENT "${chute_mpi_env};OMP_NUM_THREADS=1")
   add_test(NAME Mpi.ChuteRunUnderMpirun
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/chute_run_shared.sh ${CMAKE_BINARY_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(Mpi.ChuteRunUnderMpirun PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2

@@ -11,6 +11,7 @@
 #include "chute/tilt.hpp"
 #include "chute/work_split.hpp"
 #include "chute_mpi/exchange.hpp"
+#include "chute_mpi/peer_failure.hpp"
 
 namespace chute::mpi {
 
@@ -20,6 +21,33 @@ constexpr double kInfinity = std::numeric_limits<double>::infinity();
 
 bool contains(const std::vector<int>& ranks, int rank) {
   return std::binary_search(ranks.begin(), ranks.end(), rank);
+}
+
+// FNV-1a over the bytes of `values`, into `hash`.
+template <class T>
+void hash_into(std::uint64_t& hash, const std::vector<T>& values) {
+  const auto* bytes = reinterpret_cast<const unsigned char*>(values.data());
+  for (std::size_t k = 0; k < values.size() * sizeof(T); ++k) hash = (hash ^ bytes[k]) * 0x100000001b3ULL;
+}
+
+// Every rank must start from the same state (each builds or reads its own):
+// with another, their ghosts and messages would not agree. A hash of the
+// state, compared over the ranks; all of them refuse when it differs.
+void require_the_same_state(MPI_Comm comm, const SimulationState& s) {
+  std::uint64_t hash = 0xcbf29ce484222325ULL;
+  const Particles& p = s.particles;
+  hash_into(hash, p.position);
+  hash_into(hash, p.velocity);
+  hash_into(hash, p.angular_velocity);
+  hash_into(hash, p.force);
+  hash_into(hash, p.diameter);
+  hash_into(hash, p.id);
+  hash_into(hash, std::vector<double>{s.tilt_deg, static_cast<double>(s.step), s.parameters.time_step,
+                                      s.box.length_x, s.box.length_y});
+  std::uint64_t range[2] = {hash, ~hash};  // lowest hash, and the complement of the highest
+  MPI_Allreduce(MPI_IN_PLACE, range, 2, MPI_UINT64_T, MPI_MIN, comm);
+  if (range[0] != ~range[1])
+    throw InputError("state", "the ranks were given different states (each must build or read the same one)");
 }
 
 bool by_ids(const HistoryRecord& a, const HistoryRecord& b) {
@@ -43,6 +71,7 @@ DomainSimulation::DomainSimulation(MPI_Comm comm, const SimulationState& state, 
   // pairs only) exactly as a run restored on one process.
   const Simulation restored = Simulation::restore(state);
   const SimulationState checked = restored.state();
+  require_the_same_state(comm_, checked);
   base_surface_ = restored.base_surface();
   tilt_deg_ = checked.tilt_deg;
   gravity_ = gravity_vector(parameters_.gravity, tilt_deg_);
@@ -101,7 +130,7 @@ void DomainSimulation::assemble(const std::vector<ParticleRecord>& own,
   const std::size_t own_end = p.fixed_count + own.size();
   // Neighbours in space become neighbours in memory: own particles by
   // cell, then the ghosts by cell (the base keeps its order).
-  sort_grid_.bin(p, box_, halo_);
+  together(comm_, [&] { sort_grid_.bin(p, box_, halo_); });
   std::vector<std::size_t> order(p.fixed_count);
   std::iota(order.begin(), order.end(), std::size_t{0});
   for (std::uint32_t i : sort_grid_.particles_by_cell())
@@ -131,7 +160,7 @@ void DomainSimulation::assemble(const std::vector<ParticleRecord>& own,
       continue;
     saved.push_back({local_id(h.id_first), local_id(h.id_second), vec(h.tangential_displacement)});
   }
-  list_.build(local_, box_, saved);
+  together(comm_, [&] { list_.build(local_, box_, saved); });
   // The validity's layers over the run's height range.
   double range[2] = {kInfinity, kInfinity};  // lowest z, and the negative of the highest
   for (const Vec3& r : local_.position) {
@@ -445,11 +474,11 @@ PileSummary DomainSimulation::summary() const {
   return s;
 }
 
-SimulationState DomainSimulation::state() const {
+SimulationState DomainSimulation::state(int root) const {
   std::vector<ParticleRecord> own;
   own.reserve(own_mobile_count());
   for (std::size_t i = local_.fixed_count; i < own_end_; ++i) own.push_back(record_of(local_, i, run_id(i)));
-  std::vector<ParticleRecord> mobile = gather(comm_, own);
+  std::vector<ParticleRecord> mobile = gather(comm_, own, root);
   std::sort(mobile.begin(), mobile.end(),
             [](const ParticleRecord& a, const ParticleRecord& b) { return a.id < b.id; });
   const std::vector<std::size_t> index = local_.index_by_id();
@@ -461,7 +490,8 @@ SimulationState DomainSimulation::state() const {
     copy_to(c.tangential_displacement, h.tangential_displacement);
     mine.push_back(h);
   }
-  std::vector<HistoryRecord> histories = gather(comm_, mine);
+  std::vector<HistoryRecord> histories = gather(comm_, mine, root);
+  if (root >= 0 && rank_ != root) return {};
   std::sort(histories.begin(), histories.end(), by_ids);
   SimulationState s;
   s.particles.reserve(base_.size() + mobile.size());

@@ -33,6 +33,7 @@
 #include "chute/pile_summary.hpp"
 #include "chute/simulation.hpp"
 #include "chute_mpi/domain_grid.hpp"
+#include "chute_mpi/peer_failure.hpp"
 #include "chute_mpi/records.hpp"
 
 namespace chute::mpi {
@@ -73,10 +74,11 @@ class DomainSimulation {
   PileSummary summary() const;
   double base_surface() const { return base_surface_; }
   std::size_t fixed_count() const { return base_.size(); }
-  // The whole state on every rank: fixed spheres first, then the mobile
-  // ones by id; contacts sorted by ids. Restored on any number of ranks
-  // (or by Simulation::restore) it goes on with the same bits.
-  SimulationState state() const;
+  // The whole state on every rank (`root` < 0), or on rank `root` alone (the
+  // others get an empty one): fixed spheres first, then the mobile ones by
+  // id; contacts sorted by ids. Restored on any number of ranks (or by
+  // Simulation::restore) it goes on with the same bits.
+  SimulationState state(int root = -1) const;
 
   // This rank's view: its own mobile particles (storage [fixed, fixed +
   // own)), the ghosts after them, the particles' ids in the run.

@@ -3,9 +3,12 @@
 // advanced by chute::Simulation on one process (each rank runs that
 // reference too), particle by particle, after a flow at one tilt, a tilt
 // change, a ramp, and a checkpoint gathered from these ranks and restarted
-// on fewer of them. Run under mpirun with any number of ranks and
-// OMP_NUM_THREADS; `--domains KxM` picks the grid (default: for_ranks).
-// Prints what it compared and exits 1 on the first phase that differs.
+// on fewer of them; then a particle sent far above the pile, which one
+// rank's cell grid refuses: every rank must refuse the step, none wait. Run
+// under mpirun with any number of ranks and OMP_NUM_THREADS; `--domains
+// KxM` picks the grid (default: for_ranks), `--n N --lx L --law linear --mu
+// MU --base sparse --base-diameter D --accuracy A` another chute. Prints what it
+// compared and exits 1 on the first phase that differs.
 #include <mpi.h>
 #include <omp.h>
 
@@ -15,6 +18,7 @@
 #include <string>
 
 #include "chute/accuracy.hpp"
+#include "chute/errors.hpp"
 #include "chute/scene.hpp"
 #include "chute_mpi/domain_simulation.hpp"
 
@@ -99,19 +103,38 @@ int main(int argc, char** argv) {
   MPI_Comm_rank(world, &rank);
   MPI_Comm_size(world, &ranks);
   std::string domains;
-  for (int a = 1; a + 1 < argc; ++a)
-    if (std::string(argv[a]) == "--domains") domains = argv[a + 1];
-
-  // test_threads' chute: above kParallelMinimum, polydisperse (a constants
-  // row per pair), frictional (histories to carry), at `fast` (the largest
-  // steps, the most migration per step).
   chute::SceneSpec spec;
-  spec.engine = chute::with_accuracy(spec.engine, chute::Accuracy::fast);
   spec.length_x = 16.0;
   spec.length_y = 10.0;
   spec.pile_count = 2500;
   spec.tilt_deg = 28.0;
   spec.polydispersity = 0.05;
+  chute::Accuracy accuracy = chute::Accuracy::fast;
+  for (int a = 1; a + 1 < argc; a += 2) {
+    const std::string key = argv[a], value = argv[a + 1];
+    if (key == "--domains")
+      domains = value;
+    else if (key == "--n")
+      spec.pile_count = std::stoll(value);
+    else if (key == "--lx")
+      spec.length_x = std::stod(value);
+    else if (key == "--law")
+      spec.engine.contact.law = chute::parse_contact_law(value);
+    else if (key == "--mu")
+      spec.engine.contact.mu = std::stod(value);
+    else if (key == "--base")
+      spec.base = chute::parse_base_kind(value);
+    else if (key == "--base-diameter")
+      spec.base_diameter = std::stod(value);
+    else if (key == "--accuracy")
+      accuracy = chute::parse_accuracy(value);
+    else
+      return fail(world, ("unknown option " + key).c_str());
+  }
+  spec.engine = chute::with_accuracy(spec.engine, accuracy);
+  // By default test_threads' chute: above kParallelMinimum, polydisperse (a
+  // constants row per pair), frictional (histories to carry), at `fast` (the
+  // largest steps, the most migration per step).
   chute::Simulation alone = chute::build_scene(spec);
   alone.run(2000);  // flowing
   const DomainGrid grid =
@@ -170,6 +193,36 @@ int main(int argc, char** argv) {
   }
   MPI_Allreduce(MPI_IN_PLACE, &ok, 1, MPI_INT, MPI_MIN, world);
   if (!ok) return fail(world, "the restart differs");
+
+  // A particle sent far above the pile: the rank that holds it cannot grid
+  // it at the next rebuild (as one process cannot), and every rank refuses.
+  chute::SimulationState wild = saved;  // the same on every rank (alone went on on fewer)
+  // 1e8 d up in one step: far beyond any cell grid (2^20 cells), short of the 1e9 d the drift refuses.
+  wild.particles.velocity[wild.particles.fixed_count].z() = 1e8 / wild.parameters.time_step;
+  DomainSimulation far(world, wild, grid);
+  int refused = 0;
+  try {
+    far.step();
+  } catch (const chute::InputError& e) {
+    refused = 1;
+    std::printf("rank %d refused: %s\n", rank, e.what());
+  } catch (const chute::mpi::PeerFailure&) {
+    refused = 1;
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &refused, 1, MPI_INT, MPI_MIN, world);
+  // Ranks given different states are told so, every one of them.
+  chute::SimulationState mine = saved;
+  mine.particles.position[mine.particles.fixed_count].x() += rank == 0 ? 1e-9 : 0.0;
+  int told = 0;
+  try {
+    DomainSimulation mixed(world, mine, grid);
+  } catch (const chute::InputError& e) {
+    told = std::string(e.what()).find("different states") != std::string::npos ? 1 : 0;
+  }
+  MPI_Allreduce(MPI_IN_PLACE, &told, 1, MPI_INT, MPI_MIN, world);
+  if (ranks > 1 && !told) return fail(world, "ranks given different states were not told so");
+  if (!refused) return fail(world, "a particle far above the pile was not refused on every rank");
+  if (rank == 0) std::printf("a particle far above the pile: refused on every rank\n");
   if (rank == 0) std::printf("the same bits on %d ranks\n", ranks);
   MPI_Finalize();
   return 0;
