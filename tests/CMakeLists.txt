@@ -113,7 +113,8 @@ set_tests_properties(NetFault.Campaign PROPERTIES LABELS "netfault;soak" TIMEOUT
 if(CHUTE_MPI)
   chute_test(test_domain_grid LIBS chute_engine_mpi)
   add_executable(test_mpi_bits mpi/domain_bits.cpp)
-  target_link_libraries(test_mpi_bits PRIVATE chute_engine_mpi chute_warnings)
+  target_link_libraries(test_mpi_bits PRIVATE chute_engine_mpi chute_warnings GTest::gtest)
+  target_include_directories(test_mpi_bits PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   set(chute_mpirun ${MPIEXEC_EXECUTABLE} --oversubscribe ${MPIEXEC_NUMPROC_FLAG})
   set(chute_mpi_env OMP_WAIT_POLICY=passive OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
       OMPI_MCA_btl_vader_single_copy_mechanism=none)

@@ -21,17 +21,14 @@
 #include "chute/errors.hpp"
 #include "chute/scene.hpp"
 #include "chute_mpi/domain_simulation.hpp"
+#include "test_util.hpp"
 
 namespace {
 
 using chute::mpi::DomainGrid;
 using chute::mpi::DomainSimulation;
 
-bool same_bits(const chute::Vec3& a, const chute::Vec3& b) {
-  return std::memcmp(a.data(), b.data(), 3 * 8) == 0;
-}
-
-bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+using chute::testing::same_bits;
 
 // Every particle of the shared run against the reference, on its owner;
 // true on every rank when all agree and each was compared once.
@@ -66,16 +63,7 @@ bool compare(MPI_Comm comm, const DomainSimulation& shared, const chute::Simulat
 }
 
 bool same_state(const chute::SimulationState& a, const chute::SimulationState& b) {
-  const std::vector<std::size_t> ia = a.particles.index_by_id(), ib = b.particles.index_by_id();
-  for (std::size_t id = 0; id < ia.size(); ++id) {
-    const std::size_t i = ia[id], j = ib[id];
-    if (!same_bits(a.particles.position[i], b.particles.position[j]) ||
-        !same_bits(a.particles.velocity[i], b.particles.velocity[j]) ||
-        !same_bits(a.particles.force[i], b.particles.force[j]) ||
-        a.particles.image_x[i] != b.particles.image_x[j] ||
-        a.particles.is_fixed(i) != b.particles.is_fixed(j))
-      return false;
-  }
+  if (!chute::testing::difference_by_id(a.particles, b.particles).empty()) return false;
   if (a.contacts.size() != b.contacts.size() || a.step != b.step || !same_bits(a.tilt_deg, b.tilt_deg))
     return false;
   for (std::size_t k = 0; k < a.contacts.size(); ++k)
