@@ -11,6 +11,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <fstream>
@@ -32,6 +33,8 @@ struct Timing {
   double bytes_per_particle;
   double steps_per_list_build;
   double sampling_fraction;  // of the run's time spent in the profiler
+  // Wall ns per mobile particle-step in each pass of the step (step_account.hpp).
+  std::array<double, chute::StepAccount::pass_count> pass_ns;
 };
 
 // With `profile_every` > 0, depth profiles are sampled at that interval (the
@@ -42,6 +45,7 @@ Timing time_run(Simulation& sim, std::int64_t steps, std::int64_t profile_every 
     profiler = std::make_unique<chute::DepthProfiler>(
         chute::ProfileSpec{0.5, 0.0, 10 * profile_every, profile_every}, sim);
   const std::size_t builds_before = sim.neighbour_list().build_count();
+  sim.reset_account();
   using Clock = std::chrono::steady_clock;
   const auto start = Clock::now();
   Clock::duration sampling{};
@@ -59,11 +63,16 @@ Timing time_run(Simulation& sim, std::int64_t steps, std::int64_t profile_every 
   }
   const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
   const auto mobile = static_cast<double>(sim.particles().mobile_count());
+  std::array<double, chute::StepAccount::pass_count> pass_ns{};
+  const chute::StepAccount& account = sim.account();
+  for (int pass = 0; pass < chute::StepAccount::pass_count; ++pass)
+    pass_ns[static_cast<std::size_t>(pass)] =
+        1e9 * account.wall[static_cast<std::size_t>(pass)] / static_cast<double>(account.particle_steps);
   return {mobile * static_cast<double>(steps) / seconds,
           static_cast<double>(sim.memory_bytes()) / static_cast<double>(sim.particles().size()),
           static_cast<double>(steps) / static_cast<double>(std::max<std::size_t>(
                                            1, sim.neighbour_list().build_count() - builds_before)),
-          std::chrono::duration<double>(sampling).count() / seconds};
+          std::chrono::duration<double>(sampling).count() / seconds, pass_ns};
 }
 
 long peak_rss_kib() {
@@ -96,8 +105,10 @@ int main(int argc, char** argv) {
   Simulation seed = chute::build_scene(seed_scene);
   seed.run(static_cast<std::int64_t>(std::llround(warmup_time / seed_scene.engine.time_step)));
 
-  fmt::print("{:>8} {:>10} {:>9} {:>14} {:>12} {:>10} {:>11}\n", "N", "base", "fixed", "particle-steps/s",
+  fmt::print("{:>8} {:>10} {:>9} {:>14} {:>12} {:>10} {:>11}", "N", "base", "fixed", "particle-steps/s",
              "ns/particle-step", "bytes/particle", "steps/build");
+  for (const char* pass : chute::StepAccount::kPassNames) fmt::print(" {:>10}", pass);
+  fmt::print("\n");
   for (const std::string& size : sizes) {
     const std::int64_t n = std::stoll(size);
     Simulation sim = seed;
@@ -120,16 +131,18 @@ int main(int argc, char** argv) {
       sim = chute::build_scene(spec);
       sim.run(static_cast<std::int64_t>(std::llround(warmup_time / spec.engine.time_step)));
     }
-    Timing t{0.0, 0.0, 0.0, 0.0};
+    Timing t{0.0, 0.0, 0.0, 0.0, {}};
     for (int round = 0; round < repeat; ++round) {
       Simulation copy = sim;
       const Timing timed = time_run(copy, steps);
       if (timed.particle_steps_per_second > t.particle_steps_per_second) t = timed;
     }
-    fmt::print("{:>8} {:>4.0f} x {:<4.0f} {:>9} {:>14.4g} {:>12.1f} {:>10.0f} {:>11.0f}\n",
+    fmt::print("{:>8} {:>4.0f} x {:<4.0f} {:>9} {:>14.4g} {:>12.1f} {:>10.0f} {:>11.0f}",
                sim.particles().mobile_count(), sim.box().length_x, sim.box().length_y,
                sim.particles().fixed_count, t.particle_steps_per_second, 1e9 / t.particle_steps_per_second,
                t.bytes_per_particle, t.steps_per_list_build);
+    for (double ns : t.pass_ns) fmt::print(" {:>10.1f}", ns);
+    fmt::print("\n");
     std::fflush(stdout);
   }
   // Measurement cost on the seed's scene: the same steps with and without

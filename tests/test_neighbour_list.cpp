@@ -16,6 +16,8 @@
 #include "chute/random.hpp"
 #include "chute/scene.hpp"
 #include "chute/simulation.hpp"
+#include "small_pile.hpp"
+#include "test_util.hpp"
 
 namespace chute {
 namespace {
@@ -217,7 +219,7 @@ TEST(ListValidity, BoundsTheRelativeDisplacementOfParticlesThatMayMeet) {
     const double exact = brute_force_relative_displacement(built, now, box, 1.0);
     const double bound = bound_after(built, now, box, 1);
     const double usual = 2.0 * (m.surface_speed + std::sqrt(3.0) * m.jiggle);
-    SCOPED_TRACE(testing::Message() << "surface speed " << m.surface_speed << ", jiggle " << m.jiggle);
+    SCOPED_TRACE(::testing::Message() << "surface speed " << m.surface_speed << ", jiggle " << m.jiggle);
     EXPECT_GE(bound, exact);
     EXPECT_LE(bound, usual);
     EXPECT_EQ(bound, bound_after(built, now, box, 3)) << "the threads' boxes join exactly";
@@ -310,6 +312,30 @@ TEST(CellGrid, RefusesABoxNarrowerThanThreeCells) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.field(), "length_y");
   }
+}
+
+// What lets the engine store its particles in any order it likes (its
+// spatial sort, or another): a run handed the same particles in
+// another storage order steps to the same bits, particle by particle.
+TEST(Simulation, TheStepsDoNotDependOnTheStorageOrderItIsHanded) {
+  SceneSpec spec = testing::small_pile(400, 8.0, 6.0);
+  spec.tilt_deg = 28.0;
+  spec.polydispersity = 0.1;
+  Simulation original = build_scene(spec);
+  original.run(300);
+  SimulationState state = original.state();
+  // Mobile particles reversed; the base (the first fixed_count) stays first.
+  std::vector<std::size_t> order(state.particles.size());
+  for (std::size_t i = 0; i < order.size(); ++i)
+    order[i] =
+        i < state.particles.fixed_count ? i : state.particles.size() - 1 - (i - state.particles.fixed_count);
+  state.particles.permute(order);
+  Simulation reordered = Simulation::restore(state);
+  Simulation same = Simulation::restore(original.state());
+  same.run(500);
+  reordered.run(500);
+  ASSERT_NE(testing::difference_by_id(same.particles(), original.particles()), "") << "the pile must move";
+  EXPECT_EQ(testing::difference_by_id(same.particles(), reordered.particles()), "");
 }
 
 }  // namespace
