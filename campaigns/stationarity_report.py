@@ -14,10 +14,13 @@ before the tilt line), the same for every grid of a campaign.
 import re
 import tomllib
 
+import numpy as np
+
 from report_common import ROOT, load_summaries
 
 from chute.analysis import criteria
-from chute.analysis.stationarity import stationarity
+from chute.analysis.stationarity import fit_trend, stationarity
+from chute.analysis.stats import block_average
 
 NAME = "stationarity"
 CAMPAIGNS = ("froude", "froude_steady", "froude_long")
@@ -125,14 +128,93 @@ def section(rows, changes):
         "rows": table}}
 
 
+# What the long pours' drift is looked for in: the series each summary keeps
+# besides mean v_x (0.5-tau means of the trace, and the bulk's volume
+# fraction frame by frame), the blocks their co-movement is read in, and
+# the long blocks whose scatter checks the block error of the mean v_x.
+DRIFT_SERIES = (("height", "h"), ("contacts_per_particle", "contacts"))
+COMOVE_BLOCK = 20.0   # [tau]
+LONG_BLOCK = 250.0    # [tau]
+
+
+def trend_text(trend):
+    return "" if trend is None else f"{100 * trend.relative_change:+.2f} % ({trend.z:+.1f} sigma)"
+
+
+def long_block_ratio(t, x, dt):
+    """The scatter of the means of LONG_BLOCK blocks over what the block
+    error of the whole window's mean predicts for it (error x sqrt(blocks)),
+    both of the series less its fitted straight line, so that a trend
+    itself does not count: about 1 when the block averaging caught every
+    correlation, above 1 when a slower one escaped it. (None, blocks) when
+    fewer than 4 long blocks fit."""
+    per = int(round(LONG_BLOCK / dt))
+    blocks = t.size // per
+    if blocks < 4:
+        return None, blocks
+    x = x - np.polyval(np.polyfit(t - t.mean(), x, 1), t - t.mean())
+    means = x[: blocks * per].reshape(blocks, per).mean(axis=1)
+    predicted = block_average(x, dt=dt).error * np.sqrt(blocks)
+    return float(means.std(ddof=1) / predicted), blocks
+
+
+def comovement(t, a, b, dt):
+    """The correlation coefficient of the COMOVE_BLOCK means of two series."""
+    per = int(round(COMOVE_BLOCK / dt))
+    blocks = t.size // per
+    if blocks < 4:
+        return None
+    mean = lambda x: x[: blocks * per].reshape(blocks, per).mean(axis=1)  # noqa: E731
+    return float(np.corrcoef(mean(a), mean(b))[0, 1])
+
+
+def drift_rows(rows, summaries):
+    """For each tested point whose summary keeps the drift series: the trend
+    over its v_x window of v_x and of each of them, how the mean v_x moves
+    with the contacts, and the long-block check of its error."""
+    by_point = {s["point"]: s for s in summaries}
+    table = []
+    for r in rows:
+        s = by_point.get(r["point"])
+        v = r.get("v_x")
+        if s is None or v is None or v.window is None or "contacts_per_particle" not in s["trace"]:
+            continue
+        trace = s["trace"]
+        t = np.asarray(trace["start_time"], dtype=float)
+        inside = t >= v.window[0]
+        vx = np.asarray(trace["mean_velocity_x"], dtype=float)[inside]
+        contacts = np.asarray(trace["contacts_per_particle"], dtype=float)[inside]
+        dt = float(trace["block"])
+        cells = [r["point"], f"{v.window[0]:.0f}-{v.window[1]:.0f}", trend_text(v.trend)]
+        for key, _ in DRIFT_SERIES:
+            cells.append(trend_text(fit_trend(t[inside], np.asarray(trace[key], dtype=float)[inside])))
+        frames = s.get("bulk_volume_fraction_frames")
+        if frames:
+            ft = np.asarray(frames["end_time"], dtype=float)
+            phi = np.array([np.nan if m is None else m for m in frames["mean"]], dtype=float)
+            keep = (ft >= v.window[0]) & np.isfinite(phi)
+            cells.append(trend_text(fit_trend(ft[keep], phi[keep])))
+        else:
+            cells.append("")
+        r_vc = comovement(t[inside], vx, contacts, dt)
+        ratio, blocks = long_block_ratio(t[inside], vx, dt)
+        cells += ["" if r_vc is None else f"{r_vc:+.2f}", "" if ratio is None else f"{ratio:.2f} ({blocks})"]
+        table.append(cells)
+    return table
+
+
 def report(results):
-    rows, changes = [], {}
+    rows, changes, drifts = [], {}, []
     for campaign in CAMPAIGNS:
         summaries = load_summaries(results / campaign)
         if not summaries:
             continue
         changes[campaign] = tilt_time(campaign)
         rows += point_rows(campaign, summaries, changes[campaign])
+        drifts += drift_rows([r for r in rows if r["campaign"] == campaign], summaries)
     flowing = [r for r in rows if r["state"] != "at_rest"]
     said = f"{sum(passes(r) for r in flowing)} of {len(flowing)} flowing points steady"
-    return section(rows, changes), said, rows
+    computed = section(rows, changes)
+    computed["values"].update({"drift_rows": drifts, "drift_points": len(drifts), "comove_block": COMOVE_BLOCK,
+                               "long_block": LONG_BLOCK})
+    return computed, said, rows

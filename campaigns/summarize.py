@@ -46,7 +46,8 @@ import numpy as np  # noqa: E402
 from chute.analysis import criteria  # noqa: E402
 from chute.analysis.measures import DEFINITIONS, rest_kinetic_energy  # noqa: E402
 from chute.analysis.flowline import onset_tilt, stop_bracket, tilt_segments  # noqa: E402
-from chute.analysis.profile_average import average_profiles, bulk_stress_series, frames_in_blocks  # noqa: E402
+from chute.analysis.profile_average import (average_profiles, bulk_stress_series,  # noqa: E402
+                                           bulk_volume_fraction_series, frames_in_blocks)
 from chute.recording import open_recording  # noqa: E402
 from chute.analysis.steady import steady_summary  # noqa: E402
 
@@ -114,14 +115,23 @@ def profiles_point_summary(point, recording):
     except ValueError as e:  # too few frames: said in the summary, not hidden
         summary["profile"] = None
         summary["profile_problem"] = str(e)
-    times, ke = block_means(rec.traces["time"], rec.traces["kinetic_energy_per_particle"], TRACE_BLOCK)
-    _, vx = block_means(rec.traces["time"], rec.traces["mean_velocity_x"], TRACE_BLOCK)
+    t = rec.traces["time"]
+    times, ke = block_means(t, rec.traces["kinetic_energy_per_particle"], TRACE_BLOCK)
+    _, vx = block_means(t, rec.traces["mean_velocity_x"], TRACE_BLOCK)
+    # What else a slow drift of the flow could follow: the pile's height and
+    # how many contacts hold it (touching pairs, base included, per mobile particle).
+    _, height = block_means(t, rec.traces["height"], TRACE_BLOCK)
+    contacts = np.asarray(rec.traces["contact_count"], dtype=float) / np.asarray(rec.traces["mobile_count"], dtype=float)
+    _, contacts = block_means(t, contacts, TRACE_BLOCK)
     summary["trace"] = {"block": TRACE_BLOCK, "start_time": significant(times, 6),
-                        "kinetic_energy_per_particle": significant(ke, 5), "mean_velocity_x": significant(vx, 5)}
+                        "kinetic_energy_per_particle": significant(ke, 5), "mean_velocity_x": significant(vx, 5),
+                        "height": significant(height, 6), "contacts_per_particle": significant(contacts, 5)}
     try:
         ends, shear, normal = bulk_stress_series(rec, summary["height"]["mean"])
         summary["bulk_stress"] = {"end_time": significant(ends, 6), "shear": significant(shear, 5),
                                   "normal": significant(normal, 5)}
+        _, phi = bulk_volume_fraction_series(rec, summary["height"]["mean"])
+        summary["bulk_volume_fraction_frames"] = {"end_time": significant(ends, 6), "mean": significant(phi, 5)}
     except ValueError as e:
         summary["bulk_stress_problem"] = str(e)
     return summary

@@ -25,6 +25,8 @@ def write_recording(path, scene, t, ke, commands, profiles=None, height=None):
         tr["height"] = np.full_like(t, 10.0) if height is None else height
         tr["mean_velocity_x"] = np.where(ke > 1e-4, 0.5, 0.0)
         tr["max_overlap_ratio"] = np.full_like(t, 0.01)
+        tr["mobile_count"] = np.full(t.shape, 400, dtype=np.uint64)
+        tr["contact_count"] = np.full(t.shape, 600, dtype=np.uint64)
         c = f.create_group("commands")
         c["applied_step"] = np.array([round(at / DT) for at, _ in commands], dtype=np.int64)
         c["request"] = np.array([json.dumps(r).encode() for _, r in commands])
@@ -157,6 +159,11 @@ class ProfilesSummaryTest(unittest.TestCase):
         self.assertEqual(tr["block"], 0.5)
         self.assertEqual(len(tr["start_time"]), 600)
         self.assertAlmostEqual(tr["kinetic_energy_per_particle"][3], 0.3)
+        self.assertEqual(tr["height"][5], 10.0)
+        self.assertEqual(tr["contacts_per_particle"][7], 1.5)  # 600 touching pairs of 400 particles
+        phi = s["bulk_volume_fraction_frames"]
+        self.assertEqual(len(phi["end_time"]), 150)
+        self.assertEqual(phi["mean"][0], 0.58)  # every bulk bin of a 10 d pile lies below 8 d
 
 
 class SweepSummaryTest(unittest.TestCase):

@@ -156,21 +156,40 @@ def frames_in_blocks(recording, edges, quantities=QUANTITIES):
     return np.array(starts), np.array(ends), np.array(counts), z, {q: np.array(r) for q, r in rows.items()}
 
 
+def _bulk_series(recording, height, frame_rows):
+    """(frames' end times, {name: the bulk's mean of each row of frame_rows[name]})
+    over measures.bulk_bins of each frame's own bins, NaN where a frame has
+    none; a ValueError when the recording has no frames or no frame has a
+    bulk bin."""
+    pr = recording.profiles
+    if "z" not in pr or not len(pr["z"]):
+        raise ValueError(f"{recording.path}: no profile frames")
+    rows = {name: rows(pr) for name, rows in frame_rows.items()}
+    out = {name: [] for name in rows}
+    for k, z in enumerate(np.asarray(pr["z"], dtype=float)):
+        inside = bulk_bins(z, height) & np.isfinite(z)
+        for name, values in rows.items():
+            out[name].append(float(values[k][inside].mean()) if inside.any() else np.nan)
+    if not any(np.isfinite(v).any() for v in out.values()):
+        raise ValueError(f"{recording.path}: no frame has a bin in the bulk of a {height:g} d pile")
+    return np.asarray(pr["end_time"], dtype=float), {name: np.array(v) for name, v in out.items()}
+
+
 def bulk_stress_series(recording, height):
     """Frame by frame, the bulk's mean whole stress of a pile of `height` [d]
     (measures.bulk_bins of each frame's own bins): (the frames' end times
     [tau], -sigma_xz, sigma_zz) [m g / d^2], for the stress's fluctuations
     in time. A ValueError when the recording has no frames or no frame has
     a bulk bin."""
-    pr = recording.profiles
-    if "z" not in pr or not len(pr["z"]):
-        raise ValueError(f"{recording.path}: no profile frames")
-    xz, zz = total_stress(pr, "xz"), total_stress(pr, "zz")
-    shear, normal = [], []
-    for k, z in enumerate(np.asarray(pr["z"], dtype=float)):
-        inside = bulk_bins(z, height) & np.isfinite(z)
-        shear.append(float(-xz[k][inside].mean()) if inside.any() else np.nan)
-        normal.append(float(zz[k][inside].mean()) if inside.any() else np.nan)
-    if not np.isfinite(shear).any():
-        raise ValueError(f"{recording.path}: no frame has a bin in the bulk of a {height:g} d pile")
-    return np.asarray(pr["end_time"], dtype=float), np.array(shear), np.array(normal)
+    ends, series = _bulk_series(recording, height, {"shear": lambda pr: -total_stress(pr, "xz"),
+                                                    "normal": lambda pr: total_stress(pr, "zz")})
+    return ends, series["shear"], series["normal"]
+
+
+def bulk_volume_fraction_series(recording, height):
+    """Frame by frame, the bulk's mean volume fraction of a pile of `height`
+    [d], over the same bins as bulk_stress_series: (the frames' end times
+    [tau], phi)."""
+    ends, series = _bulk_series(recording, height,
+                                {"phi": lambda pr: np.asarray(pr["volume_fraction"], dtype=float)})
+    return ends, series["phi"]

@@ -1,0 +1,68 @@
+"""campaigns/stationarity_report.py's look at what moves while a long
+pour drifts: the long-block check of a mean's error bar and the co-movement
+of two series, on series whose correlations are known by construction."""
+import pathlib
+import sys
+import unittest
+
+import numpy as np
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "campaigns"))
+import stationarity_report as sr  # noqa: E402
+
+DT = 0.5  # [tau], the summaries' trace blocks
+
+
+def ar1(rng, n, correlation_time, dt=DT):
+    """A unit-variance AR(1) series of the given correlation time [tau]."""
+    a = np.exp(-dt / correlation_time)
+    x = np.empty(n)
+    x[0] = rng.normal()
+    noise = rng.normal(size=n) * np.sqrt(1.0 - a * a)
+    for k in range(1, n):
+        x[k] = a * x[k - 1] + noise[k]
+    return x
+
+
+class LongBlockRatioTest(unittest.TestCase):
+    def ratios(self, slow_amplitude, slope=0.0, pours=40):
+        rng = np.random.default_rng(3)
+        t = np.arange(0.0, 3000.0, DT)  # 12 long blocks of 250 tau
+        out = []
+        for _ in range(pours):
+            x = ar1(rng, t.size, 5.0) + slow_amplitude * ar1(rng, t.size, 300.0) + slope * t
+            ratio, blocks = sr.long_block_ratio(t, x, DT)
+            self.assertEqual(blocks, 12)
+            out.append(ratio)
+        return np.array(out)
+
+    def test_near_one_when_the_block_averaging_sees_every_correlation(self):
+        # A 5-tau correlation: the block averaging's largest blocks (1/16 of the window) are far longer.
+        self.assertAlmostEqual(float(np.median(self.ratios(0.0))), 1.0, delta=0.15)
+
+    def test_a_trend_does_not_count(self):
+        # 0.1 per 100 tau: 3 times the fast part's amplitude over the window.
+        self.assertAlmostEqual(float(np.median(self.ratios(0.0, slope=1e-3))), 1.0, delta=0.15)
+
+    def test_above_one_when_a_slow_correlation_escapes_it(self):
+        # A 300-tau component as strong as the fast one: longer than the block
+        # averaging's largest blocks (128 tau), it dominates the long means.
+        self.assertGreater(float(np.median(self.ratios(1.0))), 1.15)
+
+    def test_too_few_long_blocks_give_none(self):
+        t = np.arange(0.0, 900.0, DT)
+        self.assertEqual(sr.long_block_ratio(t, np.sin(t), DT), (None, 3))
+
+
+class ComovementTest(unittest.TestCase):
+    def test_the_correlation_of_the_block_means(self):
+        rng = np.random.default_rng(5)
+        t = np.arange(0.0, 1000.0, DT)
+        a = ar1(rng, t.size, 30.0)
+        self.assertAlmostEqual(sr.comovement(t, a, 2.0 * a + 1.0, DT), 1.0)
+        self.assertAlmostEqual(sr.comovement(t, a, -a, DT), -1.0)
+        self.assertLess(abs(sr.comovement(t, a, ar1(rng, t.size, 30.0), DT)), 0.4)
+
+
+if __name__ == "__main__":
+    unittest.main()
