@@ -248,7 +248,7 @@ def section(points, rule, fit, fits, spreads):
 
 def report(results, figures, fit, flow_points, onset_points, passes):
     """`passes`: point name -> whether it passes the stationarity test (stationarity_report)."""
-    points = load_summaries(results / "froude")
+    points = [dict(s, source_campaign="froude") for s in load_summaries(results / "froude")]
     steady_runs = steady_flow_runs(results)
     phase_figure(flow_points, points, onset_points, fit, figures / "phase.png")
     pours = steady_pours(points + steady_runs, passes)

@@ -47,8 +47,10 @@ def longest_runs(summaries):
 
 
 def steady_flow_runs(results):
-    """The summaries of STEADY_CAMPAIGNS under `results`, each pour's longest run only, in point order."""
-    runs = [s for campaign in STEADY_CAMPAIGNS for s in load_summaries(results / campaign)]
+    """The summaries of STEADY_CAMPAIGNS under `results`, each pour's longest run only, in point order,
+    each with the campaign it came from ("source_campaign")."""
+    runs = [dict(s, source_campaign=campaign) for campaign in STEADY_CAMPAIGNS
+            for s in load_summaries(results / campaign)]
     return sorted(longest_runs(runs).values(), key=lambda s: s["point"])
 
 

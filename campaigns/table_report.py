@@ -65,8 +65,9 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
                               ("mean", "beta, depth-averaged velocity", "0.136 (Pouliquen's experiments)")):
         if kind in fits:
             f, (spread, _) = fits[kind], spreads[kind]
+            sources = ", ".join(sorted({s.get("source_campaign", "froude") for s in rule}))
             rows.append(Row(name, paper, f"{f.beta:.3f} ± {quoted_error(f, spread):.3f}",
-                            "froude (h_stop from our flow line)", rule, steady_claim=True))
+                            f"{sources} (h_stop from our flow line)", rule, steady_claim=True))
         else:
             rows.append(Row(name, paper, "no flow rule yet", "froude"))
     slab24 = base_groups.get("slab", {}).get(24.0, [])
