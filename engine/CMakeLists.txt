@@ -15,6 +15,7 @@ add_library(chute_engine
   chute/pile_measures.cpp
   chute/flow_state.cpp
   chute/memory_estimate.cpp
+  chute/state_checksum.cpp
 )
 target_include_directories(chute_engine PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(chute_engine PUBLIC Eigen3::Eigen PRIVATE chute_warnings)

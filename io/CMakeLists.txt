@@ -22,7 +22,6 @@ add_library(chute_io STATIC
   chute_io/vector_data.cpp
   chute_io/checkpoint.cpp
   chute_io/snapshot.cpp
-  chute_io/state_checksum.cpp
   chute_io/lammps_data.cpp
 )
 target_include_directories(chute_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -15,10 +15,10 @@
 #include <utility>
 #include <vector>
 
+#include "chute/state_checksum.hpp"
 #include "chute/v1/campaign.pb.h"
 #include "chute_eventlog/event_log.hpp"
 #include "chute_io/checkpoint.hpp"
-#include "chute_io/state_checksum.hpp"
 
 namespace soak {
 
@@ -70,7 +70,7 @@ inline RunOnDisk read_run(const std::filesystem::path& dir) {
   }
   try {
     const auto final_state = chute_io::read_checkpoint((dir / "final.h5").string());
-    run.final_checksum = chute_io::state_checksum_hex(final_state.state);
+    run.final_checksum = chute::state_checksum_hex(final_state.state);
     run.mobile_particles = final_state.state.particles.mobile_count();
   } catch (const std::exception&) {
     run.final_checksum.clear();

@@ -10,10 +10,10 @@
 #include <set>
 
 #include "chute/simulation.hpp"
+#include "chute/state_checksum.hpp"
 #include "chute_eventlog/event_log.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/lammps_data.hpp"
-#include "chute_io/state_checksum.hpp"
 #include "test_server_util.hpp"
 #include "test_util.hpp"
 
@@ -106,8 +106,7 @@ class Schedule : public ::testing::Test {
     return r;
   }
   std::string final_checksum(const std::string& run) {
-    return chute_io::state_checksum_hex(
-        chute_io::read_checkpoint((run_path(run) / "final.h5").string()).state);
+    return chute::state_checksum_hex(chute_io::read_checkpoint((run_path(run) / "final.h5").string()).state);
   }
   std::vector<v1::EventRecord> log_of(const std::string& run) {
     return chute::eventlog::read_event_log((run_path(run) / "events.log").string()).records;
@@ -324,7 +323,7 @@ TEST_F(Schedule, AForkReproducesItsSourceBitForBit) {
   EXPECT_EQ(origin.run_id(), source);
   EXPECT_EQ(origin.step(), 1000);
   EXPECT_EQ(origin.state_checksum(),
-            chute_io::state_checksum_hex(
+            chute::state_checksum_hex(
                 chute_io::read_checkpoint((run_path(source) / "checkpoint-1000.h5").string()).state));
 
   // What a fork may not change, and what it cannot start from.

@@ -8,6 +8,7 @@
 #include "chute/energy_terms.hpp"
 #include "chute/errors.hpp"
 #include "chute/id_order_sum.hpp"
+#include "chute/leapfrog.hpp"
 #include "chute/rough_base.hpp"
 #include "chute/tilt.hpp"
 
@@ -157,11 +158,6 @@ void Simulation::compute_forces(double history_dt) {
   gather_forces(particles_, list_);
 }
 
-void Simulation::kick_particle(std::size_t i, double half_dt) {
-  particles_.velocity[i] += half_dt * (particles_.force[i] * inverse_mass_[i] + gravity_);
-  particles_.angular_velocity[i] += half_dt * (particles_.torque[i] * inverse_inertia_[i]);
-}
-
 void Simulation::step() {
   const double dt = parameters_.time_step;
   // First half kick and drift in one pass, which also takes each particle's
@@ -183,16 +179,10 @@ void Simulation::step() {
     const double start = wall_seconds();
     validity_.start(t);
     const WorkSplit::Part part = drift_split_.part(n - mobile_begin, t, thread_count());
-    for (std::size_t i = mobile_begin + part.begin; i < mobile_begin + part.end; ++i) {
-      kick_particle(i, 0.5 * dt);
-      particles_.position[i] += dt * particles_.velocity[i];
-      if (within_reach(particles_, i)) {
-        box_.wrap(particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
-        validity_.note(t, i, particles_.position[i], particles_.image_x[i], particles_.image_y[i]);
-      } else {
+    for (std::size_t i = mobile_begin + part.begin; i < mobile_begin + part.end; ++i)
+      if (!kick_and_drift(particles_, box_, validity_, t, i, dt, inverse_mass_[i], inverse_inertia_[i],
+                          gravity_))
         all_sane = false;
-      }
-    }
     const double end = wall_seconds();
     drift_split_.add_busy(t, end - start);
     busy += end - start;
@@ -226,7 +216,7 @@ void Simulation::step() {
     const WorkSplit::Part part = sum_split_.part(n - mobile_begin, t, thread_count());
     for (std::size_t i = mobile_begin + part.begin; i < mobile_begin + part.end; ++i) {
       sum_contacts(particles_, list_, i);
-      kick_particle(i, 0.5 * dt);
+      half_kick(particles_, i, 0.5 * dt, inverse_mass_[i], inverse_inertia_[i], gravity_);
     }
     const double end = wall_seconds();
     sum_split_.add_busy(t, end - start);

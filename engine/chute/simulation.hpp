@@ -95,7 +95,6 @@ class Simulation {
   void evaluate_contacts(double history_dt);
   // evaluate_contacts and every particle's contact sum.
   void compute_forces(double history_dt);
-  void kick_particle(std::size_t i, double half_dt);
   [[noreturn]] void report_insane_particle() const;
 
   Particles particles_;

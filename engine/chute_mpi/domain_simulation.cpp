@@ -1,6 +1,7 @@
 #include "chute_mpi/domain_simulation.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <numeric>
@@ -8,6 +9,8 @@
 
 #include "chute/energy_terms.hpp"
 #include "chute/errors.hpp"
+#include "chute/leapfrog.hpp"
+#include "chute/state_checksum.hpp"
 #include "chute/tilt.hpp"
 #include "chute/work_split.hpp"
 #include "chute_mpi/exchange.hpp"
@@ -23,30 +26,17 @@ bool contains(const std::vector<int>& ranks, int rank) {
   return std::binary_search(ranks.begin(), ranks.end(), rank);
 }
 
-// FNV-1a over the bytes of `values`, into `hash`.
-template <class T>
-void hash_into(std::uint64_t& hash, const std::vector<T>& values) {
-  const auto* bytes = reinterpret_cast<const unsigned char*>(values.data());
-  for (std::size_t k = 0; k < values.size() * sizeof(T); ++k) hash = (hash ^ bytes[k]) * 0x100000001b3ULL;
-}
-
 // Every rank must start from the same state (each builds or reads its own):
-// with another, their ghosts and messages would not agree. A hash of the
-// state, compared over the ranks; all of them refuse when it differs.
+// with another, their ghosts and messages would not agree. The state's
+// checksum and its time step, compared over the ranks; all of them refuse
+// when either differs.
 void require_the_same_state(MPI_Comm comm, const SimulationState& s) {
-  std::uint64_t hash = 0xcbf29ce484222325ULL;
-  const Particles& p = s.particles;
-  hash_into(hash, p.position);
-  hash_into(hash, p.velocity);
-  hash_into(hash, p.angular_velocity);
-  hash_into(hash, p.force);
-  hash_into(hash, p.diameter);
-  hash_into(hash, p.id);
-  hash_into(hash, std::vector<double>{s.tilt_deg, static_cast<double>(s.step), s.parameters.time_step,
-                                      s.box.length_x, s.box.length_y});
-  std::uint64_t range[2] = {hash, ~hash};  // lowest hash, and the complement of the highest
-  MPI_Allreduce(MPI_IN_PLACE, range, 2, MPI_UINT64_T, MPI_MIN, comm);
-  if (range[0] != ~range[1])
+  const std::uint64_t checksum = state_checksum(s);
+  const auto step = std::bit_cast<std::uint64_t>(s.parameters.time_step);
+  // The lowest of each, and the complement of the highest.
+  std::uint64_t range[4] = {checksum, ~checksum, step, ~step};
+  MPI_Allreduce(MPI_IN_PLACE, range, 4, MPI_UINT64_T, MPI_MIN, comm);
+  if (range[0] != ~range[1] || range[2] != ~range[3])
     throw InputError("state", "the ranks were given different states (each must build or read the same one)");
 }
 
@@ -319,11 +309,6 @@ void DomainSimulation::evaluate_contacts(double history_dt) {
                              format_number(parameters_.max_overlap_fraction) + " (time step too large?)");
 }
 
-void DomainSimulation::kick(std::size_t i, double half_dt) {
-  local_.velocity[i] += half_dt * (local_.force[i] * inverse_mass_[i] + gravity_);
-  local_.angular_velocity[i] += half_dt * (local_.torque[i] * inverse_inertia_[i]);
-}
-
 void DomainSimulation::step() {
   const double step_start = wall_seconds();
   const double dt = parameters_.time_step;
@@ -340,16 +325,9 @@ void DomainSimulation::step() {
     validity_.start(t);
     const std::size_t count = static_cast<std::size_t>(thread_count());
     const std::size_t t_index = static_cast<std::size_t>(t);
-    for (std::size_t i = begin + own * t_index / count; i < begin + own * (t_index + 1) / count; ++i) {
-      kick(i, 0.5 * dt);
-      local_.position[i] += dt * local_.velocity[i];
-      if (within_reach(local_, i)) {
-        box_.wrap(local_.position[i], local_.image_x[i], local_.image_y[i]);
-        validity_.note(t, i, local_.position[i], local_.image_x[i], local_.image_y[i]);
-      } else {
+    for (std::size_t i = begin + own * t_index / count; i < begin + own * (t_index + 1) / count; ++i)
+      if (!kick_and_drift(local_, box_, validity_, t, i, dt, inverse_mass_[i], inverse_inertia_[i], gravity_))
         all_sane = false;
-      }
-    }
   }
   ++step_;
   const double communication_start = wall_seconds();
@@ -376,8 +354,9 @@ void DomainSimulation::step() {
   const auto end = static_cast<std::ptrdiff_t>(own_end_);
 #pragma omp parallel for schedule(static) if (static_cast <std::ptrdiff_t>(own_after) > kParallelMinimum)
   for (std::ptrdiff_t i = static_cast<std::ptrdiff_t>(local_.fixed_count); i < end; ++i) {
-    sum_contacts(local_, list_, static_cast<std::size_t>(i));
-    kick(static_cast<std::size_t>(i), 0.5 * dt);
+    const auto own_i = static_cast<std::size_t>(i);
+    sum_contacts(local_, list_, own_i);
+    half_kick(local_, own_i, 0.5 * dt, inverse_mass_[own_i], inverse_inertia_[own_i], gravity_);
   }
   exchanged_.step_seconds += wall_seconds() - step_start;
 }

@@ -102,7 +102,6 @@ class DomainSimulation {
   void update_ghosts();
   bool rebuild_due();
   void evaluate_contacts(double history_dt);
-  void kick(std::size_t i, double half_dt);
   // The sums over the run's mobile particles in id order of K terms that
   // `terms(i, out)` writes for own particle i, as sum_mobile_by_id adds them.
   template <std::size_t K, class Terms>

@@ -7,9 +7,9 @@
 #include <optional>
 
 #include "chute/errors.hpp"
+#include "chute/state_checksum.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_io/lammps_data.hpp"
-#include "chute_io/state_checksum.hpp"
 #include "chute_scenejson/scene_error.hpp"
 #include "chute_scenejson/scene_json.hpp"
 #include "chuted/run_dir.hpp"
@@ -252,7 +252,7 @@ StartingState starting_state(const std::string& run_dir, const v1::StartRun& sta
   }
   renumber_for_time_step(s.state, s.config.scene.engine.time_step);
   s.origin.set_step(s.state.step);
-  s.origin.set_state_checksum(chute_io::state_checksum_hex(s.state));
+  s.origin.set_state_checksum(chute::state_checksum_hex(s.state));
   if (start.has_run_time() && start.run_time() / s.config.scene.engine.time_step > 1e15)
     throw OriginError{"start_run.run_time", "too many steps"};
   // The engine's own checks of the state with the new parameters.

@@ -1,8 +1,8 @@
-#include "chute_io/state_checksum.hpp"
+#include "chute/state_checksum.hpp"
 
 #include <cstdio>
 
-namespace chute_io {
+namespace chute {
 
 namespace {
 
@@ -16,7 +16,7 @@ class Fnv1a {
       hash_ *= 0x100000001b3ull;
     }
   }
-  void add(const chute::Vec3& v) {
+  void add(const Vec3& v) {
     add(v.x());
     add(v.y());
     add(v.z());
@@ -29,8 +29,8 @@ class Fnv1a {
 
 }  // namespace
 
-std::uint64_t state_checksum(const chute::SimulationState& state) {
-  const chute::Particles& p = state.particles;
+std::uint64_t state_checksum(const SimulationState& state) {
+  const Particles& p = state.particles;
   Fnv1a h;
   h.add(static_cast<std::uint64_t>(p.size()));
   h.add(static_cast<std::uint64_t>(p.fixed_count));
@@ -46,7 +46,7 @@ std::uint64_t state_checksum(const chute::SimulationState& state) {
     h.add(p.image_x[i]);
     h.add(p.image_y[i]);
   }
-  for (const chute::ContactHistory& c : state.contacts) {
+  for (const ContactHistory& c : state.contacts) {
     h.add(c.id_first);
     h.add(c.id_second);
     h.add(c.tangential_displacement);
@@ -58,10 +58,10 @@ std::uint64_t state_checksum(const chute::SimulationState& state) {
   return h.value();
 }
 
-std::string state_checksum_hex(const chute::SimulationState& state) {
+std::string state_checksum_hex(const SimulationState& state) {
   char text[17];
   std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(state_checksum(state)));
   return text;
 }
 
-}  // namespace chute_io
+}  // namespace chute

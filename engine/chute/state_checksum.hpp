@@ -3,16 +3,17 @@
 // every particle's fields in id order, the contact histories, the box, the
 // tilt and the step. The same state gives the same value whatever its
 // storage order, so a run started from a saved state can name the state it
-// came from and a replay can check it started from the same one.
+// came from, a replay can check it started from the same one, and the
+// ranks of a run shared among processes can check they were given one.
 #include <cstdint>
 #include <string>
 
 #include "chute/simulation.hpp"
 
-namespace chute_io {
+namespace chute {
 
-std::uint64_t state_checksum(const chute::SimulationState& state);
+std::uint64_t state_checksum(const SimulationState& state);
 // As 16 lowercase hex digits.
-std::string state_checksum_hex(const chute::SimulationState& state);
+std::string state_checksum_hex(const SimulationState& state);
 
-}  // namespace chute_io
+}  // namespace chute
