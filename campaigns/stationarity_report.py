@@ -20,7 +20,7 @@ from report_common import ROOT, load_summaries
 
 from chute.analysis import criteria
 from chute.analysis.stationarity import fit_trend, stationarity
-from chute.analysis.stats import block_average
+from chute.analysis.stats import block_average, deviation
 
 NAME = "stationarity"
 CAMPAIGNS = ("froude", "froude_steady", "froude_long")
@@ -203,6 +203,26 @@ def drift_rows(rows, summaries):
     return table
 
 
+def longer_rows(results):
+    """For each pour that froude_long.toml ran longer than froude_steady.toml
+    (the same scene, seed and commands: the long run's start is the short
+    one's bits): how its time averages moved, short run against long run."""
+    short = {s["point"]: s for s in load_summaries(results / "froude_steady")}
+    rows = []
+    for long in load_summaries(results / "froude_long"):
+        s = short.get(long["point"].removesuffix("-long"))
+        if s is None or s["state"] == "at_rest" or long["state"] == "at_rest":
+            continue
+        row = [long["point"], f"{s['window'][0]:.0f}-{s['window'][1]:.0f}",
+               f"{long['window'][0]:.0f}-{long['window'][1]:.0f}"]
+        for key in ("mean_velocity", "surface_velocity", "height", "bulk_volume_fraction"):
+            a, b = s[key], long[key]
+            difference, sigmas, percent = deviation(b["mean"], b["error"], a["mean"], a["error"])
+            row.append(f"{percent:+.2f} % ({sigmas:+.1f} sigma)")
+        rows.append(row)
+    return rows
+
+
 def report(results):
     rows, changes, drifts = [], {}, []
     for campaign in CAMPAIGNS:
@@ -215,6 +235,7 @@ def report(results):
     flowing = [r for r in rows if r["state"] != "at_rest"]
     said = f"{sum(passes(r) for r in flowing)} of {len(flowing)} flowing points steady"
     computed = section(rows, changes)
+    longer = longer_rows(results)
     computed["values"].update({"drift_rows": drifts, "drift_points": len(drifts), "comove_block": COMOVE_BLOCK,
-                               "long_block": LONG_BLOCK})
+                               "long_block": LONG_BLOCK, "longer_rows": longer, "longer_pours": len(longer)})
     return computed, said, rows
