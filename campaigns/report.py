@@ -51,7 +51,7 @@ def compute(results, figures):
     print(f"report: flow line: {said}")
     sections[onset_report.NAME], said, onset_points = onset_report.report(results, fit)
     print(f"report: onset: {said}")
-    sections[stationarity_report.NAME], said, stationarity = stationarity_report.report(results)
+    sections[stationarity_report.NAME], said, stationarity = stationarity_report.report(results, figures)
     print(f"report: stationarity: {said}")
     passes = {r["point"]: stationarity_report.passes(r) for r in stationarity if r["state"] != "at_rest"}
     sections[froude_report.NAME], said, froude = froude_report.report(results, figures, fit, flow_points,

@@ -16,7 +16,7 @@ import tomllib
 
 import numpy as np
 
-from report_common import ROOT, load_summaries
+from report_common import ROOT, load_summaries, pyplot, save_figure
 
 from chute.analysis import criteria
 from chute.analysis.stationarity import fit_trend, stationarity
@@ -203,6 +203,40 @@ def drift_rows(rows, summaries):
     return table
 
 
+FIGURE_BLOCK = 50.0   # [tau] means drawn
+FIGURE_FROM = 500.0   # [tau] drawn from
+
+
+def drift_figure(summaries, path):
+    """Each long pour's mean v_x and contacts per particle in FIGURE_BLOCK
+    means, in percent of their mean from FIGURE_FROM on: whether they move
+    together. False when no summary keeps the contacts."""
+    pours = [s for s in summaries if s["state"] != "at_rest" and "contacts_per_particle" in s.get("trace", {})]
+    if not pours:
+        return False
+    plt = pyplot()
+    fig, axes = plt.subplots(2, 1, figsize=(7.5, 6.0), sharex=True)
+    for s in pours:
+        trace = s["trace"]
+        t = np.asarray(trace["start_time"], dtype=float)
+        per = int(round(FIGURE_BLOCK / float(trace["block"])))
+        keep = t >= FIGURE_FROM
+        blocks = int(keep.sum()) // per
+        times = t[keep][: blocks * per].reshape(blocks, per).mean(axis=1)
+        for ax, key in zip(axes, ("mean_velocity_x", "contacts_per_particle")):
+            x = np.asarray(trace[key], dtype=float)[keep][: blocks * per].reshape(blocks, per).mean(axis=1)
+            ax.plot(times, 100.0 * (x / x.mean() - 1.0), "-", lw=1.0, label=s["point"])
+    axes[0].set_ylabel("mean v_x [% of its mean]")
+    axes[1].set_ylabel("touching pairs per particle\n[% of their mean]")
+    axes[1].set_xlabel("t [tau]")
+    axes[0].legend(fontsize=6, ncol=3)
+    for ax in axes:
+        ax.axhline(0.0, color="gray", lw=0.5)
+    axes[0].set_title(f"froude_long at 24 deg: {FIGURE_BLOCK:g}-tau means from {FIGURE_FROM:g} tau", fontsize=9)
+    save_figure(fig, path)
+    return True
+
+
 def longer_rows(results):
     """For each pour that froude_long.toml ran longer than froude_steady.toml
     (the same scene, seed and commands: the long run's start is the short
@@ -223,8 +257,9 @@ def longer_rows(results):
     return rows
 
 
-def report(results):
+def report(results, figures):
     rows, changes, drifts = [], {}, []
+    drawn = drift_figure(load_summaries(results / "froude_long"), figures / "long_pours.png")
     for campaign in CAMPAIGNS:
         summaries = load_summaries(results / campaign)
         if not summaries:
@@ -237,5 +272,7 @@ def report(results):
     computed = section(rows, changes)
     longer = longer_rows(results)
     computed["values"].update({"drift_rows": drifts, "drift_points": len(drifts), "comove_block": COMOVE_BLOCK,
-                               "long_block": LONG_BLOCK, "longer_rows": longer, "longer_pours": len(longer)})
+                               "long_block": LONG_BLOCK, "longer_rows": longer, "longer_pours": len(longer),
+                               "drift_figure": "![mean v_x and contacts of the long pours](reproduction/long_pours.png)"
+                               if drawn else "(no long pour keeps the contacts yet)"})
     return computed, said, rows

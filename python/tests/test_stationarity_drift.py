@@ -89,5 +89,20 @@ class LongerRowsTest(unittest.TestCase):
                                  "+2.50 % (+4.0 sigma)", "+2.50 % (+20.0 sigma)", "+0.00 % (+0.0 sigma)"]])
 
 
+class DriftFigureTest(unittest.TestCase):
+    def test_drawn_only_from_pours_that_keep_the_contacts(self):
+        t = np.arange(0.0, 1500.0, DT)
+        trace = {"block": DT, "start_time": list(t), "mean_velocity_x": list(5.0 + 0.01 * np.sin(t / 100.0))}
+        without = {"point": "a", "state": "steady", "trace": trace}
+        with_contacts = {"point": "b", "state": "steady",
+                         "trace": dict(trace, contacts_per_particle=list(1.0 - 0.002 * np.sin(t / 100.0)))}
+        with tempfile.TemporaryDirectory() as tmp:
+            path = pathlib.Path(tmp) / "long_pours.png"
+            self.assertFalse(sr.drift_figure([without], path))
+            self.assertFalse(path.exists())
+            self.assertTrue(sr.drift_figure([without, with_contacts], path))
+            self.assertGreater(path.stat().st_size, 1000)
+
+
 if __name__ == "__main__":
     unittest.main()
