@@ -232,7 +232,8 @@ def drift_figure(summaries, path):
     axes[0].legend(fontsize=6, ncol=3)
     for ax in axes:
         ax.axhline(0.0, color="gray", lw=0.5)
-    axes[0].set_title(f"froude_long at 24 deg: {FIGURE_BLOCK:g}-tau means from {FIGURE_FROM:g} tau", fontsize=9)
+    tilts = ", ".join(f"{t:g}" for t in sorted({float(s["tilt_deg"]) for s in pours}))
+    axes[0].set_title(f"froude_long at {tilts} deg: {FIGURE_BLOCK:g}-tau means from {FIGURE_FROM:g} tau", fontsize=9)
     save_figure(fig, path)
     return True
 

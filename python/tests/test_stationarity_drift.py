@@ -93,8 +93,8 @@ class DriftFigureTest(unittest.TestCase):
     def test_drawn_only_from_pours_that_keep_the_contacts(self):
         t = np.arange(0.0, 1500.0, DT)
         trace = {"block": DT, "start_time": list(t), "mean_velocity_x": list(5.0 + 0.01 * np.sin(t / 100.0))}
-        without = {"point": "a", "state": "steady", "trace": trace}
-        with_contacts = {"point": "b", "state": "steady",
+        without = {"point": "a", "state": "steady", "tilt_deg": 24.0, "trace": trace}
+        with_contacts = {"point": "b", "state": "steady", "tilt_deg": 24.0,
                          "trace": dict(trace, contacts_per_particle=list(1.0 - 0.002 * np.sin(t / 100.0)))}
         with tempfile.TemporaryDirectory() as tmp:
             path = pathlib.Path(tmp) / "long_pours.png"
