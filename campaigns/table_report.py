@@ -109,7 +109,8 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
     else:
         rows.append(Row("static h, N = 5000 [d]", "~22", "not measured yet", "onset"))
     at_24 = [s for s in froude.get("points", []) if s["tilt_deg"] == 24.0]
-    # Fig. 2's pile: froude_steady's long pours where they exist, else froude.toml's 300 tau.
+    # Fig. 2's pile: each pour's longest steady run (froude_steady, froude_long) where one exists, else
+    # froude.toml's 300 tau.
     long_8000 = [s for s in froude.get("steady_runs", [])
                  if s["tilt_deg"] == 24.0 and s["settings"]["pile_count"] == 8000]
     at_8000 = long_8000 or [s for s in at_24 if s["settings"]["pile_count"] == 8000]
@@ -119,7 +120,8 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
         states = ", ".join(sorted({s["state"] for s in at_8000}))
         rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)",
                         f"{mean:.2f} ± {error:.2f} ({percent:+.1f} %, {sigmas:+.0f} of our errors; {states})",
-                        "froude_steady" if long_8000 else "froude", tuple(at_8000), steady_claim=True))
+                        ", ".join(sorted({s.get("source_campaign", "froude") for s in at_8000})), tuple(at_8000),
+                        steady_claim=True))
     else:
         rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)", "not run yet", "froude"))
     # Per N, whether its pours flow at 24 deg: froude's and froude_steady's
