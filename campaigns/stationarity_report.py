@@ -94,10 +94,16 @@ def settled_text(results, change, span):
 
 
 def not_passing_text(wrong):
-    """How many of the points called steady by the summaries' rule fail the test, and which."""
+    """How many of the points called steady by the summaries' rule fail the
+    test, counted per campaign in the order the campaigns come: `wrong` is
+    (campaign, point) pairs (the table names each point)."""
     if not wrong:
         return "none fails the test"
-    return f"{len(wrong)} {'does' if len(wrong) == 1 else 'do'} not pass: {', '.join(wrong)}"
+    counts = {}
+    for campaign, _ in wrong:
+        counts[campaign] = counts.get(campaign, 0) + 1
+    per = ", ".join(f"{campaign} {count}" for campaign, count in counts.items())
+    return f"{len(wrong)} {'does' if len(wrong) == 1 else 'do'} not pass ({per}; the table shows which)"
 
 
 def section(rows, changes):
@@ -106,8 +112,9 @@ def section(rows, changes):
     steady = [r for r in flowing if passes(r)]
     unreached = [r for r in flowing if "not_reached" in (r["v_x"].verdict, r["KE"].verdict)]
     trends = [r for r in flowing if r not in steady and r not in unreached]
-    said_steady = {r["point"] for r in flowing if r["state"] == "steady"}
-    wrong = sorted(p for p in said_steady if p not in {r["point"] for r in steady})
+    said_steady = [(r["campaign"], r["point"]) for r in flowing if r["state"] == "steady"]
+    passing = {(r["campaign"], r["point"]) for r in steady}
+    wrong = [point for point in said_steady if point not in passing]
     table = []
     for r in rows:
         if r["state"] == "at_rest":

@@ -118,7 +118,10 @@ class Verdicts(unittest.TestCase):
 
     def test_the_points_called_steady_that_fail(self):
         self.assertEqual(stationarity_report.not_passing_text([]), "none fails the test")
-        self.assertEqual(stationarity_report.not_passing_text(["n1", "n2"]), "2 do not pass: n1, n2")
+        self.assertEqual(stationarity_report.not_passing_text([("froude", "n1"), ("froude", "n2"), ("long", "n1")]),
+                         "3 do not pass (froude 2, long 1; the table shows which)")
+        self.assertEqual(stationarity_report.not_passing_text([("froude", "n1")]),
+                         "1 does not pass (froude 1; the table shows which)")
 
     def test_the_settled_pile_at_rest_or_not(self):
         self.assertIn("is not at rest", longbase_report.at_rest_text(1e-2))
