@@ -217,30 +217,33 @@ FIGURE_FROM = 500.0   # [tau] drawn from
 def drift_figure(summaries, path):
     """Each long pour's mean v_x and contacts per particle in FIGURE_BLOCK
     means, in percent of their mean from FIGURE_FROM on: whether they move
-    together. False when no summary keeps the contacts."""
+    together. One column per tilt (a slow pile near theta_r swings far more
+    than a thick fast one). False when no summary keeps the contacts."""
     pours = [s for s in summaries if s["state"] != "at_rest" and "contacts_per_particle" in s.get("trace", {})]
     if not pours:
         return False
+    tilts = sorted({float(s["tilt_deg"]) for s in pours})
     plt = pyplot()
-    fig, axes = plt.subplots(2, 1, figsize=(7.5, 6.0), sharex=True)
-    for s in pours:
-        trace = s["trace"]
-        t = np.asarray(trace["start_time"], dtype=float)
-        per = int(round(FIGURE_BLOCK / float(trace["block"])))
-        keep = t >= FIGURE_FROM
-        blocks = int(keep.sum()) // per
-        times = t[keep][: blocks * per].reshape(blocks, per).mean(axis=1)
-        for ax, key in zip(axes, ("mean_velocity_x", "contacts_per_particle")):
-            x = np.asarray(trace[key], dtype=float)[keep][: blocks * per].reshape(blocks, per).mean(axis=1)
-            ax.plot(times, 100.0 * (x / x.mean() - 1.0), "-", lw=1.0, label=s["point"])
-    axes[0].set_ylabel("mean v_x [% of its mean]")
-    axes[1].set_ylabel("touching pairs per particle\n[% of their mean]")
-    axes[1].set_xlabel("t [tau]")
-    axes[0].legend(fontsize=6, ncol=3)
-    for ax in axes:
-        ax.axhline(0.0, color="gray", lw=0.5)
-    tilts = ", ".join(f"{t:g}" for t in sorted({float(s["tilt_deg"]) for s in pours}))
-    axes[0].set_title(f"froude_long at {tilts} deg: {FIGURE_BLOCK:g}-tau means from {FIGURE_FROM:g} tau", fontsize=9)
+    fig, axes = plt.subplots(2, len(tilts), figsize=(1.5 + 4.5 * len(tilts), 6.0), sharex=True, squeeze=False)
+    for column, tilt in enumerate(tilts):
+        top, bottom = axes[0][column], axes[1][column]
+        for s in (s for s in pours if float(s["tilt_deg"]) == tilt):
+            trace = s["trace"]
+            t = np.asarray(trace["start_time"], dtype=float)
+            per = int(round(FIGURE_BLOCK / float(trace["block"])))
+            keep = t >= FIGURE_FROM
+            blocks = int(keep.sum()) // per
+            times = t[keep][: blocks * per].reshape(blocks, per).mean(axis=1)
+            for ax, key in ((top, "mean_velocity_x"), (bottom, "contacts_per_particle")):
+                x = np.asarray(trace[key], dtype=float)[keep][: blocks * per].reshape(blocks, per).mean(axis=1)
+                ax.plot(times, 100.0 * (x / x.mean() - 1.0), "-", lw=1.0, label=s["point"])
+        top.set_title(f"{tilt:g} deg: {FIGURE_BLOCK:g}-tau means from {FIGURE_FROM:g} tau", fontsize=9)
+        top.legend(fontsize=6, ncol=2)
+        bottom.set_xlabel("t [tau]")
+        for ax in (top, bottom):
+            ax.axhline(0.0, color="gray", lw=0.5)
+    axes[0][0].set_ylabel("mean v_x [% of its mean]")
+    axes[1][0].set_ylabel("touching pairs per particle\n[% of their mean]")
     save_figure(fig, path)
     return True
 
