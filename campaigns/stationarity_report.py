@@ -20,7 +20,7 @@ from report_common import ROOT, load_summaries, pyplot, save_figure
 
 from chute.analysis import criteria
 from chute.analysis.stationarity import fit_trend, stationarity
-from chute.analysis.stats import block_average, deviation
+from chute.analysis.stats import block_average, consecutive_means, deviation
 
 NAME = "stationarity"
 CAMPAIGNS = ("froude", "froude_steady", "froude_long")
@@ -160,7 +160,7 @@ def long_block_ratio(t, x, dt):
     if blocks < 4:
         return None, blocks
     x = x - np.polyval(np.polyfit(t - t.mean(), x, 1), t - t.mean())
-    means = x[: blocks * per].reshape(blocks, per).mean(axis=1)
+    means = consecutive_means(x, per)
     predicted = block_average(x, dt=dt).error * np.sqrt(blocks)
     return float(means.std(ddof=1) / predicted), blocks
 
@@ -168,11 +168,9 @@ def long_block_ratio(t, x, dt):
 def comovement(t, a, b, dt):
     """The correlation coefficient of the COMOVE_BLOCK means of two series."""
     per = int(round(COMOVE_BLOCK / dt))
-    blocks = t.size // per
-    if blocks < 4:
+    if t.size // per < 4:
         return None
-    mean = lambda x: x[: blocks * per].reshape(blocks, per).mean(axis=1)  # noqa: E731
-    return float(np.corrcoef(mean(a), mean(b))[0, 1])
+    return float(np.corrcoef(consecutive_means(a, per), consecutive_means(b, per))[0, 1])
 
 
 def drift_rows(rows, summaries):
@@ -232,10 +230,9 @@ def drift_figure(summaries, path):
             t = np.asarray(trace["start_time"], dtype=float)
             per = int(round(FIGURE_BLOCK / float(trace["block"])))
             keep = t >= FIGURE_FROM
-            blocks = int(keep.sum()) // per
-            times = t[keep][: blocks * per].reshape(blocks, per).mean(axis=1)
+            times = consecutive_means(t[keep], per)
             for ax, key in ((top, "mean_velocity_x"), (bottom, "contacts_per_particle")):
-                x = np.asarray(trace[key], dtype=float)[keep][: blocks * per].reshape(blocks, per).mean(axis=1)
+                x = consecutive_means(np.asarray(trace[key], dtype=float)[keep], per)
                 ax.plot(times, 100.0 * (x / x.mean() - 1.0), "-", lw=1.0, label=s["point"])
         top.set_title(f"{tilt:g} deg: {FIGURE_BLOCK:g}-tau means from {FIGURE_FROM:g} tau", fontsize=9)
         top.legend(fontsize=6, ncol=2)
@@ -248,13 +245,14 @@ def drift_figure(summaries, path):
     return True
 
 
-def longer_rows(results):
-    """For each pour that froude_long.toml ran longer than froude_steady.toml
-    (the same scene, seed and commands: the long run's start is the short
-    one's bits): how its time averages moved, short run against long run."""
-    short = {s["point"]: s for s in load_summaries(results / "froude_steady")}
+def longer_rows(short_runs, long_runs):
+    """For each pour that froude_long.toml (`long_runs`, its summaries) ran
+    longer than froude_steady.toml (`short_runs`): the same scene, seed and
+    commands, so the long run's start is the short one's bits. How its time
+    averages moved, short run against long run."""
+    short = {s["point"]: s for s in short_runs}
     rows = []
-    for long in load_summaries(results / "froude_long"):
+    for long in long_runs:
         s = short.get(long["point"].removesuffix("-long"))
         if s is None or s["state"] == "at_rest" or long["state"] == "at_rest":
             continue
@@ -270,9 +268,9 @@ def longer_rows(results):
 
 def report(results, figures):
     rows, changes, drifts = [], {}, []
-    drawn = drift_figure(load_summaries(results / "froude_long"), figures / "long_pours.png")
-    for campaign in CAMPAIGNS:
-        summaries = load_summaries(results / campaign)
+    loaded = {campaign: load_summaries(results / campaign) for campaign in CAMPAIGNS}
+    drawn = drift_figure(loaded["froude_long"], figures / "long_pours.png")
+    for campaign, summaries in loaded.items():
         if not summaries:
             continue
         changes[campaign] = tilt_time(campaign)
@@ -281,7 +279,7 @@ def report(results, figures):
     flowing = [r for r in rows if r["state"] != "at_rest"]
     said = f"{sum(passes(r) for r in flowing)} of {len(flowing)} flowing points steady"
     computed = section(rows, changes)
-    longer = longer_rows(results)
+    longer = longer_rows(loaded["froude_steady"], loaded["froude_long"])
     computed["values"].update({"drift_rows": drifts, "drift_points": len(drifts), "comove_block": COMOVE_BLOCK,
                                "long_block": LONG_BLOCK, "longer_rows": longer, "longer_pours": len(longer),
                                "drift_figure": "![mean v_x and contacts of the long pours](reproduction/long_pours.png)"

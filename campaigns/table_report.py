@@ -54,6 +54,11 @@ def mixed_tilts(points):
     return sorted(k for k, v in states.items() if {"steady", "accelerating"} <= v)
 
 
+def campaigns_of(runs):
+    """The campaigns the summaries `runs` came from (froude_report tags them), for a row's source."""
+    return ", ".join(sorted({s.get("source_campaign", "froude") for s in runs}))
+
+
 def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=()):
     """`slab_pours`: the slab's stop tests at 24 deg of other seeds (campaigns/seeds.toml)."""
     rows = [_fit_row("theta_1 [deg]", "19.6", fit, 0, "deg", flow_summaries),
@@ -65,9 +70,8 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
                               ("mean", "beta, depth-averaged velocity", "0.136 (Pouliquen's experiments)")):
         if kind in fits:
             f, (spread, _) = fits[kind], spreads[kind]
-            sources = ", ".join(sorted({s.get("source_campaign", "froude") for s in rule}))
             rows.append(Row(name, paper, f"{f.beta:.3f} ± {quoted_error(f, spread):.3f}",
-                            f"{sources} (h_stop from our flow line)", rule, steady_claim=True))
+                            f"{campaigns_of(rule)} (h_stop from our flow line)", rule, steady_claim=True))
         else:
             rows.append(Row(name, paper, "no flow rule yet", "froude"))
     slab24 = base_groups.get("slab", {}).get(24.0, [])
@@ -120,8 +124,7 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
         states = ", ".join(sorted({s["state"] for s in at_8000}))
         rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)",
                         f"{mean:.2f} ± {error:.2f} ({percent:+.1f} %, {sigmas:+.0f} of our errors; {states})",
-                        ", ".join(sorted({s.get("source_campaign", "froude") for s in at_8000})), tuple(at_8000),
-                        steady_claim=True))
+                        campaigns_of(at_8000), tuple(at_8000), steady_claim=True))
     else:
         rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)", "not run yet", "froude"))
     # Per N, whether its pours flow at 24 deg: froude's and froude_steady's

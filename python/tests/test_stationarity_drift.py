@@ -1,7 +1,6 @@
 """campaigns/stationarity_report.py's look at what moves while a long
 pour drifts: the long-block check of a mean's error bar and the co-movement
 of two series, on series whose correlations are known by construction."""
-import json
 import pathlib
 import sys
 import tempfile
@@ -74,15 +73,12 @@ def averages(v, error):
 
 class LongerRowsTest(unittest.TestCase):
     def test_each_long_pour_against_its_short_run(self):
-        with tempfile.TemporaryDirectory() as tmp:
-            results = pathlib.Path(tmp)
-            for campaign, point, v, error, window in (("froude_steady", "n6000-t24-s1", 4.0, 0.03, [340, 1020]),
-                                                      ("froude_steady", "n6000-t24-s2", 4.0, 0.03, [340, 1020]),
-                                                      ("froude_long", "n6000-t24-s1-long", 4.1, 0.04, [840, 2520])):
-                (results / campaign).mkdir(exist_ok=True)
-                summary = {"point": point, "state": "steady", "window": window, **averages(v, error)}
-                (results / campaign / f"{point}.json").write_text(json.dumps(summary))
-            rows = sr.longer_rows(results)
+        runs = {"froude_steady": [], "froude_long": []}
+        for campaign, point, v, error, window in (("froude_steady", "n6000-t24-s1", 4.0, 0.03, [340, 1020]),
+                                                  ("froude_steady", "n6000-t24-s2", 4.0, 0.03, [340, 1020]),
+                                                  ("froude_long", "n6000-t24-s1-long", 4.1, 0.04, [840, 2520])):
+            runs[campaign].append({"point": point, "state": "steady", "window": window, **averages(v, error)})
+        rows = sr.longer_rows(runs["froude_steady"], runs["froude_long"])
         # Only the pour run longer: each average 2.5 % above the short run's, over errors of 0.03 and
         # 0.04 (0.05 combined): v_x 0.1 (2 sigma), its surface 0.2 (4), h 1.0 (20); phi unmoved.
         self.assertEqual(rows, [["n6000-t24-s1-long", "340-1020", "840-2520", "+2.50 % (+2.0 sigma)",

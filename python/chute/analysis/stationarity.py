@@ -36,7 +36,7 @@ import numpy as np
 from scipy.optimize import curve_fit
 
 from chute.analysis.criteria import MIN_BLOCKS, MIN_WINDOW, RELAXATIONS, REMNANT_ERRORS, TREND_Z
-from chute.analysis.stats import block_average
+from chute.analysis.stats import block_average, consecutive_means
 
 
 def _approach_model(s, x_inf, amplitude, relaxation):
@@ -140,9 +140,7 @@ def fit_trend(t, x, min_blocks=MIN_BLOCKS):
     blocks = t.size // per_block
     if blocks < min_blocks:
         return None
-    used = blocks * per_block
-    times = t[:used].reshape(blocks, per_block).mean(axis=1)
-    means = x[:used].reshape(blocks, per_block).mean(axis=1)
+    times, means = consecutive_means(t, per_block), consecutive_means(x, per_block)
     design = np.column_stack([np.ones(blocks), times - times.mean()])
     coefficients, *_ = np.linalg.lstsq(design, means, rcond=None)
     residuals = means - design @ coefficients

@@ -30,6 +30,14 @@ class BlockAverage:
         return f"{self.mean:.6g} +- {self.error:.2g}"
 
 
+def consecutive_means(samples, per):
+    """The means of the whole consecutive blocks of `per` samples (a tail
+    shorter than a block is left out)."""
+    x = np.asarray(samples, dtype=float)
+    blocks = x.size // per
+    return x[: blocks * per].reshape(blocks, per).mean(axis=1)
+
+
 def block_average(samples, dt=1.0, min_blocks=16):
     """Mean and standard error of a correlated, stationary series.
 
@@ -50,9 +58,8 @@ def block_average(samples, dt=1.0, min_blocks=16):
     errors = []
     b = 1
     while n // b >= min_blocks:
-        blocks = n // b
-        means = x[: blocks * b].reshape(blocks, b).mean(axis=1)
-        errors.append((b, float(means.std(ddof=1) / np.sqrt(blocks))))
+        means = consecutive_means(x, b)
+        errors.append((b, float(means.std(ddof=1) / np.sqrt(means.size))))
         b *= 2
     error = max(e for _, e in errors)
     inefficiency = max(1.0, n * error ** 2 / variance) if variance > 0 else 1.0
