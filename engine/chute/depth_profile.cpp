@@ -51,13 +51,16 @@ void validate(const ProfileSpec& spec) {
   if (spec.height > 0.0) frame_bins(spec.height, spec.height, spec.bin_width, "height");
 }
 
-DepthProfiler::DepthProfiler(const ProfileSpec& spec, const Simulation& sim) : spec_(spec) {
+DepthProfiler::DepthProfiler(const ProfileSpec& spec, double pile_height, double area) : spec_(spec) {
   validate(spec);
-  const double height = spec.height > 0.0 ? spec.height : 1.5 * summarize(sim).height + 5.0;
+  const double height = spec.height > 0.0 ? spec.height : 1.5 * pile_height + 5.0;
   bins_ = frame_bins(height - z_low_, height, spec.bin_width, spec.height > 0.0 ? "height" : "bin_width");
-  area_ = sim.box().area();
+  area_ = area;
   reset();
 }
+
+DepthProfiler::DepthProfiler(const ProfileSpec& spec, const Simulation& sim)
+    : DepthProfiler(spec, spec.height > 0.0 ? 0.0 : summarize(sim).height, sim.box().area()) {}
 
 void DepthProfiler::reset() {
   for (std::vector<double>* v : {&volume_, &count_, &mass_}) v->assign(bins_, 0.0);
@@ -68,26 +71,25 @@ void DepthProfiler::reset() {
   samples_ = 0;
 }
 
-void DepthProfiler::sample(const Simulation& sim) {
+void DepthProfiler::sample(const PileSample& pile) {
   if (samples_ == 0) {
-    start_step_ = sim.step_count();
-    start_time_ = sim.time();
+    start_step_ = pile.step;
+    start_time_ = pile.time;
   }
-  last_step_ = sim.step_count();
-  last_time_ = sim.time();
+  last_step_ = pile.step;
+  last_time_ = pile.time;
   // Sums in id order: the same bits whatever the storage order.
-  const std::vector<std::size_t> index_by_id = sim.particles().index_by_id();
-  add_particles(sim, index_by_id);
-  add_contacts(sim, index_by_id);
+  add_particles(pile);
+  add_contacts(pile);
   ++samples_;
 }
 
-void DepthProfiler::add_particles(const Simulation& sim, const std::vector<std::size_t>& index_by_id) {
-  const Particles& p = sim.particles();
+void DepthProfiler::add_particles(const PileSample& pile) {
+  const Particles& p = pile.particles;
   const double w = spec_.bin_width;
-  const double base = sim.base_surface();
+  const double base = pile.base_surface;
   const auto last_bin = static_cast<double>(bins_ - 1);
-  for (std::size_t i : index_by_id) {
+  for (std::size_t i : pile.index_by_id) {
     if (p.is_fixed(i)) continue;
     const double z = p.position[i].z() - base - z_low_;  // from the bottom of bin 0
     const double radius = 0.5 * p.diameter[i];
@@ -119,17 +121,15 @@ void DepthProfiler::add_particles(const Simulation& sim, const std::vector<std::
   }
 }
 
-void DepthProfiler::add_contacts(const Simulation& sim, const std::vector<std::size_t>& index_by_id) {
-  const Particles& p = sim.particles();
-  const NeighbourList& list = sim.neighbour_list();
+void DepthProfiler::add_contacts(const PileSample& pile) {
+  const Particles& p = pile.particles;
   const double w = spec_.bin_width;
-  const double origin = sim.base_surface() + z_low_;
+  const double origin = pile.base_surface + z_low_;
   const double top = static_cast<double>(bins_) * w;
-  list.for_each_pair_by_ids(index_by_id, [&](std::size_t k) {
-    if (!(list.result[k].overlap > 0.0)) return;  // apart: no force
-    const Vec3& r_i = p.position[list.first[k]];
-    const Vec3 r_ij = sim.box().separation(r_i, p.position[list.second[k]]);
-    const Vec3& f = list.result[k].force_on_first;
+  for (const TouchingPair& pair : pile.contacts) {
+    const Vec3& r_i = p.position[pair.first];
+    const Vec3 r_ij = pile.box.separation(r_i, p.position[pair.second]);
+    const Vec3& f = pair.force_on_first;
     const double component[kStressComponents] = {f.x() * r_ij.x(), f.y() * r_ij.y(), f.z() * r_ij.z(),
                                                  f.x() * r_ij.y(), f.x() * r_ij.z(), f.y() * r_ij.z()};
     // The branch vector's z extent, from the bottom of bin 0.
@@ -140,14 +140,14 @@ void DepthProfiler::add_contacts(const Simulation& sim, const std::vector<std::s
     };
     if (hi - lo <= 0.0) {  // a horizontal branch: all of it in one bin
       if (lo >= 0.0 && lo < top) add(static_cast<std::size_t>(lo / w), 1.0);
-      return;
+      continue;
     }
     const double from = std::max(lo, 0.0), to = std::min(hi, top);
     for (double b = std::floor(from / w); b * w < to; b += 1.0) {
       const double inside = std::min(to, (b + 1.0) * w) - std::max(from, b * w);
       if (inside > 0.0) add(static_cast<std::size_t>(b), inside / (hi - lo));
     }
-  });
+  }
 }
 
 ProfileFrame DepthProfiler::take_frame() {

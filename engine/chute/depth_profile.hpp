@@ -22,6 +22,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "chute/pile_sample.hpp"
 #include "chute/simulation.hpp"
 
 namespace chute {
@@ -56,16 +57,21 @@ struct ProfileFrame {
   std::size_t bins() const { return z.size(); }
 };
 
-// Accumulates samples into frames. Usage: call `sample(sim)` after every
-// step for which `due(step)` is true; `frame_ready()` turns true when the
-// window is complete, and `take_frame()` returns it and starts the next.
+// Accumulates samples into frames. Usage: call `sample(sim)` (or sample a
+// PileSample) after every step for which `due(step)` is true;
+// `frame_ready()` turns true when the window is complete, and
+// `take_frame()` returns it and starts the next.
 class DepthProfiler {
  public:
-  // Validates the spec (InputError naming the field) and fixes the bins.
+  // Validates the spec (InputError naming the field) and fixes the bins:
+  // for a spec without a height, from the pile's height (PileSummary::height)
+  // at the start; `area` is the box's.
+  DepthProfiler(const ProfileSpec& spec, double pile_height, double area);
   DepthProfiler(const ProfileSpec& spec, const Simulation& sim);
 
   bool due(std::int64_t step) const { return step % spec_.every == 0; }
-  void sample(const Simulation& sim);
+  void sample(const PileSample& pile);
+  void sample(const Simulation& sim) { sample(sample_pile(sim)); }
   bool frame_ready() const { return samples_ >= spec_.window / spec_.every; }
   ProfileFrame take_frame();
 
@@ -74,9 +80,9 @@ class DepthProfiler {
 
  private:
   void reset();
-  // Both sum in the order of `index_by_id` (Particles::index_by_id).
-  void add_particles(const Simulation& sim, const std::vector<std::size_t>& index_by_id);
-  void add_contacts(const Simulation& sim, const std::vector<std::size_t>& index_by_id);
+  // Both sum in the order of the ids.
+  void add_particles(const PileSample& pile);
+  void add_contacts(const PileSample& pile);
 
   ProfileSpec spec_;
   std::size_t bins_ = 0;

@@ -486,4 +486,35 @@ SimulationState DomainSimulation::state(int root) const {
   return s;
 }
 
+PileSample DomainSimulation::pile_sample(int root) const {
+  // The particles as state() gathers them; each touching pair from the rank
+  // that owns its first particle, as energies() takes the pairs.
+  SimulationState gathered = state(root);
+  std::vector<PairForceRecord> mine;
+  for (std::size_t k = 0; k < list_.pair_count(); ++k) {
+    if (!owns_[list_.first[k]] || !(list_.result[k].overlap > 0.0)) continue;
+    PairForceRecord r{run_id(list_.first[k]), run_id(list_.second[k]), {}};
+    copy_to(list_.result[k].force_on_first, r.force_on_first);
+    mine.push_back(r);
+  }
+  std::vector<PairForceRecord> pairs = gather(comm_, mine, root);
+  if (root >= 0 && rank_ != root) return {};
+  std::sort(pairs.begin(), pairs.end(), [](const PairForceRecord& a, const PairForceRecord& b) {
+    return a.id_first < b.id_first || (a.id_first == b.id_first && a.id_second < b.id_second);
+  });
+  PileSample s;
+  s.step = step_;
+  s.time = time();
+  s.base_surface = base_surface_;
+  s.box = box_;
+  s.particles = std::move(gathered.particles);
+  s.index_by_id = s.particles.index_by_id();
+  s.contacts.reserve(pairs.size());
+  for (const PairForceRecord& r : pairs)
+    s.contacts.push_back({static_cast<std::uint32_t>(s.index_by_id[static_cast<std::size_t>(r.id_first)]),
+                          static_cast<std::uint32_t>(s.index_by_id[static_cast<std::size_t>(r.id_second)]),
+                          vec(r.force_on_first)});
+  return s;
+}
+
 }  // namespace chute::mpi

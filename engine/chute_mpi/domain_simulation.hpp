@@ -30,6 +30,7 @@
 #include "chute/contact_forces.hpp"
 #include "chute/list_validity.hpp"
 #include "chute/neighbour_list.hpp"
+#include "chute/pile_sample.hpp"
 #include "chute/pile_summary.hpp"
 #include "chute/simulation.hpp"
 #include "chute_mpi/domain_grid.hpp"
@@ -79,6 +80,10 @@ class DomainSimulation {
   // id; contacts sorted by ids. Restored on any number of ranks (or by
   // Simulation::restore) it goes on with the same bits.
   SimulationState state(int root = -1) const;
+  // What a depth profile reads (pile_sample.hpp), gathered on rank `root`
+  // (the others get an empty one): the same bits as chute::sample_pile of
+  // the run on one process, but for the storage order, which is by id.
+  PileSample pile_sample(int root = 0) const;
 
   // This rank's view: its own mobile particles (storage [fixed, fixed +
   // own)), the ghosts after them, the particles' ids in the run.

@@ -49,6 +49,14 @@ struct PairEnergyRecord {
   double energy;
 };
 
+// One touching pair's contact force on its first particle, under its ids.
+struct PairForceRecord {
+  std::int32_t id_first;
+  std::int32_t id_second;
+  double force_on_first[3];
+};
+static_assert(std::is_trivially_copyable_v<PairForceRecord>);
+
 inline void copy_to(const Vec3& v, double* out) {
   out[0] = v.x();
   out[1] = v.y();

@@ -2,13 +2,12 @@
 // chute::mpi::DomainSimulation on this run's ranks against the same chute
 // advanced by chute::Simulation on one process (each rank runs that
 // reference too), particle by particle, after a flow at one tilt, a tilt
-// change, a ramp, and a checkpoint gathered from these ranks and restarted
-// on fewer of them; then a particle sent far above the pile, which one
-// rank's cell grid refuses: every rank must refuse the step, none wait. Run
-// under mpirun with any number of ranks and OMP_NUM_THREADS; `--domains
-// KxM` picks the grid (default: for_ranks), `--n N --lx L --law linear --mu
-// MU --base sparse --base-diameter D --accuracy A` another chute. Prints what it
-// compared and exits 1 on the first phase that differs.
+// change, a ramp, a depth profile from samples gathered from the ranks, and a checkpoint gathered from these
+// ranks and restarted on fewer of them; then a particle sent far above the pile, which one rank's cell grid
+// refuses: every rank must refuse the step, none wait. Run under mpirun with any number of ranks and
+// OMP_NUM_THREADS; `--domains KxM` picks the grid (default: for_ranks), `--n N --lx L --law linear --mu MU
+// --base sparse --base-diameter D --accuracy A` another chute. Prints what it compared and exits 1 on the
+// first phase that differs.
 #include <mpi.h>
 #include <omp.h>
 
@@ -18,7 +17,9 @@
 #include <string>
 
 #include "chute/accuracy.hpp"
+#include "chute/depth_profile.hpp"
 #include "chute/errors.hpp"
+#include "chute/pile_summary.hpp"
 #include "chute/scene.hpp"
 #include "chute_mpi/domain_simulation.hpp"
 #include "test_util.hpp"
@@ -72,6 +73,44 @@ bool same_state(const chute::SimulationState& a, const chute::SimulationState& b
         !same_bits(a.contacts[k].tangential_displacement, b.contacts[k].tangential_displacement))
       return false;
   return true;
+}
+
+// A depth profile frame of a few steps from the shared run's samples
+// (gathered on rank 0) against one from the reference's; true on every rank
+// when every value of every bin has the same bits.
+bool same_profile(MPI_Comm comm, DomainSimulation& shared, chute::Simulation& alone) {
+  const chute::ProfileSpec spec{.bin_width = 0.37, .window = 3, .every = 1};
+  const double height = chute::summarize(alone).height;
+  chute::DepthProfiler from_ranks(spec, height, shared.box().area());
+  chute::DepthProfiler from_one(spec, alone);
+  for (int k = 0; k < 3; ++k) {
+    shared.step();
+    alone.step();
+    from_ranks.sample(shared.pile_sample(0));
+    from_one.sample(alone);
+  }
+  int same = 1;
+  if (shared.rank() == 0) {
+    const chute::ProfileFrame a = from_ranks.take_frame(), b = from_one.take_frame();
+    std::vector<std::pair<const std::vector<double>*, const std::vector<double>*>> columns = {
+        {&a.volume_fraction, &b.volume_fraction},
+        {&a.velocity_x, &b.velocity_x},
+        {&a.spin_y, &b.spin_y},
+        {&a.temperature, &b.temperature},
+        {&a.strain_rate, &b.strain_rate}};
+    for (int c = 0; c < chute::kStressComponents; ++c) {
+      columns.push_back({&a.stress_kinetic[c], &b.stress_kinetic[c]});
+      columns.push_back({&a.stress_contact[c], &b.stress_contact[c]});
+    }
+    same = a.bins() == b.bins() && a.start_step == b.start_step && a.samples == b.samples ? 1 : 0;
+    for (const auto& [x, y] : columns)
+      for (std::size_t bin = 0; same && bin < x->size(); ++bin)
+        same = same_bits((*x)[bin], (*y)[bin]) ? 1 : 0;
+    std::printf("a depth profile frame of %zu bins from %d ranks' samples: %s\n", a.bins(), shared.ranks(),
+                same ? "the same bits" : "DIFFERS");
+  }
+  MPI_Bcast(&same, 1, MPI_INT, 0, comm);
+  return same != 0;
 }
 
 int fail(MPI_Comm comm, const char* why) {
@@ -149,6 +188,7 @@ int main(int argc, char** argv) {
     shared.run(20);
   }
   if (!compare(world, shared, alone, "after a ramp to 25 deg")) return fail(world, "the ramp differs");
+  if (!same_profile(world, shared, alone)) return fail(world, "the depth profile differs");
   long moved[2] = {static_cast<long>(shared.exchanged().rebuilds),
                    static_cast<long>(shared.exchanged().migrants)};
   MPI_Allreduce(MPI_IN_PLACE, moved, 2, MPI_LONG, MPI_SUM, world);
