@@ -102,6 +102,10 @@ endif()
 include(GNUInstallDirs)
 set(CHUTE_PYTHON_INSTALL_DIR lib/python3/dist-packages)
 install(TARGETS chuted chutectl chute-run RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT service)
+if(CHUTE_MPI)
+  # Beside chuted, where it looks for it (runs on MPI processes).
+  install(TARGETS chute-ranks RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR} COMPONENT service)
+endif()
 install(DIRECTORY examples/ DESTINATION ${CMAKE_INSTALL_DATADIR}/chute/examples USE_SOURCE_PERMISSIONS
         COMPONENT service PATTERN "*.py" EXCLUDE)
 install(FILES README.md DESTINATION ${CMAKE_INSTALL_DOCDIR} COMPONENT service)
@@ -135,6 +139,8 @@ set(CPACK_COMPONENT_SERVICE_DESCRIPTION
     "DEM simulation of granular chute flow, served over ZeroMQ\n chuted (the service), chutectl (its command line) and chute-run; examples, the config and the systemd unit.")
 set(CPACK_DEBIAN_SERVICE_PACKAGE_SHLIBDEPS ON)
 set(CPACK_DEBIAN_SERVICE_PACKAGE_SUGGESTS python3-chute-flow)
+# mpirun, for runs on MPI processes (Scene.processes > 1).
+set(CPACK_DEBIAN_SERVICE_PACKAGE_RECOMMENDS openmpi-bin)
 set(CPACK_DEBIAN_SERVICE_PACKAGE_CONTROL_EXTRA ${PROJECT_SOURCE_DIR}/deploy/package/conffiles)
 set(CPACK_DEBIAN_PYTHON_PACKAGE_NAME python3-chute-flow)
 set(CPACK_COMPONENT_PYTHON_DESCRIPTION

@@ -9,3 +9,9 @@ if(CHUTE_MPI)
   target_link_libraries(chute-run PRIVATE chute_engine_mpi)
   target_compile_definitions(chute-run PRIVATE CHUTE_WITH_MPI)
 endif()
+
+if(CHUTE_MPI)
+  # A chuted run on K ranks: chuted starts it with mpirun and drives it over the rank link.
+  add_executable(chute-ranks chute_ranks.cpp)
+  target_link_libraries(chute-ranks PRIVATE chute_engine_mpi chute_io chute_rank_link chute_warnings CLI11::CLI11)
+endif()

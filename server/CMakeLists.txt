@@ -3,7 +3,13 @@
 find_package(cppzmq REQUIRED)
 find_package(fmt REQUIRED)
 find_package(CLI11 REQUIRED)
+# The link between chuted and a run's MPI job (chute-ranks in apps/).
+add_library(chute_rank_link STATIC chute_ranklink/rank_link.cpp)
+target_include_directories(chute_rank_link PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(chute_rank_link PUBLIC chute_engine cppzmq PRIVATE chute_warnings)
+
 add_library(chute_server STATIC
+  chuted/rank_job.cpp
   chuted/admission.cpp
   chuted/curve_auth.cpp
   chuted/dispatcher.cpp
@@ -29,7 +35,7 @@ add_library(chute_server STATIC
   chuted/transport.cpp
 )
 target_include_directories(chute_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(chute_server PUBLIC chute_engine chute_io chute_scenefile chute_eventlog chute_proto cppzmq
+target_link_libraries(chute_server PUBLIC chute_engine chute_rank_link chute_io chute_scenefile chute_eventlog chute_proto cppzmq
   fmt::fmt PRIVATE chute_warnings CLI11::CLI11)
 
 add_executable(chuted main.cpp)

@@ -62,6 +62,15 @@ int main(int argc, char** argv) {
                      "the client public keys that may shut the server down (default: all admitted)");
   auto* insecure = app.add_flag("--insecure-no-auth", options.insecure_no_auth,
                                 "bind beyond loopback without authentication (logged as a warning)");
+  auto* mpirun = app.add_option("--mpirun", options.mpirun, "the MPI launcher of runs on several processes")
+                     ->capture_default_str();
+  auto* mpirun_args = app.add_option("--mpirun-args", options.mpirun_args,
+                                     "its extra arguments, split at spaces (a hostfile, --oversubscribe)");
+  auto* ranks_program =
+      app.add_option("--ranks-program", options.ranks_program, "chute-ranks (default: beside chuted)");
+  auto* link_address = app.add_option("--rank-link-address", options.rank_link_address,
+                                      "the address a run's MPI job reaches chuted at")
+                           ->capture_default_str();
   app.add_option("--config", config_file,
                  "key = value or JSON file with the same keys; the command line wins");
   app.set_version_flag("--version", std::string("chuted ") + CHUTE_VERSION);
@@ -87,6 +96,10 @@ int main(int argc, char** argv) {
       if (curve_allow->count()) keep.push_back("curve-allow");
       if (admin_keys->count()) keep.push_back("admin-keys");
       if (insecure->count()) keep.push_back("insecure-no-auth");
+      if (mpirun->count()) keep.push_back("mpirun");
+      if (mpirun_args->count()) keep.push_back("mpirun-args");
+      if (ranks_program->count()) keep.push_back("ranks-program");
+      if (link_address->count()) keep.push_back("rank-link-address");
       apply_config_file(config_file, options, keep);
     }
     std::signal(SIGINT, on_signal);

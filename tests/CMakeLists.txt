@@ -141,6 +141,13 @@ if(CHUTE_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/chute_run_shared.sh ${CMAKE_BINARY_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(Mpi.ChuteRunUnderMpirun PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2
     ENVIRONMENT "${chute_mpi_env}")
+  # chuted hosting runs on MPI ranks (Scene.processes): the same stream and
+  # final state as in chuted's process; a rank killed -9, and chuted killed
+  # -9, lose nothing acknowledged.
+  add_test(NAME Mpi.ChutedRunsOnRanks
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/chuted_ranks.sh ${CMAKE_BINARY_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(Mpi.ChutedRunsOnRanks PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2
+    ENVIRONMENT "${chute_mpi_env}")
   add_test(NAME Mpi.TwoHostsOverTcp
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/two_hosts_netns.sh ${CMAKE_BINARY_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(Mpi.TwoHostsOverTcp PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2 SKIP_RETURN_CODE 77

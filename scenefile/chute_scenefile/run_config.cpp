@@ -63,6 +63,7 @@ void for_each_scalar(Config& c, Visit&& visit) {
   visit("flow_criteria.still_speed", c.flow.still_speed);
   visit("flow_criteria.still_window", c.flow.still_window);
   visit("checkpoint_interval", c.checkpoint_interval);
+  visit("processes", c.processes);
 }
 
 // The message that holds the last part of `path`, and that field. A const
@@ -197,6 +198,9 @@ void validate(const RunConfig& c) {
           "must be >= 0 steps (0: on command only), got " + std::to_string(c.checkpoint_interval));
   require(c.snapshot_interval >= 0, "snapshot_interval",
           "must be >= 0 steps (0: no snapshots), got " + std::to_string(c.snapshot_interval));
+  require(
+      c.processes >= 1 && c.processes <= kMaxProcesses, "processes",
+      "must be 1 to " + std::to_string(kMaxProcesses) + " MPI processes, got " + std::to_string(c.processes));
 }
 
 RunConfig to_run_config(const v1::Scene& scene) {

@@ -21,10 +21,15 @@ struct RunConfig {
   std::int64_t checkpoint_interval = 100000;
   // Steps between snapshots of every particle (a series ParaView opens); 0: none.
   std::int64_t snapshot_interval = 0;
+  // MPI processes the run is shared among (1: none, the engine in-process).
+  std::int64_t processes = 1;
   // The preset the engine's k_n, time step and skin came from (fields given
   // explicitly may have overridden it since).
   Accuracy accuracy = Accuracy::paper;
 };
+
+// The most MPI processes a run may ask for.
+inline constexpr std::int64_t kMaxProcesses = 4096;
 
 // The run a Scene asks for: the engine's defaults, then the named preset,
 // then the accuracy preset, then every field the Scene sets. Validated by the engine's own checks;

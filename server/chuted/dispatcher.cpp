@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 #include <thread>
 
 #include "chute_io/checkpoint.hpp"
@@ -13,6 +14,7 @@
 #include "chuted/request_check.hpp"
 #include "chuted/run_dir.hpp"
 #include "chuted/run_origin.hpp"
+#include "chuted/run_replay.hpp"
 
 namespace chute::server {
 
@@ -26,19 +28,21 @@ ServerOptions with_memory_limits(ServerOptions options) {
   return options;
 }
 
-// RunSetup::now_floor from a run's recovered log: the latest step of a
-// command sent for "now" (neither at_step nor at_time), StartRun aside.
-std::int64_t now_floor_of(const std::vector<v1::EventRecord>& records) {
-  std::int64_t floor = -1;
-  for (const v1::EventRecord& r : records) {
-    const v1::Request& c = r.command();
-    if (c.has_start_run() || c.has_at_step() || c.has_at_time()) continue;
-    floor = std::max(floor, r.step());
-  }
-  return floor;
-}
-
 }  // namespace
+
+RankLauncher launcher_of(const ServerOptions& options) {
+  RankLauncher l;
+  l.mpirun = options.mpirun;
+  std::istringstream args(options.mpirun_args);
+  for (std::string a; args >> a;) l.mpirun_args.push_back(a);
+  std::error_code ec;
+  l.program = !options.ranks_program.empty()
+                  ? options.ranks_program
+                  : rank_program_beside(std::filesystem::read_symlink("/proc/self/exe", ec).string());
+  l.link_address = options.rank_link_address;
+  l.threads = options.threads;
+  return l;
+}
 
 int max_runs_of(const ServerOptions& options) {
   if (options.max_runs > 0) return options.max_runs;
@@ -51,6 +55,7 @@ Dispatcher::Dispatcher(ServerOptions options, std::set<std::string> admins, Clie
       admins_(std::move(admins)),
       clients_(clients),
       links_(links),
+      launcher_(launcher_of(options_)),
       registry_(max_runs_of(options_)) {
   std::filesystem::create_directories(options_.run_dir);
   next_run_ = next_run_number(options_.run_dir);
@@ -120,6 +125,7 @@ RunSetup Dispatcher::setup_from_disk(const std::string& id, const RunPaths& path
   setup.label = start.label();
   setup.origin = log.records.front().origin();
   setup.omp_threads = options_.threads;
+  setup.launcher = launcher_;
   setup.needs = estimate_needs(setup.config);
   return setup;
 }
@@ -216,7 +222,18 @@ void Dispatcher::on_run_command(const std::string& identity, const v1::Request& 
 }
 
 std::optional<std::pair<std::string, std::string>> Dispatcher::over_limits(std::int64_t particles,
+                                                                           std::int64_t processes,
                                                                            const RunNeeds& needs) const {
+  const std::string processes_field = "start_run.scene.processes";
+  if (processes > 1 && launcher_.program.empty())
+    return std::pair{processes_field,
+                     "this server runs nothing on MPI processes: no chute-ranks beside chuted (give "
+                     "--ranks-program)"};
+  if (processes > registry_.max_runs())
+    return std::pair{processes_field,
+                     fmt::format("{} MPI processes, more than the {} slots (max-runs) of this server; each "
+                                 "process takes one",
+                                 processes, registry_.max_runs())};
   const std::string particle_field = "start_run.scene.pile_count";
   if (particles > options_.max_particles)
     return std::pair{particle_field, fmt::format("{} particles, more than max-particles ({}) of this server",
@@ -249,6 +266,7 @@ RunSetup Dispatcher::new_setup(const v1::StartRun& start) {
   setup.hold_at_start = start.hold_at_start();
   setup.label = start.label();
   setup.omp_threads = options_.threads;
+  setup.launcher = launcher_;
   return setup;
 }
 
@@ -262,7 +280,7 @@ void Dispatcher::on_start_run(const std::string& identity, const v1::Request& re
     return;
   }
   const RunNeeds needs = estimate_needs(config);
-  if (auto refusal = over_limits(config.scene.pile_count, needs))
+  if (auto refusal = over_limits(config.scene.pile_count, config.processes, needs))
     return refuse(identity, request.request_id(), refusal->first, refusal->second);
   if (auto full = disk_refusal(needs, options_.run_dir))
     return refuse_for_now(identity, request.request_id(), "start_run.scene.pile_count", *full);
@@ -283,7 +301,8 @@ void Dispatcher::on_made() {
       refuse(job.identity, job.request.request_id(), made.refused->first, made.refused->second);
       continue;
     }
-    if (auto refusal = over_limits(job.setup.config.scene.pile_count, job.setup.needs)) {
+    if (auto refusal =
+            over_limits(job.setup.config.scene.pile_count, job.setup.config.processes, job.setup.needs)) {
       std::error_code ignored;
       std::filesystem::remove_all(made.making_dir, ignored);
       refuse(job.identity, job.request.request_id(), refusal->first, refusal->second);

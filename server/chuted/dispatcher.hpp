@@ -17,6 +17,7 @@
 #include "chuted/links.hpp"
 #include "chuted/log.hpp"
 #include "chuted/options.hpp"
+#include "chuted/rank_job.hpp"
 #include "chuted/run_maker.hpp"
 #include "chuted/run_registry.hpp"
 
@@ -75,6 +76,7 @@ class Dispatcher : public RequestHandler {
   // limits, max-run-memory, or with the runs not ended max-total-memory:
   // the field to blame and the reason. Both ways of starting a run admit by it.
   std::optional<std::pair<std::string, std::string>> over_limits(std::int64_t particles,
+                                                                 std::int64_t processes,
                                                                  const RunNeeds& needs) const;
   // A setup with the next run id and what the StartRun says of the run.
   RunSetup new_setup(const v1::StartRun& start);
@@ -90,6 +92,7 @@ class Dispatcher : public RequestHandler {
   std::set<std::string> admins_;
   Clients& clients_;
   RunLinks& links_;
+  RankLauncher launcher_;  // for runs on MPI processes, from options_
   RunRegistry registry_;
   std::unique_ptr<RunMaker> maker_;  // StartRuns from saved states, off this thread
   long next_run_ = 1;

@@ -122,11 +122,20 @@ void apply_config_file(const std::string& path, ServerOptions& options,
       if (value != "true" && value != "false")
         throw std::runtime_error(path + ": insecure-no-auth: expected true or false, got " + value);
       options.insecure_no_auth = value == "true";
+    } else if (key == "mpirun") {
+      options.mpirun = value;
+    } else if (key == "mpirun-args") {
+      options.mpirun_args = value;
+    } else if (key == "ranks-program") {
+      options.ranks_program = value;
+    } else if (key == "rank-link-address") {
+      options.rank_link_address = value;
     } else {
       throw std::runtime_error(path + ": unknown key " + key +
                                " (expected commands, stream, run-dir, threads, max-runs, max-request-bytes, "
                                "max-particles, max-total-particles, max-run-memory, max-total-memory, "
-                               "curve-key, curve-allow, admin-keys, insecure-no-auth)");
+                               "curve-key, curve-allow, admin-keys, insecure-no-auth, mpirun, mpirun-args, "
+                               "ranks-program, rank-link-address)");
     }
   }
 }

@@ -30,13 +30,23 @@ struct ServerOptions {
   // them, unless insecure_no_auth says otherwise (logged as a warning).
   std::string curve_key, curve_allow, admin_keys;
   bool insecure_no_auth = false;
+  // Runs on MPI processes (Scene.processes > 1, server/README.md): the
+  // launcher, its extra arguments (split at spaces: a hostfile,
+  // --oversubscribe), chute-ranks (empty: beside chuted), and the address
+  // chuted binds each run's link to (loopback unless rank 0 may run on
+  // another host).
+  std::string mpirun = "mpirun";
+  std::string mpirun_args;
+  std::string ranks_program;
+  std::string rank_link_address = "127.0.0.1";
 };
 
 // A config file: `key = value` lines (# comments) or a flat JSON object,
 // with the keys commands, stream, run-dir (or run_dir), threads, max-runs,
 // max-request-bytes, max-particles, max-total-particles, max-run-memory,
 // max-total-memory (sizes: 4GB, 512MiB, or bytes), curve-key,
-// curve-allow, admin-keys, insecure-no-auth (true or false). Sets the
+// curve-allow, admin-keys, insecure-no-auth (true or false), mpirun,
+// mpirun-args, ranks-program, rank-link-address. Sets the
 // options it names in `options`, except those listed in `keep` (given on
 // the command line). Throws std::runtime_error naming the file and key.
 void apply_config_file(const std::string& path, ServerOptions& options, const std::vector<std::string>& keep);

@@ -50,6 +50,8 @@ class Run {
 
   const std::string& id() const { return setup_.id; }
   std::int64_t pile_count() const { return setup_.config.scene.pile_count; }
+  // The MPI processes it runs on (1: in chuted's own process); the slots of max-runs it takes.
+  std::int64_t processes() const { return setup_.config.processes; }
   const RunNeeds& needs() const { return setup_.needs; }
   v1::RunInfo info() const;
 

@@ -22,7 +22,9 @@ RunPaths run_paths(const std::string& run_dir, const std::string& run_id) {
           d + "/checkpoint.h5",
           d + "/final.h5",
           d + "/finished",
-          d + "/origin.h5"};
+          d + "/origin.h5",
+          d + "/ranks-start.h5",
+          d + "/ranks.log"};
 }
 
 std::string RunPaths::kept_checkpoint(std::int64_t step) const {

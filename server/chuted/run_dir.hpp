@@ -17,6 +17,8 @@ namespace chute::server {
 
 struct RunPaths {
   std::string dir, scene, events, checkpoint, final_state, finished, origin;
+  // A run on MPI processes: the state its job starts from, and the job's output.
+  std::string ranks_start, ranks_output;
   std::string kept_checkpoint(std::int64_t step) const;  // checkpoint-<step>.h5
   // The stem of the run's snapshot series (<stem>.h5, <stem>.xmf): "snapshots"
   // for a run from step 0, "snapshots-from-<step>" for one that goes on from a

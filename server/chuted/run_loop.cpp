@@ -13,7 +13,9 @@
 #include "chute_io/snapshot.hpp"
 #include "chute_scenejson/scene_json.hpp"
 #include "chuted/log.hpp"
+#include "chuted/rank_job.hpp"
 #include "chuted/run_control.hpp"
+#include "chuted/run_engine.hpp"
 #include "chuted/run_measurements.hpp"
 #include "chuted/run_replay.hpp"
 #include "chuted/stream_convert.hpp"
@@ -79,10 +81,15 @@ class RunLoop {
         control_(setup_.config.scene.tilt_deg, setup_.config.scene.engine.time_step, setup_.run_time,
                  setup_.origin.step(), setup_.hold_at_start) {}
 
-  void run() {
+  // True when the run's MPI job was lost (a rank killed): the run is to
+  // resume from its checkpoint and its event log, on a new job.
+  bool run() {
     try {
       prepare();
       loop();
+    } catch (const RankJobLost& e) {
+      warn(std::string(e.what()) + "; it resumes from its last checkpoint and its event log on a new job");
+      return true;
     } catch (const ShutdownDuringPreparation&) {
       log_info("{}: shut down while preparing (a restart rebuilds it from its seed)", setup_.id);
     } catch (const StopDuringPreparation& s) {
@@ -90,7 +97,11 @@ class RunLoop {
     } catch (const std::exception& e) {
       fail(e.what());
     }
+    return false;
   }
+
+  // Ends the run as failed, for `reason`, without preparing it.
+  void give_up(const std::string& reason) { fail(reason); }
 
  private:
   void prepare() {
@@ -103,28 +114,31 @@ class RunLoop {
     };
     const eventlog::EventLog& logged = setup_.log->recovered();
     const bool from_checkpoint = setup_.resume && exists(setup_.paths.checkpoint);
+    std::optional<Simulation> sim;
     if (from_checkpoint) {
       chute_io::CheckpointContents c = chute_io::read_checkpoint(setup_.paths.checkpoint);
-      sim_.emplace(Simulation::restore(std::move(c.state)));
-      log_info("{}: resuming from the checkpoint at step {}", setup_.id, sim_->step_count());
+      sim.emplace(Simulation::restore(std::move(c.state)));
+      log_info("{}: resuming from the checkpoint at step {}", setup_.id, sim->step_count());
     } else if (exists(setup_.paths.origin)) {
       // A run from a saved state, with this run's engine parameters and tilt.
       chute_io::CheckpointContents c = chute_io::read_checkpoint(setup_.paths.origin);
       c.state.parameters = setup_.config.scene.engine;
       c.state.tilt_deg = setup_.config.scene.tilt_deg;
-      sim_.emplace(Simulation::restore(std::move(c.state)));
+      sim.emplace(Simulation::restore(std::move(c.state)));
       if (setup_.resume) log_info("{}: no checkpoint, starting again from its origin state", setup_.id);
     } else {
       if (setup_.resume) log_info("{}: no checkpoint, rebuilding the scene from its seed", setup_.id);
-      sim_.emplace(build_scene(setup_.config.scene, progress));
+      sim.emplace(build_scene(setup_.config.scene, progress));
     }
-    const ReplayPlan plan = plan_replay(logged.records, setup_.logged_while_queued,
-                                        from_checkpoint ? std::optional(sim_->step_count()) : std::nullopt);
+    engine_ = start_engine(std::move(*sim));
+    const ReplayPlan plan =
+        plan_replay(logged.records, setup_.logged_while_queued,
+                    from_checkpoint ? std::optional(engine_->step_count()) : std::nullopt);
     for (const ReplayedRecord& r : plan.in_state)
       control_apply(r.record.step(), command_of(r.record.command()), r.wait_resolved);
     for (const ReplayedRecord& r : plan.to_apply)
       pending_.emplace(r.record.step(), Pending{r.record, command_of(r.record.command()), r.wait_resolved});
-    measurements_.emplace(setup_.config, *sim_);
+    measurements_.emplace(setup_.config, *engine_);
     open_snapshots();
     shared_.phase = control_.paused() ? v1::RUN_PHASE_PAUSED : v1::RUN_PHASE_RUNNING;
     report_progress();
@@ -132,10 +146,23 @@ class RunLoop {
     if (control_.paused()) publish_status(v1::RunStatus::PAUSED);
   }
 
+  // The engine in this process, or, for a run on several MPI processes, a
+  // job of ranks started from the prepared state (the same bits).
+  std::unique_ptr<RunEngine> start_engine(Simulation sim) {
+    const std::int64_t processes = setup_.config.processes;
+    if (processes <= 1) return std::make_unique<LocalEngine>(std::move(sim));
+    auto job = std::make_unique<RankJob>(setup_.launcher, static_cast<int>(processes), sim.state(),
+                                         setup_.paths.ranks_start, setup_.paths.ranks_output);
+    log_info("{}: shared among {} MPI ranks as {} domains, {} thread(s) each (mpirun pid {}, output in {})",
+             setup_.id, job->ranks(), job->domains(), setup_.launcher.threads, job->launcher_pid(),
+             setup_.paths.ranks_output);
+    return job;
+  }
+
   void loop() {
     using namespace std::chrono_literals;
     for (;;) {
-      const std::int64_t step = sim_->step_count();
+      const std::int64_t step = engine_->step_count();
       std::vector<std::pair<std::string, v1::Reply>> checkpoint_replies;
       bool checkpoint = apply_due(step);
       checkpoint = take_commands(step, checkpoint_replies) || checkpoint;
@@ -175,8 +202,8 @@ class RunLoop {
         shared_.wake.wait_for(lock, 100ms, [&] { return !shared_.queue.empty() || shared_.shutdown.load(); });
         continue;
       }
-      sim_->set_tilt_deg(control_.tilt_for_step(step));
-      sim_->step();
+      engine_->set_tilt_deg(control_.tilt_for_step(step));
+      engine_->step();
       measure();
     }
   }
@@ -270,7 +297,7 @@ class RunLoop {
       }
       if (auto why = refusal(c.request, command, target, step,
                              "the run is at step " + std::to_string(step) +
-                                 " (t = " + format_number(sim_->time()) + " tau)")) {
+                                 " (t = " + format_number(engine_->time()) + " tau)")) {
         reply.set_ok(false);
         reply.mutable_error()->set_field(why->field);
         reply.mutable_error()->set_reason(why->reason);
@@ -357,9 +384,9 @@ class RunLoop {
   }
 
   void measure() {
-    const std::int64_t step = sim_->step_count();
+    const std::int64_t step = engine_->step_count();
     report_progress();
-    StepMeasures measured = measurements_->after_step(*sim_);
+    StepMeasures measured = measurements_->after_step(*engine_);
     if (measured.profile) {
       v1::StreamMessage m = header();
       m.mutable_profile()->Swap(&*measured.profile);  // a frame may be large: not copied
@@ -402,9 +429,11 @@ class RunLoop {
 
   void write_snapshot() {
     try {
-      snapshots_->write(*sim_);
+      engine_->write_snapshot(*snapshots_);
+    } catch (const RankJobLost&) {
+      throw;
     } catch (const std::exception& e) {
-      log_error("{}: snapshots end at step {}: {}", setup_.id, sim_->step_count(), e.what());
+      log_error("{}: snapshots end at step {}: {}", setup_.id, engine_->step_count(), e.what());
       snapshots_.reset();
     }
   }
@@ -413,7 +442,7 @@ class RunLoop {
     chute_io::CheckpointInfo info;
     info.scene_description = scenefile::to_json(setup_.scene);
     info.scene_seed = setup_.config.scene.seed;
-    chute_io::write_checkpoint(path.empty() ? setup_.paths.checkpoint : path, sim_->state(), info);
+    engine_->write_checkpoint(path.empty() ? setup_.paths.checkpoint : path, info);
   }
 
   // Writes the checkpoint (the run's, or `path`); on failure warns, keeps
@@ -423,9 +452,11 @@ class RunLoop {
   std::string try_checkpoint(const std::string& path, const std::string& what, bool retried = false) {
     try {
       write_checkpoint(path);
+    } catch (const RankJobLost&) {
+      throw;  // not the file's fault: the job is gone
     } catch (const std::exception& e) {
       const std::string why =
-          what + " at step " + std::to_string(sim_->step_count()) + " could not be written: " + e.what();
+          what + " at step " + std::to_string(engine_->step_count()) + " could not be written: " + e.what();
       warn(why + (path.empty() ? "; the previous checkpoint stays valid" : "") +
            (retried ? ", and the next interval tries again" : ""));
       return why;
@@ -484,11 +515,13 @@ class RunLoop {
     for (bool warned = false;;) {
       try {
         write_checkpoint(setup_.paths.final_state);
-        write_file_atomic(setup_.paths.finished, ended_marker(phase, sim_->step_count(), reason));
+        write_file_atomic(setup_.paths.finished, ended_marker(phase, engine_->step_count(), reason));
         break;
+      } catch (const RankJobLost&) {
+        throw;
       } catch (const std::exception& e) {
         if (!warned)
-          warn("it " + reason + " at step " + std::to_string(sim_->step_count()) +
+          warn("it " + reason + " at step " + std::to_string(engine_->step_count()) +
                " but its final state could not be written (" + e.what() +
                "); it is not marked ended, and tries again every 5 s");
         warned = true;
@@ -503,7 +536,7 @@ class RunLoop {
     clear_warning();
     shared_.phase = phase;
     publish_status(event);
-    log_info("{}: {} at step {}", setup_.id, reason, sim_->step_count());
+    log_info("{}: {} at step {}", setup_.id, reason, engine_->step_count());
     reject_queued("has ended: " + reason);
   }
 
@@ -549,8 +582,8 @@ class RunLoop {
     v1::StreamMessage m;
     auto* h = m.mutable_header();
     h->set_run_id(setup_.id);
-    h->set_step(sim_ ? sim_->step_count() : 0);
-    h->set_time(sim_ ? sim_->time() : 0.0);
+    h->set_step(engine_ ? engine_->step_count() : 0);
+    h->set_time(engine_ ? engine_->time() : 0.0);
     return m;
   }
 
@@ -573,8 +606,8 @@ class RunLoop {
   // change or a ramp); the simulation is given it step by step; this is
   // the one place its reported copy is written.
   void report_progress() {
-    shared_.step = sim_->step_count();
-    shared_.tilt = control_.tilt_for_step(sim_->step_count());
+    shared_.step = engine_->step_count();
+    shared_.tilt = control_.tilt_for_step(engine_->step_count());
   }
 
   void send_stream(v1::StreamMessage& m) { output_.stream(m); }
@@ -584,7 +617,7 @@ class RunLoop {
   RunShared& shared_;
   RunOutput& output_;
   RunControl control_;
-  std::optional<Simulation> sim_;
+  std::unique_ptr<RunEngine> engine_;
   std::optional<RunMeasurements> measurements_;
   std::optional<chute_io::SnapshotSeries> snapshots_;
   struct Pending {
@@ -644,8 +677,29 @@ v1::Reply log_command_while_queued(RunSetup& setup, RunShared& shared, const v1:
 }
 
 void run_loop(RunSetup& setup, RunShared& shared, RunOutput& output) {
-  RunLoop loop(setup, shared, output);
-  loop.run();
+  // A lost MPI job (run on) resumes as a restarted server would resume the
+  // run: from its checkpoint, with its event log read again. Three losses
+  // in a row from the same checkpoint end the run as failed.
+  std::int64_t lost_from = -2;
+  for (int losses = 0;;) {
+    if (!RunLoop(setup, shared, output).run() || shared.shutdown.load()) return;
+    setup.log.reset();  // its lock released before it is opened again
+    setup.log = std::make_unique<eventlog::EventLogWriter>(setup.paths.events);
+    setup.logged_while_queued.clear();
+    setup.now_floor = now_floor_of(setup.log->recovered().records);
+    setup.resume = true;
+    setup.checkpoint_step =
+        exists(setup.paths.checkpoint) ? chute_io::read_checkpoint_step(setup.paths.checkpoint) : -1;
+    losses = setup.checkpoint_step == lost_from ? losses + 1 : 1;
+    lost_from = setup.checkpoint_step;
+    if (losses >= 3) {
+      RunLoop(setup, shared, output)
+          .give_up("its MPI job was lost 3 times in a row from the checkpoint at step " +
+                   std::to_string(lost_from));
+      return;
+    }
+    log_info("{}: a new MPI job from the checkpoint at step {}", setup.id, setup.checkpoint_step);
+  }
 }
 
 }  // namespace chute::server

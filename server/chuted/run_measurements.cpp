@@ -28,9 +28,10 @@ std::size_t still_window_samples(const scenefile::RunConfig& config) {
 
 }  // namespace
 
-RunMeasurements::RunMeasurements(const scenefile::RunConfig& config, const Simulation& sim)
+RunMeasurements::RunMeasurements(const scenefile::RunConfig& config, RunEngine& engine)
     : trace_interval_(config.trace_interval),
-      profiler_(config.profile, sim),
+      profiler_(config.profile, config.profile.height > 0.0 ? 0.0 : engine.summary().height,
+                engine.box_area()),
       flow_window_(flow_window_samples(config), config.flow, FlowStateWindow::kTrendWindows,
                    still_window_samples(config)),
       flow_window_tau_(static_cast<double>(flow_window_.samples()) *
@@ -38,15 +39,15 @@ RunMeasurements::RunMeasurements(const scenefile::RunConfig& config, const Simul
       window_tilt_low_(kNone),
       window_tilt_high_(-kNone) {}
 
-StepMeasures RunMeasurements::after_step(const Simulation& sim) {
+StepMeasures RunMeasurements::after_step(RunEngine& engine) {
   StepMeasures out;
-  const std::int64_t step = sim.step_count();
-  // The tilt this step integrated with (the simulation's until the next step's is set).
-  const double tilt = sim.tilt_deg();
+  const std::int64_t step = engine.step_count();
+  // The tilt this step integrated with (the engine's until the next step's is set).
+  const double tilt = engine.tilt_deg();
   window_tilt_low_ = std::min(window_tilt_low_, tilt);
   window_tilt_high_ = std::max(window_tilt_high_, tilt);
   if (profiler_.due(step)) {
-    profiler_.sample(sim);
+    profiler_.sample(engine.pile_sample());
     if (profiler_.frame_ready()) {
       to_proto(profiler_.take_frame(), &out.profile.emplace());
       out.profile->set_min_tilt_deg(window_tilt_low_);
@@ -56,7 +57,7 @@ StepMeasures RunMeasurements::after_step(const Simulation& sim) {
     }
   }
   if (step % trace_interval_ == 0) {
-    const PileSummary summary = summarize(sim);
+    const PileSummary summary = engine.summary();
     to_proto(summary, &out.trace.emplace());
     out.trace->set_tilt_deg(tilt);
     if (const std::optional<FlowState> judged =

@@ -10,10 +10,10 @@
 
 #include "chute/depth_profile.hpp"
 #include "chute/flow_state.hpp"
-#include "chute/simulation.hpp"
 #include "chute/v1/run.pb.h"
 #include "chute/v1/stream.pb.h"
 #include "chute_scenefile/run_config.hpp"
+#include "chuted/run_engine.hpp"
 
 namespace chute::server {
 
@@ -33,11 +33,11 @@ struct StepMeasures {
 
 class RunMeasurements {
  public:
-  // For the run of `config` whose simulation is `sim` (at its first step).
-  RunMeasurements(const scenefile::RunConfig& config, const Simulation& sim);
+  // For the run of `config` whose engine is `engine` (at its first step).
+  RunMeasurements(const scenefile::RunConfig& config, RunEngine& engine);
 
-  // After `sim` has integrated a step.
-  StepMeasures after_step(const Simulation& sim);
+  // After `engine` has integrated a step.
+  StepMeasures after_step(RunEngine& engine);
 
  private:
   std::int64_t trace_interval_;

@@ -25,16 +25,23 @@ std::vector<v1::RunInfo> RunRegistry::infos(const std::string& id) const {
 }
 
 void RunRegistry::start_waiting() {
-  int active = 0;
+  // Slots: a run on K MPI processes takes K (admission refuses a run of
+  // more processes than there are slots). The queue keeps its order: a run
+  // that does not fit yet waits, and so do those behind it.
+  std::int64_t active = 0;
   for (const auto& [id, run] : runs_)
-    if (run->started() && !run->exited()) ++active;
-  while (!waiting_.empty() && active < max_runs_) {
+    if (run->started() && !run->exited()) active += run->processes();
+  while (!waiting_.empty()) {
     Run& run = *runs_.at(waiting_.front());
+    if (run.ended()) {  // stopped while queued
+      waiting_.pop_front();
+      continue;
+    }
+    if (active > 0 && active + run.processes() > max_runs_) break;
     waiting_.pop_front();
-    if (run.ended()) continue;  // stopped while queued
     run.set_queue_position(0);
     run.start();
-    ++active;
+    active += run.processes();
     log_info("{}: started", run.id());
   }
   std::int64_t position = 0;

@@ -35,4 +35,14 @@ ReplayPlan plan_replay(const std::vector<v1::EventRecord>& logged,
   return plan;
 }
 
+std::int64_t now_floor_of(const std::vector<v1::EventRecord>& records) {
+  std::int64_t floor = -1;
+  for (const v1::EventRecord& r : records) {
+    const v1::Request& c = r.command();
+    if (c.has_start_run() || c.has_at_step() || c.has_at_time()) continue;
+    floor = std::max(floor, r.step());
+  }
+  return floor;
+}
+
 }  // namespace chute::server

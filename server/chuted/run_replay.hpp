@@ -37,4 +37,8 @@ ReplayPlan plan_replay(const std::vector<v1::EventRecord>& logged,
                        const std::vector<v1::EventRecord>& logged_while_queued,
                        std::optional<std::int64_t> restored_step);
 
+// RunSetup::now_floor from a run's recovered log: the latest step of a
+// command sent for "now" (neither at_step nor at_time), StartRun aside.
+std::int64_t now_floor_of(const std::vector<v1::EventRecord>& records);
+
 }  // namespace chute::server

@@ -19,6 +19,7 @@
 #include "chute_scenefile/run_config.hpp"
 #include "chuted/admission.hpp"
 #include "chuted/logged_requests.hpp"
+#include "chuted/rank_job.hpp"
 #include "chuted/run_dir.hpp"
 
 namespace chute::server {
@@ -50,7 +51,8 @@ struct RunSetup {
   std::int64_t now_floor = -1;
   std::int64_t now(std::int64_t step) const { return std::max(step, now_floor); }
   int omp_threads = 1;
-  RunNeeds needs;  // estimated when admitted
+  RankLauncher launcher;  // for a run on MPI processes (config.processes > 1)
+  RunNeeds needs;         // estimated when admitted
 };
 
 struct QueuedCommand {

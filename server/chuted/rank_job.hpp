@@ -1,0 +1,99 @@
+#pragma once
+// A run shared among the ranks of an MPI job: chuted starts `mpirun -np K
+// chute-ranks ...` (apps/chute_ranks.cpp) from the run's state and drives it
+// over the rank link (chute_ranklink/rank_link.hpp), one request at a time,
+// from the run's thread. The same bits as the run in chuted's own process
+// (DomainSimulation's promise). The job's output goes to a file in the
+// run's folder. mpirun is its own process group and gets SIGTERM when the
+// run's thread (and so chuted) is gone; a job that ends on its own (a rank
+// killed) throws RankJobLost at the next request, and the run loop resumes
+// the run from its checkpoint and its event log on a new job.
+#include <sys/types.h>
+
+#include <chrono>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+#include <zmq.hpp>
+
+#include "chuted/run_engine.hpp"
+
+namespace chute::server {
+
+// How chuted starts a job: mpirun and its extra arguments (a hostfile,
+// --oversubscribe; under Slurm mpirun takes the allocation's hosts itself),
+// the chute-ranks program, and each rank's threads.
+struct RankLauncher {
+  std::string mpirun = "mpirun";
+  std::vector<std::string> mpirun_args;
+  std::string program;  // chute-ranks; empty: beside chuted's executable (rank_program_beside)
+  // The address chuted's end of the link binds to: loopback unless rank 0
+  // may run on another host.
+  std::string link_address = "127.0.0.1";
+  int threads = 1;
+  std::chrono::seconds start_timeout{120};
+};
+
+// chute-ranks where chuted's build or installation puts it: in chuted's
+// folder, or in ../apps of a build tree. Empty when neither holds it.
+std::string rank_program_beside(const std::string& chuted_executable);
+
+class RankJobLost : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+class RankJob final : public RunEngine {
+ public:
+  // Writes `start` to `state_file`, starts the job on `processes` ranks
+  // (output appended to `output_file`) and waits until every rank holds the
+  // state. Throws std::runtime_error (with the job's last output) when it
+  // cannot start.
+  RankJob(const RankLauncher& launcher, int processes, const SimulationState& start,
+          const std::string& state_file, const std::string& output_file);
+  ~RankJob() override;  // asks the job to end; kills it if it does not
+  RankJob(const RankJob&) = delete;
+  RankJob& operator=(const RankJob&) = delete;
+
+  std::int64_t step_count() const override { return step_; }
+  double time() const override { return static_cast<double>(step_) * time_step_; }
+  double tilt_deg() const override { return tilt_deg_; }
+  void set_tilt_deg(double tilt_deg) override { tilt_deg_ = tilt_deg; }
+  double box_area() const override { return box_area_; }
+  void step() override;
+  PileSummary summary() override;
+  PileSample pile_sample() override;
+  void write_checkpoint(const std::string& path, const chute_io::CheckpointInfo& info) override;
+  void write_snapshot(chute_io::SnapshotSeries& series) override;
+
+  pid_t launcher_pid() const { return pid_; }
+  int ranks() const { return ranks_; }
+  std::string domains() const { return domains_; }
+
+ private:
+  // Sends a request and returns the reply's payload; a reply with an error
+  // throws std::runtime_error with the job's message.
+  std::string request(const std::string& message);
+  // The next reply, or RankJobLost when the job ends first (or, before it
+  // is ready, `deadline` passes).
+  std::string receive(std::chrono::steady_clock::time_point deadline);
+  bool job_ended();
+  std::string last_output() const;
+  void stop_job();
+
+  zmq::context_t context_{1};
+  zmq::socket_t socket_;
+  std::string output_file_;
+  pid_t pid_ = -1;
+  int exit_status_ = 0;
+  bool ended_ = false;
+  int ranks_ = 0;
+  std::string domains_;
+  std::int64_t step_ = 0;
+  double time_step_ = 0.0;
+  double tilt_deg_ = 0.0;
+  double box_area_ = 0.0;
+};
+
+}  // namespace chute::server
