@@ -22,6 +22,7 @@
 #include <string>
 #include <zmq.hpp>
 
+#include "chute/depth_profile.hpp"
 #include "chute_io/checkpoint.hpp"
 #include "chute_mpi/domain_simulation.hpp"
 #include "chute_mpi/peer_failure.hpp"
@@ -121,6 +122,9 @@ int serve(const Options& o) {
     answer(link::Status::error, read.why);
     return 1;
   }
+  // What the run measures after each step, once chuted asks (measure_start).
+  std::int64_t profile_every = 0, trace_interval = 0;
+  std::optional<chute::DepthProfiler> profiler;  // rank 0's
   link::ReadyInfo ready{sim->step_count(), ranks, sim->grid().count_x(), sim->grid().count_y()};
   answer(link::Status::ok, link::Writer().put(ready).take());
   for (;;) {
@@ -142,13 +146,29 @@ int serve(const Options& o) {
           const auto s = r.get<link::StepRequest>();
           r.expect_end();
           sim->set_tilt_deg(s.tilt_deg);
-          for (std::int64_t k = 0; k < s.count; ++k) sim->step();
-          reply = link::Writer().put(sim->step_count()).take();
+          sim->step();
+          link::StepReply out;
+          out.step = sim->step_count();
+          if (profile_every > 0 && out.step % profile_every == 0) {
+            const chute::PileSample sample = sim->pile_sample(0);
+            if (rank == 0) {
+              profiler->sample(sample);
+              if (profiler->frame_ready()) out.frame = profiler->take_frame();
+            }
+          }
+          if (trace_interval > 0 && out.step % trace_interval == 0) out.summary = sim->summary();
+          reply = link::encode(out);
           break;
         }
-        case link::Op::summary:
-          reply = link::encode(sim->summary());
+        case link::Op::measure_start: {
+          const link::MeasureStart m = link::decode_measure_start(payload);
+          // The bins from the pile's height now, as chute::DepthProfiler(spec, sim) takes them.
+          const double height = m.profile.height > 0.0 ? 0.0 : sim->summary().height;
+          if (rank == 0) profiler.emplace(m.profile, height, sim->box().area());
+          profile_every = m.profile.every;
+          trace_interval = m.trace_interval;
           break;
+        }
         case link::Op::sample: {
           const chute::PileSample sample = sim->pile_sample(0);
           if (rank == 0) reply = link::encode(sample);

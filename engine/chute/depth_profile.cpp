@@ -71,25 +71,50 @@ void DepthProfiler::reset() {
   samples_ = 0;
 }
 
-void DepthProfiler::sample(const PileSample& pile) {
-  if (samples_ == 0) {
-    start_step_ = pile.step;
-    start_time_ = pile.time;
-  }
-  last_step_ = pile.step;
-  last_time_ = pile.time;
-  // Sums in id order: the same bits whatever the storage order.
-  add_particles(pile);
-  add_contacts(pile);
+void DepthProfiler::sample(const Simulation& sim) {
+  begin_sample(sim.step_count(), sim.time());
+  // Sums in id order: the same bits whatever the storage order. Read in
+  // place, as sample_pile would copy them (no copy: a run samples often).
+  const Particles& p = sim.particles();
+  const std::vector<std::size_t> index_by_id = p.index_by_id();
+  add_particles(p, index_by_id, sim.base_surface());
+  const NeighbourList& list = sim.neighbour_list();
+  const double origin = sim.base_surface() + z_low_;
+  list.for_each_pair_by_ids(index_by_id, [&](std::size_t k) {
+    if (!(list.result[k].overlap > 0.0)) return;  // apart: no force
+    const Vec3& r_i = p.position[list.first[k]];
+    add_contact(r_i, sim.box().separation(r_i, p.position[list.second[k]]), list.result[k].force_on_first,
+                origin);
+  });
   ++samples_;
 }
 
-void DepthProfiler::add_particles(const PileSample& pile) {
+void DepthProfiler::sample(const PileSample& pile) {
+  begin_sample(pile.step, pile.time);
   const Particles& p = pile.particles;
+  add_particles(p, pile.index_by_id, pile.base_surface);
+  const double origin = pile.base_surface + z_low_;
+  for (const TouchingPair& pair : pile.contacts) {
+    const Vec3& r_i = p.position[pair.first];
+    add_contact(r_i, pile.box.separation(r_i, p.position[pair.second]), pair.force_on_first, origin);
+  }
+  ++samples_;
+}
+
+void DepthProfiler::begin_sample(std::int64_t step, double time) {
+  if (samples_ == 0) {
+    start_step_ = step;
+    start_time_ = time;
+  }
+  last_step_ = step;
+  last_time_ = time;
+}
+
+void DepthProfiler::add_particles(const Particles& p, const std::vector<std::size_t>& index_by_id,
+                                  double base) {
   const double w = spec_.bin_width;
-  const double base = pile.base_surface;
   const auto last_bin = static_cast<double>(bins_ - 1);
-  for (std::size_t i : pile.index_by_id) {
+  for (std::size_t i : index_by_id) {
     if (p.is_fixed(i)) continue;
     const double z = p.position[i].z() - base - z_low_;  // from the bottom of bin 0
     const double radius = 0.5 * p.diameter[i];
@@ -121,32 +146,25 @@ void DepthProfiler::add_particles(const PileSample& pile) {
   }
 }
 
-void DepthProfiler::add_contacts(const PileSample& pile) {
-  const Particles& p = pile.particles;
+void DepthProfiler::add_contact(const Vec3& r_i, const Vec3& r_ij, const Vec3& f, double origin) {
   const double w = spec_.bin_width;
-  const double origin = pile.base_surface + z_low_;
   const double top = static_cast<double>(bins_) * w;
-  for (const TouchingPair& pair : pile.contacts) {
-    const Vec3& r_i = p.position[pair.first];
-    const Vec3 r_ij = pile.box.separation(r_i, p.position[pair.second]);
-    const Vec3& f = pair.force_on_first;
-    const double component[kStressComponents] = {f.x() * r_ij.x(), f.y() * r_ij.y(), f.z() * r_ij.z(),
-                                                 f.x() * r_ij.y(), f.x() * r_ij.z(), f.y() * r_ij.z()};
-    // The branch vector's z extent, from the bottom of bin 0.
-    const double z_i = r_i.z() - origin;
-    const double lo = std::min(z_i, z_i - r_ij.z()), hi = std::max(z_i, z_i - r_ij.z());
-    auto add = [&](std::size_t b, double share) {
-      for (int c = 0; c < kStressComponents; ++c) contact_[c][b] += share * component[c];
-    };
-    if (hi - lo <= 0.0) {  // a horizontal branch: all of it in one bin
-      if (lo >= 0.0 && lo < top) add(static_cast<std::size_t>(lo / w), 1.0);
-      continue;
-    }
-    const double from = std::max(lo, 0.0), to = std::min(hi, top);
-    for (double b = std::floor(from / w); b * w < to; b += 1.0) {
-      const double inside = std::min(to, (b + 1.0) * w) - std::max(from, b * w);
-      if (inside > 0.0) add(static_cast<std::size_t>(b), inside / (hi - lo));
-    }
+  const double component[kStressComponents] = {f.x() * r_ij.x(), f.y() * r_ij.y(), f.z() * r_ij.z(),
+                                               f.x() * r_ij.y(), f.x() * r_ij.z(), f.y() * r_ij.z()};
+  // The branch vector's z extent, from the bottom of bin 0.
+  const double z_i = r_i.z() - origin;
+  const double lo = std::min(z_i, z_i - r_ij.z()), hi = std::max(z_i, z_i - r_ij.z());
+  auto add = [&](std::size_t b, double share) {
+    for (int c = 0; c < kStressComponents; ++c) contact_[c][b] += share * component[c];
+  };
+  if (hi - lo <= 0.0) {  // a horizontal branch: all of it in one bin
+    if (lo >= 0.0 && lo < top) add(static_cast<std::size_t>(lo / w), 1.0);
+    return;
+  }
+  const double from = std::max(lo, 0.0), to = std::min(hi, top);
+  for (double b = std::floor(from / w); b * w < to; b += 1.0) {
+    const double inside = std::min(to, (b + 1.0) * w) - std::max(from, b * w);
+    if (inside > 0.0) add(static_cast<std::size_t>(b), inside / (hi - lo));
   }
 }
 

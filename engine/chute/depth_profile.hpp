@@ -70,8 +70,9 @@ class DepthProfiler {
   DepthProfiler(const ProfileSpec& spec, const Simulation& sim);
 
   bool due(std::int64_t step) const { return step % spec_.every == 0; }
+  // The same bits from either, for the same pile.
+  void sample(const Simulation& sim);
   void sample(const PileSample& pile);
-  void sample(const Simulation& sim) { sample(sample_pile(sim)); }
   bool frame_ready() const { return samples_ >= spec_.window / spec_.every; }
   ProfileFrame take_frame();
 
@@ -80,9 +81,13 @@ class DepthProfiler {
 
  private:
   void reset();
-  // Both sum in the order of the ids.
-  void add_particles(const PileSample& pile);
-  void add_contacts(const PileSample& pile);
+  void begin_sample(std::int64_t step, double time);
+  // The mobile particles, in the order of `index_by_id` (their ids).
+  void add_particles(const Particles& p, const std::vector<std::size_t>& index_by_id, double base);
+  // One touching pair's contact stress: r_i the first particle's position,
+  // r_ij = r_i - r_j, f the force on it; `origin` the bottom of bin 0.
+  // Called for the pairs in the order of their ids.
+  void add_contact(const Vec3& r_i, const Vec3& r_ij, const Vec3& f, double origin);
 
   ProfileSpec spec_;
   std::size_t bins_ = 0;

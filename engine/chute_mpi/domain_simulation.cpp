@@ -453,13 +453,26 @@ PileSummary DomainSimulation::summary() const {
   return s;
 }
 
-SimulationState DomainSimulation::state(int root) const {
+std::vector<ParticleRecord> DomainSimulation::gather_mobile(int root) const {
   std::vector<ParticleRecord> own;
   own.reserve(own_mobile_count());
   for (std::size_t i = local_.fixed_count; i < own_end_; ++i) own.push_back(record_of(local_, i, run_id(i)));
   std::vector<ParticleRecord> mobile = gather(comm_, own, root);
   std::sort(mobile.begin(), mobile.end(),
             [](const ParticleRecord& a, const ParticleRecord& b) { return a.id < b.id; });
+  return mobile;
+}
+
+Particles DomainSimulation::run_particles(const std::vector<ParticleRecord>& mobile) const {
+  Particles p;
+  p.reserve(base_.size() + mobile.size());
+  for (const ParticleRecord& b : base_) add_record(p, b, b.id);
+  for (const ParticleRecord& r : mobile) add_record(p, r, r.id);
+  return p;
+}
+
+SimulationState DomainSimulation::state(int root) const {
+  const std::vector<ParticleRecord> mobile = gather_mobile(root);
   const std::vector<std::size_t> index = local_.index_by_id();
   std::vector<HistoryRecord> mine;
   for (const ContactHistory& c : list_.contacts(local_)) {
@@ -473,9 +486,7 @@ SimulationState DomainSimulation::state(int root) const {
   if (root >= 0 && rank_ != root) return {};
   std::sort(histories.begin(), histories.end(), by_ids);
   SimulationState s;
-  s.particles.reserve(base_.size() + mobile.size());
-  for (const ParticleRecord& b : base_) add_record(s.particles, b, b.id);
-  for (const ParticleRecord& r : mobile) add_record(s.particles, r, r.id);
+  s.particles = run_particles(mobile);
   s.box = box_;
   s.parameters = parameters_;
   s.tilt_deg = tilt_deg_;
@@ -487,9 +498,10 @@ SimulationState DomainSimulation::state(int root) const {
 }
 
 PileSample DomainSimulation::pile_sample(int root) const {
-  // The particles as state() gathers them; each touching pair from the rank
-  // that owns its first particle, as energies() takes the pairs.
-  SimulationState gathered = state(root);
+  // The particles as state() gathers them (without the histories); each
+  // touching pair from the rank that owns its first particle, as energies()
+  // takes the pairs.
+  const std::vector<ParticleRecord> mobile = gather_mobile(root);
   std::vector<PairForceRecord> mine;
   for (std::size_t k = 0; k < list_.pair_count(); ++k) {
     if (!owns_[list_.first[k]] || !(list_.result[k].overlap > 0.0)) continue;
@@ -507,7 +519,7 @@ PileSample DomainSimulation::pile_sample(int root) const {
   s.time = time();
   s.base_surface = base_surface_;
   s.box = box_;
-  s.particles = std::move(gathered.particles);
+  s.particles = run_particles(mobile);
   s.index_by_id = s.particles.index_by_id();
   s.contacts.reserve(pairs.size());
   for (const PairForceRecord& r : pairs)

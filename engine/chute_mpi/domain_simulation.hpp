@@ -105,6 +105,10 @@ class DomainSimulation {
   // Migrants, ghosts and histories moved for a rebuild, then assemble.
   void redistribute();
   void update_ghosts();
+  // Every own mobile particle of every rank, by run id, on rank `root` (< 0: on every rank).
+  std::vector<ParticleRecord> gather_mobile(int root) const;
+  // The run's particles: the base, then `mobile` (by id), under their run ids.
+  Particles run_particles(const std::vector<ParticleRecord>& mobile) const;
   bool rebuild_due();
   void evaluate_contacts(double history_dt);
   // The sums over the run's mobile particles in id order of K terms that

@@ -1,5 +1,7 @@
 #include "chute_ranklink/rank_link.hpp"
 
+#include <array>
+
 namespace chute::ranklink {
 
 Writer& Writer::put_string(std::string_view text) {
@@ -106,13 +108,83 @@ PileSample decode_sample(std::string_view bytes) {
   return s;
 }
 
-std::string encode(const PileSummary& summary) { return Writer().put(summary).take(); }
+namespace {
 
-PileSummary decode_summary(std::string_view bytes) {
+// A frame's columns, in the one order both ends use.
+template <class Frame>
+auto columns(Frame& f) {
+  return std::array{&f.z,
+                    &f.particle_count,
+                    &f.volume_fraction,
+                    &f.velocity_x,
+                    &f.velocity_y,
+                    &f.velocity_z,
+                    &f.spin_x,
+                    &f.spin_y,
+                    &f.spin_z,
+                    &f.temperature_x,
+                    &f.temperature_y,
+                    &f.temperature_z,
+                    &f.temperature,
+                    &f.strain_rate,
+                    &f.stress_kinetic[kXX],
+                    &f.stress_kinetic[kYY],
+                    &f.stress_kinetic[kZZ],
+                    &f.stress_kinetic[kXY],
+                    &f.stress_kinetic[kXZ],
+                    &f.stress_kinetic[kYZ],
+                    &f.stress_contact[kXX],
+                    &f.stress_contact[kYY],
+                    &f.stress_contact[kZZ],
+                    &f.stress_contact[kXY],
+                    &f.stress_contact[kXZ],
+                    &f.stress_contact[kYZ]};
+}
+
+}  // namespace
+
+std::string encode(const StepReply& reply) {
+  Writer w;
+  w.put(reply.step).put(static_cast<std::uint8_t>(reply.summary ? 1 : 0));
+  if (reply.summary) w.put(*reply.summary);
+  w.put(static_cast<std::uint8_t>(reply.frame ? 1 : 0));
+  if (reply.frame) {
+    const ProfileFrame& f = *reply.frame;
+    w.put(f.start_step).put(f.end_step).put(f.start_time).put(f.end_time).put(f.samples);
+    for (const std::vector<double>* column : columns(f)) w.put_vector(*column);
+  }
+  return w.take();
+}
+
+StepReply decode_step_reply(std::string_view bytes) {
   Reader r(bytes);
-  const auto s = r.get<PileSummary>();
+  StepReply reply;
+  reply.step = r.get<std::int64_t>();
+  if (r.get<std::uint8_t>() != 0) reply.summary = r.get<PileSummary>();
+  if (r.get<std::uint8_t>() != 0) {
+    ProfileFrame& f = reply.frame.emplace();
+    f.start_step = r.get<std::int64_t>();
+    f.end_step = r.get<std::int64_t>();
+    f.start_time = r.get<double>();
+    f.end_time = r.get<double>();
+    f.samples = r.get<int>();
+    for (std::vector<double>* column : columns(f)) {
+      *column = r.get_vector<double>();
+      if (column->size() != f.z.size())
+        throw std::runtime_error("the link to the run's MPI job: a profile frame of inconsistent lengths");
+    }
+  }
   r.expect_end();
-  return s;
+  return reply;
+}
+
+std::string encode(const MeasureStart& start) { return Writer().put(start).take(); }
+
+MeasureStart decode_measure_start(std::string_view bytes) {
+  Reader r(bytes);
+  const auto start = r.get<MeasureStart>();
+  r.expect_end();
+  return start;
 }
 
 std::string encode(const CheckpointRequest& c) {

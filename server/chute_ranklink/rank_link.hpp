@@ -9,24 +9,26 @@
 // engine's values travel as they lie in memory, as between the ranks.
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
 #include <type_traits>
 #include <vector>
 
+#include "chute/depth_profile.hpp"
 #include "chute/pile_sample.hpp"
 #include "chute/pile_summary.hpp"
 
 namespace chute::ranklink {
 
 enum class Op : std::uint8_t {
-  ready = 1,       // the job to chuted, once, when every rank holds the state: ReadyInfo
-  step = 2,        // StepRequest -> the step reached (int64)
-  summary = 3,     // -> PileSummary
-  sample = 4,      // -> PileSample
-  checkpoint = 5,  // CheckpointRequest -> nothing (rank 0 writes the file)
-  quit = 6,        // -> nothing; then every rank ends
+  ready = 1,          // the job to chuted, once, when every rank holds the state: ReadyInfo
+  step = 2,           // StepRequest -> StepReply
+  sample = 4,         // -> PileSample
+  checkpoint = 5,     // CheckpointRequest -> nothing (rank 0 writes the file)
+  quit = 6,           // -> nothing; then every rank ends
+  measure_start = 7,  // MeasureStart -> nothing: the job measures after each step from now on
 };
 enum class Status : std::uint8_t { ok = 0, error = 1 };
 
@@ -93,9 +95,25 @@ struct ReadyInfo {
   std::int32_t domains_x = 0, domains_y = 0;
 };
 
+// One step, at this tilt.
 struct StepRequest {
-  double tilt_deg = 0.0;  // for every step of the request
-  std::int64_t count = 1;
+  double tilt_deg = 0.0;
+};
+
+// What the job measures after each step (chuted's RunMeasurements asks for
+// it once): a profile sample when profile.every divides the step (rank 0
+// holds the profiler, its bins from the pile's height now), a summary when
+// trace_interval does.
+struct MeasureStart {
+  ProfileSpec profile;
+  std::int64_t trace_interval = 100;
+};
+
+// After a step request: the step reached, and what its last step measured.
+struct StepReply {
+  std::int64_t step = 0;
+  std::optional<PileSummary> summary;
+  std::optional<ProfileFrame> frame;  // a profile window completed
 };
 
 struct CheckpointRequest {
@@ -106,8 +124,10 @@ struct CheckpointRequest {
 
 std::string encode(const PileSample& sample);
 PileSample decode_sample(std::string_view bytes);
-std::string encode(const PileSummary& summary);
-PileSummary decode_summary(std::string_view bytes);
+std::string encode(const StepReply& reply);
+StepReply decode_step_reply(std::string_view bytes);
+std::string encode(const MeasureStart& start);
+MeasureStart decode_measure_start(std::string_view bytes);
 std::string encode(const CheckpointRequest& request);
 CheckpointRequest decode_checkpoint(std::string_view bytes);
 

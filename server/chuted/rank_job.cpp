@@ -123,14 +123,16 @@ RankJob::~RankJob() {
 }
 
 void RankJob::step() {
-  const std::string reply =
-      request(link::message(link::Op::step, link::Writer().put(link::StepRequest{tilt_deg_, 1}).take()));
-  link::Reader r(reply);
-  step_ = r.get<std::int64_t>();
-  r.expect_end();
+  link::StepReply reply = link::decode_step_reply(
+      request(link::message(link::Op::step, link::Writer().put(link::StepRequest{tilt_deg_}).take())));
+  step_ = reply.step;
+  measured_ = {std::move(reply.frame), std::move(reply.summary)};
 }
 
-PileSummary RankJob::summary() { return link::decode_summary(request(link::message(link::Op::summary))); }
+void RankJob::start_measuring(const ProfileSpec& profile, std::int64_t trace_interval) {
+  (void)request(
+      link::message(link::Op::measure_start, link::encode(link::MeasureStart{profile, trace_interval})));
+}
 
 PileSample RankJob::pile_sample() { return link::decode_sample(request(link::message(link::Op::sample))); }
 

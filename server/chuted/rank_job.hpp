@@ -14,6 +14,7 @@
 #include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 #include <zmq.hpp>
 
@@ -62,10 +63,13 @@ class RankJob final : public RunEngine {
   void set_tilt_deg(double tilt_deg) override { tilt_deg_ = tilt_deg; }
   double box_area() const override { return box_area_; }
   void step() override;
-  PileSummary summary() override;
-  PileSample pile_sample() override;
+  void start_measuring(const ProfileSpec& profile, std::int64_t trace_interval) override;
+  EngineMeasures measured() override { return std::exchange(measured_, {}); }
   void write_checkpoint(const std::string& path, const chute_io::CheckpointInfo& info) override;
   void write_snapshot(chute_io::SnapshotSeries& series) override;
+
+  // The particles and touching pairs, gathered on rank 0 and sent over.
+  PileSample pile_sample();
 
   pid_t launcher_pid() const { return pid_; }
   int ranks() const { return ranks_; }
@@ -94,6 +98,7 @@ class RankJob final : public RunEngine {
   double time_step_ = 0.0;
   double tilt_deg_ = 0.0;
   double box_area_ = 0.0;
+  EngineMeasures measured_;  // what the last step's reply carried
 };
 
 }  // namespace chute::server

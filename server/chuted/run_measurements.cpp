@@ -29,35 +29,31 @@ std::size_t still_window_samples(const scenefile::RunConfig& config) {
 }  // namespace
 
 RunMeasurements::RunMeasurements(const scenefile::RunConfig& config, RunEngine& engine)
-    : trace_interval_(config.trace_interval),
-      profiler_(config.profile, config.profile.height > 0.0 ? 0.0 : engine.summary().height,
-                engine.box_area()),
-      flow_window_(flow_window_samples(config), config.flow, FlowStateWindow::kTrendWindows,
+    : flow_window_(flow_window_samples(config), config.flow, FlowStateWindow::kTrendWindows,
                    still_window_samples(config)),
       flow_window_tau_(static_cast<double>(flow_window_.samples()) *
                        static_cast<double>(config.trace_interval) * config.scene.engine.time_step),
       window_tilt_low_(kNone),
-      window_tilt_high_(-kNone) {}
+      window_tilt_high_(-kNone) {
+  engine.start_measuring(config.profile, config.trace_interval);
+}
 
 StepMeasures RunMeasurements::after_step(RunEngine& engine) {
   StepMeasures out;
-  const std::int64_t step = engine.step_count();
   // The tilt this step integrated with (the engine's until the next step's is set).
   const double tilt = engine.tilt_deg();
   window_tilt_low_ = std::min(window_tilt_low_, tilt);
   window_tilt_high_ = std::max(window_tilt_high_, tilt);
-  if (profiler_.due(step)) {
-    profiler_.sample(engine.pile_sample());
-    if (profiler_.frame_ready()) {
-      to_proto(profiler_.take_frame(), &out.profile.emplace());
-      out.profile->set_min_tilt_deg(window_tilt_low_);
-      out.profile->set_max_tilt_deg(window_tilt_high_);
-      window_tilt_low_ = kNone;
-      window_tilt_high_ = -kNone;
-    }
+  EngineMeasures measured = engine.measured();
+  if (measured.frame) {
+    to_proto(*measured.frame, &out.profile.emplace());
+    out.profile->set_min_tilt_deg(window_tilt_low_);
+    out.profile->set_max_tilt_deg(window_tilt_high_);
+    window_tilt_low_ = kNone;
+    window_tilt_high_ = -kNone;
   }
-  if (step % trace_interval_ == 0) {
-    const PileSummary summary = engine.summary();
+  if (measured.summary) {
+    const PileSummary& summary = *measured.summary;
     to_proto(summary, &out.trace.emplace());
     out.trace->set_tilt_deg(tilt);
     if (const std::optional<FlowState> judged =

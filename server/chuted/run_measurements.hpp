@@ -40,8 +40,6 @@ class RunMeasurements {
   StepMeasures after_step(RunEngine& engine);
 
  private:
-  std::int64_t trace_interval_;
-  DepthProfiler profiler_;
   FlowStateWindow flow_window_;
   double flow_window_tau_;  // the short window's length
   // The tilts the steps of the profile frame being gathered integrated with.
