@@ -68,7 +68,11 @@ int record_run(const Session& session, const RecordOptions& options) {
   std::ostream& err = *session.err;
   for (;;) {
     if (interrupted().load() || (options.stop && options.stop->load())) break;
-    std::optional<Received> received = stream.next(std::chrono::milliseconds(200));
+    // A second's wait: a campaign keeps a recorder per point, most of them
+    // waiting for a queued run, and each wake-up costs a system call or two
+    // (at 200 ms, 40 idle recorders took a third of a core on a 2-core
+    // machine that ran the campaign's two runs).
+    std::optional<Received> received = stream.next(std::chrono::milliseconds(1000));
     if (!received) {
       const auto now = std::chrono::steady_clock::now();
       if (already_ended && now - quiet_since > std::chrono::seconds(1)) break;

@@ -3,8 +3,10 @@
 # joined by a veth pair on a private /30 (as the CURVE test does), Open MPI
 # over TCP between them (btl tcp, its daemon launched in the namespace by
 # netns_agent.sh where ssh would be). chute-run on 2 + 2 ranks gives the
-# one-process summary and final data file byte for byte; a rank killed -9
-# on the second host ends the job (mpirun exits non-zero, no hang).
+# one-process summary and final data file byte for byte, and a chuted run
+# on 2 + 2 ranks (Scene.processes) the final state of the run in chuted's
+# process; a rank killed -9 on the second host ends the job (mpirun exits
+# non-zero, no hang).
 # Needs root and iproute2; skipped (exit 77) where a namespace cannot be made.
 # Arguments: build dir, mpiexec.
 set -euo pipefail
@@ -52,6 +54,30 @@ summary() { python3 "$here/summary_without_speed.py" "$1"; }
   fail "the summary over two hosts differs: $(cat "$tmp/one.json" "$tmp/shared.json")"
 cmp "$tmp/one.data" "$tmp/shared.data" || fail "the data file over two hosts differs"
 echo "ok: 2 + 2 ranks over two hosts: the one-process summary and data file"
+
+# A chuted run on 4 ranks over the two hosts (Scene.processes, its mpirun
+# given the hosts: mpi's arguments but the launcher and -np 4, which chuted
+# adds): the final state of the same run in chuted's process.
+ctl=("$build/client/chutectl" --commands "ipc://$tmp/commands" --stream "ipc://$tmp/stream")
+"$build/server/chuted" --commands "ipc://$tmp/commands" --stream "ipc://$tmp/stream" --run-dir "$tmp/runs" \
+  --max-runs 4 --mpirun "$mpiexec" --mpirun-args "${mpi[*]:1:3} ${mpi[*]:6}" > "$tmp/chuted.log" 2>&1 &
+server=$!
+for p in 1 4; do
+  echo "{\"pile_count\": 1500, \"tilt_deg\": 26, \"accuracy\": \"fast\", \"seed\": 3, \"processes\": $p}" > "$tmp/p$p.json"
+done
+for _ in $(seq 100); do "${ctl[@]}" --timeout 1 list > /dev/null 2>&1 && break; sleep 0.1; done
+alone=$("${ctl[@]}" start --scene "$tmp/p1.json" --time 3)
+shared=$("${ctl[@]}" start --scene "$tmp/p4.json" --time 3)
+for id in "$alone" "$shared"; do
+  for _ in $(seq 1200); do [[ -f "$tmp/runs/$id/finished" ]] && break; sleep 0.1; done
+  grep -q "^finished" "$tmp/runs/$id/finished" 2> /dev/null ||
+    { kill "$server"; fail "chuted's $id did not finish: $(cat "$tmp/runs/$id/finished" 2> /dev/null) $(tail -5 "$tmp/chuted.log")"; }
+done
+kill "$server"
+grep -q "$shared: shared among 4 MPI ranks" "$tmp/chuted.log" || fail "chuted's run did not go on 4 ranks"
+/usr/bin/python3 "$here/same_state.py" "$tmp/runs/$alone/final.h5" "$tmp/runs/$shared/final.h5" ||
+  fail "chuted's run on 4 ranks over two hosts ended in another state"
+echo "ok: a chuted run on 2 + 2 ranks over two hosts: the state of the run in chuted's process"
 
 # A rank killed on the second host: the job ends, non-zero, within a minute.
 "${mpi[@]}" "$run" -n 1500 --time 200 --accuracy fast -q > /dev/null 2> "$tmp/killed.err" &
