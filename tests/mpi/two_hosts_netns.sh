@@ -57,19 +57,21 @@ echo "ok: 2 + 2 ranks over two hosts: the one-process summary and data file"
 
 # A chuted run on 4 ranks over the two hosts (Scene.processes, its mpirun
 # given the hosts: mpi's arguments but the launcher and -np 4, which chuted
-# adds): the final state of the same run in chuted's process.
+# adds; idle ranks yield, for four of them and chuted share two cores):
+# the final state of the same run in chuted's process. Each step is a round
+# trip to chuted, so the run is short.
 ctl=("$build/client/chutectl" --commands "ipc://$tmp/commands" --stream "ipc://$tmp/stream")
 "$build/server/chuted" --commands "ipc://$tmp/commands" --stream "ipc://$tmp/stream" --run-dir "$tmp/runs" \
-  --max-runs 4 --mpirun "$mpiexec" --mpirun-args "${mpi[*]:1:3} ${mpi[*]:6}" > "$tmp/chuted.log" 2>&1 &
+  --max-runs 4 --mpirun "$mpiexec" --mpirun-args "${mpi[*]:1:3} ${mpi[*]:6} --mca mpi_yield_when_idle 1" > "$tmp/chuted.log" 2>&1 &
 server=$!
 for p in 1 4; do
   echo "{\"pile_count\": 1500, \"tilt_deg\": 26, \"accuracy\": \"fast\", \"seed\": 3, \"processes\": $p}" > "$tmp/p$p.json"
 done
 for _ in $(seq 100); do "${ctl[@]}" --timeout 1 list > /dev/null 2>&1 && break; sleep 0.1; done
-alone=$("${ctl[@]}" start --scene "$tmp/p1.json" --time 3)
-shared=$("${ctl[@]}" start --scene "$tmp/p4.json" --time 3)
+alone=$("${ctl[@]}" start --scene "$tmp/p1.json" --time 0.5)
+shared=$("${ctl[@]}" start --scene "$tmp/p4.json" --time 0.5)
 for id in "$alone" "$shared"; do
-  for _ in $(seq 1200); do [[ -f "$tmp/runs/$id/finished" ]] && break; sleep 0.1; done
+  for _ in $(seq 3000); do [[ -f "$tmp/runs/$id/finished" ]] && break; sleep 0.1; done
   grep -q "^finished" "$tmp/runs/$id/finished" 2> /dev/null ||
     { kill "$server"; fail "chuted's $id did not finish: $(cat "$tmp/runs/$id/finished" 2> /dev/null) $(tail -5 "$tmp/chuted.log")"; }
 done
