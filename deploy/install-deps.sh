@@ -14,6 +14,9 @@ packages=(
   libtomlplusplus-dev
   # one run shared among processes and hosts (engine/chute_mpi): Open MPI
   libopenmpi-dev openmpi-bin
+  # a one-node Slurm cluster, made by the test of runs under an allocation
+  # (tests/mpi/slurm_single_node.sh)
+  slurmd slurmctld slurm-client munge
   # analysis, figures and tests of the Python side (Debian's own builds)
   python3 python3-numpy python3-scipy python3-matplotlib python3-h5py
   # the Python client (chute.client): ZeroMQ and the compiled schema; an

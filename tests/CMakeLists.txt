@@ -148,6 +148,12 @@ if(CHUTE_MPI)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/chuted_ranks.sh ${CMAKE_BINARY_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(Mpi.ChutedRunsOnRanks PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2
     ENVIRONMENT "${chute_mpi_env}")
+  # Under a Slurm allocation (a one-node cluster made by the test): srun,
+  # salloc mpirun, and chuted's run on ranks inside an allocation.
+  add_test(NAME Mpi.UnderASlurmAllocation
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/slurm_single_node.sh ${CMAKE_BINARY_DIR} ${MPIEXEC_EXECUTABLE})
+  set_tests_properties(Mpi.UnderASlurmAllocation PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2 SKIP_RETURN_CODE 77
+    ENVIRONMENT "${chute_mpi_env}")
   add_test(NAME Mpi.TwoHostsOverTcp
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi/two_hosts_netns.sh ${CMAKE_BINARY_DIR} ${MPIEXEC_EXECUTABLE})
   set_tests_properties(Mpi.TwoHostsOverTcp PROPERTIES LABELS unit TIMEOUT 900 PROCESSORS 2 SKIP_RETURN_CODE 77
