@@ -17,7 +17,7 @@
 #include "chuted/links.hpp"
 #include "chuted/log.hpp"
 #include "chuted/options.hpp"
-#include "chuted/rank_job.hpp"
+#include "chuted/rank_launcher.hpp"
 #include "chuted/run_maker.hpp"
 #include "chuted/run_registry.hpp"
 

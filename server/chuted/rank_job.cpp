@@ -9,12 +9,18 @@
 #include <filesystem>
 #include <fstream>
 #include <thread>
+#include <zmq.hpp>
 
 #include "chute_ranklink/rank_link.hpp"
 
 namespace chute::server {
 
 namespace link = chute::ranklink;
+
+struct RankJob::Link {
+  zmq::context_t context{1};
+  zmq::socket_t socket;
+};
 
 namespace {
 
@@ -54,10 +60,11 @@ RankJob::RankJob(const RankLauncher& launcher, int processes, const SimulationSt
     throw std::runtime_error(
         "a run on MPI processes needs chute-ranks: none beside chuted (give --ranks-program)");
   chute_io::write_checkpoint(state_file, start, {"the state a run's MPI job starts from", 0, 0});
-  socket_ = zmq::socket_t(context_, zmq::socket_type::pair);
-  socket_.set(zmq::sockopt::linger, 0);
-  socket_.bind("tcp://" + launcher.link_address + ":*");
-  const std::string endpoint = socket_.get(zmq::sockopt::last_endpoint);
+  link_ = std::make_unique<Link>();
+  link_->socket = zmq::socket_t(link_->context, zmq::socket_type::pair);
+  link_->socket.set(zmq::sockopt::linger, 0);
+  link_->socket.bind("tcp://" + launcher.link_address + ":*");
+  const std::string endpoint = link_->socket.get(zmq::sockopt::last_endpoint);
 
   std::vector<std::string> args{launcher.mpirun};
   args.insert(args.end(), launcher.mpirun_args.begin(), launcher.mpirun_args.end());
@@ -112,7 +119,7 @@ RankJob::RankJob(const RankLauncher& launcher, int processes, const SimulationSt
 RankJob::~RankJob() {
   if (!ended_) {
     try {
-      socket_.send(zmq::buffer(link::message(link::Op::quit)), zmq::send_flags::dontwait);
+      link_->socket.send(zmq::buffer(link::message(link::Op::quit)), zmq::send_flags::dontwait);
       (void)receive(std::chrono::steady_clock::now() + std::chrono::seconds(10));
       for (int k = 0; k < 100 && !job_ended(); ++k)
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
@@ -149,7 +156,7 @@ void RankJob::write_snapshot(chute_io::SnapshotSeries& series) {
 
 std::string RankJob::request(const std::string& message) {
   if (ended_) throw RankJobLost("the run's MPI job has ended (" + describe_exit(exit_status_) + ")");
-  socket_.send(zmq::buffer(message), zmq::send_flags::none);
+  link_->socket.send(zmq::buffer(message), zmq::send_flags::none);
   const std::string reply = receive(std::chrono::steady_clock::time_point::max());
   if (reply.empty()) throw std::runtime_error("the run's MPI job gave an empty answer");
   if (static_cast<link::Status>(reply[0]) != link::Status::ok) throw std::runtime_error(reply.substr(1));
@@ -158,11 +165,11 @@ std::string RankJob::request(const std::string& message) {
 
 std::string RankJob::receive(std::chrono::steady_clock::time_point deadline) {
   for (;;) {
-    zmq::pollitem_t item{socket_.handle(), 0, ZMQ_POLLIN, 0};
+    zmq::pollitem_t item{link_->socket.handle(), 0, ZMQ_POLLIN, 0};
     zmq::poll(&item, 1, std::chrono::milliseconds(200));
     if ((item.revents & ZMQ_POLLIN) != 0) {
       zmq::message_t m;
-      if (socket_.recv(m)) return m.to_string();
+      if (link_->socket.recv(m)) return m.to_string();
     }
     if (job_ended())
       throw RankJobLost("the run's MPI job ended (" + describe_exit(exit_status_) + ")" + last_output());

@@ -12,33 +12,16 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <utility>
 #include <vector>
-#include <zmq.hpp>
 
+#include "chuted/rank_launcher.hpp"
 #include "chuted/run_engine.hpp"
 
 namespace chute::server {
-
-// How chuted starts a job: mpirun and its extra arguments (a hostfile,
-// --oversubscribe; under Slurm mpirun takes the allocation's hosts itself),
-// the chute-ranks program, and each rank's threads.
-struct RankLauncher {
-  std::string mpirun = "mpirun";
-  std::vector<std::string> mpirun_args;
-  std::string program;  // chute-ranks; empty: beside chuted's executable (rank_program_beside)
-  // The address chuted's end of the link binds to: loopback unless rank 0
-  // may run on another host.
-  std::string link_address = "127.0.0.1";
-  int threads = 1;
-  std::chrono::seconds start_timeout{120};
-};
-
-// chute-ranks where chuted's build or installation puts it: in chuted's
-// folder, or in ../apps of a build tree. Empty when neither holds it.
-std::string rank_program_beside(const std::string& chuted_executable);
 
 class RankJobLost : public std::runtime_error {
  public:
@@ -86,8 +69,8 @@ class RankJob final : public RunEngine {
   std::string last_output() const;
   void stop_job();
 
-  zmq::context_t context_{1};
-  zmq::socket_t socket_;
+  struct Link;  // chuted's end of the rank link (ZeroMQ), kept out of this header
+  std::unique_ptr<Link> link_;
   std::string output_file_;
   pid_t pid_ = -1;
   int exit_status_ = 0;

@@ -19,7 +19,7 @@
 #include "chute_scenefile/run_config.hpp"
 #include "chuted/admission.hpp"
 #include "chuted/logged_requests.hpp"
-#include "chuted/rank_job.hpp"
+#include "chuted/rank_launcher.hpp"
 #include "chuted/run_dir.hpp"
 
 namespace chute::server {
