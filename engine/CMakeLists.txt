@@ -43,14 +43,18 @@ if(CHUTE_VECTOR_GATHERS AND CHUTE_HAS_TUNE_CTRL_GATHER)
   set_source_files_properties(chute/contact_forces.cpp PROPERTIES COMPILE_OPTIONS -mtune-ctrl=use_gather)
 endif()
 
+# How a box is shared among MPI ranks: plain C++, also for chuted's admission.
+add_library(chute_domain_grid chute_mpi/domain_grid.cpp)
+target_include_directories(chute_domain_grid PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(chute_domain_grid PUBLIC chute_engine PRIVATE chute_warnings)
+
 # A run shared among MPI ranks by domains, with the one-process bits
 # (chute_mpi/domain_simulation.hpp). The C API only.
 if(CHUTE_MPI)
   add_library(chute_engine_mpi
-    chute_mpi/domain_grid.cpp
     chute_mpi/domain_simulation.cpp
   )
   target_include_directories(chute_engine_mpi PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(chute_engine_mpi PUBLIC OMPI_SKIP_MPICXX MPICH_SKIP_MPICXX)
-  target_link_libraries(chute_engine_mpi PUBLIC chute_engine MPI::MPI_C PRIVATE chute_warnings)
+  target_link_libraries(chute_engine_mpi PUBLIC chute_engine chute_domain_grid MPI::MPI_C PRIVATE chute_warnings)
 endif()

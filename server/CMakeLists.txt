@@ -35,7 +35,7 @@ add_library(chute_server STATIC
   chuted/transport.cpp
 )
 target_include_directories(chute_server PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(chute_server PUBLIC chute_engine chute_rank_link chute_io chute_scenefile chute_eventlog chute_proto cppzmq
+target_link_libraries(chute_server PUBLIC chute_engine chute_domain_grid chute_rank_link chute_io chute_scenefile chute_eventlog chute_proto cppzmq
   fmt::fmt PRIVATE chute_warnings CLI11::CLI11)
 
 add_executable(chuted main.cpp)

@@ -810,6 +810,27 @@ TEST(ServerAdmission, ARunIsAdmittedByWhatItIsEstimatedToNeed) {
   std::filesystem::remove_all(dir);
 }
 
+// A run on K MPI processes counts each rank's share (its domain widened by
+// the halo where it is cut, checked against real ranks in Mpi.SameBitsOn*)
+// beside chuted's own copy of the state: more than the run in chuted's
+// process, each rank less than the whole, and the breakdown says so.
+TEST(ServerAdmission, ARunOnRanksCountsEachRanksShare) {
+  chute::scenefile::RunConfig config = chute::scenefile::to_run_config(tiny_scene());
+  config.scene.length_x = 40.0;
+  config.scene.pile_count = 8000;
+  const chute::server::RunNeeds alone = chute::server::estimate_needs(config);
+  config.processes = 4;
+  const chute::server::RunNeeds ranks = chute::server::estimate_needs(config);
+  EXPECT_EQ(alone.rank_simulation_bytes, 0);
+  EXPECT_GT(ranks.rank_simulation_bytes, alone.simulation_bytes / 4);  // its ghosts beside its quarter
+  EXPECT_LT(ranks.rank_simulation_bytes, alone.simulation_bytes / 2);
+  EXPECT_EQ(ranks.memory_bytes(), alone.memory_bytes() + 4 * ranks.rank_simulation_bytes);
+  EXPECT_NE(ranks.breakdown().find("4 MPI ranks of " +
+                                   chute::server::format_bytes(ranks.rank_simulation_bytes) + " each"),
+            std::string::npos)
+      << ranks.breakdown();
+}
+
 TEST(ServerAdmission, SizesAreWrittenInPowersOfAThousand) {
   EXPECT_EQ(chute::server::format_bytes(999), "999 B");
   EXPECT_EQ(chute::server::format_bytes(30'000'000), "30 MB");

@@ -76,4 +76,12 @@ void DomainGrid::ranks_near(const Vec3& r, double halo, std::vector<int>& out) c
   }
 }
 
+PeriodicBox DomainGrid::held_region(double halo) const {
+  // Along an axis cut into n domains: 1 / n of its length, and the halo on either side.
+  const auto along = [halo](int n, double length) {
+    return n > 1 ? std::min(length, length / n + 2.0 * halo) : length;
+  };
+  return PeriodicBox{along(count_x_, box_.length_x), along(count_y_, box_.length_y)};
+}
+
 }  // namespace chute::mpi

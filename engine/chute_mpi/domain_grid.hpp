@@ -28,6 +28,12 @@ class DomainGrid {
   int count_x() const { return count_x_; }
   int count_y() const { return count_y_; }
   int ranks() const { return count_x_ * count_y_; }
+  // The region whose particles one rank holds, its own and its ghosts: its
+  // domain widened by `halo` on each side that is cut (at most the whole
+  // box along an axis). For a pile of even density it holds that fraction
+  // of the box's particles (admission's per-rank memory,
+  // server/chuted/admission.cpp).
+  PeriodicBox held_region(double halo) const;
 
   // The rank whose domain holds r (x and y wrapped into [0, L)).
   int owner(const Vec3& r) const;

@@ -4,7 +4,11 @@
 #include <sys/statvfs.h>
 #include <unistd.h>
 
+#include <algorithm>
+#include <cmath>
+
 #include "chute/memory_estimate.hpp"
+#include "chute_mpi/domain_grid.hpp"
 
 namespace chute::server {
 
@@ -21,20 +25,40 @@ RunNeeds estimate_needs(const scenefile::RunConfig& config, std::int64_t base_pa
   n.profile_bytes = p.profiler_bytes;
   n.stream_bytes = kFrameCopies * p.frame_bytes;
   n.checkpoint_bytes = m.checkpoint_bytes;
+  n.processes = config.processes;
+  if (config.processes > 1) {
+    // One rank's share: the domain of the grid its job will use (for_ranks),
+    // widened by the halo where it is cut, as a pile of that area.
+    const SceneSpec& scene = config.scene;
+    const PeriodicBox box{scene.length_x, scene.length_y};
+    const auto grid = mpi::DomainGrid::for_ranks(box, static_cast<int>(config.processes));
+    // The list's cutoff: the largest diameter (mobile or base) and the skin.
+    const double halo = std::max(1.0 + scene.polydispersity, scene.base_diameter) + scene.engine.skin;
+    const PeriodicBox held = grid.held_region(halo);
+    SceneSpec share = scene;
+    share.length_x = held.length_x;
+    share.length_y = held.length_y;
+    share.pile_count = static_cast<std::int64_t>(
+        std::ceil(held.area() / box.area() * static_cast<double>(scene.pile_count)));
+    n.rank_simulation_bytes = estimate_memory(share).simulation_bytes;
+  }
   return n;
 }
 
 std::string RunNeeds::dominant_field() const {
-  return profile_bytes + stream_bytes > simulation_bytes + kCheckpointCopies * checkpoint_bytes
+  return profile_bytes + stream_bytes > memory_bytes() - profile_bytes - stream_bytes
              ? "start_run.scene.profile.bin_width"
              : "start_run.scene.pile_count";
 }
 
 std::string RunNeeds::breakdown() const {
-  return fmt::format("{}: particles and pairs {}, profile {}, stream {}, checkpoint copies {}",
-                     format_bytes(memory_bytes()), format_bytes(simulation_bytes),
-                     format_bytes(profile_bytes), format_bytes(stream_bytes),
-                     format_bytes(kCheckpointCopies * checkpoint_bytes));
+  return fmt::format(
+      "{}: particles and pairs {}{}, profile {}, stream {}, checkpoint copies {}",
+      format_bytes(memory_bytes()), format_bytes(simulation_bytes),
+      processes > 1 ? fmt::format(", {} MPI ranks of {} each", processes, format_bytes(rank_simulation_bytes))
+                    : std::string(),
+      format_bytes(profile_bytes), format_bytes(stream_bytes),
+      format_bytes(kCheckpointCopies * checkpoint_bytes));
 }
 
 std::optional<std::string> disk_refusal(const RunNeeds& needs, const std::string& run_dir) {

@@ -15,12 +15,19 @@ struct RunNeeds {
   std::int64_t profile_bytes = 0;     // the profiler's sums and the frame it hands out
   std::int64_t stream_bytes = 0;      // a frame's copies on its way out (see admission.cpp)
   std::int64_t checkpoint_bytes = 0;  // one checkpoint file
+  // A run on MPI processes (Scene.processes > 1): each rank's particles
+  // and pairs, its domain's and its ghosts' (all on this host unless
+  // --mpirun-args sends them elsewhere); chuted holds the whole state while
+  // it prepares the run and a copy of it in each profile sample.
+  std::int64_t processes = 1;
+  std::int64_t rank_simulation_bytes = 0;
   // While a checkpoint is written its state is copied, made into a file in
   // memory, and that file's bytes copied out to be written (chute_io's
   // write_checkpoint): three checkpoints' worth at the peak.
   static constexpr std::int64_t kCheckpointCopies = 3;
   std::int64_t memory_bytes() const {
-    return simulation_bytes + profile_bytes + stream_bytes + kCheckpointCopies * checkpoint_bytes;
+    return simulation_bytes + (processes > 1 ? processes * rank_simulation_bytes : 0) + profile_bytes +
+           stream_bytes + kCheckpointCopies * checkpoint_bytes;
   }
   // The Scene field that most of the memory comes from: start_run.scene.pile_count
   // or start_run.scene.profile.bin_width.

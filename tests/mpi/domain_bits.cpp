@@ -11,6 +11,7 @@
 #include <mpi.h>
 #include <omp.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -172,6 +173,21 @@ int main(int argc, char** argv) {
                 grid.count_x(), grid.count_y(), omp_get_max_threads(), alone.particles().mobile_count(),
                 alone.tilt_deg(), alone.parameters().time_step);
   if (!compare(world, shared, alone, "from the state")) return fail(world, "the start differs");
+  {
+    // What admission counts for a rank (DomainGrid::held_region, its own and
+    // its ghosts) against what each rank holds, within 5 % for the pile's
+    // unevenness: it fails if a rank held ghosts beyond the halo.
+    double largest = 0.0;
+    for (double d : alone.particles().diameter) largest = std::max(largest, d);
+    const chute::PeriodicBox held = grid.held_region(largest + alone.parameters().skin);
+    const double expected = held.area() / alone.box().area() * static_cast<double>(alone.particles().size());
+    long most = static_cast<long>(shared.local_particles().size());
+    MPI_Allreduce(MPI_IN_PLACE, &most, 1, MPI_LONG, MPI_MAX, world);
+    if (rank == 0)
+      std::printf("particles held by one rank: at most %ld, admission's estimate %.0f\n", most, expected);
+    if (static_cast<double>(most) > 1.05 * expected)
+      return fail(world, "a rank holds more than admission counts");
+  }
   alone.run(800);
   shared.run(800);
   if (!compare(world, shared, alone, "flowing at 28 deg")) return fail(world, "the flow differs");
