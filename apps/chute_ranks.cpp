@@ -15,7 +15,11 @@
 #include <omp.h>
 #endif
 
+#include <signal.h>
+
 #include <CLI/CLI.hpp>
+#include <cerrno>
+#include <chrono>
 #include <climits>
 #include <cstdio>
 #include <optional>
@@ -37,7 +41,14 @@ namespace link = chute::ranklink;
 struct Options {
   std::string link, state, domains;
   int threads = 1;
+  int watch_pid = 0;  // chuted's, on rank 0's host
 };
+
+// Whether a message waits on `socket`, within `wait`.
+bool request_ready(zmq::socket_t& socket, std::chrono::milliseconds wait) {
+  zmq::pollitem_t item{socket.handle(), 0, ZMQ_POLLIN, 0};
+  return zmq::poll(&item, 1, wait) > 0;
+}
 
 // Whether any rank failed, and on rank 0 why: the message of the lowest
 // rank that failed of its own (the others only saw PeerFailure).
@@ -130,7 +141,14 @@ int serve(const Options& o) {
   for (;;) {
     std::string request;
     if (rank == 0) {
+      // chuted gone (killed -9, its SIGTERM to mpirun lost): end the job
+      // rather than wait on a link nobody will write to again.
       zmq::message_t m;
+      while (!request_ready(socket, std::chrono::seconds(1)))
+        if (o.watch_pid > 0 && ::kill(o.watch_pid, 0) != 0 && errno == ESRCH) {
+          std::fprintf(stderr, "chute-ranks: chuted (pid %d) is gone; ending the job\n", o.watch_pid);
+          MPI_Abort(world, 1);
+        }
       if (!socket.recv(m)) continue;
       request = m.to_string();
     }
@@ -151,10 +169,12 @@ int serve(const Options& o) {
           out.step = sim->step_count();
           if (profile_every > 0 && out.step % profile_every == 0) {
             const chute::PileSample sample = sim->pile_sample(0);
-            if (rank == 0) {
+            // Rank 0's alone: every rank learns whether it failed before the next collective.
+            chute::mpi::together(world, [&] {
+              if (rank != 0) return;
               profiler->sample(sample);
               if (profiler->frame_ready()) out.frame = profiler->take_frame();
-            }
+            });
           }
           if (trace_interval > 0 && out.step % trace_interval == 0) out.summary = sim->summary();
           reply = link::encode(out);
@@ -164,7 +184,9 @@ int serve(const Options& o) {
           const link::MeasureStart m = link::decode_measure_start(payload);
           // The bins from the pile's height now, as chute::DepthProfiler(spec, sim) takes them.
           const double height = m.profile.height > 0.0 ? 0.0 : sim->summary().height;
-          if (rank == 0) profiler.emplace(m.profile, height, sim->box().area());
+          chute::mpi::together(world, [&] {
+            if (rank == 0) profiler.emplace(m.profile, height, sim->box().area());
+          });
           profile_every = m.profile.every;
           trace_interval = m.trace_interval;
           break;
@@ -200,6 +222,8 @@ int main(int argc, char** argv) {
   app.add_option("--state", o.state, "the checkpoint to start from")->required()->check(CLI::ExistingFile);
   app.add_option("--domains", o.domains, "the grid of domains KxM (default: the one cutting the least)");
   app.add_option("--threads", o.threads, "OpenMP threads per rank")->check(CLI::Range(1, 1024));
+  app.add_option("--watch-pid", o.watch_pid,
+                 "end the job when this process (chuted, on rank 0's host) is gone");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

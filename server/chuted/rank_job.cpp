@@ -45,8 +45,10 @@ std::string rank_program_beside(const std::string& chuted_executable) {
 }
 
 RankJob::RankJob(const RankLauncher& launcher, int processes, const SimulationState& start,
-                 const std::string& state_file, const std::string& output_file)
-    : output_file_(absolute(output_file)),
+                 const std::string& state_file, const std::string& output_file,
+                 std::function<bool()> cancelled)
+    : cancelled_(std::move(cancelled)),
+      output_file_(absolute(output_file)),
       step_(start.step),
       time_step_(start.parameters.time_step),
       tilt_deg_(start.tilt_deg),
@@ -68,9 +70,10 @@ RankJob::RankJob(const RankLauncher& launcher, int processes, const SimulationSt
 
   std::vector<std::string> args{launcher.mpirun};
   args.insert(args.end(), launcher.mpirun_args.begin(), launcher.mpirun_args.end());
-  for (const std::string& a : {std::string("-np"), std::to_string(processes), program, std::string("--link"),
-                               endpoint, std::string("--state"), absolute(state_file),
-                               std::string("--threads"), std::to_string(launcher.threads)})
+  for (const std::string& a :
+       {std::string("-np"), std::to_string(processes), program, std::string("--link"), endpoint,
+        std::string("--state"), absolute(state_file), std::string("--threads"),
+        std::to_string(launcher.threads), std::string("--watch-pid"), std::to_string(::getpid())})
     args.push_back(a);
   std::vector<char*> argv;
   for (std::string& a : args) argv.push_back(a.data());
@@ -94,6 +97,9 @@ RankJob::RankJob(const RankLauncher& launcher, int processes, const SimulationSt
     ::dup2(in, 0);
     ::dup2(out, 1);
     ::dup2(out, 2);
+    // Nothing else of chuted's: its other runs' open HDF5 files and sockets
+    // would stay open (and locked) as long as the job lives.
+    ::close_range(3, ~0U, 0);
     ::execvp(argv[0], argv.data());
     ::_exit(127);
   }
@@ -173,6 +179,8 @@ std::string RankJob::receive(std::chrono::steady_clock::time_point deadline) {
     }
     if (job_ended())
       throw RankJobLost("the run's MPI job ended (" + describe_exit(exit_status_) + ")" + last_output());
+    if (cancelled_ && cancelled_())
+      throw RankJobLost("the server shuts down while its MPI job has not answered");
     if (std::chrono::steady_clock::now() > deadline)
       throw RankJobLost("no answer from the run's MPI job in time");
   }

@@ -12,6 +12,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <stdexcept>
 #include <string>
@@ -34,8 +35,11 @@ class RankJob final : public RunEngine {
   // (output appended to `output_file`) and waits until every rank holds the
   // state. Throws std::runtime_error (with the job's last output) when it
   // cannot start.
+  // `cancelled` is asked while a reply is awaited: true (chuted shuts
+  // down) ends the wait with RankJobLost, so that a stuck job (a rank
+  // stopped, a host gone silent) cannot hold the run's thread.
   RankJob(const RankLauncher& launcher, int processes, const SimulationState& start,
-          const std::string& state_file, const std::string& output_file);
+          const std::string& state_file, const std::string& output_file, std::function<bool()> cancelled);
   ~RankJob() override;  // asks the job to end; kills it if it does not
   RankJob(const RankJob&) = delete;
   RankJob& operator=(const RankJob&) = delete;
@@ -69,6 +73,7 @@ class RankJob final : public RunEngine {
   std::string last_output() const;
   void stop_job();
 
+  std::function<bool()> cancelled_;
   struct Link;  // chuted's end of the rank link (ZeroMQ), kept out of this header
   std::unique_ptr<Link> link_;
   std::string output_file_;

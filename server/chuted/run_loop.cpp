@@ -152,7 +152,8 @@ class RunLoop {
     const std::int64_t processes = setup_.config.processes;
     if (processes <= 1) return std::make_unique<LocalEngine>(std::move(sim));
     auto job = std::make_unique<RankJob>(setup_.launcher, static_cast<int>(processes), sim.state(),
-                                         setup_.paths.ranks_start, setup_.paths.ranks_output);
+                                         setup_.paths.ranks_start, setup_.paths.ranks_output,
+                                         [this] { return shared_.shutdown.load(); });
     log_info("{}: shared among {} MPI ranks as {} domains, {} thread(s) each (mpirun pid {}, output in {})",
              setup_.id, job->ranks(), job->domains(), setup_.launcher.threads, job->launcher_pid(),
              setup_.paths.ranks_output);
@@ -683,13 +684,20 @@ void run_loop(RunSetup& setup, RunShared& shared, RunOutput& output) {
   std::int64_t lost_from = -2;
   for (int losses = 0;;) {
     if (!RunLoop(setup, shared, output).run() || shared.shutdown.load()) return;
-    setup.log.reset();  // its lock released before it is opened again
-    setup.log = std::make_unique<eventlog::EventLogWriter>(setup.paths.events);
-    setup.logged_while_queued.clear();
-    setup.now_floor = now_floor_of(setup.log->recovered().records);
-    setup.resume = true;
-    setup.checkpoint_step =
-        exists(setup.paths.checkpoint) ? chute_io::read_checkpoint_step(setup.paths.checkpoint) : -1;
+    try {
+      setup.log.reset();  // its lock released before it is opened again
+      setup.log = std::make_unique<eventlog::EventLogWriter>(setup.paths.events);
+      setup.logged_while_queued.clear();
+      setup.now_floor = now_floor_of(setup.log->recovered().records);
+      setup.resume = true;
+      setup.checkpoint_step =
+          exists(setup.paths.checkpoint) ? chute_io::read_checkpoint_step(setup.paths.checkpoint) : -1;
+    } catch (const std::exception& e) {
+      RunLoop(setup, shared, output)
+          .give_up(std::string("its MPI job was lost, and its log or checkpoint cannot be read again: ") +
+                   e.what());
+      return;
+    }
     losses = setup.checkpoint_step == lost_from ? losses + 1 : 1;
     lost_from = setup.checkpoint_step;
     if (losses >= 3) {
