@@ -116,6 +116,12 @@ RankJob::RankJob(const RankLauncher& launcher, int processes, const SimulationSt
     if (info.step != step_) throw std::runtime_error("the job holds another step than the run's state");
     ranks_ = info.ranks;
     domains_ = std::to_string(info.domains_x) + "x" + std::to_string(info.domains_y);
+  } catch (const RankJobLost& e) {
+    // It ended or went silent before it was ready: perhaps for a passing
+    // reason (a host still cleaning up, a busy allocation), so tried again,
+    // as a lost job is (the run loop gives up after three in a row).
+    stop_job();
+    throw RankJobLost(std::string("the run's MPI job did not start: ") + e.what());
   } catch (const std::exception& e) {
     stop_job();
     throw std::runtime_error(std::string("the run's MPI job did not start: ") + e.what() + last_output());

@@ -33,8 +33,9 @@ class RankJob final : public RunEngine {
  public:
   // Writes `start` to `state_file`, starts the job on `processes` ranks
   // (output appended to `output_file`) and waits until every rank holds the
-  // state. Throws std::runtime_error (with the job's last output) when it
-  // cannot start.
+  // state. Throws RankJobLost when the job ends or stays silent before it
+  // is ready, std::runtime_error (with the job's last output) when it
+  // answers that it cannot start (a state it cannot read, a bad grid).
   // `cancelled` is asked while a reply is awaited: true (chuted shuts
   // down) ends the wait with RankJobLost, so that a stuck job (a rank
   // stopped, a host gone silent) cannot hold the run's thread.

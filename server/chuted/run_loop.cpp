@@ -698,6 +698,10 @@ void run_loop(RunSetup& setup, RunShared& shared, RunOutput& output) {
                    e.what());
       return;
     }
+    // The live flow state starts afresh, as after a restart of the server.
+    shared.flow_state = v1::FLOW_STATE_UNSPECIFIED;
+    shared.flow_window_tau = 0.0;
+    shared.flow_trend_window_tau = 0.0;
     losses = setup.checkpoint_step == lost_from ? losses + 1 : 1;
     lost_from = setup.checkpoint_step;
     if (losses >= 3) {

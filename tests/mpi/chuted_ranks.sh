@@ -6,7 +6,8 @@
 # checkpoint and the event log), and one whose chuted is killed -9 (its job
 # ends with it; the restarted chuted resumes it), each with a ramp it
 # acknowledged before the kill. A run of more processes
-# than max-runs slots, and of 0 processes, is refused naming the field.
+# than max-runs slots, and of 0 processes, is refused naming the field; a
+# job that never starts is tried three times, then the run fails.
 # Usage: chuted_ranks.sh BUILD_DIR MPIEXEC
 set -euo pipefail
 build=$1
@@ -100,6 +101,21 @@ start_server
 wait_ended "$orphaned"
 /usr/bin/python3 "$here/same_state.py" "$work/runs/$long_one/final.h5" "$work/runs/$orphaned/final.h5"
 echo "ok: chuted killed -9: its run's ranks ended with it; the restarted chuted resumed it to the same end"
+
+# A job that never starts (a launcher that exits at once) is tried three times
+# from the same state, then the run fails saying so.
+kill "$server_pid"
+wait "$server_pid" 2> /dev/null || true
+"$build/server/chuted" --commands "ipc://$work/commands" --stream "ipc://$work/stream" --run-dir "$work/runs" \
+  --max-runs 4 --mpirun /bin/false >> "$work/chuted.log" 2>&1 &
+server_pid=$!
+for _ in $(seq 100); do "${ctl[@]}" --timeout 1 list > /dev/null 2>&1 && break; sleep 0.1; done
+never=$("${ctl[@]}" start --scene "$work/p2.json" --time 1)
+for _ in $(seq 600); do [[ "$(phase "$never")" == FAILED ]] && break; sleep 0.1; done
+[[ "$(phase "$never")" == FAILED ]] || { echo "FAIL: $never did not fail ($(phase "$never"))"; exit 1; }
+grep -q "$never: failed: its MPI job was lost 3 times in a row" "$work/chuted.log" ||
+  { echo "FAIL: $never failed otherwise"; grep "$never" "$work/chuted.log" | tail -5; exit 1; }
+echo "ok: a job that never starts is tried three times, then the run fails saying so"
 
 # Refused, naming the field.
 for p in 5 0; do
