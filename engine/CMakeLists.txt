@@ -11,7 +11,6 @@ add_library(chute_engine
   chute/rough_base.cpp
   chute/scene.cpp
   chute/pile_summary.cpp
-  chute/pile_sample.cpp
   chute/depth_profile.cpp
   chute/pile_measures.cpp
   chute/flow_state.cpp

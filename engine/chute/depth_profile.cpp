@@ -74,7 +74,8 @@ void DepthProfiler::reset() {
 void DepthProfiler::sample(const Simulation& sim) {
   begin_sample(sim.step_count(), sim.time());
   // Sums in id order: the same bits whatever the storage order. Read in
-  // place, as sample_pile would copy them (no copy: a run samples often).
+  // place (a run samples often), as a PileSample holds them: the touching
+  // pairs in the order of their ids.
   const Particles& p = sim.particles();
   const std::vector<std::size_t> index_by_id = p.index_by_id();
   add_particles(p, index_by_id, sim.base_surface());

@@ -1,11 +1,11 @@
 #pragma once
 // What a depth profile reads of a pile at one step, apart from the engine
 // that holds it: its particles and the force of every touching pair, in
-// the order of the ids. chute::Simulation gives one (sample_pile), and so
-// does a run shared among MPI ranks (chute::mpi::DomainSimulation::
-// pile_sample, gathered on one rank), with the same bits; the profiler
-// (depth_profile.hpp) sums over it in that order, so that a profile does
-// not depend on which engine, how many ranks or what storage order made it.
+// the order of the ids. A run shared among MPI ranks gathers one on a rank
+// (chute::mpi::DomainSimulation::pile_sample); the profiler
+// (depth_profile.hpp) sums over it in that order with the arithmetic it
+// uses on a chute::Simulation in place, so that a profile does not depend
+// on which engine, how many ranks or what storage order made it.
 #include <cstdint>
 #include <vector>
 
@@ -14,8 +14,6 @@
 #include "chute/vec3.hpp"
 
 namespace chute {
-
-class Simulation;
 
 // A touching pair by the storage indices of its particles in the sample,
 // first the one of lower id, with the contact force on that one.
@@ -34,8 +32,5 @@ struct PileSample {
   std::vector<std::size_t> index_by_id;  // particles.index_by_id()
   std::vector<TouchingPair> contacts;    // sorted by (id of first, id of second)
 };
-
-// The simulation's particles and its touching pairs as its last step left them.
-PileSample sample_pile(const Simulation& sim);
 
 }  // namespace chute

@@ -40,7 +40,9 @@ void require_the_same_state(MPI_Comm comm, const SimulationState& s) {
     throw InputError("state", "the ranks were given different states (each must build or read the same one)");
 }
 
-bool by_ids(const HistoryRecord& a, const HistoryRecord& b) {
+// The order of pairs by (id_first, id_second), for any record of a pair (records.hpp).
+template <class PairRecord>
+bool by_ids(const PairRecord& a, const PairRecord& b) {
   return a.id_first < b.id_first || (a.id_first == b.id_first && a.id_second < b.id_second);
 }
 }  // namespace
@@ -140,7 +142,7 @@ void DomainSimulation::assemble(const std::vector<ParticleRecord>& own,
     inverse_inertia_[i] = 1.0 / local_.moment_of_inertia(i);
   }
   // The histories of pairs held here, by local ids, once each.
-  std::sort(histories.begin(), histories.end(), by_ids);
+  std::sort(histories.begin(), histories.end(), by_ids<HistoryRecord>);
   std::vector<ContactHistory> saved;
   for (std::size_t k = 0; k < histories.size(); ++k) {
     const HistoryRecord& h = histories[k];
@@ -416,9 +418,7 @@ Energies DomainSimulation::energies() const {
   std::vector<PairEnergyRecord> all_pairs = gather(comm_, pairs, 0);
   double elastic = 0.0;
   if (rank_ == 0) {
-    std::sort(all_pairs.begin(), all_pairs.end(), [](const PairEnergyRecord& a, const PairEnergyRecord& b) {
-      return a.id_first < b.id_first || (a.id_first == b.id_first && a.id_second < b.id_second);
-    });
+    std::sort(all_pairs.begin(), all_pairs.end(), by_ids<PairEnergyRecord>);
     for (const PairEnergyRecord& r : all_pairs) elastic += r.energy;
   }
   MPI_Bcast(&elastic, 1, MPI_DOUBLE, 0, comm_);
@@ -484,7 +484,7 @@ SimulationState DomainSimulation::state(int root) const {
   }
   std::vector<HistoryRecord> histories = gather(comm_, mine, root);
   if (root >= 0 && rank_ != root) return {};
-  std::sort(histories.begin(), histories.end(), by_ids);
+  std::sort(histories.begin(), histories.end(), by_ids<HistoryRecord>);
   SimulationState s;
   s.particles = run_particles(mobile);
   s.box = box_;
@@ -511,9 +511,7 @@ PileSample DomainSimulation::pile_sample(int root) const {
   }
   std::vector<PairForceRecord> pairs = gather(comm_, mine, root);
   if (root >= 0 && rank_ != root) return {};
-  std::sort(pairs.begin(), pairs.end(), [](const PairForceRecord& a, const PairForceRecord& b) {
-    return a.id_first < b.id_first || (a.id_first == b.id_first && a.id_second < b.id_second);
-  });
+  std::sort(pairs.begin(), pairs.end(), by_ids<PairForceRecord>);
   PileSample s;
   s.step = step_;
   s.time = time();

@@ -81,8 +81,9 @@ class DomainSimulation {
   // Simulation::restore) it goes on with the same bits.
   SimulationState state(int root = -1) const;
   // What a depth profile reads (pile_sample.hpp), gathered on rank `root`
-  // (the others get an empty one): the same bits as chute::sample_pile of
-  // the run on one process, but for the storage order, which is by id.
+  // (the others get an empty one): what DepthProfiler::sample reads of the
+  // run on one process, with the same bits, but for the storage order,
+  // which is by id.
   PileSample pile_sample(int root = 0) const;
 
   // This rank's view: its own mobile particles (storage [fixed, fixed +

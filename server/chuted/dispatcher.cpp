@@ -6,7 +6,6 @@
 #include <sstream>
 #include <thread>
 
-#include "chute_io/checkpoint.hpp"
 #include "chute_proto/stream_topics.hpp"
 #include "chute_scenefile/scene_file.hpp"
 #include "chute_scenejson/scene_json.hpp"
@@ -28,8 +27,7 @@ ServerOptions with_memory_limits(ServerOptions options) {
   return options;
 }
 
-}  // namespace
-
+// How this server starts the MPI jobs of runs on several processes.
 RankLauncher launcher_of(const ServerOptions& options) {
   RankLauncher l;
   l.mpirun = options.mpirun;
@@ -43,6 +41,8 @@ RankLauncher launcher_of(const ServerOptions& options) {
   l.threads = options.threads;
   return l;
 }
+
+}  // namespace
 
 int max_runs_of(const ServerOptions& options) {
   if (options.max_runs > 0) return options.max_runs;
@@ -96,11 +96,7 @@ void Dispatcher::resume_runs() {
     try {
       auto log = std::make_unique<eventlog::EventLogWriter>(paths.events);
       RunSetup setup = setup_from_disk(id, paths, log->recovered());
-      setup.logged.add_all(log->recovered().records);
-      setup.now_floor = now_floor_of(log->recovered().records);
-      setup.log = std::move(log);
-      setup.resume = true;
-      if (exists(paths.checkpoint)) setup.checkpoint_step = chute_io::read_checkpoint_step(paths.checkpoint);
+      resume_from_log(setup, std::move(log));
       registry_.add(std::make_unique<Run>(std::move(setup), links_));  // in the order they were accepted
       log_info("{}: resuming", id);
     } catch (const std::exception& e) {

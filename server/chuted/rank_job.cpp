@@ -51,13 +51,8 @@ RankJob::RankJob(const RankLauncher& launcher, int processes, const SimulationSt
       output_file_(absolute(output_file)),
       step_(start.step),
       time_step_(start.parameters.time_step),
-      tilt_deg_(start.tilt_deg),
-      box_area_(start.box.area()) {
-  std::string program = launcher.program;
-  if (program.empty()) {
-    std::error_code ec;
-    program = rank_program_beside(std::filesystem::read_symlink("/proc/self/exe", ec).string());
-  }
+      tilt_deg_(start.tilt_deg) {
+  const std::string& program = launcher.program;
   if (program.empty())
     throw std::runtime_error(
         "a run on MPI processes needs chute-ranks: none beside chuted (give --ranks-program)");

@@ -49,7 +49,6 @@ class RankJob final : public RunEngine {
   double time() const override { return static_cast<double>(step_) * time_step_; }
   double tilt_deg() const override { return tilt_deg_; }
   void set_tilt_deg(double tilt_deg) override { tilt_deg_ = tilt_deg; }
-  double box_area() const override { return box_area_; }
   void step() override;
   void start_measuring(const ProfileSpec& profile, std::int64_t trace_interval) override;
   EngineMeasures measured() override { return std::exchange(measured_, {}); }
@@ -86,7 +85,6 @@ class RankJob final : public RunEngine {
   std::int64_t step_ = 0;
   double time_step_ = 0.0;
   double tilt_deg_ = 0.0;
-  double box_area_ = 0.0;
   EngineMeasures measured_;  // what the last step's reply carried
 };
 

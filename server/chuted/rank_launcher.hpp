@@ -12,7 +12,7 @@ namespace chute::server {
 struct RankLauncher {
   std::string mpirun = "mpirun";
   std::vector<std::string> mpirun_args;
-  std::string program;  // chute-ranks; empty: beside chuted's executable (rank_program_beside)
+  std::string program;  // chute-ranks (--ranks-program, or rank_program_beside); empty: none found
   // The address chuted's end of the link binds to: loopback unless rank 0
   // may run on another host.
   std::string link_address = "127.0.0.1";

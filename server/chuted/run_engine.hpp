@@ -33,7 +33,6 @@ class RunEngine {
   // until then (Simulation::set_tilt_deg).
   virtual double tilt_deg() const = 0;
   virtual void set_tilt_deg(double tilt_deg) = 0;
-  virtual double box_area() const = 0;
   virtual void step() = 0;
   // From now on (the run's first step), measure after each step the profile
   // sample that `profile.every` makes due (the bins from the pile's height
@@ -53,7 +52,6 @@ class LocalEngine final : public RunEngine {
   double time() const override { return sim_.time(); }
   double tilt_deg() const override { return sim_.tilt_deg(); }
   void set_tilt_deg(double tilt_deg) override { sim_.set_tilt_deg(tilt_deg); }
-  double box_area() const override { return sim_.box().area(); }
   void step() override { sim_.step(); }
   void start_measuring(const ProfileSpec& profile, std::int64_t trace_interval) override {
     profiler_.emplace(profile, sim_);

@@ -686,12 +686,7 @@ void run_loop(RunSetup& setup, RunShared& shared, RunOutput& output) {
     if (!RunLoop(setup, shared, output).run() || shared.shutdown.load()) return;
     try {
       setup.log.reset();  // its lock released before it is opened again
-      setup.log = std::make_unique<eventlog::EventLogWriter>(setup.paths.events);
-      setup.logged_while_queued.clear();
-      setup.now_floor = now_floor_of(setup.log->recovered().records);
-      setup.resume = true;
-      setup.checkpoint_step =
-          exists(setup.paths.checkpoint) ? chute_io::read_checkpoint_step(setup.paths.checkpoint) : -1;
+      resume_from_log(setup, std::make_unique<eventlog::EventLogWriter>(setup.paths.events));
     } catch (const std::exception& e) {
       RunLoop(setup, shared, output)
           .give_up(std::string("its MPI job was lost, and its log or checkpoint cannot be read again: ") +

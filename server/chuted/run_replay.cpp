@@ -2,7 +2,9 @@
 
 #include <algorithm>
 
+#include "chute_io/checkpoint.hpp"
 #include "chuted/run_command.hpp"
+#include "chuted/run_dir.hpp"
 
 namespace chute::server {
 
@@ -43,6 +45,16 @@ std::int64_t now_floor_of(const std::vector<v1::EventRecord>& records) {
     floor = std::max(floor, r.step());
   }
   return floor;
+}
+
+void resume_from_log(RunSetup& setup, std::unique_ptr<eventlog::EventLogWriter> log) {
+  setup.logged.add_all(log->recovered().records);  // a request already held stays as it was
+  setup.now_floor = now_floor_of(log->recovered().records);
+  setup.log = std::move(log);
+  setup.logged_while_queued.clear();  // the log read now holds them
+  setup.resume = true;
+  setup.checkpoint_step =
+      exists(setup.paths.checkpoint) ? chute_io::read_checkpoint_step(setup.paths.checkpoint) : -1;
 }
 
 }  // namespace chute::server

@@ -3,10 +3,13 @@
 // the logged commands apply, which of them the restored state already
 // holds, and which waits for a flow state the log says was reached.
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <vector>
 
 #include "chute/v1/event_log.pb.h"
+#include "chute_eventlog/event_log.hpp"
+#include "chuted/run_state.hpp"
 
 namespace chute::server {
 
@@ -40,5 +43,11 @@ ReplayPlan plan_replay(const std::vector<v1::EventRecord>& logged,
 // RunSetup::now_floor from a run's recovered log: the latest step of a
 // command sent for "now" (neither at_step nor at_time), StartRun aside.
 std::int64_t now_floor_of(const std::vector<v1::EventRecord>& records);
+
+// A run taken up again from its folder, by a restarted server or after its
+// MPI job was lost: `log` (its event log, opened) becomes the setup's, with
+// what the log holds, the "now" floor it sets, and the checkpoint the run
+// goes on from (none: from its origin or seed).
+void resume_from_log(RunSetup& setup, std::unique_ptr<eventlog::EventLogWriter> log);
 
 }  // namespace chute::server
