@@ -113,29 +113,40 @@ def lowering_pours(results):
     return out
 
 
-def stop_test_points(results):
-    runs = load_summaries(results / "stops") + [s for s in load_summaries(results / "bases")
-                                                if s["point"].startswith("slab-")]
+def stop_test_summaries(results):
+    """Every stop test's summary: stops.toml's, the base study's slab points
+    (22 and 24 deg, seed 1), seeds.toml's (24 deg, seeds 2 and 3) and
+    stops_pours.toml's (seeds 2 and 3 at the other tilts)."""
+    return (load_summaries(results / "stops") + [s for s in load_summaries(results / "bases")
+                                                 if s["point"].startswith("slab-")]
+            + load_summaries(results / "seeds") + load_summaries(results / "stops_pours"))
+
+
+def stop_test_pours(results):
+    """Every height's stop tests, one FlowPoint per pour (seed): {N: [the
+    first pour's, the others' by seed]}."""
+    runs = stop_test_summaries(results)
     # A marginal stop test held longer (campaigns/stops_held.toml: the same
     # pour, run on at the tilt) stands in for its 300-tau run.
-    held = {(s["settings"]["pile_count"], s["tilt_deg"]): s for s in load_summaries(results / "stops_held")}
-    replaced = {}  # N -> [(tilt, the 300-tau verdict, the held one)]
+    def key(s):
+        return s["settings"]["pile_count"], s["settings"]["seed"], s["tilt_deg"]
+    held = {key(s): s for s in load_summaries(results / "stops_held")}
+    replaced = {}  # (N, seed) -> [(tilt, the 300-tau verdict, the held one, the time held)]
     for k, s in enumerate(runs):
-        h = held.get((s["settings"]["pile_count"], s["tilt_deg"]))
+        h = held.get(key(s))
         if h is not None:
-            replaced.setdefault(s["settings"]["pile_count"], []).append(
+            replaced.setdefault(key(s)[:2], []).append(
                 (s["tilt_deg"], stop_test_verdict(s), stop_test_verdict(h), h["simulated_time"] - 10.0))
             runs[k] = h
-    by_n = {}
+    by_pour = {}
     for s in runs:
-        by_n.setdefault(s["settings"]["pile_count"], []).append(s)
+        by_pour.setdefault(key(s)[:2], []).append(s)
     out = {}
-    for n, runs in by_n.items():
+    for (n, seed), runs in sorted(by_pour.items()):
         tests = sorted(((s["tilt_deg"], s["height"]["mean"], stop_test_verdict(s)) for s in runs),
                        key=lambda r: r[0])
-        p = FlowPoint(n, "stop tests", runs=tests, seeds={s["settings"]["seed"] for s in runs},
-                      held=replaced.get(n, []))
-        out[n] = settle(p)
+        p = FlowPoint(n, "stop tests", runs=tests, seeds={seed}, held=replaced.get((n, seed), []))
+        out.setdefault(n, []).append(settle(p))
     return out
 
 
@@ -186,41 +197,37 @@ class Flip:
     problems: list
 
 
-def fitted_points(pours, stops):
+def firsts(pours):
+    """{N: the first pour's point} of {N: [the pours' points]}."""
+    return {n: ps[0] for n, ps in pours.items()}
+
+
+def fitted_points(pours, stop_pours):
     """The points eq. (7) is fitted to: the chosen point of each height (the
-    first pour's lowering or the stop tests) and the other pours' lowerings
-    of the heights whose lowering is chosen."""
-    chosen = chosen_points({n: ps[0] for n, ps in pours.items()}, stops)
-    return chosen + more_pours(chosen, pours)
+    first pour's lowering or stop tests) and the other pours' points of the
+    same kind (lowering_pours, stop_test_pours)."""
+    chosen = chosen_points(firsts(pours), firsts(stop_pours))
+    return chosen + more_pours(chosen, pours, stop_pours)
 
 
-def marginal_flips(pours, stops):
-    """Each marginal verdict of every pour's lowering and of the stop tests,
-    with eq. (7) refitted on the points the fit takes (fitted_points) once
-    that one call is flipped (the rest as they are). `pours`: lowering_pours."""
+def marginal_flips(pours, stop_pours):
+    """Each marginal verdict of every pour's lowering and stop tests, with
+    eq. (7) refitted on the points the fit takes (fitted_points) once that
+    one call is flipped (the rest as they are)."""
     out = []
-
-    def flip(point, k, tilt, height, verdict):
-        point.runs[k] = (tilt, height, verdict.flipped())
-        settle(point)
-
-    for n in sorted(pours):
-        for q, pour in enumerate(pours[n]):
-            for k, (tilt, height, verdict) in enumerate(pour.runs):
-                if not verdict.marginal:
-                    continue
-                ps = copy.deepcopy(pours)
-                flip(ps[n][q], k, tilt, height, verdict)
-                fit, problems = flow_line_fit(fitted_points(ps, stops))
-                out.append(Flip(n, f"lowering, seed {min(pour.seeds)}", tilt, verdict, fit, problems))
-    for n in sorted(stops):
-        for k, (tilt, height, verdict) in enumerate(stops[n].runs):
-            if not verdict.marginal:
-                continue
-            st = copy.deepcopy(stops)
-            flip(st[n], k, tilt, height, verdict)
-            fit, problems = flow_line_fit(fitted_points(pours, st))
-            out.append(Flip(n, "stop tests", tilt, verdict, fit, problems))
+    for kind, which in (("lowering", 0), ("stop tests", 1)):
+        mine = (pours, stop_pours)[which]
+        for n in sorted(mine):
+            for q, pour in enumerate(mine[n]):
+                for k, (tilt, height, verdict) in enumerate(pour.runs):
+                    if not verdict.marginal:
+                        continue
+                    both = copy.deepcopy((pours, stop_pours))
+                    point = both[which][n][q]
+                    point.runs[k] = (tilt, height, verdict.flipped())
+                    settle(point)
+                    fit, problems = flow_line_fit(fitted_points(*both))
+                    out.append(Flip(n, f"{kind}, seed {min(pour.seeds)}", tilt, verdict, fit, problems))
     return out
 
 
@@ -241,9 +248,9 @@ def flip_rows(flips, fit):
     return rows
 
 
-def held_text(lowering, stops):
+def held_text(pours, stop_pours):
     """What holding the marginal verdicts longer settled."""
-    held = [(p.n, p.source, *h) for p in list(lowering.values()) + list(stops.values()) for h in p.held]
+    held = [(p.n, p.source, *h) for ps in list(pours.values()) + list(stop_pours.values()) for p in ps for h in p.held]
     if not held:
         return ("No marginal verdict has been held longer yet (campaigns/stops_held.toml holds stop tests "
                 "1000 tau from the same pour, campaigns/flowline_held.toml the thick lowerings at 19 and 18 deg).")
@@ -329,48 +336,50 @@ def error_basis(points):
     if seeds <= 1:
         return (f"One seed per height: the brackets' width ({width} deg) is the only error in the fit, so the "
                 "intervals do not hold the pour-to-pour spread.")
-    return (f"Up to {seeds} seeds per height (each pour's lowering a point of the fit): the brackets' width "
+    return (f"Up to {seeds} seeds per height (each pour's lowering or stop tests a point of the fit): the brackets' width "
             f"({width} deg) and the spread of the pours at the same height are in the fit's error (its chi^2). "
             "Every pour's marginal verdicts are flipped below, one at a time.")
 
 
-def more_pours(chosen, pours):
-    """The other pours' lowerings of the heights whose lowering is chosen:
-    each is a point of the fit as well (their spread enters the fit)."""
-    return [q for p in chosen if p.source == "lowering" for q in pours.get(p.n, [])[1:]]
+def more_pours(chosen, pours, stop_pours=None):
+    """The other pours' points of each height, of the kind chosen there
+    (lowerings or stop tests): each is a point of the fit as well (their
+    spread enters the fit)."""
+    stop_pours = stop_pours or {}
+    return [q for p in chosen for q in (pours if p.source == "lowering" else stop_pours).get(p.n, [])[1:]]
 
 
-def pours_text(lo, others):
-    """A lowering's bracket, and its other pours' by seed."""
-    return bracket_text(lo) + "".join(f"; seed {min(q.seeds)}: {bracket_text(q)}" for q in others)
+def pours_text(first, others):
+    """The first pour's bracket, and the other pours' by seed."""
+    return bracket_text(first) + "".join(f"; seed {min(q.seeds)}: {bracket_text(q)}" for q in others)
 
 
-def section(lowering, stops, chosen, fit, problems, flips, pours=None, fitted=None):
-    """The section's template and its values; `fitted`: the points the fit
-    took (the chosen ones and the other pours', more_pours)."""
+def section(pours, stop_pours, chosen, fit, problems, flips, fitted=None):
+    """The section's template and its values (`pours`, `stop_pours`: every
+    pour's lowering and stop tests); `fitted`: the points the fit took (the
+    chosen ones and the other pours', more_pours)."""
     st = next(iter(load_settings_cache.values()), {}) if load_settings_cache else {}
-    pours = pours or {}
     rows = []
     for p in chosen:
-        lo, sp = lowering.get(p.n), stops.get(p.n)
-        others = pours.get(p.n, [])[1:]
+        lo, sp = pours.get(p.n, [None]), stop_pours.get(p.n, [None])
+        brackets = [pours_text(lo[0], lo[1:]), pours_text(sp[0], sp[1:])]
         h = p.height
         if h is None or p.bracket is None:
-            rows.append([p.n, "-" if h is None else f"{h:.2f}", pours_text(lo, others), bracket_text(sp), "none", "-",
-                         "-"])
+            rows.append([p.n, "-" if h is None else f"{h:.2f}", *brackets, "none", "-", "-"])
             continue
         paper = float(theta_r(h, PAPER["theta_1"], PAPER["theta_2"], PAPER["length"]))
         diff = p.bracket.middle - paper
-        rows.append([p.n, f"{h:.2f}", pours_text(lo, others), bracket_text(sp), p.source, f"{paper:.1f}",
+        rows.append([p.n, f"{h:.2f}", *brackets, p.source, f"{paper:.1f}",
                      f"{diff:+.1f} deg ({diff / p.bracket.error:+.0f} sigma)"])
-    verdicts = sum(len(p.runs) for p in list(lowering.values()) + list(stops.values()))
-    seeds = sorted({seed for ps in pours.values() for q in ps for seed in q.seeds}) or [st.get("seed")]
+    every = [q for ps in list(pours.values()) + list(stop_pours.values()) for q in ps]
+    verdicts = sum(len(q.runs) for q in every)
+    seeds = sorted({seed for q in every for seed in q.seeds}) or [st.get("seed")]
     values = {"base": st.get("base"), "length_x": st.get("length_x"), "length_y": st.get("length_y"),
               "accuracy": st.get("accuracy"), "time_step": st.get("time_step"),
               "seed": ("seed " if len(seeds) == 1 else "seeds ") + ", ".join(map(str, seeds)),
               "rest": criteria.REST_KINETIC_ENERGY, "min_rest": criteria.MIN_REST,
               "trend_percent": 100 * criteria.TREND, "factor": criteria.MARGINAL_FACTOR,
-              "trend_z": criteria.TREND_Z, "rows": rows, "marginal": marginal_text(flips, verdicts) + flip_range_text(flips, fit), "held": held_text(lowering, stops),
+              "trend_z": criteria.TREND_Z, "rows": rows, "marginal": marginal_text(flips, verdicts) + flip_range_text(flips, fit), "held": held_text(pours, stop_pours),
               "flips": flip_rows(flips, fit) if flips else [["-", "-", "-", "-", "-", "-"]]}
     if fit is None:
         return {"template": "flowline_no_fit", "values": {**values, "problems": "; ".join(problems)}}
@@ -393,16 +402,26 @@ def section(lowering, stops, chosen, fit, problems, flips, pours=None, fitted=No
 load_settings_cache = {}
 
 
+def fit_summaries(results, fitted):
+    """The summaries behind the fitted points that are used: each pour's
+    lowering, or each of its stop tests."""
+    used = {(p.n, seed, p.source) for p in usable(fitted) for seed in p.seeds}
+    return ([s for s in load_summaries(results / "flowline")
+             if (s["settings"]["pile_count"], s["settings"]["seed"], "lowering") in used]
+            + [s for s in stop_test_summaries(results)
+               if (s["settings"]["pile_count"], s["settings"]["seed"], "stop tests") in used])
+
+
 def report(results, figures):
-    """(markdown, what it says in one line, the fit) from the flow-line summaries."""
+    """(the section, what it says in one line, the fit, the chosen point of
+    each height, the summaries behind the fit) from the flow-line summaries."""
     for s in load_summaries(results / "flowline")[:1]:
         load_settings_cache["flowline"] = s["settings"]
-    pours = lowering_pours(results)
-    lowering, stops = {n: ps[0] for n, ps in pours.items()}, stop_test_points(results)
-    chosen = chosen_points(lowering, stops)
-    fitted = fitted_points(pours, stops)
+    pours, stop_pours = lowering_pours(results), stop_test_pours(results)
+    chosen = chosen_points(firsts(pours), firsts(stop_pours))
+    fitted = fitted_points(pours, stop_pours)
     fit, problems = flow_line_fit(fitted)
-    flips = marginal_flips(pours, stops)
-    figure(lowering, stops, chosen, fit, figures / "flowline.png")
-    return section(lowering, stops, chosen, fit, problems, flips, pours, fitted), \
-        f"{len(chosen)} heights, {len(usable(chosen))} usable", fit, chosen
+    flips = marginal_flips(pours, stop_pours)
+    figure(firsts(pours), firsts(stop_pours), chosen, fit, figures / "flowline.png")
+    return section(pours, stop_pours, chosen, fit, problems, flips, fitted), \
+        f"{len(chosen)} heights, {len(usable(chosen))} usable", fit, chosen, fit_summaries(results, fitted)

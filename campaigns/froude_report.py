@@ -21,7 +21,7 @@ from report_common import (PAPER, bulk_rule, draw_flow_lines, load_summaries, lo
 
 from chute.analysis import criteria
 from chute.analysis.flowline import fit_froude, froude_number, h_stop
-from chute.analysis.stats import BlockAverage, combine, deviation
+from chute.analysis.stats import BlockAverage, combine, deviation, pooled_spread
 
 NAME = "froude"
 STATES = {  # marker, colour, label
@@ -59,29 +59,84 @@ def steady_pours(summaries, passes):
     return out
 
 
-def pooled_estimate(runs, key):
+def pooled_estimate(runs, key, relative_spread=None):
     """The summaries' estimates `key` ({"mean", "error"}) of independent pours
-    combined: (the mean of the pours, the larger of the propagated block
-    errors and the pours' scatter), chute.analysis.stats.combine."""
-    return combine([BlockAverage(r[key]["mean"], r[key]["error"], 1.0, 0.0, 0, ()) for r in runs])
+    combined (chute.analysis.stats.combine): the mean of the pours, with the
+    largest of the propagated block errors, the pours' scatter and, given
+    `relative_spread` (the spread between pours over their mean, known from
+    other points: pour_spreads), that spread times the mean, each over
+    sqrt(pours)."""
+    estimates = [BlockAverage(r[key]["mean"], r[key]["error"], 1.0, 0.0, 0, ()) for r in runs]
+    if relative_spread is None:
+        return combine(estimates)
+    return combine(estimates, spread=relative_spread * abs(float(np.mean([e.mean for e in estimates]))))
 
 
-def pooled(n, tilt, runs):
-    """One point of the flow rule from its pours, each estimate pooled_estimate's."""
+def pour_spreads(pours):
+    """{estimate: {N: (the spread between steady pours relative to their
+    mean, its degrees of freedom)}}, pooled over the tilts of each N in
+    `pours` (steady_pours) that have two or more steady pours
+    (stats.pooled_spread), and under None over every N. By height: the
+    pours' spread is far larger in the thin piles near theta_r (5-15 % in
+    v_x at N = 2000) than in the thick ones (0.3-2 %). A point that only one
+    or two pours make steady gets its height's spread in its error (or, where
+    its N has none, every N's), not only its own pours' scatter."""
+    out = {}
+    for key in POOLED:
+        groups = {}
+        for (n, _), runs in pours.items():
+            values = [r[key]["mean"] for r in runs if r.get(key) is not None]
+            if len(values) >= 2 and np.mean(values) != 0:
+                groups.setdefault(n, []).append([v / np.mean(values) for v in values])
+        out[key] = {n: pooled_spread(g) for n, g in groups.items()}
+        out[key][None] = pooled_spread([v for g in groups.values() for v in g])
+    return out
+
+
+def relative_spread(spreads, key, n):
+    """The spread between pours for estimate `key` at N = n (pour_spreads): its N's, else every N's, else None."""
+    by_n = (spreads or {}).get(key, {})
+    return (by_n.get(n) or by_n.get(None) or (None, 0))[0]
+
+
+def pooled(n, tilt, runs, spreads=None):
+    """One point of the flow rule from its pours, each estimate
+    pooled_estimate's (`spreads`: pour_spreads)."""
     point = {"settings": {"pile_count": n}, "tilt_deg": tilt, "pours": len(runs), "runs": runs}
     for key in POOLED:
         if any(r.get(key) is None for r in runs):  # a summary without it (no bulk bins): not pooled
             point[key] = None
             continue
-        mean, error = pooled_estimate(runs, key)
+        mean, error = pooled_estimate(runs, key, relative_spread(spreads, key, n))
         point[key] = {"mean": mean, "error": error}
     return point
 
 
-def rule_points(pours, fit):
+def rule_points(pours, fit, spreads=None):
     """The pooled steady points that have an h_stop of this project's flow line."""
-    return [pooled(n, tilt, runs) for (n, tilt), runs in sorted(pours.items())
+    return [pooled(n, tilt, runs, spreads) for (n, tilt), runs in sorted(pours.items())
             if fit.theta_1 < tilt < fit.theta_2]
+
+
+def steady_campaigns_text(runs):
+    """The campaigns of `runs` with the lengths of their runs, for the section's text."""
+    lengths = {}
+    for s in runs:
+        lengths.setdefault(s.get("source_campaign", "froude"), set()).add(round(s["simulated_time"]))
+    return "; ".join(f"{c}.toml, runs of {', '.join(map(str, sorted(t)))} tau" for c, t in sorted(lengths.items()))
+
+
+def pour_spread_text(spreads):
+    """The pooled spreads between pours, for the section's text: per estimate, the range over N."""
+    names = {"height": "h", "surface_velocity": "surface v_x", "mean_velocity": "depth-averaged v_x",
+             "bulk_volume_fraction": "bulk phi"}
+    parts = []
+    for key, by_n in spreads.items():
+        values = sorted((n, v) for n, (v, _) in by_n.items() if n is not None and v is not None)
+        if values:
+            lo, hi = min(values, key=lambda x: x[1]), max(values, key=lambda x: x[1])
+            parts.append(f"{names[key]} {100 * lo[1]:.2g} % (N = {lo[0]}) to {100 * hi[1]:.2g} % (N = {hi[0]})")
+    return "; ".join(parts) if parts else "no point has two steady pours yet"
 
 
 def fit_beta(points, kind, theta_1, theta_2, length, h_stop_error):
@@ -199,8 +254,9 @@ def correlation_times_text(points):
     return f"{min(times):.0f}-{max(times):.0f}" if times else "-"
 
 
-def section(points, rule, fit, fits, spreads):
-    """The section's template and its values."""
+def section(points, rule, fit, fits, spreads, pour_spreads=None):
+    """The section's template and its values (`spreads`: beta's over drawn
+    flow lines; `pour_spreads`: between pours, pour_spreads)."""
     s0 = points[0]["settings"] if points else {}
     rows = []
     for s in sorted(points, key=lambda s: (s["settings"]["pile_count"], s["tilt_deg"])):
@@ -221,7 +277,9 @@ def section(points, rule, fit, fits, spreads):
               "accuracy": s0.get("accuracy"), "time_step": s0.get("time_step"), "seed": s0.get("seed"),
               "window": ", ".join(f"{a}-{b} tau" for a, b in windows),
               "correlation_times": correlation_times_text(points),
-              "state_rule": state_rule(points), "rows": rows, "steady_phi": phi_text, "rule_points": len(rule)}
+              "state_rule": state_rule(points), "rows": rows, "steady_phi": phi_text, "rule_points": len(rule),
+              "pour_spread": pour_spread_text(pour_spreads or {}),
+              "steady_campaigns": steady_campaigns_text(r for p in rule for r in p["runs"])}
     if fit is None or len(rule) < 2:
         return {"template": "froude_no_rule", "values": values}
     rule_rows = []
@@ -252,17 +310,18 @@ def report(results, figures, fit, flow_points, onset_points, passes):
     steady_runs = steady_flow_runs(results)
     phase_figure(flow_points, points, onset_points, fit, figures / "phase.png")
     pours = steady_pours(points + steady_runs, passes)
-    rule = rule_points(pours, fit) if fit is not None else []
-    fits, spreads = {}, {}
+    spreads = pour_spreads(pours)
+    rule = rule_points(pours, fit, spreads) if fit is not None else []
+    fits, beta_spreads = {}, {}
     if fit is not None and len(rule) >= 2:
         rng = np.random.default_rng(1)
         for kind in ("surface", "mean"):
             fits[kind] = fit_beta(rule, kind, fit.theta_1, fit.theta_2, fit.length, h_stop_errors(rule, fit))
-            spreads[kind] = systematic_spread(rule, kind, fit, rng)
+            beta_spreads[kind] = systematic_spread(rule, kind, fit, rng)
         froude_figure(rule, fit, fits, figures / "froude.png")
     said = f"{len(points)} points, {len(rule)} in the flow rule"
     behind = [r for p in rule for r in p["runs"]]  # the summaries behind the rule, for the table's columns
-    steady = [pooled(n, tilt, runs) for (n, tilt), runs in sorted(pours.items())]  # every steady point, pooled
-    return section(points, rule, fit, fits, spreads), said, {"points": points, "fits": fits, "spreads": spreads,
-                                                              "rule": behind, "steady_runs": steady_runs,
-                                                              "steady": steady}
+    steady = [pooled(n, tilt, runs, spreads) for (n, tilt), runs in sorted(pours.items())]  # every steady point
+    return section(points, rule, fit, fits, beta_spreads, spreads), said, {
+        "points": points, "fits": fits, "spreads": beta_spreads, "rule": behind, "steady_runs": steady_runs,
+        "steady": steady, "pour_spreads": spreads}

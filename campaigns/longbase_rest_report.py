@@ -19,6 +19,7 @@ from report_common import load_summaries
 
 from chute.analysis import criteria, measures
 from chute.analysis.stationarity import stationarity
+from chute.analysis.stop_rule import series_verdict
 
 NAME = "longbase_rest"
 CAMPAIGN_POINTS = ("initiation-24", "flow-24", "cessation-18", "cessation-20", "cessation-22")  # longbase_rest.toml
@@ -95,13 +96,16 @@ def run_end_text(c, tail=criteria.STILL_WINDOW):
             f"{drift:+.1e} sqrt(g d) on average ({'below' if still else 'not below'} the still speed, "
             f"{criteria.STILL_SPEED:g}), swinging up to {swing:.1e}: ")
     if low and still:
-        return said + "at rest by both criteria."
-    if still:
-        return said + ("still, so at rest, while the kinetic energy stays above the rest level: the arrested pile "
-                       "rings.")
-    if low:
-        return said + "at rest by its kinetic energy."
-    return said + "not at rest."
+        said += "at rest by both criteria."
+    elif still:
+        said += "still, so at rest, while the kinetic energy stays above the rest level: the arrested pile rings."
+    elif low:
+        said += "at rest by its kinetic energy."
+    else:
+        said += "not at rest."
+    v = series_verdict(c.t, c.ke, tail, rest=rest_level)
+    told = f"marginal: {v.reason}" if v.marginal else v.reason
+    return said + f" By the one stop rule (the flow-line section) over the same {tail:g} tau: {told}."
 
 
 def cessations(points, figures):

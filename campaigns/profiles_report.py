@@ -504,7 +504,8 @@ def route_b_rheology(route_b, fit):
             continue
         above = r["tilt"] - float(theta_r(r["h"], fit.theta_1, fit.theta_2, fit.length))
         ok = (stress > 0) & (rate > 0)
-        curves.append({"tilt": r["tilt"], "h": r["h"], "state": r["state"], "above": above, "law": law,
+        curves.append({"tilt": r["tilt"], "h": r["h"], "state": r["state"], "point": r.get("point"), "above": above,
+                       "law": law,
                        "low": float(stress[ok].min()), "high": float(stress[ok].max())})
     if len(curves) < 3 or any(c["above"] <= 0 for c in curves):
         return None
@@ -554,16 +555,19 @@ def pour_mean(estimates):
     return combine([SimpleNamespace(mean=m, error=e) for m, e in estimates])
 
 
-def route_a_pours(pours):
-    """Route A at steady state with the spread between pours: froude_steady's
-    thick piles (h >= THICK) at ROUTE_A_TILT, per N the pours' Bagnold alpha
-    and T_x exponent p (pour_mean), their mean height and their states."""
+def route_a_pours(pours, passes=None):
+    """Route A with the spread between pours: the steady-flow campaigns'
+    thick piles (h >= THICK) at ROUTE_A_TILT, each pour's longest run; per N
+    the pours' Bagnold alpha and T_x exponent p (pour_mean), their mean
+    height, their states and how many pass the stationarity test (`passes`:
+    point -> verdict)."""
     groups = {}
     for r in pours:
         if abs(r["tilt"] - ROUTE_A_TILT) < 1e-6 and r["h"] >= THICK:
             groups.setdefault(r["n"], []).append(r)
     return [{"n": n, "h": float(np.mean([r["h"] for r in rs])), "pours": len(rs), "records": rs,
              "states": sorted({r["state"] for r in rs}),
+             "steady": sum(bool((passes or {}).get(r["point"])) for r in rs),
              "alpha": pour_mean([(r["bagnold"].alpha, r["bagnold"].alpha_error) for r in rs if r["bagnold"]]),
              "p": pour_mean([(r["tx_exponent"].exponent, r["tx_exponent"].exponent_error)
                              for r in rs if r["tx_exponent"]])}
@@ -580,8 +584,9 @@ def route_a_pours_text(ra):
     def sigmas(pair, target):
         return "" if pair is None or not pair[1] > 0 else f" ({(pair[0] - target) / pair[1]:+.1f} sigma)"
 
-    rows = "\n".join(f"| {g['n']} | {g['h']:.1f} | {g['pours']} | {', '.join(g['states'])} | {cell(g['alpha'])}"
-                      f"{sigmas(g['alpha'], 1.5)} | {cell(g['p'])}{sigmas(g['p'], 2.0)} |" for g in ra)
+    rows = "\n".join(f"| {g['n']} | {g['h']:.1f} | {g['pours']} | {g['steady']} | {', '.join(g['states'])} | "
+                      f"{cell(g['alpha'])}{sigmas(g['alpha'], 1.5)} | {cell(g['p'])}{sigmas(g['p'], 2.0)} |"
+                      for g in ra)
     alphas = [g["alpha"][0] for g in ra if g["alpha"]]
     grows = len(alphas) > 1 and all(b > a for a, b in zip(alphas, alphas[1:]))
     reach = [g for g in ra if g["alpha"] and g["alpha"][1] > 0
@@ -590,11 +595,30 @@ def route_a_pours_text(ra):
             + (f"; it is 3/2 within {criteria.AGREEMENT_SIGMAS:g} sigma of the pooled error at "
                + ", ".join(f"h = {g['h']:.0f} d" for g in reach) if reach
                else f"; it is 3/2 within {criteria.AGREEMENT_SIGMAS:g} sigma of the pooled error at no height"))
-    return ("| N | h [d] | pours | states | Bagnold alpha (paper: 3/2) | p of T_x ~ strain rate^p (paper: 2) |\n"
-            "|---:|---:|---:|---|---:|---:|\n" + rows + "\n\n" + said[0].upper() + said[1:] + ".")
+    steady, pours = sum(g["steady"] for g in ra), sum(g["pours"] for g in ra)
+    said += (f". {steady} of these {pours} pours pass the stationarity test (the section \"Steady means steady\"); "
+             "the others' values are those of flows still drifting, so the exponents are the runs' averages, "
+             "not steady-state values, for them" if steady < pours else
+             f". All {pours} pours pass the stationarity test")
+    return ("| N | h [d] | pours | steady by the test | states (the summaries' own) | Bagnold alpha (paper: 3/2) | "
+            "p of T_x ~ strain rate^p (paper: 2) |\n"
+            "|---:|---:|---:|---:|---|---:|---:|\n" + rows + "\n\n" + said[0].upper() + said[1:] + ".")
 
 
-def route_b_pours(pours, fit):
+def runs_text(records, by_name):
+    """The campaigns, run lengths and averaging windows behind `records`, for a section's settings."""
+    by_campaign = {}
+    for r in records:
+        s = by_name[r["point"]]
+        c = by_campaign.setdefault(s.get("source_campaign", "froude"), [set(), set()])
+        c[0].add(round(s["simulated_time"]))
+        c[1].add((round(s["window"][0]), round(s["window"][1])))
+    return "; ".join(f"{c}.toml: runs of {', '.join(map(str, sorted(t)))} tau, averaged over "
+                     + ", ".join(f"{a}-{b}" for a, b in sorted(w)) + " tau"
+                     for c, (t, w) in sorted(by_campaign.items()))
+
+
+def route_b_pours(pours, fit, passes=None):
     """Fig. 14 at steady state with the spread between pours: route_b_rheology
     over every pour of froude_steady's N = 6000 (1000 tau at each tilt), each
     pour a curve scaled at one common stress, then per tilt the pours' mean
@@ -615,7 +639,8 @@ def route_b_pours(pours, fit):
         tilts.append({"tilt": tilt, "above": float(np.mean([c["above"] for c in cs])), "pours": len(cs),
                       "scaled": float(scaled.mean()),
                       "error": float(scaled.std(ddof=1) / np.sqrt(scaled.size)) if scaled.size > 1 else float("nan"),
-                      "states": sorted({c["state"] for c in cs})})
+                      "states": sorted({c["state"] for c in cs}),
+                      "steady": sum(bool((passes or {}).get(c["point"])) for c in cs)})
     far = [t for t in tilts if t["above"] >= criteria.ROUTE_B_COLLAPSE_MARGIN]
     far_values = np.array([t["scaled"] for t in far])
     far_mean = float(far_values.mean()) if far else None
@@ -638,12 +663,12 @@ def route_b_pours_text(rp, pours_total):
         return (f"Not made: froude_steady's N = {ROUTE_B_N} pours ({pours_total} summaries) give fewer than three "
                 "fitted curves, or no flow line.")
     margin = criteria.ROUTE_B_COLLAPSE_MARGIN
-    rows = "\n".join(f"| {t['tilt']:g} | {t['above']:.2f} | {t['pours']} | {', '.join(t['states'])} | "
+    rows = "\n".join(f"| {t['tilt']:g} | {t['above']:.2f} | {t['pours']} | {t['steady']} | {', '.join(t['states'])} | "
                       f"{t['scaled']:.4f} ± {t['error']:.4f} | "
                       + (f"{t['departure']:+.1f}" if "departure" in t else "-") + " |" for t in rp["tilts"])
-    text = ("| tilt [deg] | theta - theta_r [deg] | pours | state | strain rate / (theta - theta_r) at -sigma_xz = "
-            f"{rp['reference']:.3g} [1 / (tau deg)] | departure from the far tilts' mean [sigma] |\n"
-            "|---:|---:|---:|---|---:|---:|\n" + rows + "\n\n")
+    text = ("| tilt [deg] | theta - theta_r [deg] | pours | steady by the test | state (the summaries' own) | strain "
+            f"rate / (theta - theta_r) at -sigma_xz = {rp['reference']:.3g} [1 / (tau deg)] | departure from the far "
+            "tilts' mean [sigma] |\n|---:|---:|---:|---:|---|---:|---:|\n" + rows + "\n\n")
     near = [t for t in rp["tilts"] if "departure" in t]
     if rp["far_spread"] is None:
         return text + f"Fewer than two tilts lie at least {margin:g} deg above theta_r: no collapse to test."
@@ -740,9 +765,9 @@ def report(results_dir, figures, fit=None, passes=None):
     steady_points = [s for s in steady_flow_runs(results_dir) if s.get("profile")]
     steady_records = [analyse(s) for s in steady_points]
     pours_b = [r for r in steady_records if r["n"] == ROUTE_B_N]
-    route_a_steady = route_a_pours(steady_records)
+    route_a_steady = route_a_pours(steady_records, passes)
     steady_stress = stress_pours(steady_records, passes or {})
-    route_b_steady = route_b_pours(pours_b, fit)
+    route_b_steady = route_b_pours(pours_b, fit, passes)
     if route_b_steady is not None:
         scaled_rheology_figure(pours_b, {t["tilt"]: t["above"] for t in route_b_steady["tilts"]},
                                route_b_steady["reference"],
@@ -762,9 +787,12 @@ def report(results_dir, figures, fit=None, passes=None):
     said = f"route A {len(route_a)} piles, route B {len(route_b)} tilts"
     rows = table_rows(route_a, route_b, {s["point"]: s for s in points}, route_a_steady,
                       {s["point"]: s for s in steady_points}, steady_stress)
-    return section(route_a, route_b, collapse, lull_rows, settings, rheology_b,
-                   route_b_pours_text(route_b_steady, len(pours_b)), route_a_pours_text(route_a_steady)), said, \
-        {"rows": rows}
+    by_name = {s["point"]: s for s in steady_points}
+    out = section(route_a, route_b, collapse, lull_rows, settings, rheology_b,
+                  route_b_pours_text(route_b_steady, len(pours_b)), route_a_pours_text(route_a_steady))
+    out["values"].update({"route_a_runs": runs_text([r for g in route_a_steady for r in g["records"]], by_name),
+                          "route_b_runs": runs_text(pours_b, by_name)})
+    return out, said, {"rows": rows}
 
 
 def stress_pours(records, passes):
@@ -797,7 +825,9 @@ def table_rows(route_a, route_b, summaries, steady_a=(), steady_summaries=None, 
     if with_alpha:
         rows.append(Row("Bagnold exponent alpha, thick piles at 24 deg", "3/2",
                         "; ".join(f"{g['alpha'][0]:.2f} ± {g['alpha'][1]:.2f} (h = {g['h']:.0f})" for g in with_alpha)
-                        + " (the pours pooled: their mean, the larger of the propagated error and their scatter)", "froude_steady (route A)",
+                        + f" (the pours pooled: their mean, the larger of the propagated error and their scatter; "
+                        f"{sum(g['steady'] for g in with_alpha)} of {sum(g['pours'] for g in with_alpha)} pours steady "
+                        "by the stationarity test)", "froude_steady, froude_long (route A)",
                         behind([r for g in with_alpha for r in g["records"]], steady_summaries), steady_claim=True))
     elif thick:
         rows.append(Row("Bagnold exponent alpha, thick piles at 24 deg", "3/2",
@@ -822,7 +852,9 @@ def table_rows(route_a, route_b, summaries, steady_a=(), steady_summaries=None, 
     if with_p:
         rows.append(Row(f"p of T_x ~ strain rate^p, h >= {THICK:g} d", "2",
                         "; ".join(f"{g['p'][0]:.2f} ± {g['p'][1]:.2f} (h = {g['h']:.0f})" for g in with_p)
-                        + " (at 24 deg, the pours pooled: their mean, the larger of the propagated error and their scatter)", "froude_steady (route A)",
+                        + f" (at 24 deg, the pours pooled: their mean, the larger of the propagated error and their "
+                        f"scatter; {sum(g['steady'] for g in with_p)} of {sum(g['pours'] for g in with_p)} pours steady "
+                        "by the stationarity test)", "froude_steady, froude_long (route A)",
                         behind([r for g in with_p for r in g["records"]], steady_summaries), steady_claim=True))
     elif tx:
         rows.append(Row(f"p of T_x ~ strain rate^p, h >= {THICK:g} d", "2",

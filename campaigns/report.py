@@ -47,7 +47,7 @@ def compute(results, figures):
     """{section: {"template": name, "values": {slot: value}}} from the
     summaries in `results`; draws the figures into `figures` on the way."""
     sections = {}
-    sections[flowline_report.NAME], said, fit, flow_points = flowline_report.report(results, figures)
+    sections[flowline_report.NAME], said, fit, flow_points, flow_summaries = flowline_report.report(results, figures)
     print(f"report: flow line: {said}")
     sections[onset_report.NAME], said, onset_points = onset_report.report(results, fit)
     print(f"report: onset: {said}")
@@ -73,8 +73,6 @@ def compute(results, figures):
     print(f"report: bases: {said}")
     sections[paper_checks_report.NAME], said = paper_checks_report.report(results)
     print(f"report: the paper's setting: {said}")
-    # The summaries behind the flow line: the lowerings and the stop tests.
-    flow_summaries = load_summaries(results / "flowline") + load_summaries(results / "stops")
     sections[table_report.NAME], _ = table_report.report(fit, flow_summaries, froude, onset_points, base_groups,
                                                          stationarity, profiles["rows"] + size_rows + longbase.get("rows", []),
                                                          load_summaries(results / "seeds"))

@@ -15,11 +15,13 @@ from report_common import Row, as_array, load_summaries, pyplot
 from chute.analysis import criteria
 from chute.analysis.flowline import rest_from
 from chute.analysis.stats import combine
+from chute.analysis.stop_rule import series_verdict
 
 NAME = "size_check"
 SMALL, BIG = 2000, 32000
 EXPECTED_RATIO = float(np.sqrt(BIG / SMALL))  # of the relative fluctuations, small over big, for an ordinary flow
 UNSTEADY = {"avalanching", "irregular", "intermittent"}  # flow states of a flow that wanders
+RULE_WINDOW = 40.0  # [tau] the one stop rule's window at a run's end
 
 
 def stress_fluctuation(s):
@@ -55,7 +57,10 @@ def point_row(s):
     ke = intermittency(s)
     stress = stress_fluctuation(s)
     rest = came_to_rest(s)
-    return {"point": s["point"], "n": s["settings"]["pile_count"], "tilt": s["tilt_deg"], "seed": s["settings"]["seed"],
+    tr = s["trace"]
+    rule = series_verdict(tr["start_time"], tr["kinetic_energy_per_particle"], RULE_WINDOW,
+                          rest=s.get("rest_kinetic_energy", criteria.REST_KINETIC_ENERGY))
+    return {"point": s["point"], "rule": rule.verdict, "n": s["settings"]["pile_count"], "tilt": s["tilt_deg"], "seed": s["settings"]["seed"],
             "h": s["height"]["mean"], "state": "at_rest" if rest is not None else s["state"], "rest_from": rest,
             "summary": s,
             "fluctuation": ke["fluctuation"], "fluctuation_error": ke["fluctuation_error"],
@@ -102,12 +107,17 @@ def states_text(rows):
     return ", ".join(sorted({r["state"] for r in rows})) if rows else "-"
 
 
+def states_and_rule_text(rows):
+    """The rows' states, each with the one stop rule's verdict at its run's end in brackets."""
+    return ", ".join(sorted({f"{r['state']} ({r['rule']})" for r in rows})) if rows else "-"
+
+
 def table(entries):
     lines = []
     for e in entries:
         h = [r["h"] for r in e["small"] + e["big"]]
-        lines.append(f"| {e['tilt']:g} | {np.mean(h):.1f} | {len(e['small'])} | {states_text(e['small'])} | "
-                     f"{states_text(e['big'])} | {fmt(e['fluctuation'][0])} | {fmt(e['fluctuation'][1])} | "
+        lines.append(f"| {e['tilt']:g} | {np.mean(h):.1f} | {len(e['small'])} | {states_and_rule_text(e['small'])} | "
+                     f"{states_and_rule_text(e['big'])} | {fmt(e['fluctuation'][0])} | {fmt(e['fluctuation'][1])} | "
                      f"{fmt(e['fluctuation_ratio'], 1)} | {fmt(e['stress'][0], 3)} | {fmt(e['stress'][1], 3)} | "
                      f"{fmt(e['stress_ratio'], 1)} |")
     return "\n".join(lines)
@@ -205,7 +215,8 @@ def report(results, figures):
     big = [r for r in rows if r["n"] == BIG]
     values = {"rows": table(entries), "verdicts": "\n".join(verdict(e) for e in entries),
               "small_pours": len({r["seed"] for r in rows if r["n"] == SMALL}),
-              "big_pours": len({r["seed"] for r in big}), "expected": EXPECTED_RATIO,
+              "big_pours": len({r["seed"] for r in big}), "expected": EXPECTED_RATIO, "rule_window": RULE_WINDOW,
+              "big_pours_word": "pour" if len({r["seed"] for r in big}) == 1 else "pours",
               "wild": criteria.AVALANCHE_FLUCTUATION}
     return ({"template": "size_check", "values": values}, f"{len(rows)} points ({len(big)} big)",
             [table_row(entries, summaries)])

@@ -69,6 +69,20 @@ def passes(row):
     return bool(row["v_x"].steady and row["KE"].steady)
 
 
+def tested_state(row):
+    """A tested flowing point's state for the claims that need one: "steady"
+    when it passes the stationarity test; "accelerating" or "decelerating"
+    when it fails and its summary's kinetic energy changed by more than
+    criteria.TREND of its mean over the window (the summary's own state,
+    chute.analysis.measures.classify_flow); else "unsettled": a flow that
+    drifts, too little to call it either, and is not steady either."""
+    if passes(row):
+        return "steady"
+    if row["state"] in ("accelerating", "decelerating"):
+        return row["state"]
+    return "unsettled"
+
+
 def verdict_text(result):
     return {"steady": "steady", "trend": "trend", "not_reached": "not reached"}[result.verdict]
 

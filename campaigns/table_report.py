@@ -4,11 +4,11 @@ from the other sections' results (made by campaigns/report.py)."""
 import math
 
 from bases_report import BASES, STANDARD_N, h_stop_bracket, paper_h_stop, slab_pours_at_24, standard_speeds
-from froude_report import pooled_estimate, quoted_error
+from froude_report import pooled_estimate, quoted_error, relative_spread
 from onset_report import combined, fmt
 from report_common import PAPER, Row, pours_text, settings_text, stationarity_text
 from report_common import longest_runs as froude_longest_runs
-from stationarity_report import passes
+from stationarity_report import passes, tested_state
 
 from chute.analysis.stats import deviation
 
@@ -31,26 +31,33 @@ def longest_runs(froude):
     return [s for _, s in sorted(runs.items())]
 
 
-def theta_max_brackets(points):
+def state_of(s, tested):
+    """A run's state by the stationarity test (`tested`: point -> tested_state),
+    or its summary's own where it was not tested (at rest)."""
+    return (tested or {}).get(s["point"], s["state"])
+
+
+def theta_max_brackets(points, tested=None):
     """Per N: (highest tilt with a steady flow, lowest tilt above it that
-    accelerated). Above, not anywhere: a wandering flow near theta_r can fit
-    a trend over its window (N = 6000 at 20 deg), which is not the unstable
-    flow that theta_max bounds."""
+    accelerated), the states by the stationarity test (state_of). Above, not
+    anywhere: a wandering flow near theta_r can fit a trend over its window
+    (N = 6000 at 20 deg), which is not the unstable flow that theta_max
+    bounds."""
     out = {}
     for n in sorted({s["settings"]["pile_count"] for s in points}):
         mine = [s for s in points if s["settings"]["pile_count"] == n]
-        steady = max((s["tilt_deg"] for s in mine if s["state"] == "steady"), default=None)
-        accel = min((s["tilt_deg"] for s in mine if s["state"] == "accelerating"
+        steady = max((s["tilt_deg"] for s in mine if state_of(s, tested) == "steady"), default=None)
+        accel = min((s["tilt_deg"] for s in mine if state_of(s, tested) == "accelerating"
                      and (steady is None or s["tilt_deg"] > steady)), default=None)
         out[n] = (steady, accel)
     return out
 
 
-def mixed_tilts(points):
-    """(N, tilt) where one pour was steady and another accelerated."""
+def mixed_tilts(points, tested=None):
+    """(N, tilt) where one pour was steady and another accelerated (state_of)."""
     states = {}
     for s in points:
-        states.setdefault((s["settings"]["pile_count"], s["tilt_deg"]), set()).add(s["state"])
+        states.setdefault((s["settings"]["pile_count"], s["tilt_deg"]), set()).add(state_of(s, tested))
     return sorted(k for k, v in states.items() if {"steady", "accelerating"} <= v)
 
 
@@ -59,8 +66,16 @@ def campaigns_of(runs):
     return ", ".join(sorted({s.get("source_campaign", "froude") for s in runs}))
 
 
-def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=()):
-    """`slab_pours`: the slab's stop tests at 24 deg of other seeds (campaigns/seeds.toml)."""
+def passing_text(runs, verdicts):
+    """How many of `runs` (one per pour) pass the stationarity test (`verdicts`: point -> passes)."""
+    tested = [verdicts[s["point"]] for s in runs if s["point"] in verdicts]
+    return f"{sum(tested)} of {len(runs)} pour{'' if len(runs) == 1 else 's'} steady by the stationarity test"
+
+
+def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(), verdicts=None, tested=None):
+    """`slab_pours`: the slab's stop tests at 24 deg of other seeds (campaigns/seeds.toml);
+    `verdicts`: point -> whether it passes the stationarity test; `tested`: point -> its tested_state."""
+    verdicts = verdicts or {}
     rows = [_fit_row("theta_1 [deg]", "19.6", fit, 0, "deg", flow_summaries),
             _fit_row("theta_2 [deg]", "28.5", fit, 1, "deg", flow_summaries),
             _fit_row("l [d]", "8.5", fit, 2, "d", flow_summaries)]
@@ -119,11 +134,12 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
                  if s["tilt_deg"] == 24.0 and s["settings"]["pile_count"] == 8000]
     at_8000 = long_8000 or [s for s in at_24 if s["settings"]["pile_count"] == 8000]
     if at_8000:
-        mean, error = pooled_estimate(at_8000, "height")
+        spread = froude.get("pour_spreads", {})
+        mean, error = pooled_estimate(at_8000, "height", relative_spread(spread, "height", 8000))
         _, sigmas, percent = deviation(mean, error, PAPER_H_8000, 0.0)
-        states = ", ".join(sorted({s["state"] for s in at_8000}))
         rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)",
-                        f"{mean:.2f} ± {error:.2f} ({percent:+.1f} %, {sigmas:+.0f} of our errors; {states})",
+                        f"{mean:.2f} ± {error:.2f} ({percent:+.1f} %, {sigmas:+.0f} of our errors; "
+                        f"{passing_text(at_8000, verdicts)})",
                         campaigns_of(at_8000), tuple(at_8000), steady_claim=True))
     else:
         rows.append(Row("h, N = 8000 flowing at 24 deg [d]", f"{PAPER_H_8000:g} (Fig. 2)", "not run yet", "froude"))
@@ -143,15 +159,17 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
                         f"{', '.join(map(str, resting)) or 'none'}"
                         + (f"; pours disagree: {', '.join(map(str, mixed))}" if mixed else ""),
                         "bases (slab), froude, froude_steady", tuple(every_24)))
-    tm = theta_max_brackets(runs)
+    tm = theta_max_brackets(runs, tested)
     if tm:
         cells = [f"N = {n}: ({a if a is not None else '-'}, {b if b is not None else '-'}]"
                  for n, (a, b) in sorted(tm.items())]
         rows.append(Row("theta_max(h): (highest steady, lowest accelerating tilt above it] [deg]",
-                        "roughly constant for h >~ 10 d", "; ".join(cells) + " (over every pour's longest run"
-                        + "".join(f"; pours steady and accelerating at N = {n}, {t:g} deg" for n, t in mixed_tilts(runs))
-                        + ")", "froude, froude_steady",
-                        tuple(s for s in runs if s["state"] in ("steady", "accelerating")), steady_claim=True))
+                        "roughly constant for h >~ 10 d", "; ".join(cells) + " (over every pour's longest run, states "
+                        "by the stationarity test"
+                        + "".join(f"; pours steady and accelerating at N = {n}, {t:g} deg"
+                                  for n, t in mixed_tilts(runs, tested))
+                        + ")", campaigns_of(runs),
+                        tuple(s for s in runs if state_of(s, tested) in ("steady", "accelerating")), steady_claim=True))
     if onset:
         rows.append(Row("theta_m(h) [deg]", "above theta_r, history-dependent",
                         "; ".join(f"h = {h[0]:.1f}: {fmt(t)}" for h, t, _ in onset.values()), "onset",
@@ -166,10 +184,12 @@ def base_verdict(speeds):
         return "No base construction has a steady standard chute to compare yet"
     slow = [BASES[b] for b, _, ratio in speeds if ratio <= 1.0]
     if not slow:
-        return (f"None of the {len(speeds)} base constructions where it flows steadily brings it down to the rule "
+        return (f"None of the {len(speeds)} base constructions where it still flows after 300 tau (the base study: one "
+                "pour each, not tested for stationarity) brings it down to the rule "
                 f"(the closest is still {min(r for _, _, r in speeds):.1f} times it; the base-roughness section "
                 "gives the spread)")
-    return (f"{len(slow)} of the {len(speeds)} base constructions where it flows steadily bring it down to the "
+    return (f"{len(slow)} of the {len(speeds)} base constructions where it still flows after 300 tau (the base "
+            "study: one pour each, not tested for stationarity) bring it down to the "
             f"rule: {'; '.join(slow)}")
 
 
@@ -204,7 +224,7 @@ def evidence_text(zs, ps, zu, pu):
             "faster than the paper's at a given h / h_stop. That is a reading of the numbers, not a settled cause.")
 
 
-def conclusions(fit, froude, base_groups):
+def conclusions(fit, froude, base_groups, verdicts=None, tested=None):
     """What the numbers say, each a sentence made from them ("" where there is nothing to say)."""
     out = {k: "" for k in ("flow_line", "h_stop", "standard_chute", "theta_max", "flow_rule", "evidence")}
     if fit is not None:
@@ -224,19 +244,26 @@ def conclusions(fit, froude, base_groups):
                 f"h_stop(24 deg) on the slab lies in ({low:.2f}, {high:.2f}] d, middle {mid:.2f} d: "
                 f"{mid - target:+.2f} d from the paper's {target:.2f} ({100 * (mid - target) / target:+.0f} %, "
                 f"{(mid - target) / (half / math.sqrt(3)):+.1f} sigma of the bracket).")
-    std = [s for s in slab24 if s["settings"]["pile_count"] == STANDARD_N and s["surface_velocity"]]
+    # The standard chute from its pours run to steady state (froude_steady: each pour's longest run), else
+    # the base study's 300 tau of one pour.
+    pours = [s for s in froude.get("steady_runs", []) if s["tilt_deg"] == 24.0
+             and s["settings"]["pile_count"] == STANDARD_N and s["surface_velocity"]]
+    std = pours or [s for s in slab24 if s["settings"]["pile_count"] == STANDARD_N and s["surface_velocity"]]
     if std:
-        s = std[0]
-        h = s["height"]["mean"]
+        h, _ = pooled_estimate(std, "height")
+        vs, es = pooled_estimate(std, "surface_velocity",
+                                 relative_spread(froude.get("pour_spreads", {}), "surface_velocity", STANDARD_N))
         rule = PAPER["beta_surface"] * h / PAPER_H_STOP_24 * math.sqrt(h)
-        vs = s["surface_velocity"]
+        lengths = ", ".join(f"{t:.0f}" for t in sorted({s["simulated_time"] for s in std}))
+        over = (f"over {len(std)} pour{'' if len(std) == 1 else 's'} run {lengths} tau, "
+                f"{passing_text(std, verdicts or {})}")
         out["standard_chute"] = (
             f"The standard chute (N = {STANDARD_N}, h = {h:.1f} d) flows at 24 deg with a surface velocity of "
-            f"{vs['mean']:.2f} ± {vs['error']:.2f} sqrt(g d), {vs['mean'] / rule:.1f} times the "
+            f"{vs:.2f} ± {es:.2f} sqrt(g d) ({over}), {vs / rule:.1f} times the "
             f"{rule:.2f} that the paper's own flow rule (beta = 0.147, h_stop = 6.3 d) gives. "
             f"{base_verdict(standard_speeds(base_groups))}.")
     points = longest_runs(froude)
-    tm = {n: b for n, b in theta_max_brackets(points).items() if b[1] is not None}
+    tm = {n: b for n, b in theta_max_brackets(points, tested).items() if b[1] is not None}
     out["theta_max"] = theta_max_text(tm, points)
     fits, spreads = froude.get("fits", {}), froude.get("spreads", {})
     if "surface" in fits and "mean" in fits:
@@ -255,8 +282,11 @@ def conclusions(fit, froude, base_groups):
 def report(fit, flow_summaries, froude, onset_points, base_groups, stationarity_rows, extra_rows=(), slab_pours=()):
     """extra_rows: Rows that other sections make of their own results;
     stationarity_rows: the stationarity section's, one per tested point."""
-    verdicts = {r["point"]: passes(r) for r in stationarity_rows if r["state"] != "at_rest"}
+    flowing = [r for r in stationarity_rows if r["state"] != "at_rest"]
+    verdicts = {r["point"]: passes(r) for r in flowing}
+    tested = {r["point"]: tested_state(r) for r in flowing}
     rows = [[r.quantity, r.paper, r.ours, pours_text(r.points), settings_text(r.points),
              stationarity_text(r, verdicts), r.source]
-            for r in rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours) + list(extra_rows)]
-    return {"template": NAME, "values": {"rows": rows, **conclusions(fit, froude, base_groups)}}, "table"
+            for r in rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours, verdicts, tested)
+            + list(extra_rows)]
+    return {"template": NAME, "values": {"rows": rows, **conclusions(fit, froude, base_groups, verdicts, tested)}}, "table"

@@ -53,33 +53,72 @@ class FlowLineVerdicts(unittest.TestCase):
         stops = self.points(marginal_at=23)  # theta_r(6 d) of LINE is 23.9: 23 stopped, provisionally
         self.assertEqual((stops[1000].bracket.stopped, stops[1000].bracket.flowing), (23.0, 24.0))
         fit, _ = fr.flow_line_fit(fr.chosen_points({}, stops))
-        flips = fr.marginal_flips({}, stops)
+        flips = fr.marginal_flips({}, {n: [p] for n, p in stops.items()})
         self.assertEqual(len(flips), 1)
         f = flips[0]
-        self.assertEqual((f.n, f.source, f.tilt, f.verdict.stopped), (1000, "stop tests", 23.0, True))
+        self.assertEqual((f.n, f.source, f.tilt, f.verdict.stopped), (1000, "stop tests, seed 1", 23.0, True))
         self.assertEqual((stops[1000].bracket.stopped, stops[1000].bracket.flowing), (23.0, 24.0),
                          "the flip works on copies")
         self.assertIsNotNone(f.fit)
         self.assertGreater(f.fit.chi2_per_dof, fit.chi2_per_dof,
                            "the flip takes one height's bracket off the line the others lie on")
         row = fr.flip_rows(flips, fit)[0]
-        self.assertEqual(row[:3], [1000, "stop tests", "23"])
+        self.assertEqual(row[:3], [1000, "stop tests, seed 1", "23"])
         self.assertIn(f"({f.fit.theta_1 - fit.theta_1:+.2f})", row[5])
         d = f.fit.theta_1 - fit.theta_1
         self.assertIn(f"theta_1 by {d:+.2f} to {d:+.2f} deg", fr.flip_range_text(flips, fit))
         self.assertEqual(fr.flip_range_text([], fit), "")
 
     def test_a_decided_verdict_is_not_flipped(self):
-        self.assertEqual(fr.marginal_flips({}, self.points()), [])
+        self.assertEqual(fr.marginal_flips({}, {n: [p] for n, p in self.points().items()}), [])
 
     def test_the_marginal_text_counts(self):
         self.assertIn("None of the 12", fr.marginal_text([], 12))
         stops = self.points(marginal_at=23)
-        self.assertTrue(fr.marginal_text(fr.marginal_flips({}, stops), 72).startswith("1 of the 72"))
+        flips = fr.marginal_flips({}, {n: [p] for n, p in stops.items()})
+        self.assertTrue(fr.marginal_text(flips, 72).startswith("1 of the 72"))
 
 
 if __name__ == "__main__":
     unittest.main()
+
+
+def stop_summary(n, seed, tilt, kinetic, height=3.0):
+    """A stop test's summary: its kinetic energy per particle over the window, and its height."""
+    return {"point": f"t{tilt}-n{n}-s{seed}", "settings": {"pile_count": n, "seed": seed}, "tilt_deg": float(tilt),
+            "height": {"mean": height}, "kinetic_energy": {"mean": kinetic}, "state": "at_rest" if kinetic < REST else "steady",
+            "simulated_time": 310.0}
+
+
+class StopTestPours(unittest.TestCase):
+    def test_each_seed_is_a_pour_and_its_other_pours_enter_the_fit(self):
+        # Seed 1 stops at 25 and flows at 26; seed 2 stops at 24 and flows at 25; seed 3 as seed 1,
+        # from the three folders stop tests come from. A held run stands in for seed 2's test at 24 only.
+        runs = {"stops": [(1, 25, 0.01), (1, 26, 100.0)], "seeds": [(2, 24, 0.01), (3, 24, 0.01)],
+                "stops_pours": [(2, 25, 100.0), (3, 25, 0.01), (3, 26, 100.0)], "bases": [(1, 24, 0.01)]}
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            for folder, tests in runs.items():
+                (root / folder).mkdir()
+                for seed, tilt, ke in tests:
+                    s = stop_summary(500, seed, tilt, ke * REST)
+                    name = f"slab-t{tilt}-n500-s{seed}" if folder == "bases" else s["point"]
+                    s["point"] = name
+                    (root / folder / f"{name}.json").write_text(json.dumps(s))
+            (root / "stops_held").mkdir()
+            held = stop_summary(500, 2, 24, 0.02 * REST)
+            held["simulated_time"] = 1010.0
+            (root / "stops_held" / "held-t24-n500-s2.json").write_text(json.dumps(held))
+            stop_pours = fr.stop_test_pours(root)
+        self.assertEqual([min(p.seeds) for p in stop_pours[500]], [1, 2, 3])
+        self.assertEqual([str(p.bracket) for p in stop_pours[500]], ["(25, 26] deg", "(24, 25] deg", "(25, 26] deg"])
+        self.assertEqual([len(p.runs) for p in stop_pours[500]], [3, 2, 3])
+        self.assertEqual([len(p.held) for p in stop_pours[500]], [0, 1, 0], "the held run is seed 2's")
+        chosen = fr.chosen_points({}, fr.firsts(stop_pours))
+        self.assertEqual(fr.more_pours(chosen, {}, stop_pours), stop_pours[500][1:])
+        self.assertEqual(fr.fitted_points({}, stop_pours), stop_pours[500])
+        self.assertEqual(fr.pours_text(stop_pours[500][0], stop_pours[500][1:]),
+                         "(25, 26]; seed 2: (24, 25]; seed 3: (25, 26]")
 
 
 def lowering_summary(n, seed, stop_below, height=10.0):

@@ -198,18 +198,25 @@ class RouteAPours(unittest.TestCase):
         pours = [route_a_pour(4500, 21.0 + 0.1 * k, 1.2 + 0.03 * k, 1.85, seed=k) for k in (-1, 0, 1)]
         pours += [route_a_pour(8000, 38.0, 1.5 + 0.02 * k, 1.98 + 0.01 * k, seed=k) for k in (-1, 0, 1)]
         pours += [route_a_pour(2000, 9.5, 1.0, 1.0), dict(route_a_pour(6000, 28.0, 1.3, 1.9), tilt=22.0)]  # thin; not 24 deg
-        ra = pr.route_a_pours(pours)
+        steady = {"n4500-t24-s0": True, "n8000-t24-s-1": True, "n8000-t24-s1": True}
+        ra = pr.route_a_pours(pours, steady)
         self.assertEqual([g["n"] for g in ra], [4500, 8000])
+        self.assertEqual([g["steady"] for g in ra], [1, 2])
         self.assertAlmostEqual(ra[0]["alpha"][0], 1.2)
         self.assertAlmostEqual(ra[0]["alpha"][1], 0.03 / np.sqrt(3.0))   # the pours' scatter, above the propagated 0.006
         text = pr.route_a_pours_text(ra)
         # Pours that agree keep their propagated error (0.01 / sqrt(3)), as stats.combine pools them.
-        self.assertIn("| 4500 | 21.0 | 3 | steady | 1.200 ± 0.017 (-17.3 sigma) | 1.850 ± 0.006 (-26.0 sigma) |", text)
-        self.assertIn("Alpha grows with h; it is 3/2 within 2 sigma of the pooled error at h = 38 d.", text)
+        self.assertIn("| 4500 | 21.0 | 3 | 1 | steady | 1.200 ± 0.017 (-17.3 sigma) | 1.850 ± 0.006 (-26.0 sigma) |",
+                      text)
+        self.assertIn("Alpha grows with h; it is 3/2 within 2 sigma of the pooled error at h = 38 d. 3 of these 6 "
+                      "pours pass the stationarity test", text)
+        every = {p["point"]: True for p in pours}
+        self.assertIn("All 3 pours pass", pr.route_a_pours_text(pr.route_a_pours(pours[3:6], every)))
         rows = pr.table_rows([], [], {}, ra, {p["point"]: {"settings": {"pile_count": p["n"], "seed": p["point"][-1]},
                                                             "tilt_deg": 24.0} for p in pours})
         self.assertIn("1.20 ± 0.02 (h = 21); 1.50 ± 0.01 (h = 38)", rows[0].ours)
-        self.assertEqual(rows[0].source, "froude_steady (route A)")
+        self.assertIn("3 of 6 pours steady by the stationarity test", rows[0].ours)
+        self.assertEqual(rows[0].source, "froude_steady, froude_long (route A)")
 
     def test_stress_ratios_pool_the_pours_that_pass_stationarity(self):
         def rec(point, n, tilt, deviation):

@@ -100,7 +100,8 @@ class Verdicts(unittest.TestCase):
         self.assertTrue(table_report.base_verdict([("slab", 2.2, 3.0), ("mono", 1.7, 2.5)]).startswith(
             "None of the 2 base constructions"))
         self.assertTrue(table_report.base_verdict([("slab", 2.2, 3.0), ("mono", 0.7, 0.9)]).startswith(
-            "1 of the 2 base constructions where it flows steadily bring it down"))
+            "1 of the 2 base constructions where it still flows after 300 tau (the base study: one pour each, not "
+            "tested for stationarity) bring it down"))
 
     def test_the_base_moves_the_speed_or_hardly(self):
         scored = [(0.0, "slab", 2.0, 3.0, True), (0.0, "mono", 4.0, 5.0, True)]

@@ -77,6 +77,8 @@ class SizeCheckTest(unittest.TestCase):
         values = self.section(pours + [summary(32000, 21, 1, 0.6, 0.02, state="avalanching")])["values"]
         self.assertIn("N = 2000: 2 of 2 pours come to rest (at_rest); N = 32000: 0 of 1 pours come to rest (avalanching): "
                       "the size moves this tilt's verdict", values["verdicts"])
+        # The table gives each state the one stop rule's verdict at the run's end beside it.
+        self.assertIn("| at_rest (stopped) | avalanching (flowing) |", values["rows"])
         mixed = pours + [summary(2000, 21, 3, 0.6, 0.02, state="decelerating")]
         values = self.section(mixed + [summary(32000, 21, 1, 3.0, 0.0, state="at_rest", mean=1e-5)])["values"]
         self.assertIn("N = 2000: 2 of 3 pours come to rest (at_rest, decelerating); N = 32000: 1 of 1 pours come to rest "

@@ -79,6 +79,29 @@ class DeviationTest(unittest.TestCase):
         disagree = [BlockAverage(1.0, 0.01, 1, 1, 100, ()), BlockAverage(2.0, 0.01, 1, 1, 100, ())]
         self.assertAlmostEqual(combine(disagree)[1], 0.5)
 
+    def test_a_known_spread_between_pours_bounds_the_error_of_few(self):
+        from chute.analysis.stats import BlockAverage
+        one = [BlockAverage(1.0, 0.01, 1, 1, 100, ())]
+        self.assertAlmostEqual(combine(one)[1], 0.01)
+        self.assertAlmostEqual(combine(one, spread=0.2)[1], 0.2)
+        two = one + [BlockAverage(1.0, 0.01, 1, 1, 100, ())]
+        self.assertAlmostEqual(combine(two, spread=0.2)[1], 0.2 / np.sqrt(2))
+        self.assertAlmostEqual(combine(two, spread=0.001)[1], np.sqrt(2e-4) / 2, msg="a small spread changes nothing")
+        with self.assertRaises(ValueError):
+            combine(one, spread=float("nan"))
+
+    def test_pooled_spread_is_the_within_group_deviation(self):
+        from chute.analysis.stats import pooled_spread
+        # Groups of different means and the same spread; a single value adds nothing.
+        groups = [[1.0, 3.0], [10.0, 12.0, 14.0], [7.0]]
+        sd, dof = pooled_spread(groups)
+        self.assertEqual(dof, 3)
+        self.assertAlmostEqual(sd, np.sqrt((2.0 + 8.0) / 3))
+        rng = np.random.default_rng(4)
+        many = [list(m + 0.5 * rng.standard_normal(3)) for m in rng.uniform(0, 100, 400)]
+        self.assertAlmostEqual(pooled_spread(many)[0], 0.5, delta=0.03, msg="the group means do not enter")
+        self.assertEqual(pooled_spread([[1.0], [2.0]]), (None, 0))
+
 
 if __name__ == "__main__":
     unittest.main()

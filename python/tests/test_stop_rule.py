@@ -81,3 +81,44 @@ class StopRuleTest(unittest.TestCase):
 
 if __name__ == "__main__":
     unittest.main()
+
+
+class SeriesVerdictTest(unittest.TestCase):
+    """The rule at the end of a run's kinetic-energy series (stop_rule.series_verdict)."""
+    t = np.arange(0.0, 200.0, 0.5)
+
+    def verdict(self, ke):
+        from chute.analysis.stop_rule import series_verdict
+        return series_verdict(self.t, ke, window=40.0)
+
+    def test_a_level_series_is_judged_by_its_level(self):
+        self.assertEqual(self.verdict(np.full_like(self.t, 10 * REST)).verdict, FLOWING)
+        self.assertEqual(self.verdict(np.full_like(self.t, 0.01 * REST)).verdict, STOPPED)
+        ringing = self.verdict(np.full_like(self.t, 2 * REST))
+        self.assertEqual((ringing.verdict, ringing.stopped), (MARGINAL, False))
+
+    def test_a_pile_still_falling_is_marginal(self):
+        # From 1e3 times the rest level down to 60 times it over the last 40 tau: decelerating, far above rest.
+        v = self.verdict(1e3 * REST * np.exp(-(self.t - 160.0).clip(0.0) / 14.0))
+        self.assertEqual((v.verdict, v.stopped), (MARGINAL, False))
+        self.assertIn("decelerating", v.reason)
+
+    def test_rest_not_held_for_the_last_min_rest_is_too_late_to_show(self):
+        quiet = np.full_like(self.t, 0.01 * REST)
+        self.assertEqual(self.verdict(quiet).verdict, STOPPED)
+        # One burst above the rest level 7 tau before the end: the window's mean is still far below it.
+        burst = np.where((self.t >= 192.0) & (self.t < 193.0), 2 * REST, quiet)
+        v = self.verdict(burst)
+        self.assertEqual((v.verdict, v.stopped), (MARGINAL, True))
+        self.assertIn("too late", v.reason)
+        early = np.where((self.t >= 180.0) & (self.t < 181.0), 2 * REST, quiet)
+        self.assertEqual(self.verdict(early).verdict, STOPPED, "a burst before the last MIN_REST tau does not count")
+
+    def test_bad_series_are_refused(self):
+        from chute.analysis.stop_rule import series_verdict
+        with self.assertRaises(ValueError):
+            series_verdict([0.0, 1.0], [1.0, 1.0], 10.0)
+        with self.assertRaises(ValueError):
+            series_verdict(self.t, self.t[:-1], 10.0)
+        with self.assertRaises(ValueError):
+            series_verdict(self.t, np.full_like(self.t, np.nan), 10.0)

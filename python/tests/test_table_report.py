@@ -24,6 +24,24 @@ class ThetaMax(unittest.TestCase):
         self.assertEqual(tr.theta_max_brackets(runs), {2000: (24.0, None), 6000: (25.0, 26.0)})
         self.assertEqual(tr.mixed_tilts(runs), [(6000, 25.0)])
 
+    def test_the_stationarity_test_decides_the_states_where_it_ran(self):
+        runs = [run(6000, 24, 1, "steady"), run(6000, 25, 1, "steady"), run(6000, 26, 1, "steady")]
+        tested = {runs[1]["point"]: "accelerating", runs[2]["point"]: "accelerating"}
+        self.assertEqual(tr.theta_max_brackets(runs), {6000: (26.0, None)})
+        self.assertEqual(tr.theta_max_brackets(runs, tested), {6000: (24.0, 25.0)})
+
+    def test_a_tested_state_is_steady_only_by_the_test_and_accelerating_only_beyond_the_trend(self):
+        from types import SimpleNamespace as NS
+        import stationarity_report as sr
+
+        def row(state, v="steady", ke="steady"):
+            return {"state": state, "v_x": NS(steady=v == "steady"), "KE": NS(steady=ke == "steady")}
+        self.assertEqual(sr.tested_state(row("steady")), "steady")
+        self.assertEqual(sr.tested_state(row("accelerating")), "steady", "the test decides steady")
+        self.assertEqual(sr.tested_state(row("steady", ke="trend")), "unsettled")
+        self.assertEqual(sr.tested_state(row("steady", v="trend")), "unsettled")
+        self.assertEqual(sr.tested_state(row("accelerating", v="trend")), "accelerating")
+        self.assertEqual(sr.tested_state(row("decelerating", v="trend")), "decelerating")
 
 class RouteA(unittest.TestCase):
     def test_pours_that_disagree_are_named(self):

@@ -75,18 +75,39 @@ def deviation(a_mean, a_error, b_mean, b_error):
     return difference, sigmas, percent
 
 
-def combine(averages):
+def combine(averages, spread=0.0):
     """The mean of independent estimates (for example seeds), with the error of that mean.
 
-    The error is the larger of the propagated one and the scatter of the
-    estimates themselves, so seeds that disagree beyond their error bars
-    widen the result instead of being hidden.
+    The error is the largest of the propagated one, the scatter of the
+    estimates themselves and, where the spread between such estimates is
+    known from elsewhere (`spread`: their standard deviation, for example
+    pooled_spread over other points), spread / sqrt(k). So seeds that
+    disagree beyond their error bars widen the result instead of being
+    hidden, and one or two seeds that happen to agree do not pass for more.
     """
     means = np.array([a.mean for a in averages])
     errors = np.array([a.error for a in averages])
     k = len(averages)
     if k == 0:
         raise ValueError("combine: no estimates")
+    if not spread >= 0.0:
+        raise ValueError(f"combine: spread {spread} is not a standard deviation")
     propagated = float(np.sqrt(np.sum(errors ** 2)) / k)
     scatter = float(means.std(ddof=1) / np.sqrt(k)) if k > 1 else 0.0
-    return float(means.mean()), max(propagated, scatter)
+    return float(means.mean()), max(propagated, scatter, spread / np.sqrt(k))
+
+
+def pooled_spread(groups):
+    """The standard deviation within groups, pooled over the groups: for
+    example the spread between pours, from every point run with two or more.
+    Returns (sqrt(sum of squared deviations from each group's mean / sum of
+    (size - 1)), those degrees of freedom); (None, 0) when no group has two
+    values."""
+    squares, dof = 0.0, 0
+    for values in groups:
+        x = np.asarray(values, dtype=float)
+        if x.size < 2:
+            continue
+        squares += float(np.sum((x - x.mean()) ** 2))
+        dof += x.size - 1
+    return (float(np.sqrt(squares / dof)), dof) if dof else (None, 0)

@@ -19,7 +19,11 @@ Units: kinetic energy per particle in m g d.
 import math
 from dataclasses import dataclass, replace
 
+import numpy as np
+
 from chute.analysis import criteria
+from chute.analysis.measures import flow_statistics
+from chute.analysis.stats import block_average
 
 STOPPED, FLOWING, MARGINAL = "stopped", "flowing", "marginal"
 
@@ -91,3 +95,24 @@ def stop_verdict(kinetic, came_to_rest=True, trend=None, kinetic_error=None,
         return StopVerdict(MARGINAL, False, f"{level:.3g} times the rest level and decelerating "
                                             f"({100 * trend:+.0f} % over the window{said})")
     return StopVerdict(FLOWING, False, f"flowing ({level:.3g} times the rest level)")
+
+
+def series_verdict(t, kinetic, window, rest=criteria.REST_KINETIC_ENERGY, min_rest=criteria.MIN_REST):
+    """The one stop rule at the end of a kinetic-energy series (per particle,
+    sampled at times `t` [tau]): a run that was held at its tilt until it
+    ended, judged as a stop test's window is. Over its last `window` tau:
+    the mean with its block-averaged error, the fitted change relative to the
+    mean (chute.analysis.measures.flow_statistics), and whether it stayed
+    below the rest level for the last `min_rest` tau."""
+    t, ke = np.asarray(t, dtype=float), np.asarray(kinetic, dtype=float)
+    if t.shape != ke.shape or t.size < 3:
+        raise ValueError(f"series_verdict: {t.size} times and {ke.size} energies; it needs the same number, >= 3")
+    last = t >= t[-1] - window
+    if np.count_nonzero(last) < 3:
+        raise ValueError(f"series_verdict: fewer than 3 samples in the last {window:g} tau")
+    dt = float(np.median(np.diff(t[last])))
+    average = block_average(ke[last], dt, min_blocks=4) if np.count_nonzero(last) >= 8 else None  # needs 2 x 4 samples
+    came_to_rest = bool(np.all(ke[t >= t[-1] - min_rest] < rest))
+    return stop_verdict(float(ke[last].mean()), came_to_rest=came_to_rest,
+                        trend=flow_statistics(ke[last]).relative_trend,
+                        kinetic_error=average.error if average else None, rest=rest)
