@@ -92,8 +92,10 @@ def settle(p):
 def lowering_pours(results):
     """Every lowering, one FlowPoint per pour: {N: [the first pour's, the others' by seed]}.
     A lowering held longer at its marginal tilts (campaigns/flowline_held.toml:
-    the same pour) stands in for that pour's flowline.toml run."""
-    held = {(s["settings"]["pile_count"], s["settings"]["seed"]): s for s in load_summaries(results / "flowline_held")}
+    the same pour; of two, the longer) stands in for that pour's flowline.toml run."""
+    held = {}
+    for s in sorted(load_summaries(results / "flowline_held"), key=lambda s: s.get("simulated_time", 0.0)):
+        held[(s["settings"]["pile_count"], s["settings"]["seed"])] = s  # the longer of a pour's held lowerings
     out = {}
     for s in sorted(load_summaries(results / "flowline"), key=lambda s: s["settings"]["seed"]):
         h = held.get((s["settings"]["pile_count"], s["settings"]["seed"]))
@@ -279,6 +281,45 @@ def flip_range_text(flips, fit):
     return f" One flip at a time moves {', '.join(parts)}."
 
 
+def hinge_flips(flips, fit, fraction=0.5):
+    """The marginal verdicts whose one flip moves theta_1, theta_2 or l by more
+    than `fraction` of its error (or leaves no fit): the flow line's
+    conclusions that rest on a near-threshold verdict. (Flip, {name: (change,
+    change / error)}) each."""
+    if fit is None:
+        return []
+    e = fit.errors()
+    out = []
+    for f in flips:
+        if f.fit is None:
+            out.append((f, {}))
+            continue
+        moves = {name: (value(f.fit) - value(fit), (value(f.fit) - value(fit)) / e[k])
+                 for k, (name, value) in enumerate((("theta_1", lambda x: x.theta_1),
+                                                    ("theta_2", lambda x: x.theta_2), ("l", lambda x: x.length)))}
+        if any(abs(z) > fraction for _, z in moves.values()):
+            out.append((f, moves))
+    return out
+
+
+def hinge_text(flips, fit, fraction=0.5):
+    """hinge_flips in words, for the side-by-side table's section."""
+    hinges = hinge_flips(flips, fit, fraction)
+    if fit is None:
+        return "The flow line is not fitted yet."
+    if not hinges:
+        return (f"No single marginal verdict of the flow line moves theta_1, theta_2 or l by more than {fraction:g} "
+                "of its error when flipped.")
+    parts = []
+    for f, moves in hinges:
+        said = ", ".join(f"{name} {d:+.2f} ({z:+.1f} of its error)" for name, (d, z) in moves.items()
+                         if abs(z) > fraction) or "no fit"
+        parts.append(f"N = {f.n} ({f.source}) at {f.tilt:g} deg, {f.verdict.reason}: flipped, {said}")
+    return (f"{len(hinges)} marginal verdict{'' if len(hinges) == 1 else 's'} of the flow line move{'s' if len(hinges) == 1 else ''} "
+            f"theta_1, theta_2 or l by more than {fraction:g} of its error when flipped (the flow-line section): "
+            + "; ".join(parts) + ".")
+
+
 def marginal_text(flips, verdicts):
     """How many verdicts the flow line's brackets rest on are marginal."""
     if not flips:
@@ -424,4 +465,5 @@ def report(results, figures):
     flips = marginal_flips(pours, stop_pours)
     figure(firsts(pours), firsts(stop_pours), chosen, fit, figures / "flowline.png")
     return section(pours, stop_pours, chosen, fit, problems, flips, fitted), \
-        f"{len(chosen)} heights, {len(usable(chosen))} usable", fit, chosen, fit_summaries(results, fitted)
+        f"{len(chosen)} heights, {len(usable(chosen))} usable", fit, chosen, fit_summaries(results, fitted), \
+        hinge_text(flips, fit)

@@ -8,7 +8,7 @@ static height (the flow line's eq. 7 fit), and one below it is flagged: a
 pile cannot start flowing below the tilt at which a flowing one stops."""
 from types import SimpleNamespace
 
-from report_common import load_summaries
+from report_common import Row, load_summaries
 
 from chute.analysis import criteria
 from chute.analysis.flowline import theta_r
@@ -132,9 +132,26 @@ def section(points, flowed=(), fit=None):
         "below_theta_r": flag_text(flags)}}
 
 
+def flowed_rows(flowed, fit=None):
+    """The side-by-side table's row for theta_m by the paper's procedure, with
+    the heights where it lies below theta_r named."""
+    if not flowed:
+        return []
+    c = combined(flowed)
+    _, flags = comparison_rows([], flowed, fit)
+    below = {n for n, *_ in flags}
+    cells = "; ".join(f"h = {h[0]:.1f}: {fmt(t)}" + (" (below theta_r)" if n in below else "")
+                      for n, (h, t, _) in c.items())
+    return [Row("theta_m(h) by the paper's procedure (flowed, brought to rest, relaxed, tilted) [deg]",
+                "above theta_r, history-dependent", cells, "onset_flowed", tuple(flowed))]
+
+
 def report(results, fit=None):
-    """`fit`: the flow line (eq. 7), for theta_r at each static height."""
+    """(section, what it says, the poured piles' summaries, the side-by-side
+    table's rows of the flowed ones); `fit`: the flow line (eq. 7), for
+    theta_r at each static height."""
     order = lambda s: s["settings"]["pile_count"]  # noqa: E731
     points = sorted(load_summaries(results / "onset"), key=order)
     flowed = sorted(load_summaries(results / "onset_flowed"), key=order)
-    return section(points, flowed, fit), f"{len(points)} points, {len(flowed)} flowed", points
+    return (section(points, flowed, fit), f"{len(points)} points, {len(flowed)} flowed", points,
+            flowed_rows(flowed, fit))

@@ -47,9 +47,10 @@ def compute(results, figures):
     """{section: {"template": name, "values": {slot: value}}} from the
     summaries in `results`; draws the figures into `figures` on the way."""
     sections = {}
-    sections[flowline_report.NAME], said, fit, flow_points, flow_summaries = flowline_report.report(results, figures)
+    sections[flowline_report.NAME], said, fit, flow_points, flow_summaries, flow_hinges = flowline_report.report(
+        results, figures)
     print(f"report: flow line: {said}")
-    sections[onset_report.NAME], said, onset_points = onset_report.report(results, fit)
+    sections[onset_report.NAME], said, onset_points, onset_rows = onset_report.report(results, fit)
     print(f"report: onset: {said}")
     sections[stationarity_report.NAME], said, stationarity = stationarity_report.report(results, figures)
     print(f"report: stationarity: {said}")
@@ -74,8 +75,8 @@ def compute(results, figures):
     sections[paper_checks_report.NAME], said = paper_checks_report.report(results)
     print(f"report: the paper's setting: {said}")
     sections[table_report.NAME], _ = table_report.report(fit, flow_summaries, froude, onset_points, base_groups,
-                                                         stationarity, profiles["rows"] + size_rows + longbase.get("rows", []),
-                                                         load_summaries(results / "seeds"))
+                                                         stationarity, onset_rows + profiles["rows"] + size_rows + longbase.get("rows", []),
+                                                         load_summaries(results / "seeds"), flow_hinges)
     return {name: sections[name] for name in ORDER}
 
 

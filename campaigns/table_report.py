@@ -279,14 +279,33 @@ def conclusions(fit, froude, base_groups, verdicts=None, tested=None):
     return out
 
 
-def report(fit, flow_summaries, froude, onset_points, base_groups, stationarity_rows, extra_rows=(), slab_pours=()):
+def transient_text(rows, verdicts):
+    """The side-by-side table's values that rest on flows not all steady by the test."""
+    parts = []
+    for r in rows:
+        if not r.steady_claim:
+            continue
+        tested = [verdicts[s["point"]] for s in r.points if s["point"] in verdicts]
+        if tested and not all(tested):
+            parts.append(f"{r.quantity} ({len(tested) - sum(tested)} of {len(tested)} of its flows fail it)")
+    if not parts:
+        return "Every value of the table that rests on steady flows rests on flows that pass the stationarity test."
+    return ("These values rest in part on flows that do not pass the stationarity test (still drifting, so on a "
+            "transient): " + "; ".join(parts) + ".")
+
+
+def report(fit, flow_summaries, froude, onset_points, base_groups, stationarity_rows, extra_rows=(), slab_pours=(),
+           flow_hinges=""):
     """extra_rows: Rows that other sections make of their own results;
-    stationarity_rows: the stationarity section's, one per tested point."""
+    stationarity_rows: the stationarity section's, one per tested point;
+    flow_hinges: what of the flow line rests on near-threshold verdicts
+    (flowline_report.hinge_text)."""
     flowing = [r for r in stationarity_rows if r["state"] != "at_rest"]
     verdicts = {r["point"]: passes(r) for r in flowing}
     tested = {r["point"]: tested_state(r) for r in flowing}
+    every = rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours, verdicts, tested) + list(extra_rows)
     rows = [[r.quantity, r.paper, r.ours, pours_text(r.points), settings_text(r.points),
-             stationarity_text(r, verdicts), r.source]
-            for r in rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours, verdicts, tested)
-            + list(extra_rows)]
-    return {"template": NAME, "values": {"rows": rows, **conclusions(fit, froude, base_groups, verdicts, tested)}}, "table"
+             stationarity_text(r, verdicts), r.source] for r in every]
+    return {"template": NAME, "values": {"rows": rows, "flow_hinges": flow_hinges,
+                                         "transients": transient_text(every, verdicts),
+                                         **conclusions(fit, froude, base_groups, verdicts, tested)}}, "table"

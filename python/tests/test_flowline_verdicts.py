@@ -148,6 +148,19 @@ class LoweringPours(unittest.TestCase):
         self.assertEqual(fr.fitted_points(pours, {}), pours[7000])
         self.assertIn("One seed per height", fr.error_basis(chosen))
 
+    def test_of_two_held_lowerings_of_a_pour_the_longer_stands_in(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            for folder in ("flowline", "flowline_held"):
+                (root / folder).mkdir()
+            (root / "flowline" / "thick-n7000.json").write_text(json.dumps(lowering_summary(7000, 1, 19)))
+            short, long = lowering_summary(7000, 1, 20), lowering_summary(7000, 1, 21)
+            short["simulated_time"], long["simulated_time"] = 2920.0, 4790.0
+            (root / "flowline_held" / "b-short.json").write_text(json.dumps(short))
+            (root / "flowline_held" / "a-long.json").write_text(json.dumps(long))
+            pours = fr.lowering_pours(root)
+        self.assertEqual(str(pours[7000][0].bracket), "(21, 22] deg")
+
     def test_every_pours_marginal_verdict_is_flipped_with_the_fit_over_every_pour(self):
         # Five heights, three pours each; seed 2's pour at N = 7000 has a marginal call at 19 deg.
         stops_at = {3000: 22, 5000: 20, 7000: 19, 9000: 18, 12000: 18}

@@ -1,0 +1,36 @@
+"""campaigns/onset_report.py: theta_m of the flowed piles pooled over their
+pours, set beside theta_r, and the side-by-side table's row that names the
+heights where it lies below theta_r."""
+import pathlib
+import sys
+import unittest
+
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2] / "campaigns"))
+import onset_report as orp  # noqa: E402
+
+from chute.analysis import criteria  # noqa: E402
+
+
+def flowed(n, seed, h, theta_m):
+    levels = {f"{criteria.ONSET_LEVELS[0]:g}": theta_m, f"{criteria.ONSET_LEVELS[1]:g}": theta_m + 0.5}
+    return {"point": f"flowed-n{n}-s{seed}", "settings": {"pile_count": n, "seed": seed}, "static_height": h,
+            "theta_m": levels}
+
+
+class FlowedRow(unittest.TestCase):
+    def test_pours_pool_and_a_theta_m_below_theta_r_is_named(self):
+        class Line:  # a flow line (eq. 7) with theta_r = 25 deg at every height
+            theta_1, theta_2, length = 25.0, 25.0, 1.0
+
+        points = [flowed(1000, s, 5.0, t) for s, t in ((1, 24.0), (2, 24.2), (3, 23.8))]
+        points += [flowed(3000, s, 14.0, t) for s, t in ((1, 26.0), (2, 26.4))]
+        row, = orp.flowed_rows(points, Line())
+        self.assertEqual(row.ours, "h = 5.0: 24.00 ± 0.12 (below theta_r); h = 14.0: 26.20 ± 0.20")
+        self.assertEqual(len(row.points), 5)
+        self.assertEqual(orp.flowed_rows([], Line()), [])
+        # Without a flow line nothing is flagged.
+        self.assertNotIn("below", orp.flowed_rows(points)[0].ours)
+
+
+if __name__ == "__main__":
+    unittest.main()
