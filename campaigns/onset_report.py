@@ -8,6 +8,7 @@ static height (the flow line's eq. 7 fit), and one below it is flagged: a
 pile cannot start flowing below the tilt at which a flowing one stops."""
 from types import SimpleNamespace
 
+import numpy as np
 from report_common import Row, load_summaries
 
 from chute.analysis import criteria
@@ -76,8 +77,17 @@ def theta_r_at(fit, h):
 
 
 def below_theta_r(rows):
-    """Where theta_m lies below theta_r: (N, kind, theta_m, theta_r)."""
-    return [(n, kind, tm, tr) for n, kind, tm, tr in rows if tm is not None and tr is not None and tm < tr]
+    """Where theta_m lies below theta_r: (N, kind, theta_m, theta_r, the
+    difference in units of its error or None where neither has one)."""
+    out = []
+    for n, kind, tm, tr, error in rows:
+        if tm is not None and tr is not None and tm < tr:
+            out.append((n, kind, tm, tr, (tm - tr) / error if error else None))
+    return out
+
+
+def theta_r_error_at(fit, h):
+    return None if fit is None or h is None or not hasattr(fit, "theta_r_error") else fit.theta_r_error(h)
 
 
 def comparison_rows(poured, flowed, fit):
@@ -88,9 +98,11 @@ def comparison_rows(poured, flowed, fit):
         cells = [n]
         for kind, c in (("poured", pc), ("flowed", fc)):
             h, t3, _ = c.get(n, ((None, None, 0), (None, None, 0), (None, None, 0)))
-            tr = theta_r_at(fit, h[0])
+            tr, tr_error = theta_r_at(fit, h[0]), theta_r_error_at(fit, h[0])
             cells += [fmt(h) if h[2] else "-", fmt(t3) if h[2] else "-", "-" if tr is None else f"{tr:.2f}"]
-            flags.append((n, kind, t3[0], tr))
+            # One pour has no spread to give theta_m an error: its difference then has no sigma.
+            error = float(np.hypot(t3[1], tr_error or 0.0)) if t3[1] is not None else None
+            flags.append((n, kind, t3[0], tr, error))
         table.append(cells)
     return table, below_theta_r(flags)
 
@@ -98,9 +110,13 @@ def comparison_rows(poured, flowed, fit):
 def flag_text(flags):
     if not flags:
         return "No theta_m lies below theta_r at its height."
-    parts = [f"N = {n} ({kind}: theta_m {tm:.2f} against theta_r {tr:.2f} deg)" for n, kind, tm, tr in flags]
+    parts = [f"N = {n} ({kind}: theta_m {tm:.2f} against theta_r {tr:.2f} deg"
+             + ("" if z is None else f", {z:+.1f} sigma") + ")" for n, kind, tm, tr, z in flags]
+    beyond = sum(1 for *_, z in flags if z is not None and z < -2.0)
     return (f"theta_m lies below theta_r in {len(flags)} case{'' if len(flags) == 1 else 's'}, which is not "
-            "physical (a static pile would start to flow where a flowing one stops): " + "; ".join(parts) + ".")
+            "physical (a static pile would start to flow where a flowing one stops), "
+            f"{beyond} of them by more than 2 sigma (the pours' error of theta_m and the flow line's of theta_r "
+            "combined; a height of one pour has no sigma): " + "; ".join(parts) + ".")
 
 
 def flowed_text(flowed):

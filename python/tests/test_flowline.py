@@ -103,6 +103,22 @@ class FitFlowLineTest(unittest.TestCase):
         self.assertAlmostEqual(fit.length, 8.5, delta=1.5)
         self.assertAlmostEqual(float(fit.h_stop(24.0)), 6.3, delta=3 * fit.h_stop_error(24.0) + 0.05)
 
+    def test_theta_r_error_against_the_analytic_gradient(self):
+        from chute.analysis.flowline import FlowLine
+        cov = np.diag([0.2 ** 2, 0.5 ** 2, 1.0 ** 2])
+        line = FlowLine(19.6, 28.5, 8.5, cov, ((0, 0),) * 3, 1.0)
+        for h in (1.0, 8.5, 40.0):
+            # theta_r(h) = atan(tan t1 + (tan t2 - tan t1) exp(-h / l)), in degrees.
+            t1, t2 = np.radians(19.6), np.radians(28.5)
+            e = np.exp(-h / 8.5)
+            tan_r = np.tan(t1) + (np.tan(t2) - np.tan(t1)) * e
+            d = np.degrees(1.0 / (1.0 + tan_r ** 2))  # d theta_r / d tan_r, in degrees
+            sec2 = lambda t: 1.0 / np.cos(t) ** 2  # noqa: E731
+            grad = np.array([d * sec2(t1) * (1 - e) * np.radians(1.0), d * sec2(t2) * e * np.radians(1.0),
+                             d * (np.tan(t2) - np.tan(t1)) * e * h / 8.5 ** 2])
+            self.assertAlmostEqual(line.theta_r_error(h), float(np.sqrt(grad @ cov @ grad)), places=6)
+        self.assertAlmostEqual(line.theta_r(1e3), 19.6, places=6)
+
     def test_refuses_too_few_points(self):
         with self.assertRaisesRegex(ValueError, "need at least 4"):
             fit_flow_line([5, 10, 20], [Bracket(22, 23), Bracket(21, 22), Bracket(20, 21)])

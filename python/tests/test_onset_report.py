@@ -31,6 +31,18 @@ class FlowedRow(unittest.TestCase):
         # Without a flow line nothing is flagged.
         self.assertNotIn("below", orp.flowed_rows(points)[0].ours)
 
+    def test_a_flag_says_how_many_errors_below(self):
+        import numpy as np
+        from chute.analysis.flowline import FlowLine
+        line = FlowLine(25.0, 25.0, 1.0, np.diag([0.1 ** 2, 0.1 ** 2, 0.0]), ((0, 0),) * 3, 1.0)
+        points = [flowed(1000, s, 5.0, t) for s, t in ((1, 24.0), (2, 24.2), (3, 23.8))]
+        _, flags = orp.comparison_rows([], points, line)
+        (n, kind, tm, tr, z), = flags
+        self.assertEqual((n, kind), (1000, "flowed"))
+        e = np.exp(-5.0)  # theta_r's weights on theta_1 and theta_2 at h = 5 d, l = 1 d (both 25 deg)
+        self.assertAlmostEqual(z, -1.0 / np.hypot(0.2 / np.sqrt(3), 0.1 * np.hypot(1 - e, e)), places=4)
+        self.assertIn("1 of them by more than 2 sigma", orp.flag_text(flags))
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -172,6 +172,17 @@ class FlowLine:
 
     def h_stop_error(self, theta):
         """The standard error of h_stop(theta), propagated from the covariance."""
+        return self._propagated(lambda *p: h_stop(theta, *p))
+
+    def theta_r(self, h):
+        return float(theta_r(h, self.theta_1, self.theta_2, self.length))
+
+    def theta_r_error(self, h):
+        """The standard error of theta_r(h), propagated from the covariance."""
+        return self._propagated(lambda *p: theta_r(h, *p))
+
+    def _propagated(self, f):
+        """The standard error of f(theta_1, theta_2, l) by the covariance and central differences."""
         p = np.array([self.theta_1, self.theta_2, self.length])
         grad = np.empty(3)
         for k in range(3):
@@ -179,7 +190,7 @@ class FlowLine:
             hi, lo = p.copy(), p.copy()
             hi[k] += step
             lo[k] -= step
-            grad[k] = (h_stop(theta, *hi) - h_stop(theta, *lo)) / (2 * step)
+            grad[k] = (f(*hi) - f(*lo)) / (2 * step)
         return float(np.sqrt(grad @ self.covariance @ grad))
 
 
