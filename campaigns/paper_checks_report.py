@@ -61,6 +61,9 @@ def differences_text(rows):
         return "No point has run at the paper's setting yet."
     changed = [(n, t, held, paper) for n, t, held, paper in done if not same_call(held, paper)]
     undecided = [(n, t) for n, t, _, paper in done if stop_test_verdict(paper).marginal]
+    # Where either setting's call is still marginal, agreeing calls are provisional ones.
+    provisional = [(n, t) for n, t, held, paper in done
+                   if stop_test_verdict(held).marginal or stop_test_verdict(paper).marginal]
     out = [f"Points run at both settings: {len(done)}. Of these, {len(done) - len(changed)} have the same call "
            "(stopped or flowing, provisional where marginal) at the paper's setting as at `fast` held as long."]
     if changed:
@@ -70,6 +73,11 @@ def differences_text(rows):
                    "its height: the flow line's bracket there (and so the eq. (7) fit) rests on a verdict "
                    "that the step size decides, and the flow-line section's fit with that verdict flipped "
                    "is the one the paper's setting would give.")
+    elif provisional:
+        out.append("No call of the flow line changes at these points, but at "
+                   + ", ".join(f"N = {n} at {t:g} deg" for n, t in provisional)
+                   + " at least one setting's call is still marginal, so that the agreement there is of "
+                   "provisional calls: the brackets stand at the paper's setting where both calls are decided.")
     else:
         out.append("No conclusion of the flow line changes at these points: its brackets there stand at "
                    "the paper's setting.")

@@ -30,6 +30,13 @@ class PaperChecks(unittest.TestCase):
         self.assertIn("No conclusion of the flow line changes", values["differences"])
         self.assertEqual(values["rows"][0][:4], [300, "22", "marginal (provisionally flowing)", "stopped"])
 
+    def test_calls_that_agree_while_one_is_marginal_are_said_to_be_provisional(self):
+        # Held at `fast`: half the rest level, marginal (provisionally stopped); at `paper`: stopped.
+        values = pc.section([stop_test(1e-9)], [stop_test(3e-4, time=310.0)], [stop_test(5e-5)])["values"]
+        self.assertIn("Of these, 1 have the same call", values["differences"])
+        self.assertIn("the agreement there is of provisional calls", values["differences"])
+        self.assertNotIn("No conclusion", values["differences"])
+
     def test_a_call_that_changes_is_named_with_both_verdicts(self):
         values = pc.section([stop_test(0.5)], [], [stop_test(1e-12)])["values"]
         self.assertIn("The call changes at N = 300 at 22 deg: stopped at `fast`, flowing at `paper`",
