@@ -22,7 +22,7 @@ from scipy import stats
 from chute.analysis import criteria
 from chute.analysis.flowline import theta_r
 from chute.analysis.profiles import bulk_bins, bulk_constancy, fit_bagnold, fit_power_law, linearity
-from chute.analysis.stats import combine
+from chute.analysis.stats import combine, pooled_spread
 
 NAME = "profiles"
 ROUTE_A_TILT = 24.0
@@ -546,13 +546,14 @@ def route_b_rheology_text(rb):
     return text
 
 
-def pour_mean(estimates):
+def pour_mean(estimates, spread=0.0):
     """Independent pours' (value, error) combined as every pooled number is
-    (chute.analysis.stats.combine: their mean, with the larger of the
-    propagated error and the pours' scatter), or None when there are none."""
+    (chute.analysis.stats.combine: their mean, with the largest of the
+    propagated error, the pours' scatter and a known spread between pours
+    over sqrt(pours)), or None when there are none."""
     if not estimates:
         return None
-    return combine([SimpleNamespace(mean=m, error=e) for m, e in estimates])
+    return combine([SimpleNamespace(mean=m, error=e) for m, e in estimates], spread=spread)
 
 
 def route_a_pours(pours, passes=None):
@@ -798,15 +799,21 @@ def report(results_dir, figures, fit=None, passes=None):
 def stress_pours(records, passes):
     """Per (N, tilt), the bulk stress ratio minus tan theta over the pours
     whose run passes the stationarity test (`passes`: point -> verdict):
-    (n, tilt, (mean, error), records), combined by pour_mean."""
+    (n, tilt, (mean, error), records), combined by pour_mean with the spread
+    between pours pooled over every point."""
     groups = {}
     for r in records:
         if r["stress"] and passes.get(r["point"]):
             groups.setdefault((r["n"], r["tilt"]), []).append(r)
+
+    def deviation(r):
+        return r["stress"]["mean_ratio"] - r["stress"]["tan"]
+    # The spread between steady pours, pooled over every point with two or more
+    # (stats.pooled_spread): a point that one pour makes steady carries it too.
+    spread, _ = pooled_spread([[deviation(r) for r in rs] for rs in groups.values()])
     out = []
     for (n, tilt), rs in sorted(groups.items()):
-        out.append((n, tilt, pour_mean([(r["stress"]["mean_ratio"] - r["stress"]["tan"], r["stress"]["error"])
-                                        for r in rs]), rs))
+        out.append((n, tilt, pour_mean([(deviation(r), r["stress"]["error"]) for r in rs], spread or 0.0), rs))
     return out
 
 
@@ -836,10 +843,15 @@ def table_rows(route_a, route_b, summaries, steady_a=(), steady_summaries=None, 
                         "froude (route A)", behind(thick), steady_claim=True))
     every = list({r["point"]: r for r in route_a + route_b}.values())
     steady = [r for r in every if r["state"] == "steady" and r["stress"]]
+    poured = {}  # (N, tilt) -> the pours with a longest run there
+    for r in (steady_summaries or {}).values():
+        key = (r["settings"]["pile_count"], r["tilt_deg"])
+        poured[key] = poured.get(key, 0) + 1
     if steady_stress:
         rows.append(Row("bulk -sigma_xz / sigma_zz - tan theta, steady flows", "0",
-                        "; ".join(f"{m:+.4f} ± {e:.4f} (N = {n}, {t:g} deg, {len(rs)} pour{'' if len(rs) == 1 else 's'})"
-                                  for n, t, (m, e), rs in steady_stress) + " (flows that pass the stationarity test)",
+                        "; ".join(f"{m:+.4f} ± {e:.4f} (N = {n}, {t:g} deg, {len(rs)} of {poured.get((n, t), len(rs))} "
+                                  "pours steady)" for n, t, (m, e), rs in steady_stress)
+                        + " (flows that pass the stationarity test)",
                         "froude_steady", behind([r for *_, rs in steady_stress for r in rs], steady_summaries),
                         steady_claim=True))
     elif steady:

@@ -101,6 +101,8 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
             lows, highs = [b[0] for b in brackets], [b[1] for b in brackets]
             ours = (f"({min(lows):.2f}-{max(lows):.2f}, {min(highs):.2f}-{max(highs):.2f}] over {len(brackets)} "
                     f"pours (the brackets' ends from pour to pour; seed {min(by_seed)}: {ours})")
+        if fit is not None and fit.theta_2 > 24.0:
+            ours += f"; the eq. (7) fit gives {float(fit.h_stop(24.0)):.2f} ± {fit.h_stop_error(24.0):.2f}"
         rows.append(Row("h_stop(24 deg) [d]", paper_hs, ours, "bases (slab), seeds",
                         tuple(s for pts in by_seed.values() for s in pts)))
     elif fit is not None:
@@ -112,14 +114,21 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
         lo = min(steady, key=lambda p: p["bulk_volume_fraction"]["mean"])
         hi = max(steady, key=lambda p: p["bulk_volume_fraction"]["mean"])
 
+        poured = {}  # (N, tilt) -> the pours run there (each pour's longest run)
+        for s in longest_runs(froude):
+            poured[(s["settings"]["pile_count"], s["tilt_deg"])] = poured.get((s["settings"]["pile_count"],
+                                                                               s["tilt_deg"]), 0) + 1
+
         def cell(p):
             phi = p["bulk_volume_fraction"]
-            return (f"{phi['mean']:.4f} ± {phi['error']:.4f} (N = {p['settings']['pile_count']}, "
-                    f"{p['tilt_deg']:g} deg, {p['pours']} pour{'' if p['pours'] == 1 else 's'})")
+            n, tilt = p["settings"]["pile_count"], p["tilt_deg"]
+            return (f"{phi['mean']:.4f} ± {phi['error']:.4f} (N = {n}, {tilt:g} deg, {p['pours']} of "
+                    f"{poured.get((n, tilt), p['pours'])} pours steady)")
 
+        behind = tuple(r for p in steady for r in p["runs"])
         rows.append(Row("bulk phi in steady flow", "0.55-0.60",
                         f"{cell(lo)} to {cell(hi)} ({len(steady)} flows that pass the stationarity test)",
-                        "froude, froude_steady", tuple(r for p in steady for r in p["runs"]), steady_claim=True))
+                        campaigns_of(behind), behind, steady_claim=True))
     onset = combined(onset_points)
     at_5000 = tuple(s for s in onset_points if s["settings"]["pile_count"] == 5000)
     if 5000 in onset:

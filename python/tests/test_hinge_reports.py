@@ -238,7 +238,9 @@ class RouteAPours(unittest.TestCase):
         self.assertAlmostEqual(m0, 0.002)
         self.assertAlmostEqual(e0, 0.001)                           # the two pours' standard error
         self.assertAlmostEqual(m1, -0.001)
-        self.assertEqual(e1, 0.0002)                                # one pour: its own error
+        # One pour: the spread between pours pooled over the points with two (here 0.001 and 0.003:
+        # a standard deviation of 0.0014), not its own 0.0002 alone.
+        self.assertAlmostEqual(e1, np.std([0.001, 0.003], ddof=1))
 
     def test_nothing_thick_at_24_deg(self):
         self.assertEqual(pr.route_a_pours([route_a_pour(2000, 9.5, 1.0, 1.0)]), [])
