@@ -296,6 +296,9 @@ def report(results, figures):
     longer = longer_rows(loaded["froude_steady"], loaded["froude_long"])
     computed["values"].update({"drift_rows": drifts, "drift_points": len(drifts), "comove_block": COMOVE_BLOCK,
                                "long_block": LONG_BLOCK, "longer_rows": longer, "longer_pours": len(longer),
+                               "run_on_limit": ", ".join(f"{t:.0f}" for t in sorted({
+                                   s["simulated_time"] - tilt_time("froude_long") for s in loaded["froude_long"]}))
+                               or "-",
                                "drift_figure": "![mean v_x and contacts of the long pours](reproduction/long_pours.png)"
                                if drawn else "(no long pour keeps the contacts yet)"})
     return computed, said, rows
