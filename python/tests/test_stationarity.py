@@ -5,6 +5,7 @@ import unittest
 import numpy as np
 
 from chute.analysis.stationarity import fit_approach, fit_trend, stationarity
+from chute.analysis.stats import block_average
 
 DT = 0.5  # tau between samples, as the campaign summaries keep the traces
 
@@ -83,19 +84,49 @@ class StationarityTest(unittest.TestCase):
 
     def test_a_quiet_pile_is_steady_only_once_its_remnant_is_below_the_error(self):
         # Fifteen times less noise than above: the 5 % of the approach left
-        # after three relaxation times (0.15) is a trend over a window from
-        # 3 T on, in every pour; from where the remnant is below the error
-        # of the window's mean (about 7.5 T here), the pours are steady but
-        # for the test's false alarms.
-        at_3t = steady = 0
+        # after three relaxation times (0.15) biases the mean of a window
+        # from 3 T on beyond its error in every pour, and the trend test
+        # sees it in about half of them; from where the remnant is below the
+        # error of the window's mean (about 7.5 T here), the pours are
+        # steady but for the test's false alarms.
+        biased = at_3t = steady = 0
         for seed in range(20):
             t, x = approach(800.0, 1.0, -3.0, 40.0, 0.02, np.random.default_rng(100 + seed))
-            at_3t += stationarity(t, x, 0.0, remnant_errors=np.inf).verdict == "trend"
+            early = stationarity(t, x, 0.0, remnant_errors=np.inf)
+            at_3t += early.verdict == "trend"
+            window = block_average(x[t >= early.window[0]], dt=DT)
+            biased += abs(window.mean - 1.0) > window.error
             s = stationarity(t, x, 0.0)
             steady += s.verdict == "steady"
             self.assertGreater(s.window[0], 6.0 * s.approach.relaxation_time)
-        self.assertGreaterEqual(at_3t, 18)
+        self.assertEqual(biased, 20)
+        self.assertGreaterEqual(at_3t, 6)
         self.assertGreaterEqual(steady, 17)
+
+    def test_stationary_noise_is_called_a_trend_at_the_tests_level(self):
+        # AR(1) noise of correlation times 1-10 tau over windows like the
+        # long pours' (1680 tau, 0.5-tau samples): a trend in about 4.6 % of
+        # pours (z = 2), not more. The blocks' scatter alone, without their
+        # autocorrelation, called one in 11-18 % here.
+        rng = np.random.default_rng(7)
+        n = int(1680.0 / DT)
+        t = DT * np.arange(n)
+        trends = tried = 0
+        for correlation_time in (1.0, 2.0, 5.0, 10.0):
+            for _ in range(150):
+                x = 1.0 + ar1_noise(n, correlation_time, 0.01, rng)
+                trend = fit_trend(t, x)
+                tried += 1
+                trends += trend is not None and trend.significant()
+        self.assertLessEqual(trends / tried, 0.075)
+
+    def test_a_drift_of_the_noise_floor_is_found_more_often_than_not(self):
+        # +0.8 % over 1680 tau in noise of 1 % with a correlation time of 5 tau.
+        rng = np.random.default_rng(9)
+        t = DT * np.arange(int(1680.0 / DT))
+        found = sum(fit_trend(t, 1.0 + 0.008 * (t / t[-1] - 0.5) + ar1_noise(t.size, 5.0, 0.01, rng)).significant()
+                    for _ in range(40))
+        self.assertGreaterEqual(found, 28)
 
     def test_pure_approaches_of_any_relaxation_time_are_steady_once_settled(self):
         # v = 10 (1 - exp(-t / T)) with white noise 0.2, every 0.1 tau over

@@ -23,8 +23,18 @@ A flow is called steady over an averaging window when two things hold:
    at least twice its correlation time (block averaging, chute.analysis.stats; at
    least `min_blocks` of them), a straight line is fitted to the block
    means by least squares, and the slope's standard error comes from their
-   scatter about the line. The trend is significant when the slope is more
-   than `z` (2) standard errors from zero (two-sided, about 95 %).
+   scatter about the line. Block means two correlation times long are not
+   yet independent: their residuals' lag-1 autocorrelation r1 (taken as 0
+   when negative) leaves n_eff = n (1 - r1) / (1 + r1) effective blocks,
+   which set the scatter's degrees of freedom and the error (Santer et al.,
+   J. Geophys. Res. 105, 7337, 2000). The trend is significant when the
+   slope lies beyond Student's t quantile for n_eff - 2 degrees of freedom
+   at the two-sided level of `z` (2) normal standard errors (95.4 %). A
+   window of fewer than MIN_EFFECTIVE_BLOCKS effective blocks cannot tell.
+   On stationary AR(1) noise (correlation times 1-10 tau, windows of 840
+   and 1680 tau) this calls a trend in 3-6 % of pours; the error of the
+   blocks' scatter alone, with z = 2, called one in 11-18 %
+   (python/tests/test_stationarity.py).
 
 Verdicts: "steady" (both hold), "trend" (the window is late enough but
 drifts), "not_reached" (the window cannot start where 1. puts it within the
@@ -34,6 +44,8 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 from scipy.optimize import curve_fit
+from scipy.stats import norm
+from scipy.stats import t as student
 
 from chute.analysis.criteria import MIN_BLOCKS, MIN_WINDOW, RELAXATIONS, REMNANT_ERRORS, TREND_Z
 from chute.analysis.stats import block_average, consecutive_means
@@ -53,14 +65,24 @@ class Approach:
     relaxation_time_error: float
 
 
+# Fewer effectively independent block means than this cannot tell a trend.
+MIN_EFFECTIVE_BLOCKS = 4.0
+
+
 @dataclass(frozen=True)
 class Trend:
     slope: float          # per tau
-    slope_error: float
+    slope_error: float    # with the block means' autocorrelation (n_eff)
     z: float              # slope / slope_error
     relative_change: float  # slope x window length / |window mean|
     blocks: int
     block_length: float   # tau
+    effective_blocks: float = float("nan")  # n_eff = blocks (1 - r1) / (1 + r1)
+
+    def significant(self, z=TREND_Z):
+        """Whether |slope / error| lies beyond Student's t quantile for
+        n_eff - 2 degrees of freedom at the two-sided level of z normal errors."""
+        return abs(self.z) > float(student.ppf(norm.cdf(z), self.effective_blocks - 2.0))
 
 
 @dataclass(frozen=True)
@@ -124,7 +146,8 @@ def remnant_time(t, x, change_time, approach, earliest, remnant_errors=REMNANT_E
 def fit_trend(t, x, min_blocks=MIN_BLOCKS):
     """A straight line through the block means of x(t) (Trend), blocks of at
     least twice the series' correlation time; None when the window holds
-    fewer than min_blocks such blocks."""
+    fewer than min_blocks such blocks, or fewer than MIN_EFFECTIVE_BLOCKS
+    effectively independent ones."""
     t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
     if t.size < 2:
         return None
@@ -144,14 +167,24 @@ def fit_trend(t, x, min_blocks=MIN_BLOCKS):
     design = np.column_stack([np.ones(blocks), times - times.mean()])
     coefficients, *_ = np.linalg.lstsq(design, means, rcond=None)
     residuals = means - design @ coefficients
-    scatter2 = float(residuals @ residuals) / (blocks - 2)
+    squares = float(residuals @ residuals)
+    # The block means' autocorrelation is the noise's: taken about a
+    # parabola, so that a curved drift (an approach's remnant) does not pass
+    # for correlated noise and hide itself.
+    curved = means - np.polyval(np.polyfit(times - times.mean(), means, 2), times - times.mean())
+    curved_squares = float(curved @ curved)
+    r1 = max(0.0, float(curved[1:] @ curved[:-1]) / curved_squares) if curved_squares > 0 else 0.0
+    effective = blocks * (1.0 - r1) / (1.0 + r1)
+    if effective < MIN_EFFECTIVE_BLOCKS:
+        return None
+    scatter2 = squares / (effective - 2.0)
     slope = float(coefficients[1])
     slope_error = float(np.sqrt(scatter2 / np.sum((times - times.mean()) ** 2)))
     z = slope / slope_error if slope_error > 0 else (0.0 if slope == 0 else np.inf * np.sign(slope))
     mean = float(np.mean(means))
     length = float(t[-1] - t[0])
     relative = slope * length / abs(mean) if mean != 0 else np.inf
-    return Trend(slope, slope_error, float(z), float(relative), int(blocks), float(per_block * dt))
+    return Trend(slope, slope_error, float(z), float(relative), int(blocks), float(per_block * dt), float(effective))
 
 
 def stationarity(t, x, change_time, window_start=None, relaxations=RELAXATIONS, min_window=MIN_WINDOW,
@@ -183,5 +216,5 @@ def stationarity(t, x, change_time, window_start=None, relaxations=RELAXATIONS, 
     trend = fit_trend(t[inside], x[inside], min_blocks)
     if trend is None:
         return Stationarity("not_reached", (float(start), end), float(settled), approach, None)
-    verdict = "trend" if abs(trend.z) > z else "steady"
+    verdict = "trend" if trend.significant(z) else "steady"
     return Stationarity(verdict, (float(start), end), float(settled), approach, trend)
