@@ -60,6 +60,20 @@ def after_tilt_rows(series):
     return rows
 
 
+def run_on_text(result, reached, v_last, seconds_per_tau):
+    """What running a flow that has not reached its window on would cost at
+    its run's measured speed (to its settling time and a window of half that
+    after it, criteria.MIN_WINDOW at least), and what it would settle."""
+    a = result.approach
+    if result.verdict != "not_reached" or a is None or not seconds_per_tau or result.settled_time <= reached:
+        return ""
+    more = result.settled_time - reached + max(criteria.MIN_WINDOW, 0.5 * result.settled_time)
+    return (f" Running it on to a window after that, about {more:.0f} tau more, would take about "
+            f"{more * seconds_per_tau / 3600:.1f} h of wall time at this run's {seconds_per_tau:.1f} s per tau, and "
+            "the cessations would then start again from there; what it would settle is a start from a flow at most "
+            f"{100 * (a.x_inf - v_last) / a.x_inf:.0f} % faster than the one they started from.")
+
+
 def stationarity_text(result, reached, v_last):
     a = result.approach
     fit = (f"The approach of the mean v_x fits v_inf - A exp(-t / T) with v_inf = {a.x_inf:.2f} ± {a.x_inf_error:.2f} "
@@ -165,7 +179,9 @@ def report(results, figures):
     after = t >= 0.0
     reached = float(t[-1])
     result = stationarity(t[after], v[after], 0.0)
-    values["stationarity"] = stationarity_text(result, reached, float(v[-1]))
+    wall = points.get("flow-24", {}).get("wall_time")
+    values["stationarity"] = stationarity_text(result, reached, float(v[-1])) + run_on_text(
+        result, reached, float(v[-1]), wall["seconds"] / wall["tau"] if wall and wall.get("tau") else None)
     values["verdict"] = {"steady": "steady", "trend": "drifting", "not_reached": "not reached"}[result.verdict]
     costs = []
     for name in ("initiation-24", "flow-24"):

@@ -125,6 +125,17 @@ class LongbaseRestTest(unittest.TestCase):
         self.assertEqual(sec["values"]["verdict"], "not reached")
         self.assertIn("the run reached 400 tau", sec["values"]["stationarity"])
 
+    def test_what_running_on_would_cost_follows_the_run_s_speed(self):
+        from types import SimpleNamespace as NS
+        result = NS(verdict="not_reached", approach=NS(x_inf=21.0), settled_time=3000.0)
+        # 1900 tau to the settling, a window of half the settling time after it: 3400 tau at 10 s per tau.
+        text = lr.run_on_text(result, 1100.0, 20.0, 10.0)
+        self.assertIn("about 3400 tau more, would take about 9.4 h", text)
+        self.assertIn("at most 5 % faster", text)
+        self.assertEqual(lr.run_on_text(NS(verdict="steady", approach=NS(x_inf=21.0), settled_time=3000.0),
+                                        1100.0, 20.0, 10.0), "")
+        self.assertEqual(lr.run_on_text(result, 1100.0, 20.0, None), "", "no measured speed, no estimate")
+
     def test_the_rest_is_set_against_the_breathing_pile(self):
         rest = transient("initiation-24", relaxation=20.0, run_after_tilt=100.0, rest_ke=1e-6, swing=0.0)
         breathing = transient("initiation-24", relaxation=20.0, run_after_tilt=100.0, rest_ke=1e-2, swing=0.3)
