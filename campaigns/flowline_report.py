@@ -252,12 +252,13 @@ def flip_rows(flips, fit):
 
 def held_text(pours, stop_pours):
     """What holding the marginal verdicts longer settled."""
-    held = [(p.n, p.source, *h) for ps in list(pours.values()) + list(stop_pours.values()) for p in ps for h in p.held]
+    held = [(p.n, f"{p.source}, seed {min(p.seeds)}", *h)
+            for ps in list(pours.values()) + list(stop_pours.values()) for p in ps for h in p.held]
     if not held:
         return ("No marginal verdict has been held longer yet (campaigns/stops_held.toml holds stop tests "
                 "1000 tau from the same pour, campaigns/flowline_held.toml the thick lowerings at 19 and 18 deg).")
     parts = [f"N = {n} ({source}) at {tilt:g} deg, held {time:g} tau: {new.verdict} ({new.reason}; after "
-             f"{'300' if source == 'stop tests' else '150'} tau {old.verdict}, {old.reason})"
+             f"{'300' if source.startswith('stop tests') else '150'} tau {old.verdict}, {old.reason})"
              for n, source, tilt, old, new, time in sorted(held, key=lambda h: (h[1], h[0], h[2]))]
     settled = sum(1 for *_, new, _ in held if not new.marginal)
     one = len(held) == 1
