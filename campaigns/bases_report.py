@@ -212,6 +212,13 @@ def marginal_text(verdicts):
             "held longer.")
 
 
+def other_pours_at_24(results):
+    """The slab's stop tests at 24 deg of seeds 2 and 3: seeds.toml's
+    (N = 500-1400) and stops_pours.toml's (N = 300)."""
+    return [s for s in load_summaries(results / "seeds") + load_summaries(results / "stops_pours")
+            if s["tilt_deg"] == 24.0]
+
+
 def slab_pours_at_24(slab24, seeds):
     """{seed: its stop tests at 24 deg}, in seed order: the slab's (bases.toml)
     and the other seeds' (seeds.toml)."""
@@ -257,6 +264,6 @@ def report(results):
     values["failed"] = ("Runs that failed (the engine stopped them, as it does when an overlap passes "
                         "max_overlap_fraction; they fail the same way every time): "
                         + "; ".join(f"{p}: {why}" for p, why in failed) + ".") if failed else ""
-    values["seed_spread"] = seed_spread(groups, load_summaries(results / "seeds")).strip("\n")
+    values["seed_spread"] = seed_spread(groups, other_pours_at_24(results)).strip("\n")
     said = f"{sum(len(p) for t in groups.values() for p in t.values())} points"
     return {"template": NAME if groups else "bases_not_run", "values": values}, said, groups

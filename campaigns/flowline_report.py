@@ -132,7 +132,9 @@ def stop_test_pours(results):
     # pour, run on at the tilt) stands in for its 300-tau run.
     def key(s):
         return s["settings"]["pile_count"], s["settings"]["seed"], s["tilt_deg"]
-    held = {key(s): s for s in load_summaries(results / "stops_held")}
+    held = {}
+    for s in sorted(load_summaries(results / "stops_held"), key=lambda s: s.get("simulated_time", 0.0)):
+        held[key(s)] = s  # the longer of a test's held runs
     replaced = {}  # (N, seed) -> [(tilt, the 300-tau verdict, the held one, the time held)]
     for k, s in enumerate(runs):
         h = held.get(key(s))

@@ -33,7 +33,7 @@ import stress_sweep_report  # noqa: E402
 import stationarity_report  # noqa: E402
 import table_report  # noqa: E402
 import template  # noqa: E402
-from report_common import ROOT, load_summaries, plain  # noqa: E402
+from report_common import ROOT, plain  # noqa: E402
 
 ORDER = ("table", "flowline", "onset", "froude", "stationarity", "profiles", "size_check", "longbase", "longbase_rest",
          "stress_sweep", "bases", "paper_checks")
@@ -76,7 +76,7 @@ def compute(results, figures):
     print(f"report: the paper's setting: {said}")
     sections[table_report.NAME], _ = table_report.report(fit, flow_summaries, froude, onset_points, base_groups,
                                                          stationarity, onset_rows + profiles["rows"] + size_rows + longbase.get("rows", []),
-                                                         load_summaries(results / "seeds"), flow_hinges)
+                                                         bases_report.other_pours_at_24(results), flow_hinges)
     return {name: sections[name] for name in ORDER}
 
 

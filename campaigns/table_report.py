@@ -155,7 +155,8 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
     # Per N, whether its pours flow at 24 deg: froude's and froude_steady's
     # longest run of each pour, and the slab's stop tests (they start dense).
     runs = longest_runs(froude)
-    every_24 = [s for s in runs if s["tilt_deg"] == 24.0] + list(slab24)
+    every_24 = [s for s in runs if s["tilt_deg"] == 24.0] + list(slab24) + [s for s in slab_pours
+                                                                           if s["tilt_deg"] == 24.0]
     route_a = {}
     for s in every_24:
         route_a.setdefault(s["settings"]["pile_count"], []).append(s["state"] not in ("at_rest", "decelerating"))
@@ -167,7 +168,7 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
                         f"flows: {', '.join(map(str, flowing)) or 'none'}; at rest: "
                         f"{', '.join(map(str, resting)) or 'none'}"
                         + (f"; pours disagree: {', '.join(map(str, mixed))}" if mixed else ""),
-                        "bases (slab), froude, froude_steady", tuple(every_24)))
+                        "bases (slab), seeds, stops_pours, " + campaigns_of(runs), tuple(every_24)))
     tm = theta_max_brackets(runs, tested)
     if tm:
         cells = [f"N = {n}: ({a if a is not None else '-'}, {b if b is not None else '-'}]"

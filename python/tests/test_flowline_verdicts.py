@@ -109,11 +109,16 @@ class StopTestPours(unittest.TestCase):
             held = stop_summary(500, 2, 24, 0.02 * REST)
             held["simulated_time"] = 1010.0
             (root / "stops_held" / "held-t24-n500-s2.json").write_text(json.dumps(held))
+            # A shorter held run of the same test (loaded after it by name) does not stand in.
+            shorter = stop_summary(500, 2, 24, 0.5 * REST)
+            shorter["simulated_time"] = 610.0
+            (root / "stops_held" / "zz-held-t24-n500-s2.json").write_text(json.dumps(shorter))
             stop_pours = fr.stop_test_pours(root)
         self.assertEqual([min(p.seeds) for p in stop_pours[500]], [1, 2, 3])
         self.assertEqual([str(p.bracket) for p in stop_pours[500]], ["(25, 26] deg", "(24, 25] deg", "(25, 26] deg"])
         self.assertEqual([len(p.runs) for p in stop_pours[500]], [3, 2, 3])
         self.assertEqual([len(p.held) for p in stop_pours[500]], [0, 1, 0], "the held run is seed 2's")
+        self.assertEqual(stop_pours[500][1].runs[0][2].verdict, "stopped")
         chosen = fr.chosen_points({}, fr.firsts(stop_pours))
         self.assertEqual(fr.more_pours(chosen, {}, stop_pours), stop_pours[500][1:])
         self.assertEqual(fr.fitted_points({}, stop_pours), stop_pours[500])
