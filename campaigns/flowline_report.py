@@ -46,6 +46,8 @@ class FlowPoint:
     # Stop tests held longer in place of their 300-tau runs:
     # (tilt, the 300-tau verdict, the held verdict, the time held [tau]).
     held: list = field(default_factory=list)
+    # The summaries its runs come from (held runs where they stand in).
+    summaries: list = field(default_factory=list)
 
     @property
     def tests(self):
@@ -110,7 +112,7 @@ def lowering_pours(results):
             s = h
         runs = [(seg["tilt"], seg["height"], segment_verdict(seg)) for seg in s["segments"]]
         p = FlowPoint(s["settings"]["pile_count"], "lowering", runs=runs, seeds={s["settings"]["seed"]},
-                      held=replaced)
+                      held=replaced, summaries=[s])
         out.setdefault(p.n, []).append(settle(p))
     return out
 
@@ -149,7 +151,7 @@ def stop_test_pours(results):
     for (n, seed), runs in sorted(by_pour.items()):
         tests = sorted(((s["tilt_deg"], s["height"]["mean"], stop_test_verdict(s)) for s in runs),
                        key=lambda r: r[0])
-        p = FlowPoint(n, "stop tests", runs=tests, seeds={seed}, held=replaced.get((n, seed), []))
+        p = FlowPoint(n, "stop tests", runs=tests, seeds={seed}, held=replaced.get((n, seed), []), summaries=runs)
         out.setdefault(n, []).append(settle(p))
     return out
 
@@ -297,10 +299,10 @@ def hinge_flips(flips, fit, fraction=0.5):
         if f.fit is None:
             out.append((f, {}))
             continue
-        moves = {name: (value(f.fit) - value(fit), (value(f.fit) - value(fit)) / e[k])
+        moves = {name: (value(f.fit) - value(fit), (value(f.fit) - value(fit)) / e[k] if e[k] > 0 else float("inf"))
                  for k, (name, value) in enumerate((("theta_1", lambda x: x.theta_1),
                                                     ("theta_2", lambda x: x.theta_2), ("l", lambda x: x.length)))}
-        if any(abs(z) > fraction for _, z in moves.values()):
+        if any(not abs(z) <= fraction for _, z in moves.values()):  # a NaN move counts: it cannot be ruled out
             out.append((f, moves))
     return out
 
@@ -446,14 +448,10 @@ def section(pours, stop_pours, chosen, fit, problems, flips, fitted=None):
 load_settings_cache = {}
 
 
-def fit_summaries(results, fitted):
+def fit_summaries(fitted):
     """The summaries behind the fitted points that are used: each pour's
-    lowering, or each of its stop tests."""
-    used = {(p.n, seed, p.source) for p in usable(fitted) for seed in p.seeds}
-    return ([s for s in load_summaries(results / "flowline")
-             if (s["settings"]["pile_count"], s["settings"]["seed"], "lowering") in used]
-            + [s for s in stop_test_summaries(results)
-               if (s["settings"]["pile_count"], s["settings"]["seed"], "stop tests") in used])
+    lowering, or each of its stop tests (held runs where they stand in)."""
+    return [s for p in usable(fitted) for s in p.summaries]
 
 
 def report(results, figures):
@@ -468,5 +466,5 @@ def report(results, figures):
     flips = marginal_flips(pours, stop_pours)
     figure(firsts(pours), firsts(stop_pours), chosen, fit, figures / "flowline.png")
     return section(pours, stop_pours, chosen, fit, problems, flips, fitted), \
-        f"{len(chosen)} heights, {len(usable(chosen))} usable", fit, chosen, fit_summaries(results, fitted), \
+        f"{len(chosen)} heights, {len(usable(chosen))} usable", fit, chosen, fit_summaries(fitted), \
         hinge_text(flips, fit)

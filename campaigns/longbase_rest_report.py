@@ -70,8 +70,9 @@ def run_on_text(result, reached, v_last, seconds_per_tau):
     more = result.settled_time - reached + max(criteria.MIN_WINDOW, 0.5 * result.settled_time)
     return (f" Running it on to a window after that, about {more:.0f} tau more, would take about "
             f"{more * seconds_per_tau / 3600:.1f} h of wall time at this run's {seconds_per_tau:.1f} s per tau, and "
-            "the cessations would then start again from there; what it would settle is a start from a flow at most "
-            f"{100 * (a.x_inf - v_last) / a.x_inf:.0f} % faster than the one they started from.")
+            "the cessations would then start again from there; what it would settle is a start from a flow about "
+            f"{100 * (a.x_inf - v_last) / v_last:.0f} % faster than the one they started from, by the fitted v_inf "
+            "(an extrapolation).")
 
 
 def stationarity_text(result, reached, v_last):
@@ -88,6 +89,11 @@ def stationarity_text(result, reached, v_last):
         tr = result.trend
         return (f"{fit}. Over {result.window[0]:.0f}-{result.window[1]:.0f} tau after the tilt it still drifts: its "
                 f"trend is {tr.z:+.1f} standard errors, {100 * tr.relative_change:+.1f} % over the window.")
+    if result.verdict == "undecided":
+        tr = result.trend
+        return (f"{fit}. Over {result.window[0]:.0f}-{result.window[1]:.0f} tau after the tilt it shows no "
+                f"significant trend ({tr.z:+.1f} standard errors), but its block means leave "
+                f"{tr.effective_blocks:.1f} effective blocks, too few to show that it holds none: undecided.")
     return (f"{fit}. So it is not steady: its window could start no earlier than {result.settled_time:.0f} tau "
             f"after the tilt (three relaxation times; later where the remnant is above the mean's error), and the "
             f"run reached {reached:.0f} tau ({100 * reached / result.settled_time:.0f} % of that), "
@@ -182,7 +188,8 @@ def report(results, figures):
     wall = points.get("flow-24", {}).get("wall_time")
     values["stationarity"] = stationarity_text(result, reached, float(v[-1])) + run_on_text(
         result, reached, float(v[-1]), wall["seconds"] / wall["tau"] if wall and wall.get("tau") else None)
-    values["verdict"] = {"steady": "steady", "trend": "drifting", "not_reached": "not reached"}[result.verdict]
+    values["verdict"] = {"steady": "steady", "trend": "drifting", "undecided": "undecided",
+                         "not_reached": "not reached"}[result.verdict]
     costs = []
     for name in ("initiation-24", "flow-24"):
         wall = points.get(name, {}).get("wall_time")

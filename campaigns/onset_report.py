@@ -10,6 +10,8 @@ from types import SimpleNamespace
 
 import numpy as np
 from report_common import Row, load_summaries
+from scipy.stats import norm
+from scipy.stats import t as student
 
 from chute.analysis import criteria
 from chute.analysis.flowline import theta_r
@@ -80,10 +82,17 @@ def below_theta_r(rows):
     """Where theta_m lies below theta_r: (N, kind, theta_m, theta_r, the
     difference in units of its error or None where neither has one)."""
     out = []
-    for n, kind, tm, tr, error in rows:
+    for n, kind, tm, tr, error, pours in rows:
         if tm is not None and tr is not None and tm < tr:
-            out.append((n, kind, tm, tr, (tm - tr) / error if error else None))
+            out.append((n, kind, tm, tr, (tm - tr) / error if error else None, pours))
     return out
+
+
+def beyond_level(z, pours, level=2.0):
+    """Whether a difference of z errors lies beyond the two-sided level of
+    `level` normal errors, by Student's t for the pours' degrees of freedom
+    (pours - 1): two or three pours' scatter is itself uncertain."""
+    return z is not None and pours > 1 and abs(z) > float(student.ppf(norm.cdf(level), pours - 1))
 
 
 def theta_r_error_at(fit, h):
@@ -102,7 +111,7 @@ def comparison_rows(poured, flowed, fit):
             cells += [fmt(h) if h[2] else "-", fmt(t3) if h[2] else "-", "-" if tr is None else f"{tr:.2f}"]
             # One pour has no spread to give theta_m an error: its difference then has no sigma.
             error = float(np.hypot(t3[1], tr_error or 0.0)) if t3[1] is not None else None
-            flags.append((n, kind, t3[0], tr, error))
+            flags.append((n, kind, t3[0], tr, error, t3[2]))
         table.append(cells)
     return table, below_theta_r(flags)
 
@@ -111,12 +120,13 @@ def flag_text(flags):
     if not flags:
         return "No theta_m lies below theta_r at its height."
     parts = [f"N = {n} ({kind}: theta_m {tm:.2f} against theta_r {tr:.2f} deg"
-             + ("" if z is None else f", {z:+.1f} sigma") + ")" for n, kind, tm, tr, z in flags]
-    beyond = sum(1 for *_, z in flags if z is not None and z < -2.0)
+             + ("" if z is None else f", {z:+.1f} sigma, {k} pours") + ")" for n, kind, tm, tr, z, k in flags]
+    beyond = sum(1 for *_, z, k in flags if beyond_level(z, k))
     return (f"theta_m lies below theta_r in {len(flags)} case{'' if len(flags) == 1 else 's'}, which is not "
             "physical (a static pile would start to flow where a flowing one stops), "
-            f"{beyond} of them by more than 2 sigma (the pours' error of theta_m and the flow line's of theta_r "
-            "combined; a height of one pour has no sigma): " + "; ".join(parts) + ".")
+            f"{beyond} of them beyond the two-sided level of 2 sigma (the pours' error of theta_m and the flow "
+            "line's of theta_r combined, judged by Student's t for the pours' degrees of freedom; a height of one "
+            "pour has no sigma): " + "; ".join(parts) + ".")
 
 
 def flowed_text(flowed):

@@ -73,14 +73,16 @@ def differences_text(rows):
                    "its height: the flow line's bracket there (and so the eq. (7) fit) rests on a verdict "
                    "that the step size decides, and the flow-line section's fit with that verdict flipped "
                    "is the one the paper's setting would give.")
-    elif provisional:
-        out.append("No call of the flow line changes at these points, but at "
-                   + ", ".join(f"N = {n} at {t:g} deg" for n, t in provisional)
-                   + " at least one setting's call is still marginal, so that the agreement there is of "
-                   "provisional calls: the brackets stand at the paper's setting where both calls are decided.")
-    else:
+    elif not provisional:
         out.append("No conclusion of the flow line changes at these points: its brackets there stand at "
                    "the paper's setting.")
+    else:
+        out.append("No call of the flow line changes at these points.")
+    if provisional:
+        out.append("At " + ", ".join(f"N = {n} at {t:g} deg" for n, t in provisional)
+                   + " at least one setting's call is still marginal, so that the agreement or the change there "
+                   "is of provisional calls: the brackets stand at the paper's setting only where both calls are "
+                   "decided.")
     if undecided:
         out.append("Still marginal at the paper's setting after 1000 tau: "
                    + ", ".join(f"N = {n} at {t:g} deg" for n, t in undecided) + ".")

@@ -19,7 +19,7 @@ import numpy as np
 from report_common import ROOT, load_summaries, pyplot, save_figure
 
 from chute.analysis import criteria
-from chute.analysis.stationarity import fit_trend, stationarity
+from chute.analysis.stationarity import MIN_EFFECTIVE_BLOCKS, fit_trend, stationarity
 from chute.analysis.stats import block_average, consecutive_means, deviation
 
 NAME = "stationarity"
@@ -84,7 +84,7 @@ def tested_state(row):
 
 
 def verdict_text(result):
-    return {"steady": "steady", "trend": "trend", "not_reached": "not reached"}[result.verdict]
+    return {"steady": "steady", "trend": "trend", "undecided": "undecided", "not_reached": "not reached"}[result.verdict]
 
 
 # A fitted relaxation time beyond this many run lengths says only that the
@@ -125,7 +125,8 @@ def section(rows, changes):
     flowing = [r for r in rows if r["state"] != "at_rest"]
     steady = [r for r in flowing if passes(r)]
     unreached = [r for r in flowing if "not_reached" in (r["v_x"].verdict, r["KE"].verdict)]
-    trends = [r for r in flowing if r not in steady and r not in unreached]
+    trends = [r for r in flowing if "trend" in (r["v_x"].verdict, r["KE"].verdict) and r not in unreached]
+    undecided = [r for r in flowing if r not in steady and r not in unreached and r not in trends]
     said_steady = [(r["campaign"], r["point"]) for r in flowing if r["state"] == "steady"]
     passing = {(r["campaign"], r["point"]) for r in steady}
     wrong = [point for point in said_steady if point not in passing]
@@ -145,7 +146,8 @@ def section(rows, changes):
         "tilt_times": ", ".join(f"{c}.toml tilts at t = {t:g} tau" for c, t in changes.items()),
         "presets": ", ".join(f"`{a}`" for a in sorted({r["accuracy"] for r in rows})),
         "flowing": len(flowing), "at_rest": len(rows) - len(flowing), "steady": len(steady), "trends": len(trends),
-        "unreached": len(unreached), "said_steady": len(said_steady), "wrong": not_passing_text(wrong),
+        "unreached": len(unreached), "undecided": len(undecided), "min_effective": MIN_EFFECTIVE_BLOCKS,
+        "said_steady": len(said_steady), "wrong": not_passing_text(wrong),
         "rows": table}}
 
 

@@ -103,7 +103,7 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
                     f"pours (the brackets' ends from pour to pour; seed {min(by_seed)}: {ours})")
         if fit is not None and fit.theta_2 > 24.0:
             ours += f"; the eq. (7) fit gives {float(fit.h_stop(24.0)):.2f} ± {fit.h_stop_error(24.0):.2f}"
-        rows.append(Row("h_stop(24 deg) [d]", paper_hs, ours, "bases (slab), seeds",
+        rows.append(Row("h_stop(24 deg) [d]", paper_hs, ours, "bases (slab), seeds, stops_pours",
                         tuple(s for pts in by_seed.values() for s in pts)))
     elif fit is not None:
         rows.append(Row("h_stop(24 deg) [d]", paper_hs, f"{float(fit.h_stop(24.0)):.2f} (eq. 7 fit)", "flowline",

@@ -79,9 +79,6 @@ class FlowLineVerdicts(unittest.TestCase):
         self.assertTrue(fr.marginal_text(flips, 72).startswith("1 of the 72"))
 
 
-if __name__ == "__main__":
-    unittest.main()
-
 
 def stop_summary(n, seed, tilt, kinetic, height=3.0):
     """A stop test's summary: its kinetic energy per particle over the window, and its height."""
@@ -195,3 +192,7 @@ class LoweringPours(unittest.TestCase):
         # Provisionally stopped at 19 deg; flipped, it flows there and stops at 18.
         self.assertEqual((verdict.stopped, str(pours[7000][1].bracket)), (True, "(19, 20] deg"))
         self.assertEqual(str(flipped[7000][1].bracket), "(18, 19] deg")
+
+
+if __name__ == "__main__":
+    unittest.main()

@@ -34,7 +34,7 @@ class PaperChecks(unittest.TestCase):
         # Held at `fast`: half the rest level, marginal (provisionally stopped); at `paper`: stopped.
         values = pc.section([stop_test(1e-9)], [stop_test(3e-4, time=310.0)], [stop_test(5e-5)])["values"]
         self.assertIn("Of these, 1 have the same call", values["differences"])
-        self.assertIn("the agreement there is of provisional calls", values["differences"])
+        self.assertIn("the agreement or the change there is of provisional calls", values["differences"])
         self.assertNotIn("No conclusion", values["differences"])
 
     def test_a_call_that_changes_is_named_with_both_verdicts(self):

@@ -37,11 +37,14 @@ class FlowedRow(unittest.TestCase):
         line = FlowLine(25.0, 25.0, 1.0, np.diag([0.1 ** 2, 0.1 ** 2, 0.0]), ((0, 0),) * 3, 1.0)
         points = [flowed(1000, s, 5.0, t) for s, t in ((1, 24.0), (2, 24.2), (3, 23.8))]
         _, flags = orp.comparison_rows([], points, line)
-        (n, kind, tm, tr, z), = flags
+        (n, kind, tm, tr, z, pours), = flags
+        self.assertEqual(pours, 3)
         self.assertEqual((n, kind), (1000, "flowed"))
         e = np.exp(-5.0)  # theta_r's weights on theta_1 and theta_2 at h = 5 d, l = 1 d (both 25 deg)
         self.assertAlmostEqual(z, -1.0 / np.hypot(0.2 / np.sqrt(3), 0.1 * np.hypot(1 - e, e)), places=4)
-        self.assertIn("1 of them by more than 2 sigma", orp.flag_text(flags))
+        self.assertIn("1 of them beyond the two-sided level of 2 sigma", orp.flag_text(flags))  # |z| 6.5 > t(2) 4.5
+        self.assertFalse(orp.beyond_level(-4.0, 3), "4 errors from three pours' scatter is within t(2)'s 4.5")
+        self.assertTrue(orp.beyond_level(-4.0, 30))
 
 
 if __name__ == "__main__":

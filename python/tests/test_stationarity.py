@@ -120,6 +120,18 @@ class StationarityTest(unittest.TestCase):
                 trends += trend is not None and trend.significant()
         self.assertLessEqual(trends / tried, 0.075)
 
+    def test_a_window_of_few_effective_blocks_is_undecided_not_steady(self):
+        # A slow oscillation (period 400 tau) over 1200 tau: no trend, but its
+        # block means are so correlated that few effective blocks remain.
+        from chute.analysis.stationarity import MIN_EFFECTIVE_BLOCKS
+        t = DT * np.arange(2400)
+        x = 1.0 + 0.01 * np.sin(2 * np.pi * t / 400.0) + 0.002 * np.random.default_rng(2).standard_normal(t.size)
+        s = stationarity(t, x, change_time=0.0, window_start=0.0)
+        self.assertEqual(s.verdict, "undecided")
+        self.assertFalse(s.trend.significant())
+        self.assertLess(s.trend.effective_blocks, MIN_EFFECTIVE_BLOCKS)
+        self.assertFalse(s.steady)
+
     def test_a_drift_of_the_noise_floor_is_found_more_often_than_not(self):
         # +0.8 % over 1680 tau in noise of 1 % with a correlation time of 5 tau.
         rng = np.random.default_rng(9)

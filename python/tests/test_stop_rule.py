@@ -79,9 +79,6 @@ class StopRuleTest(unittest.TestCase):
         self.assertIsNone(trend_z(-0.5, mean, 0.0))
 
 
-if __name__ == "__main__":
-    unittest.main()
-
 
 class SeriesVerdictTest(unittest.TestCase):
     """The rule at the end of a run's kinetic-energy series (stop_rule.series_verdict)."""
@@ -122,3 +119,7 @@ class SeriesVerdictTest(unittest.TestCase):
             series_verdict(self.t, self.t[:-1], 10.0)
         with self.assertRaises(ValueError):
             series_verdict(self.t, np.full_like(self.t, np.nan), 10.0)
+
+
+if __name__ == "__main__":
+    unittest.main()

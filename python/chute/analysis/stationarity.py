@@ -30,15 +30,19 @@ A flow is called steady over an averaging window when two things hold:
    J. Geophys. Res. 105, 7337, 2000). The trend is significant when the
    slope lies beyond Student's t quantile for n_eff - 2 degrees of freedom
    at the two-sided level of `z` (2) normal standard errors (95.4 %). A
-   window of fewer than MIN_EFFECTIVE_BLOCKS effective blocks cannot tell.
+   window of fewer than MIN_EFFECTIVE_BLOCKS effective blocks without a
+   significant trend is "undecided": too few independent blocks to show
+   that it holds none (the slow fluctuations of a thick flow can leave a
+   1700-tau window with five).
    On stationary AR(1) noise (correlation times 1-10 tau, windows of 840
    and 1680 tau) this calls a trend in 3-6 % of pours; the error of the
    blocks' scatter alone, with z = 2, called one in 11-18 %
    (python/tests/test_stationarity.py).
 
 Verdicts: "steady" (both hold), "trend" (the window is late enough but
-drifts), "not_reached" (the window cannot start where 1. puts it within the
-run, or too little is left after that).
+drifts), "undecided" (late enough, no significant trend, too few effective
+blocks to show there is none), "not_reached" (the window cannot start where
+1. puts it within the run, or too little is left after that).
 """
 from dataclasses import asdict, dataclass
 
@@ -65,8 +69,10 @@ class Approach:
     relaxation_time_error: float
 
 
-# Fewer effectively independent block means than this cannot tell a trend.
-MIN_EFFECTIVE_BLOCKS = 4.0
+# Fewer effectively independent block means than this cannot show that a
+# window holds no trend: such a window is "undecided" unless its trend is
+# significant even so.
+MIN_EFFECTIVE_BLOCKS = 8.0
 
 
 @dataclass(frozen=True)
@@ -77,17 +83,17 @@ class Trend:
     relative_change: float  # slope x window length / |window mean|
     blocks: int
     block_length: float   # tau
-    effective_blocks: float = float("nan")  # n_eff = blocks (1 - r1) / (1 + r1)
+    effective_blocks: float  # n_eff = blocks (1 - r1) / (1 + r1)
 
     def significant(self, z=TREND_Z):
         """Whether |slope / error| lies beyond Student's t quantile for
         n_eff - 2 degrees of freedom at the two-sided level of z normal errors."""
-        return abs(self.z) > float(student.ppf(norm.cdf(z), self.effective_blocks - 2.0))
+        return abs(self.z) > float(student.ppf(norm.cdf(z), max(self.effective_blocks - 2.0, 1.0)))
 
 
 @dataclass(frozen=True)
 class Stationarity:
-    verdict: str            # "steady", "trend" or "not_reached"
+    verdict: str            # "steady", "trend", "undecided" or "not_reached"
     window: tuple           # (start, end) tested [tau]; None when not reached
     settled_time: float     # where a window may start: change + relaxations T, or where the remnant is small [tau]
     approach: object        # Approach, or None where the fit did not converge
@@ -146,8 +152,7 @@ def remnant_time(t, x, change_time, approach, earliest, remnant_errors=REMNANT_E
 def fit_trend(t, x, min_blocks=MIN_BLOCKS):
     """A straight line through the block means of x(t) (Trend), blocks of at
     least twice the series' correlation time; None when the window holds
-    fewer than min_blocks such blocks, or fewer than MIN_EFFECTIVE_BLOCKS
-    effectively independent ones."""
+    fewer than min_blocks such blocks."""
     t, x = np.asarray(t, dtype=float), np.asarray(x, dtype=float)
     if t.size < 2:
         return None
@@ -175,9 +180,8 @@ def fit_trend(t, x, min_blocks=MIN_BLOCKS):
     curved_squares = float(curved @ curved)
     r1 = max(0.0, float(curved[1:] @ curved[:-1]) / curved_squares) if curved_squares > 0 else 0.0
     effective = blocks * (1.0 - r1) / (1.0 + r1)
-    if effective < MIN_EFFECTIVE_BLOCKS:
-        return None
-    scatter2 = squares / (effective - 2.0)
+    # Fewer than three effective blocks leave no degree of freedom for the scatter.
+    scatter2 = squares / max(effective - 2.0, 1.0)
     slope = float(coefficients[1])
     slope_error = float(np.sqrt(scatter2 / np.sum((times - times.mean()) ** 2)))
     z = slope / slope_error if slope_error > 0 else (0.0 if slope == 0 else np.inf * np.sign(slope))
@@ -216,5 +220,10 @@ def stationarity(t, x, change_time, window_start=None, relaxations=RELAXATIONS, 
     trend = fit_trend(t[inside], x[inside], min_blocks)
     if trend is None:
         return Stationarity("not_reached", (float(start), end), float(settled), approach, None)
-    verdict = "trend" if trend.significant(z) else "steady"
+    if trend.significant(z):
+        verdict = "trend"
+    elif trend.effective_blocks < MIN_EFFECTIVE_BLOCKS:
+        verdict = "undecided"  # no trend found, but too few independent blocks to say there is none
+    else:
+        verdict = "steady"
     return Stationarity(verdict, (float(start), end), float(settled), approach, trend)
