@@ -76,11 +76,13 @@ def pour_spreads(pours):
     """{estimate: {N: (the spread between steady pours relative to their
     mean, its degrees of freedom)}}, pooled over the tilts of each N in
     `pours` (steady_pours) that have two or more steady pours
-    (stats.pooled_spread), and under None over every N. By height: the
-    pours' spread is far larger in the thin piles near theta_r (5-15 % in
-    v_x at N = 2000) than in the thick ones (0.3-2 %). A point that only one
-    or two pours make steady gets its height's spread in its error (or, where
-    its N has none, every N's), not only its own pours' scatter."""
+    (stats.pooled_spread), and under None over every N. By height, because
+    the pours' spread is far larger in the thin piles near theta_r than in
+    the thick ones (the section's text gives the range). A point that only
+    one or two pours make steady gets its height's spread in its error (or,
+    where its N has none, every N's), not only its own pours' scatter; a
+    spread pooled from few degrees of freedom is itself uncertain, and is
+    used as a floor only, never to narrow an error."""
     out = {}
     for key in POOLED:
         groups = {}
