@@ -300,8 +300,8 @@ def transient_text(rows, verdicts):
             parts.append(f"{r.quantity} ({len(tested) - sum(tested)} of {len(tested)} of its flows fail it)")
     if not parts:
         return "Every value of the table that rests on steady flows rests on flows that pass the stationarity test."
-    return ("These values rest in part on flows that do not pass the stationarity test (still drifting, so on a "
-            "transient): " + "; ".join(parts) + ".")
+    return ("These values rest in part on flows that do not pass the stationarity test (drifting, not yet "
+            "settled, or undecided: too few effective blocks to show they are steady): " + "; ".join(parts) + ".")
 
 
 def report(fit, flow_summaries, froude, onset_points, base_groups, stationarity_rows, extra_rows=(), slab_pours=(),
