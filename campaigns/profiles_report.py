@@ -598,8 +598,9 @@ def route_a_pours_text(ra):
                else f"; it is 3/2 within {criteria.AGREEMENT_SIGMAS:g} sigma of the pooled error at no height"))
     steady, pours = sum(g["steady"] for g in ra), sum(g["pours"] for g in ra)
     said += (f". {steady} of these {pours} pours pass the stationarity test (the section \"Steady means steady\"); "
-             "the others' values are those of flows still drifting, so the exponents are the runs' averages, "
-             "not steady-state values, for them" if steady < pours else
+             "the others are flows not shown to be steady (drifting, not yet settled, or undecided: too few "
+             "effective blocks), so for them the exponents are the runs' averages, not steady-state values"
+             if steady < pours else
              f". All {pours} pours pass the stationarity test")
     return ("| N | h [d] | pours | steady by the test | states (the summaries' own) | Bagnold alpha (paper: 3/2) | "
             "p of T_x ~ strain rate^p (paper: 2) |\n"
