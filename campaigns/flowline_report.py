@@ -299,7 +299,8 @@ def hinge_flips(flips, fit, fraction=0.5):
         if f.fit is None:
             out.append((f, {}))
             continue
-        moves = {name: (value(f.fit) - value(fit), (value(f.fit) - value(fit)) / e[k] if e[k] > 0 else float("inf"))
+        moves = {name: (value(f.fit) - value(fit), (value(f.fit) - value(fit)) / e[k] if e[k] > 0
+                        else (0.0 if value(f.fit) == value(fit) else float("inf")))
                  for k, (name, value) in enumerate((("theta_1", lambda x: x.theta_1),
                                                     ("theta_2", lambda x: x.theta_2), ("l", lambda x: x.length)))}
         if any(not abs(z) <= fraction for _, z in moves.values()):  # a NaN move counts: it cannot be ruled out
@@ -318,7 +319,7 @@ def hinge_text(flips, fit, fraction=0.5):
     parts = []
     for f, moves in hinges:
         said = ", ".join(f"{name} {d:+.2f} ({z:+.1f} of its error)" for name, (d, z) in moves.items()
-                         if abs(z) > fraction) or "no fit"
+                         if not abs(z) <= fraction) or "no fit"
         parts.append(f"N = {f.n} ({f.source}) at {f.tilt:g} deg, {f.verdict.reason}: flipped, {said}")
     return (f"{len(hinges)} marginal verdict{'' if len(hinges) == 1 else 's'} of the flow line move{'s' if len(hinges) == 1 else ''} "
             f"theta_1, theta_2 or l by more than {fraction:g} of its error when flipped (the flow-line section): "

@@ -91,7 +91,9 @@ def below_theta_r(rows):
 def beyond_level(z, pours, level=2.0):
     """Whether a difference of z errors lies beyond the two-sided level of
     `level` normal errors, by Student's t for the pours' degrees of freedom
-    (pours - 1): two or three pours' scatter is itself uncertain."""
+    (pours - 1): two or three pours' scatter is itself uncertain. The error
+    holds the flow line's part too, whose degrees of freedom are more, so
+    this errs on the cautious side."""
     return z is not None and pours > 1 and abs(z) > float(student.ppf(norm.cdf(level), pours - 1))
 
 

@@ -74,8 +74,8 @@ def tested_state(row):
     when it passes the stationarity test; "accelerating" or "decelerating"
     when it fails and its summary's kinetic energy changed by more than
     criteria.TREND of its mean over the window (the summary's own state,
-    chute.analysis.measures.classify_flow); else "unsettled": a flow that
-    drifts, too little to call it either, and is not steady either."""
+    chute.analysis.measures.classify_flow); else "unsettled": not shown to
+    be steady (a small drift, a window not yet reached, or one undecided)."""
     if passes(row):
         return "steady"
     if row["state"] in ("accelerating", "decelerating"):

@@ -220,9 +220,9 @@ def stationarity(t, x, change_time, window_start=None, relaxations=RELAXATIONS, 
     trend = fit_trend(t[inside], x[inside], min_blocks)
     if trend is None:
         return Stationarity("not_reached", (float(start), end), float(settled), approach, None)
-    if trend.significant(z):
+    if trend.effective_blocks >= 3.0 and trend.significant(z):
         verdict = "trend"
-    elif trend.effective_blocks < MIN_EFFECTIVE_BLOCKS:
+    elif trend.effective_blocks < MIN_EFFECTIVE_BLOCKS:  # below 3 blocks, not even a trend can be shown
         verdict = "undecided"  # no trend found, but too few independent blocks to say there is none
     else:
         verdict = "steady"
