@@ -23,7 +23,7 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 from bases_report import stop_test_verdict
-from report_common import PAPER, draw_flow_lines, load_summaries, pyplot, save_figure
+from report_common import PAPER, draw_flow_lines, load_summaries, longest_by, pyplot, save_figure
 
 from chute.analysis import criteria
 from chute.analysis.flowline import fit_flow_line, h_stop, stop_bracket, theta_r
@@ -95,9 +95,8 @@ def lowering_pours(results):
     """Every lowering, one FlowPoint per pour: {N: [the first pour's, the others' by seed]}.
     A lowering held longer at its marginal tilts (campaigns/flowline_held.toml:
     the same pour; of two, the longer) stands in for that pour's flowline.toml run."""
-    held = {}
-    for s in sorted(load_summaries(results / "flowline_held"), key=lambda s: s.get("simulated_time", 0.0)):
-        held[(s["settings"]["pile_count"], s["settings"]["seed"])] = s  # the longer of a pour's held lowerings
+    held = longest_by(load_summaries(results / "flowline_held"),
+                      lambda s: (s["settings"]["pile_count"], s["settings"]["seed"]))
     out = {}
     for s in sorted(load_summaries(results / "flowline"), key=lambda s: s["settings"]["seed"]):
         h = held.get((s["settings"]["pile_count"], s["settings"]["seed"]))
@@ -134,9 +133,7 @@ def stop_test_pours(results):
     # pour, run on at the tilt) stands in for its 300-tau run.
     def key(s):
         return s["settings"]["pile_count"], s["settings"]["seed"], s["tilt_deg"]
-    held = {}
-    for s in sorted(load_summaries(results / "stops_held"), key=lambda s: s.get("simulated_time", 0.0)):
-        held[key(s)] = s  # the longer of a test's held runs
+    held = longest_by(load_summaries(results / "stops_held"), key)  # the longer of a test's held runs
     replaced = {}  # (N, seed) -> [(tilt, the 300-tau verdict, the held one, the time held)]
     for k, s in enumerate(runs):
         h = held.get(key(s))
@@ -272,6 +269,11 @@ def held_text(pours, stop_pours):
             f"{len(held)} {'is' if settled == 1 else 'are'} no longer marginal: " + "; ".join(parts) + ".")
 
 
+# Eq. (7)'s parameters as the texts name them: (name, unit, its value in a FlowLine).
+FIT_PARAMETERS = (("theta_1", " deg", lambda f: f.theta_1), ("theta_2", " deg", lambda f: f.theta_2),
+                  ("l", " d", lambda f: f.length))
+
+
 def flip_range_text(flips, fit):
     """How far the single flips move the fit: the span of each parameter's change."""
     moved = [f.fit for f in flips if f.fit is not None]
@@ -279,8 +281,7 @@ def flip_range_text(flips, fit):
         return ""
     e = fit.errors()
     parts = []
-    for k, (name, unit, value) in enumerate((("theta_1", " deg", lambda f: f.theta_1),
-                                             ("theta_2", " deg", lambda f: f.theta_2), ("l", " d", lambda f: f.length))):
+    for k, (name, unit, value) in enumerate(FIT_PARAMETERS):
         changes = [value(f) - value(fit) for f in moved]
         parts.append(f"{name} by {min(changes):+.2f} to {max(changes):+.2f}{unit} (its error {e[k]:.2f})")
     return f" One flip at a time moves {', '.join(parts)}."
@@ -301,8 +302,7 @@ def hinge_flips(flips, fit, fraction=0.5):
             continue
         moves = {name: (value(f.fit) - value(fit), (value(f.fit) - value(fit)) / e[k] if e[k] > 0
                         else (0.0 if value(f.fit) == value(fit) else float("inf")))
-                 for k, (name, value) in enumerate((("theta_1", lambda x: x.theta_1),
-                                                    ("theta_2", lambda x: x.theta_2), ("l", lambda x: x.length)))}
+                 for k, (name, _, value) in enumerate(FIT_PARAMETERS)}
         if any(not abs(z) <= fraction for _, z in moves.values()):  # a NaN move counts: it cannot be ruled out
             out.append((f, moves))
     return out

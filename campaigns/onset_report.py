@@ -14,7 +14,6 @@ from scipy.stats import norm
 from scipy.stats import t as student
 
 from chute.analysis import criteria
-from chute.analysis.flowline import theta_r
 from chute.analysis.stats import combine
 
 NAME = "onset"
@@ -75,7 +74,7 @@ def early_text(early, points):
 
 
 def theta_r_at(fit, h):
-    return None if fit is None or h is None else float(theta_r(h, fit.theta_1, fit.theta_2, fit.length))
+    return None if fit is None or h is None else fit.theta_r(h)
 
 
 def below_theta_r(rows):
@@ -98,7 +97,7 @@ def beyond_level(z, pours, level=2.0):
 
 
 def theta_r_error_at(fit, h):
-    return None if fit is None or h is None or not hasattr(fit, "theta_r_error") else fit.theta_r_error(h)
+    return None if fit is None or h is None else fit.theta_r_error(h)
 
 
 def comparison_rows(poured, flowed, fit):

@@ -15,7 +15,7 @@ from the kinetic-energy traces in 0.5-tau means over the same window.
 from types import SimpleNamespace
 
 import numpy as np
-from report_common import Row, as_array, load_summaries, pyplot, save_figure, steady_flow_runs
+from report_common import Row, as_array, load_summaries, pours_by_point, pyplot, save_figure, steady_flow_runs
 
 from scipy import stats
 
@@ -844,13 +844,11 @@ def table_rows(route_a, route_b, summaries, steady_a=(), steady_summaries=None, 
                         "froude (route A)", behind(thick), steady_claim=True))
     every = list({r["point"]: r for r in route_a + route_b}.values())
     steady = [r for r in every if r["state"] == "steady" and r["stress"]]
-    poured = {}  # (N, tilt) -> the pours with a longest run there
-    for r in (steady_summaries or {}).values():
-        key = (r["settings"]["pile_count"], r["tilt_deg"])
-        poured[key] = poured.get(key, 0) + 1
+    poured = pours_by_point((steady_summaries or {}).values())  # (N, tilt) -> the pours with a longest run there
     if steady_stress:
         rows.append(Row("bulk -sigma_xz / sigma_zz - tan theta, steady flows", "0",
-                        "; ".join(f"{m:+.4f} ± {e:.4f} (N = {n}, {t:g} deg, {len(rs)} of {poured.get((n, t), len(rs))} "
+                        "; ".join(f"{m:+.4f} ± {e:.4f} (N = {n}, {t:g} deg, {len(rs)} of "
+                                  f"{len(poured.get((n, t), ())) or len(rs)} "
                                   "pours steady)" for n, t, (m, e), rs in steady_stress)
                         + " (flows that pass the stationarity test)",
                         "froude_steady", behind([r for *_, rs in steady_stress for r in rs], steady_summaries),

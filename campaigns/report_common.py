@@ -33,17 +33,22 @@ def load_summaries(folder):
 STEADY_CAMPAIGNS = ("froude_steady", "froude_long")
 
 
+def longest_by(summaries, key):
+    """{key(s): the longest run (simulated time) of the summaries with that key}."""
+    longest = {}
+    for s in summaries:
+        k = key(s)
+        if k not in longest or s.get("simulated_time", 0.0) > longest[k].get("simulated_time", 0.0):
+            longest[k] = s
+    return longest
+
+
 def longest_runs(summaries):
     """{(N, tilt, seed): the pour's longest run}. A pour's shorter runs
     (froude.toml's 300 tau, froude_steady.toml's 1000 tau where
     froude_long.toml ran the same pour longer) are the same pour's start,
     not other pours."""
-    longest = {}
-    for s in summaries:
-        key = (s["settings"]["pile_count"], s["tilt_deg"], s["settings"].get("seed"))
-        if key not in longest or s["simulated_time"] > longest[key]["simulated_time"]:
-            longest[key] = s
-    return longest
+    return longest_by(summaries, lambda s: (s["settings"]["pile_count"], s["tilt_deg"], s["settings"].get("seed")))
 
 
 def steady_flow_runs(results):
@@ -153,14 +158,19 @@ class Row:
     steady_claim: bool = False
 
 
-def pours_text(points):
-    """How many pours (seeds) stand behind each of `points`' settings (N, tilt):
-    "1", or the range over the settings ("1-3")."""
+def pours_by_point(points):
+    """{(N, tilt): the pours (seeds) with a summary among `points`}."""
     seeds = {}
     for s in points:
         key = (s["settings"].get("pile_count"), s.get("tilt_deg"))
         seeds.setdefault(key, set()).add(s["settings"].get("seed"))
-    counts = sorted(len(v) for v in seeds.values())
+    return seeds
+
+
+def pours_text(points):
+    """How many pours (seeds) stand behind each of `points`' settings (N, tilt):
+    "1", or the range over the settings ("1-3")."""
+    counts = sorted(len(v) for v in pours_by_point(points).values())
     if not counts:
         return "-"
     return f"{counts[0]}" if counts[0] == counts[-1] else f"{counts[0]}-{counts[-1]}"

@@ -6,7 +6,7 @@ import math
 from bases_report import BASES, STANDARD_N, h_stop_bracket, paper_h_stop, slab_pours_at_24, standard_speeds
 from froude_report import pooled_estimate, quoted_error, relative_spread
 from onset_report import combined, fmt
-from report_common import PAPER, Row, pours_text, settings_text, stationarity_text
+from report_common import PAPER, Row, pours_by_point, pours_text, settings_text, stationarity_text
 from report_common import longest_runs as froude_longest_runs
 from stationarity_report import passes, tested_state
 
@@ -114,16 +114,13 @@ def rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours=(
         lo = min(steady, key=lambda p: p["bulk_volume_fraction"]["mean"])
         hi = max(steady, key=lambda p: p["bulk_volume_fraction"]["mean"])
 
-        poured = {}  # (N, tilt) -> the pours run there (each pour's longest run)
-        for s in longest_runs(froude):
-            poured[(s["settings"]["pile_count"], s["tilt_deg"])] = poured.get((s["settings"]["pile_count"],
-                                                                               s["tilt_deg"]), 0) + 1
+        poured = pours_by_point(longest_runs(froude))  # (N, tilt) -> the pours run there
 
         def cell(p):
             phi = p["bulk_volume_fraction"]
             n, tilt = p["settings"]["pile_count"], p["tilt_deg"]
             return (f"{phi['mean']:.4f} ± {phi['error']:.4f} (N = {n}, {tilt:g} deg, {p['pours']} of "
-                    f"{poured.get((n, tilt), p['pours'])} pours steady)")
+                    f"{len(poured.get((n, tilt), ())) or p['pours']} pours steady)")
 
         behind = tuple(r for p in steady for r in p["runs"])
         rows.append(Row("bulk phi in steady flow", "0.55-0.60",

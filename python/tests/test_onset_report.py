@@ -19,15 +19,17 @@ def flowed(n, seed, h, theta_m):
 
 class FlowedRow(unittest.TestCase):
     def test_pours_pool_and_a_theta_m_below_theta_r_is_named(self):
-        class Line:  # a flow line (eq. 7) with theta_r = 25 deg at every height
-            theta_1, theta_2, length = 25.0, 25.0, 1.0
+        import numpy as np
+        from chute.analysis.flowline import FlowLine
+        # A flow line (eq. 7) with theta_r = 25 deg at every height, known exactly.
+        line = FlowLine(25.0, 25.0, 1.0, np.zeros((3, 3)), ((0, 0),) * 3, 1.0)
 
         points = [flowed(1000, s, 5.0, t) for s, t in ((1, 24.0), (2, 24.2), (3, 23.8))]
         points += [flowed(3000, s, 14.0, t) for s, t in ((1, 26.0), (2, 26.4))]
-        row, = orp.flowed_rows(points, Line())
+        row, = orp.flowed_rows(points, line)
         self.assertEqual(row.ours, "h = 5.0: 24.00 ± 0.12 (below theta_r); h = 14.0: 26.20 ± 0.20")
         self.assertEqual(len(row.points), 5)
-        self.assertEqual(orp.flowed_rows([], Line()), [])
+        self.assertEqual(orp.flowed_rows([], line), [])
         # Without a flow line nothing is flagged.
         self.assertNotIn("below", orp.flowed_rows(points)[0].ours)
 
