@@ -19,7 +19,7 @@ import numpy as np
 from report_common import ROOT, load_summaries, pyplot, save_figure
 
 from chute.analysis import criteria
-from chute.analysis.stationarity import MIN_EFFECTIVE_BLOCKS, fit_trend, stationarity
+from chute.analysis.stationarity import fit_trend, stationarity
 from chute.analysis.stats import block_average, consecutive_means, deviation
 
 NAME = "stationarity"
@@ -146,7 +146,7 @@ def section(rows, changes):
         "tilt_times": ", ".join(f"{c}.toml tilts at t = {t:g} tau" for c, t in changes.items()),
         "presets": ", ".join(f"`{a}`" for a in sorted({r["accuracy"] for r in rows})),
         "flowing": len(flowing), "at_rest": len(rows) - len(flowing), "steady": len(steady), "trends": len(trends),
-        "unreached": len(unreached), "undecided": len(undecided), "min_effective": MIN_EFFECTIVE_BLOCKS,
+        "unreached": len(unreached), "undecided": len(undecided), "min_effective": criteria.MIN_EFFECTIVE_BLOCKS,
         "said_steady": len(said_steady), "wrong": not_passing_text(wrong),
         "rows": table}}
 

@@ -123,7 +123,7 @@ class StationarityTest(unittest.TestCase):
     def test_a_window_of_few_effective_blocks_is_undecided_not_steady(self):
         # A slow oscillation (period 400 tau) over 1200 tau: no trend, but its
         # block means are so correlated that few effective blocks remain.
-        from chute.analysis.stationarity import MIN_EFFECTIVE_BLOCKS
+        from chute.analysis.criteria import MIN_EFFECTIVE_BLOCKS
         t = DT * np.arange(2400)
         x = 1.0 + 0.01 * np.sin(2 * np.pi * t / 400.0) + 0.002 * np.random.default_rng(2).standard_normal(t.size)
         s = stationarity(t, x, change_time=0.0, window_start=0.0)

@@ -39,6 +39,7 @@ RELAXATIONS = 3.0              # fitted relaxation times between the tilt change
 REMNANT_ERRORS = 1.0           # ... and the window starts where the approach's remnant is below this many errors of its mean
 TREND_Z = 2.0                  # a slope this many standard errors from zero is a trend
 MIN_BLOCKS = 8                 # block means the trend is fitted to, at least
+MIN_EFFECTIVE_BLOCKS = 8.0     # independent block means (n_eff) a window needs to show it holds no trend: else undecided
 MIN_WINDOW = 20.0              # [tau] left after the settled time, at least
 NO_END_IN_SIGHT = 10.0         # a fitted relaxation time beyond this many run lengths saw no approach to an end
 

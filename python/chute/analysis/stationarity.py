@@ -51,7 +51,8 @@ from scipy.optimize import curve_fit
 from scipy.stats import norm
 from scipy.stats import t as student
 
-from chute.analysis.criteria import MIN_BLOCKS, MIN_WINDOW, RELAXATIONS, REMNANT_ERRORS, TREND_Z
+from chute.analysis.criteria import (MIN_BLOCKS, MIN_EFFECTIVE_BLOCKS, MIN_WINDOW, RELAXATIONS, REMNANT_ERRORS,
+                                     TREND_Z)
 from chute.analysis.stats import block_average, consecutive_means
 
 
@@ -67,12 +68,6 @@ class Approach:
     amplitude: float
     relaxation_time: float        # T [tau]
     relaxation_time_error: float
-
-
-# Fewer effectively independent block means than this cannot show that a
-# window holds no trend: such a window is "undecided" unless its trend is
-# significant even so.
-MIN_EFFECTIVE_BLOCKS = 8.0
 
 
 @dataclass(frozen=True)
