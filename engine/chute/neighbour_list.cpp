@@ -1,8 +1,8 @@
 #include "chute/neighbour_list.hpp"
 
 #include <algorithm>
+#include <cstdint>
 #include <functional>
-#include <numeric>
 
 namespace chute {
 
@@ -16,27 +16,68 @@ void NeighbourList::find_pairs(const Particles& particles, const PeriodicBox& bo
                                std::size_t end, std::vector<std::uint32_t>& out_first,
                                std::vector<std::uint32_t>& out_second) const {
   // Each pair once: from i to the later particles of its own cell, and to
-  // every particle of the forward half of the neighbouring cells.
-  std::size_t cells[13];
-  auto consider = [&](std::size_t i, std::size_t j, bool i_fixed, const Vec3& ri, double ri_half) {
-    if (i_fixed && particles.is_fixed(j)) return;
-    const double reach = ri_half + 0.5 * particles.diameter[j] + skin_;
-    if (box.separation(ri, particles.position[j]).squaredNorm() >= reach * reach) return;
-    const bool i_first = particles.id[i] < particles.id[j];
-    out_first.push_back(static_cast<std::uint32_t>(i_first ? i : j));
-    out_second.push_back(static_cast<std::uint32_t>(i_first ? j : i));
+  // every particle of the forward half of the neighbouring cells. The cells'
+  // particles are read from copies in cell order (cell_x_ and the rest), so
+  // a cell, and a row of cells in x, is one run of memory; each candidate
+  // is tested without a branch and kept by advancing a count.
+  const std::uint32_t* by_cell = grid_.particles_by_cell().data();
+  const auto entry = [by_cell](const std::uint32_t* p) { return static_cast<std::size_t>(p - by_cell); };
+  struct Run {
+    std::size_t begin, end;
   };
+  Run runs[13];
+  std::size_t run_count = 0;
+  std::size_t cells[13];
+  std::size_t stencil_of = SIZE_MAX;
+  std::vector<std::uint32_t> kept;
+  const double length_x = box.length_x, length_y = box.length_y;
+  const auto fixed_count = static_cast<std::uint32_t>(particles.fixed_count);
   for (std::size_t i = begin; i < end; ++i) {
-    const bool i_fixed = particles.is_fixed(i);
-    const Vec3& ri = particles.position[i];
-    const double ri_half = 0.5 * particles.diameter[i];
     const std::size_t own = grid_.cell_of(i);
-    for (const std::uint32_t* p = grid_.begin(own); p != grid_.end(own); ++p)
-      if (*p > i) consider(i, *p, i_fixed, ri, ri_half);
-    const std::size_t count = grid_.forward_neighbour_cells(own, cells);
-    for (std::size_t c = 0; c < count; ++c)
-      for (const std::uint32_t* p = grid_.begin(cells[c]); p != grid_.end(cells[c]); ++p)
-        consider(i, *p, i_fixed, ri, ri_half);
+    // The mobile particles are stored in cell order, so the stencil's runs
+    // are found once per cell, not once per particle.
+    if (own != stencil_of) {
+      const std::size_t count = grid_.forward_neighbour_cells(own, cells);
+      run_count = 0;
+      for (std::size_t c = 0; c < count; ++c) {
+        const Run run{entry(grid_.begin(cells[c])), entry(grid_.end(cells[c]))};
+        if (run_count > 0 && runs[run_count - 1].end == run.begin)
+          runs[run_count - 1].end = run.end;
+        else
+          runs[run_count++] = run;
+      }
+      stencil_of = own;
+    }
+    const std::size_t own_end = entry(grid_.end(own));
+    std::size_t candidates = own_end - (cell_slot_[i] + 1);
+    for (std::size_t r = 0; r < run_count; ++r) candidates += runs[r].end - runs[r].begin;
+    if (kept.size() < candidates) kept.resize(candidates);
+    const bool i_fixed = particles.is_fixed(i);
+    const double xi = cell_x_[cell_slot_[i]], yi = cell_y_[cell_slot_[i]], zi = cell_z_[cell_slot_[i]];
+    const double ri_half = cell_half_[cell_slot_[i]];
+    std::size_t count = 0;
+    auto scan = [&](std::size_t run_begin, std::size_t run_end) {
+      for (std::size_t e = run_begin; e < run_end; ++e) {
+        const std::uint32_t j = by_cell[e];
+        // Positions are wrapped into the box, so the minimum image is a
+        // selection per axis (as in the contact loop).
+        const double dx = PeriodicBox::nearest_image(xi - cell_x_[e], length_x);
+        const double dy = PeriodicBox::nearest_image(yi - cell_y_[e], length_y);
+        const double dz = zi - cell_z_[e];
+        const double reach = ri_half + cell_half_[e] + skin_;
+        const bool near = dx * dx + dy * dy + dz * dz < reach * reach;
+        kept[count] = j;
+        count += (near & !(i_fixed & (j < fixed_count))) ? 1 : 0;
+      }
+    };
+    scan(cell_slot_[i] + 1, own_end);
+    for (std::size_t r = 0; r < run_count; ++r) scan(runs[r].begin, runs[r].end);
+    for (std::size_t c = 0; c < count; ++c) {
+      const std::uint32_t j = kept[c];
+      const bool i_first = particles.id[i] < particles.id[j];
+      out_first.push_back(static_cast<std::uint32_t>(i_first ? i : j));
+      out_second.push_back(static_cast<std::uint32_t>(i_first ? j : i));
+    }
   }
 }
 
@@ -45,6 +86,7 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
   const double range = cutoff(particles);
   grid_.bin(particles, box, range);
   const std::size_t n = particles.size();
+  copy_in_cell_order(particles);
   // Each thread searches a contiguous block of particles; the blocks' pairs
   // joined in block order are the pairs of one search from 0 to n.
   const std::size_t blocks = n > static_cast<std::size_t>(kParallelMinimum) ? kBuildBlocks : 1;
@@ -70,6 +112,24 @@ void NeighbourList::build(const Particles& particles, const PeriodicBox& box,
   build_constants(particles);
   build_incidence(particles);
   ++builds_;
+}
+
+void NeighbourList::copy_in_cell_order(const Particles& particles) {
+  const std::vector<std::uint32_t>& by_cell = grid_.particles_by_cell();
+  const std::size_t n = by_cell.size();
+  cell_x_.resize(n);
+  cell_y_.resize(n);
+  cell_z_.resize(n);
+  cell_half_.resize(n);
+  cell_slot_.resize(n);
+  for (std::size_t e = 0; e < n; ++e) {
+    const std::uint32_t i = by_cell[e];
+    cell_x_[e] = particles.position[i].x();
+    cell_y_[e] = particles.position[i].y();
+    cell_z_[e] = particles.position[i].z();
+    cell_half_[e] = 0.5 * particles.diameter[i];
+    cell_slot_[i] = static_cast<std::uint32_t>(e);
+  }
 }
 
 void NeighbourList::restore_histories(const Particles& particles,
@@ -99,17 +159,25 @@ void NeighbourList::put_contacts_first(const Particles& particles, const Periodi
   const std::size_t pairs = first.size();
   auto is_contact = [&](std::size_t k) {
     const double reach = 0.5 * (particles.diameter[first[k]] + particles.diameter[second[k]]);
+    const Vec3 r = box.wrapped_separation(particles.position[first[k]], particles.position[second[k]]);
     return (keeps_history_ && tangential_displacement[k] != Vec3::Zero()) ||
-           box.separation(particles.position[first[k]], particles.position[second[k]]).squaredNorm() <
-               reach * reach;
+           r.x() * r.x() + r.y() * r.y() + r.z() * r.z() < reach * reach;
   };
-  std::vector<std::size_t> order(pairs);
-  std::iota(order.begin(), order.end(), std::size_t{0});
-  const auto apart = std::stable_partition(order.begin(), order.end(), is_contact);
-  contact_pairs_at_build_ = static_cast<std::size_t>(apart - order.begin());
+  // A stable partition in two passes: each pair's destination, then the moves.
+  std::size_t contacts = 0;
+  partition_slot_.resize(pairs);
+  for (std::size_t k = 0; k < pairs; ++k) {
+    const bool contact = is_contact(k);
+    partition_slot_[k] = contact ? 1u : 0u;
+    contacts += contact ? 1 : 0;
+  }
+  contact_pairs_at_build_ = contacts;
+  std::size_t next_contact = 0, next_apart = contacts;
+  for (std::size_t k = 0; k < pairs; ++k)
+    partition_slot_[k] = static_cast<std::uint32_t>(partition_slot_[k] != 0 ? next_contact++ : next_apart++);
   auto reorder = [&](auto& values) {
     const auto copy = values;
-    for (std::size_t k = 0; k < pairs; ++k) values[k] = copy[order[k]];
+    for (std::size_t k = 0; k < pairs; ++k) values[partition_slot_[k]] = copy[k];
   };
   reorder(first);
   reorder(second);
@@ -160,23 +228,36 @@ void NeighbourList::build_incidence(const Particles& particles) {
     ++incidence_start[second[k] + 1];
   }
   for (std::size_t i = 0; i < n; ++i) incidence_start[i + 1] += incidence_start[i];
-  incidence.resize(2 * pairs);
+  // Each entry with its partner's id above it, so that a row sorts by
+  // plain integer comparisons (ids are unique within a row).
+  incidence_keys_.resize(2 * pairs);
   std::vector<std::uint32_t> fill(incidence_start.begin(), incidence_start.end() - 1);
+  auto key = [](std::int32_t partner_id, std::int32_t entry) {
+    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(partner_id)) << 32) |
+           static_cast<std::uint32_t>(entry);
+  };
   for (std::size_t k = 0; k < pairs; ++k) {
-    incidence[fill[first[k]]++] = static_cast<std::int32_t>(k);
-    incidence[fill[second[k]]++] = -static_cast<std::int32_t>(k) - 1;
+    const auto entry = static_cast<std::int32_t>(k);
+    incidence_keys_[fill[first[k]]++] = key(particles.id[second[k]], entry);
+    incidence_keys_[fill[second[k]]++] = key(particles.id[first[k]], -entry - 1);
   }
   // Sort each row by partner id: the order of every force sum then depends
-  // on neither the storage order nor the moment of the build.
-  auto partner_id = [&](std::int32_t e) {
-    return e >= 0 ? particles.id[second[static_cast<std::size_t>(e)]]
-                  : particles.id[first[static_cast<std::size_t>(-e - 1)]];
-  };
+  // on neither the storage order nor the moment of the build. Rows hold a
+  // few to a few tens of entries: an insertion sort.
+  incidence.resize(2 * pairs);
   const auto signed_n = static_cast<std::ptrdiff_t>(n);
 #pragma omp parallel for schedule(static) if (signed_n > kParallelMinimum)
   for (std::ptrdiff_t i = 0; i < signed_n; ++i) {
-    std::sort(incidence.begin() + incidence_start[i], incidence.begin() + incidence_start[i + 1],
-              [&](std::int32_t a, std::int32_t b) { return partner_id(a) < partner_id(b); });
+    std::uint64_t* row = incidence_keys_.data() + incidence_start[i];
+    const std::size_t length = incidence_start[i + 1] - incidence_start[i];
+    for (std::size_t a = 1; a < length; ++a) {
+      const std::uint64_t value = row[a];
+      std::size_t b = a;
+      for (; b > 0 && row[b - 1] > value; --b) row[b] = row[b - 1];
+      row[b] = value;
+    }
+    for (std::size_t a = 0; a < length; ++a)
+      incidence[incidence_start[i] + a] = static_cast<std::int32_t>(static_cast<std::uint32_t>(row[a]));
   }
 }
 
@@ -214,8 +295,11 @@ std::size_t NeighbourList::memory_bytes() const {
   return first.capacity() * sizeof(std::uint32_t) + second.capacity() * sizeof(std::uint32_t) +
          constants.capacity() * sizeof(PairConstants) + tangential_displacement.capacity() * sizeof(Vec3) +
          result.capacity() * sizeof(PairResult) + incidence_start.capacity() * sizeof(std::uint32_t) +
-         incidence.capacity() * sizeof(std::int32_t) + scratch_row_start_.capacity() * sizeof(std::uint32_t) +
-         block_bytes + grid_.memory_bytes();
+         incidence.capacity() * sizeof(std::int32_t) + incidence_keys_.capacity() * sizeof(std::uint64_t) +
+         (cell_x_.capacity() + cell_y_.capacity() + cell_z_.capacity() + cell_half_.capacity()) *
+             sizeof(double) +
+         (cell_slot_.capacity() + partition_slot_.capacity()) * sizeof(std::uint32_t) +
+         scratch_row_start_.capacity() * sizeof(std::uint32_t) + block_bytes + grid_.memory_bytes();
 }
 
 }  // namespace chute
