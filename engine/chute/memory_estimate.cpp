@@ -27,11 +27,11 @@ constexpr double kSaturatedDiskFraction = 0.547;
 constexpr double kStoredParticleBytes = 5 * 24 + 2 * 8 + 3 * 4;
 constexpr double kParticleBytes = kStoredParticleBytes + 2 * 8 + 2 * (8 + 4) + 24 + 4 + 4 * 8 + 4;
 // Per pair: both indices, the result row, two incidence entries and their
-// sort keys, the per-block copy of the indices made while building and
-// each pair's place when the contacts are put first;
+// copies in the pairs' order, and the per-block copy of the indices made
+// while building;
 // with friction a tangential history, with unlike particles a row of
 // constants.
-constexpr double kPairBytes = 2 * 4 + sizeof(PairResult) + 2 * 4 + 2 * 8 + 2 * 4 + 4;
+constexpr double kPairBytes = 2 * 4 + sizeof(PairResult) + 2 * 4 + 2 * 4 + 2 * 4;
 constexpr double kHistoryBytes = sizeof(Vec3);
 constexpr double kConstantsBytes = sizeof(PairConstants);
 

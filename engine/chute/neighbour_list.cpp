@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <functional>
+#include <numeric>
 
 namespace chute {
 
@@ -163,21 +164,13 @@ void NeighbourList::put_contacts_first(const Particles& particles, const Periodi
     return (keeps_history_ && tangential_displacement[k] != Vec3::Zero()) ||
            r.x() * r.x() + r.y() * r.y() + r.z() * r.z() < reach * reach;
   };
-  // A stable partition in two passes: each pair's destination, then the moves.
-  std::size_t contacts = 0;
-  partition_slot_.resize(pairs);
-  for (std::size_t k = 0; k < pairs; ++k) {
-    const bool contact = is_contact(k);
-    partition_slot_[k] = contact ? 1u : 0u;
-    contacts += contact ? 1 : 0;
-  }
-  contact_pairs_at_build_ = contacts;
-  std::size_t next_contact = 0, next_apart = contacts;
-  for (std::size_t k = 0; k < pairs; ++k)
-    partition_slot_[k] = static_cast<std::uint32_t>(partition_slot_[k] != 0 ? next_contact++ : next_apart++);
+  std::vector<std::size_t> order(pairs);
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  const auto apart = std::stable_partition(order.begin(), order.end(), is_contact);
+  contact_pairs_at_build_ = static_cast<std::size_t>(apart - order.begin());
   auto reorder = [&](auto& values) {
     const auto copy = values;
-    for (std::size_t k = 0; k < pairs; ++k) values[partition_slot_[k]] = copy[k];
+    for (std::size_t k = 0; k < pairs; ++k) values[k] = copy[order[k]];
   };
   reorder(first);
   reorder(second);
@@ -228,36 +221,28 @@ void NeighbourList::build_incidence(const Particles& particles) {
     ++incidence_start[second[k] + 1];
   }
   for (std::size_t i = 0; i < n; ++i) incidence_start[i + 1] += incidence_start[i];
-  // Each entry with its partner's id above it, so that a row sorts by
-  // plain integer comparisons (ids are unique within a row).
-  incidence_keys_.resize(2 * pairs);
+  // Rows sorted by partner id, so that the order of every force sum depends
+  // on neither the storage order nor the moment of the build, by two
+  // counting passes instead of a sort per row: first each particle's row in
+  // the pairs' order, then, visiting the particles in id order, each entry
+  // handed to the partner's row, which so receives its partners in id order.
+  unsorted_incidence_.resize(2 * pairs);
   std::vector<std::uint32_t> fill(incidence_start.begin(), incidence_start.end() - 1);
-  auto key = [](std::int32_t partner_id, std::int32_t entry) {
-    return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(partner_id)) << 32) |
-           static_cast<std::uint32_t>(entry);
-  };
   for (std::size_t k = 0; k < pairs; ++k) {
     const auto entry = static_cast<std::int32_t>(k);
-    incidence_keys_[fill[first[k]]++] = key(particles.id[second[k]], entry);
-    incidence_keys_[fill[second[k]]++] = key(particles.id[first[k]], -entry - 1);
+    unsorted_incidence_[fill[first[k]]++] = entry;
+    unsorted_incidence_[fill[second[k]]++] = -entry - 1;
   }
-  // Sort each row by partner id: the order of every force sum then depends
-  // on neither the storage order nor the moment of the build. Rows hold a
-  // few to a few tens of entries: an insertion sort.
   incidence.resize(2 * pairs);
-  const auto signed_n = static_cast<std::ptrdiff_t>(n);
-#pragma omp parallel for schedule(static) if (signed_n > kParallelMinimum)
-  for (std::ptrdiff_t i = 0; i < signed_n; ++i) {
-    std::uint64_t* row = incidence_keys_.data() + incidence_start[i];
-    const std::size_t length = incidence_start[i + 1] - incidence_start[i];
-    for (std::size_t a = 1; a < length; ++a) {
-      const std::uint64_t value = row[a];
-      std::size_t b = a;
-      for (; b > 0 && row[b - 1] > value; --b) row[b] = row[b - 1];
-      row[b] = value;
+  std::copy(incidence_start.begin(), incidence_start.end() - 1, fill.begin());
+  for (const std::size_t j : particles.index_by_id()) {
+    for (std::uint32_t e = incidence_start[j]; e < incidence_start[j + 1]; ++e) {
+      // Pair k seen from j; the partner sees it with the other sign.
+      const std::int32_t entry = unsorted_incidence_[e];
+      const std::size_t k = static_cast<std::size_t>(entry >= 0 ? entry : -entry - 1);
+      const std::uint32_t partner = entry >= 0 ? second[k] : first[k];
+      incidence[fill[partner]++] = -entry - 1;
     }
-    for (std::size_t a = 0; a < length; ++a)
-      incidence[incidence_start[i] + a] = static_cast<std::int32_t>(static_cast<std::uint32_t>(row[a]));
   }
 }
 
@@ -295,10 +280,10 @@ std::size_t NeighbourList::memory_bytes() const {
   return first.capacity() * sizeof(std::uint32_t) + second.capacity() * sizeof(std::uint32_t) +
          constants.capacity() * sizeof(PairConstants) + tangential_displacement.capacity() * sizeof(Vec3) +
          result.capacity() * sizeof(PairResult) + incidence_start.capacity() * sizeof(std::uint32_t) +
-         incidence.capacity() * sizeof(std::int32_t) + incidence_keys_.capacity() * sizeof(std::uint64_t) +
+         incidence.capacity() * sizeof(std::int32_t) + unsorted_incidence_.capacity() * sizeof(std::int32_t) +
          (cell_x_.capacity() + cell_y_.capacity() + cell_z_.capacity() + cell_half_.capacity()) *
              sizeof(double) +
-         (cell_slot_.capacity() + partition_slot_.capacity()) * sizeof(std::uint32_t) +
+         cell_slot_.capacity() * sizeof(std::uint32_t) +
          scratch_row_start_.capacity() * sizeof(std::uint32_t) + block_bytes + grid_.memory_bytes();
 }
 

@@ -147,13 +147,12 @@ class NeighbourList {
   std::size_t contact_pairs_at_build_ = 0;
   CellGrid grid_;
   std::vector<std::uint32_t> scratch_row_start_;
-  std::vector<std::uint64_t> incidence_keys_;  // build_incidence's rows: partner id, then entry
+  std::vector<std::int32_t> unsorted_incidence_;  // build_incidence's rows before their order by id
   // The search's copy of the particles in the grid's cell order (entry e is
   // particle grid_.particles_by_cell()[e]): position and half diameter, and
   // each particle's entry.
   std::vector<double> cell_x_, cell_y_, cell_z_, cell_half_;
   std::vector<std::uint32_t> cell_slot_;
-  std::vector<std::uint32_t> partition_slot_;  // put_contacts_first's destination of each pair
   // Pairs found per block of particles, joined in block order (a fixed
   // number of blocks, so the result does not depend on the thread count).
   static constexpr std::size_t kBuildBlocks = 16;
