@@ -21,7 +21,7 @@ from report_common import (PAPER, bulk_rule, draw_flow_lines, load_summaries, lo
 
 from chute.analysis import criteria
 from chute.analysis.flowline import fit_froude, froude_number, h_stop
-from chute.analysis.stats import BlockAverage, combine, deviation, pooled_spread
+from chute.analysis.stats import BlockAverage, combine, deviation, long_block_error, pooled_spread
 
 NAME = "froude"
 STATES = {  # marker, colour, label
@@ -256,9 +256,73 @@ def correlation_times_text(points):
     return f"{min(times):.0f}-{max(times):.0f}" if times else "-"
 
 
-def section(points, rule, fit, fits, spreads, pour_spreads=None):
+WIDENED = ("mean_velocity", "surface_velocity")  # the estimates the long blocks widen
+
+
+def long_block_factor(run):
+    """How far a run's long blocks widen the block error of its mean v_x:
+    the error from its criteria.LONG_BLOCK means over its own window
+    (stats.long_block_error) over the summary's block error, at least 1.
+    None where the summary keeps no trace or its window holds fewer than 4
+    long blocks."""
+    trace = run.get("trace") or {}
+    if "mean_velocity_x" not in trace or not run.get("window"):
+        return None
+    t = np.asarray(trace["start_time"], dtype=float)
+    inside = (t >= run["window"][0]) & (t < run["window"][1])
+    error, _ = long_block_error(np.asarray(trace["mean_velocity_x"], dtype=float)[inside],
+                                int(round(criteria.LONG_BLOCK / float(trace["block"]))))
+    return None if error is None else max(1.0, error / run["mean_velocity"]["error"])
+
+
+def widened_pours(pours):
+    """`pours` (steady_pours) with each run's errors of its mean and surface
+    v_x times its long_block_factor (the surface's by the mean's: the one
+    slow mode moves both, and the surface frames are not kept); a run
+    without a factor takes the largest found. Returns (the widened pours,
+    {point: its own factor or None})."""
+    factors = {r["point"]: long_block_factor(r) for runs in pours.values() for r in runs}
+    worst = max((f for f in factors.values() if f is not None), default=1.0)
+
+    def widened(run):
+        f = factors[run["point"]] if factors[run["point"]] is not None else worst
+        return dict(run, **{k: dict(run[k], error=run[k]["error"] * f) for k in WIDENED if run.get(k)})
+    return {key: [widened(r) for r in runs] for key, runs in pours.items()}, factors
+
+
+def long_block_check(pours, fit, spreads, rule, fits):
+    """What the pours' own error bars, widened by their long blocks, would
+    move: the rule points' combined errors and beta (refitted by effective
+    variance with them). The section's text values."""
+    wide, factors = widened_pours(pours)
+    found = sorted(f for f in factors.values() if f is not None)
+    values = {"long_runs": f"{len(found)} of {len(factors)} runs",
+              "long_factors": (f"{found[0]:.2f}-{found[-1]:.2f} (median {float(np.median(found)):.2f})"
+                               if found else "-")}
+    between = [np.std([r["mean_velocity"]["mean"] for r in runs], ddof=1)
+               / np.mean([r["mean_velocity"]["error"] for r in runs]) for runs in wide.values() if len(runs) >= 2]
+    values["spread_over_long"] = (f"{min(between):.1f}-{max(between):.1f} (median {float(np.median(between)):.1f}, "
+                                  f"over {len(between)} points with two or more steady pours)" if between else "-")
+    wide_rule = rule_points(wide, fit, spreads)
+    changes = []
+    for key, name in (("mean_velocity", "depth-averaged v_x"), ("surface_velocity", "surface v_x")):
+        grown = [b[key]["error"] / a[key]["error"] - 1.0 for a, b in zip(rule, wide_rule) if a.get(key)]
+        changes.append(f"the {name}'s grow in {sum(g > 0.005 for g in grown)} of {len(grown)} points, "
+                       f"by at most {100 * max(grown, default=0.0):.0f} %")
+    values["combined_change"] = "; ".join(changes)
+    betas = []
+    for kind, name in (("surface", "surface"), ("mean", "depth-averaged")):
+        f = fit_beta(wide_rule, kind, fit.theta_1, fit.theta_2, fit.length, h_stop_errors(wide_rule, fit))
+        betas.append(f"{name} {f.beta:.4f} ± {f.error:.4f} (with the block errors {fits[kind].beta:.4f} ± "
+                     f"{fits[kind].error:.4f})")
+    values["beta_change"] = "; ".join(betas)
+    return values
+
+
+def section(points, rule, fit, fits, spreads, pour_spreads=None, long_check=None):
     """The section's template and its values (`spreads`: beta's over drawn
-    flow lines; `pour_spreads`: between pours, pour_spreads)."""
+    flow lines; `pour_spreads`: between pours, pour_spreads; `long_check`:
+    long_block_check's values)."""
     s0 = points[0]["settings"] if points else {}
     rows = []
     for s in sorted(points, key=lambda s: (s["settings"]["pile_count"], s["tilt_deg"])):
@@ -302,7 +366,8 @@ def section(points, rule, fit, fits, spreads, pour_spreads=None):
                           f"{spread:.4f} ({100 * kept:.0f} % of draws usable)", f"{f.chi2_per_dof:.1f}",
                           f"{diff:+.3f} ({percent:+.0f} %, {sigmas:+.1f} sigma)"])
     values.update({"theta_1": fit.theta_1, "theta_2": fit.theta_2, "above_theta_2": above_theta_2_text(points, fit),
-                   "rule_rows": rule_rows, "beta_rows": beta_rows, "error_source": error_source_text(fits, spreads)})
+                   "rule_rows": rule_rows, "beta_rows": beta_rows, "error_source": error_source_text(fits, spreads),
+                   "long_block": criteria.LONG_BLOCK, **(long_check or {})})
     return {"template": NAME, "values": values}
 
 
@@ -324,6 +389,7 @@ def report(results, figures, fit, flow_points, onset_points, passes):
     said = f"{len(points)} points, {len(rule)} in the flow rule"
     behind = [r for p in rule for r in p["runs"]]  # the summaries behind the rule, for the table's columns
     steady = [pooled(n, tilt, runs, spreads) for (n, tilt), runs in sorted(pours.items())]  # every steady point
-    return section(points, rule, fit, fits, beta_spreads, spreads), said, {
+    long_check = long_block_check(pours, fit, spreads, rule, fits) if fits else None
+    return section(points, rule, fit, fits, beta_spreads, spreads, long_check), said, {
         "points": points, "fits": fits, "spreads": beta_spreads, "rule": behind, "steady_runs": steady_runs,
         "steady": steady, "pour_spreads": spreads}

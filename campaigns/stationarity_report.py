@@ -20,7 +20,7 @@ from report_common import ROOT, load_summaries, pyplot, save_figure
 
 from chute.analysis import criteria
 from chute.analysis.stationarity import fit_trend, stationarity
-from chute.analysis.stats import block_average, consecutive_means, deviation
+from chute.analysis.stats import block_average, consecutive_means, deviation, long_block_error
 
 NAME = "stationarity"
 CAMPAIGNS = ("froude", "froude_steady", "froude_long")
@@ -157,7 +157,7 @@ def section(rows, changes):
 # the long blocks whose scatter checks the block error of the mean v_x.
 DRIFT_SERIES = (("height", "h"), ("contacts_per_particle", "contacts"))
 COMOVE_BLOCK = 20.0   # [tau]
-LONG_BLOCK = 250.0    # [tau]
+LONG_BLOCK = criteria.LONG_BLOCK  # [tau]
 
 
 def trend_text(trend):
@@ -165,20 +165,26 @@ def trend_text(trend):
 
 
 def long_block_ratio(t, x, dt):
-    """The scatter of the means of LONG_BLOCK blocks over what the block
-    error of the whole window's mean predicts for it (error x sqrt(blocks)),
-    both of the series less its fitted straight line, so that a trend
-    itself does not count: about 1 when the block averaging caught every
-    correlation, above 1 when a slower one escaped it. (None, blocks) when
-    fewer than 4 long blocks fit."""
-    per = int(round(LONG_BLOCK / dt))
-    blocks = t.size // per
-    if blocks < 4:
+    """The error of the window's mean from its LONG_BLOCK means about the
+    fitted line (chute.analysis.stats.long_block_error) over its block error,
+    both of the series less that line, so that a trend itself does not
+    count: about 1 when the block averaging caught every correlation, above
+    1 when a slower one escaped it. (None, blocks) when fewer than 4 long
+    blocks fit."""
+    error, blocks = long_block_error(x, int(round(LONG_BLOCK / dt)), about_line=True)
+    if error is None:
         return None, blocks
-    x = x - np.polyval(np.polyfit(t - t.mean(), x, 1), t - t.mean())
-    means = consecutive_means(x, per)
-    predicted = block_average(x, dt=dt).error * np.sqrt(blocks)
-    return float(means.std(ddof=1) / predicted), blocks
+    residual = x - np.polyval(np.polyfit(t - t.mean(), x, 1), t - t.mean())
+    return error / block_average(residual, dt=dt).error, blocks
+
+
+def long_ratios_text(ratios):
+    """The long-block ratios' spread over the points, for the section's text."""
+    if not ratios:
+        return "no point holds four long blocks yet"
+    above = sum(r > 1.0 for r in ratios)
+    return (f"over the {len(ratios)} points that hold four or more, the ratio is {ratios[0]:.2f}-{ratios[-1]:.2f}, "
+            f"median {float(np.median(ratios)):.2f}, above 1 in {above}")
 
 
 def comovement(t, a, b, dt):
@@ -220,7 +226,7 @@ def drift_rows(rows, summaries):
         r_vc = comovement(t[inside], vx, contacts, dt)
         ratio, blocks = long_block_ratio(t[inside], vx, dt)
         cells += ["" if r_vc is None else f"{r_vc:+.2f}", "" if ratio is None else f"{ratio:.2f} ({blocks})"]
-        table.append(cells)
+        table.append((cells, ratio))
     return table
 
 
@@ -296,7 +302,9 @@ def report(results, figures):
     said = f"{sum(passes(r) for r in flowing)} of {len(flowing)} flowing points steady"
     computed = section(rows, changes)
     longer = longer_rows(loaded["froude_steady"], loaded["froude_long"])
-    computed["values"].update({"drift_rows": drifts, "drift_points": len(drifts), "comove_block": COMOVE_BLOCK,
+    ratios = sorted(ratio for _, ratio in drifts if ratio is not None)
+    computed["values"].update({"drift_rows": [cells for cells, _ in drifts], "drift_points": len(drifts),
+                               "comove_block": COMOVE_BLOCK, "long_ratios": long_ratios_text(ratios),
                                "long_block": LONG_BLOCK, "longer_rows": longer, "longer_pours": len(longer),
                                "run_on_limit": ", ".join(f"{t:.0f}" for t in sorted({
                                    s["simulated_time"] - tilt_time("froude_long") for s in loaded["froude_long"]}))

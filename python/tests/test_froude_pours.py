@@ -57,5 +57,38 @@ class FroudePours(unittest.TestCase):
         self.assertEqual(report_common.steady_flow_runs(results / "none"), [], "no campaign run yet: no runs")
 
 
+def traced(point, seed, slow, error=0.01, window=(840.0, 2520.0), block=0.5):
+    """A run whose summary keeps a 0.5-tau trace of mean v_x: white noise of
+    the given block `error` over the window, plus a square wave of 250-tau
+    half periods of amplitude `slow` (a correlation its block error misses)."""
+    import numpy as np
+    t = np.arange(0.0, window[1], block)
+    rng = np.random.default_rng(seed)
+    samples = int((window[1] - window[0]) / block)
+    x = 1.0 + error * np.sqrt(samples) * rng.standard_normal(t.size) + slow * np.sign(np.sin(np.pi * (t - window[0] + 0.25) / 250.0))
+    r = run(point, seed, window[1], float(x[t >= window[0]].mean()), error)
+    r["window"] = list(window)
+    r["trace"] = {"block": block, "start_time": t.tolist(), "mean_velocity_x": x.tolist()}
+    return r
+
+
+class LongBlockWidening(unittest.TestCase):
+    def test_a_pour_with_a_slow_mode_is_widened_one_without_is_not(self):
+        quiet, slow = traced("quiet", 1, 0.0), traced("slow", 2, 0.05)
+        self.assertAlmostEqual(fr.long_block_factor(quiet), 1.0, delta=0.5)
+        # Six long blocks alternating by +-0.05: their mean's error is ~0.05 / sqrt(6), 2 x the block error.
+        self.assertGreater(fr.long_block_factor(slow), 1.6)
+        self.assertIsNone(fr.long_block_factor(run("untraced", 3, 1020.0, 1.0)), "no trace: no factor")
+
+    def test_a_run_without_a_trace_takes_the_largest_factor(self):
+        pours = {(4500, 21.0): [traced("slow", 2, 0.05), run("untraced", 3, 1020.0, 1.0)]}
+        wide, factors = fr.widened_pours(pours)
+        slow_factor = factors["slow"]
+        self.assertIsNone(factors["untraced"])
+        for r in wide[(4500, 21.0)]:
+            for key in fr.WIDENED:
+                self.assertAlmostEqual(r[key]["error"], 0.01 * slow_factor)
+        self.assertEqual(pours[(4500, 21.0)][1]["mean_velocity"]["error"], 0.01, "the pours given are not changed")
+
 if __name__ == "__main__":
     unittest.main()

@@ -2,8 +2,9 @@
 import unittest
 
 import numpy as np
+from scipy.signal import lfilter
 
-from chute.analysis.stats import block_average, combine, deviation
+from chute.analysis.stats import block_average, combine, deviation, long_block_error
 
 
 def ar1(a, n, rng):
@@ -61,6 +62,59 @@ class BlockAverageTest(unittest.TestCase):
         r = block_average(np.full(64, 2.5))
         self.assertEqual(r.mean, 2.5)
         self.assertEqual(r.error, 0.0)
+
+
+def ar1_fast(a, n, rng):
+    """ar1's process by a recursive filter (the same recurrence, vectorised)."""
+    e = rng.standard_normal(n)
+    e[0] /= np.sqrt(1 - a * a)
+    return lfilter([1.0], [1.0, -a], e)
+
+
+class LongBlockErrorTest(unittest.TestCase):
+    def test_agrees_with_block_averaging_when_every_correlation_is_short(self):
+        a, n = 0.9, 1 << 15
+        exact = np.sqrt((1 + a) / (1 - a) / (1 - a * a) / n)
+        ratios = []
+        for seed in range(24):
+            error, blocks = long_block_error(ar1_fast(a, n, np.random.default_rng(seed)), n // 8)
+            self.assertEqual(blocks, 8)
+            ratios.append(error / exact)
+        # Eight blocks scatter by ~27 % each: their mean over 24 series is
+        # within ~6 % of the exact error (less c4(8) ~ 0.96, their bias).
+        self.assertLess(abs(np.mean(ratios) - 0.96), 0.12)
+
+    def test_catches_a_correlation_slower_than_block_averagings_largest_blocks(self):
+        # A fast AR(1) plus a slow one whose correlation time (n / 20
+        # samples) is about the largest blocks that still leave 16 of them:
+        # block_average falls well short of the exact error, six long blocks less so.
+        n, fast, slow = 1 << 14, 0.5, 1 - 20.0 / (1 << 14)
+        exact = np.sqrt(((1 + fast) / (1 - fast) / (1 - fast ** 2)
+                         + 0.05 * (1 + slow) / (1 - slow) / (1 - slow ** 2)) / n)
+        short, long = [], []
+        for seed in range(40):
+            rng = np.random.default_rng(100 + seed)
+            x = ar1_fast(fast, n, rng) + np.sqrt(0.05) * ar1_fast(slow, n, rng)
+            short.append(block_average(x).error / exact)
+            long.append(long_block_error(x, n // 6)[0] / exact)
+        # Measured: 0.60 and 0.74 of the exact error; their ratio 1.21 +- 0.04.
+        self.assertLess(np.mean(short), 0.7)
+        self.assertGreater(np.mean(np.array(long) / np.array(short)), 1.1)
+        self.assertLess(np.mean(long), 1.0)  # still short: only independent pours bound it
+
+    def test_about_the_line_a_trend_does_not_count(self):
+        t = np.arange(4000, dtype=float)
+        error, blocks = long_block_error(5.0 + 0.01 * t, 500, about_line=True)
+        self.assertEqual(blocks, 8)
+        self.assertLess(error, 1e-9)
+        self.assertGreater(long_block_error(5.0 + 0.01 * t, 500)[0], 1.0)  # about the mean it does
+
+    def test_too_few_blocks_and_bad_input(self):
+        self.assertEqual(long_block_error(np.ones(30), 10), (None, 3))
+        with self.assertRaisesRegex(ValueError, "block of 0"):
+            long_block_error(np.ones(30), 0)
+        with self.assertRaisesRegex(ValueError, "finite 1-D"):
+            long_block_error(np.r_[np.ones(30), np.nan], 5)
 
 
 class DeviationTest(unittest.TestCase):

@@ -42,6 +42,7 @@ MIN_BLOCKS = 8                 # block means the trend is fitted to, at least
 MIN_EFFECTIVE_BLOCKS = 8.0     # independent block means (n_eff) a window needs to show it holds no trend: else undecided
 MIN_WINDOW = 20.0              # [tau] left after the settled time, at least
 NO_END_IN_SIGHT = 10.0         # a fitted relaxation time beyond this many run lengths saw no approach to an end
+LONG_BLOCK = 250.0             # [tau] the long blocks that check a window mean's block error (stats.long_block_error)
 
 # -- Stops and onsets (chute.analysis.flowline, the flow-line and onset campaigns).
 MARGINAL_FACTOR = 3.0          # a stop verdict within this factor of the rest level is marginal (chute.analysis.stop_rule)

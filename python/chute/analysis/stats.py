@@ -66,6 +66,38 @@ def block_average(samples, dt=1.0, min_blocks=16):
     return BlockAverage(float(x.mean()), error, inefficiency, inefficiency * dt / 2.0, n, tuple(errors))
 
 
+def long_block_error(samples, per, about_line=False, min_blocks=4):
+    """The error of a window's mean read from its longest blocks: the
+    scatter of the means of whole consecutive blocks of `per` samples, over
+    sqrt(blocks). It checks block_average, whose largest blocks still leave
+    16 of them: a correlation slower than those escapes block_average and
+    shows here (a single exponential correlation of a tenth of the window
+    leaves block_average at about 0.45 of the exact error, six long blocks
+    at about 0.6: one window cannot bound a correlation that slow, only
+    independent pours can). `about_line`: the scatter about the series'
+    fitted straight line instead of its mean, so that a trend itself does
+    not count. Few long blocks make it uncertain by about
+    1 / sqrt(2 (blocks - 1)), 32 % for 6. Returns (error, blocks), or
+    (None, blocks) when fewer than `min_blocks` whole blocks fit."""
+    x = np.asarray(samples, dtype=float)
+    if x.ndim != 1 or not np.all(np.isfinite(x)):
+        raise ValueError("long_block_error: expected a finite 1-D series")
+    if per < 1:
+        raise ValueError(f"long_block_error: a block of {per} samples")
+    blocks = x.size // per
+    if blocks < min_blocks:
+        return None, blocks
+    if about_line:
+        # Two degrees of freedom go into the line: the residual means
+        # scatter by sqrt(sum / (blocks - 2)).
+        i = np.arange(x.size, dtype=float) - 0.5 * (x.size - 1)
+        means = consecutive_means(x - np.polyval(np.polyfit(i, x, 1), i), per)
+        scatter = np.sqrt(np.sum(means ** 2) / (blocks - 2))
+    else:
+        scatter = consecutive_means(x, per).std(ddof=1)
+    return float(scatter / np.sqrt(blocks)), blocks
+
+
 def deviation(a_mean, a_error, b_mean, b_error):
     """(a - b), that difference in units of its combined error, and in percent of b."""
     difference = a_mean - b_mean
