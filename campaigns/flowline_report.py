@@ -91,12 +91,27 @@ def settle(p):
     return p
 
 
+# flowline_held.toml's grids, each holding a pour longer than the one before
+# (held20: at 20 deg until at rest): a pour's later one stands in.
+HELD_GRIDS = ("held-thick-", "held21-thick-", "held20-thick-")
+
+
+def held_rank(summary):
+    """The place of a held lowering's grid in HELD_GRIDS (-1: none of them)."""
+    return max((i for i, prefix in enumerate(HELD_GRIDS) if summary["point"].startswith(prefix)), default=-1)
+
+
 def lowering_pours(results):
     """Every lowering, one FlowPoint per pour: {N: [the first pour's, the others' by seed]}.
     A lowering held longer at its marginal tilts (campaigns/flowline_held.toml:
-    the same pour; of two, the longer) stands in for that pour's flowline.toml run."""
-    held = longest_by(load_summaries(results / "flowline_held"),
-                      lambda s: (s["settings"]["pile_count"], s["settings"]["seed"]))
+    the same pour) stands in for that pour's flowline.toml run; of two, the
+    later grid's (held_rank), else the longer."""
+    held = {}
+    for h in load_summaries(results / "flowline_held"):
+        key = (h["settings"]["pile_count"], h["settings"]["seed"])
+        if key not in held or ((held_rank(h), h.get("simulated_time", 0.0))
+                               > (held_rank(held[key]), held[key].get("simulated_time", 0.0))):
+            held[key] = h
     out = {}
     for s in sorted(load_summaries(results / "flowline"), key=lambda s: s["settings"]["seed"]):
         h = held.get((s["settings"]["pile_count"], s["settings"]["seed"]))

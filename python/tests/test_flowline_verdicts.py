@@ -163,6 +163,22 @@ class LoweringPours(unittest.TestCase):
             pours = fr.lowering_pours(root)
         self.assertEqual(str(pours[7000][0].bracket), "(21, 22] deg")
 
+    def test_a_pour_held_at_20_deg_until_at_rest_stands_in_though_shorter(self):
+        with tempfile.TemporaryDirectory() as tmp:
+            root = pathlib.Path(tmp)
+            for folder in ("flowline", "flowline_held"):
+                (root / folder).mkdir()
+            (root / "flowline" / "thick-n7000.json").write_text(json.dumps(lowering_summary(7000, 1, 19)))
+            held21, held20 = lowering_summary(7000, 1, 19), lowering_summary(7000, 1, 20)
+            held21.update(point="held21-thick-n7000-s1", simulated_time=4620.0)
+            held20.update(point="held20-thick-n7000-s1", simulated_time=3900.0)
+            for s in (held21, held20):
+                (root / "flowline_held" / f"{s['point']}.json").write_text(json.dumps(s))
+            pours = fr.lowering_pours(root)
+        self.assertEqual(str(pours[7000][0].bracket), "(20, 21] deg")
+        self.assertEqual(fr.held_rank({"point": "held-thick-n6000"}), 0)
+        self.assertEqual(fr.held_rank({"point": "thick-n6000"}), -1)
+
     def test_every_pours_marginal_verdict_is_flipped_with_the_fit_over_every_pour(self):
         # Five heights, three pours each; seed 2's pour at N = 7000 has a marginal call at 19 deg.
         stops_at = {3000: 22, 5000: 20, 7000: 19, 9000: 18, 12000: 18}
