@@ -332,6 +332,38 @@ def cessation(run, v_ref):
     return rows
 
 
+FRONT_TIMES = (50, 100, 200, 300, 400)   # [tau] after the change: the front's height tabulated
+FRONT_LEVELS = (0.25, 0.5, 0.9)          # of the height: when the front first passes each
+SWEEP = 0.25  # a front that climbs from h/4 to 0.9 h in less than this fraction of its time to h/4 swept the pile
+
+
+def front_passes(times, fronts, height):
+    """The first time the trapping front reaches each of FRONT_LEVELS x height (None: never in the run)."""
+    out = []
+    for level in FRONT_LEVELS:
+        reached = np.flatnonzero(np.asarray(fronts) >= level * height)
+        out.append(float(np.asarray(times)[reached[0]]) if reached.size else None)
+    return out
+
+
+def times_of(rows):
+    return np.array([r["t"] for r in rows])
+
+
+def rise_text(times, rows, height):
+    """How the trapping front rose through the pile, from when it passed h/4 and 0.9 h: steadily, as the
+    paper's Fig. 6 shows, or creeping along the base and then sweeping the rest at once."""
+    quarter, _, top = front_passes(times, [r["front"] for r in rows], height)
+    if quarter is None or top is None:
+        return ", a trapping front rising from the base as the paper describes."
+    if top - quarter < SWEEP * quarter:
+        return (f"; but the front passes h/4 only at {quarter:.0f} tau and 0.9 h {top - quarter:.0f} tau later: the "
+                f"trapped layer creeps along the base, then the whole pile slows below the threshold at once, where "
+                f"the paper's Fig. 6 shows a front rising through the pile from 100 tau on.")
+    return (f", a trapping front rising from the base as the paper describes: it passes h/4 at {quarter:.0f} tau and "
+            f"0.9 h at {top:.0f} tau.")
+
+
 def cessation_values(runs_rows, source_v):
     """The cessation subsection's values."""
     lines = []
@@ -356,9 +388,12 @@ def cessation_values(runs_rows, source_v):
         # a lower bound).
         efold = (f"{-1.0 / slope:.0f} ± {np.sqrt(cov[0, 0]) / slope ** 2:.1g}" if slope < 0
                  else ("grows" if slope > 0 else "-"))
+        passes = front_passes(times, fronts, run.h_at(0.0))
         lines.append([run.point, f"{run.tilt:g}", f"{rest:.1f}" if rest is not None else f"not at rest by {run.t[-1]:.0f}",
                       f"{run.v[after][0]:.3f} -> {run.v[after][-1]:.3f}", efold,
-                      f"{sp.speed:.3f} ± {sp.error:.3f}" if sp else "-", f"{at(50)} / {at(100)} / {at(150)}",
+                      f"{sp.speed:.3f} ± {sp.error:.3f}" if sp else "-",
+                      " / ".join(at(t) for t in FRONT_TIMES),
+                      " / ".join("-" if p is None else f"{p:.0f}" for p in passes),
                       f"{salt:.1f}" if salt is not None else "-", f"{100 * np.max(run.overlap):.1f} %"])
     run, rows = min(runs_rows, key=lambda rr: rr[0].tilt)
     after = run.t >= 0
@@ -371,8 +406,7 @@ def cessation_values(runs_rows, source_v):
             + (f"the base reaches at most {front:.1f} d of the {h:.0f} d pile" if front < h
                else f"the base reaches the top of the {h:.0f} d pile (its top filled bin, {front:.1f} d)"))
     said += (": no trapping front rises through it in the run, where the paper's Fig. 6 shows one rising from the base "
-             "in its curves from 100 tau on." if front < criteria.FRONT_RISEN * h
-             else ", a trapping front rising from the base as the paper describes.")
+             "in its curves from 100 tau on." if front < criteria.FRONT_RISEN * h else rise_text(times_of(rows), rows, h))
     return {"source_velocity": source_v, "trapped": TRAPPED, "cessation_rows": lines, "against_paper": said}
 
 

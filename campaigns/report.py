@@ -10,11 +10,15 @@ section, the template it takes and the values of its slots. Then the
 document is filled from that file alone, section by section, from the
 templates in campaigns/templates/ (template.py: a slot without a value, or
 a value without a slot, is an error). The document is written whole, each
-section between markers of its own.
+section between markers of its own. docs/speed-accuracy.md sets the same
+checks at the paper's setting beside the trade study: when the document
+written is docs/reproduction.md, bench/trade_study_report.py remakes it
+from the new results file.
 """
 import argparse
 import json
 import pathlib
+import subprocess
 import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
@@ -104,6 +108,11 @@ def main():
                        + "\n")
     doc.write_text(document(json.loads(numbers.read_text())))
     print(f"report: wrote {numbers}, {doc} and the figures in {figures}")
+    trade_study = ROOT / "bench" / "trade-study"
+    if doc.resolve() == (ROOT / "docs" / "reproduction.md").resolve() and (trade_study / "paper").is_dir():
+        subprocess.run([sys.executable, str(ROOT / "bench" / "trade_study_report.py"), "--data", str(trade_study),
+                        "--out", str(ROOT / "docs")], check=True, cwd=ROOT)
+        print("report: remade docs/speed-accuracy.md (its paper-setting section is this results file's)")
 
 
 if __name__ == "__main__":

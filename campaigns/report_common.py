@@ -149,28 +149,32 @@ class Row:
     the campaign that made it, and the summaries behind our value (their
     pours, settings and stationarity go in the row). steady_claim: the value
     rests on steady flows (so each point's stationarity verdict counts),
-    not on stop or onset verdicts."""
+    not on stop or onset verdicts. by_height: the value's points are
+    heights (the flow line's: each height's pours are its lowerings' and stop
+    tests' seeds, whatever the tilt), not settings (N, tilt)."""
     quantity: str
     paper: str
     ours: str
     source: str
     points: tuple = ()
     steady_claim: bool = False
+    by_height: bool = False
 
 
-def pours_by_point(points):
-    """{(N, tilt): the pours (seeds) with a summary among `points`}."""
+def pours_by_point(points, by_height=False):
+    """{(N, tilt): the pours (seeds) with a summary among `points`}; {(N,): ...} by_height."""
     seeds = {}
     for s in points:
-        key = (s["settings"].get("pile_count"), s.get("tilt_deg"))
+        n = s["settings"].get("pile_count")
+        key = (n,) if by_height else (n, s.get("tilt_deg"))
         seeds.setdefault(key, set()).add(s["settings"].get("seed"))
     return seeds
 
 
-def pours_text(points):
-    """How many pours (seeds) stand behind each of `points`' settings (N, tilt):
-    "1", or the range over the settings ("1-3")."""
-    counts = sorted(len(v) for v in pours_by_point(points).values())
+def pours_text(points, by_height=False):
+    """How many pours (seeds) stand behind each of `points`' settings (N, tilt),
+    or each height (by_height): "1", or the range over them ("1-3")."""
+    counts = sorted(len(v) for v in pours_by_point(points, by_height).values())
     if not counts:
         return "-"
     return f"{counts[0]}" if counts[0] == counts[-1] else f"{counts[0]}-{counts[-1]}"

@@ -20,9 +20,10 @@ NAME = "table"
 
 def _fit_row(name, paper, fit, k, unit, flow_summaries):
     if fit is None:
-        return Row(name, paper, "not fitted yet", "flowline", tuple(flow_summaries))
+        return Row(name, paper, "not fitted yet", "flowline", tuple(flow_summaries), by_height=True)
     value, error = (fit.theta_1, fit.theta_2, fit.length)[k], fit.errors()[k]
-    return Row(name, paper, f"{value:.2f} ± {error:.2f} {unit}", "flowline (eq. 7 fit)", tuple(flow_summaries))
+    return Row(name, paper, f"{value:.2f} ± {error:.2f} {unit}", "flowline (eq. 7 fit)", tuple(flow_summaries),
+               by_height=True)
 
 
 def longest_runs(froude):
@@ -311,7 +312,7 @@ def report(fit, flow_summaries, froude, onset_points, base_groups, stationarity_
     verdicts = {r["point"]: passes(r) for r in flowing}
     tested = {r["point"]: tested_state(r) for r in flowing}
     every = rows_of(fit, flow_summaries, froude, onset_points, base_groups, slab_pours, verdicts, tested) + list(extra_rows)
-    rows = [[r.quantity, r.paper, r.ours, pours_text(r.points), settings_text(r.points),
+    rows = [[r.quantity, r.paper, r.ours, pours_text(r.points, r.by_height), settings_text(r.points),
              stationarity_text(r, verdicts), r.source] for r in every]
     return {"template": NAME, "values": {"rows": rows, "flow_hinges": flow_hinges,
                                          "transients": transient_text(every, verdicts),

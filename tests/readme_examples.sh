@@ -73,8 +73,8 @@ grep -q "traces; after 6 tau" "$logs/python.log" || fail "examples/python_client
 step "README / campaigns/README: the report remakes docs/reproduction.md and its results file from the committed summaries, byte for byte"
 /usr/bin/python3 campaigns/report.py > /dev/null
 if git rev-parse --git-dir > /dev/null 2>&1; then
-  git diff --quiet -- docs/reproduction.md docs/reproduction/results.json \
-    || fail "campaigns/report.py changed docs/reproduction.md or its results.json: $(git diff --stat -- docs)"
+  git diff --quiet -- docs/reproduction.md docs/reproduction/results.json docs/speed-accuracy.md \
+    || fail "campaigns/report.py changed docs/reproduction.md, its results.json or docs/speed-accuracy.md: $(git diff --stat -- docs)"
 fi
 
 step "deploy/README: the package"

@@ -73,5 +73,18 @@ class HStop(unittest.TestCase):
         self.assertEqual(alone[0].ours, "(3.70, 5.10] (bracket)")
 
 
+class PoursColumn(unittest.TestCase):
+    def test_the_flow_lines_pours_are_counted_per_height(self):
+        from report_common import pours_text
+
+        def s(n, tilt, seed):
+            return {"settings": {"pile_count": n, "seed": seed}, "tilt_deg": tilt}
+        # A height's three pours: its lowerings (from 26 deg) and stop tests at two tilts, one seed each there.
+        points = [s(2000, 26, 1), s(2000, 26, 2), s(2000, 26, 3), s(2000, 22, 1), s(2000, 23, 2)]
+        self.assertEqual(pours_text(points), "1-3", "by setting (N, tilt)")
+        self.assertEqual(pours_text(points, by_height=True), "3")
+        self.assertEqual(pours_text(points + [s(3000, 24, 1)], by_height=True), "1-3")
+
+
 if __name__ == "__main__":
     unittest.main()
