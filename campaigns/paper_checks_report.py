@@ -204,7 +204,10 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
                "No decided call at the paper's setting differs from the one `fast` gave held longer.")
     if marginal:
         out.append("Marginal at the paper's setting, to be held longer there before the flow line's brackets at "
-                   "these heights can be said to stand or move: " + "; ".join(marginal) + ".")
+                   "these heights can be said to stand or move: " + "; ".join(marginal) + "."
+                   + (" Queued to be held at 20 deg there until decided: flowline_paper.toml's paper20 points (not run "
+                      "yet; their cost, hours of both cores each, is in its comments)."
+                      if not any(s["point"].startswith("paper20-") for s in paper_runs) else ""))
     elif not changed:
         out.append("The flow line's brackets at these heights stand at the paper's setting.")
     return "\n".join(out)
