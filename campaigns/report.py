@@ -37,7 +37,7 @@ import stress_sweep_report  # noqa: E402
 import stationarity_report  # noqa: E402
 import table_report  # noqa: E402
 import template  # noqa: E402
-from report_common import ROOT, plain  # noqa: E402
+from report_common import ROOT, load_summaries, plain  # noqa: E402
 
 ORDER = ("table", "flowline", "onset", "froude", "stationarity", "profiles", "size_check", "longbase", "longbase_rest",
          "stress_sweep", "bases", "paper_checks")
@@ -64,7 +64,8 @@ def compute(results, figures):
     print(f"report: flow rule: {said}")
     sections[profiles_report.NAME], said, profiles = profiles_report.report(results, figures, fit, passes)
     print(f"report: profiles: {said}")
-    sections[size_check_report.NAME], said, size_rows = size_check_report.report(results, figures)
+    sections[size_check_report.NAME], said, size_rows = size_check_report.report(
+        results, figures, stationarity_report.test_labels(size_check_report.NAME, load_summaries(results / "size_check")))
     print(f"report: size check: {said}")
     thickest = max(onset_report.combined(onset_points).items(), default=(None, None))[1]
     sections[longbase_report.NAME], said, longbase = longbase_report.report(

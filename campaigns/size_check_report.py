@@ -108,8 +108,12 @@ def states_text(rows):
 
 
 def states_and_rule_text(rows):
-    """The rows' states, each with the one stop rule's verdict at its run's end in brackets."""
-    return ", ".join(sorted({f"{r['state']} ({r['rule']})" for r in rows})) if rows else "-"
+    """The rows' states, each with the one stop rule's verdict at its run's end in brackets, and,
+    for a flowing run, the stationarity test's word on it."""
+    def one(r):
+        test = f"; stationarity test: {r['test']}" if r.get("test") else ""
+        return f"{r['state']} ({r['rule']}{test})"
+    return ", ".join(sorted({one(r) for r in rows})) if rows else "-"
 
 
 def table(entries):
@@ -157,11 +161,16 @@ def verdict(e):
     shrink = abs(r[0] - EXPECTED_RATIO) <= criteria.AGREEMENT_SIGMAS * r[1]
     unsteady = sorted({r["state"] for r in e["small"]} & UNSTEADY)
     if unsteady and all(r["state"] == "steady" for r in e["big"]):
-        said += (f"the small system's pours are {states_text(e['small'])}, the big one steady, "
-                 + (f"its fluctuations smaller by 1 / sqrt(N) within {criteria.AGREEMENT_SIGMAS:g} sigma"
-                    if shrink else f"its fluctuations {r[0]:.1f} times smaller")
-                 + ": the small system's wandering does not survive in the big one, which flows steadily at this "
-                   "tilt; the paper reports avalanche-like flow in its big system near theta_r, without its tilt.")
+        tests = [r.get("test") for r in e["big"]]
+        failed = sorted({t for t in tests if t not in (None, "passes")})
+        said += (f"the small system's pours are {states_text(e['small'])}, the big one steady by its flow state"
+                 + (f" (the stationarity test: {'; '.join(failed)} over this run, so not shown steady)" if failed
+                    else " and by the stationarity test" if tests and all(t == "passes" for t in tests) else "")
+                 + ", " + (f"its fluctuations smaller by 1 / sqrt(N) within {criteria.AGREEMENT_SIGMAS:g} sigma"
+                           if shrink else f"its fluctuations {r[0]:.1f} times smaller")
+                 + ": the small system's wandering does not survive in the big one, which flows without avalanches "
+                   "at this tilt; the paper reports avalanche-like flow in its big system near theta_r, without its "
+                   "tilt.")
     else:
         said += ("an ordinary flow at both sizes, its fluctuations shrinking as 1 / sqrt(N) within "
                  f"{criteria.AGREEMENT_SIGMAS:g} sigma." if shrink else
@@ -197,19 +206,26 @@ def figure(entries, path):
 
 def table_row(entries, summaries):
     """The side-by-side table's row: each tilt's states and fluctuations at both sizes."""
-    cells = [f"{e['tilt']:g} deg: N = {BIG} {states_text(e['big'])}, KE fluctuation {fmt(e['fluctuation'][1])} "
+    def shown(rows):
+        return ("" if all(r.get("test") in (None, "passes") for r in rows)
+                else " (not shown steady by the stationarity test)")
+    cells = [f"{e['tilt']:g} deg: N = {BIG} {states_text(e['big'])}{shown(e['big'])}, KE fluctuation "
+             f"{fmt(e['fluctuation'][1])} "
              f"(N = {SMALL}: {states_text(e['small'])}, {fmt(e['fluctuation'][0])})"
              for e in entries if e["big"] and e["small"]]
     return Row(f"avalanche-like flow near theta_r at N = {BIG} (80 x 40 d, h ~ 10 d)",
                "observed (no tilt or numbers given)", "; ".join(cells) or "not run yet", NAME, tuple(summaries))
 
 
-def report(results, figures):
-    """(section, said, the side-by-side table's rows)."""
+def report(results, figures, tested=None):
+    """(section, said, the side-by-side table's rows). `tested`: point -> the
+    stationarity test's word on it (stationarity_report.test_labels)."""
     summaries = load_summaries(results / NAME)
     if not summaries:
         return {"template": "size_check_not_run", "values": {}}, "not run", []
     rows = [point_row(s) for s in summaries]
+    for r in rows:  # the test's word on the runs that flow to the end
+        r["test"] = (tested or {}).get(r["point"]) if r["state"] != "at_rest" else None
     entries = tilt_rows(rows)
     figure(entries, figures / "size_check.png")
     big = [r for r in rows if r["n"] == BIG]

@@ -69,6 +69,22 @@ def passes(row):
     return bool(row["v_x"].steady and row["KE"].steady)
 
 
+VERDICT_WORDS = {"steady": "steady", "trend": "drifts", "undecided": "undecided", "not_reached": "not settled"}
+
+
+def test_labels(campaign, summaries):
+    """{point: what the stationarity test says of it, in a few words}, for a
+    campaign outside this section (its summaries' windows, its protocols'
+    tilt time): "passes", or the verdict of each series that does not."""
+    labels = {}
+    for row in point_rows(campaign, summaries, tilt_time(campaign)):
+        if row["state"] == "at_rest":
+            continue
+        labels[row["point"]] = "passes" if passes(row) else ", ".join(
+            f"{label} {VERDICT_WORDS[row[label].verdict]}" for _, label in SERIES if not row[label].steady)
+    return labels
+
+
 def tested_state(row):
     """A tested flowing point's state for the claims that need one: "steady"
     when it passes the stationarity test; "accelerating" or "decelerating"

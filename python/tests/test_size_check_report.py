@@ -1,5 +1,6 @@
 """campaigns/size_check_report.py: the size check near theta_r, on synthetic
 summaries whose fluctuations are known by construction."""
+import json
 import pathlib
 import sys
 import tempfile
@@ -68,9 +69,20 @@ class SizeCheckTest(unittest.TestCase):
         pours = [summary(2000, 22, 1, 0.45, 0.03, state="avalanching"), summary(2000, 22, 2, 0.3, 0.03, state="irregular"),
                  summary(2000, 22, 3, 0.36, 0.03, state="irregular")]
         values = self.section(pours + [summary(32000, 22, 1, 0.1, 0.008)])["values"]
-        self.assertIn("the small system's pours are avalanching, irregular, the big one steady, its fluctuations "
-                      "smaller by 1 / sqrt(N) within 2 sigma", values["verdicts"])
+        self.assertIn("the small system's pours are avalanching, irregular, the big one steady by its flow state, its "
+                      "fluctuations smaller by 1 / sqrt(N) within 2 sigma", values["verdicts"])
         self.assertIn("the paper reports avalanche-like flow in its big system near theta_r", values["verdicts"])
+        # With the stationarity test's word on the big run: a pass is said, an undecided one qualifies "steady".
+        results = pathlib.Path(tempfile.mkdtemp())
+        (results / "size_check").mkdir()
+        for p in pours + [summary(32000, 22, 1, 0.1, 0.008)]:
+            (results / "size_check" / f"{p['point']}.json").write_text(json.dumps(p))
+        for label, said in (("passes", "the big one steady by its flow state and by the stationarity test, its"),
+                            ("v_x undecided", "(the stationarity test: v_x undecided over this run, so not shown "
+                                              "steady)")):
+            section, _, rows = sc.report(results, results, {"n32000-t22-s1": label})
+            self.assertIn(said, section["values"]["verdicts"])
+        self.assertIn("N = 32000 steady (not shown steady by the stationarity test)", rows[0].ours)
 
     def test_rest_and_a_size_that_moves_the_verdict(self):
         pours = [summary(2000, 21, seed, 3.0, 0.0, state="at_rest", mean=1e-5) for seed in (1, 2)]
