@@ -188,12 +188,15 @@ def section(groups):
             pts = {s["settings"]["pile_count"]: s for s in groups.get(base, {}).get(tilt, [])}
             if pts:
                 pile_rows.append([base, f"{tilt:g}"] + [
-                    f"{pts[n]['height']['mean']:.1f}, {pts[n]['state'].replace('_', ' ')}" if n in pts else "-"
+                    f"{pts[n]['height']['mean']:.1f}, {pts[n]['state'].replace('_', ' ')}"
+                    + (f" (held {held_time(pts[n]):.0f} tau)" if is_held(pts[n]) else "") if n in pts else "-"
                     for n in (300, 500, 700, 1000, 1400, 2000, 3000)])
     scored, unranked = ranked(groups)
-    verdicts = [stop_test_verdict(s) for tilts in groups.values() for pts in tilts.values() for s in pts]
+    points = [s for tilts in groups.values() for pts in tilts.values() for s in pts]
+    verdicts = [stop_test_verdict(s) for s in points]
+    held = [s for s in points if is_held(s)]
     return {"length_x": st.get("length_x"), "length_y": st.get("length_y"), "accuracy": st.get("accuracy"),
-            "factor": criteria.MARGINAL_FACTOR, "marginal": marginal_text(verdicts),
+            "factor": criteria.MARGINAL_FACTOR, "marginal": marginal_text(verdicts, held),
             "time_step": st.get("time_step"), "seed": st.get("seed"), "rest": criteria.REST_KINETIC_ENERGY,
             "trend_percent": 100 * criteria.TREND, "paper_h_stop_24": paper_h_stop(24.0),
             "paper_h_stop_22": paper_h_stop(22.0), "paper_beta": PAPER["beta_surface"], "rows": rows,
@@ -202,14 +205,22 @@ def section(groups):
             "speeds": speeds_text(scored, standard_speeds(groups)), "pile_rows": pile_rows}
 
 
-def marginal_text(verdicts):
-    """How many of the section's stop verdicts are marginal, and so provisional."""
+def held_time(s):
+    """How long a held run stayed at its tilt [tau]: its run less the 10 tau at 30 deg."""
+    return s["simulated_time"] - 10.0
+
+
+def marginal_text(verdicts, held=()):
+    """How many of the section's stop verdicts are marginal, and so provisional (`held`: the
+    points whose verdict is a held run's)."""
     marginal = sum(v.marginal for v in verdicts)
+    holding = (f"{len(held)} marginal after 300 tau were held longer (campaigns/bases_held.toml, and the slab's "
+               f"campaigns/stops_held.toml: the same pour, {', '.join(sorted({f'{held_time(s):.0f}' for s in held}))} "
+               "tau at the tilt), and their held verdicts stand in. ") if held else ""
     if not marginal:
-        return f"None of the {len(verdicts)} stop verdicts is marginal."
-    return (f"{marginal} of the {len(verdicts)} stop verdicts are marginal (most of them still decelerating after "
-            "their 300 tau): their calls are provisional, and the brackets that rest on them move when they are "
-            "held longer.")
+        return holding + f"None of the {len(verdicts)} stop verdicts is marginal."
+    return holding + (f"{marginal} of the {len(verdicts)} stop verdicts are marginal: their calls are provisional, "
+                      "and the brackets that rest on them may move when they are held longer.")
 
 
 def other_pours_at_24(results):
@@ -252,10 +263,35 @@ def seed_spread(groups, seeds):
     return "\n".join(lines)
 
 
+def held_runs(results):
+    """{(base, tilt, N): the longest held run of a base study's point}: bases_held.toml's
+    ("POINT-held") and, for the slab, stops_held.toml's seed-1 tests (the slab points are
+    the stop tests' seed-1 pours)."""
+    held = {}
+
+    def keep(key, s):
+        if key not in held or s["simulated_time"] > held[key]["simulated_time"]:
+            held[key] = s
+    for s in load_summaries(results / "bases_held"):
+        keep((base_of(s["point"].removesuffix("-held")), float(s["tilt_deg"]), s["settings"]["pile_count"]), s)
+    for s in load_summaries(results / "stops_held"):
+        if s["settings"].get("seed", 1) == 1 and s["settings"].get("base") == "SLAB":
+            keep(("slab", float(s["tilt_deg"]), s["settings"]["pile_count"]), s)
+    return held
+
+
+def is_held(s):
+    return s["point"].endswith("-held") or s["point"].startswith("held")
+
+
 def report(results):
     groups = {}
+    held = held_runs(results)
     for s in load_summaries(results / "bases"):
-        groups.setdefault(base_of(s["point"]), {}).setdefault(float(s["tilt_deg"]), []).append(s)
+        base, tilt = base_of(s["point"]), float(s["tilt_deg"])
+        # A marginal point held longer stands in with its held run's verdict.
+        s = held.get((base, tilt, s["settings"]["pile_count"]), s) if stop_test_verdict(s).marginal else s
+        groups.setdefault(base, {}).setdefault(tilt, []).append(s)
     for tilts in groups.values():
         for pts in tilts.values():
             pts.sort(key=lambda s: s["settings"]["pile_count"])

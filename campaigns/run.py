@@ -226,7 +226,7 @@ def write_failure(point, reason, out_path):
 # The reproduction campaigns in the order `all` runs them, each with the
 # summary its points get (campaigns/summarize.py).
 CAMPAIGNS = {"flowline": "flowline", "flowline_held": "flowline", "froude": "profiles", "froude_steady": "profiles", "froude_long": "profiles", "froude_paper": "profiles", "bases": "steady", "onset": "onset", "onset_flowed": "onset", "stops": "steady",
-             "stops_held": "steady", "stops_paper": "steady", "seeds": "steady", "stops_pours": "steady", "longbase": "transient",
+             "stops_held": "steady", "bases_held": "steady", "stops_paper": "steady", "seeds": "steady", "stops_pours": "steady", "longbase": "transient",
              "longbase_rest": "transient", "longbase_paper": "transient", "flowline_paper": "flowline", "size_check": "profiles", "stress_sweep": "sweep"}
 
 
