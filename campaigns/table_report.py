@@ -249,9 +249,17 @@ def conclusions(fit, froude, base_groups, verdicts=None, tested=None):
         if ok and not math.isinf(high):
             mid, half = 0.5 * (low + high), 0.5 * (high - low)
             out["h_stop"] = (
-                f"h_stop(24 deg) on the slab lies in ({low:.2f}, {high:.2f}] d, middle {mid:.2f} d: "
-                f"{mid - target:+.2f} d from the paper's {target:.2f} ({100 * (mid - target) / target:+.0f} %, "
-                f"{(mid - target) / (half / math.sqrt(3)):+.1f} sigma of the bracket).")
+                f"h_stop(24 deg) from seed 1's stop tests on the slab lies in ({low:.2f}, {high:.2f}] d, middle "
+                f"{mid:.2f} d: {mid - target:+.2f} d from the paper's {target:.2f} "
+                f"({100 * (mid - target) / target:+.0f} %, {(mid - target) / (half / math.sqrt(3)):+.1f} sigma of "
+                "the bracket).")
+    if fit is not None:
+        hs, hs_error = float(fit.h_stop(24.0)), float(fit.h_stop_error(24.0))
+        target = PAPER_H_STOP_24
+        out["h_stop"] += ((" " if out["h_stop"] else "")
+                          + f"The eq. (7) fit over every pour gives h_stop(24 deg) = {hs:.2f} ± {hs_error:.2f} d: "
+                            f"{hs - target:+.2f} d from the paper's ({100 * (hs - target) / target:+.0f} %, "
+                            f"{(hs - target) / hs_error:+.1f} sigma).")
     # The standard chute from its pours run to steady state (froude_steady: each pour's longest run), else
     # the base study's 300 tau of one pour.
     pours = [s for s in froude.get("steady_runs", []) if s["tilt_deg"] == 24.0

@@ -86,5 +86,18 @@ class PoursColumn(unittest.TestCase):
         self.assertEqual(pours_text(points + [s(3000, 24, 1)], by_height=True), "1-3")
 
 
+class HStopSentence(unittest.TestCase):
+    def test_the_fits_h_stop_is_stated_beside_the_bracket(self):
+        from types import SimpleNamespace
+
+        fit = SimpleNamespace(theta_1=19.6, theta_2=28.5, length=8.5, errors=lambda: (0.2, 0.4, 0.6),
+                              h_stop=lambda theta: 4.5, h_stop_error=lambda theta: 0.2)
+        text = tr.conclusions(fit, {}, {})["h_stop"]
+        target = tr.PAPER_H_STOP_24
+        self.assertIn(f"h_stop(24 deg) = 4.50 ± 0.20 d: {4.5 - target:+.2f} d from the paper's", text)
+        self.assertIn(f"{(4.5 - target) / 0.2:+.1f} sigma", text)
+        self.assertEqual(tr.conclusions(None, {}, {})["h_stop"], "", "no fit, no bracket: nothing to say")
+
+
 if __name__ == "__main__":
     unittest.main()
