@@ -150,31 +150,29 @@ class LoweringPours(unittest.TestCase):
         self.assertEqual(fr.fitted_points(pours, {}), pours[7000])
         self.assertIn("One seed per height", fr.error_basis(chosen))
 
-    def test_of_two_held_lowerings_of_a_pour_the_longer_stands_in(self):
+    @staticmethod
+    def seed_1_pours_with_held(*held):
+        """lowering_pours over seed 1's N = 7000 lowering (at rest from 19 deg) and `held` lowerings of it."""
         with tempfile.TemporaryDirectory() as tmp:
             root = pathlib.Path(tmp)
             for folder in ("flowline", "flowline_held"):
                 (root / folder).mkdir()
             (root / "flowline" / "thick-n7000.json").write_text(json.dumps(lowering_summary(7000, 1, 19)))
-            short, long = lowering_summary(7000, 1, 20), lowering_summary(7000, 1, 21)
-            short["simulated_time"], long["simulated_time"] = 2920.0, 4790.0
-            (root / "flowline_held" / "b-short.json").write_text(json.dumps(short))
-            (root / "flowline_held" / "a-long.json").write_text(json.dumps(long))
-            pours = fr.lowering_pours(root)
+            for name, s in held:
+                (root / "flowline_held" / f"{name}.json").write_text(json.dumps(s))
+            return fr.lowering_pours(root)
+
+    def test_of_two_held_lowerings_of_a_pour_the_longer_stands_in(self):
+        short, long = lowering_summary(7000, 1, 20), lowering_summary(7000, 1, 21)
+        short["simulated_time"], long["simulated_time"] = 2920.0, 4790.0
+        pours = self.seed_1_pours_with_held(("b-short", short), ("a-long", long))
         self.assertEqual(str(pours[7000][0].bracket), "(21, 22] deg")
 
     def test_a_pour_held_at_20_deg_until_at_rest_stands_in_though_shorter(self):
-        with tempfile.TemporaryDirectory() as tmp:
-            root = pathlib.Path(tmp)
-            for folder in ("flowline", "flowline_held"):
-                (root / folder).mkdir()
-            (root / "flowline" / "thick-n7000.json").write_text(json.dumps(lowering_summary(7000, 1, 19)))
-            held21, held20 = lowering_summary(7000, 1, 19), lowering_summary(7000, 1, 20)
-            held21.update(point="held21-thick-n7000-s1", simulated_time=4620.0)
-            held20.update(point="held20-thick-n7000-s1", simulated_time=3900.0)
-            for s in (held21, held20):
-                (root / "flowline_held" / f"{s['point']}.json").write_text(json.dumps(s))
-            pours = fr.lowering_pours(root)
+        held21, held20 = lowering_summary(7000, 1, 19), lowering_summary(7000, 1, 20)
+        held21.update(point="held21-thick-n7000-s1", simulated_time=4620.0)
+        held20.update(point="held20-thick-n7000-s1", simulated_time=3900.0)
+        pours = self.seed_1_pours_with_held(*((s["point"], s) for s in (held21, held20)))
         self.assertEqual(str(pours[7000][0].bracket), "(20, 21] deg")
         self.assertEqual(fr.held_rank({"point": "held-thick-n6000"}), 0)
         self.assertEqual(fr.held_rank({"point": "thick-n6000"}), -1)
