@@ -15,6 +15,7 @@ at the paper's setting) beside the same pour's lowering at `fast`
 Made by campaigns/report.py."""
 
 import longbase_paper_report
+import numpy as np
 import stationarity_report
 from bases_report import stop_test_verdict
 from flowline_report import segment_verdict
@@ -108,26 +109,46 @@ def thick_flow_text(paper_runs, fast_runs, verdicts=None):
         return "Not run yet: `campaigns/run.sh froude_paper`, then `/usr/bin/python3 campaigns/report.py`."
     out = []
     for f, p in pairs:
+        n, tilt = p["settings"]["pile_count"], p["tilt_deg"]
+        pours = [s for s in fast_runs if s["settings"]["pile_count"] == n and s["tilt_deg"] == tilt]
         out += [f"{p['point']} (N = {p['settings']['pile_count']}, {p['tilt_deg']:g} deg, seed "
                 f"{p['settings']['seed']}): `fast` over {f['window'][0]:.0f}-{f['window'][1]:.0f} tau, stationarity "
                 f"{verdicts('froude_steady', f)}; `paper` over {p['window'][0]:.0f}-{p['window'][1]:.0f} tau, "
                 f"stationarity {verdicts('froude_paper', p)}.", "",
-                "| quantity | `fast` | `paper` | `fast` - `paper` |", "|---|---:|---:|---:|"]
-        apart = []
+                f"| quantity | `fast` | `paper` | `fast` - `paper` | in units of two `fast` pours' spread "
+                f"({len(pours)} pours) |", "|---|---:|---:|---:|---:|"]
+        apart, beyond = [], []
         for key, name in THICK_QUANTITIES:
             a, b = f.get(key), p.get(key)
             if not a or not b:
                 continue
             diff, sigmas, percent = deviation(a["mean"], a["error"], b["mean"], b["error"])
+            spread = pair_spread(pours, key)
+            in_spread = diff / spread if spread else None
             out.append(f"| {name} | {a['mean']:.4g} ± {a['error']:.2g} | {b['mean']:.4g} ± {b['error']:.2g} | "
-                       f"{diff:+.3g} ({percent:+.1f} %, {sigmas:+.1f} sigma) |")
+                       f"{diff:+.3g} ({percent:+.1f} %, {sigmas:+.1f} sigma) | "
+                       + ("-" if in_spread is None else f"{in_spread:+.1f}") + " |")
             if abs(sigmas) > 2.0:
                 apart.append(f"{name.split(' [')[0]} ({percent:+.1f} %)")
-        out += ["", ("The two settings differ by more than 2 sigma in " + ", ".join(apart) + ". Each setting "
-                     "made its own pour, so the difference holds the spread between pours as well (for this "
-                     "N and tilt, the flow-rule section gives it over three pours at `fast`).")
-                if apart else "The two settings agree within 2 sigma in every quantity."]
+                if in_spread is None or abs(in_spread) > 2.0:
+                    beyond.append(name.split(" [")[0])
+        said = ("The two settings differ by more than 2 sigma in " + ", ".join(apart) + ". Each setting made its own "
+                "pour, so the difference holds the spread between pours as well: two `fast` pours of this N and tilt "
+                "differ by sqrt(2) times their standard deviation (the last column's unit). ") if apart else ""
+        said += (("Beyond 2 of that in " + ", ".join(beyond) + ": a difference the pours do not explain, which the "
+                  "setting may make.") if beyond else
+                 ("Within 2 of that in each: no difference the setting makes is shown, and no conclusion drawn at "
+                  "`fast` from these quantities changes." if apart else
+                  "The two settings agree within 2 sigma in every quantity."))
+        out += ["", said]
     return "\n".join(out)
+
+
+def pair_spread(pours, key):
+    """How far two pours' estimates `key` lie apart, typically: sqrt(2) times the standard deviation of the
+    pours' means (None with fewer than two)."""
+    values = [s[key]["mean"] for s in pours if s.get(key)]
+    return float(np.sqrt(2.0) * np.std(values, ddof=1)) if len(values) >= 2 else None
 
 
 def segment_text(seg):

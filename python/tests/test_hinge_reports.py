@@ -67,6 +67,18 @@ class ThickFlowAtBothSettings(unittest.TestCase):
         self.assertIn("differ by more than 2 sigma in mean v_x (+7.1 %)", text)
         self.assertNotIn("agree", text)
 
+    def test_a_difference_within_the_spread_between_pours_changes_no_conclusion(self):
+        pours = [dict(thick_flow(v, "fast"), point=f"n6000-t24-s{k}", settings={"pile_count": 6000, "seed": k,
+                                                                                 "accuracy": "fast"})
+                 for k, v in ((1, 7.5), (2, 7.1), (3, 7.9))]  # sd 0.4: two pours differ by 0.57
+        within = pc.thick_flow_text([thick_flow(7.0, "paper")], pours, self.steady)
+        self.assertIn("| +0.5 (+7.1 %, +4.9 sigma) | +0.9 |", within)
+        self.assertIn("Within 2 of that in each: no difference the setting makes is shown", within)
+        beyond = pc.thick_flow_text([thick_flow(6.0, "paper")], pours, self.steady)
+        self.assertIn("Beyond 2 of that in mean v_x", beyond)
+        self.assertAlmostEqual(pc.pair_spread(pours, "mean_velocity"), 0.4 * 2 ** 0.5)
+        self.assertIsNone(pc.pair_spread(pours[:1], "mean_velocity"), "one pour has no spread")
+
     def test_without_the_paper_run_the_text_says_how_to_make_it(self):
         self.assertIn("campaigns/run.sh froude_paper", pc.thick_flow_text([], [thick_flow(7.5, "fast")]))
 
