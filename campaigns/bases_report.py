@@ -143,8 +143,8 @@ def speeds_text(scored, speeds):
     if not scored or not h_span > 0:
         return text + "."
     if v_span < 0.5 * h_span:
-        return text + (f": {100 * v_span:.0f} % against h_stop's {100 * h_span:.0f} %, so the base moves h_stop, "
-                       "hardly the speed.")
+        return text + (f": {100 * v_span:.0f} % against h_stop's {100 * h_span:.0f} %, so the base moves h_stop "
+                       f"{h_span / v_span:.1f} times as much as the speed.")
     return text + (f": {100 * v_span:.0f} % against h_stop's {100 * h_span:.0f} %, so the base moves the speed "
                    "about as much as h_stop.")
 

@@ -235,8 +235,14 @@ def above_theta_2_text(points, fit):
     return f"yet {len(resting)} of the {len(above)} piles measured there came to rest"
 
 
+EVEN = 0.35  # two errors within this fraction of each other set beta's error about equally
+
+
 def error_source_text(fits, spreads):
     """Whether the flow line's uncertainty or the velocities' errors set beta's error."""
+    if all(np.isfinite(spreads[k][0]) and abs(spreads[k][0] / fits[k].error - 1.0) < EVEN for k in fits):
+        return (f"the flow line's uncertainty and the velocities' errors set beta's about equally (each within "
+                f"{100 * EVEN:.0f} % of the other)")
     line = [k for k in fits if np.isfinite(spreads[k][0]) and spreads[k][0] > fits[k].error]
     if len(line) == len(fits):
         return ("theta_1 and l are pinned less well still (see the flow-line section): the flow line's "
@@ -336,8 +342,10 @@ def section(points, rule, fit, fits, spreads, pour_spreads=None, long_check=None
     if steady_phi:
         lo = min(steady_phi, key=lambda p: p["mean"])
         hi = max(steady_phi, key=lambda p: p["mean"])
-        phi_text = (f"Bulk volume fraction ({bulk_rule(points)}) of the steady flows: {lo['mean']:.4f} ± "
-                    f"{lo['error']:.4f} to {hi['mean']:.4f} ± {hi['error']:.4f} (paper: 0.55-0.60).")
+        phi_text = (f"Bulk volume fraction ({bulk_rule(points)}) of the flows these summaries call steady (their "
+                    f"own rule, over the runs above): {lo['mean']:.4f} ± {lo['error']:.4f} to {hi['mean']:.4f} ± "
+                    f"{hi['error']:.4f} (paper: 0.55-0.60). The side-by-side table's row takes the flows that pass "
+                    "the stationarity test instead.")
     windows = sorted({(round(s["window"][0]), round(s["window"][1])) for s in points})
     values = {"base": s0.get("base"), "length_x": s0.get("length_x"), "length_y": s0.get("length_y"),
               "accuracy": s0.get("accuracy"), "time_step": s0.get("time_step"), "seed": s0.get("seed"),

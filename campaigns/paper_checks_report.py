@@ -140,6 +140,13 @@ def thick_flow_text(paper_runs, fast_runs, verdicts=None):
                  ("Within 2 of that in each: no difference the setting makes is shown, and no conclusion drawn at "
                   "`fast` from these quantities changes." if apart else
                   "The two settings agree within 2 sigma in every quantity."))
+        unsettled = [name for name, text in (("`fast`", verdicts("froude_steady", f)),
+                                             ("`paper`", verdicts("froude_paper", p))) if text != "steady"]
+        if unsettled:
+            said += (" Neither run is steady by the stationarity test" if len(unsettled) == 2 else
+                     f" The {unsettled[0]} run is not steady by the stationarity test") + (
+                f" over {p['window'][0]:.0f}-{p['window'][1]:.0f} tau: this compares the two settings on the same "
+                "approach to a steady state, not on steady states.")
         out += ["", said]
     return "\n".join(out)
 

@@ -286,7 +286,8 @@ def steady_bagnold_text(steady_b):
     verdict = ("there the profile is not Bagnold" if not bagnold else
                "there the profile is Bagnold" if len(bagnold) == len(steady_b) else
                f"there the profile is Bagnold in {len(bagnold)} of {len(steady_b)}")
-    return (f" The steady thick flows are those near theta_r, and {verdict}: "
+    return (f" The thick flows these 300-tau runs call steady (their summaries' own rule) are those near theta_r, "
+            f"and {verdict}: "
             + "; ".join(f"alpha = {r['bagnold'].alpha:.2f} ± {r['bagnold'].alpha_error:.2f} at {r['tilt']:g} deg"
                         for r in steady_b) + f" (route B, h ~ {np.mean([r['h'] for r in steady_b]):.0f} d).")
 
@@ -390,7 +391,8 @@ def bullets(route_a, route_b, collapse):
     if steady:
         out["stress"] = (
             "- **Stress ratio = tan theta in every bulk bin** (the momentum balance of a uniform, steady flow). "
-            "In the steady flows the bulk mean of -sigma_xz / sigma_zz - tan theta is "
+            "In the flows these 300-tau runs call steady (their summaries' own rule; the side-by-side table tests "
+            "them) the bulk mean of -sigma_xz / sigma_zz - tan theta is "
             + ", ".join(f"{r['stress']['mean_ratio'] - r['stress']['tan']:+.4f} ± {r['stress']['error']:.4f} "
                         f"({(r['stress']['mean_ratio'] - r['stress']['tan']) / r['stress']['error']:+.1f} sigma; "
                         f"chi^2 per dof of the bins {r['stress']['chi2_per_dof']:.1f})"
@@ -434,8 +436,18 @@ def bullets(route_a, route_b, collapse):
     return out
 
 
-def avalanches_text(lull_rows):
-    """Which of the near-theta_r flows fluctuate by the avalanche criterion."""
+def later_text(s, later):
+    """What the same N and tilt did when run longer (`later`: (N, tilt) -> the longer runs' summaries,
+    each pour's longest), where every one of them came to rest."""
+    runs = (later or {}).get((s["settings"]["pile_count"], s["tilt_deg"]), [])
+    if runs and all(r["state"] == "at_rest" for r in runs):
+        return (f"; run longer ({len(runs)} pours, to {max(r['simulated_time'] for r in runs):.0f} tau), every pour "
+                "came to rest")
+    return ""
+
+
+def avalanches_text(lull_rows, later=None):
+    """Which of the near-theta_r flows fluctuate by the avalanche criterion (`later`: later_text's)."""
     bursty = [(s, st) for s, st in lull_rows if st["fluctuation"] >= criteria.AVALANCHE_FLUCTUATION]
     calm = [st["fluctuation"] for s, st in lull_rows if st["fluctuation"] < criteria.AVALANCHE_FLUCTUATION]
     if not bursty:
@@ -446,12 +458,13 @@ def avalanches_text(lull_rows):
             + ", ".join(f"N = {s['settings']['pile_count']} at {s['tilt_deg']:g} deg (h = "
                         f"{s['height']['mean']:.1f} d: fluctuation {st['fluctuation']:.2f} ± "
                         f"{st['fluctuation_error']:.2f}, skewness {st['skewness']:+.2f}, lulls "
-                        f"{100 * st['lulls']:.0f} %)" for s, st in bursty)
+                        f"{100 * st['lulls']:.0f} %{later_text(s, later)})" for s, st in bursty)
             + (f", against {min(calm):.2f}-{max(calm):.2f} in the other flows" if calm else "")
             + ". The paper describes such flow near theta_r without numbers to set beside these.")
 
 
-def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None, route_b_steady="", route_a_steady=""):
+def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None, route_b_steady="", route_a_steady="",
+            later=None):
     """The section's template and its values."""
     first = (route_a or route_b)[0]
     every = list({r["point"]: r for r in route_a + route_b}.values())
@@ -473,7 +486,7 @@ def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None, ro
     if not lull_rows:
         return {"template": "profiles_no_lulls", "values": values}
     values.update({"quiet": QUIET, "quiet_over_rest": QUIET / criteria.REST_KINETIC_ENERGY,
-                   "avalanches": avalanches_text(lull_rows), "lull_rows": [
+                   "avalanches": avalanches_text(lull_rows, later), "lull_rows": [
                        [s["settings"]["pile_count"], f"{s['tilt_deg']:g}", f"{s['height']['mean']:.1f}", s["state"],
                         f"{st['mean']:.3g} ± {st['mean_error']:.2g}",
                         f"{st['fluctuation']:.2f} ± {st['fluctuation_error']:.2f}",
@@ -690,8 +703,10 @@ def route_b_pours_text(rp, pours_total):
         for t in near)
     collapse = rp["far_spread"] < criteria.ROUTE_B_COLLAPSE_SPREAD
     return text + (". The paper: the curves collapse for theta - theta_r >~ 1 deg and the closest departs. Here the "
-                   + ("far tilts collapse" if collapse else "far tilts do not collapse (spread beyond "
-                                                            f"{100 * criteria.ROUTE_B_COLLAPSE_SPREAD:.0f} %)")
+                   + ((f"far tilts collapse to within {100 * rp['far_spread']:.0f} %"
+                       + (", though not within the pours' errors" if rp["far_chi2"] > 4 else ""))
+                      if collapse else "far tilts do not collapse (spread beyond "
+                                       f"{100 * criteria.ROUTE_B_COLLAPSE_SPREAD:.0f} %)")
                    + (" and the closest departs beyond its error." if departs and len(departs) == len(near)
                       else " but the closest does not depart beyond its error." if not departs
                       else " and some of the closer tilts depart beyond their errors.")
@@ -790,8 +805,11 @@ def report(results_dir, figures, fit=None, passes=None):
     rows = table_rows(route_a, route_b, {s["point"]: s for s in points}, route_a_steady,
                       {s["point"]: s for s in steady_points}, steady_stress)
     by_name = {s["point"]: s for s in steady_points}
+    later = {}
+    for r in steady_flow_runs(results_dir):
+        later.setdefault((r["settings"]["pile_count"], r["tilt_deg"]), []).append(r)
     out = section(route_a, route_b, collapse, lull_rows, settings, rheology_b,
-                  route_b_pours_text(route_b_steady, len(pours_b)), route_a_pours_text(route_a_steady))
+                  route_b_pours_text(route_b_steady, len(pours_b)), route_a_pours_text(route_a_steady), later)
     out["values"].update({"route_a_runs": runs_text([r for g in route_a_steady for r in g["records"]], by_name),
                           "route_b_runs": runs_text(pours_b, by_name)})
     return out, said, {"rows": rows}

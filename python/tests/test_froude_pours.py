@@ -90,5 +90,17 @@ class LongBlockWidening(unittest.TestCase):
                 self.assertAlmostEqual(r[key]["error"], 0.01 * slow_factor)
         self.assertEqual(pours[(4500, 21.0)][1]["mean_velocity"]["error"], 0.01, "the pours given are not changed")
 
+class ErrorSource(unittest.TestCase):
+    def test_which_error_sets_betas_is_said_by_their_sizes(self):
+        from types import SimpleNamespace
+        fits = {"surface": SimpleNamespace(error=0.0136), "mean": SimpleNamespace(error=0.0092)}
+        even = fr.error_source_text(fits, {"surface": (0.0132, 0.97), "mean": (0.0071, 0.97)})
+        self.assertIn("about equally", even, "0.0132 against 0.0136 and 0.0071 against 0.0092")
+        line = fr.error_source_text(fits, {"surface": (0.05, 0.97), "mean": (0.04, 0.97)})
+        self.assertIn("the flow line's uncertainty, not the velocities', sets beta's", line)
+        errors = fr.error_source_text(fits, {"surface": (0.002, 0.97), "mean": (0.001, 0.97)})
+        self.assertIn("the velocities' errors, not the flow line's uncertainty", errors)
+
+
 if __name__ == "__main__":
     unittest.main()

@@ -103,9 +103,20 @@ class Verdicts(unittest.TestCase):
             "1 of the 2 base constructions where it still flows after 300 tau (the base study: one pour each, not "
             "tested for stationarity) bring it down"))
 
-    def test_the_base_moves_the_speed_or_hardly(self):
+    def test_a_flow_that_came_to_rest_when_run_longer_says_so(self):
+        s = {"settings": {"pile_count": 2000}, "tilt_deg": 21.0}
+        rest = lambda t: {"state": "at_rest", "simulated_time": t}  # noqa: E731
+        later = {(2000, 21.0): [rest(2520.0), rest(2520.0), rest(1020.0)]}
+        self.assertEqual(profiles_report.later_text(s, later),
+                         "; run longer (3 pours, to 2520 tau), every pour came to rest")
+        later[(2000, 21.0)].append({"state": "steady", "simulated_time": 2520.0})
+        self.assertEqual(profiles_report.later_text(s, later), "", "one pour still flows: nothing to add")
+        self.assertEqual(profiles_report.later_text(s, None), "")
+
+    def test_the_base_moves_h_stop_more_than_the_speed_or_about_as_much(self):
         scored = [(0.0, "slab", 2.0, 3.0, True), (0.0, "mono", 4.0, 5.0, True)]
-        self.assertIn("hardly the speed", bases_report.speeds_text(scored, [("slab", 2.0, 3.0), ("mono", 2.1, 3.1)]))
+        self.assertIn("so the base moves h_stop 20.0 times as much as the speed",
+                      bases_report.speeds_text(scored, [("slab", 2.0, 3.0), ("mono", 2.1, 3.1)]))
         self.assertIn("about as much as h_stop",
                       bases_report.speeds_text(scored, [("slab", 1.0, 3.0), ("mono", 2.0, 3.1)]))
 
