@@ -607,7 +607,7 @@ def route_a_pours_text(ra):
              and abs(g["alpha"][0] - 1.5) <= criteria.AGREEMENT_SIGMAS * g["alpha"][1]]
     said = (("alpha grows with h" if grows else "alpha does not grow steadily with h")
             + (f"; it is 3/2 within {criteria.AGREEMENT_SIGMAS:g} sigma of the pooled error at "
-               + ", ".join(f"h = {g['h']:.0f} d" for g in reach) if reach
+               + ", ".join(f"h = {g['h']:.0f} d ({g['steady']} of {g['pours']} pours steady)" for g in reach) if reach
                else f"; it is 3/2 within {criteria.AGREEMENT_SIGMAS:g} sigma of the pooled error at no height"))
     steady, pours = sum(g["steady"] for g in ra), sum(g["pours"] for g in ra)
     said += (f". {steady} of these {pours} pours pass the stationarity test (the section \"Steady means steady\"); "
