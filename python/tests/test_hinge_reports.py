@@ -227,8 +227,8 @@ class RouteAPours(unittest.TestCase):
         # Pours that agree keep their propagated error (0.01 / sqrt(3)), as stats.combine pools them.
         self.assertIn("| 4500 | 21.0 | 3 | 1 | steady | 1.200 ± 0.017 (-17.3 sigma) | 1.850 ± 0.006 (-26.0 sigma) |",
                       text)
-        self.assertIn("Alpha grows with h; it is 3/2 within 2 sigma of the pooled error at h = 38 d. 3 of these 6 "
-                      "pours pass the stationarity test", text)
+        self.assertIn("Alpha grows with h; it is 3/2 within 2 sigma of the pooled error at h = 38 d (2 of 3 pours "
+                      "steady). 3 of these 6 pours pass the stationarity test", text)
         every = {p["point"]: True for p in pours}
         self.assertIn("All 3 pours pass", pr.route_a_pours_text(pr.route_a_pours(pours[3:6], every)))
         rows = pr.table_rows([], [], {}, ra, {p["point"]: {"settings": {"pile_count": p["n"], "seed": p["point"][-1]},
