@@ -87,13 +87,18 @@ def below_theta_r(rows):
     return out
 
 
+def level_for(pours, level=2.0):
+    """The |z| beyond which beyond_level calls a difference significant for `pours` pours."""
+    return float(student.ppf(norm.cdf(level), pours - 1))
+
+
 def beyond_level(z, pours, level=2.0):
     """Whether a difference of z errors lies beyond the two-sided level of
     `level` normal errors, by Student's t for the pours' degrees of freedom
     (pours - 1): two or three pours' scatter is itself uncertain. The error
     holds the flow line's part too, whose degrees of freedom are more, so
     this errs on the cautious side."""
-    return z is not None and pours > 1 and abs(z) > float(student.ppf(norm.cdf(level), pours - 1))
+    return z is not None and pours > 1 and abs(z) > level_for(pours, level)
 
 
 def theta_r_error_at(fit, h):
@@ -126,8 +131,9 @@ def flag_text(flags):
     return (f"theta_m lies below theta_r in {len(flags)} case{'' if len(flags) == 1 else 's'}, which is not "
             "physical (a static pile would start to flow where a flowing one stops), "
             f"{beyond} of them beyond the two-sided level of 2 sigma (the pours' error of theta_m and the flow "
-            "line's of theta_r combined, judged by Student's t for the pours' degrees of freedom; a height of one "
-            "pour has no sigma): " + "; ".join(parts) + ".")
+            "line's of theta_r combined, judged by Student's t for the pours' degrees of freedom: for "
+            + ", ".join(f"{k} pours beyond {level_for(k):.1f} sigma" for k in sorted({k for *_, k in flags if k > 1}))
+            + "; a height of one pour has no sigma): " + "; ".join(parts) + ".")
 
 
 def flowed_text(flowed):

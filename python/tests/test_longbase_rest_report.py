@@ -131,7 +131,7 @@ class LongbaseRestTest(unittest.TestCase):
         # 1900 tau to the settling, a window of half the settling time after it: 3400 tau at 10 s per tau.
         text = lr.run_on_text(result, 1100.0, 20.0, 10.0)
         self.assertIn("about 3400 tau more, would take about 9.4 h", text)
-        self.assertIn("about 5 % faster", text)  # (21 - 20) / 20
+        self.assertIn("about 5.0 % faster", text)  # (21 - 20) / 20
         self.assertEqual(lr.run_on_text(NS(verdict="steady", approach=NS(x_inf=21.0), settled_time=3000.0),
                                         1100.0, 20.0, 10.0), "")
         self.assertEqual(lr.run_on_text(result, 1100.0, 20.0, None), "", "no measured speed, no estimate")

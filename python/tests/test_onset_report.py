@@ -45,6 +45,7 @@ class FlowedRow(unittest.TestCase):
         e = np.exp(-5.0)  # theta_r's weights on theta_1 and theta_2 at h = 5 d, l = 1 d (both 25 deg)
         self.assertAlmostEqual(z, -1.0 / np.hypot(0.2 / np.sqrt(3), 0.1 * np.hypot(1 - e, e)), places=4)
         self.assertIn("1 of them beyond the two-sided level of 2 sigma", orp.flag_text(flags))  # |z| 6.5 > t(2) 4.5
+        self.assertIn("for 3 pours beyond 4.5 sigma", orp.flag_text(flags))
         self.assertFalse(orp.beyond_level(-4.0, 3), "4 errors from three pours' scatter is within t(2)'s 4.5")
         self.assertTrue(orp.beyond_level(-4.0, 30))
 
