@@ -10,7 +10,7 @@ v = 0.147 h / h_stop sqrt(g h).
 """
 import math
 
-from report_common import PAPER, failed_points, load_summaries
+from report_common import PAPER, failed_points, load_summaries, longest_by
 
 from chute.analysis.flowline import h_stop
 from chute.analysis import criteria
@@ -267,17 +267,13 @@ def held_runs(results):
     """{(base, tilt, N): the longest held run of a base study's point}: bases_held.toml's
     ("POINT-held") and, for the slab, stops_held.toml's seed-1 tests (the slab points are
     the stop tests' seed-1 pours)."""
-    held = {}
+    slab = [s for s in load_summaries(results / "stops_held")
+            if s["settings"].get("seed", 1) == 1 and s["settings"].get("base") == "SLAB"]
 
-    def keep(key, s):
-        if key not in held or s["simulated_time"] > held[key]["simulated_time"]:
-            held[key] = s
-    for s in load_summaries(results / "bases_held"):
-        keep((base_of(s["point"].removesuffix("-held")), float(s["tilt_deg"]), s["settings"]["pile_count"]), s)
-    for s in load_summaries(results / "stops_held"):
-        if s["settings"].get("seed", 1) == 1 and s["settings"].get("base") == "SLAB":
-            keep(("slab", float(s["tilt_deg"]), s["settings"]["pile_count"]), s)
-    return held
+    def key(s):
+        base = base_of(s["point"].removesuffix("-held")) if s["point"].endswith("-held") else "slab"
+        return base, float(s["tilt_deg"]), s["settings"]["pile_count"]
+    return longest_by(load_summaries(results / "bases_held") + slab, key)
 
 
 def is_held(s):

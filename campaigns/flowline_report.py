@@ -106,12 +106,8 @@ def lowering_pours(results):
     A lowering held longer at its marginal tilts (campaigns/flowline_held.toml:
     the same pour) stands in for that pour's flowline.toml run; of two, the
     later grid's (held_rank), else the longer."""
-    held = {}
-    for h in load_summaries(results / "flowline_held"):
-        key = (h["settings"]["pile_count"], h["settings"]["seed"])
-        if key not in held or ((held_rank(h), h.get("simulated_time", 0.0))
-                               > (held_rank(held[key]), held[key].get("simulated_time", 0.0))):
-            held[key] = h
+    held = longest_by(load_summaries(results / "flowline_held"),
+                      lambda s: (s["settings"]["pile_count"], s["settings"]["seed"]), rank=held_rank)
     out = {}
     for s in sorted(load_summaries(results / "flowline"), key=lambda s: s["settings"]["seed"]):
         h = held.get((s["settings"]["pile_count"], s["settings"]["seed"]))

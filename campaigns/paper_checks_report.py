@@ -21,7 +21,7 @@ from bases_report import stop_test_verdict
 from flowline_report import segment_verdict
 from report_common import load_summaries
 
-from chute.analysis.stats import deviation
+from chute.analysis.stats import deviation, pooled_spread
 
 NAME = "paper_checks"
 THICK_QUANTITIES = (("height", "height h [d]"), ("mean_velocity", "mean v_x [sqrt(g d)]"),
@@ -111,10 +111,11 @@ def thick_flow_text(paper_runs, fast_runs, verdicts=None):
     for f, p in pairs:
         n, tilt = p["settings"]["pile_count"], p["tilt_deg"]
         pours = [s for s in fast_runs if s["settings"]["pile_count"] == n and s["tilt_deg"] == tilt]
+        tested = {"`fast`": verdicts("froude_steady", f), "`paper`": verdicts("froude_paper", p)}
         out += [f"{p['point']} (N = {p['settings']['pile_count']}, {p['tilt_deg']:g} deg, seed "
                 f"{p['settings']['seed']}): `fast` over {f['window'][0]:.0f}-{f['window'][1]:.0f} tau, stationarity "
-                f"{verdicts('froude_steady', f)}; `paper` over {p['window'][0]:.0f}-{p['window'][1]:.0f} tau, "
-                f"stationarity {verdicts('froude_paper', p)}.", "",
+                f"{tested['`fast`']}; `paper` over {p['window'][0]:.0f}-{p['window'][1]:.0f} tau, "
+                f"stationarity {tested['`paper`']}.", "",
                 f"| quantity | `fast` | `paper` | `fast` - `paper` | in units of two `fast` pours' spread "
                 f"({len(pours)} pours) |", "|---|---:|---:|---:|---:|"]
         apart, beyond = [], []
@@ -140,8 +141,7 @@ def thick_flow_text(paper_runs, fast_runs, verdicts=None):
                  ("Within 2 of that in each: no difference the setting makes is shown, and no conclusion drawn at "
                   "`fast` from these quantities changes." if apart else
                   "The two settings agree within 2 sigma in every quantity."))
-        unsettled = [name for name, text in (("`fast`", verdicts("froude_steady", f)),
-                                             ("`paper`", verdicts("froude_paper", p))) if text != "steady"]
+        unsettled = [name for name, text in tested.items() if text != "steady"]
         if unsettled:
             said += (" Neither run is steady by the stationarity test" if len(unsettled) == 2 else
                      f" The {unsettled[0]} run is not steady by the stationarity test") + (
@@ -154,8 +154,8 @@ def thick_flow_text(paper_runs, fast_runs, verdicts=None):
 def pair_spread(pours, key):
     """How far two pours' estimates `key` lie apart, typically: sqrt(2) times the standard deviation of the
     pours' means (None with fewer than two)."""
-    values = [s[key]["mean"] for s in pours if s.get(key)]
-    return float(np.sqrt(2.0) * np.std(values, ddof=1)) if len(values) >= 2 else None
+    spread, _ = pooled_spread([[s[key]["mean"] for s in pours if s.get(key)]])
+    return None if spread is None else float(np.sqrt(2.0) * spread)
 
 
 def segment_text(seg):

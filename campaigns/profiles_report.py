@@ -779,7 +779,8 @@ def report(results_dir, figures, fit=None, passes=None):
     if rheology_b is not None:
         scaled_rheology_figure(route_b, {c["tilt"]: c["above"] for c in rheology_b["curves"]}, rheology_b["reference"],
                                f"route B, N = {ROUTE_B_N} (Fig. 14)", figures / "route_b_rheology.png")
-    steady_points = [s for s in steady_flow_runs(results_dir) if s.get("profile")]
+    longer_runs = steady_flow_runs(results_dir)
+    steady_points = [s for s in longer_runs if s.get("profile")]
     steady_records = [analyse(s) for s in steady_points]
     pours_b = [r for r in steady_records if r["n"] == ROUTE_B_N]
     route_a_steady = route_a_pours(steady_records, passes)
@@ -806,7 +807,7 @@ def report(results_dir, figures, fit=None, passes=None):
                       {s["point"]: s for s in steady_points}, steady_stress)
     by_name = {s["point"]: s for s in steady_points}
     later = {}
-    for r in steady_flow_runs(results_dir):
+    for r in longer_runs:
         later.setdefault((r["settings"]["pile_count"], r["tilt_deg"]), []).append(r)
     out = section(route_a, route_b, collapse, lull_rows, settings, rheology_b,
                   route_b_pours_text(route_b_steady, len(pours_b)), route_a_pours_text(route_a_steady), later)

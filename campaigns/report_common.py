@@ -33,12 +33,15 @@ def load_summaries(folder):
 STEADY_CAMPAIGNS = ("froude_steady", "froude_long")
 
 
-def longest_by(summaries, key):
-    """{key(s): the longest run (simulated time) of the summaries with that key}."""
+def longest_by(summaries, key, rank=lambda s: 0):
+    """{key(s): the longest run (simulated time) of the summaries with that key};
+    with `rank`, the highest-ranked of them first and the longest among those."""
+    def order(s):
+        return rank(s), s.get("simulated_time", 0.0)
     longest = {}
     for s in summaries:
         k = key(s)
-        if k not in longest or s.get("simulated_time", 0.0) > longest[k].get("simulated_time", 0.0):
+        if k not in longest or order(s) > order(longest[k]):
             longest[k] = s
     return longest
 
