@@ -296,6 +296,14 @@ def widened_pours(pours):
     return {key: [widened(r) for r in runs] for key, runs in pours.items()}, factors
 
 
+def error_setter_text(between):
+    """Which error sets the combined ones, from the spread between pours over a pour's widened error at each point."""
+    if between and float(np.median(between)) > 1.0:
+        return "the spread between pours, not a pour's own error bar, sets the combined errors"
+    return ("a pour's own error bar, widened, is as large as the spread between pours, so it sets the combined "
+            "errors as much")
+
+
 def long_block_check(pours, fit, spreads, rule, fits):
     """What the pours' own error bars, widened by their long blocks, would
     move: the rule points' combined errors and beta (refitted by effective
@@ -309,6 +317,7 @@ def long_block_check(pours, fit, spreads, rule, fits):
                / np.mean([r["mean_velocity"]["error"] for r in runs]) for runs in wide.values() if len(runs) >= 2]
     values["spread_over_long"] = (f"{min(between):.1f}-{max(between):.1f} (median {float(np.median(between)):.1f}, "
                                   f"over {len(between)} points with two or more steady pours)" if between else "-")
+    values["error_setter"] = error_setter_text(between)
     wide_rule = rule_points(wide, fit, spreads)
     changes = []
     for key, name in (("mean_velocity", "depth-averaged v_x"), ("surface_velocity", "surface v_x")):
