@@ -437,12 +437,17 @@ TEST_F(ServerTest, ASubscriptionFloodCostsAnotherReaderNothing) {
 
   std::atomic<bool> flooding{true};
   std::atomic<long> subscriptions{0};
+  // The flooding peer reconnects on a new socket every 100 ms, not after a
+  // fixed count: a socket's close finishes later on ZeroMQ's own threads, so
+  // thousands of sockets a second would pile up past the context's socket and
+  // file limits on a loaded machine and fail the test for the wrong reason.
   std::thread flood([&] {
     while (flooding.load()) {
       zmq::socket_t s(ctx_, zmq::socket_type::sub);
       s.set(zmq::sockopt::linger, 0);
       s.connect(server_->stream_endpoint());
-      for (int i = 0; i < 200 && flooding.load(); ++i) {
+      const auto opened = std::chrono::steady_clock::now();
+      while (flooding.load() && std::chrono::steady_clock::now() - opened < 100ms) {
         s.set(zmq::sockopt::subscribe, id + "/");
         s.set(zmq::sockopt::unsubscribe, id + "/");
         s.set(zmq::sockopt::subscribe, "");
