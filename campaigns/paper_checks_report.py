@@ -21,6 +21,7 @@ from bases_report import stop_test_verdict
 from flowline_report import segment_verdict
 from report_common import load_summaries
 
+from chute.analysis.criteria import REST_KINETIC_ENERGY
 from chute.analysis.stats import deviation, pooled_spread
 
 NAME = "paper_checks"
@@ -187,13 +188,17 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
     """flowline_paper's points at 20 and 19 deg beside the same pour at
     `fast`: its 150 tau (flowline.toml) and its held lowering
     (flowline_held.toml); a paper point held longer (paper-nN-held, a fork
-    of paper-nN's last state) gives the verdict where it ran. And whether
-    flowline_paper's own `fast` part repeated the held lowering's bits."""
+    of paper-nN's last state, or paper20-nN at 20 deg) gives the verdict
+    where it ran, against fast20-nN, its `fast` twin from the same state,
+    at 20 deg. And whether flowline_paper's own `fast` part repeated the
+    held lowering's bits; then the twins at 20 deg side by side
+    (creep20_text)."""
     def pour(runs, n):
         return next((s for s in runs if s["settings"]["pile_count"] == n and s["settings"]["seed"] == 1), None)
     papers = sorted((s for s in paper_runs if s["point"].startswith("paper-") and not s["point"].endswith("-held")),
                     key=lambda s: s["settings"]["pile_count"])
     longer_of = {s["point"][:-len("-held")]: s for s in paper_runs if s["point"].endswith("-held")}
+    named = {s["point"]: s for s in paper_runs}
     if not papers:
         return "Not run yet: `campaigns/run.sh flowline_paper`, then `/usr/bin/python3 campaigns/report.py`."
     out = ["| N | tilt [deg] | `fast`, 150 tau | `fast`, held | `paper` | `paper`, held longer |",
@@ -203,13 +208,19 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
         n = p["settings"]["pile_count"]
         short, held = by_tilt(pour(lowering_runs, n)), by_tilt(pour(held_runs, n))
         longer = by_tilt(longer_of.get(p["point"]))
+        # At 20 deg the twins held there from the same state stand in: a
+        # hold from the start of the tilt, not a run on from paper's end.
+        held.update({t: seg for t, seg in by_tilt(named.get(f"fast20-n{n}")).items() if t in by_tilt(p)})
+        afresh = {t: seg for t, seg in by_tilt(named.get(f"paper20-n{n}")).items() if t in by_tilt(p)}
+        longer.update(afresh)
         for tilt, seg in sorted(by_tilt(p).items(), reverse=True):
             last = longer.get(tilt, seg)  # the latest word on this tilt
             out.append(f"| {n} | {tilt:g} | {segment_text(short.get(tilt))} | {segment_text(held.get(tilt))} | "
                        f"{segment_text(seg)} | {segment_text(longer.get(tilt))} |")
             v, other = segment_verdict(last), segment_verdict(held[tilt]) if tilt in held else None
             if v.marginal:
-                length = seg["end"] - seg["start"] + (last["end"] - last["start"] if last is not seg else 0.0)
+                length = last["end"] - last["start"] + (seg["end"] - seg["start"] if tilt not in afresh and
+                                                        last is not seg else 0.0)
                 differs = other is not None and other.stopped != v.stopped
                 marginal.append(f"N = {n} at {tilt:g} deg (held {length:.0f} tau"
                                 + (f"; provisionally {'stopped' if v.stopped else 'flowing'}, where `fast` held "
@@ -225,19 +236,87 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
                             else f"differ from held-thick-n{n}'s: the `fast` part did not repeat its bits."))
     st = papers[0]["settings"]
     out += ["", f"`paper`: dt = {st['time_step']:g} tau, skin {st['skin']:g} d, from the `fast` lowering's state at "
-            "the end of its 21 deg (seed 1); held longer: from the `paper` run's last state, at its last tilt. "
+            "the end of its 21 deg (seed 1); held longer: from the `paper` run's last state, at its last tilt, and "
+            "at 20 deg paper20-nN, held there from the same state as `paper`; "
+            "`fast`, held: at 20 deg fast20-nN, `fast` from that same state, held as long, where it ran. "
             + " ".join(notes)]
     out.append("The call changes at the paper's setting at " + ", ".join(changed) + ": the flow line's bracket "
                "there rests on a verdict that the step size decides." if changed else
                "No decided call at the paper's setting differs from the one `fast` gave held longer.")
     if marginal:
         out.append("Marginal at the paper's setting, to be held longer there before the flow line's brackets at "
-                   "these heights can be said to stand or move: " + "; ".join(marginal) + "."
-                   + (" Queued to be held at 20 deg there until decided: flowline_paper.toml's paper20 points (not run "
-                      "yet; their cost, hours of both cores each, is in its comments)."
-                      if not any(s["point"].startswith("paper20-") for s in paper_runs) else ""))
+                   "these heights can be said to stand or move: " + "; ".join(marginal) + ".")
     elif not changed:
         out.append("The flow line's brackets at these heights stand at the paper's setting.")
+    out += ["", creep20_text(paper_runs, held_runs)]
+    return "\n".join(out)
+
+
+def span_text(values, spec):
+    """'a' when all the values print alike, else 'lowest-highest'."""
+    low, high = format(min(values), spec), format(max(values), spec)
+    return low if low == high else f"{low}-{high}"
+
+
+def creep20_text(paper_runs, held_runs):
+    """fast20-nN and paper20-nN, the thick piles held at 20 deg from the
+    same state at both settings, side by side: the one stop rule's verdict,
+    the mean kinetic energy over the hold with its block error, its value
+    at the end against the rest level, and the trend; and what a decided
+    verdict would take, from flowline_held's held20 pours at `fast`."""
+    named = {s["point"]: s for s in paper_runs}
+    sizes = sorted({int(name.split("-n")[1]) for name in named if name.startswith(("fast20-n", "paper20-n"))})
+    held20 = [s for s in held_runs if s["point"].startswith("held20-")]
+    longest = [(s, by_tilt(s).get(20.0)) for s in held20]
+    longest = [(s, seg) for s, seg in longest if seg is not None]
+    creep = ""
+    if longest:
+        runs = [seg["end"] - seg["start"] for _, seg in longest]
+        unstopped = [seg for _, seg in longest if not segment_verdict(seg).stopped and seg["stop_time"] is None]
+        levels = [seg["kinetic_end"] / REST_KINETIC_ENERGY for seg in unstopped]
+        creep = (f"At `fast`, flowline_held's held20 pours ({len(longest)}: "
+                 + ", ".join(s["point"] for s, _ in longest) + f") were held {span_text(runs, '.0f')} tau at "
+                 f"20 deg; {len(unstopped)} of them did not come to rest there"
+                 + (f", ending at {span_text(levels, '.0f')} times the rest level" if levels else "")
+                 + ". A decided verdict at 20 deg at the paper's setting would need at least as long a hold: "
+                 "flowline_paper.toml's comments give its cost.")
+    if not sizes:
+        return ("The thick piles held at 20 deg at both settings from the same state (flowline_paper.toml's fast20 "
+                "and paper20 points): not run yet. " + creep).strip()
+    out = ["Held at 20 deg from the same state (the end of lower-nN's 21 deg) at both settings: fast20-nN at "
+           "`fast`, paper20-nN at the paper's setting, each until at rest or 1000 tau, then 20 tau more. Kinetic "
+           "energies per particle [m g d]; the mean is over the whole hold, with its block error.", "",
+           "| N | setting | verdict | mean KE | KE at end (x rest level) | trend over the last third |",
+           "|---:|---|---|---:|---:|---:|"]
+    said = []
+    for n in sizes:
+        segs = {}
+        for setting, name in (("`fast`", f"fast20-n{n}"), ("`paper`", f"paper20-n{n}")):
+            seg = by_tilt(named.get(name)).get(20.0)
+            if seg is None:
+                out.append(f"| {n} | {setting} | not run yet | | | |")
+                continue
+            segs[setting] = seg
+            trend = "-" if seg.get("kinetic_trend") is None else f"{100 * seg['kinetic_trend']:+.0f} %"
+            out.append(f"| {n} | {setting} | {segment_text(seg)} | {seg['kinetic_mean']:.3g} ± "
+                       f"{seg['kinetic_error']:.2g} | {seg['kinetic_end']:.3g} "
+                       f"({seg['kinetic_end'] / REST_KINETIC_ENERGY:.3g}) | {trend} |")
+        if len(segs) == 2:
+            a, b = segs["`paper`"], segs["`fast`"]
+            diff, sigmas, percent = deviation(a["kinetic_mean"], a["kinetic_error"], b["kinetic_mean"],
+                                              b["kinetic_error"])
+            va, vb = segment_verdict(a), segment_verdict(b)
+            same = "the same call" if (va.stopped, va.marginal) == (vb.stopped, vb.marginal) else "different calls"
+            said.append(f"N = {n}: {same} ({call_text(va)} at `paper`, {call_text(vb)} at `fast`); the mean "
+                        f"kinetic energy over the hold differs by {diff:+.3g} ({percent:+.0f} %, {sigmas:+.1f} "
+                        f"sigma of the block errors), the end value by a factor "
+                        f"{a['kinetic_end'] / b['kinetic_end']:.2f} (`paper` over `fast`).")
+    if said:
+        out += ["", " ".join(said) + " Both start from one state but follow their own chaotic paths, so the "
+                "block errors understate how far two paths of one setting would lie apart: a difference of a few "
+                "sigma here is not by itself the setting's."]
+    if creep:
+        out += ["", creep]
     return "\n".join(out)
 
 

@@ -152,6 +152,45 @@ class ThickFlowLineAtBothSettings(unittest.TestCase):
     def test_without_the_paper_runs_the_text_says_how_to_make_them(self):
         self.assertIn("campaigns/run.sh flowline_paper", pc.flowline_paper_text([], [self.held], [self.short]))
 
+    def twins(self, paper_end, fast_end, paper_mean=None):
+        fast = segment(20.0, 770.0, 1020.0, fast_end)
+        paper = dict(segment(20.0, 770.0, 1020.0, paper_end), kinetic_mean=paper_mean or paper_end)
+        return [lowering("fast20-n6000", [fast]), lowering("paper20-n6000", [paper], 1e-4, 0.05)]
+
+    def test_the_twins_at_20_deg_give_the_20_deg_calls_and_are_set_side_by_side(self):
+        runs = self.paper(0.0, 260.0) + self.twins(0.2, 0.1, paper_mean=0.104)
+        text = pc.flowline_paper_text(runs, [self.held], [self.short])
+        # The 20 deg row takes the twins' 1020 tau in the held columns.
+        self.assertIn("| 6000 | 20 | flowing (150 tau; KE at end 0.6) | flowing (1020 tau; KE at end 0.1) | flowing "
+                      "(150 tau; KE at end 0.7) | flowing (1020 tau; KE at end 0.2) |", text)
+        self.assertIn("The flow line's brackets at these heights stand at the paper's setting.", text)
+        self.assertIn("| 6000 | `paper` | flowing (1020 tau; KE at end 0.2) | 0.104 ± 0.002 | 0.2 (2e+03) | -10 % |",
+                      text)
+        # 0.104 +- 0.002 against 0.1 +- 0.001: +0.004, +4 %, 1.8 sigma.
+        self.assertIn("N = 6000: the same call (flowing at `paper`, flowing at `fast`); the mean kinetic energy over "
+                      "the hold differs by +0.004 (+4 %, +1.8 sigma of the block errors), the end value by a factor "
+                      "2.00 (`paper` over `fast`).", text)
+        # A marginal twin is held for its own length, not added to paper's.
+        runs[-1]["segments"][0]["kinetic_end"] = 2e-4
+        self.assertIn("N = 6000 at 20 deg (held 1020 tau)", pc.flowline_paper_text(runs, [self.held], [self.short]))
+
+    def test_a_twin_that_stops_decides_the_20_deg_call(self):
+        runs = self.paper(0.0, 260.0) + self.twins(0.2, 0.1)
+        runs[-1]["segments"][0].update(kinetic_end=1e-6, stopped=True, stop_time=600.0)
+        text = pc.flowline_paper_text(runs, [self.held], [self.short])
+        self.assertIn("The call changes at the paper's setting at N = 6000 at 20 deg", text)
+        self.assertIn("N = 6000: different calls (stopped at `paper`", text)
+
+    def test_the_held20_pours_say_what_a_decided_call_would_take(self):
+        held20 = lowering("held20-thick-n6000-s2", [segment(21.0, 620.0, 1000.0, 2.4), segment(20.0, 1620.0, 4020.0, 0.13),
+                                                     segment(19.0, 5640.0, 1000.0, 0.0, stop_time=180.0)])
+        text = pc.flowline_paper_text(self.paper(0.0, 260.0), [self.held, held20], [self.short])
+        self.assertIn("not run yet", text)
+        self.assertIn("flowline_held's held20 pours (1: held20-thick-n6000-s2) were held 4020 tau at 20 deg; 1 of "
+                      "them did not come to rest there, ending at 1300 times the rest level.", text)
+        self.assertEqual(pc.span_text([4020.0, 4020.2], ".0f"), "4020")
+        self.assertEqual(pc.span_text([1291.0, 1728.0], ".0f"), "1291-1728")
+
 
 def transient(point, scale=1.0, change=10.0, span=10.0, accuracy="fast", kinetic=None, n=114592, length=200.0):
     """A transient summary whose v_x grows as scale * (t - change) after its change."""
