@@ -245,8 +245,8 @@ def error_source_text(fits, spreads):
                 f"{100 * EVEN:.0f} % of the other)")
     line = [k for k in fits if np.isfinite(spreads[k][0]) and spreads[k][0] > fits[k].error]
     if len(line) == len(fits):
-        return ("theta_1 and l are pinned less well still (see the flow-line section): the flow line's "
-                "uncertainty, not the velocities', sets beta's")
+        return ("the flow line's uncertainty (its fit's theta_1, theta_2 and l: the flow-line section), not the "
+                "velocities', sets beta's")
     if not line:
         return "yet the velocities' errors, not the flow line's uncertainty, set beta's"
     return ("the flow line's uncertainty sets beta's error for " + ", ".join(line)

@@ -71,10 +71,10 @@ def differences_text(rows):
     if changed:
         listed = "; ".join(f"N = {n} at {t:g} deg: {verdict_text(h)} at `fast`, {verdict_text(p)} at `paper`"
                            for n, t, h, p in changed)
-        out.append(f"The call changes at {listed}. Each such point is a stop test that brackets theta_r at "
-                   "its height: the flow line's bracket there (and so the eq. (7) fit) rests on a verdict "
-                   "that the step size decides, and the flow-line section's fit with that verdict flipped "
-                   "is the one the paper's setting would give.")
+        out.append(f"The call changes at {listed}. Where such a point is an end of the flow line's bracket at "
+                   "its height, that bracket (and so the eq. (7) fit) rests on a verdict that the step size "
+                   "decides, and the flow-line section's fit with that verdict flipped is the one the paper's "
+                   "setting would give.")
     elif not provisional:
         out.append("No conclusion of the flow line changes at these points: its brackets there stand at "
                    "the paper's setting.")

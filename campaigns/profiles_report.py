@@ -220,6 +220,15 @@ def agreement(sigmas, names):
             + ", ".join(out) + ".")
 
 
+def drift_share_text(r):
+    """What a steady flow's slow drift would give of its bulk deviation from
+    tan theta: -a / (g cos theta) beside the deviation, and the share."""
+    deviation = r["stress"]["mean_ratio"] - r["stress"]["tan"]
+    drift = r["inertia"][0]
+    share = f", {drift / deviation:.0%} of it" if deviation != 0 and drift / deviation > 0 else ", the other sign"
+    return f"its slow drift would give -a / (g cos theta) = {drift:+.4f} against the {deviation:+.4f} measured{share}"
+
+
 def fmt(x, err, digits=3):
     return "-" if x is None else f"{x:.{digits}f} ± {err:.{digits}f}"
 
@@ -310,8 +319,11 @@ def square_text(thick_tx):
     verdict = ("not equal to it within our errors" if agree == 0 else
                "equal to it within our errors" if agree == len(sigmas) else
                f"equal to it within our errors in {agree} of {len(sigmas)}")
-    return (f"{min(r['tx_exponent'].exponent for r in thick_tx):.2f}-{max(r['tx_exponent'].exponent for r in thick_tx):.2f}, "
-            f"{min(sigmas):.1f}-{max(sigmas):.1f} sigma from 2: near the paper's square, {verdict}")
+    exponents = [r["tx_exponent"].exponent for r in thick_tx]
+    furthest = max(abs(p - 2.0) for p in exponents) / 2.0
+    size = f"at most {100 * furthest:.0f} % from the paper's square"
+    return (f"{min(exponents):.2f}-{max(exponents):.2f}, {min(sigmas):.1f}-{max(sigmas):.1f} sigma from 2: "
+            f"{size}, {verdict}")
 
 
 def thin_scatter_text(tx):
@@ -398,8 +410,7 @@ def bullets(route_a, route_b, collapse):
                         f"chi^2 per dof of the bins {r['stress']['chi2_per_dof']:.1f})"
                         for r in steady)
             + ". " + agreement([(r["stress"]["mean_ratio"] - r["stress"]["tan"]) / r["stress"]["error"] for r in steady],
-                               [f"N = {r['n']} at {r['tilt']:g} deg, whose slow drift gives -a / (g cos theta) = "
-                                f"{r['inertia'][0]:+.4f} of it" for r in steady]))
+                               [f"N = {r['n']} at {r['tilt']:g} deg ({drift_share_text(r)})" for r in steady]))
     if moving:
         ratios = [(r["stress"]["mean_ratio"] - r["stress"]["tan"]) / r["inertia"][0] for r in moving
                   if r["inertia"][0] < 0]

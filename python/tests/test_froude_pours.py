@@ -102,7 +102,8 @@ class ErrorSource(unittest.TestCase):
         even = fr.error_source_text(fits, {"surface": (0.0132, 0.97), "mean": (0.0071, 0.97)})
         self.assertIn("about equally", even, "0.0132 against 0.0136 and 0.0071 against 0.0092")
         line = fr.error_source_text(fits, {"surface": (0.05, 0.97), "mean": (0.04, 0.97)})
-        self.assertIn("the flow line's uncertainty, not the velocities', sets beta's", line)
+        self.assertIn("the flow line's uncertainty (its fit's theta_1, theta_2 and l: the flow-line section), not the "
+                      "velocities', sets beta's", line)
         errors = fr.error_source_text(fits, {"surface": (0.002, 0.97), "mean": (0.001, 0.97)})
         self.assertIn("the velocities' errors, not the flow line's uncertainty", errors)
 

@@ -89,6 +89,16 @@ class Verdicts(unittest.TestCase):
         self.assertIn("not equal to it within our errors", profiles_report.square_text([p(1.8, 0.02), p(1.9, 0.02)]))
         self.assertIn(", equal to it within our errors", profiles_report.square_text([p(1.99, 0.02), p(2.01, 0.02)]))
         self.assertIn("in 1 of 2", profiles_report.square_text([p(1.99, 0.02), p(1.8, 0.02)]))
+        self.assertIn("1.80-1.99, 0.5-10.0 sigma from 2: at most 10 % from the paper's square",
+                      profiles_report.square_text([p(1.99, 0.02), p(1.8, 0.02)]))
+
+    def test_a_steady_flows_drift_is_set_beside_its_deviation(self):
+        def flow(deviation, drift):
+            return {"stress": {"mean_ratio": 0.4 + deviation, "tan": 0.4}, "inertia": (drift, 0.0)}
+        self.assertEqual(profiles_report.drift_share_text(flow(-0.0016, -0.0009)),
+                         "its slow drift would give -a / (g cos theta) = -0.0009 against the -0.0016 measured, "
+                         "56% of it")
+        self.assertTrue(profiles_report.drift_share_text(flow(-0.0016, 0.0004)).endswith(", the other sign"))
 
     def test_accelerating_flows_below_tan_theta_or_not(self):
         def r(dev):
