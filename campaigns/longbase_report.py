@@ -267,9 +267,10 @@ def initiation_values(run, rows, speeds):
                   f"{at_rest_text(b.kinetic_mean)}: over {b.span:.0f} tau at 0 deg its kinetic energy is {b.kinetic_mean:.1e} on "
                   f"average and up to {b.kinetic_max:.1e}, its height swings by {b.swing:.2f} d with a period of "
                   f"{b.period:.1f} tau, and its mean v_x stays below {v_max:.1e} sqrt(g d): the whole pile "
-                  "breathes vertically, a slow mode of the packing that the contacts' viscous damping hardly "
-                  f"touches (the kinetic energy's peak is {ke_first:.1e} in the first 3 tau and {ke_last:.1e} in "
-                  "the last 3 tau before the tilt). The start of flow below begins from this state.")
+                  "breathes vertically, a slow mode of the packing (the kinetic energy's peak is "
+                  f"{ke_first:.1e} in the first 3 tau and {ke_last:.1e} in the last 3 tau before the tilt, "
+                  f"{ke_last / ke_first - 1.0:+.0%} from the one to the other). The start of flow below begins "
+                  "from this state.")
     values["initiation_rows"] = [
         [f"{r['t']:.2f}", f"{r['v_base']:.3f}", f"{r['v_top']:.3f}", f"{r['slip']:.2f}" if r["slip"] is not None else "-",
          f"{r['plug']:.1f}", f"{r['bottom']:.1f}", f"{r['peak']:.1f}", f"{r['ratio']:.4f}"] for r in rows]

@@ -69,8 +69,8 @@ def early_text(early, points):
         return ""
     return (f"In {len(early)} of {len(points)} piles the kinetic energy rises above the rest level "
             f"({criteria.REST_KINETIC_ENERGY:g} m g d) within {criteria.EARLY_MOTION:g} deg of the ramp's start: "
-            "creep and rattles at the surface (the paper's \"a few particles at the free surface rearrange\"), "
-            "not flow; theta_m is where motion grows and lasts.")
+            "motion that does not grow into flow (the summaries keep no place for it; the paper saw \"a few "
+            "particles at the free surface rearrange\"); theta_m is where motion grows and lasts.")
 
 
 def theta_r_at(fit, h):

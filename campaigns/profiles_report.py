@@ -414,13 +414,17 @@ def bullets(route_a, route_b, collapse):
     if moving:
         ratios = [(r["stress"]["mean_ratio"] - r["stress"]["tan"]) / r["inertia"][0] for r in moving
                   if r["inertia"][0] < 0]
+        below = sum(r["stress"]["mean_ratio"] < r["stress"]["tan"] for r in moving)
         out["accelerating"] = (
-            f"- In the {len(moving)} accelerating flows {below_text(moving)}: the part of gravity that "
-            "accelerates the pile is not carried by the stress. The mean acceleration a (the slope of the mean v_x) "
-            "predicts a deficit of a / (g cos theta) if every layer sped up alike; the measured bulk deficit is "
+            f"- In the {len(moving)} accelerating flows {below_text(moving)}"
+            + (": the part of gravity that accelerates the pile is not carried by the stress" if below == len(moving)
+               else "") + ". The mean acceleration a (the slope of the mean v_x) predicts a deficit of "
+            "a / (g cos theta) if every layer sped up alike; the measured bulk deficit is "
             + (f"{min(ratios):.1f} to {max(ratios):.1f} times that" if ratios else "not comparable")
-            + f" (the bulk, {BULK_TEXT}, speeds up faster than the slow layers at the base). Not a failure of the "
-            "claim, which is for steady flows; a check of the stresses against the momentum balance.")
+            + (f" (the bulk, {BULK_TEXT}, speeds up faster than the slow layers at the base)"
+               if ratios and min(ratios) > 1.0 else "")
+            + ". Not a failure of the claim, which is for steady flows; a check of the stresses against the "
+            "momentum balance.")
     tx = [r for r in every if r["tx_exponent"]]
     if tx:
         thick_tx = [r for r in tx if r["h"] >= THICK and r["state"] in ("steady", "accelerating")]
