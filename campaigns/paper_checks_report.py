@@ -261,7 +261,7 @@ def span_text(values, spec):
 def creep20_text(paper_runs, held_runs):
     """fast20-nN and paper20-nN, the thick piles held at 20 deg from the
     same state at both settings, side by side: the one stop rule's verdict,
-    the mean kinetic energy over the hold with its block error, its value
+    the mean kinetic energy over the hold's last third with its block error, its value
     at the end against the rest level, and the trend; and what a decided
     verdict would take, from flowline_held's held20 pours at `fast`."""
     named = {s["point"]: s for s in paper_runs}
@@ -285,8 +285,9 @@ def creep20_text(paper_runs, held_runs):
                 "and paper20 points): not run yet. " + creep).strip()
     out = ["Held at 20 deg from the same state (the end of lower-nN's 21 deg) at both settings: fast20-nN at "
            "`fast`, paper20-nN at the paper's setting, each until at rest or 1000 tau, then 20 tau more. Kinetic "
-           "energies per particle [m g d]; the mean is over the whole hold, with its block error.", "",
-           "| N | setting | verdict | mean KE | KE at end (x rest level) | trend over the last third |",
+           "energies per particle [m g d]; the mean and the trend are over the hold's last third (the stop rule's "
+           "window), the mean with its block error.", "",
+           "| N | setting | verdict | mean KE, last third | KE at end (x rest level) | trend, last third |",
            "|---:|---|---|---:|---:|---:|"]
     said = []
     for n in sizes:
@@ -308,7 +309,7 @@ def creep20_text(paper_runs, held_runs):
             va, vb = segment_verdict(a), segment_verdict(b)
             same = "the same call" if (va.stopped, va.marginal) == (vb.stopped, vb.marginal) else "different calls"
             said.append(f"N = {n}: {same} ({call_text(va)} at `paper`, {call_text(vb)} at `fast`); the mean "
-                        f"kinetic energy over the hold differs by {diff:+.3g} ({percent:+.0f} %, {sigmas:+.1f} "
+                        f"kinetic energy over the hold's last third differs by {diff:+.3g} ({percent:+.0f} %, {sigmas:+.1f} "
                         f"sigma of the block errors), the end value by a factor "
                         f"{a['kinetic_end'] / b['kinetic_end']:.2f} (`paper` over `fast`).")
     if said:

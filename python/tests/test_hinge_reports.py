@@ -168,7 +168,7 @@ class ThickFlowLineAtBothSettings(unittest.TestCase):
                       text)
         # 0.104 +- 0.002 against 0.1 +- 0.001: +0.004, +4 %, 1.8 sigma.
         self.assertIn("N = 6000: the same call (flowing at `paper`, flowing at `fast`); the mean kinetic energy over "
-                      "the hold differs by +0.004 (+4 %, +1.8 sigma of the block errors), the end value by a factor "
+                      "the hold's last third differs by +0.004 (+4 %, +1.8 sigma of the block errors), the end value by a factor "
                       "2.00 (`paper` over `fast`).", text)
         # A marginal twin is held for its own length, not added to paper's.
         runs[-1]["segments"][0]["kinetic_end"] = 2e-4
