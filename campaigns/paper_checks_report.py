@@ -207,13 +207,13 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
     for p in papers:
         n = p["settings"]["pile_count"]
         short, held = by_tilt(pour(lowering_runs, n)), by_tilt(pour(held_runs, n))
-        longer = by_tilt(longer_of.get(p["point"]))
+        longer, at_paper = by_tilt(longer_of.get(p["point"])), by_tilt(p)
         # At 20 deg the twins held there from the same state stand in: a
         # hold from the start of the tilt, not a run on from paper's end.
-        held.update({t: seg for t, seg in by_tilt(named.get(f"fast20-n{n}")).items() if t in by_tilt(p)})
-        afresh = {t: seg for t, seg in by_tilt(named.get(f"paper20-n{n}")).items() if t in by_tilt(p)}
+        held.update({t: seg for t, seg in by_tilt(named.get(f"fast20-n{n}")).items() if t in at_paper})
+        afresh = {t: seg for t, seg in by_tilt(named.get(f"paper20-n{n}")).items() if t in at_paper}
         longer.update(afresh)
-        for tilt, seg in sorted(by_tilt(p).items(), reverse=True):
+        for tilt, seg in sorted(at_paper.items(), reverse=True):
             last = longer.get(tilt, seg)  # the latest word on this tilt
             out.append(f"| {n} | {tilt:g} | {segment_text(short.get(tilt))} | {segment_text(held.get(tilt))} | "
                        f"{segment_text(seg)} | {segment_text(longer.get(tilt))} |")
@@ -266,16 +266,14 @@ def creep20_text(paper_runs, held_runs):
     verdict would take, from flowline_held's held20 pours at `fast`."""
     named = {s["point"]: s for s in paper_runs}
     sizes = sorted({int(name.split("-n")[1]) for name in named if name.startswith(("fast20-n", "paper20-n"))})
-    held20 = [s for s in held_runs if s["point"].startswith("held20-")]
-    longest = [(s, by_tilt(s).get(20.0)) for s in held20]
-    longest = [(s, seg) for s, seg in longest if seg is not None]
+    at_20 = [(s, by_tilt(s)[20.0]) for s in held_runs if s["point"].startswith("held20-") and 20.0 in by_tilt(s)]
     creep = ""
-    if longest:
-        runs = [seg["end"] - seg["start"] for _, seg in longest]
-        unstopped = [seg for _, seg in longest if not segment_verdict(seg).stopped and seg["stop_time"] is None]
+    if at_20:
+        runs = [seg["end"] - seg["start"] for _, seg in at_20]
+        unstopped = [seg for _, seg in at_20 if not segment_verdict(seg).stopped and seg["stop_time"] is None]
         levels = [seg["kinetic_end"] / REST_KINETIC_ENERGY for seg in unstopped]
-        creep = (f"At `fast`, flowline_held's held20 pours ({len(longest)}: "
-                 + ", ".join(s["point"] for s, _ in longest) + f") were held {span_text(runs, '.0f')} tau at "
+        creep = (f"At `fast`, flowline_held's held20 pours ({len(at_20)}: "
+                 + ", ".join(s["point"] for s, _ in at_20) + f") were held {span_text(runs, '.0f')} tau at "
                  f"20 deg; {len(unstopped)} of them did not come to rest there"
                  + (f", ending at {span_text(levels, '.0f')} times the rest level" if levels else "")
                  + ". A decided verdict at 20 deg at the paper's setting would need at least as long a hold: "

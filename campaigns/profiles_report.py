@@ -349,10 +349,15 @@ def drifting_text(every):
             "steady state.")
 
 
+def below_count(moving):
+    """How many of the flows' bulk stress ratios lie below tan theta."""
+    return sum(r["stress"]["mean_ratio"] < r["stress"]["tan"] for r in moving)
+
+
 def below_text(moving):
     """Where the accelerating flows' stress ratio lies against tan theta."""
     deficits = [-(r["stress"]["mean_ratio"] - r["stress"]["tan"]) for r in moving]
-    below = sum(d > 0 for d in deficits)
+    below = below_count(moving)
     where = ("lies below tan theta" if below == len(deficits) else
              f"lies below tan theta in {below} of them")
     return f"the ratio {where}, by {min(deficits):.4f} to {max(deficits):.4f}"
@@ -414,10 +419,9 @@ def bullets(route_a, route_b, collapse):
     if moving:
         ratios = [(r["stress"]["mean_ratio"] - r["stress"]["tan"]) / r["inertia"][0] for r in moving
                   if r["inertia"][0] < 0]
-        below = sum(r["stress"]["mean_ratio"] < r["stress"]["tan"] for r in moving)
         out["accelerating"] = (
             f"- In the {len(moving)} accelerating flows {below_text(moving)}"
-            + (": the part of gravity that accelerates the pile is not carried by the stress" if below == len(moving)
+            + (": the part of gravity that accelerates the pile is not carried by the stress" if below_count(moving) == len(moving)
                else "") + ". The mean acceleration a (the slope of the mean v_x) predicts a deficit of "
             "a / (g cos theta) if every layer sped up alike; the measured bulk deficit is "
             + (f"{min(ratios):.1f} to {max(ratios):.1f} times that" if ratios else "not comparable")
