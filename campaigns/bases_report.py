@@ -136,8 +136,9 @@ def speeds_text(scored, speeds):
         return ""
     v = [a for _, a, _ in speeds]
     r = [b for _, _, b in speeds]
-    text = (f" The standard chute's steady surface velocity at 24 deg spans {min(v):.2f}-{max(v):.2f} "
-            f"sqrt(g d) over the {len(v)} bases where it flows steadily, {min(r):.1f}-{max(r):.1f} times what "
+    text = (f" The standard chute's surface velocity at 24 deg spans {min(v):.2f}-{max(v):.2f} "
+            f"sqrt(g d) over the {len(v)} bases where it flows and does not accelerate (one pour each, by its "
+            f"summary's state, not tested for stationarity), {min(r):.1f}-{max(r):.1f} times what "
             "the paper's flow rule gives at each one's height")
     h_span, v_span = relative_span([s[2] for s in scored]), relative_span(v)
     if not scored or not h_span > 0:
@@ -145,6 +146,9 @@ def speeds_text(scored, speeds):
     if v_span < 0.5 * h_span:
         return text + (f": {100 * v_span:.0f} % against h_stop's {100 * h_span:.0f} %, so the base moves h_stop "
                        f"{h_span / v_span:.1f} times as much as the speed.")
+    if v_span > 2.0 * h_span:
+        return text + (f": {100 * v_span:.0f} % against h_stop's {100 * h_span:.0f} %, so the base moves the speed "
+                       f"{v_span / h_span:.1f} times as much as h_stop.")
     return text + (f": {100 * v_span:.0f} % against h_stop's {100 * h_span:.0f} %, so the base moves the speed "
                    "about as much as h_stop.")
 

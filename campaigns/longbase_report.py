@@ -306,8 +306,8 @@ def initiation_values(run, rows, speeds):
     trend = np.polyfit(run.t[tail], run.ke[tail], 1)[0] * 20 / np.mean(run.ke[tail])
     lines.append(
         f"- Later: at {run.end[k_end]:.0f} tau after the tilt the last 5-tau block gives a Bagnold fit with {bag} "
-        f"({criteria.BAGNOLD_RANGE[0]:g} h-{criteria.BAGNOLD_RANGE[1]:g} h, unweighted), bulk phi {frame_mean_phi(run, k_end):.4f} against {phi0:.4f} at rest "
-        f"(the dilation), h = {h_end:.1f} d; the kinetic energy still changes by {100 * trend:+.0f} % over the "
+        f"({criteria.BAGNOLD_RANGE[0]:g} h-{criteria.BAGNOLD_RANGE[1]:g} h, unweighted), bulk phi {frame_mean_phi(run, k_end):.4f} against {phi0:.4f} before the tilt "
+        f"({dilation_text(frame_mean_phi(run, k_end), phi0)}), h = {h_end:.1f} d; the kinetic energy still changes by {100 * trend:+.0f} % over the "
         "last 20 tau, so the flow the cessations start from is "
         + ("not yet steady." if abs(trend) > criteria.NEAR_STEADY else "close to steady."))
     lines.append(f"- The largest overlap over the run: {100 * np.max(run.overlap):.1f} % of a diameter.")
@@ -363,6 +363,24 @@ def rise_text(times, rows, height):
                 f"the paper's Fig. 6 shows a front rising through the pile from 100 tau on.")
     return (f", a trapping front rising from the base as the paper describes: it passes h/4 at {quarter:.0f} tau and "
             f"0.9 h at {top:.0f} tau.")
+
+
+def dilation_text(phi, phi_before):
+    """How the flowing pile's bulk packing fraction stands against the one before the tilt."""
+    if not (np.isfinite(phi) and np.isfinite(phi_before)):
+        return "no packing fraction before the tilt to compare"
+    change = phi - phi_before
+    return (f"dilated by {-change:.4f}" if change < 0 else f"no dilation: denser by {change:.4f}" if change > 0 else
+            "no dilation")
+
+
+def against_theta_r_text(tilt, theta_r, error):
+    """Where a cessation's tilt lies against theta_r +- its error: whether the flow line says it must stop."""
+    if tilt < theta_r - error:
+        return f"{tilt:g} deg is below it (the flow line says the pile stops)"
+    if tilt > theta_r + error:
+        return f"{tilt:g} deg is above it (the flow line says the pile need not stop)"
+    return f"{tilt:g} deg is within its error of it (whether the pile must stop is not settled by our flow line)"
 
 
 def cessation_values(runs_rows, source_v):
@@ -437,10 +455,8 @@ def section(init, ceasing, tan_r, tan_m, theta_r_fit, h_r=None, h_m=None):
         if theta_r_fit is not None:
             values["theta_r"] = (
                 f"This project's flow line puts theta_r at h = {run.h_at(run.end[-1]):.0f} d at "
-                f"{theta_r_fit[0]:.1f} ± {theta_r_fit[1]:.1f} deg (eq. 7 fit; the paper's is about 20 deg), so 18 "
-                "deg is " + ("below it." if 18 < theta_r_fit[0] - theta_r_fit[1] else
-                              "within its error of it: whether the pile must stop at 18 deg is not settled "
-                              "by our flow line."))
+                f"{theta_r_fit[0]:.1f} ± {theta_r_fit[1]:.1f} deg (eq. 7 fit; the paper's is about 20 deg): "
+                + "; ".join(against_theta_r_text(c.tilt, *theta_r_fit) for c, _ in ceasing) + ".")
     runs = [run] + [r for r, _ in ceasing]
     values["stress_rows"] = [[f"{label} ({'flowing' if flowing else 'static'})", f"{tan:.4f}",
                               f"{ratio:.4f} ± {error:.4f}", f"{ratio - tan:+.4f} ({(ratio - tan) / error:+.1f} sigma)"]
@@ -476,11 +492,14 @@ def crossing_lines(runs, tan_r, tan_m):
     said = (f"- Start: the surface moves faster than {MOVING:g} sqrt(g d) from {when(moving)} after the tilt, "
             f"while the bulk ratio passes tan theta_r at {when(t_r)} and tan theta_m at {when(t_m)}.")
     if moving is not None and (t_m is None or moving < t_m):
+        tan_tilt = float(np.tan(np.radians(init.tilt)))
+        over = first_time(times, ratios - tan_tilt, True)
         said += (" The pile moves before the ratio reaches tan theta_m: after a step tilt it starts to move as a "
-                 "whole and the ratio follows, rising from the base as the shear reaches up (the right panel) "
-                 "and staying below tan theta while the pile speeds up (tan theta - a / (g cos theta), as in the "
-                 "profile section). Here a ratio above tan theta_m is not what starts the flow; the tilt above "
-                 "theta_m is.")
+                 "whole and the ratio follows, rising from the base as the shear reaches up (the right panel)"
+                 + (" and staying below tan theta while the pile speeds up (tan theta - a / (g cos theta), as in the "
+                    "profile section)" if over is None else f", and exceeds tan theta at {over:.2f} tau")
+                 + (". Here a ratio above tan theta_m is not what starts the flow; the tilt above theta_m is."
+                    if tan_tilt > tan_m else "."))
     else:
         said += " The ratio exceeds tan theta_m before the pile moves, as the paper says."
     out.append(said)

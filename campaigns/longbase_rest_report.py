@@ -71,8 +71,8 @@ def run_on_text(result, reached, v_last, seconds_per_tau):
     return (f" Running it on to a window after that, about {more:.0f} tau more, would take about "
             f"{more * seconds_per_tau / 3600:.1f} h of wall time at this run's {seconds_per_tau:.1f} s per tau, and "
             "the cessations would then start again from there; what it would settle is a start from a flow about "
-            f"{100 * (a.x_inf - v_last) / v_last:.1f} % faster than the one they started from, by the fitted v_inf "
-            "(an extrapolation).")
+            f"{100 * abs(a.x_inf - v_last) / v_last:.1f} % {'faster' if a.x_inf > v_last else 'slower'} than the one "
+            "they started from, by the fitted v_inf (an extrapolation).")
 
 
 def stationarity_text(result, reached, v_last):
@@ -97,7 +97,8 @@ def stationarity_text(result, reached, v_last):
     return (f"{fit}. So it is not steady: its window could start no earlier than {result.settled_time:.0f} tau "
             f"after the tilt (three relaxation times; later where the remnant is above the mean's error), and the "
             f"run reached {reached:.0f} tau ({100 * reached / result.settled_time:.0f} % of that), "
-            f"with a mean v_x of {v_last:.2f}, {100 * (a.x_inf - v_last) / a.x_inf:.1f} % below v_inf."
+            f"with a mean v_x of {v_last:.2f}, {100 * abs(a.x_inf - v_last) / a.x_inf:.1f} % "
+            f"{'below' if v_last < a.x_inf else 'above'} v_inf."
             if a is not None else f"{fit}; the run reached {reached:.0f} tau after the tilt.")
 
 

@@ -64,13 +64,23 @@ def exponent_text(x):
 
 def early_text(early, points):
     """The piles that move within EARLY_MOTION of the ramp's start: creep, said
-    only where there is some."""
+    only where there is some; motion that did not grow into flow where the
+    pile's theta_m lies more than EARLY_MOTION above its first motion."""
     if not early:
         return ""
-    return (f"In {len(early)} of {len(points)} piles the kinetic energy rises above the rest level "
-            f"({criteria.REST_KINETIC_ENERGY:g} m g d) within {criteria.EARLY_MOTION:g} deg of the ramp's start: "
-            "motion that does not grow into flow (the summaries keep no place for it; the paper saw \"a few "
-            "particles at the free surface rearrange\"); theta_m is where motion grows and lasts.")
+    grew = [s for s in early if theta_m_of(s) is None
+            or theta_m_of(s) - s["first_motion_tilt"] <= criteria.EARLY_MOTION]
+    head = (f"In {len(early)} of {len(points)} piles the kinetic energy rises above the rest level "
+            f"({criteria.REST_KINETIC_ENERGY:g} m g d) within {criteria.EARLY_MOTION:g} deg of the ramp's start")
+    where = ("the summaries keep no place for it; the paper saw \"a few particles at the free surface "
+             "rearrange\"")
+    if not grew:
+        return (f"{head}: motion that does not grow into flow (their theta_m lie "
+                f"{min(theta_m_of(s) - s['first_motion_tilt'] for s in early):.1f} deg or more above it; {where}); "
+                "theta_m is where motion grows and lasts.")
+    return (f"{head} ({where}); in {len(grew)} of them it grows into flow within {criteria.EARLY_MOTION:g} deg "
+            "or no theta_m was reached, so there the early motion is the onset itself; theta_m is where motion grows "
+            "and lasts.")
 
 
 def theta_r_at(fit, h):
@@ -128,12 +138,15 @@ def flag_text(flags):
     parts = [f"N = {n} ({kind}: theta_m {tm:.2f} against theta_r {tr:.2f} deg"
              + ("" if z is None else f", {z:+.1f} sigma, {k} pours") + ")" for n, kind, tm, tr, z, k in flags]
     beyond = sum(1 for *_, z, k in flags if beyond_level(z, k))
-    return (f"theta_m lies below theta_r in {len(flags)} case{'' if len(flags) == 1 else 's'}, which is not "
-            "physical (a static pile would start to flow where a flowing one stops), "
+    meaning = ("within the errors none of them shows an onset below theta_r, which would not be physical (a static "
+               "pile would start to flow where a flowing one stops)" if beyond == 0 else
+               f"an onset below theta_r is not physical (a static pile would start to flow where a flowing one "
+               f"stops), so the {beyond} beyond the level point to a fault in one of the two measurements")
+    return (f"theta_m lies below theta_r in {len(flags)} case{'' if len(flags) == 1 else 's'}, "
             f"{beyond} of them beyond the two-sided level of 2 sigma (the pours' error of theta_m and the flow "
             "line's of theta_r combined, judged by Student's t for the pours' degrees of freedom: for "
             + ", ".join(f"{k} pours beyond {level_for(k):.1f} sigma" for k in sorted({k for *_, k in flags if k > 1}))
-            + "; a height of one pour has no sigma): " + "; ".join(parts) + ".")
+            + "; a height of one pour has no sigma): " + "; ".join(parts) + f". So {meaning}.")
 
 
 def flowed_text(flowed):

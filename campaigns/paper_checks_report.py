@@ -139,8 +139,8 @@ def thick_flow_text(paper_runs, fast_runs, verdicts=None):
                 "differ by sqrt(2) times their standard deviation (the last column's unit). ") if apart else ""
         said += (("Beyond 2 of that in " + ", ".join(beyond) + ": a difference the pours do not explain, which the "
                   "setting may make.") if beyond else
-                 ("Within 2 of that in each: no difference the setting makes is shown, and no conclusion drawn at "
-                  "`fast` from these quantities changes." if apart else
+                 ("Within 2 of that in each: the pours' spread accounts for the differences, and no difference "
+                  "the setting makes is shown." if apart else
                   "The two settings agree within 2 sigma in every quantity."))
         unsettled = [name for name, text in tested.items() if text != "steady"]
         if unsettled:
@@ -203,7 +203,7 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
         return "Not run yet: `campaigns/run.sh flowline_paper`, then `/usr/bin/python3 campaigns/report.py`."
     out = ["| N | tilt [deg] | `fast`, 150 tau | `fast`, held | `paper` | `paper`, held longer |",
            "|---:|---:|---|---|---|---|"]
-    notes, changed, marginal = [], [], []
+    notes, changed, marginal, unmatched = [], [], [], []
     for p in papers:
         n = p["settings"]["pile_count"]
         short, held = by_tilt(pour(lowering_runs, n)), by_tilt(pour(held_runs, n))
@@ -227,6 +227,9 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
                                    f"longer is {other.verdict})" if differs else ")"))
             elif other is not None and other.stopped != v.stopped:
                 changed.append(f"N = {n} at {tilt:g} deg")
+            elif other is None or other.marginal:
+                unmatched.append(f"N = {n} at {tilt:g} deg ("
+                                 + ("no `fast` hold" if other is None else "`fast` held is marginal") + ")")
         fast_part = next((s for s in paper_runs if s["point"] == f"lower-n{n}"), None)
         held_pour = pour(held_runs, n)
         if fast_part and held_pour:
@@ -246,6 +249,9 @@ def flowline_paper_text(paper_runs, held_runs, lowering_runs):
     if marginal:
         out.append("Marginal at the paper's setting, to be held longer there before the flow line's brackets at "
                    "these heights can be said to stand or move: " + "; ".join(marginal) + ".")
+    elif not changed and unmatched:
+        out.append("The paper's setting decides every call here, but the `fast` call it would confirm is not "
+                   "decided at " + "; ".join(unmatched) + ": the brackets there stand on the paper's setting alone.")
     elif not changed:
         out.append("The flow line's brackets at these heights stand at the paper's setting.")
     out += ["", creep20_text(paper_runs, held_runs)]
@@ -272,12 +278,15 @@ def creep20_text(paper_runs, held_runs):
         runs = [seg["end"] - seg["start"] for _, seg in at_20]
         unstopped = [seg for _, seg in at_20 if not segment_verdict(seg).stopped and seg["stop_time"] is None]
         levels = [seg["kinetic_end"] / REST_KINETIC_ENERGY for seg in unstopped]
+        rest_times = [seg["stop_time"] if seg["stop_time"] is not None else seg["end"] - seg["start"]
+                      for _, seg in at_20]  # stop_time counts from the segment's start
         creep = (f"At `fast`, flowline_held's held20 pours ({len(at_20)}: "
                  + ", ".join(s["point"] for s, _ in at_20) + f") were held {span_text(runs, '.0f')} tau at "
                  f"20 deg; {len(unstopped)} of them did not come to rest there"
                  + (f", ending at {span_text(levels, '.0f')} times the rest level" if levels else "")
-                 + ". A decided verdict at 20 deg at the paper's setting would need at least as long a hold: "
-                 "flowline_paper.toml's comments give its cost.")
+                 + (". A decided verdict at 20 deg at the paper's setting would need at least as long a hold: "
+                    "flowline_paper.toml's comments give its cost." if unstopped else
+                    f". All came to rest, the last {max(rest_times):.0f} tau into its hold."))
     if not sizes:
         return ("The thick piles held at 20 deg at both settings from the same state (flowline_paper.toml's fast20 "
                 "and paper20 points): not run yet. " + creep).strip()

@@ -287,16 +287,25 @@ def alpha_text(thick):
             f"{(nearest['bagnold'].alpha - 1.5) / nearest['bagnold'].alpha_error:+.1f} sigma)")
 
 
-def steady_bagnold_text(steady_b):
-    """The steady thick flows' alpha (route B), and whether it is Bagnold's."""
+def steady_bagnold_text(steady_b, fit=None):
+    """The steady thick flows' alpha (route B), and whether it is Bagnold's; with a flow line, how far
+    above theta_r they lie (near it: within ROUTE_B_COLLAPSE_MARGIN)."""
     if not steady_b:
         return ""
     bagnold = [r for r in steady_b if within((r["bagnold"].alpha - 1.5) / r["bagnold"].alpha_error)]
     verdict = ("there the profile is not Bagnold" if not bagnold else
                "there the profile is Bagnold" if len(bagnold) == len(steady_b) else
                f"there the profile is Bagnold in {len(bagnold)} of {len(steady_b)}")
-    return (f" The thick flows these 300-tau runs call steady (their summaries' own rule) are those near theta_r, "
-            f"and {verdict}: "
+    where = ""
+    if fit is not None:
+        above = [r["tilt"] - float(theta_r(r["h"], fit.theta_1, fit.theta_2, fit.length)) for r in steady_b]
+        near = sum(a < criteria.ROUTE_B_COLLAPSE_MARGIN for a in above)
+        lie = ("all near theta_r" if near == len(above) else "none near theta_r" if near == 0 else
+               f"{near} of {len(above)} near theta_r")
+        where = (f" lie {', '.join(f'{a:.2f}' for a in above)} deg above theta_r ({lie}: within "
+                 f"{criteria.ROUTE_B_COLLAPSE_MARGIN:g} deg), and")
+    return (f" The thick flows these runs call steady (their summaries' own rule){where} "
+            f"{verdict}: "
             + "; ".join(f"alpha = {r['bagnold'].alpha:.2f} ± {r['bagnold'].alpha_error:.2f} at {r['tilt']:g} deg"
                         for r in steady_b) + f" (route B, h ~ {np.mean([r['h'] for r in steady_b]):.0f} d).")
 
@@ -363,7 +372,7 @@ def below_text(moving):
     return f"the ratio {where}, by {min(deficits):.4f} to {max(deficits):.4f}"
 
 
-def bullets(route_a, route_b, collapse):
+def bullets(route_a, route_b, collapse, fit=None):
     """The claims' sentences, each "" where there is nothing to say."""
     out = {k: "" for k in ("bagnold", "collapse", "thin", "phi", "stress", "accelerating", "tx", "shear")}
     thick = [r for r in route_a if r["h"] >= THICK and r["bagnold"]]
@@ -376,7 +385,7 @@ def bullets(route_a, route_b, collapse):
         out["bagnold"] = (
             f"- **Bagnold profile of thick piles** (paper: alpha = 3/2 for h >~ 20 d). Route A's piles with "
             f"h >= {THICK:g} d give alpha = {'; '.join(parts)}: {alpha_text(thick)}. {states_text(thick)}"
-            + steady_bagnold_text(steady_b))
+            + steady_bagnold_text(steady_b, fit))
     if collapse:
         out["collapse"] = (
             f"- **Collapse of v_x / h^1.5 against z / h** (thick piles, alpha fixed at 1.5): the amplitudes A are "
@@ -400,7 +409,10 @@ def bullets(route_a, route_b, collapse):
             "- **phi constant through the bulk** (chi^2 per dof of the bulk bins against their mean; 1 is constant "
             "within the errors, which are those of correlated frames, see chute.analysis.profile_average): "
             f"{chi_range(thick_phi)} for the {len(thick_phi)} piles with h >= {THICK:g} d, "
-            f"{chi_range(thin_phi)} for the {len(thin_phi)} thinner ones, whose bulk the base's layering reaches. "
+            f"{chi_range(thin_phi)} for the {len(thin_phi)} thinner ones"
+            + (", all less constant than the thick ones: the base's layering reaches their bulk. "
+               if thick_phi and thin_phi and min(r["phi"][1] for r in thin_phi) > max(r["phi"][1] for r in thick_phi)
+               else ". ")
             + dilatancy_text(route_b))
     stress = [r for r in every if r["stress"]]
     steady = [r for r in stress if r["state"] == "steady"]
@@ -483,7 +495,7 @@ def avalanches_text(lull_rows, later=None):
 
 
 def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None, route_b_steady="", route_a_steady="",
-            later=None):
+            later=None, fit=None):
     """The section's template and its values."""
     first = (route_a or route_b)[0]
     every = list({r["point"]: r for r in route_a + route_b}.values())
@@ -499,7 +511,7 @@ def section(route_a, route_b, collapse, lull_rows, settings, rheology_b=None, ro
               "route_b_tilts": spread([r["tilt"] for r in route_b]), "bagnold_range": range_text(BAGNOLD_RANGE),
               "rheology_range": range_text(RHEOLOGY_RANGE), "bulk_range": BULK_TEXT,
               "drifting": drifting_text(every), "route_a_rows": table(route_a, "A"),
-              "route_b_rows": table(route_b, "B"), **bullets(route_a, route_b, collapse),
+              "route_b_rows": table(route_b, "B"), **bullets(route_a, route_b, collapse, fit),
               "route_b_rheology": route_b_rheology_text(rheology_b), "route_b_steady": route_b_steady,
               "route_a_steady": route_a_steady}
     if not lull_rows:
@@ -723,7 +735,8 @@ def route_b_pours_text(rp, pours_total):
     collapse = rp["far_spread"] < criteria.ROUTE_B_COLLAPSE_SPREAD
     return text + (". The paper: the curves collapse for theta - theta_r >~ 1 deg and the closest departs. Here the "
                    + ((f"far tilts collapse to within {100 * rp['far_spread']:.0f} %"
-                       + (", though not within the pours' errors" if rp["far_chi2"] > 4 else ""))
+                       + (", though not within the pours' errors" if rp["far_chi2"] is not None and rp["far_chi2"] > 4
+                          else ""))
                       if collapse else "far tilts do not collapse (spread beyond "
                                        f"{100 * criteria.ROUTE_B_COLLAPSE_SPREAD:.0f} %)")
                    + (" and the closest departs beyond its error." if departs and len(departs) == len(near)
@@ -829,7 +842,8 @@ def report(results_dir, figures, fit=None, passes=None):
     for r in longer_runs:
         later.setdefault((r["settings"]["pile_count"], r["tilt_deg"]), []).append(r)
     out = section(route_a, route_b, collapse, lull_rows, settings, rheology_b,
-                  route_b_pours_text(route_b_steady, len(pours_b)), route_a_pours_text(route_a_steady), later)
+                  route_b_pours_text(route_b_steady, len(pours_b)), route_a_pours_text(route_a_steady), later,
+                  fit)
     out["values"].update({"route_a_runs": runs_text([r for g in route_a_steady for r in g["records"]], by_name),
                           "route_b_runs": runs_text(pours_b, by_name)})
     return out, said, {"rows": rows}

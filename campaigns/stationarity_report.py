@@ -199,8 +199,12 @@ def long_ratios_text(ratios):
     if not ratios:
         return "no point holds four long blocks yet"
     above = sum(r > 1.0 for r in ratios)
+    median = float(np.median(ratios))
     return (f"over the {len(ratios)} points that hold four or more, the ratio is {ratios[0]:.2f}-{ratios[-1]:.2f}, "
-            f"median {float(np.median(ratios)):.2f}, above 1 in {above}")
+            f"median {median:.2f}, above 1 in {above}"
+            + (". So a pour's own error bar can be short by about that factor, and a sigma count between two windows "
+               "of one pour (the next table) overstated by as much" if median > 1.0 else
+               ": the block errors caught the slow correlations in most of them"))
 
 
 def comovement(t, a, b, dt):

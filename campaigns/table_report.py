@@ -10,6 +10,7 @@ from report_common import PAPER, Row, pours_by_point, pours_text, settings_text,
 from report_common import longest_runs as froude_longest_runs
 from stationarity_report import passes, tested_state
 
+from chute.analysis import criteria
 from chute.analysis.stats import deviation
 
 PAPER_H_STOP_24 = paper_h_stop(24.0)
@@ -222,14 +223,24 @@ def theta_max_text(tm, points):
 
 
 def evidence_text(zs, ps, zu, pu):
-    """Which velocity brings this model's beta nearer the paper's 0.147: a reading of the numbers."""
+    """Which velocity brings this model's beta nearer the paper's 0.147: a reading of the numbers.
+    Faster or slower follows the sign of the surface beta's deviation (a larger beta is a faster
+    flow at a given h / h_stop); the depth average is called close only within AGREEMENT_SIGMAS."""
     if abs(zu) >= abs(zs):
         return ""
-    return (f"What the evidence points to: with the depth-averaged velocity (Pouliquen's definition) "
+    k = criteria.AGREEMENT_SIGMAS
+    faster = "faster" if zs > 0 else "slower"
+    text = (f"What the evidence points to: with the depth-averaged velocity (Pouliquen's definition) "
             f"this model's beta is {zu:+.1f} sigma ({pu:+.0f} %) from the paper's 0.147; with the "
-            f"surface velocity its text names, {zs:+.1f} sigma ({ps:+.0f} %). So either the paper's "
-            "Fig. 15 used a velocity close to the depth average, or this model's steady flows are "
-            "faster than the paper's at a given h / h_stop. That is a reading of the numbers, not a settled cause.")
+            f"surface velocity its text names, {zs:+.1f} sigma ({ps:+.0f} %). ")
+    if abs(zu) <= k:
+        text += ("So either the paper's Fig. 15 used a velocity close to the depth average, or this model's "
+                 f"steady flows are {faster} than the paper's at a given h / h_stop. ")
+    else:
+        text += (f"The depth average lies nearer but still beyond {k:g} sigma, so neither velocity alone "
+                 f"reconciles the two: by the surface velocity this model's steady flows are {faster} than the "
+                 "paper's at a given h / h_stop. ")
+    return text + "That is a reading of the numbers, not a settled cause."
 
 
 def conclusions(fit, froude, base_groups, verdicts=None, tested=None):
@@ -296,18 +307,26 @@ def conclusions(fit, froude, base_groups, verdicts=None, tested=None):
 
 
 def transient_text(rows, verdicts):
-    """The side-by-side table's values that rest on flows not all steady by the test."""
+    """The side-by-side table's values that rest on flows not all steady by the test, or not all tested."""
     parts = []
     for r in rows:
         if not r.steady_claim:
             continue
         tested = [verdicts[s["point"]] for s in r.points if s["point"] in verdicts]
-        if tested and not all(tested):
-            parts.append(f"{r.quantity} ({len(tested) - sum(tested)} of {len(tested)} of its flows fail it)")
+        failing, untested = len(tested) - sum(tested), len(r.points) - len(tested)
+        why = []
+        if failing:
+            why.append(f"all {failing} of its flows fail it" if failing == len(r.points) else
+                       f"{failing} of {len(tested)} of its tested flows fail it")
+        if untested:
+            why.append(f"{untested} of its {len(r.points)} flows not tested")
+        if why:
+            parts.append(f"{r.quantity} ({', '.join(why)})")
     if not parts:
         return "Every value of the table that rests on steady flows rests on flows that pass the stationarity test."
-    return ("These values rest in part on flows that do not pass the stationarity test (drifting, not yet "
-            "settled, or undecided: too few effective blocks to show they are steady): " + "; ".join(parts) + ".")
+    return ("These values rest in part or wholly on flows that do not pass the stationarity test (drifting, not "
+            "yet settled, or undecided: too few effective blocks to show they are steady) or were not tested: "
+            + "; ".join(parts) + ".")
 
 
 def report(fit, flow_summaries, froude, onset_points, base_groups, stationarity_rows, extra_rows=(), slab_pours=(),

@@ -13,6 +13,7 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT / "campaigns"))
 
 import longbase_paper_report as lp  # noqa: E402
+import longbase_report as lb  # noqa: E402
 import paper_checks_report as pc  # noqa: E402
 import profiles_report as pr  # noqa: E402
 
@@ -67,13 +68,14 @@ class ThickFlowAtBothSettings(unittest.TestCase):
         self.assertIn("differ by more than 2 sigma in mean v_x (+7.1 %)", text)
         self.assertNotIn("agree", text)
 
-    def test_a_difference_within_the_spread_between_pours_changes_no_conclusion(self):
+    def test_a_difference_within_the_spread_between_pours_is_not_laid_to_the_setting(self):
         pours = [dict(thick_flow(v, "fast"), point=f"n6000-t24-s{k}", settings={"pile_count": 6000, "seed": k,
                                                                                  "accuracy": "fast"})
                  for k, v in ((1, 7.5), (2, 7.1), (3, 7.9))]  # sd 0.4: two pours differ by 0.57
         within = pc.thick_flow_text([thick_flow(7.0, "paper")], pours, self.steady)
         self.assertIn("| +0.5 (+7.1 %, +4.9 sigma) | +0.9 |", within)
-        self.assertIn("Within 2 of that in each: no difference the setting makes is shown", within)
+        self.assertIn("Within 2 of that in each: the pours' spread accounts for the differences, and no difference "
+                      "the setting makes is shown.", within)
         beyond = pc.thick_flow_text([thick_flow(6.0, "paper")], pours, self.steady)
         self.assertIn("Beyond 2 of that in mean v_x", beyond)
         self.assertAlmostEqual(pc.pair_spread(pours, "mean_velocity"), 0.4 * 2 ** 0.5)
@@ -114,6 +116,14 @@ class ThickFlowLineAtBothSettings(unittest.TestCase):
         self.assertIn("lower-n6000's segments at 21-21 deg are held-thick-n6000's to every digit", text)
         self.assertIn("brackets at these heights stand at the paper's setting", text)
         self.assertNotIn("Marginal at the paper's setting", text)
+
+    def test_brackets_resting_on_a_marginal_fast_call_are_not_said_to_stand(self):
+        held = lowering("held-thick-n6000", self.fast_part + [segment(20.0, 770.0, 150.0, 2e-4),
+                                                             segment(19.0, 920.0, 1000.0, 0.0, stop_time=239.4)])
+        text = pc.flowline_paper_text(self.paper(0.0, 260.0), [held], [self.short])
+        self.assertIn("the `fast` call it would confirm is not decided at N = 6000 at 20 deg (`fast` held is "
+                      "marginal)", text)
+        self.assertNotIn("stand at the paper's setting.", text)
 
     def test_a_call_that_changes_is_named(self):
         text = pc.flowline_paper_text(self.paper(5.0, None), [self.held], [self.short])
@@ -188,6 +198,9 @@ class ThickFlowLineAtBothSettings(unittest.TestCase):
         self.assertIn("not run yet", text)
         self.assertIn("flowline_held's held20 pours (1: held20-thick-n6000-s2) were held 4020 tau at 20 deg; 1 of "
                       "them did not come to rest there, ending at 1300 times the rest level.", text)
+        held20["segments"][1].update(kinetic_end=0.0, stopped=True, stop_time=2500.0)
+        text = pc.flowline_paper_text(self.paper(0.0, 260.0), [self.held, held20], [self.short])
+        self.assertIn("0 of them did not come to rest there. All came to rest, the last 2500 tau into its hold.", text)
         self.assertEqual(pc.span_text([4020.0, 4020.2], ".0f"), "4020")
         self.assertEqual(pc.span_text([1291.0, 1728.0], ".0f"), "1291-1728")
 
@@ -340,6 +353,19 @@ class RouteBCollapse(unittest.TestCase):
         text = pr.route_b_pours_text(pr.route_b_pours(piles, FLAT), len(piles))
         self.assertIn("the scaled rate rising with the tilt all the way", text)
         self.assertIn("not tested here", text)
+
+
+
+class LongBaseReadings(unittest.TestCase):
+    def test_each_cessation_tilt_is_set_against_theta_r_on_both_sides(self):
+        self.assertIn("18 deg is below it", lb.against_theta_r_text(18.0, 19.6, 0.2))
+        self.assertIn("20 deg is above it", lb.against_theta_r_text(20.0, 19.6, 0.2))
+        self.assertIn("19.7 deg is within its error", lb.against_theta_r_text(19.7, 19.6, 0.2))
+
+    def test_the_packing_fraction_says_dilated_only_when_it_fell(self):
+        self.assertEqual(lb.dilation_text(0.58, 0.60), "dilated by 0.0200")
+        self.assertEqual(lb.dilation_text(0.61, 0.60), "no dilation: denser by 0.0100")
+        self.assertIn("no packing fraction", lb.dilation_text(0.58, float("nan")))
 
 
 if __name__ == "__main__":

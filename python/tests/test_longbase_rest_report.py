@@ -132,6 +132,8 @@ class LongbaseRestTest(unittest.TestCase):
         text = lr.run_on_text(result, 1100.0, 20.0, 10.0)
         self.assertIn("about 3400 tau more, would take about 9.4 h", text)
         self.assertIn("about 5.0 % faster", text)  # (21 - 20) / 20
+        slowing = NS(verdict="not_reached", approach=NS(x_inf=19.0), settled_time=3000.0)
+        self.assertIn("about 5.0 % slower", lr.run_on_text(slowing, 1100.0, 20.0, 10.0))
         self.assertEqual(lr.run_on_text(NS(verdict="steady", approach=NS(x_inf=21.0), settled_time=3000.0),
                                         1100.0, 20.0, 10.0), "")
         self.assertEqual(lr.run_on_text(result, 1100.0, 20.0, None), "", "no measured speed, no estimate")

@@ -46,8 +46,26 @@ class FlowedRow(unittest.TestCase):
         self.assertAlmostEqual(z, -1.0 / np.hypot(0.2 / np.sqrt(3), 0.1 * np.hypot(1 - e, e)), places=4)
         self.assertIn("1 of them beyond the two-sided level of 2 sigma", orp.flag_text(flags))  # |z| 6.5 > t(2) 4.5
         self.assertIn("for 3 pours beyond 4.5 sigma", orp.flag_text(flags))
+        self.assertIn("so the 1 beyond the level point to a fault", orp.flag_text(flags))
+        within_errors = [(n, kind, tm, tr, -1.0, pours)]
+        self.assertIn("within the errors none of them shows an onset below theta_r", orp.flag_text(within_errors))
         self.assertFalse(orp.beyond_level(-4.0, 3), "4 errors from three pours' scatter is within t(2)'s 4.5")
         self.assertTrue(orp.beyond_level(-4.0, 30))
+
+
+
+class EarlyMotion(unittest.TestCase):
+    def test_early_motion_is_said_not_to_grow_only_where_theta_m_lies_well_above_it(self):
+        def pile(first, theta_m):
+            return dict(flowed(1000, 1, 5.0, theta_m), first_motion_tilt=first)
+        far = [pile(15.1, 22.0), pile(15.2, 24.0)]
+        self.assertIn("2 of 3 piles", orp.early_text(far, far + [pile(20.0, 22.0)]))
+        self.assertIn("motion that does not grow into flow (their theta_m lie 6.9 deg or more above it",
+                      orp.early_text(far, far))
+        grown = [pile(15.1, 22.0), pile(15.2, 15.4)]
+        self.assertIn("in 1 of them it grows into flow", orp.early_text(grown, grown))
+        self.assertNotIn("does not grow", orp.early_text(grown, grown))
+        self.assertEqual(orp.early_text([], far), "")
 
 
 if __name__ == "__main__":

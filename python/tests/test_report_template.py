@@ -75,6 +75,18 @@ class Verdicts(unittest.TestCase):
         self.assertIn("there the profile is Bagnold:", profiles_report.steady_bagnold_text([thick(28, 1.52, 0.05)]))
         self.assertEqual(profiles_report.steady_bagnold_text([]), "")
 
+    def test_the_steady_thick_flows_are_near_theta_r_only_within_the_margin(self):
+        from chute.analysis.flowline import theta_r
+        fit = SimpleNamespace(theta_1=19.6, theta_2=28.5, length=8.5)
+        at_rest_tilt = float(theta_r(28.0, fit.theta_1, fit.theta_2, fit.length))
+
+        def flow(above):
+            return dict(thick(28, 1.5, 0.05, "steady"), tilt=at_rest_tilt + above)
+        self.assertIn("(all near theta_r", profiles_report.steady_bagnold_text([flow(0.5)], fit))
+        self.assertIn("(none near theta_r", profiles_report.steady_bagnold_text([flow(1.5)], fit))
+        self.assertIn("(1 of 2 near theta_r", profiles_report.steady_bagnold_text([flow(0.5), flow(1.5)], fit))
+        self.assertNotIn("theta_r", profiles_report.steady_bagnold_text([flow(0.5)]), "no flow line: no claim")
+
     def test_dilatancy_holds_or_not(self):
         def at(tilt, phi):
             return {"tilt": tilt, "phi": (phi, 1.0)}
@@ -129,6 +141,8 @@ class Verdicts(unittest.TestCase):
                       bases_report.speeds_text(scored, [("slab", 2.0, 3.0), ("mono", 2.1, 3.1)]))
         self.assertIn("about as much as h_stop",
                       bases_report.speeds_text(scored, [("slab", 1.0, 3.0), ("mono", 2.0, 3.1)]))
+        self.assertIn("so the base moves the speed 2.5 times as much as h_stop",
+                      bases_report.speeds_text(scored, [("slab", 1.0, 3.0), ("mono", 3.5, 3.1)]))
 
     def test_what_the_piles_above_theta_2_did(self):
         fit = SimpleNamespace(theta_2=27.0)

@@ -100,5 +100,13 @@ class DriftFigureTest(unittest.TestCase):
             self.assertGreater(path.stat().st_size, 1000)
 
 
+
+class LongRatiosText(unittest.TestCase):
+    def test_the_error_bars_are_said_short_only_when_the_median_ratio_is_above_one(self):
+        self.assertIn("can be short by about that factor", sr.long_ratios_text([0.9, 1.4, 1.8]))
+        self.assertIn("the block errors caught the slow correlations", sr.long_ratios_text([0.7, 0.9, 1.2]))
+        self.assertEqual(sr.long_ratios_text([]), "no point holds four long blocks yet")
+
+
 if __name__ == "__main__":
     unittest.main()

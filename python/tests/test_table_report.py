@@ -99,5 +99,28 @@ class HStopSentence(unittest.TestCase):
         self.assertEqual(tr.conclusions(None, {}, {})["h_stop"], "", "no fit, no bracket: nothing to say")
 
 
+class Readings(unittest.TestCase):
+    def test_faster_or_slower_follows_the_sign_and_close_only_within_the_agreement_level(self):
+        self.assertEqual(tr.evidence_text(1.0, 5.0, 2.0, 10.0), "", "the surface velocity is nearer: no reading")
+        near = tr.evidence_text(4.0, 30.0, 1.0, 8.0)
+        self.assertIn("close to the depth average", near)
+        self.assertIn("flows are faster", near)
+        self.assertIn("flows are slower", tr.evidence_text(-4.0, -30.0, -1.0, -8.0))
+        beyond = tr.evidence_text(4.0, 30.0, 2.4, 18.0)
+        self.assertNotIn("close to the depth average", beyond)
+        self.assertIn("neither velocity alone", beyond)
+
+    def test_a_steady_row_with_failing_or_untested_flows_is_named(self):
+        from report_common import Row
+        points = tuple({"point": p} for p in ("a", "b", "c"))
+        row = Row("h", "1", "2", "x", points=points, steady_claim=True)
+        self.assertIn("Every value", tr.transient_text([row], {"a": True, "b": True, "c": True}))
+        self.assertIn("1 of 3 of its tested flows fail it", tr.transient_text([row], {"a": True, "b": True, "c": False}))
+        self.assertIn("all 3 of its flows fail it", tr.transient_text([row], {"a": False, "b": False, "c": False}))
+        self.assertIn("1 of its 3 flows not tested", tr.transient_text([row], {"a": True, "b": True}))
+        self.assertIn("Every value", tr.transient_text([Row("h", "1", "2", "x", points=points)], {}),
+                      "a row not built on steady flows is not weighed")
+
+
 if __name__ == "__main__":
     unittest.main()
