@@ -115,8 +115,8 @@ def closest_text(scored):
     return (f"Closest to the paper's h_stop(24 deg) = {paper_h_stop(24.0):.2f} d: {BASES[base]}, with h_stop between "
             f"{lo:.2f} and {hi:.2f} d" + (" (the paper's value inside)" if miss == 0.0 else f" ({miss:.2f} d short)")
             + f". Over the {len(scored)} bases ranked, the interval's lower end runs from "
-            f"{min(s[2] for s in scored):.2f} to {max(s[2] for s in scored):.2f} d: the flow line moves by about "
-            "that much with the base alone.")
+            f"{min(s[2] for s in scored):.2f} to {max(s[2] for s in scored):.2f} d, one pour per base (the spread "
+            "between pours of one base is not separated from the base's own effect here).")
 
 
 def unranked_text(unranked):

@@ -180,9 +180,10 @@ def chosen_points(lowering, stops):
                 and lo.bracket.flowing <= min(t for t, _ in s.tests):
             out.append(lo)
         else:
-            if lo is not None and any(stopped for _, stopped in s.tests):
+            rested = [t for t, stopped in s.tests if stopped]
+            if lo is not None and lo.bracket is not None and rested and max(rested) >= lo.bracket.flowing:
                 s = replace(s, problem=s.problem + f" (the lowering's {lo.bracket} is contradicted: a fresh "
-                                                   "pile came to rest higher)")
+                                                   f"pile came to rest at {max(rested):g} deg)")
             out.append(s)
     return out
 

@@ -298,10 +298,16 @@ def widened_pours(pours):
 
 def error_setter_text(between):
     """Which error sets the combined ones, from the spread between pours over a pour's widened error at each point."""
-    if between and float(np.median(between)) > 1.0:
+    if not between:
+        return "no point has two pours to compare their spread with a pour's own error bar"
+    median = float(np.median(between))
+    if median > 1.0:
         return "the spread between pours, not a pour's own error bar, sets the combined errors"
-    return ("a pour's own error bar, widened, is as large as the spread between pours, so it sets the combined "
-            "errors as much")
+    if median < 0.5:
+        return ("a pour's own error bar, widened, is larger than the spread between pours (median ratio "
+                f"{median:.2f}), so it sets the combined errors")
+    return ("a pour's own error bar, widened, is about as large as the spread between pours (median ratio "
+            f"{median:.2f}), so it sets the combined errors as much")
 
 
 def long_block_check(pours, fit, spreads, rule, fits):

@@ -462,8 +462,10 @@ def bullets(route_a, route_b, collapse, fit=None):
                 + " to ".join(f"{r['shear_exponent'].exponent:.2f} (h = {r['h']:.0f})"
                               for r in (sh_thick[0], sh_thick[-1]))) if sh_thick else "")
             + ("; q is negative for " + ", ".join(f"h = {r['h']:.1f}" for r in negative)
-               + ": the strain rate falls as the shear stress rises, as the paper found for its thinnest piles "
-               "(h ~ 5 d)" if negative else "") + ".")
+               + ": the strain rate falls as the shear stress rises"
+               + (", as the paper found for its thinnest piles (h ~ 5 d)"
+                  if all(r["h"] < criteria.THIN_RANGE[1] for r in negative) else
+                  ", which the paper found only for its thinnest piles (h ~ 5 d)") if negative else "") + ".")
     return out
 
 

@@ -167,7 +167,8 @@ def verdict(e):
                  + (f" (the stationarity test: {'; '.join(failed)} over this run, so not shown steady)" if failed
                     else " and by the stationarity test" if tests and all(t == "passes" for t in tests) else "")
                  + ", " + (f"its fluctuations smaller by 1 / sqrt(N) within {criteria.AGREEMENT_SIGMAS:g} sigma"
-                           if shrink else f"its fluctuations {r[0]:.1f} times smaller")
+                           if shrink else f"its fluctuations {r[0]:.1f} times smaller" if r[0] >= 1.0 else
+                           f"its fluctuations {1.0 / r[0]:.1f} times larger")
                  + ": the small system's wandering does not survive in the big one, which flows without avalanches "
                    "at this tilt; the paper reports avalanche-like flow in its big system near theta_r, without its "
                    "tilt.")

@@ -105,8 +105,9 @@ def findings(sweeps, fit=None, ramped=None):
                    f"{theta_m:.2f} deg)" if theta_m is not None else "") + " and "
                 + (f"stops at {w.stop:.2f} deg on the way down" if w.stop is not None
                    else f"still flows at {w.low:g} deg at the end of the way down")
-                + (f", {w.onset - w.stop:.2f} deg lower: the ramp's hysteresis, theta_m over theta_r together with "
-                   "the lag of a pile that starts and stops on a moving tilt" if w.stop is not None
+                + ((f", {w.onset - w.stop:.2f} deg lower: the ramp's hysteresis, theta_m over theta_r together with "
+                    "the lag of a pile that starts and stops on a moving tilt" if w.onset > w.stop else
+                    f", {w.stop - w.onset:.2f} deg higher: no hysteresis on this ramp") if w.stop is not None
                    else ""))
         if fit is not None and w.stop is not None:
             r = float(theta_r(w.s["height"], fit.theta_1, fit.theta_2, fit.length))

@@ -94,7 +94,8 @@ class ErrorSource(unittest.TestCase):
     def test_the_larger_of_the_pours_spread_and_a_pours_own_error_is_named(self):
         self.assertIn("the spread between pours, not a pour's own error bar", fr.error_setter_text([6.9, 2.0, 0.8]))
         self.assertIn("as large as the spread between pours", fr.error_setter_text([0.7, 1.0, 0.9]))
-        self.assertIn("as large as the spread between pours", fr.error_setter_text([]))
+        self.assertIn("larger than the spread between pours (median ratio 0.30)", fr.error_setter_text([0.3, 0.2, 0.9]))
+        self.assertIn("no point has two pours", fr.error_setter_text([]))
 
     def test_which_error_sets_betas_is_said_by_their_sizes(self):
         from types import SimpleNamespace
