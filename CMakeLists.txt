@@ -31,7 +31,7 @@ endif()
 # Sanitizer builds (CMakePresets.json: sanitize-address, sanitize-thread;
 # tests/sanitize.sh runs the suites under them, RELIABILITY.md the results).
 # Every report fails: UBSan does not recover. The contact kernels are built
-# as one clone (contact_forces.cpp says why).
+# as one clone (engine/chute/kernel_clones.hpp says why).
 set(CHUTE_SANITIZE "" CACHE STRING "Sanitizers to build with: address,undefined or thread (empty: none)")
 if(CHUTE_SANITIZE)
   if(NOT CHUTE_SANITIZE MATCHES "^(address,undefined|address|undefined|thread)$")

@@ -7,18 +7,8 @@
 #include <stdexcept>
 #include <vector>
 
+#include "chute/kernel_clones.hpp"
 #include "chute/vec3.hpp"
-
-// One clone of each kernel per instruction set, chosen when the program is
-// loaded by an ifunc resolver. A sanitizer build has one clone only: the
-// resolver runs before the sanitizer's runtime is up, and an instrumented
-// resolver crashes there (ThreadSanitizer). The clones give the same bits
-// (engine/CMakeLists.txt), so this changes no result.
-#if defined(CHUTE_SANITIZE)
-#define CHUTE_KERNEL_CLONES
-#else
-#define CHUTE_KERNEL_CLONES [[gnu::target_clones("default", "avx2", "avx512f")]]
-#endif
 
 namespace chute {
 

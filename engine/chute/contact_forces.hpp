@@ -42,7 +42,8 @@ std::size_t worst_overlap_pair(const NeighbourList& list, const Particles& parti
 // i's contacts, in the order of its partners' ids (gravity is applied by
 // the integrator). Inline, so that the integrator can kick each particle as
 // soon as its sum is known, in the same pass.
-inline void sum_contacts(Particles& particles, const NeighbourList& list, std::size_t i) {
+[[gnu::always_inline]] inline void sum_contacts(Particles& particles, const NeighbourList& list,
+                                                std::size_t i) {
   const PairResult* result = list.result.data();
   Vec3 force = Vec3::Zero();
   // torque = sum over contacts of -(R_i - delta/2) n x F_t

@@ -41,7 +41,8 @@ class ListValidity {
   // Thread t starts its boxes for this step (empty, or zero where fixed spheres are).
   void start(int t);
   // Thread t takes particle i's displacement since the build into its layer's box.
-  void note(int t, std::size_t i, const Vec3& position, std::int32_t image_x, std::int32_t image_y) {
+  [[gnu::always_inline]] void note(int t, std::size_t i, const Vec3& position, std::int32_t image_x,
+                                   std::int32_t image_y) {
     const Vec3& from = reference_[i];
     const double d[3] = {position.x() + static_cast<double>(image_x) * length_x_ - from.x(),
                          position.y() + static_cast<double>(image_y) * length_y_ - from.y(),

@@ -49,11 +49,15 @@ struct Particles {
 // A particle this far away has left any physics the engine integrates
 // (and its periodic image count would overflow).
 inline constexpr double kFarAway = 1.0e9;
-// Whether particle i is still within reach: finite and nearer than kFarAway.
-inline bool within_reach(const Particles& p, std::size_t i) {
-  const Vec3& r = p.position[i];
+// Whether a particle at r moving at v and spinning at w is still within
+// reach: finite and nearer than kFarAway.
+inline bool within_reach(const Vec3& r, const Vec3& v, const Vec3& w) {
   return std::abs(r.x()) < kFarAway && std::abs(r.y()) < kFarAway && std::abs(r.z()) < kFarAway &&
-         std::isfinite(p.velocity[i].sum() + p.angular_velocity[i].sum());
+         std::isfinite(v.sum() + w.sum());
+}
+// The same for particle i.
+inline bool within_reach(const Particles& p, std::size_t i) {
+  return within_reach(p.position[i], p.velocity[i], p.angular_velocity[i]);
 }
 
 // Below this many particles (or pairs) a loop runs on one thread: starting

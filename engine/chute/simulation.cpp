@@ -8,6 +8,7 @@
 #include "chute/energy_terms.hpp"
 #include "chute/errors.hpp"
 #include "chute/id_order_sum.hpp"
+#include "chute/kernel_clones.hpp"
 #include "chute/leapfrog.hpp"
 #include "chute/rough_base.hpp"
 #include "chute/tilt.hpp"
@@ -59,6 +60,33 @@ void check_contacts(const std::vector<ContactHistory>& contacts, std::size_t n) 
     if (!c.tangential_displacement.allFinite())
       throw InputError("contacts",
                        "contact " + std::to_string(k) + " has a non-finite tangential displacement");
+  }
+}
+
+// The step's two passes over the particles, each over one thread's part
+// [begin, end) of them, compiled once per instruction set (kernel_clones.hpp):
+// generic x86-64 code does these 3-vector updates two doubles at a time.
+// The first half kick and the drift, with the list's validity note; false
+// if a particle went wild.
+CHUTE_KERNEL_CLONES bool kick_and_drift_part(Particles& particles, const PeriodicBox& box,
+                                             ListValidity& validity, int t, std::size_t begin,
+                                             std::size_t end, double dt, const double* inverse_mass,
+                                             const double* inverse_inertia, const Vec3& gravity) {
+  bool all_sane = true;
+  for (std::size_t i = begin; i < end; ++i)
+    if (!kick_and_drift(particles, box, validity, t, i, dt, inverse_mass[i], inverse_inertia[i], gravity))
+      all_sane = false;
+  return all_sane;
+}
+
+// Each particle's sum of its contacts and its second half kick: a kick
+// needs only its own particle's sum.
+CHUTE_KERNEL_CLONES void sum_and_kick_part(Particles& particles, const NeighbourList& list, std::size_t begin,
+                                           std::size_t end, double half_dt, const double* inverse_mass,
+                                           const double* inverse_inertia, const Vec3& gravity) {
+  for (std::size_t i = begin; i < end; ++i) {
+    sum_contacts(particles, list, i);
+    half_kick(particles, i, half_dt, inverse_mass[i], inverse_inertia[i], gravity);
   }
 }
 
@@ -179,10 +207,10 @@ void Simulation::step() {
     const double start = wall_seconds();
     validity_.start(t);
     const WorkSplit::Part part = drift_split_.part(n - mobile_begin, t, thread_count());
-    for (std::size_t i = mobile_begin + part.begin; i < mobile_begin + part.end; ++i)
-      if (!kick_and_drift(particles_, box_, validity_, t, i, dt, inverse_mass_[i], inverse_inertia_[i],
-                          gravity_))
-        all_sane = false;
+    if (!kick_and_drift_part(particles_, box_, validity_, t, mobile_begin + part.begin,
+                             mobile_begin + part.end, dt, inverse_mass_.data(), inverse_inertia_.data(),
+                             gravity_))
+      all_sane = false;
     const double end = wall_seconds();
     drift_split_.add_busy(t, end - start);
     busy += end - start;
@@ -214,10 +242,8 @@ void Simulation::step() {
     const int t = thread_index();
     const double start = wall_seconds();
     const WorkSplit::Part part = sum_split_.part(n - mobile_begin, t, thread_count());
-    for (std::size_t i = mobile_begin + part.begin; i < mobile_begin + part.end; ++i) {
-      sum_contacts(particles_, list_, i);
-      half_kick(particles_, i, 0.5 * dt, inverse_mass_[i], inverse_inertia_[i], gravity_);
-    }
+    sum_and_kick_part(particles_, list_, mobile_begin + part.begin, mobile_begin + part.end, 0.5 * dt,
+                      inverse_mass_.data(), inverse_inertia_.data(), gravity_);
     const double end = wall_seconds();
     sum_split_.add_busy(t, end - start);
     busy += end - start;
