@@ -308,6 +308,18 @@ def longer_rows(short_runs, long_runs):
     return rows
 
 
+def run_ends_text(runs):
+    """How long the runs ran, by N: the commonest end, then the others with their N."""
+    ends = {}
+    for s in runs:
+        ends.setdefault(round(s["simulated_time"]), set()).add(s["settings"]["pile_count"])
+    if not ends:
+        return "(none run yet)"
+    common = max(sorted(ends), key=lambda t: len(ends[t]))
+    others = [f"{t} for N = {', '.join(map(str, sorted(ns)))}" for t, ns in sorted(ends.items()) if t != common]
+    return f"{common} tau" + (f" ({'; '.join(others)})" if others else "")
+
+
 def report(results, figures):
     rows, changes, drifts = [], {}, []
     loaded = {campaign: load_summaries(results / campaign) for campaign in CAMPAIGNS}
@@ -326,6 +338,7 @@ def report(results, figures):
     computed["values"].update({"drift_rows": [cells for cells, _ in drifts], "drift_points": len(drifts),
                                "comove_block": COMOVE_BLOCK, "long_ratios": long_ratios_text(ratios),
                                "long_block": LONG_BLOCK, "longer_rows": longer, "longer_pours": len(longer),
+                               "longer_ends": run_ends_text(loaded["froude_long"]),
                                "run_on_limit": ", ".join(f"{t:.0f}" for t in sorted({
                                    s["simulated_time"] - tilt_time("froude_long") for s in loaded["froude_long"]}))
                                or "-",

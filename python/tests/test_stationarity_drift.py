@@ -107,6 +107,13 @@ class LongRatiosText(unittest.TestCase):
         self.assertIn("the block errors caught the slow correlations", sr.long_ratios_text([0.7, 0.9, 1.2]))
         self.assertEqual(sr.long_ratios_text([]), "no point holds four long blocks yet")
 
+    def test_the_run_ends_name_the_commonest_and_the_others_by_n(self):
+        def run(n, end):
+            return {"simulated_time": end, "settings": {"pile_count": n}}
+        runs = [run(2000, 2520.0), run(3000, 2520.0), run(8000, 3020.0)]
+        self.assertEqual(sr.run_ends_text(runs), "2520 tau (3020 for N = 8000)")
+        self.assertEqual(sr.run_ends_text(runs[:2]), "2520 tau")
+
 
 if __name__ == "__main__":
     unittest.main()
