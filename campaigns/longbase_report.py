@@ -302,12 +302,13 @@ def initiation_values(run, rows, speeds):
         bag = "no Bagnold fit"
     before = np.flatnonzero(run.end <= 0)
     phi0 = frame_mean_phi(run, before[-1]) if before.size else float("nan")
+    phi_end = frame_mean_phi(run, k_end)
     tail = run.t >= run.t[-1] - 20
     trend = np.polyfit(run.t[tail], run.ke[tail], 1)[0] * 20 / np.mean(run.ke[tail])
     lines.append(
         f"- Later: at {run.end[k_end]:.0f} tau after the tilt the last 5-tau block gives a Bagnold fit with {bag} "
-        f"({criteria.BAGNOLD_RANGE[0]:g} h-{criteria.BAGNOLD_RANGE[1]:g} h, unweighted), bulk phi {frame_mean_phi(run, k_end):.4f} against {phi0:.4f} before the tilt "
-        f"({dilation_text(frame_mean_phi(run, k_end), phi0)}), h = {h_end:.1f} d; the kinetic energy still changes by {100 * trend:+.0f} % over the "
+        f"({criteria.BAGNOLD_RANGE[0]:g} h-{criteria.BAGNOLD_RANGE[1]:g} h, unweighted), bulk phi {phi_end:.4f} against {phi0:.4f} before the tilt "
+        f"({dilation_text(phi_end, phi0)}), h = {h_end:.1f} d; the kinetic energy still changes by {100 * trend:+.0f} % over the "
         "last 20 tau, so the flow the cessations start from is "
         + ("not yet steady." if abs(trend) > criteria.NEAR_STEADY else "close to steady."))
     lines.append(f"- The largest overlap over the run: {100 * np.max(run.overlap):.1f} % of a diameter.")

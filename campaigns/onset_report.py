@@ -68,15 +68,16 @@ def early_text(early, points):
     pile's theta_m lies more than EARLY_MOTION above its first motion."""
     if not early:
         return ""
-    grew = [s for s in early if theta_m_of(s) is None
-            or theta_m_of(s) - s["first_motion_tilt"] <= criteria.EARLY_MOTION]
+    # How far above its first motion each pile's theta_m lies (None: no theta_m reached).
+    rise = [None if theta_m_of(s) is None else theta_m_of(s) - s["first_motion_tilt"] for s in early]
+    grew = [r for r in rise if r is None or r <= criteria.EARLY_MOTION]
     head = (f"In {len(early)} of {len(points)} piles the kinetic energy rises above the rest level "
             f"({criteria.REST_KINETIC_ENERGY:g} m g d) within {criteria.EARLY_MOTION:g} deg of the ramp's start")
     where = ("the summaries keep no place for it; the paper saw \"a few particles at the free surface "
              "rearrange\"")
     if not grew:
         return (f"{head}: motion that does not grow into flow (their theta_m lie "
-                f"{min(theta_m_of(s) - s['first_motion_tilt'] for s in early):.1f} deg or more above it; {where}); "
+                f"{min(rise):.1f} deg or more above it; {where}); "
                 "theta_m is where motion grows and lasts.")
     return (f"{head} ({where}); in {len(grew)} of them it grows into flow within {criteria.EARLY_MOTION:g} deg "
             "or no theta_m was reached, so there the early motion is the onset itself; theta_m is where motion grows "
